@@ -1,0 +1,46 @@
+# boomsim: simulation (sim/), rendering (render/), job files, CLI and daemon (server/).
+cmake_minimum_required(VERSION 3.25)
+project(boomsim VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BOOMSIM_TESTS "Build the test suite" ON)
+option(BOOMSIM_BENCH "Build the benchmarks in tests/bench" ON)
+option(BOOMSIM_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+set(BOOMSIM_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(BOOMSIM_SANITIZE)
+  add_compile_options(-fsanitize=${BOOMSIM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${BOOMSIM_SANITIZE})
+endif()
+if(BOOMSIM_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6.4 REQUIRED)
+find_package(tomlplusplus 3.3 REQUIRED)
+find_package(tl-expected REQUIRED)
+
+# The git commit goes into the binary so that every output can say what made it.
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE BOOMSIM_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT BOOMSIM_GIT_COMMIT)
+  set(BOOMSIM_GIT_COMMIT "unknown")
+endif()
+
+add_subdirectory(sim)
+add_subdirectory(server)
+
+if(BOOMSIM_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

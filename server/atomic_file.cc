@@ -1,0 +1,77 @@
+// AtomicFile: temp + fsync + rename + fsync(folder), as Redis publishes its dump.
+#include "server/atomic_file.h"
+
+#include <cerrno>
+#include <cstring>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+namespace boomsim::server {
+namespace {
+
+std::string describe_errno(const std::string& what, const std::string& path) {
+  return what + " " + path + ": " + std::strerror(errno);
+}
+
+}  // namespace
+
+AtomicFile::AtomicFile(std::filesystem::path target) : target_(std::move(target)) {
+  std::string pattern = target_.string() + ".tmp.XXXXXX";
+  const int fd = mkstemp(pattern.data());
+  if (fd < 0) {
+    error_ = describe_errno("cannot create a temp file for", target_.string());
+    return;
+  }
+  temp_path_ = pattern;
+  file_ = fdopen(fd, "wb");
+  if (!file_) {
+    error_ = describe_errno("cannot open", temp_path_);
+    close(fd);
+    return;
+  }
+  std::setvbuf(file_, nullptr, _IOFBF, 1 << 16);
+}
+
+AtomicFile::~AtomicFile() {
+  if (file_) std::fclose(file_);
+  if (!committed_ && !temp_path_.empty()) unlink(temp_path_.c_str());
+}
+
+void AtomicFile::write(std::string_view bytes) {
+  if (!ok()) return;
+  if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size()) {
+    error_ = describe_errno("cannot write", temp_path_);
+  }
+}
+
+tl::expected<void, std::string> AtomicFile::commit() {
+  if (!ok()) return tl::unexpected(error_);
+  if (std::fflush(file_) != 0 || fsync(fileno(file_)) != 0) {
+    return tl::unexpected(describe_errno("cannot flush", temp_path_));
+  }
+  const int closed = std::fclose(file_);
+  file_ = nullptr;
+  if (closed != 0) return tl::unexpected(describe_errno("cannot close", temp_path_));
+  if (std::rename(temp_path_.c_str(), target_.c_str()) != 0) {
+    return tl::unexpected(describe_errno("cannot rename into", target_.string()));
+  }
+  committed_ = true;
+  std::filesystem::path folder = target_.parent_path();
+  if (folder.empty()) folder = ".";
+  const int dir = open(folder.c_str(), O_RDONLY | O_DIRECTORY);
+  if (dir >= 0) {
+    fsync(dir);
+    close(dir);
+  }
+  return {};
+}
+
+tl::expected<void, std::string> write_file_atomically(const std::filesystem::path& target,
+                                                      std::string_view bytes) {
+  AtomicFile file(target);
+  file.write(bytes);
+  return file.commit();
+}
+
+}  // namespace boomsim::server

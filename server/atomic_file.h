@@ -1,0 +1,39 @@
+// Publishing files whole or not at all: write to a temp file beside the target, fsync, rename,
+// fsync the folder. A temp file that was never committed is removed by its owner.
+#pragma once
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include <tl/expected.hpp>
+
+namespace boomsim::server {
+
+class AtomicFile {
+ public:
+  // Opens a temp file in the target's folder; check ok() (or error()) before writing.
+  explicit AtomicFile(std::filesystem::path target);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  bool ok() const { return file_ != nullptr && error_.empty(); }
+  const std::string& error() const { return error_; }
+  void write(std::string_view bytes);
+  // Flushes, fsyncs and renames into place; returns an error naming the file on failure.
+  tl::expected<void, std::string> commit();
+
+ private:
+  std::filesystem::path target_;
+  std::string temp_path_;
+  std::FILE* file_ = nullptr;
+  std::string error_;
+  bool committed_ = false;
+};
+
+tl::expected<void, std::string> write_file_atomically(const std::filesystem::path& target,
+                                                      std::string_view bytes);
+
+}  // namespace boomsim::server

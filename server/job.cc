@@ -1,0 +1,395 @@
+// Job-file parsing and validation: every problem names the file, line, column and key, and says
+// what is accepted. Unknown keys are errors (they are typos), checked before anything runs.
+#include "server/job.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <initializer_list>
+#include <limits>
+#include <sstream>
+#include <utility>
+
+#include <toml++/toml.h>
+
+#include "server/number_format.h"
+
+namespace boomsim::server {
+namespace {
+
+const char* type_name(toml::node_type type) {
+  switch (type) {
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a float";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    default:
+      return "a date or time";
+  }
+}
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// A closed or open interval of accepted values, for numbers.
+struct Bound {
+  double lo;
+  double hi;
+  bool lo_open = false;
+
+  bool contains(double v) const { return (lo_open ? v > lo : v >= lo) && v <= hi; }
+  std::string describe() const {
+    return "a finite number " + std::string(lo_open ? "> " : ">= ") + format_number(lo) +
+           " and <= " + format_number(hi);
+  }
+};
+
+class Validator {
+ public:
+  explicit Validator(std::string_view file) : file_(file) {}
+
+  void problem(const toml::source_region& where, std::string_view key, std::string_view what) {
+    std::ostringstream out;
+    out << file_ << ':' << std::max<unsigned>(where.begin.line, 1) << ':'
+        << std::max<unsigned>(where.begin.column, 1) << ": " << key << ": " << what;
+    problems_.push_back(out.str());
+  }
+  std::vector<std::string>& problems() { return problems_; }
+
+  // Reports every key of `table` that is not in `accepted`, with the closest accepted one.
+  void reject_unknown_keys(const toml::table& table, std::string_view path,
+                           const std::vector<std::string_view>& accepted) {
+    for (const auto& [key, node] : table) {
+      const std::string_view name = key.str();
+      if (std::find(accepted.begin(), accepted.end(), name) != accepted.end()) continue;
+      std::string what = "unknown key";
+      std::string_view closest;
+      std::size_t best = 3;
+      std::string list;
+      for (std::string_view a : accepted) {
+        list += (list.empty() ? "" : ", ") + std::string(a);
+        if (std::size_t d = edit_distance(name, a); d < best) best = d, closest = a;
+      }
+      if (!closest.empty()) what += " (did you mean '" + std::string(closest) + "'?)";
+      what += "; accepted keys here: " + list;
+      problem(key.source(), join(path, name), what);
+    }
+  }
+
+  static std::string join(std::string_view path, std::string_view key) {
+    return path.empty() ? std::string(key) : std::string(path) + "." + std::string(key);
+  }
+
+  // Reads an optional number; false when it is there but not accepted.
+  bool number(const toml::table& t, std::string_view path, std::string_view key, double& out,
+              Bound bound) {
+    const toml::node* node = t.get(key);
+    if (!node) return true;
+    std::optional<double> value;
+    if (auto f = node->as_floating_point()) value = f->get();
+    if (auto i = node->as_integer()) value = static_cast<double>(i->get());
+    if (!value) {
+      problem(node->source(), join(path, key),
+              "expected " + bound.describe() + ", got " + type_name(node->type()));
+    } else if (!std::isfinite(*value) || !bound.contains(*value)) {
+      problem(node->source(), join(path, key),
+              "expected " + bound.describe() + ", got " + format_number(*value));
+    } else {
+      out = *value;
+      return true;
+    }
+    return false;
+  }
+
+  void integer(const toml::table& t, std::string_view path, std::string_view key, long& out,
+               long lo, long hi) {
+    const toml::node* node = t.get(key);
+    if (!node) return;
+    const std::string accepted =
+        "an integer from " + std::to_string(lo) + " to " + std::to_string(hi);
+    if (auto i = node->as_integer()) {
+      if (i->get() >= lo && i->get() <= hi) {
+        out = static_cast<long>(i->get());
+        return;
+      }
+      problem(node->source(), join(path, key),
+              "expected " + accepted + ", got " + std::to_string(i->get()));
+      return;
+    }
+    problem(node->source(), join(path, key),
+            "expected " + accepted + ", got " + type_name(node->type()));
+  }
+
+  template <class E>
+  void choice(const toml::table& t, std::string_view path, std::string_view key, E& out,
+              std::initializer_list<std::pair<std::string_view, E>> options) {
+    const toml::node* node = t.get(key);
+    if (!node) return;
+    std::string list;
+    for (const auto& [name, value] : options) {
+      list += (list.empty() ? "\"" : ", \"") + std::string(name) + "\"";
+    }
+    if (auto s = node->as_string()) {
+      for (const auto& [name, value] : options) {
+        if (s->get() == name) {
+          out = value;
+          return;
+        }
+      }
+      problem(node->source(), join(path, key),
+              "expected one of " + list + ", got \"" + s->get() + "\"");
+      return;
+    }
+    problem(node->source(), join(path, key),
+            "expected one of " + list + ", got " + type_name(node->type()));
+  }
+
+  const toml::table* table(const toml::table& t, std::string_view path, std::string_view key) {
+    const toml::node* node = t.get(key);
+    if (!node) return nullptr;
+    if (auto tab = node->as_table()) return tab;
+    problem(node->source(), join(path, key),
+            std::string("expected a table ([") + join(path, key) + "]), got " +
+                type_name(node->type()));
+    return nullptr;
+  }
+
+ private:
+  std::string file_;
+  std::vector<std::string> problems_;
+};
+
+constexpr Bound kLength{0, 1000, true};
+constexpr Bound kMass{0, 1e7, true};
+constexpr Bound kLoad{0, 1e7};
+constexpr Bound kGravity{0, 1000};
+constexpr Bound kStiffness{0, 1e15, true};
+constexpr Bound kDampingRatio{0, 100};
+constexpr Bound kAngle{-100, 100};
+constexpr Bound kRate{-1e4, 1e4};
+constexpr Bound kDeflection{-10, 10};
+constexpr Bound kGain{0, 1e6, true};
+constexpr Bound kTime{0, 1e6};
+
+const std::vector<std::string_view> kVehicleKeys = {"model", "l1", "l2",  "m1",  "m2",
+                                                    "load",  "g",  "EI1", "EI2", "damping"};
+
+void read_vehicle(Validator& v, const toml::table& t, std::string_view path,
+                  sim::VehicleParameters& p) {
+  v.reject_unknown_keys(t, path, kVehicleKeys);
+  using sim::ModelVariant;
+  v.choice(t, path, "model", p.model,
+           {{"paper", ModelVariant::paper},
+            {"consistent", ModelVariant::consistent},
+            {"full", ModelVariant::full}});
+  v.number(t, path, "l1", p.l1, kLength);
+  v.number(t, path, "l2", p.l2, kLength);
+  v.number(t, path, "m1", p.m1, kMass);
+  v.number(t, path, "m2", p.m2, kMass);
+  v.number(t, path, "load", p.load, kLoad);
+  v.number(t, path, "g", p.g, kGravity);
+  v.number(t, path, "EI1", p.EI1, kStiffness);
+  v.number(t, path, "EI2", p.EI2, kStiffness);
+  if (const toml::node* node = t.get("damping")) {
+    const std::string key = Validator::join(path, "damping");
+    const std::string accepted = "a modal damping ratio (" + kDampingRatio.describe() +
+                                 ") for both booms, or an array of two: [boom1, boom2]";
+    if (node->is_number()) {
+      double zeta = 0;
+      if (v.number(t, path, "damping", zeta, kDampingRatio)) p.damping = {zeta, zeta};
+    } else if (auto arr = node->as_array(); arr && arr->size() == 2) {
+      for (std::size_t i = 0; i < 2; ++i) {
+        const toml::node& item = *arr->get(i);
+        auto value = item.value<double>();
+        if (!item.is_number() || !value || !std::isfinite(*value) ||
+            !kDampingRatio.contains(*value)) {
+          v.problem(item.source(), key + "[" + std::to_string(i) + "]",
+                    "expected " + accepted + ", got " +
+                        (item.is_number() ? format_number(*value) : type_name(item.type())));
+        } else {
+          p.damping[i] = *value;
+        }
+      }
+    } else {
+      v.problem(node->source(), key,
+                "expected " + accepted + ", got " +
+                    (node->is_array() ? "an array of " + std::to_string(node->as_array()->size())
+                                      : std::string(type_name(node->type()))));
+    }
+  }
+}
+
+void read_initial(Validator& v, const toml::table& t, sim::InitialState& init) {
+  std::vector<std::string> names;
+  for (const char* c : sim::kCoordinateNames) names.emplace_back(c);
+  for (const char* c : sim::kCoordinateNames) names.push_back(std::string(c) + "_dot");
+  v.reject_unknown_keys(t, "initial", std::vector<std::string_view>(names.begin(), names.end()));
+  for (int i = 0; i < 6; ++i) {
+    v.number(t, "initial", names[i], init.x1[i], i < 2 ? kAngle : kDeflection);
+    v.number(t, "initial", names[i + 6], init.x2[i], kRate);
+  }
+}
+
+void read_reference(Validator& v, const toml::table& t, sim::Reference& ref) {
+  using sim::ReferenceKind;
+  v.choice(t, "reference", "kind", ref.kind,
+           {{"paper-ramp", ReferenceKind::paper_ramp},
+            {"ramp", ReferenceKind::ramp},
+            {"quintic", ReferenceKind::quintic}});
+  switch (ref.kind) {
+    case ReferenceKind::paper_ramp:
+      v.reject_unknown_keys(t, "reference", {"kind"});
+      break;
+    case ReferenceKind::ramp:
+      v.reject_unknown_keys(t, "reference",
+                            {"kind", "theta1", "theta2", "theta1_rate", "theta2_rate"});
+      v.number(t, "reference", "theta1", ref.theta1, kAngle);
+      v.number(t, "reference", "theta2", ref.theta2, kAngle);
+      v.number(t, "reference", "theta1_rate", ref.theta1_rate, kRate);
+      v.number(t, "reference", "theta2_rate", ref.theta2_rate, kRate);
+      break;
+    case ReferenceKind::quintic:
+      v.reject_unknown_keys(t, "reference",
+                            {"kind", "theta1_start", "theta1_end", "theta2_start", "theta2_end",
+                             "start_time", "end_time"});
+      v.number(t, "reference", "theta1_start", ref.theta1_start, kAngle);
+      v.number(t, "reference", "theta1_end", ref.theta1_end, kAngle);
+      v.number(t, "reference", "theta2_start", ref.theta2_start, kAngle);
+      v.number(t, "reference", "theta2_end", ref.theta2_end, kAngle);
+      v.number(t, "reference", "start_time", ref.start_time, kTime);
+      v.number(t, "reference", "end_time", ref.end_time, kTime);
+      if (!(ref.end_time > ref.start_time)) {
+        const toml::node* node = t.get("end_time");
+        v.problem(node ? node->source() : t.source(), "reference.end_time",
+                  "must be later than reference.start_time (" + format_number(ref.start_time) +
+                      "), got " + format_number(ref.end_time));
+      }
+      break;
+  }
+}
+
+void read_controller(Validator& v, const toml::table& t, sim::ControllerSettings& c) {
+  v.reject_unknown_keys(t, "controller", {"kind", "c1", "c2", "actuation", "model"});
+  v.choice(
+      t, "controller", "kind", c.kind,
+      {{"backstepping", sim::ControllerKind::backstepping}, {"none", sim::ControllerKind::none}});
+  v.number(t, "controller", "c1", c.c1, kGain);
+  v.number(t, "controller", "c2", c.c2, kGain);
+  v.choice(t, "controller", "actuation", c.actuation,
+           {{"full", sim::Actuation::full}, {"joints", sim::Actuation::joints}});
+  if (const toml::table* model = v.table(t, "controller", "model")) {
+    read_vehicle(v, *model, "controller.model", c.model);
+  }
+}
+
+void read_simulation(Validator& v, const toml::table& t, sim::SolverSettings& s) {
+  v.reject_unknown_keys(
+      t, "simulation",
+      {"duration", "sample_interval", "method", "rtol", "atol", "max_step", "max_steps"});
+  v.number(t, "simulation", "duration", s.duration, {0, 1e6, true});
+  v.number(t, "simulation", "sample_interval", s.sample_interval, {0, 1e6, true});
+  using sim::IntegrationMethod;
+  v.choice(t, "simulation", "method", s.method,
+           {{"bdf", IntegrationMethod::bdf}, {"adams", IntegrationMethod::adams}});
+  v.number(t, "simulation", "rtol", s.rtol, {1e-14, 0.1});
+  v.number(t, "simulation", "atol", s.atol, {0, 1, true});
+  v.number(t, "simulation", "max_step", s.max_step, {0, 1e6});
+  v.integer(t, "simulation", "max_steps", s.max_steps, 1, 1'000'000'000);
+  const toml::node* interval = t.get("sample_interval");
+  const toml::source_region where = interval ? interval->source() : t.source();
+  if (s.sample_interval > s.duration) {
+    v.problem(where, "simulation.sample_interval",
+              "must not exceed simulation.duration (" + format_number(s.duration) + "), got " +
+                  format_number(s.sample_interval));
+  } else if (s.duration / s.sample_interval + 2 > static_cast<double>(kMaxSamples)) {
+    v.problem(where, "simulation.sample_interval",
+              "duration / sample_interval asks for " +
+                  format_number(std::floor(s.duration / s.sample_interval) + 1) +
+                  " samples; at most " + std::to_string(kMaxSamples) +
+                  " are accepted (raise sample_interval or shorten duration)");
+  }
+}
+
+bool valid_name(std::string_view name) {
+  if (name.empty() || name.size() > 64 || name[0] == '.' || name[0] == '-') return false;
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
+  });
+}
+
+}  // namespace
+
+std::string JobError::message() const {
+  std::string out;
+  for (const std::string& p : problems) out += p + "\n";
+  return out;
+}
+
+std::string_view default_job_text() {
+  return "# The paper's Section IV job: every value is a default.\nname = \"paper\"\n";
+}
+
+tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view source_name) {
+  Validator v(source_name);
+  if (text.size() > kMaxJobFileBytes) {
+    v.problem({}, "(file)",
+              "a job file may hold at most " + std::to_string(kMaxJobFileBytes) +
+                  " bytes, this one has " + std::to_string(text.size()));
+    return tl::unexpected(JobError{std::move(v.problems())});
+  }
+  toml::table root;
+  try {
+    root = toml::parse(text, source_name);
+  } catch (const toml::parse_error& e) {
+    v.problem(e.source(), "(syntax)", std::string(e.description()));
+    return tl::unexpected(JobError{std::move(v.problems())});
+  }
+
+  Job job;
+  v.reject_unknown_keys(root, "",
+                        {"name", "vehicle", "initial", "reference", "controller", "simulation"});
+  if (const toml::node* name = root.get("name")) {
+    auto s = name->as_string();
+    if (!s || !valid_name(s->get())) {
+      v.problem(name->source(), "name",
+                "expected a string of 1 to 64 letters, digits, '-', '_' or '.', not starting "
+                "with '.' or '-' (it names the output folder), got " +
+                    (s ? "\"" + s->get() + "\"" : std::string(type_name(name->type()))));
+    } else {
+      job.name = s->get();
+    }
+  }
+  sim::Scenario& sc = job.scenario;
+  if (const toml::table* t = v.table(root, "", "vehicle"))
+    read_vehicle(v, *t, "vehicle", sc.vehicle);
+  sc.controller.model = sc.vehicle;  // the controller's model defaults to the plant
+  if (const toml::table* t = v.table(root, "", "initial")) read_initial(v, *t, sc.initial);
+  if (const toml::table* t = v.table(root, "", "reference")) read_reference(v, *t, sc.reference);
+  if (const toml::table* t = v.table(root, "", "controller")) read_controller(v, *t, sc.controller);
+  if (const toml::table* t = v.table(root, "", "simulation")) read_simulation(v, *t, sc.solver);
+
+  if (!v.problems().empty()) return tl::unexpected(JobError{std::move(v.problems())});
+  return job;
+}
+
+}  // namespace boomsim::server

@@ -1,0 +1,40 @@
+// The job-file language (TOML): parsing, validation with source positions, and the resolved
+// job written back out with every default filled in.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <tl/expected.hpp>
+
+#include "sim/simulate.h"
+
+namespace boomsim::server {
+
+struct Job {
+  std::string name = "paper";
+  sim::Scenario scenario;
+
+  bool operator==(const Job&) const = default;
+};
+
+// Every problem found in a job file, each "FILE:LINE:COLUMN: KEY: what is wrong; what is accepted".
+struct JobError {
+  std::vector<std::string> problems;
+  std::string message() const;  // the problems, one per line
+};
+
+// Hard limits that keep a job from asking for absurd memory or time.
+inline constexpr std::size_t kMaxSamples = 2'000'000;
+inline constexpr std::size_t kMaxJobFileBytes = 1 << 20;
+
+tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view source_name);
+
+// The embedded default job: the paper's Section IV, every value a default.
+std::string_view default_job_text();
+
+// The job as TOML with every field present (defaults filled in); parse_job of it gives `job` back.
+std::string resolved_job_toml(const Job& job);
+
+}  // namespace boomsim::server

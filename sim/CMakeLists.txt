@@ -1,0 +1,12 @@
+# boomsim_sim: physics and control only; no files, no drawing.
+add_library(boomsim_sim
+  parameters.cc
+  model.cc
+  reference.cc
+  controller.cc
+  simulate.cc
+)
+target_include_directories(boomsim_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(boomsim_sim
+  PUBLIC Eigen3::Eigen tl::expected
+  PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)

@@ -1,0 +1,43 @@
+// The backstepping law (6) of the paper, computed with the controller's own model of the vehicle.
+#pragma once
+
+#include "sim/parameters.h"
+#include "sim/reference.h"
+
+namespace boomsim::sim {
+
+enum class ControllerKind { backstepping, none };
+// Which generalized forces reach the plant: all six (the paper) or the joint torques Q1, Q2 only.
+enum class Actuation { full, joints };
+
+const char* to_string(ControllerKind kind);
+const char* to_string(Actuation actuation);
+
+struct ControllerSettings {
+  ControllerKind kind = ControllerKind::backstepping;
+  double c1 = 20.0;
+  double c2 = 20.0;
+  Actuation actuation = Actuation::full;
+  VehicleParameters
+      model;  // the controller's model; the plant's values unless a job says otherwise
+
+  bool operator==(const ControllerSettings&) const = default;
+};
+
+// Backstepping errors z1 = x1 − r, z2 = x2 − α1 − ṙ with α1 = −c1 z1.
+struct TrackingErrors {
+  Vector6 z1;
+  Vector6 z2;
+};
+TrackingErrors tracking_errors(double c1, const Vector6& x1, const Vector6& x2,
+                               const ReferenceSample& ref);
+
+// V2 = ½ z1ᵀz1 + ½ z2ᵀz2.
+double lyapunov_function(double c1, const Vector6& x1, const Vector6& x2,
+                         const ReferenceSample& ref);
+
+// The generalized forces applied to the plant (zeros where the actuation has no actuator).
+Vector6 control_forces(const ControllerSettings& controller, const Vector6& x1, const Vector6& x2,
+                       const ReferenceSample& ref);
+
+}  // namespace boomsim::sim

@@ -1,0 +1,59 @@
+// Evaluation of the reference kinds with their first two derivatives.
+#include "sim/reference.h"
+
+#include <algorithm>
+
+namespace boomsim::sim {
+namespace {
+
+// Value and derivatives of a rest-to-rest quintic from a to b over [t0, t1].
+void quintic(double a, double b, double t0, double t1, double t, double& x, double& v,
+             double& acc) {
+  const double T = t1 - t0;
+  const double tau = std::clamp((t - t0) / T, 0.0, 1.0);
+  const double tau2 = tau * tau, tau3 = tau2 * tau;
+  const double d = b - a;
+  x = a + d * (10 * tau3 - 15 * tau3 * tau + 6 * tau3 * tau2);
+  v = d * (30 * tau2 - 60 * tau3 + 30 * tau3 * tau) / T;
+  acc = d * (60 * tau - 180 * tau2 + 120 * tau3) / (T * T);
+}
+
+}  // namespace
+
+const char* to_string(ReferenceKind kind) {
+  switch (kind) {
+    case ReferenceKind::paper_ramp:
+      return "paper-ramp";
+    case ReferenceKind::ramp:
+      return "ramp";
+    case ReferenceKind::quintic:
+      return "quintic";
+  }
+  return "?";
+}
+
+ReferenceSample evaluate(const Reference& ref, double t) {
+  ReferenceSample s;
+  switch (ref.kind) {
+    case ReferenceKind::paper_ramp:
+      s.r[kTheta1] = 2 * std::numbers::pi / 3;
+      s.r[kTheta2] = std::numbers::pi * t / 180;
+      s.r_dot[kTheta2] = std::numbers::pi / 180;
+      break;
+    case ReferenceKind::ramp:
+      s.r[kTheta1] = ref.theta1 + ref.theta1_rate * t;
+      s.r[kTheta2] = ref.theta2 + ref.theta2_rate * t;
+      s.r_dot[kTheta1] = ref.theta1_rate;
+      s.r_dot[kTheta2] = ref.theta2_rate;
+      break;
+    case ReferenceKind::quintic:
+      quintic(ref.theta1_start, ref.theta1_end, ref.start_time, ref.end_time, t, s.r[kTheta1],
+              s.r_dot[kTheta1], s.r_ddot[kTheta1]);
+      quintic(ref.theta2_start, ref.theta2_end, ref.start_time, ref.end_time, t, s.r[kTheta2],
+              s.r_dot[kTheta2], s.r_ddot[kTheta2]);
+      break;
+  }
+  return s;
+}
+
+}  // namespace boomsim::sim

@@ -1,0 +1,42 @@
+// Reference trajectories r(t), ṙ(t), r̈(t) for the six coordinates (the modal ones are zero).
+#pragma once
+
+#include "sim/parameters.h"
+
+namespace boomsim::sim {
+
+enum class ReferenceKind {
+  paper_ramp,  // the paper's r = [2π/3, πt/180, 0, 0, 0, 0]
+  ramp,        // θj(t) = θj(0) + rate_j t
+  quintic,     // rest-to-rest move θj_start → θj_end between start_time and end_time
+};
+
+const char* to_string(ReferenceKind kind);
+
+struct Reference {
+  ReferenceKind kind = ReferenceKind::paper_ramp;
+  // ramp
+  double theta1 = 2 * std::numbers::pi / 3;
+  double theta2 = 0.0;
+  double theta1_rate = 0.0;
+  double theta2_rate = std::numbers::pi / 180;
+  // quintic
+  double theta1_start = 2 * std::numbers::pi / 3;
+  double theta1_end = 2 * std::numbers::pi / 3;
+  double theta2_start = 0.52;
+  double theta2_end = 0.8;
+  double start_time = 0.0;
+  double end_time = 10.0;
+
+  bool operator==(const Reference&) const = default;
+};
+
+struct ReferenceSample {
+  Vector6 r = Vector6::Zero();
+  Vector6 r_dot = Vector6::Zero();
+  Vector6 r_ddot = Vector6::Zero();
+};
+
+ReferenceSample evaluate(const Reference& reference, double t);
+
+}  // namespace boomsim::sim

@@ -1,0 +1,223 @@
+// CVODE integration of the closed loop, sampled through CVODE's dense output so that the
+// samples never influence the steps taken.
+#include "sim/simulate.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <memory>
+#include <string>
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include "sim/model.h"
+
+namespace boomsim::sim {
+namespace {
+
+struct ContextOwner {
+  SUNContext ctx = nullptr;
+  ContextOwner() {
+    if (SUNContext_Create(nullptr, &ctx) != 0) ctx = nullptr;
+  }
+  ~ContextOwner() {
+    if (ctx) SUNContext_Free(&ctx);
+  }
+};
+struct VectorDeleter {
+  void operator()(_generic_N_Vector* v) const { N_VDestroy(v); }
+};
+struct MatrixDeleter {
+  void operator()(_generic_SUNMatrix* m) const { SUNMatDestroy(m); }
+};
+struct SolverDeleter {
+  void operator()(_generic_SUNLinearSolver* s) const { SUNLinSolFree(s); }
+};
+struct CvodeDeleter {
+  void operator()(void* mem) const { CVodeFree(&mem); }
+};
+
+// What the C callbacks see; they never throw, they record what went wrong.
+struct CallbackData {
+  const Scenario* scenario;
+  std::string last_error;  // CVODE's own message
+  std::string rhs_error;   // why the right-hand side refused
+};
+
+int closed_loop_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) noexcept {
+  auto* data = static_cast<CallbackData*>(user_data);
+  const Scenario& s = *data->scenario;
+  const Eigen::Map<const Eigen::Matrix<double, 12, 1>> state(N_VGetArrayPointer(y));
+  Eigen::Map<Eigen::Matrix<double, 12, 1>> rate(N_VGetArrayPointer(ydot));
+  const Vector6 x1 = state.head<6>(), x2 = state.tail<6>();
+  const Vector6 Q = control_forces(s.controller, x1, x2, evaluate(s.reference, t));
+  rate.head<6>() = x2;
+  rate.tail<6>() = accelerations(s.vehicle, x1, x2, Q);
+  if (!rate.allFinite()) {
+    data->rhs_error = "the right-hand side is not finite at t = " + std::to_string(t) +
+                      " s (the state or the forces overflow)";
+    return 1;  // recoverable: CVODE retries with a smaller step, then reports
+  }
+  return 0;
+}
+
+void record_error(int, const char* module, const char* function, char* msg, void* user_data) {
+  auto* data = static_cast<CallbackData*>(user_data);
+  data->last_error = std::string(module) + "/" + function + ": " + msg;
+}
+
+Sample make_sample(const Scenario& s, double t, const Eigen::Matrix<double, 12, 1>& state) {
+  Sample out;
+  out.t = t;
+  out.x1 = state.head<6>();
+  out.x2 = state.tail<6>();
+  const ReferenceSample ref = evaluate(s.reference, t);
+  out.r = ref.r;
+  out.Q = control_forces(s.controller, out.x1, out.x2, ref);
+  out.platform = platform_position(s.vehicle, out.x1[kTheta1], out.x1[kTheta2]);
+  out.platform_ref = platform_position(s.vehicle, ref.r[kTheta1], ref.r[kTheta2]);
+  out.energy = kinetic_energy(s.vehicle, out.x1, out.x2) + potential_energy(s.vehicle, out.x1);
+  out.lyapunov = lyapunov_function(s.controller.c1, out.x1, out.x2, ref);
+  return out;
+}
+
+std::string flag_name(int flag) {
+  char* name = CVodeGetReturnFlagName(flag);
+  std::string out = name ? name : "unknown flag";
+  std::free(name);
+  return out;
+}
+
+void collect_statistics(void* mem, SolverStatistics& st) {
+  CVodeGetNumSteps(mem, &st.steps);
+  CVodeGetNumRhsEvals(mem, &st.rhs_evals);
+  CVodeGetNumJacEvals(mem, &st.jacobian_evals);
+  CVodeGetNumLinRhsEvals(mem, &st.jacobian_rhs_evals);
+  CVodeGetNumLinSolvSetups(mem, &st.linear_setups);
+  CVodeGetNumErrTestFails(mem, &st.error_test_fails);
+  CVodeGetNumNonlinSolvIters(mem, &st.nonlinear_iters);
+  CVodeGetNumNonlinSolvConvFails(mem, &st.nonlinear_conv_fails);
+  CVodeGetLastStep(mem, &st.last_step);
+}
+
+}  // namespace
+
+const char* to_string(IntegrationMethod method) {
+  return method == IntegrationMethod::bdf ? "bdf" : "adams";
+}
+
+std::size_t sample_count(const SolverSettings& solver) {
+  const double intervals = solver.duration / solver.sample_interval;
+  auto n = static_cast<std::size_t>(std::floor(intervals + 1e-9));
+  const bool ends_on_grid = std::abs(intervals - std::round(intervals)) < 1e-9;
+  return n + 1 + (ends_on_grid ? 0 : 1);
+}
+
+tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
+                                                   const ProgressFn& progress) {
+  const auto started = std::chrono::steady_clock::now();
+  const SolverSettings& cfg = scenario.solver;
+  auto fail = [](std::string message, double t) {
+    return tl::unexpected(SimulationError{std::move(message), t});
+  };
+  if (std::string why = check_parameters(scenario.vehicle); !why.empty()) {
+    return fail("vehicle: " + why, 0);
+  }
+  if (std::string why = check_parameters(scenario.controller.model); !why.empty()) {
+    return fail("controller.model: " + why, 0);
+  }
+  if (!(cfg.duration > 0) || !(cfg.sample_interval > 0) || !(cfg.rtol > 0) || !(cfg.atol > 0)) {
+    return fail("solver settings must be positive", 0);
+  }
+
+  ContextOwner context;  // declared first so that it is destroyed last
+  if (!context.ctx) return fail("SUNContext_Create failed", 0);
+  std::unique_ptr<_generic_N_Vector, VectorDeleter> y(N_VNew_Serial(12, context.ctx));
+  std::unique_ptr<_generic_SUNMatrix, MatrixDeleter> J(SUNDenseMatrix(12, 12, context.ctx));
+  if (!y || !J) return fail("could not allocate the CVODE state", 0);
+  std::unique_ptr<_generic_SUNLinearSolver, SolverDeleter> linear_solver(
+      SUNLinSol_Dense(y.get(), J.get(), context.ctx));
+  const int lmm = cfg.method == IntegrationMethod::bdf ? CV_BDF : CV_ADAMS;
+  std::unique_ptr<void, CvodeDeleter> mem(CVodeCreate(lmm, context.ctx));
+  if (!linear_solver || !mem) return fail("could not create the CVODE solver", 0);
+
+  Eigen::Map<Eigen::Matrix<double, 12, 1>> state(N_VGetArrayPointer(y.get()));
+  state << scenario.initial.x1, scenario.initial.x2;
+
+  CallbackData data{&scenario, {}, {}};
+  int flag = CVodeInit(mem.get(), closed_loop_rhs, 0.0, y.get());
+  if (flag == CV_SUCCESS) flag = CVodeSetUserData(mem.get(), &data);
+  if (flag == CV_SUCCESS) flag = CVodeSetErrHandlerFn(mem.get(), record_error, &data);
+  if (flag == CV_SUCCESS) flag = CVodeSStolerances(mem.get(), cfg.rtol, cfg.atol);
+  if (flag == CV_SUCCESS) flag = CVodeSetLinearSolver(mem.get(), linear_solver.get(), J.get());
+  if (flag == CV_SUCCESS) flag = CVodeSetStopTime(mem.get(), cfg.duration);
+  if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(mem.get(), cfg.max_steps);
+  if (flag == CV_SUCCESS && cfg.max_step > 0) flag = CVodeSetMaxStep(mem.get(), cfg.max_step);
+  if (flag != CV_SUCCESS)
+    return fail("CVODE set-up failed: " + flag_name(flag) + " " + data.last_error, 0);
+
+  Trajectory out;
+  out.vehicle = scenario.vehicle;
+  const std::size_t n = sample_count(cfg);
+  out.samples.reserve(n);
+  // Where the rate 1/Δ is a whole number, t = k / rate is the correctly rounded k·Δ, so that
+  // runs at different rates share their sample times exactly (0.03 rather than
+  // 0.030000000000000002).
+  const double rate = 1.0 / cfg.sample_interval;
+  const bool whole_rate = std::abs(rate - std::round(rate)) < 1e-9 * rate;
+  auto sample_time = [&](std::size_t k) {
+    if (k + 1 == n) return cfg.duration;
+    return whole_rate ? static_cast<double>(k) / std::round(rate)
+                      : static_cast<double>(k) * cfg.sample_interval;
+  };
+  out.samples.push_back(make_sample(scenario, 0.0, state));
+
+  std::unique_ptr<_generic_N_Vector, VectorDeleter> dense(N_VNew_Serial(12, context.ctx));
+  if (!dense) return fail("could not allocate the CVODE state", 0);
+  Eigen::Map<Eigen::Matrix<double, 12, 1>> dense_state(N_VGetArrayPointer(dense.get()));
+  std::size_t next = 1;
+  int reported_percent = -1;
+  double t = 0;
+  while (next < n) {
+    flag = CVode(mem.get(), cfg.duration, y.get(), &t, CV_ONE_STEP);
+    if (flag < 0) {
+      collect_statistics(mem.get(), out.stats);
+      std::string message = flag_name(flag) + ": " + data.last_error;
+      if (!data.rhs_error.empty()) message += "; " + data.rhs_error;
+      return fail(message, t);
+    }
+    double h = 0;
+    int order = 0;
+    CVodeGetLastStep(mem.get(), &h);
+    CVodeGetLastOrder(mem.get(), &order);
+    out.steps.push_back({t, h, order});
+    if (static_cast<long>(out.steps.size()) >= cfg.max_steps && t < cfg.duration) {
+      collect_statistics(mem.get(), out.stats);
+      return fail("more than simulation.max_steps = " + std::to_string(cfg.max_steps) +
+                      " internal steps were needed",
+                  t);
+    }
+    while (next < n && sample_time(next) <= t) {
+      const double ts = sample_time(next);
+      flag = CVodeGetDky(mem.get(), ts, 0, dense.get());
+      if (flag != CV_SUCCESS) return fail("CVodeGetDky: " + flag_name(flag), t);
+      out.samples.push_back(make_sample(scenario, ts, dense_state));
+      ++next;
+    }
+    const int percent = static_cast<int>(100 * t / cfg.duration);
+    if (progress && percent != reported_percent) {
+      reported_percent = percent;
+      progress(t / cfg.duration);
+    }
+  }
+  collect_statistics(mem.get(), out.stats);
+  out.stats.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return out;
+}
+
+}  // namespace boomsim::sim

@@ -1,0 +1,64 @@
+// A Scenario (plant, initial state, reference, controller, solver settings) and the CVODE
+// integration that turns it into a Trajectory.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <string>
+
+#include <tl/expected.hpp>
+
+#include "sim/controller.h"
+#include "sim/parameters.h"
+#include "sim/reference.h"
+#include "sim/trajectory.h"
+
+namespace boomsim::sim {
+
+enum class IntegrationMethod { bdf, adams };
+const char* to_string(IntegrationMethod method);
+
+struct SolverSettings {
+  double duration = 20.0;         // [s]
+  double sample_interval = 0.01;  // [s]
+  IntegrationMethod method = IntegrationMethod::bdf;
+  double rtol = 1e-8;
+  double atol = 1e-10;
+  double max_step = 0.0;        // 0: no limit
+  long max_steps = 10'000'000;  // internal steps over the whole run
+
+  bool operator==(const SolverSettings&) const = default;
+};
+
+struct InitialState {
+  Vector6 x1 = (Vector6() << 2 * std::numbers::pi / 3, 0.52, 0, 0, 0, 0).finished();
+  Vector6 x2 = Vector6::Zero();
+
+  bool operator==(const InitialState&) const = default;
+};
+
+struct Scenario {
+  VehicleParameters vehicle;
+  InitialState initial;
+  Reference reference;
+  ControllerSettings controller;
+  SolverSettings solver;
+
+  bool operator==(const Scenario&) const = default;
+};
+
+// Number of fixed-rate samples a run produces (t = 0, Δ, 2Δ, …, and the end time).
+std::size_t sample_count(const SolverSettings& solver);
+
+struct SimulationError {
+  std::string message;  // CVODE's own message where it gave one
+  double time_reached = 0;
+};
+
+// Called with the fraction of simulated time done, in [0, 1], a few hundred times at most.
+using ProgressFn = std::function<void(double fraction)>;
+
+tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
+                                                   const ProgressFn& progress = {});
+
+}  // namespace boomsim::sim

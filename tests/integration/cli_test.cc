@@ -1,0 +1,131 @@
+// Runs the real `boomsim` binary: outputs, exit codes and error messages as a user sees them.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code;
+  std::string out;
+  std::string err;
+};
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  fs::path dir;
+  void SetUp() override {
+    std::string tmpl = (fs::temp_directory_path() / "boomsim-cli-XXXXXX").string();
+    dir = mkdtemp(tmpl.data());
+  }
+  void TearDown() override { fs::remove_all(dir); }
+
+  Result boomsim(std::vector<std::string> args) {
+    const fs::path out = dir / ".stdout", err = dir / ".stderr";
+    const pid_t pid = fork();
+    if (pid == 0) {
+      if (chdir(dir.c_str()) != 0) _exit(126);
+      freopen(out.c_str(), "w", stdout);
+      freopen(err.c_str(), "w", stderr);
+      std::vector<char*> argv{const_cast<char*>(BOOMSIM_BINARY)};
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(BOOMSIM_BINARY, argv.data());
+      _exit(127);
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    Result r{WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), read(out),
+             read(err)};
+    fs::remove(out);
+    fs::remove(err);
+    return r;
+  }
+  void write_job(const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+  }
+};
+
+TEST_F(Cli, RunWithoutAJobRunsThePaperJobIntoBoomsimOut) {
+  const Result r = boomsim({"run"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const fs::path csv = dir / "boomsim-out" / "paper" / "trajectory.csv";
+  ASSERT_TRUE(fs::exists(csv)) << r.err;
+  std::ifstream in(csv);
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("t,theta1,theta2,q11,", 0), 0u);
+  std::size_t rows = 0;
+  while (std::getline(in, line)) ++rows;
+  EXPECT_EQ(rows, 2001u);
+  EXPECT_TRUE(fs::exists(dir / "boomsim-out" / "paper" / "job.resolved.toml"));
+  EXPECT_NE(r.err.find("steps"), std::string::npos) << "statistics are reported: " << r.err;
+  for (const auto& entry : fs::directory_iterator(dir / "boomsim-out" / "paper")) {
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos);
+  }
+}
+
+TEST_F(Cli, TheResolvedJobRunsAgainToTheSameTrajectory) {
+  ASSERT_EQ(boomsim({"run", "--out", "a"}).exit_code, 0);
+  const Result again = boomsim({"run", "a/job.resolved.toml", "--out", "b", "--only", "csv"});
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(read(dir / "a" / "trajectory.csv"), read(dir / "b" / "trajectory.csv"));
+}
+
+TEST_F(Cli, ValidateAcceptsTheShippedJobAndRejectsABadOneWithLineAndKey) {
+  const Result good = boomsim({"validate", BOOMSIM_SOURCE_DIR "/assets/jobs/paper.toml"});
+  EXPECT_EQ(good.exit_code, 0) << good.err;
+  write_job("bad.toml", "name = \"bad\"\n[vehicle]\nl1 = -7.5\n");
+  const Result bad = boomsim({"validate", "bad.toml"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("bad.toml:3:6: vehicle.l1: expected a finite number > 0"),
+            std::string::npos)
+      << bad.err;
+}
+
+TEST_F(Cli, AnInvalidJobRunsNothingAndWritesNothing) {
+  write_job("bad.toml", "[simulation]\nduration = inf\n");
+  const Result r = boomsim({"run", "bad.toml", "--out", "out"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  EXPECT_NE(r.err.find("simulation.duration"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, AMissingJobFileIsNamed) {
+  const Result r = boomsim({"run", "nope.toml"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("nope.toml"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, ASolverFailureExitsThreeWithTheTimeReachedAndNoCsv) {
+  write_job("short.toml", "name = \"short\"\n[simulation]\nmax_steps = 10\n");
+  const Result r = boomsim({"run", "short.toml"});
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("simulation failed at t = "), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "boomsim-out" / "short" / "trajectory.csv"));
+}
+
+TEST_F(Cli, UsageErrorsExitOne) {
+  EXPECT_EQ(boomsim({"run", "--only", "video"}).exit_code, 1);
+  EXPECT_EQ(boomsim({"fly"}).exit_code, 1);
+  EXPECT_EQ(boomsim({"run", "--out"}).exit_code, 1);
+  EXPECT_EQ(boomsim({"--version"}).exit_code, 0);
+}
+
+}  // namespace

@@ -1,0 +1,158 @@
+// Tests server/job.cc and server/job_writer.cc: each kind of validation error names the line
+// and key; the resolved job reads back to the same job; assets/jobs/paper.toml is the default.
+#include "server/job.h"
+
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+namespace boomsim::server {
+namespace {
+
+// The one problem a job text gives; fails the test if it parses or gives several.
+std::string only_problem(const std::string& text) {
+  auto job = parse_job(text, "job.toml");
+  if (job) {
+    ADD_FAILURE() << "accepted:\n" << text;
+    return {};
+  }
+  EXPECT_EQ(job.error().problems.size(), 1u) << job.error().message();
+  return job.error().problems.front();
+}
+
+void expect_problem(const std::string& text, const std::string& where, const std::string& key,
+                    const std::string& accepted) {
+  const std::string p = only_problem(text);
+  EXPECT_EQ(p.rfind("job.toml:" + where + ": ", 0), 0u) << p;
+  EXPECT_NE(p.find(key), std::string::npos) << p;
+  EXPECT_NE(p.find(accepted), std::string::npos) << p;
+}
+
+TEST(JobValidation, SyntaxErrorNamesTheLine) {
+  expect_problem("name = \"x\"\n[vehicle]\nl1 = = 3\n", "3:6", "(syntax)", "");
+}
+
+TEST(JobValidation, UnknownKeyIsATypoWithASuggestion) {
+  expect_problem("[vehicle]\nl1 = 7.5\nmass1 = 600\n", "3:1", "vehicle.mass1", "accepted keys");
+  expect_problem("[vehicel]\n", "1:2", "vehicel", "did you mean 'vehicle'?");
+  expect_problem("[simulation]\nrtoll = 1e-6\n", "2:1", "simulation.rtoll", "did you mean 'rtol'?");
+}
+
+TEST(JobValidation, WrongTypeSaysWhatIsAccepted) {
+  expect_problem("[vehicle]\nl1 = \"long\"\n", "2:6", "vehicle.l1", "got a string");
+  expect_problem("vehicle = 3\n", "1:11", "vehicle", "expected a table");
+  expect_problem("[simulation]\nmax_steps = 1.5\n", "2:13", "simulation.max_steps", "an integer");
+}
+
+TEST(JobValidation, NanAndInfAreRejected) {
+  expect_problem("[vehicle]\nm1 = nan\n", "2:6", "vehicle.m1", "got nan");
+  expect_problem("[initial]\ntheta2 = -inf\n", "2:10", "initial.theta2", "got -inf");
+}
+
+TEST(JobValidation, OutOfRangeNumbersAreRejected) {
+  expect_problem("[vehicle]\nl2 = -8.5\n", "2:6", "vehicle.l2", "> 0");
+  expect_problem("[controller]\nc1 = 0\n", "2:6", "controller.c1", "> 0");
+  expect_problem("[simulation]\nrtol = 0.5\n", "2:8", "simulation.rtol", "<= 0.1");
+  expect_problem("[vehicle]\ndamping = [0.1, -0.2]\n", "2:17", "vehicle.damping[1]", ">= 0");
+}
+
+TEST(JobValidation, UnknownChoicesListTheAcceptedOnes) {
+  expect_problem("[vehicle]\nmodel = \"rigid\"\n", "2:9", "vehicle.model",
+                 "\"paper\", \"consistent\", \"full\"");
+  expect_problem("[controller]\nactuation = \"all\"\n", "2:13", "controller.actuation",
+                 "\"full\", \"joints\"");
+  expect_problem("[reference]\nkind = \"sine\"\n", "2:8", "reference.kind", "\"paper-ramp\"");
+}
+
+TEST(JobValidation, KeysOfAnotherReferenceKindAreRejected) {
+  expect_problem("[reference]\nkind = \"paper-ramp\"\ntheta2_rate = 0.1\n", "3:1",
+                 "reference.theta2_rate", "accepted keys here: kind");
+}
+
+TEST(JobValidation, AbsurdSampleCountsAreRejectedBeforeRunning) {
+  expect_problem("[simulation]\nduration = 100000\nsample_interval = 0.0001\n", "3:19",
+                 "simulation.sample_interval", "at most 2000000");
+  expect_problem("[simulation]\nduration = 1\nsample_interval = 2\n", "3:19",
+                 "simulation.sample_interval", "must not exceed simulation.duration");
+}
+
+TEST(JobValidation, NameMustBeASafeFolderName) {
+  expect_problem("name = \"../etc\"\n", "1:8", "name", "letters, digits");
+  expect_problem("name = \"\"\n", "1:8", "name", "1 to 64");
+}
+
+TEST(JobValidation, QuinticNeedsTimeToMove) {
+  expect_problem("[reference]\nkind = \"quintic\"\nstart_time = 5\nend_time = 5\n", "4:12",
+                 "reference.end_time", "later than");
+}
+
+TEST(JobValidation, EveryProblemIsReportedAtOnce) {
+  auto job = parse_job("[vehicle]\nl1 = -1\nl2 = nan\n[simulation]\nmethod = \"rk4\"\n", "j.toml");
+  ASSERT_FALSE(job);
+  EXPECT_EQ(job.error().problems.size(), 3u) << job.error().message();
+}
+
+TEST(JobParsing, ControllerModelDefaultsToThePlantAndOverridesKeys) {
+  auto job = parse_job("[vehicle]\nload = 200\n[controller.model]\nload = 150\n", "j.toml");
+  ASSERT_TRUE(job) << job.error().message();
+  EXPECT_EQ(job->scenario.vehicle.load, 200);
+  EXPECT_EQ(job->scenario.controller.model.load, 150);
+  EXPECT_EQ(job->scenario.controller.model.l1, job->scenario.vehicle.l1);
+
+  auto same = parse_job("[vehicle]\nmodel = \"full\"\nm1 = 700\n", "j.toml");
+  ASSERT_TRUE(same);
+  EXPECT_EQ(same->scenario.controller.model, same->scenario.vehicle);
+}
+
+TEST(JobParsing, ScalarDampingAppliesToBothBooms) {
+  auto job = parse_job("[vehicle]\ndamping = 0.02\n", "j.toml");
+  ASSERT_TRUE(job);
+  EXPECT_EQ(job->scenario.vehicle.damping[0], 0.02);
+  EXPECT_EQ(job->scenario.vehicle.damping[1], 0.02);
+}
+
+TEST(JobParsing, TheEmbeddedDefaultIsSectionFour) {
+  auto job = parse_job(default_job_text(), "default");
+  ASSERT_TRUE(job);
+  const sim::Scenario& s = job->scenario;
+  EXPECT_EQ(s.vehicle.l1, 7.5);
+  EXPECT_EQ(s.vehicle.EI2, 5e8);
+  EXPECT_EQ(s.initial.x1[1], 0.52);
+  EXPECT_EQ(s.controller.c1, 20);
+  EXPECT_EQ(s.reference.kind, sim::ReferenceKind::paper_ramp);
+  EXPECT_EQ(s.solver.duration, 20);
+}
+
+TEST(JobParsing, PaperTomlIsTheEmbeddedDefault) {
+  std::ifstream in(BOOMSIM_SOURCE_DIR "/assets/jobs/paper.toml");
+  ASSERT_TRUE(in);
+  std::ostringstream text;
+  text << in.rdbuf();
+  auto from_file = parse_job(text.str(), "paper.toml");
+  ASSERT_TRUE(from_file) << from_file.error().message();
+  EXPECT_EQ(*from_file, *parse_job(default_job_text(), "default"));
+}
+
+TEST(ResolvedJob, ReadsBackToTheSameJob) {
+  const char* jobs[] = {
+      "",
+      "name = \"mismatch\"\n[vehicle]\nmodel = \"full\"\nload = 200\ndamping = [0.01, 0.03]\n"
+      "[controller]\nactuation = \"joints\"\nc1 = 12.5\n[controller.model]\nload = 150\n"
+      "[initial]\nq11 = 0.001\nq21_dot = -0.3\n[simulation]\nmethod = \"adams\"\n"
+      "max_step = 0.001\nrtol = 3.3e-9\n",
+      "[reference]\nkind = \"ramp\"\ntheta1_rate = 0.01\n",
+      "[reference]\nkind = \"quintic\"\ntheta2_end = 1.1\nend_time = 7.25\n",
+  };
+  for (const char* text : jobs) {
+    auto job = parse_job(text, "j.toml");
+    ASSERT_TRUE(job) << job.error().message();
+    const std::string resolved = resolved_job_toml(*job);
+    auto again = parse_job(resolved, "job.resolved.toml");
+    ASSERT_TRUE(again) << again.error().message() << resolved;
+    EXPECT_EQ(*again, *job) << resolved;
+  }
+}
+
+}  // namespace
+}  // namespace boomsim::server
