@@ -40,7 +40,7 @@ endif()
 add_subdirectory(sim)
 add_subdirectory(server)
 
-if(BOOMSIM_TESTS)
+if(BOOMSIM_TESTS OR BOOMSIM_FUZZ)
   enable_testing()
   add_subdirectory(tests)
 endif()

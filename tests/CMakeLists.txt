@@ -1,4 +1,9 @@
 # Unit tests mirror the source folders; integration tests run the real binaries.
+if(BOOMSIM_FUZZ)
+  add_subdirectory(fuzz)  # the fuzz build (clang, sanitizers) runs only the fuzz targets
+  return()
+endif()
+
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -22,7 +27,4 @@ add_dependencies(cli_test boomsim)
 
 if(BOOMSIM_BENCH)
   add_subdirectory(bench)
-endif()
-if(BOOMSIM_FUZZ)
-  add_subdirectory(fuzz)
 endif()

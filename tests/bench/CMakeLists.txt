@@ -1,1 +1,3 @@
-
+# Benchmarks: programs that print figures; never run as tests.
+add_executable(simulate_bench simulate_bench.cc)
+target_link_libraries(simulate_bench PRIVATE boomsim_sim)

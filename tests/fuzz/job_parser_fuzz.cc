@@ -1,0 +1,24 @@
+// Fuzzes server/job.cc: any bytes either give problems with positions or a job whose resolved
+// TOML parses back to the same job. Never a crash, a hang or a sanitizer report.
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <string_view>
+
+#include "server/job.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using namespace boomsim::server;
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
+  auto job = parse_job(text, "fuzz.toml");
+  if (!job) {
+    if (job.error().problems.empty()) std::abort();  // an error must say what is wrong
+    return 0;
+  }
+  auto again = parse_job(resolved_job_toml(*job), "resolved.toml");
+  if (!again || !(*again == *job)) {
+    std::fprintf(stderr, "resolved job does not read back:\n%s\n", resolved_job_toml(*job).c_str());
+    std::abort();
+  }
+  return 0;
+}
