@@ -1,8 +1,6 @@
 // Q = M̄[−z1 − c2 z2 − c1(x2 − ṙ) + r̈] + h(x1, x2), h from the controller's model.
 #include "sim/controller.h"
 
-#include "sim/model.h"
-
 namespace boomsim::sim {
 
 const char* to_string(ControllerKind kind) {
@@ -27,15 +25,17 @@ double lyapunov_function(double c1, const Vector6& x1, const Vector6& x2,
   return 0.5 * (e.z1.squaredNorm() + e.z2.squaredNorm());
 }
 
-Vector6 control_forces(const ControllerSettings& controller, const Vector6& x1, const Vector6& x2,
-                       const ReferenceSample& ref) {
-  if (controller.kind == ControllerKind::none) return Vector6::Zero();
-  const TrackingErrors e = tracking_errors(controller.c1, x1, x2, ref);
-  const Vector6 desired_acceleration =
-      -e.z1 - controller.c2 * e.z2 - controller.c1 * (x2 - ref.r_dot) + ref.r_ddot;
-  Vector6 Q = mass_matrix(controller.model, x1) * desired_acceleration +
-              bias_forces(controller.model, x1, x2);
-  if (controller.actuation == Actuation::joints) Q.tail<4>().setZero();
+BacksteppingController::BacksteppingController(const ControllerSettings& settings)
+    : settings_(settings), model_(settings.model) {}
+
+Vector6 BacksteppingController::forces(const Vector6& x1, const Vector6& x2,
+                                       const ReferenceSample& ref) const {
+  const ControllerSettings& c = settings_;
+  if (c.kind == ControllerKind::none) return Vector6::Zero();
+  const TrackingErrors e = tracking_errors(c.c1, x1, x2, ref);
+  const Vector6 desired_acceleration = -e.z1 - c.c2 * e.z2 - c.c1 * (x2 - ref.r_dot) + ref.r_ddot;
+  Vector6 Q = model_.mass_matrix(x1) * desired_acceleration + model_.bias_forces(x1, x2);
+  if (c.actuation == Actuation::joints) Q.tail<4>().setZero();
   return Q;
 }
 

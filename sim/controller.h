@@ -1,6 +1,7 @@
 // The backstepping law (6) of the paper, computed with the controller's own model of the vehicle.
 #pragma once
 
+#include "sim/model.h"
 #include "sim/parameters.h"
 #include "sim/reference.h"
 
@@ -36,8 +37,18 @@ TrackingErrors tracking_errors(double c1, const Vector6& x1, const Vector6& x2,
 double lyapunov_function(double c1, const Vector6& x1, const Vector6& x2,
                          const ReferenceSample& ref);
 
-// The generalized forces applied to the plant (zeros where the actuation has no actuator).
-Vector6 control_forces(const ControllerSettings& controller, const Vector6& x1, const Vector6& x2,
-                       const ReferenceSample& ref);
+// Law (6) with the controller's own model (kind "none" applies nothing).
+class BacksteppingController {
+ public:
+  explicit BacksteppingController(const ControllerSettings& settings);
+
+  const ControllerSettings& settings() const { return settings_; }
+  // The generalized forces applied to the plant (zeros where the actuation has no actuator).
+  Vector6 forces(const Vector6& x1, const Vector6& x2, const ReferenceSample& ref) const;
+
+ private:
+  ControllerSettings settings_;
+  BoomModel model_;
+};
 
 }  // namespace boomsim::sim

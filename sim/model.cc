@@ -10,147 +10,137 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// The coefficients that recur in every variant.
-struct Coefficients {
-  double a;  // (½ m2 + m) l1 l2: rigid coupling of the two booms
-  double b;  // (2/π) m2 l1: coupling of boom 1's rotation with boom 2's first mode
-  double G11, G22;
-  double H1[2];  // θ1 row, boom 1 modes: m1 l1/π, −½ m1 l1/π
-  double H2[2];  // θ2 row, boom 2 modes: m2 l2/π, −½ m2 l2/π
-};
+}  // namespace
 
-Coefficients coefficients(const VehicleParameters& p) {
-  Coefficients c{};
-  c.a = (0.5 * p.m2 + p.load) * p.l1 * p.l2;
-  c.b = 2.0 / kPi * p.m2 * p.l1;
-  c.G11 = (p.m1 / 3 + p.m2 + p.load) * p.l1 * p.l1;
-  c.G22 = (p.m2 / 3 + p.load) * p.l2 * p.l2;
-  c.H1[0] = p.m1 * p.l1 / kPi;
-  c.H1[1] = -0.5 * p.m1 * p.l1 / kPi;
-  c.H2[0] = p.m2 * p.l2 / kPi;
-  c.H2[1] = -0.5 * p.m2 * p.l2 / kPi;
-  return c;
+BoomModel::BoomModel(const VehicleParameters& p) : p_(p) {
+  a_ = (0.5 * p.m2 + p.load) * p.l1 * p.l2;
+  b_ = 2.0 / kPi * p.m2 * p.l1;
+  G11_ = (p.m1 / 3 + p.m2 + p.load) * p.l1 * p.l1;
+  G22_ = (p.m2 / 3 + p.load) * p.l2 * p.l2;
+  H11_ = p.m1 * p.l1 / kPi;
+  H12_ = -0.5 * p.m1 * p.l1 / kPi;
+  H23_ = p.m2 * p.l2 / kPi;
+  H24_ = -0.5 * p.m2 * p.l2 / kPi;
+  gravity1_ = (0.5 * p.m1 + p.m2 + p.load) * p.g * p.l1;
+  gravity2_ = (0.5 * p.m2 + p.load) * p.g * p.l2;
+  stiffness_ = modal_stiffness(p);
+  modal_mass_ = modal_mass(p);
+  for (int i = 0; i < 4; ++i) {
+    damping_[i] = 2 * p.damping[i / 2] * std::sqrt(stiffness_[i] * modal_mass_[i]);
+  }
 }
 
-Vector6 modal_damping_forces(const VehicleParameters& p, const Vector6& x2) {
-  const Eigen::Vector4d k = modal_stiffness(p);
-  const Eigen::Vector4d m = modal_mass(p);
-  Vector6 f = Vector6::Zero();
-  for (int i = 0; i < 4; ++i) {
-    const double zeta = p.damping[i / 2];
-    f[kQ11 + i] = 2 * zeta * std::sqrt(k[i] * m[i]) * x2[kQ11 + i];
+BoomModel::MassBlocks BoomModel::mass_blocks(const Vector6& x1) const {
+  const double delta = x1[kTheta1] - x1[kTheta2];
+  const double c = std::cos(delta);
+  MassBlocks m;
+  m.G << G11_, a_ * c, a_ * c, G22_;
+  m.H << H11_, H12_, b_ * c, 0, 0, 0, H23_, H24_;
+  if (p_.model == ModelVariant::full) {
+    m.G(0, 0) += 0.5 * p_.m1 * (x1[kQ11] * x1[kQ11] + x1[kQ12] * x1[kQ12]);
+    m.G(1, 1) += 0.5 * p_.m2 * (x1[kQ21] * x1[kQ21] + x1[kQ22] * x1[kQ22]);
+    m.G(0, 1) += b_ * std::sin(delta) * x1[kQ21];
+    m.G(1, 0) = m.G(0, 1);
   }
-  return f;
+  return m;
+}
+
+Matrix6 BoomModel::mass_matrix(const Vector6& x1) const {
+  const MassBlocks m = mass_blocks(x1);
+  Matrix6 M = Matrix6::Zero();
+  M.topLeftCorner<2, 2>() = m.G;
+  M.topRightCorner<2, 4>() = m.H;
+  M.bottomLeftCorner<4, 2>() = m.H.transpose();
+  M.bottomRightCorner<4, 4>().diagonal() = modal_mass_;
+  return M;
 }
 
 // The printed equations, with or without the errata's two corrections.
-Vector6 paper_bias(const VehicleParameters& p, const Vector6& x1, const Vector6& x2,
-                   bool consistent) {
-  const Coefficients c = coefficients(p);
+Vector6 BoomModel::paper_bias(const Vector6& x1, const Vector6& x2, bool consistent) const {
   const double s = std::sin(x1[kTheta1] - x1[kTheta2]);
   const double w1 = x2[kTheta1], w2 = x2[kTheta2];
-  const double U12 = c.a * s;
-  const double U21 = consistent ? -c.a * s : -0.5 * (p.m2 + p.load) * p.l1 * p.l2 * s;
+  const double U12 = a_ * s;
+  const double U21 = consistent ? -a_ * s : -0.5 * (p_.m2 + p_.load) * p_.l1 * p_.l2 * s;
   const double r1_rate = consistent ? w2 : (w1 + w2);
-  const Eigen::Vector4d k = modal_stiffness(p);
 
   Vector6 h;
-  h[kTheta1] = U12 * w2 * w2 + c.b * s * r1_rate * x2[kQ21] +
-               (0.5 * p.m1 + p.m2 + p.load) * p.g * p.l1 * std::cos(x1[kTheta1]);
-  h[kTheta2] = U21 * w1 * w1 + (0.5 * p.m2 + p.load) * p.g * p.l2 * std::cos(x1[kTheta2]);
-  h.tail<4>() = k.cwiseProduct(x1.tail<4>());
-  h[kQ21] += -c.b * s * w1 * w1;  // Vᵀ θ̇²
+  h[kTheta1] = U12 * w2 * w2 + b_ * s * r1_rate * x2[kQ21] + gravity1_ * std::cos(x1[kTheta1]);
+  h[kTheta2] = U21 * w1 * w1 + gravity2_ * std::cos(x1[kTheta2]);
+  h.tail<4>() = stiffness_.cwiseProduct(x1.tail<4>());
+  h[kQ21] += -b_ * s * w1 * w1;  // Vᵀ θ̇²
   return h;
 }
 
 // The complete Lagrangian of the assumed-mode kinematics: h = Ṁ x2 − ½ ∂(x2ᵀ M x2)/∂x1 + ∂P/∂x1.
 // M depends on δ = θ1 − θ2 through M12 = a cos δ + b sin δ q21 and M13 = b cos δ, and on q
 // through M11 += ½ m1 (q11² + q12²) and M22 += ½ m2 (q21² + q22²).
-Vector6 full_bias(const VehicleParameters& p, const Vector6& x1, const Vector6& x2) {
-  const Coefficients c = coefficients(p);
+Vector6 BoomModel::full_bias(const Vector6& x1, const Vector6& x2) const {
   const double delta = x1[kTheta1] - x1[kTheta2];
   const double s = std::sin(delta), co = std::cos(delta);
   const double w1 = x2[kTheta1], w2 = x2[kTheta2];
   const double delta_dot = w1 - w2;
   const double q11 = x1[kQ11], q12 = x1[kQ12], q21 = x1[kQ21], q22 = x1[kQ22];
   const double v11 = x2[kQ11], v12 = x2[kQ12], v21 = x2[kQ21], v22 = x2[kQ22];
+  const double m1 = p_.m1, m2 = p_.m2, g = p_.g;
 
-  const double dM11 = p.m1 * (q11 * v11 + q12 * v12);
-  const double dM22 = p.m2 * (q21 * v21 + q22 * v22);
-  const double dM12 = (-c.a * s + c.b * co * q21) * delta_dot + c.b * s * v21;
-  const double dM13 = -c.b * s * delta_dot;
-  const double dM12_ddelta = -c.a * s + c.b * co * q21;
-  const double dM13_ddelta = -c.b * s;
+  const double dM11 = m1 * (q11 * v11 + q12 * v12);
+  const double dM22 = m2 * (q21 * v21 + q22 * v22);
+  const double dM12 = (-a_ * s + b_ * co * q21) * delta_dot + b_ * s * v21;
+  const double dM13 = -b_ * s * delta_dot;
   // ½ ∂(x2ᵀ M x2)/∂δ
-  const double half_dK_ddelta = dM12_ddelta * w1 * w2 + dM13_ddelta * w1 * v21;
+  const double half_dK_ddelta = (-a_ * s + b_ * co * q21) * w1 * w2 - b_ * s * w1 * v21;
 
   const double s1 = std::sin(x1[kTheta1]), c1 = std::cos(x1[kTheta1]);
   const double s2 = std::sin(x1[kTheta2]), c2 = std::cos(x1[kTheta2]);
-  const Eigen::Vector4d k = modal_stiffness(p);
+  const Eigen::Vector4d& k = stiffness_;
 
   Vector6 h;
-  h[kTheta1] = dM11 * w1 + dM12 * w2 + dM13 * v21 - half_dK_ddelta +
-               p.g * ((0.5 * p.m1 + p.m2 + p.load) * p.l1 * c1 - 2 / kPi * p.m1 * s1 * q11);
-  h[kTheta2] = dM12 * w1 + dM22 * w2 + half_dK_ddelta +
-               p.g * ((0.5 * p.m2 + p.load) * p.l2 * c2 - 2 / kPi * p.m2 * s2 * q21);
-  h[kQ11] = -0.5 * p.m1 * q11 * w1 * w1 + 2 / kPi * p.g * p.m1 * c1 + k[0] * q11;
-  h[kQ12] = -0.5 * p.m1 * q12 * w1 * w1 + k[1] * q12;
-  h[kQ21] = dM13 * w1 - 0.5 * p.m2 * q21 * w2 * w2 - c.b * s * w1 * w2 + 2 / kPi * p.g * p.m2 * c2 +
-            k[2] * q21;
-  h[kQ22] = -0.5 * p.m2 * q22 * w2 * w2 + k[3] * q22;
+  h[kTheta1] = dM11 * w1 + dM12 * w2 + dM13 * v21 - half_dK_ddelta + gravity1_ * c1 -
+               2 / kPi * g * m1 * s1 * q11;
+  h[kTheta2] =
+      dM12 * w1 + dM22 * w2 + half_dK_ddelta + gravity2_ * c2 - 2 / kPi * g * m2 * s2 * q21;
+  h[kQ11] = -0.5 * m1 * q11 * w1 * w1 + 2 / kPi * g * m1 * c1 + k[0] * q11;
+  h[kQ12] = -0.5 * m1 * q12 * w1 * w1 + k[1] * q12;
+  h[kQ21] =
+      dM13 * w1 - 0.5 * m2 * q21 * w2 * w2 - b_ * s * w1 * w2 + 2 / kPi * g * m2 * c2 + k[2] * q21;
+  h[kQ22] = -0.5 * m2 * q22 * w2 * w2 + k[3] * q22;
   return h;
 }
 
-}  // namespace
-
-Matrix6 mass_matrix(const VehicleParameters& p, const Vector6& x1) {
-  const Coefficients c = coefficients(p);
-  const double delta = x1[kTheta1] - x1[kTheta2];
-  Matrix6 M = Matrix6::Zero();
-  M(kTheta1, kTheta1) = c.G11;
-  M(kTheta2, kTheta2) = c.G22;
-  M(kTheta1, kTheta2) = c.a * std::cos(delta);
-  M(kTheta1, kQ11) = c.H1[0];
-  M(kTheta1, kQ12) = c.H1[1];
-  M(kTheta1, kQ21) = c.b * std::cos(delta);
-  M(kTheta2, kQ21) = c.H2[0];
-  M(kTheta2, kQ22) = c.H2[1];
-  if (p.model == ModelVariant::full) {
-    M(kTheta1, kTheta1) += 0.5 * p.m1 * (x1[kQ11] * x1[kQ11] + x1[kQ12] * x1[kQ12]);
-    M(kTheta2, kTheta2) += 0.5 * p.m2 * (x1[kQ21] * x1[kQ21] + x1[kQ22] * x1[kQ22]);
-    M(kTheta1, kTheta2) += c.b * std::sin(delta) * x1[kQ21];
-  }
-  M.bottomRightCorner<4, 4>().diagonal() = modal_mass(p);
-  M.bottomLeftCorner<4, 2>() = M.topRightCorner<2, 4>().transpose();
-  M(kTheta2, kTheta1) = M(kTheta1, kTheta2);
-  return M;
+Vector6 BoomModel::bias_forces(const Vector6& x1, const Vector6& x2) const {
+  Vector6 h = p_.model == ModelVariant::full
+                  ? full_bias(x1, x2)
+                  : paper_bias(x1, x2, p_.model == ModelVariant::consistent);
+  h.tail<4>() += damping_.cwiseProduct(x2.tail<4>());
+  return h;
 }
 
-Vector6 bias_forces(const VehicleParameters& p, const Vector6& x1, const Vector6& x2) {
-  const Vector6 h = p.model == ModelVariant::full
-                        ? full_bias(p, x1, x2)
-                        : paper_bias(p, x1, x2, p.model == ModelVariant::consistent);
-  return h + modal_damping_forces(p, x2);
+Vector6 BoomModel::accelerations(const Vector6& x1, const Vector6& x2, const Vector6& Q) const {
+  const MassBlocks m = mass_blocks(x1);
+  const Vector6 f = Q - bias_forces(x1, x2);
+  const Eigen::Matrix<double, 2, 4> H_over_D =
+      m.H.array().rowwise() / modal_mass_.transpose().array();
+  const Eigen::Matrix2d schur = m.G - H_over_D * m.H.transpose();
+  Vector6 acc;
+  acc.head<2>() = schur.inverse() * (f.head<2>() - H_over_D * f.tail<4>());
+  acc.tail<4>() = (f.tail<4>() - m.H.transpose() * acc.head<2>()).cwiseQuotient(modal_mass_);
+  return acc;
 }
 
-Vector6 accelerations(const VehicleParameters& p, const Vector6& x1, const Vector6& x2,
-                      const Vector6& Q) {
-  return mass_matrix(p, x1).llt().solve(Q - bias_forces(p, x1, x2));
+double BoomModel::kinetic_energy(const Vector6& x1, const Vector6& x2) const {
+  return 0.5 * x2.dot(mass_matrix(x1) * x2);
 }
 
-double kinetic_energy(const VehicleParameters& p, const Vector6& x1, const Vector6& x2) {
-  return 0.5 * x2.dot(mass_matrix(p, x1) * x2);
-}
-
-double potential_energy(const VehicleParameters& p, const Vector6& x1) {
+double BoomModel::potential_energy(const Vector6& x1) const {
   const double s1 = std::sin(x1[kTheta1]), s2 = std::sin(x1[kTheta2]);
-  double gravity = (0.5 * p.m1 + p.m2 + p.load) * p.l1 * s1 + (0.5 * p.m2 + p.load) * p.l2 * s2;
-  if (p.model == ModelVariant::full) {
-    gravity += 2 / kPi *
-               (p.m1 * std::cos(x1[kTheta1]) * x1[kQ11] + p.m2 * std::cos(x1[kTheta2]) * x1[kQ21]);
+  double gravity = gravity1_ * s1 + gravity2_ * s2;
+  if (p_.model == ModelVariant::full) {
+    gravity +=
+        2 / kPi * p_.g *
+        (p_.m1 * std::cos(x1[kTheta1]) * x1[kQ11] + p_.m2 * std::cos(x1[kTheta2]) * x1[kQ21]);
   }
   const Eigen::Vector4d q = x1.tail<4>();
-  return p.g * gravity + 0.5 * q.dot(modal_stiffness(p).cwiseProduct(q));
+  return gravity + 0.5 * q.dot(stiffness_.cwiseProduct(q));
 }
 
 Eigen::Vector2d platform_position(const VehicleParameters& p, double theta1, double theta2) {

@@ -8,21 +8,45 @@
 
 namespace boomsim::sim {
 
-// M̄(x1): symmetric positive definite generalized mass matrix.
-Matrix6 mass_matrix(const VehicleParameters& p, const Vector6& x1);
+// The equations of one model variant for one set of parameters. Construction precomputes the
+// coefficients; every method is a pure function of its arguments.
+class BoomModel {
+ public:
+  explicit BoomModel(const VehicleParameters& p);
 
-// h(x1, x2): every generalized force except the applied Q, moved to the left-hand side
-// (velocity terms, elastic and gravity forces, modal damping).
-Vector6 bias_forces(const VehicleParameters& p, const Vector6& x1, const Vector6& x2);
+  const VehicleParameters& parameters() const { return p_; }
 
-// ẋ2 = M̄⁻¹ (Q − h).
-Vector6 accelerations(const VehicleParameters& p, const Vector6& x1, const Vector6& x2,
-                      const Vector6& Q);
+  // M̄(x1): symmetric positive definite generalized mass matrix.
+  Matrix6 mass_matrix(const Vector6& x1) const;
+  // h(x1, x2): every generalized force except the applied Q, moved to the left-hand side
+  // (velocity terms, elastic and gravity forces, modal damping).
+  Vector6 bias_forces(const Vector6& x1, const Vector6& x2) const;
+  // ẋ2 = M̄⁻¹ (Q − h), solved through the 2x2 Schur complement (the modal block is diagonal).
+  Vector6 accelerations(const Vector6& x1, const Vector6& x2, const Vector6& Q) const;
 
-// ½ x2ᵀ M̄ x2.
-double kinetic_energy(const VehicleParameters& p, const Vector6& x1, const Vector6& x2);
-// Gravity plus elastic potential; zero gravity potential at the horizontal.
-double potential_energy(const VehicleParameters& p, const Vector6& x1);
+  // ½ x2ᵀ M̄ x2.
+  double kinetic_energy(const Vector6& x1, const Vector6& x2) const;
+  // Gravity plus elastic potential; zero gravity potential at the horizontal.
+  double potential_energy(const Vector6& x1) const;
+
+ private:
+  // M̄ = [[G, H], [Hᵀ, diag(modal mass)]].
+  struct MassBlocks {
+    Eigen::Matrix2d G;
+    Eigen::Matrix<double, 2, 4> H;
+  };
+  MassBlocks mass_blocks(const Vector6& x1) const;
+  Vector6 paper_bias(const Vector6& x1, const Vector6& x2, bool consistent) const;
+  Vector6 full_bias(const Vector6& x1, const Vector6& x2) const;
+
+  VehicleParameters p_;
+  double a_;  // (½ m2 + m) l1 l2: rigid coupling of the two booms
+  double b_;  // (2/π) m2 l1: coupling of boom 1's rotation with boom 2's first mode
+  double G11_, G22_;
+  double H11_, H12_, H23_, H24_;  // the constant entries of H
+  double gravity1_, gravity2_;    // (½ m1 + m2 + m) g l1 and (½ m2 + m) g l2
+  Eigen::Vector4d stiffness_, modal_mass_, damping_;
+};
 
 // The work platform (tip of boom 2). The pinned-pinned modes vanish at the boom ends, so it
 // depends on θ1, θ2 only.

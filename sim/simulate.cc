@@ -44,19 +44,20 @@ struct CvodeDeleter {
 // What the C callbacks see; they never throw, they record what went wrong.
 struct CallbackData {
   const Scenario* scenario;
+  BoomModel plant;
+  BacksteppingController controller;
   std::string last_error;  // CVODE's own message
   std::string rhs_error;   // why the right-hand side refused
 };
 
 int closed_loop_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) noexcept {
   auto* data = static_cast<CallbackData*>(user_data);
-  const Scenario& s = *data->scenario;
   const Eigen::Map<const Eigen::Matrix<double, 12, 1>> state(N_VGetArrayPointer(y));
   Eigen::Map<Eigen::Matrix<double, 12, 1>> rate(N_VGetArrayPointer(ydot));
   const Vector6 x1 = state.head<6>(), x2 = state.tail<6>();
-  const Vector6 Q = control_forces(s.controller, x1, x2, evaluate(s.reference, t));
+  const Vector6 Q = data->controller.forces(x1, x2, evaluate(data->scenario->reference, t));
   rate.head<6>() = x2;
-  rate.tail<6>() = accelerations(s.vehicle, x1, x2, Q);
+  rate.tail<6>() = data->plant.accelerations(x1, x2, Q);
   if (!rate.allFinite()) {
     data->rhs_error = "the right-hand side is not finite at t = " + std::to_string(t) +
                       " s (the state or the forces overflow)";
@@ -70,17 +71,18 @@ void record_error(int, const char* module, const char* function, char* msg, void
   data->last_error = std::string(module) + "/" + function + ": " + msg;
 }
 
-Sample make_sample(const Scenario& s, double t, const Eigen::Matrix<double, 12, 1>& state) {
+Sample make_sample(const CallbackData& data, double t, const Eigen::Matrix<double, 12, 1>& state) {
+  const Scenario& s = *data.scenario;
   Sample out;
   out.t = t;
   out.x1 = state.head<6>();
   out.x2 = state.tail<6>();
   const ReferenceSample ref = evaluate(s.reference, t);
   out.r = ref.r;
-  out.Q = control_forces(s.controller, out.x1, out.x2, ref);
+  out.Q = data.controller.forces(out.x1, out.x2, ref);
   out.platform = platform_position(s.vehicle, out.x1[kTheta1], out.x1[kTheta2]);
   out.platform_ref = platform_position(s.vehicle, ref.r[kTheta1], ref.r[kTheta2]);
-  out.energy = kinetic_energy(s.vehicle, out.x1, out.x2) + potential_energy(s.vehicle, out.x1);
+  out.energy = data.plant.kinetic_energy(out.x1, out.x2) + data.plant.potential_energy(out.x1);
   out.lyapunov = lyapunov_function(s.controller.c1, out.x1, out.x2, ref);
   return out;
 }
@@ -148,7 +150,8 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
   Eigen::Map<Eigen::Matrix<double, 12, 1>> state(N_VGetArrayPointer(y.get()));
   state << scenario.initial.x1, scenario.initial.x2;
 
-  CallbackData data{&scenario, {}, {}};
+  CallbackData data{
+      &scenario, BoomModel(scenario.vehicle), BacksteppingController(scenario.controller), {}, {}};
   int flag = CVodeInit(mem.get(), closed_loop_rhs, 0.0, y.get());
   if (flag == CV_SUCCESS) flag = CVodeSetUserData(mem.get(), &data);
   if (flag == CV_SUCCESS) flag = CVodeSetErrHandlerFn(mem.get(), record_error, &data);
@@ -174,7 +177,7 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
     return whole_rate ? static_cast<double>(k) / std::round(rate)
                       : static_cast<double>(k) * cfg.sample_interval;
   };
-  out.samples.push_back(make_sample(scenario, 0.0, state));
+  out.samples.push_back(make_sample(data, 0.0, state));
 
   std::unique_ptr<_generic_N_Vector, VectorDeleter> dense(N_VNew_Serial(12, context.ctx));
   if (!dense) return fail("could not allocate the CVODE state", 0);
@@ -205,7 +208,7 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
       const double ts = sample_time(next);
       flag = CVodeGetDky(mem.get(), ts, 0, dense.get());
       if (flag != CV_SUCCESS) return fail("CVodeGetDky: " + flag_name(flag), t);
-      out.samples.push_back(make_sample(scenario, ts, dense_state));
+      out.samples.push_back(make_sample(data, ts, dense_state));
       ++next;
     }
     const int percent = static_cast<int>(100 * t / cfg.duration);

@@ -37,22 +37,25 @@ Figures time_runs(const Scenario& s, int runs) {
 }
 
 void print(const char* name, const Figures& f) {
-  std::printf("%-34s median %9.3f ms  best %9.3f ms  steps %7ld  rhs %8ld (+%ld jac)  "
-              "err-test fails %ld\n",
-              name, f.median_ms, f.best_ms, f.stats.steps, f.stats.rhs_evals,
-              f.stats.jacobian_rhs_evals, f.stats.error_test_fails);
+  std::printf(
+      "%-34s median %9.3f ms  best %9.3f ms  steps %7ld  rhs %8ld (+%ld jac)  "
+      "err-test fails %ld\n",
+      name, f.median_ms, f.best_ms, f.stats.steps, f.stats.rhs_evals, f.stats.jacobian_rhs_evals,
+      f.stats.error_test_fails);
 }
 
 double rhs_nanoseconds() {
   const Scenario s;
+  const BoomModel plant(s.vehicle);
+  const BacksteppingController controller(s.controller);
   Vector6 x1 = s.initial.x1, x2 = Vector6::Constant(0.01);
   const int n = 2'000'000;
   double sink = 0;
   const auto t0 = Clock::now();
   for (int i = 0; i < n; ++i) {
     x1[0] += 1e-9;  // keep the compiler from hoisting the work
-    const Vector6 Q = control_forces(s.controller, x1, x2, evaluate(s.reference, i * 1e-6));
-    sink += accelerations(s.vehicle, x1, x2, Q)[1];
+    const Vector6 Q = controller.forces(x1, x2, evaluate(s.reference, i * 1e-6));
+    sink += plant.accelerations(x1, x2, Q)[1];
   }
   const double ns = std::chrono::duration<double, std::nano>(Clock::now() - t0).count() / n;
   if (sink == 42.0) std::puts("");
@@ -62,7 +65,8 @@ double rhs_nanoseconds() {
 }  // namespace
 
 int main() {
-  std::printf("boomsim simulation benchmark (20 s simulated, rtol 1e-8, atol 1e-10, 2001 samples)\n");
+  std::printf(
+      "boomsim simulation benchmark (20 s simulated, rtol 1e-8, atol 1e-10, 2001 samples)\n");
   std::printf("right-hand side (controller + model + 6x6 solve): %.0f ns per evaluation\n",
               rhs_nanoseconds());
 

@@ -118,7 +118,7 @@ TEST(MassMatrix, IsSymmetricPositiveDefiniteOverRandomConfigurations) {
   RandomState random;
   for (ModelVariant m : {ModelVariant::paper, ModelVariant::consistent, ModelVariant::full}) {
     for (int trial = 0; trial < 500; ++trial) {
-      const Matrix6 M = mass_matrix(with_model(m), random.configuration());
+      const Matrix6 M = BoomModel(with_model(m)).mass_matrix(random.configuration());
       EXPECT_EQ((M - M.transpose()).norm(), 0.0);
       const Eigen::SelfAdjointEigenSolver<Matrix6> eig(M);
       EXPECT_GT(eig.eigenvalues().minCoeff(), 1e-6 * eig.eigenvalues().maxCoeff())
@@ -133,7 +133,7 @@ TEST(FullModel, MassMatrixMatchesKineticEnergyOfTheKinematics) {
   for (int trial = 0; trial < 20; ++trial) {
     const Vector6 x1 = random.configuration();
     const Matrix6 expected = kin.mass(x1);
-    const Matrix6 actual = mass_matrix(kin.p, x1);
+    const Matrix6 actual = BoomModel(kin.p).mass_matrix(x1);
     EXPECT_LT((actual - expected).norm(), 1e-9 * expected.norm()) << "trial " << trial;
   }
 }
@@ -144,7 +144,7 @@ TEST(FullModel, BiasForcesMatchLagrangesEquationsByFiniteDifferences) {
   for (int trial = 0; trial < 20; ++trial) {
     const Vector6 x1 = random.configuration(), x2 = random.velocity();
     const Vector6 expected = kin.bias(x1, x2);
-    const Vector6 actual = bias_forces(kin.p, x1, x2);
+    const Vector6 actual = BoomModel(kin.p).bias_forces(x1, x2);
     for (int k = 0; k < 6; ++k) {
       // Central differences of energies of order 1e5 J with step 1e-6: ~1e-4 N absolute noise.
       EXPECT_NEAR(actual[k], expected[k], 1e-3 + 1e-8 * std::abs(expected[k]))
@@ -158,8 +158,9 @@ TEST(FullModel, EnergiesMatchTheKinematics) {
   RandomState random;
   for (int trial = 0; trial < 20; ++trial) {
     const Vector6 x1 = random.configuration(), x2 = random.velocity();
-    EXPECT_NEAR(kinetic_energy(kin.p, x1, x2), kin.kinetic(x1, x2), 1e-9 * kin.kinetic(x1, x2));
-    EXPECT_NEAR(potential_energy(kin.p, x1), kin.potential(x1),
+    EXPECT_NEAR(BoomModel(kin.p).kinetic_energy(x1, x2), kin.kinetic(x1, x2),
+                1e-9 * kin.kinetic(x1, x2));
+    EXPECT_NEAR(BoomModel(kin.p).potential_energy(x1), kin.potential(x1),
                 1e-6 * std::abs(kin.potential(x1)) + 1e-6);
   }
 }
@@ -173,10 +174,12 @@ TEST(PaperModel, AgreesWithTheFullModelAtZeroDeflection) {
     x1.tail<4>().setZero();
     const VehicleParameters paper = with_model(ModelVariant::paper);
     const VehicleParameters full = with_model(ModelVariant::full);
-    EXPECT_LT((mass_matrix(paper, x1) - mass_matrix(full, x1)).norm(), 1e-9);
+    EXPECT_LT((BoomModel(paper).mass_matrix(x1) - BoomModel(full).mass_matrix(x1)).norm(), 1e-9);
     const Vector6 rest = Vector6::Zero();
-    EXPECT_NEAR(bias_forces(paper, x1, rest)[kTheta1], bias_forces(full, x1, rest)[kTheta1], 1e-7);
-    EXPECT_NEAR(bias_forces(paper, x1, rest)[kTheta2], bias_forces(full, x1, rest)[kTheta2], 1e-7);
+    EXPECT_NEAR(BoomModel(paper).bias_forces(x1, rest)[kTheta1],
+                BoomModel(full).bias_forces(x1, rest)[kTheta1], 1e-7);
+    EXPECT_NEAR(BoomModel(paper).bias_forces(x1, rest)[kTheta2],
+                BoomModel(full).bias_forces(x1, rest)[kTheta2], 1e-7);
   }
 }
 
@@ -184,8 +187,8 @@ TEST(PaperModel, DiffersFromConsistentOnlyWhereTheErrataSay) {
   const Vector6 x1 = (Vector6() << 2.0, 0.5, 0.01, 0, 0.02, 0).finished();
   Vector6 x2 = Vector6::Zero();
   x2[kTheta1] = 0.7;
-  const Vector6 paper = bias_forces(with_model(ModelVariant::paper), x1, x2);
-  const Vector6 consistent = bias_forces(with_model(ModelVariant::consistent), x1, x2);
+  const Vector6 paper = BoomModel(with_model(ModelVariant::paper)).bias_forces(x1, x2);
+  const Vector6 consistent = BoomModel(with_model(ModelVariant::consistent)).bias_forces(x1, x2);
   // Only θ̇1 ≠ 0: U21 differs (θ2 equation), R1's velocity term needs q̇21 (zero here).
   EXPECT_NEAR(paper[kTheta1], consistent[kTheta1], 1e-9);
   const VehicleParameters p;
@@ -203,7 +206,8 @@ TEST(ModalDamping, GivesTheRequestedDampingRatioPerBoom) {
     x2[kQ11 + i] = 1.0;
     VehicleParameters undamped = p;
     undamped.damping = {0, 0};
-    const double c = bias_forces(p, x1, x2)[kQ11 + i] - bias_forces(undamped, x1, x2)[kQ11 + i];
+    const double c = BoomModel(p).bias_forces(x1, x2)[kQ11 + i] -
+                     BoomModel(undamped).bias_forces(x1, x2)[kQ11 + i];
     EXPECT_NEAR(c / (2 * std::sqrt(k[i] * m[i])), p.damping[i / 2], 1e-12);
   }
 }
@@ -228,6 +232,26 @@ TEST(Geometry, PlatformAndDeflectionFollowTheKinematics) {
     EXPECT_NEAR(boom_deflection(kin.p, 1, x1, s), kin.w(1, x1, s), 1e-15);
   }
   EXPECT_NEAR(boom_deflection(kin.p, 2, x1, kin.p.l2), 0.0, 1e-15);
+}
+
+}  // namespace
+}  // namespace boomsim::sim
+
+namespace boomsim::sim {
+namespace {
+
+TEST(Accelerations, TheBlockSolveMatchesAGeneralSolveOfTheMassMatrix) {
+  RandomState random;
+  for (ModelVariant m : {ModelVariant::paper, ModelVariant::full}) {
+    const BoomModel model(with_model(m));
+    for (int trial = 0; trial < 100; ++trial) {
+      const Vector6 x1 = random.configuration(), x2 = random.velocity();
+      const Vector6 Q = 1e5 * random.velocity();
+      const Vector6 expected =
+          model.mass_matrix(x1).fullPivLu().solve(Q - model.bias_forces(x1, x2));
+      EXPECT_LT((model.accelerations(x1, x2, Q) - expected).norm(), 1e-9 * expected.norm());
+    }
+  }
 }
 
 }  // namespace
