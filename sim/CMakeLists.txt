@@ -4,9 +4,10 @@ add_library(boomsim_sim
   model.cc
   reference.cc
   controller.cc
+  second_order_solver.cc
   simulate.cc
 )
 target_include_directories(boomsim_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(boomsim_sim
   PUBLIC Eigen3::Eigen tl::expected
-  PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
+  PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense)

@@ -2,6 +2,7 @@
 // samples never influence the steps taken.
 #include "sim/simulate.h"
 
+#include <cfloat>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -11,10 +12,10 @@
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include "sim/model.h"
+#include "sim/second_order_solver.h"
 
 namespace boomsim::sim {
 namespace {
@@ -48,20 +49,57 @@ struct CallbackData {
   BacksteppingController controller;
   std::string last_error;  // CVODE's own message
   std::string rhs_error;   // why the right-hand side refused
+  void* cvode = nullptr;
+  long jacobian_rhs_evals = 0;
+
+  Vector6 acceleration(const Vector6& x1, const Vector6& x2, const ReferenceSample& ref) const {
+    return plant.accelerations(x1, x2, controller.forces(x1, x2, ref));
+  }
 };
 
 int closed_loop_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) noexcept {
   auto* data = static_cast<CallbackData*>(user_data);
   const Eigen::Map<const Eigen::Matrix<double, 12, 1>> state(N_VGetArrayPointer(y));
   Eigen::Map<Eigen::Matrix<double, 12, 1>> rate(N_VGetArrayPointer(ydot));
-  const Vector6 x1 = state.head<6>(), x2 = state.tail<6>();
-  const Vector6 Q = data->controller.forces(x1, x2, evaluate(data->scenario->reference, t));
-  rate.head<6>() = x2;
-  rate.tail<6>() = data->plant.accelerations(x1, x2, Q);
+  rate.head<6>() = state.tail<6>();
+  rate.tail<6>() =
+      data->acceleration(state.head<6>(), state.tail<6>(), evaluate(data->scenario->reference, t));
   if (!rate.allFinite()) {
     data->rhs_error = "the right-hand side is not finite at t = " + std::to_string(t) +
                       " s (the state or the forces overflow)";
     return 1;  // recoverable: CVODE retries with a smaller step, then reports
+  }
+  return 0;
+}
+
+// J = [[0, I], [∂a/∂x1, ∂a/∂x2]]: the top half exact (second_order_solver relies on it), the
+// bottom by forward differences with CVODE's own increments, max(√ε |y_j|, √ε / w_j).
+int closed_loop_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix jacobian,
+                         void* user_data, N_Vector weights, N_Vector, N_Vector) noexcept {
+  auto* data = static_cast<CallbackData*>(user_data);
+  if (CVodeGetErrWeights(data->cvode, weights) != CV_SUCCESS) return -1;
+  const Eigen::Map<const Eigen::Matrix<double, 12, 1>> w(N_VGetArrayPointer(weights));
+  const Eigen::Map<const Eigen::Matrix<double, 12, 1>> f(N_VGetArrayPointer(fy));
+  Eigen::Matrix<double, 12, 1> state =
+      Eigen::Map<const Eigen::Matrix<double, 12, 1>>(N_VGetArrayPointer(y));
+  Eigen::Map<Eigen::Matrix<double, 12, 12>> J(SUNDenseMatrix_Data(jacobian));
+  J.setZero();
+  J.block<6, 6>(0, 6).setIdentity();
+  const ReferenceSample ref = evaluate(data->scenario->reference, t);
+  const double srur = std::sqrt(DBL_EPSILON);
+  data->jacobian_rhs_evals += 12;
+  for (int j = 0; j < 12; ++j) {
+    const double saved = state[j];
+    const double inc = std::copysign(std::max(srur * std::abs(saved), srur / w[j]), saved);
+    state[j] = saved + inc;
+    J.block<6, 1>(6, j) =
+        (data->acceleration(state.head<6>(), state.tail<6>(), ref) - f.tail<6>()) /
+        (state[j] - saved);
+    state[j] = saved;
+  }
+  if (!J.allFinite()) {
+    data->rhs_error = "the Jacobian is not finite at t = " + std::to_string(t) + " s";
+    return 1;
   }
   return 0;
 }
@@ -94,11 +132,11 @@ std::string flag_name(int flag) {
   return out;
 }
 
-void collect_statistics(void* mem, SolverStatistics& st) {
+void collect_statistics(void* mem, const CallbackData& data, SolverStatistics& st) {
+  st.jacobian_rhs_evals = data.jacobian_rhs_evals;
   CVodeGetNumSteps(mem, &st.steps);
   CVodeGetNumRhsEvals(mem, &st.rhs_evals);
   CVodeGetNumJacEvals(mem, &st.jacobian_evals);
-  CVodeGetNumLinRhsEvals(mem, &st.jacobian_rhs_evals);
   CVodeGetNumLinSolvSetups(mem, &st.linear_setups);
   CVodeGetNumErrTestFails(mem, &st.error_test_fails);
   CVodeGetNumNonlinSolvIters(mem, &st.nonlinear_iters);
@@ -142,7 +180,7 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
   std::unique_ptr<_generic_SUNMatrix, MatrixDeleter> J(SUNDenseMatrix(12, 12, context.ctx));
   if (!y || !J) return fail("could not allocate the CVODE state", 0);
   std::unique_ptr<_generic_SUNLinearSolver, SolverDeleter> linear_solver(
-      SUNLinSol_Dense(y.get(), J.get(), context.ctx));
+      make_second_order_solver(context.ctx));
   const int lmm = cfg.method == IntegrationMethod::bdf ? CV_BDF : CV_ADAMS;
   std::unique_ptr<void, CvodeDeleter> mem(CVodeCreate(lmm, context.ctx));
   if (!linear_solver || !mem) return fail("could not create the CVODE solver", 0);
@@ -151,12 +189,14 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
   state << scenario.initial.x1, scenario.initial.x2;
 
   CallbackData data{
-      &scenario, BoomModel(scenario.vehicle), BacksteppingController(scenario.controller), {}, {}};
+      &scenario, BoomModel(scenario.vehicle), BacksteppingController(scenario.controller), {}, {},
+      mem.get()};
   int flag = CVodeInit(mem.get(), closed_loop_rhs, 0.0, y.get());
   if (flag == CV_SUCCESS) flag = CVodeSetUserData(mem.get(), &data);
   if (flag == CV_SUCCESS) flag = CVodeSetErrHandlerFn(mem.get(), record_error, &data);
   if (flag == CV_SUCCESS) flag = CVodeSStolerances(mem.get(), cfg.rtol, cfg.atol);
   if (flag == CV_SUCCESS) flag = CVodeSetLinearSolver(mem.get(), linear_solver.get(), J.get());
+  if (flag == CV_SUCCESS) flag = CVodeSetJacFn(mem.get(), closed_loop_jacobian);
   if (flag == CV_SUCCESS) flag = CVodeSetStopTime(mem.get(), cfg.duration);
   if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(mem.get(), cfg.max_steps);
   if (flag == CV_SUCCESS && cfg.max_step > 0) flag = CVodeSetMaxStep(mem.get(), cfg.max_step);
@@ -188,7 +228,7 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
   while (next < n) {
     flag = CVode(mem.get(), cfg.duration, y.get(), &t, CV_ONE_STEP);
     if (flag < 0) {
-      collect_statistics(mem.get(), out.stats);
+      collect_statistics(mem.get(), data, out.stats);
       std::string message = flag_name(flag) + ": " + data.last_error;
       if (!data.rhs_error.empty()) message += "; " + data.rhs_error;
       return fail(message, t);
@@ -199,7 +239,7 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
     CVodeGetLastOrder(mem.get(), &order);
     out.steps.push_back({t, h, order});
     if (static_cast<long>(out.steps.size()) >= cfg.max_steps && t < cfg.duration) {
-      collect_statistics(mem.get(), out.stats);
+      collect_statistics(mem.get(), data, out.stats);
       return fail("more than simulation.max_steps = " + std::to_string(cfg.max_steps) +
                       " internal steps were needed",
                   t);
@@ -217,7 +257,7 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
       progress(t / cfg.duration);
     }
   }
-  collect_statistics(mem.get(), out.stats);
+  collect_statistics(mem.get(), data, out.stats);
   out.stats.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return out;
