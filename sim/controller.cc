@@ -34,7 +34,8 @@ Vector6 BacksteppingController::forces(const Vector6& x1, const Vector6& x2,
   if (c.kind == ControllerKind::none) return Vector6::Zero();
   const TrackingErrors e = tracking_errors(c.c1, x1, x2, ref);
   const Vector6 desired_acceleration = -e.z1 - c.c2 * e.z2 - c.c1 * (x2 - ref.r_dot) + ref.r_ddot;
-  Vector6 Q = model_.mass_matrix(x1) * desired_acceleration + model_.bias_forces(x1, x2);
+  const BoomModel::Terms terms = model_.terms(x1, x2);
+  Vector6 Q = terms.mass * desired_acceleration + terms.bias;
   if (c.actuation == Actuation::joints) Q.tail<4>().setZero();
   return Q;
 }

@@ -30,23 +30,33 @@ BoomModel::BoomModel(const VehicleParameters& p) : p_(p) {
   }
 }
 
-BoomModel::MassBlocks BoomModel::mass_blocks(const Vector6& x1) const {
-  const double delta = x1[kTheta1] - x1[kTheta2];
-  const double c = std::cos(delta);
+BoomModel::Angles::Angles(const Vector6& x1)
+    : s1(std::sin(x1[kTheta1])),
+      c1(std::cos(x1[kTheta1])),
+      s2(std::sin(x1[kTheta2])),
+      c2(std::cos(x1[kTheta2])),
+      sd(s1 * c2 - c1 * s2),  // sin(θ1 − θ2)
+      cd(c1 * c2 + s1 * s2) {}
+
+BoomModel::MassBlocks BoomModel::mass_blocks(const Angles& angles, const Vector6& x1) const {
+  const double c = angles.cd;
   MassBlocks m;
   m.G << G11_, a_ * c, a_ * c, G22_;
   m.H << H11_, H12_, b_ * c, 0, 0, 0, H23_, H24_;
   if (p_.model == ModelVariant::full) {
     m.G(0, 0) += 0.5 * p_.m1 * (x1[kQ11] * x1[kQ11] + x1[kQ12] * x1[kQ12]);
     m.G(1, 1) += 0.5 * p_.m2 * (x1[kQ21] * x1[kQ21] + x1[kQ22] * x1[kQ22]);
-    m.G(0, 1) += b_ * std::sin(delta) * x1[kQ21];
+    m.G(0, 1) += b_ * angles.sd * x1[kQ21];
     m.G(1, 0) = m.G(0, 1);
   }
   return m;
 }
 
 Matrix6 BoomModel::mass_matrix(const Vector6& x1) const {
-  const MassBlocks m = mass_blocks(x1);
+  return assemble(mass_blocks(Angles(x1), x1));
+}
+
+Matrix6 BoomModel::assemble(const MassBlocks& m) const {
   Matrix6 M = Matrix6::Zero();
   M.topLeftCorner<2, 2>() = m.G;
   M.topRightCorner<2, 4>() = m.H;
@@ -56,16 +66,17 @@ Matrix6 BoomModel::mass_matrix(const Vector6& x1) const {
 }
 
 // The printed equations, with or without the errata's two corrections.
-Vector6 BoomModel::paper_bias(const Vector6& x1, const Vector6& x2, bool consistent) const {
-  const double s = std::sin(x1[kTheta1] - x1[kTheta2]);
+Vector6 BoomModel::paper_bias(const Angles& angles, const Vector6& x1, const Vector6& x2,
+                              bool consistent) const {
+  const double s = angles.sd;
   const double w1 = x2[kTheta1], w2 = x2[kTheta2];
   const double U12 = a_ * s;
   const double U21 = consistent ? -a_ * s : -0.5 * (p_.m2 + p_.load) * p_.l1 * p_.l2 * s;
   const double r1_rate = consistent ? w2 : (w1 + w2);
 
   Vector6 h;
-  h[kTheta1] = U12 * w2 * w2 + b_ * s * r1_rate * x2[kQ21] + gravity1_ * std::cos(x1[kTheta1]);
-  h[kTheta2] = U21 * w1 * w1 + gravity2_ * std::cos(x1[kTheta2]);
+  h[kTheta1] = U12 * w2 * w2 + b_ * s * r1_rate * x2[kQ21] + gravity1_ * angles.c1;
+  h[kTheta2] = U21 * w1 * w1 + gravity2_ * angles.c2;
   h.tail<4>() = stiffness_.cwiseProduct(x1.tail<4>());
   h[kQ21] += -b_ * s * w1 * w1;  // Vᵀ θ̇²
   return h;
@@ -74,9 +85,8 @@ Vector6 BoomModel::paper_bias(const Vector6& x1, const Vector6& x2, bool consist
 // The complete Lagrangian of the assumed-mode kinematics: h = Ṁ x2 − ½ ∂(x2ᵀ M x2)/∂x1 + ∂P/∂x1.
 // M depends on δ = θ1 − θ2 through M12 = a cos δ + b sin δ q21 and M13 = b cos δ, and on q
 // through M11 += ½ m1 (q11² + q12²) and M22 += ½ m2 (q21² + q22²).
-Vector6 BoomModel::full_bias(const Vector6& x1, const Vector6& x2) const {
-  const double delta = x1[kTheta1] - x1[kTheta2];
-  const double s = std::sin(delta), co = std::cos(delta);
+Vector6 BoomModel::full_bias(const Angles& angles, const Vector6& x1, const Vector6& x2) const {
+  const double s = angles.sd, co = angles.cd;
   const double w1 = x2[kTheta1], w2 = x2[kTheta2];
   const double delta_dot = w1 - w2;
   const double q11 = x1[kQ11], q12 = x1[kQ12], q21 = x1[kQ21], q22 = x1[kQ22];
@@ -90,8 +100,7 @@ Vector6 BoomModel::full_bias(const Vector6& x1, const Vector6& x2) const {
   // ½ ∂(x2ᵀ M x2)/∂δ
   const double half_dK_ddelta = (-a_ * s + b_ * co * q21) * w1 * w2 - b_ * s * w1 * v21;
 
-  const double s1 = std::sin(x1[kTheta1]), c1 = std::cos(x1[kTheta1]);
-  const double s2 = std::sin(x1[kTheta2]), c2 = std::cos(x1[kTheta2]);
+  const double s1 = angles.s1, c1 = angles.c1, s2 = angles.s2, c2 = angles.c2;
   const Eigen::Vector4d& k = stiffness_;
 
   Vector6 h;
@@ -107,17 +116,27 @@ Vector6 BoomModel::full_bias(const Vector6& x1, const Vector6& x2) const {
   return h;
 }
 
-Vector6 BoomModel::bias_forces(const Vector6& x1, const Vector6& x2) const {
+Vector6 BoomModel::bias(const Angles& angles, const Vector6& x1, const Vector6& x2) const {
   Vector6 h = p_.model == ModelVariant::full
-                  ? full_bias(x1, x2)
-                  : paper_bias(x1, x2, p_.model == ModelVariant::consistent);
+                  ? full_bias(angles, x1, x2)
+                  : paper_bias(angles, x1, x2, p_.model == ModelVariant::consistent);
   h.tail<4>() += damping_.cwiseProduct(x2.tail<4>());
   return h;
 }
 
+Vector6 BoomModel::bias_forces(const Vector6& x1, const Vector6& x2) const {
+  return bias(Angles(x1), x1, x2);
+}
+
+BoomModel::Terms BoomModel::terms(const Vector6& x1, const Vector6& x2) const {
+  const Angles angles(x1);
+  return {assemble(mass_blocks(angles, x1)), bias(angles, x1, x2)};
+}
+
 Vector6 BoomModel::accelerations(const Vector6& x1, const Vector6& x2, const Vector6& Q) const {
-  const MassBlocks m = mass_blocks(x1);
-  const Vector6 f = Q - bias_forces(x1, x2);
+  const Angles angles(x1);
+  const MassBlocks m = mass_blocks(angles, x1);
+  const Vector6 f = Q - bias(angles, x1, x2);
   const Eigen::Matrix<double, 2, 4> H_over_D =
       m.H.array().rowwise() / modal_mass_.transpose().array();
   const Eigen::Matrix2d schur = m.G - H_over_D * m.H.transpose();

@@ -21,6 +21,12 @@ class BoomModel {
   // h(x1, x2): every generalized force except the applied Q, moved to the left-hand side
   // (velocity terms, elastic and gravity forces, modal damping).
   Vector6 bias_forces(const Vector6& x1, const Vector6& x2) const;
+  // M̄ and h together, sharing the trigonometry (what the controller needs).
+  struct Terms {
+    Matrix6 mass;
+    Vector6 bias;
+  };
+  Terms terms(const Vector6& x1, const Vector6& x2) const;
   // ẋ2 = M̄⁻¹ (Q − h), solved through the 2x2 Schur complement (the modal block is diagonal).
   Vector6 accelerations(const Vector6& x1, const Vector6& x2, const Vector6& Q) const;
 
@@ -35,9 +41,16 @@ class BoomModel {
     Eigen::Matrix2d G;
     Eigen::Matrix<double, 2, 4> H;
   };
-  MassBlocks mass_blocks(const Vector6& x1) const;
-  Vector6 paper_bias(const Vector6& x1, const Vector6& x2, bool consistent) const;
-  Vector6 full_bias(const Vector6& x1, const Vector6& x2) const;
+  // sin and cos of θ1, θ2 and δ = θ1 − θ2, computed once per state.
+  struct Angles {
+    double s1, c1, s2, c2, sd, cd;
+    explicit Angles(const Vector6& x1);
+  };
+  MassBlocks mass_blocks(const Angles& a, const Vector6& x1) const;
+  Matrix6 assemble(const MassBlocks& m) const;
+  Vector6 bias(const Angles& a, const Vector6& x1, const Vector6& x2) const;
+  Vector6 paper_bias(const Angles& a, const Vector6& x1, const Vector6& x2, bool consistent) const;
+  Vector6 full_bias(const Angles& a, const Vector6& x1, const Vector6& x2) const;
 
   VehicleParameters p_;
   double a_;  // (½ m2 + m) l1 l2: rigid coupling of the two booms

@@ -1,5 +1,7 @@
 // Prints the simulation figures of the issue: wall time of the paper job and of the joints-only
 // job (its modes stay undamped: the hard case), the right-hand side's cost, steps taken.
+// "integration only" samples just t = 0 and the end: CVODE's work without the derived columns
+// (Q, platform, energy, V2) of the 2001 samples. Peer: tests/bench/scipy_peer.py.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -72,6 +74,9 @@ int main() {
 
   Scenario paper;
   print("paper job (BDF)", time_runs(paper, 51));
+  Scenario integration_only;
+  integration_only.solver.sample_interval = integration_only.solver.duration;
+  print("paper job, integration only (BDF)", time_runs(integration_only, 51));
   for (ModelVariant m : {ModelVariant::consistent, ModelVariant::full}) {
     Scenario s;
     s.vehicle.model = m;
