@@ -29,6 +29,13 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS 6.4 REQUIRED)
 find_package(tomlplusplus 3.3 REQUIRED)
 find_package(tl-expected REQUIRED)
+# MathGL draws the figures; its CMake package drags in every GUI back-end, so the library alone.
+find_library(MATHGL_LIBRARY mgl REQUIRED)
+find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+foreach(module core imgproc imgcodecs)
+  find_library(OPENCV_${module}_LIBRARY opencv_${module} REQUIRED)
+  list(APPEND OPENCV_LIBRARIES ${OPENCV_${module}_LIBRARY})
+endforeach()
 
 # The git commit goes into the binary so that every output can say what made it.
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
@@ -38,6 +45,7 @@ if(NOT BOOMSIM_GIT_COMMIT)
 endif()
 
 add_subdirectory(sim)
+add_subdirectory(render)
 add_subdirectory(server)
 
 if(BOOMSIM_TESTS OR BOOMSIM_FUZZ)

@@ -7,7 +7,7 @@ add_library(boomsim_server
   cli.cc
 )
 target_include_directories(boomsim_server PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(boomsim_server PUBLIC boomsim_sim tomlplusplus::tomlplusplus tl::expected)
+target_link_libraries(boomsim_server PUBLIC boomsim_sim boomsim_render tomlplusplus::tomlplusplus tl::expected)
 target_compile_definitions(boomsim_server PRIVATE
   BOOMSIM_VERSION="${PROJECT_VERSION}" BOOMSIM_GIT_COMMIT="${BOOMSIM_GIT_COMMIT}")
 

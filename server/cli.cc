@@ -1,7 +1,9 @@
 // `boomsim run` and `boomsim validate`: job file → validated job → simulation → output files.
 #include "server/cli.h"
 
+#include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -10,6 +12,7 @@
 #include <iostream>
 #include <optional>
 #include <set>
+#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -28,16 +31,21 @@ namespace fs = std::filesystem;
 constexpr const char* kUsage =
     "usage: boomsim run [JOB] [--out DIR] [--only LIST]\n"
     "       boomsim validate JOB\n"
+    "       boomsim figures RUN_DIR [RUN_DIR ...] --out DIR [--sets LIST] [--formats LIST]\n"
     "       boomsim --version\n"
     "\n"
     "run       simulate JOB (default: the paper's Section IV job, embedded) and write its\n"
     "          outputs into DIR (default ./boomsim-out/<name>/). --only takes a comma list of\n"
-    "          outputs: csv. job.resolved.toml is always written.\n"
+    "          outputs: csv (trajectory.csv, steps.csv), figures. job.resolved.toml is always\n"
+    "          written.\n"
     "validate  check JOB and print its problems (file:line:column: key: what is accepted).\n"
+    "figures   redraw figures from finished runs, overlaid with a legend naming each run.\n"
+    "          --sets: paper, modes, forces, energy, solver; --formats: png, svg (defaults:\n"
+    "          the first run's [figures]).\n"
     "\n"
     "exit codes: 0 success, 1 other error, 2 invalid job, 3 simulation failed\n";
 
-const std::set<std::string> kOutputs = {"csv"};
+const std::set<std::string> kOutputs = {"csv", "figures"};
 
 struct UsageError {
   std::string message;
@@ -49,20 +57,34 @@ struct RunOptions {
   std::set<std::string> outputs = kOutputs;
 };
 
-std::set<std::string> parse_only(const std::string& list) {
-  std::set<std::string> out;
+// A comma list whose every item is one of `accepted`, in the order given.
+std::vector<std::string> parse_list(const std::string& option, const std::string& list,
+                                    const std::vector<std::string>& accepted) {
+  std::vector<std::string> out;
   std::stringstream in(list);
   std::string item;
+  std::string names;
+  for (const auto& a : accepted) names += (names.empty() ? "" : ", ") + a;
   while (std::getline(in, item, ',')) {
-    if (!kOutputs.count(item)) {
-      std::string accepted;
-      for (const auto& o : kOutputs) accepted += (accepted.empty() ? "" : ", ") + o;
-      throw UsageError{"--only: unknown output '" + item + "'; accepted: " + accepted};
+    if (std::find(accepted.begin(), accepted.end(), item) == accepted.end()) {
+      throw UsageError{option + ": unknown value '" + item + "'; accepted: " + names};
     }
-    out.insert(item);
+    if (std::find(out.begin(), out.end(), item) == out.end()) out.push_back(item);
   }
-  if (out.empty()) throw UsageError{"--only needs a comma list of outputs, e.g. --only csv"};
+  if (out.empty()) throw UsageError{option + " needs a comma list, from: " + names};
   return out;
+}
+
+std::set<std::string> parse_only(const std::string& list) {
+  const auto items = parse_list("--only", list, {kOutputs.begin(), kOutputs.end()});
+  return {items.begin(), items.end()};
+}
+
+render::FigureSink sink_into(const fs::path& folder) {
+  return [folder](const std::string& name, std::span<const std::uint8_t> bytes) {
+    return write_file_atomically(
+        folder / name, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  };
 }
 
 RunOptions parse_run_options(const std::vector<std::string>& args) {
@@ -176,12 +198,106 @@ int command_run(const std::vector<std::string>& args) {
   progress.done("simulate", statistics_line(trajectory->stats, trajectory->samples.size()));
 
   if (opts.outputs.count("csv")) {
-    if (auto w = write_trajectory_csv(*trajectory, out_dir / "trajectory.csv"); !w) {
-      std::cerr << "boomsim: " << w.error() << "\n";
-      return kExitOther;
+    for (auto w : {write_trajectory_csv(*trajectory, out_dir / "trajectory.csv"),
+                   write_steps_csv(*trajectory, out_dir / "steps.csv")}) {
+      if (!w) {
+        std::cerr << "boomsim: " << w.error() << "\n";
+        return kExitOther;
+      }
     }
   }
-  std::cout << (out_dir / "trajectory.csv").string() << "\n";
+  if (opts.outputs.count("figures")) {
+    const auto started = std::chrono::steady_clock::now();
+    const render::FigureRun run{job->name, &*trajectory, job->scenario.controller.c1,
+                                job->scenario.controller.c2};
+    auto drawn = render::draw_figures({run}, job->figures, sink_into(out_dir),
+                                      [&](double f) { progress.update("figures", f); });
+    if (!drawn) {
+      progress.done("figures", "failed");
+      std::cerr << "boomsim: figures: " << drawn.error() << "\n";
+      return kExitOther;
+    }
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
+            .count();
+    progress.done("figures", std::to_string(drawn->size()) + " figures in " +
+                                 std::to_string(static_cast<int>(ms)) + " ms");
+  }
+  std::cout << out_dir.string() << "\n";
+  return kExitOk;
+}
+
+int command_figures(const std::vector<std::string>& args) {
+  std::vector<std::string> run_dirs;
+  std::optional<std::string> out_dir, sets, formats;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    auto value = [&]() -> std::string {
+      if (i + 1 >= args.size()) throw UsageError{args[i] + " needs a value"};
+      return args[++i];
+    };
+    if (args[i] == "--out") {
+      out_dir = value();
+    } else if (args[i] == "--sets") {
+      sets = value();
+    } else if (args[i] == "--formats") {
+      formats = value();
+    } else if (args[i].starts_with("-")) {
+      throw UsageError{"unknown option " + args[i]};
+    } else {
+      run_dirs.push_back(args[i]);
+    }
+  }
+  if (run_dirs.empty()) throw UsageError{"figures needs at least one finished run folder"};
+  if (!out_dir) throw UsageError{"figures needs --out DIR"};
+
+  std::vector<Job> jobs;
+  std::vector<sim::Trajectory> trajectories;
+  for (const std::string& dir : run_dirs) {
+    std::optional<Job> job = load_job((fs::path(dir) / "job.resolved.toml").string());
+    if (!job) return kExitInvalidJob;
+    auto traj = read_trajectory_csv(fs::path(dir) / "trajectory.csv");
+    if (!traj) {
+      std::cerr << "boomsim: " << traj.error() << "\n";
+      return kExitOther;
+    }
+    jobs.push_back(*job);
+    trajectories.push_back(std::move(*traj));
+  }
+  render::FigureSpec spec = jobs.front().figures;
+  if (sets) spec.sets = parse_list("--sets", *sets, render::figure_set_names());
+  if (formats) {
+    spec.formats.clear();
+    for (const auto& f : parse_list("--formats", *formats, {"png", "svg"})) {
+      spec.formats.push_back(f == "png" ? render::FigureFormat::png : render::FigureFormat::svg);
+    }
+  }
+  std::vector<render::FigureRun> runs;
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    // The job's name labels its curves; where two runs share a name, their folders do.
+    std::string label = jobs[i].name;
+    for (std::size_t k = 0; k < jobs.size(); ++k) {
+      if (k != i && jobs[k].name == jobs[i].name) label = fs::path(run_dirs[i]).filename().string();
+    }
+    runs.push_back(
+        {label, &trajectories[i], jobs[i].scenario.controller.c1, jobs[i].scenario.controller.c2});
+  }
+  std::error_code ec;
+  fs::create_directories(*out_dir, ec);
+  if (ec) {
+    std::cerr << "boomsim: cannot create output folder " << *out_dir << ": " << ec.message()
+              << "\n";
+    return kExitOther;
+  }
+  ProgressLine progress;
+  auto drawn = render::draw_figures(runs, spec, sink_into(*out_dir),
+                                    [&](double f) { progress.update("figures", f); });
+  if (!drawn) {
+    std::cerr << "boomsim: figures: " << drawn.error() << "\n";
+    return kExitOther;
+  }
+  progress.done("figures", std::to_string(drawn->size()) + " figures of " +
+                               std::to_string(runs.size()) + " runs");
+  std::cout << *out_dir << "\n";
   return kExitOk;
 }
 
@@ -214,6 +330,7 @@ int run_cli(int argc, char** argv) {
     args.erase(args.begin());
     if (command == "run") return command_run(args);
     if (command == "validate") return command_validate(args);
+    if (command == "figures") return command_figures(args);
     throw UsageError{"unknown command '" + command + "'"};
   } catch (const UsageError& e) {
     std::cerr << "boomsim: " << e.message << "\n" << kUsage;

@@ -330,6 +330,61 @@ void read_simulation(Validator& v, const toml::table& t, sim::SolverSettings& s)
   }
 }
 
+// An array of distinct choices, e.g. sets = ["paper", "modes"]; empty arrays are refused.
+template <class E>
+void choice_list(Validator& v, const toml::table& t, std::string_view key, std::vector<E>& out,
+                 const std::vector<std::pair<std::string, E>>& options) {
+  const toml::node* node = t.get(key);
+  if (!node) return;
+  const std::string path = Validator::join("figures", key);
+  std::string list;
+  for (const auto& [name, value] : options) list += (list.empty() ? "\"" : ", \"") + name + "\"";
+  const std::string accepted = "a non-empty array of distinct values from " + list;
+  const toml::array* arr = node->as_array();
+  if (!arr || arr->empty()) {
+    v.problem(node->source(), path,
+              "expected " + accepted + ", got " +
+                  (arr ? std::string("an empty array") : type_name(node->type())));
+    return;
+  }
+  std::vector<E> values;
+  bool ok = true;
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    const toml::node& item = *arr->get(i);
+    const std::string item_path = path + "[" + std::to_string(i) + "]";
+    auto s = item.as_string();
+    auto match = s ? std::find_if(options.begin(), options.end(),
+                                  [&](const auto& o) { return o.first == s->get(); })
+                   : options.end();
+    if (match == options.end()) {
+      v.problem(item.source(), item_path,
+                "expected one of " + list + ", got " +
+                    (s ? "\"" + s->get() + "\"" : std::string(type_name(item.type()))));
+      ok = false;
+    } else if (std::find(values.begin(), values.end(), match->second) != values.end()) {
+      v.problem(item.source(), item_path, "\"" + match->first + "\" is listed twice");
+      ok = false;
+    } else {
+      values.push_back(match->second);
+    }
+  }
+  if (ok) out = values;
+}
+
+void read_figures(Validator& v, const toml::table& t, render::FigureSpec& f) {
+  v.reject_unknown_keys(t, "figures", {"sets", "formats", "width", "height", "dpi"});
+  std::vector<std::pair<std::string, std::string>> sets;
+  for (const std::string& name : render::figure_set_names()) sets.emplace_back(name, name);
+  choice_list(v, t, "sets", f.sets, sets);
+  choice_list(v, t, "formats", f.formats,
+              {{"png", render::FigureFormat::png}, {"svg", render::FigureFormat::svg}});
+  long width = f.canvas.width, height = f.canvas.height, dpi = f.canvas.dpi;
+  v.integer(t, "figures", "width", width, 200, 8000);
+  v.integer(t, "figures", "height", height, 200, 8000);
+  v.integer(t, "figures", "dpi", dpi, 50, 1200);
+  f.canvas = {static_cast<int>(width), static_cast<int>(height), static_cast<int>(dpi)};
+}
+
 bool valid_name(std::string_view name) {
   if (name.empty() || name.size() > 64 || name[0] == '.' || name[0] == '-') return false;
   return std::all_of(name.begin(), name.end(), [](char c) {
@@ -366,8 +421,8 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
   }
 
   Job job;
-  v.reject_unknown_keys(root, "",
-                        {"name", "vehicle", "initial", "reference", "controller", "simulation"});
+  v.reject_unknown_keys(
+      root, "", {"name", "vehicle", "initial", "reference", "controller", "simulation", "figures"});
   if (const toml::node* name = root.get("name")) {
     auto s = name->as_string();
     if (!s || !valid_name(s->get())) {
@@ -387,6 +442,7 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
   if (const toml::table* t = v.table(root, "", "reference")) read_reference(v, *t, sc.reference);
   if (const toml::table* t = v.table(root, "", "controller")) read_controller(v, *t, sc.controller);
   if (const toml::table* t = v.table(root, "", "simulation")) read_simulation(v, *t, sc.solver);
+  if (const toml::table* t = v.table(root, "", "figures")) read_figures(v, *t, job.figures);
 
   if (!v.problems().empty()) return tl::unexpected(JobError{std::move(v.problems())});
   return job;

@@ -8,6 +8,7 @@
 
 #include <tl/expected.hpp>
 
+#include "render/figures.h"
 #include "sim/simulate.h"
 
 namespace boomsim::server {
@@ -15,6 +16,7 @@ namespace boomsim::server {
 struct Job {
   std::string name = "paper";
   sim::Scenario scenario;
+  render::FigureSpec figures;
 
   bool operator==(const Job&) const = default;
 };

@@ -77,6 +77,20 @@ std::string resolved_job_toml(const Job& job) {
       << "atol = " << format_number(v.atol) << "\n"
       << "max_step = " << format_number(v.max_step) << "  # s, 0 = no limit\n"
       << "max_steps = " << v.max_steps << "\n";
+  const render::FigureSpec& f = job.figures;
+  auto list = [&](const auto& items, auto name) {
+    std::string text;
+    for (const auto& item : items)
+      text += (text.empty() ? "\"" : ", \"") + std::string(name(item)) + "\"";
+    return "[" + text + "]";
+  };
+  out << "\n[figures]\n"
+      << "sets = " << list(f.sets, [](const std::string& s) { return s; }) << "\n"
+      << "formats = "
+      << list(f.formats, [](render::FigureFormat x) { return render::to_string(x); }) << "\n"
+      << "width = " << f.canvas.width << "  # px\n"
+      << "height = " << f.canvas.height << "  # px\n"
+      << "dpi = " << f.canvas.dpi << "\n";
   return out.str();
 }
 

@@ -1,6 +1,9 @@
 // Writes the trajectory as CSV through an AtomicFile, shortest round-trip number formatting.
 #include "server/trajectory_csv.h"
 
+#include <charconv>
+#include <fstream>
+
 #include "server/atomic_file.h"
 #include "server/number_format.h"
 
@@ -43,6 +46,91 @@ tl::expected<void, std::string> write_trajectory_csv(const sim::Trajectory& traj
     file.write(row);
   }
   return file.commit();
+}
+
+const char* const kStepsCsvHeader = "t,h,order";
+
+tl::expected<void, std::string> write_steps_csv(const sim::Trajectory& trajectory,
+                                                const std::filesystem::path& path) {
+  AtomicFile file(path);
+  file.write(kStepsCsvHeader);
+  file.write("\n");
+  std::string row;
+  char buf[32];
+  for (const sim::StepRecord& s : trajectory.steps) {
+    row.clear();
+    row.append(buf, write_number(buf, s.t));
+    row.push_back(',');
+    row.append(buf, write_number(buf, s.h));
+    row.push_back(',');
+    row += std::to_string(s.order);
+    row.push_back('\n');
+    file.write(row);
+  }
+  return file.commit();
+}
+
+namespace {
+
+// Splits one CSV line of numbers into `out`; false when a cell is not a number.
+bool parse_numbers(const std::string& line, std::vector<double>& out) {
+  out.clear();
+  const char* p = line.data();
+  const char* end = p + line.size();
+  while (p <= end) {
+    double v = 0;
+    auto [next, ec] = std::from_chars(p, end, v);
+    if (ec != std::errc()) return false;
+    out.push_back(v);
+    if (next == end) break;
+    if (*next != ',') return false;
+    p = next + 1;
+  }
+  return true;
+}
+
+}  // namespace
+
+tl::expected<sim::Trajectory, std::string> read_trajectory_csv(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) return tl::unexpected("cannot read " + path.string());
+  std::string line;
+  if (!std::getline(in, line) || line != kTrajectoryCsvHeader) {
+    return tl::unexpected(path.string() + ":1: not a boomsim trajectory.csv (header differs)");
+  }
+  sim::Trajectory traj;
+  std::vector<double> v;
+  for (std::size_t number = 2; std::getline(in, line); ++number) {
+    if (!parse_numbers(line, v) || v.size() != 35) {
+      return tl::unexpected(path.string() + ":" + std::to_string(number) +
+                            ": expected 35 numbers separated by commas");
+    }
+    sim::Sample s;
+    s.t = v[0];
+    for (int i = 0; i < 6; ++i) {
+      s.x1[i] = v[1 + i];
+      s.x2[i] = v[7 + i];
+      s.Q[i] = v[13 + i];
+      s.r[i] = v[19 + i];
+    }
+    s.platform = {v[27], v[28]};
+    s.platform_ref = {v[29], v[30]};
+    s.energy = v[33];
+    s.lyapunov = v[34];
+    traj.samples.push_back(s);
+  }
+  const std::filesystem::path steps = path.parent_path() / "steps.csv";
+  std::ifstream step_in(steps);
+  if (step_in && std::getline(step_in, line) && line == kStepsCsvHeader) {
+    for (std::size_t number = 2; std::getline(step_in, line); ++number) {
+      if (!parse_numbers(line, v) || v.size() != 3) {
+        return tl::unexpected(steps.string() + ":" + std::to_string(number) +
+                              ": expected t,h,order");
+      }
+      traj.steps.push_back({v[0], v[1], static_cast<int>(v[2])});
+    }
+  }
+  return traj;
 }
 
 }  // namespace boomsim::server

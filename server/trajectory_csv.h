@@ -16,4 +16,13 @@ extern const char* const kTrajectoryCsvHeader;
 tl::expected<void, std::string> write_trajectory_csv(const sim::Trajectory& trajectory,
                                                      const std::filesystem::path& path);
 
+// steps.csv: the integrator's internal steps (t, h, order), for the solver figures.
+extern const char* const kStepsCsvHeader;
+tl::expected<void, std::string> write_steps_csv(const sim::Trajectory& trajectory,
+                                                const std::filesystem::path& path);
+
+// Reads a finished run's trajectory.csv (and steps.csv beside it, where there is one) back into
+// samples; errors name the file and line.
+tl::expected<sim::Trajectory, std::string> read_trajectory_csv(const std::filesystem::path& path);
+
 }  // namespace boomsim::server

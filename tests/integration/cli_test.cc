@@ -81,8 +81,39 @@ TEST_F(Cli, RunWithoutAJobRunsThePaperJobIntoBoomsimOut) {
   }
 }
 
+TEST_F(Cli, RunWritesTheSixPaperFiguresBesideTheCsv) {
+  const Result r = boomsim({"run", "--out", "p"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* name : {"fig1_theta2_tracking", "fig2_theta2_error", "fig3_platform_path",
+                           "fig4_platform_x_error", "fig5_q11", "fig6_Q2"}) {
+    EXPECT_GT(fs::file_size(dir / "p" / (std::string(name) + ".png")), 10000u) << name;
+    EXPECT_GT(fs::file_size(dir / "p" / (std::string(name) + ".svg")), 10000u) << name;
+  }
+  EXPECT_TRUE(fs::exists(dir / "p" / "steps.csv"));
+}
+
+TEST_F(Cli, FiguresRedrawsAndOverlaysFinishedRuns) {
+  write_job("joints.toml",
+            "name = \"joints\"\n[controller]\nactuation = \"joints\"\n"
+            "[simulation]\nduration = 2\n");
+  write_job("full.toml", "name = \"full\"\n[simulation]\nduration = 2\n");
+  ASSERT_EQ(boomsim({"run", "joints.toml", "--out", "a", "--only", "csv"}).exit_code, 0);
+  ASSERT_EQ(boomsim({"run", "full.toml", "--out", "b", "--only", "csv"}).exit_code, 0);
+  const Result r =
+      boomsim({"figures", "a", "b", "--out", "cmp", "--sets", "paper,solver", "--formats", "svg"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string svg = read(dir / "cmp" / "fig1_theta2_tracking.svg");
+  EXPECT_NE(svg.find("(joints)"), std::string::npos) << "the legend names each run";
+  EXPECT_NE(svg.find("(full)"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "cmp" / "solver_step_size.svg"));
+  EXPECT_FALSE(fs::exists(dir / "cmp" / "fig1_theta2_tracking.png"));
+
+  EXPECT_EQ(boomsim({"figures", "a", "--out", "x", "--sets", "colour"}).exit_code, 1);
+  EXPECT_EQ(boomsim({"figures", "nowhere", "--out", "x"}).exit_code, 2);
+}
+
 TEST_F(Cli, TheResolvedJobRunsAgainToTheSameTrajectory) {
-  ASSERT_EQ(boomsim({"run", "--out", "a"}).exit_code, 0);
+  ASSERT_EQ(boomsim({"run", "--out", "a", "--only", "csv"}).exit_code, 0);
   const Result again = boomsim({"run", "a/job.resolved.toml", "--out", "b", "--only", "csv"});
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_EQ(read(dir / "a" / "trajectory.csv"), read(dir / "b" / "trajectory.csv"));
@@ -123,6 +154,7 @@ TEST_F(Cli, ASolverFailureExitsThreeWithTheTimeReachedAndNoCsv) {
 
 TEST_F(Cli, UsageErrorsExitOne) {
   EXPECT_EQ(boomsim({"run", "--only", "video"}).exit_code, 1);
+  EXPECT_EQ(boomsim({"figures", "--out", "x"}).exit_code, 1);
   EXPECT_EQ(boomsim({"fly"}).exit_code, 1);
   EXPECT_EQ(boomsim({"run", "--out"}).exit_code, 1);
   EXPECT_EQ(boomsim({"--version"}).exit_code, 0);

@@ -93,6 +93,28 @@ TEST(JobValidation, EveryProblemIsReportedAtOnce) {
   EXPECT_EQ(job.error().problems.size(), 3u) << job.error().message();
 }
 
+TEST(JobValidation, BadFigureOptionsAreRejected) {
+  expect_problem("[figures]\nsets = [\"paper\", \"colour\"]\n", "2:18", "figures.sets[1]",
+                 "\"paper\", \"modes\", \"forces\", \"energy\", \"solver\"");
+  expect_problem("[figures]\nformats = [\"jpg\"]\n", "2:12", "figures.formats[0]",
+                 "\"png\", \"svg\"");
+  expect_problem("[figures]\nformats = []\n", "2:11", "figures.formats", "non-empty");
+  expect_problem("[figures]\nwidth = 0\n", "2:9", "figures.width", "from 200 to 8000");
+  expect_problem("[figures]\nheight = 1e4\n", "2:10", "figures.height", "an integer");
+  expect_problem("[figures]\ndpi = 20\n", "2:7", "figures.dpi", "from 50 to 1200");
+  expect_problem("[figures]\nsets = [\"paper\", \"paper\"]\n", "2:18", "figures.sets[1]", "twice");
+}
+
+TEST(JobParsing, FigureOptionsAreRead) {
+  auto job = parse_job(
+      "[figures]\nsets = [\"modes\", \"paper\"]\nformats = [\"svg\"]\nwidth = 800\n", "j.toml");
+  ASSERT_TRUE(job) << job.error().message();
+  EXPECT_EQ(job->figures.sets, (std::vector<std::string>{"modes", "paper"}));
+  EXPECT_EQ(job->figures.formats, std::vector<render::FigureFormat>{render::FigureFormat::svg});
+  EXPECT_EQ(job->figures.canvas.width, 800);
+  EXPECT_EQ(job->figures.canvas.height, 1000);
+}
+
 TEST(JobParsing, ControllerModelDefaultsToThePlantAndOverridesKeys) {
   auto job = parse_job("[vehicle]\nload = 200\n[controller.model]\nload = 150\n", "j.toml");
   ASSERT_TRUE(job) << job.error().message();
@@ -143,6 +165,7 @@ TEST(ResolvedJob, ReadsBackToTheSameJob) {
       "max_step = 0.001\nrtol = 3.3e-9\n",
       "[reference]\nkind = \"ramp\"\ntheta1_rate = 0.01\n",
       "[reference]\nkind = \"quintic\"\ntheta2_end = 1.1\nend_time = 7.25\n",
+      "[figures]\nsets = [\"solver\", \"energy\"]\nformats = [\"svg\", \"png\"]\ndpi = 300\n",
   };
   for (const char* text : jobs) {
     auto job = parse_job(text, "j.toml");

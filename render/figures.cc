@@ -1,0 +1,274 @@
+// Each figure is a function from the runs to a PlotSpec; sets group them. References are drawn
+// once (from the first run), black and dashed; runs take the palette's colours in order.
+#include "render/figures.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string_view>
+
+namespace boomsim::render {
+namespace {
+
+using Runs = std::vector<FigureRun>;
+using sim::Sample;
+
+constexpr const char* kTime = "time t [s]";
+constexpr const char* kReferenceColor = "000000";
+
+// A curve of one scalar of the samples against time.
+template <class F>
+Curve time_curve(const sim::Trajectory& traj, F value) {
+  Curve c;
+  c.x.reserve(traj.samples.size());
+  c.y.reserve(traj.samples.size());
+  for (const Sample& s : traj.samples) {
+    c.x.push_back(s.t);
+    c.y.push_back(value(s));
+  }
+  return c;
+}
+
+// Legend text: the quantity alone for one run, "quantity (run)" for several.
+std::string label(const Runs& runs, std::size_t i, const std::string& quantity) {
+  return runs.size() == 1 ? quantity : quantity + " (" + runs[i].label + ")";
+}
+
+template <class F>
+void add_runs(PlotSpec& spec, const Runs& runs, const std::string& quantity, F value) {
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    Curve c = time_curve(*runs[i].trajectory, value);
+    c.label = label(runs, i, quantity);
+    c.color = palette()[i % palette().size()];
+    spec.curves.push_back(std::move(c));
+  }
+}
+
+template <class F>
+void add_reference(PlotSpec& spec, const Runs& runs, const std::string& quantity, F value) {
+  Curve c = time_curve(*runs.front().trajectory, value);
+  c.label = quantity;
+  c.color = kReferenceColor;
+  c.dashed = true;
+  spec.curves.push_back(std::move(c));
+}
+
+PlotSpec time_plot(const std::string& title, const std::string& y_label) {
+  PlotSpec s;
+  s.title = title;
+  s.x.label = kTime;
+  s.y.label = y_label;
+  return s;
+}
+
+PlotSpec fig1(const Runs& runs) {
+  PlotSpec s = time_plot("Fig. 1  Tracking of \\theta_2", "\\theta_2 [rad]");
+  add_runs(s, runs, "\\theta_2", [](const Sample& x) { return x.x1[1]; });
+  add_reference(s, runs, "r_2 (reference)", [](const Sample& x) { return x.r[1]; });
+  return s;
+}
+
+PlotSpec fig2(const Runs& runs) {
+  PlotSpec s =
+      time_plot("Fig. 2  Tracking error of \\theta_2", "e_{\\theta_2} = \\theta_2 - r_2 [rad]");
+  add_runs(s, runs, "e_{\\theta_2}", [](const Sample& x) { return x.x1[1] - x.r[1]; });
+  return s;
+}
+
+PlotSpec fig3(const Runs& runs) {
+  PlotSpec s;
+  s.title = "Fig. 3  Path of the work platform";
+  s.x.label = "x [m]";
+  s.y.label = "y [m]";
+  s.equal_scale = true;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    Curve c;
+    for (const Sample& x : runs[i].trajectory->samples) {
+      c.x.push_back(x.platform.x());
+      c.y.push_back(x.platform.y());
+    }
+    c.label = label(runs, i, "platform");
+    c.color = palette()[i % palette().size()];
+    s.curves.push_back(std::move(c));
+  }
+  Curve ref;
+  for (const Sample& x : runs.front().trajectory->samples) {
+    ref.x.push_back(x.platform_ref.x());
+    ref.y.push_back(x.platform_ref.y());
+  }
+  ref.label = "reference";
+  ref.color = kReferenceColor;
+  ref.dashed = true;
+  s.curves.push_back(std::move(ref));
+  return s;
+}
+
+PlotSpec fig4(const Runs& runs) {
+  PlotSpec s = time_plot("Fig. 4  Horizontal error of the work platform", "e_x = x - x_{ref} [m]");
+  add_runs(s, runs, "e_x", [](const Sample& x) { return x.platform.x() - x.platform_ref.x(); });
+  return s;
+}
+
+const char* const kModalNames[] = {"q_{11}", "q_{12}", "q_{21}", "q_{22}"};
+const char* const kModalStems[] = {"q11", "q12", "q21", "q22"};
+
+PlotSpec modal(const Runs& runs, int i, const std::string& title) {
+  PlotSpec s = time_plot(title, std::string(kModalNames[i]) + " [m]");
+  add_runs(s, runs, kModalNames[i], [i](const Sample& x) { return x.x1[2 + i]; });
+  return s;
+}
+
+PlotSpec force(const Runs& runs, int i, const std::string& title) {
+  const std::string name = "Q_" + std::to_string(i + 1);
+  PlotSpec s = time_plot(title, name + (i < 2 ? " [N m]" : " [N]"));
+  add_runs(s, runs, name, [i](const Sample& x) { return x.Q[i]; });
+  return s;
+}
+
+PlotSpec energy(const Runs& runs) {
+  PlotSpec s = time_plot("Total mechanical energy of the plant", "E = T + V [J]");
+  add_runs(s, runs, "E", [](const Sample& x) { return x.energy; });
+  return s;
+}
+
+// V̇2 = −c1 z1ᵀz1 − c2 z2ᵀz2 ≤ −2 min(c1, c2) V2, so V2(t) ≤ V2(0) e^{−2 min(c1,c2) t}.
+PlotSpec lyapunov(const Runs& runs) {
+  PlotSpec s = time_plot("Lyapunov function V_2 and the decay the proof guarantees",
+                         "V_2,  |e_{\\theta_2}|");
+  s.y.log = true;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const sim::Trajectory& traj = *runs[i].trajectory;
+    const std::string color = palette()[i % palette().size()];
+    Curve v = time_curve(traj, [](const Sample& x) { return x.lyapunov; });
+    v.label = label(runs, i, "V_2");
+    v.color = color;
+    Curve e = time_curve(traj, [](const Sample& x) { return std::abs(x.x1[1] - x.r[1]); });
+    e.label = label(runs, i, "|e_{\\theta_2}|");
+    e.color = palette()[(i + 1 + runs.size()) % palette().size()];
+    const double rate = 2 * std::min(runs[i].c1, runs[i].c2);
+    const double v0 = traj.samples.empty() ? 0 : traj.samples.front().lyapunov;
+    Curve bound = time_curve(traj, [&](const Sample& x) { return v0 * std::exp(-rate * x.t); });
+    char text[96];
+    std::snprintf(text, sizeof text, "V_2(0) e^{-%g t} (bound)", rate);
+    bound.label = label(runs, i, text);
+    bound.color = color;
+    bound.dashed = true;
+    s.curves.push_back(std::move(v));
+    s.curves.push_back(std::move(e));
+    s.curves.push_back(std::move(bound));
+  }
+  return s;
+}
+
+PlotSpec step_size(const Runs& runs) {
+  PlotSpec s = time_plot("Integrator step size", "step size h [s]");
+  s.y.log = true;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    Curve c;
+    for (const sim::StepRecord& st : runs[i].trajectory->steps) {
+      c.x.push_back(st.t);
+      c.y.push_back(st.h);
+    }
+    c.label = label(runs, i, "h");
+    c.color = palette()[i % palette().size()];
+    s.curves.push_back(std::move(c));
+  }
+  return s;
+}
+
+struct FigureDef {
+  std::string set;
+  std::string name;
+  std::function<PlotSpec(const Runs&)> build;
+};
+
+const std::vector<FigureDef>& catalogue() {
+  static const std::vector<FigureDef> defs = [] {
+    std::vector<FigureDef> d = {
+        {"paper", "fig1_theta2_tracking", fig1},
+        {"paper", "fig2_theta2_error", fig2},
+        {"paper", "fig3_platform_path", fig3},
+        {"paper", "fig4_platform_x_error", fig4},
+        {"paper", "fig5_q11",
+         [](const Runs& r) { return modal(r, 0, "Fig. 5  Deflection variable q_{11}"); }},
+        {"paper", "fig6_Q2",
+         [](const Runs& r) { return force(r, 1, "Fig. 6  Generalized force Q_2"); }},
+    };
+    for (int i = 0; i < 4; ++i) {
+      d.push_back({"modes", std::string("modes_") + kModalStems[i], [i](const Runs& r) {
+                     return modal(r, i, std::string("Modal coordinate ") + kModalNames[i]);
+                   }});
+    }
+    for (int i = 0; i < 6; ++i) {
+      d.push_back({"forces", "forces_Q" + std::to_string(i + 1), [i](const Runs& r) {
+                     return force(r, i, "Applied generalized force Q_" + std::to_string(i + 1));
+                   }});
+    }
+    d.push_back({"energy", "energy_total", energy});
+    d.push_back({"energy", "energy_lyapunov", lyapunov});
+    d.push_back({"solver", "solver_step_size", step_size});
+    return d;
+  }();
+  return defs;
+}
+
+bool wanted(const FigureSpec& spec, const std::string& set) {
+  return std::find(spec.sets.begin(), spec.sets.end(), set) != spec.sets.end();
+}
+
+}  // namespace
+
+const char* to_string(FigureFormat format) {
+  return format == FigureFormat::png ? "png" : "svg";
+}
+
+const std::vector<std::string>& figure_set_names() {
+  static const std::vector<std::string> names = {"paper", "modes", "forces", "energy", "solver"};
+  return names;
+}
+
+std::vector<std::string> figure_names(const FigureSpec& spec) {
+  std::vector<std::string> out;
+  for (const FigureDef& def : catalogue()) {
+    if (wanted(spec, def.set)) out.push_back(def.name);
+  }
+  return out;
+}
+
+tl::expected<std::vector<DrawnFigure>, std::string> draw_figures(const Runs& runs,
+                                                                 const FigureSpec& spec,
+                                                                 const FigureSink& sink,
+                                                                 const FigureProgress& progress) {
+  if (runs.empty()) return tl::unexpected(std::string("no run to draw"));
+  for (const FigureRun& run : runs) {
+    if (!run.trajectory || run.trajectory->samples.empty()) {
+      return tl::unexpected("run '" + run.label + "' has no samples to draw");
+    }
+  }
+  const std::vector<std::string> names = figure_names(spec);
+  Plotter plotter(spec.canvas);
+  std::vector<DrawnFigure> drawn;
+  for (const FigureDef& def : catalogue()) {
+    if (!wanted(spec, def.set)) continue;
+    const PlotSpec plot = def.build(runs);
+    DrawnFigure figure{def.name, plotter.draw(plot)};
+    for (FigureFormat format : spec.formats) {
+      tl::expected<void, std::string> stored;
+      if (format == FigureFormat::png) {
+        auto bytes = plotter.png();
+        if (!bytes) return tl::unexpected(def.name + ".png: " + bytes.error());
+        stored = sink(def.name + ".png", *bytes);
+      } else {
+        auto text = plotter.svg(plot);
+        if (!text) return tl::unexpected(def.name + ".svg: " + text.error());
+        stored = sink(def.name + ".svg",
+                      {reinterpret_cast<const std::uint8_t*>(text->data()), text->size()});
+      }
+      if (!stored) return tl::unexpected(stored.error());
+    }
+    drawn.push_back(figure);
+    if (progress) progress(static_cast<double>(drawn.size()) / names.size());
+  }
+  return drawn;
+}
+
+}  // namespace boomsim::render

@@ -1,0 +1,316 @@
+// MathGL drawing in one house style: white background, light grid, boxed axes, thick lines from
+// a colour-blind-safe palette, dashed references, TeX labels; limits padded from the data.
+#include "render/plot.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include <mgl2/mgl.h>
+#include <unistd.h>
+
+#include "render/png.h"
+
+namespace boomsim::render {
+namespace {
+
+// The plot area as fractions of the picture: room for tick labels, axis labels and title.
+constexpr double kLeft = 0.125, kRight = 0.975, kBottom = 0.135, kTop = 0.905;
+constexpr double kFontPt = 14.0;
+constexpr std::size_t kMaxPointsPerCurve = 20000;
+
+struct Range {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -std::numeric_limits<double>::infinity();
+  void add(double v) {
+    if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  }
+  bool empty() const { return !(lo <= hi); }
+};
+
+Range data_range(const PlotSpec& spec, bool x_axis, bool positive_only) {
+  Range r;
+  for (const Curve& c : spec.curves) {
+    for (double v : x_axis ? c.x : c.y) {
+      if (!positive_only || v > 0) r.add(v);
+    }
+  }
+  return r;
+}
+
+// Linear limits: the data plus 4 % either side (none for an axis that starts at the data, like
+// time); a flat curve gets a band around its value so that it is visible.
+Range padded(Range r, bool pad) {
+  if (r.empty()) return {0, 1};
+  if (r.hi - r.lo <= 1e-12 * std::max(std::abs(r.lo), std::abs(r.hi))) {
+    const double half = r.lo == 0 ? 1.0 : 0.1 * std::abs(r.lo);
+    return {r.lo - half, r.hi + half};
+  }
+  if (!pad) return r;
+  const double d = 0.04 * (r.hi - r.lo);
+  return {r.lo - d, r.hi + d};
+}
+
+// Log limits at whole decades, at most 15 of them below the peak (an exponential decay reaches
+// the rounding floor; what lies beneath is noise).
+Range decades(Range r) {
+  if (r.empty()) return {1e-3, 1};
+  r.lo = std::max(r.lo, r.hi * 1e-15);
+  Range out{std::pow(10.0, std::floor(std::log10(r.lo))),
+            std::pow(10.0, std::ceil(std::log10(r.hi)))};
+  if (out.hi <= out.lo) out.hi = out.lo * 10;
+  return out;
+}
+
+// Keeps long curves drawable: per bucket the first, smallest and largest point, in order.
+void decimate(const Curve& c, std::vector<double>& x, std::vector<double>& y) {
+  const std::size_t n = std::min(c.x.size(), c.y.size());
+  if (n <= kMaxPointsPerCurve) {
+    x.assign(c.x.begin(), c.x.begin() + n);
+    y.assign(c.y.begin(), c.y.begin() + n);
+    return;
+  }
+  const std::size_t bucket = (3 * n + kMaxPointsPerCurve - 1) / kMaxPointsPerCurve;
+  for (std::size_t start = 0; start < n; start += bucket) {
+    const std::size_t end = std::min(n, start + bucket);
+    std::size_t lo = start, hi = start;
+    for (std::size_t i = start; i < end; ++i) {
+      if (c.y[i] < c.y[lo]) lo = i;
+      if (c.y[i] > c.y[hi]) hi = i;
+    }
+    for (std::size_t i : {start, std::min(lo, hi), std::max(lo, hi)}) {
+      if (x.empty() || c.x[i] != x.back() || c.y[i] != y.back()) {
+        x.push_back(c.x[i]);
+        y.push_back(c.y[i]);
+      }
+    }
+  }
+  x.push_back(c.x[n - 1]);
+  y.push_back(c.y[n - 1]);
+}
+
+// Runs are drawn 3 px wide; references dashed and thinner, on top, so that both stay visible.
+// Engineering exponent for a linear axis whose numbers would be long (|v| ≥ 1e4 or < 1e-2):
+// the data are drawn divided by 10^k and the label says so ("Q_2 [10^{6} N m]").
+int axis_exponent(double lo, double hi) {
+  const double m = std::max(std::abs(lo), std::abs(hi));
+  if (!(m > 0) || (m >= 1e-2 && m < 1e4)) return 0;
+  return 3 * static_cast<int>(std::floor(std::log10(m) / 3));
+}
+
+std::string scaled_label(const std::string& label, int exponent) {
+  if (exponent == 0) return label;
+  const std::string factor = "10^{" + std::to_string(exponent) + "}";
+  const std::size_t open = label.rfind('[');
+  if (open != std::string::npos && label.back() == ']') {
+    return label.substr(0, open + 1) + factor + " " + label.substr(open + 1);
+  }
+  return label + " [" + factor + "]";
+}
+
+std::string pen(const Curve& c) {
+  return "{x" + c.color + "}" + (c.dashed ? ";2" : "-3");
+}
+
+// Width of a MathGL TeX label in characters as drawn: commands count as one glyph, markup none,
+// subscripts about half.
+double drawn_chars(const std::string& tex) {
+  double n = 0;
+  bool sub = false;
+  for (std::size_t i = 0; i < tex.size(); ++i) {
+    const char ch = tex[i];
+    if (ch == '\\') {
+      while (i + 1 < tex.size() && std::isalpha(static_cast<unsigned char>(tex[i + 1]))) ++i;
+      n += sub ? 0.6 : 1;
+    } else if (ch == '_' || ch == '^') {
+      sub = true;
+      continue;
+    } else if (ch == '{') {
+      continue;
+    } else if (ch == '}') {
+      sub = false;
+      continue;
+    } else if ((ch & 0xC0) != 0x80) {
+      n += sub ? 0.6 : 1;
+    }
+    if (sub && (i + 1 >= tex.size() || tex[i + 1] != '{') && tex[i] != '{') {
+      // a one-glyph subscript ends here unless braced
+      if (i == 0 || tex[i - 1] == '_' || tex[i - 1] == '^') sub = false;
+    }
+  }
+  return n;
+}
+
+// The legend, drawn from primitives in the top-right corner of the plot area (MathGL's own
+// legend is placed before the plot factor applies and lands in the middle of the plot).
+void draw_legend(mglGraph& gr, const PlotSpec& spec, double x_lo, double x_hi, double y_lo,
+                 double y_hi, const Canvas& canvas) {
+  std::vector<const Curve*> entries;
+  double widest = 0;
+  for (const Curve& c : spec.curves) {
+    if (c.label.empty()) continue;
+    entries.push_back(&c);
+    widest = std::max(widest, drawn_chars(c.label));
+  }
+  if (entries.size() < 2) return;
+  // MathGL scales text with the picture: at 1000 px high and 200 dpi a glyph is about 15 px wide
+  // and a legend row 42 px high.
+  const double text_scale = canvas.height / 1000.0 * 200.0 / canvas.dpi;
+  const double plot_w = (kRight - kLeft) * canvas.width, plot_h = (kTop - kBottom) * canvas.height;
+  const double glyph = 15 * text_scale / plot_w, row = 42 * text_scale / plot_h;
+  const double sample = 0.055, gap = 0.012, pad = 0.015;  // of the plot area
+  const double box_w = pad + sample + gap + widest * glyph + pad;
+  const double box_h = row * entries.size() + pad;
+  const double right = 0.985, top = 0.975, left = right - box_w, bottom = top - box_h;
+  auto at = [&](double fx, double fy) {
+    const double y = spec.y.log ? y_lo * std::pow(y_hi / y_lo, fy) : y_lo + fy * (y_hi - y_lo);
+    return mglPoint(x_lo + fx * (x_hi - x_lo), y);
+  };
+  gr.Face(at(left, bottom), at(right, bottom), at(left, top), at(right, top), "w");
+  const char* frame = "{x999999}-1";
+  gr.Line(at(left, bottom), at(right, bottom), frame);
+  gr.Line(at(right, bottom), at(right, top), frame);
+  gr.Line(at(right, top), at(left, top), frame);
+  gr.Line(at(left, top), at(left, bottom), frame);
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const double y = top - pad / 2 - row * (i + 0.5);
+    gr.Line(at(left + pad, y), at(left + pad + sample, y), pen(*entries[i]).c_str());
+    gr.Puts(at(left + pad + sample + gap, y), entries[i]->label.c_str(), ":L", -0.9);
+  }
+}
+
+std::string xml_escape(const std::string& s) {
+  std::string out;
+  for (char ch : s) {
+    switch (ch) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      default:
+        out += ch;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+const std::vector<std::string>& palette() {
+  // Okabe-Ito, colour-blind safe.
+  static const std::vector<std::string> colors = {"0072b2", "d55e00", "009e73",
+                                                  "cc79a7", "e69f00", "56b4e9"};
+  return colors;
+}
+
+Plotter::Plotter(const Canvas& canvas)
+    : canvas_(canvas), graph_(std::make_unique<mglGraph>(0, canvas.width, canvas.height)) {
+  graph_->LoadFont("heros");
+}
+
+Plotter::~Plotter() = default;
+
+PlotArea Plotter::draw(const PlotSpec& spec) {
+  mglGraph& gr = *graph_;
+  gr.Clf("w");
+  gr.InPlot(0, 1, 0, 1, false);  // forget the previous figure's layout before the title
+  gr.SetPlotFactor(1);
+  gr.SetQuality(MGL_DRAW_NORM);
+  gr.SetFontSizePT(kFontPt, canvas_.dpi);
+  gr.SetTickRotate(false);
+  gr.SetFunc("", spec.y.log ? "lg(y)" : "");
+  if (!spec.title.empty()) gr.Title(spec.title.c_str(), "", -1.5);
+  gr.InPlot(kLeft, kRight, kBottom, kTop, false);
+  gr.SetPlotFactor(1);  // 2D: no room kept for rotation, the plot area is exactly the above
+
+  const bool x_is_time = !spec.equal_scale;
+  Range xr = padded(data_range(spec, true, false), !x_is_time);
+  Range yr = spec.y.log ? decades(data_range(spec, false, true))
+                        : padded(data_range(spec, false, false), true);
+  if (spec.equal_scale) {
+    const double px_w = (kRight - kLeft) * canvas_.width, px_h = (kTop - kBottom) * canvas_.height;
+    const double scale = std::max((xr.hi - xr.lo) / px_w, (yr.hi - yr.lo) / px_h);
+    const double xc = 0.5 * (xr.lo + xr.hi), yc = 0.5 * (yr.lo + yr.hi);
+    xr = {xc - 0.5 * scale * px_w, xc + 0.5 * scale * px_w};
+    yr = {yc - 0.5 * scale * px_h, yc + 0.5 * scale * px_h};
+  }
+  const int x_exp = axis_exponent(xr.lo, xr.hi);
+  const int y_exp = spec.y.log ? 0 : axis_exponent(yr.lo, yr.hi);
+  const double x_scale = std::pow(10.0, -x_exp), y_scale = std::pow(10.0, -y_exp);
+  gr.SetTuneTicks(0);  // no automatic factor at the axis end: the label carries it
+  gr.SetRanges(xr.lo * x_scale, xr.hi * x_scale, yr.lo * y_scale, yr.hi * y_scale);
+  gr.SetOrigin(xr.lo * x_scale, yr.lo * y_scale);
+
+  gr.Grid("xy", "{xdddddd}-");
+  gr.Box("k", true);
+  gr.Axis("xy", "k");
+  gr.Label('x', scaled_label(spec.x.label, x_exp).c_str(), 0, "value 0.12");
+  gr.Label('y', scaled_label(spec.y.label, y_exp).c_str(), 0, "value 0.45");
+  for (const Curve& c : spec.curves) {
+    std::vector<double> x, y;
+    decimate(c, x, y);
+    if (x.empty()) continue;
+    for (double& v : x) v *= x_scale;
+    for (double& v : y) v *= y_scale;
+    const mglData dx(static_cast<int>(x.size()), x.data()),
+        dy(static_cast<int>(y.size()), y.data());
+    gr.Plot(dx, dy, pen(c).c_str());
+  }
+  draw_legend(gr, spec, xr.lo * x_scale, xr.hi * x_scale, yr.lo * y_scale, yr.hi * y_scale,
+              canvas_);
+
+  const mglPoint lo = gr.CalcScr(mglPoint(xr.lo * x_scale, yr.lo * y_scale));
+  const mglPoint hi = gr.CalcScr(mglPoint(xr.hi * x_scale, yr.hi * y_scale));
+  return {lo.x, hi.x, canvas_.height - hi.y, canvas_.height - lo.y, xr.lo, xr.hi, yr.lo, yr.hi};
+}
+
+tl::expected<std::vector<std::uint8_t>, std::string> Plotter::png() const {
+  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(canvas_.width) * canvas_.height * 3);
+  if (!graph_->GetRGB(reinterpret_cast<char*>(rgb.data()), static_cast<int>(rgb.size()))) {
+    return tl::unexpected(std::string("MathGL gave no picture"));
+  }
+  return encode_png(rgb.data(), canvas_.width, canvas_.height, canvas_.dpi);
+}
+
+tl::expected<std::string, std::string> Plotter::svg(const PlotSpec& spec) const {
+  // MathGL writes SVG only to a file: a private temp file, read back and removed.
+  // The name must end in ".svg": MathGL gzips when it ends in 'z'.
+  char path[] = "/tmp/boomsim-figure-XXXXXX.svg";
+  const int fd = mkstemps(path, 4);
+  if (fd < 0) return tl::unexpected(std::string("cannot create a temp file for the SVG"));
+  close(fd);
+  graph_->WriteSVG(path, spec.title.c_str());
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  std::remove(path);
+  std::string svg = text.str();
+  const std::size_t open = svg.find("<svg");
+  const std::size_t open_end = open == std::string::npos ? open : svg.find('>', open);
+  if (open_end == std::string::npos) return tl::unexpected(std::string("MathGL wrote no SVG"));
+  // The creation date would make every file differ; the labels go in as <title> and <desc>,
+  // since MathGL draws text as glyph outlines.
+  if (std::size_t date = svg.find("<!--CreationDate:"); date != std::string::npos) {
+    svg.erase(date, svg.find("-->", date) + 3 - date);
+  }
+  const std::size_t insert_at = svg.find('>', svg.find("<svg")) + 1;
+  std::string meta = "\n<title>" + xml_escape(spec.title) +
+                     "</title>\n<desc>x: " + xml_escape(spec.x.label) +
+                     "; y: " + xml_escape(spec.y.label);
+  for (const Curve& c : spec.curves) {
+    if (!c.label.empty()) meta += "; curve: " + xml_escape(c.label);
+  }
+  svg.insert(insert_at, meta + "</desc>");
+  return svg;
+}
+
+}  // namespace boomsim::render

@@ -1,0 +1,73 @@
+// One 2D figure drawn off-screen with MathGL: curves, axes with units, legend, title, in one
+// consistent style; written as PNG (encoded by OpenCV) and SVG (MathGL's own writer).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <tl/expected.hpp>
+
+class mglGraph;
+
+namespace boomsim::render {
+
+struct Curve {
+  std::vector<double> x;
+  std::vector<double> y;
+  std::string label;             // MathGL TeX: "\\theta_2", "e_x"; empty: not in the legend
+  std::string color = "1f77b4";  // hex RGB
+  bool dashed = false;
+};
+
+struct Axis {
+  std::string label;  // with units, MathGL TeX
+  bool log = false;
+};
+
+struct PlotSpec {
+  std::string title;
+  Axis x, y;
+  std::vector<Curve> curves;
+  bool equal_scale = false;  // one metre is as long across as up (paths, geometry)
+};
+
+// Where the data went: the plot area in image pixels (row 0 at the top) and its axis limits.
+struct PlotArea {
+  double left, right, top, bottom;
+  double x_min, x_max, y_min, y_max;
+};
+
+struct Canvas {
+  int width = 1600;
+  int height = 1000;
+  int dpi = 200;
+  bool operator==(const Canvas&) const = default;
+};
+
+// Draws figures one after another on one MathGL graph (the font is loaded once).
+class Plotter {
+ public:
+  explicit Plotter(const Canvas& canvas);
+  ~Plotter();
+  Plotter(const Plotter&) = delete;
+  Plotter& operator=(const Plotter&) = delete;
+
+  // Draws the figure, replacing the previous one.
+  PlotArea draw(const PlotSpec& spec);
+  // The drawn figure as PNG bytes (with its dpi recorded).
+  tl::expected<std::vector<std::uint8_t>, std::string> png() const;
+  // The drawn figure as SVG text, titled and described for search and screen readers.
+  tl::expected<std::string, std::string> svg(const PlotSpec& spec) const;
+
+ private:
+  Canvas canvas_;
+  std::unique_ptr<mglGraph> graph_;
+};
+
+// The six colours every figure uses, in order (runs, coordinates).
+const std::vector<std::string>& palette();
+
+}  // namespace boomsim::render

@@ -1,0 +1,204 @@
+// Tests render/figures.cc and render/plot.cc: every figure in every format, decodable, of the
+// requested size, not blank; curves where the data say; byte-identical PNGs on redraw.
+#include "render/figures.h"
+
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <tinyxml2.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "render/png.h"
+#include "sim/simulate.h"
+
+namespace boomsim::render {
+namespace {
+
+using Files = std::map<std::string, std::vector<std::uint8_t>>;
+
+const sim::Trajectory& paper_trajectory() {
+  static const sim::Trajectory traj = *sim::simulate(sim::Scenario{});
+  return traj;
+}
+
+struct Drawn {
+  Files files;
+  std::vector<DrawnFigure> figures;
+};
+
+Drawn draw(const std::vector<FigureRun>& runs, const FigureSpec& spec) {
+  Drawn out;
+  auto sink = [&](const std::string& name,
+                  std::span<const std::uint8_t> bytes) -> tl::expected<void, std::string> {
+    out.files[name].assign(bytes.begin(), bytes.end());
+    return {};
+  };
+  auto figures = draw_figures(runs, spec, sink);
+  EXPECT_TRUE(figures) << figures.error();
+  if (figures) out.figures = *figures;
+  return out;
+}
+
+Drawn draw_paper(const FigureSpec& spec = {}) {
+  return draw({{"paper", &paper_trajectory(), 20, 20}}, spec);
+}
+
+cv::Mat decode(const std::vector<std::uint8_t>& png) {
+  return cv::imdecode(png, cv::IMREAD_COLOR);
+}
+
+// Pixels within `radius` of (col, row) whose colour is within 60 of `bgr` (anti-aliasing blends).
+int pixels_near(const cv::Mat& img, double col, double row, int radius, cv::Vec3b bgr) {
+  int n = 0;
+  for (int r = static_cast<int>(row) - radius; r <= static_cast<int>(row) + radius; ++r) {
+    for (int c = static_cast<int>(col) - radius; c <= static_cast<int>(col) + radius; ++c) {
+      if (r < 0 || c < 0 || r >= img.rows || c >= img.cols) continue;
+      const cv::Vec3b p = img.at<cv::Vec3b>(r, c);
+      if (std::abs(p[0] - bgr[0]) + std::abs(p[1] - bgr[1]) + std::abs(p[2] - bgr[2]) < 60) ++n;
+    }
+  }
+  return n;
+}
+
+const cv::Vec3b kRunBlue(0xb2, 0x72, 0x00);  // palette()[0] = 0072b2, as BGR
+const cv::Vec3b kBlack(0, 0, 0);
+
+TEST(Figures, ThePaperSetHasSixFiguresInBothFormats) {
+  const FigureSpec spec;
+  const std::vector<std::string> names = figure_names(spec);
+  ASSERT_EQ(names, (std::vector<std::string>{"fig1_theta2_tracking", "fig2_theta2_error",
+                                             "fig3_platform_path", "fig4_platform_x_error",
+                                             "fig5_q11", "fig6_Q2"}));
+  const Drawn d = draw_paper(spec);
+  for (const std::string& name : names) {
+    ASSERT_TRUE(d.files.count(name + ".png")) << name;
+    ASSERT_TRUE(d.files.count(name + ".svg")) << name;
+    const cv::Mat img = decode(d.files.at(name + ".png"));
+    ASSERT_FALSE(img.empty()) << name;
+    EXPECT_EQ(img.cols, 1600);
+    EXPECT_EQ(img.rows, 1000);
+    EXPECT_EQ(png_dpi(d.files.at(name + ".png")), 200);
+    cv::Mat gray, ink;
+    cv::cvtColor(img, gray, cv::COLOR_BGR2GRAY);
+    cv::threshold(gray, ink, 128, 255, cv::THRESH_BINARY_INV);
+    const double inked = cv::countNonZero(ink) / static_cast<double>(img.total());
+    EXPECT_GT(inked, 0.005) << name << " is blank";
+    EXPECT_LT(inked, 0.5) << name << " is mostly ink";
+    EXPECT_GT(pixels_near(img, img.cols / 2.0, img.rows / 2.0, 800, kRunBlue), 200)
+        << name << ": the run's curve is missing";
+  }
+}
+
+TEST(Figures, SvgIsXmlWithTheAxisLabels) {
+  const Drawn d = draw_paper();
+  const std::map<std::string, std::vector<std::string>> expected = {
+      {"fig1_theta2_tracking", {"time t [s]", "\\theta_2 [rad]", "r_2 (reference)"}},
+      {"fig3_platform_path", {"x [m]", "y [m]"}},
+      {"fig6_Q2", {"Q_2 [N m]"}},
+  };
+  for (const auto& [name, labels] : expected) {
+    const auto& bytes = d.files.at(name + ".svg");
+    tinyxml2::XMLDocument doc;
+    ASSERT_EQ(doc.Parse(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
+              tinyxml2::XML_SUCCESS)
+        << name;
+    const tinyxml2::XMLElement* svg = doc.FirstChildElement("svg");
+    ASSERT_NE(svg, nullptr);
+    EXPECT_STREQ(svg->Attribute("width"), "1600");
+    EXPECT_STREQ(svg->Attribute("height"), "1000");
+    ASSERT_NE(svg->FirstChildElement("desc"), nullptr);
+    const std::string desc = svg->FirstChildElement("desc")->GetText();
+    for (const std::string& label : labels) {
+      EXPECT_NE(desc.find(label), std::string::npos) << name << ": " << desc;
+    }
+    EXPECT_NE(svg->FirstChildElement("g"), nullptr) << name << " draws nothing";
+  }
+}
+
+// The plot area and limits say where data go; the curve's pixels must be there.
+TEST(Figures, CurvesAreWhereTheDataSay) {
+  const Drawn d = draw_paper();
+  const DrawnFigure& fig1 = d.figures.at(0);
+  ASSERT_EQ(fig1.name, "fig1_theta2_tracking");
+  const PlotArea& a = fig1.area;
+  const cv::Mat img = decode(d.files.at("fig1_theta2_tracking.png"));
+  auto col = [&](double t) {
+    return a.left + (t - a.x_min) / (a.x_max - a.x_min) * (a.right - a.left);
+  };
+  auto row = [&](double y) {
+    return a.bottom - (y - a.y_min) / (a.y_max - a.y_min) * (a.bottom - a.top);
+  };
+  // The reference ramp ends at t = 20 s, r2 = 20π/180; at 10 s it is at 10π/180.
+  for (double t : {20.0, 10.0, 5.0}) {
+    const double r2 = std::numbers::pi * t / 180;
+    EXPECT_GT(pixels_near(img, col(t) - (t == 20 ? 3 : 0), row(r2), 4, kRunBlue) +
+                  pixels_near(img, col(t) - (t == 20 ? 3 : 0), row(r2), 4, kBlack),
+              4)
+        << "t = " << t;
+    // Well away from the curve there is none of it.
+    EXPECT_EQ(pixels_near(img, col(t), row(r2 + 0.15), 4, kRunBlue), 0) << "t = " << t;
+  }
+  // θ2 starts at 0.52 rad.
+  EXPECT_GT(pixels_near(img, col(0) + 3, row(0.52), 5, kRunBlue), 2);
+  EXPECT_NEAR(a.x_min, 0.0, 1e-12);
+  EXPECT_NEAR(a.x_max, 20.0, 1e-12);
+}
+
+TEST(Figures, ThePathFigureHasEqualScales) {
+  const Drawn d = draw_paper();
+  const PlotArea& a = d.figures.at(2).area;
+  const double metres_per_px_x = (a.x_max - a.x_min) / (a.right - a.left);
+  const double metres_per_px_y = (a.y_max - a.y_min) / (a.bottom - a.top);
+  EXPECT_NEAR(metres_per_px_x / metres_per_px_y, 1.0, 0.01);
+}
+
+TEST(Figures, RedrawingGivesIdenticalBytes) {
+  const Drawn a = draw_paper(), b = draw_paper();
+  ASSERT_EQ(a.files.size(), b.files.size());
+  for (const auto& [name, bytes] : a.files) EXPECT_TRUE(bytes == b.files.at(name)) << name;
+}
+
+TEST(Figures, SizeFormatsAndSetsFollowTheSpec) {
+  FigureSpec spec;
+  spec.canvas = {800, 600, 100};
+  spec.formats = {FigureFormat::png};
+  spec.sets = {"energy", "solver"};
+  const Drawn d = draw_paper(spec);
+  EXPECT_EQ(d.files.size(), 3u);
+  const cv::Mat img = decode(d.files.at("solver_step_size.png"));
+  EXPECT_EQ(img.cols, 800);
+  EXPECT_EQ(img.rows, 600);
+  EXPECT_EQ(png_dpi(d.files.at("solver_step_size.png")), 100);
+}
+
+TEST(Figures, SeveralRunsAreOverlaidInTheirOwnColours) {
+  sim::Scenario joints;
+  joints.controller.actuation = sim::Actuation::joints;
+  joints.solver.duration = 2;
+  const sim::Trajectory other = *sim::simulate(joints);
+  FigureSpec spec;
+  spec.formats = {FigureFormat::png};
+  const Drawn d = draw({{"full", &paper_trajectory(), 20, 20}, {"joints", &other, 20, 20}}, spec);
+  const cv::Mat img = decode(d.files.at("fig5_q11.png"));
+  const cv::Vec3b second(0x00, 0x5e, 0xd5);  // palette()[1] = d55e00
+  EXPECT_GT(pixels_near(img, img.cols / 2.0, img.rows / 2.0, 800, second), 100);
+}
+
+TEST(Figures, ARunWithoutSamplesIsAnError) {
+  const sim::Trajectory empty;
+  auto result = draw_figures(
+      {{"empty", &empty, 20, 20}}, FigureSpec{},
+      [](const std::string&, std::span<const std::uint8_t>) -> tl::expected<void, std::string> {
+        return {};
+      });
+  ASSERT_FALSE(result);
+  EXPECT_NE(result.error().find("empty"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace boomsim::render
