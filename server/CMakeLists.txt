@@ -14,3 +14,11 @@ target_compile_definitions(boomsim_server PRIVATE
 add_executable(boomsim main.cc)
 target_link_libraries(boomsim PRIVATE boomsim_server)
 set_target_properties(boomsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# `cmake --build --preset paper-figures` (or the workflow of that name): the embedded paper job's
+# six figures, regenerated into build/paper/ (what CI uploads).
+add_custom_target(paper-figures
+  COMMAND boomsim run --out ${PROJECT_SOURCE_DIR}/build/paper --only figures
+  DEPENDS boomsim
+  COMMENT "Drawing the paper's Figs. 1-6 into build/paper/"
+  VERBATIM)
