@@ -29,6 +29,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS 6.4 REQUIRED)
 find_package(tomlplusplus 3.3 REQUIRED)
 find_package(tl-expected REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 # MathGL draws the figures; its CMake package drags in every GUI back-end, so the library alone.
 find_library(MATHGL_LIBRARY mgl REQUIRED)
 find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)

@@ -4,10 +4,17 @@ add_library(boomsim_server
   job_writer.cc
   atomic_file.cc
   trajectory_csv.cc
+  metrics.cc
+  manifest.cc
+  report.cc
+  check.cc
   cli.cc
 )
 target_include_directories(boomsim_server PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(boomsim_server PUBLIC boomsim_sim boomsim_render tomlplusplus::tomlplusplus tl::expected)
+target_link_libraries(boomsim_server
+  PUBLIC boomsim_sim boomsim_render tomlplusplus::tomlplusplus tl::expected nlohmann_json::nlohmann_json
+  PRIVATE OpenSSL::Crypto)
+target_include_directories(boomsim_server SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
 target_compile_definitions(boomsim_server PRIVATE
   BOOMSIM_VERSION="${PROJECT_VERSION}" BOOMSIM_GIT_COMMIT="${BOOMSIM_GIT_COMMIT}")
 
@@ -18,7 +25,7 @@ set_target_properties(boomsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINA
 # `cmake --build --preset paper-figures` (or the workflow of that name): the embedded paper job's
 # six figures, regenerated into build/paper/ (what CI uploads).
 add_custom_target(paper-figures
-  COMMAND boomsim run --out ${PROJECT_SOURCE_DIR}/build/paper --only figures
+  COMMAND boomsim run --out ${PROJECT_SOURCE_DIR}/build/paper --only figures,report
   DEPENDS boomsim
   COMMENT "Drawing the paper's Figs. 1-6 into build/paper/"
   VERBATIM)

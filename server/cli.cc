@@ -19,8 +19,14 @@
 
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
 #include "server/atomic_file.h"
+#include "server/check.h"
 #include "server/job.h"
+#include "server/manifest.h"
+#include "server/metrics.h"
+#include "server/report.h"
 #include "server/trajectory_csv.h"
 
 namespace boomsim::server {
@@ -32,20 +38,27 @@ constexpr const char* kUsage =
     "usage: boomsim run [JOB] [--out DIR] [--only LIST]\n"
     "       boomsim validate JOB\n"
     "       boomsim figures RUN_DIR [RUN_DIR ...] --out DIR [--sets LIST] [--formats LIST]\n"
+    "       boomsim check RUN_DIR --expect EXPECT.toml\n"
+    "       boomsim report RUN_DIR [RUN_DIR ...] --out DIR\n"
     "       boomsim --version\n"
     "\n"
     "run       simulate JOB (default: the paper's Section IV job, embedded) and write its\n"
     "          outputs into DIR (default ./boomsim-out/<name>/). --only takes a comma list of\n"
-    "          outputs: csv (trajectory.csv, steps.csv), figures. job.resolved.toml is always\n"
-    "          written.\n"
+    "          outputs: csv (trajectory.csv, steps.csv), figures, report (report.html).\n"
+    "          job.resolved.toml, metrics.json and manifest.json are always written.\n"
     "validate  check JOB and print its problems (file:line:column: key: what is accepted).\n"
     "figures   redraw figures from finished runs, overlaid with a legend naming each run.\n"
     "          --sets: paper, modes, forces, energy, solver; --formats: png, svg (defaults:\n"
     "          the first run's [figures]).\n"
     "\n"
-    "exit codes: 0 success, 1 other error, 2 invalid job, 3 simulation failed\n";
+    "check     compare a run's metrics.json with thresholds, e.g.\n"
+    "          \"settling_time.theta2\" = { below = 0.5 }\n"
+    "report    a report of several runs side by side, with overlaid figures.\n"
+    "\n"
+    "exit codes: 0 success, 1 other error, 2 invalid job (or expectations file),\n"
+    "            3 simulation failed, 4 expectations not met\n";
 
-const std::set<std::string> kOutputs = {"csv", "figures"};
+const std::set<std::string> kOutputs = {"csv", "figures", "report"};
 
 struct UsageError {
   std::string message;
@@ -111,8 +124,14 @@ RunOptions parse_run_options(const std::vector<std::string>& args) {
   return opts;
 }
 
+struct LoadedJob {
+  Job job;
+  std::string text;    // the file's bytes, for the manifest's hash
+  std::string source;  // its path, or "(embedded paper job)"
+};
+
 // Reads and validates a job file (or the embedded default); prints problems and returns nullopt.
-std::optional<Job> load_job(const std::optional<std::string>& path) {
+std::optional<LoadedJob> load_job(const std::optional<std::string>& path) {
   std::string text(default_job_text());
   std::string source = "(embedded paper job)";
   if (path) {
@@ -139,7 +158,29 @@ std::optional<Job> load_job(const std::optional<std::string>& path) {
               << (job.error().problems.size() == 1 ? " problem)\n" : " problems)\n");
     return std::nullopt;
   }
-  return *job;
+  return LoadedJob{*job, text, source};
+}
+
+std::optional<nlohmann::json> read_json(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) {
+    std::cerr << "boomsim: cannot read " << path.string() << "\n";
+    return std::nullopt;
+  }
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    std::cerr << "boomsim: " << path.string() << ": not valid JSON: " << e.what() << "\n";
+    return std::nullopt;
+  }
+}
+
+tl::expected<void, std::string> write_json(const fs::path& path, const nlohmann::json& value) {
+  return write_file_atomically(path, value.dump(2) + "\n");
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
 class ProgressLine {
@@ -171,59 +212,181 @@ std::string statistics_line(const sim::SolverStatistics& st, std::size_t samples
 
 int command_run(const std::vector<std::string>& args) {
   const RunOptions opts = parse_run_options(args);
-  const std::optional<Job> job = load_job(opts.job_path);
-  if (!job) return kExitInvalidJob;
+  const std::optional<LoadedJob> loaded = load_job(opts.job_path);
+  if (!loaded) return kExitInvalidJob;
+  const Job& job = loaded->job;
+  RunRecord record{loaded->source, loaded->text, job, std::chrono::system_clock::now(), {}, {}, {}};
 
   const fs::path out_dir =
-      opts.out_dir ? fs::path(*opts.out_dir) : fs::path("boomsim-out") / job->name;
+      opts.out_dir ? fs::path(*opts.out_dir) : fs::path("boomsim-out") / job.name;
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) {
     std::cerr << "boomsim: cannot create output folder " << out_dir << ": " << ec.message() << "\n";
     return kExitOther;
   }
-  if (auto w = write_file_atomically(out_dir / "job.resolved.toml", resolved_job_toml(*job)); !w) {
-    std::cerr << "boomsim: " << w.error() << "\n";
+  auto fail = [](const std::string& message) {
+    std::cerr << "boomsim: " << message << "\n";
     return kExitOther;
+  };
+  if (auto w = write_file_atomically(out_dir / "job.resolved.toml", resolved_job_toml(job)); !w) {
+    return fail(w.error());
   }
 
   ProgressLine progress;
-  auto trajectory = sim::simulate(job->scenario, [&](double f) { progress.update("simulate", f); });
+  auto stage_start = std::chrono::steady_clock::now();
+  auto trajectory = sim::simulate(job.scenario, [&](double f) { progress.update("simulate", f); });
   if (!trajectory) {
     progress.done("simulate", "failed");
     std::cerr << "boomsim: simulation failed at t = " << trajectory.error().time_reached
               << " s: " << trajectory.error().message << "\n";
     return kExitSimulationFailed;
   }
+  record.stages.push_back({"simulate", seconds_since(stage_start)});
+  record.solver = trajectory->stats;
   progress.done("simulate", statistics_line(trajectory->stats, trajectory->samples.size()));
 
   if (opts.outputs.count("csv")) {
+    stage_start = std::chrono::steady_clock::now();
     for (auto w : {write_trajectory_csv(*trajectory, out_dir / "trajectory.csv"),
                    write_steps_csv(*trajectory, out_dir / "steps.csv")}) {
-      if (!w) {
-        std::cerr << "boomsim: " << w.error() << "\n";
-        return kExitOther;
-      }
+      if (!w) return fail(w.error());
     }
+    record.stages.push_back({"csv", seconds_since(stage_start)});
   }
   if (opts.outputs.count("figures")) {
-    const auto started = std::chrono::steady_clock::now();
-    const render::FigureRun run{job->name, &*trajectory, job->scenario.controller.c1,
-                                job->scenario.controller.c2};
-    auto drawn = render::draw_figures({run}, job->figures, sink_into(out_dir),
+    stage_start = std::chrono::steady_clock::now();
+    const render::FigureRun run{job.name, &*trajectory, job.scenario.controller.c1,
+                                job.scenario.controller.c2};
+    auto drawn = render::draw_figures({run}, job.figures, sink_into(out_dir),
                                       [&](double f) { progress.update("figures", f); });
     if (!drawn) {
       progress.done("figures", "failed");
-      std::cerr << "boomsim: figures: " << drawn.error() << "\n";
+      return fail("figures: " + drawn.error());
+    }
+    record.stages.push_back({"figures", seconds_since(stage_start)});
+    progress.done("figures",
+                  std::to_string(drawn->size()) + " figures in " +
+                      std::to_string(static_cast<int>(1e3 * record.stages.back().seconds)) + " ms");
+  }
+  stage_start = std::chrono::steady_clock::now();
+  const nlohmann::json metrics = compute_metrics(job, *trajectory);
+  if (auto w = write_json(out_dir / "metrics.json", metrics); !w) return fail(w.error());
+  record.stages.push_back({"metrics", seconds_since(stage_start)});
+  if (opts.outputs.count("report")) {
+    stage_start = std::chrono::steady_clock::now();
+    record.finished = std::chrono::system_clock::now();
+    const std::string html = render_report({{job.name, job, metrics, manifest_header(record)}},
+                                           out_dir, render::figure_names(job.figures));
+    if (auto w = write_file_atomically(out_dir / "report.html", html); !w) return fail(w.error());
+    record.stages.push_back({"report", seconds_since(stage_start)});
+  }
+  record.finished = std::chrono::system_clock::now();
+  nlohmann::json manifest = manifest_header(record);
+  if (auto files = add_output_files(manifest, out_dir); !files) return fail(files.error());
+  if (auto w = write_json(out_dir / "manifest.json", manifest); !w) return fail(w.error());
+  std::cout << out_dir.string() << "\n";
+  return kExitOk;
+}
+
+int command_check(const std::vector<std::string>& args) {
+  std::optional<std::string> run_dir, expect;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--expect") {
+      if (i + 1 >= args.size()) throw UsageError{"--expect needs a file"};
+      expect = args[++i];
+    } else if (args[i].starts_with("-")) {
+      throw UsageError{"unknown option " + args[i]};
+    } else if (!run_dir) {
+      run_dir = args[i];
+    } else {
+      throw UsageError{"check takes one run folder"};
+    }
+  }
+  if (!run_dir || !expect) throw UsageError{"usage: boomsim check RUN_DIR --expect EXPECT.toml"};
+  const std::optional<nlohmann::json> metrics = read_json(fs::path(*run_dir) / "metrics.json");
+  if (!metrics) return kExitOther;
+  std::ifstream in(*expect, std::ios::binary);
+  if (!in) {
+    std::cerr << "boomsim: cannot read expectations " << *expect << "\n";
+    return kExitInvalidJob;
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  auto outcome = check_metrics(*metrics, text.str(), *expect);
+  if (!outcome) {
+    std::cerr << outcome.error().message();
+    return kExitInvalidJob;
+  }
+  for (const std::string& line : outcome->passed) std::cout << "pass  " << line << "\n";
+  for (const std::string& line : outcome->failed) std::cout << "FAIL  " << line << "\n";
+  std::cout << *run_dir << ": " << outcome->passed.size() << " expectations met, "
+            << outcome->failed.size() << " not met\n";
+  return outcome->failed.empty() ? kExitOk : kExitChecksFailed;
+}
+
+int command_report(const std::vector<std::string>& args) {
+  std::vector<std::string> run_dirs;
+  std::optional<std::string> out_dir;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--out") {
+      if (i + 1 >= args.size()) throw UsageError{"--out needs a folder"};
+      out_dir = args[++i];
+    } else if (args[i].starts_with("-")) {
+      throw UsageError{"unknown option " + args[i]};
+    } else {
+      run_dirs.push_back(args[i]);
+    }
+  }
+  if (run_dirs.empty() || !out_dir) throw UsageError{"usage: boomsim report RUN_DIR... --out DIR"};
+  std::vector<ReportRun> runs;
+  std::vector<sim::Trajectory> trajectories;
+  for (const std::string& dir : run_dirs) {
+    std::optional<LoadedJob> job = load_job((fs::path(dir) / "job.resolved.toml").string());
+    if (!job) return kExitInvalidJob;
+    auto metrics = read_json(fs::path(dir) / "metrics.json");
+    auto manifest = read_json(fs::path(dir) / "manifest.json");
+    auto traj = read_trajectory_csv(fs::path(dir) / "trajectory.csv");
+    if (!metrics || !manifest) return kExitOther;
+    if (!traj) {
+      std::cerr << "boomsim: " << traj.error() << "\n";
       return kExitOther;
     }
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
-            .count();
-    progress.done("figures", std::to_string(drawn->size()) + " figures in " +
-                                 std::to_string(static_cast<int>(ms)) + " ms");
+    manifest->erase("outputs");
+    std::string label = job->job.name;
+    for (const std::string& other : run_dirs) {
+      if (other != dir && fs::path(other).filename() == fs::path(dir).filename()) label = dir;
+    }
+    for (const ReportRun& r : runs) {
+      if (r.label == label) label = fs::path(dir).filename().string();
+    }
+    runs.push_back({label, job->job, *metrics, *manifest});
+    trajectories.push_back(std::move(*traj));
   }
-  std::cout << out_dir.string() << "\n";
+  std::error_code ec;
+  fs::create_directories(*out_dir, ec);
+  if (ec) {
+    std::cerr << "boomsim: cannot create output folder " << *out_dir << ": " << ec.message()
+              << "\n";
+    return kExitOther;
+  }
+  std::vector<render::FigureRun> figure_runs;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    figure_runs.push_back({runs[i].label, &trajectories[i], runs[i].job.scenario.controller.c1,
+                           runs[i].job.scenario.controller.c2});
+  }
+  render::FigureSpec spec = runs.front().job.figures;
+  spec.formats = {render::FigureFormat::png};
+  if (auto drawn = render::draw_figures(figure_runs, spec, sink_into(*out_dir)); !drawn) {
+    std::cerr << "boomsim: figures: " << drawn.error() << "\n";
+    return kExitOther;
+  }
+  const std::string html = render_report(runs, *out_dir, render::figure_names(spec));
+  if (auto w = write_file_atomically(fs::path(*out_dir) / "report.html", html); !w) {
+    std::cerr << "boomsim: " << w.error() << "\n";
+    return kExitOther;
+  }
+  std::cout << (fs::path(*out_dir) / "report.html").string() << "\n";
   return kExitOk;
 }
 
@@ -253,14 +416,14 @@ int command_figures(const std::vector<std::string>& args) {
   std::vector<Job> jobs;
   std::vector<sim::Trajectory> trajectories;
   for (const std::string& dir : run_dirs) {
-    std::optional<Job> job = load_job((fs::path(dir) / "job.resolved.toml").string());
+    std::optional<LoadedJob> job = load_job((fs::path(dir) / "job.resolved.toml").string());
     if (!job) return kExitInvalidJob;
     auto traj = read_trajectory_csv(fs::path(dir) / "trajectory.csv");
     if (!traj) {
       std::cerr << "boomsim: " << traj.error() << "\n";
       return kExitOther;
     }
-    jobs.push_back(*job);
+    jobs.push_back(job->job);
     trajectories.push_back(std::move(*traj));
   }
   render::FigureSpec spec = jobs.front().figures;
@@ -305,11 +468,11 @@ int command_validate(const std::vector<std::string>& args) {
   if (args.size() != 1 || args[0].starts_with("-")) {
     throw UsageError{"validate takes exactly one job file"};
   }
-  const std::optional<Job> job = load_job(args[0]);
-  if (!job) return kExitInvalidJob;
-  std::cout << args[0] << ": valid job '" << job->name << "' ("
-            << sim::sample_count(job->scenario.solver) << " samples over "
-            << job->scenario.solver.duration << " s)\n";
+  const std::optional<LoadedJob> loaded = load_job(args[0]);
+  if (!loaded) return kExitInvalidJob;
+  std::cout << args[0] << ": valid job '" << loaded->job.name << "' ("
+            << sim::sample_count(loaded->job.scenario.solver) << " samples over "
+            << loaded->job.scenario.solver.duration << " s)\n";
   return kExitOk;
 }
 
@@ -331,6 +494,8 @@ int run_cli(int argc, char** argv) {
     if (command == "run") return command_run(args);
     if (command == "validate") return command_validate(args);
     if (command == "figures") return command_figures(args);
+    if (command == "check") return command_check(args);
+    if (command == "report") return command_report(args);
     throw UsageError{"unknown command '" + command + "'"};
   } catch (const UsageError& e) {
     std::cerr << "boomsim: " << e.message << "\n" << kUsage;

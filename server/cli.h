@@ -9,6 +9,7 @@ enum ExitCode {
   kExitOther = 1,
   kExitInvalidJob = 2,
   kExitSimulationFailed = 3,
+  kExitChecksFailed = 4,
 };
 
 int run_cli(int argc, char** argv);
