@@ -13,6 +13,7 @@
 #include <mgl2/mgl.h>
 #include <unistd.h>
 
+#include "render/markup.h"
 #include "render/png.h"
 
 namespace boomsim::render {
@@ -183,26 +184,6 @@ void draw_legend(mglGraph& gr, const PlotSpec& spec, double x_lo, double x_hi, d
   }
 }
 
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char ch : s) {
-    switch (ch) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      default:
-        out += ch;
-    }
-  }
-  return out;
-}
-
 }  // namespace
 
 const std::vector<std::string>& palette() {
@@ -303,11 +284,11 @@ tl::expected<std::string, std::string> Plotter::svg(const PlotSpec& spec) const 
     svg.erase(date, svg.find("-->", date) + 3 - date);
   }
   const std::size_t insert_at = svg.find('>', svg.find("<svg")) + 1;
-  std::string meta = "\n<title>" + xml_escape(spec.title) +
-                     "</title>\n<desc>x: " + xml_escape(spec.x.label) +
-                     "; y: " + xml_escape(spec.y.label);
+  std::string meta = "\n<title>" + escape_xml(spec.title) +
+                     "</title>\n<desc>x: " + escape_xml(spec.x.label) +
+                     "; y: " + escape_xml(spec.y.label);
   for (const Curve& c : spec.curves) {
-    if (!c.label.empty()) meta += "; curve: " + xml_escape(c.label);
+    if (!c.label.empty()) meta += "; curve: " + escape_xml(c.label);
   }
   svg.insert(insert_at, meta + "</desc>");
   return svg;

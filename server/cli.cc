@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <set>
 #include <span>
@@ -100,27 +101,44 @@ render::FigureSink sink_into(const fs::path& folder) {
   };
 }
 
-RunOptions parse_run_options(const std::vector<std::string>& args) {
-  RunOptions opts;
+// One command's words: its positional arguments and the values of the --options it accepts.
+struct CommandLine {
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> options;
+  std::optional<std::string> get(const std::string& name) const {
+    const auto it = options.find(name);
+    return it == options.end() ? std::nullopt : std::optional<std::string>(it->second);
+  }
+};
+
+CommandLine parse_command_line(const std::vector<std::string>& args,
+                               const std::set<std::string>& accepted) {
+  CommandLine out;
   for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw UsageError{a + " needs a value"};
-      return args[++i];
-    };
-    if (a == "--out") {
-      opts.out_dir = value();
-    } else if (a == "--only") {
-      opts.outputs = parse_only(value());
-    } else if (a.starts_with("-")) {
-      throw UsageError{"unknown option " + a};
-    } else if (!opts.job_path) {
-      opts.job_path = a;
+    if (!args[i].starts_with("-")) {
+      out.positional.push_back(args[i]);
+    } else if (!accepted.count(args[i])) {
+      throw UsageError{"unknown option " + args[i]};
+    } else if (i + 1 >= args.size()) {
+      throw UsageError{args[i] + " needs a value"};
     } else {
-      throw UsageError{"only one job file may be given, got '" + *opts.job_path + "' and '" + a +
-                       "'"};
+      out.options[args[i]] = args[i + 1];
+      ++i;
     }
   }
+  return out;
+}
+
+RunOptions parse_run_options(const std::vector<std::string>& args) {
+  const CommandLine cl = parse_command_line(args, {"--out", "--only"});
+  if (cl.positional.size() > 1) {
+    throw UsageError{"only one job file may be given, got '" + cl.positional[0] + "' and '" +
+                     cl.positional[1] + "'"};
+  }
+  RunOptions opts;
+  if (!cl.positional.empty()) opts.job_path = cl.positional[0];
+  opts.out_dir = cl.get("--out");
+  if (auto only = cl.get("--only")) opts.outputs = parse_only(*only);
   return opts;
 }
 
@@ -175,6 +193,61 @@ std::optional<nlohmann::json> read_json(const fs::path& path) {
   }
 }
 
+// A finished run's folder read back: its resolved job and trajectory, and the name its curves and
+// columns carry (the job's name; the folder's where names repeat).
+struct FinishedRun {
+  fs::path folder;
+  LoadedJob job;
+  sim::Trajectory trajectory;
+  std::string label;
+};
+
+// Prints what is wrong and sets `exit_code` when a folder cannot be read.
+std::vector<FinishedRun> load_finished_runs(const std::vector<std::string>& dirs, int& exit_code) {
+  std::vector<FinishedRun> runs;
+  for (const std::string& dir : dirs) {
+    std::optional<LoadedJob> job = load_job((fs::path(dir) / "job.resolved.toml").string());
+    if (!job) {
+      exit_code = kExitInvalidJob;
+      return {};
+    }
+    auto traj = read_trajectory_csv(fs::path(dir) / "trajectory.csv");
+    if (!traj) {
+      std::cerr << "boomsim: " << traj.error() << "\n";
+      exit_code = kExitOther;
+      return {};
+    }
+    runs.push_back({dir, std::move(*job), std::move(*traj), {}});
+  }
+  for (FinishedRun& run : runs) {
+    run.label = run.job.job.name;
+    for (const FinishedRun& other : runs) {
+      if (&other != &run && other.job.job.name == run.job.job.name) {
+        run.label = run.folder.filename().string();
+      }
+    }
+  }
+  exit_code = kExitOk;
+  return runs;
+}
+
+std::vector<render::FigureRun> figure_runs(const std::vector<FinishedRun>& runs) {
+  std::vector<render::FigureRun> out;
+  for (const FinishedRun& r : runs) {
+    const sim::ControllerSettings& c = r.job.job.scenario.controller;
+    out.push_back({r.label, &r.trajectory, c.c1, c.c2});
+  }
+  return out;
+}
+
+bool make_folder(const fs::path& folder) {
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec)
+    std::cerr << "boomsim: cannot create output folder " << folder << ": " << ec.message() << "\n";
+  return !ec;
+}
+
 tl::expected<void, std::string> write_json(const fs::path& path, const nlohmann::json& value) {
   return write_file_atomically(path, value.dump(2) + "\n");
 }
@@ -219,12 +292,7 @@ int command_run(const std::vector<std::string>& args) {
 
   const fs::path out_dir =
       opts.out_dir ? fs::path(*opts.out_dir) : fs::path("boomsim-out") / job.name;
-  std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  if (ec) {
-    std::cerr << "boomsim: cannot create output folder " << out_dir << ": " << ec.message() << "\n";
-    return kExitOther;
-  }
+  if (!make_folder(out_dir)) return kExitOther;
   auto fail = [](const std::string& message) {
     std::cerr << "boomsim: " << message << "\n";
     return kExitOther;
@@ -290,20 +358,12 @@ int command_run(const std::vector<std::string>& args) {
 }
 
 int command_check(const std::vector<std::string>& args) {
-  std::optional<std::string> run_dir, expect;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--expect") {
-      if (i + 1 >= args.size()) throw UsageError{"--expect needs a file"};
-      expect = args[++i];
-    } else if (args[i].starts_with("-")) {
-      throw UsageError{"unknown option " + args[i]};
-    } else if (!run_dir) {
-      run_dir = args[i];
-    } else {
-      throw UsageError{"check takes one run folder"};
-    }
+  const CommandLine cl = parse_command_line(args, {"--expect"});
+  const std::optional<std::string> expect = cl.get("--expect");
+  if (cl.positional.size() != 1 || !expect) {
+    throw UsageError{"usage: boomsim check RUN_DIR --expect EXPECT.toml"};
   }
-  if (!run_dir || !expect) throw UsageError{"usage: boomsim check RUN_DIR --expect EXPECT.toml"};
+  const std::optional<std::string> run_dir = cl.positional[0];
   const std::optional<nlohmann::json> metrics = read_json(fs::path(*run_dir) / "metrics.json");
   if (!metrics) return kExitOther;
   std::ifstream in(*expect, std::ios::binary);
@@ -326,58 +386,26 @@ int command_check(const std::vector<std::string>& args) {
 }
 
 int command_report(const std::vector<std::string>& args) {
-  std::vector<std::string> run_dirs;
-  std::optional<std::string> out_dir;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--out") {
-      if (i + 1 >= args.size()) throw UsageError{"--out needs a folder"};
-      out_dir = args[++i];
-    } else if (args[i].starts_with("-")) {
-      throw UsageError{"unknown option " + args[i]};
-    } else {
-      run_dirs.push_back(args[i]);
-    }
+  const CommandLine cl = parse_command_line(args, {"--out"});
+  const std::optional<std::string> out_dir = cl.get("--out");
+  if (cl.positional.empty() || !out_dir) {
+    throw UsageError{"usage: boomsim report RUN_DIR... --out DIR"};
   }
-  if (run_dirs.empty() || !out_dir) throw UsageError{"usage: boomsim report RUN_DIR... --out DIR"};
+  int exit_code = kExitOk;
+  const std::vector<FinishedRun> finished = load_finished_runs(cl.positional, exit_code);
+  if (exit_code != kExitOk) return exit_code;
   std::vector<ReportRun> runs;
-  std::vector<sim::Trajectory> trajectories;
-  for (const std::string& dir : run_dirs) {
-    std::optional<LoadedJob> job = load_job((fs::path(dir) / "job.resolved.toml").string());
-    if (!job) return kExitInvalidJob;
-    auto metrics = read_json(fs::path(dir) / "metrics.json");
-    auto manifest = read_json(fs::path(dir) / "manifest.json");
-    auto traj = read_trajectory_csv(fs::path(dir) / "trajectory.csv");
+  for (const FinishedRun& r : finished) {
+    auto metrics = read_json(r.folder / "metrics.json");
+    auto manifest = read_json(r.folder / "manifest.json");
     if (!metrics || !manifest) return kExitOther;
-    if (!traj) {
-      std::cerr << "boomsim: " << traj.error() << "\n";
-      return kExitOther;
-    }
     manifest->erase("outputs");
-    std::string label = job->job.name;
-    for (const std::string& other : run_dirs) {
-      if (other != dir && fs::path(other).filename() == fs::path(dir).filename()) label = dir;
-    }
-    for (const ReportRun& r : runs) {
-      if (r.label == label) label = fs::path(dir).filename().string();
-    }
-    runs.push_back({label, job->job, *metrics, *manifest});
-    trajectories.push_back(std::move(*traj));
+    runs.push_back({r.label, r.job.job, *metrics, *manifest});
   }
-  std::error_code ec;
-  fs::create_directories(*out_dir, ec);
-  if (ec) {
-    std::cerr << "boomsim: cannot create output folder " << *out_dir << ": " << ec.message()
-              << "\n";
-    return kExitOther;
-  }
-  std::vector<render::FigureRun> figure_runs;
-  for (std::size_t i = 0; i < runs.size(); ++i) {
-    figure_runs.push_back({runs[i].label, &trajectories[i], runs[i].job.scenario.controller.c1,
-                           runs[i].job.scenario.controller.c2});
-  }
+  if (!make_folder(*out_dir)) return kExitOther;
   render::FigureSpec spec = runs.front().job.figures;
   spec.formats = {render::FigureFormat::png};
-  if (auto drawn = render::draw_figures(figure_runs, spec, sink_into(*out_dir)); !drawn) {
+  if (auto drawn = render::draw_figures(figure_runs(finished), spec, sink_into(*out_dir)); !drawn) {
     std::cerr << "boomsim: figures: " << drawn.error() << "\n";
     return kExitOther;
   }
@@ -391,66 +419,29 @@ int command_report(const std::vector<std::string>& args) {
 }
 
 int command_figures(const std::vector<std::string>& args) {
-  std::vector<std::string> run_dirs;
-  std::optional<std::string> out_dir, sets, formats;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw UsageError{args[i] + " needs a value"};
-      return args[++i];
-    };
-    if (args[i] == "--out") {
-      out_dir = value();
-    } else if (args[i] == "--sets") {
-      sets = value();
-    } else if (args[i] == "--formats") {
-      formats = value();
-    } else if (args[i].starts_with("-")) {
-      throw UsageError{"unknown option " + args[i]};
-    } else {
-      run_dirs.push_back(args[i]);
-    }
-  }
-  if (run_dirs.empty()) throw UsageError{"figures needs at least one finished run folder"};
+  const CommandLine cl = parse_command_line(args, {"--out", "--sets", "--formats"});
+  const std::optional<std::string> out_dir = cl.get("--out"), sets = cl.get("--sets"),
+                                   formats = cl.get("--formats");
+  if (cl.positional.empty()) throw UsageError{"figures needs at least one finished run folder"};
   if (!out_dir) throw UsageError{"figures needs --out DIR"};
-
-  std::vector<Job> jobs;
-  std::vector<sim::Trajectory> trajectories;
-  for (const std::string& dir : run_dirs) {
-    std::optional<LoadedJob> job = load_job((fs::path(dir) / "job.resolved.toml").string());
-    if (!job) return kExitInvalidJob;
-    auto traj = read_trajectory_csv(fs::path(dir) / "trajectory.csv");
-    if (!traj) {
-      std::cerr << "boomsim: " << traj.error() << "\n";
-      return kExitOther;
-    }
-    jobs.push_back(job->job);
-    trajectories.push_back(std::move(*traj));
-  }
-  render::FigureSpec spec = jobs.front().figures;
+  render::FigureSpec spec;
   if (sets) spec.sets = parse_list("--sets", *sets, render::figure_set_names());
+  std::vector<render::FigureFormat> chosen;
   if (formats) {
-    spec.formats.clear();
     for (const auto& f : parse_list("--formats", *formats, {"png", "svg"})) {
-      spec.formats.push_back(f == "png" ? render::FigureFormat::png : render::FigureFormat::svg);
+      chosen.push_back(f == "png" ? render::FigureFormat::png : render::FigureFormat::svg);
     }
   }
-  std::vector<render::FigureRun> runs;
-  for (std::size_t i = 0; i < jobs.size(); ++i) {
-    // The job's name labels its curves; where two runs share a name, their folders do.
-    std::string label = jobs[i].name;
-    for (std::size_t k = 0; k < jobs.size(); ++k) {
-      if (k != i && jobs[k].name == jobs[i].name) label = fs::path(run_dirs[i]).filename().string();
-    }
-    runs.push_back(
-        {label, &trajectories[i], jobs[i].scenario.controller.c1, jobs[i].scenario.controller.c2});
-  }
-  std::error_code ec;
-  fs::create_directories(*out_dir, ec);
-  if (ec) {
-    std::cerr << "boomsim: cannot create output folder " << *out_dir << ": " << ec.message()
-              << "\n";
-    return kExitOther;
-  }
+  int exit_code = kExitOk;
+  const std::vector<FinishedRun> finished = load_finished_runs(cl.positional, exit_code);
+  if (exit_code != kExitOk) return exit_code;
+  // Defaults: the first run's [figures].
+  const render::FigureSpec& first = finished.front().job.job.figures;
+  spec.canvas = first.canvas;
+  if (!sets) spec.sets = first.sets;
+  spec.formats = formats ? chosen : first.formats;
+  const std::vector<render::FigureRun> runs = figure_runs(finished);
+  if (!make_folder(*out_dir)) return kExitOther;
   ProgressLine progress;
   auto drawn = render::draw_figures(runs, spec, sink_into(*out_dir),
                                     [&](double f) { progress.update("figures", f); });

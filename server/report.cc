@@ -1,6 +1,8 @@
 // Plain HTML + CSS, no scripts, no external resources: it opens offline and prints cleanly.
 #include "server/report.h"
 
+#include "render/markup.h"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -13,26 +15,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
+  return render::escape_xml(s);
 }
 
 std::string base64(const std::string& bytes) {
