@@ -3,6 +3,7 @@
 
 #include "render/markup.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -276,7 +277,19 @@ std::string render_report(const std::vector<ReportRun>& runs, const fs::path& fi
   h << "</div>";
   if (shown == 0) h << "<p class=note>No figures were drawn for this report (see --only).</p>";
   if (fs::exists(figure_folder / "video.mp4")) {
-    h << "<h2>Video</h2><p><a href=\"video.mp4\">video.mp4</a></p>";
+    // The first still (still_<t>.png, from the video stage) is the poster, inlined.
+    std::vector<fs::path> stills;
+    for (const auto& entry : fs::directory_iterator(figure_folder)) {
+      const std::string name = entry.path().filename().string();
+      if (name.rfind("still_", 0) == 0 && entry.path().extension() == ".png") {
+        stills.push_back(entry.path());
+      }
+    }
+    std::sort(stills.begin(), stills.end());
+    h << "<h2>Video</h2><video controls preload=metadata src=\"video.mp4\"";
+    if (!stills.empty())
+      h << " poster=\"data:image/png;base64," << base64(read_file(stills[0])) << "\"";
+    h << "></video><p><a href=\"video.mp4\">video.mp4</a> (opens beside this report)</p>";
   } else {
     h << "<p class=note>No video in this run.</p>";
   }
