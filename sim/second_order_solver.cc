@@ -41,7 +41,9 @@ int setup(SUNLinearSolver S, SUNMatrix A) {
   if (M(0, 0) != 1.0 || M(0, 1) != 0.0 || M(1, 7) != -c.gamma) return SUNLS_ILL_INPUT;
   c.M21 = M.block<6, 6>(6, 0);
   c.lu.compute(M.block<6, 6>(6, 6) + c.gamma * c.M21);
-  if (!(c.lu.rcond() > 1e-15)) return SUNLS_LUFACT_FAIL;  // singular: CVODE retries smaller
+  // A vanishing pivot (relative to the largest) means singular: CVODE retries with a smaller step.
+  const auto pivots = c.lu.matrixLU().diagonal().cwiseAbs();
+  if (!(pivots.minCoeff() > 1e-14 * pivots.maxCoeff())) return SUNLS_LUFACT_FAIL;
   return SUNLS_SUCCESS;
 }
 

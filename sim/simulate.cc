@@ -3,6 +3,7 @@
 #include "sim/simulate.h"
 
 #include <cfloat>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -207,6 +208,9 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
   out.vehicle = scenario.vehicle;
   const std::size_t n = sample_count(cfg);
   out.samples.reserve(n);
+  // Room for a million steps up front: untouched pages cost nothing (the kernel maps them on
+  // first write), and long undamped runs are spared copying their step record as it grows.
+  out.steps.reserve(static_cast<std::size_t>(std::min<long>(cfg.max_steps, 1 << 20)));
   // Where the rate 1/Δ is a whole number, t = k / rate is the correctly rounded k·Δ, so that
   // runs at different rates share their sample times exactly (0.03 rather than
   // 0.030000000000000002).
