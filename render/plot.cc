@@ -117,30 +117,16 @@ std::string pen(const Curve& c) {
   return "{x" + c.color + "}" + (c.dashed ? ";2" : "-3");
 }
 
-// Width of a MathGL TeX label in characters as drawn: commands count as one glyph, markup none,
-// subscripts about half.
+// Glyphs a MathGL TeX label draws: a command (\\theta) is one, markup (_ ^ { }) none.
 double drawn_chars(const std::string& tex) {
   double n = 0;
-  bool sub = false;
   for (std::size_t i = 0; i < tex.size(); ++i) {
     const char ch = tex[i];
     if (ch == '\\') {
       while (i + 1 < tex.size() && std::isalpha(static_cast<unsigned char>(tex[i + 1]))) ++i;
-      n += sub ? 0.6 : 1;
-    } else if (ch == '_' || ch == '^') {
-      sub = true;
-      continue;
-    } else if (ch == '{') {
-      continue;
-    } else if (ch == '}') {
-      sub = false;
-      continue;
-    } else if ((ch & 0xC0) != 0x80) {
-      n += sub ? 0.6 : 1;
-    }
-    if (sub && (i + 1 >= tex.size() || tex[i + 1] != '{') && tex[i] != '{') {
-      // a one-glyph subscript ends here unless braced
-      if (i == 0 || tex[i - 1] == '_' || tex[i - 1] == '^') sub = false;
+      n += 1;
+    } else if (ch != '_' && ch != '^' && ch != '{' && ch != '}' && (ch & 0xC0) != 0x80) {
+      n += 1;
     }
   }
   return n;

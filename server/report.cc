@@ -121,7 +121,6 @@ std::string card(const std::string& key, const std::string& value, const std::st
 
 std::string single_run(const ReportRun& run) {
   const json& m = run.metrics;
-  const sim::Scenario& s = run.job.scenario;
   std::ostringstream h;
   const json& ly = m["lyapunov_check"];
   const bool ly_known = !ly["passed"].is_null();
@@ -187,7 +186,6 @@ std::string single_run(const ReportRun& run) {
     << solver["jacobian_evals"].get<long>() << " Jacobians, "
     << solver["error_test_fails"].get<long>() << " error-test and "
     << solver["nonlinear_conv_fails"].get<long>() << " convergence failures</td></tr></table>";
-  (void)s;
   return h.str();
 }
 

@@ -6,21 +6,15 @@
 #include <sstream>
 
 #include <gtest/gtest.h>
-#include <unistd.h>
+
+#include "tests/temp_folder.h"
 
 namespace boomsim::server {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct TempFolder {
-  fs::path path;
-  TempFolder() {
-    std::string tmpl = (fs::temp_directory_path() / "boomsim-test-XXXXXX").string();
-    path = mkdtemp(tmpl.data());
-  }
-  ~TempFolder() { fs::remove_all(path); }
-};
+using boomsim::testing::TempFolder;
 
 std::string read(const fs::path& p) {
   std::ifstream in(p);

@@ -5,7 +5,8 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
-#include <unistd.h>
+
+#include "tests/temp_folder.h"
 
 namespace boomsim::server {
 namespace {
@@ -20,8 +21,8 @@ TEST(Sha256, MatchesTheStandardTestVectors) {
 }
 
 TEST(Manifest, ListsOutputsButNotItselfOrTempFiles) {
-  std::string tmpl = (fs::temp_directory_path() / "boomsim-manifest-XXXXXX").string();
-  const fs::path dir = mkdtemp(tmpl.data());
+  const boomsim::testing::TempFolder folder;
+  const fs::path& dir = folder.path;
   std::string big(200000, 'x');
   std::ofstream(dir / "b.csv") << big;
   std::ofstream(dir / "a.json") << "{}";
@@ -35,7 +36,6 @@ TEST(Manifest, ListsOutputsButNotItselfOrTempFiles) {
   EXPECT_EQ(m["outputs"][1]["bytes"], 200000);
   EXPECT_EQ(m["outputs"][1]["sha256"], sha256_hex(big));
   EXPECT_EQ(*sha256_file(dir / "a.json"), sha256_hex("{}"));
-  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -6,26 +6,19 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include "render/png.h"
 #include "server/manifest.h"
 #include "server/metrics.h"
 #include "sim/simulate.h"
+#include "tests/temp_folder.h"
 
 namespace boomsim::server {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Folder {
-  fs::path path;
-  Folder() {
-    std::string tmpl = (fs::temp_directory_path() / "boomsim-report-unit-XXXXXX").string();
-    path = mkdtemp(tmpl.data());
-  }
-  ~Folder() { fs::remove_all(path); }
-};
+using Folder = boomsim::testing::TempFolder;
 
 ReportRun paper_run(const std::string& label) {
   Job job;
