@@ -34,10 +34,17 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 # MathGL draws the figures; its CMake package drags in every GUI back-end, so the library alone.
 find_library(MATHGL_LIBRARY mgl REQUIRED)
 find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
-foreach(module core imgproc imgcodecs)
+foreach(module core imgproc imgcodecs videoio)
   find_library(OPENCV_${module}_LIBRARY opencv_${module} REQUIRED)
   list(APPEND OPENCV_LIBRARIES ${OPENCV_${module}_LIBRARY})
 endforeach()
+
+# Off-screen GL: link libOSMesa alone (it exports the gl* functions; see PITFALLS.md).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil)
+find_package(assimp 5.2 REQUIRED)
+find_package(Threads REQUIRED)
 
 # The git commit goes into the binary so that every output can say what made it.
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}

@@ -14,6 +14,22 @@ std::string describe_errno(const std::string& what, const std::string& path) {
   return what + " " + path + ": " + std::strerror(errno);
 }
 
+// rename(2) then fsync of the folder, so the new name survives a crash.
+tl::expected<void, std::string> rename_durably(const std::string& from,
+                                               const std::filesystem::path& to) {
+  if (std::rename(from.c_str(), to.c_str()) != 0) {
+    return tl::unexpected(describe_errno("cannot rename into", to.string()));
+  }
+  std::filesystem::path folder = to.parent_path();
+  if (folder.empty()) folder = ".";
+  const int dir = open(folder.c_str(), O_RDONLY | O_DIRECTORY);
+  if (dir >= 0) {
+    fsync(dir);
+    close(dir);
+  }
+  return {};
+}
+
 }  // namespace
 
 AtomicFile::AtomicFile(std::filesystem::path target) : target_(std::move(target)) {
@@ -53,18 +69,19 @@ tl::expected<void, std::string> AtomicFile::commit() {
   const int closed = std::fclose(file_);
   file_ = nullptr;
   if (closed != 0) return tl::unexpected(describe_errno("cannot close", temp_path_));
-  if (std::rename(temp_path_.c_str(), target_.c_str()) != 0) {
-    return tl::unexpected(describe_errno("cannot rename into", target_.string()));
-  }
-  committed_ = true;
-  std::filesystem::path folder = target_.parent_path();
-  if (folder.empty()) folder = ".";
-  const int dir = open(folder.c_str(), O_RDONLY | O_DIRECTORY);
-  if (dir >= 0) {
-    fsync(dir);
-    close(dir);
-  }
-  return {};
+  auto renamed = rename_durably(temp_path_, target_);
+  committed_ = renamed.has_value();
+  return renamed;
+}
+
+tl::expected<void, std::string> publish_file(const std::filesystem::path& written,
+                                             const std::filesystem::path& target) {
+  const int fd = open(written.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) return tl::unexpected(describe_errno("cannot open", written.string()));
+  const bool synced = fsync(fd) == 0;
+  close(fd);
+  if (!synced) return tl::unexpected(describe_errno("cannot flush", written.string()));
+  return rename_durably(written.string(), target);
 }
 
 tl::expected<void, std::string> write_file_atomically(const std::filesystem::path& target,

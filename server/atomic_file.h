@@ -36,4 +36,9 @@ class AtomicFile {
 tl::expected<void, std::string> write_file_atomically(const std::filesystem::path& target,
                                                       std::string_view bytes);
 
+// Publishes a file written by someone else (e.g. an encoder): fsync, rename onto `target` in
+// the same folder, fsync the folder.
+tl::expected<void, std::string> publish_file(const std::filesystem::path& written,
+                                             const std::filesystem::path& target);
+
 }  // namespace boomsim::server

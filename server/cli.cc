@@ -22,6 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "render/video.h"
 #include "server/atomic_file.h"
 #include "server/check.h"
 #include "server/job.h"
@@ -45,7 +46,8 @@ constexpr const char* kUsage =
     "\n"
     "run       simulate JOB (default: the paper's Section IV job, embedded) and write its\n"
     "          outputs into DIR (default ./boomsim-out/<name>/). --only takes a comma list of\n"
-    "          outputs: csv (trajectory.csv, steps.csv), figures, report (report.html).\n"
+    "          outputs: csv (trajectory.csv, steps.csv), figures, video (video.mp4 and\n"
+    "          still_<t>.png), report (report.html).\n"
     "          job.resolved.toml, metrics.json and manifest.json are always written.\n"
     "validate  check JOB and print its problems (file:line:column: key: what is accepted).\n"
     "figures   redraw figures from finished runs, overlaid with a legend naming each run.\n"
@@ -59,7 +61,7 @@ constexpr const char* kUsage =
     "exit codes: 0 success, 1 other error, 2 invalid job (or expectations file),\n"
     "            3 simulation failed, 4 expectations not met\n";
 
-const std::set<std::string> kOutputs = {"csv", "figures", "report"};
+const std::set<std::string> kOutputs = {"csv", "figures", "video", "report"};
 
 struct UsageError {
   std::string message;
@@ -288,7 +290,11 @@ int command_run(const std::vector<std::string>& args) {
   const std::optional<LoadedJob> loaded = load_job(opts.job_path);
   if (!loaded) return kExitInvalidJob;
   const Job& job = loaded->job;
-  RunRecord record{loaded->source, loaded->text, job, std::chrono::system_clock::now(), {}, {}, {}};
+  if (auto too_long = video_too_long(job); too_long && opts.outputs.count("video")) {
+    std::cerr << loaded->source << ": " << *too_long << "\n";
+    return kExitInvalidJob;
+  }
+  RunRecord record{loaded->source, loaded->text, job, std::chrono::system_clock::now(), {}, {}, {}, {}};
 
   const fs::path out_dir =
       opts.out_dir ? fs::path(*opts.out_dir) : fs::path("boomsim-out") / job.name;
@@ -336,6 +342,31 @@ int command_run(const std::vector<std::string>& args) {
     progress.done("figures",
                   std::to_string(drawn->size()) + " figures in " +
                       std::to_string(static_cast<int>(1e3 * record.stages.back().seconds)) + " ms");
+  }
+  if (opts.outputs.count("video")) {
+    stage_start = std::chrono::steady_clock::now();
+    const fs::path partial = out_dir / ".video.partial.mp4";
+    auto video = render::write_video(*trajectory, job.video, job.name, partial, sink_into(out_dir),
+                                     [&](double f) { progress.update("video", f); });
+    if (video) {
+      if (auto p = publish_file(partial, out_dir / "video.mp4"); !p)
+        video = tl::unexpected(p.error());
+    }
+    if (!video) {
+      std::error_code ec;
+      fs::remove(partial, ec);
+      progress.done("video", "failed");
+      return fail("video: " + video.error());
+    }
+    record.stages.push_back({"video", seconds_since(stage_start)});
+    record.video = VideoRecord{video->encoder, video->gl_version, video->gl_renderer, video->frames,
+                               video->exaggeration};
+    char summary[160];
+    std::snprintf(summary, sizeof summary,
+                  "%ld frames %dx%d in %.1f s, deflection drawn x%.4g, %zu stills", video->frames,
+                  job.video.width, job.video.height, video->seconds, video->exaggeration,
+                  video->stills.size());
+    progress.done("video", summary);
   }
   stage_start = std::chrono::steady_clock::now();
   const nlohmann::json metrics = compute_metrics(job, *trajectory);

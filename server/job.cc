@@ -7,7 +7,9 @@
 #include <cmath>
 #include <initializer_list>
 #include <limits>
+#include <optional>
 #include <sstream>
+#include <tuple>
 #include <utility>
 
 #include <toml++/toml.h>
@@ -385,6 +387,124 @@ void read_figures(Validator& v, const toml::table& t, render::FigureSpec& f) {
   f.canvas = {static_cast<int>(width), static_cast<int>(height), static_cast<int>(dpi)};
 }
 
+// A number or the string "auto" (nullopt).
+void number_or_auto(Validator& v, const toml::table& t, std::string_view key,
+                    std::optional<double>& out, Bound bound) {
+  const toml::node* node = t.get(key);
+  if (!node) return;
+  if (auto s = node->as_string()) {
+    if (s->get() == "auto") {
+      out.reset();
+    } else {
+      v.problem(node->source(), Validator::join("video", key),
+                "expected \"auto\" or " + bound.describe() + ", got \"" + s->get() + "\"");
+    }
+    return;
+  }
+  double value = 0;
+  if (v.number(t, "video", key, value, bound)) out = value;
+}
+
+void read_video(Validator& v, const toml::table& t, double duration, render::VideoSpec& video) {
+  v.reject_unknown_keys(t, "video",
+                        {"width", "height", "fps", "speed", "exaggeration", "camera", "fov",
+                         "distance", "insets", "antialias", "stills", "queue_frames"});
+  long width = video.width, height = video.height, fps = video.fps, queue = video.queue_frames;
+  for (auto [key, value, hi] : {std::tuple{"width", &width, 3840L}, {"height", &height, 2160L}}) {
+    v.integer(t, "video", key, *value, 64, hi);
+    if (*value % 2 != 0) {
+      v.problem(t.get(key)->source(), Validator::join("video", key),
+                "expected an even number of pixels (H.264 yuv420p halves the colour planes), "
+                "got " +
+                    std::to_string(*value));
+    }
+  }
+  v.integer(t, "video", "fps", fps, 1, 120);
+  v.integer(t, "video", "queue_frames", queue, 2, 64);
+  video.width = static_cast<int>(width);
+  video.height = static_cast<int>(height);
+  video.fps = static_cast<int>(fps);
+  video.queue_frames = static_cast<int>(queue);
+  v.number(t, "video", "speed", video.speed, {1e-3, 1e3});
+  number_or_auto(v, t, "exaggeration", video.exaggeration, {0, 1e9, true});
+  number_or_auto(v, t, "distance", video.distance, {0.5, 1e4});
+  v.number(t, "video", "fov", video.fov, {5, 150});
+  using render::CameraKind;
+  v.choice(t, "video", "camera", video.camera,
+           {{"side", CameraKind::side},
+            {"three-quarter", CameraKind::three_quarter},
+            {"follow", CameraKind::follow}});
+  using render::Antialias;
+  v.choice(t, "video", "antialias", video.antialias,
+           {{"fxaa", Antialias::fxaa},
+            {"msaa2", Antialias::msaa2},
+            {"msaa4", Antialias::msaa4},
+            {"none", Antialias::none}});
+  if (const toml::node* insets = t.get("insets")) {
+    if (auto b = insets->as_boolean()) {
+      video.insets = b->get();
+    } else {
+      v.problem(insets->source(), "video.insets",
+                std::string("expected true or false, got ") + type_name(insets->type()));
+    }
+  }
+  const long frames = render::video_frame_count(video, duration);
+  if (frames > kMaxVideoFrames) {
+    const toml::node* fps_node = t.get("fps");
+    v.problem(fps_node ? fps_node->source() : t.source(), "video.fps",
+              "simulation.duration x fps / speed asks for " + std::to_string(frames) +
+                  " frames; at most " + std::to_string(kMaxVideoFrames) +
+                  " are accepted (lower fps, raise speed or shorten the run)");
+  }
+  const toml::node* stills = t.get("stills");
+  if (!stills) return;
+  const toml::array* arr = stills->as_array();
+  const std::string accepted = "an array of at most " + std::to_string(kMaxStills) +
+                               " distinct times from 0 to simulation.duration (" +
+                               format_number(duration) + " s)";
+  if (!arr || arr->size() > kMaxStills) {
+    v.problem(stills->source(), "video.stills",
+              "expected " + accepted + ", got " +
+                  (arr ? std::to_string(arr->size()) + " items"
+                       : std::string(type_name(stills->type()))));
+    return;
+  }
+  std::vector<double> times;
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    const toml::node& item = *arr->get(i);
+    const std::string path = "video.stills[" + std::to_string(i) + "]";
+    std::optional<double> value;
+    if (auto f = item.as_floating_point()) value = f->get();
+    if (auto n = item.as_integer()) value = static_cast<double>(n->get());
+    if (!value || !std::isfinite(*value) || *value < 0 || *value > duration) {
+      v.problem(item.source(), path,
+                "expected a time from 0 to simulation.duration (" + format_number(duration) +
+                    " s), got " +
+                    (value ? format_number(*value) : std::string(type_name(item.type()))));
+      continue;
+    }
+    const std::string name = render::still_file_name(*value);
+    for (double earlier : times) {
+      if (render::still_file_name(earlier) == name) {
+        v.problem(item.source(), path,
+                  "gives the same file " + name + " as " + format_number(earlier) +
+                      " (stills are named to the millisecond)");
+      }
+    }
+    times.push_back(*value);
+  }
+  video.stills = times;
+}
+
+// The default stills: the start, 0.1 s and 0.5 s into the transient, and the end.
+std::vector<double> default_stills(double duration) {
+  std::vector<double> times;
+  for (double t : {0.0, 0.1, 0.5, duration}) {
+    if (t <= duration && (times.empty() || t > times.back())) times.push_back(t);
+  }
+  return times;
+}
+
 bool valid_name(std::string_view name) {
   if (name.empty() || name.size() > 64 || name[0] == '.' || name[0] == '-') return false;
   return std::all_of(name.begin(), name.end(), [](char c) {
@@ -393,6 +513,14 @@ bool valid_name(std::string_view name) {
 }
 
 }  // namespace
+
+std::optional<std::string> video_too_long(const Job& job) {
+  const long frames = render::video_frame_count(job.video, job.scenario.solver.duration);
+  if (frames <= kMaxVideoFrames) return std::nullopt;
+  return "video: simulation.duration x fps / speed asks for " + std::to_string(frames) +
+         " frames; at most " + std::to_string(kMaxVideoFrames) +
+         " are accepted: set [video] speed or fps, or leave the video out (--only)";
+}
 
 std::string JobError::message() const {
   std::string out;
@@ -422,7 +550,8 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
 
   Job job;
   v.reject_unknown_keys(
-      root, "", {"name", "vehicle", "initial", "reference", "controller", "simulation", "figures"});
+      root, "",
+      {"name", "vehicle", "initial", "reference", "controller", "simulation", "figures", "video"});
   if (const toml::node* name = root.get("name")) {
     auto s = name->as_string();
     if (!s || !valid_name(s->get())) {
@@ -443,6 +572,10 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
   if (const toml::table* t = v.table(root, "", "controller")) read_controller(v, *t, sc.controller);
   if (const toml::table* t = v.table(root, "", "simulation")) read_simulation(v, *t, sc.solver);
   if (const toml::table* t = v.table(root, "", "figures")) read_figures(v, *t, job.figures);
+  job.video.stills = default_stills(sc.solver.duration);
+  if (const toml::table* t = v.table(root, "", "video")) {
+    read_video(v, *t, sc.solver.duration, job.video);
+  }
 
   if (!v.problems().empty()) return tl::unexpected(JobError{std::move(v.problems())});
   return job;

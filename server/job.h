@@ -2,6 +2,7 @@
 // job written back out with every default filled in.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -9,6 +10,7 @@
 #include <tl/expected.hpp>
 
 #include "render/figures.h"
+#include "render/video_spec.h"
 #include "sim/simulate.h"
 
 namespace boomsim::server {
@@ -17,6 +19,7 @@ struct Job {
   std::string name = "paper";
   sim::Scenario scenario;
   render::FigureSpec figures;
+  render::VideoSpec video;
 
   bool operator==(const Job&) const = default;
 };
@@ -30,6 +33,12 @@ struct JobError {
 // Hard limits that keep a job from asking for absurd memory or time.
 inline constexpr std::size_t kMaxSamples = 2'000'000;
 inline constexpr std::size_t kMaxJobFileBytes = 1 << 20;
+inline constexpr long kMaxVideoFrames = 36'000;  // 20 minutes at 30 fps
+inline constexpr std::size_t kMaxStills = 64;
+
+// A job without a [video] table gets the default video, which a long run may make too long;
+// checked when the video is asked for. Empty when the video is within kMaxVideoFrames.
+std::optional<std::string> video_too_long(const Job& job);
 
 tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view source_name);
 

@@ -91,6 +91,25 @@ std::string resolved_job_toml(const Job& job) {
       << "width = " << f.canvas.width << "  # px\n"
       << "height = " << f.canvas.height << "  # px\n"
       << "dpi = " << f.canvas.dpi << "\n";
+  const render::VideoSpec& video = job.video;
+  auto number_or_auto = [](const std::optional<double>& x) {
+    return x ? format_number(*x) : std::string("\"auto\"");
+  };
+  std::string stills;
+  for (double t : video.stills) stills += (stills.empty() ? "" : ", ") + format_number(t);
+  out << "\n[video]\n"
+      << "width = " << video.width << "  # px, even\n"
+      << "height = " << video.height << "  # px, even\n"
+      << "fps = " << video.fps << "\n"
+      << "speed = " << format_number(video.speed) << "  # simulated s per video s\n"
+      << "exaggeration = " << number_or_auto(video.exaggeration) << "  # deflection scale\n"
+      << "camera = \"" << render::to_string(video.camera) << "\"\n"
+      << "fov = " << format_number(video.fov) << "  # degrees, vertical\n"
+      << "distance = " << number_or_auto(video.distance) << "  # m, camera to target\n"
+      << "insets = " << (video.insets ? "true" : "false") << "\n"
+      << "antialias = \"" << render::to_string(video.antialias) << "\"\n"
+      << "stills = [" << stills << "]  # s\n"
+      << "queue_frames = " << video.queue_frames << "\n";
   return out.str();
 }
 

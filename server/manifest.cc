@@ -90,10 +90,12 @@ json manifest_header(const RunRecord& run) {
         {"mathgl", std::to_string(MGL_VER_MAJOR) + "." + std::to_string(MGL_VER_MINOR)},
         {"tomlplusplus", std::to_string(TOML_LIB_MAJOR) + "." + std::to_string(TOML_LIB_MINOR) +
                              "." + std::to_string(TOML_LIB_PATCH)},
-        {"ffmpeg_encoder", nullptr},
-        {"gl_version", nullptr},
-        {"gl_renderer", nullptr},
-        {"video_note", "no video stage in this build: encoder and GL fields are null"}}},
+        {"ffmpeg_encoder", run.video ? nlohmann::json(run.video->encoder) : nullptr},
+        {"gl_version", run.video ? nlohmann::json(run.video->gl_version) : nullptr},
+        {"gl_renderer", run.video ? nlohmann::json(run.video->gl_renderer) : nullptr}}},
+      {"video", run.video ? nlohmann::json{{"frames", run.video->frames},
+                                           {"exaggeration", run.video->exaggeration}}
+                          : nlohmann::json(nullptr)},
       {"host", host},
       {"started", iso_utc(run.started)},
       {"finished", iso_utc(run.finished)},

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -23,6 +24,15 @@ struct StageTiming {
   double seconds;
 };
 
+// What the video stage used, when it ran.
+struct VideoRecord {
+  std::string encoder;
+  std::string gl_version;
+  std::string gl_renderer;
+  long frames = 0;
+  double exaggeration = 1;
+};
+
 struct RunRecord {
   std::string job_source;  // the job file's path, or "(embedded paper job)"
   std::string job_text;    // its bytes, hashed
@@ -31,6 +41,7 @@ struct RunRecord {
   std::chrono::system_clock::time_point finished;
   std::vector<StageTiming> stages;
   sim::SolverStatistics solver;
+  std::optional<VideoRecord> video;
 };
 
 // Everything but the file list (what the report shows as provenance).

@@ -287,7 +287,16 @@ std::string render_report(const std::vector<ReportRun>& runs, const fs::path& fi
     h << "<h2>Video</h2><video controls preload=metadata src=\"video.mp4\"";
     if (!stills.empty())
       h << " poster=\"data:image/png;base64," << base64(read_file(stills[0])) << "\"";
-    h << "></video><p><a href=\"video.mp4\">video.mp4</a> (opens beside this report)</p>";
+    h << "></video><p><a href=\"video.mp4\">video.mp4</a> (opens beside this report)";
+    const json& v = first.provenance.is_object() && first.provenance.contains("video")
+                        ? first.provenance["video"]
+                        : json();
+    if (v.is_object()) {
+      h << ": " << v["frames"].get<long>() << " frames; deflections drawn "
+        << format_metric(v["exaggeration"].get<double>())
+        << "&times; (the factor is on every frame)";
+    }
+    h << "</p>";
   } else {
     h << "<p class=note>No video in this run.</p>";
   }
@@ -308,7 +317,7 @@ std::string render_report(const std::vector<ReportRun>& runs, const fs::path& fi
     }
     h << "</td></tr><tr><th>libraries</th><td>";
     for (auto it = p["libraries"].begin(); it != p["libraries"].end(); ++it) {
-      if (it.value().is_string() && it.key() != "video_note") {
+      if (it.value().is_string()) {
         h << escape(it.key()) << " " << escape(it.value().get<std::string>()) << "; ";
       }
     }

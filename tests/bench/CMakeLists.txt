@@ -4,3 +4,6 @@ target_link_libraries(simulate_bench PRIVATE boomsim_sim)
 
 add_executable(figures_bench figures_bench.cc)
 target_link_libraries(figures_bench PRIVATE boomsim_render)
+
+add_executable(video_bench video_bench.cc)
+target_link_libraries(video_bench PRIVATE boomsim_render)

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 namespace {
 
@@ -76,14 +77,31 @@ TEST_F(Cli, RunWithoutAJobRunsThePaperJobIntoBoomsimOut) {
   EXPECT_EQ(rows, 2001u);
   EXPECT_TRUE(fs::exists(dir / "boomsim-out" / "paper" / "job.resolved.toml"));
   EXPECT_NE(r.err.find("steps"), std::string::npos) << "statistics are reported: " << r.err;
-  for (const auto& entry : fs::directory_iterator(dir / "boomsim-out" / "paper")) {
+  // The video and its stills, and what made them in the manifest.
+  const fs::path out = dir / "boomsim-out" / "paper";
+  EXPECT_GT(fs::file_size(out / "video.mp4"), 100000u);
+  for (const char* still :
+       {"still_0.000.png", "still_0.100.png", "still_0.500.png", "still_20.000.png"}) {
+    EXPECT_TRUE(fs::exists(out / still)) << still;
+  }
+  EXPECT_NE(r.err.find("600 frames 1280x720"), std::string::npos) << r.err;
+  std::ifstream manifest_file(out / "manifest.json");
+  const auto manifest = nlohmann::json::parse(manifest_file);
+  EXPECT_NE(manifest["libraries"]["gl_renderer"].get<std::string>().find("llvmpipe"),
+            std::string::npos);
+  EXPECT_NE(manifest["libraries"]["ffmpeg_encoder"].get<std::string>().find("libx264"),
+            std::string::npos);
+  EXPECT_EQ(manifest["video"]["frames"], 600);
+  for (const auto& entry : fs::directory_iterator(out)) {
     EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos);
+    EXPECT_NE(entry.path().filename().string()[0], '.') << entry.path();
   }
 }
 
 TEST_F(Cli, RunWritesTheSixPaperFiguresBesideTheCsv) {
-  const Result r = boomsim({"run", "--out", "p"});
+  const Result r = boomsim({"run", "--out", "p", "--only", "csv,figures"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "p" / "video.mp4")) << "--only leaves the video out";
   for (const char* name : {"fig1_theta2_tracking", "fig2_theta2_error", "fig3_platform_path",
                            "fig4_platform_x_error", "fig5_q11", "fig6_Q2"}) {
     EXPECT_GT(fs::file_size(dir / "p" / (std::string(name) + ".png")), 10000u) << name;
@@ -153,7 +171,7 @@ TEST_F(Cli, ASolverFailureExitsThreeWithTheTimeReachedAndNoCsv) {
 }
 
 TEST_F(Cli, UsageErrorsExitOne) {
-  EXPECT_EQ(boomsim({"run", "--only", "video"}).exit_code, 1);
+  EXPECT_EQ(boomsim({"run", "--only", "movie"}).exit_code, 1);
   EXPECT_EQ(boomsim({"figures", "--out", "x"}).exit_code, 1);
   EXPECT_EQ(boomsim({"fly"}).exit_code, 1);
   EXPECT_EQ(boomsim({"run", "--out"}).exit_code, 1);

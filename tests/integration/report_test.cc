@@ -47,7 +47,10 @@ class Report : public ::testing::Test {
   static void SetUpTestSuite() {
     std::string tmpl = (fs::temp_directory_path() / "boomsim-report-XXXXXX").string();
     dir = mkdtemp(tmpl.data());
-    ASSERT_EQ(shell(dir, std::string(BOOMSIM_BINARY) + " run --out paper").first, 0);
+    // The paper job with a smaller video (each test of the suite runs this again).
+    std::ofstream(dir / "paper.toml") << "name = \"paper\"\n[video]\nwidth = 640\nheight = 360\n"
+                                         "fps = 10\n";
+    ASSERT_EQ(shell(dir, std::string(BOOMSIM_BINARY) + " run paper.toml --out paper").first, 0);
   }
   static void TearDownTestSuite() { fs::remove_all(dir); }
 };
@@ -76,7 +79,8 @@ TEST_F(Report, ManifestListsEveryOutputWithItsSha256) {
   const nlohmann::json h = nlohmann::json::parse(read(dir / "hashed" / "manifest.json"));
   EXPECT_EQ(h["job"]["sha256"].get<std::string>(),
             shell(dir, "sha256sum hashed.toml").second.substr(0, 64));
-  EXPECT_EQ(h["outputs"].size(), 4u) << "--only csv: job.resolved.toml, metrics.json, steps.csv, trajectory.csv";
+  EXPECT_EQ(h["outputs"].size(), 4u)
+      << "--only csv: job.resolved.toml, metrics.json, steps.csv, trajectory.csv";
   EXPECT_EQ(m["libraries"]["sundials"], "6.4.1");
   EXPECT_FALSE(m["boomsim"]["commit"].get<std::string>().empty());
   EXPECT_GT(m["solver"]["steps"].get<long>(), 0);
@@ -127,7 +131,35 @@ TEST_F(Report, ChromiumShowsTheReportWithTheMetrics) {
     EXPECT_NE(dom.find(format_metric(v)), std::string::npos) << format_metric(v);
   }
   EXPECT_NE(dom.find("data:image/png;base64,"), std::string::npos) << "figures are inline";
+  EXPECT_NE(
+      dom.find(
+          "<video controls=\"\" preload=\"metadata\" src=\"video.mp4\" poster=\"data:image/png"),
+      std::string::npos)
+      << "the video is linked with a still as poster";
+  EXPECT_NE(dom.find("200 frames"), std::string::npos);
   EXPECT_EQ(dom.find("http://"), std::string::npos) << "no external resources";
+}
+
+// The browser itself decodes the MP4: a page beside it loads the video and writes what Chromium
+// found (its size, duration and a decoded frame's readiness) into the DOM.
+TEST_F(Report, ChromiumPlaysTheVideo) {
+  std::ofstream(dir / "paper" / "play.html")
+      << "<!doctype html><video id=v muted src=video.mp4></video><pre id=out>waiting</pre><script>"
+         "const v = document.getElementById('v'), out = document.getElementById('out');"
+         "v.addEventListener('error', () => out.textContent = 'error ' + v.error.code);"
+         "v.addEventListener('loadeddata', () => out.textContent = 'played ' + v.videoWidth + "
+         "'x' + v.videoHeight + ' ' + v.duration.toFixed(2) + ' ' + v.readyState);"
+         "</script>";
+  const std::string flags =
+      "/usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+      "--disable-background-networking --disable-component-update --disable-sync "
+      "--allow-file-access-from-files --autoplay-policy=no-user-gesture-required "
+      "--virtual-time-budget=10000 --user-data-dir=" +
+      (dir / "profile-play").string() + " ";
+  const auto [rc, dom] =
+      shell(dir, flags + "--dump-dom file://" + (dir / "paper" / "play.html").string());
+  ASSERT_EQ(rc, 0);
+  EXPECT_NE(dom.find("played 640x360 20.00"), std::string::npos) << dom;
 }
 
 TEST_F(Report, AComparisonReportSetsRunsSideBySide) {

@@ -156,6 +156,43 @@ TEST(JobParsing, PaperTomlIsTheEmbeddedDefault) {
   EXPECT_EQ(*from_file, *parse_job(default_job_text(), "default"));
 }
 
+TEST(JobValidation, BadVideoOptionsAreRejected) {
+  expect_problem("[video]\nwidth = 641\n", "2:9", "video.width", "even");
+  expect_problem("[video]\nheight = 4000\n", "2:10", "video.height", "from 64 to 2160");
+  expect_problem("[video]\nfps = 0\n", "2:7", "video.fps", "from 1 to 120");
+  expect_problem("[video]\ncamera = \"top\"\n", "2:10", "video.camera", "\"three-quarter\"");
+  expect_problem("[video]\nexaggeration = \"big\"\n", "2:16", "video.exaggeration",
+                 "\"auto\" or a finite number");
+  expect_problem("[video]\nexaggeration = -3\n", "2:16", "video.exaggeration", "> 0");
+  expect_problem("[video]\nspeed = 0\n", "2:9", "video.speed", ">= 0.001");
+  expect_problem("[video]\ninsets = 1\n", "2:10", "video.insets", "true or false");
+  expect_problem("[video]\nstills = [0.1, 30]\n", "2:16", "video.stills[1]",
+                 "from 0 to simulation.duration (20 s)");
+  expect_problem("[video]\nstills = [0.1, 0.1001]\n", "2:16", "video.stills[1]",
+                 "same file still_0.100.png");
+  expect_problem("[video]\nantialias = \"ssaa\"\n", "2:13", "video.antialias", "\"fxaa\"");
+  expect_problem("[simulation]\nduration = 2000\nsample_interval = 0.1\n[video]\nfps = 60\n", "5:7",
+                 "video.fps", "at most 36000");
+  // Without a [video] table the default video's length is checked only when it is asked for.
+  auto long_run = parse_job("[simulation]\nduration = 2000\nsample_interval = 0.1\n", "long");
+  ASSERT_TRUE(long_run) << long_run.error().message();
+  ASSERT_TRUE(video_too_long(*long_run));
+  EXPECT_NE(video_too_long(*long_run)->find("60000 frames"), std::string::npos);
+  EXPECT_FALSE(video_too_long(*parse_job("", "default")));
+}
+
+TEST(JobDefaults, VideoIs720p30WithStillsInTheTransientAndAtTheEnd) {
+  auto paper = parse_job(default_job_text(), "default");
+  ASSERT_TRUE(paper);
+  EXPECT_EQ(paper->video.width, 1280);
+  EXPECT_EQ(paper->video.height, 720);
+  EXPECT_EQ(paper->video.fps, 30);
+  EXPECT_EQ(paper->video.stills, (std::vector<double>{0.0, 0.1, 0.5, 20.0}));
+  auto short_run = parse_job("[simulation]\nduration = 0.3\n", "short");
+  ASSERT_TRUE(short_run);
+  EXPECT_EQ(short_run->video.stills, (std::vector<double>{0.0, 0.1, 0.3}));
+}
+
 TEST(ResolvedJob, ReadsBackToTheSameJob) {
   const char* jobs[] = {
       "",
@@ -166,6 +203,10 @@ TEST(ResolvedJob, ReadsBackToTheSameJob) {
       "[reference]\nkind = \"ramp\"\ntheta1_rate = 0.01\n",
       "[reference]\nkind = \"quintic\"\ntheta2_end = 1.1\nend_time = 7.25\n",
       "[figures]\nsets = [\"solver\", \"energy\"]\nformats = [\"svg\", \"png\"]\ndpi = 300\n",
+      "[video]\nwidth = 1920\nheight = 1080\nfps = 60\nspeed = 0.1\nexaggeration = 250\n"
+      "camera = \"follow\"\nfov = 55\ndistance = 22.5\ninsets = false\nantialias = \"msaa2\"\n"
+      "stills = [0.05, 1.5]\nqueue_frames = 3\n",
+      "[simulation]\nduration = 3\n",  // default stills follow the duration
   };
   for (const char* text : jobs) {
     auto job = parse_job(text, "j.toml");

@@ -1,0 +1,40 @@
+// The 2D layer drawn over each video frame (OpenCV): title, time, tracking errors, the
+// exaggeration factor in use, a legend of the paths, and optional live inset plots of e_θ2 and
+// q11 whose cursor follows the frame clock.
+#pragma once
+
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "render/video_spec.h"
+#include "sim/trajectory.h"
+
+namespace boomsim::render {
+
+struct FrameState;
+
+class Overlay {
+ public:
+  Overlay(const sim::Trajectory& trajectory, const VideoSpec& spec, std::string title,
+          double exaggeration);
+  void draw(cv::Mat& bgr, const FrameState& state) const;
+
+ private:
+  struct Inset {
+    cv::Rect where;
+    cv::Mat faint, bold;  // the whole run's curve, before and after the cursor
+    double t0, t1;        // time axis of the plot area
+    cv::Rect area;        // plot area inside the inset
+  };
+  Inset make_inset(const std::vector<double>& t, const std::vector<double>& y,
+                   const std::string& label, cv::Rect where) const;
+
+  VideoSpec spec_;
+  std::string title_;
+  double exaggeration_;
+  double scale_;  // text and line size relative to 720 p
+  std::vector<Inset> insets_;
+};
+
+}  // namespace boomsim::render

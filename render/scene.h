@@ -1,0 +1,73 @@
+// The 3D scene of one trajectory: truck, turntable and basket meshes, the two booms bent along
+// their deflected centre lines, the platform's actual and reference paths, ground grid, lighting,
+// camera; drawn off-screen with OpenGL 4.5 core and read back as BGR frames with the overlay.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <Eigen/Dense>
+#include <opencv2/core.hpp>
+#include <tl/expected.hpp>
+
+#include "render/video_spec.h"
+#include "sim/trajectory.h"
+
+namespace boomsim::render {
+
+// What is shown at one instant, interpolated between samples: x1 by cubic Hermite (its rates x2
+// are the derivatives), the reference linearly (it is at most a ramp between samples).
+struct FrameState {
+  double t = 0;
+  sim::Vector6 x1 = sim::Vector6::Zero();
+  sim::Vector6 r = sim::Vector6::Zero();
+  Eigen::Vector2d platform = Eigen::Vector2d::Zero();
+  Eigen::Vector2d platform_ref = Eigen::Vector2d::Zero();
+  std::size_t sample = 0;  // last sample at or before t
+};
+FrameState state_at(const sim::Trajectory& trajectory, double t);
+
+// A pinhole camera; pixels have x to the right and y down, (0, 0) the top-left corner.
+struct Camera {
+  Eigen::Matrix4f view = Eigen::Matrix4f::Identity();
+  Eigen::Matrix4f projection = Eigen::Matrix4f::Identity();
+  Eigen::Vector3f eye = Eigen::Vector3f::Zero();
+  int width = 0, height = 0;
+  Eigen::Vector2d project(const Eigen::Vector3d& world) const;
+};
+
+// The deflection scale a spec gives for a trajectory: the number asked for, or "auto": the
+// largest deflection of either boom drawn as kAutoDeflectionFraction of that boom's length
+// (1 where nothing deflects).
+double exaggeration_for(const sim::Trajectory& trajectory, const VideoSpec& spec);
+
+class SceneRenderer {
+ public:
+  // Creates the GL context on the calling thread (render() must be called on it too) and loads
+  // the meshes from `asset_folder`/meshes.
+  static tl::expected<std::unique_ptr<SceneRenderer>, std::string> create(
+      const sim::Trajectory& trajectory, const VideoSpec& spec, const std::string& title,
+      const std::string& asset_folder);
+  ~SceneRenderer();
+  SceneRenderer(const SceneRenderer&) = delete;
+  SceneRenderer& operator=(const SceneRenderer&) = delete;
+
+  // The frame at simulated time t, overlay included, as 8-bit BGR (width x height).
+  void render(double t, cv::Mat& bgr);
+  // The same in two steps, so that the overlay can be drawn on another thread: the 3D picture
+  // (and what it shows), then the overlay onto it (const: safe beside render_scene).
+  FrameState render_scene(double t, cv::Mat& bgr);
+  void draw_overlay(cv::Mat& bgr, const FrameState& state) const;
+  Camera camera_at(double t) const;
+  double exaggeration() const;
+  const std::string& gl_version() const;
+  const std::string& gl_renderer() const;
+
+  struct Impl;
+
+ private:
+  explicit SceneRenderer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace boomsim::render

@@ -1,0 +1,280 @@
+// write_video: render thread → bounded queue of recycled frames → encoder on the calling thread.
+#include "render/video.h"
+
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "render/meshes.h"
+#include "render/mp4.h"
+#include "render/png.h"
+#include "render/scene.h"
+
+namespace boomsim::render {
+
+const char* to_string(CameraKind camera) {
+  switch (camera) {
+    case CameraKind::side:
+      return "side";
+    case CameraKind::three_quarter:
+      return "three-quarter";
+    case CameraKind::follow:
+      return "follow";
+  }
+  return "?";
+}
+
+const char* to_string(Antialias antialias) {
+  switch (antialias) {
+    case Antialias::none:
+      return "none";
+    case Antialias::fxaa:
+      return "fxaa";
+    case Antialias::msaa2:
+      return "msaa2";
+    case Antialias::msaa4:
+      return "msaa4";
+  }
+  return "?";
+}
+
+long video_frame_count(const VideoSpec& spec, double duration) {
+  return std::max(1L, std::lround(duration * spec.fps / spec.speed));
+}
+
+std::string still_file_name(double t) {
+  char name[64];
+  std::snprintf(name, sizeof name, "still_%.3f.png", t);
+  return name;
+}
+
+struct H264Writer::Impl {
+  cv::VideoWriter writer;
+  int width, height;
+};
+
+tl::expected<std::unique_ptr<H264Writer>, std::string> H264Writer::open(
+    const std::filesystem::path& file, int width, int height, int fps) {
+  if (width % 2 || height % 2) {
+    return tl::unexpected("H.264 yuv420p needs an even width and height, got " +
+                          std::to_string(width) + "x" + std::to_string(height));
+  }
+  std::unique_ptr<H264Writer> w(new H264Writer);
+  w->impl_ = std::make_unique<Impl>();
+  w->impl_->width = width;
+  w->impl_->height = height;
+  const bool opened = w->impl_->writer.open(file.string(), cv::CAP_FFMPEG,
+                                            cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps,
+                                            cv::Size(width, height), true);
+  if (!opened || !w->impl_->writer.isOpened()) {
+    return tl::unexpected("OpenCV's VideoWriter cannot open an H.264 (avc1) MP4 at " +
+                          file.string() + " (is FFmpeg's libx264 installed?)");
+  }
+  return w;
+}
+
+H264Writer::~H264Writer() {
+  close();
+}
+
+tl::expected<void, std::string> H264Writer::write(const cv::Mat& bgr) {
+  if (bgr.cols != impl_->width || bgr.rows != impl_->height || bgr.type() != CV_8UC3) {
+    return tl::unexpected("a frame of " + std::to_string(bgr.cols) + "x" +
+                          std::to_string(bgr.rows) + " type " + std::to_string(bgr.type()) +
+                          " does not match the video's " + std::to_string(impl_->width) + "x" +
+                          std::to_string(impl_->height) + " 8-bit BGR");
+  }
+  impl_->writer.write(bgr);
+  return {};
+}
+
+void H264Writer::close() {
+  if (impl_ && impl_->writer.isOpened()) impl_->writer.release();
+}
+
+namespace {
+
+// A frame in flight: the 3D picture and the state its overlay is drawn from.
+struct Frame {
+  cv::Mat bgr;
+  FrameState state;
+};
+
+// Frames travel render → encoder through `full`, and back through `empty` to be drawn again,
+// so at most `capacity` frames exist at once.
+class FrameQueue {
+ public:
+  FrameQueue(int capacity, int width, int height) {
+    for (int i = 0; i < capacity; ++i) empty_.push_back({cv::Mat(height, width, CV_8UC3), {}});
+  }
+  std::optional<Frame> take_empty() { return take(empty_); }
+  std::optional<Frame> take_full() { return take(full_); }
+  void give_full(Frame m) { give(full_, std::move(m)); }
+  void give_empty(Frame m) { give(empty_, std::move(m)); }
+  // No more frames will come (the producer finished or failed) or are wanted (the consumer failed).
+  void close() {
+    std::lock_guard lock(mutex_);
+    closed_ = true;
+    changed_.notify_all();
+  }
+
+ private:
+  std::optional<Frame> take(std::deque<Frame>& from) {
+    std::unique_lock lock(mutex_);
+    changed_.wait(lock, [&] { return !from.empty() || closed_; });
+    if (from.empty()) return std::nullopt;
+    Frame m = std::move(from.front());
+    from.pop_front();
+    return m;
+  }
+  void give(std::deque<Frame>& to, Frame m) {
+    std::lock_guard lock(mutex_);
+    to.push_back(std::move(m));
+    changed_.notify_all();
+  }
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<Frame> empty_, full_;
+  bool closed_ = false;
+};
+
+double since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+tl::expected<VideoResult, std::string> write_video(const sim::Trajectory& trajectory,
+                                                   const VideoSpec& spec, const std::string& title,
+                                                   const std::filesystem::path& mp4,
+                                                   const VideoFileSink& sink,
+                                                   const VideoProgress& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  if (trajectory.samples.empty()) return tl::unexpected(std::string("nothing was simulated"));
+  const double duration = trajectory.samples.back().t - trajectory.samples.front().t;
+  const long frames = video_frame_count(spec, duration);
+  std::filesystem::path encoding = mp4;
+  encoding.replace_filename(std::string(".").append(mp4.stem().string()).append(".encoding.mp4"));
+
+  auto writer = H264Writer::open(encoding, spec.width, spec.height, spec.fps);
+  if (!writer) return tl::unexpected(writer.error());
+
+  VideoResult result;
+  result.frames = frames;
+  FrameQueue queue(std::max(2, spec.queue_frames), spec.width, spec.height);
+  std::string render_error;
+  std::vector<std::pair<std::string, std::vector<std::uint8_t>>> stills;
+  // The scene is created on the render thread (its GL context lives there); the encoder thread
+  // draws each frame's overlay with it, which is read-only.
+  const render::SceneRenderer* overlay = nullptr;
+  std::mutex ready_mutex;
+  std::condition_variable ready;
+  bool scene_done = false;
+  std::thread renderer([&] {
+    const auto busy_start = std::chrono::steady_clock::now();
+    double waiting = 0;
+    auto scene = SceneRenderer::create(trajectory, spec, title, asset_folder().string());
+    {
+      std::lock_guard lock(ready_mutex);
+      if (scene) overlay = scene->get();
+      scene_done = true;
+      ready.notify_all();
+    }
+    if (!scene) {
+      render_error = scene.error();
+      queue.close();
+      return;
+    }
+    result.exaggeration = (*scene)->exaggeration();
+    result.gl_version = (*scene)->gl_version();
+    result.gl_renderer = (*scene)->gl_renderer();
+    cv::Mat still, rgb;
+    for (double t : spec.stills) {
+      (*scene)->render(t, still);
+      cv::cvtColor(still, rgb, cv::COLOR_BGR2RGB);
+      auto png = encode_png(rgb.data, rgb.cols, rgb.rows, 96);
+      if (!png) {
+        render_error = png.error();
+        queue.close();
+        return;
+      }
+      stills.emplace_back(still_file_name(t), std::move(*png));
+    }
+    const double t0 = trajectory.samples.front().t;
+    for (long k = 0; k < frames; ++k) {
+      const auto wait_start = std::chrono::steady_clock::now();
+      std::optional<Frame> frame = queue.take_empty();
+      waiting += since(wait_start);
+      if (!frame) break;  // the encoder gave up
+      frame->state = (*scene)->render_scene(t0 + k * spec.speed / spec.fps, frame->bgr);
+      queue.give_full(std::move(*frame));
+    }
+    result.render_seconds = since(busy_start) - waiting;
+    queue.close();
+    // The scene (and its overlay) must outlive the encoder's last use of it.
+    std::unique_lock lock(ready_mutex);
+    ready.wait(lock, [&] { return overlay == nullptr; });
+  });
+  {
+    std::unique_lock lock(ready_mutex);
+    ready.wait(lock, [&] { return scene_done; });
+  }
+
+  std::string encode_error;
+  long written = 0;
+  while (std::optional<Frame> frame = queue.take_full()) {
+    overlay->draw_overlay(frame->bgr, frame->state);
+    const auto t = std::chrono::steady_clock::now();
+    if (auto w = (*writer)->write(frame->bgr); !w) {
+      encode_error = w.error();
+      queue.close();
+      break;
+    }
+    result.encode_seconds += since(t);
+    queue.give_empty(std::move(*frame));
+    ++written;
+    if (progress && (written % 10 == 0 || written == frames)) {
+      progress(static_cast<double>(written) / frames);
+    }
+  }
+  {
+    std::lock_guard lock(ready_mutex);
+    overlay = nullptr;
+    ready.notify_all();
+  }
+  renderer.join();
+  (*writer)->close();
+  auto cleanup = [&] {
+    std::error_code ec;
+    std::filesystem::remove(encoding, ec);
+  };
+  if (!render_error.empty() || !encode_error.empty()) {
+    cleanup();
+    return tl::unexpected(render_error.empty() ? encode_error : render_error);
+  }
+  if (written != frames) {
+    cleanup();
+    return tl::unexpected("only " + std::to_string(written) + " of " + std::to_string(frames) +
+                          " frames were encoded");
+  }
+  auto remuxed = remux_faststart(encoding, mp4);
+  cleanup();
+  if (!remuxed) return tl::unexpected(remuxed.error());
+  for (auto& [name, bytes] : stills) {
+    if (auto w = sink(name, bytes); !w) return tl::unexpected(w.error());
+    result.stills.push_back(name);
+  }
+  result.encoder = h264_encoder_description();
+  result.seconds = since(start);
+  return result;
+}
+
+}  // namespace boomsim::render

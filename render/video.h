@@ -1,0 +1,60 @@
+// The video stage: frames rendered on one thread and encoded to H.264 MP4 on another, through a
+// bounded queue (memory does not grow with duration), then remuxed with the index at the front.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <tl/expected.hpp>
+
+#include "render/video_spec.h"
+#include "sim/trajectory.h"
+
+namespace boomsim::render {
+
+// H.264 (x264 through OpenCV's VideoWriter, avc1) into an MP4 file; every frame's size and type
+// are checked before it goes in, since VideoWriter silently drops frames that do not match.
+class H264Writer {
+ public:
+  static tl::expected<std::unique_ptr<H264Writer>, std::string> open(
+      const std::filesystem::path& file, int width, int height, int fps);
+  ~H264Writer();
+  tl::expected<void, std::string> write(const cv::Mat& bgr);
+  // Closes the file (VideoWriter writes its index last).
+  void close();
+
+ private:
+  H264Writer() = default;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct VideoResult {
+  long frames = 0;
+  double seconds = 0;         // the whole stage
+  double render_seconds = 0;  // the render thread's busy time
+  double encode_seconds = 0;  // time spent in the encoder's write calls
+  double exaggeration = 1;
+  std::string gl_version, gl_renderer, encoder;
+  std::vector<std::string> stills;  // file names given to the sink
+};
+
+using VideoFileSink = std::function<tl::expected<void, std::string>(
+    const std::string& file_name, std::span<const std::uint8_t> bytes)>;
+using VideoProgress = std::function<void(double fraction)>;
+
+// Renders and encodes the video of `trajectory` into `mp4` (a complete, fast-start file when this
+// returns; the caller publishes it), and hands each still's PNG to `sink`. Temp files go beside
+// `mp4` and are removed.
+tl::expected<VideoResult, std::string> write_video(const sim::Trajectory& trajectory,
+                                                   const VideoSpec& spec, const std::string& title,
+                                                   const std::filesystem::path& mp4,
+                                                   const VideoFileSink& sink,
+                                                   const VideoProgress& progress = {});
+
+}  // namespace boomsim::render

@@ -1,0 +1,43 @@
+// What a job asks of its video: size, frame rate, playback speed, camera, exaggeration, stills.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace boomsim::render {
+
+enum class CameraKind { side, three_quarter, follow };
+const char* to_string(CameraKind camera);
+
+// How edges are smoothed. FXAA is one full-screen pass; MSAA renders N samples per pixel.
+enum class Antialias { none, fxaa, msaa2, msaa4 };
+const char* to_string(Antialias antialias);
+
+struct VideoSpec {
+  int width = 1280;  // even
+  int height = 720;  // even
+  int fps = 30;
+  double speed = 1.0;                  // simulated seconds per second of video
+  std::optional<double> exaggeration;  // deflection scale; none: auto
+  CameraKind camera = CameraKind::side;
+  double fov = 40.0;               // vertical field of view [degrees]
+  std::optional<double> distance;  // camera to target [m]; none: fit the scene
+  bool insets = true;              // live plots of e_θ2 and q11
+  Antialias antialias = Antialias::fxaa;
+  std::vector<double> stills = {0.0, 0.1, 0.5, 20.0};  // simulated times written as PNG
+  int queue_frames = 6;                                // frames rendered ahead of the encoder
+
+  bool operator==(const VideoSpec&) const = default;
+};
+
+// The largest deflection of the run is drawn as this fraction of its boom's length.
+inline constexpr double kAutoDeflectionFraction = 0.04;
+
+// Number of frames of a video of `duration` simulated seconds: duration · fps / speed, rounded.
+long video_frame_count(const VideoSpec& spec, double duration);
+
+// The file a still at simulated time t is written to: "still_0.100.png" for t = 0.1.
+std::string still_file_name(double t);
+
+}  // namespace boomsim::render
