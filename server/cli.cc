@@ -25,6 +25,8 @@
 #include "render/video.h"
 #include "server/atomic_file.h"
 #include "server/check.h"
+#include "server/client.h"
+#include "server/command_line.h"
 #include "server/job.h"
 #include "server/manifest.h"
 #include "server/metrics.h"
@@ -38,6 +40,9 @@ namespace fs = std::filesystem;
 
 constexpr const char* kUsage =
     "usage: boomsim run [JOB] [--out DIR] [--only LIST]\n"
+    "       boomsim submit JOB [--spool DIR] [--parsable] [--test-only]\n"
+    "       boomsim status [ID] [--json] | list [--state S] [--json] | wait ID [--timeout S]\n"
+    "       boomsim cancel ID | fetch ID [--out DIR] [video|figures|report|csv|all] | logs ID\n"
     "       boomsim validate JOB\n"
     "       boomsim figures RUN_DIR [RUN_DIR ...] --out DIR [--sets LIST] [--formats LIST]\n"
     "       boomsim check RUN_DIR --expect EXPECT.toml\n"
@@ -58,19 +63,20 @@ constexpr const char* kUsage =
     "          \"settling_time.theta2\" = { below = 0.5 }\n"
     "report    a report of several runs side by side, with overlaid figures.\n"
     "\n"
+    "submit, status, list, wait, cancel, fetch, logs: jobs queued for boomsimd in the spool\n"
+    "          --spool DIR, else $BOOMSIM_SPOOL, else $XDG_STATE_HOME/boomsim/spool, else\n"
+    "          ~/.local/state/boomsim/spool.\n"
+    "\n"
     "exit codes: 0 success, 1 other error, 2 invalid job (or expectations file),\n"
-    "            3 simulation failed, 4 expectations not met\n";
+    "            3 simulation failed, 4 expectations not met; wait: 0 COMPLETED, 5 FAILED,\n"
+    "            6 REJECTED, 7 CANCELLED, 8 TIMEOUT, 9 the wait itself timed out\n";
 
 const std::set<std::string> kOutputs = {"csv", "figures", "video", "report"};
-
-struct UsageError {
-  std::string message;
-};
 
 struct RunOptions {
   std::optional<std::string> job_path;
   std::optional<std::string> out_dir;
-  std::set<std::string> outputs = kOutputs;
+  std::optional<std::set<std::string>> outputs;  // --only; else the job's `outputs`
 };
 
 // A comma list whose every item is one of `accepted`, in the order given.
@@ -101,34 +107,6 @@ render::FigureSink sink_into(const fs::path& folder) {
     return write_file_atomically(
         folder / name, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
   };
-}
-
-// One command's words: its positional arguments and the values of the --options it accepts.
-struct CommandLine {
-  std::vector<std::string> positional;
-  std::map<std::string, std::string> options;
-  std::optional<std::string> get(const std::string& name) const {
-    const auto it = options.find(name);
-    return it == options.end() ? std::nullopt : std::optional<std::string>(it->second);
-  }
-};
-
-CommandLine parse_command_line(const std::vector<std::string>& args,
-                               const std::set<std::string>& accepted) {
-  CommandLine out;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (!args[i].starts_with("-")) {
-      out.positional.push_back(args[i]);
-    } else if (!accepted.count(args[i])) {
-      throw UsageError{"unknown option " + args[i]};
-    } else if (i + 1 >= args.size()) {
-      throw UsageError{args[i] + " needs a value"};
-    } else {
-      out.options[args[i]] = args[i + 1];
-      ++i;
-    }
-  }
-  return out;
 }
 
 RunOptions parse_run_options(const std::vector<std::string>& args) {
@@ -258,21 +236,47 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
+// Progress on a terminal as one rewritten line; for boomsimd also as "STAGE FRACTION" lines on
+// the file descriptor $BOOMSIM_PROGRESS_FD.
 class ProgressLine {
  public:
-  ProgressLine() : tty_(isatty(STDERR_FILENO) == 1) {}
+  ProgressLine() : tty_(isatty(STDERR_FILENO) == 1) {
+    if (const char* fd = std::getenv("BOOMSIM_PROGRESS_FD")) {
+      machine_ = fdopen(std::atoi(fd), "w");
+      unsetenv("BOOMSIM_PROGRESS_FD");
+    }
+  }
+  ~ProgressLine() {
+    if (machine_) std::fclose(machine_);
+  }
+  ProgressLine(const ProgressLine&) = delete;
+  ProgressLine& operator=(const ProgressLine&) = delete;
   void update(const char* stage, double fraction) {
+    const int percent = static_cast<int>(100 * fraction);
+    if (machine_ && (percent != last_percent_ || stage != last_stage_)) {
+      std::fprintf(machine_, "%s %.3f\n", stage, fraction);
+      std::fflush(machine_);
+      last_percent_ = percent;
+      last_stage_ = stage;
+    }
     if (!tty_) return;
     std::fprintf(stderr, "\r%-10s %3d%%", stage, static_cast<int>(100 * fraction));
     std::fflush(stderr);
   }
   void done(const char* stage, const std::string& summary) {
+    if (machine_) {
+      std::fprintf(machine_, "%s 1\n", stage);
+      std::fflush(machine_);
+    }
     if (tty_) std::fprintf(stderr, "\r");
     std::fprintf(stderr, "%-10s %s\n", stage, summary.c_str());
   }
 
  private:
   bool tty_;
+  std::FILE* machine_ = nullptr;
+  int last_percent_ = -1;
+  std::string last_stage_;
 };
 
 std::string statistics_line(const sim::SolverStatistics& st, std::size_t samples) {
@@ -290,11 +294,14 @@ int command_run(const std::vector<std::string>& args) {
   const std::optional<LoadedJob> loaded = load_job(opts.job_path);
   if (!loaded) return kExitInvalidJob;
   const Job& job = loaded->job;
-  if (auto too_long = video_too_long(job); too_long && opts.outputs.count("video")) {
+  const std::set<std::string> outputs =
+      opts.outputs ? *opts.outputs : std::set<std::string>(job.outputs.begin(), job.outputs.end());
+  if (auto too_long = video_too_long(job); too_long && outputs.count("video")) {
     std::cerr << loaded->source << ": " << *too_long << "\n";
     return kExitInvalidJob;
   }
-  RunRecord record{loaded->source, loaded->text, job, std::chrono::system_clock::now(), {}, {}, {}, {}};
+  RunRecord record{
+      loaded->source, loaded->text, job, std::chrono::system_clock::now(), {}, {}, {}, {}};
 
   const fs::path out_dir =
       opts.out_dir ? fs::path(*opts.out_dir) : fs::path("boomsim-out") / job.name;
@@ -320,7 +327,7 @@ int command_run(const std::vector<std::string>& args) {
   record.solver = trajectory->stats;
   progress.done("simulate", statistics_line(trajectory->stats, trajectory->samples.size()));
 
-  if (opts.outputs.count("csv")) {
+  if (outputs.count("csv")) {
     stage_start = std::chrono::steady_clock::now();
     for (auto w : {write_trajectory_csv(*trajectory, out_dir / "trajectory.csv"),
                    write_steps_csv(*trajectory, out_dir / "steps.csv")}) {
@@ -328,7 +335,7 @@ int command_run(const std::vector<std::string>& args) {
     }
     record.stages.push_back({"csv", seconds_since(stage_start)});
   }
-  if (opts.outputs.count("figures")) {
+  if (outputs.count("figures")) {
     stage_start = std::chrono::steady_clock::now();
     const render::FigureRun run{job.name, &*trajectory, job.scenario.controller.c1,
                                 job.scenario.controller.c2};
@@ -343,7 +350,7 @@ int command_run(const std::vector<std::string>& args) {
                   std::to_string(drawn->size()) + " figures in " +
                       std::to_string(static_cast<int>(1e3 * record.stages.back().seconds)) + " ms");
   }
-  if (opts.outputs.count("video")) {
+  if (outputs.count("video")) {
     stage_start = std::chrono::steady_clock::now();
     const fs::path partial = out_dir / ".video.partial.mp4";
     auto video = render::write_video(*trajectory, job.video, job.name, partial, sink_into(out_dir),
@@ -372,7 +379,7 @@ int command_run(const std::vector<std::string>& args) {
   const nlohmann::json metrics = compute_metrics(job, *trajectory);
   if (auto w = write_json(out_dir / "metrics.json", metrics); !w) return fail(w.error());
   record.stages.push_back({"metrics", seconds_since(stage_start)});
-  if (opts.outputs.count("report")) {
+  if (outputs.count("report")) {
     stage_start = std::chrono::steady_clock::now();
     record.finished = std::chrono::system_clock::now();
     const std::string html = render_report({{job.name, job, metrics, manifest_header(record)}},
@@ -518,6 +525,13 @@ int run_cli(int argc, char** argv) {
     if (command == "figures") return command_figures(args);
     if (command == "check") return command_check(args);
     if (command == "report") return command_report(args);
+    if (command == "submit") return command_submit(args);
+    if (command == "status") return command_status(args);
+    if (command == "list") return command_list(args);
+    if (command == "wait") return command_wait(args);
+    if (command == "cancel") return command_cancel(args);
+    if (command == "fetch") return command_fetch(args);
+    if (command == "logs") return command_logs(args);
     throw UsageError{"unknown command '" + command + "'"};
   } catch (const UsageError& e) {
     std::cerr << "boomsim: " << e.message << "\n" << kUsage;

@@ -1,4 +1,4 @@
-// The `boomsim` command line: run and validate (later submit, status, wait, cancel, fetch, ...).
+// The `boomsim` command line: run, validate, figures, check, report, and the spool client.
 #pragma once
 
 namespace boomsim::server {
@@ -10,6 +10,12 @@ enum ExitCode {
   kExitInvalidJob = 2,
   kExitSimulationFailed = 3,
   kExitChecksFailed = 4,
+  // boomsim wait: the job's final state
+  kExitJobFailed = 5,
+  kExitJobRejected = 6,
+  kExitJobCancelled = 7,
+  kExitJobTimeout = 8,
+  kExitWaitTimedOut = 9,
 };
 
 int run_cli(int argc, char** argv);

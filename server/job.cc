@@ -549,9 +549,31 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
   }
 
   Job job;
-  v.reject_unknown_keys(
-      root, "",
-      {"name", "vehicle", "initial", "reference", "controller", "simulation", "figures", "video"});
+  v.reject_unknown_keys(root, "",
+                        {"name", "outputs", "vehicle", "initial", "reference", "controller",
+                         "simulation", "figures", "video"});
+  if (const toml::node* outputs = root.get("outputs")) {
+    const std::vector<std::string> all = job.outputs;
+    const toml::array* arr = outputs->as_array();
+    std::vector<std::string> chosen;
+    bool ok = arr != nullptr;
+    for (std::size_t i = 0; arr && i < arr->size(); ++i) {
+      auto item = arr->get(i)->as_string();
+      if (!item || std::find(all.begin(), all.end(), item->get()) == all.end() ||
+          std::find(chosen.begin(), chosen.end(), item->get()) != chosen.end()) {
+        ok = false;
+        break;
+      }
+      chosen.push_back(item->get());
+    }
+    if (!ok) {
+      v.problem(outputs->source(), "outputs",
+                "expected an array of distinct values from \"csv\", \"figures\", \"video\", "
+                "\"report\" (metrics.json and manifest.json are always written)");
+    } else {
+      job.outputs = chosen;
+    }
+  }
   if (const toml::node* name = root.get("name")) {
     auto s = name->as_string();
     if (!s || !valid_name(s->get())) {

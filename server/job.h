@@ -20,6 +20,7 @@ struct Job {
   sim::Scenario scenario;
   render::FigureSpec figures;
   render::VideoSpec video;
+  std::vector<std::string> outputs = {"csv", "figures", "video", "report"};  // what `run` writes
 
   bool operator==(const Job&) const = default;
 };

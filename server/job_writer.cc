@@ -50,7 +50,11 @@ std::string resolved_job_toml(const Job& job) {
   const sim::Scenario& s = job.scenario;
   std::ostringstream out;
   out << "# boomsim resolved job: every field, defaults filled in.\n"
-      << "name = \"" << job.name << "\"\n\n[vehicle]\n";
+      << "name = \"" << job.name << "\"\n";
+  std::string outputs;
+  for (const std::string& o : job.outputs) outputs += (outputs.empty() ? "\"" : ", \"") + o + "\"";
+  out << "outputs = [" << outputs << "]  # what `boomsim run` writes\n"
+      << "\n[vehicle]\n";
   write_vehicle(out, s.vehicle);
   out << "\n[initial]  # rad, m and their rates\n";
   for (int i = 0; i < 6; ++i) {

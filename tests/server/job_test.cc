@@ -181,6 +181,12 @@ TEST(JobValidation, BadVideoOptionsAreRejected) {
   EXPECT_FALSE(video_too_long(*parse_job("", "default")));
 }
 
+TEST(JobValidation, OutputsAreDistinctKnownNames) {
+  expect_problem("outputs = [\"csv\", \"movie\"]\n", "1:11", "outputs", "\"video\"");
+  expect_problem("outputs = [\"csv\", \"csv\"]\n", "1:11", "outputs", "distinct");
+  expect_problem("outputs = \"csv\"\n", "1:11", "outputs", "an array");
+}
+
 TEST(JobDefaults, VideoIs720p30WithStillsInTheTransientAndAtTheEnd) {
   auto paper = parse_job(default_job_text(), "default");
   ASSERT_TRUE(paper);
@@ -207,6 +213,8 @@ TEST(ResolvedJob, ReadsBackToTheSameJob) {
       "camera = \"follow\"\nfov = 55\ndistance = 22.5\ninsets = false\nantialias = \"msaa2\"\n"
       "stills = [0.05, 1.5]\nqueue_frames = 3\n",
       "[simulation]\nduration = 3\n",  // default stills follow the duration
+      "outputs = [\"video\", \"csv\"]\n",
+      "outputs = []\n",
   };
   for (const char* text : jobs) {
     auto job = parse_job(text, "j.toml");

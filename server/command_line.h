@@ -1,0 +1,34 @@
+// The words of one boomsim command: positional arguments, --options with a value, --flags.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace boomsim::server {
+
+// A command used wrongly: the message is printed with the usage, exit code 1.
+struct UsageError {
+  std::string message;
+};
+
+struct CommandLine {
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> options;
+  std::set<std::string> flags;
+  std::optional<std::string> get(const std::string& name) const {
+    const auto it = options.find(name);
+    return it == options.end() ? std::nullopt : std::optional<std::string>(it->second);
+  }
+  bool has(const std::string& flag) const { return flags.count(flag) > 0; }
+};
+
+// `accepted` options take a value; `flags` take none. Anything else starting with '-' is a
+// UsageError.
+CommandLine parse_command_line(const std::vector<std::string>& args,
+                               const std::set<std::string>& accepted,
+                               const std::set<std::string>& flags = {});
+
+}  // namespace boomsim::server

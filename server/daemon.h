@@ -1,0 +1,41 @@
+// boomsimd: runs the jobs of one spool, each in its own `boomsim run` child process, with limits,
+// crash recovery, cancellation, graceful stop and systemd notification.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <tl/expected.hpp>
+
+namespace boomsim::server {
+
+struct DaemonConfig {
+  int workers = 0;                // 0: one per two cores, at least one
+  int max_attempts = 3;           // starts of a job before a lost or killed worker fails it
+  bool requeue_on_signal = true;  // a worker killed by a signal: requeue (true) or FAILED
+  double wall_time = 3600;        // s per attempt, then TIMEOUT
+  double cpu_time = 7200;         // s of CPU per attempt (RLIMIT_CPU)
+  double memory_mib = 4096;       // RLIMIT_DATA of a worker
+  double output_mib = 4096;       // RLIMIT_FSIZE: the largest file a worker may write
+  int llvmpipe_threads = 0;       // LP_NUM_THREADS of a worker; 0: cores / workers, at least 1
+  double rescan_interval = 2;     // s between full scans of new/ (inotify can overflow)
+  double settle_time = 1;    // s a file written in place in new/ must be left before it is read
+  double grace_period = 30;  // s that SIGTERM lets running jobs finish
+  double cancel_grace = 5;   // s between TERM and KILL of a cancelled or timed-out worker
+  // Job limits, checked before a job runs (REJECTED beyond them).
+  double max_duration = 3600;  // simulated seconds
+  long max_pixels = 3840L * 2160;
+  int max_fps = 120;
+  long max_frames = 36000;
+  std::filesystem::path worker;  // the boomsim binary; default: beside boomsimd
+
+  bool operator==(const DaemonConfig&) const = default;
+};
+
+// Reads a daemon config (TOML); every problem names the file, line and key.
+tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& text,
+                                                            const std::string& source);
+
+int run_daemon(int argc, char** argv);
+
+}  // namespace boomsim::server

@@ -1,0 +1,103 @@
+// The spool: a folder that the client and boomsimd share, maildir-style.
+//   tmp/      a client writes a job here, fsyncs it ...
+//   new/      ... and renames it here: boomsimd only ever reads complete files
+//   jobs/ID/  a claimed job: job.toml, status.json, events.log, worker.log, results/
+//   cancel/   an empty file ID asks for job ID to be cancelled
+//   bad/      entries of new/ that are not jobs (links, FIFOs, oversized, bad names), kept aside
+//   boomsimd.lock  held (flock) by the one daemon of this spool; holds its pid
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <tl/expected.hpp>
+
+namespace boomsim::server {
+
+enum class JobState {
+  pending,
+  running,
+  completing,
+  completed,
+  failed,
+  cancelled,
+  timeout,
+  rejected
+};
+const char* to_string(JobState state);  // "PENDING", "RUNNING", ...
+std::optional<JobState> job_state_from(const std::string& name);
+bool is_final(JobState state);
+
+// What status.json holds.
+struct JobStatus {
+  std::string id;
+  std::string name;
+  JobState state = JobState::pending;
+  std::string stage;    // simulate, figures, video, report, publish
+  double progress = 0;  // 0..1 within the stage
+  int attempts = 0;     // times a worker was started
+  int requeues = 0;     // times it went back to PENDING
+  std::optional<int> exit_code;
+  std::optional<int> signal;
+  std::string message;    // the error, validation message, or why it was requeued
+  std::string submitted;  // ISO 8601 UTC with milliseconds
+  std::string started;
+  std::string finished;
+  long worker_pid = 0;
+  unsigned long long worker_start = 0;  // the worker's start time (/proc/PID/stat field 22)
+
+  nlohmann::json to_json() const;
+  static JobStatus from_json(const nlohmann::json& j);
+};
+
+class Spool {
+ public:
+  explicit Spool(std::filesystem::path root) : root_(std::move(root)) {}
+  const std::filesystem::path& root() const { return root_; }
+  std::filesystem::path tmp() const { return root_ / "tmp"; }
+  std::filesystem::path incoming() const { return root_ / "new"; }
+  std::filesystem::path jobs() const { return root_ / "jobs"; }
+  std::filesystem::path cancel_requests() const { return root_ / "cancel"; }
+  std::filesystem::path bad() const { return root_ / "bad"; }
+  std::filesystem::path lock_file() const { return root_ / "boomsimd.lock"; }
+  std::filesystem::path job_folder(const std::string& id) const { return jobs() / id; }
+
+  // Creates the folders (0700 for a new spool).
+  tl::expected<void, std::string> create() const;
+
+  // Queues a job file's text: tmp/ID.toml, fsync, rename (no replace) into new/. Returns ID.
+  tl::expected<std::string, std::string> submit(const std::string& text) const;
+
+  // The job's status: status.json of a claimed job, PENDING for one still in new/.
+  std::optional<JobStatus> status(const std::string& id) const;
+  // Every job, oldest first.
+  std::vector<JobStatus> list() const;
+
+  tl::expected<void, std::string> request_cancel(const std::string& id) const;
+
+ private:
+  std::filesystem::path root_;
+};
+
+// A new job id: submission time in UTC to the microsecond, then random hex, e.g.
+// "20261214T183535.123456Z-3f9a1c"; ids sort by submission time.
+std::string new_job_id();
+bool valid_job_id(const std::string& id);
+// The submission time an id carries, as ISO 8601 ("2026-12-14T18:35:35.123Z").
+std::string submitted_time(const std::string& id);
+std::string now_iso();
+
+// Writes status.json atomically; appends a line to events.log (fsynced).
+tl::expected<void, std::string> write_status(const std::filesystem::path& job_folder,
+                                             const JobStatus& status);
+tl::expected<void, std::string> append_event(const std::filesystem::path& job_folder,
+                                             const std::string& event);
+
+// The spool a client uses: --spool, else $BOOMSIM_SPOOL, else $XDG_STATE_HOME/boomsim/spool,
+// else ~/.local/state/boomsim/spool.
+std::filesystem::path default_spool();
+
+}  // namespace boomsim::server
