@@ -16,10 +16,12 @@ std::string describe_errno(const std::string& what, const std::string& path) {
 
 // rename(2) then fsync of the folder, so the new name survives a crash.
 tl::expected<void, std::string> rename_durably(const std::string& from,
-                                               const std::filesystem::path& to) {
+                                               const std::filesystem::path& to,
+                                               bool durable = true) {
   if (std::rename(from.c_str(), to.c_str()) != 0) {
     return tl::unexpected(describe_errno("cannot rename into", to.string()));
   }
+  if (!durable) return {};
   std::filesystem::path folder = to.parent_path();
   if (folder.empty()) folder = ".";
   const int dir = open(folder.c_str(), O_RDONLY | O_DIRECTORY);
@@ -32,7 +34,8 @@ tl::expected<void, std::string> rename_durably(const std::string& from,
 
 }  // namespace
 
-AtomicFile::AtomicFile(std::filesystem::path target) : target_(std::move(target)) {
+AtomicFile::AtomicFile(std::filesystem::path target, bool durable)
+    : target_(std::move(target)), durable_(durable) {
   std::string pattern = target_.string() + ".tmp.XXXXXX";
   const int fd = mkstemp(pattern.data());
   if (fd < 0) {
@@ -63,13 +66,13 @@ void AtomicFile::write(std::string_view bytes) {
 
 tl::expected<void, std::string> AtomicFile::commit() {
   if (!ok()) return tl::unexpected(error_);
-  if (std::fflush(file_) != 0 || fsync(fileno(file_)) != 0) {
+  if (std::fflush(file_) != 0 || (durable_ && fsync(fileno(file_)) != 0)) {
     return tl::unexpected(describe_errno("cannot flush", temp_path_));
   }
   const int closed = std::fclose(file_);
   file_ = nullptr;
   if (closed != 0) return tl::unexpected(describe_errno("cannot close", temp_path_));
-  auto renamed = rename_durably(temp_path_, target_);
+  auto renamed = rename_durably(temp_path_, target_, durable_);
   committed_ = renamed.has_value();
   return renamed;
 }
@@ -85,8 +88,8 @@ tl::expected<void, std::string> publish_file(const std::filesystem::path& writte
 }
 
 tl::expected<void, std::string> write_file_atomically(const std::filesystem::path& target,
-                                                      std::string_view bytes) {
-  AtomicFile file(target);
+                                                      std::string_view bytes, bool durable) {
+  AtomicFile file(target, durable);
   file.write(bytes);
   return file.commit();
 }

@@ -14,7 +14,9 @@ namespace boomsim::server {
 class AtomicFile {
  public:
   // Opens a temp file in the target's folder; check ok() (or error()) before writing.
-  explicit AtomicFile(std::filesystem::path target);
+  // With durable = false the file still appears whole or not at all, but a crash may leave the
+  // previous version (no fsync): for state that is rewritten often and can be rebuilt.
+  explicit AtomicFile(std::filesystem::path target, bool durable = true);
   ~AtomicFile();
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
@@ -31,10 +33,11 @@ class AtomicFile {
   std::FILE* file_ = nullptr;
   std::string error_;
   bool committed_ = false;
+  bool durable_ = true;
 };
 
 tl::expected<void, std::string> write_file_atomically(const std::filesystem::path& target,
-                                                      std::string_view bytes);
+                                                      std::string_view bytes, bool durable = true);
 
 // Publishes a file written by someone else (e.g. an encoder): fsync, rename onto `target` in
 // the same folder, fsync the folder.

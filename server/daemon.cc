@@ -136,7 +136,8 @@ class Daemon {
       const auto now = Clock::now();
       if (!stopping_ && now >= next_rescan) {
         scan_cancel_requests();
-        claim_jobs(false);
+        scan();
+        claim_jobs();
         next_rescan = now + std::chrono::duration_cast<Clock::duration>(
                                 std::chrono::duration<double>(config_.rescan_interval));
       }
@@ -279,12 +280,15 @@ class Daemon {
         config_.workers);
   }
 
-  void save(const fs::path& folder, const JobStatus& s) {
-    if (auto w = write_status(folder, s); !w)
+  // Final states and requeues are written durably (fsync); the rest (claims, starts, progress)
+  // is atomic but not synced: after a crash, recovery rebuilds what such a write said.
+  void save(const fs::path& folder, const JobStatus& s, bool durable = false) {
+    if (auto w = write_status(folder, s, durable); !w)
       log(kError, "job %s: %s", s.id.c_str(), w.error().c_str());
   }
-  void event(const fs::path& folder, const std::string& id, const std::string& text) {
-    if (auto e = append_event(folder, text); !e)
+  void event(const fs::path& folder, const std::string& id, const std::string& text,
+             bool durable = false) {
+    if (auto e = append_event(folder, text, durable); !e)
       log(kError, "job %s: %s", id.c_str(), e.error().c_str());
   }
 
@@ -296,8 +300,10 @@ class Daemon {
     s.worker_start = 0;
     // The event log is written ahead of the status: whoever sees a state sees its event.
     event(folder, s.id,
-          std::string("finish ") + to_string(state) + (message.empty() ? "" : ": " + message));
-    save(folder, s);
+          std::string("finish ") + to_string(state) + (message.empty() ? "" : ": " + message),
+          true);
+    save(folder, s, true);
+    finished_.insert(s.id);
     log(state == JobState::completed ? kInfo : kWarning, "job %s: %s%s%s", s.id.c_str(),
         to_string(state), message.empty() ? "" : ": ", message.c_str());
   }
@@ -358,8 +364,9 @@ class Daemon {
     s.worker_start = 0;
     s.stage.clear();
     s.progress = 0;
-    event(folder, s.id, "requeue: " + why);
-    save(folder, s);
+    event(folder, s.id, "requeue: " + why, true);
+    save(folder, s, true);
+    queue_.emplace(s.id, false);
     log(kWarning, "job %s: requeued: %s", s.id.c_str(), why.c_str());
   }
 
@@ -372,16 +379,17 @@ class Daemon {
       for (char* p = buffer; p < buffer + n;) {
         const auto* e = reinterpret_cast<const inotify_event*>(p);
         if (e->mask & IN_Q_OVERFLOW) overflow = true;
-        if (e->len && e->wd == new_watch_) {
-          (e->mask & IN_MOVED_TO ? moved_in_ : written_in_).insert(e->name);
-        }
+        // Only a rename into new/ says a file is complete; one closed after writing in place
+        // may be written again, so it waits to settle like anything a rescan finds.
+        if (e->len && e->wd == new_watch_) examine(e->name, (e->mask & IN_MOVED_TO) != 0);
         p += sizeof(inotify_event) + e->len;
       }
     }
     if (overflow) log(kWarning, "inotify queue overflowed: rescanning");
+    if (overflow) scan();
     if (!stopping_) {
       scan_cancel_requests();
-      claim_jobs(overflow);
+      claim_jobs();
     }
   }
 
@@ -397,51 +405,60 @@ class Daemon {
     log(kWarning, "new/%s is not a job (%s): moved to %s", name.c_str(), why.c_str(), to.c_str());
   }
 
-  // Claims and starts queued jobs while workers are free: requeued jobs in jobs/ and new files
-  // in new/, oldest id first.
-  void claim_jobs(bool force) {
-    if (stopping_) return;
+  // An entry of new/: queued if it is a job file that is complete, moved aside if it is not a
+  // job. `announced`: inotify saw it renamed in (the maildir hand-over).
+  void examine(const std::string& name, bool announced) {
+    const fs::path path = spool_.incoming() / name;
+    const std::string id = name.ends_with(".toml") ? name.substr(0, name.size() - 5) : "";
+    struct stat st {};
+    if (lstat(path.c_str(), &st) != 0) return;
+    if (!valid_job_id(id)) {
+      quarantine(name, "its name is not ID.toml");
+      return;
+    }
+    if (!S_ISREG(st.st_mode)) {
+      quarantine(name, S_ISLNK(st.st_mode) ? "a symbolic link" : "not a regular file");
+      return;
+    }
+    if (static_cast<std::size_t>(st.st_size) > kMaxJobFileBytes) {
+      quarantine(name, std::to_string(st.st_size) + " bytes, more than " +
+                           std::to_string(kMaxJobFileBytes));
+      return;
+    }
+    // A file written in place (not renamed in) must have settled: it may still be written.
+    const double age = static_cast<double>(time(nullptr) - st.st_mtime);
+    if (!announced && age < config_.settle_time) return;
+    queue_.emplace(id, true);
+  }
+
+  // The full scan (at start, periodically, after an inotify overflow): new/, and jobs/ for jobs
+  // put back to PENDING. Jobs known to be finished are not read again.
+  void scan() {
     std::error_code ec;
-    std::vector<std::string> queued;  // ids, from both places
-    std::set<std::string> in_new;
     for (const auto& e : fs::directory_iterator(spool_.incoming(), ec)) {
-      const std::string name = e.path().filename().string();
-      const std::string id = name.ends_with(".toml") ? name.substr(0, name.size() - 5) : "";
-      struct stat st {};
-      if (lstat(e.path().c_str(), &st) != 0) continue;
-      if (!valid_job_id(id)) {
-        quarantine(name, "its name is not ID.toml");
-        continue;
-      }
-      if (!S_ISREG(st.st_mode)) {
-        quarantine(name, S_ISLNK(st.st_mode) ? "a symbolic link" : "not a regular file");
-        continue;
-      }
-      if (static_cast<std::size_t>(st.st_size) > kMaxJobFileBytes) {
-        quarantine(name, std::to_string(st.st_size) + " bytes, more than " +
-                             std::to_string(kMaxJobFileBytes));
-        continue;
-      }
-      // A file written in place (not renamed in) must have settled: it may still be written.
-      const double age = static_cast<double>(time(nullptr) - st.st_mtime);
-      if (!force && !moved_in_.count(name) && !written_in_.count(name) &&
-          age < config_.settle_time) {
-        continue;
-      }
-      queued.push_back(id);
-      in_new.insert(id);
+      examine(e.path().filename().string(), false);
     }
     for (const auto& e : fs::directory_iterator(spool_.jobs(), ec)) {
       const std::string id = e.path().filename().string();
-      if (!valid_job_id(id) || in_new.count(id) || active_.count(id)) continue;
+      if (!valid_job_id(id) || finished_.count(id) || active_.count(id) || queue_.count(id)) {
+        continue;
+      }
       auto s = spool_.status(id);
-      if (s && s->state == JobState::pending && fs::exists(e.path() / "job.toml"))
-        queued.push_back(id);
+      if (!s || !fs::exists(e.path() / "status.json")) continue;
+      if (is_final(s->state)) {
+        finished_.insert(id);
+      } else if (s->state == JobState::pending && fs::exists(e.path() / "job.toml")) {
+        queue_.emplace(id, false);
+      }
     }
-    std::sort(queued.begin(), queued.end());
-    for (const std::string& id : queued) {
-      if (running() >= config_.workers) break;
-      start(id, in_new.count(id) > 0);
+  }
+
+  // Starts queued jobs, oldest id first, while workers are free.
+  void claim_jobs() {
+    while (!stopping_ && running() < config_.workers && !queue_.empty()) {
+      const auto [id, from_new] = *queue_.begin();
+      queue_.erase(queue_.begin());
+      start(id, from_new);
     }
   }
 
@@ -497,18 +514,18 @@ class Daemon {
       const fs::path source = spool_.incoming() / (id + ".toml");
       if (renameat2(AT_FDCWD, source.c_str(), AT_FDCWD, (folder / "job.toml").c_str(),
                     RENAME_NOREPLACE) != 0) {
-        log(kError, "job %s: cannot claim: %s", id.c_str(), std::strerror(errno));
+        if (errno != ENOENT) {  // gone: claimed as cancelled, or taken out of new/ by hand
+          log(kError, "job %s: cannot claim: %s", id.c_str(), std::strerror(errno));
+        }
         return;
       }
-      moved_in_.erase(id + ".toml");
-      written_in_.erase(id + ".toml");
-      fsync_folder(spool_.incoming());
-      fsync_folder(folder);
       s.id = id;
       s.submitted = submitted_time(id);
       event(folder, id, "submit (submitted " + s.submitted + ")");
     } else {
-      s = *spool_.status(id);
+      auto known = spool_.status(id);
+      if (!known || known->state != JobState::pending) return;  // cancelled meanwhile
+      s = *known;
     }
     const std::optional<std::string> text = read_job_file(folder / "job.toml");
     if (!text) {
@@ -549,10 +566,38 @@ class Daemon {
     const std::string partial = ".partial-" + std::to_string(s.attempts);
     fs::remove_all(folder / partial);
     const std::string worker = config_.worker.string();
+    // Everything the child needs is prepared here: after vfork it may only make system calls
+    // (it shares our memory until exec), and vfork does not copy a page table as fork would.
     const pid_t parent = getpid();
-    const pid_t pid = fork();
+    std::vector<std::string> env_words = {
+        "BOOMSIM_PROGRESS_FD=3", "LP_NUM_THREADS=" + std::to_string(config_.llvmpipe_threads)};
+    for (char** e = environ; *e; ++e) {
+      if (std::strncmp(*e, "BOOMSIM_PROGRESS_FD=", 20) && std::strncmp(*e, "LP_NUM_THREADS=", 15)) {
+        env_words.emplace_back(*e);
+      }
+    }
+    std::vector<char*> envp;
+    for (std::string& w : env_words) envp.push_back(w.data());
+    envp.push_back(nullptr);
+    std::string run = "run", job = "job.toml", out = "--out", partial_arg = partial;
+    std::string worker_path = worker;
+    char* argv[] = {worker_path.data(), run.data(),         job.data(),
+                    out.data(),         partial_arg.data(), nullptr};
+    const std::string folder_text = folder.string();
+    const auto to_limit = [](double v) { return static_cast<rlim_t>(v); };
+    const rlimit limits[] = {
+        {to_limit(config_.cpu_time), to_limit(config_.cpu_time)},
+        {to_limit(config_.memory_mib * 1048576), to_limit(config_.memory_mib * 1048576)},
+        {to_limit(config_.output_mib * 1048576), to_limit(config_.output_mib * 1048576)},
+        {0, 0}};
+    const int resources[] = {RLIMIT_CPU, RLIMIT_DATA, RLIMIT_FSIZE, RLIMIT_CORE};
+    const bool memory_limit = config_.memory_mib > 0;  // 0: none
+    sigset_t none;
+    sigemptyset(&none);
+    const int write_end = pipe_fds[1];
+    const pid_t pid = vfork();
     if (pid < 0) {
-      log(kError, "job %s: fork: %s", s.id.c_str(), std::strerror(errno));
+      log(kError, "job %s: vfork: %s", s.id.c_str(), std::strerror(errno));
       close(pipe_fds[0]);
       close(pipe_fds[1]);
       return;
@@ -562,31 +607,21 @@ class Daemon {
       setpgid(0, 0);
       prctl(PR_SET_PDEATHSIG, SIGKILL);
       if (getppid() != parent) _exit(127);
-      sigset_t none;
-      sigemptyset(&none);
       sigprocmask(SIG_SETMASK, &none, nullptr);
-      auto limit = [](int resource, double value) {
-        const rlim_t v = static_cast<rlim_t>(value);
-        rlimit r{v, v};
-        setrlimit(resource, &r);
-      };
-      limit(RLIMIT_CPU, config_.cpu_time);
-      limit(RLIMIT_DATA, config_.memory_mib * 1024 * 1024);
-      limit(RLIMIT_FSIZE, config_.output_mib * 1024 * 1024);
-      limit(RLIMIT_CORE, 0);
-      if (chdir(folder.c_str()) != 0) _exit(126);
+      for (int i = 0; i < 4; ++i) {
+        if (resources[i] != RLIMIT_DATA || memory_limit) setrlimit(resources[i], &limits[i]);
+      }
+      if (chdir(folder_text.c_str()) != 0) _exit(126);
       const int log_fd = open("worker.log", O_WRONLY | O_CREAT | O_APPEND | O_NOFOLLOW, 0600);
       const int null_fd = open("/dev/null", O_RDONLY);
       if (log_fd < 0 || null_fd < 0) _exit(126);
       dup2(null_fd, STDIN_FILENO);
       dup2(log_fd, STDOUT_FILENO);
       dup2(log_fd, STDERR_FILENO);
-      dup2(pipe_fds[1], 3);
-      setenv("BOOMSIM_PROGRESS_FD", "3", 1);
-      setenv("LP_NUM_THREADS", std::to_string(config_.llvmpipe_threads).c_str(), 1);
-      execl(worker.c_str(), worker.c_str(), "run", "job.toml", "--out", partial.c_str(),
-            static_cast<char*>(nullptr));
-      std::fprintf(stderr, "boomsimd: cannot run %s: %s\n", worker.c_str(), std::strerror(errno));
+      dup2(write_end, 3);
+      execve(argv[0], argv, envp.data());
+      static const char message[] = "boomsimd: cannot execute the worker\n";
+      if (write(STDERR_FILENO, message, sizeof message - 1) < 0) _exit(127);
       _exit(127);
     }
     close(pipe_fds[1]);
@@ -733,7 +768,7 @@ class Daemon {
       settle(w, status);
       sd_notifyf(0, "STATUS=%d running", running());
     }
-    if (!stopping_) claim_jobs(false);
+    if (!stopping_) claim_jobs();
   }
 
   // The outcome of a worker that exited.
@@ -763,8 +798,8 @@ class Daemon {
       s.message = "the daemon stopped; it runs again at the next start";
       s.worker_pid = 0;
       s.worker_start = 0;
-      event(w.folder, s.id, "requeue: daemon stopping");
-      save(w.folder, s);
+      event(w.folder, s.id, "requeue: daemon stopping", true);
+      save(w.folder, s, true);
       return;
     }
     if (exited && code == 0) {
@@ -788,7 +823,7 @@ class Daemon {
           "worker killed by signal " + std::to_string(sig) + " (" + signal_name(sig) + ")";
       if (config_.requeue_on_signal) {
         requeue_or_fail(w.folder, s, why);
-        if (!stopping_) claim_jobs(false);
+        if (!stopping_) claim_jobs();
       } else {
         finish(w.folder, s, JobState::failed, why);
       }
@@ -806,7 +841,9 @@ class Daemon {
   bool stopping_ = false;
   long quarantined_ = 0;
   std::map<pid_t, Worker> workers_;
-  std::set<std::string> active_, moved_in_, written_in_;
+  std::set<std::string> active_;       // ids with a worker
+  std::set<std::string> finished_;     // ids known to be in a final state
+  std::map<std::string, bool> queue_;  // ids to start, oldest first; true: still in new/
 };
 
 template <class T>
@@ -861,7 +898,7 @@ tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& t
   read_number(t, source, "max_attempts", c.max_attempts, 1, 100, problems);
   read_number(t, source, "wall_time", c.wall_time, 1, 1e7, problems);
   read_number(t, source, "cpu_time", c.cpu_time, 1, 1e7, problems);
-  read_number(t, source, "memory_mib", c.memory_mib, 64, 1e7, problems);
+  read_number(t, source, "memory_mib", c.memory_mib, 0, 1e7, problems);
   read_number(t, source, "output_mib", c.output_mib, 1, 1e7, problems);
   read_number(t, source, "llvmpipe_threads", c.llvmpipe_threads, 0, 256, problems);
   read_number(t, source, "rescan_interval", c.rescan_interval, 0.05, 3600, problems);

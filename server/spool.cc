@@ -259,17 +259,20 @@ std::string now_iso() {
   return iso(std::chrono::system_clock::now(), 3);
 }
 
-tl::expected<void, std::string> write_status(const fs::path& job_folder, const JobStatus& status) {
-  return write_file_atomically(job_folder / "status.json", status.to_json().dump(2) + "\n");
+tl::expected<void, std::string> write_status(const fs::path& job_folder, const JobStatus& status,
+                                             bool durable) {
+  return write_file_atomically(job_folder / "status.json", status.to_json().dump(2) + "\n",
+                               durable);
 }
 
-tl::expected<void, std::string> append_event(const fs::path& job_folder, const std::string& event) {
+tl::expected<void, std::string> append_event(const fs::path& job_folder, const std::string& event,
+                                             bool durable) {
   const fs::path log = job_folder / "events.log";
   const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | O_NOFOLLOW, 0600);
   if (fd < 0) return tl::unexpected(errno_text("cannot open " + log.string()));
   const std::string line = now_iso() + " " + event + "\n";
   const bool ok = write(fd, line.data(), line.size()) == static_cast<ssize_t>(line.size());
-  fdatasync(fd);
+  if (durable) fdatasync(fd);
   close(fd);
   if (!ok) return tl::unexpected(errno_text("cannot append to " + log.string()));
   return {};

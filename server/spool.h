@@ -90,11 +90,12 @@ bool valid_job_id(const std::string& id);
 std::string submitted_time(const std::string& id);
 std::string now_iso();
 
-// Writes status.json atomically; appends a line to events.log (fsynced).
+// Writes status.json atomically; appends a line to events.log. `durable`: fsynced (final states,
+// requeues); otherwise a crash may lose the write, which recovery tolerates (see ARCHITECTURE).
 tl::expected<void, std::string> write_status(const std::filesystem::path& job_folder,
-                                             const JobStatus& status);
+                                             const JobStatus& status, bool durable);
 tl::expected<void, std::string> append_event(const std::filesystem::path& job_folder,
-                                             const std::string& event);
+                                             const std::string& event, bool durable);
 
 // The spool a client uses: --spool, else $BOOMSIM_SPOOL, else $XDG_STATE_HOME/boomsim/spool,
 // else ~/.local/state/boomsim/spool.

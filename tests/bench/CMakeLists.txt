@@ -7,3 +7,10 @@ target_link_libraries(figures_bench PRIVATE boomsim_render)
 
 add_executable(video_bench video_bench.cc)
 target_link_libraries(video_bench PRIVATE boomsim_render)
+
+add_executable(null_worker null_worker.cc)
+add_executable(daemon_bench daemon_bench.cc)
+target_link_libraries(daemon_bench PRIVATE boomsim_server)
+add_dependencies(daemon_bench boomsimd null_worker)
+target_compile_definitions(daemon_bench PRIVATE BOOMSIMD_BINARY="$<TARGET_FILE:boomsimd>"
+                                                NULL_WORKER="$<TARGET_FILE:null_worker>")

@@ -4,12 +4,15 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/mount.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -57,13 +60,14 @@ class Daemon : public ::testing::Test {
 
   Spool spool() const { return Spool(spool_dir); }
 
-  // The daemon's config: quick rescans and settling for the tests, then `extra` (whose keys
-  // replace the defaults').
+  // The daemon's config: quick rescans and settling for the tests, no memory limit (the
+  // sanitizer build's workers reserve terabytes of shadow address space), then `extra` (whose
+  // keys replace the defaults').
   fs::path config(const std::string& extra = "") {
     const fs::path c = folder.path / "boomsimd.toml";
     std::ofstream out(c);
     for (const char* line : {"workers = 2", "rescan_interval = 0.2", "settle_time = 0.3",
-                             "cancel_grace = 1", "max_pixels = 921600"}) {
+                             "cancel_grace = 1", "max_pixels = 921600", "memory_mib = 0"}) {
       const std::string key = std::string(line).substr(0, std::string(line).find(' '));
       if (extra.find(key + " =") == std::string::npos) out << line << "\n";
     }
@@ -71,12 +75,15 @@ class Daemon : public ::testing::Test {
     return c;
   }
 
+  std::string notify_socket;  // NOTIFY_SOCKET for the daemons started, when set
+
   pid_t start(const fs::path& config_file, const std::vector<std::string>& more = {}) {
     const fs::path log = folder.path / ("boomsimd-" + std::to_string(++daemon_count) + ".log");
     const pid_t pid = fork();
     if (pid == 0) {
       const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
       dup2(fd, STDERR_FILENO);
+      if (!notify_socket.empty()) setenv("NOTIFY_SOCKET", notify_socket.c_str(), 1);
       std::vector<std::string> words = {BOOMSIMD_BINARY, "--spool", spool_dir.string(), "--config",
                                         config_file.string()};
       words.insert(words.end(), more.begin(), more.end());
@@ -328,6 +335,110 @@ TEST_F(Daemon, NeitherLinksNorFifosNorOversizedNorHalfWrittenFilesAreRun) {
   EXPECT_EQ(aside, 4);
   EXPECT_TRUE(alive());
   EXPECT_EQ(wait_final(submit(kTinyJob)).state, JobState::completed);
+}
+
+// What systemd's Type=notify sees: the daemon's datagrams on $NOTIFY_SOCKET.
+TEST_F(Daemon, TellsSystemdItIsReadyBusyAndStopping) {
+  const int sock = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  ASSERT_GE(sock, 0);
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  notify_socket = (folder.path / "notify").string();
+  std::strncpy(address.sun_path, notify_socket.c_str(), sizeof address.sun_path - 1);
+  ASSERT_EQ(bind(sock, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  timeval wait{10, 0};
+  setsockopt(sock, SOL_SOCKET, SO_RCVTIMEO, &wait, sizeof wait);
+  std::string all;
+  auto receive_until = [&](const std::string& word) {
+    char buffer[4096];
+    while (all.find(word) == std::string::npos) {
+      const ssize_t n = recv(sock, buffer, sizeof buffer, 0);
+      if (n <= 0) return false;
+      all.append(buffer, static_cast<std::size_t>(n)).append("\n");
+    }
+    return true;
+  };
+  run_daemon();
+  EXPECT_TRUE(receive_until("READY=1")) << all;
+  EXPECT_NE(all.find("MAINPID=" + std::to_string(daemon)), std::string::npos) << all;
+  wait_final(submit(kTinyJob));
+  EXPECT_TRUE(receive_until("STATUS=1 running")) << all;
+  stop(SIGTERM);
+  EXPECT_TRUE(receive_until("STOPPING=1")) << all;
+  close(sock);
+}
+
+// The client commands, as a user types them, against a running daemon.
+TEST_F(Daemon, ClientSubmitsWaitsShowsFetchesAndCancels) {
+  run_daemon();
+  const fs::path job = folder.path / "tiny.toml";
+  std::ofstream(job) << kTinyJob;
+  auto client = [&](const std::string& words) {
+    const std::string command = std::string(BOOMSIM_BINARY) + " " + words + " --spool " +
+                                spool_dir.string() + " 2>" + (folder.path / "err").string();
+    std::FILE* pipe = popen(command.c_str(), "r");
+    std::string out;
+    char buffer[4096];
+    while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) out.append(buffer, n);
+    const int status = pclose(pipe);
+    return std::pair{WEXITSTATUS(status), out};
+  };
+  auto [test_rc, test_out] = client("submit " + job.string() + " --test-only");
+  EXPECT_EQ(test_rc, 0);
+  EXPECT_EQ(spool().list().size(), 0u) << "--test-only queues nothing";
+  auto [rc, id] = client("submit " + job.string() + " --parsable");
+  ASSERT_EQ(rc, 0);
+  while (!id.empty() && id.back() == '\n') id.pop_back();
+  ASSERT_TRUE(valid_job_id(id)) << id;
+  auto [wait_rc, wait_out] = client("wait " + id + " --timeout 60");
+  EXPECT_EQ(wait_rc, 0) << wait_out << read(folder.path / "err");
+  EXPECT_NE(wait_out.find(id + " COMPLETED"), std::string::npos) << wait_out;
+  // Not a terminal: plain progress lines, the stages among them.
+  const std::string progress = read(folder.path / "err");
+  EXPECT_NE(progress.find("RUNNING"), std::string::npos) << progress;
+
+  auto [status_rc, status_json] = client("status " + id + " --json");
+  ASSERT_EQ(status_rc, 0);
+  const auto s = nlohmann::json::parse(status_json);
+  for (const char* key : {"id", "name", "state", "stage", "progress", "attempts", "exit_code",
+                          "message", "submitted", "started", "finished"}) {
+    EXPECT_TRUE(s.contains(key)) << key;
+  }
+  EXPECT_EQ(s["state"], "COMPLETED");
+  EXPECT_EQ(s["name"], "tiny");
+  EXPECT_EQ(s["exit_code"], 0);
+  auto [list_rc, list_json] = client("list --state COMPLETED --json");
+  EXPECT_EQ(nlohmann::json::parse(list_json).size(), 1u);
+  auto [table_rc, table] = client("list");
+  EXPECT_NE(table.find("COMPLETED"), std::string::npos) << table;
+
+  const fs::path out = folder.path / "fetched";
+  auto [fetch_rc, fetch_out] = client("fetch " + id + " video --out " + out.string());
+  EXPECT_EQ(fetch_rc, 0) << fetch_out;
+  EXPECT_TRUE(fs::exists(out / "video.mp4"));
+  EXPECT_TRUE(fs::exists(out / "still_0.000.png"));
+  EXPECT_FALSE(fs::exists(out / "trajectory.csv")) << "only the video was asked for";
+  auto [logs_rc, logs] = client("logs " + id);
+  EXPECT_NE(logs.find("start attempt 1"), std::string::npos) << logs;
+  EXPECT_NE(logs.find("video"), std::string::npos) << "the worker's stderr" << logs;
+  EXPECT_EQ(client("cancel " + id).first, 0) << "cancelling a finished job is not an error";
+
+  // wait's exit codes: REJECTED, CANCELLED, and the wait itself timing out.
+  const std::string bad = new_job_id();
+  std::ofstream(spool_dir / "tmp" / (bad + ".toml")) << "[video]\nfps = 0\n";
+  fs::rename(spool_dir / "tmp" / (bad + ".toml"), spool_dir / "new" / (bad + ".toml"));
+  EXPECT_EQ(client("wait " + bad + " --timeout 30").first, 6);
+  std::ofstream(folder.path / "long.toml") << kLongJob;
+  auto [long_rc, long_id] =
+      client("submit " + (folder.path / "long.toml").string() + " --parsable");
+  while (!long_id.empty() && long_id.back() == '\n') long_id.pop_back();
+  EXPECT_EQ(client("wait " + long_id + " --timeout 0.2").first, 9);
+  EXPECT_EQ(client("cancel " + long_id).first, 0);
+  EXPECT_EQ(client("wait " + long_id + " --timeout 30").first, 7);
+  // An invalid file is refused by submit itself, naming the line.
+  std::ofstream(folder.path / "bad.toml") << "[video]\nwidth = 641\n";
+  EXPECT_EQ(client("submit " + (folder.path / "bad.toml").string()).first, 2);
+  EXPECT_NE(read(folder.path / "err").find("bad.toml:2:9: video.width"), std::string::npos);
 }
 
 TEST_F(Daemon, AFullDiskFailsTheJobWithAClearMessageAndTheDaemonLives) {
