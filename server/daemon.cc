@@ -109,10 +109,11 @@ struct Worker {
 
 class Daemon {
  public:
-  Daemon(Spool spool, DaemonConfig config, std::string config_path)
+  Daemon(Spool spool, DaemonConfig config, std::string config_path, int workers_option)
       : spool_(std::move(spool)),
         config_(std::move(config)),
-        config_path_(std::move(config_path)) {}
+        config_path_(std::move(config_path)),
+        workers_option_(workers_option) {}
 
   int run() {
     if (auto c = spool_.create(); !c) {
@@ -274,6 +275,9 @@ class Daemon {
       log(kError, "SIGHUP: keeping the old config: %s", parsed.error().c_str());
       return;
     }
+    // What the command line settled stays: the worker binary found beside boomsimd, --workers.
+    if (parsed->worker.empty()) parsed->worker = config_.worker;
+    if (workers_option_ > 0) parsed->workers = workers_option_;
     config_ = *parsed;
     apply_defaults();
     log(kInfo, "SIGHUP: config reloaded from %s (%d workers)", config_path_.c_str(),
@@ -837,6 +841,7 @@ class Daemon {
   Spool spool_;
   DaemonConfig config_;
   std::string config_path_;
+  int workers_option_ = -1;  // --workers, which a reload keeps
   int lock_fd_ = -1, signal_fd_ = -1, inotify_fd_ = -1, new_watch_ = -1, cancel_watch_ = -1;
   bool stopping_ = false;
   long quarantined_ = 0;
@@ -991,7 +996,7 @@ int run_daemon(int argc, char** argv) {
     std::fprintf(stderr, "boomsimd: the worker %s is not an executable\n", config.worker.c_str());
     return 2;
   }
-  Daemon daemon(Spool(spool), config, config_path);
+  Daemon daemon(Spool(spool), config, config_path, workers);
   return daemon.run();
 }
 

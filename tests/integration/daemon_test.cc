@@ -441,6 +441,30 @@ TEST_F(Daemon, ClientSubmitsWaitsShowsFetchesAndCancels) {
   EXPECT_NE(read(folder.path / "err").find("bad.toml:2:9: video.width"), std::string::npos);
 }
 
+TEST_F(Daemon, AJobOverItsWallTimeEndsTimeoutAndSighupReloadsTheLimits) {
+  run_daemon("wall_time = 600\n");
+  config("wall_time = 1\n");  // rewritten in place; the daemon reads it on SIGHUP
+  ASSERT_EQ(kill(daemon, SIGHUP), 0);
+  const fs::path log = folder.path / "boomsimd-1.log";
+  for (int i = 0; i < 200 && read(log).find("config reloaded") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_NE(read(log).find("config reloaded"), std::string::npos) << read(log);
+  const std::string id = submit(kLongJob);
+  const JobStatus s = wait_final(id);
+  EXPECT_EQ(s.state, JobState::timeout) << s.message;
+  EXPECT_NE(s.message.find("wall time limit of 1 s"), std::string::npos) << s.message;
+  expect_no_partials(id);
+  // A broken config on SIGHUP keeps the running one, and says why.
+  std::ofstream(folder.path / "boomsimd.toml") << "workers = many\n";
+  ASSERT_EQ(kill(daemon, SIGHUP), 0);
+  for (int i = 0; i < 200 && read(log).find("keeping the old config") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_NE(read(log).find("keeping the old config"), std::string::npos) << read(log);
+  EXPECT_TRUE(alive());
+}
+
 TEST_F(Daemon, AFullDiskFailsTheJobWithAClearMessageAndTheDaemonLives) {
   if (geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root";
   fs::create_directories(spool_dir);
