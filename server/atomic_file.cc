@@ -22,17 +22,20 @@ tl::expected<void, std::string> rename_durably(const std::string& from,
     return tl::unexpected(describe_errno("cannot rename into", to.string()));
   }
   if (!durable) return {};
-  std::filesystem::path folder = to.parent_path();
-  if (folder.empty()) folder = ".";
-  const int dir = open(folder.c_str(), O_RDONLY | O_DIRECTORY);
-  if (dir >= 0) {
-    fsync(dir);
-    close(dir);
-  }
+  const std::filesystem::path folder = to.parent_path();
+  fsync_folder(folder.empty() ? "." : folder);
   return {};
 }
 
 }  // namespace
+
+void fsync_folder(const std::filesystem::path& folder) {
+  const int fd = open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd >= 0) {
+    fsync(fd);
+    close(fd);
+  }
+}
 
 AtomicFile::AtomicFile(std::filesystem::path target, bool durable)
     : target_(std::move(target)), durable_(durable) {

@@ -44,4 +44,7 @@ tl::expected<void, std::string> write_file_atomically(const std::filesystem::pat
 tl::expected<void, std::string> publish_file(const std::filesystem::path& written,
                                              const std::filesystem::path& target);
 
+// fsync of a folder, so that names created or renamed in it survive a crash.
+void fsync_folder(const std::filesystem::path& folder);
+
 }  // namespace boomsim::server

@@ -29,6 +29,7 @@
 
 #include <toml++/toml.h>
 
+#include "server/atomic_file.h"
 #include "server/job.h"
 #include "server/spool.h"
 
@@ -69,14 +70,6 @@ unsigned long long process_start(long pid) {
     if (i == 22) return std::stoull(field);
   }
   return 0;
-}
-
-void fsync_folder(const fs::path& folder) {
-  const int fd = open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd >= 0) {
-    fsync(fd);
-    close(fd);
-  }
 }
 
 std::string signal_name(int sig) {

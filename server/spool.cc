@@ -171,11 +171,7 @@ tl::expected<std::string, std::string> Spool::submit(const std::string& text) co
       if (errno == EEXIST || fs::exists(job_folder(id))) continue;
       return tl::unexpected(errno_text("cannot queue " + target.string()));
     }
-    const int dir = open(incoming().c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (dir >= 0) {
-      fsync(dir);
-      close(dir);
-    }
+    fsync_folder(incoming());
     return id;
   }
   return tl::unexpected(std::string("could not find an unused job id"));
