@@ -417,14 +417,18 @@ struct SceneRenderer::Impl {
   std::vector<Vertex> rect_vertices;
   // The frame is drawn into `frame`, then anti-aliased (FXAA) or resolved (MSAA) into the
   // default framebuffer. With a fixed camera, what never moves (sky, ground, truck, reference
-  // path) is drawn once, 4x multisampled, into `background` and copied under every frame.
-  Target frame, background, background_samples;
+  // path) is drawn once, 4x multisampled, into `background` and copied under every frame, and the
+  // finished picture goes to `picture`, which is read back only where it changed into `canvas`.
+  Target frame, background, background_samples, picture;
   bool cache_background = false, background_ready = false;
   std::vector<cv::Rect> last_rects;  // where the previous frame's moving parts were
+  std::vector<cv::Rect> changed;     // where the last draw wrote into `picture`
+  cv::Mat canvas, readback;          // BGR picture as last read back; RGBA rows of one rect
   Eigen::AlignedBox3f scene_bounds;
   Vector3f scene_centre;
   std::vector<Vertex> boom_vertices;
-  std::vector<Vector2d> actual;  // the platform's path, one point per sample
+  std::size_t boom_part_ends[3] = {};  // where boom 1's, boom 2's and the pin's vertices end
+  std::vector<Vector2d> actual;        // the platform's path, one point per sample
   Eigen::AlignedBox3f basket_bounds;
   std::unique_ptr<Overlay> overlay;
 
@@ -440,7 +444,7 @@ struct SceneRenderer::Impl {
       if (p) glDeleteProgram(p);
     }
     if (empty_vao) glDeleteVertexArrays(1, &empty_vao);
-    for (Target* t : {&frame, &background, &background_samples}) t->release();
+    for (Target* t : {&frame, &background, &background_samples, &picture}) t->release();
   }
 
   tl::expected<void, std::string> setup(const std::string& assets) {
@@ -506,6 +510,8 @@ struct SceneRenderer::Impl {
     cache_background = samples == 0 && spec.camera != CameraKind::follow;
     if (!cache_background) return {};
     if (auto t = background.create(w, h, 0); !t) return t;
+    if (auto t = picture.create(w, h, 0); !t) return t;
+    canvas.create(h, w, CV_8UC3);
     return background_samples.create(w, h, 4);
   }
 
@@ -564,6 +570,15 @@ struct SceneRenderer::Impl {
         across[i] = to3(Vector2d(-tangent.y(), tangent.x()));
       }
       const Vector3f z(0, 0, 1), color = kBoomColor[j];
+      // In order along the boom (root cap, segments, tip cap), so that consecutive vertices lie
+      // close together on the screen (moving_rects covers them in pieces).
+      const auto cap = [&](int end) {
+        const Vector3f c = centre[end], m = across[end];
+        const Vector3f t = to3(end ? e : -e);
+        add_quad(boom_vertices, c - a * m - b * z, c + a * m - b * z, c + a * m + b * z,
+                 c - a * m + b * z, t, t, color);
+      };
+      cap(0);
       for (int i = 0; i < kBoomSegments; ++i) {
         const Vector3f &c0 = centre[i], &c1 = centre[i + 1], &m0 = across[i], &m1 = across[i + 1];
         // top (+m), bottom (-m), front (+z), back (-z), normals smooth along the boom
@@ -576,12 +591,8 @@ struct SceneRenderer::Impl {
         add_quad(boom_vertices, c0 - a * m0 - b * z, c1 - a * m1 - b * z, c1 + a * m1 - b * z,
                  c0 + a * m0 - b * z, -z, -z, color);
       }
-      for (int end : {0, kBoomSegments}) {
-        const Vector3f c = centre[end], m = across[end];
-        const Vector3f t = to3(end ? e : -e);
-        add_quad(boom_vertices, c - a * m - b * z, c + a * m - b * z, c + a * m + b * z,
-                 c - a * m + b * z, t, t, color);
-      }
+      cap(kBoomSegments);
+      boom_part_ends[j] = boom_vertices.size();
       start += l * e;
     }
     // The knuckle: a pin through both booms at boom 1's tip.
@@ -598,6 +609,7 @@ struct SceneRenderer::Impl {
       add_quad(boom_vertices, pin + zf, pin + radius * r0 + zf, pin + radius * r1 + zf, pin + zf,
                Vector3f(0, 0, 1), Vector3f(0, 0, 1), dark);
     }
+    boom_part_ends[2] = boom_vertices.size();
     glBindBuffer(GL_ARRAY_BUFFER, booms.vbo);
     glBufferSubData(GL_ARRAY_BUFFER, 0,
                     static_cast<GLsizeiptr>(boom_vertices.size() * sizeof(Vertex)),
@@ -674,9 +686,13 @@ struct SceneRenderer::Impl {
     };
     const auto vertex = [](const Vertex& v) { return Eigen::Vector3d(v.position.cast<double>()); };
     const std::size_t piece = 8 * 24;
-    for (std::size_t i = 0; i < boom_vertices.size(); i += piece) {
-      add(boom_vertices.begin() + i,
-          boom_vertices.begin() + std::min(i + piece, boom_vertices.size()), vertex);
+    std::size_t part_begin = 0;
+    for (const std::size_t part_end : boom_part_ends) {
+      for (std::size_t i = part_begin; i < part_end; i += piece) {
+        add(boom_vertices.begin() + i, boom_vertices.begin() + std::min(i + piece, part_end),
+            vertex);
+      }
+      part_begin = part_end;
     }
     std::vector<Eigen::Vector3d> corners;
     for (int k = 0; k < 8; ++k) {
@@ -719,7 +735,7 @@ struct SceneRenderer::Impl {
 
   // With a fixed camera only what moves is redrawn: the frame target keeps the background, the
   // previous frame's moving parts are painted over with it, the new ones drawn, and only those
-  // rectangles are copied (or anti-aliased) into the default framebuffer, which keeps the rest.
+  // rectangles are copied (or anti-aliased) into `picture`, which keeps the rest.
   void draw_incremental(const Camera& cam, const Eigen::Matrix4f& vp, const FrameState& f) {
     const int w = spec.width, h = spec.height;
     const std::vector<cv::Rect> everything = {cv::Rect(0, 0, w, h)};
@@ -739,11 +755,35 @@ struct SceneRenderer::Impl {
     draw_moving(cam, vp, f);
     const std::vector<cv::Rect> moved = moving_rects(cam, f);
 
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glBindFramebuffer(GL_FRAMEBUFFER, picture.fbo);
     glDisable(GL_DEPTH_TEST);
     run_on_rects(copy_rects, frame, last_rects);
     run_on_rects(spec.antialias == Antialias::fxaa ? fxaa_rects : copy_rects, frame, moved);
+    changed = last_rects;
+    changed.insert(changed.end(), moved.begin(), moved.end());
     last_rects = moved;
+  }
+
+  // The picture just drawn as 8-bit BGR: with a cached background only the rectangles that
+  // changed are read back (into `canvas`), otherwise the whole default framebuffer.
+  void read_picture(cv::Mat& bgr) {
+    if (!cache_background) {
+      const cv::Mat view(spec.height, spec.width, CV_8UC4, const_cast<std::uint8_t*>(gl->finish()));
+      cv::cvtColor(view, bgr, cv::COLOR_RGBA2BGR);
+      return;
+    }
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, picture.fbo);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    for (const cv::Rect& r : changed) {
+      readback.create(r.height, r.width, CV_8UC4);
+      // GL rows count from the bottom.
+      glReadPixels(r.x, spec.height - r.y - r.height, r.width, r.height, GL_RGBA, GL_UNSIGNED_BYTE,
+                   readback.data);
+      cv::Mat into = canvas(r);
+      cv::cvtColor(readback, into, cv::COLOR_RGBA2BGR);
+      cv::flip(into, into, 0);
+    }
+    canvas.copyTo(bgr);
   }
 
   void draw(const FrameState& f) {
@@ -800,10 +840,7 @@ FrameState SceneRenderer::render_scene(double t, cv::Mat& bgr) {
   impl_->gl->make_current();
   const FrameState f = state_at(impl_->trajectory, t);
   impl_->draw(f);
-  const std::uint8_t* rgba = impl_->gl->finish();
-  const cv::Mat view(impl_->spec.height, impl_->spec.width, CV_8UC4,
-                     const_cast<std::uint8_t*>(rgba));
-  cv::cvtColor(view, bgr, cv::COLOR_RGBA2BGR);
+  impl_->read_picture(bgr);
   return f;
 }
 

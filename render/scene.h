@@ -54,8 +54,7 @@ class SceneRenderer {
 
   // The frame at simulated time t, overlay included, as 8-bit BGR (width x height).
   void render(double t, cv::Mat& bgr);
-  // The same in two steps, so that the overlay can be drawn on another thread: the 3D picture
-  // (and what it shows), then the overlay onto it (const: safe beside render_scene).
+  // The same in two steps: the 3D picture (and what it shows), then the overlay onto it.
   FrameState render_scene(double t, cv::Mat& bgr);
   void draw_overlay(cv::Mat& bgr, const FrameState& state) const;
   Camera camera_at(double t) const;

@@ -1,4 +1,5 @@
-// write_video: render thread → bounded queue of recycled frames → encoder on the calling thread.
+// write_video: render thread (3D picture and overlay) → bounded queue of recycled frames →
+// encoder on the calling thread.
 #include "render/video.h"
 
 #include <chrono>
@@ -102,23 +103,17 @@ void H264Writer::close() {
 
 namespace {
 
-// A frame in flight: the 3D picture and the state its overlay is drawn from.
-struct Frame {
-  cv::Mat bgr;
-  FrameState state;
-};
-
 // Frames travel render → encoder through `full`, and back through `empty` to be drawn again,
 // so at most `capacity` frames exist at once.
 class FrameQueue {
  public:
   FrameQueue(int capacity, int width, int height) {
-    for (int i = 0; i < capacity; ++i) empty_.push_back({cv::Mat(height, width, CV_8UC3), {}});
+    for (int i = 0; i < capacity; ++i) empty_.emplace_back(height, width, CV_8UC3);
   }
-  std::optional<Frame> take_empty() { return take(empty_); }
-  std::optional<Frame> take_full() { return take(full_); }
-  void give_full(Frame m) { give(full_, std::move(m)); }
-  void give_empty(Frame m) { give(empty_, std::move(m)); }
+  std::optional<cv::Mat> take_empty() { return take(empty_); }
+  std::optional<cv::Mat> take_full() { return take(full_); }
+  void give_full(cv::Mat m) { give(full_, std::move(m)); }
+  void give_empty(cv::Mat m) { give(empty_, std::move(m)); }
   // No more frames will come (the producer finished or failed) or are wanted (the consumer failed).
   void close() {
     std::lock_guard lock(mutex_);
@@ -127,22 +122,22 @@ class FrameQueue {
   }
 
  private:
-  std::optional<Frame> take(std::deque<Frame>& from) {
+  std::optional<cv::Mat> take(std::deque<cv::Mat>& from) {
     std::unique_lock lock(mutex_);
     changed_.wait(lock, [&] { return !from.empty() || closed_; });
     if (from.empty()) return std::nullopt;
-    Frame m = std::move(from.front());
+    cv::Mat m = std::move(from.front());
     from.pop_front();
     return m;
   }
-  void give(std::deque<Frame>& to, Frame m) {
+  void give(std::deque<cv::Mat>& to, cv::Mat m) {
     std::lock_guard lock(mutex_);
     to.push_back(std::move(m));
     changed_.notify_all();
   }
   std::mutex mutex_;
   std::condition_variable changed_;
-  std::deque<Frame> empty_, full_;
+  std::deque<cv::Mat> empty_, full_;
   bool closed_ = false;
 };
 
@@ -172,22 +167,12 @@ tl::expected<VideoResult, std::string> write_video(const sim::Trajectory& trajec
   FrameQueue queue(std::max(2, spec.queue_frames), spec.width, spec.height);
   std::string render_error;
   std::vector<std::pair<std::string, std::vector<std::uint8_t>>> stills;
-  // The scene is created on the render thread (its GL context lives there); the encoder thread
-  // draws each frame's overlay with it, which is read-only.
-  const render::SceneRenderer* overlay = nullptr;
-  std::mutex ready_mutex;
-  std::condition_variable ready;
-  bool scene_done = false;
+  // The scene lives on the render thread (its GL context is current there) and draws whole
+  // frames, overlay included: the encoder thread only encodes, as it is the longer of the two.
   std::thread renderer([&] {
     const auto busy_start = std::chrono::steady_clock::now();
     double waiting = 0;
     auto scene = SceneRenderer::create(trajectory, spec, title, asset_folder().string());
-    {
-      std::lock_guard lock(ready_mutex);
-      if (scene) overlay = scene->get();
-      scene_done = true;
-      ready.notify_all();
-    }
     if (!scene) {
       render_error = scene.error();
       queue.close();
@@ -211,29 +196,21 @@ tl::expected<VideoResult, std::string> write_video(const sim::Trajectory& trajec
     const double t0 = trajectory.samples.front().t;
     for (long k = 0; k < frames; ++k) {
       const auto wait_start = std::chrono::steady_clock::now();
-      std::optional<Frame> frame = queue.take_empty();
+      std::optional<cv::Mat> frame = queue.take_empty();
       waiting += since(wait_start);
       if (!frame) break;  // the encoder gave up
-      frame->state = (*scene)->render_scene(t0 + k * spec.speed / spec.fps, frame->bgr);
+      (*scene)->render(t0 + k * spec.speed / spec.fps, *frame);
       queue.give_full(std::move(*frame));
     }
     result.render_seconds = since(busy_start) - waiting;
     queue.close();
-    // The scene (and its overlay) must outlive the encoder's last use of it.
-    std::unique_lock lock(ready_mutex);
-    ready.wait(lock, [&] { return overlay == nullptr; });
   });
-  {
-    std::unique_lock lock(ready_mutex);
-    ready.wait(lock, [&] { return scene_done; });
-  }
 
   std::string encode_error;
   long written = 0;
-  while (std::optional<Frame> frame = queue.take_full()) {
-    overlay->draw_overlay(frame->bgr, frame->state);
+  while (std::optional<cv::Mat> frame = queue.take_full()) {
     const auto t = std::chrono::steady_clock::now();
-    if (auto w = (*writer)->write(frame->bgr); !w) {
+    if (auto w = (*writer)->write(*frame); !w) {
       encode_error = w.error();
       queue.close();
       break;
@@ -244,11 +221,6 @@ tl::expected<VideoResult, std::string> write_video(const sim::Trajectory& trajec
     if (progress && (written % 10 == 0 || written == frames)) {
       progress(static_cast<double>(written) / frames);
     }
-  }
-  {
-    std::lock_guard lock(ready_mutex);
-    overlay = nullptr;
-    ready.notify_all();
   }
   renderer.join();
   (*writer)->close();

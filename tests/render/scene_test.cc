@@ -182,6 +182,26 @@ TEST(Scene, OverlayAndInsetsAreDrawn) {
   EXPECT_EQ(cv::norm(a(panel), b(panel), cv::NORM_L1), 0);
 }
 
+// With a fixed camera a frame is drawn by repainting only what moved since the previous frame
+// and reading back only those pixels: after a run of moving frames the picture must be the one a
+// fresh renderer draws whole at that instant.
+TEST(Scene, AnIncrementalFrameIsTheFrameDrawnFromScratch) {
+  const sim::Trajectory t = run(0.5, start(2 * kPi / 3, 0.52));
+  for (Antialias aa : {Antialias::fxaa, Antialias::none}) {
+    VideoSpec spec = small_spec();
+    spec.antialias = aa;
+    auto running = scene(t, spec);
+    cv::Mat frame, fresh;
+    for (int k = 0; k <= 12; ++k) running->render(0.03 * k, frame);
+    scene(t, spec)->render(0.36, fresh);
+    cv::Mat first;
+    scene(t, spec)->render(0, first);
+    // The booms swung between t = 0 and 0.36 s, so the comparison is not between still frames.
+    ASSERT_GT(cv::norm(first, fresh, cv::NORM_L1), 1e5) << to_string(aa);
+    EXPECT_EQ(cv::norm(frame, fresh, cv::NORM_INF), 0) << to_string(aa);
+  }
+}
+
 TEST(Scene, MissingMeshesAreAClearError) {
   const sim::Trajectory t = run(0.02, start(2 * kPi / 3, 0.52));
   auto s = SceneRenderer::create(t, small_spec(), "test", "/nonexistent/assets");
