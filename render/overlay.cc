@@ -32,6 +32,13 @@ void panel(cv::Mat& image, cv::Rect r) {
   cv::rectangle(image, r, cv::Scalar(205, 200, 196), 1, cv::LINE_AA);
 }
 
+// True when `picture` is what `behind` holds; otherwise `behind` becomes it.
+bool same_picture(const cv::Mat& picture, cv::Mat& behind) {
+  if (behind.size() == picture.size() && cv::norm(behind, picture, cv::NORM_INF) == 0) return true;
+  picture.copyTo(behind);
+  return false;
+}
+
 }  // namespace
 
 Overlay::Overlay(const sim::Trajectory& trajectory, const VideoSpec& spec, std::string title,
@@ -115,15 +122,34 @@ Overlay::Inset Overlay::make_inset(const std::vector<double>& t, const std::vect
   return inset;
 }
 
-void Overlay::draw(cv::Mat& bgr, const FrameState& f) const {
+template <class Paint>
+void Overlay::draw_layer(cv::Mat& bgr, Layer& l, Paint paint) {
+  const cv::Rect frame(0, 0, bgr.cols, bgr.rows);
+  const cv::Rect r = l.where & frame;
+  if (r.empty()) return;
+  // Anti-aliased borders reach a pixel beyond the layer's rectangle.
+  cv::Mat roi = bgr(cv::Rect(r.x - 2, r.y - 2, r.width + 4, r.height + 4) & frame);
+  if (same_picture(roi, l.behind)) {
+    l.drawn.copyTo(roi);
+    return;
+  }
+  paint(bgr, r);
+  roi.copyTo(l.drawn);
+}
+
+void Overlay::draw(cv::Mat& bgr, const FrameState& f) {
   const double s = scale_;
   const int margin = static_cast<int>(16 * s), line = static_cast<int>(27 * s);
   const int width = static_cast<int>(420 * s);
-  panel(bgr, {margin, margin, width, static_cast<int>(5.6 * line)});
-  int y = margin + line;
   const int x = margin + static_cast<int>(12 * s);
-  cv::putText(bgr, "boomsim  " + title_, {x, y}, kFont, 0.68 * s, kText,
-              std::max(1, static_cast<int>(std::lround(1.6 * s))), cv::LINE_AA);
+  // Text panel, top left: the title stays, the lines below change every frame.
+  text_panel_.where = {margin, margin, width, static_cast<int>(5.6 * line)};
+  int y = margin + line;
+  draw_layer(bgr, text_panel_, [&](cv::Mat& image, cv::Rect r) {
+    panel(image, r);
+    cv::putText(image, "boomsim  " + title_, {x, y}, kFont, 0.68 * s, kText,
+                std::max(1, static_cast<int>(std::lround(1.6 * s))), cv::LINE_AA);
+  });
   y += line;
   std::string clock = format("t = %7.3f s", f.t);
   if (spec_.speed != 1) clock += format("   (%gx real time)", spec_.speed);
@@ -140,28 +166,35 @@ void Overlay::draw(cv::Mat& bgr, const FrameState& f) const {
   }
   // Path legend, bottom left.
   const int ly = spec_.height - margin - static_cast<int>(2.2 * line);
-  panel(bgr, {margin, ly, static_cast<int>(250 * s), static_cast<int>(2.2 * line)});
-  const std::pair<cv::Scalar, const char*> legend[] = {{kActual, "platform path"},
-                                                       {kReference, "reference path"}};
-  int row = ly + static_cast<int>(0.8 * line);
-  for (const auto& [color, text] : legend) {
-    const int thickness = std::max(2, static_cast<int>(4 * s));
-    cv::line(bgr, {x, row - static_cast<int>(5 * s)},
-             {x + static_cast<int>(34 * s), row - static_cast<int>(5 * s)}, color, thickness,
-             cv::LINE_AA);
-    cv::putText(bgr, text, {x + static_cast<int>(46 * s), row}, kFont, 0.5 * s, kText, 1,
-                cv::LINE_AA);
-    row += static_cast<int>(0.9 * line);
-  }
-  for (const Inset& inset : insets_) {
+  legend_.where = {margin, ly, static_cast<int>(250 * s), static_cast<int>(2.2 * line)};
+  draw_layer(bgr, legend_, [&](cv::Mat& image, cv::Rect r) {
+    panel(image, r);
+    const std::pair<cv::Scalar, const char*> legend[] = {{kActual, "platform path"},
+                                                         {kReference, "reference path"}};
+    int row = ly + static_cast<int>(0.8 * line);
+    for (const auto& [color, text] : legend) {
+      const int thickness = std::max(2, static_cast<int>(4 * s));
+      cv::line(image, {x, row - static_cast<int>(5 * s)},
+               {x + static_cast<int>(34 * s), row - static_cast<int>(5 * s)}, color, thickness,
+               cv::LINE_AA);
+      cv::putText(image, text, {x + static_cast<int>(46 * s), row}, kFont, 0.5 * s, kText, 1,
+                  cv::LINE_AA);
+      row += static_cast<int>(0.9 * line);
+    }
+  });
+  for (Inset& inset : insets_) {
     const cv::Rect r = inset.where & cv::Rect(0, 0, bgr.cols, bgr.rows);
     if (r != inset.where) continue;
     const double u = std::clamp((f.t - inset.t0) / (inset.t1 - inset.t0), 0.0, 1.0);
     const int cursor = inset.area.x + static_cast<int>(u * (inset.area.width - 1));
     cv::Mat roi = bgr(r);
-    cv::Mat composed = inset.faint.clone();
-    inset.bold.colRange(0, cursor + 1).copyTo(composed.colRange(0, cursor + 1));
-    cv::addWeighted(roi, 0.12, composed, 0.88, 0, roi);
+    // The curve is bold up to the cursor and faint after it, blended over the picture.
+    if (!same_picture(roi, inset.behind)) {
+      cv::addWeighted(roi, 0.12, inset.faint, 0.88, 0, inset.faint_over);
+      cv::addWeighted(roi, 0.12, inset.bold, 0.88, 0, inset.bold_over);
+    }
+    inset.faint_over.copyTo(roi);
+    inset.bold_over.colRange(0, cursor + 1).copyTo(roi.colRange(0, cursor + 1));
     cv::line(roi, {cursor, inset.area.y}, {cursor, inset.area.y + inset.area.height},
              cv::Scalar(90, 84, 80), 1, cv::LINE_AA);
     cv::rectangle(bgr, r, cv::Scalar(205, 200, 196), 1, cv::LINE_AA);

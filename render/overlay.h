@@ -1,6 +1,8 @@
 // The 2D layer drawn over each video frame (OpenCV): title, time, tracking errors, the
 // exaggeration factor in use, a legend of the paths, and optional live inset plots of e_θ2 and
-// q11 whose cursor follows the frame clock.
+// q11 whose cursor follows the frame clock. What does not change from frame to frame (panels,
+// title, legend, inset curves blended over the picture behind) is kept and drawn again only when
+// the picture behind it changes.
 #pragma once
 
 #include <string>
@@ -18,14 +20,26 @@ class Overlay {
  public:
   Overlay(const sim::Trajectory& trajectory, const VideoSpec& spec, std::string title,
           double exaggeration);
-  void draw(cv::Mat& bgr, const FrameState& state) const;
+  void draw(cv::Mat& bgr, const FrameState& state);
 
  private:
+  // A part of the overlay drawn over the picture: `behind` is the picture it was last drawn over
+  // and `drawn` the result; `where` is clipped to the frame.
+  struct Layer {
+    cv::Rect where;
+    cv::Mat behind, drawn;
+  };
+  // Draws layer l onto bgr with `paint` (given the region), or, where the picture behind is the
+  // one it was last drawn over, copies the last result.
+  template <class Paint>
+  void draw_layer(cv::Mat& bgr, Layer& l, Paint paint);
+
   struct Inset {
     cv::Rect where;
-    cv::Mat faint, bold;  // the whole run's curve, before and after the cursor
-    double t0, t1;        // time axis of the plot area
-    cv::Rect area;        // plot area inside the inset
+    cv::Mat faint, bold;                    // the whole run's curve, before and after the cursor
+    double t0, t1;                          // time axis of the plot area
+    cv::Rect area;                          // plot area inside the inset
+    cv::Mat behind, faint_over, bold_over;  // the curves blended over the picture behind
   };
   Inset make_inset(const std::vector<double>& t, const std::vector<double>& y,
                    const std::string& label, cv::Rect where) const;
@@ -35,6 +49,7 @@ class Overlay {
   double exaggeration_;
   double scale_;  // text and line size relative to 720 p
   std::vector<Inset> insets_;
+  Layer text_panel_, legend_;
 };
 
 }  // namespace boomsim::render

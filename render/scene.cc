@@ -844,7 +844,7 @@ FrameState SceneRenderer::render_scene(double t, cv::Mat& bgr) {
   return f;
 }
 
-void SceneRenderer::draw_overlay(cv::Mat& bgr, const FrameState& state) const {
+void SceneRenderer::draw_overlay(cv::Mat& bgr, const FrameState& state) {
   impl_->overlay->draw(bgr, state);
 }
 

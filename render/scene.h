@@ -56,7 +56,7 @@ class SceneRenderer {
   void render(double t, cv::Mat& bgr);
   // The same in two steps: the 3D picture (and what it shows), then the overlay onto it.
   FrameState render_scene(double t, cv::Mat& bgr);
-  void draw_overlay(cv::Mat& bgr, const FrameState& state) const;
+  void draw_overlay(cv::Mat& bgr, const FrameState& state);
   Camera camera_at(double t) const;
   double exaggeration() const;
   const std::string& gl_version() const;

@@ -181,18 +181,6 @@ tl::expected<VideoResult, std::string> write_video(const sim::Trajectory& trajec
     result.exaggeration = (*scene)->exaggeration();
     result.gl_version = (*scene)->gl_version();
     result.gl_renderer = (*scene)->gl_renderer();
-    cv::Mat still, rgb;
-    for (double t : spec.stills) {
-      (*scene)->render(t, still);
-      cv::cvtColor(still, rgb, cv::COLOR_BGR2RGB);
-      auto png = encode_png(rgb.data, rgb.cols, rgb.rows, 96);
-      if (!png) {
-        render_error = png.error();
-        queue.close();
-        return;
-      }
-      stills.emplace_back(still_file_name(t), std::move(*png));
-    }
     const double t0 = trajectory.samples.front().t;
     for (long k = 0; k < frames; ++k) {
       const auto wait_start = std::chrono::steady_clock::now();
@@ -202,8 +190,18 @@ tl::expected<VideoResult, std::string> write_video(const sim::Trajectory& trajec
       (*scene)->render(t0 + k * spec.speed / spec.fps, *frame);
       queue.give_full(std::move(*frame));
     }
-    result.render_seconds = since(busy_start) - waiting;
     queue.close();
+    // Stills come after the frames, so that the encoder starts at once and the PNGs are made
+    // while it finishes.
+    cv::Mat still, rgb;
+    for (std::size_t i = 0; i < spec.stills.size() && render_error.empty(); ++i) {
+      (*scene)->render(spec.stills[i], still);
+      cv::cvtColor(still, rgb, cv::COLOR_BGR2RGB);
+      auto png = encode_png(rgb.data, rgb.cols, rgb.rows, 96);
+      if (!png) render_error = png.error();
+      if (png) stills.emplace_back(still_file_name(spec.stills[i]), std::move(*png));
+    }
+    result.render_seconds = since(busy_start) - waiting;
   });
 
   std::string encode_error;

@@ -11,11 +11,13 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <set>
 #include <span>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <unistd.h>
@@ -252,6 +254,7 @@ class ProgressLine {
   ProgressLine(const ProgressLine&) = delete;
   ProgressLine& operator=(const ProgressLine&) = delete;
   void update(const char* stage, double fraction) {
+    std::lock_guard lock(mutex_);
     const int percent = static_cast<int>(100 * fraction);
     if (machine_ && (percent != last_percent_ || stage != last_stage_)) {
       std::fprintf(machine_, "%s %.3f\n", stage, fraction);
@@ -264,6 +267,7 @@ class ProgressLine {
     std::fflush(stderr);
   }
   void done(const char* stage, const std::string& summary) {
+    std::lock_guard lock(mutex_);
     if (machine_) {
       std::fprintf(machine_, "%s 1\n", stage);
       std::fflush(machine_);
@@ -273,6 +277,7 @@ class ProgressLine {
   }
 
  private:
+  std::mutex mutex_;  // figures and video report from their own threads
   bool tty_;
   std::FILE* machine_ = nullptr;
   int last_percent_ = -1;
@@ -335,22 +340,38 @@ int command_run(const std::vector<std::string>& args) {
     }
     record.stages.push_back({"csv", seconds_since(stage_start)});
   }
+  // Figures are drawn on their own thread while the video is made (each leaves a core idle part
+  // of the time); with a video their progress is only their summary line.
+  const bool video_asked = outputs.count("video") > 0;
+  std::string figures_error;
+  double figures_seconds = 0;
+  std::jthread figures;
   if (outputs.count("figures")) {
-    stage_start = std::chrono::steady_clock::now();
-    const render::FigureRun run{job.name, &*trajectory, job.scenario.controller.c1,
-                                job.scenario.controller.c2};
-    auto drawn = render::draw_figures({run}, job.figures, sink_into(out_dir),
-                                      [&](double f) { progress.update("figures", f); });
-    if (!drawn) {
-      progress.done("figures", "failed");
-      return fail("figures: " + drawn.error());
-    }
-    record.stages.push_back({"figures", seconds_since(stage_start)});
-    progress.done("figures",
-                  std::to_string(drawn->size()) + " figures in " +
-                      std::to_string(static_cast<int>(1e3 * record.stages.back().seconds)) + " ms");
+    figures = std::jthread([&] {
+      const auto start = std::chrono::steady_clock::now();
+      const render::FigureRun run{job.name, &*trajectory, job.scenario.controller.c1,
+                                  job.scenario.controller.c2};
+      render::FigureProgress figure_progress;
+      if (!video_asked) figure_progress = [&](double f) { progress.update("figures", f); };
+      auto drawn = render::draw_figures({run}, job.figures, sink_into(out_dir), figure_progress);
+      figures_seconds = seconds_since(start);
+      if (!drawn) {
+        figures_error = drawn.error();
+        progress.done("figures", "failed");
+        return;
+      }
+      progress.done("figures", std::to_string(drawn->size()) + " figures in " +
+                                   std::to_string(static_cast<int>(1e3 * figures_seconds)) + " ms");
+    });
   }
-  if (outputs.count("video")) {
+  auto figures_done = [&]() -> bool {
+    if (!figures.joinable()) return true;
+    figures.join();
+    record.stages.push_back({"figures", figures_seconds});
+    return figures_error.empty();
+  };
+  if (!video_asked && !figures_done()) return fail("figures: " + figures_error);
+  if (video_asked) {
     stage_start = std::chrono::steady_clock::now();
     const fs::path partial = out_dir / ".video.partial.mp4";
     auto video = render::write_video(*trajectory, job.video, job.name, partial, sink_into(out_dir),
@@ -363,6 +384,7 @@ int command_run(const std::vector<std::string>& args) {
       std::error_code ec;
       fs::remove(partial, ec);
       progress.done("video", "failed");
+      figures_done();
       return fail("video: " + video.error());
     }
     record.stages.push_back({"video", seconds_since(stage_start)});
@@ -374,6 +396,7 @@ int command_run(const std::vector<std::string>& args) {
                   job.video.width, job.video.height, video->seconds, video->exaggeration,
                   video->stills.size());
     progress.done("video", summary);
+    if (!figures_done()) return fail("figures: " + figures_error);
   }
   stage_start = std::chrono::steady_clock::now();
   const nlohmann::json metrics = compute_metrics(job, *trajectory);
