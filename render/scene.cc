@@ -31,7 +31,9 @@ const Vector3f kBoomColor[2] = {{0.88f, 0.89f, 0.91f}, {0.99f, 0.80f, 0.20f}};
 const Vector3f kActualPathColor = {0.85f, 0.10f, 0.35f};
 const Vector3f kReferencePathColor = {0.20f, 0.50f, 0.95f};
 constexpr float kActualPathWidth = 0.06f, kReferencePathWidth = 0.16f;
-const Vector3f kSkyTop = {0.93f, 0.95f, 0.98f}, kSkyBottom = {0.80f, 0.84f, 0.89f};
+// One even backdrop colour, which the ground fades into: no seam at the horizon, and an even
+// area costs the H.264 encoder almost nothing (a gradient here cost it about 10 %).
+const Vector3f kBackdrop = {0.89f, 0.91f, 0.94f};
 // Three-quarter and follow cameras look from the cab side, front-left, above.
 constexpr double kAzimuth = -35 * kPi / 180, kElevation = 18 * kPi / 180;
 constexpr double kFollowDistance = 14.0;
@@ -81,7 +83,9 @@ void main() {
   gl_Position = view_projection * vec4(position, 1.0);
 })";
 
-// A 1 m grid with a 5 m major grid, anti-aliased by the screen-space derivative, fading out.
+// A 1 m grid with a 5 m major grid, anti-aliased by the screen-space derivative, fading out
+// with distance; lines of either direction fade where they come closer than about 6 pixels, so
+// that the far ground is calm instead of a moire.
 const char* kGroundFragment = R"(#version 330 core
 in vec3 v_world;
 uniform vec3 horizon;
@@ -89,8 +93,10 @@ uniform vec2 centre;
 out vec4 frag;
 float line(float spacing, float width) {
   vec2 c = v_world.xz / spacing;
-  vec2 d = abs(fract(c - 0.5) - 0.5) / fwidth(c);
-  return 1.0 - min(min(d.x, d.y) / width, 1.0);
+  vec2 w = fwidth(c);
+  vec2 d = abs(fract(c - 0.5) - 0.5) / w;
+  vec2 l = (1.0 - min(d / width, 1.0)) * (1.0 - smoothstep(0.07, 0.17, w));
+  return max(l.x, l.y);
 }
 void main() {
   vec3 c = vec3(0.80, 0.81, 0.78);
@@ -107,13 +113,6 @@ void main() {
   v_uv = p;
   gl_Position = vec4(2.0 * p - 1.0, 0.0, 1.0);
 })";
-
-const char* kSkyFragment = R"(#version 330 core
-in vec2 v_uv;
-uniform vec3 top;
-uniform vec3 bottom;
-out vec4 frag;
-void main() { frag = vec4(mix(bottom, top, clamp(v_uv.y, 0.0, 1.0)), 1.0); })";
 
 // FXAA in the spirit of Lottes' FXAA 3.11 "console" variant: find the edge direction from the
 // luma of the four diagonal neighbours, blend along it, reject blends that leave the local range.
@@ -411,12 +410,12 @@ struct SceneRenderer::Impl {
   VideoSpec spec;
   std::unique_ptr<OffscreenGl> gl;
   double exaggeration = 1;
-  GLuint lit = 0, ground = 0, sky = 0, fxaa = 0, fxaa_rects = 0, copy_rects = 0;
+  GLuint lit = 0, ground = 0, fxaa = 0, fxaa_rects = 0, copy_rects = 0;
   GLuint empty_vao = 0;
   Buffer vehicle, basket, booms, reference_path, actual_path, ground_quad, rect_buffer;
   std::vector<Vertex> rect_vertices;
   // The frame is drawn into `frame`, then anti-aliased (FXAA) or resolved (MSAA) into the
-  // default framebuffer. With a fixed camera, what never moves (sky, ground, truck, reference
+  // default framebuffer. With a fixed camera, what never moves (backdrop, ground, truck, reference
   // path) is drawn once, 4x multisampled, into `background` and copied under every frame, and the
   // finished picture goes to `picture`, which is read back only where it changed into `canvas`.
   Target frame, background, background_samples, picture;
@@ -440,7 +439,7 @@ struct SceneRenderer::Impl {
          {&vehicle, &basket, &booms, &reference_path, &actual_path, &ground_quad, &rect_buffer}) {
       b->release();
     }
-    for (GLuint p : {lit, ground, sky, fxaa, fxaa_rects, copy_rects}) {
+    for (GLuint p : {lit, ground, fxaa, fxaa_rects, copy_rects}) {
       if (p) glDeleteProgram(p);
     }
     if (empty_vao) glDeleteVertexArrays(1, &empty_vao);
@@ -450,7 +449,6 @@ struct SceneRenderer::Impl {
   tl::expected<void, std::string> setup(const std::string& assets) {
     for (auto [target, vs, fs] : {std::tuple{&lit, kLitVertex, kLitFragment},
                                   std::tuple{&ground, kGroundVertex, kGroundFragment},
-                                  std::tuple{&sky, kScreenVertex, kSkyFragment},
                                   std::tuple{&fxaa, kScreenVertex, kFxaaFragment},
                                   std::tuple{&fxaa_rects, kRectVertex, kFxaaFragment},
                                   std::tuple{&copy_rects, kRectVertex, kCopyFragment}}) {
@@ -617,23 +615,17 @@ struct SceneRenderer::Impl {
     booms.count = static_cast<GLsizei>(boom_vertices.size());
   }
 
-  // Sky, ground, truck and turntable, and the whole reference path.
+  // Backdrop, ground, truck and turntable, and the whole reference path.
   void draw_static(const Camera& cam, const Eigen::Matrix4f& vp) {
     glViewport(0, 0, spec.width, spec.height);
-    glDisable(GL_DEPTH_TEST);
-    glDepthMask(GL_FALSE);
-    glUseProgram(sky);
-    glUniform3fv(glGetUniformLocation(sky, "top"), 1, kSkyTop.data());
-    glUniform3fv(glGetUniformLocation(sky, "bottom"), 1, kSkyBottom.data());
-    glBindVertexArray(empty_vao);
-    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glClearColor(kBackdrop.x(), kBackdrop.y(), kBackdrop.z(), 1.0f);
     glDepthMask(GL_TRUE);
     glEnable(GL_DEPTH_TEST);
-    glClear(GL_DEPTH_BUFFER_BIT);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 
     glUseProgram(ground);
     glUniformMatrix4fv(glGetUniformLocation(ground, "view_projection"), 1, GL_FALSE, vp.data());
-    glUniform3fv(glGetUniformLocation(ground, "horizon"), 1, kSkyBottom.data());
+    glUniform3fv(glGetUniformLocation(ground, "horizon"), 1, kBackdrop.data());
     const float centre[2] = {scene_centre.x(), 0.0f};
     glUniform2fv(glGetUniformLocation(ground, "centre"), 1, centre);
     ground_quad.draw(ground_quad.count);

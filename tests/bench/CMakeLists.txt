@@ -14,3 +14,7 @@ target_link_libraries(daemon_bench PRIVATE boomsim_server)
 add_dependencies(daemon_bench boomsimd null_worker)
 target_compile_definitions(daemon_bench PRIVATE BOOMSIMD_BINARY="$<TARGET_FILE:boomsimd>"
                                                 NULL_WORKER="$<TARGET_FILE:null_worker>")
+
+add_executable(run_bench run_bench.cc)
+add_dependencies(run_bench boomsim)
+target_compile_definitions(run_bench PRIVATE BOOMSIM_BINARY="$<TARGET_FILE:boomsim>")
