@@ -2,8 +2,13 @@
 #include "render/offscreen_gl.h"
 
 #include <malloc.h>
+#include <sched.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <mutex>
+#include <string>
+#include <thread>
 
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/gl.h>
@@ -68,6 +73,15 @@ void OffscreenGl::make_current() {
 const std::uint8_t* OffscreenGl::finish() {
   glFinish();
   return buffer_.data();
+}
+
+void default_llvmpipe_threads() {
+  if (std::getenv("LP_NUM_THREADS")) return;
+  cpu_set_t allowed;
+  const int cores = sched_getaffinity(0, sizeof allowed, &allowed) == 0
+                        ? CPU_COUNT(&allowed)
+                        : static_cast<int>(std::thread::hardware_concurrency());
+  setenv("LP_NUM_THREADS", std::to_string(std::max(1, cores - 1)).c_str(), 0);
 }
 
 void tune_allocator_for_rendering() {

@@ -41,4 +41,10 @@ class OffscreenGl {
 // rendering 2-3x faster here (see PITFALLS.md). Called once before the first context.
 void tune_allocator_for_rendering();
 
+// Unless LP_NUM_THREADS is set, gives llvmpipe one rasterizer thread fewer than the cores this
+// process may run on (at least one): the video's encoder runs beside it, and on 2 cores a second
+// rasterizer thread only contends with it (measured: no faster end to end, see README Speed).
+// Call at start-up, before other threads and the first context.
+void default_llvmpipe_threads();
+
 }  // namespace boomsim::render

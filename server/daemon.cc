@@ -230,7 +230,8 @@ class Daemon {
     const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     if (config_.workers <= 0) config_.workers = std::max(1, cores / 2);
     if (config_.llvmpipe_threads <= 0) {
-      config_.llvmpipe_threads = std::max(1, cores / config_.workers);
+      // Each worker's video encoder needs a core of its share too.
+      config_.llvmpipe_threads = std::max(1, cores / config_.workers - 1);
     }
   }
 

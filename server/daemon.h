@@ -17,7 +17,7 @@ struct DaemonConfig {
   double cpu_time = 7200;         // s of CPU per attempt (RLIMIT_CPU)
   double memory_mib = 4096;       // RLIMIT_DATA of a worker
   double output_mib = 4096;       // RLIMIT_FSIZE: the largest file a worker may write
-  int llvmpipe_threads = 0;       // LP_NUM_THREADS of a worker; 0: cores / workers, at least 1
+  int llvmpipe_threads = 0;       // LP_NUM_THREADS of a worker; 0: cores / workers - 1, at least 1
   double rescan_interval = 2;     // s between full scans of new/ (inotify can overflow)
   double settle_time = 1;    // s a file written in place in new/ must be left before it is read
   double grace_period = 30;  // s that SIGTERM lets running jobs finish

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "render/meshes.h"
+#include "render/offscreen_gl.h"
 #include "render/scene.h"
 #include "render/video.h"
 #include "sim/simulate.h"
@@ -32,6 +33,7 @@ double since(std::chrono::steady_clock::time_point t) {
 
 int main(int argc, char** argv) {
   using namespace boomsim;
+  render::default_llvmpipe_threads();  // as boomsim does
   render::VideoSpec spec;
   double duration = 20;
   if (argc >= 3) spec.width = std::atoi(argv[1]), spec.height = std::atoi(argv[2]);
@@ -52,7 +54,8 @@ int main(int argc, char** argv) {
   std::filesystem::create_directories(folder);
   std::printf("paper job video: %dx%d, %d fps, %g s, %ld frames, antialias %s\n", spec.width,
               spec.height, spec.fps, duration, frames, render::to_string(spec.antialias));
-  std::printf("peak memory before the video: %.0f MiB\n", peak_mib());
+  std::printf("peak memory before the video: %.0f MiB; LP_NUM_THREADS=%s\n", peak_mib(),
+              std::getenv("LP_NUM_THREADS"));
 
   // End to end first, so that its peak memory is not hidden by the frames kept below.
   auto t = std::chrono::steady_clock::now();
