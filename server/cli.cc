@@ -353,7 +353,12 @@ int command_run(const std::vector<std::string>& args) {
                                   job.scenario.controller.c2};
       render::FigureProgress figure_progress;
       if (!video_asked) figure_progress = [&](double f) { progress.update("figures", f); };
-      auto drawn = render::draw_figures({run}, job.figures, sink_into(out_dir), figure_progress);
+      tl::expected<std::vector<render::DrawnFigure>, std::string> drawn;
+      try {  // an exception must not leave this thread (it would end the process)
+        drawn = render::draw_figures({run}, job.figures, sink_into(out_dir), figure_progress);
+      } catch (const std::exception& e) {
+        drawn = tl::unexpected(std::string(e.what()));
+      }
       figures_seconds = seconds_since(start);
       if (!drawn) {
         figures_error = drawn.error();

@@ -110,6 +110,19 @@ TEST_F(Cli, RunWritesTheSixPaperFiguresBesideTheCsv) {
   EXPECT_TRUE(fs::exists(dir / "p" / "steps.csv"));
 }
 
+// Figures are drawn on a thread beside the video: a figure that cannot be written still fails
+// the run, naming the figure, and the video is still finished and published.
+TEST_F(Cli, AFigureThatCannotBeWrittenBesideTheVideoFailsTheRun) {
+  write_job("short.toml", "name = \"short\"\n[simulation]\nduration = 0.5\n");
+  fs::create_directories(dir / "p" / "fig3_platform_path.png");  // a folder where a file goes
+  const Result r = boomsim({"run", "short.toml", "--out", "p", "--only", "figures,video"});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("figures: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("fig3_platform_path.png"), std::string::npos) << r.err;
+  EXPECT_GT(fs::file_size(dir / "p" / "video.mp4"), 1000u) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "p" / "manifest.json")) << "a failed run has no manifest";
+}
+
 TEST_F(Cli, FiguresRedrawsAndOverlaysFinishedRuns) {
   write_job("joints.toml",
             "name = \"joints\"\n[controller]\nactuation = \"joints\"\n"
