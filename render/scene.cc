@@ -421,6 +421,8 @@ struct SceneRenderer::Impl {
   Target frame, background, background_samples, picture;
   bool cache_background = false, background_ready = false;
   std::vector<cv::Rect> last_rects;  // where the previous frame's moving parts were
+  std::size_t trail_drawn = 0;       // the path in `frame` ends at this sample
+  std::size_t trail_window = 1;      // the most samples one frame adds to the path, plus one
   std::vector<cv::Rect> changed;     // where the last draw wrote into `picture`
   cv::Mat canvas, readback;          // BGR picture as last read back; RGBA rows of one rect
   Eigen::AlignedBox3f scene_bounds;
@@ -428,6 +430,7 @@ struct SceneRenderer::Impl {
   std::vector<Vertex> boom_vertices;
   std::size_t boom_part_ends[3] = {};  // where boom 1's, boom 2's and the pin's vertices end
   std::vector<Vector2d> actual;        // the platform's path, one point per sample
+  std::vector<Vertex> actual_ribbon;   // and as drawn: 6 vertices per segment
   Eigen::AlignedBox3f basket_bounds;
   std::unique_ptr<Overlay> overlay;
 
@@ -483,7 +486,14 @@ struct SceneRenderer::Impl {
         scene_bounds.extend(to3(q) + basket_mesh->bounds.max());
       }
     }
-    actual_path.upload(ribbon(actual, kActualPathWidth, 0.01f, kActualPathColor), GL_STATIC_DRAW);
+    actual_ribbon = ribbon(actual, kActualPathWidth, 0.01f, kActualPathColor);
+    double shortest = INFINITY;  // sample interval
+    for (std::size_t i = 1; i < trajectory.samples.size(); ++i) {
+      shortest = std::min(shortest, trajectory.samples[i].t - trajectory.samples[i - 1].t);
+    }
+    const double per_frame = spec.speed / spec.fps / std::max(shortest, 1e-12);
+    trail_window = static_cast<std::size_t>(std::min(std::ceil(per_frame), 1e9)) + 1;
+    actual_path.upload(actual_ribbon, GL_STATIC_DRAW);
     reference_path.upload(ribbon(reference, kReferencePathWidth, -0.01f, kReferencePathColor),
                           GL_STATIC_DRAW);
     scene_centre = scene_bounds.center();
@@ -660,7 +670,9 @@ struct SceneRenderer::Impl {
   }
 
   // Screen rectangles (row 0 at the top) that cover what moves: the booms in pieces of eight
-  // segments, the basket, the newest 40 samples of the path; padded by the FXAA reach.
+  // segments, the basket, the path's newest trail_window segments (all a frame can add); padded
+  // by two pixels, so that every pixel FXAA may change beside an edge is inside. They depend on
+  // f alone, so that a frame drawn after others is the frame drawn from scratch.
   std::vector<cv::Rect> moving_rects(const Camera& cam, const FrameState& f) const {
     std::vector<cv::Rect> rects;
     const cv::Rect frame_rect(0, 0, spec.width, spec.height);
@@ -672,8 +684,9 @@ struct SceneRenderer::Impl {
         y0 = std::min(y0, p.y()), y1 = std::max(y1, p.y());
       }
       if (!(x1 >= x0) || !(y1 >= y0)) return;
-      const cv::Rect r(cv::Point(static_cast<int>(x0) - 5, static_cast<int>(y0) - 5),
-                       cv::Point(static_cast<int>(x1) + 6, static_cast<int>(y1) + 6));
+      const cv::Rect r(
+          cv::Point(static_cast<int>(std::floor(x0)) - 2, static_cast<int>(std::floor(y0)) - 2),
+          cv::Point(static_cast<int>(std::floor(x1)) + 3, static_cast<int>(std::floor(y1)) + 3));
       if (const cv::Rect clipped = r & frame_rect; !clipped.empty()) rects.push_back(clipped);
     };
     const auto vertex = [](const Vertex& v) { return Eigen::Vector3d(v.position.cast<double>()); };
@@ -692,11 +705,10 @@ struct SceneRenderer::Impl {
       corners.push_back(c.cast<double>() + Eigen::Vector3d(f.platform.x(), f.platform.y(), 0));
     }
     add(corners.begin(), corners.end(), [](const Eigen::Vector3d& p) { return p; });
-    const auto path = [](const Vector2d& p) { return Eigen::Vector3d(p.x(), p.y(), 0); };
-    // The path so far stays drawn in the frame target; only its newest piece changes.
-    const std::size_t from = f.sample > 40 ? f.sample - 40 : 0;
-    if (f.sample > 0 && f.sample < actual.size()) {
-      add(actual.begin() + from, actual.begin() + f.sample + 1, path);
+    // The path so far stays drawn in the frame target; only its newest segments change.
+    const std::size_t from = f.sample > trail_window ? f.sample - trail_window : 0;
+    if (f.sample > from) {
+      add(actual_ribbon.begin() + 6 * from, actual_ribbon.begin() + 6 * f.sample, vertex);
     }
     return rects;
   }
@@ -735,9 +747,12 @@ struct SceneRenderer::Impl {
       glBindFramebuffer(GL_FRAMEBUFFER, background_samples.fbo);
       draw_static(cam, vp);
       blit(background_samples.fbo, background.fbo, w, h, true);
-      last_rects = everything;
       background_ready = true;
+      last_rects = everything;
     }
+    // Back in time (a still after the frames) the frame target holds path beyond f, and a jump
+    // ahead adds more path than the newest segments: start over.
+    if (f.sample < trail_drawn || f.sample > trail_drawn + trail_window) last_rects = everything;
     glBindFramebuffer(GL_FRAMEBUFFER, frame.fbo);
     glViewport(0, 0, w, h);
     glEnable(GL_DEPTH_TEST);
@@ -746,6 +761,7 @@ struct SceneRenderer::Impl {
     glDepthFunc(GL_LESS);
     draw_moving(cam, vp, f);
     const std::vector<cv::Rect> moved = moving_rects(cam, f);
+    trail_drawn = f.sample;
 
     glBindFramebuffer(GL_FRAMEBUFFER, picture.fbo);
     glDisable(GL_DEPTH_TEST);

@@ -183,22 +183,26 @@ TEST(Scene, OverlayAndInsetsAreDrawn) {
 }
 
 // With a fixed camera a frame is drawn by repainting only what moved since the previous frame
-// and reading back only those pixels: after a run of moving frames the picture must be the one a
-// fresh renderer draws whole at that instant.
+// and reading back only those pixels: after a run of moving frames, after a step back in time (a
+// still drawn after the video) and after a jump ahead, the picture must be the one a fresh
+// renderer draws whole at that instant.
 TEST(Scene, AnIncrementalFrameIsTheFrameDrawnFromScratch) {
   const sim::Trajectory t = run(0.5, start(2 * kPi / 3, 0.52));
   for (Antialias aa : {Antialias::fxaa, Antialias::none}) {
     VideoSpec spec = small_spec();
     spec.antialias = aa;
     auto running = scene(t, spec);
-    cv::Mat frame, fresh;
+    cv::Mat frame, fresh, before;
+    scene(t, spec)->render(0, before);
     for (int k = 0; k <= 12; ++k) running->render(0.03 * k, frame);
-    scene(t, spec)->render(0.36, fresh);
-    cv::Mat first;
-    scene(t, spec)->render(0, first);
-    // The booms swung between t = 0 and 0.36 s, so the comparison is not between still frames.
-    ASSERT_GT(cv::norm(first, fresh, cv::NORM_L1), 1e5) << to_string(aa);
-    EXPECT_EQ(cv::norm(frame, fresh, cv::NORM_INF), 0) << to_string(aa);
+    for (double at : {0.36, 0.0, 0.3}) {
+      if (at != 0.36) running->render(at, frame);
+      scene(t, spec)->render(at, fresh);
+      // The booms swung and the path changed since the frame compared before: not still frames.
+      ASSERT_GT(cv::norm(before, fresh, cv::NORM_L1), 1e5) << to_string(aa) << " at " << at;
+      EXPECT_EQ(cv::norm(frame, fresh, cv::NORM_INF), 0) << to_string(aa) << " at " << at;
+      before = fresh.clone();
+    }
   }
 }
 
