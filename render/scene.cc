@@ -107,10 +107,8 @@ void main() {
 })";
 
 const char* kScreenVertex = R"(#version 330 core
-out vec2 v_uv;
 void main() {
   vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
-  v_uv = p;
   gl_Position = vec4(2.0 * p - 1.0, 0.0, 1.0);
 })";
 
@@ -429,8 +427,7 @@ struct SceneRenderer::Impl {
   Vector3f scene_centre;
   std::vector<Vertex> boom_vertices;
   std::size_t boom_part_ends[3] = {};  // where boom 1's, boom 2's and the pin's vertices end
-  std::vector<Vector2d> actual;        // the platform's path, one point per sample
-  std::vector<Vertex> actual_ribbon;   // and as drawn: 6 vertices per segment
+  std::vector<Vertex> actual_ribbon;   // the platform's path as drawn: 6 vertices per segment
   Eigen::AlignedBox3f basket_bounds;
   std::unique_ptr<Overlay> overlay;
 
@@ -474,7 +471,7 @@ struct SceneRenderer::Impl {
     basket.upload(basket_mesh->vertices, GL_STATIC_DRAW);
     basket_bounds = basket_mesh->bounds;
 
-    std::vector<Vector2d> reference;
+    std::vector<Vector2d> actual, reference;  // one point per sample
     const sim::VehicleParameters& p = trajectory.vehicle;
     for (const sim::Sample& s : trajectory.samples) {
       actual.push_back(s.platform);

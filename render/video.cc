@@ -198,8 +198,11 @@ tl::expected<VideoResult, std::string> write_video(const sim::Trajectory& trajec
       (*scene)->render(spec.stills[i], still);
       cv::cvtColor(still, rgb, cv::COLOR_BGR2RGB);
       auto png = encode_png(rgb.data, rgb.cols, rgb.rows, 96);
-      if (!png) render_error = png.error();
-      if (png) stills.emplace_back(still_file_name(spec.stills[i]), std::move(*png));
+      if (png) {
+        stills.emplace_back(still_file_name(spec.stills[i]), std::move(*png));
+      } else {
+        render_error = png.error();
+      }
     }
     result.render_seconds = since(busy_start) - waiting;
   });
