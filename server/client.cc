@@ -98,10 +98,6 @@ int command_submit(const std::vector<std::string>& args) {
     std::cerr << job.error().message();
     return kExitInvalidJob;
   }
-  if (auto too_long = video_too_long(*job)) {
-    std::cerr << cl.positional[0] << ": " << *too_long << "\n";
-    return kExitInvalidJob;
-  }
   if (cl.has("--test-only")) {
     std::cerr << "boomsim: " << cl.positional[0] << " is a valid job (\"" << job->name
               << "\"); nothing queued (--test-only)\n";

@@ -485,6 +485,9 @@ class Daemon {
       return "simulation.duration " + std::to_string(duration) +
              " s is over this server's limit of " + std::to_string(config_.max_duration) + " s";
     }
+    // The video limits bind only a job that makes the video.
+    const auto& outputs = job.outputs;
+    if (std::find(outputs.begin(), outputs.end(), "video") == outputs.end()) return std::nullopt;
     if (static_cast<long>(v.width) * v.height > config_.max_pixels) {
       return "video.width x video.height is over this server's limit of " +
              std::to_string(config_.max_pixels) + " pixels";
@@ -538,10 +541,6 @@ class Daemon {
       return;
     }
     s.name = job->name;
-    if (auto too_long = video_too_long(*job)) {
-      finish(folder, s, JobState::rejected, "job.toml: " + *too_long);
-      return;
-    }
     if (auto limit = limit_problem(*job)) {
       finish(folder, s, JobState::rejected, "job.toml: " + *limit);
       return;

@@ -448,14 +448,6 @@ void read_video(Validator& v, const toml::table& t, double duration, render::Vid
                 std::string("expected true or false, got ") + type_name(insets->type()));
     }
   }
-  const long frames = render::video_frame_count(video, duration);
-  if (frames > kMaxVideoFrames) {
-    const toml::node* fps_node = t.get("fps");
-    v.problem(fps_node ? fps_node->source() : t.source(), "video.fps",
-              "simulation.duration x fps / speed asks for " + std::to_string(frames) +
-                  " frames; at most " + std::to_string(kMaxVideoFrames) +
-                  " are accepted (lower fps, raise speed or shorten the run)");
-  }
   const toml::node* stills = t.get("stills");
   if (!stills) return;
   const toml::array* arr = stills->as_array();
@@ -496,11 +488,40 @@ void read_video(Validator& v, const toml::table& t, double duration, render::Vid
   video.stills = times;
 }
 
-// The default stills: the start, 0.1 s and 0.5 s into the transient, and the end.
+// A job whose outputs include the video may ask for at most kMaxVideoFrames frames, whether
+// its [video] table is written out or defaulted (the resolved job writes it out, and must read
+// back). The problem points at what sets the length: fps, speed, or the run's duration.
+void check_video_length(Validator& v, const toml::table& root, const toml::table* video,
+                        const Job& job) {
+  if (std::find(job.outputs.begin(), job.outputs.end(), "video") == job.outputs.end()) return;
+  const long frames = render::video_frame_count(job.video, job.scenario.solver.duration);
+  if (frames <= kMaxVideoFrames) return;
+  const toml::node* where = nullptr;
+  std::string key = "video.fps";
+  if (video) where = video->get("fps");
+  if (!where && video && (where = video->get("speed"))) key = "video.speed";
+  if (!where) where = video;
+  if (!where) {
+    const toml::node* simulation = root.get("simulation");
+    const toml::table* t = simulation ? simulation->as_table() : nullptr;
+    if (t && (where = t->get("duration"))) key = "simulation.duration";
+  }
+  v.problem(where ? where->source() : root.source(), key,
+            "simulation.duration x video.fps / video.speed asks for " + std::to_string(frames) +
+                " frames; at most " + std::to_string(kMaxVideoFrames) +
+                " are accepted (lower fps, raise speed, shorten the run, or leave \"video\" "
+                "out of outputs)");
+}
+
+// The default stills: the start, 0.1 s and 0.5 s into the transient, and the end; each time a
+// distinct file (a run that ends within a millisecond of 0.1 s keeps the still at 0.1 s).
 std::vector<double> default_stills(double duration) {
   std::vector<double> times;
   for (double t : {0.0, 0.1, 0.5, duration}) {
-    if (t <= duration && (times.empty() || t > times.back())) times.push_back(t);
+    if (t > duration) continue;
+    if (times.empty() ||
+        (t > times.back() && render::still_file_name(t) != render::still_file_name(times.back())))
+      times.push_back(t);
   }
   return times;
 }
@@ -595,9 +616,9 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
   if (const toml::table* t = v.table(root, "", "simulation")) read_simulation(v, *t, sc.solver);
   if (const toml::table* t = v.table(root, "", "figures")) read_figures(v, *t, job.figures);
   job.video.stills = default_stills(sc.solver.duration);
-  if (const toml::table* t = v.table(root, "", "video")) {
-    read_video(v, *t, sc.solver.duration, job.video);
-  }
+  const toml::table* video = v.table(root, "", "video");
+  if (video) read_video(v, *video, sc.solver.duration, job.video);
+  check_video_length(v, root, video, job);
 
   if (!v.problems().empty()) return tl::unexpected(JobError{std::move(v.problems())});
   return job;

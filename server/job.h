@@ -37,8 +37,9 @@ inline constexpr std::size_t kMaxJobFileBytes = 1 << 20;
 inline constexpr long kMaxVideoFrames = 36'000;  // 20 minutes at 30 fps
 inline constexpr std::size_t kMaxStills = 64;
 
-// A job without a [video] table gets the default video, which a long run may make too long;
-// checked when the video is asked for. Empty when the video is within kMaxVideoFrames.
+// parse_job refuses a job whose own outputs include a video of more than kMaxVideoFrames frames;
+// `boomsim run --only video` can ask for the video of a job whose outputs leave it out, and
+// checks this. Empty when the video is within kMaxVideoFrames.
 std::optional<std::string> video_too_long(const Job& job);
 
 tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view source_name);

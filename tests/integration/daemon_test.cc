@@ -256,6 +256,10 @@ TEST_F(Daemon, AnInvalidJobIsRejectedWithItsValidationMessageAndTheDaemonLives) 
   // Over the server's limits: rejected before running too.
   const std::string big = submit("[video]\nwidth = 1920\nheight = 1080\n");
   EXPECT_EQ(wait_final(big).state, JobState::rejected);
+  // The video limits bind only a job that makes the video.
+  const std::string no_video = submit(
+      "outputs = [\"csv\"]\n[simulation]\nduration = 0.3\n[video]\nwidth = 1920\nheight = 1080\n");
+  EXPECT_EQ(wait_final(no_video).state, JobState::completed);
   EXPECT_TRUE(alive());
   EXPECT_EQ(wait_final(submit(kTinyJob)).state, JobState::completed);
 }

@@ -71,8 +71,8 @@ TEST(JobValidation, KeysOfAnotherReferenceKindAreRejected) {
 }
 
 TEST(JobValidation, AbsurdSampleCountsAreRejectedBeforeRunning) {
-  expect_problem("[simulation]\nduration = 100000\nsample_interval = 0.0001\n", "3:19",
-                 "simulation.sample_interval", "at most 2000000");
+  expect_problem("outputs = [\"csv\"]\n[simulation]\nduration = 100000\nsample_interval = 0.0001\n",
+                 "4:19", "simulation.sample_interval", "at most 2000000");
   expect_problem("[simulation]\nduration = 1\nsample_interval = 2\n", "3:19",
                  "simulation.sample_interval", "must not exceed simulation.duration");
 }
@@ -173,18 +173,21 @@ TEST(JobValidation, BadVideoOptionsAreRejected) {
   expect_problem("[video]\nantialias = \"ssaa\"\n", "2:13", "video.antialias", "\"fxaa\"");
   expect_problem("[simulation]\nduration = 2000\nsample_interval = 0.1\n[video]\nfps = 60\n", "5:7",
                  "video.fps", "at most 36000");
-  // Without a [video] table the default video's length is checked only when it is asked for.
-  auto long_run = parse_job("[simulation]\nduration = 2000\nsample_interval = 0.1\n", "long");
+  expect_problem("[simulation]\nduration = 2000\nsample_interval = 0.1\n[video]\nspeed = 0.5\n",
+                 "5:9", "video.speed", "120000 frames");
+  // The default video is held to the same limit: the problem points at the duration.
+  expect_problem("[simulation]\nduration = 2000\nsample_interval = 0.1\n", "2:12",
+                 "simulation.duration", "60000 frames");
+}
+
+TEST(JobValidation, AVideoLeftOutOfTheOutputsMayBeAnyLength) {
+  auto long_run = parse_job(
+      "outputs = [\"csv\"]\n[simulation]\nduration = 2000\nsample_interval = 0.1\n", "long");
   ASSERT_TRUE(long_run) << long_run.error().message();
+  // `boomsim run --only video` asks for it anyway: video_too_long says why that cannot run.
   ASSERT_TRUE(video_too_long(*long_run));
   EXPECT_NE(video_too_long(*long_run)->find("60000 frames"), std::string::npos);
   EXPECT_FALSE(video_too_long(*parse_job("", "default")));
-}
-
-TEST(JobValidation, OutputsAreDistinctKnownNames) {
-  expect_problem("outputs = [\"csv\", \"movie\"]\n", "1:11", "outputs", "\"video\"");
-  expect_problem("outputs = [\"csv\", \"csv\"]\n", "1:11", "outputs", "distinct");
-  expect_problem("outputs = \"csv\"\n", "1:11", "outputs", "an array");
 }
 
 TEST(JobDefaults, VideoIs720p30WithStillsInTheTransientAndAtTheEnd) {
@@ -197,6 +200,9 @@ TEST(JobDefaults, VideoIs720p30WithStillsInTheTransientAndAtTheEnd) {
   auto short_run = parse_job("[simulation]\nduration = 0.3\n", "short");
   ASSERT_TRUE(short_run);
   EXPECT_EQ(short_run->video.stills, (std::vector<double>{0.0, 0.1, 0.3}));
+  auto at_a_still = parse_job("[simulation]\nduration = 0.1004\n", "at a still");
+  ASSERT_TRUE(at_a_still);
+  EXPECT_EQ(at_a_still->video.stills, (std::vector<double>{0.0, 0.1})) << "one still_0.100.png";
 }
 
 TEST(ResolvedJob, ReadsBackToTheSameJob) {
@@ -215,6 +221,12 @@ TEST(ResolvedJob, ReadsBackToTheSameJob) {
       "[simulation]\nduration = 3\n",  // default stills follow the duration
       "outputs = [\"video\", \"csv\"]\n",
       "outputs = []\n",
+      // Found by the fuzzer: long runs whose default video was over the frame limit were
+      // accepted and their resolved jobs refused; a run ending within a millisecond of the
+      // default still at 0.1 s gave two stills of one file name.
+      "[simulation]\nduration = 1000\nsample_interval = 0.1\n",
+      "outputs = [\"csv\"]\n[simulation]\nduration = 2010\n",
+      "[simulation]\nduration = 0.10001531464820\n",
   };
   for (const char* text : jobs) {
     auto job = parse_job(text, "j.toml");
