@@ -190,6 +190,12 @@ TEST(JobValidation, AVideoLeftOutOfTheOutputsMayBeAnyLength) {
   EXPECT_FALSE(video_too_long(*parse_job("", "default")));
 }
 
+TEST(JobValidation, OutputsAreDistinctKnownNames) {
+  expect_problem("outputs = [\"csv\", \"movie\"]\n", "1:11", "outputs", "\"video\"");
+  expect_problem("outputs = [\"csv\", \"csv\"]\n", "1:11", "outputs", "distinct");
+  expect_problem("outputs = \"csv\"\n", "1:11", "outputs", "an array");
+}
+
 TEST(JobDefaults, VideoIs720p30WithStillsInTheTransientAndAtTheEnd) {
   auto paper = parse_job(default_job_text(), "default");
   ASSERT_TRUE(paper);
