@@ -486,8 +486,7 @@ class Daemon {
              " s is over this server's limit of " + std::to_string(config_.max_duration) + " s";
     }
     // The video limits bind only a job that makes the video.
-    const auto& outputs = job.outputs;
-    if (std::find(outputs.begin(), outputs.end(), "video") == outputs.end()) return std::nullopt;
+    if (!job.makes("video")) return std::nullopt;
     if (static_cast<long>(v.width) * v.height > config_.max_pixels) {
       return "video.width x video.height is over this server's limit of " +
              std::to_string(config_.max_pixels) + " pixels";

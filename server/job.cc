@@ -488,12 +488,17 @@ void read_video(Validator& v, const toml::table& t, double duration, render::Vid
   video.stills = times;
 }
 
+std::string too_many_frames(long frames) {
+  return "simulation.duration x video.fps / video.speed asks for " + std::to_string(frames) +
+         " frames; at most " + std::to_string(kMaxVideoFrames) + " are accepted";
+}
+
 // A job whose outputs include the video may ask for at most kMaxVideoFrames frames, whether
 // its [video] table is written out or defaulted (the resolved job writes it out, and must read
 // back). The problem points at what sets the length: fps, speed, or the run's duration.
 void check_video_length(Validator& v, const toml::table& root, const toml::table* video,
                         const Job& job) {
-  if (std::find(job.outputs.begin(), job.outputs.end(), "video") == job.outputs.end()) return;
+  if (!job.makes("video")) return;
   const long frames = render::video_frame_count(job.video, job.scenario.solver.duration);
   if (frames <= kMaxVideoFrames) return;
   const toml::node* where = nullptr;
@@ -507,10 +512,8 @@ void check_video_length(Validator& v, const toml::table& root, const toml::table
     if (t && (where = t->get("duration"))) key = "simulation.duration";
   }
   v.problem(where ? where->source() : root.source(), key,
-            "simulation.duration x video.fps / video.speed asks for " + std::to_string(frames) +
-                " frames; at most " + std::to_string(kMaxVideoFrames) +
-                " are accepted (lower fps, raise speed, shorten the run, or leave \"video\" "
-                "out of outputs)");
+            too_many_frames(frames) +
+                " (lower fps, raise speed, shorten the run, or leave \"video\" out of outputs)");
 }
 
 // The default stills: the start, 0.1 s and 0.5 s into the transient, and the end; each time a
@@ -538,9 +541,8 @@ bool valid_name(std::string_view name) {
 std::optional<std::string> video_too_long(const Job& job) {
   const long frames = render::video_frame_count(job.video, job.scenario.solver.duration);
   if (frames <= kMaxVideoFrames) return std::nullopt;
-  return "video: simulation.duration x fps / speed asks for " + std::to_string(frames) +
-         " frames; at most " + std::to_string(kMaxVideoFrames) +
-         " are accepted: set [video] speed or fps, or leave the video out (--only)";
+  return "video: " + too_many_frames(frames) +
+         ": set [video] speed or fps, or leave the video out (--only)";
 }
 
 std::string JobError::message() const {

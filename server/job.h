@@ -2,6 +2,7 @@
 // job written back out with every default filled in.
 #pragma once
 
+#include <algorithm>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -22,6 +23,9 @@ struct Job {
   render::VideoSpec video;
   std::vector<std::string> outputs = {"csv", "figures", "video", "report"};  // what `run` writes
 
+  bool makes(std::string_view output) const {
+    return std::find(outputs.begin(), outputs.end(), output) != outputs.end();
+  }
   bool operator==(const Job&) const = default;
 };
 
