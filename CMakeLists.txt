@@ -54,9 +54,26 @@ if(NOT BOOMSIM_GIT_COMMIT)
   set(BOOMSIM_GIT_COMMIT "unknown")
 endif()
 
+# Every library is also linked into the render module (a shared object).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+# Binaries name only the shared libraries they use: a light command must not load what a library
+# it links would need for code it never pulls in (libsystemd for the daemon, say).
+add_link_options(LINKER:--as-needed)
+
+# The installed layout: binaries in bin/, the render module in lib/boomsim/, the assets in
+# share/boomsim/assets/; each finds the next by a path relative to itself.
+include(GNUInstallDirs)
+set(BOOMSIM_MODULE_DIR ${CMAKE_INSTALL_LIBDIR}/boomsim)
+set(BOOMSIM_ASSET_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/boomsim/assets)
+file(RELATIVE_PATH BOOMSIM_MODULE_RELATIVE /${CMAKE_INSTALL_BINDIR} /${BOOMSIM_MODULE_DIR})
+file(RELATIVE_PATH BOOMSIM_ASSETS_RELATIVE /${BOOMSIM_MODULE_DIR} /${BOOMSIM_ASSET_INSTALL_DIR})
+
 add_subdirectory(sim)
 add_subdirectory(render)
 add_subdirectory(server)
+
+install(DIRECTORY assets/meshes assets/jobs DESTINATION ${BOOMSIM_ASSET_INSTALL_DIR}
+        PATTERN "*.py" EXCLUDE)
 
 if(BOOMSIM_TESTS OR BOOMSIM_FUZZ)
   enable_testing()

@@ -1,5 +1,19 @@
+# boomsim_render_spec: what a job asks of its pictures, the figure catalogue's names, and the
+# loader of the render module. Light: no drawing library, so every binary may link it.
+add_library(boomsim_render_spec
+  figure_spec.cc
+  video_spec.cc
+  module_loader.cc
+)
+target_include_directories(boomsim_render_spec PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(boomsim_render_spec PUBLIC boomsim_sim tl::expected PRIVATE ${CMAKE_DL_LIBS})
+target_compile_definitions(boomsim_render_spec PRIVATE
+  BOOMSIM_VERSION="${PROJECT_VERSION}" BOOMSIM_GIT_COMMIT="${BOOMSIM_GIT_COMMIT}"
+  BOOMSIM_MODULE_RELATIVE="${BOOMSIM_MODULE_RELATIVE}")
+
 # boomsim_render: trajectories into pictures: figures (MathGL), the 3D scene (OSMesa, assimp) and
-# the video (OpenCV VideoWriter, libavformat). No job files.
+# the video (OpenCV VideoWriter, libavformat). No job files. Tests and benchmarks link it
+# directly; boomsim reaches it only through the module below.
 add_library(boomsim_render
   plot.cc
   png.cc
@@ -14,7 +28,24 @@ add_library(boomsim_render
 target_include_directories(boomsim_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(boomsim_render SYSTEM PUBLIC ${OPENCV_INCLUDE_DIR})
 target_compile_definitions(boomsim_render PRIVATE
-  BOOMSIM_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets")
+  BOOMSIM_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets"
+  BOOMSIM_ASSETS_RELATIVE="${BOOMSIM_ASSETS_RELATIVE}")
 target_link_libraries(boomsim_render
-  PUBLIC boomsim_sim tl::expected ${OPENCV_LIBRARIES}
-  PRIVATE ${MATHGL_LIBRARY} PkgConfig::OSMESA PkgConfig::LIBAV assimp::assimp Threads::Threads)
+  PUBLIC boomsim_render_spec tl::expected ${OPENCV_LIBRARIES}
+  PRIVATE ${MATHGL_LIBRARY} PkgConfig::OSMESA PkgConfig::LIBAV assimp::assimp Threads::Threads
+          ${CMAKE_DL_LIBS})
+
+# The render module, loaded by boomsim only when a run draws (render/module.h). It sits beside
+# the binaries in the build tree and in lib/boomsim/ when installed; it exports one symbol.
+add_library(boomsim_render_module MODULE module.cc)
+target_link_libraries(boomsim_render_module PRIVATE boomsim_render)
+set_target_properties(boomsim_render_module PROPERTIES
+  OUTPUT_NAME boomsim-render PREFIX "" SUFFIX ".so"
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_link_options(boomsim_render_module PRIVATE -Wl,--exclude-libs,ALL)
+if(NOT BOOMSIM_SANITIZE AND NOT BOOMSIM_FUZZ)
+  # Every symbol resolved at link time (under sanitizers the runtime comes from the executable).
+  target_link_options(boomsim_render_module PRIVATE -Wl,--no-undefined)
+endif()
+install(TARGETS boomsim_render_module LIBRARY DESTINATION ${BOOMSIM_MODULE_DIR})

@@ -2,8 +2,14 @@
 // once (from the first run), black and dashed; runs take the palette's colours in order.
 #include "render/figures.h"
 
+#include "render/plot.h"
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <map>
 #include <string_view>
 
 namespace boomsim::render {
@@ -175,64 +181,49 @@ PlotSpec step_size(const Runs& runs) {
   return s;
 }
 
-struct FigureDef {
-  std::string set;
-  std::string name;
-  std::function<PlotSpec(const Runs&)> build;
-};
+using FigureBuilder = std::function<PlotSpec(const Runs&)>;
 
-const std::vector<FigureDef>& catalogue() {
-  static const std::vector<FigureDef> defs = [] {
-    std::vector<FigureDef> d = {
-        {"paper", "fig1_theta2_tracking", fig1},
-        {"paper", "fig2_theta2_error", fig2},
-        {"paper", "fig3_platform_path", fig3},
-        {"paper", "fig4_platform_x_error", fig4},
-        {"paper", "fig5_q11",
+// How each figure of the catalogue (figure_spec.cc names them) is built.
+const std::map<std::string, FigureBuilder>& builders() {
+  static const std::map<std::string, FigureBuilder> b = [] {
+    std::map<std::string, FigureBuilder> m = {
+        {"fig1_theta2_tracking", fig1},
+        {"fig2_theta2_error", fig2},
+        {"fig3_platform_path", fig3},
+        {"fig4_platform_x_error", fig4},
+        {"fig5_q11",
          [](const Runs& r) { return modal(r, 0, "Fig. 5  Deflection variable q_{11}"); }},
-        {"paper", "fig6_Q2",
-         [](const Runs& r) { return force(r, 1, "Fig. 6  Generalized force Q_2"); }},
+        {"fig6_Q2", [](const Runs& r) { return force(r, 1, "Fig. 6  Generalized force Q_2"); }},
+        {"energy_total", energy},
+        {"energy_lyapunov", lyapunov},
+        {"solver_step_size", step_size},
     };
     for (int i = 0; i < 4; ++i) {
-      d.push_back({"modes", std::string("modes_") + kModalStems[i], [i](const Runs& r) {
-                     return modal(r, i, std::string("Modal coordinate ") + kModalNames[i]);
-                   }});
+      m[std::string("modes_") + kModalStems[i]] = [i](const Runs& r) {
+        return modal(r, i, std::string("Modal coordinate ") + kModalNames[i]);
+      };
     }
     for (int i = 0; i < 6; ++i) {
-      d.push_back({"forces", "forces_Q" + std::to_string(i + 1), [i](const Runs& r) {
-                     return force(r, i, "Applied generalized force Q_" + std::to_string(i + 1));
-                   }});
+      m["forces_Q" + std::to_string(i + 1)] = [i](const Runs& r) {
+        return force(r, i, "Applied generalized force Q_" + std::to_string(i + 1));
+      };
     }
-    d.push_back({"energy", "energy_total", energy});
-    d.push_back({"energy", "energy_lyapunov", lyapunov});
-    d.push_back({"solver", "solver_step_size", step_size});
-    return d;
+    return m;
   }();
-  return defs;
+  return b;
 }
 
-bool wanted(const FigureSpec& spec, const std::string& set) {
-  return std::find(spec.sets.begin(), spec.sets.end(), set) != spec.sets.end();
+const FigureBuilder& builder(const std::string& name) {
+  const auto it = builders().find(name);
+  if (it == builders().end()) {
+    // The catalogue names a figure no builder draws: a bug, not an input error.
+    std::fprintf(stderr, "boomsim: internal error: no builder for figure %s\n", name.c_str());
+    std::abort();
+  }
+  return it->second;
 }
 
 }  // namespace
-
-const char* to_string(FigureFormat format) {
-  return format == FigureFormat::png ? "png" : "svg";
-}
-
-const std::vector<std::string>& figure_set_names() {
-  static const std::vector<std::string> names = {"paper", "modes", "forces", "energy", "solver"};
-  return names;
-}
-
-std::vector<std::string> figure_names(const FigureSpec& spec) {
-  std::vector<std::string> out;
-  for (const FigureDef& def : catalogue()) {
-    if (wanted(spec, def.set)) out.push_back(def.name);
-  }
-  return out;
-}
 
 tl::expected<std::vector<DrawnFigure>, std::string> draw_figures(const Runs& runs,
                                                                  const FigureSpec& spec,
@@ -247,20 +238,19 @@ tl::expected<std::vector<DrawnFigure>, std::string> draw_figures(const Runs& run
   const std::vector<std::string> names = figure_names(spec);
   Plotter plotter(spec.canvas);
   std::vector<DrawnFigure> drawn;
-  for (const FigureDef& def : catalogue()) {
-    if (!wanted(spec, def.set)) continue;
-    const PlotSpec plot = def.build(runs);
-    DrawnFigure figure{def.name, plotter.draw(plot)};
+  for (const std::string& name : names) {
+    const PlotSpec plot = builder(name)(runs);
+    DrawnFigure figure{name, plotter.draw(plot)};
     for (FigureFormat format : spec.formats) {
       tl::expected<void, std::string> stored;
       if (format == FigureFormat::png) {
         auto bytes = plotter.png();
-        if (!bytes) return tl::unexpected(def.name + ".png: " + bytes.error());
-        stored = sink(def.name + ".png", *bytes);
+        if (!bytes) return tl::unexpected(name + ".png: " + bytes.error());
+        stored = sink(name + ".png", *bytes);
       } else {
         auto text = plotter.svg(plot);
-        if (!text) return tl::unexpected(def.name + ".svg: " + text.error());
-        stored = sink(def.name + ".svg",
+        if (!text) return tl::unexpected(name + ".svg: " + text.error());
+        stored = sink(name + ".svg",
                       {reinterpret_cast<const std::uint8_t*>(text->data()), text->size()});
       }
       if (!stored) return tl::unexpected(stored.error());

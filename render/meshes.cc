@@ -2,6 +2,8 @@
 // the file has none), the material's diffuse colour per vertex.
 #include "render/meshes.h"
 
+#include <dlfcn.h>
+
 #include <cstdlib>
 #include <system_error>
 
@@ -73,7 +75,16 @@ tl::expected<TriangleMesh, std::string> load_mesh(const std::filesystem::path& f
 
 std::filesystem::path asset_folder() {
   if (const char* env = std::getenv("BOOMSIM_ASSETS"); env && *env) return env;
-  return BOOMSIM_ASSET_DIR;
+  // An installed tree: the assets relative to the file this code was loaded from (the module).
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&asset_folder), &info) && info.dli_fname) {
+    std::error_code ec;
+    const std::filesystem::path object = std::filesystem::canonical(info.dli_fname, ec);
+    const std::filesystem::path installed =
+        (object.parent_path() / BOOMSIM_ASSETS_RELATIVE).lexically_normal();
+    if (!ec && std::filesystem::is_directory(installed / "meshes", ec)) return installed;
+  }
+  return BOOMSIM_ASSET_DIR;  // the source tree's, for the build tree
 }
 
 }  // namespace boomsim::render

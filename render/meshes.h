@@ -25,7 +25,8 @@ struct TriangleMesh {
 // Loads one OBJ or glTF file. A missing, unreadable or empty file is an error naming it.
 tl::expected<TriangleMesh, std::string> load_mesh(const std::filesystem::path& file);
 
-// Where the meshes are: $BOOMSIM_ASSETS if set, else the source tree's assets/ folder.
+// Where the meshes are: $BOOMSIM_ASSETS if set, else the installed share/boomsim/assets beside
+// the module, else the source tree's assets/ folder.
 std::filesystem::path asset_folder();
 
 }  // namespace boomsim::render

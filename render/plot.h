@@ -10,6 +10,8 @@
 
 #include <tl/expected.hpp>
 
+#include "render/figure_spec.h"
+
 class mglGraph;
 
 namespace boomsim::render {
@@ -32,19 +34,6 @@ struct PlotSpec {
   Axis x, y;
   std::vector<Curve> curves;
   bool equal_scale = false;  // one metre is as long across as up (paths, geometry)
-};
-
-// Where the data went: the plot area in image pixels (row 0 at the top) and its axis limits.
-struct PlotArea {
-  double left, right, top, bottom;
-  double x_min, x_max, y_min, y_max;
-};
-
-struct Canvas {
-  int width = 1600;
-  int height = 1000;
-  int dpi = 200;
-  bool operator==(const Canvas&) const = default;
 };
 
 // Draws figures one after another on one MathGL graph (the font is loaded once).

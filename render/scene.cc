@@ -394,9 +394,7 @@ double exaggeration_for(const sim::Trajectory& trajectory, const VideoSpec& spec
   for (const sim::Sample& s : trajectory.samples) {
     for (int boom = 1; boom <= 2; ++boom) {
       const double l = boom == 1 ? p.l1 : p.l2;
-      for (int k = 1; k < 16; ++k) {
-        ratio = std::max(ratio, std::abs(sim::boom_deflection(p, boom, s.x1, l * k / 16)) / l);
-      }
+      ratio = std::max(ratio, sim::peak_boom_deflection(p, boom, s.x1).value / l);
     }
   }
   if (ratio <= 0 || !std::isfinite(ratio)) return 1;
@@ -561,15 +559,13 @@ struct SceneRenderer::Impl {
     Vector2d start(0, 0);
     for (int j = 0; j < 2; ++j) {
       const double theta = f.x1[j], l = j == 0 ? p.l1 : p.l2;
-      const double qa = exaggeration * f.x1[sim::kQ11 + 2 * j];
-      const double qb = exaggeration * f.x1[sim::kQ12 + 2 * j];
       const Vector2d e(std::cos(theta), std::sin(theta)), n(-e.y(), e.x());
       const float a = kBoomHalfHeight[j], b = kBoomHalfWidth[j];
       std::vector<Vector3f> centre(kBoomSegments + 1), across(kBoomSegments + 1);
       for (int i = 0; i <= kBoomSegments; ++i) {
-        const double s = l * i / kBoomSegments, k = kPi / l;
-        const double w = qa * std::sin(k * s) + qb * std::sin(2 * k * s);
-        const double slope = qa * k * std::cos(k * s) + qb * 2 * k * std::cos(2 * k * s);
+        const double s = l * i / kBoomSegments;
+        const double w = exaggeration * sim::boom_deflection(p, j + 1, f.x1, s);
+        const double slope = exaggeration * sim::boom_slope(p, j + 1, f.x1, s);
         centre[i] = to3(start + s * e + w * n);
         const Vector2d tangent = (e + slope * n).normalized();
         across[i] = to3(Vector2d(-tangent.y(), tangent.x()));

@@ -21,42 +21,6 @@
 
 namespace boomsim::render {
 
-const char* to_string(CameraKind camera) {
-  switch (camera) {
-    case CameraKind::side:
-      return "side";
-    case CameraKind::three_quarter:
-      return "three-quarter";
-    case CameraKind::follow:
-      return "follow";
-  }
-  return "?";
-}
-
-const char* to_string(Antialias antialias) {
-  switch (antialias) {
-    case Antialias::none:
-      return "none";
-    case Antialias::fxaa:
-      return "fxaa";
-    case Antialias::msaa2:
-      return "msaa2";
-    case Antialias::msaa4:
-      return "msaa4";
-  }
-  return "?";
-}
-
-long video_frame_count(const VideoSpec& spec, double duration) {
-  return std::max(1L, std::lround(duration * spec.fps / spec.speed));
-}
-
-std::string still_file_name(double t) {
-  char name[64];
-  std::snprintf(name, sizeof name, "still_%.3f.png", t);
-  return name;
-}
-
 struct H264Writer::Impl {
   cv::VideoWriter writer;
   int width, height;
@@ -169,10 +133,11 @@ tl::expected<VideoResult, std::string> write_video(const sim::Trajectory& trajec
   std::vector<std::pair<std::string, std::vector<std::uint8_t>>> stills;
   // The scene lives on the render thread (its GL context is current there) and draws whole
   // frames, overlay included: the encoder thread only encodes, as it is the longer of the two.
-  std::thread renderer([&] {
+  result.assets = asset_folder().string();
+  const auto render_all = [&] {
     const auto busy_start = std::chrono::steady_clock::now();
     double waiting = 0;
-    auto scene = SceneRenderer::create(trajectory, spec, title, asset_folder().string());
+    auto scene = SceneRenderer::create(trajectory, spec, title, result.assets);
     if (!scene) {
       render_error = scene.error();
       queue.close();
@@ -205,24 +170,43 @@ tl::expected<VideoResult, std::string> write_video(const sim::Trajectory& trajec
       }
     }
     result.render_seconds = since(busy_start) - waiting;
+  };
+  // An exception on either thread (OpenCV throws cv::Exception, allocations bad_alloc) becomes
+  // the video's error: it must neither leave a thread (std::terminate) nor leave the other
+  // thread waiting on the queue.
+  std::thread renderer([&] {
+    try {
+      render_all();
+    } catch (const std::exception& e) {
+      render_error = std::string("rendering failed: ") + e.what();
+    } catch (...) {
+      render_error = "rendering failed: an unknown exception";
+    }
+    queue.close();
   });
 
   std::string encode_error;
   long written = 0;
-  while (std::optional<cv::Mat> frame = queue.take_full()) {
-    const auto t = std::chrono::steady_clock::now();
-    if (auto w = (*writer)->write(*frame); !w) {
-      encode_error = w.error();
-      queue.close();
-      break;
+  try {
+    while (std::optional<cv::Mat> frame = queue.take_full()) {
+      const auto t = std::chrono::steady_clock::now();
+      if (auto w = (*writer)->write(*frame); !w) {
+        encode_error = w.error();
+        break;
+      }
+      result.encode_seconds += since(t);
+      queue.give_empty(std::move(*frame));
+      ++written;
+      if (progress && (written % 10 == 0 || written == frames)) {
+        progress(static_cast<double>(written) / frames);
+      }
     }
-    result.encode_seconds += since(t);
-    queue.give_empty(std::move(*frame));
-    ++written;
-    if (progress && (written % 10 == 0 || written == frames)) {
-      progress(static_cast<double>(written) / frames);
-    }
+  } catch (const std::exception& e) {
+    encode_error = std::string("encoding failed: ") + e.what();
+  } catch (...) {
+    encode_error = "encoding failed: an unknown exception";
   }
+  queue.close();
   renderer.join();
   (*writer)->close();
   auto cleanup = [&] {

@@ -34,20 +34,6 @@ class H264Writer {
   std::unique_ptr<Impl> impl_;
 };
 
-struct VideoResult {
-  long frames = 0;
-  double seconds = 0;         // the whole stage
-  double render_seconds = 0;  // the render thread's busy time
-  double encode_seconds = 0;  // time spent in the encoder's write calls
-  double exaggeration = 1;
-  std::string gl_version, gl_renderer, encoder;
-  std::vector<std::string> stills;  // file names given to the sink
-};
-
-using VideoFileSink = std::function<tl::expected<void, std::string>(
-    const std::string& file_name, std::span<const std::uint8_t> bytes)>;
-using VideoProgress = std::function<void(double fraction)>;
-
 // Renders and encodes the video of `trajectory` into `mp4` (a complete, fast-start file when this
 // returns; the caller publishes it), and hands each still's PNG to `sink`. Temp files go beside
 // `mp4` and are removed.

@@ -1,9 +1,14 @@
 // What a job asks of its video: size, frame rate, playback speed, camera, exaggeration, stills.
 #pragma once
 
+#include <cstdint>
+#include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
+
+#include <tl/expected.hpp>
 
 namespace boomsim::render {
 
@@ -36,6 +41,21 @@ inline constexpr double kAutoDeflectionFraction = 0.04;
 
 // Number of frames of a video of `duration` simulated seconds: duration · fps / speed, rounded.
 long video_frame_count(const VideoSpec& spec, double duration);
+
+struct VideoResult {
+  long frames = 0;
+  double seconds = 0;         // the whole stage
+  double render_seconds = 0;  // the render thread's busy time
+  double encode_seconds = 0;  // time spent in the encoder's write calls
+  double exaggeration = 1;
+  std::string gl_version, gl_renderer, encoder;
+  std::string assets;               // the folder the meshes were loaded from
+  std::vector<std::string> stills;  // file names given to the sink
+};
+
+using VideoFileSink = std::function<tl::expected<void, std::string>(
+    const std::string& file_name, std::span<const std::uint8_t> bytes)>;
+using VideoProgress = std::function<void(double fraction)>;
 
 // The file a still at simulated time t is written to: "still_0.100.png" for t = 0.1.
 std::string still_file_name(double t);

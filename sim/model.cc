@@ -173,4 +173,33 @@ double boom_deflection(const VehicleParameters& p, int boom, const Vector6& x1, 
   return x1[first] * std::sin(kPi * s / l) + x1[first + 1] * std::sin(2 * kPi * s / l);
 }
 
+double boom_slope(const VehicleParameters& p, int boom, const Vector6& x1, double s) {
+  const double l = boom == 1 ? p.l1 : p.l2, k = kPi / l;
+  const int first = boom == 1 ? kQ11 : kQ21;
+  return x1[first] * k * std::cos(k * s) + x1[first + 1] * 2 * k * std::cos(2 * k * s);
+}
+
+DeflectionPeak peak_boom_deflection(const VehicleParameters& p, int boom, const Vector6& x1) {
+  // With u = πs/l and c = cos u, w = a sin u + b sin 2u has dw/du = 4b c² + a c − 2b, zero at
+  // c = (−a ± √(a² + 32 b²)) / 8b (c = 0 when b = 0); w vanishes at both ends.
+  const int first = boom == 1 ? kQ11 : kQ21;
+  const double a = x1[first], b = x1[first + 1], l = boom == 1 ? p.l1 : p.l2;
+  double roots[2] = {0, 0};
+  int n = 1;
+  if (b != 0) {
+    const double d = std::sqrt(a * a + 32 * b * b);
+    roots[0] = (-a + d) / (8 * b);
+    roots[1] = (-a - d) / (8 * b);
+    n = 2;
+  }
+  DeflectionPeak peak;
+  for (int i = 0; i < n; ++i) {
+    if (!(roots[i] >= -1 && roots[i] <= 1)) continue;
+    const double u = std::acos(roots[i]);
+    const double w = std::abs(a * std::sin(u) + b * std::sin(2 * u));
+    if (w > peak.value) peak = {w, l * u / kPi};
+  }
+  return peak;
+}
+
 }  // namespace boomsim::sim

@@ -65,7 +65,18 @@ class BoomModel {
 // depends on θ1, θ2 only.
 Eigen::Vector2d platform_position(const VehicleParameters& p, double theta1, double theta2);
 
-// Transverse deflection w_j(s) of boom j (1 or 2) at arc position s ∈ [0, l_j] [m].
+// Transverse deflection w_j(s) = q_j1 sin(πs/l_j) + q_j2 sin(2πs/l_j) of boom j (1 or 2) at arc
+// position s ∈ [0, l_j] [m]: the one implementation the metrics and the video use.
 double boom_deflection(const VehicleParameters& p, int boom, const Vector6& x1, double s);
+// Its slope dw_j/ds at s.
+double boom_slope(const VehicleParameters& p, int boom, const Vector6& x1, double s);
+
+// The largest |w_j(s)| along boom j and where it is, exactly (the roots of dw/ds in closed form,
+// not a search on a grid).
+struct DeflectionPeak {
+  double value = 0;  // |w| [m]
+  double at_s = 0;   // [m] from the boom's root
+};
+DeflectionPeak peak_boom_deflection(const VehicleParameters& p, int boom, const Vector6& x1);
 
 }  // namespace boomsim::sim

@@ -15,6 +15,12 @@ add_dependencies(daemon_bench boomsimd null_worker)
 target_compile_definitions(daemon_bench PRIVATE BOOMSIMD_BINARY="$<TARGET_FILE:boomsimd>"
                                                 NULL_WORKER="$<TARGET_FILE:null_worker>")
 
+add_executable(startup_bench startup_bench.cc)
+target_link_libraries(startup_bench PRIVATE boomsim_server)
+add_dependencies(startup_bench boomsim boomsimd)
+target_compile_definitions(startup_bench PRIVATE BOOMSIM_BINARY="$<TARGET_FILE:boomsim>"
+  BOOMSIMD_BINARY="$<TARGET_FILE:boomsimd>" BOOMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 add_executable(run_bench run_bench.cc)
 add_dependencies(run_bench boomsim)
 target_compile_definitions(run_bench PRIVATE BOOMSIM_BINARY="$<TARGET_FILE:boomsim>")

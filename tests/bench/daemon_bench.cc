@@ -16,21 +16,14 @@
 #include <string>
 #include <thread>
 
-#include "server/spool.h"
+#include "server/spool/spool.h"
+#include "tests/bench/proc_status.h"
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+using boomsim::bench::status_kib;
 
 namespace {
-
-long status_kib(pid_t pid, const char* field) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind(field, 0) == 0) return std::atol(line.c_str() + std::strlen(field) + 1);
-  }
-  return 0;
-}
 
 double cpu_seconds(pid_t pid) {
   std::ifstream in("/proc/" + std::to_string(pid) + "/stat");

@@ -24,7 +24,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "server/spool.h"
+#include "server/spool/spool.h"
 #include "tests/temp_folder.h"
 
 namespace boomsim::server {

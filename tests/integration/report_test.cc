@@ -17,7 +17,7 @@
 #include <opencv2/imgproc.hpp>
 #include <set>
 
-#include "server/report.h"
+#include "server/outputs/report.h"
 
 namespace {
 

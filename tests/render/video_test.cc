@@ -54,7 +54,8 @@ TEST(Video, IsFastStartH264Yuv420pWithTheFramesAsked) {
     spec.fps = fps;
     spec.speed = speed;
     spec.stills = {0.0, 0.5};
-    const auto mp4 = folder.path / ("v" + std::to_string(fps) + ".mp4");
+    // Appended, not "v" + std::string: g++ 12 warns (-Wrestrict) on that inlined operator+.
+    const auto mp4 = folder.path / std::string("v").append(std::to_string(fps)).append(".mp4");
     const Made m = make(transient(), spec, mp4);
     ASSERT_TRUE(m.result) << m.result.error();
     const long expected = std::lround(1.0 * fps / speed);
@@ -171,6 +172,27 @@ TEST(Video, AFailingSinkOrMissingAssetsFailTheStageAndLeaveNoFile) {
   for (const auto& entry : std::filesystem::directory_iterator(folder.path)) {
     EXPECT_EQ(entry.path().filename().string().find(".encoding"), std::string::npos);
   }
+}
+
+// An exception on the encoder's side (here the progress callback's) is the video's error: the
+// render thread is stopped and joined, nothing calls std::terminate, no temp file is left.
+TEST(Video, AnExceptionDuringTheVideoIsAFailedVideoWithItsMessage) {
+  testing::TempFolder folder;
+  VideoSpec spec;
+  spec.width = 160;
+  spec.height = 120;
+  spec.stills = {};
+  const auto mp4 = folder.path / "v.mp4";
+  auto result = write_video(
+      transient(), spec, "test", mp4,
+      [](const std::string&, std::span<const std::uint8_t>) -> tl::expected<void, std::string> {
+        return {};
+      },
+      [](double) { throw std::runtime_error("the progress reader went away"); });
+  ASSERT_FALSE(result);
+  EXPECT_NE(result.error().find("the progress reader went away"), std::string::npos)
+      << result.error();
+  EXPECT_TRUE(std::filesystem::is_empty(folder.path));
 }
 
 }  // namespace

@@ -234,6 +234,44 @@ TEST(Geometry, PlatformAndDeflectionFollowTheKinematics) {
   EXPECT_NEAR(boom_deflection(kin.p, 2, x1, kin.p.l2), 0.0, 1e-15);
 }
 
+TEST(Geometry, TheSlopeIsTheDerivativeOfTheDeflection) {
+  const VehicleParameters p;
+  const Vector6 x1 = (Vector6() << 2.0, 0.4, 0.01, -0.003, 0.02, 0.001).finished();
+  const double h = 1e-5;
+  for (int boom : {1, 2}) {
+    for (double s : {0.0, 1.0, 3.3, 6.0}) {
+      const double central =
+          (boom_deflection(p, boom, x1, s + h) - boom_deflection(p, boom, x1, s - h)) / (2 * h);
+      EXPECT_NEAR(boom_slope(p, boom, x1, s), central, 1e-9);
+    }
+  }
+}
+
+// The closed-form peak against a fine search along the boom (10^5 points): equal to within the
+// search's own resolution, and never below it.
+TEST(Geometry, ThePeakDeflectionIsTheMaximumAlongTheBoom) {
+  const VehicleParameters p;
+  RandomState random;
+  for (int trial = 0; trial < 200; ++trial) {
+    Vector6 x1 = random.configuration();
+    if (trial % 5 == 0) x1[kQ12] = 0;  // one mode alone
+    if (trial % 7 == 0) x1[kQ11] = 0;
+    for (int boom : {1, 2}) {
+      const double l = boom == 1 ? p.l1 : p.l2;
+      double best = 0;
+      for (int i = 0; i <= 100000; ++i) {
+        best = std::max(best, std::abs(boom_deflection(p, boom, x1, l * i / 100000)));
+      }
+      const DeflectionPeak peak = peak_boom_deflection(p, boom, x1);
+      EXPECT_GE(peak.value, best * (1 - 1e-12));
+      EXPECT_NEAR(peak.value, best, 1e-8 * (best + 1e-30));
+      EXPECT_NEAR(std::abs(boom_deflection(p, boom, x1, peak.at_s)), peak.value, 1e-15);
+      EXPECT_GE(peak.at_s, 0.0);
+      EXPECT_LE(peak.at_s, l);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace boomsim::sim
 

@@ -1,0 +1,74 @@
+// What a job asks of its figures and the figure catalogue's names: light, no drawing library.
+// The drawing itself (figures.h) lives in the render module.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <tl/expected.hpp>
+
+#include "sim/trajectory.h"
+
+namespace boomsim::render {
+
+enum class FigureFormat { png, svg };
+const char* to_string(FigureFormat format);
+
+struct Canvas {
+  int width = 1600;
+  int height = 1000;
+  int dpi = 200;
+  bool operator==(const Canvas&) const = default;
+};
+
+// Where the data went: the plot area in image pixels (row 0 at the top) and its axis limits.
+struct PlotArea {
+  double left, right, top, bottom;
+  double x_min, x_max, y_min, y_max;
+};
+
+// One figure of the catalogue: the set it belongs to and its file stem.
+struct FigureEntry {
+  const char* set;
+  std::string name;  // e.g. "fig1_theta2_tracking"
+};
+
+// Every figure, in drawing order: the paper's six, then modes, forces, energy, solver.
+const std::vector<FigureEntry>& figure_catalogue();
+
+// The sets a job can ask for, in catalogue order: paper, modes, forces, energy, solver.
+const std::vector<std::string>& figure_set_names();
+
+struct FigureSpec {
+  std::vector<std::string> sets = {"paper"};
+  std::vector<FigureFormat> formats = {FigureFormat::png, FigureFormat::svg};
+  Canvas canvas;
+  bool operator==(const FigureSpec&) const = default;
+};
+
+// The stems of the figures a spec gives, in drawing order.
+std::vector<std::string> figure_names(const FigureSpec& spec);
+
+// One run to draw: its trajectory, the name its curves carry, and the gains whose decay rate the
+// Lyapunov figure shows.
+struct FigureRun {
+  std::string label;
+  const sim::Trajectory* trajectory;
+  double c1 = 20;
+  double c2 = 20;
+};
+
+struct DrawnFigure {
+  std::string name;  // file stem, e.g. "fig1_theta2_tracking"
+  PlotArea area;
+};
+
+// Receives each encoded file (e.g. "fig1_theta2_tracking.png") to store; an error stops drawing.
+using FigureSink = std::function<tl::expected<void, std::string>(
+    const std::string& file_name, std::span<const std::uint8_t> bytes)>;
+using FigureProgress = std::function<void(double fraction)>;
+
+}  // namespace boomsim::render

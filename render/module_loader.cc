@@ -1,0 +1,68 @@
+// Finds and loads the render module with dlopen, relative to /proc/self/exe; checks that it is a
+// module of this very build before anything calls into it.
+#include "render/module.h"
+
+#include <dlfcn.h>
+
+#include <mutex>
+#include <system_error>
+
+namespace boomsim::render {
+namespace fs = std::filesystem;
+
+std::vector<fs::path> render_module_candidates() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  const fs::path dir = ec ? fs::path(".") : exe.parent_path();
+  // BOOMSIM_MODULE_RELATIVE: the installed module folder relative to the installed binaries.
+  return {dir / kRenderModuleFile,
+          (dir / BOOMSIM_MODULE_RELATIVE / kRenderModuleFile).lexically_normal()};
+}
+
+namespace {
+
+tl::expected<const RenderModule*, std::string> load(const std::string& needed_by) {
+  const std::vector<fs::path> candidates = render_module_candidates();
+  std::error_code ec;
+  for (const fs::path& path : candidates) {
+    if (!fs::exists(path, ec)) continue;
+    void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (!handle) {
+      return tl::unexpected("cannot load the render module " + path.string() + " (needed for " +
+                            needed_by + "): " + dlerror());
+    }
+    using Entry = const RenderModule* (*)();
+    auto entry = reinterpret_cast<Entry>(dlsym(handle, kRenderModuleSymbol));
+    const RenderModule* module = entry ? entry() : nullptr;
+    if (!module || module->abi != kRenderModuleAbi ||
+        std::string(module->build) != render_module_build()) {
+      return tl::unexpected(path.string() + " is not the render module of this boomsim (" +
+                            render_module_build() + "; needed for " + needed_by +
+                            "): reinstall boomsim or rebuild it");
+    }
+    return module;  // kept loaded for the life of the process
+  }
+  std::string looked;
+  for (const fs::path& path : candidates) looked += (looked.empty() ? "" : ", ") + path.string();
+  return tl::unexpected("the render module is missing (looked for " + looked +
+                        "); it is needed for " + needed_by +
+                        ", while runs that only write csv and metrics work without it");
+}
+
+}  // namespace
+
+tl::expected<const RenderModule*, std::string> load_render_module(const std::string& needed_by) {
+  static std::mutex mutex;
+  static const RenderModule* loaded = nullptr;
+  std::lock_guard lock(mutex);
+  if (loaded) return loaded;
+  auto module = load(needed_by);
+  if (module) loaded = *module;
+  return module;
+}
+
+const char* render_module_build() {
+  return BOOMSIM_VERSION " (" BOOMSIM_GIT_COMMIT "), compiler " __VERSION__;
+}
+
+}  // namespace boomsim::render

@@ -1,0 +1,387 @@
+// `boomsim run` and `boomsim validate`: job file → validated job → simulation → output files.
+#include "server/cli/cli.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <span>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "render/module.h"
+#include "server/outputs/atomic_file.h"
+#include "server/job/job_file.h"
+#include "server/run/run.h"
+#include "server/outputs/check.h"
+#include "server/spool/client.h"
+#include "server/cli/command_line.h"
+#include "server/job/job.h"
+#include "server/outputs/manifest.h"
+#include "server/outputs/metrics.h"
+#include "server/outputs/report.h"
+#include "server/outputs/trajectory_csv.h"
+
+namespace boomsim::server {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kUsage =
+    "usage: boomsim run [JOB] [--out DIR] [--only LIST]\n"
+    "       boomsim submit JOB [--spool DIR] [--parsable] [--test-only]\n"
+    "       boomsim status [ID] [--json] | list [--state S] [--json] | wait ID [--timeout S]\n"
+    "       boomsim cancel ID | fetch ID [--out DIR] [video|figures|report|csv|all] | logs ID\n"
+    "       boomsim validate JOB\n"
+    "       boomsim figures RUN_DIR [RUN_DIR ...] --out DIR [--sets LIST] [--formats LIST]\n"
+    "       boomsim check RUN_DIR --expect EXPECT.toml\n"
+    "       boomsim report RUN_DIR [RUN_DIR ...] --out DIR\n"
+    "       boomsim --version\n"
+    "\n"
+    "run       simulate JOB (default: the paper's Section IV job, embedded) and write its\n"
+    "          outputs into DIR (default ./boomsim-out/<name>/). --only takes a comma list of\n"
+    "          outputs: csv (trajectory.csv, steps.csv), figures, video (video.mp4 and\n"
+    "          still_<t>.png), report (report.html).\n"
+    "          job.resolved.toml, metrics.json and manifest.json are always written.\n"
+    "validate  check JOB and print its problems (file:line:column: key: what is accepted).\n"
+    "figures   redraw figures from finished runs, overlaid with a legend naming each run.\n"
+    "          --sets: paper, modes, forces, energy, solver; --formats: png, svg (defaults:\n"
+    "          the first run's [figures]).\n"
+    "\n"
+    "check     compare a run's metrics.json with thresholds, e.g.\n"
+    "          \"settling_time.theta2\" = { below = 0.5 }\n"
+    "report    a report of several runs side by side, with overlaid figures.\n"
+    "\n"
+    "submit, status, list, wait, cancel, fetch, logs: jobs queued for boomsimd in the spool\n"
+    "          --spool DIR, else $BOOMSIM_SPOOL, else $XDG_STATE_HOME/boomsim/spool, else\n"
+    "          ~/.local/state/boomsim/spool.\n"
+    "\n"
+    "exit codes: 0 success, 1 other error, 2 invalid job (or expectations file),\n"
+    "            3 simulation failed, 4 expectations not met; wait: 0 COMPLETED, 5 FAILED,\n"
+    "            6 REJECTED, 7 CANCELLED, 8 TIMEOUT, 9 the wait itself timed out\n";
+
+struct RunOptions {
+  std::optional<std::string> job_path;
+  std::optional<std::string> out_dir;
+  std::optional<std::set<std::string>> outputs;  // --only; else the job's `outputs`
+};
+
+// A comma list whose every item is one of `accepted`, in the order given.
+std::vector<std::string> parse_list(const std::string& option, const std::string& list,
+                                    const std::vector<std::string>& accepted) {
+  std::vector<std::string> out;
+  std::stringstream in(list);
+  std::string item;
+  std::string names;
+  for (const auto& a : accepted) names += (names.empty() ? "" : ", ") + a;
+  while (std::getline(in, item, ',')) {
+    if (std::find(accepted.begin(), accepted.end(), item) == accepted.end()) {
+      throw UsageError{option + ": unknown value '" + item + "'; accepted: " + names};
+    }
+    if (std::find(out.begin(), out.end(), item) == out.end()) out.push_back(item);
+  }
+  if (out.empty()) throw UsageError{option + " needs a comma list, from: " + names};
+  return out;
+}
+
+std::set<std::string> parse_only(const std::string& list) {
+  const auto items = parse_list("--only", list, output_names());
+  return {items.begin(), items.end()};
+}
+
+RunOptions parse_run_options(const std::vector<std::string>& args) {
+  const CommandLine cl = parse_command_line(args, {"--out", "--only"});
+  if (cl.positional.size() > 1) {
+    throw UsageError{"only one job file may be given, got '" + cl.positional[0] + "' and '" +
+                     cl.positional[1] + "'"};
+  }
+  RunOptions opts;
+  if (!cl.positional.empty()) opts.job_path = cl.positional[0];
+  opts.out_dir = cl.get("--out");
+  if (auto only = cl.get("--only")) opts.outputs = parse_only(*only);
+  return opts;
+}
+
+// Prints a job's problems; nullopt when it cannot be used.
+std::optional<LoadedJob> load_job_or_print(const std::optional<std::string>& path) {
+  auto loaded = load_job(path);
+  if (!loaded) {
+    std::cerr << loaded.error();
+    return std::nullopt;
+  }
+  return std::move(*loaded);
+}
+
+std::optional<nlohmann::json> read_json(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) {
+    std::cerr << "boomsim: cannot read " << path.string() << "\n";
+    return std::nullopt;
+  }
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    std::cerr << "boomsim: " << path.string() << ": not valid JSON: " << e.what() << "\n";
+    return std::nullopt;
+  }
+}
+
+// A finished run's folder read back: its resolved job and trajectory, and the name its curves and
+// columns carry (the job's name; the folder's where names repeat).
+struct FinishedRun {
+  fs::path folder;
+  LoadedJob job;
+  sim::Trajectory trajectory;
+  std::string label;
+};
+
+// Prints what is wrong and sets `exit_code` when a folder cannot be read.
+std::vector<FinishedRun> load_finished_runs(const std::vector<std::string>& dirs, int& exit_code) {
+  std::vector<FinishedRun> runs;
+  for (const std::string& dir : dirs) {
+    std::optional<LoadedJob> job =
+        load_job_or_print((fs::path(dir) / "job.resolved.toml").string());
+    if (!job) {
+      exit_code = kExitInvalidJob;
+      return {};
+    }
+    auto traj = read_trajectory_csv(fs::path(dir) / "trajectory.csv");
+    if (!traj) {
+      std::cerr << "boomsim: " << traj.error() << "\n";
+      exit_code = kExitOther;
+      return {};
+    }
+    runs.push_back({dir, std::move(*job), std::move(*traj), {}});
+  }
+  for (FinishedRun& run : runs) {
+    run.label = run.job.job.name;
+    for (const FinishedRun& other : runs) {
+      if (&other != &run && other.job.job.name == run.job.job.name) {
+        run.label = run.folder.filename().string();
+      }
+    }
+  }
+  exit_code = kExitOk;
+  return runs;
+}
+
+std::vector<render::FigureRun> figure_runs(const std::vector<FinishedRun>& runs) {
+  std::vector<render::FigureRun> out;
+  for (const FinishedRun& r : runs) {
+    const sim::ControllerSettings& c = r.job.job.scenario.controller;
+    out.push_back({r.label, &r.trajectory, c.c1, c.c2});
+  }
+  return out;
+}
+
+bool make_folder(const fs::path& folder) {
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec)
+    std::cerr << "boomsim: cannot create output folder " << folder << ": " << ec.message() << "\n";
+  return !ec;
+}
+
+int command_run(const std::vector<std::string>& args) {
+  const RunOptions opts = parse_run_options(args);
+  const std::optional<LoadedJob> loaded = load_job_or_print(opts.job_path);
+  if (!loaded) return kExitInvalidJob;
+  const Job& job = loaded->job;
+  const std::set<std::string> outputs =
+      opts.outputs ? *opts.outputs : std::set<std::string>(job.outputs.begin(), job.outputs.end());
+  auto progress = ProgressLine::open();
+  if (!progress) {
+    std::cerr << "boomsim: " << progress.error() << "\n";
+    return kExitOther;
+  }
+  const fs::path out_dir =
+      opts.out_dir ? fs::path(*opts.out_dir) : fs::path("boomsim-out") / job.name;
+  if (auto run = run_job(*loaded, out_dir, outputs, **progress); !run) {
+    std::cerr << (run.error().exit_code == kExitInvalidJob ? "" : "boomsim: ")
+              << run.error().message << "\n";
+    return run.error().exit_code;
+  }
+  std::cout << out_dir.string() << "\n";
+  return kExitOk;
+}
+
+// The render module for a command that draws, or nullptr with the reason printed.
+const render::RenderModule* render_module_or_print(const char* needed_by) {
+  auto module = render::load_render_module(needed_by);
+  if (!module) {
+    std::cerr << "boomsim: " << module.error() << "\n";
+    return nullptr;
+  }
+  return *module;
+}
+
+int command_check(const std::vector<std::string>& args) {
+  const CommandLine cl = parse_command_line(args, {"--expect"});
+  const std::optional<std::string> expect = cl.get("--expect");
+  if (cl.positional.size() != 1 || !expect) {
+    throw UsageError{"usage: boomsim check RUN_DIR --expect EXPECT.toml"};
+  }
+  const std::optional<std::string> run_dir = cl.positional[0];
+  const std::optional<nlohmann::json> metrics = read_json(fs::path(*run_dir) / "metrics.json");
+  if (!metrics) return kExitOther;
+  std::ifstream in(*expect, std::ios::binary);
+  if (!in) {
+    std::cerr << "boomsim: cannot read expectations " << *expect << "\n";
+    return kExitInvalidJob;
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  auto outcome = check_metrics(*metrics, text.str(), *expect);
+  if (!outcome) {
+    std::cerr << outcome.error().message();
+    return kExitInvalidJob;
+  }
+  for (const std::string& line : outcome->passed) std::cout << "pass  " << line << "\n";
+  for (const std::string& line : outcome->failed) std::cout << "FAIL  " << line << "\n";
+  std::cout << *run_dir << ": " << outcome->passed.size() << " expectations met, "
+            << outcome->failed.size() << " not met\n";
+  return outcome->failed.empty() ? kExitOk : kExitChecksFailed;
+}
+
+int command_report(const std::vector<std::string>& args) {
+  const CommandLine cl = parse_command_line(args, {"--out"});
+  const std::optional<std::string> out_dir = cl.get("--out");
+  if (cl.positional.empty() || !out_dir) {
+    throw UsageError{"usage: boomsim report RUN_DIR... --out DIR"};
+  }
+  int exit_code = kExitOk;
+  const std::vector<FinishedRun> finished = load_finished_runs(cl.positional, exit_code);
+  if (exit_code != kExitOk) return exit_code;
+  std::vector<ReportRun> runs;
+  for (const FinishedRun& r : finished) {
+    auto metrics = read_json(r.folder / "metrics.json");
+    auto manifest = read_json(r.folder / "manifest.json");
+    if (!metrics || !manifest) return kExitOther;
+    manifest->erase("outputs");
+    runs.push_back({r.label, r.job.job, *metrics, *manifest});
+  }
+  const render::RenderModule* module = render_module_or_print("the report's figures");
+  if (!module || !make_folder(*out_dir)) return kExitOther;
+  render::FigureSpec spec = runs.front().job.figures;
+  spec.formats = {render::FigureFormat::png};
+  if (auto drawn = module->draw_figures(figure_runs(finished), spec, folder_sink(*out_dir), {});
+      !drawn) {
+    std::cerr << "boomsim: figures: " << drawn.error() << "\n";
+    return kExitOther;
+  }
+  const auto html = render_report(runs, *out_dir, render::figure_names(spec));
+  if (!html) {
+    std::cerr << "boomsim: " << html.error() << "\n";
+    return kExitOther;
+  }
+  if (auto w = write_file_atomically(fs::path(*out_dir) / "report.html", *html); !w) {
+    std::cerr << "boomsim: " << w.error() << "\n";
+    return kExitOther;
+  }
+  std::cout << (fs::path(*out_dir) / "report.html").string() << "\n";
+  return kExitOk;
+}
+
+int command_figures(const std::vector<std::string>& args) {
+  const CommandLine cl = parse_command_line(args, {"--out", "--sets", "--formats"});
+  const std::optional<std::string> out_dir = cl.get("--out"), sets = cl.get("--sets"),
+                                   formats = cl.get("--formats");
+  if (cl.positional.empty()) throw UsageError{"figures needs at least one finished run folder"};
+  if (!out_dir) throw UsageError{"figures needs --out DIR"};
+  render::FigureSpec spec;
+  if (sets) spec.sets = parse_list("--sets", *sets, render::figure_set_names());
+  std::vector<render::FigureFormat> chosen;
+  if (formats) {
+    for (const auto& f : parse_list("--formats", *formats, {"png", "svg"})) {
+      chosen.push_back(f == "png" ? render::FigureFormat::png : render::FigureFormat::svg);
+    }
+  }
+  int exit_code = kExitOk;
+  const std::vector<FinishedRun> finished = load_finished_runs(cl.positional, exit_code);
+  if (exit_code != kExitOk) return exit_code;
+  // Defaults: the first run's [figures].
+  const render::FigureSpec& first = finished.front().job.job.figures;
+  spec.canvas = first.canvas;
+  if (!sets) spec.sets = first.sets;
+  spec.formats = formats ? chosen : first.formats;
+  const std::vector<render::FigureRun> runs = figure_runs(finished);
+  const render::RenderModule* module = render_module_or_print("figures");
+  if (!module || !make_folder(*out_dir)) return kExitOther;
+  ProgressLine progress;
+  auto drawn = module->draw_figures(runs, spec, folder_sink(*out_dir),
+                                    [&](double f) { progress.update("figures", f); });
+  if (!drawn) {
+    std::cerr << "boomsim: figures: " << drawn.error() << "\n";
+    return kExitOther;
+  }
+  progress.done("figures", std::to_string(drawn->size()) + " figures of " +
+                               std::to_string(runs.size()) + " runs");
+  std::cout << *out_dir << "\n";
+  return kExitOk;
+}
+
+int command_validate(const std::vector<std::string>& args) {
+  if (args.size() != 1 || args[0].starts_with("-")) {
+    throw UsageError{"validate takes exactly one job file"};
+  }
+  const std::optional<LoadedJob> loaded = load_job_or_print(args[0]);
+  if (!loaded) return kExitInvalidJob;
+  std::cout << args[0] << ": valid job '" << loaded->job.name << "' ("
+            << sim::sample_count(loaded->job.scenario.solver) << " samples over "
+            << loaded->job.scenario.solver.duration << " s)\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+int run_cli(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  try {
+    if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+      std::cout << kUsage;
+      return args.empty() ? kExitOther : kExitOk;
+    }
+    if (args[0] == "--version") {
+      std::cout << "boomsim " << BOOMSIM_VERSION << " (" << BOOMSIM_GIT_COMMIT << ")\n";
+      return kExitOk;
+    }
+    const std::string command = args[0];
+    args.erase(args.begin());
+    if (command == "run") return command_run(args);
+    if (command == "validate") return command_validate(args);
+    if (command == "figures") return command_figures(args);
+    if (command == "check") return command_check(args);
+    if (command == "report") return command_report(args);
+    if (command == "submit") return command_submit(args);
+    if (command == "status") return command_status(args);
+    if (command == "list") return command_list(args);
+    if (command == "wait") return command_wait(args);
+    if (command == "cancel") return command_cancel(args);
+    if (command == "fetch") return command_fetch(args);
+    if (command == "logs") return command_logs(args);
+    throw UsageError{"unknown command '" + command + "'"};
+  } catch (const UsageError& e) {
+    std::cerr << "boomsim: " << e.message << "\n" << kUsage;
+    return kExitOther;
+  } catch (const std::exception& e) {
+    std::cerr << "boomsim: " << e.what() << "\n";
+    return kExitOther;
+  }
+}
+
+}  // namespace boomsim::server

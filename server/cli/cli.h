@@ -1,0 +1,10 @@
+// The `boomsim` command line: run, validate, figures, check, report, and the spool client.
+#pragma once
+
+#include "server/cli/exit_codes.h"
+
+namespace boomsim::server {
+
+int run_cli(int argc, char** argv);
+
+}  // namespace boomsim::server

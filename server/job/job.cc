@@ -1,0 +1,631 @@
+// Job-file parsing and validation: every problem names the file, line, column and key, and says
+// what is accepted. Unknown keys are errors (they are typos), checked before anything runs.
+#include "server/job/job.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <initializer_list>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <tuple>
+#include <utility>
+
+#include <toml++/toml.h>
+
+#include "server/job/number_format.h"
+
+namespace boomsim::server {
+namespace {
+
+const char* type_name(toml::node_type type) {
+  switch (type) {
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a float";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    default:
+      return "a date or time";
+  }
+}
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// A closed or open interval of accepted values, for numbers.
+struct Bound {
+  double lo;
+  double hi;
+  bool lo_open = false;
+
+  bool contains(double v) const { return (lo_open ? v > lo : v >= lo) && v <= hi; }
+  std::string describe() const {
+    return "a finite number " + std::string(lo_open ? "> " : ">= ") + format_number(lo) +
+           " and <= " + format_number(hi);
+  }
+};
+
+class Validator {
+ public:
+  explicit Validator(std::string_view file) : file_(file) {}
+
+  void problem(const toml::source_region& where, std::string_view key, std::string_view what) {
+    std::ostringstream out;
+    out << file_ << ':' << std::max<unsigned>(where.begin.line, 1) << ':'
+        << std::max<unsigned>(where.begin.column, 1) << ": " << key << ": " << what;
+    problems_.push_back(out.str());
+  }
+  std::vector<std::string>& problems() { return problems_; }
+
+  // Reports every key of `table` that is not in `accepted`, with the closest accepted one.
+  void reject_unknown_keys(const toml::table& table, std::string_view path,
+                           const std::vector<std::string_view>& accepted) {
+    for (const auto& [key, node] : table) {
+      const std::string_view name = key.str();
+      if (std::find(accepted.begin(), accepted.end(), name) != accepted.end()) continue;
+      std::string what = "unknown key";
+      std::string_view closest;
+      std::size_t best = 3;
+      std::string list;
+      for (std::string_view a : accepted) {
+        list += (list.empty() ? "" : ", ") + std::string(a);
+        if (std::size_t d = edit_distance(name, a); d < best) best = d, closest = a;
+      }
+      if (!closest.empty()) what += " (did you mean '" + std::string(closest) + "'?)";
+      what += "; accepted keys here: " + list;
+      problem(key.source(), join(path, name), what);
+    }
+  }
+
+  static std::string join(std::string_view path, std::string_view key) {
+    return path.empty() ? std::string(key) : std::string(path) + "." + std::string(key);
+  }
+
+  // Reads an optional number; false when it is there but not accepted.
+  bool number(const toml::table& t, std::string_view path, std::string_view key, double& out,
+              Bound bound) {
+    const toml::node* node = t.get(key);
+    if (!node) return true;
+    std::optional<double> value;
+    if (auto f = node->as_floating_point()) value = f->get();
+    if (auto i = node->as_integer()) value = static_cast<double>(i->get());
+    if (!value) {
+      problem(node->source(), join(path, key),
+              "expected " + bound.describe() + ", got " + type_name(node->type()));
+    } else if (!std::isfinite(*value) || !bound.contains(*value)) {
+      problem(node->source(), join(path, key),
+              "expected " + bound.describe() + ", got " + format_number(*value));
+    } else {
+      out = *value;
+      return true;
+    }
+    return false;
+  }
+
+  void integer(const toml::table& t, std::string_view path, std::string_view key, long& out,
+               long lo, long hi) {
+    const toml::node* node = t.get(key);
+    if (!node) return;
+    const std::string accepted =
+        "an integer from " + std::to_string(lo) + " to " + std::to_string(hi);
+    if (auto i = node->as_integer()) {
+      if (i->get() >= lo && i->get() <= hi) {
+        out = static_cast<long>(i->get());
+        return;
+      }
+      problem(node->source(), join(path, key),
+              "expected " + accepted + ", got " + std::to_string(i->get()));
+      return;
+    }
+    problem(node->source(), join(path, key),
+            "expected " + accepted + ", got " + type_name(node->type()));
+  }
+
+  template <class E>
+  void choice(const toml::table& t, std::string_view path, std::string_view key, E& out,
+              std::initializer_list<std::pair<std::string_view, E>> options) {
+    const toml::node* node = t.get(key);
+    if (!node) return;
+    std::string list;
+    for (const auto& [name, value] : options) {
+      list += (list.empty() ? "\"" : ", \"") + std::string(name) + "\"";
+    }
+    if (auto s = node->as_string()) {
+      for (const auto& [name, value] : options) {
+        if (s->get() == name) {
+          out = value;
+          return;
+        }
+      }
+      problem(node->source(), join(path, key),
+              "expected one of " + list + ", got \"" + s->get() + "\"");
+      return;
+    }
+    problem(node->source(), join(path, key),
+            "expected one of " + list + ", got " + type_name(node->type()));
+  }
+
+  const toml::table* table(const toml::table& t, std::string_view path, std::string_view key) {
+    const toml::node* node = t.get(key);
+    if (!node) return nullptr;
+    if (auto tab = node->as_table()) return tab;
+    problem(node->source(), join(path, key),
+            std::string("expected a table ([") + join(path, key) + "]), got " +
+                type_name(node->type()));
+    return nullptr;
+  }
+
+ private:
+  std::string file_;
+  std::vector<std::string> problems_;
+};
+
+constexpr Bound kLength{0, 1000, true};
+constexpr Bound kMass{0, 1e7, true};
+constexpr Bound kLoad{0, 1e7};
+constexpr Bound kGravity{0, 1000};
+constexpr Bound kStiffness{0, 1e15, true};
+constexpr Bound kDampingRatio{0, 100};
+constexpr Bound kAngle{-100, 100};
+constexpr Bound kRate{-1e4, 1e4};
+constexpr Bound kDeflection{-10, 10};
+constexpr Bound kGain{0, 1e6, true};
+constexpr Bound kTime{0, 1e6};
+
+const std::vector<std::string_view> kVehicleKeys = {"model", "l1", "l2",  "m1",  "m2",
+                                                    "load",  "g",  "EI1", "EI2", "damping"};
+
+void read_vehicle(Validator& v, const toml::table& t, std::string_view path,
+                  sim::VehicleParameters& p) {
+  v.reject_unknown_keys(t, path, kVehicleKeys);
+  using sim::ModelVariant;
+  v.choice(t, path, "model", p.model,
+           {{"paper", ModelVariant::paper},
+            {"consistent", ModelVariant::consistent},
+            {"full", ModelVariant::full}});
+  v.number(t, path, "l1", p.l1, kLength);
+  v.number(t, path, "l2", p.l2, kLength);
+  v.number(t, path, "m1", p.m1, kMass);
+  v.number(t, path, "m2", p.m2, kMass);
+  v.number(t, path, "load", p.load, kLoad);
+  v.number(t, path, "g", p.g, kGravity);
+  v.number(t, path, "EI1", p.EI1, kStiffness);
+  v.number(t, path, "EI2", p.EI2, kStiffness);
+  if (const toml::node* node = t.get("damping")) {
+    const std::string key = Validator::join(path, "damping");
+    const std::string accepted = "a modal damping ratio (" + kDampingRatio.describe() +
+                                 ") for both booms, or an array of two: [boom1, boom2]";
+    if (node->is_number()) {
+      double zeta = 0;
+      if (v.number(t, path, "damping", zeta, kDampingRatio)) p.damping = {zeta, zeta};
+    } else if (auto arr = node->as_array(); arr && arr->size() == 2) {
+      for (std::size_t i = 0; i < 2; ++i) {
+        const toml::node& item = *arr->get(i);
+        auto value = item.value<double>();
+        if (!item.is_number() || !value || !std::isfinite(*value) ||
+            !kDampingRatio.contains(*value)) {
+          v.problem(item.source(), key + "[" + std::to_string(i) + "]",
+                    "expected " + accepted + ", got " +
+                        (item.is_number() ? format_number(*value) : type_name(item.type())));
+        } else {
+          p.damping[i] = *value;
+        }
+      }
+    } else {
+      v.problem(node->source(), key,
+                "expected " + accepted + ", got " +
+                    (node->is_array() ? "an array of " + std::to_string(node->as_array()->size())
+                                      : std::string(type_name(node->type()))));
+    }
+  }
+}
+
+void read_initial(Validator& v, const toml::table& t, sim::InitialState& init) {
+  std::vector<std::string> names;
+  for (const char* c : sim::kCoordinateNames) names.emplace_back(c);
+  for (const char* c : sim::kCoordinateNames) names.push_back(std::string(c) + "_dot");
+  v.reject_unknown_keys(t, "initial", std::vector<std::string_view>(names.begin(), names.end()));
+  for (int i = 0; i < 6; ++i) {
+    v.number(t, "initial", names[i], init.x1[i], i < 2 ? kAngle : kDeflection);
+    v.number(t, "initial", names[i + 6], init.x2[i], kRate);
+  }
+}
+
+void read_reference(Validator& v, const toml::table& t, sim::Reference& ref) {
+  using sim::ReferenceKind;
+  v.choice(t, "reference", "kind", ref.kind,
+           {{"paper-ramp", ReferenceKind::paper_ramp},
+            {"ramp", ReferenceKind::ramp},
+            {"quintic", ReferenceKind::quintic}});
+  switch (ref.kind) {
+    case ReferenceKind::paper_ramp:
+      v.reject_unknown_keys(t, "reference", {"kind"});
+      break;
+    case ReferenceKind::ramp:
+      v.reject_unknown_keys(t, "reference",
+                            {"kind", "theta1", "theta2", "theta1_rate", "theta2_rate"});
+      v.number(t, "reference", "theta1", ref.theta1, kAngle);
+      v.number(t, "reference", "theta2", ref.theta2, kAngle);
+      v.number(t, "reference", "theta1_rate", ref.theta1_rate, kRate);
+      v.number(t, "reference", "theta2_rate", ref.theta2_rate, kRate);
+      break;
+    case ReferenceKind::quintic:
+      v.reject_unknown_keys(t, "reference",
+                            {"kind", "theta1_start", "theta1_end", "theta2_start", "theta2_end",
+                             "start_time", "end_time"});
+      v.number(t, "reference", "theta1_start", ref.theta1_start, kAngle);
+      v.number(t, "reference", "theta1_end", ref.theta1_end, kAngle);
+      v.number(t, "reference", "theta2_start", ref.theta2_start, kAngle);
+      v.number(t, "reference", "theta2_end", ref.theta2_end, kAngle);
+      v.number(t, "reference", "start_time", ref.start_time, kTime);
+      v.number(t, "reference", "end_time", ref.end_time, kTime);
+      if (!(ref.end_time > ref.start_time)) {
+        const toml::node* node = t.get("end_time");
+        v.problem(node ? node->source() : t.source(), "reference.end_time",
+                  "must be later than reference.start_time (" + format_number(ref.start_time) +
+                      "), got " + format_number(ref.end_time));
+      }
+      break;
+  }
+}
+
+void read_controller(Validator& v, const toml::table& t, sim::ControllerSettings& c) {
+  v.reject_unknown_keys(t, "controller", {"kind", "c1", "c2", "actuation", "model"});
+  v.choice(
+      t, "controller", "kind", c.kind,
+      {{"backstepping", sim::ControllerKind::backstepping}, {"none", sim::ControllerKind::none}});
+  v.number(t, "controller", "c1", c.c1, kGain);
+  v.number(t, "controller", "c2", c.c2, kGain);
+  v.choice(t, "controller", "actuation", c.actuation,
+           {{"full", sim::Actuation::full}, {"joints", sim::Actuation::joints}});
+  if (const toml::table* model = v.table(t, "controller", "model")) {
+    read_vehicle(v, *model, "controller.model", c.model);
+  }
+}
+
+void read_simulation(Validator& v, const toml::table& t, sim::SolverSettings& s) {
+  v.reject_unknown_keys(
+      t, "simulation",
+      {"duration", "sample_interval", "method", "rtol", "atol", "max_step", "max_steps"});
+  v.number(t, "simulation", "duration", s.duration, {0, 1e6, true});
+  v.number(t, "simulation", "sample_interval", s.sample_interval, {0, 1e6, true});
+  using sim::IntegrationMethod;
+  v.choice(t, "simulation", "method", s.method,
+           {{"bdf", IntegrationMethod::bdf}, {"adams", IntegrationMethod::adams}});
+  v.number(t, "simulation", "rtol", s.rtol, {1e-14, 0.1});
+  v.number(t, "simulation", "atol", s.atol, {0, 1, true});
+  v.number(t, "simulation", "max_step", s.max_step, {0, 1e6});
+  v.integer(t, "simulation", "max_steps", s.max_steps, 1, 1'000'000'000);
+  const toml::node* interval = t.get("sample_interval");
+  const toml::source_region where = interval ? interval->source() : t.source();
+  if (s.sample_interval > s.duration) {
+    v.problem(where, "simulation.sample_interval",
+              "must not exceed simulation.duration (" + format_number(s.duration) + "), got " +
+                  format_number(s.sample_interval));
+  } else if (s.duration / s.sample_interval + 2 > static_cast<double>(kMaxSamples)) {
+    v.problem(where, "simulation.sample_interval",
+              "duration / sample_interval asks for " +
+                  format_number(std::floor(s.duration / s.sample_interval) + 1) +
+                  " samples; at most " + std::to_string(kMaxSamples) +
+                  " are accepted (raise sample_interval or shorten duration)");
+  }
+}
+
+// An array of distinct choices, e.g. sets = ["paper", "modes"]; empty arrays are refused.
+template <class E>
+void choice_list(Validator& v, const toml::table& t, std::string_view key, std::vector<E>& out,
+                 const std::vector<std::pair<std::string, E>>& options) {
+  const toml::node* node = t.get(key);
+  if (!node) return;
+  const std::string path = Validator::join("figures", key);
+  std::string list;
+  for (const auto& [name, value] : options) list += (list.empty() ? "\"" : ", \"") + name + "\"";
+  const std::string accepted = "a non-empty array of distinct values from " + list;
+  const toml::array* arr = node->as_array();
+  if (!arr || arr->empty()) {
+    v.problem(node->source(), path,
+              "expected " + accepted + ", got " +
+                  (arr ? std::string("an empty array") : type_name(node->type())));
+    return;
+  }
+  std::vector<E> values;
+  bool ok = true;
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    const toml::node& item = *arr->get(i);
+    const std::string item_path = path + "[" + std::to_string(i) + "]";
+    auto s = item.as_string();
+    auto match = s ? std::find_if(options.begin(), options.end(),
+                                  [&](const auto& o) { return o.first == s->get(); })
+                   : options.end();
+    if (match == options.end()) {
+      v.problem(item.source(), item_path,
+                "expected one of " + list + ", got " +
+                    (s ? "\"" + s->get() + "\"" : std::string(type_name(item.type()))));
+      ok = false;
+    } else if (std::find(values.begin(), values.end(), match->second) != values.end()) {
+      v.problem(item.source(), item_path, "\"" + match->first + "\" is listed twice");
+      ok = false;
+    } else {
+      values.push_back(match->second);
+    }
+  }
+  if (ok) out = values;
+}
+
+void read_figures(Validator& v, const toml::table& t, render::FigureSpec& f) {
+  v.reject_unknown_keys(t, "figures", {"sets", "formats", "width", "height", "dpi"});
+  std::vector<std::pair<std::string, std::string>> sets;
+  for (const std::string& name : render::figure_set_names()) sets.emplace_back(name, name);
+  choice_list(v, t, "sets", f.sets, sets);
+  choice_list(v, t, "formats", f.formats,
+              {{"png", render::FigureFormat::png}, {"svg", render::FigureFormat::svg}});
+  long width = f.canvas.width, height = f.canvas.height, dpi = f.canvas.dpi;
+  v.integer(t, "figures", "width", width, 200, 8000);
+  v.integer(t, "figures", "height", height, 200, 8000);
+  v.integer(t, "figures", "dpi", dpi, 50, 1200);
+  f.canvas = {static_cast<int>(width), static_cast<int>(height), static_cast<int>(dpi)};
+}
+
+// A number or the string "auto" (nullopt).
+void number_or_auto(Validator& v, const toml::table& t, std::string_view key,
+                    std::optional<double>& out, Bound bound) {
+  const toml::node* node = t.get(key);
+  if (!node) return;
+  if (auto s = node->as_string()) {
+    if (s->get() == "auto") {
+      out.reset();
+    } else {
+      v.problem(node->source(), Validator::join("video", key),
+                "expected \"auto\" or " + bound.describe() + ", got \"" + s->get() + "\"");
+    }
+    return;
+  }
+  double value = 0;
+  if (v.number(t, "video", key, value, bound)) out = value;
+}
+
+void read_video(Validator& v, const toml::table& t, double duration, render::VideoSpec& video) {
+  v.reject_unknown_keys(t, "video",
+                        {"width", "height", "fps", "speed", "exaggeration", "camera", "fov",
+                         "distance", "insets", "antialias", "stills", "queue_frames"});
+  long width = video.width, height = video.height, fps = video.fps, queue = video.queue_frames;
+  for (auto [key, value, hi] : {std::tuple{"width", &width, 3840L}, {"height", &height, 2160L}}) {
+    v.integer(t, "video", key, *value, 64, hi);
+    if (*value % 2 != 0) {
+      v.problem(t.get(key)->source(), Validator::join("video", key),
+                "expected an even number of pixels (H.264 yuv420p halves the colour planes), "
+                "got " +
+                    std::to_string(*value));
+    }
+  }
+  v.integer(t, "video", "fps", fps, 1, 120);
+  v.integer(t, "video", "queue_frames", queue, 2, 64);
+  video.width = static_cast<int>(width);
+  video.height = static_cast<int>(height);
+  video.fps = static_cast<int>(fps);
+  video.queue_frames = static_cast<int>(queue);
+  v.number(t, "video", "speed", video.speed, {1e-3, 1e3});
+  number_or_auto(v, t, "exaggeration", video.exaggeration, {0, 1e9, true});
+  number_or_auto(v, t, "distance", video.distance, {0.5, 1e4});
+  v.number(t, "video", "fov", video.fov, {5, 150});
+  using render::CameraKind;
+  v.choice(t, "video", "camera", video.camera,
+           {{"side", CameraKind::side},
+            {"three-quarter", CameraKind::three_quarter},
+            {"follow", CameraKind::follow}});
+  using render::Antialias;
+  v.choice(t, "video", "antialias", video.antialias,
+           {{"fxaa", Antialias::fxaa},
+            {"msaa2", Antialias::msaa2},
+            {"msaa4", Antialias::msaa4},
+            {"none", Antialias::none}});
+  if (const toml::node* insets = t.get("insets")) {
+    if (auto b = insets->as_boolean()) {
+      video.insets = b->get();
+    } else {
+      v.problem(insets->source(), "video.insets",
+                std::string("expected true or false, got ") + type_name(insets->type()));
+    }
+  }
+  const toml::node* stills = t.get("stills");
+  if (!stills) return;
+  const toml::array* arr = stills->as_array();
+  const std::string accepted = "an array of at most " + std::to_string(kMaxStills) +
+                               " distinct times from 0 to simulation.duration (" +
+                               format_number(duration) + " s)";
+  if (!arr || arr->size() > kMaxStills) {
+    v.problem(stills->source(), "video.stills",
+              "expected " + accepted + ", got " +
+                  (arr ? std::to_string(arr->size()) + " items"
+                       : std::string(type_name(stills->type()))));
+    return;
+  }
+  std::vector<double> times;
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    const toml::node& item = *arr->get(i);
+    const std::string path = "video.stills[" + std::to_string(i) + "]";
+    std::optional<double> value;
+    if (auto f = item.as_floating_point()) value = f->get();
+    if (auto n = item.as_integer()) value = static_cast<double>(n->get());
+    if (!value || !std::isfinite(*value) || *value < 0 || *value > duration) {
+      v.problem(item.source(), path,
+                "expected a time from 0 to simulation.duration (" + format_number(duration) +
+                    " s), got " +
+                    (value ? format_number(*value) : std::string(type_name(item.type()))));
+      continue;
+    }
+    const std::string name = render::still_file_name(*value);
+    for (double earlier : times) {
+      if (render::still_file_name(earlier) == name) {
+        v.problem(item.source(), path,
+                  "gives the same file " + name + " as " + format_number(earlier) +
+                      " (stills are named to the millisecond)");
+      }
+    }
+    times.push_back(*value);
+  }
+  video.stills = times;
+}
+
+std::string too_many_frames(long frames) {
+  return "simulation.duration x video.fps / video.speed asks for " + std::to_string(frames) +
+         " frames; at most " + std::to_string(kMaxVideoFrames) + " are accepted";
+}
+
+// A job whose outputs include the video may ask for at most kMaxVideoFrames frames, whether
+// its [video] table is written out or defaulted (the resolved job writes it out, and must read
+// back). The problem points at what sets the length: fps, speed, or the run's duration.
+void check_video_length(Validator& v, const toml::table& root, const toml::table* video,
+                        const Job& job) {
+  if (!job.makes("video")) return;
+  const long frames = render::video_frame_count(job.video, job.scenario.solver.duration);
+  if (frames <= kMaxVideoFrames) return;
+  const toml::node* where = nullptr;
+  std::string key = "video.fps";
+  if (video) where = video->get("fps");
+  if (!where && video && (where = video->get("speed"))) key = "video.speed";
+  if (!where) where = video;
+  if (!where) {
+    const toml::node* simulation = root.get("simulation");
+    const toml::table* t = simulation ? simulation->as_table() : nullptr;
+    if (t && (where = t->get("duration"))) key = "simulation.duration";
+  }
+  v.problem(where ? where->source() : root.source(), key,
+            too_many_frames(frames) +
+                " (lower fps, raise speed, shorten the run, or leave \"video\" out of outputs)");
+}
+
+// The default stills: the start, 0.1 s and 0.5 s into the transient, and the end; each time a
+// distinct file (a run that ends within a millisecond of 0.1 s keeps the still at 0.1 s).
+std::vector<double> default_stills(double duration) {
+  std::vector<double> times;
+  for (double t : {0.0, 0.1, 0.5, duration}) {
+    if (t > duration) continue;
+    if (times.empty() ||
+        (t > times.back() && render::still_file_name(t) != render::still_file_name(times.back())))
+      times.push_back(t);
+  }
+  return times;
+}
+
+bool valid_name(std::string_view name) {
+  if (name.empty() || name.size() > 64 || name[0] == '.' || name[0] == '-') return false;
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
+  });
+}
+
+}  // namespace
+
+std::optional<std::string> video_too_long(const Job& job) {
+  const long frames = render::video_frame_count(job.video, job.scenario.solver.duration);
+  if (frames <= kMaxVideoFrames) return std::nullopt;
+  return "video: " + too_many_frames(frames) +
+         ": set [video] speed or fps, or leave the video out (--only)";
+}
+
+std::string JobError::message() const {
+  std::string out;
+  for (const std::string& p : problems) out += p + "\n";
+  return out;
+}
+
+std::string_view default_job_text() {
+  return "# The paper's Section IV job: every value is a default.\nname = \"paper\"\n";
+}
+
+tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view source_name) {
+  Validator v(source_name);
+  if (text.size() > kMaxJobFileBytes) {
+    v.problem({}, "(file)",
+              "a job file may hold at most " + std::to_string(kMaxJobFileBytes) +
+                  " bytes, this one has " + std::to_string(text.size()));
+    return tl::unexpected(JobError{std::move(v.problems())});
+  }
+  toml::table root;
+  try {
+    root = toml::parse(text, source_name);
+  } catch (const toml::parse_error& e) {
+    v.problem(e.source(), "(syntax)", std::string(e.description()));
+    return tl::unexpected(JobError{std::move(v.problems())});
+  }
+
+  Job job;
+  v.reject_unknown_keys(root, "",
+                        {"name", "outputs", "vehicle", "initial", "reference", "controller",
+                         "simulation", "figures", "video"});
+  if (const toml::node* outputs = root.get("outputs")) {
+    const std::vector<std::string>& all = output_names();
+    const toml::array* arr = outputs->as_array();
+    std::vector<std::string> chosen;
+    bool ok = arr != nullptr;
+    for (std::size_t i = 0; arr && i < arr->size(); ++i) {
+      auto item = arr->get(i)->as_string();
+      if (!item || std::find(all.begin(), all.end(), item->get()) == all.end() ||
+          std::find(chosen.begin(), chosen.end(), item->get()) != chosen.end()) {
+        ok = false;
+        break;
+      }
+      chosen.push_back(item->get());
+    }
+    if (!ok) {
+      std::string names;
+      for (const std::string& n : all) names += (names.empty() ? "\"" : ", \"") + n + "\"";
+      v.problem(outputs->source(), "outputs",
+                "expected an array of distinct values from " + names +
+                    " (metrics.json and manifest.json are always written)");
+    } else {
+      job.outputs = chosen;
+    }
+  }
+  if (const toml::node* name = root.get("name")) {
+    auto s = name->as_string();
+    if (!s || !valid_name(s->get())) {
+      v.problem(name->source(), "name",
+                "expected a string of 1 to 64 letters, digits, '-', '_' or '.', not starting "
+                "with '.' or '-' (it names the output folder), got " +
+                    (s ? "\"" + s->get() + "\"" : std::string(type_name(name->type()))));
+    } else {
+      job.name = s->get();
+    }
+  }
+  sim::Scenario& sc = job.scenario;
+  if (const toml::table* t = v.table(root, "", "vehicle"))
+    read_vehicle(v, *t, "vehicle", sc.vehicle);
+  sc.controller.model = sc.vehicle;  // the controller's model defaults to the plant
+  if (const toml::table* t = v.table(root, "", "initial")) read_initial(v, *t, sc.initial);
+  if (const toml::table* t = v.table(root, "", "reference")) read_reference(v, *t, sc.reference);
+  if (const toml::table* t = v.table(root, "", "controller")) read_controller(v, *t, sc.controller);
+  if (const toml::table* t = v.table(root, "", "simulation")) read_simulation(v, *t, sc.solver);
+  if (const toml::table* t = v.table(root, "", "figures")) read_figures(v, *t, job.figures);
+  job.video.stills = default_stills(sc.solver.duration);
+  const toml::table* video = v.table(root, "", "video");
+  if (video) read_video(v, *video, sc.solver.duration, job.video);
+  check_video_length(v, root, video, job);
+
+  if (!v.problems().empty()) return tl::unexpected(JobError{std::move(v.problems())});
+  return job;
+}
+
+}  // namespace boomsim::server

@@ -1,0 +1,63 @@
+// The job-file language (TOML): parsing, validation with source positions, and the resolved
+// job written back out with every default filled in.
+#pragma once
+
+#include <algorithm>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <tl/expected.hpp>
+
+#include "render/figure_spec.h"
+#include "render/video_spec.h"
+#include "sim/simulate.h"
+
+namespace boomsim::server {
+
+// What `boomsim run` can write besides metrics.json and manifest.json (always written), in order.
+inline const std::vector<std::string>& output_names() {
+  static const std::vector<std::string> names = {"csv", "figures", "video", "report"};
+  return names;
+}
+
+struct Job {
+  std::string name = "paper";
+  sim::Scenario scenario;
+  render::FigureSpec figures;
+  render::VideoSpec video;
+  std::vector<std::string> outputs = output_names();  // what `run` writes
+
+  bool makes(std::string_view output) const {
+    return std::find(outputs.begin(), outputs.end(), output) != outputs.end();
+  }
+  bool operator==(const Job&) const = default;
+};
+
+// Every problem found in a job file, each "FILE:LINE:COLUMN: KEY: what is wrong; what is accepted".
+struct JobError {
+  std::vector<std::string> problems;
+  std::string message() const;  // the problems, one per line
+};
+
+// Hard limits that keep a job from asking for absurd memory or time.
+inline constexpr std::size_t kMaxSamples = 2'000'000;
+inline constexpr std::size_t kMaxJobFileBytes = 1 << 20;
+inline constexpr long kMaxVideoFrames = 36'000;  // 20 minutes at 30 fps
+inline constexpr std::size_t kMaxStills = 64;
+
+// parse_job refuses a job whose own outputs include a video of more than kMaxVideoFrames frames;
+// `boomsim run --only video` can ask for the video of a job whose outputs leave it out, and
+// checks this. Empty when the video is within kMaxVideoFrames.
+std::optional<std::string> video_too_long(const Job& job);
+
+tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view source_name);
+
+// The embedded default job: the paper's Section IV, every value a default.
+std::string_view default_job_text();
+
+// The job as TOML with every field present (defaults filled in); parse_job of it gives `job` back.
+std::string resolved_job_toml(const Job& job);
+
+}  // namespace boomsim::server

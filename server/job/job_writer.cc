@@ -1,0 +1,120 @@
+// The resolved job: every field written out, so that a run says exactly what it simulated.
+#include <sstream>
+
+#include "server/job/job.h"
+#include "server/job/number_format.h"
+
+namespace boomsim::server {
+namespace {
+
+void write_vehicle(std::ostream& out, const sim::VehicleParameters& p) {
+  out << "model = \"" << sim::to_string(p.model) << "\"\n"
+      << "l1 = " << format_number(p.l1) << "  # m\n"
+      << "l2 = " << format_number(p.l2) << "  # m\n"
+      << "m1 = " << format_number(p.m1) << "  # kg\n"
+      << "m2 = " << format_number(p.m2) << "  # kg\n"
+      << "load = " << format_number(p.load) << "  # kg\n"
+      << "g = " << format_number(p.g) << "  # m/s^2\n"
+      << "EI1 = " << format_number(p.EI1) << "  # N m^2\n"
+      << "EI2 = " << format_number(p.EI2) << "  # N m^2\n"
+      << "damping = [" << format_number(p.damping[0]) << ", " << format_number(p.damping[1])
+      << "]  # modal damping ratio of boom 1, boom 2\n";
+}
+
+void write_reference(std::ostream& out, const sim::Reference& r) {
+  out << "kind = \"" << sim::to_string(r.kind) << "\"\n";
+  auto line = [&](const char* key, double v) { out << key << " = " << format_number(v) << "\n"; };
+  switch (r.kind) {
+    case sim::ReferenceKind::paper_ramp:
+      break;
+    case sim::ReferenceKind::ramp:
+      line("theta1", r.theta1);
+      line("theta2", r.theta2);
+      line("theta1_rate", r.theta1_rate);
+      line("theta2_rate", r.theta2_rate);
+      break;
+    case sim::ReferenceKind::quintic:
+      line("theta1_start", r.theta1_start);
+      line("theta1_end", r.theta1_end);
+      line("theta2_start", r.theta2_start);
+      line("theta2_end", r.theta2_end);
+      line("start_time", r.start_time);
+      line("end_time", r.end_time);
+      break;
+  }
+}
+
+}  // namespace
+
+std::string resolved_job_toml(const Job& job) {
+  const sim::Scenario& s = job.scenario;
+  std::ostringstream out;
+  out << "# boomsim resolved job: every field, defaults filled in.\n"
+      << "name = \"" << job.name << "\"\n";
+  std::string outputs;
+  for (const std::string& o : job.outputs) outputs += (outputs.empty() ? "\"" : ", \"") + o + "\"";
+  out << "outputs = [" << outputs << "]  # what `boomsim run` writes\n"
+      << "\n[vehicle]\n";
+  write_vehicle(out, s.vehicle);
+  out << "\n[initial]  # rad, m and their rates\n";
+  for (int i = 0; i < 6; ++i) {
+    out << sim::kCoordinateNames[i] << " = " << format_number(s.initial.x1[i]) << "\n";
+  }
+  for (int i = 0; i < 6; ++i) {
+    out << sim::kCoordinateNames[i] << "_dot = " << format_number(s.initial.x2[i]) << "\n";
+  }
+  out << "\n[reference]\n";
+  write_reference(out, s.reference);
+  out << "\n[controller]\n"
+      << "kind = \"" << sim::to_string(s.controller.kind) << "\"\n"
+      << "c1 = " << format_number(s.controller.c1) << "\n"
+      << "c2 = " << format_number(s.controller.c2) << "\n"
+      << "actuation = \"" << sim::to_string(s.controller.actuation) << "\"\n"
+      << "\n[controller.model]\n";
+  write_vehicle(out, s.controller.model);
+  const sim::SolverSettings& v = s.solver;
+  out << "\n[simulation]\n"
+      << "duration = " << format_number(v.duration) << "  # s\n"
+      << "sample_interval = " << format_number(v.sample_interval) << "  # s\n"
+      << "method = \"" << sim::to_string(v.method) << "\"\n"
+      << "rtol = " << format_number(v.rtol) << "\n"
+      << "atol = " << format_number(v.atol) << "\n"
+      << "max_step = " << format_number(v.max_step) << "  # s, 0 = no limit\n"
+      << "max_steps = " << v.max_steps << "\n";
+  const render::FigureSpec& f = job.figures;
+  auto list = [&](const auto& items, auto name) {
+    std::string text;
+    for (const auto& item : items)
+      text += (text.empty() ? "\"" : ", \"") + std::string(name(item)) + "\"";
+    return "[" + text + "]";
+  };
+  out << "\n[figures]\n"
+      << "sets = " << list(f.sets, [](const std::string& s) { return s; }) << "\n"
+      << "formats = "
+      << list(f.formats, [](render::FigureFormat x) { return render::to_string(x); }) << "\n"
+      << "width = " << f.canvas.width << "  # px\n"
+      << "height = " << f.canvas.height << "  # px\n"
+      << "dpi = " << f.canvas.dpi << "\n";
+  const render::VideoSpec& video = job.video;
+  auto number_or_auto = [](const std::optional<double>& x) {
+    return x ? format_number(*x) : std::string("\"auto\"");
+  };
+  std::string stills;
+  for (double t : video.stills) stills += (stills.empty() ? "" : ", ") + format_number(t);
+  out << "\n[video]\n"
+      << "width = " << video.width << "  # px, even\n"
+      << "height = " << video.height << "  # px, even\n"
+      << "fps = " << video.fps << "\n"
+      << "speed = " << format_number(video.speed) << "  # simulated s per video s\n"
+      << "exaggeration = " << number_or_auto(video.exaggeration) << "  # deflection scale\n"
+      << "camera = \"" << render::to_string(video.camera) << "\"\n"
+      << "fov = " << format_number(video.fov) << "  # degrees, vertical\n"
+      << "distance = " << number_or_auto(video.distance) << "  # m, camera to target\n"
+      << "insets = " << (video.insets ? "true" : "false") << "\n"
+      << "antialias = \"" << render::to_string(video.antialias) << "\"\n"
+      << "stills = [" << stills << "]  # s\n"
+      << "queue_frames = " << video.queue_frames << "\n";
+  return out.str();
+}
+
+}  // namespace boomsim::server

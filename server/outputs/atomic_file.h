@@ -1,0 +1,67 @@
+// Publishing files whole or not at all: write to a temp file beside the target, fdatasync,
+// rename, fsync the folder. A temp file that was never committed is removed by its owner.
+#pragma once
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include <tl/expected.hpp>
+
+namespace boomsim::server {
+
+// How much survives a crash. Every level publishes by rename, so a reader never sees half a file.
+enum class Durability {
+  none,  // no fsync: a crash may leave the previous version (state rewritten often, rebuilt)
+  data,  // the file's bytes are synced before the rename, the folder is not: the caller syncs the
+         // folder once after a batch of files (fsync_folder), as the run pipeline does
+  full,  // the file, then the folder
+};
+
+// Who may read the file: output files get 0666 & ~umask like any tool's; spool state stays 0600
+// (job files, status and logs are the submitting user's alone).
+enum class FileMode { shared, owner_only };
+
+class AtomicFile {
+ public:
+  // Opens a temp file in the target's folder; check ok() (or error()) before writing.
+  explicit AtomicFile(std::filesystem::path target, Durability durability = Durability::full,
+                      FileMode mode = FileMode::shared);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  bool ok() const { return file_ != nullptr && error_.empty(); }
+  const std::string& error() const { return error_; }
+  void write(std::string_view bytes);
+  // Flushes, fsyncs and renames into place; returns an error naming the file on failure.
+  tl::expected<void, std::string> commit();
+
+ private:
+  std::filesystem::path target_;
+  std::string temp_path_;
+  std::FILE* file_ = nullptr;
+  std::string error_;
+  bool committed_ = false;
+  Durability durability_;
+};
+
+tl::expected<void, std::string> write_file_atomically(const std::filesystem::path& target,
+                                                      std::string_view bytes,
+                                                      Durability durability = Durability::full,
+                                                      FileMode mode = FileMode::shared);
+
+// Publishes a file written by someone else (e.g. an encoder): fsync, rename onto `target` in
+// the same folder, fsync the folder.
+tl::expected<void, std::string> publish_file(const std::filesystem::path& written,
+                                             const std::filesystem::path& target,
+                                             Durability durability = Durability::full);
+
+// fsync of a folder, so that names created or renamed in it survive a crash; an error names it.
+tl::expected<void, std::string> fsync_folder(const std::filesystem::path& folder);
+
+// 0666 & ~umask: the mode a tool's output files get.
+unsigned shared_file_mode();
+
+}  // namespace boomsim::server

@@ -1,0 +1,143 @@
+// SHA-256 through OpenSSL's EVP interface; versions from the libraries' own headers.
+#include "server/outputs/manifest.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+
+#include <mgl2/config.h>
+#include <openssl/evp.h>
+#include <sundials/sundials_config.h>
+#include <toml++/impl/version.h>
+#include <unistd.h>
+#include <Eigen/Core>
+#include <opencv2/core/version.hpp>
+
+namespace boomsim::server {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string hex(const unsigned char* data, unsigned n) {
+  static const char* digits = "0123456789abcdef";
+  std::string out;
+  for (unsigned i = 0; i < n; ++i) out += {digits[data[i] >> 4], digits[data[i] & 15]};
+  return out;
+}
+
+std::string iso_utc(std::chrono::system_clock::time_point t) {
+  const std::time_t seconds = std::chrono::system_clock::to_time_t(t);
+  const auto ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(t.time_since_epoch()).count() % 1000;
+  std::tm tm{};
+  gmtime_r(&seconds, &tm);
+  char buf[80];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900,
+                tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
+  return buf;
+}
+
+}  // namespace
+
+std::string sha256_hex(std::string_view bytes) {
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned length = 0;
+  EVP_Digest(bytes.data(), bytes.size(), digest, &length, EVP_sha256(), nullptr);
+  return hex(digest, length);
+}
+
+tl::expected<std::string, std::string> sha256_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return tl::unexpected("cannot read " + path.string());
+  EVP_MD_CTX* ctx = EVP_MD_CTX_new();
+  EVP_DigestInit_ex(ctx, EVP_sha256(), nullptr);
+  std::vector<char> buf(1 << 16);
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    EVP_DigestUpdate(ctx, buf.data(), static_cast<std::size_t>(in.gcount()));
+  }
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned length = 0;
+  EVP_DigestFinal_ex(ctx, digest, &length);
+  EVP_MD_CTX_free(ctx);
+  return hex(digest, length);
+}
+
+json manifest_header(const RunRecord& run) {
+  char host[256] = {};
+  gethostname(host, sizeof host - 1);
+  json stages = json::object();
+  double total = 0;
+  for (const StageTiming& s : run.stages) {
+    stages[s.stage] = s.seconds;
+    total += s.seconds;
+  }
+  const sim::SolverStatistics& st = run.solver;
+  return {
+      {"boomsim", {{"version", BOOMSIM_VERSION}, {"commit", BOOMSIM_GIT_COMMIT}}},
+      {"job",
+       {{"name", run.job.name},
+        {"source", run.job_source},
+        {"sha256", sha256_hex(run.job_text)},
+        {"resolved", resolved_job_toml(run.job)}}},
+      {"libraries",
+       {{"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
+                      "." + std::to_string(EIGEN_MINOR_VERSION)},
+        {"sundials", SUNDIALS_VERSION},
+        {"opencv", CV_VERSION},
+        {"mathgl", std::to_string(MGL_VER_MAJOR) + "." + std::to_string(MGL_VER_MINOR)},
+        {"tomlplusplus", std::to_string(TOML_LIB_MAJOR) + "." + std::to_string(TOML_LIB_MINOR) +
+                             "." + std::to_string(TOML_LIB_PATCH)},
+        {"ffmpeg_encoder", run.video ? nlohmann::json(run.video->encoder) : nullptr},
+        {"gl_version", run.video ? nlohmann::json(run.video->gl_version) : nullptr},
+        {"gl_renderer", run.video ? nlohmann::json(run.video->gl_renderer) : nullptr}}},
+      {"video", run.video ? nlohmann::json{{"frames", run.video->frames},
+                                           {"exaggeration", run.video->exaggeration},
+                                           {"assets", run.video->assets}}
+                          : nlohmann::json(nullptr)},
+      {"host", host},
+      {"started", iso_utc(run.started)},
+      {"finished", iso_utc(run.finished)},
+      {"wall_seconds", {{"stages", stages}, {"total", total}}},
+      {"solver",
+       {{"method", sim::to_string(run.job.scenario.solver.method)},
+        {"rtol", run.job.scenario.solver.rtol},
+        {"atol", run.job.scenario.solver.atol},
+        {"steps", st.steps},
+        {"rhs_evals", st.rhs_evals},
+        {"jacobian_evals", st.jacobian_evals},
+        {"jacobian_rhs_evals", st.jacobian_rhs_evals},
+        {"linear_setups", st.linear_setups},
+        {"error_test_fails", st.error_test_fails},
+        {"nonlinear_iters", st.nonlinear_iters},
+        {"nonlinear_conv_fails", st.nonlinear_conv_fails},
+        {"last_step", st.last_step},
+        {"wall_seconds", st.wall_seconds}}},
+  };
+}
+
+tl::expected<void, std::string> add_output_files(json& manifest, const fs::path& folder) {
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(folder)) {
+    const std::string name = entry.path().filename().string();
+    if (!entry.is_regular_file() || name == "manifest.json" ||
+        name.find(".tmp.") != std::string::npos) {
+      continue;
+    }
+    files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  json list = json::array();
+  for (const fs::path& f : files) {
+    auto digest = sha256_file(f);
+    if (!digest) return tl::unexpected(digest.error());
+    list.push_back(
+        {{"name", f.filename().string()}, {"bytes", fs::file_size(f)}, {"sha256", *digest}});
+  }
+  manifest["outputs"] = list;
+  return {};
+}
+
+}  // namespace boomsim::server

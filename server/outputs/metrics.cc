@@ -1,0 +1,209 @@
+// Error series per tracked coordinate and for the platform; settling (2 % of peak), overshoot,
+// RMS and maxima over the run and after settling; peaks of deflection and force; energy drift;
+// the Lyapunov decay bound V2(t) ≤ V2(0) e^{−2 min(c1,c2) t}.
+#include "server/outputs/metrics.h"
+
+#include <cmath>
+#include <functional>
+#include <numbers>
+
+#include "sim/model.h"
+
+namespace boomsim::server {
+namespace {
+
+using nlohmann::json;
+using sim::Sample;
+
+struct ErrorSeries {
+  std::string name;
+  std::function<double(const Sample&)> error;
+  bool signed_error = true;  // false for a distance, which cannot overshoot
+};
+
+std::vector<ErrorSeries> error_series() {
+  std::vector<ErrorSeries> out;
+  for (int i = 0; i < 6; ++i) {
+    out.push_back({sim::kCoordinateNames[i], [i](const Sample& s) { return s.x1[i] - s.r[i]; }});
+  }
+  out.push_back({"x", [](const Sample& s) { return s.platform.x() - s.platform_ref.x(); }});
+  out.push_back({"y", [](const Sample& s) { return s.platform.y() - s.platform_ref.y(); }});
+  out.push_back(
+      {"platform", [](const Sample& s) { return (s.platform - s.platform_ref).norm(); }, false});
+  return out;
+}
+
+// The last crossing of the band from outside, interpolated between samples; 0 if never outside.
+double settling_time(const std::vector<double>& t, const std::vector<double>& e, double band) {
+  for (std::size_t k = e.size(); k-- > 0;) {
+    if (std::abs(e[k]) > band) {
+      if (k + 1 >= e.size()) return t[k];
+      const double a = std::abs(e[k]), b = std::abs(e[k + 1]);
+      return t[k] + (a - band) / (a - b) * (t[k + 1] - t[k]);
+    }
+  }
+  return 0.0;
+}
+
+json tracking(const sim::Trajectory& traj, double noise_floor) {
+  json out = {{"settling_time", json::object()},
+              {"overshoot_percent", json::object()},
+              {"rms", json::object()},
+              {"max_abs", json::object()},
+              {"rms_after_settle", json::object()},
+              {"max_abs_after_settle", json::object()},
+              {"final", json::object()},
+              {"initial", json::object()}};
+  std::vector<double> t;
+  for (const Sample& s : traj.samples) t.push_back(s.t);
+  for (const ErrorSeries& series : error_series()) {
+    std::vector<double> e;
+    double peak = 0, sum2 = 0;
+    for (const Sample& s : traj.samples) {
+      e.push_back(series.error(s));
+      peak = std::max(peak, std::abs(e.back()));
+      sum2 += e.back() * e.back();
+    }
+    const double settle = settling_time(t, e, std::max(kSettlingBand * peak, noise_floor));
+    double after_sum2 = 0, after_max = 0;
+    std::size_t after_n = 0;
+    for (std::size_t k = 0; k < e.size(); ++k) {
+      if (t[k] < settle) continue;
+      after_sum2 += e[k] * e[k];
+      after_max = std::max(after_max, std::abs(e[k]));
+      ++after_n;
+    }
+    const std::string& n = series.name;
+    out["settling_time"][n] = settle;
+    out["rms"][n] = std::sqrt(sum2 / e.size());
+    out["max_abs"][n] = peak;
+    out["rms_after_settle"][n] = after_n ? std::sqrt(after_sum2 / after_n) : 0.0;
+    out["max_abs_after_settle"][n] = after_max;
+    out["final"][n] = e.back();
+    out["initial"][n] = e.front();
+    // Overshoot: how far past zero the error swings, relative to a step-like initial error.
+    if (series.signed_error && std::abs(e.front()) > 0.5 * peak && peak > 0) {
+      double past = 0;
+      for (double v : e) past = std::max(past, -std::copysign(1.0, e.front()) * v);
+      out["overshoot_percent"][n] = 100 * past / std::abs(e.front());
+    } else {
+      out["overshoot_percent"][n] = nullptr;
+    }
+  }
+  return out;
+}
+
+json peaks(const sim::Trajectory& traj) {
+  json out;
+  const sim::VehicleParameters& p = traj.vehicle;
+  for (int boom : {1, 2}) {
+    double best = -1, at_s = 0, at_t = 0;
+    for (const Sample& s : traj.samples) {
+      const sim::DeflectionPeak peak = sim::peak_boom_deflection(p, boom, s.x1);
+      if (peak.value > best) best = peak.value, at_s = peak.at_s, at_t = s.t;
+    }
+    out["peak_deflection"][boom == 1 ? "boom1" : "boom2"] = {
+        {"value", best}, {"at_s", at_s}, {"at_t", at_t}};
+  }
+  for (int i = 0; i < 6; ++i) {
+    double best = 0, at_t = 0;
+    for (const Sample& s : traj.samples) {
+      if (std::abs(s.Q[i]) > best) best = std::abs(s.Q[i]), at_t = s.t;
+    }
+    const std::string name = std::string(1, 'Q') + std::to_string(i + 1);
+    out["peak_abs_Q"][name] = best;
+    out["peak_abs_Q_at_t"][name] = at_t;
+    if (i < 2) out["peak_joint_torque"][name] = best;
+  }
+  return out;
+}
+
+json energy_drift(const Job& job, const sim::Trajectory& traj) {
+  const sim::Scenario& s = job.scenario;
+  std::string why;
+  if (s.vehicle.model == sim::ModelVariant::paper) {
+    why = "the printed model does not conserve energy (ERRATA.md)";
+  } else if (s.controller.kind != sim::ControllerKind::none) {
+    why = "the controller does work on the plant";
+  } else if (s.vehicle.damping[0] > 0 || s.vehicle.damping[1] > 0) {
+    why = "modal damping dissipates energy";
+  }
+  if (!why.empty()) return {{"applies", false}, {"why", why}, {"relative", nullptr}};
+  const double e0 = traj.samples.front().energy;
+  double worst = 0;
+  for (const Sample& x : traj.samples) worst = std::max(worst, std::abs(x.energy - e0));
+  return {{"applies", true},
+          {"why", "uncontrolled and undamped: the model conserves energy"},
+          {"relative", e0 != 0 ? worst / std::abs(e0) : worst}};
+}
+
+json lyapunov_check(const Job& job, const sim::Trajectory& traj) {
+  const sim::ControllerSettings& c = job.scenario.controller;
+  const double rate = 2 * std::min(c.c1, c.c2);
+  const bool assumptions = c.kind == sim::ControllerKind::backstepping &&
+                           c.actuation == sim::Actuation::full && c.model == job.scenario.vehicle;
+  json out = {
+      {"rate", rate},
+      {"rate_reason",
+       "law (6) gives dV2/dt = -c1 z1'z1 - c2 z2'z2 <= -2 min(c1, c2) V2, so "
+       "V2(t) <= V2(0) exp(-2 min(c1, c2) t)"},
+      {"assumptions_hold", assumptions},
+      {"tolerance", kLyapunovTolerance},
+  };
+  if (c.kind != sim::ControllerKind::backstepping) {
+    out["passed"] = nullptr;
+    out["worst_violation"] = nullptr;
+    out["worst_at_t"] = nullptr;
+    out["why"] = "no backstepping controller in this run";
+    return out;
+  }
+  const double v0 = traj.samples.front().lyapunov;
+  double worst = -1, at_t = 0;
+  for (const Sample& s : traj.samples) {
+    const double bound = v0 * std::exp(-rate * s.t);
+    if (bound <= kLyapunovFloor * v0) break;
+    const double excess = s.lyapunov / bound - 1;
+    if (excess > worst) worst = excess, at_t = s.t;
+  }
+  if (v0 == 0) worst = 0;
+  out["passed"] = worst <= kLyapunovTolerance;
+  out["worst_violation"] = std::max(worst, 0.0);
+  out["worst_at_t"] = at_t;
+  out["why"] = assumptions ? "the proof's assumptions hold: the claim must hold"
+                           : "model mismatch or joints-only actuation: the proof does not apply";
+  return out;
+}
+
+void flatten(const json& node, const std::string& path, std::map<std::string, json>& out) {
+  if (node.is_object()) {
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      flatten(it.value(), path.empty() ? it.key() : path + "." + it.key(), out);
+    }
+  } else if (node.is_number() || node.is_boolean() || node.is_null()) {
+    out[path] = node;
+  }
+}
+
+}  // namespace
+
+json compute_metrics(const Job& job, const sim::Trajectory& traj) {
+  const double noise_floor = kNoiseFloorAtols * job.scenario.solver.atol;
+  json out = tracking(traj, noise_floor);
+  out["settling_band"] = kSettlingBand;
+  out["settling_noise_floor"] = noise_floor;
+  out.update(peaks(traj));
+  out["energy_drift"] = energy_drift(job, traj);
+  out["lyapunov_check"] = lyapunov_check(job, traj);
+  out["units"] = {{"settling_time", "s"},  {"theta", "rad"},         {"q", "m"},
+                  {"x, y, platform", "m"}, {"peak_deflection", "m"}, {"Q1, Q2", "N m"},
+                  {"Q3..Q6", "N"}};
+  return out;
+}
+
+std::map<std::string, json> flatten_metrics(const json& metrics) {
+  std::map<std::string, json> out;
+  flatten(metrics, "", out);
+  return out;
+}
+
+}  // namespace boomsim::server

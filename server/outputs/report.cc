@@ -1,0 +1,360 @@
+// Plain HTML + CSS, no scripts, no external resources: it opens offline and prints cleanly.
+#include "server/outputs/report.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <sstream>
+
+#include "render/markup.h"
+
+namespace boomsim::server {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string escape(const std::string& s) {
+  return render::escape_xml(s);
+}
+
+std::string base64(const std::string& bytes) {
+  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  std::size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) |
+                       (static_cast<unsigned char>(bytes[i + 1]) << 8) |
+                       static_cast<unsigned char>(bytes[i + 2]);
+    out += {table[v >> 18], table[(v >> 12) & 63], table[(v >> 6) & 63], table[v & 63]};
+  }
+  if (i + 1 == bytes.size()) {
+    const unsigned v = static_cast<unsigned char>(bytes[i]) << 16;
+    out += {table[v >> 18], table[(v >> 12) & 63], '=', '='};
+  } else if (i + 2 == bytes.size()) {
+    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) |
+                       (static_cast<unsigned char>(bytes[i + 1]) << 8);
+    out += {table[v >> 18], table[(v >> 12) & 63], table[(v >> 6) & 63], '='};
+  }
+  return out;
+}
+
+// A figure or still to inline: a regular file, never through a link (the folder may be shared).
+tl::expected<std::string, std::string> read_file(const fs::path& p) {
+  const int fd = open(p.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) {
+    return tl::unexpected("cannot read " + p.string() + " for the report: " + std::strerror(errno));
+  }
+  std::string out;
+  struct stat st{};
+  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    close(fd);
+    return tl::unexpected(p.string() + " is not a regular file; the report inlines only files");
+  }
+  char buf[1 << 16];
+  ssize_t n;
+  while ((n = read(fd, buf, sizeof buf)) > 0) out.append(buf, static_cast<std::size_t>(n));
+  const int error = n < 0 ? errno : 0;
+  close(fd);
+  if (error) {
+    return tl::unexpected("cannot read " + p.string() + " for the report: " + std::strerror(error));
+  }
+  return out;
+}
+
+bool present(const fs::path& p) {
+  std::error_code ec;
+  return fs::symlink_status(p, ec).type() != fs::file_type::not_found;
+}
+
+std::string cell(const json& v) {
+  if (v.is_null()) return "<td class=na>—</td>";
+  if (v.is_boolean()) return v.get<bool>() ? "<td class=ok>yes</td>" : "<td class=bad>no</td>";
+  if (v.is_number()) return "<td class=num>" + format_metric(v.get<double>()) + "</td>";
+  return "<td>" + escape(v.dump()) + "</td>";
+}
+
+const char* const kStyle = R"(
+:root { --ink: #1b1f24; --muted: #5b6470; --line: #d8dde3; --accent: #0072b2; --ok: #18794e;
+        --bad: #b42318; --bg: #f7f8fa; }
+* { box-sizing: border-box; }
+body { font: 15px/1.5 -apple-system, "Segoe UI", Roboto, "Helvetica Neue", Arial, sans-serif;
+       color: var(--ink); background: var(--bg); margin: 0; }
+main { max-width: 1120px; margin: 0 auto; padding: 28px 28px 60px; background: #fff; }
+h1 { font-size: 26px; margin: 0 0 4px; }
+h2 { font-size: 19px; margin: 34px 0 10px; padding-bottom: 4px; border-bottom: 2px solid var(--line); }
+.sub { color: var(--muted); margin: 0 0 18px; }
+.cards { display: grid; grid-template-columns: repeat(auto-fit, minmax(220px, 1fr)); gap: 12px; }
+.card { border: 1px solid var(--line); border-radius: 8px; padding: 12px 14px; }
+.card .k { color: var(--muted); font-size: 13px; }
+.card .v { font-size: 20px; font-weight: 600; }
+.card.ok .v { color: var(--ok); } .card.bad .v { color: var(--bad); }
+table { border-collapse: collapse; width: 100%; font-size: 14px; margin: 6px 0; }
+th, td { padding: 5px 8px; border-bottom: 1px solid var(--line); text-align: left; }
+th { background: #f0f2f5; font-weight: 600; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; font-family: ui-monospace, Menlo, monospace; }
+td.ok { color: var(--ok); font-weight: 600; } td.bad { color: var(--bad); font-weight: 600; }
+td.na { color: var(--muted); text-align: right; }
+tr:nth-child(even) td { background: #fafbfc; }
+.figs { display: grid; grid-template-columns: repeat(auto-fit, minmax(480px, 1fr)); gap: 16px; }
+figure { margin: 0; border: 1px solid var(--line); border-radius: 6px; padding: 6px; }
+figure img, video { width: 100%; height: auto; display: block; }
+figcaption { color: var(--muted); font-size: 13px; padding: 4px 2px 0; }
+pre { background: #f4f5f7; border: 1px solid var(--line); border-radius: 6px; padding: 10px;
+      font-size: 12.5px; overflow-x: auto; }
+.note { color: var(--muted); font-size: 13px; }
+@media print { body { background: #fff; } main { padding: 0; max-width: none; }
+  figure, table, .card { break-inside: avoid; } h2 { break-after: avoid; } }
+)";
+
+struct Row {
+  std::string label;
+  std::string key;
+  std::string unit;
+};
+
+const std::vector<Row>& tracked_rows() {
+  static const std::vector<Row> rows = {
+      {"θ₁", "theta1", "rad"},  {"θ₂", "theta2", "rad"},  {"q₁₁", "q11", "m"},
+      {"q₁₂", "q12", "m"},      {"q₂₁", "q21", "m"},      {"q₂₂", "q22", "m"},
+      {"platform x", "x", "m"}, {"platform y", "y", "m"}, {"platform distance", "platform", "m"}};
+  return rows;
+}
+
+const std::vector<std::pair<std::string, std::string>>& tracked_columns() {
+  static const std::vector<std::pair<std::string, std::string>> cols = {
+      {"initial", "initial error"},
+      {"settling_time", "settling time [s]"},
+      {"overshoot_percent", "overshoot [%]"},
+      {"rms", "RMS"},
+      {"max_abs", "max |e|"},
+      {"rms_after_settle", "RMS after settling"},
+      {"max_abs_after_settle", "max |e| after settling"},
+      {"final", "final error"}};
+  return cols;
+}
+
+std::string card(const std::string& key, const std::string& value, const std::string& cls = "") {
+  return "<div class=\"card " + cls + "\"><div class=k>" + escape(key) + "</div><div class=v>" +
+         value + "</div></div>";
+}
+
+std::string single_run(const ReportRun& run) {
+  const json& m = run.metrics;
+  std::ostringstream h;
+  const json& ly = m["lyapunov_check"];
+  const bool ly_known = !ly["passed"].is_null();
+  const json& solver = run.provenance["solver"];
+  h << "<div class=cards>"
+    << card("θ₂ settling time (2 % band)",
+            format_metric(m["settling_time"]["theta2"].get<double>()) + " s")
+    << card("platform settling time / final error",
+            format_metric(m["settling_time"]["platform"].get<double>()) + " s / " +
+                format_metric(m["final"]["platform"].get<double>()) + " m")
+    << card("Lyapunov decay at rate " + format_metric(ly["rate"].get<double>()) + " 1/s",
+            ly_known ? (ly["passed"].get<bool>() ? "holds" : "violated") : "not applicable",
+            ly_known ? (ly["passed"].get<bool>() ? "ok" : "bad") : "")
+    << card("peak joint torque |Q₂|",
+            format_metric(m["peak_joint_torque"]["Q2"].get<double>()) + " N m")
+    << card("solver", std::to_string(solver["steps"].get<long>()) + " steps (" +
+                          std::to_string(solver["error_test_fails"].get<long>()) + " retried)")
+    << "</div>";
+
+  h << "<h2>Tracking</h2><p class=note>Errors are state − reference. Settled: within "
+    << format_metric(100 * m["settling_band"].get<double>()) << " % of the error's peak (or "
+    << format_metric(m["settling_noise_floor"].get<double>())
+    << ", the integrator's resolution) for the rest of the "
+       "run.</p><table><tr><th>coordinate</th><th>unit</th>";
+  for (const auto& [key, title] : tracked_columns()) h << "<th>" << title << "</th>";
+  h << "</tr>";
+  for (const Row& r : tracked_rows()) {
+    h << "<tr><td>" << r.label << "</td><td>" << r.unit << "</td>";
+    for (const auto& [key, title] : tracked_columns()) h << cell(m[key][r.key]);
+    h << "</tr>";
+  }
+  h << "</table>";
+
+  h << "<h2>Deflection and forces</h2><table><tr><th>quantity</th><th>peak</th><th>unit</th>"
+       "<th>where</th></tr>";
+  for (const char* boom : {"boom1", "boom2"}) {
+    const json& d = m["peak_deflection"][boom];
+    h << "<tr><td>deflection of " << (boom[4] == '1' ? "boom 1" : "boom 2") << "</td>"
+      << cell(d["value"]) << "<td>m</td><td>s = " << format_metric(d["at_s"].get<double>())
+      << " m along the boom, t = " << format_metric(d["at_t"].get<double>()) << " s</td></tr>";
+  }
+  for (int i = 1; i <= 6; ++i) {
+    const std::string q = "Q" + std::to_string(i);
+    h << "<tr><td>|" << q << "|" << (i <= 2 ? " (joint torque)" : " (modal force)") << "</td>"
+      << cell(m["peak_abs_Q"][q]) << "<td>" << (i <= 2 ? "N m" : "N")
+      << "</td><td>t = " << format_metric(m["peak_abs_Q_at_t"][q].get<double>()) << " s</td></tr>";
+  }
+  h << "</table>";
+
+  h << "<h2>Can the numbers be "
+       "trusted?</h2><table><tr><th>check</th><th>value</th><th>note</th></tr>"
+    << "<tr><td>Lyapunov bound V₂(t) ≤ V₂(0)·e<sup>−" << format_metric(ly["rate"].get<double>())
+    << " t</sup> holds</td>" << cell(ly["passed"]) << "<td>" << escape(ly["why"].get<std::string>())
+    << ". " << escape(ly["rate_reason"].get<std::string>()) << "</td></tr>"
+    << "<tr><td>worst excess over the bound (relative)</td>" << cell(ly["worst_violation"])
+    << "<td>tolerance " << format_metric(ly["tolerance"].get<double>()) << "</td></tr>"
+    << "<tr><td>energy drift (relative)</td>" << cell(m["energy_drift"]["relative"]) << "<td>"
+    << escape(m["energy_drift"]["why"].get<std::string>()) << "</td></tr>"
+    << "<tr><td>integration</td><td>" << escape(solver["method"].get<std::string>())
+    << "</td><td>rtol " << format_metric(solver["rtol"].get<double>()) << ", atol "
+    << format_metric(solver["atol"].get<double>()) << "; " << solver["steps"].get<long>()
+    << " steps, " << solver["rhs_evals"].get<long>() << " right-hand sides, "
+    << solver["jacobian_evals"].get<long>() << " Jacobians, "
+    << solver["error_test_fails"].get<long>() << " error-test and "
+    << solver["nonlinear_conv_fails"].get<long>() << " convergence failures</td></tr></table>";
+  return h.str();
+}
+
+std::string comparison(const std::vector<ReportRun>& runs) {
+  std::ostringstream h;
+  h << "<h2>Metrics side by side</h2><p class=note>Δ: each run minus the first ("
+    << escape(runs.front().label) << ").</p><table><tr><th>metric</th>";
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    h << "<th>" << escape(runs[i].label) << "</th>";
+    if (i > 0) h << "<th>Δ " << escape(runs[i].label) << "</th>";
+  }
+  h << "</tr>";
+  const auto first = flatten_metrics(runs.front().metrics);
+  for (const auto& [path, value] : first) {
+    if (path.rfind("units.", 0) == 0) continue;
+    h << "<tr><td>" << escape(path) << "</td>" << cell(value);
+    for (std::size_t i = 1; i < runs.size(); ++i) {
+      const auto other = flatten_metrics(runs[i].metrics);
+      const auto it = other.find(path);
+      const json v = it == other.end() ? json() : it->second;
+      h << cell(v);
+      if (value.is_number() && v.is_number()) {
+        h << cell(v.get<double>() - value.get<double>());
+      } else {
+        h << "<td class=na>—</td>";
+      }
+    }
+    h << "</tr>";
+  }
+  h << "</table>";
+  return h.str();
+}
+
+}  // namespace
+
+std::string format_metric(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+tl::expected<std::string, std::string> render_report(const std::vector<ReportRun>& runs,
+                                                    const fs::path& figure_folder,
+                                                    const std::vector<std::string>& figure_names) {
+  const ReportRun& first = runs.front();
+  const sim::Scenario& s = first.job.scenario;
+  std::ostringstream h;
+  std::string title =
+      runs.size() == 1 ? first.job.name : "comparison of " + std::to_string(runs.size()) + " runs";
+  h << "<!doctype html><html lang=en><head><meta charset=utf-8>"
+    << "<meta name=viewport content=\"width=device-width, initial-scale=1\">"
+    << "<title>boomsim report: " << escape(title) << "</title><style>" << kStyle
+    << "</style></head><body><main>";
+  h << "<h1>boomsim report: " << escape(title) << "</h1><p class=sub>";
+  if (runs.size() == 1) {
+    h << "Folding-boom aerial platform, model <b>" << sim::to_string(s.vehicle.model)
+      << "</b>, controller <b>" << sim::to_string(s.controller.kind)
+      << "</b> (c1 = " << format_metric(s.controller.c1)
+      << ", c2 = " << format_metric(s.controller.c2) << ", actuation "
+      << sim::to_string(s.controller.actuation) << "), reference <b>"
+      << sim::to_string(s.reference.kind) << "</b>, " << format_metric(s.solver.duration)
+      << " s simulated.";
+  } else {
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      h << (i ? ", " : "Runs: ") << "<b>" << escape(runs[i].label) << "</b>";
+    }
+  }
+  h << "</p>";
+  h << (runs.size() == 1 ? single_run(first) : comparison(runs));
+
+  h << "<h2>Figures</h2><div class=figs>";
+  int shown = 0;
+  for (const std::string& name : figure_names) {
+    fs::path file = figure_folder / (name + ".png");
+    std::string mime = "image/png";
+    if (!present(file)) {
+      file = figure_folder / (name + ".svg");
+      mime = "image/svg+xml";
+    }
+    if (!present(file)) continue;
+    auto data = read_file(file);
+    if (!data) return tl::unexpected(data.error());
+    h << "<figure><img alt=\"" << escape(name) << "\" src=\"data:" << mime << ";base64,"
+      << base64(*data) << "\"><figcaption>" << escape(name) << "</figcaption></figure>";
+    ++shown;
+  }
+  h << "</div>";
+  if (shown == 0) h << "<p class=note>No figures were drawn for this report (see --only).</p>";
+  if (fs::exists(figure_folder / "video.mp4")) {
+    // The first still (still_<t>.png, from the video stage) is the poster, inlined.
+    std::vector<fs::path> stills;
+    for (const auto& entry : fs::directory_iterator(figure_folder)) {
+      const std::string name = entry.path().filename().string();
+      if (name.rfind("still_", 0) == 0 && entry.path().extension() == ".png") {
+        stills.push_back(entry.path());
+      }
+    }
+    std::sort(stills.begin(), stills.end());
+    h << "<h2>Video</h2><video controls preload=metadata src=\"video.mp4\"";
+    if (!stills.empty()) {
+      auto poster = read_file(stills[0]);
+      if (!poster) return tl::unexpected(poster.error());
+      h << " poster=\"data:image/png;base64," << base64(*poster) << "\"";
+    }
+    h << "></video><p><a href=\"video.mp4\">video.mp4</a> (opens beside this report)";
+    const json& v = first.provenance.is_object() && first.provenance.contains("video")
+                        ? first.provenance["video"]
+                        : json();
+    if (v.is_object()) {
+      h << ": " << v["frames"].get<long>() << " frames; deflections drawn "
+        << format_metric(v["exaggeration"].get<double>())
+        << "&times; (the factor is on every frame)";
+    }
+    h << "</p>";
+  } else {
+    h << "<p class=note>No video in this run.</p>";
+  }
+
+  for (const ReportRun& run : runs) {
+    const json& p = run.provenance;
+    h << "<h2>What was run" << (runs.size() > 1 ? ": " + escape(run.label) : "") << "</h2>"
+      << "<table><tr><th>boomsim</th><td>" << escape(p["boomsim"]["version"].get<std::string>())
+      << " (" << escape(p["boomsim"]["commit"].get<std::string>()) << ")</td></tr>"
+      << "<tr><th>job</th><td>" << escape(p["job"]["source"].get<std::string>()) << ", SHA-256 "
+      << escape(p["job"]["sha256"].get<std::string>()) << "</td></tr>"
+      << "<tr><th>host, times</th><td>" << escape(p["host"].get<std::string>()) << ", "
+      << escape(p["started"].get<std::string>()) << " to "
+      << escape(p["finished"].get<std::string>()) << "</td></tr><tr><th>wall time</th><td>";
+    for (auto it = p["wall_seconds"]["stages"].begin(); it != p["wall_seconds"]["stages"].end();
+         ++it) {
+      h << escape(it.key()) << " " << format_metric(it.value().get<double>()) << " s; ";
+    }
+    h << "</td></tr><tr><th>libraries</th><td>";
+    for (auto it = p["libraries"].begin(); it != p["libraries"].end(); ++it) {
+      if (it.value().is_string()) {
+        h << escape(it.key()) << " " << escape(it.value().get<std::string>()) << "; ";
+      }
+    }
+    h << "</td></tr></table><details><summary>The resolved job (every parameter)</summary><pre>"
+      << escape(p["job"]["resolved"].get<std::string>()) << "</pre></details>";
+  }
+  h << "</main></body></html>\n";
+  return h.str();
+}
+
+}  // namespace boomsim::server

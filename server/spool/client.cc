@@ -1,0 +1,302 @@
+// Client commands: files in the spool are the whole protocol (see spool.h); none needs the
+// daemon to be running except for a job to make progress.
+#include "server/spool/client.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include "server/cli/exit_codes.h"
+#include "server/cli/command_line.h"
+#include "server/job/job.h"
+#include "server/spool/spool.h"
+
+namespace boomsim::server {
+namespace fs = std::filesystem;
+namespace {
+
+Spool spool_of(const CommandLine& cl) {
+  return Spool(cl.get("--spool") ? fs::path(*cl.get("--spool")) : default_spool());
+}
+
+std::string one_id(const CommandLine& cl, const char* usage) {
+  if (cl.positional.size() != 1) throw UsageError{usage};
+  if (!valid_job_id(cl.positional[0])) {
+    throw UsageError{"'" + cl.positional[0] +
+                     "' is not a job id (e.g. 20261214T183535.123456Z-3f9a1c)"};
+  }
+  return cl.positional[0];
+}
+
+std::string percent(const JobStatus& s) {
+  if (is_final(s.state) || s.stage.empty()) return "";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.0f%%", 100 * s.progress);
+  return text;
+}
+
+void print_table(const std::vector<JobStatus>& jobs) {
+  std::printf("%-30s  %-16s  %-10s  %-9s  %4s  %3s  %s\n", "ID", "NAME", "STATE", "STAGE", "DONE",
+              "TRY", "MESSAGE");
+  for (const JobStatus& s : jobs) {
+    std::string message = s.message.substr(0, s.message.find('\n'));
+    std::printf("%-30s  %-16s  %-10s  %-9s  %4s  %3d  %s\n", s.id.c_str(),
+                s.name.substr(0, 16).c_str(), to_string(s.state), s.stage.c_str(),
+                percent(s).c_str(), s.attempts, message.c_str());
+  }
+}
+
+// A list of jobs as a table, or as a JSON array of status objects.
+void print_jobs(const std::vector<JobStatus>& jobs, bool json) {
+  if (json) {
+    nlohmann::json all = nlohmann::json::array();
+    for (const JobStatus& s : jobs) all.push_back(s.to_json());
+    std::cout << all.dump(2) << "\n";
+  } else {
+    print_table(jobs);
+  }
+}
+
+int exit_code_of(JobState state) {
+  switch (state) {
+    case JobState::completed:
+      return kExitOk;
+    case JobState::failed:
+      return kExitJobFailed;
+    case JobState::rejected:
+      return kExitJobRejected;
+    case JobState::cancelled:
+      return kExitJobCancelled;
+    case JobState::timeout:
+      return kExitJobTimeout;
+    default:
+      return kExitOther;
+  }
+}
+
+}  // namespace
+
+int command_submit(const std::vector<std::string>& args) {
+  const CommandLine cl = parse_command_line(args, {"--spool"}, {"--parsable", "--test-only"});
+  if (cl.positional.size() != 1) {
+    throw UsageError{"usage: boomsim submit JOB [--spool DIR] [--parsable] [--test-only]"};
+  }
+  std::ifstream in(cl.positional[0], std::ios::binary);
+  if (!in) {
+    std::cerr << "boomsim: cannot read the job file " << cl.positional[0] << "\n";
+    return kExitInvalidJob;
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  auto job = parse_job(text.str(), cl.positional[0]);
+  if (!job) {
+    std::cerr << job.error().message();
+    return kExitInvalidJob;
+  }
+  if (cl.has("--test-only")) {
+    std::cerr << "boomsim: " << cl.positional[0] << " is a valid job (\"" << job->name
+              << "\"); nothing queued (--test-only)\n";
+    return kExitOk;
+  }
+  const Spool spool = spool_of(cl);
+  auto id = spool.submit(text.str());
+  if (!id) {
+    std::cerr << "boomsim: " << id.error() << "\n";
+    return kExitOther;
+  }
+  if (cl.has("--parsable")) {
+    std::cout << *id << "\n";
+  } else {
+    std::cout << "Submitted job " << *id << " (" << job->name << ") to " << spool.root().string()
+              << "\n";
+  }
+  return kExitOk;
+}
+
+int command_status(const std::vector<std::string>& args) {
+  const CommandLine cl = parse_command_line(args, {"--spool"}, {"--json"});
+  const Spool spool = spool_of(cl);
+  if (cl.positional.empty()) {
+    print_jobs(spool.list(), cl.has("--json"));
+    return kExitOk;
+  }
+  const std::string id = one_id(cl, "usage: boomsim status [ID] [--json] [--spool DIR]");
+  auto s = spool.status(id);
+  if (!s) {
+    std::cerr << "boomsim: no job " << id << " in " << spool.root().string() << "\n";
+    return kExitOther;
+  }
+  if (cl.has("--json")) {
+    std::cout << s->to_json().dump(2) << "\n";
+  } else {
+    print_table({*s});
+  }
+  return kExitOk;
+}
+
+int command_list(const std::vector<std::string>& args) {
+  const CommandLine cl = parse_command_line(args, {"--spool", "--state"}, {"--json"});
+  if (!cl.positional.empty()) throw UsageError{"usage: boomsim list [--state S] [--json]"};
+  std::optional<JobState> only;
+  if (auto st = cl.get("--state")) {
+    only = job_state_from(*st);
+    if (!only) {
+      throw UsageError{"--state: unknown state '" + *st +
+                       "'; accepted: PENDING, RUNNING, COMPLETING, COMPLETED, FAILED, CANCELLED, "
+                       "TIMEOUT, REJECTED"};
+    }
+  }
+  std::vector<JobStatus> jobs;
+  for (const JobStatus& s : spool_of(cl).list()) {
+    if (!only || s.state == *only) jobs.push_back(s);
+  }
+  print_jobs(jobs, cl.has("--json"));
+  return kExitOk;
+}
+
+int command_wait(const std::vector<std::string>& args) {
+  const CommandLine cl = parse_command_line(args, {"--spool", "--timeout"});
+  const std::string id = one_id(cl, "usage: boomsim wait ID [--timeout S] [--spool DIR]");
+  double timeout = -1;
+  if (auto t = cl.get("--timeout")) {
+    char* end = nullptr;
+    timeout = std::strtod(t->c_str(), &end);
+    if (*end || !(timeout >= 0)) throw UsageError{"--timeout takes seconds, e.g. 600"};
+  }
+  const Spool spool = spool_of(cl);
+  const bool tty = isatty(STDERR_FILENO) == 1;
+  const auto start = std::chrono::steady_clock::now();
+  std::string last;
+  while (true) {
+    auto s = spool.status(id);
+    if (!s) {
+      std::cerr << "boomsim: no job " << id << " in " << spool.root().string() << "\n";
+      return kExitOther;
+    }
+    std::string line = std::string(to_string(s->state));
+    if (!s->stage.empty() && !is_final(s->state)) line += "  " + s->stage + " " + percent(*s);
+    if (tty) {
+      const int width = 30, filled = static_cast<int>(width * s->progress);
+      std::fprintf(stderr, "\r%-12s [%s%s] %s          ", to_string(s->state),
+                   std::string(is_final(s->state) ? width : filled, '#').c_str(),
+                   std::string(is_final(s->state) ? 0 : width - filled, '.').c_str(),
+                   (s->stage + " " + percent(*s)).c_str());
+    } else if (line != last) {
+      std::fprintf(stderr, "%s %s\n", now_iso().c_str(), line.c_str());
+    }
+    last = line;
+    if (is_final(s->state)) {
+      if (tty) std::fprintf(stderr, "\n");
+      std::cout << id << " " << to_string(s->state) << (s->message.empty() ? "" : ": " + s->message)
+                << "\n";
+      return exit_code_of(s->state);
+    }
+    const double waited =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (timeout >= 0 && waited >= timeout) {
+      if (tty) std::fprintf(stderr, "\n");
+      std::cerr << "boomsim: " << id << " is still " << to_string(s->state) << " after " << timeout
+                << " s\n";
+      return kExitWaitTimedOut;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+}
+
+int command_cancel(const std::vector<std::string>& args) {
+  const CommandLine cl = parse_command_line(args, {"--spool"});
+  const std::string id = one_id(cl, "usage: boomsim cancel ID [--spool DIR]");
+  const Spool spool = spool_of(cl);
+  auto s = spool.status(id);
+  if (!s) {
+    std::cerr << "boomsim: no job " << id << " in " << spool.root().string() << "\n";
+    return kExitOther;
+  }
+  if (is_final(s->state)) {
+    std::cout << id << " is already " << to_string(s->state) << "; nothing to cancel\n";
+    return kExitOk;
+  }
+  if (auto r = spool.request_cancel(id); !r) {
+    std::cerr << "boomsim: " << r.error() << "\n";
+    return kExitOther;
+  }
+  std::cout << "cancel requested for " << id << " (" << to_string(s->state)
+            << "); boomsimd stops it\n";
+  return kExitOk;
+}
+
+int command_fetch(const std::vector<std::string>& args) {
+  const CommandLine cl = parse_command_line(args, {"--spool", "--out"});
+  if (cl.positional.empty() || cl.positional.size() > 2) {
+    throw UsageError{"usage: boomsim fetch ID [--out DIR] [video|figures|report|csv|all]"};
+  }
+  const std::string id = cl.positional[0];
+  if (!valid_job_id(id)) throw UsageError{"'" + id + "' is not a job id"};
+  const std::string what = cl.positional.size() == 2 ? cl.positional[1] : "all";
+  if (what != "video" && what != "figures" && what != "report" && what != "csv" && what != "all") {
+    throw UsageError{"fetch: unknown part '" + what +
+                     "'; accepted: video, figures, report, csv, all"};
+  }
+  const Spool spool = spool_of(cl);
+  auto s = spool.status(id);
+  if (!s) {
+    std::cerr << "boomsim: no job " << id << " in " << spool.root().string() << "\n";
+    return kExitOther;
+  }
+  const fs::path results = spool.job_folder(id) / "results";
+  if (s->state != JobState::completed || !fs::is_directory(results)) {
+    std::cerr << "boomsim: " << id << " is " << to_string(s->state) << ": no results to fetch\n";
+    return kExitOther;
+  }
+  auto wanted = [&](const std::string& name) {
+    const bool video = name == "video.mp4" || name.rfind("still_", 0) == 0;
+    const bool figure = name.rfind("fig", 0) == 0 || name.rfind("modes_", 0) == 0 ||
+                        name.rfind("forces_", 0) == 0 || name.rfind("energy_", 0) == 0 ||
+                        name.rfind("solver_", 0) == 0;
+    if (what == "all") return true;
+    if (what == "video") return video;
+    if (what == "figures") return figure;
+    if (what == "csv") return name.ends_with(".csv");
+    return name == "report.html" || video;  // the report links the video and its poster
+  };
+  const fs::path out = cl.get("--out") ? fs::path(*cl.get("--out")) : fs::path(id);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  int copied = 0;
+  for (const auto& e : fs::directory_iterator(results)) {
+    const std::string name = e.path().filename().string();
+    if (!e.is_regular_file() || !wanted(name)) continue;
+    fs::copy_file(e.path(), out / name, fs::copy_options::overwrite_existing, ec);
+    if (ec) {
+      std::cerr << "boomsim: cannot copy " << name << " to " << out.string() << ": " << ec.message()
+                << "\n";
+      return kExitOther;
+    }
+    ++copied;
+  }
+  std::cout << "fetched " << copied << " files of " << id << " into " << out.string() << "\n";
+  return copied ? kExitOk : kExitOther;
+}
+
+int command_logs(const std::vector<std::string>& args) {
+  const CommandLine cl = parse_command_line(args, {"--spool"});
+  const std::string id = one_id(cl, "usage: boomsim logs ID [--spool DIR]");
+  const Spool spool = spool_of(cl);
+  if (!spool.status(id)) {
+    std::cerr << "boomsim: no job " << id << " in " << spool.root().string() << "\n";
+    return kExitOther;
+  }
+  for (const char* name : {"events.log", "worker.log"}) {
+    std::ifstream in(spool.job_folder(id) / name);
+    std::cout << "== " << name << "\n";
+    if (in) std::cout << in.rdbuf();
+  }
+  return kExitOk;
+}
+
+}  // namespace boomsim::server

@@ -1,0 +1,1003 @@
+// boomsimd's event loop: signalfd (TERM, INT, HUP, CHLD), inotify on new/ and cancel/, the
+// workers' progress pipes, and a periodic tick for rescans, deadlines and the watchdog.
+#include "server/spool/daemon.h"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/file.h>
+#include <sys/inotify.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
+#include <sys/signalfd.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <systemd/sd-daemon.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <toml++/toml.h>
+
+#include "server/outputs/atomic_file.h"
+#include "server/job/job.h"
+#include "server/run/progress.h"
+#include "server/spool/spool.h"
+
+namespace boomsim::server {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// Log lines on stderr; under systemd (JOURNAL_STREAM set) with the <N> level prefix journald reads.
+enum Level { kError = 3, kWarning = 4, kInfo = 6, kDebug = 7 };
+void log(Level level, const char* format, ...) {
+  static const bool journal = std::getenv("JOURNAL_STREAM") != nullptr;
+  static const char* names[] = {"", "", "", "error", "warning", "", "info", "debug"};
+  char text[2048];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(text, sizeof text, format, args);
+  va_end(args);
+  if (journal) {
+    std::fprintf(stderr, "<%d>%s\n", level, text);
+  } else {
+    std::fprintf(stderr, "boomsimd %s %s: %s\n", now_iso().c_str(), names[level], text);
+  }
+}
+
+// The start time of a process (field 22 of /proc/PID/stat), 0 if it does not exist: with the pid
+// it names one process, even after the pid is reused.
+unsigned long long process_start(long pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string text;
+  if (!pid || !std::getline(in, text)) return 0;
+  const auto close = text.rfind(')');
+  if (close == std::string::npos) return 0;
+  std::istringstream rest(text.substr(close + 2));
+  std::string field;
+  for (int i = 3; i <= 22 && rest >> field; ++i) {
+    if (i == 22) return std::stoull(field);
+  }
+  return 0;
+}
+
+std::string signal_name(int sig) {
+  const char* abbrev = sigabbrev_np(sig);
+  return abbrev ? std::string("SIG") + abbrev : std::to_string(sig);
+}
+
+std::string last_line(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+    if (const auto cr = line.rfind('\r'); cr != std::string::npos) line = line.substr(cr + 1);
+    if (!line.empty()) last = line;
+  }
+  return last;
+}
+
+struct Worker {
+  pid_t pid = 0;
+  int progress_fd = -1;
+  std::string buffer;
+  JobStatus status;
+  fs::path folder, partial;
+  Clock::time_point started;
+  Clock::time_point kill_at = Clock::time_point::max();  // KILL after TERM, when set
+  Clock::time_point last_status_write;
+  bool cancel = false, timed_out = false, stopping = false;
+};
+
+class Daemon {
+ public:
+  Daemon(Spool spool, DaemonConfig config, std::string config_path, int workers_option)
+      : spool_(std::move(spool)),
+        config_(std::move(config)),
+        config_path_(std::move(config_path)),
+        workers_option_(workers_option) {}
+
+  int run() {
+    if (auto c = spool_.create(); !c) {
+      log(kError, "%s", c.error().c_str());
+      return 1;
+    }
+    if (!lock()) return 1;
+    apply_defaults();
+    if (!setup_fds()) return 1;
+    recover();
+    log(kInfo, "serving spool %s with %d workers (pid %d)", spool_.root().c_str(), config_.workers,
+        getpid());
+    sd_notifyf(0, "READY=1\nSTATUS=idle, %d workers\nMAINPID=%d", config_.workers, getpid());
+    uint64_t watchdog_usec = 0;
+    const bool watchdog = sd_watchdog_enabled(0, &watchdog_usec) > 0;
+    auto next_rescan = Clock::now();
+    auto next_watchdog = Clock::now();
+    Clock::time_point stop_deadline = Clock::time_point::max();
+
+    while (true) {
+      const auto now = Clock::now();
+      if (!stopping_ && now >= next_rescan) {
+        scan_cancel_requests();
+        scan();
+        claim_jobs();
+        next_rescan = now + std::chrono::duration_cast<Clock::duration>(
+                                std::chrono::duration<double>(config_.rescan_interval));
+      }
+      if (watchdog && now >= next_watchdog) {
+        sd_notify(0, "WATCHDOG=1");
+        next_watchdog = now + std::chrono::microseconds(watchdog_usec / 2);
+      }
+      check_deadlines(now);
+      if (stopping_) {
+        if (workers_.empty()) break;
+        if (now >= stop_deadline) {
+          for (auto& [pid, w] : workers_) {
+            if (!w.stopping) {
+              w.stopping = true;
+              kill(-w.pid, SIGTERM);
+              w.kill_at = now + seconds(config_.cancel_grace);
+              log(kInfo, "job %s: grace period over, stopping its worker", w.status.id.c_str());
+            }
+          }
+        }
+      }
+
+      std::vector<pollfd> fds = {{signal_fd_, POLLIN, 0}, {inotify_fd_, POLLIN, 0}};
+      std::vector<pid_t> order;
+      for (auto& [pid, w] : workers_) {
+        if (w.progress_fd >= 0) {
+          fds.push_back({w.progress_fd, POLLIN, 0});
+          order.push_back(pid);
+        }
+      }
+      const int ready = poll(fds.data(), fds.size(), 200);
+      if (ready < 0 && errno != EINTR) {
+        log(kError, "poll: %s", std::strerror(errno));
+        break;
+      }
+      for (std::size_t i = 2; i < fds.size(); ++i) {
+        if (fds[i].revents) read_progress(workers_.at(order[i - 2]));
+      }
+      if (fds[1].revents & POLLIN) read_inotify();
+      if (fds[0].revents & POLLIN) {
+        signalfd_siginfo info{};
+        while (read(signal_fd_, &info, sizeof info) == sizeof info) {
+          switch (info.ssi_signo) {
+            case SIGCHLD:
+              reap();
+              break;
+            case SIGHUP:
+              reload();
+              break;
+            case SIGTERM:
+            case SIGINT:
+              if (!stopping_) {
+                stopping_ = true;
+                stop_deadline = Clock::now() + seconds(config_.grace_period);
+                log(kInfo, "stopping: no new jobs; %zu running get %.0f s to finish",
+                    workers_.size(), config_.grace_period);
+                sd_notify(0, "STOPPING=1\nSTATUS=stopping");
+              }
+              break;
+          }
+        }
+      }
+    }
+    log(kInfo, "stopped");
+    return 0;
+  }
+
+ private:
+  static Clock::duration seconds(double s) {
+    return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+  }
+
+  bool lock() {
+    lock_fd_ = open(spool_.lock_file().c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0600);
+    if (lock_fd_ < 0) {
+      log(kError, "cannot open %s: %s", spool_.lock_file().c_str(), std::strerror(errno));
+      return false;
+    }
+    if (flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+      char pid[32] = {};
+      const ssize_t n = pread(lock_fd_, pid, sizeof pid - 1, 0);
+      std::string holder = n > 0 ? std::string(pid, static_cast<std::size_t>(n)) : "unknown";
+      while (!holder.empty() && holder.back() == '\n') holder.pop_back();
+      log(kError, "another boomsimd (pid %s) already serves the spool %s", holder.c_str(),
+          spool_.root().c_str());
+      return false;
+    }
+    const std::string pid = std::to_string(getpid()) + "\n";
+    if (ftruncate(lock_fd_, 0) != 0 || pwrite(lock_fd_, pid.data(), pid.size(), 0) < 0) {
+      log(kWarning, "cannot record the pid in %s", spool_.lock_file().c_str());
+    }
+    return true;
+  }
+
+  void apply_defaults() {
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    if (config_.workers <= 0) config_.workers = std::max(1, cores / 2);
+    if (config_.llvmpipe_threads <= 0) {
+      // Each worker's video encoder needs a core of its share too.
+      config_.llvmpipe_threads = std::max(1, cores / config_.workers - 1);
+    }
+  }
+
+  bool setup_fds() {
+    sigset_t set;
+    sigemptyset(&set);
+    for (int s : {SIGCHLD, SIGHUP, SIGTERM, SIGINT}) sigaddset(&set, s);
+    sigprocmask(SIG_BLOCK, &set, nullptr);
+    signal_fd_ = signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC);
+    inotify_fd_ = inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
+    if (signal_fd_ < 0 || inotify_fd_ < 0) {
+      log(kError, "cannot set up signalfd/inotify: %s", std::strerror(errno));
+      return false;
+    }
+    new_watch_ =
+        inotify_add_watch(inotify_fd_, spool_.incoming().c_str(), IN_MOVED_TO | IN_CLOSE_WRITE);
+    cancel_watch_ = inotify_add_watch(inotify_fd_, spool_.cancel_requests().c_str(),
+                                      IN_MOVED_TO | IN_CLOSE_WRITE | IN_CREATE);
+    if (new_watch_ < 0 || cancel_watch_ < 0) {
+      log(kWarning, "inotify watches failed (%s): relying on rescans", std::strerror(errno));
+    }
+    return true;
+  }
+
+  void reload() {
+    if (config_path_.empty()) {
+      log(kInfo, "SIGHUP: no --config file to reload");
+      return;
+    }
+    std::ifstream in(config_path_);
+    std::ostringstream text;
+    text << in.rdbuf();
+    auto parsed = parse_daemon_config(text.str(), config_path_);
+    if (!parsed) {
+      log(kError, "SIGHUP: keeping the old config: %s", parsed.error().c_str());
+      return;
+    }
+    // What the command line settled stays: the worker binary found beside boomsimd, --workers.
+    if (parsed->worker.empty()) parsed->worker = config_.worker;
+    if (workers_option_ > 0) parsed->workers = workers_option_;
+    config_ = *parsed;
+    apply_defaults();
+    log(kInfo, "SIGHUP: config reloaded from %s (%d workers)", config_path_.c_str(),
+        config_.workers);
+  }
+
+  // Final states and requeues are written durably (fsync); the rest (claims, starts, progress)
+  // is atomic but not synced: after a crash, recovery rebuilds what such a write said.
+  void save(const fs::path& folder, const JobStatus& s, bool durable = false) {
+    if (auto w = write_status(folder, s, durable); !w)
+      log(kError, "job %s: %s", s.id.c_str(), w.error().c_str());
+  }
+  void event(const fs::path& folder, const std::string& id, const std::string& text,
+             bool durable = false) {
+    if (auto e = append_event(folder, text, durable); !e)
+      log(kError, "job %s: %s", id.c_str(), e.error().c_str());
+  }
+
+  void finish(const fs::path& folder, JobStatus& s, JobState state, const std::string& message) {
+    s.state = state;
+    s.message = message;
+    s.finished = now_iso();
+    s.worker_pid = 0;
+    s.worker_start = 0;
+    // The event log is written ahead of the status: whoever sees a state sees its event.
+    event(folder, s.id,
+          std::string("finish ") + to_string(state) + (message.empty() ? "" : ": " + message),
+          true);
+    save(folder, s, true);
+    finished_.insert(s.id);
+    log(state == JobState::completed ? kInfo : kWarning, "job %s: %s%s%s", s.id.c_str(),
+        to_string(state), message.empty() ? "" : ": ", message.c_str());
+  }
+
+  static void remove_partials(const fs::path& folder) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(folder, ec)) {
+      if (e.path().filename().string().rfind(".partial-", 0) == 0) fs::remove_all(e.path(), ec);
+    }
+  }
+
+  // After a crash: every job folder is put back in order; workers of a previous daemon that
+  // still run are killed first, so nothing runs twice.
+  void recover() {
+    std::error_code ec;
+    std::vector<fs::path> folders;
+    for (const auto& e : fs::directory_iterator(spool_.jobs(), ec)) folders.push_back(e.path());
+    std::sort(folders.begin(), folders.end());
+    for (const fs::path& folder : folders) {
+      const std::string id = folder.filename().string();
+      if (!valid_job_id(id)) continue;
+      auto s = spool_.status(id);
+      if (!fs::exists(folder / "job.toml")) {
+        if (!fs::exists(spool_.incoming() / (id + ".toml"))) fs::remove_all(folder, ec);
+        continue;  // claimed half-way: the rescan finishes the claim
+      }
+      if (!s || !fs::exists(folder / "status.json")) continue;  // claimed, never started: queued
+      if (s->state != JobState::running && s->state != JobState::completing) continue;
+      if (s->worker_pid && process_start(s->worker_pid) == s->worker_start && s->worker_start) {
+        log(kWarning, "job %s: worker %ld of a previous daemon still runs: killing it", id.c_str(),
+            s->worker_pid);
+        kill(-static_cast<pid_t>(s->worker_pid), SIGKILL);
+        kill(static_cast<pid_t>(s->worker_pid), SIGKILL);
+        for (int i = 0; i < 500 && process_start(s->worker_pid) == s->worker_start; ++i) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        }
+      }
+      if (fs::exists(folder / "results" / "manifest.json")) {
+        remove_partials(folder);
+        finish(folder, *s, JobState::completed, "");
+        continue;
+      }
+      remove_partials(folder);
+      requeue_or_fail(folder, *s, "the daemon stopped while it ran (worker gone)");
+    }
+  }
+
+  void requeue_or_fail(const fs::path& folder, JobStatus& s, const std::string& why) {
+    if (s.attempts >= config_.max_attempts) {
+      finish(folder, s, JobState::failed,
+             why + "; " + std::to_string(s.attempts) + " attempts, no more allowed");
+      return;
+    }
+    s.state = JobState::pending;
+    s.requeues += 1;
+    s.message = why + "; requeued";
+    s.worker_pid = 0;
+    s.worker_start = 0;
+    s.stage.clear();
+    s.progress = 0;
+    event(folder, s.id, "requeue: " + why, true);
+    save(folder, s, true);
+    queue_.emplace(s.id, false);
+    log(kWarning, "job %s: requeued: %s", s.id.c_str(), why.c_str());
+  }
+
+  void read_inotify() {
+    alignas(inotify_event) char buffer[8192];
+    bool overflow = false;
+    while (true) {
+      const ssize_t n = read(inotify_fd_, buffer, sizeof buffer);
+      if (n <= 0) break;
+      for (char* p = buffer; p < buffer + n;) {
+        const auto* e = reinterpret_cast<const inotify_event*>(p);
+        if (e->mask & IN_Q_OVERFLOW) overflow = true;
+        // Only a rename into new/ says a file is complete; one closed after writing in place
+        // may be written again, so it waits to settle like anything a rescan finds.
+        if (e->len && e->wd == new_watch_) examine(e->name, (e->mask & IN_MOVED_TO) != 0);
+        p += sizeof(inotify_event) + e->len;
+      }
+    }
+    if (overflow) log(kWarning, "inotify queue overflowed: rescanning");
+    if (overflow) scan();
+    if (!stopping_) {
+      scan_cancel_requests();
+      claim_jobs();
+    }
+  }
+
+  int running() const { return static_cast<int>(workers_.size()); }
+
+  // Moves a non-job entry of new/ aside, so that it is neither run nor seen again.
+  void quarantine(const std::string& name, const std::string& why) {
+    const fs::path to = spool_.bad() / (name + "." + std::to_string(++quarantined_));
+    if (std::rename((spool_.incoming() / name).c_str(), to.c_str()) != 0) {
+      std::error_code ec;
+      fs::remove(spool_.incoming() / name, ec);
+    }
+    log(kWarning, "new/%s is not a job (%s): moved to %s", name.c_str(), why.c_str(), to.c_str());
+  }
+
+  // An entry of new/: queued if it is a job file that is complete, moved aside if it is not a
+  // job. `announced`: inotify saw it renamed in (the maildir hand-over).
+  void examine(const std::string& name, bool announced) {
+    const fs::path path = spool_.incoming() / name;
+    const std::string id = name.ends_with(".toml") ? name.substr(0, name.size() - 5) : "";
+    struct stat st {};
+    if (lstat(path.c_str(), &st) != 0) return;
+    if (!valid_job_id(id)) {
+      quarantine(name, "its name is not ID.toml");
+      return;
+    }
+    if (!S_ISREG(st.st_mode)) {
+      quarantine(name, S_ISLNK(st.st_mode) ? "a symbolic link" : "not a regular file");
+      return;
+    }
+    if (static_cast<std::size_t>(st.st_size) > kMaxJobFileBytes) {
+      quarantine(name, std::to_string(st.st_size) + " bytes, more than " +
+                           std::to_string(kMaxJobFileBytes));
+      return;
+    }
+    // A file written in place (not renamed in) must have settled: it may still be written.
+    const double age = static_cast<double>(time(nullptr) - st.st_mtime);
+    if (!announced && age < config_.settle_time) return;
+    queue_.emplace(id, true);
+  }
+
+  // The full scan (at start, periodically, after an inotify overflow): new/, and jobs/ for jobs
+  // put back to PENDING. Jobs known to be finished are not read again.
+  void scan() {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(spool_.incoming(), ec)) {
+      examine(e.path().filename().string(), false);
+    }
+    for (const auto& e : fs::directory_iterator(spool_.jobs(), ec)) {
+      const std::string id = e.path().filename().string();
+      if (!valid_job_id(id) || finished_.count(id) || active_.count(id) || queue_.count(id)) {
+        continue;
+      }
+      auto s = spool_.status(id);
+      if (!s || !fs::exists(e.path() / "status.json")) continue;
+      if (is_final(s->state)) {
+        finished_.insert(id);
+      } else if (s->state == JobState::pending && fs::exists(e.path() / "job.toml")) {
+        queue_.emplace(id, false);
+      }
+    }
+  }
+
+  // Starts queued jobs, oldest id first, while workers are free.
+  void claim_jobs() {
+    while (!stopping_ && running() < config_.workers && !queue_.empty()) {
+      const auto [id, from_new] = *queue_.begin();
+      queue_.erase(queue_.begin());
+      start(id, from_new);
+    }
+  }
+
+  // The job's text, read without following links, checked to be a regular file of bounded size.
+  static std::optional<std::string> read_job_file(const fs::path& file) {
+    const int fd = open(file.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) return std::nullopt;
+    struct stat st {};
+    std::string text;
+    if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) &&
+        static_cast<std::size_t>(st.st_size) <= kMaxJobFileBytes) {
+      text.resize(static_cast<std::size_t>(st.st_size));
+      const ssize_t n = read(fd, text.data(), text.size());
+      text.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
+      close(fd);
+      return text;
+    }
+    close(fd);
+    return std::nullopt;
+  }
+
+  std::optional<std::string> limit_problem(const Job& job) const {
+    const double duration = job.scenario.solver.duration;
+    const render::VideoSpec& v = job.video;
+    if (duration > config_.max_duration) {
+      return "simulation.duration " + std::to_string(duration) +
+             " s is over this server's limit of " + std::to_string(config_.max_duration) + " s";
+    }
+    // The video limits bind only a job that makes the video.
+    if (!job.makes("video")) return std::nullopt;
+    if (static_cast<long>(v.width) * v.height > config_.max_pixels) {
+      return "video.width x video.height is over this server's limit of " +
+             std::to_string(config_.max_pixels) + " pixels";
+    }
+    if (v.fps > config_.max_fps) {
+      return "video.fps is over this server's limit of " + std::to_string(config_.max_fps);
+    }
+    if (render::video_frame_count(v, duration) > config_.max_frames) {
+      return "the video would have " + std::to_string(render::video_frame_count(v, duration)) +
+             " frames; this server's limit is " + std::to_string(config_.max_frames);
+    }
+    return std::nullopt;
+  }
+
+  void start(const std::string& id, bool from_new) {
+    const fs::path folder = spool_.job_folder(id);
+    std::error_code ec;
+    JobStatus s;
+    if (from_new) {
+      if (mkdir(folder.c_str(), 0700) != 0 && errno != EEXIST) {
+        log(kError, "job %s: cannot create %s: %s", id.c_str(), folder.c_str(),
+            std::strerror(errno));
+        return;
+      }
+      const fs::path source = spool_.incoming() / (id + ".toml");
+      if (renameat2(AT_FDCWD, source.c_str(), AT_FDCWD, (folder / "job.toml").c_str(),
+                    RENAME_NOREPLACE) != 0) {
+        if (errno != ENOENT) {  // gone: claimed as cancelled, or taken out of new/ by hand
+          log(kError, "job %s: cannot claim: %s", id.c_str(), std::strerror(errno));
+        }
+        return;
+      }
+      s.id = id;
+      s.submitted = submitted_time(id);
+      event(folder, id, "submit (submitted " + s.submitted + ")");
+    } else {
+      auto known = spool_.status(id);
+      if (!known || known->state != JobState::pending) return;  // cancelled meanwhile
+      s = *known;
+    }
+    const std::optional<std::string> text = read_job_file(folder / "job.toml");
+    if (!text) {
+      finish(folder, s, JobState::rejected, "job.toml is not a readable regular file");
+      return;
+    }
+    auto job = parse_job(*text, "job.toml");
+    if (!job) {
+      std::string message = job.error().message();
+      while (!message.empty() && message.back() == '\n') message.pop_back();
+      finish(folder, s, JobState::rejected, message);
+      return;
+    }
+    s.name = job->name;
+    if (auto limit = limit_problem(*job)) {
+      finish(folder, s, JobState::rejected, "job.toml: " + *limit);
+      return;
+    }
+    if (fs::exists(spool_.cancel_requests() / id)) {
+      fs::remove(spool_.cancel_requests() / id, ec);
+      finish(folder, s, JobState::cancelled, "cancelled before it ran");
+      return;
+    }
+    spawn(folder, s);
+  }
+
+  void spawn(const fs::path& folder, JobStatus s) {
+    int pipe_fds[2];
+    if (pipe2(pipe_fds, O_CLOEXEC) != 0) {
+      log(kError, "job %s: pipe: %s", s.id.c_str(), std::strerror(errno));
+      return;
+    }
+    s.attempts += 1;
+    const std::string partial = ".partial-" + std::to_string(s.attempts);
+    fs::remove_all(folder / partial);
+    const std::string worker = config_.worker.string();
+    // Everything the child needs is prepared here: after vfork it may only make system calls
+    // (it shares our memory until exec), and vfork does not copy a page table as fork would.
+    const pid_t parent = getpid();
+    std::vector<std::string> env_words = {
+        std::string(kProgressFdVariable) + "=3", "LP_NUM_THREADS=" + std::to_string(config_.llvmpipe_threads)};
+    for (char** e = environ; *e; ++e) {
+      const std::string_view word(*e);
+      if (!word.starts_with(std::string(kProgressFdVariable) + "=") &&
+          !word.starts_with("LP_NUM_THREADS=")) {
+        env_words.emplace_back(*e);
+      }
+    }
+    std::vector<char*> envp;
+    for (std::string& w : env_words) envp.push_back(w.data());
+    envp.push_back(nullptr);
+    std::string run = "run", job = "job.toml", out = "--out", partial_arg = partial;
+    std::string worker_path = worker;
+    char* argv[] = {worker_path.data(), run.data(),         job.data(),
+                    out.data(),         partial_arg.data(), nullptr};
+    const std::string folder_text = folder.string();
+    const auto to_limit = [](double v) { return static_cast<rlim_t>(v); };
+    const rlimit limits[] = {
+        {to_limit(config_.cpu_time), to_limit(config_.cpu_time)},
+        {to_limit(config_.memory_mib * 1048576), to_limit(config_.memory_mib * 1048576)},
+        {to_limit(config_.output_mib * 1048576), to_limit(config_.output_mib * 1048576)},
+        {0, 0}};
+    const int resources[] = {RLIMIT_CPU, RLIMIT_DATA, RLIMIT_FSIZE, RLIMIT_CORE};
+    const bool memory_limit = config_.memory_mib > 0;  // 0: none
+    sigset_t none;
+    sigemptyset(&none);
+    const int write_end = pipe_fds[1];
+    const pid_t pid = vfork();
+    if (pid < 0) {
+      log(kError, "job %s: vfork: %s", s.id.c_str(), std::strerror(errno));
+      close(pipe_fds[0]);
+      close(pipe_fds[1]);
+      return;
+    }
+    if (pid == 0) {
+      // The worker: its own process group (cancel signals all of it), killed with the daemon.
+      setpgid(0, 0);
+      prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (getppid() != parent) _exit(127);
+      sigprocmask(SIG_SETMASK, &none, nullptr);
+      for (int i = 0; i < 4; ++i) {
+        if (resources[i] != RLIMIT_DATA || memory_limit) setrlimit(resources[i], &limits[i]);
+      }
+      if (chdir(folder_text.c_str()) != 0) _exit(126);
+      const int log_fd = open("worker.log", O_WRONLY | O_CREAT | O_APPEND | O_NOFOLLOW, 0600);
+      const int null_fd = open("/dev/null", O_RDONLY);
+      if (log_fd < 0 || null_fd < 0) _exit(126);
+      dup2(null_fd, STDIN_FILENO);
+      dup2(log_fd, STDOUT_FILENO);
+      dup2(log_fd, STDERR_FILENO);
+      dup2(write_end, 3);
+      execve(argv[0], argv, envp.data());
+      static const char message[] = "boomsimd: cannot execute the worker\n";
+      if (write(STDERR_FILENO, message, sizeof message - 1) < 0) _exit(127);
+      _exit(127);
+    }
+    close(pipe_fds[1]);
+    fcntl(pipe_fds[0], F_SETFL, O_NONBLOCK);
+    s.state = JobState::running;
+    s.started = now_iso();
+    s.finished.clear();
+    s.worker_pid = pid;
+    s.worker_start = process_start(pid);
+    s.stage = "start";
+    s.progress = 0;
+    s.exit_code.reset();
+    s.signal.reset();
+    s.message.clear();
+    event(folder, s.id,
+          "start attempt " + std::to_string(s.attempts) + ", worker pid " + std::to_string(pid));
+    save(folder, s);
+    log(kInfo, "job %s (%s): started, attempt %d, worker pid %d", s.id.c_str(), s.name.c_str(),
+        s.attempts, pid);
+    Worker w;
+    w.pid = pid;
+    w.progress_fd = pipe_fds[0];
+    w.status = s;
+    w.folder = folder;
+    w.partial = folder / partial;
+    w.started = Clock::now();
+    w.last_status_write = w.started;
+    active_.insert(s.id);
+    workers_[pid] = std::move(w);
+    sd_notifyf(0, "STATUS=%d running", running());
+  }
+
+  void read_progress(Worker& w) {
+    char buffer[4096];
+    while (true) {
+      const ssize_t n = read(w.progress_fd, buffer, sizeof buffer);
+      if (n > 0) {
+        w.buffer.append(buffer, static_cast<std::size_t>(n));
+        continue;
+      }
+      if (n == 0) {
+        close(w.progress_fd);
+        w.progress_fd = -1;
+      }
+      break;
+    }
+    bool changed = false;
+    for (std::size_t nl; (nl = w.buffer.find('\n')) != std::string::npos;) {
+      const std::optional<ProgressUpdate> update =
+          parse_progress_line(std::string_view(w.buffer).substr(0, nl));
+      w.buffer.erase(0, nl + 1);
+      if (update) {
+        changed |= update->stage != w.status.stage ||
+                   update->fraction - w.status.progress >= 0.01 || update->fraction >= 1;
+        w.status.stage = update->stage;
+        w.status.progress = update->fraction;
+      }
+    }
+    if (w.buffer.size() > 4096) w.buffer.clear();  // no line is that long: not the protocol
+    const auto now = Clock::now();
+    if (changed && now - w.last_status_write > std::chrono::milliseconds(100)) {
+      save(w.folder, w.status);
+      w.last_status_write = now;
+    }
+  }
+
+  void scan_cancel_requests() {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(spool_.cancel_requests(), ec)) {
+      const std::string id = e.path().filename().string();
+      if (!valid_job_id(id)) {
+        fs::remove(e.path(), ec);
+        continue;
+      }
+      auto running_worker = std::find_if(workers_.begin(), workers_.end(),
+                                         [&](const auto& p) { return p.second.status.id == id; });
+      if (running_worker != workers_.end()) {
+        Worker& w = running_worker->second;
+        if (!w.cancel) {
+          w.cancel = true;
+          kill(-w.pid, SIGTERM);
+          w.kill_at = Clock::now() + seconds(config_.cancel_grace);
+          log(kInfo, "job %s: cancel: TERM sent to worker %d", id.c_str(), w.pid);
+        }
+        fs::remove(e.path(), ec);
+        continue;
+      }
+      const fs::path folder = spool_.job_folder(id);
+      auto s = spool_.status(id);
+      if (!s) {
+        fs::remove(e.path(), ec);  // no such job
+        continue;
+      }
+      if (is_final(s->state)) {
+        fs::remove(e.path(), ec);
+        continue;
+      }
+      if (fs::exists(spool_.incoming() / (id + ".toml"))) {
+        // Claim it only to record the cancellation.
+        if (mkdir(folder.c_str(), 0700) == 0 || errno == EEXIST) {
+          if (renameat2(AT_FDCWD, (spool_.incoming() / (id + ".toml")).c_str(), AT_FDCWD,
+                        (folder / "job.toml").c_str(), RENAME_NOREPLACE) == 0) {
+            event(folder, id, "submit (submitted " + s->submitted + ")");
+          }
+        }
+      }
+      if (fs::exists(folder / "job.toml")) {
+        finish(folder, *s, JobState::cancelled, "cancelled before it ran");
+        fs::remove(e.path(), ec);
+      }
+    }
+  }
+
+  void check_deadlines(Clock::time_point now) {
+    for (auto& [pid, w] : workers_) {
+      if (!w.timed_out && !w.cancel && !w.stopping &&
+          now - w.started > seconds(config_.wall_time)) {
+        w.timed_out = true;
+        kill(-w.pid, SIGTERM);
+        w.kill_at = now + seconds(config_.cancel_grace);
+        log(kWarning, "job %s: wall time of %.0f s reached: stopping it", w.status.id.c_str(),
+            config_.wall_time);
+      }
+      if (now >= w.kill_at) {
+        kill(-w.pid, SIGKILL);
+        w.kill_at = Clock::time_point::max();
+      }
+    }
+  }
+
+  void reap() {
+    int status = 0;
+    pid_t pid;
+    while ((pid = waitpid(-1, &status, WNOHANG)) > 0) {
+      auto it = workers_.find(pid);
+      if (it == workers_.end()) continue;
+      Worker w = std::move(it->second);
+      workers_.erase(it);
+      active_.erase(w.status.id);
+      if (w.progress_fd >= 0) {
+        read_progress(w);
+        if (w.progress_fd >= 0) close(w.progress_fd);
+      }
+      kill(-pid, SIGKILL);  // anything the worker left in its group
+      settle(w, status);
+      sd_notifyf(0, "STATUS=%d running", running());
+    }
+    if (!stopping_) claim_jobs();
+  }
+
+  // The outcome of a worker that exited.
+  void settle(Worker& w, int status) {
+    JobStatus& s = w.status;
+    std::error_code ec;
+    const bool exited = WIFEXITED(status);
+    const int code = exited ? WEXITSTATUS(status) : -1;
+    const int sig = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
+    if (exited) s.exit_code = code;
+    if (sig) s.signal = sig;
+    if (w.cancel) {
+      fs::remove_all(w.partial, ec);
+      finish(w.folder, s, JobState::cancelled, "cancelled while running");
+      return;
+    }
+    if (w.timed_out) {
+      fs::remove_all(w.partial, ec);
+      finish(w.folder, s, JobState::timeout,
+             "wall time limit of " + std::to_string(static_cast<long>(config_.wall_time)) + " s");
+      return;
+    }
+    if (w.stopping) {
+      fs::remove_all(w.partial, ec);
+      s.state = JobState::pending;
+      s.attempts -= 1;  // the daemon stopped it: that attempt does not count
+      s.message = "the daemon stopped; it runs again at the next start";
+      s.worker_pid = 0;
+      s.worker_start = 0;
+      event(w.folder, s.id, "requeue: daemon stopping", true);
+      save(w.folder, s, true);
+      return;
+    }
+    if (exited && code == 0) {
+      s.state = JobState::completing;
+      s.stage = "publish";
+      save(w.folder, s);
+      if (std::rename(w.partial.c_str(), (w.folder / "results").c_str()) != 0) {
+        const std::string why = std::string("cannot publish the results: ") + std::strerror(errno);
+        fs::remove_all(w.partial, ec);
+        finish(w.folder, s, JobState::failed, why);
+        return;
+      }
+      // Results that could not be made durable are not COMPLETED.
+      if (auto synced = fsync_folder(w.folder); !synced) {
+        finish(w.folder, s, JobState::failed, "cannot make the results durable: " + synced.error());
+        return;
+      }
+      s.progress = 1;
+      finish(w.folder, s, JobState::completed, "");
+      return;
+    }
+    fs::remove_all(w.partial, ec);  // frees space first: a full disk must still take the status
+    if (sig) {
+      const std::string why =
+          "worker killed by signal " + std::to_string(sig) + " (" + signal_name(sig) + ")";
+      if (config_.requeue_on_signal) {
+        requeue_or_fail(w.folder, s, why);
+        if (!stopping_) claim_jobs();
+      } else {
+        finish(w.folder, s, JobState::failed, why);
+      }
+      return;
+    }
+    std::string why = last_line(w.folder / "worker.log");
+    if (why.empty()) why = "boomsim run exited with code " + std::to_string(code);
+    finish(w.folder, s, JobState::failed, why);
+  }
+
+  Spool spool_;
+  DaemonConfig config_;
+  std::string config_path_;
+  int workers_option_ = -1;  // --workers, which a reload keeps
+  int lock_fd_ = -1, signal_fd_ = -1, inotify_fd_ = -1, new_watch_ = -1, cancel_watch_ = -1;
+  bool stopping_ = false;
+  long quarantined_ = 0;
+  std::map<pid_t, Worker> workers_;
+  std::set<std::string> active_;       // ids with a worker
+  std::set<std::string> finished_;     // ids known to be in a final state
+  std::map<std::string, bool> queue_;  // ids to start, oldest first; true: still in new/
+};
+
+template <class T>
+void read_number(const toml::table& t, const std::string& source, const char* key, T& out,
+                 double lo, double hi, std::vector<std::string>& problems) {
+  const toml::node* node = t.get(key);
+  if (!node) return;
+  std::optional<double> v;
+  if (auto i = node->as_integer()) v = static_cast<double>(i->get());
+  if (auto f = node->as_floating_point()) v = f->get();
+  const auto& where = node->source().begin;
+  if (!v || !std::isfinite(*v) || *v < lo || *v > hi) {
+    std::ostringstream p;
+    p << source << ":" << where.line << ":" << where.column << ": " << key
+      << ": expected a number from " << lo << " to " << hi;
+    problems.push_back(p.str());
+    return;
+  }
+  out = static_cast<T>(*v);
+}
+
+}  // namespace
+
+tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& text,
+                                                            const std::string& source) {
+  toml::table t;
+  try {
+    t = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream p;
+    p << source << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
+      << e.description();
+    return tl::unexpected(p.str());
+  }
+  DaemonConfig c;
+  std::vector<std::string> problems;
+  static const std::set<std::string> keys = {
+      "workers",      "max_attempts", "requeue_on_signal", "wall_time",       "cpu_time",
+      "memory_mib",   "output_mib",   "llvmpipe_threads",  "rescan_interval", "settle_time",
+      "grace_period", "cancel_grace", "max_duration",      "max_pixels",      "max_fps",
+      "max_frames",   "worker"};
+  for (const auto& [key, node] : t) {
+    if (!keys.count(std::string(key.str()))) {
+      std::string list;
+      for (const std::string& k : keys) list += (list.empty() ? "" : ", ") + k;
+      problems.push_back(source + ":" + std::to_string(key.source().begin.line) + ":" +
+                         std::to_string(key.source().begin.column) + ": " + std::string(key.str()) +
+                         ": unknown key; accepted: " + list);
+    }
+  }
+  read_number(t, source, "workers", c.workers, 0, 256, problems);
+  read_number(t, source, "max_attempts", c.max_attempts, 1, 100, problems);
+  read_number(t, source, "wall_time", c.wall_time, 1, 1e7, problems);
+  read_number(t, source, "cpu_time", c.cpu_time, 1, 1e7, problems);
+  read_number(t, source, "memory_mib", c.memory_mib, 0, 1e7, problems);
+  read_number(t, source, "output_mib", c.output_mib, 1, 1e7, problems);
+  read_number(t, source, "llvmpipe_threads", c.llvmpipe_threads, 0, 256, problems);
+  read_number(t, source, "rescan_interval", c.rescan_interval, 0.05, 3600, problems);
+  read_number(t, source, "settle_time", c.settle_time, 0, 3600, problems);
+  read_number(t, source, "grace_period", c.grace_period, 0, 86400, problems);
+  read_number(t, source, "cancel_grace", c.cancel_grace, 0, 3600, problems);
+  read_number(t, source, "max_duration", c.max_duration, 0.001, 1e6, problems);
+  read_number(t, source, "max_pixels", c.max_pixels, 4096, 1e9, problems);
+  read_number(t, source, "max_fps", c.max_fps, 1, 1000, problems);
+  read_number(t, source, "max_frames", c.max_frames, 1, 1e9, problems);
+  if (const toml::node* n = t.get("requeue_on_signal")) {
+    if (auto b = n->as_boolean()) {
+      c.requeue_on_signal = b->get();
+    } else {
+      problems.push_back(source + ":" + std::to_string(n->source().begin.line) +
+                         ": requeue_on_signal: expected true or false");
+    }
+  }
+  if (const toml::node* n = t.get("worker")) {
+    if (auto s = n->as_string()) {
+      c.worker = s->get();
+    } else {
+      problems.push_back(source + ":" + std::to_string(n->source().begin.line) +
+                         ": worker: expected the path of the boomsim binary");
+    }
+  }
+  if (!problems.empty()) {
+    std::string all;
+    for (const std::string& p : problems) all += (all.empty() ? "" : "\n") + p;
+    return tl::unexpected(all);
+  }
+  return c;
+}
+
+int run_daemon(int argc, char** argv) {
+  std::string spool, config_path;
+  int workers = -1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "boomsimd: %s needs a value\n", a.c_str());
+        std::exit(1);
+      }
+      return argv[++i];
+    };
+    if (a == "--spool") {
+      spool = value();
+    } else if (a == "--workers") {
+      workers = std::atoi(value().c_str());
+    } else if (a == "--config") {
+      config_path = value();
+    } else if (a == "--help" || a == "-h") {
+      std::printf(
+          "usage: boomsimd --spool DIR [--workers N] [--config FILE]\n"
+          "Runs the jobs queued in DIR (see `boomsim submit`), each as `boomsim run` in its own\n"
+          "process. SIGTERM: stop after the running jobs (grace period); SIGHUP: reload FILE.\n");
+      return 0;
+    } else {
+      std::fprintf(stderr, "boomsimd: unknown argument %s (see --help)\n", a.c_str());
+      return 1;
+    }
+  }
+  if (spool.empty()) spool = default_spool().string();
+  DaemonConfig config;
+  if (!config_path.empty()) {
+    std::ifstream in(config_path);
+    if (!in) {
+      std::fprintf(stderr, "boomsimd: cannot read the config %s\n", config_path.c_str());
+      return 2;
+    }
+    std::ostringstream text;
+    text << in.rdbuf();
+    auto parsed = parse_daemon_config(text.str(), config_path);
+    if (!parsed) {
+      std::fprintf(stderr, "%s\n", parsed.error().c_str());
+      return 2;
+    }
+    config = *parsed;
+  }
+  if (workers >= 0) config.workers = workers;
+  if (config.worker.empty()) {
+    char self[4096] = {};
+    const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+    config.worker = fs::path(n > 0 ? std::string(self, static_cast<std::size_t>(n)) : "boomsimd")
+                        .parent_path() /
+                    "boomsim";
+  }
+  if (access(config.worker.c_str(), X_OK) != 0) {
+    std::fprintf(stderr, "boomsimd: the worker %s is not an executable\n", config.worker.c_str());
+    return 2;
+  }
+  Daemon daemon(Spool(spool), config, config_path, workers);
+  return daemon.run();
+}
+
+}  // namespace boomsim::server

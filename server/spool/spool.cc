@@ -1,0 +1,289 @@
+// Spool: the on-disk protocol between clients and boomsimd.
+#include "server/spool/spool.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "server/outputs/atomic_file.h"
+
+namespace boomsim::server {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::array<const char*, 8> kStateNames = {
+    "PENDING", "RUNNING", "COMPLETING", "COMPLETED", "FAILED", "CANCELLED", "TIMEOUT", "REJECTED"};
+
+std::string errno_text(const std::string& what) {
+  return what + ": " + std::strerror(errno);
+}
+
+std::string iso(std::chrono::system_clock::time_point t, int digits) {
+  const auto us =
+      std::chrono::duration_cast<std::chrono::microseconds>(t.time_since_epoch()).count();
+  const std::time_t seconds = static_cast<std::time_t>(us / 1000000);
+  std::tm tm{};
+  gmtime_r(&seconds, &tm);
+  char out[64];
+  if (digits == 6) {
+    std::snprintf(out, sizeof out, "%04d%02d%02dT%02d%02d%02d.%06lldZ", tm.tm_year + 1900,
+                  tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec,
+                  static_cast<long long>(us % 1000000));
+  } else {
+    std::snprintf(out, sizeof out, "%04d-%02d-%02dT%02d:%02d:%02d.%03lldZ", tm.tm_year + 1900,
+                  tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec,
+                  static_cast<long long>(us % 1000000 / 1000));
+  }
+  return out;
+}
+
+std::optional<nlohmann::json> read_json_file(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) return std::nullopt;
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    return std::nullopt;
+  }
+}
+
+std::string job_name_in(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("name", 0) == 0) {
+      const auto a = line.find('"'), b = line.rfind('"');
+      if (a != std::string::npos && b > a) return line.substr(a + 1, b - a - 1);
+    }
+    if (!line.empty() && line[0] == '[') break;
+  }
+  return "paper";
+}
+
+}  // namespace
+
+const char* to_string(JobState state) {
+  return kStateNames[static_cast<int>(state)];
+}
+
+std::optional<JobState> job_state_from(const std::string& name) {
+  for (std::size_t i = 0; i < kStateNames.size(); ++i) {
+    if (name == kStateNames[i]) return static_cast<JobState>(i);
+  }
+  return std::nullopt;
+}
+
+bool is_final(JobState s) {
+  return s == JobState::completed || s == JobState::failed || s == JobState::cancelled ||
+         s == JobState::timeout || s == JobState::rejected;
+}
+
+nlohmann::json JobStatus::to_json() const {
+  nlohmann::json j = {{"id", id},
+                      {"name", name},
+                      {"state", to_string(state)},
+                      {"stage", stage},
+                      {"progress", progress},
+                      {"attempts", attempts},
+                      {"requeues", requeues},
+                      {"exit_code", exit_code ? nlohmann::json(*exit_code) : nullptr},
+                      {"signal", signal ? nlohmann::json(*signal) : nullptr},
+                      {"message", message},
+                      {"submitted", submitted},
+                      {"started", started.empty() ? nlohmann::json() : nlohmann::json(started)},
+                      {"finished", finished.empty() ? nlohmann::json() : nlohmann::json(finished)},
+                      {"worker_pid", worker_pid},
+                      {"worker_start", worker_start}};
+  return j;
+}
+
+JobStatus JobStatus::from_json(const nlohmann::json& j) {
+  JobStatus s;
+  auto str = [&](const char* key) {
+    return j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : std::string();
+  };
+  s.id = str("id");
+  s.name = str("name");
+  s.state = job_state_from(str("state")).value_or(JobState::pending);
+  s.stage = str("stage");
+  s.progress = j.value("progress", 0.0);
+  s.attempts = j.value("attempts", 0);
+  s.requeues = j.value("requeues", 0);
+  if (j.contains("exit_code") && j["exit_code"].is_number())
+    s.exit_code = j["exit_code"].get<int>();
+  if (j.contains("signal") && j["signal"].is_number()) s.signal = j["signal"].get<int>();
+  s.message = str("message");
+  s.submitted = str("submitted");
+  s.started = str("started");
+  s.finished = str("finished");
+  s.worker_pid = j.value("worker_pid", 0L);
+  s.worker_start = j.value("worker_start", 0ULL);
+  return s;
+}
+
+tl::expected<void, std::string> Spool::create() const {
+  for (const fs::path& p : {root_, tmp(), incoming(), jobs(), cancel_requests(), bad()}) {
+    if (mkdir(p.c_str(), 0700) != 0 && errno != EEXIST) {
+      return tl::unexpected(errno_text("cannot create " + p.string()));
+    }
+  }
+  return {};
+}
+
+tl::expected<std::string, std::string> Spool::submit(const std::string& text) const {
+  if (auto c = create(); !c) return tl::unexpected(c.error());
+  for (int attempt = 0; attempt < 16; ++attempt) {
+    const std::string id = new_job_id();
+    const fs::path temp = tmp() / (id + ".toml"), target = incoming() / (id + ".toml");
+    const int fd = open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW, 0600);
+    if (fd < 0) {
+      if (errno == EEXIST) continue;
+      return tl::unexpected(errno_text("cannot create " + temp.string()));
+    }
+    std::size_t done = 0;
+    while (done < text.size()) {
+      const ssize_t n = write(fd, text.data() + done, text.size() - done);
+      if (n <= 0) break;
+      done += static_cast<std::size_t>(n);
+    }
+    const bool ok = done == text.size() && fsync(fd) == 0;
+    close(fd);
+    if (!ok) {
+      unlink(temp.c_str());
+      return tl::unexpected(errno_text("cannot write " + temp.string()));
+    }
+    // The id must never have been used: no job folder, and new/ must not hold it (no replace).
+    if (fs::exists(job_folder(id)) ||
+        renameat2(AT_FDCWD, temp.c_str(), AT_FDCWD, target.c_str(), RENAME_NOREPLACE) != 0) {
+      unlink(temp.c_str());
+      if (errno == EEXIST || fs::exists(job_folder(id))) continue;
+      return tl::unexpected(errno_text("cannot queue " + target.string()));
+    }
+    // Queued: the name is in new/; a failed folder sync is reported, the job stays queued.
+    if (auto synced = fsync_folder(incoming()); !synced) return tl::unexpected(synced.error());
+    return id;
+  }
+  return tl::unexpected(std::string("could not find an unused job id"));
+}
+
+std::optional<JobStatus> Spool::status(const std::string& id) const {
+  if (!valid_job_id(id)) return std::nullopt;
+  if (auto j = read_json_file(job_folder(id) / "status.json")) return JobStatus::from_json(*j);
+  const fs::path queued = incoming() / (id + ".toml");
+  std::error_code ec;
+  if (fs::exists(queued, ec) || fs::exists(job_folder(id), ec)) {
+    JobStatus s;
+    s.id = id;
+    s.name = job_name_in(fs::exists(queued) ? queued : job_folder(id) / "job.toml");
+    s.submitted = submitted_time(id);
+    return s;
+  }
+  return std::nullopt;
+}
+
+std::vector<JobStatus> Spool::list() const {
+  std::vector<std::string> ids;
+  std::error_code ec;
+  for (const fs::path& folder : {jobs(), incoming()}) {
+    for (const auto& e : fs::directory_iterator(folder, ec)) {
+      std::string name = e.path().filename().string();
+      if (folder == incoming()) {
+        if (!name.ends_with(".toml")) continue;
+        name.resize(name.size() - 5);
+      }
+      if (valid_job_id(name)) ids.push_back(name);
+    }
+  }
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  std::vector<JobStatus> out;
+  for (const std::string& id : ids) {
+    if (auto s = status(id)) out.push_back(*s);
+  }
+  return out;
+}
+
+tl::expected<void, std::string> Spool::request_cancel(const std::string& id) const {
+  if (auto c = create(); !c) return tl::unexpected(c.error());
+  const fs::path request = cancel_requests() / id;
+  const int fd = open(request.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0600);
+  if (fd < 0) return tl::unexpected(errno_text("cannot create " + request.string()));
+  close(fd);
+  return {};
+}
+
+std::string new_job_id() {
+  static std::mt19937_64 random{std::random_device{}()};
+  char suffix[16];
+  std::snprintf(suffix, sizeof suffix, "-%06llx",
+                static_cast<unsigned long long>(random() & 0xffffff));
+  return iso(std::chrono::system_clock::now(), 6) + suffix;
+}
+
+bool valid_job_id(const std::string& id) {
+  // 20261214T183535.123456Z-3f9a1c
+  if (id.size() != 30 || id[8] != 'T' || id[15] != '.' || id[22] != 'Z' || id[23] != '-') {
+    return false;
+  }
+  for (std::size_t i = 0; i < id.size(); ++i) {
+    if (i == 8 || i == 15 || i == 22 || i == 23) continue;
+    const char c = id[i];
+    const bool hex = std::isdigit(static_cast<unsigned char>(c)) || (c >= 'a' && c <= 'f');
+    if (i < 23 ? !std::isdigit(static_cast<unsigned char>(c)) : !hex) return false;
+  }
+  return true;
+}
+
+std::string submitted_time(const std::string& id) {
+  if (!valid_job_id(id)) return "";
+  return id.substr(0, 4) + "-" + id.substr(4, 2) + "-" + id.substr(6, 2) + "T" + id.substr(9, 2) +
+         ":" + id.substr(11, 2) + ":" + id.substr(13, 2) + "." + id.substr(16, 3) + "Z";
+}
+
+std::string now_iso() {
+  return iso(std::chrono::system_clock::now(), 3);
+}
+
+tl::expected<void, std::string> write_status(const fs::path& job_folder, const JobStatus& status,
+                                             bool durable) {
+  return write_file_atomically(job_folder / "status.json", status.to_json().dump(2) + "\n",
+                               durable ? Durability::full : Durability::none,
+                               FileMode::owner_only);
+}
+
+tl::expected<void, std::string> append_event(const fs::path& job_folder, const std::string& event,
+                                             bool durable) {
+  const fs::path log = job_folder / "events.log";
+  const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | O_NOFOLLOW, 0600);
+  if (fd < 0) return tl::unexpected(errno_text("cannot open " + log.string()));
+  const std::string line = now_iso() + " " + event + "\n";
+  const bool ok = write(fd, line.data(), line.size()) == static_cast<ssize_t>(line.size()) &&
+                  (!durable || fdatasync(fd) == 0);
+  const int error = errno;
+  close(fd);
+  errno = error;
+  if (!ok) return tl::unexpected(errno_text("cannot append to " + log.string()));
+  return {};
+}
+
+fs::path default_spool() {
+  if (const char* s = std::getenv("BOOMSIM_SPOOL"); s && *s) return s;
+  if (const char* x = std::getenv("XDG_STATE_HOME"); x && *x)
+    return fs::path(x) / "boomsim" / "spool";
+  const char* home = std::getenv("HOME");
+  return fs::path(home && *home ? home : "/tmp") / ".local" / "state" / "boomsim" / "spool";
+}
+
+}  // namespace boomsim::server

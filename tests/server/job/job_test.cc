@@ -1,0 +1,248 @@
+// Tests server/job.cc and server/job_writer.cc: each kind of validation error names the line
+// and key; the resolved job reads back to the same job; assets/jobs/paper.toml is the default.
+#include "server/job/job.h"
+
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+namespace boomsim::server {
+namespace {
+
+// The one problem a job text gives; fails the test if it parses or gives several.
+std::string only_problem(const std::string& text) {
+  auto job = parse_job(text, "job.toml");
+  if (job) {
+    ADD_FAILURE() << "accepted:\n" << text;
+    return {};
+  }
+  EXPECT_EQ(job.error().problems.size(), 1u) << job.error().message();
+  return job.error().problems.front();
+}
+
+void expect_problem(const std::string& text, const std::string& where, const std::string& key,
+                    const std::string& accepted) {
+  const std::string p = only_problem(text);
+  EXPECT_EQ(p.rfind("job.toml:" + where + ": ", 0), 0u) << p;
+  EXPECT_NE(p.find(key), std::string::npos) << p;
+  EXPECT_NE(p.find(accepted), std::string::npos) << p;
+}
+
+TEST(JobValidation, SyntaxErrorNamesTheLine) {
+  expect_problem("name = \"x\"\n[vehicle]\nl1 = = 3\n", "3:6", "(syntax)", "");
+}
+
+TEST(JobValidation, UnknownKeyIsATypoWithASuggestion) {
+  expect_problem("[vehicle]\nl1 = 7.5\nmass1 = 600\n", "3:1", "vehicle.mass1", "accepted keys");
+  expect_problem("[vehicel]\n", "1:2", "vehicel", "did you mean 'vehicle'?");
+  expect_problem("[simulation]\nrtoll = 1e-6\n", "2:1", "simulation.rtoll", "did you mean 'rtol'?");
+}
+
+TEST(JobValidation, WrongTypeSaysWhatIsAccepted) {
+  expect_problem("[vehicle]\nl1 = \"long\"\n", "2:6", "vehicle.l1", "got a string");
+  expect_problem("vehicle = 3\n", "1:11", "vehicle", "expected a table");
+  expect_problem("[simulation]\nmax_steps = 1.5\n", "2:13", "simulation.max_steps", "an integer");
+}
+
+TEST(JobValidation, NanAndInfAreRejected) {
+  expect_problem("[vehicle]\nm1 = nan\n", "2:6", "vehicle.m1", "got nan");
+  expect_problem("[initial]\ntheta2 = -inf\n", "2:10", "initial.theta2", "got -inf");
+}
+
+TEST(JobValidation, OutOfRangeNumbersAreRejected) {
+  expect_problem("[vehicle]\nl2 = -8.5\n", "2:6", "vehicle.l2", "> 0");
+  expect_problem("[controller]\nc1 = 0\n", "2:6", "controller.c1", "> 0");
+  expect_problem("[simulation]\nrtol = 0.5\n", "2:8", "simulation.rtol", "<= 0.1");
+  expect_problem("[vehicle]\ndamping = [0.1, -0.2]\n", "2:17", "vehicle.damping[1]", ">= 0");
+}
+
+TEST(JobValidation, UnknownChoicesListTheAcceptedOnes) {
+  expect_problem("[vehicle]\nmodel = \"rigid\"\n", "2:9", "vehicle.model",
+                 "\"paper\", \"consistent\", \"full\"");
+  expect_problem("[controller]\nactuation = \"all\"\n", "2:13", "controller.actuation",
+                 "\"full\", \"joints\"");
+  expect_problem("[reference]\nkind = \"sine\"\n", "2:8", "reference.kind", "\"paper-ramp\"");
+}
+
+TEST(JobValidation, KeysOfAnotherReferenceKindAreRejected) {
+  expect_problem("[reference]\nkind = \"paper-ramp\"\ntheta2_rate = 0.1\n", "3:1",
+                 "reference.theta2_rate", "accepted keys here: kind");
+}
+
+TEST(JobValidation, AbsurdSampleCountsAreRejectedBeforeRunning) {
+  expect_problem("outputs = [\"csv\"]\n[simulation]\nduration = 100000\nsample_interval = 0.0001\n",
+                 "4:19", "simulation.sample_interval", "at most 2000000");
+  expect_problem("[simulation]\nduration = 1\nsample_interval = 2\n", "3:19",
+                 "simulation.sample_interval", "must not exceed simulation.duration");
+}
+
+TEST(JobValidation, NameMustBeASafeFolderName) {
+  expect_problem("name = \"../etc\"\n", "1:8", "name", "letters, digits");
+  expect_problem("name = \"\"\n", "1:8", "name", "1 to 64");
+}
+
+TEST(JobValidation, QuinticNeedsTimeToMove) {
+  expect_problem("[reference]\nkind = \"quintic\"\nstart_time = 5\nend_time = 5\n", "4:12",
+                 "reference.end_time", "later than");
+}
+
+TEST(JobValidation, EveryProblemIsReportedAtOnce) {
+  auto job = parse_job("[vehicle]\nl1 = -1\nl2 = nan\n[simulation]\nmethod = \"rk4\"\n", "j.toml");
+  ASSERT_FALSE(job);
+  EXPECT_EQ(job.error().problems.size(), 3u) << job.error().message();
+}
+
+TEST(JobValidation, BadFigureOptionsAreRejected) {
+  expect_problem("[figures]\nsets = [\"paper\", \"colour\"]\n", "2:18", "figures.sets[1]",
+                 "\"paper\", \"modes\", \"forces\", \"energy\", \"solver\"");
+  expect_problem("[figures]\nformats = [\"jpg\"]\n", "2:12", "figures.formats[0]",
+                 "\"png\", \"svg\"");
+  expect_problem("[figures]\nformats = []\n", "2:11", "figures.formats", "non-empty");
+  expect_problem("[figures]\nwidth = 0\n", "2:9", "figures.width", "from 200 to 8000");
+  expect_problem("[figures]\nheight = 1e4\n", "2:10", "figures.height", "an integer");
+  expect_problem("[figures]\ndpi = 20\n", "2:7", "figures.dpi", "from 50 to 1200");
+  expect_problem("[figures]\nsets = [\"paper\", \"paper\"]\n", "2:18", "figures.sets[1]", "twice");
+}
+
+TEST(JobParsing, FigureOptionsAreRead) {
+  auto job = parse_job(
+      "[figures]\nsets = [\"modes\", \"paper\"]\nformats = [\"svg\"]\nwidth = 800\n", "j.toml");
+  ASSERT_TRUE(job) << job.error().message();
+  EXPECT_EQ(job->figures.sets, (std::vector<std::string>{"modes", "paper"}));
+  EXPECT_EQ(job->figures.formats, std::vector<render::FigureFormat>{render::FigureFormat::svg});
+  EXPECT_EQ(job->figures.canvas.width, 800);
+  EXPECT_EQ(job->figures.canvas.height, 1000);
+}
+
+TEST(JobParsing, ControllerModelDefaultsToThePlantAndOverridesKeys) {
+  auto job = parse_job("[vehicle]\nload = 200\n[controller.model]\nload = 150\n", "j.toml");
+  ASSERT_TRUE(job) << job.error().message();
+  EXPECT_EQ(job->scenario.vehicle.load, 200);
+  EXPECT_EQ(job->scenario.controller.model.load, 150);
+  EXPECT_EQ(job->scenario.controller.model.l1, job->scenario.vehicle.l1);
+
+  auto same = parse_job("[vehicle]\nmodel = \"full\"\nm1 = 700\n", "j.toml");
+  ASSERT_TRUE(same);
+  EXPECT_EQ(same->scenario.controller.model, same->scenario.vehicle);
+}
+
+TEST(JobParsing, ScalarDampingAppliesToBothBooms) {
+  auto job = parse_job("[vehicle]\ndamping = 0.02\n", "j.toml");
+  ASSERT_TRUE(job);
+  EXPECT_EQ(job->scenario.vehicle.damping[0], 0.02);
+  EXPECT_EQ(job->scenario.vehicle.damping[1], 0.02);
+}
+
+TEST(JobParsing, TheEmbeddedDefaultIsSectionFour) {
+  auto job = parse_job(default_job_text(), "default");
+  ASSERT_TRUE(job);
+  const sim::Scenario& s = job->scenario;
+  EXPECT_EQ(s.vehicle.l1, 7.5);
+  EXPECT_EQ(s.vehicle.EI2, 5e8);
+  EXPECT_EQ(s.initial.x1[1], 0.52);
+  EXPECT_EQ(s.controller.c1, 20);
+  EXPECT_EQ(s.reference.kind, sim::ReferenceKind::paper_ramp);
+  EXPECT_EQ(s.solver.duration, 20);
+}
+
+TEST(JobParsing, PaperTomlIsTheEmbeddedDefault) {
+  std::ifstream in(BOOMSIM_SOURCE_DIR "/assets/jobs/paper.toml");
+  ASSERT_TRUE(in);
+  std::ostringstream text;
+  text << in.rdbuf();
+  auto from_file = parse_job(text.str(), "paper.toml");
+  ASSERT_TRUE(from_file) << from_file.error().message();
+  EXPECT_EQ(*from_file, *parse_job(default_job_text(), "default"));
+}
+
+TEST(JobValidation, BadVideoOptionsAreRejected) {
+  expect_problem("[video]\nwidth = 641\n", "2:9", "video.width", "even");
+  expect_problem("[video]\nheight = 4000\n", "2:10", "video.height", "from 64 to 2160");
+  expect_problem("[video]\nfps = 0\n", "2:7", "video.fps", "from 1 to 120");
+  expect_problem("[video]\ncamera = \"top\"\n", "2:10", "video.camera", "\"three-quarter\"");
+  expect_problem("[video]\nexaggeration = \"big\"\n", "2:16", "video.exaggeration",
+                 "\"auto\" or a finite number");
+  expect_problem("[video]\nexaggeration = -3\n", "2:16", "video.exaggeration", "> 0");
+  expect_problem("[video]\nspeed = 0\n", "2:9", "video.speed", ">= 0.001");
+  expect_problem("[video]\ninsets = 1\n", "2:10", "video.insets", "true or false");
+  expect_problem("[video]\nstills = [0.1, 30]\n", "2:16", "video.stills[1]",
+                 "from 0 to simulation.duration (20 s)");
+  expect_problem("[video]\nstills = [0.1, 0.1001]\n", "2:16", "video.stills[1]",
+                 "same file still_0.100.png");
+  expect_problem("[video]\nantialias = \"ssaa\"\n", "2:13", "video.antialias", "\"fxaa\"");
+  expect_problem("[simulation]\nduration = 2000\nsample_interval = 0.1\n[video]\nfps = 60\n", "5:7",
+                 "video.fps", "at most 36000");
+  expect_problem("[simulation]\nduration = 2000\nsample_interval = 0.1\n[video]\nspeed = 0.5\n",
+                 "5:9", "video.speed", "120000 frames");
+  // The default video is held to the same limit: the problem points at the duration.
+  expect_problem("[simulation]\nduration = 2000\nsample_interval = 0.1\n", "2:12",
+                 "simulation.duration", "60000 frames");
+}
+
+TEST(JobValidation, AVideoLeftOutOfTheOutputsMayBeAnyLength) {
+  auto long_run = parse_job(
+      "outputs = [\"csv\"]\n[simulation]\nduration = 2000\nsample_interval = 0.1\n", "long");
+  ASSERT_TRUE(long_run) << long_run.error().message();
+  // `boomsim run --only video` asks for it anyway: video_too_long says why that cannot run.
+  ASSERT_TRUE(video_too_long(*long_run));
+  EXPECT_NE(video_too_long(*long_run)->find("60000 frames"), std::string::npos);
+  EXPECT_FALSE(video_too_long(*parse_job("", "default")));
+}
+
+TEST(JobValidation, OutputsAreDistinctKnownNames) {
+  expect_problem("outputs = [\"csv\", \"movie\"]\n", "1:11", "outputs", "\"video\"");
+  expect_problem("outputs = [\"csv\", \"csv\"]\n", "1:11", "outputs", "distinct");
+  expect_problem("outputs = \"csv\"\n", "1:11", "outputs", "an array");
+}
+
+TEST(JobDefaults, VideoIs720p30WithStillsInTheTransientAndAtTheEnd) {
+  auto paper = parse_job(default_job_text(), "default");
+  ASSERT_TRUE(paper);
+  EXPECT_EQ(paper->video.width, 1280);
+  EXPECT_EQ(paper->video.height, 720);
+  EXPECT_EQ(paper->video.fps, 30);
+  EXPECT_EQ(paper->video.stills, (std::vector<double>{0.0, 0.1, 0.5, 20.0}));
+  auto short_run = parse_job("[simulation]\nduration = 0.3\n", "short");
+  ASSERT_TRUE(short_run);
+  EXPECT_EQ(short_run->video.stills, (std::vector<double>{0.0, 0.1, 0.3}));
+  auto at_a_still = parse_job("[simulation]\nduration = 0.1004\n", "at a still");
+  ASSERT_TRUE(at_a_still);
+  EXPECT_EQ(at_a_still->video.stills, (std::vector<double>{0.0, 0.1})) << "one still_0.100.png";
+}
+
+TEST(ResolvedJob, ReadsBackToTheSameJob) {
+  const char* jobs[] = {
+      "",
+      "name = \"mismatch\"\n[vehicle]\nmodel = \"full\"\nload = 200\ndamping = [0.01, 0.03]\n"
+      "[controller]\nactuation = \"joints\"\nc1 = 12.5\n[controller.model]\nload = 150\n"
+      "[initial]\nq11 = 0.001\nq21_dot = -0.3\n[simulation]\nmethod = \"adams\"\n"
+      "max_step = 0.001\nrtol = 3.3e-9\n",
+      "[reference]\nkind = \"ramp\"\ntheta1_rate = 0.01\n",
+      "[reference]\nkind = \"quintic\"\ntheta2_end = 1.1\nend_time = 7.25\n",
+      "[figures]\nsets = [\"solver\", \"energy\"]\nformats = [\"svg\", \"png\"]\ndpi = 300\n",
+      "[video]\nwidth = 1920\nheight = 1080\nfps = 60\nspeed = 0.1\nexaggeration = 250\n"
+      "camera = \"follow\"\nfov = 55\ndistance = 22.5\ninsets = false\nantialias = \"msaa2\"\n"
+      "stills = [0.05, 1.5]\nqueue_frames = 3\n",
+      "[simulation]\nduration = 3\n",  // default stills follow the duration
+      "outputs = [\"video\", \"csv\"]\n",
+      "outputs = []\n",
+      // Found by the fuzzer: long runs whose default video was over the frame limit were
+      // accepted and their resolved jobs refused; a run ending within a millisecond of the
+      // default still at 0.1 s gave two stills of one file name.
+      "[simulation]\nduration = 1000\nsample_interval = 0.1\n",
+      "outputs = [\"csv\"]\n[simulation]\nduration = 2010\n",
+      "[simulation]\nduration = 0.10001531464820\n",
+  };
+  for (const char* text : jobs) {
+    auto job = parse_job(text, "j.toml");
+    ASSERT_TRUE(job) << job.error().message();
+    const std::string resolved = resolved_job_toml(*job);
+    auto again = parse_job(resolved, "job.resolved.toml");
+    ASSERT_TRUE(again) << again.error().message() << resolved;
+    EXPECT_EQ(*again, *job) << resolved;
+  }
+}
+
+}  // namespace
+}  // namespace boomsim::server

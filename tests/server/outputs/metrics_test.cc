@@ -1,0 +1,150 @@
+// Tests server/metrics.cc against values computed here: from the samples directly, and from the
+// analytic solution of the paper job's error dynamics.
+#include "server/outputs/metrics.h"
+
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "sim/model.h"
+#include "sim/simulate.h"
+
+namespace boomsim::server {
+namespace {
+
+struct Outcome {
+  Job job;
+  sim::Trajectory traj;
+  nlohmann::json metrics;
+};
+
+Outcome run(const Job& job) {
+  Outcome r{job, *sim::simulate(job.scenario), {}};
+  r.metrics = compute_metrics(r.job, r.traj);
+  return r;
+}
+
+// θ2's error for c1 = c2 = 20: z1(t) = e^{−20t} (cos t · z1(0) + sin t · z2(0)).
+double analytic_theta2_error(double t) {
+  const double z1 = 0.52, z2 = 20 * 0.52 - std::numbers::pi / 180;
+  return std::exp(-20 * t) * (std::cos(t) * z1 + std::sin(t) * z2);
+}
+
+TEST(Metrics, PaperJobSettlingTimeMatchesTheAnalyticSolution) {
+  const Outcome r = run(Job{});
+  double last_outside = 0;
+  for (double t = 0; t < 2; t += 1e-6) {
+    if (std::abs(analytic_theta2_error(t)) > 0.02 * 0.52) last_outside = t;
+  }
+  // Samples every 10 ms, interpolated linearly across the band.
+  EXPECT_NEAR(r.metrics["settling_time"]["theta2"].get<double>(), last_outside, 2e-3);
+  EXPECT_GT(last_outside, 0.2);
+  EXPECT_LT(r.metrics["overshoot_percent"]["theta2"].get<double>(), 1e-6);  // analytic: ~1e-27 %
+  EXPECT_TRUE(r.metrics["overshoot_percent"]["theta1"].is_null());  // no initial error to overshoot
+}
+
+TEST(Metrics, ErrorStatisticsMatchTheSamples) {
+  const Outcome r = run(Job{});
+  double sum2 = 0, peak = 0;
+  for (const sim::Sample& s : r.traj.samples) {
+    const double e = s.x1[1] - s.r[1];
+    sum2 += e * e;
+    peak = std::max(peak, std::abs(e));
+  }
+  const double settle = r.metrics["settling_time"]["theta2"].get<double>();
+  double after = 0;
+  for (const sim::Sample& s : r.traj.samples) {
+    if (s.t >= settle) after = std::max(after, std::abs(s.x1[1] - s.r[1]));
+  }
+  EXPECT_NEAR(r.metrics["rms"]["theta2"].get<double>(), std::sqrt(sum2 / r.traj.samples.size()),
+              1e-15);
+  EXPECT_EQ(r.metrics["max_abs"]["theta2"].get<double>(), peak);
+  EXPECT_EQ(r.metrics["max_abs_after_settle"]["theta2"].get<double>(), after);
+  EXPECT_LE(after, 0.02 * peak);
+  const sim::Sample& last = r.traj.samples.back();
+  EXPECT_EQ(r.metrics["final"]["theta2"].get<double>(), last.x1[1] - last.r[1]);
+  EXPECT_EQ(r.metrics["final"]["platform"].get<double>(),
+            (last.platform - last.platform_ref).norm());
+  EXPECT_EQ(r.metrics["initial"]["theta2"].get<double>(), 0.52);
+}
+
+TEST(Metrics, PeaksOfDeflectionAndForceAreFound) {
+  Job job;
+  job.scenario.initial.x1[sim::kQ11] = 0.01;
+  job.scenario.initial.x1[sim::kQ12] = -0.004;
+  job.scenario.solver.duration = 1;
+  const Outcome r = run(job);
+  // Independent: a finer search along the boom.
+  double best = 0, best_s = 0;
+  const sim::VehicleParameters& p = r.traj.vehicle;
+  for (const sim::Sample& s : r.traj.samples) {
+    for (int i = 0; i <= 4000; ++i) {
+      const double along = p.l1 * i / 4000.0;
+      const double w = std::abs(s.x1[sim::kQ11] * std::sin(std::numbers::pi * along / p.l1) +
+                                s.x1[sim::kQ12] * std::sin(2 * std::numbers::pi * along / p.l1));
+      if (w > best) best = w, best_s = along;
+    }
+  }
+  const nlohmann::json& d = r.metrics["peak_deflection"]["boom1"];
+  EXPECT_NEAR(d["value"].get<double>(), best, 2e-4 * best);
+  EXPECT_NEAR(d["at_s"].get<double>(), best_s, 0.05);
+  double q2 = 0;
+  for (const sim::Sample& s : r.traj.samples) q2 = std::max(q2, std::abs(s.Q[1]));
+  EXPECT_EQ(r.metrics["peak_abs_Q"]["Q2"].get<double>(), q2);
+  EXPECT_EQ(r.metrics["peak_joint_torque"]["Q2"].get<double>(), q2);
+}
+
+TEST(Metrics, TheLyapunovClaimHoldsWhereTheProofApplies) {
+  const Outcome paper = run(Job{});
+  EXPECT_EQ(paper.metrics["lyapunov_check"]["rate"].get<double>(), 40.0);
+  EXPECT_TRUE(paper.metrics["lyapunov_check"]["assumptions_hold"].get<bool>());
+  EXPECT_TRUE(paper.metrics["lyapunov_check"]["passed"].get<bool>());
+
+  Job unequal;
+  unequal.scenario.controller.c1 = 5;
+  unequal.scenario.controller.c2 = 1;
+  unequal.scenario.solver.duration = 5;
+  const Outcome r = run(unequal);
+  EXPECT_EQ(r.metrics["lyapunov_check"]["rate"].get<double>(), 2.0);
+  EXPECT_TRUE(r.metrics["lyapunov_check"]["passed"].get<bool>());
+
+  Job joints;
+  joints.scenario.controller.actuation = sim::Actuation::joints;
+  joints.scenario.initial.x1[sim::kQ11] = 0.01;
+  joints.scenario.solver.duration = 1;
+  const Outcome j = run(joints);
+  EXPECT_FALSE(j.metrics["lyapunov_check"]["assumptions_hold"].get<bool>());
+  EXPECT_FALSE(j.metrics["lyapunov_check"]["passed"].get<bool>())
+      << "the undamped modes break the bound";
+  EXPECT_GT(j.metrics["lyapunov_check"]["worst_violation"].get<double>(), 1e-3);
+}
+
+TEST(Metrics, EnergyDriftIsMeasuredOnlyWhereTheModelConservesEnergy) {
+  EXPECT_FALSE(run(Job{}).metrics["energy_drift"]["applies"].get<bool>());
+  Job free;
+  free.scenario.vehicle.model = sim::ModelVariant::full;
+  free.scenario.controller.model = free.scenario.vehicle;
+  free.scenario.controller.kind = sim::ControllerKind::none;
+  free.scenario.initial.x2[sim::kQ21] = 0.05;
+  free.scenario.solver.duration = 1;
+  free.scenario.solver.method = sim::IntegrationMethod::adams;
+  const Outcome r = run(free);
+  ASSERT_TRUE(r.metrics["energy_drift"]["applies"].get<bool>());
+  double worst = 0;
+  const double e0 = r.traj.samples.front().energy;
+  for (const sim::Sample& s : r.traj.samples) worst = std::max(worst, std::abs(s.energy - e0));
+  EXPECT_DOUBLE_EQ(r.metrics["energy_drift"]["relative"].get<double>(), worst / std::abs(e0));
+  EXPECT_LT(worst / std::abs(e0), 1e-6);
+}
+
+TEST(Metrics, FlattenGivesDottedPaths) {
+  const auto flat = flatten_metrics(run(Job{}).metrics);
+  ASSERT_TRUE(flat.count("settling_time.theta2"));
+  ASSERT_TRUE(flat.count("lyapunov_check.passed"));
+  ASSERT_TRUE(flat.count("peak_deflection.boom2.value"));
+  EXPECT_TRUE(flat.at("lyapunov_check.passed").is_boolean());
+}
+
+}  // namespace
+}  // namespace boomsim::server

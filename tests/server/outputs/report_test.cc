@@ -1,0 +1,103 @@
+// Tests server/outputs/report.cc: the page is self-contained, escapes what it shows, links a video with
+// its first still as poster, and sets several runs side by side.
+#include "server/outputs/report.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "render/png.h"
+#include "server/outputs/manifest.h"
+#include "server/outputs/metrics.h"
+#include "sim/simulate.h"
+#include "tests/temp_folder.h"
+
+namespace boomsim::server {
+namespace {
+
+namespace fs = std::filesystem;
+
+using Folder = boomsim::testing::TempFolder;
+
+ReportRun paper_run(const std::string& label) {
+  Job job;
+  job.scenario.solver.duration = 1;
+  const sim::Trajectory traj = *sim::simulate(job.scenario);
+  RunRecord record{
+      "(embedded paper job)", "name = \"paper\"\n", job, {}, {}, {{"simulate", 0.001}}, traj.stats, {}};
+  return {label, job, compute_metrics(job, traj), manifest_header(record)};
+}
+
+TEST(Report, IsSelfContainedAndShowsTheMetrics) {
+  Folder dir;
+  const ReportRun run = paper_run("paper");
+  const std::string html = render_report({run}, dir.path, {}).value();
+  EXPECT_EQ(html.rfind("<!doctype html>", 0), 0u);
+  EXPECT_NE(html.find(format_metric(run.metrics["settling_time"]["theta2"].get<double>())),
+            std::string::npos);
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_EQ(html.find("src=\"http"), std::string::npos);
+  EXPECT_NE(html.find("No video in this run."), std::string::npos);
+  EXPECT_NE(html.find("No figures were drawn"), std::string::npos);
+}
+
+TEST(Report, LinksTheVideoWithTheFirstStillAsPoster) {
+  Folder dir;
+  std::ofstream(dir.path / "video.mp4") << "not inspected by the report";
+  const std::vector<std::uint8_t> rgb(4 * 4 * 3, 200);
+  const auto png = *render::encode_png(rgb.data(), 4, 4, 72);
+  for (const char* name : {"still_0.5.png", "still_0.png"}) {
+    std::ofstream(dir.path / name, std::ios::binary)
+        .write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+  }
+  const std::string html = render_report({paper_run("paper")}, dir.path, {}).value();
+  EXPECT_NE(
+      html.find(
+          "<video controls preload=metadata src=\"video.mp4\" poster=\"data:image/png;base64,"),
+      std::string::npos);
+  EXPECT_NE(html.find("href=\"video.mp4\""), std::string::npos);
+}
+
+TEST(Report, ComparesRunsAndEscapesTheirNames) {
+  Folder dir;
+  const std::string html =
+      render_report({paper_run("a"), paper_run("<b>&x")}, dir.path, {}).value();
+  EXPECT_NE(html.find("Δ &lt;b&gt;&amp;x"), std::string::npos);
+  EXPECT_EQ(html.find("<b>&x"), std::string::npos);
+  EXPECT_NE(html.find("settling_time.theta2"), std::string::npos);
+}
+
+TEST(Report, AFigureThatCannotBeReadIsAnErrorNamingIt) {
+  Folder dir;
+  // A folder where the figure should be: there, but not a file the report can inline.
+  fs::create_directory(dir.path / "fig1_theta2_tracking.png");
+  auto html = render_report({paper_run("paper")}, dir.path, {"fig1_theta2_tracking"});
+  ASSERT_FALSE(html);
+  EXPECT_NE(html.error().find("fig1_theta2_tracking.png"), std::string::npos) << html.error();
+}
+
+TEST(Report, AFigureThatIsALinkIsNotFollowed) {
+  Folder dir;
+  std::ofstream(dir.path / "secret") << "another user's file";
+  fs::create_symlink(dir.path / "secret", dir.path / "fig2_theta2_error.png");
+  auto html = render_report({paper_run("paper")}, dir.path, {"fig2_theta2_error"});
+  ASSERT_FALSE(html);
+  EXPECT_NE(html.error().find("fig2_theta2_error.png"), std::string::npos) << html.error();
+}
+
+TEST(Report, AFigureNotDrawnIsLeftOut) {
+  Folder dir;
+  auto html = render_report({paper_run("paper")}, dir.path, {"fig1_theta2_tracking"});
+  ASSERT_TRUE(html) << html.error();
+  EXPECT_NE(html->find("No figures were drawn"), std::string::npos);
+}
+
+TEST(Report, NumbersArePrintedToFourSignificantDigits) {
+  EXPECT_EQ(format_metric(0.290585), "0.2906");
+  EXPECT_EQ(format_metric(4974320.36), "4.974e+06");
+  EXPECT_EQ(format_metric(0), "0");
+}
+
+}  // namespace
+}  // namespace boomsim::server

@@ -1,0 +1,61 @@
+// Tests server/trajectory_csv.cc: the header, and every number reads back to the same double.
+#include "server/outputs/trajectory_csv.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "sim/simulate.h"
+
+namespace boomsim::server {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<double> parse_row(const std::string& line) {
+  std::vector<double> out;
+  std::stringstream in(line);
+  std::string cell;
+  while (std::getline(in, cell, ',')) out.push_back(std::stod(cell));
+  return out;
+}
+
+TEST(TrajectoryCsv, RoundTripsEveryNumberExactly) {
+  sim::Scenario s;
+  s.solver.duration = 0.5;
+  s.initial.x1[sim::kQ11] = 1e-3;
+  auto traj = sim::simulate(s);
+  ASSERT_TRUE(traj);
+  const fs::path path = fs::temp_directory_path() / ("boomsim-csv-" + std::to_string(getpid()));
+  ASSERT_TRUE(write_trajectory_csv(*traj, path));
+  std::ifstream in(path);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, kTrajectoryCsvHeader);
+  std::string line;
+  std::size_t k = 0;
+  while (std::getline(in, line)) {
+    const std::vector<double> row = parse_row(line);
+    ASSERT_EQ(row.size(), 35u);
+    const sim::Sample& sample = traj->samples.at(k++);
+    EXPECT_EQ(row[0], sample.t);
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_EQ(row[1 + i], sample.x1[i]);
+      EXPECT_EQ(row[7 + i], sample.x2[i]);
+      EXPECT_EQ(row[13 + i], sample.Q[i]);
+      EXPECT_EQ(row[19 + i], sample.r[i]);
+    }
+    EXPECT_EQ(row[26], sample.x1[1] - sample.r[1]);
+    EXPECT_EQ(row[31], sample.platform.x() - sample.platform_ref.x());
+    EXPECT_EQ(row[33], sample.energy);
+    EXPECT_EQ(row[34], sample.lyapunov);
+  }
+  EXPECT_EQ(k, traj->samples.size());
+  fs::remove(path);
+}
+
+}  // namespace
+}  // namespace boomsim::server
