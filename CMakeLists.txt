@@ -39,7 +39,7 @@ foreach(module core imgproc imgcodecs videoio)
   list(APPEND OPENCV_LIBRARIES ${OPENCV_${module}_LIBRARY})
 endforeach()
 
-# Off-screen GL: link libOSMesa alone (it exports the gl* functions; see PITFALLS.md).
+# Off-screen GL: link libOSMesa alone (it exports the gl* functions; see docs/DEPENDENCIES.md).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil)

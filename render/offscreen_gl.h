@@ -38,7 +38,7 @@ class OffscreenGl {
 };
 
 // glibc's default malloc thresholds make llvmpipe page-fault on every frame; raising them made
-// rendering 2-3x faster here (see PITFALLS.md). Called once before the first context.
+// rendering 2-3x faster here (see docs/DEPENDENCIES.md). Called once before the first context.
 void tune_allocator_for_rendering();
 
 // Unless LP_NUM_THREADS is set, gives llvmpipe one rasterizer thread fewer than the cores this

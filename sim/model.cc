@@ -1,5 +1,5 @@
-// Equations of motion of the three model variants (see shared/paper/ERRATA.md for the
-// corrections and the terms the paper leaves out).
+// Equations of motion of the three model variants (docs/MODEL.md gives the corrections to the
+// printed equations and the terms the paper leaves out).
 #include "sim/model.h"
 
 #include <cmath>

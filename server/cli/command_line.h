@@ -31,4 +31,15 @@ CommandLine parse_command_line(const std::vector<std::string>& args,
                                const std::set<std::string>& accepted,
                                const std::set<std::string>& flags = {});
 
+// The option's value as a whole number from lo to hi (nullopt when absent); anything else is a
+// UsageError naming the option and what it accepts.
+std::optional<long> integer_option(const CommandLine& cl, const std::string& name, long lo,
+                                   long hi);
+// The same for a finite number, e.g. seconds.
+std::optional<double> number_option(const CommandLine& cl, const std::string& name, double lo,
+                                    double hi);
+
+// A whole number from lo to hi in `text`, or nullopt; no sign games, no trailing text.
+std::optional<long> parse_integer(const std::string& text, long lo, long hi);
+
 }  // namespace boomsim::server

@@ -28,6 +28,42 @@ tl::expected<void, std::string> rename_durably(const std::string& from,
 
 }  // namespace
 
+tl::expected<std::string, std::string> read_whole_file(const std::filesystem::path& path,
+                                                       bool follow_links, std::size_t max_bytes) {
+  // O_NONBLOCK: opening a FIFO must not wait for a writer; it is refused below.
+  const int fd =
+      open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | (follow_links ? 0 : O_NOFOLLOW));
+  if (fd < 0) return tl::unexpected(describe_errno("cannot read", path.string()));
+  struct stat st {};
+  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    close(fd);
+    return tl::unexpected(path.string() + " is not a regular file");
+  }
+  if (static_cast<std::size_t>(st.st_size) > max_bytes) {
+    close(fd);
+    return tl::unexpected(path.string() + " is larger than " + std::to_string(max_bytes) +
+                          " bytes");
+  }
+  std::string out;
+  out.reserve(static_cast<std::size_t>(st.st_size));
+  char buf[1 << 16];
+  ssize_t n;
+  while ((n = read(fd, buf, sizeof buf)) > 0 && out.size() <= max_bytes) {
+    out.append(buf, static_cast<std::size_t>(n));
+  }
+  const int error = n < 0 ? errno : 0;
+  close(fd);
+  if (error) {
+    errno = error;
+    return tl::unexpected(describe_errno("cannot read", path.string()));
+  }
+  if (out.size() > max_bytes) {
+    return tl::unexpected(path.string() + " is larger than " + std::to_string(max_bytes) +
+                          " bytes");
+  }
+  return out;
+}
+
 unsigned shared_file_mode() {
   // umask can only be read by setting it; once, before the threads that write files start.
   static const unsigned mode = [] {
@@ -116,8 +152,8 @@ tl::expected<void, std::string> publish_file(const std::filesystem::path& writte
 }
 
 tl::expected<void, std::string> write_file_atomically(const std::filesystem::path& target,
-                                                      std::string_view bytes,
-                                                      Durability durability, FileMode mode) {
+                                                      std::string_view bytes, Durability durability,
+                                                      FileMode mode) {
   AtomicFile file(target, durability, mode);
   file.write(bytes);
   return file.commit();

@@ -61,6 +61,13 @@ tl::expected<void, std::string> publish_file(const std::filesystem::path& writte
 // fsync of a folder, so that names created or renamed in it survive a crash; an error names it.
 tl::expected<void, std::string> fsync_folder(const std::filesystem::path& folder);
 
+// Reading a whole file. `follow_links = false` for files in folders other users may write
+// (output folders, the spool): a link there is refused, never followed. A folder, a FIFO or a
+// file over `max_bytes` is an error, as is any read error; each names the file.
+tl::expected<std::string, std::string> read_whole_file(const std::filesystem::path& path,
+                                                       bool follow_links,
+                                                       std::size_t max_bytes = 1u << 30);
+
 // 0666 & ~umask: the mode a tool's output files get.
 unsigned shared_file_mode();
 

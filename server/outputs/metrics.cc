@@ -118,23 +118,31 @@ json peaks(const sim::Trajectory& traj) {
   return out;
 }
 
+// Where the repository explains each check (docs/MODEL.md, by section).
+constexpr const char* kEnergyDoc =
+    "docs/MODEL.md#what-the-print-gets-wrong-and-the-checks-that-show-it";
+constexpr const char* kLyapunovDoc = "docs/MODEL.md#the-lyapunov-argument-behind-the-reports-check";
+
 json energy_drift(const Job& job, const sim::Trajectory& traj) {
   const sim::Scenario& s = job.scenario;
   std::string why;
   if (s.vehicle.model == sim::ModelVariant::paper) {
-    why = "the printed model does not conserve energy (ERRATA.md)";
+    why = "the printed model does not conserve energy";
   } else if (s.controller.kind != sim::ControllerKind::none) {
     why = "the controller does work on the plant";
   } else if (s.vehicle.damping[0] > 0 || s.vehicle.damping[1] > 0) {
     why = "modal damping dissipates energy";
   }
-  if (!why.empty()) return {{"applies", false}, {"why", why}, {"relative", nullptr}};
+  if (!why.empty()) {
+    return {{"applies", false}, {"why", why}, {"relative", nullptr}, {"doc", kEnergyDoc}};
+  }
   const double e0 = traj.samples.front().energy;
   double worst = 0;
   for (const Sample& x : traj.samples) worst = std::max(worst, std::abs(x.energy - e0));
   return {{"applies", true},
           {"why", "uncontrolled and undamped: the model conserves energy"},
-          {"relative", e0 != 0 ? worst / std::abs(e0) : worst}};
+          {"relative", e0 != 0 ? worst / std::abs(e0) : worst},
+          {"doc", kEnergyDoc}};
 }
 
 json lyapunov_check(const Job& job, const sim::Trajectory& traj) {
@@ -149,6 +157,7 @@ json lyapunov_check(const Job& job, const sim::Trajectory& traj) {
        "V2(t) <= V2(0) exp(-2 min(c1, c2) t)"},
       {"assumptions_hold", assumptions},
       {"tolerance", kLyapunovTolerance},
+      {"doc", kLyapunovDoc},
   };
   if (c.kind != sim::ControllerKind::backstepping) {
     out["passed"] = nullptr;

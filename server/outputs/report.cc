@@ -1,10 +1,6 @@
 // Plain HTML + CSS, no scripts, no external resources: it opens offline and prints cleanly.
 #include "server/outputs/report.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -13,6 +9,7 @@
 #include <sstream>
 
 #include "render/markup.h"
+#include "server/outputs/atomic_file.h"
 
 namespace boomsim::server {
 namespace {
@@ -47,30 +44,21 @@ std::string base64(const std::string& bytes) {
 
 // A figure or still to inline: a regular file, never through a link (the folder may be shared).
 tl::expected<std::string, std::string> read_file(const fs::path& p) {
-  const int fd = open(p.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
-  if (fd < 0) {
-    return tl::unexpected("cannot read " + p.string() + " for the report: " + std::strerror(errno));
-  }
-  std::string out;
-  struct stat st{};
-  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    close(fd);
-    return tl::unexpected(p.string() + " is not a regular file; the report inlines only files");
-  }
-  char buf[1 << 16];
-  ssize_t n;
-  while ((n = read(fd, buf, sizeof buf)) > 0) out.append(buf, static_cast<std::size_t>(n));
-  const int error = n < 0 ? errno : 0;
-  close(fd);
-  if (error) {
-    return tl::unexpected("cannot read " + p.string() + " for the report: " + std::strerror(error));
-  }
-  return out;
+  auto bytes = read_whole_file(p, /*follow_links=*/false);
+  if (!bytes) return tl::unexpected("the report cannot inline " + bytes.error());
+  return bytes;
 }
 
 bool present(const fs::path& p) {
   std::error_code ec;
   return fs::symlink_status(p, ec).type() != fs::file_type::not_found;
+}
+
+// " (see docs/MODEL.md#…)" for a check whose metrics name the section that explains it.
+std::string doc_note(const json& check) {
+  if (!check.is_object() || !check.contains("doc") || !check["doc"].is_string()) return "";
+  return " (see <code>" + escape(check["doc"].get<std::string>()) +
+         "</code> in the boomsim repository)";
 }
 
 std::string cell(const json& v) {
@@ -200,11 +188,12 @@ std::string single_run(const ReportRun& run) {
        "trusted?</h2><table><tr><th>check</th><th>value</th><th>note</th></tr>"
     << "<tr><td>Lyapunov bound V₂(t) ≤ V₂(0)·e<sup>−" << format_metric(ly["rate"].get<double>())
     << " t</sup> holds</td>" << cell(ly["passed"]) << "<td>" << escape(ly["why"].get<std::string>())
-    << ". " << escape(ly["rate_reason"].get<std::string>()) << "</td></tr>"
+    << ". " << escape(ly["rate_reason"].get<std::string>()) << doc_note(ly) << "</td></tr>"
     << "<tr><td>worst excess over the bound (relative)</td>" << cell(ly["worst_violation"])
     << "<td>tolerance " << format_metric(ly["tolerance"].get<double>()) << "</td></tr>"
     << "<tr><td>energy drift (relative)</td>" << cell(m["energy_drift"]["relative"]) << "<td>"
-    << escape(m["energy_drift"]["why"].get<std::string>()) << "</td></tr>"
+    << escape(m["energy_drift"]["why"].get<std::string>()) << doc_note(m["energy_drift"])
+    << "</td></tr>"
     << "<tr><td>integration</td><td>" << escape(solver["method"].get<std::string>())
     << "</td><td>rtol " << format_metric(solver["rtol"].get<double>()) << ", atol "
     << format_metric(solver["atol"].get<double>()) << "; " << solver["steps"].get<long>()
@@ -254,8 +243,8 @@ std::string format_metric(double v) {
 }
 
 tl::expected<std::string, std::string> render_report(const std::vector<ReportRun>& runs,
-                                                    const fs::path& figure_folder,
-                                                    const std::vector<std::string>& figure_names) {
+                                                     const fs::path& figure_folder,
+                                                     const std::vector<std::string>& figure_names) {
   const ReportRun& first = runs.front();
   const sim::Scenario& s = first.job.scenario;
   std::ostringstream h;

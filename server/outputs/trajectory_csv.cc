@@ -4,8 +4,8 @@
 #include <charconv>
 #include <fstream>
 
-#include "server/outputs/atomic_file.h"
 #include "server/job/number_format.h"
+#include "server/outputs/atomic_file.h"
 
 namespace boomsim::server {
 
@@ -121,9 +121,19 @@ tl::expected<sim::Trajectory, std::string> read_trajectory_csv(const std::filesy
     s.lyapunov = v[34];
     traj.samples.push_back(s);
   }
+  // steps.csv is optional (older runs lack it), but one that is there must be readable and ours.
   const std::filesystem::path steps = path.parent_path() / "steps.csv";
+  std::error_code ec;
+  if (std::filesystem::symlink_status(steps, ec).type() == std::filesystem::file_type::not_found) {
+    return traj;
+  }
   std::ifstream step_in(steps);
-  if (step_in && std::getline(step_in, line) && line == kStepsCsvHeader) {
+  if (!step_in) return tl::unexpected("cannot read " + steps.string());
+  if (!std::getline(step_in, line) || line != kStepsCsvHeader) {
+    return tl::unexpected(steps.string() + ":1: not a boomsim steps.csv (expected the header " +
+                          kStepsCsvHeader + ")");
+  }
+  {
     for (std::size_t number = 2; std::getline(step_in, line); ++number) {
       if (!parse_numbers(line, v) || v.size() != 3) {
         return tl::unexpected(steps.string() + ":" + std::to_string(number) +

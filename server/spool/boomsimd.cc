@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <exception>
 
 #include "server/spool/daemon.h"
 
@@ -23,5 +24,14 @@ int main(int argc, char** argv) {
                  std::strerror(errno));
     return 1;
   }
-  return boomsim::server::run_daemon(argc, argv);
+  // The top-level handler: whatever escapes is logged and the daemon exits non-zero (its workers
+  // die with it: PR_SET_PDEATHSIG), never std::terminate.
+  try {
+    return boomsim::server::run_daemon(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "boomsimd error: fatal: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "boomsimd error: fatal: an unknown exception\n");
+  }
+  return 1;
 }

@@ -11,9 +11,9 @@
 #include <sstream>
 #include <thread>
 
-#include "server/cli/exit_codes.h"
 #include "server/cli/command_line.h"
-#include "server/job/job.h"
+#include "server/cli/exit_codes.h"
+#include "server/job/job_file.h"
 #include "server/spool/spool.h"
 
 namespace boomsim::server {
@@ -86,25 +86,19 @@ int command_submit(const std::vector<std::string>& args) {
   if (cl.positional.size() != 1) {
     throw UsageError{"usage: boomsim submit JOB [--spool DIR] [--parsable] [--test-only]"};
   }
-  std::ifstream in(cl.positional[0], std::ios::binary);
-  if (!in) {
-    std::cerr << "boomsim: cannot read the job file " << cl.positional[0] << "\n";
+  auto loaded = load_job(cl.positional[0]);
+  if (!loaded) {
+    std::cerr << loaded.error();
     return kExitInvalidJob;
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  auto job = parse_job(text.str(), cl.positional[0]);
-  if (!job) {
-    std::cerr << job.error().message();
-    return kExitInvalidJob;
-  }
+  const Job* job = &loaded->job;
   if (cl.has("--test-only")) {
     std::cerr << "boomsim: " << cl.positional[0] << " is a valid job (\"" << job->name
               << "\"); nothing queued (--test-only)\n";
     return kExitOk;
   }
   const Spool spool = spool_of(cl);
-  auto id = spool.submit(text.str());
+  auto id = spool.submit(loaded->text);
   if (!id) {
     std::cerr << "boomsim: " << id.error() << "\n";
     return kExitOther;
@@ -162,12 +156,7 @@ int command_list(const std::vector<std::string>& args) {
 int command_wait(const std::vector<std::string>& args) {
   const CommandLine cl = parse_command_line(args, {"--spool", "--timeout"});
   const std::string id = one_id(cl, "usage: boomsim wait ID [--timeout S] [--spool DIR]");
-  double timeout = -1;
-  if (auto t = cl.get("--timeout")) {
-    char* end = nullptr;
-    timeout = std::strtod(t->c_str(), &end);
-    if (*end || !(timeout >= 0)) throw UsageError{"--timeout takes seconds, e.g. 600"};
-  }
+  const double timeout = number_option(cl, "--timeout", 0, 1e9).value_or(-1);
   const Spool spool = spool_of(cl);
   const bool tty = isatty(STDERR_FILENO) == 1;
   const auto start = std::chrono::steady_clock::now();

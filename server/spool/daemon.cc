@@ -29,12 +29,15 @@
 
 #include <toml++/toml.h>
 
-#include "server/outputs/atomic_file.h"
+#include "server/cli/command_line.h"
 #include "server/job/job.h"
+#include "server/outputs/atomic_file.h"
 #include "server/run/progress.h"
 #include "server/spool/spool.h"
 
 namespace boomsim::server {
+
+constexpr std::size_t kMaxConfigBytes = 1 << 20;  // a daemon config is a few lines
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
@@ -262,12 +265,16 @@ class Daemon {
       log(kInfo, "SIGHUP: no --config file to reload");
       return;
     }
-    std::ifstream in(config_path_);
-    std::ostringstream text;
-    text << in.rdbuf();
-    auto parsed = parse_daemon_config(text.str(), config_path_);
+    // A missing or unreadable file keeps the running config: it must not read as an empty one
+    // (which would reset every setting).
+    auto text = read_whole_file(config_path_, /*follow_links=*/true, kMaxConfigBytes);
+    if (!text) {
+      log(kError, "SIGHUP: keeping the running config: %s", text.error().c_str());
+      return;
+    }
+    auto parsed = parse_daemon_config(*text, config_path_);
     if (!parsed) {
-      log(kError, "SIGHUP: keeping the old config: %s", parsed.error().c_str());
+      log(kError, "SIGHUP: keeping the running config: %s", parsed.error().c_str());
       return;
     }
     // What the command line settled stays: the worker binary found beside boomsimd, --workers.
@@ -330,6 +337,7 @@ class Daemon {
         continue;  // claimed half-way: the rescan finishes the claim
       }
       if (!s || !fs::exists(folder / "status.json")) continue;  // claimed, never started: queued
+      if (s->state == JobState::unreadable) continue;           // the rescan logs it and leaves it
       if (s->state != JobState::running && s->state != JobState::completing) continue;
       if (s->worker_pid && process_start(s->worker_pid) == s->worker_start && s->worker_start) {
         log(kWarning, "job %s: worker %ld of a previous daemon still runs: killing it", id.c_str(),
@@ -444,7 +452,11 @@ class Daemon {
       }
       auto s = spool_.status(id);
       if (!s || !fs::exists(e.path() / "status.json")) continue;
-      if (is_final(s->state)) {
+      if (s->state == JobState::unreadable) {
+        // Left as it is, for a person to look at; logged once, not rescanned.
+        log(kError, "job %s: %s; the job is left as it is", id.c_str(), s->message.c_str());
+        finished_.insert(id);
+      } else if (is_final(s->state)) {
         finished_.insert(id);
       } else if (s->state == JobState::pending && fs::exists(e.path() / "job.toml")) {
         queue_.emplace(id, false);
@@ -567,7 +579,8 @@ class Daemon {
     // (it shares our memory until exec), and vfork does not copy a page table as fork would.
     const pid_t parent = getpid();
     std::vector<std::string> env_words = {
-        std::string(kProgressFdVariable) + "=3", "LP_NUM_THREADS=" + std::to_string(config_.llvmpipe_threads)};
+        std::string(kProgressFdVariable) + "=3",
+        "LP_NUM_THREADS=" + std::to_string(config_.llvmpipe_threads)};
     for (char** e = environ; *e; ++e) {
       const std::string_view word(*e);
       if (!word.starts_with(std::string(kProgressFdVariable) + "=") &&
@@ -939,45 +952,35 @@ tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& t
 }
 
 int run_daemon(int argc, char** argv) {
-  std::string spool, config_path;
-  int workers = -1;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "boomsimd: %s needs a value\n", a.c_str());
-        std::exit(1);
-      }
-      return argv[++i];
-    };
-    if (a == "--spool") {
-      spool = value();
-    } else if (a == "--workers") {
-      workers = std::atoi(value().c_str());
-    } else if (a == "--config") {
-      config_path = value();
-    } else if (a == "--help" || a == "-h") {
-      std::printf(
-          "usage: boomsimd --spool DIR [--workers N] [--config FILE]\n"
-          "Runs the jobs queued in DIR (see `boomsim submit`), each as `boomsim run` in its own\n"
-          "process. SIGTERM: stop after the running jobs (grace period); SIGHUP: reload FILE.\n");
-      return 0;
-    } else {
-      std::fprintf(stderr, "boomsimd: unknown argument %s (see --help)\n", a.c_str());
-      return 1;
-    }
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
+    std::printf(
+        "usage: boomsimd --spool DIR [--workers N] [--config FILE]\n"
+        "Runs the jobs queued in DIR (see `boomsim submit`), each as `boomsim run` in its own\n"
+        "process. SIGTERM: stop after the running jobs (grace period); SIGHUP: reload FILE.\n");
+    return 0;
   }
+  CommandLine cl;
+  long workers = -1;
+  try {
+    cl = parse_command_line(args, {"--spool", "--workers", "--config"});
+    if (!cl.positional.empty()) throw UsageError{"unexpected argument " + cl.positional[0]};
+    workers = integer_option(cl, "--workers", 0, 256).value_or(-1);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "boomsimd: %s (see --help)\n", e.message.c_str());
+    return 1;
+  }
+  std::string spool = cl.get("--spool").value_or("");
+  const std::string config_path = cl.get("--config").value_or("");
   if (spool.empty()) spool = default_spool().string();
   DaemonConfig config;
   if (!config_path.empty()) {
-    std::ifstream in(config_path);
-    if (!in) {
-      std::fprintf(stderr, "boomsimd: cannot read the config %s\n", config_path.c_str());
+    auto text = read_whole_file(config_path, /*follow_links=*/true, kMaxConfigBytes);
+    if (!text) {
+      std::fprintf(stderr, "boomsimd: the config: %s\n", text.error().c_str());
       return 2;
     }
-    std::ostringstream text;
-    text << in.rdbuf();
-    auto parsed = parse_daemon_config(text.str(), config_path);
+    auto parsed = parse_daemon_config(*text, config_path);
     if (!parsed) {
       std::fprintf(stderr, "%s\n", parsed.error().c_str());
       return 2;
@@ -996,7 +999,7 @@ int run_daemon(int argc, char** argv) {
     std::fprintf(stderr, "boomsimd: the worker %s is not an executable\n", config.worker.c_str());
     return 2;
   }
-  Daemon daemon(Spool(spool), config, config_path, workers);
+  Daemon daemon(Spool(spool), config, config_path, static_cast<int>(workers));
   return daemon.run();
 }
 

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <type_traits>
 
 #include "server/outputs/atomic_file.h"
 
@@ -23,8 +24,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr std::array<const char*, 8> kStateNames = {
-    "PENDING", "RUNNING", "COMPLETING", "COMPLETED", "FAILED", "CANCELLED", "TIMEOUT", "REJECTED"};
+constexpr std::array<const char*, 9> kStateNames = {"PENDING",   "RUNNING",  "COMPLETING",
+                                                    "COMPLETED", "FAILED",   "CANCELLED",
+                                                    "TIMEOUT",   "REJECTED", "UNREADABLE"};
 
 std::string errno_text(const std::string& what) {
   return what + ": " + std::strerror(errno);
@@ -49,13 +51,14 @@ std::string iso(std::chrono::system_clock::time_point t, int digits) {
   return out;
 }
 
-std::optional<nlohmann::json> read_json_file(const fs::path& file) {
+// status.json parsed; the error says why it cannot be (missing, unreadable, not JSON).
+tl::expected<nlohmann::json, std::string> read_json_file(const fs::path& file) {
   std::ifstream in(file);
-  if (!in) return std::nullopt;
+  if (!in) return tl::unexpected(errno_text("cannot read " + file.filename().string()));
   try {
     return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception&) {
-    return std::nullopt;
+  } catch (const nlohmann::json::exception& e) {
+    return tl::unexpected(file.filename().string() + " is not valid JSON: " + e.what());
   }
 }
 
@@ -109,27 +112,63 @@ nlohmann::json JobStatus::to_json() const {
   return j;
 }
 
-JobStatus JobStatus::from_json(const nlohmann::json& j) {
-  JobStatus s;
-  auto str = [&](const char* key) {
-    return j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : std::string();
+tl::expected<JobStatus, std::string> JobStatus::from_json(const nlohmann::json& j) {
+  if (!j.is_object()) return tl::unexpected(std::string("status.json: expected an object"));
+  std::string problem;
+  auto wrong = [&](const char* key, const char* expected) {
+    if (problem.empty()) problem = std::string("status.json: ") + key + ": expected " + expected;
   };
+  auto str = [&](const char* key, bool nullable = false) {
+    if (!j.contains(key) || (nullable && j[key].is_null())) return std::string();
+    if (!j[key].is_string()) wrong(key, "a string");
+    return j[key].is_string() ? j[key].get<std::string>() : std::string();
+  };
+  auto integer = [&](const char* key, auto& out) {
+    using T = std::decay_t<decltype(out)>;
+    if (!j.contains(key)) return;
+    const auto& v = j[key];
+    if (!v.is_number_integer() || (std::is_unsigned_v<T> && v.get<long long>() < 0)) {
+      wrong(key, "an integer");
+      return;
+    }
+    out = v.get<T>();
+  };
+  auto optional_int = [&](const char* key, std::optional<int>& out) {
+    if (!j.contains(key) || j[key].is_null()) return;
+    int v = 0;
+    integer(key, v);
+    out = v;
+  };
+  JobStatus s;
   s.id = str("id");
   s.name = str("name");
-  s.state = job_state_from(str("state")).value_or(JobState::pending);
+  const std::string state =
+      j.contains("state") && j["state"].is_string() ? j["state"].get<std::string>() : "";
+  if (auto known = job_state_from(state); known && *known != JobState::unreadable) {
+    s.state = *known;
+  } else {
+    wrong("state",
+          "one of PENDING, RUNNING, COMPLETING, COMPLETED, FAILED, CANCELLED, TIMEOUT, "
+          "REJECTED");
+  }
   s.stage = str("stage");
-  s.progress = j.value("progress", 0.0);
-  s.attempts = j.value("attempts", 0);
-  s.requeues = j.value("requeues", 0);
-  if (j.contains("exit_code") && j["exit_code"].is_number())
-    s.exit_code = j["exit_code"].get<int>();
-  if (j.contains("signal") && j["signal"].is_number()) s.signal = j["signal"].get<int>();
+  if (j.contains("progress")) {
+    if (j["progress"].is_number())
+      s.progress = j["progress"].get<double>();
+    else
+      wrong("progress", "a number");
+  }
+  integer("attempts", s.attempts);
+  integer("requeues", s.requeues);
+  optional_int("exit_code", s.exit_code);
+  optional_int("signal", s.signal);
   s.message = str("message");
   s.submitted = str("submitted");
-  s.started = str("started");
-  s.finished = str("finished");
-  s.worker_pid = j.value("worker_pid", 0L);
-  s.worker_start = j.value("worker_start", 0ULL);
+  s.started = str("started", true);
+  s.finished = str("finished", true);
+  integer("worker_pid", s.worker_pid);
+  integer("worker_start", s.worker_start);
+  if (!problem.empty()) return tl::unexpected(problem);
   return s;
 }
 
@@ -180,9 +219,20 @@ tl::expected<std::string, std::string> Spool::submit(const std::string& text) co
 
 std::optional<JobStatus> Spool::status(const std::string& id) const {
   if (!valid_job_id(id)) return std::nullopt;
-  if (auto j = read_json_file(job_folder(id) / "status.json")) return JobStatus::from_json(*j);
-  const fs::path queued = incoming() / (id + ".toml");
+  const fs::path file = job_folder(id) / "status.json";
   std::error_code ec;
+  if (fs::symlink_status(file, ec).type() != fs::file_type::not_found) {
+    auto parsed = read_json_file(file).and_then(JobStatus::from_json);
+    if (parsed) return *parsed;
+    JobStatus broken;
+    broken.id = id;
+    broken.name = job_name_in(job_folder(id) / "job.toml");
+    broken.state = JobState::unreadable;
+    broken.message = parsed.error();
+    broken.submitted = submitted_time(id);
+    return broken;
+  }
+  const fs::path queued = incoming() / (id + ".toml");
   if (fs::exists(queued, ec) || fs::exists(job_folder(id), ec)) {
     JobStatus s;
     s.id = id;
@@ -259,8 +309,7 @@ std::string now_iso() {
 tl::expected<void, std::string> write_status(const fs::path& job_folder, const JobStatus& status,
                                              bool durable) {
   return write_file_atomically(job_folder / "status.json", status.to_json().dump(2) + "\n",
-                               durable ? Durability::full : Durability::none,
-                               FileMode::owner_only);
+                               durable ? Durability::full : Durability::none, FileMode::owner_only);
 }
 
 tl::expected<void, std::string> append_event(const fs::path& job_folder, const std::string& event,

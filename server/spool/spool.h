@@ -25,7 +25,9 @@ enum class JobState {
   failed,
   cancelled,
   timeout,
-  rejected
+  rejected,
+  unreadable,  // status.json is there but cannot be read or is not a status: not a state of the
+               // job's life, shown so that a broken file is never taken for PENDING
 };
 const char* to_string(JobState state);  // "PENDING", "RUNNING", ...
 std::optional<JobState> job_state_from(const std::string& name);
@@ -50,7 +52,8 @@ struct JobStatus {
   unsigned long long worker_start = 0;  // the worker's start time (/proc/PID/stat field 22)
 
   nlohmann::json to_json() const;
-  static JobStatus from_json(const nlohmann::json& j);
+  // A wrongly typed or missing field, or an unknown state, is an error naming it.
+  static tl::expected<JobStatus, std::string> from_json(const nlohmann::json& j);
 };
 
 class Spool {
@@ -71,7 +74,8 @@ class Spool {
   // Queues a job file's text: tmp/ID.toml, fsync, rename (no replace) into new/. Returns ID.
   tl::expected<std::string, std::string> submit(const std::string& text) const;
 
-  // The job's status: status.json of a claimed job, PENDING for one still in new/.
+  // The job's status: status.json of a claimed job, PENDING for one still in new/ (or claimed and
+  // not yet started); UNREADABLE, with the reason as message, when status.json is broken.
   std::optional<JobStatus> status(const std::string& id) const;
   // Every job, oldest first.
   std::vector<JobStatus> list() const;

@@ -462,11 +462,82 @@ TEST_F(Daemon, AJobOverItsWallTimeEndsTimeoutAndSighupReloadsTheLimits) {
   // A broken config on SIGHUP keeps the running one, and says why.
   std::ofstream(folder.path / "boomsimd.toml") << "workers = many\n";
   ASSERT_EQ(kill(daemon, SIGHUP), 0);
-  for (int i = 0; i < 200 && read(log).find("keeping the old config") == std::string::npos; ++i) {
+  for (int i = 0; i < 200 && read(log).find("keeping the running config") == std::string::npos;
+       ++i) {
     std::this_thread::sleep_for(20ms);
   }
-  EXPECT_NE(read(log).find("keeping the old config"), std::string::npos) << read(log);
+  EXPECT_NE(read(log).find("keeping the running config"), std::string::npos) << read(log);
   EXPECT_TRUE(alive());
+  // A config file that is gone is no empty config: the running one (wall_time = 1) stays.
+  fs::remove(folder.path / "boomsimd.toml");
+  ASSERT_EQ(kill(daemon, SIGHUP), 0);
+  for (int i = 0; i < 200 && read(log).find("cannot read") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_NE(read(log).find("keeping the running config: cannot read " +
+                           (folder.path / "boomsimd.toml").string()),
+            std::string::npos)
+      << read(log);
+  const JobStatus again = wait_final(submit(kLongJob));
+  EXPECT_EQ(again.state, JobState::timeout) << again.message;
+  EXPECT_TRUE(alive());
+}
+
+// A status.json that is not JSON, or whose fields have the wrong types, shows as UNREADABLE with
+// the reason (never as PENDING), does not take the daemon down, and other jobs still run.
+TEST_F(Daemon, ABrokenStatusFileShowsAsUnreadableAndTheDaemonLives) {
+  ASSERT_TRUE(spool().create());
+  const std::vector<std::pair<std::string, std::string>> broken = {
+      {"{not json", "not valid JSON"},
+      {R"({"id": "x", "state": "RUNNING", "attempts": "three"})", "attempts: expected an integer"},
+      {R"({"state": 7})", "state: expected one of"},
+      {R"({"state": "DONE"})", "state: expected one of"},
+  };
+  std::vector<std::string> ids;
+  for (const auto& [text, why] : broken) {
+    const std::string id = new_job_id();
+    fs::create_directories(spool().job_folder(id));
+    std::ofstream(spool().job_folder(id) / "job.toml") << kTinyJob;
+    std::ofstream(spool().job_folder(id) / "status.json") << text;
+    ids.push_back(id);
+    const auto s = spool().status(id);
+    ASSERT_TRUE(s);
+    EXPECT_EQ(s->state, JobState::unreadable) << text;
+    EXPECT_NE(s->message.find(why), std::string::npos) << s->message;
+  }
+  run_daemon();
+  const JobStatus ok = wait_final(submit(kTinyJob));
+  EXPECT_EQ(ok.state, JobState::completed) << ok.message;
+  EXPECT_TRUE(alive());
+  int listed = 0;
+  for (const JobStatus& s : spool().list()) listed += s.state == JobState::unreadable;
+  EXPECT_EQ(listed, 4);
+  for (const std::string& id : ids) {
+    EXPECT_FALSE(fs::exists(spool().job_folder(id) / "results")) << "a broken job is not run";
+  }
+  EXPECT_NE(read(folder.path / "boomsimd-1.log").find("status.json"), std::string::npos);
+}
+
+TEST(DaemonArguments, AreCheckedWithAClearError) {
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"--workers", "many"},
+                                               {"--workers", "-1"},
+                                               {"--workers", "3x"},
+                                               {"--workers"},
+                                               {"--bogus", "1"},
+                                               {"stray"}}) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      std::freopen("/dev/null", "w", stderr);
+      std::vector<char*> argv{const_cast<char*>(BOOMSIMD_BINARY)};
+      for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      execv(BOOMSIMD_BINARY, argv.data());
+      _exit(127);
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << args.front();
+  }
 }
 
 TEST_F(Daemon, AFullDiskFailsTheJobWithAClearMessageAndTheDaemonLives) {

@@ -85,8 +85,9 @@ TEST(ClosedLoop, NonZeroDeflectionsAndUnequalGainsFollowTheAnalyticSolution) {
 }
 
 // Uncontrolled, undamped, no gravity: the Lagrangian variants keep their energy, the paper's
-// printed equations do not (ERRATA.md's power test). Adams, since BDF's numerical dissipation
-// of the 74-300 Hz modes (drift 2.6e-7 at rtol 1e-11, scaling with rtol) would hide the model.
+// printed equations do not (the power test of docs/MODEL.md). Adams, since BDF's numerical
+// dissipation of the 74-300 Hz modes (drift 2.6e-7 at rtol 1e-11, scaling with rtol) would hide the
+// model.
 double relative_energy_drift(ModelVariant m) {
   Scenario s;
   s.vehicle.model = m;

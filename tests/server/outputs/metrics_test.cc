@@ -1,8 +1,10 @@
-// Tests server/metrics.cc against values computed here: from the samples directly, and from the
-// analytic solution of the paper job's error dynamics.
+// Tests server/outputs/metrics.cc against values computed here: from the samples directly, and from
+// the analytic solution of the paper job's error dynamics.
 #include "server/outputs/metrics.h"
 
+#include <cctype>
 #include <cmath>
+#include <fstream>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -136,6 +138,39 @@ TEST(Metrics, EnergyDriftIsMeasuredOnlyWhereTheModelConservesEnergy) {
   for (const sim::Sample& s : r.traj.samples) worst = std::max(worst, std::abs(s.energy - e0));
   EXPECT_DOUBLE_EQ(r.metrics["energy_drift"]["relative"].get<double>(), worst / std::abs(e0));
   EXPECT_LT(worst / std::abs(e0), 1e-6);
+}
+
+// The anchor a Markdown heading gets: lower case, punctuation dropped, spaces as '-'.
+std::string heading_anchor(const std::string& heading) {
+  std::string out;
+  for (unsigned char c : heading) {
+    if (std::isalnum(c))
+      out += static_cast<char>(std::tolower(c));
+    else if (c == ' ' || c == '-')
+      out += '-';
+    else if (c >= 0x80)
+      out += static_cast<char>(c);  // keep non-ASCII letters
+  }
+  return out;
+}
+
+// Every "doc" a check carries names a file of this repository and one of its headings.
+TEST(Metrics, ChecksLinkToSectionsThatExistInTheRepository) {
+  const auto metrics = run(Job{}).metrics;
+  for (const char* check : {"lyapunov_check", "energy_drift"}) {
+    const std::string doc = metrics[check]["doc"].get<std::string>();
+    const std::size_t hash = doc.find('#');
+    ASSERT_NE(hash, std::string::npos) << doc;
+    std::ifstream in(std::string(BOOMSIM_SOURCE_DIR) + "/" + doc.substr(0, hash));
+    ASSERT_TRUE(in) << doc << " is not in the repository";
+    bool found = false;
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("#", 0) == 0) {
+        found |= heading_anchor(line.substr(line.find(' ') + 1)) == doc.substr(hash + 1);
+      }
+    }
+    EXPECT_TRUE(found) << doc << ": no such heading";
+  }
 }
 
 TEST(Metrics, FlattenGivesDottedPaths) {

@@ -1,4 +1,5 @@
-// Tests server/trajectory_csv.cc: the header, and every number reads back to the same double.
+// Tests server/outputs/trajectory_csv.cc: the header, every number reads back to the same double,
+// and what is read back (trajectory and steps) is checked, not guessed.
 #include "server/outputs/trajectory_csv.h"
 
 #include <filesystem>
@@ -9,6 +10,7 @@
 #include <unistd.h>
 
 #include "sim/simulate.h"
+#include "tests/temp_folder.h"
 
 namespace boomsim::server {
 namespace {
@@ -55,6 +57,36 @@ TEST(TrajectoryCsv, RoundTripsEveryNumberExactly) {
   }
   EXPECT_EQ(k, traj->samples.size());
   fs::remove(path);
+}
+
+TEST(TrajectoryCsv, ReadsBackTrajectoryAndStepsAndRefusesAForeignStepsFile) {
+  boomsim::testing::TempFolder dir;
+  sim::Scenario s;
+  s.solver.duration = 0.2;
+  auto traj = sim::simulate(s);
+  ASSERT_TRUE(traj);
+  ASSERT_TRUE(write_trajectory_csv(*traj, dir.path / "trajectory.csv"));
+  ASSERT_TRUE(write_steps_csv(*traj, dir.path / "steps.csv"));
+  auto back = read_trajectory_csv(dir.path / "trajectory.csv");
+  ASSERT_TRUE(back) << back.error();
+  ASSERT_EQ(back->samples.size(), traj->samples.size());
+  ASSERT_EQ(back->steps.size(), traj->steps.size());
+  EXPECT_EQ(back->steps.back().h, traj->steps.back().h);
+  EXPECT_EQ(back->samples.back().x1, traj->samples.back().x1);
+
+  std::ofstream(dir.path / "steps.csv") << "time,step\n0,1\n";  // someone else's file
+  auto foreign = read_trajectory_csv(dir.path / "trajectory.csv");
+  ASSERT_FALSE(foreign);
+  EXPECT_NE(foreign.error().find("steps.csv:1:"), std::string::npos) << foreign.error();
+
+  fs::remove(dir.path / "steps.csv");
+  fs::create_directory(dir.path / "steps.csv");  // there, but not readable as a file
+  EXPECT_FALSE(read_trajectory_csv(dir.path / "trajectory.csv"));
+
+  fs::remove(dir.path / "steps.csv");  // absent: the samples alone
+  auto alone = read_trajectory_csv(dir.path / "trajectory.csv");
+  ASSERT_TRUE(alone) << alone.error();
+  EXPECT_TRUE(alone->steps.empty());
 }
 
 }  // namespace
