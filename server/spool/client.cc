@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "render/figure_spec.h"
 #include "server/cli/command_line.h"
 #include "server/cli/exit_codes.h"
 #include "server/job/job_file.h"
@@ -244,9 +246,11 @@ int command_fetch(const std::vector<std::string>& args) {
   }
   auto wanted = [&](const std::string& name) {
     const bool video = name == "video.mp4" || name.rfind("still_", 0) == 0;
-    const bool figure = name.rfind("fig", 0) == 0 || name.rfind("modes_", 0) == 0 ||
-                        name.rfind("forces_", 0) == 0 || name.rfind("energy_", 0) == 0 ||
-                        name.rfind("solver_", 0) == 0;
+    const fs::path file(name);
+    const bool figure =
+        (file.extension() == ".png" || file.extension() == ".svg") &&
+        std::any_of(render::figure_catalogue().begin(), render::figure_catalogue().end(),
+                    [&](const auto& f) { return f.name == file.stem().string(); });
     if (what == "all") return true;
     if (what == "video") return video;
     if (what == "figures") return figure;
@@ -259,7 +263,7 @@ int command_fetch(const std::vector<std::string>& args) {
   int copied = 0;
   for (const auto& e : fs::directory_iterator(results)) {
     const std::string name = e.path().filename().string();
-    if (!e.is_regular_file() || !wanted(name)) continue;
+    if (e.symlink_status().type() != fs::file_type::regular || !wanted(name)) continue;
     fs::copy_file(e.path(), out / name, fs::copy_options::overwrite_existing, ec);
     if (ec) {
       std::cerr << "boomsim: cannot copy " << name << " to " << out.string() << ": " << ec.message()

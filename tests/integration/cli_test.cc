@@ -1,4 +1,5 @@
 // Runs the real `boomsim` binary: outputs, exit codes and error messages as a user sees them.
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -62,6 +63,25 @@ class Cli : public ::testing::Test {
     std::ofstream(dir / name) << text;
   }
 };
+
+// Output files get 0666 & ~umask, like any tool's (the video's and the CSV's alike).
+TEST_F(Cli, OutputFilesFollowTheUmask) {
+  write_job("short.toml",
+            "[simulation]\nduration = 0.2\n[video]\nwidth = 96\nheight = 64\n"
+            "fps = 10\nstills = [0.0]\n[figures]\nformats = [\"png\"]\n"
+            "width = 300\nheight = 200\n");
+  const mode_t old = umask(027);
+  const Result r = boomsim({"run", "short.toml", "--out", "out"});
+  umask(old);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir / "out")) {
+    EXPECT_EQ(static_cast<unsigned>(e.status().permissions() & fs::perms::all), 0640u)
+        << e.path().filename();
+    ++files;
+  }
+  EXPECT_GT(files, 10);
+}
 
 TEST_F(Cli, RunWithoutAJobRunsThePaperJobIntoBoomsimOut) {
   const Result r = boomsim({"run"});

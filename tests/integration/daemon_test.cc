@@ -422,6 +422,22 @@ TEST_F(Daemon, ClientSubmitsWaitsShowsFetchesAndCancels) {
   EXPECT_TRUE(fs::exists(out / "video.mp4"));
   EXPECT_TRUE(fs::exists(out / "still_0.000.png"));
   EXPECT_FALSE(fs::exists(out / "trajectory.csv")) << "only the video was asked for";
+  // fetch figures brings every figure the catalogue names, whatever its set, and nothing else.
+  std::ofstream(folder.path / "figures.toml")
+      << "name = \"figs\"\noutputs = [\"csv\", \"figures\"]\n[simulation]\nduration = 0.3\n"
+         "[figures]\nsets = [\"paper\", \"energy\", \"solver\"]\nformats = [\"png\"]\n"
+         "width = 300\nheight = 200\ndpi = 50\n";
+  auto [figs_rc, figs_id] =
+      client("submit " + (folder.path / "figures.toml").string() + " --parsable");
+  while (!figs_id.empty() && figs_id.back() == '\n') figs_id.pop_back();
+  EXPECT_EQ(client("wait " + figs_id + " --timeout 60").first, 0) << read(folder.path / "err");
+  const fs::path figs_out = folder.path / "fetched-figures";
+  EXPECT_EQ(client("fetch " + figs_id + " figures --out " + figs_out.string()).first, 0);
+  for (const char* name : {"fig1_theta2_tracking.png", "energy_lyapunov.png", "energy_total.png",
+                           "solver_step_size.png"}) {
+    EXPECT_TRUE(fs::exists(figs_out / name)) << name;
+  }
+  EXPECT_EQ(std::distance(fs::directory_iterator(figs_out), fs::directory_iterator()), 9);
   auto [logs_rc, logs] = client("logs " + id);
   EXPECT_NE(logs.find("start attempt 1"), std::string::npos) << logs;
   EXPECT_NE(logs.find("video"), std::string::npos) << "the worker's stderr" << logs;

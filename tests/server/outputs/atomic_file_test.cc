@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <sys/stat.h>
+
 #include <gtest/gtest.h>
 
 #include "tests/temp_folder.h"
@@ -54,6 +56,49 @@ TEST(AtomicFile, AMissingFolderIsAnErrorNamingThePath) {
   auto result = write_file_atomically(dir.path / "no" / "such" / "file", "x");
   ASSERT_FALSE(result);
   EXPECT_NE(result.error().find("no/such/file"), std::string::npos) << result.error();
+}
+
+TEST(AtomicFile, FolderSyncAndPublishFailuresAreErrorsNamingThePath) {
+  TempFolder dir;
+  EXPECT_TRUE(fsync_folder(dir.path));
+  auto missing = fsync_folder(dir.path / "gone");
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().find("gone"), std::string::npos) << missing.error();
+  auto published = publish_file(dir.path / "never-written.mp4", dir.path / "video.mp4");
+  ASSERT_FALSE(published);
+  EXPECT_NE(published.error().find("never-written.mp4"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir.path / "video.mp4"));
+}
+
+// Output files are shared like any tool's (0666 & ~umask); spool state stays the owner's.
+TEST(AtomicFile, ModesFollowTheUmaskOrStayPrivate) {
+  TempFolder dir;
+  ASSERT_TRUE(write_file_atomically(dir.path / "shared", "x"));
+  ASSERT_TRUE(
+      write_file_atomically(dir.path / "private", "x", Durability::none, FileMode::owner_only));
+  const auto mode = [](const fs::path& p) {
+    return static_cast<unsigned>(fs::status(p).permissions() & fs::perms::all);
+  };
+  EXPECT_EQ(mode(dir.path / "shared"), shared_file_mode());
+  EXPECT_EQ(mode(dir.path / "private"), 0600u);
+  const mode_t mask = umask(0);
+  umask(mask);
+  EXPECT_EQ(shared_file_mode(), 0666u & ~static_cast<unsigned>(mask));
+}
+
+TEST(ReadWholeFile, RefusesLinksWhereAskedFifosAndOversizedFiles) {
+  TempFolder dir;
+  ASSERT_TRUE(write_file_atomically(dir.path / "file", "hello"));
+  EXPECT_EQ(read_whole_file(dir.path / "file", false).value(), "hello");
+  fs::create_symlink(dir.path / "file", dir.path / "link");
+  EXPECT_EQ(read_whole_file(dir.path / "link", true).value(), "hello");
+  EXPECT_FALSE(read_whole_file(dir.path / "link", false));
+  ASSERT_EQ(mkfifo((dir.path / "fifo").c_str(), 0600), 0);
+  auto fifo = read_whole_file(dir.path / "fifo", true);  // must not block waiting for a writer
+  ASSERT_FALSE(fifo);
+  EXPECT_NE(fifo.error().find("not a regular file"), std::string::npos);
+  EXPECT_FALSE(read_whole_file(dir.path / "file", true, 4));
+  EXPECT_FALSE(read_whole_file(dir.path / "missing", true));
 }
 
 }  // namespace
