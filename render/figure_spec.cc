@@ -6,10 +6,6 @@
 
 namespace boomsim::render {
 
-const char* to_string(FigureFormat format) {
-  return format == FigureFormat::png ? "png" : "svg";
-}
-
 const std::vector<FigureEntry>& figure_catalogue() {
   static const std::vector<FigureEntry> entries = [] {
     std::vector<FigureEntry> e = {

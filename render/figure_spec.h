@@ -10,12 +10,14 @@
 
 #include <tl/expected.hpp>
 
+#include "sim/enum_names.h"
 #include "sim/trajectory.h"
 
 namespace boomsim::render {
 
+using boomsim::to_string;
+
 enum class FigureFormat { png, svg };
-const char* to_string(FigureFormat format);
 
 struct Canvas {
   int width = 1600;
@@ -72,3 +74,15 @@ using FigureSink = std::function<tl::expected<void, std::string>(
 using FigureProgress = std::function<void(double fraction)>;
 
 }  // namespace boomsim::render
+
+namespace boomsim {
+
+template <>
+struct EnumNames<render::FigureFormat> {
+  static constexpr std::array<std::pair<render::FigureFormat, const char*>, 2> names = {{
+      {render::FigureFormat::png, "png"},
+      {render::FigureFormat::svg, "svg"},
+  }};
+};
+
+}  // namespace boomsim

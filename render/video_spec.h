@@ -9,15 +9,16 @@
 #include <vector>
 
 #include <tl/expected.hpp>
+#include "sim/enum_names.h"
 
 namespace boomsim::render {
 
+using boomsim::to_string;
+
 enum class CameraKind { side, three_quarter, follow };
-const char* to_string(CameraKind camera);
 
 // How edges are smoothed. FXAA is one full-screen pass; MSAA renders N samples per pixel.
 enum class Antialias { none, fxaa, msaa2, msaa4 };
-const char* to_string(Antialias antialias);
 
 struct VideoSpec {
   int width = 1280;  // even
@@ -61,3 +62,26 @@ using VideoProgress = std::function<void(double fraction)>;
 std::string still_file_name(double t);
 
 }  // namespace boomsim::render
+
+namespace boomsim {
+
+template <>
+struct EnumNames<render::CameraKind> {
+  static constexpr std::array<std::pair<render::CameraKind, const char*>, 3> names = {{
+      {render::CameraKind::side, "side"},
+      {render::CameraKind::three_quarter, "three-quarter"},
+      {render::CameraKind::follow, "follow"},
+  }};
+};
+
+template <>
+struct EnumNames<render::Antialias> {
+  static constexpr std::array<std::pair<render::Antialias, const char*>, 4> names = {{
+      {render::Antialias::fxaa, "fxaa"},
+      {render::Antialias::msaa2, "msaa2"},
+      {render::Antialias::msaa4, "msaa4"},
+      {render::Antialias::none, "none"},
+  }};
+};
+
+}  // namespace boomsim

@@ -3,14 +3,6 @@
 
 namespace boomsim::sim {
 
-const char* to_string(ControllerKind kind) {
-  return kind == ControllerKind::backstepping ? "backstepping" : "none";
-}
-
-const char* to_string(Actuation actuation) {
-  return actuation == Actuation::full ? "full" : "joints";
-}
-
 TrackingErrors tracking_errors(double c1, const Vector6& x1, const Vector6& x2,
                                const ReferenceSample& ref) {
   TrackingErrors e;

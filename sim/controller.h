@@ -1,18 +1,18 @@
 // The backstepping law (6) of the paper, computed with the controller's own model of the vehicle.
 #pragma once
 
+#include "sim/enum_names.h"
 #include "sim/model.h"
 #include "sim/parameters.h"
 #include "sim/reference.h"
 
 namespace boomsim::sim {
 
+using boomsim::to_string;
+
 enum class ControllerKind { backstepping, none };
 // Which generalized forces reach the plant: all six (the paper) or the joint torques Q1, Q2 only.
 enum class Actuation { full, joints };
-
-const char* to_string(ControllerKind kind);
-const char* to_string(Actuation actuation);
 
 struct ControllerSettings {
   ControllerKind kind = ControllerKind::backstepping;
@@ -52,3 +52,23 @@ class BacksteppingController {
 };
 
 }  // namespace boomsim::sim
+
+namespace boomsim {
+
+template <>
+struct EnumNames<sim::ControllerKind> {
+  static constexpr std::array<std::pair<sim::ControllerKind, const char*>, 2> names = {{
+      {sim::ControllerKind::backstepping, "backstepping"},
+      {sim::ControllerKind::none, "none"},
+  }};
+};
+
+template <>
+struct EnumNames<sim::Actuation> {
+  static constexpr std::array<std::pair<sim::Actuation, const char*>, 2> names = {{
+      {sim::Actuation::full, "full"},
+      {sim::Actuation::joints, "joints"},
+  }};
+};
+
+}  // namespace boomsim

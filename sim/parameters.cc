@@ -5,18 +5,6 @@
 
 namespace boomsim::sim {
 
-const char* to_string(ModelVariant variant) {
-  switch (variant) {
-    case ModelVariant::paper:
-      return "paper";
-    case ModelVariant::consistent:
-      return "consistent";
-    case ModelVariant::full:
-      return "full";
-  }
-  return "?";
-}
-
 std::string check_parameters(const VehicleParameters& p) {
   const std::pair<const char*, double> positive[] = {{"l1", p.l1}, {"l2", p.l2},   {"m1", p.m1},
                                                      {"m2", p.m2}, {"EI1", p.EI1}, {"EI2", p.EI2}};

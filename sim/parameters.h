@@ -6,8 +6,11 @@
 #include <string>
 
 #include <Eigen/Dense>
+#include "sim/enum_names.h"
 
 namespace boomsim::sim {
+
+using boomsim::to_string;
 
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 using Matrix6 = Eigen::Matrix<double, 6, 6>;
@@ -21,8 +24,6 @@ inline constexpr std::array<const char*, 6> kCoordinateNames = {"theta1", "theta
 // (energy-consistent), or the complete assumed-mode Lagrangian (modal gravity, q-dependent
 // inertia).
 enum class ModelVariant { paper, consistent, full };
-
-const char* to_string(ModelVariant variant);
 
 struct VehicleParameters {
   ModelVariant model = ModelVariant::paper;
@@ -50,3 +51,16 @@ Eigen::Vector4d modal_mass(const VehicleParameters& p);
 Eigen::Vector4d modal_frequencies(const VehicleParameters& p);
 
 }  // namespace boomsim::sim
+
+namespace boomsim {
+
+template <>
+struct EnumNames<sim::ModelVariant> {
+  static constexpr std::array<std::pair<sim::ModelVariant, const char*>, 3> names = {{
+      {sim::ModelVariant::paper, "paper"},
+      {sim::ModelVariant::consistent, "consistent"},
+      {sim::ModelVariant::full, "full"},
+  }};
+};
+
+}  // namespace boomsim

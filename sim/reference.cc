@@ -20,18 +20,6 @@ void quintic(double a, double b, double t0, double t1, double t, double& x, doub
 
 }  // namespace
 
-const char* to_string(ReferenceKind kind) {
-  switch (kind) {
-    case ReferenceKind::paper_ramp:
-      return "paper-ramp";
-    case ReferenceKind::ramp:
-      return "ramp";
-    case ReferenceKind::quintic:
-      return "quintic";
-  }
-  return "?";
-}
-
 ReferenceSample evaluate(const Reference& ref, double t) {
   ReferenceSample s;
   switch (ref.kind) {

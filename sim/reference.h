@@ -1,17 +1,18 @@
 // Reference trajectories r(t), ṙ(t), r̈(t) for the six coordinates (the modal ones are zero).
 #pragma once
 
+#include "sim/enum_names.h"
 #include "sim/parameters.h"
 
 namespace boomsim::sim {
+
+using boomsim::to_string;
 
 enum class ReferenceKind {
   paper_ramp,  // the paper's r = [2π/3, πt/180, 0, 0, 0, 0]
   ramp,        // θj(t) = θj(0) + rate_j t
   quintic,     // rest-to-rest move θj_start → θj_end between start_time and end_time
 };
-
-const char* to_string(ReferenceKind kind);
 
 struct Reference {
   ReferenceKind kind = ReferenceKind::paper_ramp;
@@ -40,3 +41,16 @@ struct ReferenceSample {
 ReferenceSample evaluate(const Reference& reference, double t);
 
 }  // namespace boomsim::sim
+
+namespace boomsim {
+
+template <>
+struct EnumNames<sim::ReferenceKind> {
+  static constexpr std::array<std::pair<sim::ReferenceKind, const char*>, 3> names = {{
+      {sim::ReferenceKind::paper_ramp, "paper-ramp"},
+      {sim::ReferenceKind::ramp, "ramp"},
+      {sim::ReferenceKind::quintic, "quintic"},
+  }};
+};
+
+}  // namespace boomsim

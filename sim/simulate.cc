@@ -2,8 +2,8 @@
 // samples never influence the steps taken.
 #include "sim/simulate.h"
 
-#include <cfloat>
 #include <algorithm>
+#include <cfloat>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -146,10 +146,6 @@ void collect_statistics(void* mem, const CallbackData& data, SolverStatistics& s
 }
 
 }  // namespace
-
-const char* to_string(IntegrationMethod method) {
-  return method == IntegrationMethod::bdf ? "bdf" : "adams";
-}
 
 std::size_t sample_count(const SolverSettings& solver) {
   const double intervals = solver.duration / solver.sample_interval;

@@ -9,14 +9,16 @@
 #include <tl/expected.hpp>
 
 #include "sim/controller.h"
+#include "sim/enum_names.h"
 #include "sim/parameters.h"
 #include "sim/reference.h"
 #include "sim/trajectory.h"
 
 namespace boomsim::sim {
 
+using boomsim::to_string;
+
 enum class IntegrationMethod { bdf, adams };
-const char* to_string(IntegrationMethod method);
 
 struct SolverSettings {
   double duration = 20.0;         // [s]
@@ -62,3 +64,15 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
                                                    const ProgressFn& progress = {});
 
 }  // namespace boomsim::sim
+
+namespace boomsim {
+
+template <>
+struct EnumNames<sim::IntegrationMethod> {
+  static constexpr std::array<std::pair<sim::IntegrationMethod, const char*>, 2> names = {{
+      {sim::IntegrationMethod::bdf, "bdf"},
+      {sim::IntegrationMethod::adams, "adams"},
+  }};
+};
+
+}  // namespace boomsim

@@ -25,17 +25,17 @@
 #include <nlohmann/json.hpp>
 
 #include "render/module.h"
-#include "server/outputs/atomic_file.h"
-#include "server/job/job_file.h"
-#include "server/run/run.h"
-#include "server/outputs/check.h"
-#include "server/spool/client.h"
 #include "server/cli/command_line.h"
 #include "server/job/job.h"
+#include "server/job/job_file.h"
+#include "server/outputs/atomic_file.h"
+#include "server/outputs/check.h"
 #include "server/outputs/manifest.h"
 #include "server/outputs/metrics.h"
 #include "server/outputs/report.h"
 #include "server/outputs/trajectory_csv.h"
+#include "server/run/run.h"
+#include "server/spool/client.h"
 
 namespace boomsim::server {
 namespace {
@@ -307,8 +307,10 @@ int command_figures(const std::vector<std::string>& args) {
   if (sets) spec.sets = parse_list("--sets", *sets, render::figure_set_names());
   std::vector<render::FigureFormat> chosen;
   if (formats) {
-    for (const auto& f : parse_list("--formats", *formats, {"png", "svg"})) {
-      chosen.push_back(f == "png" ? render::FigureFormat::png : render::FigureFormat::svg);
+    std::vector<std::string> names;
+    for (const auto& [value, name] : EnumNames<render::FigureFormat>::names) names.push_back(name);
+    for (const auto& f : parse_list("--formats", *formats, names)) {
+      chosen.push_back(*enum_from_name<render::FigureFormat>(f));
     }
   }
   int exit_code = kExitOk;

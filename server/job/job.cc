@@ -142,21 +142,16 @@ class Validator {
             "expected " + accepted + ", got " + type_name(node->type()));
   }
 
-  template <class E>
-  void choice(const toml::table& t, std::string_view path, std::string_view key, E& out,
-              std::initializer_list<std::pair<std::string_view, E>> options) {
+  // A string naming a value of E, from E's one name table.
+  template <NamedEnum E>
+  void choice(const toml::table& t, std::string_view path, std::string_view key, E& out) {
     const toml::node* node = t.get(key);
     if (!node) return;
-    std::string list;
-    for (const auto& [name, value] : options) {
-      list += (list.empty() ? "\"" : ", \"") + std::string(name) + "\"";
-    }
+    const std::string list = enum_name_list<E>();
     if (auto s = node->as_string()) {
-      for (const auto& [name, value] : options) {
-        if (s->get() == name) {
-          out = value;
-          return;
-        }
+      if (auto value = enum_from_name<E>(s->get())) {
+        out = *value;
+        return;
       }
       problem(node->source(), join(path, key),
               "expected one of " + list + ", got \"" + s->get() + "\"");
@@ -199,11 +194,7 @@ const std::vector<std::string_view> kVehicleKeys = {"model", "l1", "l2",  "m1", 
 void read_vehicle(Validator& v, const toml::table& t, std::string_view path,
                   sim::VehicleParameters& p) {
   v.reject_unknown_keys(t, path, kVehicleKeys);
-  using sim::ModelVariant;
-  v.choice(t, path, "model", p.model,
-           {{"paper", ModelVariant::paper},
-            {"consistent", ModelVariant::consistent},
-            {"full", ModelVariant::full}});
+  v.choice(t, path, "model", p.model);
   v.number(t, path, "l1", p.l1, kLength);
   v.number(t, path, "l2", p.l2, kLength);
   v.number(t, path, "m1", p.m1, kMass);
@@ -254,10 +245,7 @@ void read_initial(Validator& v, const toml::table& t, sim::InitialState& init) {
 
 void read_reference(Validator& v, const toml::table& t, sim::Reference& ref) {
   using sim::ReferenceKind;
-  v.choice(t, "reference", "kind", ref.kind,
-           {{"paper-ramp", ReferenceKind::paper_ramp},
-            {"ramp", ReferenceKind::ramp},
-            {"quintic", ReferenceKind::quintic}});
+  v.choice(t, "reference", "kind", ref.kind);
   switch (ref.kind) {
     case ReferenceKind::paper_ramp:
       v.reject_unknown_keys(t, "reference", {"kind"});
@@ -292,13 +280,10 @@ void read_reference(Validator& v, const toml::table& t, sim::Reference& ref) {
 
 void read_controller(Validator& v, const toml::table& t, sim::ControllerSettings& c) {
   v.reject_unknown_keys(t, "controller", {"kind", "c1", "c2", "actuation", "model"});
-  v.choice(
-      t, "controller", "kind", c.kind,
-      {{"backstepping", sim::ControllerKind::backstepping}, {"none", sim::ControllerKind::none}});
+  v.choice(t, "controller", "kind", c.kind);
   v.number(t, "controller", "c1", c.c1, kGain);
   v.number(t, "controller", "c2", c.c2, kGain);
-  v.choice(t, "controller", "actuation", c.actuation,
-           {{"full", sim::Actuation::full}, {"joints", sim::Actuation::joints}});
+  v.choice(t, "controller", "actuation", c.actuation);
   if (const toml::table* model = v.table(t, "controller", "model")) {
     read_vehicle(v, *model, "controller.model", c.model);
   }
@@ -310,9 +295,7 @@ void read_simulation(Validator& v, const toml::table& t, sim::SolverSettings& s)
       {"duration", "sample_interval", "method", "rtol", "atol", "max_step", "max_steps"});
   v.number(t, "simulation", "duration", s.duration, {0, 1e6, true});
   v.number(t, "simulation", "sample_interval", s.sample_interval, {0, 1e6, true});
-  using sim::IntegrationMethod;
-  v.choice(t, "simulation", "method", s.method,
-           {{"bdf", IntegrationMethod::bdf}, {"adams", IntegrationMethod::adams}});
+  v.choice(t, "simulation", "method", s.method);
   v.number(t, "simulation", "rtol", s.rtol, {1e-14, 0.1});
   v.number(t, "simulation", "atol", s.atol, {0, 1, true});
   v.number(t, "simulation", "max_step", s.max_step, {0, 1e6});
@@ -378,8 +361,11 @@ void read_figures(Validator& v, const toml::table& t, render::FigureSpec& f) {
   std::vector<std::pair<std::string, std::string>> sets;
   for (const std::string& name : render::figure_set_names()) sets.emplace_back(name, name);
   choice_list(v, t, "sets", f.sets, sets);
-  choice_list(v, t, "formats", f.formats,
-              {{"png", render::FigureFormat::png}, {"svg", render::FigureFormat::svg}});
+  std::vector<std::pair<std::string, render::FigureFormat>> formats;
+  for (const auto& [value, name] : EnumNames<render::FigureFormat>::names) {
+    formats.emplace_back(name, value);
+  }
+  choice_list(v, t, "formats", f.formats, formats);
   long width = f.canvas.width, height = f.canvas.height, dpi = f.canvas.dpi;
   v.integer(t, "figures", "width", width, 200, 8000);
   v.integer(t, "figures", "height", height, 200, 8000);
@@ -429,17 +415,8 @@ void read_video(Validator& v, const toml::table& t, double duration, render::Vid
   number_or_auto(v, t, "exaggeration", video.exaggeration, {0, 1e9, true});
   number_or_auto(v, t, "distance", video.distance, {0.5, 1e4});
   v.number(t, "video", "fov", video.fov, {5, 150});
-  using render::CameraKind;
-  v.choice(t, "video", "camera", video.camera,
-           {{"side", CameraKind::side},
-            {"three-quarter", CameraKind::three_quarter},
-            {"follow", CameraKind::follow}});
-  using render::Antialias;
-  v.choice(t, "video", "antialias", video.antialias,
-           {{"fxaa", Antialias::fxaa},
-            {"msaa2", Antialias::msaa2},
-            {"msaa4", Antialias::msaa4},
-            {"none", Antialias::none}});
+  v.choice(t, "video", "camera", video.camera);
+  v.choice(t, "video", "antialias", video.antialias);
   if (const toml::node* insets = t.get("insets")) {
     if (auto b = insets->as_boolean()) {
       video.insets = b->get();

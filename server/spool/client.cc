@@ -140,11 +140,10 @@ int command_list(const std::vector<std::string>& args) {
   if (!cl.positional.empty()) throw UsageError{"usage: boomsim list [--state S] [--json]"};
   std::optional<JobState> only;
   if (auto st = cl.get("--state")) {
-    only = job_state_from(*st);
+    only = enum_from_name<JobState>(*st);
     if (!only) {
       throw UsageError{"--state: unknown state '" + *st +
-                       "'; accepted: PENDING, RUNNING, COMPLETING, COMPLETED, FAILED, CANCELLED, "
-                       "TIMEOUT, REJECTED"};
+                       "'; accepted: " + enum_name_list<JobState>(false)};
     }
   }
   std::vector<JobStatus> jobs;

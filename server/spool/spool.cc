@@ -24,10 +24,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr std::array<const char*, 9> kStateNames = {"PENDING",   "RUNNING",  "COMPLETING",
-                                                    "COMPLETED", "FAILED",   "CANCELLED",
-                                                    "TIMEOUT",   "REJECTED", "UNREADABLE"};
-
 std::string errno_text(const std::string& what) {
   return what + ": " + std::strerror(errno);
 }
@@ -76,17 +72,6 @@ std::string job_name_in(const fs::path& file) {
 }
 
 }  // namespace
-
-const char* to_string(JobState state) {
-  return kStateNames[static_cast<int>(state)];
-}
-
-std::optional<JobState> job_state_from(const std::string& name) {
-  for (std::size_t i = 0; i < kStateNames.size(); ++i) {
-    if (name == kStateNames[i]) return static_cast<JobState>(i);
-  }
-  return std::nullopt;
-}
 
 bool is_final(JobState s) {
   return s == JobState::completed || s == JobState::failed || s == JobState::cancelled ||
@@ -144,7 +129,7 @@ tl::expected<JobStatus, std::string> JobStatus::from_json(const nlohmann::json& 
   s.name = str("name");
   const std::string state =
       j.contains("state") && j["state"].is_string() ? j["state"].get<std::string>() : "";
-  if (auto known = job_state_from(state); known && *known != JobState::unreadable) {
+  if (auto known = enum_from_name<JobState>(state); known && *known != JobState::unreadable) {
     s.state = *known;
   } else {
     wrong("state",

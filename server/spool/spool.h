@@ -14,8 +14,11 @@
 
 #include <nlohmann/json.hpp>
 #include <tl/expected.hpp>
+#include "sim/enum_names.h"
 
 namespace boomsim::server {
+
+using boomsim::to_string;
 
 enum class JobState {
   pending,
@@ -29,8 +32,6 @@ enum class JobState {
   unreadable,  // status.json is there but cannot be read or is not a status: not a state of the
                // job's life, shown so that a broken file is never taken for PENDING
 };
-const char* to_string(JobState state);  // "PENDING", "RUNNING", ...
-std::optional<JobState> job_state_from(const std::string& name);
 bool is_final(JobState state);
 
 // What status.json holds.
@@ -106,3 +107,22 @@ tl::expected<void, std::string> append_event(const std::filesystem::path& job_fo
 std::filesystem::path default_spool();
 
 }  // namespace boomsim::server
+
+namespace boomsim {
+
+template <>
+struct EnumNames<server::JobState> {
+  static constexpr std::array<std::pair<server::JobState, const char*>, 9> names = {{
+      {server::JobState::pending, "PENDING"},
+      {server::JobState::running, "RUNNING"},
+      {server::JobState::completing, "COMPLETING"},
+      {server::JobState::completed, "COMPLETED"},
+      {server::JobState::failed, "FAILED"},
+      {server::JobState::cancelled, "CANCELLED"},
+      {server::JobState::timeout, "TIMEOUT"},
+      {server::JobState::rejected, "REJECTED"},
+      {server::JobState::unreadable, "UNREADABLE"},
+  }};
+};
+
+}  // namespace boomsim
