@@ -6,6 +6,7 @@
 #   cli/      argument parsing, exit codes, the `boomsim` commands
 # It links no drawing library: what draws goes through the render module (render/module.h).
 add_library(boomsim_server
+  job/validator.cc
   job/job.cc
   job/job_writer.cc
   job/job_file.cc

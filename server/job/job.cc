@@ -15,166 +15,10 @@
 #include <toml++/toml.h>
 
 #include "server/job/number_format.h"
+#include "server/job/validator.h"
 
 namespace boomsim::server {
 namespace {
-
-const char* type_name(toml::node_type type) {
-  switch (type) {
-    case toml::node_type::string:
-      return "a string";
-    case toml::node_type::integer:
-      return "an integer";
-    case toml::node_type::floating_point:
-      return "a float";
-    case toml::node_type::boolean:
-      return "a boolean";
-    case toml::node_type::table:
-      return "a table";
-    case toml::node_type::array:
-      return "an array";
-    default:
-      return "a date or time";
-  }
-}
-
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
-
-// A closed or open interval of accepted values, for numbers.
-struct Bound {
-  double lo;
-  double hi;
-  bool lo_open = false;
-
-  bool contains(double v) const { return (lo_open ? v > lo : v >= lo) && v <= hi; }
-  std::string describe() const {
-    return "a finite number " + std::string(lo_open ? "> " : ">= ") + format_number(lo) +
-           " and <= " + format_number(hi);
-  }
-};
-
-class Validator {
- public:
-  explicit Validator(std::string_view file) : file_(file) {}
-
-  void problem(const toml::source_region& where, std::string_view key, std::string_view what) {
-    std::ostringstream out;
-    out << file_ << ':' << std::max<unsigned>(where.begin.line, 1) << ':'
-        << std::max<unsigned>(where.begin.column, 1) << ": " << key << ": " << what;
-    problems_.push_back(out.str());
-  }
-  std::vector<std::string>& problems() { return problems_; }
-
-  // Reports every key of `table` that is not in `accepted`, with the closest accepted one.
-  void reject_unknown_keys(const toml::table& table, std::string_view path,
-                           const std::vector<std::string_view>& accepted) {
-    for (const auto& [key, node] : table) {
-      const std::string_view name = key.str();
-      if (std::find(accepted.begin(), accepted.end(), name) != accepted.end()) continue;
-      std::string what = "unknown key";
-      std::string_view closest;
-      std::size_t best = 3;
-      std::string list;
-      for (std::string_view a : accepted) {
-        list += (list.empty() ? "" : ", ") + std::string(a);
-        if (std::size_t d = edit_distance(name, a); d < best) best = d, closest = a;
-      }
-      if (!closest.empty()) what += " (did you mean '" + std::string(closest) + "'?)";
-      what += "; accepted keys here: " + list;
-      problem(key.source(), join(path, name), what);
-    }
-  }
-
-  static std::string join(std::string_view path, std::string_view key) {
-    return path.empty() ? std::string(key) : std::string(path) + "." + std::string(key);
-  }
-
-  // Reads an optional number; false when it is there but not accepted.
-  bool number(const toml::table& t, std::string_view path, std::string_view key, double& out,
-              Bound bound) {
-    const toml::node* node = t.get(key);
-    if (!node) return true;
-    std::optional<double> value;
-    if (auto f = node->as_floating_point()) value = f->get();
-    if (auto i = node->as_integer()) value = static_cast<double>(i->get());
-    if (!value) {
-      problem(node->source(), join(path, key),
-              "expected " + bound.describe() + ", got " + type_name(node->type()));
-    } else if (!std::isfinite(*value) || !bound.contains(*value)) {
-      problem(node->source(), join(path, key),
-              "expected " + bound.describe() + ", got " + format_number(*value));
-    } else {
-      out = *value;
-      return true;
-    }
-    return false;
-  }
-
-  void integer(const toml::table& t, std::string_view path, std::string_view key, long& out,
-               long lo, long hi) {
-    const toml::node* node = t.get(key);
-    if (!node) return;
-    const std::string accepted =
-        "an integer from " + std::to_string(lo) + " to " + std::to_string(hi);
-    if (auto i = node->as_integer()) {
-      if (i->get() >= lo && i->get() <= hi) {
-        out = static_cast<long>(i->get());
-        return;
-      }
-      problem(node->source(), join(path, key),
-              "expected " + accepted + ", got " + std::to_string(i->get()));
-      return;
-    }
-    problem(node->source(), join(path, key),
-            "expected " + accepted + ", got " + type_name(node->type()));
-  }
-
-  // A string naming a value of E, from E's one name table.
-  template <NamedEnum E>
-  void choice(const toml::table& t, std::string_view path, std::string_view key, E& out) {
-    const toml::node* node = t.get(key);
-    if (!node) return;
-    const std::string list = enum_name_list<E>();
-    if (auto s = node->as_string()) {
-      if (auto value = enum_from_name<E>(s->get())) {
-        out = *value;
-        return;
-      }
-      problem(node->source(), join(path, key),
-              "expected one of " + list + ", got \"" + s->get() + "\"");
-      return;
-    }
-    problem(node->source(), join(path, key),
-            "expected one of " + list + ", got " + type_name(node->type()));
-  }
-
-  const toml::table* table(const toml::table& t, std::string_view path, std::string_view key) {
-    const toml::node* node = t.get(key);
-    if (!node) return nullptr;
-    if (auto tab = node->as_table()) return tab;
-    problem(node->source(), join(path, key),
-            std::string("expected a table ([") + join(path, key) + "]), got " +
-                type_name(node->type()));
-    return nullptr;
-  }
-
- private:
-  std::string file_;
-  std::vector<std::string> problems_;
-};
 
 constexpr Bound kLength{0, 1000, true};
 constexpr Bound kMass{0, 1e7, true};
@@ -217,17 +61,19 @@ void read_vehicle(Validator& v, const toml::table& t, std::string_view path,
         if (!item.is_number() || !value || !std::isfinite(*value) ||
             !kDampingRatio.contains(*value)) {
           v.problem(item.source(), key + "[" + std::to_string(i) + "]",
-                    "expected " + accepted + ", got " +
-                        (item.is_number() ? format_number(*value) : type_name(item.type())));
+                    std::string("got ") +
+                        (item.is_number() ? format_number(*value) : type_name(item.type())),
+                    accepted);
         } else {
           p.damping[i] = *value;
         }
       }
     } else {
-      v.problem(node->source(), key,
-                "expected " + accepted + ", got " +
-                    (node->is_array() ? "an array of " + std::to_string(node->as_array()->size())
-                                      : std::string(type_name(node->type()))));
+      v.problem(
+          node->source(), key,
+          "got " + (node->is_array() ? "an array of " + std::to_string(node->as_array()->size())
+                                     : std::string(type_name(node->type()))),
+          accepted);
     }
   }
 }
@@ -271,8 +117,8 @@ void read_reference(Validator& v, const toml::table& t, sim::Reference& ref) {
       if (!(ref.end_time > ref.start_time)) {
         const toml::node* node = t.get("end_time");
         v.problem(node ? node->source() : t.source(), "reference.end_time",
-                  "must be later than reference.start_time (" + format_number(ref.start_time) +
-                      "), got " + format_number(ref.end_time));
+                  "got " + format_number(ref.end_time),
+                  "a time later than reference.start_time (" + format_number(ref.start_time) + ")");
       }
       break;
   }
@@ -303,9 +149,8 @@ void read_simulation(Validator& v, const toml::table& t, sim::SolverSettings& s)
   const toml::node* interval = t.get("sample_interval");
   const toml::source_region where = interval ? interval->source() : t.source();
   if (s.sample_interval > s.duration) {
-    v.problem(where, "simulation.sample_interval",
-              "must not exceed simulation.duration (" + format_number(s.duration) + "), got " +
-                  format_number(s.sample_interval));
+    v.problem(where, "simulation.sample_interval", "got " + format_number(s.sample_interval),
+              "at most simulation.duration (" + format_number(s.duration) + ")");
   } else if (s.duration / s.sample_interval + 2 > static_cast<double>(kMaxSamples)) {
     v.problem(where, "simulation.sample_interval",
               "duration / sample_interval asks for " +
@@ -328,8 +173,7 @@ void choice_list(Validator& v, const toml::table& t, std::string_view key, std::
   const toml::array* arr = node->as_array();
   if (!arr || arr->empty()) {
     v.problem(node->source(), path,
-              "expected " + accepted + ", got " +
-                  (arr ? std::string("an empty array") : type_name(node->type())));
+              "got " + (arr ? std::string("an empty array") : type_name(node->type())), accepted);
     return;
   }
   std::vector<E> values;
@@ -343,11 +187,12 @@ void choice_list(Validator& v, const toml::table& t, std::string_view key, std::
                    : options.end();
     if (match == options.end()) {
       v.problem(item.source(), item_path,
-                "expected one of " + list + ", got " +
-                    (s ? "\"" + s->get() + "\"" : std::string(type_name(item.type()))));
+                "got " + (s ? "\"" + s->get() + "\"" : std::string(type_name(item.type()))),
+                "one of " + list);
       ok = false;
     } else if (std::find(values.begin(), values.end(), match->second) != values.end()) {
-      v.problem(item.source(), item_path, "\"" + match->first + "\" is listed twice");
+      v.problem(item.source(), item_path, "\"" + match->first + "\" is listed twice",
+                "each value once");
       ok = false;
     } else {
       values.push_back(match->second);
@@ -382,8 +227,8 @@ void number_or_auto(Validator& v, const toml::table& t, std::string_view key,
     if (s->get() == "auto") {
       out.reset();
     } else {
-      v.problem(node->source(), Validator::join("video", key),
-                "expected \"auto\" or " + bound.describe() + ", got \"" + s->get() + "\"");
+      v.problem(node->source(), Validator::join("video", key), "got \"" + s->get() + "\"",
+                "\"auto\" or " + bound.describe());
     }
     return;
   }
@@ -400,9 +245,8 @@ void read_video(Validator& v, const toml::table& t, double duration, render::Vid
     v.integer(t, "video", key, *value, 64, hi);
     if (*value % 2 != 0) {
       v.problem(t.get(key)->source(), Validator::join("video", key),
-                "expected an even number of pixels (H.264 yuv420p halves the colour planes), "
-                "got " +
-                    std::to_string(*value));
+                "got " + std::to_string(*value),
+                "an even number of pixels (H.264 yuv420p halves the colour planes)");
     }
   }
   v.integer(t, "video", "fps", fps, 1, 120);
@@ -417,14 +261,7 @@ void read_video(Validator& v, const toml::table& t, double duration, render::Vid
   v.number(t, "video", "fov", video.fov, {5, 150});
   v.choice(t, "video", "camera", video.camera);
   v.choice(t, "video", "antialias", video.antialias);
-  if (const toml::node* insets = t.get("insets")) {
-    if (auto b = insets->as_boolean()) {
-      video.insets = b->get();
-    } else {
-      v.problem(insets->source(), "video.insets",
-                std::string("expected true or false, got ") + type_name(insets->type()));
-    }
-  }
+  v.boolean(t, "video", "insets", video.insets);
   const toml::node* stills = t.get("stills");
   if (!stills) return;
   const toml::array* arr = stills->as_array();
@@ -433,9 +270,9 @@ void read_video(Validator& v, const toml::table& t, double duration, render::Vid
                                format_number(duration) + " s)";
   if (!arr || arr->size() > kMaxStills) {
     v.problem(stills->source(), "video.stills",
-              "expected " + accepted + ", got " +
-                  (arr ? std::to_string(arr->size()) + " items"
-                       : std::string(type_name(stills->type()))));
+              "got " + (arr ? std::to_string(arr->size()) + " items"
+                            : std::string(type_name(stills->type()))),
+              accepted);
     return;
   }
   std::vector<double> times;
@@ -447,17 +284,16 @@ void read_video(Validator& v, const toml::table& t, double duration, render::Vid
     if (auto n = item.as_integer()) value = static_cast<double>(n->get());
     if (!value || !std::isfinite(*value) || *value < 0 || *value > duration) {
       v.problem(item.source(), path,
-                "expected a time from 0 to simulation.duration (" + format_number(duration) +
-                    " s), got " +
-                    (value ? format_number(*value) : std::string(type_name(item.type()))));
+                "got " + (value ? format_number(*value) : std::string(type_name(item.type()))),
+                "a time from 0 to simulation.duration (" + format_number(duration) + " s)");
       continue;
     }
     const std::string name = render::still_file_name(*value);
     for (double earlier : times) {
       if (render::still_file_name(earlier) == name) {
         v.problem(item.source(), path,
-                  "gives the same file " + name + " as " + format_number(earlier) +
-                      " (stills are named to the millisecond)");
+                  "gives the same file " + name + " as " + format_number(earlier),
+                  "times that differ to the millisecond (stills are named so)");
       }
     }
     times.push_back(*value);
@@ -535,18 +371,13 @@ std::string_view default_job_text() {
 tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view source_name) {
   Validator v(source_name);
   if (text.size() > kMaxJobFileBytes) {
-    v.problem({}, "(file)",
-              "a job file may hold at most " + std::to_string(kMaxJobFileBytes) +
-                  " bytes, this one has " + std::to_string(text.size()));
+    v.problem({}, "(file)", "it has " + std::to_string(text.size()) + " bytes",
+              "at most " + std::to_string(kMaxJobFileBytes) + " bytes");
     return tl::unexpected(JobError{std::move(v.problems())});
   }
-  toml::table root;
-  try {
-    root = toml::parse(text, source_name);
-  } catch (const toml::parse_error& e) {
-    v.problem(e.source(), "(syntax)", std::string(e.description()));
-    return tl::unexpected(JobError{std::move(v.problems())});
-  }
+  const std::optional<toml::table> parsed = v.parse(text);
+  if (!parsed) return tl::unexpected(JobError{std::move(v.problems())});
+  const toml::table& root = *parsed;
 
   Job job;
   v.reject_unknown_keys(root, "",
@@ -570,7 +401,9 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
       std::string names;
       for (const std::string& n : all) names += (names.empty() ? "\"" : ", \"") + n + "\"";
       v.problem(outputs->source(), "outputs",
-                "expected an array of distinct values from " + names +
+                std::string("got ") +
+                    (arr ? "values outside the list, or one twice" : type_name(outputs->type())),
+                "an array of distinct values from " + names +
                     " (metrics.json and manifest.json are always written)");
     } else {
       job.outputs = chosen;
@@ -580,9 +413,9 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
     auto s = name->as_string();
     if (!s || !valid_name(s->get())) {
       v.problem(name->source(), "name",
-                "expected a string of 1 to 64 letters, digits, '-', '_' or '.', not starting "
-                "with '.' or '-' (it names the output folder), got " +
-                    (s ? "\"" + s->get() + "\"" : std::string(type_name(name->type()))));
+                "got " + (s ? "\"" + s->get() + "\"" : std::string(type_name(name->type()))),
+                "a string of 1 to 64 letters, digits, '-', '_' or '.', not starting "
+                "with '.' or '-' (it names the output folder)");
     } else {
       job.name = s->get();
     }

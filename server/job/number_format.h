@@ -1,6 +1,7 @@
 // Shortest text that reads back to the same double (std::to_chars), for TOML, CSV and messages.
 #pragma once
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <string>

@@ -4,20 +4,12 @@
 #include <cmath>
 #include <sstream>
 
-#include <toml++/toml.h>
-
-#include "server/outputs/metrics.h"
 #include "server/job/number_format.h"
+#include "server/job/validator.h"
+#include "server/outputs/metrics.h"
 
 namespace boomsim::server {
 namespace {
-
-std::string where(std::string_view file, const toml::source_region& r) {
-  std::ostringstream out;
-  out << file << ':' << std::max<unsigned>(r.begin.line, 1) << ':'
-      << std::max<unsigned>(r.begin.column, 1) << ": ";
-  return out.str();
-}
 
 std::string show(const nlohmann::json& v) {
   if (v.is_number()) return format_number(v.get<double>());
@@ -28,32 +20,26 @@ std::string show(const nlohmann::json& v) {
 
 tl::expected<CheckOutcome, JobError> check_metrics(const nlohmann::json& metrics,
                                                    std::string_view text, std::string_view source) {
-  JobError problems;
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    problems.problems.push_back(where(source, e.source()) +
-                                "(syntax): " + std::string(e.description()));
-    return tl::unexpected(problems);
-  }
+  Validator v(source);
+  const std::optional<toml::table> parsed = v.parse(text);
+  if (!parsed) return tl::unexpected(JobError{std::move(v.problems())});
+  const toml::table& root = *parsed;
   const auto flat = flatten_metrics(metrics);
   CheckOutcome outcome;
   for (const auto& [key, node] : root) {
     const std::string path(key.str());
     const auto metric = flat.find(path);
     if (metric == flat.end()) {
-      problems.problems.push_back(where(source, key.source()) + path +
-                                  ": no such metric in metrics.json (paths look like "
-                                  "settling_time.theta2, max_abs_after_settle.x, "
-                                  "lyapunov_check.passed)");
+      v.problem(key.source(), path, "no such metric in metrics.json",
+                "a dotted metric path such as settling_time.theta2, max_abs_after_settle.x, "
+                "lyapunov_check.passed");
       continue;
     }
     const toml::table* conditions = node.as_table();
     if (!conditions || conditions->empty()) {
-      problems.problems.push_back(where(source, node.source()) + path +
-                                  ": expected a table of conditions, e.g. { below = 0.5 }, "
-                                  "{ above = 0 }, { equals = true }");
+      v.problem(node.source(), path,
+                std::string("got ") + (conditions ? "an empty table" : type_name(node.type())),
+                "a table of conditions, e.g. { below = 0.5 }, { above = 0 }, { equals = true }");
       continue;
     }
     for (const auto& [op, bound] : *conditions) {
@@ -76,15 +62,14 @@ tl::expected<CheckOutcome, JobError> check_metrics(const nlohmann::json& metrics
         ok = value == want;
         verdict = "= " + show(value) + ", expected " + show(want);
       } else {
-        problems.problems.push_back(where(source, op.source()) + path + "." + name +
-                                    ": accepted conditions are below = NUMBER, above = NUMBER, "
-                                    "equals = NUMBER or BOOLEAN");
+        v.problem(op.source(), path + "." + name, "unknown condition or a value of the wrong type",
+                  "below = NUMBER, above = NUMBER, equals = NUMBER or BOOLEAN");
         continue;
       }
       (ok ? outcome.passed : outcome.failed).push_back(path + " " + verdict);
     }
   }
-  if (!problems.problems.empty()) return tl::unexpected(problems);
+  if (!v.ok()) return tl::unexpected(JobError{std::move(v.problems())});
   return outcome;
 }
 

@@ -31,6 +31,7 @@
 
 #include "server/cli/command_line.h"
 #include "server/job/job.h"
+#include "server/job/validator.h"
 #include "server/outputs/atomic_file.h"
 #include "server/run/progress.h"
 #include "server/spool/spool.h"
@@ -864,90 +865,47 @@ class Daemon {
   std::map<std::string, bool> queue_;  // ids to start, oldest first; true: still in new/
 };
 
-template <class T>
-void read_number(const toml::table& t, const std::string& source, const char* key, T& out,
-                 double lo, double hi, std::vector<std::string>& problems) {
-  const toml::node* node = t.get(key);
-  if (!node) return;
-  std::optional<double> v;
-  if (auto i = node->as_integer()) v = static_cast<double>(i->get());
-  if (auto f = node->as_floating_point()) v = f->get();
-  const auto& where = node->source().begin;
-  if (!v || !std::isfinite(*v) || *v < lo || *v > hi) {
-    std::ostringstream p;
-    p << source << ":" << where.line << ":" << where.column << ": " << key
-      << ": expected a number from " << lo << " to " << hi;
-    problems.push_back(p.str());
-    return;
-  }
-  out = static_cast<T>(*v);
-}
-
 }  // namespace
 
 tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& text,
                                                             const std::string& source) {
-  toml::table t;
-  try {
-    t = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream p;
-    p << source << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
-      << e.description();
-    return tl::unexpected(p.str());
-  }
+  Validator v(source);
+  const std::optional<toml::table> parsed = v.parse(text);
+  if (!parsed) return tl::unexpected(v.message());
+  const toml::table& t = *parsed;
+  v.reject_unknown_keys(
+      t, "",
+      {"workers", "max_attempts", "requeue_on_signal", "wall_time", "cpu_time", "memory_mib",
+       "output_mib", "llvmpipe_threads", "rescan_interval", "settle_time", "grace_period",
+       "cancel_grace", "max_duration", "max_pixels", "max_fps", "max_frames", "worker"});
   DaemonConfig c;
-  std::vector<std::string> problems;
-  static const std::set<std::string> keys = {
-      "workers",      "max_attempts", "requeue_on_signal", "wall_time",       "cpu_time",
-      "memory_mib",   "output_mib",   "llvmpipe_threads",  "rescan_interval", "settle_time",
-      "grace_period", "cancel_grace", "max_duration",      "max_pixels",      "max_fps",
-      "max_frames",   "worker"};
-  for (const auto& [key, node] : t) {
-    if (!keys.count(std::string(key.str()))) {
-      std::string list;
-      for (const std::string& k : keys) list += (list.empty() ? "" : ", ") + k;
-      problems.push_back(source + ":" + std::to_string(key.source().begin.line) + ":" +
-                         std::to_string(key.source().begin.column) + ": " + std::string(key.str()) +
-                         ": unknown key; accepted: " + list);
-    }
+  // Counts are integers (2.5 workers is a mistake, not 2); times and sizes are numbers.
+  for (auto [key, out, lo, hi] : {std::tuple{"workers", &c.workers, 0L, 256L},
+                                  {"max_attempts", &c.max_attempts, 1L, 100L},
+                                  {"llvmpipe_threads", &c.llvmpipe_threads, 0L, 256L},
+                                  {"max_fps", &c.max_fps, 1L, 1000L}}) {
+    long value = *out;
+    v.integer(t, "", key, value, lo, hi);
+    *out = static_cast<int>(value);
   }
-  read_number(t, source, "workers", c.workers, 0, 256, problems);
-  read_number(t, source, "max_attempts", c.max_attempts, 1, 100, problems);
-  read_number(t, source, "wall_time", c.wall_time, 1, 1e7, problems);
-  read_number(t, source, "cpu_time", c.cpu_time, 1, 1e7, problems);
-  read_number(t, source, "memory_mib", c.memory_mib, 0, 1e7, problems);
-  read_number(t, source, "output_mib", c.output_mib, 1, 1e7, problems);
-  read_number(t, source, "llvmpipe_threads", c.llvmpipe_threads, 0, 256, problems);
-  read_number(t, source, "rescan_interval", c.rescan_interval, 0.05, 3600, problems);
-  read_number(t, source, "settle_time", c.settle_time, 0, 3600, problems);
-  read_number(t, source, "grace_period", c.grace_period, 0, 86400, problems);
-  read_number(t, source, "cancel_grace", c.cancel_grace, 0, 3600, problems);
-  read_number(t, source, "max_duration", c.max_duration, 0.001, 1e6, problems);
-  read_number(t, source, "max_pixels", c.max_pixels, 4096, 1e9, problems);
-  read_number(t, source, "max_fps", c.max_fps, 1, 1000, problems);
-  read_number(t, source, "max_frames", c.max_frames, 1, 1e9, problems);
-  if (const toml::node* n = t.get("requeue_on_signal")) {
-    if (auto b = n->as_boolean()) {
-      c.requeue_on_signal = b->get();
-    } else {
-      problems.push_back(source + ":" + std::to_string(n->source().begin.line) +
-                         ": requeue_on_signal: expected true or false");
-    }
+  v.integer(t, "", "max_pixels", c.max_pixels, 4096, 1'000'000'000);
+  v.integer(t, "", "max_frames", c.max_frames, 1, 1'000'000'000);
+  for (auto [key, out, bound] : {std::tuple{"wall_time", &c.wall_time, Bound{1, 1e7}},
+                                 {"cpu_time", &c.cpu_time, Bound{1, 1e7}},
+                                 {"memory_mib", &c.memory_mib, Bound{0, 1e7}},
+                                 {"output_mib", &c.output_mib, Bound{1, 1e7}},
+                                 {"rescan_interval", &c.rescan_interval, Bound{0.05, 3600}},
+                                 {"settle_time", &c.settle_time, Bound{0, 3600}},
+                                 {"grace_period", &c.grace_period, Bound{0, 86400}},
+                                 {"cancel_grace", &c.cancel_grace, Bound{0, 3600}},
+                                 {"max_duration", &c.max_duration, Bound{0.001, 1e6}}}) {
+    v.number(t, "", key, *out, bound);
   }
-  if (const toml::node* n = t.get("worker")) {
-    if (auto s = n->as_string()) {
-      c.worker = s->get();
-    } else {
-      problems.push_back(source + ":" + std::to_string(n->source().begin.line) +
-                         ": worker: expected the path of the boomsim binary");
-    }
-  }
-  if (!problems.empty()) {
-    std::string all;
-    for (const std::string& p : problems) all += (all.empty() ? "" : "\n") + p;
-    return tl::unexpected(all);
-  }
+  v.boolean(t, "", "requeue_on_signal", c.requeue_on_signal);
+  std::string worker;
+  v.string(t, "", "worker", worker, "the path of the boomsim binary");
+  if (!worker.empty()) c.worker = worker;
+  if (!v.ok()) return tl::unexpected(v.message());
   return c;
 }
 

@@ -176,7 +176,7 @@ TEST_F(Cli, ValidateAcceptsTheShippedJobAndRejectsABadOneWithLineAndKey) {
   write_job("bad.toml", "name = \"bad\"\n[vehicle]\nl1 = -7.5\n");
   const Result bad = boomsim({"validate", "bad.toml"});
   EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_NE(bad.err.find("bad.toml:3:6: vehicle.l1: expected a finite number > 0"),
+  EXPECT_NE(bad.err.find("bad.toml:3:6: vehicle.l1: got -7.5; accepted: a finite number > 0"),
             std::string::npos)
       << bad.err;
 }

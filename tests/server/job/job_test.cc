@@ -34,14 +34,16 @@ TEST(JobValidation, SyntaxErrorNamesTheLine) {
 }
 
 TEST(JobValidation, UnknownKeyIsATypoWithASuggestion) {
-  expect_problem("[vehicle]\nl1 = 7.5\nmass1 = 600\n", "3:1", "vehicle.mass1", "accepted keys");
+  expect_problem("[vehicle]\nl1 = 7.5\nmass1 = 600\n", "3:1", "vehicle.mass1",
+                 "unknown key; accepted: one of the keys model, l1");
   expect_problem("[vehicel]\n", "1:2", "vehicel", "did you mean 'vehicle'?");
   expect_problem("[simulation]\nrtoll = 1e-6\n", "2:1", "simulation.rtoll", "did you mean 'rtol'?");
 }
 
 TEST(JobValidation, WrongTypeSaysWhatIsAccepted) {
   expect_problem("[vehicle]\nl1 = \"long\"\n", "2:6", "vehicle.l1", "got a string");
-  expect_problem("vehicle = 3\n", "1:11", "vehicle", "expected a table");
+  expect_problem("vehicle = 3\n", "1:11", "vehicle",
+                 "got an integer; accepted: a table ([vehicle])");
   expect_problem("[simulation]\nmax_steps = 1.5\n", "2:13", "simulation.max_steps", "an integer");
 }
 
@@ -67,14 +69,14 @@ TEST(JobValidation, UnknownChoicesListTheAcceptedOnes) {
 
 TEST(JobValidation, KeysOfAnotherReferenceKindAreRejected) {
   expect_problem("[reference]\nkind = \"paper-ramp\"\ntheta2_rate = 0.1\n", "3:1",
-                 "reference.theta2_rate", "accepted keys here: kind");
+                 "reference.theta2_rate", "accepted: one of the keys kind");
 }
 
 TEST(JobValidation, AbsurdSampleCountsAreRejectedBeforeRunning) {
   expect_problem("outputs = [\"csv\"]\n[simulation]\nduration = 100000\nsample_interval = 0.0001\n",
                  "4:19", "simulation.sample_interval", "at most 2000000");
   expect_problem("[simulation]\nduration = 1\nsample_interval = 2\n", "3:19",
-                 "simulation.sample_interval", "must not exceed simulation.duration");
+                 "simulation.sample_interval", "got 2; accepted: at most simulation.duration (1)");
 }
 
 TEST(JobValidation, NameMustBeASafeFolderName) {
