@@ -1,4 +1,4 @@
-// Fuzzes server/job.cc: any bytes either give problems with positions or a job whose resolved
+// Fuzzes server/job/job.cc: any bytes either give problems with positions or a job whose resolved
 // TOML parses back to the same job. Never a crash, a hang or a sanitizer report.
 #include <cstdint>
 #include <cstdio>

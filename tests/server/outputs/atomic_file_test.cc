@@ -1,4 +1,4 @@
-// Tests server/atomic_file.cc: a file appears whole on commit, and not at all otherwise.
+// Tests server/outputs/atomic_file.cc: a file appears whole on commit, and not at all otherwise.
 #include "server/outputs/atomic_file.h"
 
 #include <filesystem>

@@ -1,4 +1,4 @@
-// Tests server/check.cc: thresholds pass and fail by name; a bad expectations file names the line.
+// Tests server/outputs/check.cc: thresholds pass and fail by name; a bad expectations file names the line.
 #include "server/outputs/check.h"
 
 #include <gtest/gtest.h>

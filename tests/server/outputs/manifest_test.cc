@@ -1,4 +1,4 @@
-// Tests server/manifest.cc: SHA-256 against the FIPS 180-2 test vectors, the output list.
+// Tests server/outputs/manifest.cc: SHA-256 against the FIPS 180-2 test vectors, the output list.
 #include "server/outputs/manifest.h"
 
 #include <filesystem>
