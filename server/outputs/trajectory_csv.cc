@@ -9,40 +9,93 @@
 
 namespace boomsim::server {
 
-const char* const kTrajectoryCsvHeader =
-    "t,theta1,theta2,q11,q12,q21,q22,theta1_dot,theta2_dot,q11_dot,q12_dot,q21_dot,q22_dot,"
-    "Q1,Q2,Q3,Q4,Q5,Q6,r1,r2,r3,r4,r5,r6,e_theta1,e_theta2,x,y,x_ref,y_ref,e_x,e_y,energy,"
-    "lyapunov";
+namespace {
+
+// Appended, not `"a" + std::string`: g++ 12 warns (-Wrestrict) on that inlined operator+.
+std::string joined(std::string_view a, std::string_view b) {
+  std::string out(a);
+  out.append(b);
+  return out;
+}
+
+}  // namespace
+
+const std::vector<CsvColumn>& trajectory_columns() {
+  static const std::vector<CsvColumn> columns = [] {
+    using sim::Sample;
+    std::vector<CsvColumn> c;
+    c.push_back({"t", [](const Sample& s) { return s.t; }, [](Sample& s, double v) { s.t = v; }});
+    for (int i = 0; i < 6; ++i) {
+      c.push_back({sim::kCoordinateNames[i], [i](const Sample& s) { return s.x1[i]; },
+                   [i](Sample& s, double v) { s.x1[i] = v; }});
+    }
+    for (int i = 0; i < 6; ++i) {
+      c.push_back({joined(sim::kCoordinateNames[i], "_dot"),
+                   [i](const Sample& s) { return s.x2[i]; },
+                   [i](Sample& s, double v) { s.x2[i] = v; }});
+    }
+    for (int i = 0; i < 6; ++i) {
+      c.push_back({joined("Q", std::to_string(i + 1)), [i](const Sample& s) { return s.Q[i]; },
+                   [i](Sample& s, double v) { s.Q[i] = v; }});
+    }
+    for (int i = 0; i < 6; ++i) {
+      c.push_back({joined("r", std::to_string(i + 1)), [i](const Sample& s) { return s.r[i]; },
+                   [i](Sample& s, double v) { s.r[i] = v; }});
+    }
+    // Derived columns: written for the reader's convenience, recomputed rather than read back.
+    for (int i = 0; i < 2; ++i) {
+      c.push_back({joined("e_", sim::kCoordinateNames[i]),
+                   [i](const Sample& s) { return s.x1[i] - s.r[i]; }, nullptr});
+    }
+    c.push_back({"x", [](const Sample& s) { return s.platform.x(); },
+                 [](Sample& s, double v) { s.platform.x() = v; }});
+    c.push_back({"y", [](const Sample& s) { return s.platform.y(); },
+                 [](Sample& s, double v) { s.platform.y() = v; }});
+    c.push_back({"x_ref", [](const Sample& s) { return s.platform_ref.x(); },
+                 [](Sample& s, double v) { s.platform_ref.x() = v; }});
+    c.push_back({"y_ref", [](const Sample& s) { return s.platform_ref.y(); },
+                 [](Sample& s, double v) { s.platform_ref.y() = v; }});
+    c.push_back(
+        {"e_x", [](const Sample& s) { return s.platform.x() - s.platform_ref.x(); }, nullptr});
+    c.push_back(
+        {"e_y", [](const Sample& s) { return s.platform.y() - s.platform_ref.y(); }, nullptr});
+    c.push_back({"energy", [](const Sample& s) { return s.energy; },
+                 [](Sample& s, double v) { s.energy = v; }});
+    c.push_back({"lyapunov", [](const Sample& s) { return s.lyapunov; },
+                 [](Sample& s, double v) { s.lyapunov = v; }});
+    return c;
+  }();
+  return columns;
+}
+
+const std::string& trajectory_csv_header() {
+  static const std::string header = [] {
+    std::string h;
+    for (const CsvColumn& c : trajectory_columns()) {
+      if (!h.empty()) h += ',';
+      h += c.name;
+    }
+    return h;
+  }();
+  return header;
+}
 
 tl::expected<void, std::string> write_trajectory_csv(const sim::Trajectory& trajectory,
                                                      const std::filesystem::path& path,
                                                      Durability durability) {
   AtomicFile file(path, durability);
-  file.write(kTrajectoryCsvHeader);
+  file.write(trajectory_csv_header());
   file.write("\n");
+  const std::vector<CsvColumn>& columns = trajectory_columns();
   std::string row;
   row.reserve(1024);
   char buf[32];
-  auto put = [&](double v) {
-    row.append(buf, write_number(buf, v));
-    row.push_back(',');
-  };
   for (const sim::Sample& s : trajectory.samples) {
     row.clear();
-    put(s.t);
-    for (const auto* v : {&s.x1, &s.x2, &s.Q, &s.r}) {
-      for (int i = 0; i < 6; ++i) put((*v)[i]);
+    for (const CsvColumn& c : columns) {
+      row.append(buf, write_number(buf, c.get(s)));
+      row.push_back(',');
     }
-    put(s.x1[0] - s.r[0]);
-    put(s.x1[1] - s.r[1]);
-    put(s.platform.x());
-    put(s.platform.y());
-    put(s.platform_ref.x());
-    put(s.platform_ref.y());
-    put(s.platform.x() - s.platform_ref.x());
-    put(s.platform.y() - s.platform_ref.y());
-    put(s.energy);
-    put(s.lyapunov);
     row.back() = '\n';
     file.write(row);
   }
@@ -97,28 +150,21 @@ tl::expected<sim::Trajectory, std::string> read_trajectory_csv(const std::filesy
   std::ifstream in(path);
   if (!in) return tl::unexpected("cannot read " + path.string());
   std::string line;
-  if (!std::getline(in, line) || line != kTrajectoryCsvHeader) {
+  if (!std::getline(in, line) || line != trajectory_csv_header()) {
     return tl::unexpected(path.string() + ":1: not a boomsim trajectory.csv (header differs)");
   }
+  const std::vector<CsvColumn>& columns = trajectory_columns();
   sim::Trajectory traj;
   std::vector<double> v;
   for (std::size_t number = 2; std::getline(in, line); ++number) {
-    if (!parse_numbers(line, v) || v.size() != 35) {
-      return tl::unexpected(path.string() + ":" + std::to_string(number) +
-                            ": expected 35 numbers separated by commas");
+    if (!parse_numbers(line, v) || v.size() != columns.size()) {
+      return tl::unexpected(path.string() + ":" + std::to_string(number) + ": expected " +
+                            std::to_string(columns.size()) + " numbers separated by commas");
     }
     sim::Sample s;
-    s.t = v[0];
-    for (int i = 0; i < 6; ++i) {
-      s.x1[i] = v[1 + i];
-      s.x2[i] = v[7 + i];
-      s.Q[i] = v[13 + i];
-      s.r[i] = v[19 + i];
+    for (std::size_t i = 0; i < columns.size(); ++i) {
+      if (columns[i].set) columns[i].set(s, v[i]);
     }
-    s.platform = {v[27], v[28]};
-    s.platform_ref = {v[29], v[30]};
-    s.energy = v[33];
-    s.lyapunov = v[34];
     traj.samples.push_back(s);
   }
   // steps.csv is optional (older runs lack it), but one that is there must be readable and ours.

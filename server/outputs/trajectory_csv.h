@@ -2,7 +2,9 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
+#include <vector>
 
 #include <tl/expected.hpp>
 
@@ -11,8 +13,17 @@
 
 namespace boomsim::server {
 
+// One column of trajectory.csv, defined once: the writer, the reader and the header use it.
+// Derived columns (errors) have no `set`: they are recomputed, not read back.
+struct CsvColumn {
+  std::string name;
+  std::function<double(const sim::Sample&)> get;
+  std::function<void(sim::Sample&, double)> set;
+};
+const std::vector<CsvColumn>& trajectory_columns();
+
 // The header line, without its newline.
-extern const char* const kTrajectoryCsvHeader;
+const std::string& trajectory_csv_header();
 
 tl::expected<void, std::string> write_trajectory_csv(const sim::Trajectory& trajectory,
                                                      const std::filesystem::path& path,

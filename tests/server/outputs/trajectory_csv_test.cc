@@ -36,7 +36,12 @@ TEST(TrajectoryCsv, RoundTripsEveryNumberExactly) {
   std::ifstream in(path);
   std::string header;
   std::getline(in, header);
-  EXPECT_EQ(header, kTrajectoryCsvHeader);
+  EXPECT_EQ(header, trajectory_csv_header());
+  // The documented header (README), spelt out: the columns are a published format.
+  EXPECT_EQ(header,
+            "t,theta1,theta2,q11,q12,q21,q22,theta1_dot,theta2_dot,q11_dot,q12_dot,q21_dot,"
+            "q22_dot,Q1,Q2,Q3,Q4,Q5,Q6,r1,r2,r3,r4,r5,r6,e_theta1,e_theta2,x,y,x_ref,y_ref,e_x,"
+            "e_y,energy,lyapunov");
   std::string line;
   std::size_t k = 0;
   while (std::getline(in, line)) {
