@@ -1,26 +1,17 @@
-// `boomsim run` and `boomsim validate`: job file → validated job → simulation → output files.
+// The `boomsim` commands: each parses its arguments and calls the room that does the work (the
+// run pipeline, the outputs, the render module, the spool client); exit codes from exit_codes.h.
 #include "server/cli/cli.h"
 
 #include <algorithm>
-#include <cerrno>
-#include <chrono>
-#include <cstdio>
-#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <map>
-#include <mutex>
 #include <optional>
 #include <set>
-#include <span>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
-
-#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -30,8 +21,6 @@
 #include "server/job/job_file.h"
 #include "server/outputs/atomic_file.h"
 #include "server/outputs/check.h"
-#include "server/outputs/manifest.h"
-#include "server/outputs/metrics.h"
 #include "server/outputs/report.h"
 #include "server/outputs/trajectory_csv.h"
 #include "server/run/run.h"
@@ -128,14 +117,15 @@ std::optional<LoadedJob> load_job_or_print(const std::optional<std::string>& pat
   return std::move(*loaded);
 }
 
+// A JSON file of a finished run's folder; such folders may be shared, so links are not followed.
 std::optional<nlohmann::json> read_json(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) {
-    std::cerr << "boomsim: cannot read " << path.string() << "\n";
+  auto text = read_whole_file(path, /*follow_links=*/false);
+  if (!text) {
+    std::cerr << "boomsim: " << text.error() << "\n";
     return std::nullopt;
   }
   try {
-    return nlohmann::json::parse(in);
+    return nlohmann::json::parse(*text);
   } catch (const nlohmann::json::exception& e) {
     std::cerr << "boomsim: " << path.string() << ": not valid JSON: " << e.what() << "\n";
     return std::nullopt;
@@ -240,14 +230,12 @@ int command_check(const std::vector<std::string>& args) {
   const std::optional<std::string> run_dir = cl.positional[0];
   const std::optional<nlohmann::json> metrics = read_json(fs::path(*run_dir) / "metrics.json");
   if (!metrics) return kExitOther;
-  std::ifstream in(*expect, std::ios::binary);
-  if (!in) {
-    std::cerr << "boomsim: cannot read expectations " << *expect << "\n";
+  auto text = read_whole_file(*expect, /*follow_links=*/true, kMaxJobFileBytes);
+  if (!text) {
+    std::cerr << "boomsim: expectations: " << text.error() << "\n";
     return kExitInvalidJob;
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  auto outcome = check_metrics(*metrics, text.str(), *expect);
+  auto outcome = check_metrics(*metrics, *text, *expect);
   if (!outcome) {
     std::cerr << outcome.error().message();
     return kExitInvalidJob;

@@ -1,11 +1,9 @@
 // Reading a job file: a folder, an unreadable or an invalid file are errors naming it.
 #include "server/job/job_file.h"
 
-#include <cerrno>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
+
+#include "server/outputs/atomic_file.h"
 
 namespace boomsim::server {
 
@@ -18,14 +16,11 @@ tl::expected<LoadedJob, std::string> load_job(const std::optional<std::string>& 
     if (std::filesystem::is_directory(*path, ec)) {
       return tl::unexpected("boomsim: " + *path + ": is a folder, expected a job file (TOML)\n");
     }
-    std::ifstream in(*path, std::ios::binary);
-    if (!in) {
-      return tl::unexpected("boomsim: cannot read job file " + *path + ": " + std::strerror(errno) +
-                            "\n");
-    }
-    std::ostringstream buf;
-    buf << in.rdbuf();
-    text = buf.str();
+    // Bounded: a job file is at most kMaxJobFileBytes (a path like /dev/zero must not be read
+    // for ever); parse_job reports a file over the limit with its size.
+    auto bytes = read_whole_file(*path, /*follow_links=*/true, 64 * kMaxJobFileBytes);
+    if (!bytes) return tl::unexpected("boomsim: cannot read job file: " + bytes.error() + "\n");
+    text = std::move(*bytes);
   }
   auto job = parse_job(text, source);
   if (!job) {
