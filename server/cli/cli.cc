@@ -278,6 +278,7 @@ int command_report(const std::vector<std::string>& args) {
     std::cerr << "boomsim: " << html.error() << "\n";
     return kExitOther;
   }
+  // Synced with its folder, which makes the figures' names durable too.
   if (auto w = write_file_atomically(fs::path(*out_dir) / "report.html", *html); !w) {
     std::cerr << "boomsim: " << w.error() << "\n";
     return kExitOther;
@@ -318,6 +319,10 @@ int command_figures(const std::vector<std::string>& args) {
                                     [&](double f) { progress.update("figures", f); });
   if (!drawn) {
     std::cerr << "boomsim: figures: " << drawn.error() << "\n";
+    return kExitOther;
+  }
+  if (auto synced = fsync_folder(*out_dir); !synced) {  // the figures' names, all at once
+    std::cerr << "boomsim: " << synced.error() << "\n";
     return kExitOther;
   }
   progress.done("figures", std::to_string(drawn->size()) + " figures of " +

@@ -828,6 +828,7 @@ class Daemon {
       }
       // Results that could not be made durable are not COMPLETED.
       if (auto synced = fsync_folder(w.folder); !synced) {
+        fs::remove_all(w.folder / "results", ec);  // or recovery would take them for complete
         finish(w.folder, s, JobState::failed, "cannot make the results durable: " + synced.error());
         return;
       }
