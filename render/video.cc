@@ -18,6 +18,7 @@
 #include "render/mp4.h"
 #include "render/png.h"
 #include "render/scene.h"
+#include "sim/guarded.h"
 
 namespace boomsim::render {
 
@@ -175,19 +176,13 @@ tl::expected<VideoResult, std::string> write_video(const sim::Trajectory& trajec
   // the video's error: it must neither leave a thread (std::terminate) nor leave the other
   // thread waiting on the queue.
   std::thread renderer([&] {
-    try {
-      render_all();
-    } catch (const std::exception& e) {
-      render_error = std::string("rendering failed: ") + e.what();
-    } catch (...) {
-      render_error = "rendering failed: an unknown exception";
-    }
+    if (auto e = exception_from(render_all)) render_error = "rendering failed: " + *e;
     queue.close();
   });
 
   std::string encode_error;
   long written = 0;
-  try {
+  const auto encode_all = [&] {
     while (std::optional<cv::Mat> frame = queue.take_full()) {
       const auto t = std::chrono::steady_clock::now();
       if (auto w = (*writer)->write(*frame); !w) {
@@ -201,11 +196,8 @@ tl::expected<VideoResult, std::string> write_video(const sim::Trajectory& trajec
         progress(static_cast<double>(written) / frames);
       }
     }
-  } catch (const std::exception& e) {
-    encode_error = std::string("encoding failed: ") + e.what();
-  } catch (...) {
-    encode_error = "encoding failed: an unknown exception";
-  }
+  };
+  if (auto e = exception_from(encode_all)) encode_error = "encoding failed: " + *e;
   queue.close();
   renderer.join();
   (*writer)->close();

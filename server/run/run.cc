@@ -17,6 +17,7 @@
 #include "server/outputs/metrics.h"
 #include "server/outputs/report.h"
 #include "server/outputs/trajectory_csv.h"
+#include "sim/guarded.h"
 
 namespace boomsim::server {
 namespace {
@@ -122,10 +123,11 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
       render::FigureProgress figure_progress;
       if (!video_asked) figure_progress = [&](double f) { progress.update("figures", f); };
       tl::expected<std::vector<render::DrawnFigure>, std::string> drawn;
-      try {  // an exception must not leave this thread (it would end the process)
-        drawn = module->draw_figures({run}, job.figures, folder_sink(out_dir), figure_progress);
-      } catch (const std::exception& e) {
-        drawn = tl::unexpected(std::string(e.what()));
+      // An exception must not leave this thread (it would end the process).
+      if (auto e = exception_from([&] {
+            drawn = module->draw_figures({run}, job.figures, folder_sink(out_dir), figure_progress);
+          })) {
+        drawn = tl::unexpected(*e);
       }
       figures_seconds = seconds_since(start);
       if (!drawn) {
@@ -148,11 +150,12 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
     stage_start = std::chrono::steady_clock::now();
     const fs::path partial = out_dir / ".video.partial.mp4";
     tl::expected<render::VideoResult, std::string> video;
-    try {
-      video = module->write_video(*trajectory, job.video, job.name, partial, folder_sink(out_dir),
+    if (auto e = exception_from([&] {
+          video =
+              module->write_video(*trajectory, job.video, job.name, partial, folder_sink(out_dir),
                                   [&](double f) { progress.update("video", f); });
-    } catch (const std::exception& e) {
-      video = tl::unexpected(std::string(e.what()));
+        })) {
+      video = tl::unexpected(*e);
     }
     if (video) {
       if (auto p = publish_file(partial, out_dir / "video.mp4", Durability::data); !p)

@@ -4,9 +4,9 @@
 
 #include <cstdio>
 #include <cstring>
-#include <exception>
 
 #include "server/spool/daemon.h"
+#include "sim/guarded.h"
 
 int main(int argc, char** argv) {
   // Libraries linked in start threads while they load (OpenMP's, for one), before main. Signals
@@ -26,12 +26,10 @@ int main(int argc, char** argv) {
   }
   // The top-level handler: whatever escapes is logged and the daemon exits non-zero (its workers
   // die with it: PR_SET_PDEATHSIG), never std::terminate.
-  try {
-    return boomsim::server::run_daemon(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "boomsimd error: fatal: %s\n", e.what());
-  } catch (...) {
-    std::fprintf(stderr, "boomsimd error: fatal: an unknown exception\n");
+  int code = 1;
+  if (auto e = boomsim::exception_from([&] { code = boomsim::server::run_daemon(argc, argv); })) {
+    std::fprintf(stderr, "boomsimd error: fatal: %s\n", e->c_str());
+    return 1;
   }
-  return 1;
+  return code;
 }
