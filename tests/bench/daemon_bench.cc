@@ -17,7 +17,7 @@
 #include <thread>
 
 #include "server/spool/spool.h"
-#include "tests/bench/proc_status.h"
+#include "tests/bench/daemon_process.h"
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -77,13 +77,7 @@ int main(int argc, char** argv) {
       << "workers = " << workers << "\nsettle_time = 0\nrescan_interval = 0.5\nworker = \""
       << NULL_WORKER << "\"\n";
   t = Clock::now();
-  const pid_t daemon = fork();
-  if (daemon == 0) {
-    std::freopen("/dev/null", "w", stderr);
-    execl(BOOMSIMD_BINARY, BOOMSIMD_BINARY, "--spool", spool.root().c_str(), "--config",
-          (root / "boomsimd.toml").c_str(), nullptr);
-    _exit(127);
-  }
+  const pid_t daemon = boomsim::bench::start_daemon(spool.root(), root / "boomsimd.toml");
   long hwm_tenth = 0;
   int done = 0;
   while (done < n) {

@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "server/spool/spool.h"
-#include "tests/bench/proc_status.h"
+#include "tests/bench/daemon_process.h"
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -133,13 +133,7 @@ int main(int argc, char** argv) {
   std::ofstream(root / "boomsimd.toml")
       << "workers = 2\nsettle_time = 0\nrescan_interval = 0.2\nworker = \"" << BOOMSIM_BINARY
       << "\"\n";
-  const pid_t daemon = fork();
-  if (daemon == 0) {
-    std::freopen("/dev/null", "w", stderr);
-    execl(BOOMSIMD_BINARY, BOOMSIMD_BINARY, "--spool", spool.root().c_str(), "--config",
-          (root / "boomsimd.toml").c_str(), nullptr);
-    _exit(127);
-  }
+  const pid_t daemon = boomsim::bench::start_daemon(spool.root(), root / "boomsimd.toml");
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const double daemon_idle_mib = status_kib(daemon, "VmRSS:") / 1024.0;
   std::vector<std::string> ids;
