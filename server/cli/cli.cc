@@ -36,7 +36,8 @@ constexpr const char* kUsage =
     "       boomsim submit JOB [--spool DIR] [--parsable] [--test-only]\n"
     "       boomsim status [ID] [--json] | list [--state S] [--json] | wait ID [--timeout S]\n"
     "       boomsim cancel ID | fetch ID [--out DIR] [video|figures|report|csv|all] | logs ID\n"
-    "       boomsim validate JOB\n"
+    "       boomsim validate JOB [--max-duration S] [--max-pixels N] [--max-fps N]\n"
+    "                        [--max-frames N] [--print-name]\n"
     "       boomsim figures RUN_DIR [RUN_DIR ...] --out DIR [--sets LIST] [--formats LIST]\n"
     "       boomsim check RUN_DIR --expect EXPECT.toml\n"
     "       boomsim report RUN_DIR [RUN_DIR ...] --out DIR\n"
@@ -48,7 +49,8 @@ constexpr const char* kUsage =
     "          still_<t>.png), report (report.html).\n"
     "          job.resolved.toml, metrics.json and manifest.json are always written.\n"
     "validate  check JOB and print its problems (file:line:column: key: what is wrong;\n"
-    "          accepted: what is accepted).\n"
+    "          accepted: what is accepted). The --max options check a server's limits, as\n"
+    "          boomsimd does; --print-name prints only the job's name.\n"
     "figures   redraw figures from finished runs, overlaid with a legend naming each run.\n"
     "          --sets: paper, modes, forces, energy, solver; --formats: png, svg (defaults:\n"
     "          the first run's [figures]).\n"
@@ -331,13 +333,30 @@ int command_figures(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
+// `validate JOB`, and the server's limits when given (boomsimd validates each job file this way,
+// in a child process of its own, with --print-name).
 int command_validate(const std::vector<std::string>& args) {
-  if (args.size() != 1 || args[0].starts_with("-")) {
-    throw UsageError{"validate takes exactly one job file"};
-  }
-  const std::optional<LoadedJob> loaded = load_job_or_print(args[0]);
+  const CommandLine cl = parse_command_line(
+      args, {"--max-duration", "--max-pixels", "--max-fps", "--max-frames"}, {"--print-name"});
+  if (cl.positional.size() != 1) throw UsageError{"validate takes exactly one job file"};
+  JobLimits limits;
+  const bool limited = !cl.options.empty();
+  limits.max_duration = number_option(cl, "--max-duration", 1e-3, 1e6).value_or(1e6);
+  limits.max_pixels = integer_option(cl, "--max-pixels", 1, 1'000'000'000).value_or(1'000'000'000);
+  limits.max_fps = static_cast<int>(integer_option(cl, "--max-fps", 1, 1000).value_or(1000));
+  limits.max_frames = integer_option(cl, "--max-frames", 1, 1'000'000'000).value_or(1'000'000'000);
+  const std::string& path = cl.positional[0];
+  const std::optional<LoadedJob> loaded = load_job_or_print(path);
   if (!loaded) return kExitInvalidJob;
-  std::cout << args[0] << ": valid job '" << loaded->job.name << "' ("
+  if (auto over = limited ? over_limits(loaded->job, limits) : std::nullopt) {
+    std::cerr << path << ": " << *over << "\n";
+    return kExitInvalidJob;
+  }
+  if (cl.has("--print-name")) {
+    std::cout << loaded->job.name << "\n";
+    return kExitOk;
+  }
+  std::cout << path << ": valid job '" << loaded->job.name << "' ("
             << sim::sample_count(loaded->job.scenario.solver) << " samples over "
             << loaded->job.scenario.solver.duration << " s)\n";
   return kExitOk;

@@ -358,6 +358,28 @@ std::optional<std::string> video_too_long(const Job& job) {
          ": set [video] speed or fps, or leave the video out (--only)";
 }
 
+std::optional<std::string> over_limits(const Job& job, const JobLimits& limits) {
+  const double duration = job.scenario.solver.duration;
+  const render::VideoSpec& v = job.video;
+  if (duration > limits.max_duration) {
+    return "simulation.duration " + format_number(duration) + " s is over this server's limit of " +
+           format_number(limits.max_duration) + " s";
+  }
+  if (!job.makes("video")) return std::nullopt;
+  if (static_cast<long>(v.width) * v.height > limits.max_pixels) {
+    return "video.width x video.height is over this server's limit of " +
+           std::to_string(limits.max_pixels) + " pixels";
+  }
+  if (v.fps > limits.max_fps) {
+    return "video.fps is over this server's limit of " + std::to_string(limits.max_fps);
+  }
+  if (const long frames = render::video_frame_count(v, duration); frames > limits.max_frames) {
+    return "the video would have " + std::to_string(frames) + " frames; this server's limit is " +
+           std::to_string(limits.max_frames);
+  }
+  return std::nullopt;
+}
+
 std::string JobError::message() const {
   std::string out;
   for (const std::string& p : problems) out += p + "\n";

@@ -52,6 +52,20 @@ inline constexpr std::size_t kMaxStills = 64;
 // checks this. Empty when the video is within kMaxVideoFrames.
 std::optional<std::string> video_too_long(const Job& job);
 
+// What a server allows a job (boomsimd's config); a job over them is REJECTED before it runs.
+struct JobLimits {
+  double max_duration = 3600;  // simulated seconds
+  long max_pixels = 3840L * 2160;
+  int max_fps = 120;
+  long max_frames = 36000;
+
+  bool operator==(const JobLimits&) const = default;
+};
+
+// The first limit `job` is over, said as "KEY ... is over this server's limit of ..."; the video
+// limits bind only a job that makes the video.
+std::optional<std::string> over_limits(const Job& job, const JobLimits& limits);
+
 tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view source_name);
 
 // The embedded default job: the paper's Section IV, every value a default.

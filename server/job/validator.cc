@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 namespace boomsim::server {
@@ -22,6 +23,139 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
   }
   return row[b.size()];
 }
+
+// Where `text` nests deeper than `limit` levels: tables (headers and dotted keys), inline tables
+// and arrays all count, as they all cost the parser and the walk over the tree a level of the
+// stack. A bounded, linear scan of the bytes, run before the parser sees them; it knows strings
+// and comments so that a dot or a bracket inside them is not counted. Malformed input is left to
+// the parser, which reports it.
+struct TooDeep {
+  std::size_t offset;  // where the key or bracket that went too deep starts
+  std::string key;
+  std::size_t depth;
+};
+
+class NestingScan {
+ public:
+  NestingScan(std::string_view text, std::size_t limit) : text_(text), limit_(limit) {}
+
+  std::optional<TooDeep> run() {
+    while (i_ < text_.size() && !found_) {
+      skip_blank();
+      if (i_ >= text_.size()) break;
+      const char c = text_[i_];
+      if (c == '\n' || c == '#') {
+        skip_line();
+      } else if (c == '[') {  // a table header, [a.b] or [[a.b]]
+        ++i_;
+        if (i_ < text_.size() && text_[i_] == '[') ++i_;
+        header_depth_ = key(']', 0);
+        skip_line();
+      } else {
+        key('=', header_depth_);
+        if (i_ < text_.size()) ++i_;  // the '='
+        value();
+      }
+    }
+    return found_;
+  }
+
+ private:
+  void skip_blank() {
+    while (i_ < text_.size() && (text_[i_] == ' ' || text_[i_] == '\t' || text_[i_] == '\r')) ++i_;
+  }
+  void skip_line() {
+    while (i_ < text_.size() && text_[i_] != '\n') {
+      if (text_[i_] == '"' || text_[i_] == '\'') {
+        skip_string();
+      } else {
+        ++i_;
+      }
+    }
+    if (i_ < text_.size()) ++i_;
+  }
+  // From an opening quote to past the closing one: "...", '...', """...""", '''...'''.
+  void skip_string() {
+    const char q = text_[i_];
+    const bool multi = text_.substr(i_, 3) == std::string(3, q);
+    i_ += multi ? 3 : 1;
+    while (i_ < text_.size()) {
+      if (q == '"' && text_[i_] == '\\') {
+        i_ += 2;
+      } else if (multi && text_.substr(i_, 3) == std::string(3, q)) {
+        i_ += 3;
+        return;
+      } else if (!multi && (text_[i_] == q || text_[i_] == '\n')) {
+        ++i_;
+        return;
+      } else {
+        ++i_;
+      }
+    }
+  }
+  // A key up to `stop` ('=' or ']'), or the end of the line; returns `base` + its segments.
+  std::size_t key(char stop, std::size_t base) {
+    const std::size_t start = i_;
+    std::size_t depth = base + stack_.size() + 1;
+    while (i_ < text_.size() && text_[i_] != stop && text_[i_] != '\n') {
+      if (text_[i_] == '"' || text_[i_] == '\'') {
+        skip_string();
+        continue;
+      }
+      if (text_[i_] == '.') ++depth;
+      ++i_;
+    }
+    if (depth > limit_ && !found_) {
+      std::string name(text_.substr(start, std::min<std::size_t>(i_ - start, 40)));
+      while (!name.empty() && name.back() == ' ') name.pop_back();
+      if (i_ - start > 40) name += "...";
+      found_ = TooDeep{start, name, depth};
+    }
+    return depth - stack_.size();
+  }
+  // A value, to the end of its line once every bracket it opened is closed.
+  void value() {
+    while (i_ < text_.size() && !found_) {
+      const char c = text_[i_];
+      if (c == '"' || c == '\'') {
+        skip_string();
+        continue;
+      }
+      if (c == '#') {
+        while (i_ < text_.size() && text_[i_] != '\n') ++i_;
+        continue;
+      }
+      if (c == '\n' && stack_.empty()) {
+        ++i_;
+        return;
+      }
+      ++i_;
+      if (c == '[' || c == '{') {
+        stack_.push_back(c);
+        if (header_depth_ + stack_.size() > limit_) {
+          found_ = TooDeep{i_ - 1, std::string(1, c), header_depth_ + stack_.size()};
+          return;
+        }
+      } else if ((c == ']' || c == '}') && !stack_.empty()) {
+        stack_.pop_back();
+      }
+      if ((c == '{' || c == ',') && !stack_.empty() && stack_.back() == '{') {
+        skip_blank();
+        if (i_ < text_.size() && text_[i_] != '}') {
+          key('=', header_depth_);
+          if (i_ < text_.size() && text_[i_] == '=') ++i_;
+        }
+      }
+    }
+  }
+
+  std::string_view text_;
+  std::size_t limit_;
+  std::size_t i_ = 0;
+  std::size_t header_depth_ = 0;
+  std::vector<char> stack_;  // open '[' and '{' of the value being read
+  std::optional<TooDeep> found_;
+};
 
 }  // namespace
 
@@ -44,11 +178,28 @@ const char* type_name(toml::node_type type) {
   }
 }
 
+std::string printable(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      char escaped[8];
+      std::snprintf(escaped, sizeof escaped, "\\x%02x", u);
+      out += escaped;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 void Validator::problem(const toml::source_region& where, std::string_view key,
                         std::string_view wrong, std::string_view accepted) {
   std::ostringstream out;
-  out << file_ << ':' << std::max<unsigned>(where.begin.line, 1) << ':'
-      << std::max<unsigned>(where.begin.column, 1) << ": " << key << ": " << wrong;
+  out << printable(file_) << ':' << std::max<unsigned>(where.begin.line, 1) << ':'
+      << std::max<unsigned>(where.begin.column, 1) << ": " << printable(key) << ": "
+      << printable(wrong);
   if (!accepted.empty()) out << "; accepted: " << accepted;
   problems_.push_back(out.str());
 }
@@ -60,6 +211,21 @@ std::string Validator::message() const {
 }
 
 std::optional<toml::table> Validator::parse(std::string_view text) {
+  // toml++ recurses once a level: input nested deeper than any boomsim file is refused before it
+  // can run the parser (or the walk over its tree) out of stack.
+  if (auto deep = NestingScan(text, kMaxTomlNesting).run()) {
+    toml::source_region where;
+    const std::string_view before = text.substr(0, deep->offset);
+    where.begin.line =
+        static_cast<toml::source_index>(1 + std::count(before.begin(), before.end(), '\n'));
+    where.begin.column = static_cast<toml::source_index>(
+        deep->offset - (before.rfind('\n') == std::string_view::npos ? 0 : before.rfind('\n') + 1) +
+        1);
+    problem(where, deep->key, "nested " + std::to_string(deep->depth) + " levels deep",
+            "at most " + std::to_string(kMaxTomlNesting) +
+                " levels of tables, dotted keys, inline tables and arrays");
+    return std::nullopt;
+  }
   try {
     return toml::parse(text, file_);
   } catch (const toml::parse_error& e) {

@@ -19,6 +19,10 @@ namespace boomsim::server {
 // "a string", "an integer", ...: what a node is, for "got ..." messages.
 const char* type_name(toml::node_type type);
 
+// `text` with control characters (and DEL) written as \xNN: what a file or a status says is
+// never echoed raw to a terminal.
+std::string printable(std::string_view text);
+
 // A closed or half-open interval of accepted values, for numbers.
 struct Bound {
   double lo;
@@ -31,6 +35,10 @@ struct Bound {
            " and <= " + format_number(hi);
   }
 };
+
+// How deep a boomsim TOML file may nest (tables, dotted keys, inline tables and arrays together):
+// every schema needs fewer than 8 levels; the parser recurses once a level.
+inline constexpr std::size_t kMaxTomlNesting = 32;
 
 class Validator {
  public:

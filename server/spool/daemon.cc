@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdarg>
 #include <cstdio>
@@ -77,6 +78,27 @@ unsigned long long process_start(long pid) {
   return 0;
 }
 
+std::string errno_text(const std::string& what) {
+  return what + ": " + std::strerror(errno);
+}
+
+// What a validator printed, at most kMaxMessageLines lines, each with control characters escaped.
+constexpr std::size_t kMaxValidationOutput = 64 * 1024;
+constexpr int kMaxMessageLines = 20;
+std::string printable_lines(const std::string& text) {
+  std::string out;
+  std::istringstream in(text);
+  std::string line;
+  for (int n = 0; std::getline(in, line); ++n) {
+    if (n == kMaxMessageLines) {
+      out += "\n...";
+      break;
+    }
+    out += (out.empty() ? "" : "\n") + printable(line);
+  }
+  return out;
+}
+
 std::string signal_name(int sig) {
   const char* abbrev = sigabbrev_np(sig);
   return abbrev ? std::string("SIG") + abbrev : std::to_string(sig);
@@ -91,6 +113,60 @@ std::string last_line(const fs::path& file) {
     if (!line.empty()) last = line;
   }
   return last;
+}
+
+// A child process as boomsimd starts them: the job folder as its working directory, resource
+// limits, stdin from /dev/null, stdout and stderr into `output_fd` (or worker.log, opened in the
+// folder without following links, when it is -1), `fd3` as its descriptor 3 when set; its own
+// process group, killed with the daemon. Everything is prepared before vfork: the child may
+// only make system calls until exec (it shares our memory).
+struct ChildSpec {
+  std::vector<std::string> argv;
+  std::vector<std::string> env;
+  std::string folder;
+  std::vector<std::pair<int, rlim_t>> limits;  // resource, soft = hard limit
+  int output_fd = -1;
+  int fd3 = -1;
+};
+
+tl::expected<pid_t, std::string> start_child(ChildSpec spec) {
+  std::vector<char*> argv, envp;
+  for (std::string& a : spec.argv) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  for (std::string& e : spec.env) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  std::vector<rlimit> limits;
+  for (const auto& [resource, value] : spec.limits) limits.push_back({value, value});
+  const pid_t parent = getpid();
+  sigset_t none;
+  sigemptyset(&none);
+  const pid_t pid = vfork();
+  if (pid < 0) return tl::unexpected(std::string("vfork: ") + std::strerror(errno));
+  if (pid == 0) {
+    setpgid(0, 0);
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(127);
+    sigprocmask(SIG_SETMASK, &none, nullptr);
+    for (std::size_t i = 0; i < limits.size(); ++i) {
+      setrlimit(spec.limits[i].first, &limits[i]);
+    }
+    if (chdir(spec.folder.c_str()) != 0) _exit(126);
+    const int out_fd =
+        spec.output_fd >= 0
+            ? spec.output_fd
+            : open("worker.log", O_WRONLY | O_CREAT | O_APPEND | O_NOFOLLOW | O_CLOEXEC, 0600);
+    const int null_fd = open("/dev/null", O_RDONLY | O_CLOEXEC);
+    if (out_fd < 0 || null_fd < 0) _exit(126);
+    dup2(null_fd, STDIN_FILENO);
+    dup2(out_fd, STDOUT_FILENO);
+    dup2(out_fd, STDERR_FILENO);
+    if (spec.fd3 >= 0) dup2(spec.fd3, 3);
+    execve(argv[0], argv.data(), envp.data());
+    static const char message[] = "boomsimd: cannot execute the worker\n";
+    if (write(STDERR_FILENO, message, sizeof message - 1) < 0) _exit(127);
+    _exit(127);
+  }
+  return pid;
 }
 
 struct Worker {
@@ -337,7 +413,7 @@ class Daemon {
         if (!fs::exists(spool_.incoming() / (id + ".toml"))) fs::remove_all(folder, ec);
         continue;  // claimed half-way: the rescan finishes the claim
       }
-      if (!s || !fs::exists(folder / "status.json")) continue;  // claimed, never started: queued
+      if (!s || !fs::exists(folder / "status.json")) continue;  // never started: the scan queues it
       if (s->state == JobState::unreadable) continue;           // the rescan logs it and leaves it
       if (s->state != JobState::running && s->state != JobState::completing) continue;
       if (s->worker_pid && process_start(s->worker_pid) == s->worker_start && s->worker_start) {
@@ -451,8 +527,17 @@ class Daemon {
       if (!valid_job_id(id) || finished_.count(id) || active_.count(id) || queue_.count(id)) {
         continue;
       }
+      // Claimed but never started (a crash between the claim and the first status write): it
+      // is queued again, or it would stay PENDING for ever.
+      if (!fs::exists(e.path() / "status.json")) {
+        if (fs::exists(e.path() / "job.toml") && !fs::exists(spool_.incoming() / (id + ".toml"))) {
+          log(kInfo, "job %s: claimed but never started: queued", id.c_str());
+          queue_.emplace(id, false);
+        }
+        continue;
+      }
       auto s = spool_.status(id);
-      if (!s || !fs::exists(e.path() / "status.json")) continue;
+      if (!s) continue;
       if (s->state == JobState::unreadable) {
         // Left as it is, for a person to look at; logged once, not rescanned.
         log(kError, "job %s: %s; the job is left as it is", id.c_str(), s->message.c_str());
@@ -474,45 +559,11 @@ class Daemon {
     }
   }
 
-  // The job's text, read without following links, checked to be a regular file of bounded size.
-  static std::optional<std::string> read_job_file(const fs::path& file) {
-    const int fd = open(file.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
-    if (fd < 0) return std::nullopt;
+  // job.toml, checked without following links: a regular file of bounded size.
+  static bool is_bounded_regular_file(const fs::path& file) {
     struct stat st {};
-    std::string text;
-    if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) &&
-        static_cast<std::size_t>(st.st_size) <= kMaxJobFileBytes) {
-      text.resize(static_cast<std::size_t>(st.st_size));
-      const ssize_t n = read(fd, text.data(), text.size());
-      text.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
-      close(fd);
-      return text;
-    }
-    close(fd);
-    return std::nullopt;
-  }
-
-  std::optional<std::string> limit_problem(const Job& job) const {
-    const double duration = job.scenario.solver.duration;
-    const render::VideoSpec& v = job.video;
-    if (duration > config_.max_duration) {
-      return "simulation.duration " + std::to_string(duration) +
-             " s is over this server's limit of " + std::to_string(config_.max_duration) + " s";
-    }
-    // The video limits bind only a job that makes the video.
-    if (!job.makes("video")) return std::nullopt;
-    if (static_cast<long>(v.width) * v.height > config_.max_pixels) {
-      return "video.width x video.height is over this server's limit of " +
-             std::to_string(config_.max_pixels) + " pixels";
-    }
-    if (v.fps > config_.max_fps) {
-      return "video.fps is over this server's limit of " + std::to_string(config_.max_fps);
-    }
-    if (render::video_frame_count(v, duration) > config_.max_frames) {
-      return "the video would have " + std::to_string(render::video_frame_count(v, duration)) +
-             " frames; this server's limit is " + std::to_string(config_.max_frames);
-    }
-    return std::nullopt;
+    return lstat(file.c_str(), &st) == 0 && S_ISREG(st.st_mode) &&
+           static_cast<std::size_t>(st.st_size) <= kMaxJobFileBytes;
   }
 
   void start(const std::string& id, bool from_new) {
@@ -541,29 +592,112 @@ class Daemon {
       if (!known || known->state != JobState::pending) return;  // cancelled meanwhile
       s = *known;
     }
-    const std::optional<std::string> text = read_job_file(folder / "job.toml");
-    if (!text) {
+    if (!is_bounded_regular_file(folder / "job.toml")) {
       finish(folder, s, JobState::rejected, "job.toml is not a readable regular file");
       return;
     }
-    auto job = parse_job(*text, "job.toml");
-    if (!job) {
-      std::string message = job.error().message();
-      while (!message.empty() && message.back() == '\n') message.pop_back();
-      finish(folder, s, JobState::rejected, message);
+    // Never parsed here: a child validates it.
+    auto name = validate_in_child(folder, id);
+    if (!name) {
+      finish(folder, s, JobState::rejected, name.error());
       return;
     }
-    s.name = job->name;
-    if (auto limit = limit_problem(*job)) {
-      finish(folder, s, JobState::rejected, "job.toml: " + *limit);
-      return;
-    }
+    s.name = *name;
     if (fs::exists(spool_.cancel_requests() / id)) {
       fs::remove(spool_.cancel_requests() / id, ec);
       finish(folder, s, JobState::cancelled, "cancelled before it ran");
       return;
     }
     spawn(folder, s);
+  }
+
+  // A worker's limits: CPU seconds, memory (RLIMIT_DATA; 0: none), the largest file, no core.
+  std::vector<std::pair<int, rlim_t>> worker_limits(double cpu_seconds) const {
+    const auto mib = [](double v) { return static_cast<rlim_t>(v * 1048576); };
+    std::vector<std::pair<int, rlim_t>> limits = {
+        {RLIMIT_CPU, static_cast<rlim_t>(std::ceil(cpu_seconds))},
+        {RLIMIT_FSIZE, mib(config_.output_mib)},
+        {RLIMIT_CORE, 0}};
+    if (config_.memory_mib > 0) limits.emplace_back(RLIMIT_DATA, mib(config_.memory_mib));
+    return limits;
+  }
+
+  // The job file validated in a child process (`boomsim validate` with this server's limits), so
+  // that a parser bug costs one job, never the daemon: the job's name, or the problems found.
+  // It must finish within validate_time, or it is killed and the job rejected.
+  tl::expected<std::string, std::string> validate_in_child(const fs::path& folder,
+                                                           const std::string& id) {
+    int out[2];
+    if (pipe2(out, O_CLOEXEC) != 0) return tl::unexpected(errno_text("pipe"));
+    const JobLimits& l = config_.limits;
+    ChildSpec spec;
+    spec.argv = {config_.worker.string(),
+                 "validate",
+                 "job.toml",
+                 "--print-name",
+                 "--max-duration",
+                 format_number(l.max_duration),
+                 "--max-pixels",
+                 std::to_string(l.max_pixels),
+                 "--max-fps",
+                 std::to_string(l.max_fps),
+                 "--max-frames",
+                 std::to_string(l.max_frames)};
+    for (char** e = environ; *e; ++e) spec.env.emplace_back(*e);
+    spec.folder = folder.string();
+    spec.limits = worker_limits(config_.validate_time);
+    spec.output_fd = out[1];
+    const auto pid = start_child(std::move(spec));
+    close(out[1]);
+    if (!pid) {
+      close(out[0]);
+      return tl::unexpected(pid.error());
+    }
+    std::string text;
+    const auto deadline = Clock::now() + seconds(config_.validate_time);
+    bool timed_out = false;
+    while (true) {
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+      if (left.count() <= 0) {
+        timed_out = true;
+        break;
+      }
+      pollfd p{out[0], POLLIN, 0};
+      const int ready = poll(&p, 1, static_cast<int>(left.count()));
+      if (ready < 0 && errno != EINTR) break;
+      if (ready <= 0) continue;
+      char buffer[4096];
+      const ssize_t n = read(out[0], buffer, sizeof buffer);
+      if (n == 0 || (n < 0 && errno != EINTR && errno != EAGAIN)) break;
+      if (n > 0 && text.size() < kMaxValidationOutput)
+        text.append(buffer, static_cast<std::size_t>(n));
+    }
+    close(out[0]);
+    if (timed_out) kill(-*pid, SIGKILL);
+    int status = 0;
+    while (waitpid(*pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+    if (timed_out) {
+      return tl::unexpected("validating job.toml took more than " +
+                            format_number(config_.validate_time) + " s (validate_time)");
+    }
+    if (WIFSIGNALED(status)) {
+      log(kWarning, "job %s: the validator was killed by %s", id.c_str(),
+          signal_name(WTERMSIG(status)).c_str());
+      return tl::unexpected("job.toml could not be validated: the validator was killed by " +
+                            signal_name(WTERMSIG(status)));
+    }
+    const int code = WEXITSTATUS(status);
+    if (code == 0 && !text.empty() && text.find('\n') == std::string::npos) return text;
+    // The problems, without the summary line that follows them.
+    if (const auto last = text.rfind('\n');
+        last != std::string::npos && text.compare(last + 1, 9, "boomsim: ") == 0) {
+      text.erase(last);
+    }
+    if (text.empty()) text = "the validator exited with code " + std::to_string(code);
+    return tl::unexpected(printable_lines(text));
   }
 
   void spawn(const fs::path& folder, JobStatus s) {
@@ -575,68 +709,28 @@ class Daemon {
     s.attempts += 1;
     const std::string partial = ".partial-" + std::to_string(s.attempts);
     fs::remove_all(folder / partial);
-    const std::string worker = config_.worker.string();
-    // Everything the child needs is prepared here: after vfork it may only make system calls
-    // (it shares our memory until exec), and vfork does not copy a page table as fork would.
-    const pid_t parent = getpid();
-    std::vector<std::string> env_words = {
-        std::string(kProgressFdVariable) + "=3",
-        "LP_NUM_THREADS=" + std::to_string(config_.llvmpipe_threads)};
+    ChildSpec spec;
+    spec.argv = {config_.worker.string(), "run", "job.toml", "--out", partial};
+    spec.env = {std::string(kProgressFdVariable) + "=3",
+                "LP_NUM_THREADS=" + std::to_string(config_.llvmpipe_threads)};
     for (char** e = environ; *e; ++e) {
       const std::string_view word(*e);
       if (!word.starts_with(std::string(kProgressFdVariable) + "=") &&
           !word.starts_with("LP_NUM_THREADS=")) {
-        env_words.emplace_back(*e);
+        spec.env.emplace_back(*e);
       }
     }
-    std::vector<char*> envp;
-    for (std::string& w : env_words) envp.push_back(w.data());
-    envp.push_back(nullptr);
-    std::string run = "run", job = "job.toml", out = "--out", partial_arg = partial;
-    std::string worker_path = worker;
-    char* argv[] = {worker_path.data(), run.data(),         job.data(),
-                    out.data(),         partial_arg.data(), nullptr};
-    const std::string folder_text = folder.string();
-    const auto to_limit = [](double v) { return static_cast<rlim_t>(v); };
-    const rlimit limits[] = {
-        {to_limit(config_.cpu_time), to_limit(config_.cpu_time)},
-        {to_limit(config_.memory_mib * 1048576), to_limit(config_.memory_mib * 1048576)},
-        {to_limit(config_.output_mib * 1048576), to_limit(config_.output_mib * 1048576)},
-        {0, 0}};
-    const int resources[] = {RLIMIT_CPU, RLIMIT_DATA, RLIMIT_FSIZE, RLIMIT_CORE};
-    const bool memory_limit = config_.memory_mib > 0;  // 0: none
-    sigset_t none;
-    sigemptyset(&none);
-    const int write_end = pipe_fds[1];
-    const pid_t pid = vfork();
-    if (pid < 0) {
-      log(kError, "job %s: vfork: %s", s.id.c_str(), std::strerror(errno));
+    spec.folder = folder.string();
+    spec.limits = worker_limits(config_.cpu_time);
+    spec.fd3 = pipe_fds[1];
+    const auto started = start_child(std::move(spec));
+    if (!started) {
+      log(kError, "job %s: %s", s.id.c_str(), started.error().c_str());
       close(pipe_fds[0]);
       close(pipe_fds[1]);
       return;
     }
-    if (pid == 0) {
-      // The worker: its own process group (cancel signals all of it), killed with the daemon.
-      setpgid(0, 0);
-      prctl(PR_SET_PDEATHSIG, SIGKILL);
-      if (getppid() != parent) _exit(127);
-      sigprocmask(SIG_SETMASK, &none, nullptr);
-      for (int i = 0; i < 4; ++i) {
-        if (resources[i] != RLIMIT_DATA || memory_limit) setrlimit(resources[i], &limits[i]);
-      }
-      if (chdir(folder_text.c_str()) != 0) _exit(126);
-      const int log_fd = open("worker.log", O_WRONLY | O_CREAT | O_APPEND | O_NOFOLLOW, 0600);
-      const int null_fd = open("/dev/null", O_RDONLY);
-      if (log_fd < 0 || null_fd < 0) _exit(126);
-      dup2(null_fd, STDIN_FILENO);
-      dup2(log_fd, STDOUT_FILENO);
-      dup2(log_fd, STDERR_FILENO);
-      dup2(write_end, 3);
-      execve(argv[0], argv, envp.data());
-      static const char message[] = "boomsimd: cannot execute the worker\n";
-      if (write(STDERR_FILENO, message, sizeof message - 1) < 0) _exit(127);
-      _exit(127);
-    }
+    const pid_t pid = *started;
     close(pipe_fds[1]);
     fcntl(pipe_fds[0], F_SETFL, O_NONBLOCK);
     s.state = JobState::running;
@@ -874,23 +968,23 @@ tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& t
   const std::optional<toml::table> parsed = v.parse(text);
   if (!parsed) return tl::unexpected(v.message());
   const toml::table& t = *parsed;
-  v.reject_unknown_keys(
-      t, "",
-      {"workers", "max_attempts", "requeue_on_signal", "wall_time", "cpu_time", "memory_mib",
-       "output_mib", "llvmpipe_threads", "rescan_interval", "settle_time", "grace_period",
-       "cancel_grace", "max_duration", "max_pixels", "max_fps", "max_frames", "worker"});
+  v.reject_unknown_keys(t, "",
+                        {"workers", "max_attempts", "requeue_on_signal", "wall_time", "cpu_time",
+                         "memory_mib", "output_mib", "llvmpipe_threads", "rescan_interval",
+                         "settle_time", "grace_period", "cancel_grace", "validate_time",
+                         "max_duration", "max_pixels", "max_fps", "max_frames", "worker"});
   DaemonConfig c;
   // Counts are integers (2.5 workers is a mistake, not 2); times and sizes are numbers.
   for (auto [key, out, lo, hi] : {std::tuple{"workers", &c.workers, 0L, 256L},
                                   {"max_attempts", &c.max_attempts, 1L, 100L},
                                   {"llvmpipe_threads", &c.llvmpipe_threads, 0L, 256L},
-                                  {"max_fps", &c.max_fps, 1L, 1000L}}) {
+                                  {"max_fps", &c.limits.max_fps, 1L, 1000L}}) {
     long value = *out;
     v.integer(t, "", key, value, lo, hi);
     *out = static_cast<int>(value);
   }
-  v.integer(t, "", "max_pixels", c.max_pixels, 4096, 1'000'000'000);
-  v.integer(t, "", "max_frames", c.max_frames, 1, 1'000'000'000);
+  v.integer(t, "", "max_pixels", c.limits.max_pixels, 4096, 1'000'000'000);
+  v.integer(t, "", "max_frames", c.limits.max_frames, 1, 1'000'000'000);
   for (auto [key, out, bound] : {std::tuple{"wall_time", &c.wall_time, Bound{1, 1e7}},
                                  {"cpu_time", &c.cpu_time, Bound{1, 1e7}},
                                  {"memory_mib", &c.memory_mib, Bound{0, 1e7}},
@@ -899,7 +993,8 @@ tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& t
                                  {"settle_time", &c.settle_time, Bound{0, 3600}},
                                  {"grace_period", &c.grace_period, Bound{0, 86400}},
                                  {"cancel_grace", &c.cancel_grace, Bound{0, 3600}},
-                                 {"max_duration", &c.max_duration, Bound{0.001, 1e6}}}) {
+                                 {"validate_time", &c.validate_time, Bound{0.1, 3600}},
+                                 {"max_duration", &c.limits.max_duration, Bound{0.001, 1e6}}}) {
     v.number(t, "", key, *out, bound);
   }
   v.boolean(t, "", "requeue_on_signal", c.requeue_on_signal);

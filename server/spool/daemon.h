@@ -7,6 +7,8 @@
 
 #include <tl/expected.hpp>
 
+#include "server/job/job.h"
+
 namespace boomsim::server {
 
 struct DaemonConfig {
@@ -19,14 +21,11 @@ struct DaemonConfig {
   double output_mib = 4096;       // RLIMIT_FSIZE: the largest file a worker may write
   int llvmpipe_threads = 0;       // LP_NUM_THREADS of a worker; 0: cores / workers - 1, at least 1
   double rescan_interval = 2;     // s between full scans of new/ (inotify can overflow)
-  double settle_time = 1;    // s a file written in place in new/ must be left before it is read
-  double grace_period = 30;  // s that SIGTERM lets running jobs finish
-  double cancel_grace = 5;   // s between TERM and KILL of a cancelled or timed-out worker
-  // Job limits, checked before a job runs (REJECTED beyond them).
-  double max_duration = 3600;  // simulated seconds
-  long max_pixels = 3840L * 2160;
-  int max_fps = 120;
-  long max_frames = 36000;
+  double settle_time = 1;        // s a file written in place in new/ must be left before it is read
+  double grace_period = 30;      // s that SIGTERM lets running jobs finish
+  double cancel_grace = 5;       // s between TERM and KILL of a cancelled or timed-out worker
+  double validate_time = 10;     // s a job file's validation (in a child process) may take
+  JobLimits limits;              // checked by that validation: REJECTED beyond them
   std::filesystem::path worker;  // the boomsim binary; default: beside boomsimd
 
   bool operator==(const DaemonConfig&) const = default;

@@ -181,6 +181,30 @@ TEST_F(Cli, ValidateAcceptsTheShippedJobAndRejectsABadOneWithLineAndKey) {
       << bad.err;
 }
 
+// 35,000 levels of dotted keys or headers overflowed the parser's stack (SIGSEGV) in every
+// command that reads a job or an expectations file.
+TEST_F(Cli, DeeplyNestedInputIsAnErrorWithLineAndKeyNeverACrash) {
+  std::string dotted = "name = \"deep\"\nx", header = "[x";
+  for (int i = 0; i < 35000; ++i) dotted += ".a", header += ".a";
+  write_job("dotted.toml", dotted + " = 1\n");
+  write_job("header.toml", header + "]\n");
+  ASSERT_EQ(boomsim({"run", "--only", "csv", "--out", "good"}).exit_code, 0);
+  for (const std::string file : {"dotted.toml", "header.toml"}) {
+    // The key's position: line 2 column 1 for the dotted key, inside the brackets of the header.
+    const std::string where = file + (file == "dotted.toml" ? ":2:1" : ":1:2") + ": x.a.a.a";
+    for (const std::vector<std::string>& command : {std::vector<std::string>{"validate", file},
+                                                    {"run", file, "--out", "out"},
+                                                    {"submit", file, "--test-only"},
+                                                    {"check", "good", "--expect", file}}) {
+      const Result r = boomsim(command);
+      EXPECT_EQ(r.exit_code, 2) << command[0] << " " << file << ": " << r.err.substr(0, 300);
+      EXPECT_NE(r.err.find(where), std::string::npos) << command[0] << ": " << r.err.substr(0, 300);
+      EXPECT_NE(r.err.find("levels deep; accepted: at most 32"), std::string::npos) << r.err;
+    }
+  }
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
 TEST_F(Cli, AnInvalidJobRunsNothingAndWritesNothing) {
   write_job("bad.toml", "[simulation]\nduration = inf\n");
   const Result r = boomsim({"run", "bad.toml", "--out", "out"});

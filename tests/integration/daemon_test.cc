@@ -171,6 +171,74 @@ class Daemon : public ::testing::Test {
   }
 };
 
+// 35,000 levels of dotted keys overflowed the parser's stack inside boomsimd, which died within
+// 2 s with its running workers. Job files are validated in a child: the job is REJECTED with its
+// line and key, the running job goes on, the daemon lives.
+TEST_F(Daemon, ADeeplyNestedJobIsRejectedAndTheDaemonAndItsWorkersLive) {
+  run_daemon();
+  const std::string running = submit(kLongJob);
+  const pid_t worker = static_cast<pid_t>(wait_state(running, JobState::running).worker_pid);
+  std::string deep = "name = \"deep\"\nx", header = "[x";
+  for (int i = 0; i < 35000; ++i) deep += ".a", header += ".a";
+  const std::string dotted_id = submit(deep + " = 1\n"), header_id = submit(header + "]\n");
+  for (const auto& [id, where] : {std::pair{dotted_id, "job.toml:2:1: x.a.a.a"},
+                                  std::pair{header_id, "job.toml:1:2: x.a.a.a"}}) {
+    const JobStatus s = wait_final(id, 30s);
+    EXPECT_EQ(s.state, JobState::rejected) << s.message;
+    EXPECT_EQ(s.message.rfind(where, 0), 0u) << s.message;
+    EXPECT_NE(s.message.find("levels deep; accepted: at most 32"), std::string::npos) << s.message;
+  }
+  EXPECT_TRUE(alive());
+  EXPECT_EQ(kill(worker, 0), 0) << "the running job's worker died";
+  EXPECT_EQ(spool().status(running)->state, JobState::running);
+  stop(SIGKILL);
+}
+
+// A validator that hangs or crashes (a parser bug) costs its job only: killed after validate_time,
+// or seen killed by its signal; either way the job is REJECTED saying so.
+TEST_F(Daemon, AValidatorThatHangsOrCrashesRejectsItsJobOnly) {
+  const fs::path worker = folder.path / "worker.sh";
+  {
+    std::ofstream script(worker);
+    script << "#!/bin/sh\nif [ \"$1\" = validate ]; then\n"
+           << "  if grep -q hang job.toml; then echo $$ > ../hung.pid; exec sleep 60; fi\n"
+           << "  if grep -q crash job.toml; then kill -SEGV $$; fi\nfi\nexec " BOOMSIM_BINARY
+           << " \"$@\"\n";
+  }
+  fs::permissions(worker, fs::perms::owner_all);
+  run_daemon("validate_time = 0.5\nworker = \"" + worker.string() + "\"\n");
+  const JobStatus hung = wait_final(submit("name = \"hang\"\n"), 30s);
+  EXPECT_EQ(hung.state, JobState::rejected);
+  EXPECT_EQ(hung.message, "validating job.toml took more than 0.5 s (validate_time)");
+  const JobStatus crashed = wait_final(submit("name = \"crash\"\n"), 30s);
+  EXPECT_EQ(crashed.state, JobState::rejected);
+  EXPECT_EQ(crashed.message,
+            "job.toml could not be validated: the validator was killed by SIGSEGV");
+  const long hung_pid = std::stol(read(spool_dir / "jobs" / hung.id / ".." / "hung.pid"));
+  EXPECT_NE(kill(static_cast<pid_t>(hung_pid), 0), 0) << "the hung validator still runs";
+  EXPECT_EQ(wait_final(submit(kTinyJob)).state, JobState::completed);
+  EXPECT_TRUE(alive());
+}
+
+// A crash between the claim (job.toml in jobs/ID/) and the first status write left a job PENDING
+// for ever: recovery and rescans skipped it.
+TEST_F(Daemon, AJobClaimedButNeverStartedRunsAfterARestart) {
+  const std::string id = new_job_id();
+  ASSERT_TRUE(spool().create());
+  fs::create_directory(spool().job_folder(id));
+  std::ofstream(spool().job_folder(id) / "job.toml") << kTinyJob;
+  run_daemon();
+  const JobStatus s = wait_final(id, 60s);
+  EXPECT_EQ(s.state, JobState::completed) << s.message;
+  expect_complete_results(id);
+  // And while it runs: a claimed folder that appears later is found by a rescan.
+  const std::string later = new_job_id();
+  fs::create_directory(spool().job_folder(later));
+  std::ofstream(spool().job_folder(later) / "job.toml") << kTinyJob;
+  EXPECT_EQ(wait_final(later, 60s).state, JobState::completed);
+  EXPECT_TRUE(alive());
+}
+
 TEST_F(Daemon, TwentyJobsSubmittedAtOnceAllComplete) {
   run_daemon();
   std::vector<std::string> ids;
@@ -252,10 +320,14 @@ TEST_F(Daemon, AnInvalidJobIsRejectedWithItsValidationMessageAndTheDaemonLives) 
   const JobStatus s = wait_final(id);
   EXPECT_EQ(s.state, JobState::rejected);
   EXPECT_NE(s.message.find("job.toml:3:6: vehicle.l1"), std::string::npos) << s.message;
+  EXPECT_EQ(s.message.find("invalid job"), std::string::npos) << "no summary line: " << s.message;
   EXPECT_EQ(count_lines(spool().job_folder(id) / "events.log", "start attempt"), 0);
   // Over the server's limits: rejected before running too.
   const std::string big = submit("[video]\nwidth = 1920\nheight = 1080\n");
-  EXPECT_EQ(wait_final(big).state, JobState::rejected);
+  const JobStatus over = wait_final(big);
+  EXPECT_EQ(over.state, JobState::rejected);
+  EXPECT_EQ(over.message,
+            "job.toml: video.width x video.height is over this server's limit of 921600 pixels");
   // The video limits bind only a job that makes the video.
   const std::string no_video = submit(
       "outputs = [\"csv\"]\n[simulation]\nduration = 0.3\n[video]\nwidth = 1920\nheight = 1080\n");
