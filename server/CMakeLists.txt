@@ -18,6 +18,7 @@ add_library(boomsim_server
   outputs/check.cc
   run/progress.cc
   run/run.cc
+  run/run_folder.cc
   spool/spool.cc
   spool/client.cc
   spool/daemon.cc

@@ -32,7 +32,7 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kUsage =
-    "usage: boomsim run [JOB] [--out DIR] [--only LIST]\n"
+    "usage: boomsim run [JOB] [--out DIR] [--only LIST] [--force]\n"
     "       boomsim submit JOB [--spool DIR] [--parsable] [--test-only]\n"
     "       boomsim status [ID] [--json] | list [--state S] [--json] | wait ID [--timeout S]\n"
     "       boomsim cancel ID | fetch ID [--out DIR] [video|figures|report|csv|all] | logs ID\n"
@@ -48,6 +48,8 @@ constexpr const char* kUsage =
     "          outputs: csv (trajectory.csv, steps.csv), figures, video (video.mp4 and\n"
     "          still_<t>.png), report (report.html).\n"
     "          job.resolved.toml, metrics.json and manifest.json are always written.\n"
+    "          DIR holds exactly this run: it appears whole when the run succeeds, replacing\n"
+    "          an earlier run; a folder that is not a run is replaced only with --force.\n"
     "validate  check JOB and print its problems (file:line:column: key: what is wrong;\n"
     "          accepted: what is accepted). The --max options check a server's limits, as\n"
     "          boomsimd does; --print-name prints only the job's name.\n"
@@ -71,6 +73,7 @@ struct RunOptions {
   std::optional<std::string> job_path;
   std::optional<std::string> out_dir;
   std::optional<std::set<std::string>> outputs;  // --only; else the job's `outputs`
+  bool force = false;                            // replace what --out holds, even if not a run
 };
 
 // A comma list whose every item is one of `accepted`, in the order given.
@@ -97,7 +100,7 @@ std::set<std::string> parse_only(const std::string& list) {
 }
 
 RunOptions parse_run_options(const std::vector<std::string>& args) {
-  const CommandLine cl = parse_command_line(args, {"--out", "--only"});
+  const CommandLine cl = parse_command_line(args, {"--out", "--only"}, {"--force"});
   if (cl.positional.size() > 1) {
     throw UsageError{"only one job file may be given, got '" + cl.positional[0] + "' and '" +
                      cl.positional[1] + "'"};
@@ -106,6 +109,7 @@ RunOptions parse_run_options(const std::vector<std::string>& args) {
   if (!cl.positional.empty()) opts.job_path = cl.positional[0];
   opts.out_dir = cl.get("--out");
   if (auto only = cl.get("--only")) opts.outputs = parse_only(*only);
+  opts.force = cl.has("--force");
   return opts;
 }
 
@@ -204,7 +208,7 @@ int command_run(const std::vector<std::string>& args) {
   }
   const fs::path out_dir =
       opts.out_dir ? fs::path(*opts.out_dir) : fs::path("boomsim-out") / job.name;
-  if (auto run = run_job(*loaded, out_dir, outputs, **progress); !run) {
+  if (auto run = run_job(*loaded, out_dir, outputs, **progress, opts.force); !run) {
     std::cerr << (run.error().exit_code == kExitInvalidJob ? "" : "boomsim: ")
               << run.error().message << "\n";
     return run.error().exit_code;

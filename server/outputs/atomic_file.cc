@@ -151,6 +151,31 @@ tl::expected<void, std::string> publish_file(const std::filesystem::path& writte
   return rename_durably(written.string(), target, durability == Durability::full);
 }
 
+tl::expected<void, std::string> copy_file_atomically(const std::filesystem::path& source,
+                                                     const std::filesystem::path& target,
+                                                     Durability durability) {
+  const int fd = open(source.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return tl::unexpected(describe_errno("cannot read", source.string()));
+  struct stat st {};
+  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    close(fd);
+    return tl::unexpected(source.string() + " is not a regular file");
+  }
+  AtomicFile out(target, durability);
+  char buffer[1 << 16];
+  ssize_t n = 0;
+  while (out.ok() && (n = read(fd, buffer, sizeof buffer)) > 0) {
+    out.write(std::string_view(buffer, static_cast<std::size_t>(n)));
+  }
+  const int error = n < 0 ? errno : 0;
+  close(fd);
+  if (error) {
+    errno = error;
+    return tl::unexpected(describe_errno("cannot read", source.string()));
+  }
+  return out.commit();
+}
+
 tl::expected<void, std::string> write_file_atomically(const std::filesystem::path& target,
                                                       std::string_view bytes, Durability durability,
                                                       FileMode mode) {

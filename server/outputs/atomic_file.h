@@ -58,6 +58,12 @@ tl::expected<void, std::string> publish_file(const std::filesystem::path& writte
                                              const std::filesystem::path& target,
                                              Durability durability = Durability::full);
 
+// Copies the regular file `source` (opened without following a link: a link is an error) to
+// `target` through an AtomicFile: a link planted at `target` is replaced, never written through.
+tl::expected<void, std::string> copy_file_atomically(const std::filesystem::path& source,
+                                                     const std::filesystem::path& target,
+                                                     Durability durability = Durability::full);
+
 // fsync of a folder, so that names created or renamed in it survive a crash; an error names it.
 tl::expected<void, std::string> fsync_folder(const std::filesystem::path& folder);
 

@@ -1,5 +1,6 @@
-// One run, stage by stage. Every file appears whole or not at all (synced, then renamed); the
-// folder is synced once, with manifest.json, which comes last.
+// One run, stage by stage, built in a private folder beside its target (run_folder.h). Every
+// file's bytes are synced as it is written; the folder is synced once, with manifest.json, which
+// comes last; then the folder is published in one rename.
 #include "server/run/run.h"
 
 #include <chrono>
@@ -17,6 +18,7 @@
 #include "server/outputs/metrics.h"
 #include "server/outputs/report.h"
 #include "server/outputs/trajectory_csv.h"
+#include "server/run/run_folder.h"
 #include "sim/guarded.h"
 
 namespace boomsim::server {
@@ -58,9 +60,9 @@ render::FigureSink folder_sink(const fs::path& folder) {
   };
 }
 
-tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& out_dir,
-                                       const std::set<std::string>& outputs,
-                                       ProgressLine& progress) {
+tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& target,
+                                       const std::set<std::string>& outputs, ProgressLine& progress,
+                                       bool replace_any) {
   const Job& job = loaded.job;
   if (auto too_long = video_too_long(job); too_long && outputs.count("video")) {
     return tl::unexpected(RunFailure{kExitInvalidJob, loaded.source + ": " + *too_long});
@@ -76,12 +78,10 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
   }
   RunRecord record{
       loaded.source, loaded.text, job, std::chrono::system_clock::now(), {}, {}, {}, {}};
+  auto run_folder = RunFolder::open(target, replace_any);
+  if (!run_folder) return tl::unexpected(other(run_folder.error()));
+  const fs::path& out_dir = run_folder->building();
   std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  if (ec) {
-    return tl::unexpected(
-        other("cannot create output folder " + out_dir.string() + ": " + ec.message()));
-  }
   if (auto w = write_file_atomically(out_dir / "job.resolved.toml", resolved_job_toml(job),
                                      Durability::data);
       !w) {
@@ -206,6 +206,10 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
   // durable, manifest.json's last of all.
   if (auto w = write_file_atomically(out_dir / "manifest.json", manifest.dump(2) + "\n"); !w) {
     return tl::unexpected(other(w.error()));
+  }
+  // The whole run appears in the target at once, replacing the earlier one.
+  if (auto published = run_folder->publish(); !published) {
+    return tl::unexpected(other(published.error()));
   }
   return {};
 }

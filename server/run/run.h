@@ -28,11 +28,13 @@ bool outputs_draw(const std::set<std::string>& outputs);
 // Writes every file the sink is given into `folder`, atomically.
 render::FigureSink folder_sink(const std::filesystem::path& folder);
 
-// Runs `job` into `out_dir` (created if missing), writing `outputs` (names from job_outputs());
-// job.resolved.toml, metrics.json and manifest.json always. The render module is loaded first
-// when the outputs draw, so a missing module fails before the simulation runs.
-tl::expected<void, RunFailure> run_job(const LoadedJob& job, const std::filesystem::path& out_dir,
-                                       const std::set<std::string>& outputs,
-                                       ProgressLine& progress);
+// Runs `job` into the folder `target`, writing `outputs` (names from job_outputs());
+// job.resolved.toml, metrics.json and manifest.json always. The run is built beside `target` and
+// published whole, replacing an earlier run there (anything else only with `replace_any`); on
+// failure `target` is left as it was. The render module is loaded first when the outputs draw,
+// so a missing module fails before the simulation runs.
+tl::expected<void, RunFailure> run_job(const LoadedJob& job, const std::filesystem::path& target,
+                                       const std::set<std::string>& outputs, ProgressLine& progress,
+                                       bool replace_any = false);
 
 }  // namespace boomsim::server

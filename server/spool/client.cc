@@ -2,6 +2,8 @@
 // daemon to be running except for a job to make progress.
 #include "server/spool/client.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -16,6 +18,8 @@
 #include "server/cli/command_line.h"
 #include "server/cli/exit_codes.h"
 #include "server/job/job_file.h"
+#include "server/job/validator.h"
+#include "server/outputs/atomic_file.h"
 #include "server/spool/spool.h"
 
 namespace boomsim::server {
@@ -46,10 +50,11 @@ void print_table(const std::vector<JobStatus>& jobs) {
   std::printf("%-30s  %-16s  %-10s  %-9s  %4s  %3s  %s\n", "ID", "NAME", "STATE", "STAGE", "DONE",
               "TRY", "MESSAGE");
   for (const JobStatus& s : jobs) {
-    std::string message = s.message.substr(0, s.message.find('\n'));
+    // Whatever status.json says is escaped: it may carry text from a job file.
+    const std::string message = printable(s.message.substr(0, s.message.find('\n')));
     std::printf("%-30s  %-16s  %-10s  %-9s  %4s  %3d  %s\n", s.id.c_str(),
-                s.name.substr(0, 16).c_str(), to_string(s.state), s.stage.c_str(),
-                percent(s).c_str(), s.attempts, message.c_str());
+                printable(s.name).substr(0, 16).c_str(), to_string(s.state),
+                printable(s.stage).c_str(), percent(s).c_str(), s.attempts, message.c_str());
   }
 }
 
@@ -169,21 +174,23 @@ int command_wait(const std::vector<std::string>& args) {
       return kExitOther;
     }
     std::string line = std::string(to_string(s->state));
-    if (!s->stage.empty() && !is_final(s->state)) line += "  " + s->stage + " " + percent(*s);
+    if (!s->stage.empty() && !is_final(s->state)) {
+      line += "  " + printable(s->stage) + " " + percent(*s);
+    }
     if (tty) {
       const int width = 30, filled = static_cast<int>(width * s->progress);
       std::fprintf(stderr, "\r%-12s [%s%s] %s          ", to_string(s->state),
                    std::string(is_final(s->state) ? width : filled, '#').c_str(),
                    std::string(is_final(s->state) ? 0 : width - filled, '.').c_str(),
-                   (s->stage + " " + percent(*s)).c_str());
+                   (printable(s->stage) + " " + percent(*s)).c_str());
     } else if (line != last) {
       std::fprintf(stderr, "%s %s\n", now_iso().c_str(), line.c_str());
     }
     last = line;
     if (is_final(s->state)) {
       if (tty) std::fprintf(stderr, "\n");
-      std::cout << id << " " << to_string(s->state) << (s->message.empty() ? "" : ": " + s->message)
-                << "\n";
+      std::cout << id << " " << to_string(s->state)
+                << (s->message.empty() ? "" : ": " + printable(s->message)) << "\n";
       return exit_code_of(s->state);
     }
     const double waited =
@@ -260,16 +267,20 @@ int command_fetch(const std::vector<std::string>& args) {
   std::error_code ec;
   fs::create_directories(out, ec);
   int copied = 0;
+  // Links are followed in neither direction: one in results/ is skipped (and refused when it
+  // appears between the listing and the copy), one planted in DIR is replaced by the file.
   for (const auto& e : fs::directory_iterator(results)) {
     const std::string name = e.path().filename().string();
     if (e.symlink_status().type() != fs::file_type::regular || !wanted(name)) continue;
-    fs::copy_file(e.path(), out / name, fs::copy_options::overwrite_existing, ec);
-    if (ec) {
-      std::cerr << "boomsim: cannot copy " << name << " to " << out.string() << ": " << ec.message()
-                << "\n";
+    if (auto c = copy_file_atomically(e.path(), out / name, Durability::data); !c) {
+      std::cerr << "boomsim: cannot fetch " << name << ": " << c.error() << "\n";
       return kExitOther;
     }
     ++copied;
+  }
+  if (auto synced = fsync_folder(out); !synced) {
+    std::cerr << "boomsim: " << synced.error() << "\n";
+    return kExitOther;
   }
   std::cout << "fetched " << copied << " files of " << id << " into " << out.string() << "\n";
   return copied ? kExitOk : kExitOther;
@@ -283,10 +294,29 @@ int command_logs(const std::vector<std::string>& args) {
     std::cerr << "boomsim: no job " << id << " in " << spool.root().string() << "\n";
     return kExitOther;
   }
+  // Opened without following links (a worker.log linked to a secret is not printed), and with
+  // control characters escaped, line by line.
   for (const char* name : {"events.log", "worker.log"}) {
-    std::ifstream in(spool.job_folder(id) / name);
     std::cout << "== " << name << "\n";
-    if (in) std::cout << in.rdbuf();
+    const fs::path file = spool.job_folder(id) / name;
+    const int fd = open(file.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+    struct stat st {};
+    if (fd < 0 || fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+      if (fd >= 0 || errno != ENOENT) std::cout << "(not a regular file: not shown)\n";
+      if (fd >= 0) close(fd);
+      continue;
+    }
+    std::string pending;
+    char buffer[1 << 16];
+    for (ssize_t n; (n = read(fd, buffer, sizeof buffer)) > 0;) {
+      pending.append(buffer, static_cast<std::size_t>(n));
+      for (std::size_t nl; (nl = pending.find('\n')) != std::string::npos;) {
+        std::cout << printable(std::string_view(pending).substr(0, nl)) << "\n";
+        pending.erase(0, nl + 1);
+      }
+    }
+    if (!pending.empty()) std::cout << printable(pending) << "\n";
+    close(fd);
   }
   return kExitOk;
 }

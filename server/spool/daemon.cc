@@ -391,11 +391,16 @@ class Daemon {
         to_string(state), message.empty() ? "" : ": ", message.c_str());
   }
 
+  // What a worker leaves in its job folder when it does not finish: .partial-N (its --out), and
+  // the run's building folder and lock beside it (..partial-N.boomsim-*).
   static void remove_partials(const fs::path& folder) {
     std::error_code ec;
+    std::vector<fs::path> left;
     for (const auto& e : fs::directory_iterator(folder, ec)) {
-      if (e.path().filename().string().rfind(".partial-", 0) == 0) fs::remove_all(e.path(), ec);
+      const std::string name = e.path().filename().string();
+      if (name.starts_with(".partial-") || name.starts_with("..partial-")) left.push_back(e.path());
     }
+    for (const fs::path& p : left) fs::remove_all(p, ec);
   }
 
   // After a crash: every job folder is put back in order; workers of a previous daemon that
@@ -889,18 +894,18 @@ class Daemon {
     if (exited) s.exit_code = code;
     if (sig) s.signal = sig;
     if (w.cancel) {
-      fs::remove_all(w.partial, ec);
+      remove_partials(w.folder);
       finish(w.folder, s, JobState::cancelled, "cancelled while running");
       return;
     }
     if (w.timed_out) {
-      fs::remove_all(w.partial, ec);
+      remove_partials(w.folder);
       finish(w.folder, s, JobState::timeout,
              "wall time limit of " + std::to_string(static_cast<long>(config_.wall_time)) + " s");
       return;
     }
     if (w.stopping) {
-      fs::remove_all(w.partial, ec);
+      remove_partials(w.folder);
       s.state = JobState::pending;
       s.attempts -= 1;  // the daemon stopped it: that attempt does not count
       s.message = "the daemon stopped; it runs again at the next start";
@@ -916,7 +921,7 @@ class Daemon {
       save(w.folder, s);
       if (std::rename(w.partial.c_str(), (w.folder / "results").c_str()) != 0) {
         const std::string why = std::string("cannot publish the results: ") + std::strerror(errno);
-        fs::remove_all(w.partial, ec);
+        remove_partials(w.folder);
         finish(w.folder, s, JobState::failed, why);
         return;
       }
@@ -930,7 +935,7 @@ class Daemon {
       finish(w.folder, s, JobState::completed, "");
       return;
     }
-    fs::remove_all(w.partial, ec);  // frees space first: a full disk must still take the status
+    remove_partials(w.folder);  // frees space first: a full disk must still take the status
     if (sig) {
       const std::string why =
           "worker killed by signal " + std::to_string(sig) + " (" + signal_name(sig) + ")";

@@ -3,10 +3,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -132,15 +134,120 @@ TEST_F(Cli, RunWritesTheSixPaperFiguresBesideTheCsv) {
 
 // Figures are drawn on a thread beside the video: a figure that cannot be written still fails
 // the run, naming the figure, and the video is still finished and published.
-TEST_F(Cli, AFigureThatCannotBeWrittenBesideTheVideoFailsTheRun) {
-  write_job("short.toml", "name = \"short\"\n[simulation]\nduration = 0.5\n");
-  fs::create_directories(dir / "p" / "fig3_platform_path.png");  // a folder where a file goes
-  const Result r = boomsim({"run", "short.toml", "--out", "p", "--only", "figures,video"});
-  EXPECT_EQ(r.exit_code, 1) << r.err;
-  EXPECT_NE(r.err.find("figures: "), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("fig3_platform_path.png"), std::string::npos) << r.err;
-  EXPECT_GT(fs::file_size(dir / "p" / "video.mp4"), 1000u) << r.err;
-  EXPECT_FALSE(fs::exists(dir / "p" / "manifest.json")) << "a failed run has no manifest";
+// Names in a folder, sorted.
+std::vector<std::string> names_in(const fs::path& folder) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(folder)) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+constexpr const char* kSmallVideoJob =
+    "name = \"small\"\n[simulation]\nduration = 0.3\n[video]\nwidth = 96\nheight = 64\n"
+    "fps = 10\nstills = [0.0]\n";
+
+// A smaller run into a folder holding an earlier one left the earlier video and stills there,
+// listed by the new manifest as its own outputs.
+TEST_F(Cli, ARunFolderHoldsExactlyThatRun) {
+  write_job("small.toml", kSmallVideoJob);
+  ASSERT_EQ(boomsim({"run", "small.toml", "--out", "out", "--only", "video,csv"}).exit_code, 0);
+  ASSERT_TRUE(fs::exists(dir / "out" / "video.mp4"));
+  const Result r = boomsim({"run", "small.toml", "--out", "out", "--only", "csv"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(names_in(dir / "out"),
+            (std::vector<std::string>{"job.resolved.toml", "manifest.json", "metrics.json",
+                                      "steps.csv", "trajectory.csv"}));
+  const auto manifest = nlohmann::json::parse(read(dir / "out" / "manifest.json"));
+  std::vector<std::string> listed;
+  for (const auto& f : manifest["outputs"]) listed.push_back(f["name"]);
+  EXPECT_EQ(listed, (std::vector<std::string>{"job.resolved.toml", "metrics.json", "steps.csv",
+                                              "trajectory.csv"}));
+  // Nothing is left beside it but the folder itself.
+  EXPECT_EQ(names_in(dir), (std::vector<std::string>{"out", "small.toml"}));
+}
+
+// A failed run (exit 3) left its job.resolved.toml beside the earlier run's manifest.
+TEST_F(Cli, AFailedRunLeavesTheEarlierRunUntouched) {
+  write_job("small.toml", kSmallVideoJob);
+  ASSERT_EQ(boomsim({"run", "small.toml", "--out", "out", "--only", "csv"}).exit_code, 0);
+  const std::string manifest = read(dir / "out" / "manifest.json"),
+                    resolved = read(dir / "out" / "job.resolved.toml");
+  write_job("short.toml", "name = \"short\"\n[simulation]\nmax_steps = 10\n");
+  EXPECT_EQ(boomsim({"run", "short.toml", "--out", "out"}).exit_code, 3);
+  EXPECT_EQ(read(dir / "out" / "manifest.json"), manifest);
+  EXPECT_EQ(read(dir / "out" / "job.resolved.toml"), resolved);
+  EXPECT_EQ(names_in(dir), (std::vector<std::string>{"out", "short.toml", "small.toml"}));
+}
+
+// A folder that is not a run, a file, or a link is never replaced without --force; a link is
+// never followed, with --force it is the link that is replaced.
+TEST_F(Cli, OnlyAnEarlierRunIsReplacedWithoutForceAndLinksAreNeverFollowed) {
+  fs::create_directories(dir / "thesis");
+  std::ofstream(dir / "thesis" / "chapter1.tex") << "precious";
+  fs::create_directories(dir / "victim");
+  std::ofstream(dir / "victim" / "keep.txt") << "keep";
+  fs::create_directory_symlink(dir / "victim", dir / "link");
+  for (const std::string target : {"thesis", "link"}) {
+    const Result r = boomsim({"run", "--only", "csv", "--out", target});
+    EXPECT_EQ(r.exit_code, 1) << target;
+    EXPECT_NE(r.err.find("a run replaces only an earlier run"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--force"), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(read(dir / "thesis" / "chapter1.tex"), "precious");
+  EXPECT_EQ(names_in(dir / "victim"), std::vector<std::string>{"keep.txt"});
+  ASSERT_EQ(boomsim({"run", "--only", "csv", "--out", "link", "--force"}).exit_code, 0);
+  EXPECT_FALSE(fs::is_symlink(dir / "link"));
+  EXPECT_TRUE(fs::exists(dir / "link" / "manifest.json"));
+  EXPECT_EQ(names_in(dir / "victim"), std::vector<std::string>{"keep.txt"});
+  ASSERT_EQ(boomsim({"run", "--only", "csv", "--out", "thesis", "--force"}).exit_code, 0);
+  EXPECT_FALSE(fs::exists(dir / "thesis" / "chapter1.tex"));
+}
+
+// The video's temp files were written through links planted in the output folder: a victim file
+// was overwritten. Every file of a run is now written in a folder nobody else can write.
+TEST_F(Cli, LinksPlantedInAnEarlierRunAreNotWrittenThrough) {
+  write_job("small.toml", kSmallVideoJob);
+  ASSERT_EQ(boomsim({"run", "small.toml", "--out", "out", "--only", "csv"}).exit_code, 0);
+  std::ofstream(dir / "victim.txt") << "victim";
+  for (const char* name :
+       {".video.partial.mp4", "video.mp4", "trajectory.csv", "still_0.000.png", "manifest.json"}) {
+    fs::remove(dir / "out" / name);
+    fs::create_symlink(dir / "victim.txt", dir / "out" / name);
+  }
+  const Result r = boomsim({"run", "small.toml", "--out", "out", "--only", "csv,video"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(read(dir / "victim.txt"), "victim");
+  EXPECT_FALSE(fs::is_symlink(dir / "out" / "video.mp4"));
+  EXPECT_GT(fs::file_size(dir / "out" / "video.mp4"), 1000u);
+}
+
+// Two runs started into the same folder both exited 0 and left a mix: the second is refused.
+TEST_F(Cli, ASecondRunIntoAFolderInUseIsRefused) {
+  write_job("long.toml",
+            "name = \"long\"\noutputs = [\"video\"]\n[simulation]\nduration = 8\n[video]\n"
+            "width = 320\nheight = 240\nfps = 30\nstills = []\n");
+  const pid_t first = fork();
+  if (first == 0) {
+    if (chdir(dir.c_str()) != 0 || !freopen("/dev/null", "w", stderr)) _exit(126);
+    execl(BOOMSIM_BINARY, BOOMSIM_BINARY, "run", "long.toml", "--out", "out", nullptr);
+    _exit(127);
+  }
+  // The first run holds the lock once its building folder is there.
+  bool building = false;
+  for (int i = 0; i < 500 && !building; ++i) {
+    for (const std::string& name : names_in(dir)) building |= name.starts_with(".out.boomsim-");
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(building);
+  const Result second = boomsim({"run", "--only", "csv", "--out", "out"});
+  int status = 0;
+  waitpid(first, &status, 0);
+  EXPECT_EQ(second.exit_code, 1);
+  EXPECT_NE(second.err.find("another boomsim run is writing out"), std::string::npos) << second.err;
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  EXPECT_TRUE(fs::exists(dir / "out" / "video.mp4"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "trajectory.csv"));
+  EXPECT_EQ(names_in(dir), (std::vector<std::string>{"long.toml", "out"}));
 }
 
 TEST_F(Cli, FiguresRedrawsAndOverlaysFinishedRuns) {

@@ -158,8 +158,20 @@ class Daemon : public ::testing::Test {
 
   void expect_no_partials(const std::string& id) {
     for (const auto& e : fs::directory_iterator(spool().job_folder(id))) {
-      EXPECT_EQ(e.path().filename().string().rfind(".partial", 0), std::string::npos) << e.path();
+      EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
     }
+  }
+
+  // `boomsim WORDS --spool SPOOL`: its exit code and stdout; stderr goes to FOLDER/err.
+  std::pair<int, std::string> client(const std::string& words) {
+    const std::string command = std::string(BOOMSIM_BINARY) + " " + words + " --spool " +
+                                spool_dir.string() + " 2>" + (folder.path / "err").string();
+    std::FILE* pipe = popen(command.c_str(), "r");
+    std::string out;
+    char buffer[4096];
+    while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) out.append(buffer, n);
+    const int status = pclose(pipe);
+    return std::pair{WEXITSTATUS(status), out};
   }
 
   int count_lines(const fs::path& file, const std::string& word) {
@@ -449,16 +461,6 @@ TEST_F(Daemon, ClientSubmitsWaitsShowsFetchesAndCancels) {
   run_daemon();
   const fs::path job = folder.path / "tiny.toml";
   std::ofstream(job) << kTinyJob;
-  auto client = [&](const std::string& words) {
-    const std::string command = std::string(BOOMSIM_BINARY) + " " + words + " --spool " +
-                                spool_dir.string() + " 2>" + (folder.path / "err").string();
-    std::FILE* pipe = popen(command.c_str(), "r");
-    std::string out;
-    char buffer[4096];
-    while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) out.append(buffer, n);
-    const int status = pclose(pipe);
-    return std::pair{WEXITSTATUS(status), out};
-  };
   auto [test_rc, test_out] = client("submit " + job.string() + " --test-only");
   EXPECT_EQ(test_rc, 0);
   EXPECT_EQ(spool().list().size(), 0u) << "--test-only queues nothing";
@@ -531,6 +533,47 @@ TEST_F(Daemon, ClientSubmitsWaitsShowsFetchesAndCancels) {
   std::ofstream(folder.path / "bad.toml") << "[video]\nwidth = 641\n";
   EXPECT_EQ(client("submit " + (folder.path / "bad.toml").string()).first, 2);
   EXPECT_NE(read(folder.path / "err").find("bad.toml:2:9: video.width"), std::string::npos);
+}
+
+// fetch wrote through links planted in --out DIR and copied links found in results/ (one to
+// /etc/shadow was copied out); logs printed the target of a linked worker.log; status and wait
+// echoed control characters raw.
+TEST_F(Daemon, FetchAndLogsFollowNoLinkAndNothingPrintsControlCharacters) {
+  run_daemon();
+  const std::string id = submit(kTinyJob);
+  ASSERT_EQ(wait_final(id).state, JobState::completed);
+  const fs::path job = spool().job_folder(id);
+  std::ofstream(folder.path / "secret") << "the secret\n";
+  fs::create_symlink(folder.path / "secret", job / "results" / "secret.csv");
+  const fs::path out = folder.path / "out";
+  fs::create_directories(out);
+  std::ofstream(folder.path / "victim") << "victim";
+  fs::create_symlink(folder.path / "victim", out / "trajectory.csv");
+  auto [rc, text] = client("fetch " + id + " csv --out " + out.string());
+  EXPECT_EQ(rc, 0) << text << read(folder.path / "err");
+  EXPECT_EQ(read(folder.path / "victim"), "victim");
+  EXPECT_FALSE(fs::is_symlink(out / "trajectory.csv"));
+  EXPECT_EQ(read(out / "trajectory.csv"), read(job / "results" / "trajectory.csv"));
+  EXPECT_FALSE(fs::exists(out / "secret.csv"));
+
+  fs::rename(job / "worker.log", folder.path / "worker.log");
+  fs::create_symlink(folder.path / "secret", job / "worker.log");
+  auto [logs_rc, logs] = client("logs " + id);
+  EXPECT_EQ(logs_rc, 0);
+  EXPECT_EQ(logs.find("the secret"), std::string::npos) << logs;
+  EXPECT_NE(logs.find("(not a regular file: not shown)"), std::string::npos) << logs;
+
+  // A status whose message and name carry terminal escapes (a job file's text can end up there).
+  JobStatus s = *spool().status(id);
+  s.name = "n\x1b[2Jx";
+  s.message = "m\x1b]0;owned\x07";
+  ASSERT_TRUE(write_status(job, s, false));
+  for (const std::string& command : {"status " + id, std::string("list"), "wait " + id}) {
+    auto [status_rc, shown] = client(command);
+    EXPECT_EQ(shown.find('\x1b'), std::string::npos) << command << ": " << shown;
+    EXPECT_EQ(shown.find('\x07'), std::string::npos) << command << ": " << shown;
+  }
+  EXPECT_NE(client("wait " + id).second.find("m\\x1b]0;owned\\x07"), std::string::npos);
 }
 
 TEST_F(Daemon, AJobOverItsWallTimeEndsTimeoutAndSighupReloadsTheLimits) {

@@ -1,0 +1,147 @@
+// The run folder's life: lock, build beside, publish in one rename (see run_folder.h).
+#include "server/run/run_folder.h"
+
+#include <fcntl.h>
+#include <stdio.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "server/outputs/atomic_file.h"
+
+namespace boomsim::server {
+namespace fs = std::filesystem;
+namespace {
+
+std::string errno_text(const std::string& what) {
+  return what + ": " + std::strerror(errno);
+}
+
+bool is_regular(const fs::path& p) {
+  struct stat st {};
+  return lstat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+
+// Why `target` may not be replaced, or "" when it may (absent, or an earlier run).
+std::string refusal(const fs::path& target, bool replace_any) {
+  struct stat st {};
+  if (lstat(target.c_str(), &st) != 0 || replace_any) return "";
+  if (RunFolder::is_run_folder(target)) return "";
+  const char* what = S_ISLNK(st.st_mode)   ? "a symbolic link"
+                     : S_ISDIR(st.st_mode) ? "a folder that holds no boomsim run"
+                                           : "not a folder";
+  return target.string() + " is " + what +
+         "; a run replaces only an earlier run: choose another --out, or give --force to "
+         "replace it";
+}
+
+}  // namespace
+
+bool RunFolder::is_run_folder(const fs::path& folder) {
+  struct stat st {};
+  if (lstat(folder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return false;
+  if (is_regular(folder / "manifest.json") || is_regular(folder / "job.resolved.toml")) return true;
+  std::error_code ec;
+  return fs::is_empty(folder, ec) && !ec;
+}
+
+tl::expected<RunFolder, std::string> RunFolder::open(const fs::path& target, bool replace_any) {
+  RunFolder f;
+  f.target_ = target;
+  f.replace_any_ = replace_any;
+  const fs::path name = target.filename();
+  if (name.empty() || name == "." || name == "..") {
+    return tl::unexpected("--out " + target.string() + ": name the run's folder itself");
+  }
+  const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::error_code ec;
+  fs::create_directories(parent, ec);
+  if (ec) return tl::unexpected("cannot create " + parent.string() + ": " + ec.message());
+  // The lock: created without following links, opened read-only (nothing is written through
+  // it), and checked after flock to still be the file at its path (a run that finished unlinks
+  // it while holding it).
+  const std::string hidden = std::string(".").append(name.string());
+  f.lock_path_ = parent / (hidden + ".boomsim-lock");
+  for (int attempt = 0;; ++attempt) {
+    f.lock_fd_ = ::open(f.lock_path_.c_str(), O_RDONLY | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0600);
+    if (f.lock_fd_ < 0) return tl::unexpected(errno_text("cannot lock " + f.lock_path_.string()));
+    if (flock(f.lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+      const int error = errno;
+      close(f.lock_fd_);
+      f.lock_fd_ = -1;
+      if (error == EWOULDBLOCK) {
+        return tl::unexpected("another boomsim run is writing " + target.string() + " (it holds " +
+                              f.lock_path_.string() + "); wait for it or choose another --out");
+      }
+      errno = error;
+      return tl::unexpected(errno_text("cannot lock " + f.lock_path_.string()));
+    }
+    struct stat held {
+    }, at_path{};
+    if (fstat(f.lock_fd_, &held) == 0 && lstat(f.lock_path_.c_str(), &at_path) == 0 &&
+        held.st_ino == at_path.st_ino && held.st_dev == at_path.st_dev) {
+      break;
+    }
+    close(f.lock_fd_);
+    f.lock_fd_ = -1;
+    if (attempt == 16) return tl::unexpected("cannot lock " + f.lock_path_.string());
+  }
+  if (std::string why = refusal(target, replace_any); !why.empty()) return tl::unexpected(why);
+  std::string pattern = (parent / (hidden + ".boomsim-XXXXXX")).string();
+  if (!mkdtemp(pattern.data())) {
+    return tl::unexpected(errno_text("cannot create a folder beside " + target.string()));
+  }
+  f.building_ = pattern;
+  return f;
+}
+
+RunFolder::RunFolder(RunFolder&& other) noexcept
+    : target_(std::move(other.target_)),
+      building_(std::move(other.building_)),
+      lock_path_(std::move(other.lock_path_)),
+      lock_fd_(other.lock_fd_),
+      replace_any_(other.replace_any_),
+      published_(other.published_) {
+  other.lock_fd_ = -1;
+  other.building_.clear();
+}
+
+RunFolder::~RunFolder() {
+  std::error_code ec;
+  if (!building_.empty() && !published_) fs::remove_all(building_, ec);
+  if (lock_fd_ >= 0) {
+    unlink(lock_path_.c_str());  // while still held: see open()
+    close(lock_fd_);
+  }
+}
+
+tl::expected<void, std::string> RunFolder::publish() {
+  // A folder's mode as mkdir would give it (mkdtemp made it 0700).
+  const mode_t mask = umask(022);
+  umask(mask);
+  if (chmod(building_.c_str(), 0777 & ~mask) != 0) {
+    return tl::unexpected(errno_text("cannot set the mode of " + building_.string()));
+  }
+  if (std::string why = refusal(target_, replace_any_); !why.empty()) return tl::unexpected(why);
+  bool replaced = false;
+  if (renameat2(AT_FDCWD, building_.c_str(), AT_FDCWD, target_.c_str(), RENAME_NOREPLACE) != 0) {
+    if (errno != EEXIST ||
+        renameat2(AT_FDCWD, building_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) != 0) {
+      return tl::unexpected(errno_text("cannot publish " + target_.string()));
+    }
+    replaced = true;
+  }
+  published_ = true;
+  const fs::path parent = target_.has_parent_path() ? target_.parent_path() : fs::path(".");
+  auto synced = fsync_folder(parent);
+  // The earlier run now has the building folder's name: removed (a link is removed, not followed).
+  std::error_code ec;
+  if (replaced) fs::remove_all(building_, ec);
+  if (!synced) return tl::unexpected(synced.error());
+  return {};
+}
+
+}  // namespace boomsim::server

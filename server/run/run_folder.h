@@ -1,0 +1,45 @@
+// A run's folder holds exactly that run. The outputs are built in a fresh private folder beside
+// the target (PARENT/.NAME.boomsim-XXXXXX, made by mkdtemp: nobody else can plant a file or a
+// link in it) and published in one rename; an earlier boomsim run in the target is replaced in
+// that same rename (RENAME_EXCHANGE), anything else only with --force. While a run builds, it
+// holds PARENT/.NAME.boomsim-lock (flock): a second run into the same target is refused.
+// A run that fails leaves the target as it was.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <tl/expected.hpp>
+
+namespace boomsim::server {
+
+class RunFolder {
+ public:
+  // Locks `target` and makes the folder to build in. `replace_any`: the target may be anything
+  // (a folder that is not a run, a file, a link: the link itself is replaced, never followed).
+  static tl::expected<RunFolder, std::string> open(const std::filesystem::path& target,
+                                                   bool replace_any);
+  RunFolder(RunFolder&& other) noexcept;
+  RunFolder& operator=(RunFolder&&) = delete;
+  RunFolder(const RunFolder&) = delete;
+  ~RunFolder();  // removes the building folder if it was not published, then unlocks
+
+  // Where the outputs are written.
+  const std::filesystem::path& building() const { return building_; }
+  // Moves the built folder to the target in one rename, replacing the earlier run (removed
+  // afterwards), and syncs the parent folder.
+  tl::expected<void, std::string> publish();
+
+  // Whether `folder` holds a boomsim run (a real folder with a manifest.json or
+  // job.resolved.toml, or an empty folder): what a run may replace without --force.
+  static bool is_run_folder(const std::filesystem::path& folder);
+
+ private:
+  RunFolder() = default;
+  std::filesystem::path target_, building_, lock_path_;
+  int lock_fd_ = -1;
+  bool replace_any_ = false;
+  bool published_ = false;
+};
+
+}  // namespace boomsim::server
