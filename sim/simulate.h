@@ -26,8 +26,8 @@ struct SolverSettings {
   IntegrationMethod method = IntegrationMethod::bdf;
   double rtol = 1e-8;
   double atol = 1e-10;
-  double max_step = 0.0;        // 0: no limit
-  long max_steps = 10'000'000;  // internal steps over the whole run
+  double max_step = 0.0;       // 0: no limit
+  long max_steps = 2'000'000;  // internal steps over the whole run (a row of steps.csv each)
 
   bool operator==(const SolverSettings&) const = default;
 };

@@ -37,7 +37,7 @@ constexpr const char* kUsage =
     "       boomsim status [ID] [--json] | list [--state S] [--json] | wait ID [--timeout S]\n"
     "       boomsim cancel ID | fetch ID [--out DIR] [video|figures|report|csv|all] | logs ID\n"
     "       boomsim validate JOB [--max-duration S] [--max-pixels N] [--max-fps N]\n"
-    "                        [--max-frames N] [--print-name]\n"
+    "                        [--max-frames N] [--max-steps N] [--print-name]\n"
     "       boomsim figures RUN_DIR [RUN_DIR ...] --out DIR [--sets LIST] [--formats LIST]\n"
     "       boomsim check RUN_DIR --expect EXPECT.toml\n"
     "       boomsim report RUN_DIR [RUN_DIR ...] --out DIR\n"
@@ -341,7 +341,8 @@ int command_figures(const std::vector<std::string>& args) {
 // in a child process of its own, with --print-name).
 int command_validate(const std::vector<std::string>& args) {
   const CommandLine cl = parse_command_line(
-      args, {"--max-duration", "--max-pixels", "--max-fps", "--max-frames"}, {"--print-name"});
+      args, {"--max-duration", "--max-pixels", "--max-fps", "--max-frames", "--max-steps"},
+      {"--print-name"});
   if (cl.positional.size() != 1) throw UsageError{"validate takes exactly one job file"};
   JobLimits limits;
   const bool limited = !cl.options.empty();
@@ -349,6 +350,7 @@ int command_validate(const std::vector<std::string>& args) {
   limits.max_pixels = integer_option(cl, "--max-pixels", 1, 1'000'000'000).value_or(1'000'000'000);
   limits.max_fps = static_cast<int>(integer_option(cl, "--max-fps", 1, 1000).value_or(1000));
   limits.max_frames = integer_option(cl, "--max-frames", 1, 1'000'000'000).value_or(1'000'000'000);
+  limits.max_steps = integer_option(cl, "--max-steps", 1, kMaxSteps).value_or(kMaxSteps);
   const std::string& path = cl.positional[0];
   const std::optional<LoadedJob> loaded = load_job_or_print(path);
   if (!loaded) return kExitInvalidJob;

@@ -139,22 +139,30 @@ void read_simulation(Validator& v, const toml::table& t, sim::SolverSettings& s)
   v.reject_unknown_keys(
       t, "simulation",
       {"duration", "sample_interval", "method", "rtol", "atol", "max_step", "max_steps"});
-  v.number(t, "simulation", "duration", s.duration, {0, 1e6, true});
+  // Bounds a run can meet: a duration below a microsecond or an atol in the denormals (1e-320)
+  // passed validation and always failed in the solver. Below atol = 1e-20 the paper job needs
+  // more than max_steps even for 0.1 s (measured: 1e-22 fails at t = 0.03 s, 1e-20 runs).
+  v.number(t, "simulation", "duration", s.duration, {1e-6, 1e6});
   v.number(t, "simulation", "sample_interval", s.sample_interval, {0, 1e6, true});
   v.choice(t, "simulation", "method", s.method);
   v.number(t, "simulation", "rtol", s.rtol, {1e-14, 0.1});
-  v.number(t, "simulation", "atol", s.atol, {0, 1, true});
+  v.number(t, "simulation", "atol", s.atol, {1e-20, 1});
   v.number(t, "simulation", "max_step", s.max_step, {0, 1e6});
-  v.integer(t, "simulation", "max_steps", s.max_steps, 1, 1'000'000'000);
+  // Each step is a row of steps.csv (about 35 bytes) and 24 bytes of memory while the run lasts:
+  // 20 million steps are 700 MB of file and 480 MB of memory, the most a job may ask for.
+  v.integer(t, "simulation", "max_steps", s.max_steps, 1, kMaxSteps);
   const toml::node* interval = t.get("sample_interval");
   const toml::source_region where = interval ? interval->source() : t.source();
   if (s.sample_interval > s.duration) {
     v.problem(where, "simulation.sample_interval", "got " + format_number(s.sample_interval),
               "at most simulation.duration (" + format_number(s.duration) + ")");
-  } else if (s.duration / s.sample_interval + 2 > static_cast<double>(kMaxSamples)) {
+  } else if (const double intervals = s.duration / s.sample_interval;
+             intervals > 1e12 || sim::sample_count(s) > kMaxSamples) {
+    // The count the run would make (sample_count), so that exactly kMaxSamples is accepted.
     v.problem(where, "simulation.sample_interval",
               "duration / sample_interval asks for " +
-                  format_number(std::floor(s.duration / s.sample_interval) + 1) +
+                  (intervals > 1e12 ? format_number(std::floor(intervals) + 1)
+                                    : std::to_string(sim::sample_count(s))) +
                   " samples; at most " + std::to_string(kMaxSamples) +
                   " are accepted (raise sample_interval or shorten duration)");
   }
@@ -364,6 +372,11 @@ std::optional<std::string> over_limits(const Job& job, const JobLimits& limits) 
   if (duration > limits.max_duration) {
     return "simulation.duration " + format_number(duration) + " s is over this server's limit of " +
            format_number(limits.max_duration) + " s";
+  }
+  if (job.scenario.solver.max_steps > limits.max_steps) {
+    return "simulation.max_steps " + std::to_string(job.scenario.solver.max_steps) +
+           " is over this server's limit of " + std::to_string(limits.max_steps) +
+           " (each step is a row of steps.csv)";
   }
   if (!job.makes("video")) return std::nullopt;
   if (static_cast<long>(v.width) * v.height > limits.max_pixels) {

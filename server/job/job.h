@@ -43,6 +43,7 @@ struct JobError {
 
 // Hard limits that keep a job from asking for absurd memory or time.
 inline constexpr std::size_t kMaxSamples = 2'000'000;
+inline constexpr long kMaxSteps = 20'000'000;  // simulation.max_steps: steps.csv has a row each
 inline constexpr std::size_t kMaxJobFileBytes = 1 << 20;
 inline constexpr long kMaxVideoFrames = 36'000;  // 20 minutes at 30 fps
 inline constexpr std::size_t kMaxStills = 64;
@@ -58,6 +59,7 @@ struct JobLimits {
   long max_pixels = 3840L * 2160;
   int max_fps = 120;
   long max_frames = 36000;
+  long max_steps = 2'000'000;  // simulation.max_steps: bounds steps.csv and the run's memory
 
   bool operator==(const JobLimits&) const = default;
 };

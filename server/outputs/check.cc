@@ -2,6 +2,7 @@
 #include "server/outputs/check.h"
 
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 
 #include "server/job/number_format.h"
@@ -16,6 +17,27 @@ std::string show(const nlohmann::json& v) {
   return v.dump();
 }
 
+constexpr std::int64_t kExactIntegers = std::int64_t{1} << 53;  // larger integers are not doubles
+
+// A threshold: a finite number (an integer only up to 2^53, which a double holds exactly);
+// anything else is a problem, reported, and nullopt.
+std::optional<double> threshold(Validator& v, const toml::node& bound, const std::string& key) {
+  if (auto i = bound.as_integer()) {
+    if (i->get() >= -kExactIntegers && i->get() <= kExactIntegers) {
+      return static_cast<double>(i->get());
+    }
+    v.problem(bound.source(), key, "got " + std::to_string(i->get()) + ", not exactly a double",
+              "a finite number; integers from -2^53 to 2^53");
+    return std::nullopt;
+  }
+  if (auto f = bound.as_floating_point()) {
+    if (std::isfinite(f->get())) return f->get();
+    v.problem(bound.source(), key, "got " + format_number(f->get()),
+              "a finite number (nan never compares, inf always does)");
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 tl::expected<CheckOutcome, JobError> check_metrics(const nlohmann::json& metrics,
@@ -26,6 +48,10 @@ tl::expected<CheckOutcome, JobError> check_metrics(const nlohmann::json& metrics
   const toml::table& root = *parsed;
   const auto flat = flatten_metrics(metrics);
   CheckOutcome outcome;
+  if (root.empty()) {
+    v.problem(root.source(), "(expectations)", "the file holds no expectation",
+              "at least one, e.g. \"settling_time.theta2\" = { below = 0.5 }");
+  }
   for (const auto& [key, node] : root) {
     const std::string path(key.str());
     const auto metric = flat.find(path);
@@ -42,13 +68,28 @@ tl::expected<CheckOutcome, JobError> check_metrics(const nlohmann::json& metrics
                 "a table of conditions, e.g. { below = 0.5 }, { above = 0 }, { equals = true }");
       continue;
     }
+    // Both bounds of one metric must leave room between them.
+    const toml::node* above = conditions->get("above");
+    const toml::node* below = conditions->get("below");
+    if (above && below && above->is_number() && below->is_number()) {
+      const auto lo = above->value<double>(), hi = below->value<double>();
+      if (lo && hi && *lo >= *hi) {
+        v.problem(below->source(), path,
+                  "above = " + format_number(*lo) + " and below = " + format_number(*hi) +
+                      " can never both hold",
+                  "above < below");
+        continue;
+      }
+    }
     for (const auto& [op, bound] : *conditions) {
       const std::string name(op.str());
       const nlohmann::json& value = metric->second;
       std::string verdict;
       bool ok = false;
       if ((name == "below" || name == "above") && bound.is_number()) {
-        const double limit = *bound.value<double>();
+        const std::optional<double> given = threshold(v, bound, path + "." + name);
+        if (!given) continue;
+        const double limit = *given;
         if (!value.is_number()) {
           verdict = "is " + show(value) + ", not a number";
         } else {
@@ -57,8 +98,10 @@ tl::expected<CheckOutcome, JobError> check_metrics(const nlohmann::json& metrics
           verdict = "= " + show(value) + ", expected " + name + " " + format_number(limit);
         }
       } else if (name == "equals" && (bound.is_boolean() || bound.is_number())) {
-        const nlohmann::json want = bound.is_boolean() ? nlohmann::json(*bound.value<bool>())
-                                                       : nlohmann::json(*bound.value<double>());
+        std::optional<double> number;
+        if (bound.is_number() && !(number = threshold(v, bound, path + "." + name))) continue;
+        const nlohmann::json want =
+            bound.is_boolean() ? nlohmann::json(*bound.value<bool>()) : nlohmann::json(*number);
         ok = value == want;
         verdict = "= " + show(value) + ", expected " + show(want);
       } else {

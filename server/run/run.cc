@@ -103,9 +103,13 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
 
   if (outputs.count("csv")) {
     stage_start = std::chrono::steady_clock::now();
-    for (auto w : {write_trajectory_csv(*trajectory, out_dir / "trajectory.csv", Durability::data),
-                   write_steps_csv(*trajectory, out_dir / "steps.csv", Durability::data)}) {
-      if (!w) return tl::unexpected(other(w.error()));
+    // One after the other: after the first failure nothing more is written.
+    if (auto w = write_trajectory_csv(*trajectory, out_dir / "trajectory.csv", Durability::data);
+        !w) {
+      return tl::unexpected(other(w.error()));
+    }
+    if (auto w = write_steps_csv(*trajectory, out_dir / "steps.csv", Durability::data); !w) {
+      return tl::unexpected(other(w.error()));
     }
     record.stages.push_back({"csv", seconds_since(stage_start)});
   }

@@ -9,6 +9,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <vector>
 
 #include "server/outputs/atomic_file.h"
 
@@ -90,6 +91,15 @@ tl::expected<RunFolder, std::string> RunFolder::open(const fs::path& target, boo
     if (attempt == 16) return tl::unexpected("cannot lock " + f.lock_path_.string());
   }
   if (std::string why = refusal(target, replace_any); !why.empty()) return tl::unexpected(why);
+  // Building folders of runs into this target that were killed: with the lock held, no other
+  // run owns one.
+  const std::string stale = hidden + ".boomsim-";
+  std::vector<fs::path> left;
+  for (const auto& e : fs::directory_iterator(parent, ec)) {
+    const std::string entry = e.path().filename().string();
+    if (entry.starts_with(stale) && entry.size() == stale.size() + 6) left.push_back(e.path());
+  }
+  for (const fs::path& p : left) fs::remove_all(p, ec);
   std::string pattern = (parent / (hidden + ".boomsim-XXXXXX")).string();
   if (!mkdtemp(pattern.data())) {
     return tl::unexpected(errno_text("cannot create a folder beside " + target.string()));

@@ -3,7 +3,8 @@
 // link in it) and published in one rename; an earlier boomsim run in the target is replaced in
 // that same rename (RENAME_EXCHANGE), anything else only with --force. While a run builds, it
 // holds PARENT/.NAME.boomsim-lock (flock): a second run into the same target is refused.
-// A run that fails leaves the target as it was.
+// A run that fails leaves the target as it was; the building folder of a run that was killed is
+// removed by the next run into the same target.
 #pragma once
 
 #include <filesystem>

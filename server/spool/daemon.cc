@@ -124,7 +124,11 @@ struct ChildSpec {
   std::vector<std::string> argv;
   std::vector<std::string> env;
   std::string folder;
-  std::vector<std::pair<int, rlim_t>> limits;  // resource, soft = hard limit
+  struct Limit {
+    int resource;
+    rlim_t soft, hard;
+  };
+  std::vector<Limit> limits;
   int output_fd = -1;
   int fd3 = -1;
 };
@@ -136,7 +140,7 @@ tl::expected<pid_t, std::string> start_child(ChildSpec spec) {
   for (std::string& e : spec.env) envp.push_back(e.data());
   envp.push_back(nullptr);
   std::vector<rlimit> limits;
-  for (const auto& [resource, value] : spec.limits) limits.push_back({value, value});
+  for (const ChildSpec::Limit& l : spec.limits) limits.push_back({l.soft, l.hard});
   const pid_t parent = getpid();
   sigset_t none;
   sigemptyset(&none);
@@ -148,7 +152,7 @@ tl::expected<pid_t, std::string> start_child(ChildSpec spec) {
     if (getppid() != parent) _exit(127);
     sigprocmask(SIG_SETMASK, &none, nullptr);
     for (std::size_t i = 0; i < limits.size(); ++i) {
-      setrlimit(spec.limits[i].first, &limits[i]);
+      setrlimit(spec.limits[i].resource, &limits[i]);
     }
     if (chdir(spec.folder.c_str()) != 0) _exit(126);
     const int out_fd =
@@ -436,7 +440,18 @@ class Daemon {
         continue;
       }
       remove_partials(folder);
-      requeue_or_fail(folder, *s, "the daemon stopped while it ran (worker gone)");
+      // The daemon's death is not the job's failure: the attempt does not count, but the losses
+      // are capped, so that a job that kills the daemon cannot loop for ever.
+      s->attempts = std::max(0, s->attempts - 1);
+      s->lost += 1;
+      const std::string why = "the daemon stopped while it ran (worker lost " +
+                              std::to_string(s->lost) + (s->lost == 1 ? " time)" : " times)");
+      if (s->lost > config_.max_lost) {
+        finish(folder, *s, JobState::failed,
+               why + "; more than max_lost = " + std::to_string(config_.max_lost));
+      } else {
+        requeue(folder, *s, why);
+      }
     }
   }
 
@@ -446,6 +461,10 @@ class Daemon {
              why + "; " + std::to_string(s.attempts) + " attempts, no more allowed");
       return;
     }
+    requeue(folder, s, why);
+  }
+
+  void requeue(const fs::path& folder, JobStatus& s, const std::string& why) {
     s.state = JobState::pending;
     s.requeues += 1;
     s.message = why + "; requeued";
@@ -616,14 +635,19 @@ class Daemon {
     spawn(folder, s);
   }
 
-  // A worker's limits: CPU seconds, memory (RLIMIT_DATA; 0: none), the largest file, no core.
-  std::vector<std::pair<int, rlim_t>> worker_limits(double cpu_seconds) const {
+  // A worker's limits: CPU seconds (the hard limit a little above, so that the worker is stopped
+  // by SIGXCPU, which names the limit, not by SIGKILL), memory (RLIMIT_DATA; 0: none), the
+  // largest file (SIGXFSZ beyond it), no core.
+  std::vector<ChildSpec::Limit> worker_limits(double cpu_seconds) const {
     const auto mib = [](double v) { return static_cast<rlim_t>(v * 1048576); };
-    std::vector<std::pair<int, rlim_t>> limits = {
-        {RLIMIT_CPU, static_cast<rlim_t>(std::ceil(cpu_seconds))},
-        {RLIMIT_FSIZE, mib(config_.output_mib)},
-        {RLIMIT_CORE, 0}};
-    if (config_.memory_mib > 0) limits.emplace_back(RLIMIT_DATA, mib(config_.memory_mib));
+    const auto cpu = static_cast<rlim_t>(std::ceil(cpu_seconds));
+    std::vector<ChildSpec::Limit> limits = {
+        {RLIMIT_CPU, cpu, cpu + 5},
+        {RLIMIT_FSIZE, mib(config_.output_mib), mib(config_.output_mib)},
+        {RLIMIT_CORE, 0, 0}};
+    if (config_.memory_mib > 0) {
+      limits.push_back({RLIMIT_DATA, mib(config_.memory_mib), mib(config_.memory_mib)});
+    }
     return limits;
   }
 
@@ -647,7 +671,9 @@ class Daemon {
                  "--max-fps",
                  std::to_string(l.max_fps),
                  "--max-frames",
-                 std::to_string(l.max_frames)};
+                 std::to_string(l.max_frames),
+                 "--max-steps",
+                 std::to_string(l.max_steps)};
     for (char** e = environ; *e; ++e) spec.env.emplace_back(*e);
     spec.folder = folder.string();
     spec.limits = worker_limits(config_.validate_time);
@@ -936,6 +962,16 @@ class Daemon {
       return;
     }
     remove_partials(w.folder);  // frees space first: a full disk must still take the status
+    // A resource limit is the job's own doing: running it again would only waste the limit again.
+    if (sig == SIGXCPU || sig == SIGXFSZ) {
+      finish(w.folder, s, JobState::failed,
+             "worker stopped by " + signal_name(sig) +
+                 (sig == SIGXCPU ? ": over this server's CPU time limit of " +
+                                       format_number(config_.cpu_time) + " s (cpu_time)"
+                                 : ": it wrote a file over this server's limit of " +
+                                       format_number(config_.output_mib) + " MiB (output_mib)"));
+      return;
+    }
     if (sig) {
       const std::string why =
           "worker killed by signal " + std::to_string(sig) + " (" + signal_name(sig) + ")";
@@ -973,15 +1009,16 @@ tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& t
   const std::optional<toml::table> parsed = v.parse(text);
   if (!parsed) return tl::unexpected(v.message());
   const toml::table& t = *parsed;
-  v.reject_unknown_keys(t, "",
-                        {"workers", "max_attempts", "requeue_on_signal", "wall_time", "cpu_time",
-                         "memory_mib", "output_mib", "llvmpipe_threads", "rescan_interval",
-                         "settle_time", "grace_period", "cancel_grace", "validate_time",
-                         "max_duration", "max_pixels", "max_fps", "max_frames", "worker"});
+  v.reject_unknown_keys(
+      t, "", {"workers",     "max_attempts", "max_lost",     "requeue_on_signal", "wall_time",
+              "cpu_time",    "memory_mib",   "output_mib",   "llvmpipe_threads",  "rescan_interval",
+              "settle_time", "grace_period", "cancel_grace", "validate_time",     "max_duration",
+              "max_pixels",  "max_fps",      "max_frames",   "max_steps",         "worker"});
   DaemonConfig c;
   // Counts are integers (2.5 workers is a mistake, not 2); times and sizes are numbers.
   for (auto [key, out, lo, hi] : {std::tuple{"workers", &c.workers, 0L, 256L},
                                   {"max_attempts", &c.max_attempts, 1L, 100L},
+                                  {"max_lost", &c.max_lost, 0L, 1000L},
                                   {"llvmpipe_threads", &c.llvmpipe_threads, 0L, 256L},
                                   {"max_fps", &c.limits.max_fps, 1L, 1000L}}) {
     long value = *out;
@@ -990,6 +1027,7 @@ tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& t
   }
   v.integer(t, "", "max_pixels", c.limits.max_pixels, 4096, 1'000'000'000);
   v.integer(t, "", "max_frames", c.limits.max_frames, 1, 1'000'000'000);
+  v.integer(t, "", "max_steps", c.limits.max_steps, 1, kMaxSteps);
   for (auto [key, out, bound] : {std::tuple{"wall_time", &c.wall_time, Bound{1, 1e7}},
                                  {"cpu_time", &c.cpu_time, Bound{1, 1e7}},
                                  {"memory_mib", &c.memory_mib, Bound{0, 1e7}},

@@ -12,8 +12,10 @@
 namespace boomsim::server {
 
 struct DaemonConfig {
-  int workers = 0;                // 0: one per two cores, at least one
-  int max_attempts = 3;           // starts of a job before a lost or killed worker fails it
+  int workers = 0;       // 0: one per two cores, at least one
+  int max_attempts = 3;  // starts of a job before a failed or killed worker fails it
+  int max_lost = 10;     // workers of a job lost to the daemon's own stop or crash: these do not
+                         // count as attempts, but a job that keeps taking the daemon down stops
   bool requeue_on_signal = true;  // a worker killed by a signal: requeue (true) or FAILED
   double wall_time = 3600;        // s per attempt, then TIMEOUT
   double cpu_time = 7200;         // s of CPU per attempt (RLIMIT_CPU)

@@ -86,6 +86,7 @@ nlohmann::json JobStatus::to_json() const {
                       {"progress", progress},
                       {"attempts", attempts},
                       {"requeues", requeues},
+                      {"lost", lost},
                       {"exit_code", exit_code ? nlohmann::json(*exit_code) : nullptr},
                       {"signal", signal ? nlohmann::json(*signal) : nullptr},
                       {"message", message},
@@ -145,6 +146,7 @@ tl::expected<JobStatus, std::string> JobStatus::from_json(const nlohmann::json& 
   }
   integer("attempts", s.attempts);
   integer("requeues", s.requeues);
+  integer("lost", s.lost);
   optional_int("exit_code", s.exit_code);
   optional_int("signal", s.signal);
   s.message = str("message");

@@ -41,8 +41,9 @@ struct JobStatus {
   JobState state = JobState::pending;
   std::string stage;    // simulate, figures, video, report, publish
   double progress = 0;  // 0..1 within the stage
-  int attempts = 0;     // times a worker was started
+  int attempts = 0;     // workers started that count toward max_attempts
   int requeues = 0;     // times it went back to PENDING
+  int lost = 0;         // workers lost because the daemon itself stopped (they do not count)
   std::optional<int> exit_code;
   std::optional<int> signal;
   std::string message;    // the error, validation message, or why it was requeued

@@ -1,9 +1,11 @@
 // Runs the real `boomsim` binary: outputs, exit codes and error messages as a user sees them.
+#include <sys/mount.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -13,6 +15,8 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include "tests/temp_folder.h"
 
 namespace {
 
@@ -162,8 +166,12 @@ TEST_F(Cli, ARunFolderHoldsExactlyThatRun) {
   for (const auto& f : manifest["outputs"]) listed.push_back(f["name"]);
   EXPECT_EQ(listed, (std::vector<std::string>{"job.resolved.toml", "metrics.json", "steps.csv",
                                               "trajectory.csv"}));
-  // Nothing is left beside it but the folder itself.
+  // Nothing is left beside it but the folder itself; what a killed run left is cleared.
   EXPECT_EQ(names_in(dir), (std::vector<std::string>{"out", "small.toml"}));
+  fs::create_directories(dir / ".out.boomsim-Ab12Cd" / "half");
+  fs::create_directories(dir / ".out.boomsim-mine");  // not a name mkdtemp makes: not touched
+  ASSERT_EQ(boomsim({"run", "small.toml", "--out", "out", "--only", "csv"}).exit_code, 0);
+  EXPECT_EQ(names_in(dir), (std::vector<std::string>{".out.boomsim-mine", "out", "small.toml"}));
 }
 
 // A failed run (exit 3) left its job.resolved.toml beside the earlier run's manifest.
@@ -219,6 +227,24 @@ TEST_F(Cli, LinksPlantedInAnEarlierRunAreNotWrittenThrough) {
   EXPECT_EQ(read(dir / "victim.txt"), "victim");
   EXPECT_FALSE(fs::is_symlink(dir / "out" / "video.mp4"));
   EXPECT_GT(fs::file_size(dir / "out" / "video.mp4"), 1000u);
+}
+
+// On a full disk steps.csv was still written after trajectory.csv failed, and a still was left
+// behind: after the first failure nothing more is written, and nothing partial stays.
+TEST_F(Cli, AFullDiskFailsTheRunAndLeavesNothingPartial) {
+  if (geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root";
+  const fs::path disk = dir / "disk";
+  const boomsim::testing::SmallDisk mounted(disk, "1m");
+  ASSERT_EQ(mounted.error, "");
+  write_job("small.toml", kSmallVideoJob);
+  for (const std::string only : {"csv", "video,csv"}) {
+    const Result r =
+        boomsim({"run", "--only", only, "--out", (disk / "out").string()});  // 1.3 MB of CSV
+    EXPECT_EQ(r.exit_code, 1) << only;
+    EXPECT_NE(r.err.find("trajectory.csv"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+    EXPECT_TRUE(names_in(disk).empty()) << only << ": " << names_in(disk).front();
+  }
 }
 
 // Two runs started into the same folder both exited 0 and left a mix: the second is refused.

@@ -295,6 +295,70 @@ TEST_F(Daemon, KillNineAtRandomMomentsLosesNoJobAndLeavesNoPartialResult) {
   EXPECT_EQ(spool().list().size(), 12u);
 }
 
+// A job running through three daemon kills ended FAILED ("3 attempts, no more allowed"): a worker
+// lost with the daemon is requeued without counting as an attempt, up to max_lost losses.
+TEST_F(Daemon, WorkersLostWithTheDaemonDoNotCountAsAttemptsUpToMaxLost) {
+  for (const int max_lost : {10, 1}) {
+    const std::string settings = "max_attempts = 1\nmax_lost = " + std::to_string(max_lost) + "\n";
+    run_daemon(settings);
+    const std::string id = submit(kLongJob);
+    long previous = 0;
+    for (int round = 0; round < 3; ++round) {
+      // A worker of this daemon, not the record of the last one's.
+      const auto until = std::chrono::steady_clock::now() + 30s;
+      long worker = 0;
+      while (std::chrono::steady_clock::now() < until && !worker) {
+        auto s = spool().status(id);
+        if (s && s->state == JobState::running && s->worker_pid && s->worker_pid != previous &&
+            kill(static_cast<pid_t>(s->worker_pid), 0) == 0) {
+          worker = s->worker_pid;
+        }
+        std::this_thread::sleep_for(20ms);
+      }
+      ASSERT_TRUE(worker) << "round " << round;
+      if (auto s = spool().status(id); s && is_final(s->state)) break;
+      previous = worker;
+      stop(SIGKILL);
+      run_daemon(settings);
+      if (max_lost == 1 && round == 1) break;
+    }
+    const JobStatus s = wait_final(id, 120s);
+    if (max_lost == 10) {
+      EXPECT_EQ(s.state, JobState::completed) << s.message;
+      EXPECT_EQ(s.attempts, 1);
+      EXPECT_EQ(s.lost, 3);
+    } else {
+      EXPECT_EQ(s.state, JobState::failed) << s.message;
+      EXPECT_EQ(s.lost, 2);
+      EXPECT_EQ(s.message,
+                "the daemon stopped while it ran (worker lost 2 times); more than max_lost = 1");
+    }
+    stop(SIGTERM);
+  }
+}
+
+// A worker stopped by a resource limit was requeued as if the failure were transient, wasting
+// the limit max_attempts times: it is FAILED at once, naming the limit.
+TEST_F(Daemon, AWorkerOverAResourceLimitFailsAtOnceNamingTheLimit) {
+  run_daemon("cpu_time = 1\n");
+  const JobStatus cpu = wait_final(submit(kLongJob), 60s);
+  EXPECT_EQ(cpu.state, JobState::failed);
+  EXPECT_EQ(cpu.attempts, 1);
+  EXPECT_EQ(cpu.requeues, 0);
+  EXPECT_EQ(cpu.message,
+            "worker stopped by SIGXCPU: over this server's CPU time limit of 1 s (cpu_time)");
+  stop(SIGTERM);
+  run_daemon("output_mib = 1\n");
+  const JobStatus big = wait_final(
+      submit("outputs = [\"csv\"]\n[simulation]\nduration = 20\nsample_interval = 0.0005\n"), 60s);
+  EXPECT_EQ(big.state, JobState::failed);
+  EXPECT_EQ(big.attempts, 1);
+  EXPECT_EQ(big.message,
+            "worker stopped by SIGXFSZ: it wrote a file over this server's limit of 1 MiB "
+            "(output_mib)");
+  expect_no_partials(big.id);
+}
+
 TEST_F(Daemon, AWorkerKilledByASignalIsRequeuedOrFailedByPolicy) {
   for (const bool requeue : {true, false}) {
     run_daemon(std::string("requeue_on_signal = ") + (requeue ? "true" : "false") + "\n");
@@ -673,12 +737,8 @@ TEST(DaemonArguments, AreCheckedWithAClearError) {
 
 TEST_F(Daemon, AFullDiskFailsTheJobWithAClearMessageAndTheDaemonLives) {
   if (geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root";
-  fs::create_directories(spool_dir);
-  ASSERT_EQ(mount("tmpfs", spool_dir.c_str(), "tmpfs", 0, "size=1m"), 0) << std::strerror(errno);
-  struct Unmount {
-    fs::path p;
-    ~Unmount() { umount2(p.c_str(), MNT_DETACH); }
-  } unmount{spool_dir};
+  const testing::SmallDisk disk(spool_dir, "1m");
+  ASSERT_EQ(disk.error, "");
   run_daemon();
   const std::string id = submit("name = \"big\"\noutputs = [\"csv\"]\n");  // 1.3 MB of CSV
   const JobStatus s = wait_final(id);

@@ -47,6 +47,37 @@ TEST(JobValidation, WrongTypeSaysWhatIsAccepted) {
   expect_problem("[simulation]\nmax_steps = 1.5\n", "2:13", "simulation.max_steps", "an integer");
 }
 
+// Values that passed validation and always failed at run time are refused; the sample limit is
+// the count a run makes, so exactly kMaxSamples is accepted (it was refused, off by one).
+TEST(JobValidation, WhatARunCannotMeetIsRefusedAndTheSampleLimitIsExact) {
+  expect_problem("[simulation]\nduration = 5e-324\n", "2:12", "simulation.duration", ">= 1e-06");
+  expect_problem("[simulation]\natol = 1e-320\n", "2:8", "simulation.atol", ">= 1e-20");
+  expect_problem("[simulation]\nmax_steps = 20000001\n", "2:13", "simulation.max_steps",
+                 "an integer from 1 to 20000000");
+  auto exact = parse_job("[simulation]\nduration = 2\nsample_interval = 0.000001000001\n", "j");
+  ASSERT_TRUE(exact) << exact.error().message();
+  EXPECT_EQ(sim::sample_count(exact->scenario.solver), kMaxSamples);
+  expect_problem("[simulation]\nduration = 2\nsample_interval = 1e-6\n", "3:19",
+                 "simulation.sample_interval", "asks for 2000001 samples; at most 2000000");
+  expect_problem("outputs = [\"csv\"]\n[simulation]\nduration = 1e6\nsample_interval = 1e-300\n",
+                 "4:19", "simulation.sample_interval", "at most 2000000");
+}
+
+TEST(JobValidation, AServersLimitsNameTheKeyOverThem) {
+  JobLimits limits;
+  limits.max_steps = 1000;
+  auto job = parse_job("[simulation]\nmax_steps = 1001\n", "j");
+  ASSERT_TRUE(job);
+  EXPECT_EQ(over_limits(*job, limits),
+            "simulation.max_steps 1001 is over this server's limit of 1000 (each step is a row "
+            "of steps.csv)");
+  limits.max_steps = 1001;
+  EXPECT_EQ(over_limits(*job, limits), std::nullopt);
+  limits.max_duration = 19.5;
+  EXPECT_EQ(over_limits(*job, limits),
+            "simulation.duration 20 s is over this server's limit of 19.5 s");
+}
+
 TEST(JobValidation, NanAndInfAreRejected) {
   expect_problem("[vehicle]\nm1 = nan\n", "2:6", "vehicle.m1", "got nan");
   expect_problem("[initial]\ntheta2 = -inf\n", "2:10", "initial.theta2", "got -inf");

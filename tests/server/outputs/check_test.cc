@@ -1,5 +1,10 @@
-// Tests server/outputs/check.cc: thresholds pass and fail by name; a bad expectations file names the line.
+// Tests server/outputs/check.cc: thresholds pass and fail by name; a bad expectations file names
+// the line.
 #include "server/outputs/check.h"
+
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -37,6 +42,34 @@ TEST(Check, AnUnknownConditionSaysWhatIsAccepted) {
   EXPECT_NE(out.error().message().find("below = NUMBER"), std::string::npos);
   EXPECT_FALSE(check_metrics(kMetrics, "\"final.x\" = 3\n", "e.toml"));
   EXPECT_FALSE(check_metrics(kMetrics, "= = =\n", "e.toml"));
+}
+
+// An integer above 2^53 was read as 6.95e-310 and passed; nan always failed and inf always
+// passed; contradictory bounds and a file with no expectation passed with exit 0.
+TEST(Check, ThresholdsThatCannotMeanWhatTheySayAreErrors) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"\"final.x\" = { below = 9007199254740993 }\n",
+       "e.toml:1:23: final.x.below: got "
+       "9007199254740993, not exactly a double"},
+      {"\"final.x\" = { above = nan }\n", "e.toml:1:23: final.x.above: got nan"},
+      {"\"final.x\" = { below = inf }\n", "e.toml:1:23: final.x.below: got inf"},
+      {"\"final.x\" = { equals = -inf }\n", "e.toml:1:24: final.x.equals: got -inf"},
+      {"\"final.x\" = { above = 1, below = 0.5 }\n",
+       "e.toml:1:34: final.x: above = 1 and below = 0.5 can never both hold; accepted: above < "
+       "below"},
+      {"", "e.toml:1:1: (expectations): the file holds no expectation"},
+      {"# only a comment\n\n", "e.toml:1:1: (expectations): the file holds no expectation"},
+  };
+  for (const auto& [text, problem] : cases) {
+    auto out = check_metrics(kMetrics, text, "e.toml");
+    ASSERT_FALSE(out) << text;
+    ASSERT_EQ(out.error().problems.size(), 1u) << out.error().message();
+    EXPECT_EQ(out.error().problems[0].rfind(problem, 0), 0u) << out.error().problems[0];
+  }
+  // 2^53 itself is exact, and compares.
+  auto exact = check_metrics(kMetrics, "\"final.x\" = { below = 9007199254740992 }\n", "e.toml");
+  ASSERT_TRUE(exact) << exact.error().message();
+  EXPECT_EQ(exact->passed.size(), 1u);
 }
 
 }  // namespace
