@@ -104,15 +104,40 @@ std::string signal_name(int sig) {
   return abbrev ? std::string("SIG") + abbrev : std::to_string(sig);
 }
 
+// The last non-empty line of a worker's log, read from its last 64 KiB without following a link
+// (a worker.log linked to a secret must not put the secret into the status).
 std::string last_line(const fs::path& file) {
-  std::ifstream in(file);
+  const int fd = open(file.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return "";
+  struct stat st {};
+  std::string tail;
+  if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
+    const off_t size = st.st_size, from = std::max<off_t>(0, size - 65536);
+    tail.resize(static_cast<std::size_t>(size - from));
+    const ssize_t n = pread(fd, tail.data(), tail.size(), from);
+    tail.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
+  }
+  close(fd);
+  std::istringstream in(tail);
   std::string line, last;
   while (std::getline(in, line)) {
     while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
     if (const auto cr = line.rfind('\r'); cr != std::string::npos) line = line.substr(cr + 1);
     if (!line.empty()) last = line;
   }
-  return last;
+  return printable(last);
+}
+
+// Whether `path` is a folder of this daemon's (not a link, not another user's): the only kind
+// of entry it works in.
+bool own_folder(const fs::path& path) {
+  struct stat st {};
+  return lstat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode) && st.st_uid == geteuid();
+}
+
+bool is_plain_file(const fs::path& path) {
+  struct stat st {};
+  return lstat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
 
 // A child process as boomsimd starts them: the job folder as its working directory, resource
@@ -198,7 +223,26 @@ class Daemon {
       log(kError, "%s", c.error().c_str());
       return 1;
     }
+    for (const fs::path& p : {spool_.root(), spool_.tmp(), spool_.incoming(), spool_.jobs(),
+                              spool_.cancel_requests(), spool_.bad()}) {
+      if (!own_folder(p)) {
+        struct stat st {};
+        const bool exists = lstat(p.c_str(), &st) == 0;
+        log(kError, "%s is %s: refusing to serve the spool", p.c_str(),
+            !exists                ? "missing"
+            : S_ISLNK(st.st_mode)  ? "a symbolic link"
+            : !S_ISDIR(st.st_mode) ? "not a folder"
+                                   : ("owned by uid " + std::to_string(st.st_uid) +
+                                      ", not this daemon's (uid " + std::to_string(geteuid()) + ")")
+                                         .c_str());
+        return 1;
+      }
+    }
     if (!lock()) return 1;
+    if (lstat(spool_.root().c_str(), &root_) != 0) {
+      log(kError, "cannot stat %s: %s", spool_.root().c_str(), std::strerror(errno));
+      return 1;
+    }
     apply_defaults();
     if (!setup_fds()) return 1;
     recover();
@@ -213,6 +257,17 @@ class Daemon {
 
     while (true) {
       const auto now = Clock::now();
+      if (now >= next_rescan) {
+        if (auto gone = spool_gone()) {
+          // Its jobs' folders and the lock are gone: a second daemon could start on a new spool
+          // of the same name, so this one stops, with its workers.
+          log(kError, "%s: stopping, and stopping %zu running workers", gone->c_str(),
+              workers_.size());
+          for (auto& [pid, w] : workers_) kill(-w.pid, SIGKILL);
+          sd_notify(0, "STOPPING=1\nSTATUS=the spool is gone");
+          return 1;
+        }
+      }
       if (!stopping_ && now >= next_rescan) {
         scan_cancel_requests();
         scan();
@@ -287,6 +342,23 @@ class Daemon {
  private:
   static Clock::duration seconds(double s) {
     return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+  }
+
+  // Why the spool this daemon serves is no longer there (removed, replaced, its lock file
+  // deleted or replaced), or nullopt while it is.
+  std::optional<std::string> spool_gone() const {
+    struct stat held {
+    }, at_path{}, root{};
+    if (fstat(lock_fd_, &held) != 0 || held.st_nlink == 0 ||
+        lstat(spool_.lock_file().c_str(), &at_path) != 0 || at_path.st_ino != held.st_ino ||
+        at_path.st_dev != held.st_dev) {
+      return "the lock file " + spool_.lock_file().string() + " was removed or replaced";
+    }
+    if (lstat(spool_.root().c_str(), &root) != 0 || root.st_ino != root_.st_ino ||
+        root.st_dev != root_.st_dev) {
+      return "the spool " + spool_.root().string() + " was removed or replaced";
+    }
+    return std::nullopt;
   }
 
   bool lock() {
@@ -395,6 +467,20 @@ class Daemon {
         to_string(state), message.empty() ? "" : ": ", message.c_str());
   }
 
+  // A job folder this daemon may work in: its own, a real folder. Anything else in jobs/ (a link,
+  // a file, a folder of another user's) is logged once and left alone, never adopted.
+  bool adoptable(const fs::path& folder) {
+    if (own_folder(folder)) return true;
+    const std::string id = folder.filename().string();
+    if (foreign_.insert(id).second) {
+      log(kError,
+          "jobs/%s is not a job folder of this daemon's (a link, not a folder, or another "
+          "user's): left alone",
+          id.c_str());
+    }
+    return false;
+  }
+
   // What a worker leaves in its job folder when it does not finish: .partial-N (its --out), and
   // the run's building folder and lock beside it (..partial-N.boomsim-*).
   static void remove_partials(const fs::path& folder) {
@@ -416,7 +502,7 @@ class Daemon {
     std::sort(folders.begin(), folders.end());
     for (const fs::path& folder : folders) {
       const std::string id = folder.filename().string();
-      if (!valid_job_id(id)) continue;
+      if (!valid_job_id(id) || !adoptable(folder)) continue;
       auto s = spool_.status(id);
       if (!fs::exists(folder / "job.toml")) {
         if (!fs::exists(spool_.incoming() / (id + ".toml"))) fs::remove_all(folder, ec);
@@ -434,7 +520,7 @@ class Daemon {
           std::this_thread::sleep_for(std::chrono::milliseconds(10));
         }
       }
-      if (fs::exists(folder / "results" / "manifest.json")) {
+      if (is_plain_file(folder / "results" / "manifest.json")) {
         remove_partials(folder);
         finish(folder, *s, JobState::completed, "");
         continue;
@@ -548,7 +634,8 @@ class Daemon {
     }
     for (const auto& e : fs::directory_iterator(spool_.jobs(), ec)) {
       const std::string id = e.path().filename().string();
-      if (!valid_job_id(id) || finished_.count(id) || active_.count(id) || queue_.count(id)) {
+      if (!valid_job_id(id) || finished_.count(id) || active_.count(id) || queue_.count(id) ||
+          !adoptable(e.path())) {
         continue;
       }
       // Claimed but never started (a crash between the claim and the first status write): it
@@ -612,6 +699,7 @@ class Daemon {
       s.submitted = submitted_time(id);
       event(folder, id, "submit (submitted " + s.submitted + ")");
     } else {
+      if (!adoptable(folder)) return;
       auto known = spool_.status(id);
       if (!known || known->state != JobState::pending) return;  // cancelled meanwhile
       s = *known;
@@ -992,12 +1080,14 @@ class Daemon {
   DaemonConfig config_;
   std::string config_path_;
   int workers_option_ = -1;  // --workers, which a reload keeps
+  struct stat root_ {};      // the spool folder served: a new folder of the same name is not it
   int lock_fd_ = -1, signal_fd_ = -1, inotify_fd_ = -1, new_watch_ = -1, cancel_watch_ = -1;
   bool stopping_ = false;
   long quarantined_ = 0;
   std::map<pid_t, Worker> workers_;
   std::set<std::string> active_;       // ids with a worker
   std::set<std::string> finished_;     // ids known to be in a final state
+  std::set<std::string> foreign_;      // entries of jobs/ that are not this daemon's folders
   std::map<std::string, bool> queue_;  // ids to start, oldest first; true: still in new/
 };
 

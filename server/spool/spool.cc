@@ -47,12 +47,13 @@ std::string iso(std::chrono::system_clock::time_point t, int digits) {
   return out;
 }
 
-// status.json parsed; the error says why it cannot be (missing, unreadable, not JSON).
+// status.json parsed, read without following a link; the error says why it cannot be (missing,
+// unreadable, a link, not JSON).
 tl::expected<nlohmann::json, std::string> read_json_file(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) return tl::unexpected(errno_text("cannot read " + file.filename().string()));
+  auto text = read_whole_file(file, /*follow_links=*/false, 1 << 20);
+  if (!text) return tl::unexpected(text.error());
   try {
-    return nlohmann::json::parse(in);
+    return nlohmann::json::parse(*text);
   } catch (const nlohmann::json::exception& e) {
     return tl::unexpected(file.filename().string() + " is not valid JSON: " + e.what());
   }

@@ -232,6 +232,90 @@ TEST_F(Daemon, AValidatorThatHangsOrCrashesRejectsItsJobOnly) {
   EXPECT_TRUE(alive());
 }
 
+// rm -rf of the spool while the daemon ran: it logged errors ten times a second, lost the running
+// job's state, and a second daemon could start on the recreated spool (the lock was on the deleted
+// file). It now notices, stops its workers and exits 1; so it does when only its lock is removed.
+TEST_F(Daemon, ADaemonWhoseSpoolOrLockIsRemovedStopsWithItsWorkers) {
+  for (const bool whole_spool : {true, false}) {
+    run_daemon();
+    const std::string id = submit(kLongJob);
+    const pid_t worker = static_cast<pid_t>(wait_state(id, JobState::running).worker_pid);
+    std::error_code ec;
+    if (whole_spool) {
+      for (int i = 0; i < 10 && fs::exists(spool_dir); ++i) fs::remove_all(spool_dir, ec);
+    } else {
+      fs::remove(spool_dir / "boomsimd.lock");
+    }
+    int status = 0;
+    pid_t done = 0;
+    for (int i = 0; i < 200 && done == 0; ++i) {
+      done = waitpid(daemon, &status, WNOHANG);
+      std::this_thread::sleep_for(50ms);
+    }
+    ASSERT_EQ(done, daemon) << "the daemon did not stop within 10 s";
+    daemon = 0;
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1);
+    for (int i = 0; i < 100 && kill(worker, 0) == 0; ++i) std::this_thread::sleep_for(20ms);
+    EXPECT_NE(kill(worker, 0), 0) << "its worker still runs";
+    const std::string log =
+        read(folder.path / ("boomsimd-" + std::to_string(daemon_count) + ".log"));
+    EXPECT_NE(
+        log.find(whole_spool ? "was removed or replaced: stopping" : "boomsimd.lock was removed"),
+        std::string::npos)
+        << log;
+    // A new daemon serves the spool as it now is.
+    run_daemon();
+    EXPECT_TRUE(alive());
+    EXPECT_EQ(wait_final(submit(kTinyJob)).state, JobState::completed);
+    stop(SIGTERM);
+    fs::remove_all(spool_dir, ec);
+  }
+}
+
+// A jobs/ that was a link had job folders created at its target; a jobs/ID/ made by another user
+// was adopted as is; a worker.log linked to a secret put the secret's last line in the status.
+TEST_F(Daemon, TheDaemonTrustsNoLinkAndNoFolderItDidNotMake) {
+  if (geteuid() != 0) GTEST_SKIP() << "another user's folder needs root to make";
+  ASSERT_TRUE(spool().create());
+  const fs::path elsewhere = folder.path / "elsewhere";
+  fs::create_directories(elsewhere);
+  fs::rename(spool_dir / "jobs", folder.path / "jobs.real");
+  fs::create_directory_symlink(elsewhere, spool_dir / "jobs");
+  daemon = start(config());
+  int status = 0;
+  ASSERT_EQ(waitpid(daemon, &status, 0), daemon);
+  daemon = 0;
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1);
+  EXPECT_NE(read(folder.path / "boomsimd-1.log")
+                .find("jobs is a symbolic link: refusing to serve the spool"),
+            std::string::npos)
+      << read(folder.path / "boomsimd-1.log");
+  EXPECT_TRUE(fs::is_empty(elsewhere));
+  fs::remove(spool_dir / "jobs");
+  fs::rename(folder.path / "jobs.real", spool_dir / "jobs");
+
+  // Another user's folder in jobs/, and one of ours whose worker.log is a link to a secret.
+  const std::string foreign = new_job_id(), linked = new_job_id();
+  for (const std::string& id : {foreign, linked}) {
+    fs::create_directory(spool().job_folder(id));
+    std::ofstream(spool().job_folder(id) / "job.toml")
+        << "name = \"short\"\n[simulation]\nmax_steps = 10\n";
+  }
+  ASSERT_EQ(chown(spool().job_folder(foreign).c_str(), 12345, 12345), 0);
+  std::ofstream(folder.path / "secret") << "the secret line\n";
+  fs::create_symlink(folder.path / "secret", spool().job_folder(linked) / "worker.log");
+  run_daemon();
+  const JobStatus s = wait_final(linked);
+  EXPECT_EQ(s.state, JobState::failed);
+  EXPECT_EQ(s.message.find("secret"), std::string::npos) << s.message;
+  EXPECT_EQ(read(folder.path / "secret"), "the secret line\n");
+  std::this_thread::sleep_for(1s);  // rescans
+  EXPECT_FALSE(fs::exists(spool().job_folder(foreign) / "status.json"));
+  EXPECT_NE(read(folder.path / "boomsimd-2.log").find("jobs/" + foreign + " is not a job folder"),
+            std::string::npos);
+  EXPECT_TRUE(alive());
+}
+
 // A crash between the claim (job.toml in jobs/ID/) and the first status write left a job PENDING
 // for ever: recovery and rescans skipped it.
 TEST_F(Daemon, AJobClaimedButNeverStartedRunsAfterARestart) {
