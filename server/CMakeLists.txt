@@ -22,6 +22,7 @@ add_library(boomsim_server
   spool/spool.cc
   spool/client.cc
   spool/daemon.cc
+  spool/owner_access.cc
   cli/command_line.cc
   cli/cli.cc
 )

@@ -96,7 +96,8 @@ AtomicFile::AtomicFile(std::filesystem::path target, Durability durability, File
     return;
   }
   temp_path_ = pattern;
-  if (mode == FileMode::shared && fchmod(fd, shared_file_mode()) != 0) {
+  if (mode != FileMode::owner_only &&
+      fchmod(fd, mode == FileMode::shared ? shared_file_mode() : 0640) != 0) {
     error_ = describe_errno("cannot set the mode of", temp_path_);
     close(fd);
     return;

@@ -19,9 +19,9 @@ enum class Durability {
   full,  // the file, then the folder
 };
 
-// Who may read the file: output files get 0666 & ~umask like any tool's; spool state stays 0600
-// (job files, status and logs are the submitting user's alone).
-enum class FileMode { shared, owner_only };
+// Who may read the file: output files get 0666 & ~umask like any tool's; a private spool's state
+// stays 0600; a shared spool's state is 0640, readable by the spool's group.
+enum class FileMode { shared, owner_only, group_read };
 
 class AtomicFile {
  public:

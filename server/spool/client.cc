@@ -3,6 +3,7 @@
 #include "server/spool/client.h"
 
 #include <fcntl.h>
+#include <pwd.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -46,15 +47,27 @@ std::string percent(const JobStatus& s) {
   return text;
 }
 
+// A uid's login name, or the number where it has none ("-" when the owner is not known).
+std::string user_name(long uid) {
+  if (uid < 0) return "-";
+  passwd entry{}, *found = nullptr;
+  char buffer[4096];
+  if (getpwuid_r(static_cast<uid_t>(uid), &entry, buffer, sizeof buffer, &found) == 0 && found) {
+    return printable(found->pw_name);
+  }
+  return std::to_string(uid);
+}
+
 void print_table(const std::vector<JobStatus>& jobs) {
-  std::printf("%-30s  %-16s  %-10s  %-9s  %4s  %3s  %s\n", "ID", "NAME", "STATE", "STAGE", "DONE",
-              "TRY", "MESSAGE");
+  std::printf("%-30s  %-16s  %-10s  %-10s  %-9s  %4s  %3s  %s\n", "ID", "NAME", "OWNER", "STATE",
+              "STAGE", "DONE", "TRY", "MESSAGE");
   for (const JobStatus& s : jobs) {
     // Whatever status.json says is escaped: it may carry text from a job file.
     const std::string message = printable(s.message.substr(0, s.message.find('\n')));
-    std::printf("%-30s  %-16s  %-10s  %-9s  %4s  %3d  %s\n", s.id.c_str(),
-                printable(s.name).substr(0, 16).c_str(), to_string(s.state),
-                printable(s.stage).c_str(), percent(s).c_str(), s.attempts, message.c_str());
+    std::printf("%-30s  %-16s  %-10s  %-10s  %-9s  %4s  %3d  %s\n", s.id.c_str(),
+                printable(s.name).substr(0, 16).c_str(), user_name(s.owner).substr(0, 10).c_str(),
+                to_string(s.state), printable(s.stage).c_str(), percent(s).c_str(), s.attempts,
+                message.c_str());
   }
 }
 
@@ -123,7 +136,12 @@ int command_status(const std::vector<std::string>& args) {
   const CommandLine cl = parse_command_line(args, {"--spool"}, {"--json"});
   const Spool spool = spool_of(cl);
   if (cl.positional.empty()) {
-    print_jobs(spool.list(), cl.has("--json"));
+    auto jobs = spool.list();
+    if (!jobs) {
+      std::cerr << "boomsim: " << jobs.error() << "\n";
+      return kExitOther;
+    }
+    print_jobs(*jobs, cl.has("--json"));
     return kExitOk;
   }
   const std::string id = one_id(cl, "usage: boomsim status [ID] [--json] [--spool DIR]");
@@ -151,8 +169,13 @@ int command_list(const std::vector<std::string>& args) {
                        "'; accepted: " + enum_name_list<JobState>(false)};
     }
   }
+  auto all = spool_of(cl).list();
+  if (!all) {
+    std::cerr << "boomsim: " << all.error() << "\n";
+    return kExitOther;
+  }
   std::vector<JobStatus> jobs;
-  for (const JobStatus& s : spool_of(cl).list()) {
+  for (const JobStatus& s : *all) {
     if (!only || s.state == *only) jobs.push_back(s);
   }
   print_jobs(jobs, cl.has("--json"));

@@ -3,6 +3,7 @@
 #include "server/spool/daemon.h"
 
 #include <fcntl.h>
+#include <grp.h>
 #include <poll.h>
 #include <sys/file.h>
 #include <sys/inotify.h>
@@ -35,6 +36,7 @@
 #include "server/job/validator.h"
 #include "server/outputs/atomic_file.h"
 #include "server/run/progress.h"
+#include "server/spool/owner_access.h"
 #include "server/spool/spool.h"
 
 namespace boomsim::server {
@@ -141,8 +143,8 @@ bool is_plain_file(const fs::path& path) {
 }
 
 // A child process as boomsimd starts them: the job folder as its working directory, resource
-// limits, stdin from /dev/null, stdout and stderr into `output_fd` (or worker.log, opened in the
-// folder without following links, when it is -1), `fd3` as its descriptor 3 when set; its own
+// limits, stdin from /dev/null, stdout and stderr into `output_fd`, `fd3` as its descriptor 3
+// when set; its own
 // process group, killed with the daemon. Everything is prepared before vfork: the child may
 // only make system calls until exec (it shares our memory).
 struct ChildSpec {
@@ -156,6 +158,7 @@ struct ChildSpec {
   std::vector<Limit> limits;
   int output_fd = -1;
   int fd3 = -1;
+  int umask = -1;  // the child's umask, when set
 };
 
 tl::expected<pid_t, std::string> start_child(ChildSpec spec) {
@@ -179,16 +182,13 @@ tl::expected<pid_t, std::string> start_child(ChildSpec spec) {
     for (std::size_t i = 0; i < limits.size(); ++i) {
       setrlimit(spec.limits[i].resource, &limits[i]);
     }
+    if (spec.umask >= 0) umask(static_cast<mode_t>(spec.umask));
     if (chdir(spec.folder.c_str()) != 0) _exit(126);
-    const int out_fd =
-        spec.output_fd >= 0
-            ? spec.output_fd
-            : open("worker.log", O_WRONLY | O_CREAT | O_APPEND | O_NOFOLLOW | O_CLOEXEC, 0600);
     const int null_fd = open("/dev/null", O_RDONLY | O_CLOEXEC);
-    if (out_fd < 0 || null_fd < 0) _exit(126);
+    if (null_fd < 0) _exit(126);
     dup2(null_fd, STDIN_FILENO);
-    dup2(out_fd, STDOUT_FILENO);
-    dup2(out_fd, STDERR_FILENO);
+    dup2(spec.output_fd, STDOUT_FILENO);
+    dup2(spec.output_fd, STDERR_FILENO);
     if (spec.fd3 >= 0) dup2(spec.fd3, 3);
     execve(argv[0], argv.data(), envp.data());
     static const char message[] = "boomsimd: cannot execute the worker\n";
@@ -219,7 +219,7 @@ class Daemon {
         workers_option_(workers_option) {}
 
   int run() {
-    if (auto c = spool_.create(); !c) {
+    if (auto c = spool_.create(config_.access); !c) {
       log(kError, "%s", c.error().c_str());
       return 1;
     }
@@ -237,6 +237,13 @@ class Daemon {
                                          .c_str());
         return 1;
       }
+    }
+    if (config_.access.shared() && !config_.access.share_results && !supports_acls(spool_.jobs())) {
+      log(kError,
+          "%s: its file system has no ACLs, so results could not be shown to their owners "
+          "alone: set share_results = true, or put the spool where ACLs work",
+          spool_.jobs().c_str());
+      return 1;
     }
     if (!lock()) return 1;
     if (lstat(spool_.root().c_str(), &root_) != 0) {
@@ -442,12 +449,12 @@ class Daemon {
   // Final states and requeues are written durably (fsync); the rest (claims, starts, progress)
   // is atomic but not synced: after a crash, recovery rebuilds what such a write said.
   void save(const fs::path& folder, const JobStatus& s, bool durable = false) {
-    if (auto w = write_status(folder, s, durable); !w)
+    if (auto w = write_status(folder, s, durable, config_.access.state_mode()); !w)
       log(kError, "job %s: %s", s.id.c_str(), w.error().c_str());
   }
   void event(const fs::path& folder, const std::string& id, const std::string& text,
              bool durable = false) {
-    if (auto e = append_event(folder, text, durable); !e)
+    if (auto e = append_event(folder, text, durable, config_.access.state_mode()); !e)
       log(kError, "job %s: %s", id.c_str(), e.error().c_str());
   }
 
@@ -677,27 +684,80 @@ class Daemon {
            static_cast<std::size_t>(st.st_size) <= kMaxJobFileBytes;
   }
 
+  // Claims new/ID.toml. Its bytes are copied into jobs/ID/job.toml, a file of the daemon's (the
+  // submitter's own file could be changed after it was validated), after a first status that
+  // records the owner: the uid that wrote the file. Then it is removed from new/. A crash part-way
+  // is finished by the next claim. nullopt when there is nothing (left) to claim.
+  std::optional<JobStatus> claim(const std::string& id) {
+    const fs::path folder = spool_.job_folder(id), source = spool_.incoming() / (id + ".toml");
+    const int fd = open(source.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) return std::nullopt;  // gone: claimed as cancelled, or taken out of new/ by hand
+    struct stat st {};
+    std::string text;
+    if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) &&
+        static_cast<std::size_t>(st.st_size) <= kMaxJobFileBytes) {
+      text.resize(static_cast<std::size_t>(st.st_size) + 1);
+      const ssize_t n = read(fd, text.data(), text.size());
+      text.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
+    }
+    close(fd);
+    if (!S_ISREG(st.st_mode) || text.size() > kMaxJobFileBytes) {
+      quarantine(id + ".toml", "not a regular file of at most 1 MiB");
+      return std::nullopt;
+    }
+    if (mkdir(folder.c_str(), 0700) != 0 && errno != EEXIST) {
+      log(kError, "job %s: cannot create %s: %s", id.c_str(), folder.c_str(), std::strerror(errno));
+      return std::nullopt;
+    }
+    if (!adoptable(folder)) return std::nullopt;
+    // A shared spool's job folder: the group may read its status and events (2750; set-group-id,
+    // so that what is made in it belongs to the spool's group).
+    if (config_.access.shared() && chmod(folder.c_str(), 02750) != 0) {
+      log(kError, "job %s: cannot set the mode of %s: %s", id.c_str(), folder.c_str(),
+          std::strerror(errno));
+    }
+    JobStatus s;
+    if (auto known = spool_.status(id); known && known->state == JobState::pending) s = *known;
+    s.id = id;
+    s.submitted = submitted_time(id);
+    s.owner = st.st_uid;
+    if (auto w = write_status(folder, s, true, config_.access.state_mode()); !w) {
+      log(kError, "job %s: cannot claim: %s", id.c_str(), w.error().c_str());
+      return std::nullopt;
+    }
+    if (auto w = write_file_atomically(folder / "job.toml", text, Durability::full,
+                                       config_.access.state_mode());
+        !w) {
+      log(kError, "job %s: cannot claim: %s", id.c_str(), w.error().c_str());
+      return std::nullopt;
+    }
+    unlink(source.c_str());
+    if (auto synced = fsync_folder(spool_.incoming()); !synced) {
+      log(kWarning, "job %s: %s", id.c_str(), synced.error().c_str());
+    }
+    event(folder, id,
+          "submit (submitted " + s.submitted + " by uid " + std::to_string(s.owner) + ")");
+    return s;
+  }
+
+  // A cancel request is honoured from the job's owner, root or the daemon's own user; the owner
+  // is the uid that wrote the request's file in cancel/.
+  static bool may_cancel(const fs::path& request, long owner, uid_t& asked_by) {
+    struct stat st {};
+    if (lstat(request.c_str(), &st) != 0) return false;
+    asked_by = st.st_uid;
+    return st.st_uid == 0 || st.st_uid == geteuid() ||
+           (owner >= 0 && static_cast<long>(st.st_uid) == owner);
+  }
+
   void start(const std::string& id, bool from_new) {
     const fs::path folder = spool_.job_folder(id);
     std::error_code ec;
     JobStatus s;
     if (from_new) {
-      if (mkdir(folder.c_str(), 0700) != 0 && errno != EEXIST) {
-        log(kError, "job %s: cannot create %s: %s", id.c_str(), folder.c_str(),
-            std::strerror(errno));
-        return;
-      }
-      const fs::path source = spool_.incoming() / (id + ".toml");
-      if (renameat2(AT_FDCWD, source.c_str(), AT_FDCWD, (folder / "job.toml").c_str(),
-                    RENAME_NOREPLACE) != 0) {
-        if (errno != ENOENT) {  // gone: claimed as cancelled, or taken out of new/ by hand
-          log(kError, "job %s: cannot claim: %s", id.c_str(), std::strerror(errno));
-        }
-        return;
-      }
-      s.id = id;
-      s.submitted = submitted_time(id);
-      event(folder, id, "submit (submitted " + s.submitted + ")");
+      auto claimed = claim(id);
+      if (!claimed) return;
+      s = *claimed;
     } else {
       if (!adoptable(folder)) return;
       auto known = spool_.status(id);
@@ -842,7 +902,28 @@ class Daemon {
     spec.folder = folder.string();
     spec.limits = worker_limits(config_.cpu_time);
     spec.fd3 = pipe_fds[1];
+    // worker.log is opened here, without following a link; in a shared spool it is readable by
+    // the job's owner, and what the worker writes is nobody else's until it is published.
+    const fs::path log_path = folder / "worker.log";
+    spec.output_fd =
+        open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_NOFOLLOW | O_CLOEXEC, 0600);
+    if (spec.output_fd < 0) {
+      const std::string why = errno_text("cannot open worker.log");
+      close(pipe_fds[0]);
+      close(pipe_fds[1]);
+      finish(folder, s, JobState::failed, why);
+      return;
+    }
+    const SpoolAccess& access = config_.access;
+    if (access.shared()) {
+      spec.umask = access.share_results ? 027 : 077;
+      if (auto given = grant_owner_read(log_path, s.owner, access.share_results); !given) {
+        log(kError, "job %s: %s", s.id.c_str(), given.error().c_str());
+      }
+    }
+    const int log_fd = spec.output_fd;
     const auto started = start_child(std::move(spec));
+    close(log_fd);
     if (!started) {
       log(kError, "job %s: %s", s.id.c_str(), started.error().c_str());
       close(pipe_fds[0]);
@@ -924,6 +1005,25 @@ class Daemon {
       }
       auto running_worker = std::find_if(workers_.begin(), workers_.end(),
                                          [&](const auto& p) { return p.second.status.id == id; });
+      long owner = -1;
+      struct stat queued {};
+      if (running_worker != workers_.end()) {
+        owner = running_worker->second.status.owner;
+      } else if (lstat((spool_.incoming() / (id + ".toml")).c_str(), &queued) == 0) {
+        owner = queued.st_uid;
+      } else if (auto known = spool_.status(id)) {
+        owner = known->owner;
+      }
+      if (uid_t asked_by = 0; !may_cancel(e.path(), owner, asked_by)) {
+        log(kWarning, "job %s: cancel refused: asked by uid %u, not the job's owner (uid %ld)",
+            id.c_str(), static_cast<unsigned>(asked_by), owner);
+        if (auto known = spool_.status(id); known && own_folder(spool_.job_folder(id))) {
+          event(spool_.job_folder(id), id,
+                "cancel refused: asked by uid " + std::to_string(asked_by) + ", not the owner");
+        }
+        fs::remove(e.path(), ec);
+        continue;
+      }
       if (running_worker != workers_.end()) {
         Worker& w = running_worker->second;
         if (!w.cancel) {
@@ -946,15 +1046,10 @@ class Daemon {
         continue;
       }
       if (fs::exists(spool_.incoming() / (id + ".toml"))) {
-        // Claim it only to record the cancellation.
-        if (mkdir(folder.c_str(), 0700) == 0 || errno == EEXIST) {
-          if (renameat2(AT_FDCWD, (spool_.incoming() / (id + ".toml")).c_str(), AT_FDCWD,
-                        (folder / "job.toml").c_str(), RENAME_NOREPLACE) == 0) {
-            event(folder, id, "submit (submitted " + s->submitted + ")");
-          }
-        }
+        // Claimed only to record the cancellation.
+        if (auto claimed = claim(id)) s = claimed;
       }
-      if (fs::exists(folder / "job.toml")) {
+      if (is_plain_file(folder / "job.toml") && own_folder(folder)) {
         finish(folder, *s, JobState::cancelled, "cancelled before it ran");
         fs::remove(e.path(), ec);
       }
@@ -1039,6 +1134,16 @@ class Daemon {
         finish(w.folder, s, JobState::failed, why);
         return;
       }
+      // In a shared spool: readable by the job's owner (and the group, with share_results).
+      if (config_.access.shared()) {
+        if (auto given =
+                grant_owner_read(w.folder / "results", s.owner, config_.access.share_results);
+            !given) {
+          fs::remove_all(w.folder / "results", ec);
+          finish(w.folder, s, JobState::failed, given.error());
+          return;
+        }
+      }
       // Results that could not be made durable are not COMPLETED.
       if (auto synced = fsync_folder(w.folder); !synced) {
         fs::remove_all(w.folder / "results", ec);  // or recovery would take them for complete
@@ -1103,7 +1208,8 @@ tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& t
       t, "", {"workers",     "max_attempts", "max_lost",     "requeue_on_signal", "wall_time",
               "cpu_time",    "memory_mib",   "output_mib",   "llvmpipe_threads",  "rescan_interval",
               "settle_time", "grace_period", "cancel_grace", "validate_time",     "max_duration",
-              "max_pixels",  "max_fps",      "max_frames",   "max_steps",         "worker"});
+              "max_pixels",  "max_fps",      "max_frames",   "max_steps",         "worker",
+              "group",       "share_results"});
   DaemonConfig c;
   // Counts are integers (2.5 workers is a mistake, not 2); times and sizes are numbers.
   for (auto [key, out, lo, hi] : {std::tuple{"workers", &c.workers, 0L, 256L},
@@ -1131,6 +1237,28 @@ tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& t
     v.number(t, "", key, *out, bound);
   }
   v.boolean(t, "", "requeue_on_signal", c.requeue_on_signal);
+  v.boolean(t, "", "share_results", c.access.share_results);
+  if (const toml::node* group = t.get("group")) {
+    const char* accepted = "a group name or a gid (an integer from 0 to 4294967294)";
+    if (auto gid = group->as_integer()) {
+      if (gid->get() >= 0 && gid->get() < 4294967295LL) {
+        c.access.group = static_cast<long>(gid->get());
+      } else {
+        v.problem(group->source(), "group", "got " + std::to_string(gid->get()), accepted);
+      }
+    } else if (auto name = group->as_string()) {
+      ::group entry{}, *found = nullptr;
+      char buffer[16384];
+      if (getgrnam_r(name->get().c_str(), &entry, buffer, sizeof buffer, &found) == 0 && found) {
+        c.access.group = static_cast<long>(found->gr_gid);
+      } else {
+        v.problem(group->source(), "group", "no group \"" + name->get() + "\" on this machine",
+                  accepted);
+      }
+    } else {
+      v.problem(group->source(), "group", std::string("got ") + type_name(group->type()), accepted);
+    }
+  }
   std::string worker;
   v.string(t, "", "worker", worker, "the path of the boomsim binary");
   if (!worker.empty()) c.worker = worker;

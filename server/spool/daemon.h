@@ -8,6 +8,7 @@
 #include <tl/expected.hpp>
 
 #include "server/job/job.h"
+#include "server/spool/spool.h"
 
 namespace boomsim::server {
 
@@ -28,6 +29,7 @@ struct DaemonConfig {
   double cancel_grace = 5;       // s between TERM and KILL of a cancelled or timed-out worker
   double validate_time = 10;     // s a job file's validation (in a child process) may take
   JobLimits limits;              // checked by that validation: REJECTED beyond them
+  SpoolAccess access;            // `group`, `share_results`: a spool several users share
   std::filesystem::path worker;  // the boomsim binary; default: beside boomsimd
 
   bool operator==(const DaemonConfig&) const = default;

@@ -60,7 +60,8 @@ tl::expected<nlohmann::json, std::string> read_json_file(const fs::path& file) {
 }
 
 std::string job_name_in(const fs::path& file) {
-  std::ifstream in(file);
+  auto text = read_whole_file(file, /*follow_links=*/false, 1 << 20);
+  std::istringstream in(text ? *text : std::string());
   std::string line;
   while (std::getline(in, line)) {
     if (line.rfind("name", 0) == 0) {
@@ -88,6 +89,7 @@ nlohmann::json JobStatus::to_json() const {
                       {"attempts", attempts},
                       {"requeues", requeues},
                       {"lost", lost},
+                      {"owner", owner},
                       {"exit_code", exit_code ? nlohmann::json(*exit_code) : nullptr},
                       {"signal", signal ? nlohmann::json(*signal) : nullptr},
                       {"message", message},
@@ -148,6 +150,7 @@ tl::expected<JobStatus, std::string> JobStatus::from_json(const nlohmann::json& 
   integer("attempts", s.attempts);
   integer("requeues", s.requeues);
   integer("lost", s.lost);
+  integer("owner", s.owner);
   optional_int("exit_code", s.exit_code);
   optional_int("signal", s.signal);
   s.message = str("message");
@@ -160,11 +163,36 @@ tl::expected<JobStatus, std::string> JobStatus::from_json(const nlohmann::json& 
   return s;
 }
 
-tl::expected<void, std::string> Spool::create() const {
-  for (const fs::path& p : {root_, tmp(), incoming(), jobs(), cancel_requests(), bad()}) {
-    if (mkdir(p.c_str(), 0700) != 0 && errno != EEXIST) {
-      return tl::unexpected(errno_text("cannot create " + p.string()));
+tl::expected<void, std::string> Spool::create(const SpoolAccess& access) const {
+  struct Folder {
+    fs::path path;
+    mode_t mode;
+  };
+  const Folder folders[] = {{root_, 02750},
+                            {tmp(), 03770},
+                            {incoming(), 03770},
+                            {jobs(), 02750},
+                            {cancel_requests(), 03770},
+                            {bad(), 0700}};
+  for (const Folder& f : folders) {
+    if (mkdir(f.path.c_str(), 0700) != 0 && errno != EEXIST) {
+      std::string why = errno_text("cannot create " + f.path.string());
+      if (errno == EACCES) why += " (a shared spool takes jobs from the members of its group)";
+      return tl::unexpected(why);
     }
+    if (!access.shared()) continue;
+    // Through a descriptor opened without following a link: a link here is never changed.
+    const int fd = open(f.path.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+    if (fd < 0 || fchown(fd, static_cast<uid_t>(-1), static_cast<gid_t>(access.group)) != 0 ||
+        fchmod(fd, f.mode) != 0) {
+      char mode[16];
+      std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(f.mode));
+      std::string why = errno_text("cannot give " + f.path.string() + " to group " +
+                                   std::to_string(access.group) + " with mode " + mode);
+      if (fd >= 0) close(fd);
+      return tl::unexpected(why);
+    }
+    close(fd);
   }
   return {};
 }
@@ -174,7 +202,9 @@ tl::expected<std::string, std::string> Spool::submit(const std::string& text) co
   for (int attempt = 0; attempt < 16; ++attempt) {
     const std::string id = new_job_id();
     const fs::path temp = tmp() / (id + ".toml"), target = incoming() / (id + ".toml");
-    const int fd = open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW, 0600);
+    // 0640: in a shared spool the file's group is the spool's (set-group-id tmp/), so that the
+    // daemon's user can read it; a private spool's folders are 0700.
+    const int fd = open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW, 0640);
     if (fd < 0) {
       if (errno == EEXIST) continue;
       return tl::unexpected(errno_text("cannot create " + temp.string()));
@@ -231,11 +261,19 @@ std::optional<JobStatus> Spool::status(const std::string& id) const {
   return std::nullopt;
 }
 
-std::vector<JobStatus> Spool::list() const {
+tl::expected<std::vector<JobStatus>, std::string> Spool::list() const {
   std::vector<std::string> ids;
-  std::error_code ec;
   for (const fs::path& folder : {jobs(), incoming()}) {
-    for (const auto& e : fs::directory_iterator(folder, ec)) {
+    std::error_code ec;
+    fs::directory_iterator entries(folder, ec);
+    // A spool not made yet has no jobs; one that cannot be read is an error, never an empty list.
+    if (ec && ec != std::errc::no_such_file_or_directory) {
+      return tl::unexpected("cannot read " + folder.string() + ": " + ec.message() +
+                            (ec == std::errc::permission_denied
+                                 ? " (a shared spool shows its jobs to the members of its group)"
+                                 : ""));
+    }
+    for (const auto& e : entries) {
       std::string name = e.path().filename().string();
       if (folder == incoming()) {
         if (!name.ends_with(".toml")) continue;
@@ -295,15 +333,16 @@ std::string now_iso() {
 }
 
 tl::expected<void, std::string> write_status(const fs::path& job_folder, const JobStatus& status,
-                                             bool durable) {
+                                             bool durable, FileMode mode) {
   return write_file_atomically(job_folder / "status.json", status.to_json().dump(2) + "\n",
-                               durable ? Durability::full : Durability::none, FileMode::owner_only);
+                               durable ? Durability::full : Durability::none, mode);
 }
 
 tl::expected<void, std::string> append_event(const fs::path& job_folder, const std::string& event,
-                                             bool durable) {
+                                             bool durable, FileMode mode) {
   const fs::path log = job_folder / "events.log";
-  const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | O_NOFOLLOW, 0600);
+  const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | O_NOFOLLOW,
+                      mode == FileMode::group_read ? 0640 : 0600);
   if (fd < 0) return tl::unexpected(errno_text("cannot open " + log.string()));
   const std::string line = now_iso() + " " + event + "\n";
   const bool ok = write(fd, line.data(), line.size()) == static_cast<ssize_t>(line.size()) &&

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 #include <tl/expected.hpp>
+#include "server/outputs/atomic_file.h"
 #include "sim/enum_names.h"
 
 namespace boomsim::server {
@@ -44,6 +45,7 @@ struct JobStatus {
   int attempts = 0;     // workers started that count toward max_attempts
   int requeues = 0;     // times it went back to PENDING
   int lost = 0;         // workers lost because the daemon itself stopped (they do not count)
+  long owner = -1;      // the uid that wrote the job file into new/ (-1: not known)
   std::optional<int> exit_code;
   std::optional<int> signal;
   std::string message;    // the error, validation message, or why it was requeued
@@ -58,6 +60,22 @@ struct JobStatus {
   static tl::expected<JobStatus, std::string> from_json(const nlohmann::json& j);
 };
 
+// Who may use a spool. Private (no group, the default): the folders are 0700, one user's. Shared:
+// the spool and its folders belong to the daemon's user and to `group` (set-group-id folders);
+// the group's members submit into tmp/ and new/ and ask for cancellation in cancel/ (all 3770:
+// group-writable, sticky, so that nobody renames or removes another's file); jobs/ and each job's
+// folder, status and events are readable by the group (2750, 0640); results and worker.log are
+// readable by the job's owner (an ACL entry), and by the group only with `share_results`.
+struct SpoolAccess {
+  long group = -1;  // gid of a shared spool; -1: private
+  bool share_results = false;
+
+  bool shared() const { return group >= 0; }
+  // The mode of the daemon's state files (status.json, events.log, job.toml).
+  FileMode state_mode() const { return shared() ? FileMode::group_read : FileMode::owner_only; }
+  bool operator==(const SpoolAccess&) const = default;
+};
+
 class Spool {
  public:
   explicit Spool(std::filesystem::path root) : root_(std::move(root)) {}
@@ -70,8 +88,9 @@ class Spool {
   std::filesystem::path lock_file() const { return root_ / "boomsimd.lock"; }
   std::filesystem::path job_folder(const std::string& id) const { return jobs() / id; }
 
-  // Creates the folders (0700 for a new spool).
-  tl::expected<void, std::string> create() const;
+  // Creates the folders: 0700 for a new private spool (what a client makes). With a shared
+  // `access` (the daemon's), also sets every folder's group and mode as SpoolAccess says.
+  tl::expected<void, std::string> create(const SpoolAccess& access = {}) const;
 
   // Queues a job file's text: tmp/ID.toml, fsync, rename (no replace) into new/. Returns ID.
   tl::expected<std::string, std::string> submit(const std::string& text) const;
@@ -79,8 +98,8 @@ class Spool {
   // The job's status: status.json of a claimed job, PENDING for one still in new/ (or claimed and
   // not yet started); UNREADABLE, with the reason as message, when status.json is broken.
   std::optional<JobStatus> status(const std::string& id) const;
-  // Every job, oldest first.
-  std::vector<JobStatus> list() const;
+  // Every job, oldest first; an error when the spool cannot be read (no access).
+  tl::expected<std::vector<JobStatus>, std::string> list() const;
 
   tl::expected<void, std::string> request_cancel(const std::string& id) const;
 
@@ -99,9 +118,11 @@ std::string now_iso();
 // Writes status.json atomically; appends a line to events.log. `durable`: fsynced (final states,
 // requeues); otherwise a crash may lose the write, which recovery tolerates (see ARCHITECTURE).
 tl::expected<void, std::string> write_status(const std::filesystem::path& job_folder,
-                                             const JobStatus& status, bool durable);
+                                             const JobStatus& status, bool durable,
+                                             FileMode mode = FileMode::owner_only);
 tl::expected<void, std::string> append_event(const std::filesystem::path& job_folder,
-                                             const std::string& event, bool durable);
+                                             const std::string& event, bool durable,
+                                             FileMode mode = FileMode::owner_only);
 
 // The spool a client uses: --spool, else $BOOMSIM_SPOOL, else $XDG_STATE_HOME/boomsim/spool,
 // else ~/.local/state/boomsim/spool.

@@ -97,7 +97,8 @@ int main(int argc, char** argv) {
   kill(daemon, SIGTERM);
   waitpid(daemon, nullptr, 0);
   int completed = 0;
-  for (const auto& s : spool.list()) completed += s.state == boomsim::server::JobState::completed;
+  const auto listed = spool.list().value();
+  for (const auto& s : listed) completed += s.state == boomsim::server::JobState::completed;
 
   const double per_job_slot = drain * workers / n;
   std::printf("%d jobs, %d workers: drained in %.2f s (%.0f jobs/s), %d COMPLETED\n", n, workers,

@@ -2,6 +2,7 @@
 // worker, invalid and hostile entries in new/, a second daemon, cancellation, SIGTERM, and a full
 // disk (a 1 MiB tmpfs). Every test is bounded in time.
 #include <fcntl.h>
+#include <grp.h>
 #include <signal.h>
 #include <sys/mount.h>
 #include <sys/socket.h>
@@ -316,6 +317,145 @@ TEST_F(Daemon, TheDaemonTrustsNoLinkAndNoFolderItDidNotMake) {
   EXPECT_TRUE(alive());
 }
 
+// `boomsim WORDS --spool SPOOL` run as `uid` with the supplementary groups `groups`: exit code,
+// stdout and stderr.
+struct AsUser {
+  int exit_code;
+  std::string out, err;
+};
+AsUser as_user(uid_t uid, const std::vector<gid_t>& groups, const std::vector<std::string>& words,
+               const fs::path& spool) {
+  int out[2], err[2];
+  if (pipe(out) != 0 || pipe(err) != 0) return {-1, "", "pipe"};
+  const pid_t pid = fork();
+  if (pid == 0) {
+    dup2(out[1], STDOUT_FILENO);
+    dup2(err[1], STDERR_FILENO);
+    const gid_t primary = groups.empty() ? uid : groups[0];
+    if (setgroups(groups.size(), groups.data()) != 0 || setresgid(primary, primary, primary) != 0 ||
+        setresuid(uid, uid, uid) != 0) {
+      _exit(125);
+    }
+    std::vector<std::string> all = {BOOMSIM_BINARY};
+    all.insert(all.end(), words.begin(), words.end());
+    all.insert(all.end(), {"--spool", spool.string()});
+    std::vector<char*> argv;
+    for (std::string& w : all) argv.push_back(w.data());
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  close(out[1]);
+  close(err[1]);
+  auto drain = [](int fd) {
+    std::string text;
+    char buffer[4096];
+    for (ssize_t n; (n = ::read(fd, buffer, sizeof buffer)) > 0;)
+      text.append(buffer, static_cast<std::size_t>(n));
+    close(fd);
+    return text;
+  };
+  AsUser r{0, drain(out[0]), drain(err[0])};
+  int status = 0;
+  waitpid(pid, &status, 0);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
+}
+
+// The spool was 0700 and its results 0600 whatever the umask: another user's submit failed with
+// "Permission denied", list showed an empty table with exit 0, and nothing recorded who owned a
+// job. A shared spool (group = GID) takes jobs from its group's members, records each job's owner,
+// shows results to the owner alone, honours a cancel from the owner only, and tells a user
+// without access so.
+TEST_F(Daemon, ASharedSpoolTakesJobsFromItsGroupAndKeepsEachJobItsOwners) {
+  if (geteuid() != 0) GTEST_SKIP() << "acting as other users needs root";
+  constexpr gid_t kGroup = 4242;
+  constexpr uid_t kAlice = 12345, kBob = 12346, kEve = 12347;
+  fs::permissions(folder.path, fs::perms::owner_all | fs::perms::group_read |
+                                   fs::perms::group_exec | fs::perms::others_read |
+                                   fs::perms::others_exec);
+  run_daemon("group = 4242\n");
+  ASSERT_TRUE(alive());
+  for (const auto& [sub, mode] : {std::pair{"", 02750u},
+                                  {"tmp", 03770u},
+                                  {"new", 03770u},
+                                  {"cancel", 03770u},
+                                  {"jobs", 02750u}}) {
+    struct stat st {};
+    ASSERT_EQ(lstat((spool_dir / sub).c_str(), &st), 0);
+    EXPECT_EQ(st.st_mode & 07777, mode) << sub;
+    EXPECT_EQ(st.st_gid, kGroup) << sub;
+  }
+  const fs::path job = folder.path / "tiny.toml", long_job = folder.path / "long.toml";
+  std::ofstream(job) << kTinyJob;
+  std::ofstream(long_job) << kLongJob;
+  for (const fs::path& f : {job, long_job})
+    fs::permissions(f, fs::perms::all & ~fs::perms::owner_exec & ~fs::perms::group_write &
+                           ~fs::perms::others_write & ~fs::perms::group_exec &
+                           ~fs::perms::others_exec);
+
+  // A member submits; the job is hers.
+  const AsUser submitted =
+      as_user(kAlice, {kGroup}, {"submit", job.string(), "--parsable"}, spool_dir);
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  const std::string id = submitted.out.substr(0, submitted.out.find('\n'));
+  const JobStatus done = wait_final(id);
+  EXPECT_EQ(done.state, JobState::completed) << done.message;
+  EXPECT_EQ(done.owner, static_cast<long>(kAlice));
+  // Her results are hers to read, nobody's to write; another member sees the job, not its results.
+  for (const uid_t user : {kAlice, kBob}) {
+    const fs::path out = folder.path / ("fetched-" + std::to_string(user));
+    fs::create_directory(out);
+    ASSERT_EQ(chown(out.c_str(), user, kGroup), 0);
+    const AsUser fetched =
+        as_user(user, {kGroup}, {"fetch", id, "csv", "--out", out.string()}, spool_dir);
+    EXPECT_EQ(fetched.exit_code, user == kAlice ? 0 : 1) << user << ": " << fetched.err;
+    EXPECT_EQ(fs::exists(out / "trajectory.csv"), user == kAlice) << user;
+    const AsUser listed = as_user(user, {kGroup}, {"list"}, spool_dir);
+    EXPECT_EQ(listed.exit_code, 0) << listed.err;
+    EXPECT_NE(listed.out.find(id), std::string::npos) << listed.out;
+  }
+  const pid_t writer = fork();
+  if (writer == 0) {
+    if (setresgid(kGroup, kGroup, kGroup) != 0 || setresuid(kAlice, kAlice, kAlice) != 0)
+      _exit(125);
+    const int fd = open((spool().job_folder(id) / "results" / "trajectory.csv").c_str(), O_WRONLY);
+    _exit(fd < 0 && errno == EACCES ? 0 : 1);
+  }
+  int status = 0;
+  waitpid(writer, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the owner could write her results";
+
+  // A user outside the group is told, with exit 1: no empty list, no silent failure.
+  const AsUser outsider = as_user(kEve, {}, {"list"}, spool_dir);
+  EXPECT_EQ(outsider.exit_code, 1);
+  EXPECT_NE(outsider.err.find("Permission denied"), std::string::npos) << outsider.err;
+  const AsUser refused = as_user(kEve, {}, {"submit", job.string()}, spool_dir);
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_NE(refused.err.find("Permission denied"), std::string::npos) << refused.err;
+
+  // Only the owner's cancel is honoured.
+  const AsUser long_submitted =
+      as_user(kAlice, {kGroup}, {"submit", long_job.string(), "--parsable"}, spool_dir);
+  ASSERT_EQ(long_submitted.exit_code, 0) << long_submitted.err;
+  const std::string long_id = long_submitted.out.substr(0, long_submitted.out.find('\n'));
+  wait_state(long_id, JobState::running);
+  EXPECT_EQ(as_user(kBob, {kGroup}, {"cancel", long_id}, spool_dir).exit_code, 0);
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  while (std::chrono::steady_clock::now() < until &&
+         read(spool().job_folder(long_id) / "events.log").find("cancel refused") ==
+             std::string::npos) {
+    std::this_thread::sleep_for(50ms);
+  }
+  EXPECT_NE(
+      read(spool().job_folder(long_id) / "events.log").find("cancel refused: asked by uid 12346"),
+      std::string::npos);
+  EXPECT_EQ(spool().status(long_id)->state, JobState::running);
+  EXPECT_EQ(as_user(kAlice, {kGroup}, {"cancel", long_id}, spool_dir).exit_code, 0);
+  EXPECT_EQ(wait_final(long_id).state, JobState::cancelled);
+  EXPECT_TRUE(alive());
+}
+
 // A crash between the claim (job.toml in jobs/ID/) and the first status write left a job PENDING
 // for ever: recovery and rescans skipped it.
 TEST_F(Daemon, AJobClaimedButNeverStartedRunsAfterARestart) {
@@ -348,7 +488,7 @@ TEST_F(Daemon, TwentyJobsSubmittedAtOnceAllComplete) {
     expect_no_partials(id);
   }
   EXPECT_TRUE(alive());
-  EXPECT_EQ(spool().list().size(), 20u);
+  EXPECT_EQ(spool().list().value().size(), 20u);
 }
 
 TEST_F(Daemon, KillNineAtRandomMomentsLosesNoJobAndLeavesNoPartialResult) {
@@ -376,7 +516,7 @@ TEST_F(Daemon, KillNineAtRandomMomentsLosesNoJobAndLeavesNoPartialResult) {
     EXPECT_GE(starts, 1 + requeues) << read(events);
     EXPECT_LE(starts, 1 + requeues + 4) << read(events);
   }
-  EXPECT_EQ(spool().list().size(), 12u);
+  EXPECT_EQ(spool().list().value().size(), 12u);
 }
 
 // A job running through three daemon kills ended FAILED ("3 attempts, no more allowed"): a worker
@@ -611,7 +751,7 @@ TEST_F(Daemon, ClientSubmitsWaitsShowsFetchesAndCancels) {
   std::ofstream(job) << kTinyJob;
   auto [test_rc, test_out] = client("submit " + job.string() + " --test-only");
   EXPECT_EQ(test_rc, 0);
-  EXPECT_EQ(spool().list().size(), 0u) << "--test-only queues nothing";
+  EXPECT_EQ(spool().list().value().size(), 0u) << "--test-only queues nothing";
   auto [rc, id] = client("submit " + job.string() + " --parsable");
   ASSERT_EQ(rc, 0);
   while (!id.empty() && id.back() == '\n') id.pop_back();
@@ -789,7 +929,8 @@ TEST_F(Daemon, ABrokenStatusFileShowsAsUnreadableAndTheDaemonLives) {
   EXPECT_EQ(ok.state, JobState::completed) << ok.message;
   EXPECT_TRUE(alive());
   int listed = 0;
-  for (const JobStatus& s : spool().list()) listed += s.state == JobState::unreadable;
+  const std::vector<JobStatus> all = spool().list().value();
+  for (const JobStatus& s : all) listed += s.state == JobState::unreadable;
   EXPECT_EQ(listed, 4);
   for (const std::string& id : ids) {
     EXPECT_FALSE(fs::exists(spool().job_folder(id) / "results")) << "a broken job is not run";

@@ -136,5 +136,22 @@ TEST(Validator, AGoodDaemonConfigReadsBack) {
   EXPECT_EQ(config->limits.max_pixels, 921600);
 }
 
+TEST(Validator, ASharedSpoolsGroupIsANameOrAGid) {
+  auto by_name = parse_daemon_config("group = \"root\"\nshare_results = true\n", "c.toml");
+  ASSERT_TRUE(by_name) << by_name.error();
+  EXPECT_EQ(by_name->access.group, 0);
+  EXPECT_TRUE(by_name->access.share_results);
+  auto by_gid = parse_daemon_config("group = 4242\n", "c.toml");
+  ASSERT_TRUE(by_gid) << by_gid.error();
+  EXPECT_EQ(by_gid->access.group, 4242);
+  EXPECT_FALSE(parse_daemon_config("", "c.toml")->access.shared());
+  auto unknown = parse_daemon_config("group = \"no-such-group-here\"\n", "c.toml");
+  ASSERT_FALSE(unknown);
+  EXPECT_EQ(unknown.error().rfind("c.toml:1:9: group: no group \"no-such-group-here\"", 0), 0u)
+      << unknown.error();
+  EXPECT_FALSE(parse_daemon_config("group = -1\n", "c.toml"));
+  EXPECT_FALSE(parse_daemon_config("group = 1.5\n", "c.toml"));
+}
+
 }  // namespace
 }  // namespace boomsim::server
