@@ -1,6 +1,8 @@
 // Reading a job file: a folder, an unreadable or an invalid file are errors naming it.
 #include "server/job/job_file.h"
 
+#include <sys/stat.h>
+
 #include <filesystem>
 
 #include "server/outputs/atomic_file.h"
@@ -16,9 +18,16 @@ tl::expected<LoadedJob, std::string> load_job(const std::optional<std::string>& 
     if (std::filesystem::is_directory(*path, ec)) {
       return tl::unexpected("boomsim: " + *path + ": is a folder, expected a job file (TOML)\n");
     }
-    // Bounded: a job file is at most kMaxJobFileBytes (a path like /dev/zero must not be read
-    // for ever); parse_job reports a file over the limit with its size.
-    auto bytes = read_whole_file(*path, /*follow_links=*/true, 64 * kMaxJobFileBytes);
+    // The size is checked before a byte is read (a 3 GB file took 39 s and 6.4 GB to refuse),
+    // and the read is bounded too (a path like /dev/zero has no size).
+    struct stat st {};
+    if (stat(path->c_str(), &st) == 0 && S_ISREG(st.st_mode) &&
+        static_cast<std::size_t>(st.st_size) > kMaxJobFileBytes) {
+      return tl::unexpected(*path + ":1:1: (file): it has " + std::to_string(st.st_size) +
+                            " bytes; accepted: at most " + std::to_string(kMaxJobFileBytes) +
+                            " bytes\nboomsim: " + *path + ": invalid job (1 problem)\n");
+    }
+    auto bytes = read_whole_file(*path, /*follow_links=*/true, kMaxJobFileBytes);
     if (!bytes) return tl::unexpected("boomsim: cannot read job file: " + bytes.error() + "\n");
     text = std::move(*bytes);
   }

@@ -338,6 +338,23 @@ TEST_F(Cli, DeeplyNestedInputIsAnErrorWithLineAndKeyNeverACrash) {
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
+// A 3 GB job file took 39 s and 6.4 GB of memory to refuse: its size is checked before it is read
+// (the message gives the size fstat saw; reading it would have hit the read's bound instead).
+TEST_F(Cli, AnOversizedJobFileIsRefusedBeforeItIsRead) {
+  { std::ofstream(dir / "huge.toml") << "name = \"huge\"\n"; }
+  fs::resize_file(dir / "huge.toml", 3'000'000'000);  // sparse: no disk is used
+  for (const std::vector<std::string>& command : {std::vector<std::string>{"validate", "huge.toml"},
+                                                  {"run", "huge.toml", "--out", "out"},
+                                                  {"submit", "huge.toml", "--test-only"}}) {
+    const Result r = boomsim(command);
+    EXPECT_EQ(r.exit_code, 2) << command[0] << ": " << r.err;
+    EXPECT_NE(r.err.find("huge.toml:1:1: (file): it has 3000000000 bytes; accepted: at most "
+                         "1048576 bytes"),
+              std::string::npos)
+        << r.err;
+  }
+}
+
 TEST_F(Cli, AnInvalidJobRunsNothingAndWritesNothing) {
   write_job("bad.toml", "[simulation]\nduration = inf\n");
   const Result r = boomsim({"run", "bad.toml", "--out", "out"});
