@@ -684,27 +684,14 @@ class Daemon {
            static_cast<std::size_t>(st.st_size) <= kMaxJobFileBytes;
   }
 
-  // Claims new/ID.toml. Its bytes are copied into jobs/ID/job.toml, a file of the daemon's (the
-  // submitter's own file could be changed after it was validated), after a first status that
-  // records the owner: the uid that wrote the file. Then it is removed from new/. A crash part-way
-  // is finished by the next claim. nullopt when there is nothing (left) to claim.
+  // Claims new/ID.toml: renamed into jobs/ID/job.toml (atomic: one winner, never half a file).
+  // Its owner is the uid of the file renamed. In a shared spool the file is the submitter's, who
+  // could change it after it was validated: its bytes are copied into a file of the daemon's,
+  // after a durable first status that records the owner. nullopt when there is nothing (left) to
+  // claim.
   std::optional<JobStatus> claim(const std::string& id) {
     const fs::path folder = spool_.job_folder(id), source = spool_.incoming() / (id + ".toml");
-    const int fd = open(source.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
-    if (fd < 0) return std::nullopt;  // gone: claimed as cancelled, or taken out of new/ by hand
-    struct stat st {};
-    std::string text;
-    if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) &&
-        static_cast<std::size_t>(st.st_size) <= kMaxJobFileBytes) {
-      text.resize(static_cast<std::size_t>(st.st_size) + 1);
-      const ssize_t n = read(fd, text.data(), text.size());
-      text.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
-    }
-    close(fd);
-    if (!S_ISREG(st.st_mode) || text.size() > kMaxJobFileBytes) {
-      quarantine(id + ".toml", "not a regular file of at most 1 MiB");
-      return std::nullopt;
-    }
+    const fs::path job_file = folder / "job.toml";
     if (mkdir(folder.c_str(), 0700) != 0 && errno != EEXIST) {
       log(kError, "job %s: cannot create %s: %s", id.c_str(), folder.c_str(), std::strerror(errno));
       return std::nullopt;
@@ -716,24 +703,30 @@ class Daemon {
       log(kError, "job %s: cannot set the mode of %s: %s", id.c_str(), folder.c_str(),
           std::strerror(errno));
     }
+    if (renameat2(AT_FDCWD, source.c_str(), AT_FDCWD, job_file.c_str(), RENAME_NOREPLACE) != 0) {
+      if (errno != ENOENT) {  // gone: claimed as cancelled, or taken out of new/ by hand
+        log(kError, "job %s: cannot claim: %s", id.c_str(), std::strerror(errno));
+      }
+      return std::nullopt;
+    }
+    struct stat st {};
+    lstat(job_file.c_str(), &st);
     JobStatus s;
-    if (auto known = spool_.status(id); known && known->state == JobState::pending) s = *known;
     s.id = id;
     s.submitted = submitted_time(id);
     s.owner = st.st_uid;
-    if (auto w = write_status(folder, s, true, config_.access.state_mode()); !w) {
-      log(kError, "job %s: cannot claim: %s", id.c_str(), w.error().c_str());
-      return std::nullopt;
-    }
-    if (auto w = write_file_atomically(folder / "job.toml", text, Durability::full,
-                                       config_.access.state_mode());
-        !w) {
-      log(kError, "job %s: cannot claim: %s", id.c_str(), w.error().c_str());
-      return std::nullopt;
-    }
-    unlink(source.c_str());
-    if (auto synced = fsync_folder(spool_.incoming()); !synced) {
-      log(kWarning, "job %s: %s", id.c_str(), synced.error().c_str());
+    if (S_ISREG(st.st_mode) && st.st_uid != geteuid()) {
+      if (auto w = write_status(folder, s, true, config_.access.state_mode()); !w) {
+        log(kError, "job %s: %s", id.c_str(), w.error().c_str());
+      }
+      auto text = read_whole_file(job_file, /*follow_links=*/false, kMaxJobFileBytes);
+      if (text) {
+        if (auto w = write_file_atomically(job_file, *text, Durability::data,
+                                           config_.access.state_mode());
+            !w) {
+          log(kError, "job %s: %s", id.c_str(), w.error().c_str());
+        }
+      }  // else left for start() to reject as not a readable regular file
     }
     event(folder, id,
           "submit (submitted " + s.submitted + " by uid " + std::to_string(s.owner) + ")");
@@ -763,6 +756,9 @@ class Daemon {
       auto known = spool_.status(id);
       if (!known || known->state != JobState::pending) return;  // cancelled meanwhile
       s = *known;
+      // Claimed before a crash that lost the first status: the owner is job.toml's.
+      struct stat st {};
+      if (s.owner < 0 && lstat((folder / "job.toml").c_str(), &st) == 0) s.owner = st.st_uid;
     }
     if (!is_bounded_regular_file(folder / "job.toml")) {
       finish(folder, s, JobState::rejected, "job.toml is not a readable regular file");

@@ -1,11 +1,13 @@
 // A stand-in for `boomsim run JOB --out DIR` that does almost nothing: it makes DIR and writes a
-// manifest.json there. daemon_bench runs boomsimd with it to measure the daemon's own overhead.
+// manifest.json there; as `boomsim validate JOB --print-name ...` it prints a name. daemon_bench
+// runs boomsimd with it to measure the daemon's own overhead.
 #include <sys/stat.h>
 
 #include <cstdio>
 #include <string>
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "validate") return std::puts("tiny") < 0;
   if (argc != 5) return 2;
   const std::string out = argv[4];
   if (mkdir(out.c_str(), 0700) != 0) return 1;
