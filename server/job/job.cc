@@ -150,7 +150,16 @@ void read_simulation(Validator& v, const toml::table& t, sim::SolverSettings& s)
   v.number(t, "simulation", "max_step", s.max_step, {0, 1e6});
   // Each step is a row of steps.csv (about 35 bytes) and 24 bytes of memory while the run lasts:
   // 20 million steps are 700 MB of file and 480 MB of memory, the most a job may ask for.
-  v.integer(t, "simulation", "max_steps", s.max_steps, 1, kMaxSteps);
+  if (const toml::node* steps = t.get("max_steps");
+      steps && steps->as_integer() &&
+      (steps->as_integer()->get() < 1 || steps->as_integer()->get() > kMaxSteps)) {
+    v.problem(steps->source(), "simulation.max_steps",
+              "got " + std::to_string(steps->as_integer()->get()),
+              "an integer from 1 to " + std::to_string(kMaxSteps) +
+                  " (each step is a row of steps.csv, about 35 bytes, and 24 bytes of memory)");
+  } else {
+    v.integer(t, "simulation", "max_steps", s.max_steps, 1, kMaxSteps);
+  }
   const toml::node* interval = t.get("sample_interval");
   const toml::source_region where = interval ? interval->source() : t.source();
   if (s.sample_interval > s.duration) {

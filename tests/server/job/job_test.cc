@@ -53,7 +53,7 @@ TEST(JobValidation, WhatARunCannotMeetIsRefusedAndTheSampleLimitIsExact) {
   expect_problem("[simulation]\nduration = 5e-324\n", "2:12", "simulation.duration", ">= 1e-06");
   expect_problem("[simulation]\natol = 1e-320\n", "2:8", "simulation.atol", ">= 1e-20");
   expect_problem("[simulation]\nmax_steps = 20000001\n", "2:13", "simulation.max_steps",
-                 "an integer from 1 to 20000000");
+                 "an integer from 1 to 20000000 (each step is a row of steps.csv");
   auto exact = parse_job("[simulation]\nduration = 2\nsample_interval = 0.000001000001\n", "j");
   ASSERT_TRUE(exact) << exact.error().message();
   EXPECT_EQ(sim::sample_count(exact->scenario.solver), kMaxSamples);
