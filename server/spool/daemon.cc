@@ -210,6 +210,17 @@ struct Worker {
   bool cancel = false, timed_out = false, stopping = false;
 };
 
+// A job file being validated by a child (see Daemon::start_validation).
+struct Validation {
+  pid_t pid = 0;
+  int fd = -1;  // the child's stdout and stderr
+  std::string output;
+  JobStatus status;
+  fs::path folder;
+  Clock::time_point deadline;
+  bool timed_out = false;
+};
+
 class Daemon {
  public:
   Daemon(Spool spool, DaemonConfig config, std::string config_path, int workers_option)
@@ -271,6 +282,7 @@ class Daemon {
           log(kError, "%s: stopping, and stopping %zu running workers", gone->c_str(),
               workers_.size());
           for (auto& [pid, w] : workers_) kill(-w.pid, SIGKILL);
+          for (auto& [pid, v] : validations_) kill(-v.pid, SIGKILL);
           sd_notify(0, "STOPPING=1\nSTATUS=the spool is gone");
           return 1;
         }
@@ -288,7 +300,7 @@ class Daemon {
       }
       check_deadlines(now);
       if (stopping_) {
-        if (workers_.empty()) break;
+        if (workers_.empty() && validations_.empty()) break;
         if (now >= stop_deadline) {
           for (auto& [pid, w] : workers_) {
             if (!w.stopping) {
@@ -309,13 +321,24 @@ class Daemon {
           order.push_back(pid);
         }
       }
+      const std::size_t first_validation = fds.size();
+      std::vector<pid_t> validating;
+      for (auto& [pid, v] : validations_) {
+        if (v.fd >= 0) {
+          fds.push_back({v.fd, POLLIN, 0});
+          validating.push_back(pid);
+        }
+      }
       const int ready = poll(fds.data(), fds.size(), 200);
       if (ready < 0 && errno != EINTR) {
         log(kError, "poll: %s", std::strerror(errno));
         break;
       }
-      for (std::size_t i = 2; i < fds.size(); ++i) {
+      for (std::size_t i = 2; i < first_validation; ++i) {
         if (fds[i].revents) read_progress(workers_.at(order[i - 2]));
+      }
+      for (std::size_t i = first_validation; i < fds.size(); ++i) {
+        if (fds[i].revents) read_validation(validations_.at(validating[i - first_validation]));
       }
       if (fds[1].revents & POLLIN) read_inotify();
       if (fds[0].revents & POLLIN) {
@@ -594,7 +617,8 @@ class Daemon {
     }
   }
 
-  int running() const { return static_cast<int>(workers_.size()); }
+  // Worker slots in use: workers, and validators (each job's validation takes its slot).
+  int running() const { return static_cast<int>(workers_.size() + validations_.size()); }
 
   // Moves a non-job entry of new/ aside, so that it is neither run nor seen again.
   void quarantine(const std::string& name, const std::string& why) {
@@ -764,19 +788,33 @@ class Daemon {
       finish(folder, s, JobState::rejected, "job.toml is not a readable regular file");
       return;
     }
-    // Never parsed here: a child validates it.
-    auto name = validate_in_child(folder, id);
+    // Never parsed here: a child validates it, and the job goes on when that child ends
+    // (validated()). Meanwhile the loop serves everything else; the child holds a worker slot.
+    if (auto started = start_validation(folder, s); !started) {
+      finish(folder, s, JobState::rejected, "job.toml could not be validated: " + started.error());
+    }
+  }
+
+  // The validator's outcome: the job is REJECTED, or it runs (unless it was cancelled, or the
+  // daemon began to stop, meanwhile: then it stays PENDING for the next start).
+  void validated(Validation& v, int status) {
+    JobStatus& s = v.status;
+    auto name = validation_result(v, status);
     if (!name) {
-      finish(folder, s, JobState::rejected, name.error());
+      finish(v.folder, s, JobState::rejected, name.error());
       return;
     }
     s.name = *name;
-    if (fs::exists(spool_.cancel_requests() / id)) {
-      fs::remove(spool_.cancel_requests() / id, ec);
-      finish(folder, s, JobState::cancelled, "cancelled before it ran");
+    if (auto now = spool_.status(s.id); !now || now->state != JobState::pending || stopping_) {
       return;
     }
-    spawn(folder, s);
+    std::error_code ec;
+    if (fs::exists(spool_.cancel_requests() / s.id)) {
+      fs::remove(spool_.cancel_requests() / s.id, ec);
+      finish(v.folder, s, JobState::cancelled, "cancelled before it ran");
+      return;
+    }
+    spawn(v.folder, s);
   }
 
   // A worker's limits: CPU seconds (the hard limit a little above, so that the worker is stopped
@@ -796,10 +834,9 @@ class Daemon {
   }
 
   // The job file validated in a child process (`boomsim validate` with this server's limits), so
-  // that a parser bug costs one job, never the daemon: the job's name, or the problems found.
-  // It must finish within validate_time, or it is killed and the job rejected.
-  tl::expected<std::string, std::string> validate_in_child(const fs::path& folder,
-                                                           const std::string& id) {
+  // that a parser bug costs one job, never the daemon. Its output is read by the loop; it must
+  // end within validate_time, or it is killed (check_deadlines) and the job rejected.
+  tl::expected<void, std::string> start_validation(const fs::path& folder, const JobStatus& s) {
     int out[2];
     if (pipe2(out, O_CLOEXEC) != 0) return tl::unexpected(errno_text("pipe"));
     const JobLimits& l = config_.limits;
@@ -828,38 +865,48 @@ class Daemon {
       close(out[0]);
       return tl::unexpected(pid.error());
     }
-    std::string text;
-    const auto deadline = Clock::now() + seconds(config_.validate_time);
-    bool timed_out = false;
-    while (true) {
-      const auto left =
-          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
-      if (left.count() <= 0) {
-        timed_out = true;
-        break;
+    fcntl(out[0], F_SETFL, O_NONBLOCK);
+    Validation v;
+    v.pid = *pid;
+    v.fd = out[0];
+    v.status = s;
+    v.folder = folder;
+    v.deadline = Clock::now() + seconds(config_.validate_time);
+    active_.insert(s.id);
+    validations_[*pid] = std::move(v);
+    return {};
+  }
+
+  // Reads what a validator has written so far (at most kMaxValidationOutput is kept).
+  static void read_validation(Validation& v) {
+    char buffer[4096];
+    while (v.fd >= 0) {
+      const ssize_t n = read(v.fd, buffer, sizeof buffer);
+      if (n > 0) {
+        if (v.output.size() < kMaxValidationOutput) {
+          v.output.append(buffer, static_cast<std::size_t>(n));
+        }
+        continue;
       }
-      pollfd p{out[0], POLLIN, 0};
-      const int ready = poll(&p, 1, static_cast<int>(left.count()));
-      if (ready < 0 && errno != EINTR) break;
-      if (ready <= 0) continue;
-      char buffer[4096];
-      const ssize_t n = read(out[0], buffer, sizeof buffer);
-      if (n == 0 || (n < 0 && errno != EINTR && errno != EAGAIN)) break;
-      if (n > 0 && text.size() < kMaxValidationOutput)
-        text.append(buffer, static_cast<std::size_t>(n));
+      if (n == 0 || (errno != EINTR && errno != EAGAIN)) {
+        close(v.fd);
+        v.fd = -1;
+      }
+      if (n < 0 && errno == EINTR) continue;
+      break;
     }
-    close(out[0]);
-    if (timed_out) kill(-*pid, SIGKILL);
-    int status = 0;
-    while (waitpid(*pid, &status, 0) < 0 && errno == EINTR) {
-    }
+  }
+
+  // The job's name, or why it is rejected, from how its validator ended.
+  tl::expected<std::string, std::string> validation_result(Validation& v, int status) const {
+    std::string text = v.output;
     while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
-    if (timed_out) {
+    if (v.timed_out) {
       return tl::unexpected("validating job.toml took more than " +
                             format_number(config_.validate_time) + " s (validate_time)");
     }
     if (WIFSIGNALED(status)) {
-      log(kWarning, "job %s: the validator was killed by %s", id.c_str(),
+      log(kWarning, "job %s: the validator was killed by %s", v.status.id.c_str(),
           signal_name(WTERMSIG(status)).c_str());
       return tl::unexpected("job.toml could not be validated: the validator was killed by " +
                             signal_name(WTERMSIG(status)));
@@ -1053,6 +1100,12 @@ class Daemon {
   }
 
   void check_deadlines(Clock::time_point now) {
+    for (auto& [pid, v] : validations_) {
+      if (!v.timed_out && now >= v.deadline) {
+        v.timed_out = true;
+        kill(-v.pid, SIGKILL);
+      }
+    }
     for (auto& [pid, w] : workers_) {
       if (!w.timed_out && !w.cancel && !w.stopping &&
           now - w.started > seconds(config_.wall_time)) {
@@ -1073,6 +1126,16 @@ class Daemon {
     int status = 0;
     pid_t pid;
     while ((pid = waitpid(-1, &status, WNOHANG)) > 0) {
+      if (auto v = validations_.find(pid); v != validations_.end()) {
+        Validation done = std::move(v->second);
+        validations_.erase(v);
+        read_validation(done);
+        if (done.fd >= 0) close(done.fd);
+        active_.erase(done.status.id);
+        kill(-pid, SIGKILL);  // anything it left in its group
+        validated(done, status);
+        continue;
+      }
       auto it = workers_.find(pid);
       if (it == workers_.end()) continue;
       Worker w = std::move(it->second);
@@ -1186,6 +1249,7 @@ class Daemon {
   bool stopping_ = false;
   long quarantined_ = 0;
   std::map<pid_t, Worker> workers_;
+  std::map<pid_t, Validation> validations_;
   std::set<std::string> active_;       // ids with a worker
   std::set<std::string> finished_;     // ids known to be in a final state
   std::set<std::string> foreign_;      // entries of jobs/ that are not this daemon's folders

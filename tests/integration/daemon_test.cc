@@ -208,7 +208,8 @@ TEST_F(Daemon, ADeeplyNestedJobIsRejectedAndTheDaemonAndItsWorkersLive) {
 }
 
 // A validator that hangs or crashes (a parser bug) costs its job only: killed after validate_time,
-// or seen killed by its signal; either way the job is REJECTED saying so.
+// or seen killed by its signal; either way the job is REJECTED saying so, and other jobs run on
+// meanwhile.
 TEST_F(Daemon, AValidatorThatHangsOrCrashesRejectsItsJobOnly) {
   const fs::path worker = folder.path / "worker.sh";
   {
@@ -219,10 +220,15 @@ TEST_F(Daemon, AValidatorThatHangsOrCrashesRejectsItsJobOnly) {
            << " \"$@\"\n";
   }
   fs::permissions(worker, fs::perms::owner_all);
-  run_daemon("validate_time = 0.5\nworker = \"" + worker.string() + "\"\n");
-  const JobStatus hung = wait_final(submit("name = \"hang\"\n"), 30s);
+  run_daemon("validate_time = 5\nworker = \"" + worker.string() + "\"\n");
+  // The daemon does not wait for a validator: a job submitted after the hung one runs meanwhile.
+  const std::string hung_id = submit("name = \"hang\"\n");
+  const JobStatus tiny = wait_final(submit(kTinyJob), 30s);
+  EXPECT_EQ(tiny.state, JobState::completed) << tiny.message;
+  EXPECT_FALSE(is_final(spool().status(hung_id)->state)) << "the hung validation ended first";
+  const JobStatus hung = wait_final(hung_id, 30s);
   EXPECT_EQ(hung.state, JobState::rejected);
-  EXPECT_EQ(hung.message, "validating job.toml took more than 0.5 s (validate_time)");
+  EXPECT_EQ(hung.message, "validating job.toml took more than 5 s (validate_time)");
   const JobStatus crashed = wait_final(submit("name = \"crash\"\n"), 30s);
   EXPECT_EQ(crashed.state, JobState::rejected);
   EXPECT_EQ(crashed.message,
