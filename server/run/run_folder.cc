@@ -51,13 +51,16 @@ bool RunFolder::is_run_folder(const fs::path& folder) {
 
 tl::expected<RunFolder, std::string> RunFolder::open(const fs::path& target, bool replace_any) {
   RunFolder f;
-  f.target_ = target;
+  // "results/" names the folder results.
+  f.target_ = target.has_filename() || !target.has_parent_path() ? target : target.parent_path();
   f.replace_any_ = replace_any;
-  const fs::path name = target.filename();
-  if (name.empty() || name == "." || name == "..") {
-    return tl::unexpected("--out " + target.string() + ": name the run's folder itself");
+  const fs::path name = f.target_.filename();
+  if (name.empty() || name == "." || name == ".." || f.target_ == f.target_.root_path()) {
+    return tl::unexpected("--out " + target.string() +
+                          ": name the run's own folder (a run replaces its folder whole, so it "
+                          "cannot be . or .. or /)");
   }
-  const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const fs::path parent = f.target_.has_parent_path() ? f.target_.parent_path() : fs::path(".");
   std::error_code ec;
   fs::create_directories(parent, ec);
   if (ec) return tl::unexpected("cannot create " + parent.string() + ": " + ec.message());
@@ -74,8 +77,9 @@ tl::expected<RunFolder, std::string> RunFolder::open(const fs::path& target, boo
       close(f.lock_fd_);
       f.lock_fd_ = -1;
       if (error == EWOULDBLOCK) {
-        return tl::unexpected("another boomsim run is writing " + target.string() + " (it holds " +
-                              f.lock_path_.string() + "); wait for it or choose another --out");
+        return tl::unexpected("another boomsim run is writing " + f.target_.string() +
+                              " (it holds " + f.lock_path_.string() +
+                              "); wait for it or choose another --out");
       }
       errno = error;
       return tl::unexpected(errno_text("cannot lock " + f.lock_path_.string()));
@@ -90,7 +94,7 @@ tl::expected<RunFolder, std::string> RunFolder::open(const fs::path& target, boo
     f.lock_fd_ = -1;
     if (attempt == 16) return tl::unexpected("cannot lock " + f.lock_path_.string());
   }
-  if (std::string why = refusal(target, replace_any); !why.empty()) return tl::unexpected(why);
+  if (std::string why = refusal(f.target_, replace_any); !why.empty()) return tl::unexpected(why);
   // Building folders of runs into this target that were killed: with the lock held, no other
   // run owns one.
   const std::string stale = hidden + ".boomsim-";
@@ -102,7 +106,7 @@ tl::expected<RunFolder, std::string> RunFolder::open(const fs::path& target, boo
   for (const fs::path& p : left) fs::remove_all(p, ec);
   std::string pattern = (parent / (hidden + ".boomsim-XXXXXX")).string();
   if (!mkdtemp(pattern.data())) {
-    return tl::unexpected(errno_text("cannot create a folder beside " + target.string()));
+    return tl::unexpected(errno_text("cannot create a folder beside " + f.target_.string()));
   }
   f.building_ = pattern;
   return f;

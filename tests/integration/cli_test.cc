@@ -166,6 +166,11 @@ TEST_F(Cli, ARunFolderHoldsExactlyThatRun) {
   for (const auto& f : manifest["outputs"]) listed.push_back(f["name"]);
   EXPECT_EQ(listed, (std::vector<std::string>{"job.resolved.toml", "metrics.json", "steps.csv",
                                               "trajectory.csv"}));
+  // "out/" names the same folder; "." cannot be a run's folder (it cannot be replaced whole).
+  ASSERT_EQ(boomsim({"run", "small.toml", "--out", "out/", "--only", "csv"}).exit_code, 0);
+  const Result dot = boomsim({"run", "small.toml", "--out", ".", "--only", "csv"});
+  EXPECT_EQ(dot.exit_code, 1);
+  EXPECT_NE(dot.err.find("name the run's own folder"), std::string::npos) << dot.err;
   // Nothing is left beside it but the folder itself; what a killed run left is cleared.
   EXPECT_EQ(names_in(dir), (std::vector<std::string>{"out", "small.toml"}));
   fs::create_directories(dir / ".out.boomsim-Ab12Cd" / "half");
