@@ -9,10 +9,15 @@
 #include <unistd.h>
 
 namespace boomsim::server {
+
+std::string errno_text(const std::string& what) {
+  return what + ": " + std::strerror(errno);
+}
+
 namespace {
 
 std::string describe_errno(const std::string& what, const std::string& path) {
-  return what + " " + path + ": " + std::strerror(errno);
+  return errno_text(what + " " + path);
 }
 
 // rename(2) then fsync of the folder, so the new name survives a crash.
@@ -62,6 +67,11 @@ tl::expected<std::string, std::string> read_whole_file(const std::filesystem::pa
                           " bytes");
   }
   return out;
+}
+
+bool is_plain_file(const std::filesystem::path& path) {
+  struct stat st {};
+  return lstat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
 
 unsigned shared_file_mode() {

@@ -74,6 +74,12 @@ tl::expected<std::string, std::string> read_whole_file(const std::filesystem::pa
                                                        bool follow_links,
                                                        std::size_t max_bytes = 1u << 30);
 
+// Whether `path` itself (a link is not followed) is a regular file.
+bool is_plain_file(const std::filesystem::path& path);
+
+// "WHAT: strerror(errno)", for errors of system calls.
+std::string errno_text(const std::string& what);
+
 // 0666 & ~umask: the mode a tool's output files get.
 unsigned shared_file_mode();
 

@@ -17,15 +17,6 @@ namespace boomsim::server {
 namespace fs = std::filesystem;
 namespace {
 
-std::string errno_text(const std::string& what) {
-  return what + ": " + std::strerror(errno);
-}
-
-bool is_regular(const fs::path& p) {
-  struct stat st {};
-  return lstat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode);
-}
-
 // Why `target` may not be replaced, or "" when it may (absent, or an earlier run).
 std::string refusal(const fs::path& target, bool replace_any) {
   struct stat st {};
@@ -44,7 +35,8 @@ std::string refusal(const fs::path& target, bool replace_any) {
 bool RunFolder::is_run_folder(const fs::path& folder) {
   struct stat st {};
   if (lstat(folder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return false;
-  if (is_regular(folder / "manifest.json") || is_regular(folder / "job.resolved.toml")) return true;
+  if (is_plain_file(folder / "manifest.json") || is_plain_file(folder / "job.resolved.toml"))
+    return true;
   std::error_code ec;
   return fs::is_empty(folder, ec) && !ec;
 }

@@ -80,10 +80,6 @@ unsigned long long process_start(long pid) {
   return 0;
 }
 
-std::string errno_text(const std::string& what) {
-  return what + ": " + std::strerror(errno);
-}
-
 // What a validator printed, at most kMaxMessageLines lines, each with control characters escaped.
 constexpr std::size_t kMaxValidationOutput = 64 * 1024;
 constexpr int kMaxMessageLines = 20;
@@ -137,16 +133,10 @@ bool own_folder(const fs::path& path) {
   return lstat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode) && st.st_uid == geteuid();
 }
 
-bool is_plain_file(const fs::path& path) {
-  struct stat st {};
-  return lstat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
-}
-
 // A child process as boomsimd starts them: the job folder as its working directory, resource
 // limits, stdin from /dev/null, stdout and stderr into `output_fd`, `fd3` as its descriptor 3
-// when set; its own
-// process group, killed with the daemon. Everything is prepared before vfork: the child may
-// only make system calls until exec (it shares our memory).
+// when set; its own process group, killed with the daemon. Everything is prepared before vfork:
+// the child may only make system calls until exec (it shares our memory).
 struct ChildSpec {
   std::vector<std::string> argv;
   std::vector<std::string> env;
@@ -805,9 +795,7 @@ class Daemon {
       return;
     }
     s.name = *name;
-    if (auto now = spool_.status(s.id); !now || now->state != JobState::pending || stopping_) {
-      return;
-    }
+    if (finished_.count(s.id) || stopping_) return;  // cancelled meanwhile, or stopping
     std::error_code ec;
     if (fs::exists(spool_.cancel_requests() / s.id)) {
       fs::remove(spool_.cancel_requests() / s.id, ec);
@@ -886,14 +874,15 @@ class Daemon {
         if (v.output.size() < kMaxValidationOutput) {
           v.output.append(buffer, static_cast<std::size_t>(n));
         }
+      } else if (n < 0 && errno == EINTR) {
         continue;
+      } else {
+        if (n == 0 || errno != EAGAIN) {  // the end, or an error: nothing more comes
+          close(v.fd);
+          v.fd = -1;
+        }
+        break;
       }
-      if (n == 0 || (errno != EINTR && errno != EAGAIN)) {
-        close(v.fd);
-        v.fd = -1;
-      }
-      if (n < 0 && errno == EINTR) continue;
-      break;
     }
   }
 
@@ -1048,20 +1037,22 @@ class Daemon {
       }
       auto running_worker = std::find_if(workers_.begin(), workers_.end(),
                                          [&](const auto& p) { return p.second.status.id == id; });
+      const fs::path folder = spool_.job_folder(id);
+      auto s = spool_.status(id);
       long owner = -1;
       struct stat queued {};
       if (running_worker != workers_.end()) {
         owner = running_worker->second.status.owner;
       } else if (lstat((spool_.incoming() / (id + ".toml")).c_str(), &queued) == 0) {
         owner = queued.st_uid;
-      } else if (auto known = spool_.status(id)) {
-        owner = known->owner;
+      } else if (s) {
+        owner = s->owner;
       }
       if (uid_t asked_by = 0; !may_cancel(e.path(), owner, asked_by)) {
         log(kWarning, "job %s: cancel refused: asked by uid %u, not the job's owner (uid %ld)",
             id.c_str(), static_cast<unsigned>(asked_by), owner);
-        if (auto known = spool_.status(id); known && own_folder(spool_.job_folder(id))) {
-          event(spool_.job_folder(id), id,
+        if (s && own_folder(folder)) {
+          event(folder, id,
                 "cancel refused: asked by uid " + std::to_string(asked_by) + ", not the owner");
         }
         fs::remove(e.path(), ec);
@@ -1078,8 +1069,6 @@ class Daemon {
         fs::remove(e.path(), ec);
         continue;
       }
-      const fs::path folder = spool_.job_folder(id);
-      auto s = spool_.status(id);
       if (!s) {
         fs::remove(e.path(), ec);  // no such job
         continue;
