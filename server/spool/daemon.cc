@@ -126,6 +126,33 @@ std::string last_line(const fs::path& file) {
   return printable(last);
 }
 
+// Why recovery requeues a job whose worker was lost with the daemon.
+constexpr const char* kDaemonStopped = "the daemon stopped while it ran";
+// Why a stopping daemon (SIGTERM, no drain) puts a running job back, and what its status says.
+constexpr const char* kDaemonStopping = "daemon stopping";
+constexpr const char* kStoppedMessage = "the daemon stopped; it runs again at the next start";
+
+// The transition the last line of a job's events.log names, if it names one: a final state
+// ("TIME finish STATE[: why]") or a requeue ("TIME requeue: why", state pending).
+struct LoggedTransition {
+  JobState state;
+  std::string message, time;
+};
+std::optional<LoggedTransition> logged_transition(const fs::path& folder) {
+  const std::string line = last_line(folder / "events.log");
+  const std::size_t space = line.find(' ');
+  if (space == std::string::npos) return {};
+  const std::string time = line.substr(0, space), event = line.substr(space + 1);
+  if (event.starts_with("requeue: "))
+    return LoggedTransition{JobState::pending, event.substr(9), time};
+  if (!event.starts_with("finish ")) return {};
+  const std::string rest = event.substr(7);
+  const std::size_t colon = rest.find(": ");
+  const auto state = enum_from_name<JobState>(rest.substr(0, colon));
+  if (!state || !is_final(*state)) return {};
+  return LoggedTransition{*state, colon == std::string::npos ? "" : rest.substr(colon + 2), time};
+}
+
 // Whether `path` is a folder of this daemon's (not a link, not another user's): the only kind
 // of entry it works in.
 bool own_folder(const fs::path& path) {
@@ -540,6 +567,37 @@ class Daemon {
           std::this_thread::sleep_for(std::chrono::milliseconds(10));
         }
       }
+      // Killed between logging a final state or a requeue and recording it (the log is written
+      // ahead): what the log says stands, and is not logged twice.
+      if (const auto logged = logged_transition(folder)) {
+        remove_partials(folder);
+        s->worker_pid = 0;
+        s->worker_start = 0;
+        s->message = logged->message;
+        if (logged->state == JobState::pending && logged->message == kDaemonStopping) {
+          s->state = JobState::pending;  // as the stopping daemon would have recorded it
+          s->attempts = std::max(0, s->attempts - 1);
+          s->message = kStoppedMessage;
+          queue_.emplace(id, false);
+        } else if (logged->state == JobState::pending) {
+          s->state = JobState::pending;  // as requeue() would have recorded it
+          s->requeues += 1;
+          s->message += "; requeued";
+          s->stage.clear();
+          s->progress = 0;
+          if (logged->message.starts_with(kDaemonStopped)) {
+            s->attempts = std::max(0, s->attempts - 1);
+            s->lost += 1;
+          }
+          queue_.emplace(id, false);
+        } else {
+          s->state = logged->state;
+          s->finished = logged->time;
+          finished_.insert(id);
+        }
+        save(folder, *s, true);
+        continue;
+      }
       if (is_plain_file(folder / "results" / "manifest.json")) {
         remove_partials(folder);
         finish(folder, *s, JobState::completed, "");
@@ -550,7 +608,7 @@ class Daemon {
       // are capped, so that a job that kills the daemon cannot loop for ever.
       s->attempts = std::max(0, s->attempts - 1);
       s->lost += 1;
-      const std::string why = "the daemon stopped while it ran (worker lost " +
+      const std::string why = std::string(kDaemonStopped) + " (worker lost " +
                               std::to_string(s->lost) + (s->lost == 1 ? " time)" : " times)");
       if (s->lost > config_.max_lost) {
         finish(folder, *s, JobState::failed,
@@ -1165,10 +1223,10 @@ class Daemon {
       remove_partials(w.folder);
       s.state = JobState::pending;
       s.attempts -= 1;  // the daemon stopped it: that attempt does not count
-      s.message = "the daemon stopped; it runs again at the next start";
+      s.message = kStoppedMessage;
       s.worker_pid = 0;
       s.worker_start = 0;
-      event(w.folder, s.id, "requeue: daemon stopping", true);
+      event(w.folder, s.id, std::string("requeue: ") + kDaemonStopping, true);
       save(w.folder, s, true);
       return;
     }

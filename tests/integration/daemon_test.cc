@@ -481,6 +481,56 @@ TEST_F(Daemon, AJobClaimedButNeverStartedRunsAfterARestart) {
   EXPECT_TRUE(alive());
 }
 
+// A daemon killed between logging a job's final state and writing its status (the log is written
+// ahead) left a RUNNING status: the next daemon finished the job again and logged "finish" twice,
+// or requeued a job the log called FAILED.
+TEST_F(Daemon, AFinalStateLoggedButNotRecordedStandsAfterARestartAndIsLoggedOnce) {
+  ASSERT_TRUE(spool().create());
+  const auto killed_after_logging = [&](const std::string& final_line) {
+    const std::string id = new_job_id();
+    const fs::path folder = spool().job_folder(id);
+    fs::create_directory(folder);
+    std::ofstream(folder / "job.toml") << kTinyJob;
+    JobStatus s;
+    s.id = id;
+    s.name = "tiny";
+    s.state = JobState::running;
+    s.attempts = 1;
+    s.worker_pid = 0;
+    EXPECT_TRUE(write_status(folder, s, true, FileMode::owner_only));
+    EXPECT_TRUE(append_event(folder, "start attempt 1, worker pid 1", true, FileMode::owner_only));
+    EXPECT_TRUE(append_event(folder, final_line, true, FileMode::owner_only));
+    return id;
+  };
+  const std::string failed = killed_after_logging("finish FAILED: the worker said no");
+  const std::string completed = killed_after_logging("finish COMPLETED");
+  const std::string requeued = killed_after_logging("requeue: worker killed by SIGKILL");
+  fs::create_directories(spool().job_folder(completed) / "results");
+  std::ofstream(spool().job_folder(completed) / "results" / "manifest.json") << "{}\n";
+  run_daemon();
+  const JobStatus f = wait_final(failed, 30s);
+  EXPECT_EQ(f.state, JobState::failed);
+  EXPECT_EQ(f.message, "the worker said no");
+  EXPECT_EQ(f.requeues, 0);
+  const JobStatus c = wait_final(completed, 30s);
+  EXPECT_EQ(c.state, JobState::completed) << c.message;
+  // The requeue the log names is recorded (not a second one for the lost worker) and it runs.
+  const JobStatus r = wait_final(requeued, 60s);
+  EXPECT_EQ(r.state, JobState::completed) << r.message;
+  EXPECT_EQ(r.requeues, 1);
+  EXPECT_EQ(r.lost, 0);
+  EXPECT_EQ(r.attempts, 2);
+  const fs::path requeued_events = spool().job_folder(requeued) / "events.log";
+  EXPECT_EQ(count_lines(requeued_events, "requeue"), 1) << read(requeued_events);
+  EXPECT_EQ(count_lines(requeued_events, "start attempt"), 2) << read(requeued_events);
+  for (const std::string& id : {failed, completed}) {
+    const fs::path events = spool().job_folder(id) / "events.log";
+    EXPECT_EQ(count_lines(events, "finish"), 1) << read(events);
+    EXPECT_EQ(count_lines(events, "start attempt"), 1) << read(events);
+  }
+  EXPECT_TRUE(alive());
+}
+
 TEST_F(Daemon, TwentyJobsSubmittedAtOnceAllComplete) {
   run_daemon();
   std::vector<std::string> ids;
