@@ -5,9 +5,11 @@ add_library(boomsim_sim
   reference.cc
   controller.cc
   second_order_solver.cc
+  integrators.cc
+  method_choice.cc
   simulate.cc
 )
 target_include_directories(boomsim_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(boomsim_sim
   PUBLIC Eigen3::Eigen tl::expected
-  PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense)
+  PRIVATE SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense)

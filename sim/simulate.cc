@@ -1,5 +1,5 @@
-// CVODE integration of the closed loop, sampled through CVODE's dense output so that the
-// samples never influence the steps taken.
+// Integration of the closed loop with the job's method (or the one `auto` picks), sampled through
+// the method's dense output so that the samples never influence the steps taken.
 #include "sim/simulate.h"
 
 #include <algorithm>
@@ -10,107 +10,14 @@
 #include <memory>
 #include <string>
 
-#include <cvode/cvode.h>
-#include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
-#include <sunmatrix/sunmatrix_dense.h>
-
+#include "sim/integrators.h"
+#include "sim/method_choice.h"
 #include "sim/model.h"
-#include "sim/second_order_solver.h"
 
 namespace boomsim::sim {
 namespace {
 
-struct ContextOwner {
-  SUNContext ctx = nullptr;
-  ContextOwner() {
-    if (SUNContext_Create(nullptr, &ctx) != 0) ctx = nullptr;
-  }
-  ~ContextOwner() {
-    if (ctx) SUNContext_Free(&ctx);
-  }
-};
-struct VectorDeleter {
-  void operator()(_generic_N_Vector* v) const { N_VDestroy(v); }
-};
-struct MatrixDeleter {
-  void operator()(_generic_SUNMatrix* m) const { SUNMatDestroy(m); }
-};
-struct SolverDeleter {
-  void operator()(_generic_SUNLinearSolver* s) const { SUNLinSolFree(s); }
-};
-struct CvodeDeleter {
-  void operator()(void* mem) const { CVodeFree(&mem); }
-};
-
-// What the C callbacks see; they never throw, they record what went wrong.
-struct CallbackData {
-  const Scenario* scenario;
-  BoomModel plant;
-  BacksteppingController controller;
-  std::string last_error;  // CVODE's own message
-  std::string rhs_error;   // why the right-hand side refused
-  void* cvode = nullptr;
-  long jacobian_rhs_evals = 0;
-
-  Vector6 acceleration(const Vector6& x1, const Vector6& x2, const ReferenceSample& ref) const {
-    return plant.accelerations(x1, x2, controller.forces(x1, x2, ref));
-  }
-};
-
-int closed_loop_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) noexcept {
-  auto* data = static_cast<CallbackData*>(user_data);
-  const Eigen::Map<const Eigen::Matrix<double, 12, 1>> state(N_VGetArrayPointer(y));
-  Eigen::Map<Eigen::Matrix<double, 12, 1>> rate(N_VGetArrayPointer(ydot));
-  rate.head<6>() = state.tail<6>();
-  rate.tail<6>() =
-      data->acceleration(state.head<6>(), state.tail<6>(), evaluate(data->scenario->reference, t));
-  if (!rate.allFinite()) {
-    data->rhs_error = "the right-hand side is not finite at t = " + std::to_string(t) +
-                      " s (the state or the forces overflow)";
-    return 1;  // recoverable: CVODE retries with a smaller step, then reports
-  }
-  return 0;
-}
-
-// J = [[0, I], [∂a/∂x1, ∂a/∂x2]]: the top half exact (second_order_solver relies on it), the
-// bottom by forward differences with CVODE's own increments, max(√ε |y_j|, √ε / w_j).
-int closed_loop_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix jacobian,
-                         void* user_data, N_Vector weights, N_Vector, N_Vector) noexcept {
-  auto* data = static_cast<CallbackData*>(user_data);
-  if (CVodeGetErrWeights(data->cvode, weights) != CV_SUCCESS) return -1;
-  const Eigen::Map<const Eigen::Matrix<double, 12, 1>> w(N_VGetArrayPointer(weights));
-  const Eigen::Map<const Eigen::Matrix<double, 12, 1>> f(N_VGetArrayPointer(fy));
-  Eigen::Matrix<double, 12, 1> state =
-      Eigen::Map<const Eigen::Matrix<double, 12, 1>>(N_VGetArrayPointer(y));
-  Eigen::Map<Eigen::Matrix<double, 12, 12>> J(SUNDenseMatrix_Data(jacobian));
-  J.setZero();
-  J.block<6, 6>(0, 6).setIdentity();
-  const ReferenceSample ref = evaluate(data->scenario->reference, t);
-  const double srur = std::sqrt(DBL_EPSILON);
-  data->jacobian_rhs_evals += 12;
-  for (int j = 0; j < 12; ++j) {
-    const double saved = state[j];
-    const double inc = std::copysign(std::max(srur * std::abs(saved), srur / w[j]), saved);
-    state[j] = saved + inc;
-    J.block<6, 1>(6, j) =
-        (data->acceleration(state.head<6>(), state.tail<6>(), ref) - f.tail<6>()) /
-        (state[j] - saved);
-    state[j] = saved;
-  }
-  if (!J.allFinite()) {
-    data->rhs_error = "the Jacobian is not finite at t = " + std::to_string(t) + " s";
-    return 1;
-  }
-  return 0;
-}
-
-void record_error(int, const char* module, const char* function, char* msg, void* user_data) {
-  auto* data = static_cast<CallbackData*>(user_data);
-  data->last_error = std::string(module) + "/" + function + ": " + msg;
-}
-
-Sample make_sample(const CallbackData& data, double t, const Eigen::Matrix<double, 12, 1>& state) {
+Sample make_sample(const ClosedLoop& data, double t, const Vector12& state) {
   const Scenario& s = *data.scenario;
   Sample out;
   out.t = t;
@@ -124,25 +31,6 @@ Sample make_sample(const CallbackData& data, double t, const Eigen::Matrix<doubl
   out.energy = data.plant.kinetic_energy(out.x1, out.x2) + data.plant.potential_energy(out.x1);
   out.lyapunov = lyapunov_function(s.controller.c1, out.x1, out.x2, ref);
   return out;
-}
-
-std::string flag_name(int flag) {
-  char* name = CVodeGetReturnFlagName(flag);
-  std::string out = name ? name : "unknown flag";
-  std::free(name);
-  return out;
-}
-
-void collect_statistics(void* mem, const CallbackData& data, SolverStatistics& st) {
-  st.jacobian_rhs_evals = data.jacobian_rhs_evals;
-  CVodeGetNumSteps(mem, &st.steps);
-  CVodeGetNumRhsEvals(mem, &st.rhs_evals);
-  CVodeGetNumJacEvals(mem, &st.jacobian_evals);
-  CVodeGetNumLinSolvSetups(mem, &st.linear_setups);
-  CVodeGetNumErrTestFails(mem, &st.error_test_fails);
-  CVodeGetNumNonlinSolvIters(mem, &st.nonlinear_iters);
-  CVodeGetNumNonlinSolvConvFails(mem, &st.nonlinear_conv_fails);
-  CVodeGetLastStep(mem, &st.last_step);
 }
 
 }  // namespace
@@ -171,34 +59,12 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
     return fail("solver settings must be positive", 0);
   }
 
-  ContextOwner context;  // declared first so that it is destroyed last
-  if (!context.ctx) return fail("SUNContext_Create failed", 0);
-  std::unique_ptr<_generic_N_Vector, VectorDeleter> y(N_VNew_Serial(12, context.ctx));
-  std::unique_ptr<_generic_SUNMatrix, MatrixDeleter> J(SUNDenseMatrix(12, 12, context.ctx));
-  if (!y || !J) return fail("could not allocate the CVODE state", 0);
-  std::unique_ptr<_generic_SUNLinearSolver, SolverDeleter> linear_solver(
-      make_second_order_solver(context.ctx));
-  const int lmm = cfg.method == IntegrationMethod::bdf ? CV_BDF : CV_ADAMS;
-  std::unique_ptr<void, CvodeDeleter> mem(CVodeCreate(lmm, context.ctx));
-  if (!linear_solver || !mem) return fail("could not create the CVODE solver", 0);
-
-  Eigen::Map<Eigen::Matrix<double, 12, 1>> state(N_VGetArrayPointer(y.get()));
-  state << scenario.initial.x1, scenario.initial.x2;
-
-  CallbackData data{
-      &scenario, BoomModel(scenario.vehicle), BacksteppingController(scenario.controller), {}, {},
-      mem.get()};
-  int flag = CVodeInit(mem.get(), closed_loop_rhs, 0.0, y.get());
-  if (flag == CV_SUCCESS) flag = CVodeSetUserData(mem.get(), &data);
-  if (flag == CV_SUCCESS) flag = CVodeSetErrHandlerFn(mem.get(), record_error, &data);
-  if (flag == CV_SUCCESS) flag = CVodeSStolerances(mem.get(), cfg.rtol, cfg.atol);
-  if (flag == CV_SUCCESS) flag = CVodeSetLinearSolver(mem.get(), linear_solver.get(), J.get());
-  if (flag == CV_SUCCESS) flag = CVodeSetJacFn(mem.get(), closed_loop_jacobian);
-  if (flag == CV_SUCCESS) flag = CVodeSetStopTime(mem.get(), cfg.duration);
-  if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(mem.get(), cfg.max_steps);
-  if (flag == CV_SUCCESS && cfg.max_step > 0) flag = CVodeSetMaxStep(mem.get(), cfg.max_step);
-  if (flag != CV_SUCCESS)
-    return fail("CVODE set-up failed: " + flag_name(flag) + " " + data.last_error, 0);
+  ClosedLoop loop(scenario);
+  const Vector12 y0 = (Vector12() << scenario.initial.x1, scenario.initial.x2).finished();
+  const MethodUsed method = resolve_method(scenario, loop);
+  auto made = make_integrator(method, cfg, loop, y0);
+  if (!made) return fail(made.error(), 0);
+  Integrator& integrator = **made;
 
   Trajectory out;
   out.vehicle = scenario.vehicle;
@@ -217,38 +83,31 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
     return whole_rate ? static_cast<double>(k) / std::round(rate)
                       : static_cast<double>(k) * cfg.sample_interval;
   };
-  out.samples.push_back(make_sample(data, 0.0, state));
+  out.method = method;
+  out.samples.push_back(make_sample(loop, 0.0, y0));
 
-  std::unique_ptr<_generic_N_Vector, VectorDeleter> dense(N_VNew_Serial(12, context.ctx));
-  if (!dense) return fail("could not allocate the CVODE state", 0);
-  Eigen::Map<Eigen::Matrix<double, 12, 1>> dense_state(N_VGetArrayPointer(dense.get()));
+  Vector12 dense_state;
   std::size_t next = 1;
   int reported_percent = -1;
   double t = 0;
   while (next < n) {
-    flag = CVode(mem.get(), cfg.duration, y.get(), &t, CV_ONE_STEP);
-    if (flag < 0) {
-      collect_statistics(mem.get(), data, out.stats);
-      std::string message = flag_name(flag) + ": " + data.last_error;
-      if (!data.rhs_error.empty()) message += "; " + data.rhs_error;
-      return fail(message, t);
+    auto step = integrator.step();
+    if (!step) {
+      integrator.statistics(out.stats);
+      return fail(step.error(), t);
     }
-    double h = 0;
-    int order = 0;
-    CVodeGetLastStep(mem.get(), &h);
-    CVodeGetLastOrder(mem.get(), &order);
-    out.steps.push_back({t, h, order});
+    t = step->t;
+    out.steps.push_back({step->t, step->h, step->order});
     if (static_cast<long>(out.steps.size()) >= cfg.max_steps && t < cfg.duration) {
-      collect_statistics(mem.get(), data, out.stats);
+      integrator.statistics(out.stats);
       return fail("more than simulation.max_steps = " + std::to_string(cfg.max_steps) +
                       " internal steps were needed",
                   t);
     }
     while (next < n && sample_time(next) <= t) {
       const double ts = sample_time(next);
-      flag = CVodeGetDky(mem.get(), ts, 0, dense.get());
-      if (flag != CV_SUCCESS) return fail("CVodeGetDky: " + flag_name(flag), t);
-      out.samples.push_back(make_sample(data, ts, dense_state));
+      if (auto d = integrator.dense(ts, dense_state); !d) return fail(d.error(), t);
+      out.samples.push_back(make_sample(loop, ts, dense_state));
       ++next;
     }
     const int percent = static_cast<int>(100 * t / cfg.duration);
@@ -257,7 +116,7 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
       progress(t / cfg.duration);
     }
   }
-  collect_statistics(mem.get(), data, out.stats);
+  integrator.statistics(out.stats);
   out.stats.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return out;

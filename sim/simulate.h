@@ -9,7 +9,7 @@
 #include <tl/expected.hpp>
 
 #include "sim/controller.h"
-#include "sim/enum_names.h"
+#include "sim/methods.h"
 #include "sim/parameters.h"
 #include "sim/reference.h"
 #include "sim/trajectory.h"
@@ -18,12 +18,12 @@ namespace boomsim::sim {
 
 using boomsim::to_string;
 
-enum class IntegrationMethod { bdf, adams };
-
 struct SolverSettings {
   double duration = 20.0;         // [s]
   double sample_interval = 0.01;  // [s]
-  IntegrationMethod method = IntegrationMethod::bdf;
+  IntegrationMethod method = IntegrationMethod::automatic;
+  int max_order = 0;  // bdf (1-5) and adams (1-12); 0: the method's highest
+  ErkTable erk_table = ErkTable::fehlberg_13_7_8;
   double rtol = 1e-8;
   double atol = 1e-10;
   double max_step = 0.0;       // 0: no limit
@@ -64,15 +64,3 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
                                                    const ProgressFn& progress = {});
 
 }  // namespace boomsim::sim
-
-namespace boomsim {
-
-template <>
-struct EnumNames<sim::IntegrationMethod> {
-  static constexpr std::array<std::pair<sim::IntegrationMethod, const char*>, 2> names = {{
-      {sim::IntegrationMethod::bdf, "bdf"},
-      {sim::IntegrationMethod::adams, "adams"},
-  }};
-};
-
-}  // namespace boomsim

@@ -2,10 +2,12 @@
 // report). Fixed-rate samples of the closed loop plus the integrator's statistics.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include <Eigen/Dense>
 
+#include "sim/methods.h"
 #include "sim/parameters.h"
 
 namespace boomsim::sim {
@@ -42,11 +44,22 @@ struct StepRecord {
   int order;
 };
 
+// The method a run was integrated with: the job's, or what `auto` chose for it, and why.
+struct MethodUsed {
+  IntegrationMethod method = IntegrationMethod::bdf;
+  ErkTable erk_table = ErkTable::fehlberg_13_7_8;  // erk only
+  int max_order = 5;                               // bdf and adams: the highest order allowed
+  std::string reason;  // auto: the rule's figures and its verdict; otherwise "named by the job"
+
+  bool operator==(const MethodUsed&) const = default;
+};
+
 struct Trajectory {
   VehicleParameters vehicle;  // the plant the samples belong to
   std::vector<Sample> samples;
   std::vector<StepRecord> steps;
   SolverStatistics stats;
+  MethodUsed method;
 };
 
 }  // namespace boomsim::sim

@@ -136,15 +136,31 @@ void read_controller(Validator& v, const toml::table& t, sim::ControllerSettings
 }
 
 void read_simulation(Validator& v, const toml::table& t, sim::SolverSettings& s) {
-  v.reject_unknown_keys(
-      t, "simulation",
-      {"duration", "sample_interval", "method", "rtol", "atol", "max_step", "max_steps"});
+  v.reject_unknown_keys(t, "simulation",
+                        {"duration", "sample_interval", "method", "max_order", "erk_table", "rtol",
+                         "atol", "max_step", "max_steps"});
   // Bounds a run can meet: a duration below a microsecond or an atol in the denormals (1e-320)
   // passed validation and always failed in the solver. Below atol = 1e-20 the paper job needs
   // more than max_steps even for 0.1 s (measured: 1e-22 fails at t = 0.03 s, 1e-20 runs).
   v.number(t, "simulation", "duration", s.duration, {1e-6, 1e6});
   v.number(t, "simulation", "sample_interval", s.sample_interval, {0, 1e6, true});
   v.choice(t, "simulation", "method", s.method);
+  v.choice(t, "simulation", "erk_table", s.erk_table);
+  if (const toml::node* order = t.get("max_order")) {
+    // bdf's orders are 1-5, adams' 1-12; with auto the bound is bdf's (the method auto may pick
+    // that has one); erk's order is its table's.
+    const long top = s.method == sim::IntegrationMethod::adams ? 12 : 5;
+    long value = 0;
+    v.integer(t, "simulation", "max_order", value, 0, top);
+    if (s.method == sim::IntegrationMethod::erk && value != 0) {
+      v.problem(
+          order->source(), "simulation.max_order",
+          "got " + std::to_string(value) + " with method = \"erk\", whose order is its table's",
+          "max_order with method = \"bdf\", \"adams\" or \"auto\" (0: the method's highest)");
+    } else {
+      s.max_order = static_cast<int>(value);
+    }
+  }
   v.number(t, "simulation", "rtol", s.rtol, {1e-14, 0.1});
   v.number(t, "simulation", "atol", s.atol, {1e-20, 1});
   v.number(t, "simulation", "max_step", s.max_step, {0, 1e6});

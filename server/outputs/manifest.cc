@@ -103,6 +103,14 @@ json manifest_header(const RunRecord& run) {
       {"wall_seconds", {{"stages", stages}, {"total", total}}},
       {"solver",
        {{"method", sim::to_string(run.job.scenario.solver.method)},
+        {"method_used", sim::to_string(run.method.method)},
+        {"method_reason", run.method.reason},
+        {"max_order", run.method.method == sim::IntegrationMethod::erk
+                          ? nlohmann::json(nullptr)
+                          : nlohmann::json(run.method.max_order)},
+        {"erk_table", run.method.method == sim::IntegrationMethod::erk
+                          ? nlohmann::json(sim::to_string(run.method.erk_table))
+                          : nlohmann::json(nullptr)},
         {"rtol", run.job.scenario.solver.rtol},
         {"atol", run.job.scenario.solver.atol},
         {"steps", st.steps},

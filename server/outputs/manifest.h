@@ -42,6 +42,7 @@ struct RunRecord {
   std::chrono::system_clock::time_point finished;
   std::vector<StageTiming> stages;
   sim::SolverStatistics solver;
+  sim::MethodUsed method;  // what integrated the run (the job's method, or auto's pick)
   std::optional<VideoRecord> video;
 };
 

@@ -133,6 +133,19 @@ std::string card(const std::string& key, const std::string& value, const std::st
          value + "</div></div>";
 }
 
+// "erk (fehlberg-13-7-8), chosen by auto", "bdf (orders up to 5)": what integrated the run.
+std::string integration_method(const json& solver) {
+  const std::string used = solver.value("method_used", solver.value("method", std::string("?")));
+  std::string out = used;
+  if (solver.contains("erk_table") && solver["erk_table"].is_string()) {
+    out += " (" + solver["erk_table"].get<std::string>() + ")";
+  } else if (solver.contains("max_order") && solver["max_order"].is_number()) {
+    out += " (orders up to " + std::to_string(solver["max_order"].get<int>()) + ")";
+  }
+  if (solver.value("method", std::string()) == "auto") out += ", chosen by auto";
+  return out;
+}
+
 std::string single_run(const ReportRun& run) {
   const json& m = run.metrics;
   std::ostringstream h;
@@ -194,8 +207,9 @@ std::string single_run(const ReportRun& run) {
     << "<tr><td>energy drift (relative)</td>" << cell(m["energy_drift"]["relative"]) << "<td>"
     << escape(m["energy_drift"]["why"].get<std::string>()) << doc_note(m["energy_drift"])
     << "</td></tr>"
-    << "<tr><td>integration</td><td>" << escape(solver["method"].get<std::string>())
-    << "</td><td>rtol " << format_metric(solver["rtol"].get<double>()) << ", atol "
+    << "<tr><td>integration</td><td>" << escape(integration_method(solver)) << "</td><td>"
+    << escape(solver.value("method_reason", std::string())) << "; rtol "
+    << format_metric(solver["rtol"].get<double>()) << ", atol "
     << format_metric(solver["atol"].get<double>()) << "; " << solver["steps"].get<long>()
     << " steps, " << solver["rhs_evals"].get<long>() << " right-hand sides, "
     << solver["jacobian_evals"].get<long>() << " Jacobians, "

@@ -30,15 +30,21 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
-std::string statistics_line(const sim::SolverStatistics& st, std::size_t samples) {
-  char line[320];
+std::string statistics_line(const sim::Trajectory& trajectory) {
+  const sim::SolverStatistics& st = trajectory.stats;
+  const sim::MethodUsed& m = trajectory.method;
+  const std::string method = m.method == sim::IntegrationMethod::erk
+                                 ? std::string("erk (") + sim::to_string(m.erk_table) + ")"
+                                 : std::string(sim::to_string(m.method)) + " (orders up to " +
+                                       std::to_string(m.max_order) + ")";
+  char line[400];
   std::snprintf(line, sizeof line,
-                "done in %.3g ms: %zu samples, %ld steps, %ld rhs evals (+%ld for Jacobians), "
-                "%ld Jacobian evals, %ld error-test failures, %ld nonlinear failures",
-                st.wall_seconds * 1e3, samples, static_cast<long>(st.steps),
-                static_cast<long>(st.rhs_evals), static_cast<long>(st.jacobian_rhs_evals),
-                static_cast<long>(st.jacobian_evals), static_cast<long>(st.error_test_fails),
-                static_cast<long>(st.nonlinear_conv_fails));
+                "done in %.3g ms with %s: %zu samples, %ld steps, %ld rhs evals (+%ld for "
+                "Jacobians), %ld Jacobian evals, %ld error-test failures, %ld nonlinear failures",
+                st.wall_seconds * 1e3, method.c_str(), trajectory.samples.size(),
+                static_cast<long>(st.steps), static_cast<long>(st.rhs_evals),
+                static_cast<long>(st.jacobian_rhs_evals), static_cast<long>(st.jacobian_evals),
+                static_cast<long>(st.error_test_fails), static_cast<long>(st.nonlinear_conv_fails));
   return line;
 }
 
@@ -77,7 +83,7 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
     module = *loaded_module;
   }
   RunRecord record{
-      loaded.source, loaded.text, job, std::chrono::system_clock::now(), {}, {}, {}, {}};
+      loaded.source, loaded.text, job, std::chrono::system_clock::now(), {}, {}, {}, {}, {}};
   auto run_folder = RunFolder::open(target, replace_any);
   if (!run_folder) return tl::unexpected(other(run_folder.error()));
   const fs::path& out_dir = run_folder->building();
@@ -99,7 +105,8 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
   }
   record.stages.push_back({"simulate", seconds_since(stage_start)});
   record.solver = trajectory->stats;
-  progress.done("simulate", statistics_line(trajectory->stats, trajectory->samples.size()));
+  record.method = trajectory->method;
+  progress.done("simulate", statistics_line(*trajectory));
 
   if (outputs.count("csv")) {
     stage_start = std::chrono::steady_clock::now();

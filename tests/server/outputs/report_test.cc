@@ -25,7 +25,7 @@ ReportRun paper_run(const std::string& label) {
   job.scenario.solver.duration = 1;
   const sim::Trajectory traj = *sim::simulate(job.scenario);
   RunRecord record{
-      "(embedded paper job)", "name = \"paper\"\n", job, {}, {}, {{"simulate", 0.001}}, traj.stats, {}};
+      "(embedded paper job)", "name = \"paper\"\n", job, {}, {}, {{"simulate", 0.001}}, traj.stats, traj.method, {}};
   return {label, job, compute_metrics(job, traj), manifest_header(record)};
 }
 

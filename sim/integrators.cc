@@ -1,0 +1,438 @@
+// CVODE (BDF, Adams) and ARKODE ERKStep behind sim/integrators.h. The C callbacks never throw;
+// they record what went wrong and return a recoverable failure, so that the solver retries with a
+// smaller step and then reports.
+#include "sim/integrators.h"
+
+#include <cfloat>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+#include <arkode/arkode_butcher_erk.h>
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include "sim/second_order_solver.h"
+
+namespace boomsim::sim {
+
+ClosedLoop::ClosedLoop(const Scenario& s)
+    : scenario(&s), plant(s.vehicle), controller(s.controller) {}
+
+Vector6 ClosedLoop::acceleration(const Vector6& x1, const Vector6& x2,
+                                 const ReferenceSample& ref) const {
+  return plant.accelerations(x1, x2, controller.forces(x1, x2, ref));
+}
+
+bool ClosedLoop::rate(double t, const double* y, double* ydot) {
+  const Eigen::Map<const Vector12> state(y);
+  Eigen::Map<Vector12> out(ydot);
+  out.head<6>() = state.tail<6>();
+  out.tail<6>() = acceleration(state.head<6>(), state.tail<6>(), evaluate(scenario->reference, t));
+  if (out.allFinite()) return true;
+  rhs_error = "the right-hand side is not finite at t = " + std::to_string(t) +
+              " s (the state or the forces overflow)";
+  return false;
+}
+
+Matrix12 ClosedLoop::jacobian(double t, const Vector12& y, const Vector12& ydot,
+                              const Vector12& w) const {
+  Matrix12 J = Matrix12::Zero();
+  J.block<6, 6>(0, 6).setIdentity();
+  const ReferenceSample ref = evaluate(scenario->reference, t);
+  const double srur = std::sqrt(DBL_EPSILON);
+  Vector12 state = y;
+  for (int j = 0; j < 12; ++j) {
+    const double saved = state[j];
+    const double inc = std::copysign(std::max(srur * std::abs(saved), srur / w[j]), saved);
+    state[j] = saved + inc;
+    J.block<6, 1>(6, j) =
+        (acceleration(state.head<6>(), state.tail<6>(), ref) - ydot.tail<6>()) / (state[j] - saved);
+    state[j] = saved;
+  }
+  return J;
+}
+
+namespace {
+
+struct VectorDeleter {
+  void operator()(_generic_N_Vector* v) const { N_VDestroy(v); }
+};
+struct MatrixDeleter {
+  void operator()(_generic_SUNMatrix* m) const { SUNMatDestroy(m); }
+};
+struct SolverDeleter {
+  void operator()(_generic_SUNLinearSolver* s) const { SUNLinSolFree(s); }
+};
+using VectorPtr = std::unique_ptr<_generic_N_Vector, VectorDeleter>;
+
+// One SUNContext per integrator, destroyed after everything made with it.
+struct Context {
+  SUNContext ctx = nullptr;
+  Context() {
+    if (SUNContext_Create(nullptr, &ctx) != 0) ctx = nullptr;
+  }
+  ~Context() {
+    if (ctx) SUNContext_Free(&ctx);
+  }
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+};
+
+// What a solver's error handler and the callbacks share.
+struct Callbacks {
+  ClosedLoop* loop;
+  void* mem = nullptr;
+  std::string last_error;  // the solver's own message
+  long jacobian_rhs_evals = 0;
+};
+
+void record_error(int, const char* module, const char* function, char* msg, void* user_data) {
+  auto* data = static_cast<Callbacks*>(user_data);
+  data->last_error = std::string(module) + "/" + function + ": " + msg;
+}
+
+int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) noexcept {
+  auto* data = static_cast<Callbacks*>(user_data);
+  return data->loop->rate(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)) ? 0 : 1;
+}
+
+std::string with_cause(std::string message, const Callbacks& data) {
+  if (!data.last_error.empty()) message += ": " + data.last_error;
+  if (!data.loop->rhs_error.empty()) message += "; " + data.loop->rhs_error;
+  return message;
+}
+
+std::string owned_name(char* name) {
+  std::string out = name ? name : "unknown flag";
+  std::free(name);  // both solvers return a malloc'd string
+  return out;
+}
+
+// ---- CVODE: BDF and Adams ----
+
+int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix jacobian, void* user_data,
+                   N_Vector weights, N_Vector, N_Vector) noexcept {
+  auto* data = static_cast<Callbacks*>(user_data);
+  if (CVodeGetErrWeights(data->mem, weights) != CV_SUCCESS) return -1;
+  Eigen::Map<Matrix12> J(SUNDenseMatrix_Data(jacobian));
+  J = data->loop->jacobian(t, Eigen::Map<const Vector12>(N_VGetArrayPointer(y)),
+                           Eigen::Map<const Vector12>(N_VGetArrayPointer(fy)),
+                           Eigen::Map<const Vector12>(N_VGetArrayPointer(weights)));
+  data->jacobian_rhs_evals += 12;
+  if (!J.allFinite()) {
+    data->loop->rhs_error = "the Jacobian is not finite at t = " + std::to_string(t) + " s";
+    return 1;
+  }
+  return 0;
+}
+
+class Cvode final : public Integrator {
+ public:
+  static tl::expected<std::unique_ptr<Integrator>, std::string> create(const MethodUsed& method,
+                                                                       const SolverSettings& cfg,
+                                                                       ClosedLoop& loop,
+                                                                       const Vector12& y0) {
+    std::unique_ptr<Cvode> c(new Cvode(loop));
+    if (!c->context_.ctx) return tl::unexpected(std::string("SUNContext_Create failed"));
+    c->y_.reset(N_VNew_Serial(12, c->context_.ctx));
+    c->dense_.reset(N_VNew_Serial(12, c->context_.ctx));
+    c->J_.reset(SUNDenseMatrix(12, 12, c->context_.ctx));
+    c->solver_.reset(make_second_order_solver(c->context_.ctx));
+    c->mem_ =
+        CVodeCreate(method.method == IntegrationMethod::bdf ? CV_BDF : CV_ADAMS, c->context_.ctx);
+    if (!c->y_ || !c->dense_ || !c->J_ || !c->solver_ || !c->mem_)
+      return tl::unexpected(std::string("could not create the CVODE solver"));
+    c->data_.mem = c->mem_;
+    Eigen::Map<Vector12>(N_VGetArrayPointer(c->y_.get())) = y0;
+    void* mem = c->mem_;
+    int flag = CVodeInit(mem, rhs, 0.0, c->y_.get());
+    if (flag == CV_SUCCESS) flag = CVodeSetUserData(mem, &c->data_);
+    if (flag == CV_SUCCESS) flag = CVodeSetErrHandlerFn(mem, record_error, &c->data_);
+    if (flag == CV_SUCCESS) flag = CVodeSStolerances(mem, cfg.rtol, cfg.atol);
+    if (flag == CV_SUCCESS) flag = CVodeSetMaxOrd(mem, method.max_order);
+    if (flag == CV_SUCCESS) flag = CVodeSetLinearSolver(mem, c->solver_.get(), c->J_.get());
+    if (flag == CV_SUCCESS) flag = CVodeSetJacFn(mem, cvode_jacobian);
+    if (flag == CV_SUCCESS) flag = CVodeSetStopTime(mem, cfg.duration);
+    if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(mem, cfg.max_steps);
+    if (flag == CV_SUCCESS && cfg.max_step > 0) flag = CVodeSetMaxStep(mem, cfg.max_step);
+    if (flag != CV_SUCCESS)
+      return tl::unexpected(with_cause("CVODE set-up failed: " + name(flag), c->data_));
+    c->end_ = cfg.duration;
+    return c;
+  }
+
+  ~Cvode() override {
+    if (mem_) CVodeFree(&mem_);
+  }
+
+  tl::expected<StepTaken, std::string> step() override {
+    StepTaken s;
+    const int flag = CVode(mem_, end_, y_.get(), &s.t, CV_ONE_STEP);
+    if (flag < 0) return tl::unexpected(with_cause(name(flag), data_));
+    CVodeGetLastStep(mem_, &s.h);
+    CVodeGetLastOrder(mem_, &s.order);
+    return s;
+  }
+
+  tl::expected<void, std::string> dense(double t, Vector12& y) override {
+    const int flag = CVodeGetDky(mem_, t, 0, dense_.get());
+    if (flag != CV_SUCCESS) return tl::unexpected("CVodeGetDky: " + name(flag));
+    y = Eigen::Map<const Vector12>(N_VGetArrayPointer(dense_.get()));
+    return {};
+  }
+
+  void statistics(SolverStatistics& st) const override {
+    st.jacobian_rhs_evals = data_.jacobian_rhs_evals;
+    CVodeGetNumSteps(mem_, &st.steps);
+    CVodeGetNumRhsEvals(mem_, &st.rhs_evals);
+    CVodeGetNumJacEvals(mem_, &st.jacobian_evals);
+    CVodeGetNumLinSolvSetups(mem_, &st.linear_setups);
+    CVodeGetNumErrTestFails(mem_, &st.error_test_fails);
+    CVodeGetNumNonlinSolvIters(mem_, &st.nonlinear_iters);
+    CVodeGetNumNonlinSolvConvFails(mem_, &st.nonlinear_conv_fails);
+    CVodeGetLastStep(mem_, &st.last_step);
+  }
+
+ private:
+  explicit Cvode(ClosedLoop& loop) : data_{&loop, nullptr, {}, 0} {}
+  static std::string name(int flag) { return owned_name(CVodeGetReturnFlagName(flag)); }
+
+  Context context_;  // first: destroyed last
+  VectorPtr y_, dense_;
+  std::unique_ptr<_generic_SUNMatrix, MatrixDeleter> J_;
+  std::unique_ptr<_generic_SUNLinearSolver, SolverDeleter> solver_;
+  void* mem_ = nullptr;
+  Callbacks data_;
+  double end_ = 0;
+};
+
+// ---- Explicit embedded Runge-Kutta: ARKODE's tables, a fixed-size stepper ----
+// ARKODE's ERKStep spends about 60 % of its time in N_Vector calls on this 12-element state
+// (measured on the joints-only job: 873-1035 ms where this stepper takes the same table through
+// 20 s in under 200 ms), so the tables are ARKODE's and the stepping is here, in Eigen.
+
+ARKODE_ERKTableID table_id(ErkTable table) {
+  switch (table) {
+    case ErkTable::dormand_prince_7_4_5:
+      return ARKODE_DORMAND_PRINCE_7_4_5;
+    case ErkTable::verner_8_5_6:
+      return ARKODE_VERNER_8_5_6;
+    case ErkTable::fehlberg_13_7_8:
+      return ARKODE_FEHLBERG_13_7_8;
+  }
+  return ARKODE_FEHLBERG_13_7_8;
+}
+
+struct TableDeleter {
+  void operator()(ARKodeButcherTableMem* t) const { ARKodeButcherTable_Free(t); }
+};
+
+class ExplicitRungeKutta final : public Integrator {
+ public:
+  static constexpr int kMaxStages = 13;
+
+  static tl::expected<std::unique_ptr<Integrator>, std::string> create(const MethodUsed& method,
+                                                                       const SolverSettings& cfg,
+                                                                       ClosedLoop& loop,
+                                                                       const Vector12& y0) {
+    std::unique_ptr<ARKodeButcherTableMem, TableDeleter> table(
+        ARKodeButcherTable_LoadERK(table_id(method.erk_table)));
+    if (!table || table->stages > kMaxStages || !table->d)
+      return tl::unexpected(std::string("ARKODE has no embedded table ") +
+                            to_string(method.erk_table));
+    std::unique_ptr<ExplicitRungeKutta> e(new ExplicitRungeKutta(cfg, loop, *table));
+    e->y_ = y0;
+    if (!loop.rate(0.0, e->y_.data(), e->f_.data()))
+      return tl::unexpected("the right-hand side is not finite at the initial state: " +
+                            loop.rhs_error);
+    e->rhs_evals_ = 1;
+    e->h_ = cfg.max_step > 0 ? std::min(cfg.max_step, e->initial_step()) : e->initial_step();
+    return e;
+  }
+
+  tl::expected<StepTaken, std::string> step() override {
+    int refusals = 0;
+    while (true) {
+      if (t_ >= end_) return tl::unexpected(std::string("stepped past the end of the run"));
+      double h = std::min(h_, end_ - t_);
+      // Less than a few ulps of t: no step can be taken any more.
+      if (h < 16 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t_)))
+        return tl::unexpected(fail_message("the step size fell below the resolution of t"));
+      Vector12 y_new, error;
+      if (!attempt(t_, y_, f_, h, y_new, &error)) {
+        // A right-hand side that is not finite: retry with a quarter of the step, a few times.
+        ++error_test_fails_;
+        if (++refusals > 20) return tl::unexpected(fail_message("the right-hand side refused"));
+        h_ = h / 4;
+        continue;
+      }
+      const double e = error_norm(error, y_, y_new);
+      if (!(e <= 1.0)) {
+        ++error_test_fails_;
+        if (++refusals > 50)
+          return tl::unexpected(fail_message("the error test failed 50 times in a row"));
+        h_ = h * std::max(0.2, kSafety * std::pow(std::isfinite(e) ? e : 1e10, -1.0 / (p_ + 1)));
+        continue;
+      }
+      Vector12 f_new;
+      if (fsal_) {
+        f_new = k_[stages_ - 1];
+      } else {
+        if (!loop_->rate(t_ + h, y_new.data(), f_new.data())) {
+          ++error_test_fails_;
+          if (++refusals > 20) return tl::unexpected(fail_message("the right-hand side refused"));
+          h_ = h / 4;
+          continue;
+        }
+        ++rhs_evals_;
+      }
+      // Accepted: keep the step's start for the samples inside it.
+      t_previous_ = t_;
+      y_previous_ = y_;
+      f_previous_ = f_;
+      t_ = (h == end_ - t_) ? end_ : t_ + h;
+      y_ = y_new;
+      f_ = f_new;
+      last_h_ = h;
+      ++steps_;
+      // A PI step controller (Gustafsson): the exponents 0.7 and 0.4 over p + 1.
+      const double e_used = std::max(e, 1e-10);
+      double factor =
+          kSafety * std::pow(e_used, -0.7 / (p_ + 1)) * std::pow(previous_error_, 0.4 / (p_ + 1));
+      factor = std::clamp(factor, 0.2, refusals > 0 ? 1.0 : 5.0);
+      previous_error_ = e_used;
+      h_ = h * factor;
+      if (max_step_ > 0) h_ = std::min(h_, max_step_);
+      return StepTaken{t_, h, q_};
+    }
+  }
+
+  // The state at t inside the last step: a step of the same method from the step's start, so the
+  // samples are as accurate as the steps and never change them.
+  tl::expected<void, std::string> dense(double t, Vector12& y) override {
+    if (t == t_) {
+      y = y_;
+      return {};
+    }
+    if (t < t_previous_ || t > t_) return tl::unexpected(std::string("sample outside the step"));
+    if (t == t_previous_) {
+      y = y_previous_;
+      return {};
+    }
+    if (!attempt(t_previous_, y_previous_, f_previous_, t - t_previous_, y, nullptr))
+      return tl::unexpected(fail_message("the right-hand side refused at a sample"));
+    return {};
+  }
+
+  void statistics(SolverStatistics& st) const override {
+    st.steps = steps_;
+    st.rhs_evals = rhs_evals_;
+    st.error_test_fails = error_test_fails_;
+    st.last_step = last_h_;
+  }
+
+ private:
+  static constexpr double kSafety = 0.9;
+
+  ExplicitRungeKutta(const SolverSettings& cfg, ClosedLoop& loop, const ARKodeButcherTableMem& t)
+      : loop_(&loop),
+        rtol_(cfg.rtol),
+        atol_(cfg.atol),
+        end_(cfg.duration),
+        max_step_(cfg.max_step),
+        stages_(t.stages),
+        q_(t.q),
+        p_(t.p) {
+    for (int i = 0; i < stages_; ++i) {
+      for (int j = 0; j < stages_; ++j) a_[i][j] = t.A[i][j];
+      b_[i] = t.b[i];
+      c_[i] = t.c[i];
+      e_[i] = t.b[i] - t.d[i];
+    }
+    // First same as last: the last stage is f at the new state (Dormand-Prince).
+    fsal_ = c_[stages_ - 1] == 1.0;
+    for (int j = 0; j < stages_ && fsal_; ++j) fsal_ = a_[stages_ - 1][j] == b_[j];
+  }
+
+  // One step of size h from (t, y) with f = ẏ there; `error` (if asked) the embedded difference.
+  bool attempt(double t, const Vector12& y, const Vector12& f, double h, Vector12& y_new,
+               Vector12* error) {
+    k_[0] = f;
+    for (int i = 1; i < stages_; ++i) {
+      Vector12 yi = y;
+      for (int j = 0; j < i; ++j) {
+        if (a_[i][j] != 0) yi.noalias() += (h * a_[i][j]) * k_[j];
+      }
+      ++rhs_evals_;
+      if (!loop_->rate(t + c_[i] * h, yi.data(), k_[i].data())) return false;
+    }
+    y_new = y;
+    for (int i = 0; i < stages_; ++i) {
+      if (b_[i] != 0) y_new.noalias() += (h * b_[i]) * k_[i];
+    }
+    if (error) {
+      error->setZero();
+      for (int i = 0; i < stages_; ++i) {
+        if (e_[i] != 0) error->noalias() += (h * e_[i]) * k_[i];
+      }
+    }
+    return y_new.allFinite();
+  }
+
+  // The weighted RMS norm of CVODE and ARKODE, weights 1 / (rtol max(|y|, |y_new|) + atol).
+  double error_norm(const Vector12& error, const Vector12& y, const Vector12& y_new) const {
+    const Vector12 scale = (rtol_ * y.cwiseAbs().cwiseMax(y_new.cwiseAbs()).array() + atol_);
+    return std::sqrt(error.cwiseQuotient(scale).squaredNorm() / 12.0);
+  }
+
+  // The usual starting step: h0 from |y| and |ẏ|, then checked against the second derivative.
+  double initial_step() {
+    const Vector12 scale = rtol_ * y_.cwiseAbs().array() + atol_;
+    const double d0 = std::sqrt(y_.cwiseQuotient(scale).squaredNorm() / 12.0);
+    const double d1 = std::sqrt(f_.cwiseQuotient(scale).squaredNorm() / 12.0);
+    double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+    h0 = std::min(h0, end_);
+    const Vector12 y1 = y_ + h0 * f_;
+    Vector12 f1;
+    ++rhs_evals_;
+    if (!loop_->rate(h0, y1.data(), f1.data())) return h0 * 1e-3;
+    const double d2 = std::sqrt((f1 - f_).cwiseQuotient(scale).squaredNorm() / 12.0) / h0;
+    const double h1 = std::max(d1, d2) <= 1e-15 ? std::max(1e-6, h0 * 1e-3)
+                                                : std::pow(0.01 / std::max(d1, d2), 1.0 / (q_ + 1));
+    return std::min({100 * h0, h1, end_});
+  }
+
+  std::string fail_message(const std::string& why) const {
+    std::string out = "ERK: at t = " + std::to_string(t_) + " s, " + why;
+    if (!loop_->rhs_error.empty()) out += "; " + loop_->rhs_error;
+    return out;
+  }
+
+  ClosedLoop* loop_;
+  double rtol_, atol_, end_, max_step_;
+  int stages_, q_, p_;
+  double a_[kMaxStages][kMaxStages] = {}, b_[kMaxStages] = {}, c_[kMaxStages] = {},
+         e_[kMaxStages] = {};
+  bool fsal_ = false;
+  Vector12 k_[kMaxStages];
+  double t_ = 0, h_ = 0, last_h_ = 0, previous_error_ = 1e-4;
+  Vector12 y_ = Vector12::Zero(), f_ = Vector12::Zero();
+  double t_previous_ = 0;
+  Vector12 y_previous_ = Vector12::Zero(), f_previous_ = Vector12::Zero();
+  long steps_ = 0, rhs_evals_ = 0, error_test_fails_ = 0;
+};
+
+}  // namespace
+
+tl::expected<std::unique_ptr<Integrator>, std::string> make_integrator(
+    const MethodUsed& method, const SolverSettings& settings, ClosedLoop& loop,
+    const Vector12& y0) {
+  if (method.method == IntegrationMethod::erk)
+    return ExplicitRungeKutta::create(method, settings, loop, y0);
+  return Cvode::create(method, settings, loop, y0);
+}
+
+}  // namespace boomsim::sim
