@@ -134,7 +134,8 @@ class Cvode final : public Integrator {
   static tl::expected<std::unique_ptr<Integrator>, std::string> create(const MethodUsed& method,
                                                                        const SolverSettings& cfg,
                                                                        ClosedLoop& loop,
-                                                                       const Vector12& y0) {
+                                                                       const Vector12& y0,
+                                                                       double first_stop) {
     std::unique_ptr<Cvode> c(new Cvode(loop));
     if (!c->context_.ctx) return tl::unexpected(std::string("SUNContext_Create failed"));
     c->y_.reset(N_VNew_Serial(12, c->context_.ctx));
@@ -155,12 +156,12 @@ class Cvode final : public Integrator {
     if (flag == CV_SUCCESS) flag = CVodeSetMaxOrd(mem, method.max_order);
     if (flag == CV_SUCCESS) flag = CVodeSetLinearSolver(mem, c->solver_.get(), c->J_.get());
     if (flag == CV_SUCCESS) flag = CVodeSetJacFn(mem, cvode_jacobian);
-    if (flag == CV_SUCCESS) flag = CVodeSetStopTime(mem, cfg.duration);
+    if (flag == CV_SUCCESS) flag = CVodeSetStopTime(mem, first_stop);
     if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(mem, cfg.max_steps);
     if (flag == CV_SUCCESS && cfg.max_step > 0) flag = CVodeSetMaxStep(mem, cfg.max_step);
     if (flag != CV_SUCCESS)
       return tl::unexpected(with_cause("CVODE set-up failed: " + name(flag), c->data_));
-    c->end_ = cfg.duration;
+    c->end_ = first_stop;
     return c;
   }
 
@@ -177,6 +178,20 @@ class Cvode final : public Integrator {
     return s;
   }
 
+  tl::expected<void, std::string> restart(double next_stop) override {
+    realtype t = 0;
+    CVodeGetCurrentTime(mem_, &t);
+    // CVodeReInit zeroes the counters: keep what the segments so far did.
+    SolverStatistics now;
+    statistics(now);
+    carried_ = now;
+    int flag = CVodeReInit(mem_, t, y_.get());
+    if (flag == CV_SUCCESS) flag = CVodeSetStopTime(mem_, next_stop);
+    if (flag != CV_SUCCESS) return tl::unexpected(with_cause("CVodeReInit: " + name(flag), data_));
+    end_ = next_stop;
+    return {};
+  }
+
   tl::expected<void, std::string> dense(double t, Vector12& y) override {
     const int flag = CVodeGetDky(mem_, t, 0, dense_.get());
     if (flag != CV_SUCCESS) return tl::unexpected("CVodeGetDky: " + name(flag));
@@ -185,15 +200,25 @@ class Cvode final : public Integrator {
   }
 
   void statistics(SolverStatistics& st) const override {
+    long steps = 0, rhs = 0, jacobians = 0, setups = 0, test_fails = 0, iters = 0, conv_fails = 0;
+    CVodeGetNumSteps(mem_, &steps);
+    CVodeGetNumRhsEvals(mem_, &rhs);
+    CVodeGetNumJacEvals(mem_, &jacobians);
+    CVodeGetNumLinSolvSetups(mem_, &setups);
+    CVodeGetNumErrTestFails(mem_, &test_fails);
+    CVodeGetNumNonlinSolvIters(mem_, &iters);
+    CVodeGetNumNonlinSolvConvFails(mem_, &conv_fails);
+    st.steps = carried_.steps + steps;
+    st.rhs_evals = carried_.rhs_evals + rhs;
+    st.jacobian_evals = carried_.jacobian_evals + jacobians;
+    st.linear_setups = carried_.linear_setups + setups;
+    st.error_test_fails = carried_.error_test_fails + test_fails;
+    st.nonlinear_iters = carried_.nonlinear_iters + iters;
+    st.nonlinear_conv_fails = carried_.nonlinear_conv_fails + conv_fails;
     st.jacobian_rhs_evals = data_.jacobian_rhs_evals;
-    CVodeGetNumSteps(mem_, &st.steps);
-    CVodeGetNumRhsEvals(mem_, &st.rhs_evals);
-    CVodeGetNumJacEvals(mem_, &st.jacobian_evals);
-    CVodeGetNumLinSolvSetups(mem_, &st.linear_setups);
-    CVodeGetNumErrTestFails(mem_, &st.error_test_fails);
-    CVodeGetNumNonlinSolvIters(mem_, &st.nonlinear_iters);
-    CVodeGetNumNonlinSolvConvFails(mem_, &st.nonlinear_conv_fails);
-    CVodeGetLastStep(mem_, &st.last_step);
+    double last = 0;
+    st.last_step =
+        CVodeGetLastStep(mem_, &last) == CV_SUCCESS && last != 0 ? last : carried_.last_step;
   }
 
  private:
@@ -207,6 +232,7 @@ class Cvode final : public Integrator {
   void* mem_ = nullptr;
   Callbacks data_;
   double end_ = 0;
+  SolverStatistics carried_;  // the counters of the segments before the last restart
 };
 
 // ---- Explicit embedded Runge-Kutta: ARKODE's tables, a fixed-size stepper ----
@@ -237,13 +263,15 @@ class ExplicitRungeKutta final : public Integrator {
   static tl::expected<std::unique_ptr<Integrator>, std::string> create(const MethodUsed& method,
                                                                        const SolverSettings& cfg,
                                                                        ClosedLoop& loop,
-                                                                       const Vector12& y0) {
+                                                                       const Vector12& y0,
+                                                                       double first_stop) {
     std::unique_ptr<ARKodeButcherTableMem, TableDeleter> table(
         ARKodeButcherTable_LoadERK(table_id(method.erk_table)));
     if (!table || table->stages > kMaxStages || !table->d)
       return tl::unexpected(std::string("ARKODE has no embedded table ") +
                             to_string(method.erk_table));
     std::unique_ptr<ExplicitRungeKutta> e(new ExplicitRungeKutta(cfg, loop, *table));
+    e->end_ = first_stop;
     e->y_ = y0;
     if (!loop.rate(0.0, e->y_.data(), e->f_.data()))
       return tl::unexpected("the right-hand side is not finite at the initial state: " +
@@ -310,6 +338,16 @@ class ExplicitRungeKutta final : public Integrator {
     }
   }
 
+  tl::expected<void, std::string> restart(double next_stop) override {
+    // f at the stop is f of the new segment: the right-hand side may jump there.
+    if (!loop_->rate(t_, y_.data(), f_.data()))
+      return tl::unexpected(fail_message("the right-hand side refused at a breakpoint"));
+    ++rhs_evals_;
+    previous_error_ = 1e-4;
+    end_ = next_stop;
+    return {};
+  }
+
   // The state at t inside the last step: a step of the same method from the step's start, so the
   // samples are as accurate as the steps and never change them.
   tl::expected<void, std::string> dense(double t, Vector12& y) override {
@@ -341,7 +379,6 @@ class ExplicitRungeKutta final : public Integrator {
       : loop_(&loop),
         rtol_(cfg.rtol),
         atol_(cfg.atol),
-        end_(cfg.duration),
         max_step_(cfg.max_step),
         stages_(t.stages),
         q_(t.q),
@@ -412,7 +449,7 @@ class ExplicitRungeKutta final : public Integrator {
   }
 
   ClosedLoop* loop_;
-  double rtol_, atol_, end_, max_step_;
+  double rtol_, atol_, max_step_, end_ = 0;
   int stages_, q_, p_;
   double a_[kMaxStages][kMaxStages] = {}, b_[kMaxStages] = {}, c_[kMaxStages] = {},
          e_[kMaxStages] = {};
@@ -428,11 +465,11 @@ class ExplicitRungeKutta final : public Integrator {
 }  // namespace
 
 tl::expected<std::unique_ptr<Integrator>, std::string> make_integrator(
-    const MethodUsed& method, const SolverSettings& settings, ClosedLoop& loop,
-    const Vector12& y0) {
+    const MethodUsed& method, const SolverSettings& settings, ClosedLoop& loop, const Vector12& y0,
+    double first_stop) {
   if (method.method == IntegrationMethod::erk)
-    return ExplicitRungeKutta::create(method, settings, loop, y0);
-  return Cvode::create(method, settings, loop, y0);
+    return ExplicitRungeKutta::create(method, settings, loop, y0, first_stop);
+  return Cvode::create(method, settings, loop, y0, first_stop);
 }
 
 }  // namespace boomsim::sim

@@ -43,15 +43,22 @@ struct StepTaken {
 class Integrator {
  public:
   virtual ~Integrator() = default;
-  // One internal step towards the run's end (a stop time: never past it).
+  // One internal step towards the stop time (the run's end or the next breakpoint), never past
+  // it.
   virtual tl::expected<StepTaken, std::string> step() = 0;
+  // At the stop time just reached: go on towards `next_stop` as from a new initial state, with
+  // nothing carried across (a multistep method starts again at order 1; an explicit one-step
+  // method only keeps its step size).
+  virtual tl::expected<void, std::string> restart(double next_stop) = 0;
   // The state at t within the last step, from the method's own interpolant.
   virtual tl::expected<void, std::string> dense(double t, Vector12& y) = 0;
   virtual void statistics(SolverStatistics& st) const = 0;
 };
 
-// `method` is resolved (never automatic). `loop` must outlive the integrator.
+// `method` is resolved (never automatic); the first stop time is `first_stop`. `loop` must
+// outlive the integrator.
 tl::expected<std::unique_ptr<Integrator>, std::string> make_integrator(
-    const MethodUsed& method, const SolverSettings& settings, ClosedLoop& loop, const Vector12& y0);
+    const MethodUsed& method, const SolverSettings& settings, ClosedLoop& loop, const Vector12& y0,
+    double first_stop);
 
 }  // namespace boomsim::sim

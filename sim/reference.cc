@@ -44,4 +44,13 @@ ReferenceSample evaluate(const Reference& ref, double t) {
   return s;
 }
 
+std::vector<double> breakpoints(const Reference& ref, double end) {
+  std::vector<double> out;
+  if (ref.kind != ReferenceKind::quintic) return out;
+  for (double t : {ref.start_time, ref.end_time}) {
+    if (t > 0 && t < end && (out.empty() || t > out.back())) out.push_back(t);
+  }
+  return out;
+}
+
 }  // namespace boomsim::sim

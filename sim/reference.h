@@ -1,6 +1,8 @@
 // Reference trajectories r(t), ṙ(t), r̈(t) for the six coordinates (the modal ones are zero).
 #pragma once
 
+#include <vector>
+
 #include "sim/enum_names.h"
 #include "sim/parameters.h"
 
@@ -39,6 +41,10 @@ struct ReferenceSample {
 };
 
 ReferenceSample evaluate(const Reference& reference, double t);
+
+// The times in (0, end) where r(t) is not smooth (a quintic's start and end, where its third
+// derivative jumps), in order: the integrators stop there and restart, never stepping across.
+std::vector<double> breakpoints(const Reference& reference, double end);
 
 }  // namespace boomsim::sim
 

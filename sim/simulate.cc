@@ -62,7 +62,11 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
   ClosedLoop loop(scenario);
   const Vector12 y0 = (Vector12() << scenario.initial.x1, scenario.initial.x2).finished();
   const MethodUsed method = resolve_method(scenario, loop);
-  auto made = make_integrator(method, cfg, loop, y0);
+  // Segments between the reference's breakpoints, each integrated as from a new initial state.
+  std::vector<double> stops = breakpoints(scenario.reference, cfg.duration);
+  stops.push_back(cfg.duration);
+  std::size_t segment = 0;
+  auto made = make_integrator(method, cfg, loop, y0, stops.front());
   if (!made) return fail(made.error(), 0);
   Integrator& integrator = **made;
 
@@ -109,6 +113,11 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
       if (auto d = integrator.dense(ts, dense_state); !d) return fail(d.error(), t);
       out.samples.push_back(make_sample(loop, ts, dense_state));
       ++next;
+    }
+    if (t == stops[segment] && segment + 1 < stops.size()) {
+      ++segment;
+      ++out.stats.restarts;
+      if (auto r = integrator.restart(stops[segment]); !r) return fail(r.error(), t);
     }
     const int percent = static_cast<int>(100 * t / cfg.duration);
     if (progress && percent != reported_percent) {

@@ -34,6 +34,7 @@ struct SolverStatistics {
   long nonlinear_iters = 0;
   long nonlinear_conv_fails = 0;
   double last_step = 0;
+  long restarts = 0;  // at the reference's breakpoints
   double wall_seconds = 0;
 };
 

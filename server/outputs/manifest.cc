@@ -122,6 +122,7 @@ json manifest_header(const RunRecord& run) {
         {"nonlinear_iters", st.nonlinear_iters},
         {"nonlinear_conv_fails", st.nonlinear_conv_fails},
         {"last_step", st.last_step},
+        {"restarts", st.restarts},
         {"wall_seconds", st.wall_seconds}}},
   };
 }

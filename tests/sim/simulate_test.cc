@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "sim/method_choice.h"
 #include "sim/model.h"
 
 namespace boomsim::sim {
@@ -55,12 +56,38 @@ double worst_deviation_from_analytic(const Scenario& s) {
   return worst;
 }
 
+// Every method a job may name, with every table of erk.
+struct NamedMethod {
+  IntegrationMethod method;
+  ErkTable table = ErkTable::fehlberg_13_7_8;
+};
+const NamedMethod kEveryMethod[] = {{IntegrationMethod::bdf},
+                                    {IntegrationMethod::adams},
+                                    {IntegrationMethod::erk, ErkTable::dormand_prince_7_4_5},
+                                    {IntegrationMethod::erk, ErkTable::verner_8_5_6},
+                                    {IntegrationMethod::erk, ErkTable::fehlberg_13_7_8}};
+
+std::string name(const NamedMethod& m) {
+  return std::string(to_string(m.method)) +
+         (m.method == IntegrationMethod::erk ? std::string(" ") + to_string(m.table) : "");
+}
+
+Scenario with_method(Scenario s, const NamedMethod& m) {
+  s.solver.method = m.method;
+  s.solver.erk_table = m.table;
+  return s;
+}
+
+// At the job's tolerances (rtol 1e-8, atol 1e-10), every method.
 TEST(ClosedLoop, PaperJobFollowsTheAnalyticErrorDynamics) {
   for (ModelVariant m : {ModelVariant::paper, ModelVariant::consistent, ModelVariant::full}) {
-    Scenario s;
-    s.vehicle.model = m;
-    s.controller.model = s.vehicle;
-    EXPECT_LT(worst_deviation_from_analytic(s), 1e-7) << to_string(m);
+    for (const NamedMethod& method : kEveryMethod) {
+      Scenario s;
+      s.vehicle.model = m;
+      s.controller.model = s.vehicle;
+      EXPECT_LT(worst_deviation_from_analytic(with_method(s, method)), 1e-7)
+          << to_string(m) << ", " << name(method);
+    }
   }
 }
 
@@ -82,13 +109,58 @@ TEST(ClosedLoop, NonZeroDeflectionsAndUnequalGainsFollowTheAnalyticSolution) {
   s.controller.c1 = 3;
   s.controller.c2 = 1;  // d = 1: the critical branch
   EXPECT_LT(worst_deviation_from_analytic(s), 1e-7);
+  for (const NamedMethod& method : kEveryMethod) {
+    EXPECT_LT(worst_deviation_from_analytic(with_method(s, method)), 1e-7) << name(method);
+  }
+}
+
+// The joints-only job: its four modes (74-300 Hz) ring undamped, 1426 periods in 2 s. The
+// reference is Adams at rtol 1e-12, and erk (Fehlberg) at 1e-12 agrees with it to 2e-12 m (a
+// second method). A tolerance-controlled method's global error on an oscillator grows with the
+// number of periods it tracks (its phase error adds up), so the bound is
+// 5 · rtol · periods · max|q|: 7.6e-7 here. Measured: bdf 3.6e-7 (the loosest), adams 2.8e-8,
+// erk 1e-9 to 4e-9.
+TEST(JointsOnly, EveryMethodMatchesAReferenceOfASecondMethodAtRtol1e12) {
+  Scenario s;
+  s.controller.actuation = Actuation::joints;
+  s.solver.duration = 2;
+  Scenario reference = s;
+  reference.solver.method = IntegrationMethod::adams;
+  reference.solver.rtol = 1e-12;
+  reference.solver.atol = 1e-14;
+  auto ref = simulate(reference);
+  Scenario second = reference;
+  second.solver.method = IntegrationMethod::erk;
+  auto check = simulate(second);
+  ASSERT_TRUE(ref && check);
+  double amplitude = 0;
+  for (const Sample& x : ref->samples)
+    amplitude = std::max(amplitude, x.x1.tail<4>().cwiseAbs().maxCoeff());
+  const auto worst = [&](const Trajectory& t) {
+    double w = 0;
+    for (std::size_t k = 0; k < t.samples.size(); ++k)
+      w = std::max(w, (t.samples[k].x1 - ref->samples[k].x1).cwiseAbs().maxCoeff());
+    return w;
+  };
+  EXPECT_LT(worst(*check), 1e-9 * amplitude);  // the reference's own error, 1000x below the bound
+  const ClosedLoop loop(s);
+  const double periods = loop_spectrum(s, loop).ringing_periods;
+  EXPECT_NEAR(periods, 1426, 10);
+  const double bound = 5 * s.solver.rtol * periods * amplitude;
+  for (const NamedMethod& method : kEveryMethod) {
+    auto run = simulate(with_method(s, method));
+    ASSERT_TRUE(run) << name(method) << ": " << run.error().message;
+    ASSERT_EQ(run->samples.size(), ref->samples.size());
+    EXPECT_LT(worst(*run), bound) << name(method);
+  }
 }
 
 // Uncontrolled, undamped, no gravity: the Lagrangian variants keep their energy, the paper's
 // printed equations do not (the power test of docs/MODEL.md). Adams, since BDF's numerical
 // dissipation of the 74-300 Hz modes (drift 2.6e-7 at rtol 1e-11, scaling with rtol) would hide the
 // model.
-double relative_energy_drift(ModelVariant m) {
+double relative_energy_drift(ModelVariant m,
+                             const NamedMethod& method = {IntegrationMethod::adams}) {
   Scenario s;
   s.vehicle.model = m;
   s.vehicle.g = 0;
@@ -98,7 +170,8 @@ double relative_energy_drift(ModelVariant m) {
   s.solver.duration = 3;
   s.solver.rtol = 1e-11;
   s.solver.atol = 1e-13;
-  s.solver.method = IntegrationMethod::adams;
+  s.solver.method = method.method;
+  s.solver.erk_table = method.table;
   auto traj = simulate(s);
   EXPECT_TRUE(traj.has_value());
   if (!traj) return INFINITY;
@@ -110,9 +183,13 @@ double relative_energy_drift(ModelVariant m) {
   return worst;
 }
 
+// Adams and erk claim it (every erk table); BDF does not (see above).
 TEST(Energy, ConsistentAndFullModelsConserveIt) {
-  EXPECT_LT(relative_energy_drift(ModelVariant::consistent), 1e-8);
-  EXPECT_LT(relative_energy_drift(ModelVariant::full), 1e-8);
+  for (const NamedMethod& method : kEveryMethod) {
+    if (method.method == IntegrationMethod::bdf) continue;
+    EXPECT_LT(relative_energy_drift(ModelVariant::consistent, method), 1e-8) << name(method);
+    EXPECT_LT(relative_energy_drift(ModelVariant::full, method), 1e-8) << name(method);
+  }
 }
 
 TEST(Energy, ThePapersPrintedModelDoesNot) {
@@ -120,22 +197,25 @@ TEST(Energy, ThePapersPrintedModelDoesNot) {
 }
 
 TEST(Sampling, ResultsDoNotDependOnTheSampleInterval) {
-  Scenario coarse;
-  coarse.controller.actuation = Actuation::joints;  // excites the modes: a demanding case
-  coarse.initial.x1[kQ11] = 0.001;
-  coarse.solver.duration = 2;
-  Scenario fine = coarse;
-  fine.solver.sample_interval = 0.001;
-  auto a = simulate(coarse), b = simulate(fine);
-  ASSERT_TRUE(a && b);
-  ASSERT_EQ(a->samples.size(), 201u);
-  ASSERT_EQ(b->samples.size(), 2001u);
-  EXPECT_EQ(a->stats.steps, b->stats.steps);
-  for (std::size_t k = 0; k < a->samples.size(); ++k) {
-    const Sample &x = a->samples[k], &y = b->samples[10 * k];
-    ASSERT_EQ(x.t, y.t);
-    EXPECT_LT((x.x1 - y.x1).norm(), 1e-14);
-    EXPECT_LT((x.x2 - y.x2).norm(), 1e-12);
+  for (const NamedMethod& method : kEveryMethod) {
+    Scenario coarse;
+    coarse.controller.actuation = Actuation::joints;  // excites the modes: a demanding case
+    coarse.initial.x1[kQ11] = 0.001;
+    coarse.solver.duration = 2;
+    coarse = with_method(coarse, method);
+    Scenario fine = coarse;
+    fine.solver.sample_interval = 0.001;
+    auto a = simulate(coarse), b = simulate(fine);
+    ASSERT_TRUE(a && b) << name(method);
+    ASSERT_EQ(a->samples.size(), 201u);
+    ASSERT_EQ(b->samples.size(), 2001u);
+    EXPECT_EQ(a->stats.steps, b->stats.steps) << name(method);
+    for (std::size_t k = 0; k < a->samples.size(); ++k) {
+      const Sample &x = a->samples[k], &y = b->samples[10 * k];
+      ASSERT_EQ(x.t, y.t);
+      EXPECT_LT((x.x1 - y.x1).norm(), 1e-14) << name(method) << " at t = " << x.t;
+      EXPECT_LT((x.x2 - y.x2).norm(), 1e-12) << name(method) << " at t = " << x.t;
+    }
   }
 }
 
@@ -171,6 +251,91 @@ TEST(Failures, ANonFiniteRightHandSideIsReportedWithCvodesMessage) {
   EXPECT_NE(traj.error().message.find("not finite"), std::string::npos) << traj.error().message;
 }
 
+TEST(Failures, ErkReportsANonFiniteRightHandSideAndTheStepBudget) {
+  Scenario s;
+  s.solver.method = IntegrationMethod::erk;
+  s.controller.kind = ControllerKind::none;
+  s.initial.x2[kTheta1] = 1e160;
+  auto overflow = simulate(s);
+  ASSERT_FALSE(overflow);
+  EXPECT_NE(overflow.error().message.find("not finite"), std::string::npos)
+      << overflow.error().message;
+  Scenario budget;
+  budget.solver.method = IntegrationMethod::erk;
+  budget.controller.actuation = Actuation::joints;
+  budget.solver.max_steps = 50;
+  auto short_of_steps = simulate(budget);
+  ASSERT_FALSE(short_of_steps);
+  EXPECT_NE(short_of_steps.error().message.find("max_steps"), std::string::npos);
+  EXPECT_GT(short_of_steps.error().time_reached, 0.0);
+}
+
+// auto: bdf where nothing rings (the paper job: the controller pins every mode), erk where the
+// four modes ring through the run (joints only), and the figures behind the pick in the reason.
+TEST(Methods, AutoPicksByTheRingingOfTheModesAndSaysWhy) {
+  Scenario paper;
+  auto p = simulate(paper);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->method.method, IntegrationMethod::bdf);
+  EXPECT_EQ(p->method.max_order, 5);
+  EXPECT_NE(p->method.reason.find("ring for 0 periods"), std::string::npos) << p->method.reason;
+  Scenario joints;
+  joints.controller.actuation = Actuation::joints;
+  joints.solver.duration = 1;
+  auto j = simulate(joints);
+  ASSERT_TRUE(j);
+  EXPECT_EQ(j->method.method, IntegrationMethod::erk);
+  EXPECT_EQ(j->method.erk_table, ErkTable::fehlberg_13_7_8);
+  EXPECT_NE(j->method.reason.find("1887 1/s"), std::string::npos) << j->method.reason;
+  EXPECT_EQ(j->steps.front().order, 8);
+  // A named method is used as named, with the orders it allows.
+  Scenario named = joints;
+  named.solver.method = IntegrationMethod::bdf;
+  named.solver.max_order = 3;
+  auto n = simulate(named);
+  ASSERT_TRUE(n);
+  EXPECT_EQ(n->method.method, IntegrationMethod::bdf);
+  EXPECT_EQ(n->method.reason, "named by the job");
+  int highest = 0;
+  for (const StepRecord& step : n->steps) highest = std::max(highest, step.order);
+  EXPECT_EQ(highest, 3);
+}
+
+// The paper job's linearised loop is its error dynamics: every eigenvalue at −c1/2−c2/2 ± i√(…),
+// here −20 ± 1i (c1 = c2 = 20: e'' + 40 e' + 401 e = 0), whatever the model variant.
+TEST(Methods, TheLoopSpectrumOfThePaperJobIsItsErrorDynamics) {
+  Scenario s;
+  const ClosedLoop loop(s);
+  const LoopSpectrum spectrum = loop_spectrum(s, loop);
+  ASSERT_TRUE(spectrum.valid);
+  ASSERT_EQ(spectrum.eigenvalues.size(), 12u);
+  for (const auto& l : spectrum.eigenvalues) {
+    EXPECT_NEAR(l.real(), -20, 1e-3);
+    EXPECT_NEAR(std::abs(l.imag()), 1, 2e-2);
+  }
+  EXPECT_EQ(spectrum.ringing_periods, 0);
+}
+
+// A quintic move's third derivative jumps at its start and end: every method stops there and
+// restarts (stepping across, Fehlberg's error estimate missed the jump: 2.2e-6 against the
+// analytic solution where 1e-7 holds with the restarts).
+TEST(Restarts, EveryMethodStopsAtTheReferencesBreakpoints) {
+  Scenario s;
+  s.reference.kind = ReferenceKind::quintic;
+  s.reference.start_time = 1.25;
+  s.reference.end_time = 3.5;
+  s.solver.duration = 5;
+  for (const NamedMethod& method : kEveryMethod) {
+    auto run = simulate(with_method(s, method));
+    ASSERT_TRUE(run) << name(method);
+    EXPECT_EQ(run->stats.restarts, 2) << name(method);
+    int hits = 0;
+    for (const StepRecord& step : run->steps) hits += step.t == 1.25 || step.t == 3.5;
+    EXPECT_EQ(hits, 2) << name(method);
+    EXPECT_EQ(static_cast<long>(run->steps.size()), run->stats.steps) << name(method);
+  }
+}
+
 TEST(Statistics, AreReportedAndProgressReachesTheEnd) {
   double last = -1;
   int calls = 0;
@@ -189,16 +354,19 @@ TEST(Statistics, AreReportedAndProgressReachesTheEnd) {
   EXPECT_EQ(traj->samples.size(), 2001u);
 }
 
-TEST(Methods, AdamsAndBdfAgree) {
+TEST(Methods, EveryMethodAgreesWithBdf) {
   Scenario bdf;
   bdf.initial.x1[kQ11] = 0.002;
   bdf.solver.duration = 2;
-  Scenario adams = bdf;
-  adams.solver.method = IntegrationMethod::adams;
-  auto a = simulate(bdf), b = simulate(adams);
-  ASSERT_TRUE(a && b);
-  for (std::size_t k = 0; k < a->samples.size(); ++k) {
-    EXPECT_LT((a->samples[k].x1 - b->samples[k].x1).norm(), 1e-7);
+  bdf.solver.method = IntegrationMethod::bdf;
+  auto a = simulate(bdf);
+  ASSERT_TRUE(a);
+  for (const NamedMethod& method : kEveryMethod) {
+    auto b = simulate(with_method(bdf, method));
+    ASSERT_TRUE(b);
+    for (std::size_t k = 0; k < a->samples.size(); ++k) {
+      EXPECT_LT((a->samples[k].x1 - b->samples[k].x1).norm(), 1e-7) << name(method);
+    }
   }
 }
 

@@ -98,6 +98,26 @@ TEST(JobValidation, UnknownChoicesListTheAcceptedOnes) {
   expect_problem("[reference]\nkind = \"sine\"\n", "2:8", "reference.kind", "\"paper-ramp\"");
 }
 
+TEST(JobValidation, IntegratorChoicesAreCheckedAgainstTheMethod) {
+  expect_problem("[simulation]\nmethod = \"rk4\"\n", "2:10", "simulation.method",
+                 "\"auto\", \"bdf\", \"adams\", \"erk\"");
+  expect_problem("[simulation]\nmethod = \"erk\"\nerk_table = \"rk4\"\n", "3:13",
+                 "simulation.erk_table", "\"dormand-prince-7-4-5\", \"verner-8-5-6\"");
+  expect_problem("[simulation]\nmethod = \"bdf\"\nmax_order = 6\n", "3:13", "simulation.max_order",
+                 "5");
+  expect_problem("[simulation]\nmax_order = 6\n", "2:13", "simulation.max_order", "5");
+  expect_problem("[simulation]\nmethod = \"erk\"\nmax_order = 3\n", "3:13", "simulation.max_order",
+                 "with method = \"bdf\", \"adams\" or \"auto\"");
+  auto adams = parse_job("[simulation]\nmethod = \"adams\"\nmax_order = 12\n", "job.toml");
+  ASSERT_TRUE(adams) << adams.error().message();
+  EXPECT_EQ(adams->scenario.solver.max_order, 12);
+  auto erk =
+      parse_job("[simulation]\nmethod = \"erk\"\nerk_table = \"verner-8-5-6\"\n", "job.toml");
+  ASSERT_TRUE(erk) << erk.error().message();
+  EXPECT_EQ(erk->scenario.solver.erk_table, sim::ErkTable::verner_8_5_6);
+  EXPECT_EQ(erk->scenario.solver.max_order, 0);
+}
+
 TEST(JobValidation, KeysOfAnotherReferenceKindAreRejected) {
   expect_problem("[reference]\nkind = \"paper-ramp\"\ntheta2_rate = 0.1\n", "3:1",
                  "reference.theta2_rate", "accepted: one of the keys kind");
