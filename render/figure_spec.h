@@ -2,6 +2,7 @@
 // The drawing itself (figures.h) lives in the render module.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <span>
@@ -30,6 +31,8 @@ struct Canvas {
 struct PlotArea {
   double left, right, top, bottom;
   double x_min, x_max, y_min, y_max;
+  // The legend's box in image pixels (left, right, top, bottom); all 0 when none is drawn.
+  std::array<double, 4> legend = {0, 0, 0, 0};
 };
 
 // One figure of the catalogue: the set it belongs to and its file stem.

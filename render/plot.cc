@@ -3,11 +3,13 @@
 #include "render/plot.h"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include <mgl2/mgl.h>
@@ -22,6 +24,8 @@ namespace {
 // The plot area as fractions of the picture: room for tick labels, axis labels and title.
 constexpr double kLeft = 0.125, kRight = 0.975, kBottom = 0.135, kTop = 0.905;
 constexpr double kFontPt = 14.0;
+// The legend: sample line, gap before the label, padding (fractions of the plot area).
+constexpr double kLegendSample = 0.055, kLegendGap = 0.012, kLegendPad = 0.015;
 constexpr std::size_t kMaxPointsPerCurve = 20000;
 
 struct Range {
@@ -114,7 +118,7 @@ std::string scaled_label(const std::string& label, int exponent) {
 }
 
 std::string pen(const Curve& c) {
-  return "{x" + c.color + "}" + (c.dashed ? ";2" : "-3");
+  return "{x" + c.color + "}" + (c.dashed ? ";2" : "-3") + (c.markers ? "o" : "");
 }
 
 // Glyphs a MathGL TeX label draws: a command (\\theta) is one, markup (_ ^ { }) none.
@@ -132,30 +136,105 @@ double drawn_chars(const std::string& tex) {
   return n;
 }
 
-// The legend, drawn from primitives in the top-right corner of the plot area (MathGL's own
-// legend is placed before the plot factor applies and lands in the middle of the plot).
-void draw_legend(mglGraph& gr, const PlotSpec& spec, double x_lo, double x_hi, double y_lo,
-                 double y_hi, const Canvas& canvas) {
+// Where a value lies across an axis drawn from lo to hi (0 to 1 inside), on a log axis by decades.
+double fraction(double v, double lo, double hi, bool log) {
+  return log ? std::log(v / lo) / std::log(hi / lo) : (v - lo) / (hi - lo);
+}
+
+// How many points of the drawn curves fall in the box [l, r] x [b, t] of the plot area's
+// fractions: each segment sampled 64 times along the straight line it is drawn as on screen
+// (straight in log coordinates on a log axis). Ranges are the data's (unscaled).
+int covered(const PlotSpec& spec, double l, double r, double b, double t, Range xr, Range yr) {
+  const auto usable = [&](double x, double y) {
+    return std::isfinite(x) && std::isfinite(y) && (!spec.x.log || x > 0) && (!spec.y.log || y > 0);
+  };
+  int n = 0;
+  for (const Curve& c : spec.curves) {
+    const std::size_t m = std::min(c.x.size(), c.y.size());
+    for (std::size_t i = 0; i < m; ++i) {
+      if (!usable(c.x[i], c.y[i])) continue;
+      const std::size_t j = i + 1 < m && usable(c.x[i + 1], c.y[i + 1]) ? i + 1 : i;
+      const double x0 = fraction(c.x[i], xr.lo, xr.hi, spec.x.log);
+      const double y0 = fraction(c.y[i], yr.lo, yr.hi, spec.y.log);
+      const double x1 = fraction(c.x[j], xr.lo, xr.hi, spec.x.log);
+      const double y1 = fraction(c.y[j], yr.lo, yr.hi, spec.y.log);
+      for (int k = 0; k <= (j == i ? 0 : 64); ++k) {
+        const double fx = x0 + k / 64.0 * (x1 - x0), fy = y0 + k / 64.0 * (y1 - y0);
+        n += fx >= l && fx <= r && fy >= b && fy <= t;
+      }
+    }
+  }
+  return n;
+}
+
+// The legend's entries and size, in fractions of the plot area; none for fewer than two labels.
+struct LegendLayout {
   std::vector<const Curve*> entries;
+  double box_w = 0, box_h = 0, row = 0;
+  bool left_side = false, low = false;  // the corner
+  // The box (left, right, bottom, top) at the chosen corner.
+  std::array<double, 4> box() const {
+    const double l = left_side ? 0.015 : 0.985 - box_w, t = low ? 0.025 + box_h : 0.975;
+    return {l, l + box_w, t - box_h, t};
+  }
+};
+
+std::optional<LegendLayout> legend_layout(const PlotSpec& spec, const Canvas& canvas) {
+  LegendLayout out;
   double widest = 0;
   for (const Curve& c : spec.curves) {
     if (c.label.empty()) continue;
-    entries.push_back(&c);
+    out.entries.push_back(&c);
     widest = std::max(widest, drawn_chars(c.label));
   }
-  if (entries.size() < 2) return;
+  if (out.entries.size() < 2) return std::nullopt;
   // MathGL scales text with the picture: at 1000 px high and 200 dpi a glyph is about 15 px wide
   // and a legend row 42 px high.
   const double text_scale = canvas.height / 1000.0 * 200.0 / canvas.dpi;
   const double plot_w = (kRight - kLeft) * canvas.width, plot_h = (kTop - kBottom) * canvas.height;
-  const double glyph = 15 * text_scale / plot_w, row = 42 * text_scale / plot_h;
-  const double sample = 0.055, gap = 0.012, pad = 0.015;  // of the plot area
-  const double box_w = pad + sample + gap + widest * glyph + pad;
-  const double box_h = row * entries.size() + pad;
-  const double right = 0.985, top = 0.975, left = right - box_w, bottom = top - box_h;
+  const double glyph = 15 * text_scale / plot_w;
+  out.row = 42 * text_scale / plot_h;
+  out.box_w = kLegendPad + kLegendSample + kLegendGap + widest * glyph + kLegendPad;
+  out.box_h = out.row * out.entries.size() + kLegendPad;
+  out.left_side = out.low = spec.legend == LegendCorner::bottom_left;
+  return out;
+}
+
+// automatic: the first corner of top right, top left, bottom left, bottom right whose box covers
+// no drawn point. If none is free, the y range grows downwards (by whole decades on a log axis)
+// until the data clear a box at the bottom left. Ranges are the data's (unscaled).
+void place_legend(LegendLayout& legend, const PlotSpec& spec, Range xr, Range& yr) {
+  if (spec.legend != LegendCorner::automatic) return;
+  for (auto [left_side, low] :
+       {std::pair{false, false}, {true, false}, {true, true}, {false, true}}) {
+    legend.left_side = left_side;
+    legend.low = low;
+    const auto [l, r, b, t] = legend.box();
+    // With a margin: a curve that grazes the box would touch its frame.
+    const double m = 0.02;
+    if (covered(spec, l - m, r + m, b - m, t + m, xr, yr) == 0) return;
+  }
+  legend.left_side = legend.low = true;
+  const double t = legend.box()[3] + 0.02;
+  if (spec.y.log) {
+    const double L = std::log10(yr.lo), H = std::log10(yr.hi);
+    yr.lo = std::pow(10.0, std::floor((L - t * H) / (1 - t)));
+  } else {
+    yr.lo = (yr.lo - t * yr.hi) / (1 - t);
+  }
+}
+
+// Draws the legend from primitives at its corner (MathGL's own legend is placed before the plot
+// factor applies and lands in the middle of the plot). Limits are the drawn (scaled) ones.
+void draw_legend(mglGraph& gr, const PlotSpec& spec, const LegendLayout& legend, double x_lo,
+                 double x_hi, double y_lo, double y_hi) {
+  const double sample = kLegendSample, gap = kLegendGap, pad = kLegendPad, row = legend.row;
+  const auto& entries = legend.entries;
+  const auto [left, right, bottom, top] = legend.box();
   auto at = [&](double fx, double fy) {
     const double y = spec.y.log ? y_lo * std::pow(y_hi / y_lo, fy) : y_lo + fy * (y_hi - y_lo);
-    return mglPoint(x_lo + fx * (x_hi - x_lo), y);
+    const double x = spec.x.log ? x_lo * std::pow(x_hi / x_lo, fx) : x_lo + fx * (x_hi - x_lo);
+    return mglPoint(x, y);
   };
   gr.Face(at(left, bottom), at(right, bottom), at(left, top), at(right, top), "w");
   const char* frame = "{x999999}-1";
@@ -194,13 +273,13 @@ PlotArea Plotter::draw(const PlotSpec& spec) {
   gr.SetQuality(MGL_DRAW_NORM);
   gr.SetFontSizePT(kFontPt, canvas_.dpi);
   gr.SetTickRotate(false);
-  gr.SetFunc("", spec.y.log ? "lg(y)" : "");
   if (!spec.title.empty()) gr.Title(spec.title.c_str(), "", -1.5);
   gr.InPlot(kLeft, kRight, kBottom, kTop, false);
   gr.SetPlotFactor(1);  // 2D: no room kept for rotation, the plot area is exactly the above
 
   const bool x_is_time = !spec.equal_scale;
-  Range xr = padded(data_range(spec, true, false), !x_is_time);
+  Range xr = spec.x.log ? decades(data_range(spec, true, true))
+                        : padded(data_range(spec, true, false), !x_is_time);
   Range yr = spec.y.log ? decades(data_range(spec, false, true))
                         : padded(data_range(spec, false, false), true);
   if (spec.equal_scale) {
@@ -210,11 +289,16 @@ PlotArea Plotter::draw(const PlotSpec& spec) {
     xr = {xc - 0.5 * scale * px_w, xc + 0.5 * scale * px_w};
     yr = {yc - 0.5 * scale * px_h, yc + 0.5 * scale * px_h};
   }
-  const int x_exp = axis_exponent(xr.lo, xr.hi);
+  std::optional<LegendLayout> legend = legend_layout(spec, canvas_);
+  if (legend) place_legend(*legend, spec, xr, yr);
+  const int x_exp = spec.x.log ? 0 : axis_exponent(xr.lo, xr.hi);
   const int y_exp = spec.y.log ? 0 : axis_exponent(yr.lo, yr.hi);
   const double x_scale = std::pow(10.0, -x_exp), y_scale = std::pow(10.0, -y_exp);
   gr.SetTuneTicks(0);  // no automatic factor at the axis end: the label carries it
+  // Linear while the ranges change: MathGL refuses a log axis whose old range reaches 0.
+  gr.SetFunc("", "");
   gr.SetRanges(xr.lo * x_scale, xr.hi * x_scale, yr.lo * y_scale, yr.hi * y_scale);
+  gr.SetFunc(spec.x.log ? "lg(x)" : "", spec.y.log ? "lg(y)" : "");
   gr.SetOrigin(xr.lo * x_scale, yr.lo * y_scale);
 
   gr.Grid("xy", "{xdddddd}-");
@@ -232,12 +316,20 @@ PlotArea Plotter::draw(const PlotSpec& spec) {
         dy(static_cast<int>(y.size()), y.data());
     gr.Plot(dx, dy, pen(c).c_str());
   }
-  draw_legend(gr, spec, xr.lo * x_scale, xr.hi * x_scale, yr.lo * y_scale, yr.hi * y_scale,
-              canvas_);
+  if (legend)
+    draw_legend(gr, spec, *legend, xr.lo * x_scale, xr.hi * x_scale, yr.lo * y_scale,
+                yr.hi * y_scale);
 
   const mglPoint lo = gr.CalcScr(mglPoint(xr.lo * x_scale, yr.lo * y_scale));
   const mglPoint hi = gr.CalcScr(mglPoint(xr.hi * x_scale, yr.hi * y_scale));
-  return {lo.x, hi.x, canvas_.height - hi.y, canvas_.height - lo.y, xr.lo, xr.hi, yr.lo, yr.hi};
+  PlotArea area{lo.x,  hi.x, canvas_.height - hi.y, canvas_.height - lo.y, xr.lo, xr.hi,
+                yr.lo, yr.hi};
+  if (legend) {
+    const auto [l, r, b, t] = legend->box();
+    const double w = area.right - area.left, h = area.bottom - area.top;
+    area.legend = {area.left + l * w, area.left + r * w, area.bottom - t * h, area.bottom - b * h};
+  }
+  return area;
 }
 
 tl::expected<std::vector<std::uint8_t>, std::string> Plotter::png() const {

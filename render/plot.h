@@ -22,18 +22,23 @@ struct Curve {
   std::string label;             // MathGL TeX: "\\theta_2", "e_x"; empty: not in the legend
   std::string color = "1f77b4";  // hex RGB
   bool dashed = false;
+  bool markers = false;  // a circle at every point (measured points joined by lines)
 };
 
 struct Axis {
   std::string label;  // with units, MathGL TeX
-  bool log = false;
+  bool log = false;   // decades, from the positive data only
 };
+
+// automatic: the first corner whose legend covers none of the drawn curves (or covers least).
+enum class LegendCorner { top_right, bottom_left, automatic };
 
 struct PlotSpec {
   std::string title;
   Axis x, y;
   std::vector<Curve> curves;
   bool equal_scale = false;  // one metre is as long across as up (paths, geometry)
+  LegendCorner legend = LegendCorner::top_right;
 };
 
 // Draws figures one after another on one MathGL graph (the font is loaded once).

@@ -1,6 +1,6 @@
 # Benchmarks: programs that print figures; never run as tests.
 add_executable(simulate_bench simulate_bench.cc)
-target_link_libraries(simulate_bench PRIVATE boomsim_sim)
+target_link_libraries(simulate_bench PRIVATE boomsim_sim boomsim_render)
 
 add_executable(figures_bench figures_bench.cc)
 target_link_libraries(figures_bench PRIVATE boomsim_render)

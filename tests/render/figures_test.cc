@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "render/plot.h"
 #include "render/png.h"
 #include "sim/simulate.h"
 
@@ -155,6 +156,64 @@ TEST(Figures, ThePathFigureHasEqualScales) {
   const double metres_per_px_x = (a.x_max - a.x_min) / (a.right - a.left);
   const double metres_per_px_y = (a.y_max - a.y_min) / (a.bottom - a.top);
   EXPECT_NEAR(metres_per_px_x / metres_per_px_y, 1.0, 0.01);
+}
+
+// Log axes both ways (the work-precision diagram): the curve's pixels are where the decades say,
+// and an automatic legend takes a corner the curves leave free, never the one they cross.
+TEST(Plotter, LogAxesAndAnAutomaticLegendThatCoversNoCurve) {
+  PlotSpec spec;
+  spec.x = {"wall time [ms]", true};
+  spec.y = {"error", true};
+  spec.legend = LegendCorner::automatic;
+  Curve a{{1, 10, 100, 1000}, {1e-2, 1e-4, 1e-6, 1e-8}, "a", palette()[0]};
+  Curve b{{2, 20, 200, 2000}, {1e-2, 1e-4, 1e-6, 1e-8}, "b", palette()[1]};
+  spec.curves = {a, b};
+  // Both run from top left to bottom right: top right and bottom left are free; the first free
+  // in the order tried is top right.
+  Plotter plotter(Canvas{1600, 1000, 200});
+  PlotArea area = plotter.draw(spec);
+  auto png = plotter.png();
+  ASSERT_TRUE(png);
+  const cv::Mat img = decode(*png);
+  const auto col = [&](double x) {
+    return area.left + std::log10(x / area.x_min) / std::log10(area.x_max / area.x_min) *
+                           (area.right - area.left);
+  };
+  const auto row = [&](double y) {
+    return area.bottom - std::log10(y / area.y_min) / std::log10(area.y_max / area.y_min) *
+                             (area.bottom - area.top);
+  };
+  EXPECT_EQ(area.x_min, 1);
+  EXPECT_EQ(area.x_max, 1e4);  // whole decades
+  EXPECT_GT(pixels_near(img, col(10), row(1e-4), 4, kRunBlue), 2);
+  EXPECT_GT(pixels_near(img, col(std::sqrt(10.0 * 100)), row(1e-5), 4, kRunBlue), 2);
+  const auto [l, r, t, bottom] = area.legend;
+  EXPECT_GT(r, l);
+  EXPECT_GT(l, 0.5 * (area.left + area.right));       // the right half
+  EXPECT_LT(bottom, 0.5 * (area.top + area.bottom));  // the top half
+  // Nothing of either curve inside the legend's box.
+  for (const Curve* c : {&a, &b}) {
+    for (std::size_t i = 0; i + 1 < c->x.size(); ++i) {
+      for (int k = 0; k <= 16; ++k) {
+        const double x = c->x[i] * std::pow(c->x[i + 1] / c->x[i], k / 16.0);
+        const double y = c->y[i] * std::pow(c->y[i + 1] / c->y[i], k / 16.0);
+        EXPECT_FALSE(col(x) >= l && col(x) <= r && row(y) >= t && row(y) <= bottom)
+            << c->label << " at " << x;
+      }
+    }
+  }
+  // A curve through the top right sends the legend elsewhere (top left is tried next).
+  spec.curves.push_back({{100, 10000}, {1e-2, 1e-3}, "c", palette()[2]});
+  area = plotter.draw(spec);
+  EXPECT_LT(area.legend[1], 0.5 * (area.left + area.right));
+  // Curves through all four corners: the y range grows by decades below the data, and the legend
+  // sits there, over none of them.
+  spec.curves = {{{1, 1e4}, {1e-8, 1e-2}, "up", palette()[0]},
+                 {{1, 1e4}, {1e-2, 1e-8}, "down", palette()[1]}};
+  area = plotter.draw(spec);
+  EXPECT_LT(area.y_min, 1e-8);
+  const double box_top = area.legend[2];
+  EXPECT_GT(box_top, row(1e-8));  // the whole box is below the lowest data (rows grow downwards)
 }
 
 TEST(Figures, RedrawingGivesIdenticalBytes) {
