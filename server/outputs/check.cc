@@ -90,7 +90,9 @@ tl::expected<CheckOutcome, JobError> check_metrics(const nlohmann::json& metrics
         const std::optional<double> given = threshold(v, bound, path + "." + name);
         if (!given) continue;
         const double limit = *given;
-        if (!value.is_number()) {
+        if (value.is_null() && !why_null(metrics, path).empty()) {
+          verdict = "is null: " + why_null(metrics, path);
+        } else if (!value.is_number()) {
           verdict = "is " + show(value) + ", not a number";
         } else {
           const double v = value.get<double>();
@@ -104,6 +106,8 @@ tl::expected<CheckOutcome, JobError> check_metrics(const nlohmann::json& metrics
             bound.is_boolean() ? nlohmann::json(*bound.value<bool>()) : nlohmann::json(*number);
         ok = value == want;
         verdict = "= " + show(value) + ", expected " + show(want);
+        if (value.is_null() && !why_null(metrics, path).empty())
+          verdict += " (" + why_null(metrics, path) + ")";
       } else {
         v.problem(op.source(), path + "." + name, "unknown condition or a value of the wrong type",
                   "below = NUMBER, above = NUMBER, equals = NUMBER or BOOLEAN");

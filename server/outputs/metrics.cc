@@ -6,7 +6,9 @@
 #include <cmath>
 #include <functional>
 #include <numbers>
+#include <optional>
 
+#include "server/job/number_format.h"
 #include "sim/model.h"
 
 namespace boomsim::server {
@@ -34,16 +36,25 @@ std::vector<ErrorSeries> error_series() {
 }
 
 // The last crossing of the band from outside, interpolated between samples; 0 if never outside.
-double settling_time(const std::vector<double>& t, const std::vector<double>& e, double band) {
+// Nothing when that crossing leaves less than kSettledFraction of the run in the band after it.
+std::optional<double> settling_time(const std::vector<double>& t, const std::vector<double>& e,
+                                    double band) {
+  const double end = t.back(), start = t.front();
   for (std::size_t k = e.size(); k-- > 0;) {
     if (std::abs(e[k]) > band) {
-      if (k + 1 >= e.size()) return t[k];
+      if (k + 1 >= e.size()) return std::nullopt;
       const double a = std::abs(e[k]), b = std::abs(e[k + 1]);
-      return t[k] + (a - band) / (a - b) * (t[k + 1] - t[k]);
+      const double settle = t[k] + (a - band) / (a - b) * (t[k + 1] - t[k]);
+      if (end - settle < kSettledFraction * (end - start)) return std::nullopt;
+      return settle;
     }
   }
   return 0.0;
 }
+
+constexpr const char* kNotSettled =
+    "not settled within the run: the error left the settling band less than 10 % of the run "
+    "before its end";
 
 json tracking(const sim::Trajectory& traj, double noise_floor) {
   json out = {{"settling_time", json::object()},
@@ -53,7 +64,8 @@ json tracking(const sim::Trajectory& traj, double noise_floor) {
               {"rms_after_settle", json::object()},
               {"max_abs_after_settle", json::object()},
               {"final", json::object()},
-              {"initial", json::object()}};
+              {"initial", json::object()},
+              {"why_null", json::object()}};
   std::vector<double> t;
   for (const Sample& s : traj.samples) t.push_back(s.t);
   for (const ErrorSeries& series : error_series()) {
@@ -64,21 +76,29 @@ json tracking(const sim::Trajectory& traj, double noise_floor) {
       peak = std::max(peak, std::abs(e.back()));
       sum2 += e.back() * e.back();
     }
-    const double settle = settling_time(t, e, std::max(kSettlingBand * peak, noise_floor));
+    const std::optional<double> settled =
+        settling_time(t, e, std::max(kSettlingBand * peak, noise_floor));
+    const double settle = settled.value_or(t.back());
     double after_sum2 = 0, after_max = 0;
     std::size_t after_n = 0;
-    for (std::size_t k = 0; k < e.size(); ++k) {
+    for (std::size_t k = 0; k < e.size() && settled; ++k) {
       if (t[k] < settle) continue;
       after_sum2 += e[k] * e[k];
       after_max = std::max(after_max, std::abs(e[k]));
       ++after_n;
     }
     const std::string& n = series.name;
-    out["settling_time"][n] = settle;
+    out["settling_time"][n] = settled ? json(*settled) : json(nullptr);
     out["rms"][n] = std::sqrt(sum2 / e.size());
     out["max_abs"][n] = peak;
-    out["rms_after_settle"][n] = after_n ? std::sqrt(after_sum2 / after_n) : 0.0;
-    out["max_abs_after_settle"][n] = after_max;
+    out["rms_after_settle"][n] =
+        settled ? json(after_n ? std::sqrt(after_sum2 / after_n) : 0.0) : json(nullptr);
+    out["max_abs_after_settle"][n] = settled ? json(after_max) : json(nullptr);
+    if (!settled) {
+      out["why_null"]["settling_time." + n] = kNotSettled;
+      out["why_null"]["rms_after_settle." + n] = kNotSettled;
+      out["why_null"]["max_abs_after_settle." + n] = kNotSettled;
+    }
     out["final"][n] = e.back();
     out["initial"][n] = e.front();
     // Overshoot: how far past zero the error swings, relative to a step-like initial error.
@@ -145,11 +165,15 @@ json energy_drift(const Job& job, const sim::Trajectory& traj) {
           {"doc", kEnergyDoc}};
 }
 
+// Three outcomes: "holds", "violated" (where and by how much) or "not applicable" (why). Where
+// the proof does not apply, the observed excess is still reported, but never as "holds".
 json lyapunov_check(const Job& job, const sim::Trajectory& traj) {
   const sim::ControllerSettings& c = job.scenario.controller;
   const double rate = 2 * std::min(c.c1, c.c2);
-  const bool assumptions = c.kind == sim::ControllerKind::backstepping &&
-                           c.actuation == sim::Actuation::full && c.model == job.scenario.vehicle;
+  const bool backstepping = c.kind == sim::ControllerKind::backstepping;
+  const bool assumptions =
+      backstepping && c.actuation == sim::Actuation::full && c.model == job.scenario.vehicle;
+  const double v0 = traj.samples.front().lyapunov;
   json out = {
       {"rate", rate},
       {"rate_reason",
@@ -157,29 +181,59 @@ json lyapunov_check(const Job& job, const sim::Trajectory& traj) {
        "V2(t) <= V2(0) exp(-2 min(c1, c2) t)"},
       {"assumptions_hold", assumptions},
       {"tolerance", kLyapunovTolerance},
+      {"initial", backstepping ? json(v0) : json(nullptr)},
+      {"bound_defined", backstepping && v0 > 0},
       {"doc", kLyapunovDoc},
   };
-  if (c.kind != sim::ControllerKind::backstepping) {
+  const auto not_applicable = [&](const std::string& why) {
+    out["outcome"] = "not applicable";
     out["passed"] = nullptr;
+    out["why"] = why;
+  };
+  if (!backstepping) {
     out["worst_violation"] = nullptr;
     out["worst_at_t"] = nullptr;
-    out["why"] = "no backstepping controller in this run";
+    out["peak"] = nullptr;
+    not_applicable("no backstepping controller in this run");
     return out;
   }
-  const double v0 = traj.samples.front().lyapunov;
-  double worst = -1, at_t = 0;
-  for (const Sample& s : traj.samples) {
-    const double bound = v0 * std::exp(-rate * s.t);
-    if (bound <= kLyapunovFloor * v0) break;
-    const double excess = s.lyapunov / bound - 1;
-    if (excess > worst) worst = excess, at_t = s.t;
+  double worst = 0, at_t = 0, peak = 0;
+  for (const Sample& s : traj.samples) peak = std::max(peak, s.lyapunov);
+  if (v0 > 0) {
+    worst = -1;
+    for (const Sample& s : traj.samples) {
+      const double bound = v0 * std::exp(-rate * s.t);
+      if (bound <= kLyapunovFloor * v0) break;
+      const double excess = s.lyapunov / bound - 1;
+      if (excess > worst) worst = excess, at_t = s.t;
+    }
   }
-  if (v0 == 0) worst = 0;
-  out["passed"] = worst <= kLyapunovTolerance;
-  out["worst_violation"] = std::max(worst, 0.0);
-  out["worst_at_t"] = at_t;
-  out["why"] = assumptions ? "the proof's assumptions hold: the claim must hold"
-                           : "model mismatch or joints-only actuation: the proof does not apply";
+  out["worst_violation"] = v0 > 0 ? json(std::max(worst, 0.0)) : json(nullptr);
+  out["worst_at_t"] = v0 > 0 ? json(at_t) : json(nullptr);
+  out["peak"] = peak;
+  if (!assumptions) {
+    std::string why = c.actuation == sim::Actuation::joints ? "joints-only actuation"
+                                                            : "the controller's model differs "
+                                                              "from the plant";
+    if (c.actuation == sim::Actuation::joints && !(c.model == job.scenario.vehicle))
+      why += " and the controller's model differs from the plant";
+    not_applicable(why + ": the proof's assumptions do not hold, so it promises no bound");
+    return out;
+  }
+  if (!(v0 > 0)) {
+    not_applicable(
+        "V2(0) = 0 (the run starts on the reference): the bound is zero and the check has "
+        "nothing to measure; V2 peaked at " +
+        format_number(peak));
+    return out;
+  }
+  const bool holds = worst <= kLyapunovTolerance;
+  out["outcome"] = holds ? "holds" : "violated";
+  out["passed"] = holds;
+  out["why"] = holds
+                   ? "the proof's assumptions hold, and so does the bound"
+                   : "the proof's assumptions hold, yet V2 exceeded the bound by " +
+                         format_number(worst) + " (relative) at t = " + format_number(at_t) + " s";
   return out;
 }
 
@@ -194,6 +248,14 @@ void flatten(const json& node, const std::string& path, std::map<std::string, js
 }
 
 }  // namespace
+
+std::string why_null(const json& metrics, const std::string& path) {
+  if (const auto w = metrics.find("why_null"); w != metrics.end() && w->contains(path))
+    return (*w)[path].get<std::string>();
+  if (path.starts_with("lyapunov_check.") && metrics.contains("lyapunov_check"))
+    return metrics["lyapunov_check"].value("why", std::string());
+  return {};
+}
 
 json compute_metrics(const Job& job, const sim::Trajectory& traj) {
   const double noise_floor = kNoiseFloorAtols * job.scenario.solver.atol;

@@ -10,6 +10,7 @@
 
 #include "render/markup.h"
 #include "server/outputs/atomic_file.h"
+#include "server/outputs/metrics.h"
 
 namespace boomsim::server {
 namespace {
@@ -83,6 +84,7 @@ h2 { font-size: 19px; margin: 34px 0 10px; padding-bottom: 4px; border-bottom: 2
 .card .k { color: var(--muted); font-size: 13px; }
 .card .v { font-size: 20px; font-weight: 600; }
 .card.ok .v { color: var(--ok); } .card.bad .v { color: var(--bad); }
+.card.na .v { color: var(--muted); } .card .why { font-size: 12px; font-weight: 400; }
 table { border-collapse: collapse; width: 100%; font-size: 14px; margin: 6px 0; }
 th, td { padding: 5px 8px; border-bottom: 1px solid var(--line); text-align: left; }
 th { background: #f0f2f5; font-weight: 600; }
@@ -128,6 +130,18 @@ const std::vector<std::pair<std::string, std::string>>& tracked_columns() {
   return cols;
 }
 
+// "0.31 s", or "not settled within the run" where the metric is null.
+std::string settling_text(const json& v) {
+  return v.is_number() ? format_metric(v.get<double>()) + " s" : "not settled within the run";
+}
+
+// "holds", "violated" or "not applicable" (older metrics: from `passed`).
+std::string lyapunov_outcome(const json& ly) {
+  if (ly.contains("outcome") && ly["outcome"].is_string()) return ly["outcome"].get<std::string>();
+  if (ly["passed"].is_boolean()) return ly["passed"].get<bool>() ? "holds" : "violated";
+  return "not applicable";
+}
+
 std::string card(const std::string& key, const std::string& value, const std::string& cls = "") {
   return "<div class=\"card " + cls + "\"><div class=k>" + escape(key) + "</div><div class=v>" +
          value + "</div></div>";
@@ -150,17 +164,21 @@ std::string single_run(const ReportRun& run) {
   const json& m = run.metrics;
   std::ostringstream h;
   const json& ly = m["lyapunov_check"];
-  const bool ly_known = !ly["passed"].is_null();
+  const std::string outcome = lyapunov_outcome(ly);
   const json& solver = run.provenance["solver"];
   h << "<div class=cards>"
-    << card("θ₂ settling time (2 % band)",
-            format_metric(m["settling_time"]["theta2"].get<double>()) + " s")
+    << card("θ₂ settling time (2 % band)", settling_text(m["settling_time"]["theta2"]))
     << card("platform settling time / final error",
-            format_metric(m["settling_time"]["platform"].get<double>()) + " s / " +
+            settling_text(m["settling_time"]["platform"]) + " / " +
                 format_metric(m["final"]["platform"].get<double>()) + " m")
     << card("Lyapunov decay at rate " + format_metric(ly["rate"].get<double>()) + " 1/s",
-            ly_known ? (ly["passed"].get<bool>() ? "holds" : "violated") : "not applicable",
-            ly_known ? (ly["passed"].get<bool>() ? "ok" : "bad") : "")
+            escape(outcome) +
+                (outcome == "not applicable"
+                     ? "<div class=why>" + escape(ly["why"].get<std::string>()) + "</div>"
+                     : ""),
+            outcome == "holds"      ? "ok"
+            : outcome == "violated" ? "bad"
+                                    : "na")
     << card("peak joint torque |Q₂|",
             format_metric(m["peak_joint_torque"]["Q2"].get<double>()) + " N m")
     << card("solver", std::to_string(solver["steps"].get<long>()) + " steps (" +
@@ -171,12 +189,20 @@ std::string single_run(const ReportRun& run) {
     << format_metric(100 * m["settling_band"].get<double>()) << " % of the error's peak (or "
     << format_metric(m["settling_noise_floor"].get<double>())
     << ", the integrator's resolution) for the rest of the "
+       "run, which must be at least "
+    << format_metric(100 * kSettledFraction)
+    << " % of it; an error that leaves the band later is not settled within the "
        "run.</p><table><tr><th>coordinate</th><th>unit</th>";
   for (const auto& [key, title] : tracked_columns()) h << "<th>" << title << "</th>";
   h << "</tr>";
   for (const Row& r : tracked_rows()) {
     h << "<tr><td>" << r.label << "</td><td>" << r.unit << "</td>";
-    for (const auto& [key, title] : tracked_columns()) h << cell(m[key][r.key]);
+    for (const auto& [key, title] : tracked_columns()) {
+      const json& v = m[key][r.key];
+      const bool unsettled =
+          v.is_null() && m.contains("why_null") && m["why_null"].contains(key + "." + r.key);
+      h << (unsettled ? std::string("<td class=na>not settled</td>") : cell(v));
+    }
     h << "</tr>";
   }
   h << "</table>";
@@ -200,8 +226,12 @@ std::string single_run(const ReportRun& run) {
   h << "<h2>Can the numbers be "
        "trusted?</h2><table><tr><th>check</th><th>value</th><th>note</th></tr>"
     << "<tr><td>Lyapunov bound V₂(t) ≤ V₂(0)·e<sup>−" << format_metric(ly["rate"].get<double>())
-    << " t</sup> holds</td>" << cell(ly["passed"]) << "<td>" << escape(ly["why"].get<std::string>())
-    << ". " << escape(ly["rate_reason"].get<std::string>()) << doc_note(ly) << "</td></tr>"
+    << " t</sup></td><td class="
+    << (outcome == "holds"      ? "ok"
+        : outcome == "violated" ? "bad"
+                                : "na")
+    << ">" << escape(outcome) << "</td><td>" << escape(ly["why"].get<std::string>()) << ". "
+    << escape(ly["rate_reason"].get<std::string>()) << doc_note(ly) << "</td></tr>"
     << "<tr><td>worst excess over the bound (relative)</td>" << cell(ly["worst_violation"])
     << "<td>tolerance " << format_metric(ly["tolerance"].get<double>()) << "</td></tr>"
     << "<tr><td>energy drift (relative)</td>" << cell(m["energy_drift"]["relative"]) << "<td>"

@@ -29,7 +29,7 @@ std::string format_metric(double v);
 // is linked with its first still as poster. A figure file that is there but cannot be read (or is
 // a link, or not a regular file) is an error naming it; a figure not drawn is left out.
 tl::expected<std::string, std::string> render_report(const std::vector<ReportRun>& runs,
-                                                    const std::filesystem::path& figure_folder,
-                                                    const std::vector<std::string>& figure_names);
+                                                     const std::filesystem::path& figure_folder,
+                                                     const std::vector<std::string>& figure_names);
 
 }  // namespace boomsim::server

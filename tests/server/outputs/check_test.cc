@@ -27,6 +27,25 @@ TEST(Check, ReportsWhatPassedAndWhatFailedByName) {
   EXPECT_EQ(out->passed.size(), 3u);
 }
 
+// A null metric fails every condition and says why: "not settled within the run", or the
+// Lyapunov check's reason for not applying.
+TEST(Check, ANullMetricFailsWithItsReason) {
+  const nlohmann::json metrics = {
+      {"settling_time", {{"theta2", nullptr}}},
+      {"why_null", {{"settling_time.theta2", "not settled within the run: ..."}}},
+      {"lyapunov_check",
+       {{"passed", nullptr}, {"outcome", "not applicable"}, {"why", "joints-only actuation"}}}};
+  auto out = check_metrics(metrics,
+                           "\"settling_time.theta2\" = { below = 0.5 }\n"
+                           "\"lyapunov_check.passed\" = { equals = true }\n",
+                           "e.toml");
+  ASSERT_TRUE(out) << out.error().message();
+  ASSERT_EQ(out->failed.size(), 2u);
+  EXPECT_TRUE(out->passed.empty());
+  EXPECT_EQ(out->failed[0], "lyapunov_check.passed = null, expected true (joints-only actuation)");
+  EXPECT_EQ(out->failed[1], "settling_time.theta2 is null: not settled within the run: ...");
+}
+
 TEST(Check, AnUnknownMetricNamesTheLine) {
   auto out = check_metrics(
       kMetrics, "\"settling_time.theta2\" = { below = 1 }\n\"setling.x\" = { below = 1 }\n",

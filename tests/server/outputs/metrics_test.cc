@@ -97,11 +97,18 @@ TEST(Metrics, PeaksOfDeflectionAndForceAreFound) {
   EXPECT_EQ(r.metrics["peak_joint_torque"]["Q2"].get<double>(), q2);
 }
 
-TEST(Metrics, TheLyapunovClaimHoldsWhereTheProofApplies) {
+// Three outcomes, never "holds" where the run cannot show it: holds (the paper job, unequal
+// gains), violated (the proof applies but a loose tolerance breaks the bound numerically), not
+// applicable (joints-only actuation; a run that starts on the reference, V2(0) = 0, with and
+// without model mismatch: the case that read "passed" before).
+TEST(Metrics, TheLyapunovCheckHoldsIsViolatedOrDoesNotApplyAndSaysWhy) {
   const Outcome paper = run(Job{});
-  EXPECT_EQ(paper.metrics["lyapunov_check"]["rate"].get<double>(), 40.0);
-  EXPECT_TRUE(paper.metrics["lyapunov_check"]["assumptions_hold"].get<bool>());
-  EXPECT_TRUE(paper.metrics["lyapunov_check"]["passed"].get<bool>());
+  const nlohmann::json& p = paper.metrics["lyapunov_check"];
+  EXPECT_EQ(p["rate"].get<double>(), 40.0);
+  EXPECT_TRUE(p["assumptions_hold"].get<bool>());
+  EXPECT_EQ(p["outcome"], "holds");
+  EXPECT_TRUE(p["passed"].get<bool>());
+  EXPECT_TRUE(p["bound_defined"].get<bool>());
 
   Job unequal;
   unequal.scenario.controller.c1 = 5;
@@ -109,17 +116,82 @@ TEST(Metrics, TheLyapunovClaimHoldsWhereTheProofApplies) {
   unequal.scenario.solver.duration = 5;
   const Outcome r = run(unequal);
   EXPECT_EQ(r.metrics["lyapunov_check"]["rate"].get<double>(), 2.0);
-  EXPECT_TRUE(r.metrics["lyapunov_check"]["passed"].get<bool>());
+  EXPECT_EQ(r.metrics["lyapunov_check"]["outcome"], "holds");
+
+  Job loose;
+  loose.scenario.solver.rtol = 0.05;
+  loose.scenario.solver.atol = 0.05;
+  loose.scenario.solver.duration = 2;
+  loose.scenario.solver.method = sim::IntegrationMethod::bdf;
+  const Outcome l = run(loose);
+  const nlohmann::json& lc = l.metrics["lyapunov_check"];
+  EXPECT_TRUE(lc["assumptions_hold"].get<bool>());
+  EXPECT_EQ(lc["outcome"], "violated") << lc.dump();
+  EXPECT_FALSE(lc["passed"].get<bool>());
+  EXPECT_GT(lc["worst_violation"].get<double>(), 1e-3);
+  EXPECT_NE(lc["why"].get<std::string>().find("at t = "), std::string::npos);
 
   Job joints;
   joints.scenario.controller.actuation = sim::Actuation::joints;
   joints.scenario.initial.x1[sim::kQ11] = 0.01;
   joints.scenario.solver.duration = 1;
   const Outcome j = run(joints);
-  EXPECT_FALSE(j.metrics["lyapunov_check"]["assumptions_hold"].get<bool>());
-  EXPECT_FALSE(j.metrics["lyapunov_check"]["passed"].get<bool>())
-      << "the undamped modes break the bound";
-  EXPECT_GT(j.metrics["lyapunov_check"]["worst_violation"].get<double>(), 1e-3);
+  const nlohmann::json& jc = j.metrics["lyapunov_check"];
+  EXPECT_FALSE(jc["assumptions_hold"].get<bool>());
+  EXPECT_EQ(jc["outcome"], "not applicable");
+  EXPECT_TRUE(jc["passed"].is_null());
+  EXPECT_NE(jc["why"].get<std::string>().find("joints-only"), std::string::npos);
+  EXPECT_GT(jc["worst_violation"].get<double>(), 1e-3) << "reported, though it decides nothing";
+
+  // On the reference at t = 0: z1 = z2 = 0.
+  Job on_reference;
+  on_reference.scenario.initial.x1 << 2 * std::numbers::pi / 3, 0, 0, 0, 0, 0;
+  on_reference.scenario.initial.x2 << 0, std::numbers::pi / 180, 0, 0, 0, 0;
+  on_reference.scenario.solver.duration = 2;
+  const nlohmann::json z = run(on_reference).metrics["lyapunov_check"];
+  EXPECT_TRUE(z["assumptions_hold"].get<bool>());
+  EXPECT_EQ(z["initial"].get<double>(), 0.0);
+  EXPECT_EQ(z["outcome"], "not applicable");
+  EXPECT_FALSE(z["bound_defined"].get<bool>());
+  EXPECT_NE(z["why"].get<std::string>().find("V2(0) = 0"), std::string::npos);
+
+  Job mismatched = on_reference;
+  mismatched.scenario.vehicle.load = 200;  // the controller keeps 150 kg
+  mismatched.scenario.controller.actuation = sim::Actuation::joints;
+  const nlohmann::json m = run(mismatched).metrics["lyapunov_check"];
+  EXPECT_EQ(m["outcome"], "not applicable");
+  EXPECT_GT(m["peak"].get<double>(), 0.0);  // V2 grew from 0: never "holds"
+  EXPECT_NE(m["why"].get<std::string>().find("model differs"), std::string::npos);
+}
+
+// An error that never settles has no settling time (null and why), never the run's duration.
+TEST(Metrics, AnErrorThatDoesNotSettleWithinTheRunHasNoSettlingTime) {
+  Job joints;
+  joints.scenario.controller.actuation = sim::Actuation::joints;
+  joints.scenario.initial.x1[sim::kQ11] = 0.01;  // rings undamped through the run
+  joints.scenario.solver.duration = 2;
+  const Outcome j = run(joints);
+  EXPECT_TRUE(j.metrics["settling_time"]["q11"].is_null()) << j.metrics["settling_time"].dump();
+  EXPECT_TRUE(j.metrics["max_abs_after_settle"]["q11"].is_null());
+  EXPECT_NE(why_null(j.metrics, "settling_time.q11").find("not settled within the run"),
+            std::string::npos);
+  // The paper job's θ2 settles in a fraction of a second: a number, no reason.
+  const Outcome paper = run(Job{});
+  EXPECT_LT(paper.metrics["settling_time"]["theta2"].get<double>(), 1.0);
+  EXPECT_TRUE(why_null(paper.metrics, "settling_time.theta2").empty());
+  // The rule: settled only with at least 10 % of the run in the band after the last exit. With
+  // c1 = c2 = 1 the error decays as e^{-t}: it enters the 2 % band for good near t = 4 s.
+  Job slow;
+  slow.scenario.controller.c1 = 1;
+  slow.scenario.controller.c2 = 1;
+  slow.scenario.solver.duration = 12;
+  const double settle = run(slow).metrics["settling_time"]["theta2"].get<double>();
+  EXPECT_GT(settle, 2.0);
+  EXPECT_LT(settle, 6.0);
+  slow.scenario.solver.duration = settle / 0.95;  // 5 % of the run left after it: not settled
+  EXPECT_TRUE(run(slow).metrics["settling_time"]["theta2"].is_null());
+  slow.scenario.solver.duration = settle / 0.85;  // 15 % left: settled, at the same time
+  EXPECT_NEAR(run(slow).metrics["settling_time"]["theta2"].get<double>(), settle, 1e-6);
 }
 
 TEST(Metrics, EnergyDriftIsMeasuredOnlyWhereTheModelConservesEnergy) {

@@ -1,5 +1,5 @@
-// Tests server/outputs/report.cc: the page is self-contained, escapes what it shows, links a video with
-// its first still as poster, and sets several runs side by side.
+// Tests server/outputs/report.cc: the page is self-contained, escapes what it shows, links a video
+// with its first still as poster, and sets several runs side by side.
 #include "server/outputs/report.h"
 
 #include <filesystem>
@@ -24,8 +24,8 @@ ReportRun paper_run(const std::string& label) {
   Job job;
   job.scenario.solver.duration = 1;
   const sim::Trajectory traj = *sim::simulate(job.scenario);
-  RunRecord record{
-      "(embedded paper job)", "name = \"paper\"\n", job, {}, {}, {{"simulate", 0.001}}, traj.stats, traj.method, {}};
+  RunRecord record{"(embedded paper job)", "name = \"paper\"\n", job,         {}, {},
+                   {{"simulate", 0.001}},  traj.stats,           traj.method, {}};
   return {label, job, compute_metrics(job, traj), manifest_header(record)};
 }
 
