@@ -21,6 +21,7 @@ const std::vector<FigureEntry>& figure_catalogue() {
     for (int i = 1; i <= 6; ++i) e.push_back({"forces", "forces_Q" + std::to_string(i)});
     e.push_back({"energy", "energy_total"});
     e.push_back({"energy", "energy_lyapunov"});
+    e.push_back({"energy", "energy_theta2_error_log"});
     e.push_back({"solver", "solver_step_size"});
     return e;
   }();

@@ -80,6 +80,32 @@ PlotSpec fig2(const Runs& runs) {
   return s;
 }
 
+// A path's start (circle), end (square) and direction (a triangle pointing along it, at the
+// sample halfway through the run); the legend names start and end once.
+void add_path_marks(PlotSpec& spec, const Curve& path, bool labelled) {
+  if (path.x.size() < 2) return;
+  const auto mark = [&](std::size_t k, char glyph, const char* name) {
+    Curve m{{path.x[k]}, {path.y[k]}, labelled ? name : "", path.color};
+    m.marker = glyph;
+    m.line = false;
+    spec.curves.push_back(std::move(m));
+  };
+  mark(0, 'o', "start");
+  mark(path.x.size() - 1, 's', "end");
+  // Direction where the path moves most in the middle half of the run.
+  const std::size_t n = path.x.size(), a = n / 4, b = 3 * n / 4;
+  std::size_t best = n / 2;
+  double longest = -1;
+  for (std::size_t k = a; k + 1 < b; ++k) {
+    const double d = std::hypot(path.x[k + 1] - path.x[k], path.y[k + 1] - path.y[k]);
+    if (d > longest) longest = d, best = k;
+  }
+  if (!(longest > 0)) return;  // the platform does not move: no direction to show
+  const double dx = path.x[best + 1] - path.x[best], dy = path.y[best + 1] - path.y[best];
+  const char glyph = std::abs(dx) >= std::abs(dy) ? (dx > 0 ? '>' : '<') : (dy > 0 ? '^' : 'v');
+  mark(best, glyph, labelled ? "direction" : "");
+}
+
 PlotSpec fig3(const Runs& runs) {
   PlotSpec s;
   s.title = "Fig. 3  Path of the work platform";
@@ -94,7 +120,8 @@ PlotSpec fig3(const Runs& runs) {
     }
     c.label = label(runs, i, "platform");
     c.color = palette()[i % palette().size()];
-    s.curves.push_back(std::move(c));
+    s.curves.push_back(c);
+    add_path_marks(s, c, i == 0);
   }
   Curve ref;
   for (const Sample& x : runs.front().trajectory->samples) {
@@ -126,6 +153,14 @@ PlotSpec modal(const Runs& runs, int i, const std::string& title) {
 PlotSpec force(const Runs& runs, int i, const std::string& title) {
   const std::string name = "Q_" + std::to_string(i + 1);
   PlotSpec s = time_plot(title, name + (i < 2 ? " [N m]" : " [N]"));
+  bool applied = false;
+  for (const FigureRun& run : runs) {
+    for (const Sample& x : run.trajectory->samples) applied = applied || x.Q[i] != 0;
+  }
+  if (!applied) {  // not flat zeros: say that nothing applies it
+    s.title = title + ": not applied (actuation = \"joints\" or no controller)";
+    return s;
+  }
   add_runs(s, runs, name, [i](const Sample& x) { return x.Q[i]; });
   return s;
 }
@@ -138,8 +173,7 @@ PlotSpec energy(const Runs& runs) {
 
 // V̇2 = −c1 z1ᵀz1 − c2 z2ᵀz2 ≤ −2 min(c1, c2) V2, so V2(t) ≤ V2(0) e^{−2 min(c1,c2) t}.
 PlotSpec lyapunov(const Runs& runs) {
-  PlotSpec s = time_plot("Lyapunov function V_2 and the decay the proof guarantees",
-                         "V_2,  |e_{\\theta_2}|");
+  PlotSpec s = time_plot("Lyapunov function V_2 and the decay the proof guarantees", "V_2");
   s.y.log = true;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const sim::Trajectory& traj = *runs[i].trajectory;
@@ -147,21 +181,27 @@ PlotSpec lyapunov(const Runs& runs) {
     Curve v = time_curve(traj, [](const Sample& x) { return x.lyapunov; });
     v.label = label(runs, i, "V_2");
     v.color = color;
-    Curve e = time_curve(traj, [](const Sample& x) { return std::abs(x.x1[1] - x.r[1]); });
-    e.label = label(runs, i, "|e_{\\theta_2}|");
-    e.color = palette()[(i + 1 + runs.size()) % palette().size()];
+    s.curves.push_back(std::move(v));
+    // The bound wherever it is defined: V2(0) > 0.
     const double rate = 2 * std::min(runs[i].c1, runs[i].c2);
     const double v0 = traj.samples.empty() ? 0 : traj.samples.front().lyapunov;
+    if (!(v0 > 0)) continue;
     Curve bound = time_curve(traj, [&](const Sample& x) { return v0 * std::exp(-rate * x.t); });
     char text[96];
     std::snprintf(text, sizeof text, "V_2(0) e^{-%g t} (bound)", rate);
     bound.label = label(runs, i, text);
     bound.color = color;
     bound.dashed = true;
-    s.curves.push_back(std::move(v));
-    s.curves.push_back(std::move(e));
     s.curves.push_back(std::move(bound));
   }
+  return s;
+}
+
+// |e_θ2| on a log axis, beside V2 (its own figure: a different quantity and unit).
+PlotSpec theta2_error_log(const Runs& runs) {
+  PlotSpec s = time_plot("Tracking error of \\theta_2, magnitude", "|e_{\\theta_2}| [rad]");
+  s.y.log = true;
+  add_runs(s, runs, "|e_{\\theta_2}|", [](const Sample& x) { return std::abs(x.x1[1] - x.r[1]); });
   return s;
 }
 
@@ -196,6 +236,7 @@ const std::map<std::string, FigureBuilder>& builders() {
         {"fig6_Q2", [](const Runs& r) { return force(r, 1, "Fig. 6  Generalized force Q_2"); }},
         {"energy_total", energy},
         {"energy_lyapunov", lyapunov},
+        {"energy_theta2_error_log", theta2_error_log},
         {"solver_step_size", step_size},
     };
     for (int i = 0; i < 4; ++i) {

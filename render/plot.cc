@@ -118,7 +118,9 @@ std::string scaled_label(const std::string& label, int exponent) {
 }
 
 std::string pen(const Curve& c) {
-  return "{x" + c.color + "}" + (c.dashed ? ";2" : "-3") + (c.markers ? "o" : "");
+  std::string pen = "{x" + c.color + "}" + (c.line ? (c.dashed ? ";2" : "-3") : " ");
+  if (c.marker) pen += std::string("#") + c.marker;  // solid
+  return pen;
 }
 
 // Glyphs a MathGL TeX label draws: a command (\\theta) is one, markup (_ ^ { }) none.
@@ -215,6 +217,21 @@ void place_legend(LegendLayout& legend, const PlotSpec& spec, Range xr, Range& y
     if (covered(spec, l - m, r + m, b - m, t + m, xr, yr) == 0) return;
   }
   legend.left_side = legend.low = true;
+  if (spec.equal_scale) {  // no room can be made without breaking the scales: the least covered
+    int fewest = -1;
+    bool best_left = false, best_low = false;
+    for (auto [left_side, low] :
+         {std::pair{false, false}, {true, false}, {true, true}, {false, true}}) {
+      legend.left_side = left_side;
+      legend.low = low;
+      const auto [l, r, b, t] = legend.box();
+      const int n = covered(spec, l, r, b, t, xr, yr);
+      if (fewest < 0 || n < fewest) fewest = n, best_left = left_side, best_low = low;
+    }
+    legend.left_side = best_left;
+    legend.low = best_low;
+    return;
+  }
   const double t = legend.box()[3] + 0.02;
   if (spec.y.log) {
     const double L = std::log10(yr.lo), H = std::log10(yr.hi);
@@ -244,7 +261,12 @@ void draw_legend(mglGraph& gr, const PlotSpec& spec, const LegendLayout& legend,
   gr.Line(at(left, top), at(left, bottom), frame);
   for (std::size_t i = 0; i < entries.size(); ++i) {
     const double y = top - pad / 2 - row * (i + 0.5);
-    gr.Line(at(left + pad, y), at(left + pad + sample, y), pen(*entries[i]).c_str());
+    const Curve& c = *entries[i];
+    if (c.line) gr.Line(at(left + pad, y), at(left + pad + sample, y), pen(c).c_str());
+    if (c.marker) {
+      const std::string glyph = "{x" + c.color + "}#" + std::string(1, c.marker);
+      gr.Mark(at(left + pad + sample / 2, y), glyph.c_str());
+    }
     gr.Puts(at(left + pad + sample + gap, y), entries[i]->label.c_str(), ":L", -0.9);
   }
 }
@@ -273,6 +295,7 @@ PlotArea Plotter::draw(const PlotSpec& spec) {
   gr.SetQuality(MGL_DRAW_NORM);
   gr.SetFontSizePT(kFontPt, canvas_.dpi);
   gr.SetTickRotate(false);
+  gr.SetMarkSize(1.4);
   if (!spec.title.empty()) gr.Title(spec.title.c_str(), "", -1.5);
   gr.InPlot(kLeft, kRight, kBottom, kTop, false);
   gr.SetPlotFactor(1);  // 2D: no room kept for rotation, the plot area is exactly the above

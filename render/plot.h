@@ -22,7 +22,8 @@ struct Curve {
   std::string label;             // MathGL TeX: "\\theta_2", "e_x"; empty: not in the legend
   std::string color = "1f77b4";  // hex RGB
   bool dashed = false;
-  bool markers = false;  // a circle at every point (measured points joined by lines)
+  char marker = 0;   // MathGL's glyph at every point: 'o' circle, 's' square, '>' '<' '^' 'v'
+  bool line = true;  // false: the markers alone
 };
 
 struct Axis {
@@ -30,7 +31,8 @@ struct Axis {
   bool log = false;   // decades, from the positive data only
 };
 
-// automatic: the first corner whose legend covers none of the drawn curves (or covers least).
+// automatic (the default): the first corner whose legend covers none of the drawn curves; else
+// room is made below them (a plot with equal scales takes the corner covering least).
 enum class LegendCorner { top_right, bottom_left, automatic };
 
 struct PlotSpec {
@@ -38,7 +40,7 @@ struct PlotSpec {
   Axis x, y;
   std::vector<Curve> curves;
   bool equal_scale = false;  // one metre is as long across as up (paths, geometry)
-  LegendCorner legend = LegendCorner::top_right;
+  LegendCorner legend = LegendCorner::automatic;
 };
 
 // Draws figures one after another on one MathGL graph (the font is loaded once).

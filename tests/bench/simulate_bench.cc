@@ -138,13 +138,12 @@ bool work_precision(const char* job, const Scenario& base, const std::filesystem
   plot.title = std::string("Work-precision, ") + job + " (rtol 10^{-5} to 10^{-11})";
   plot.x = {"wall time [ms]", true};
   plot.y = {"largest error of \\theta_j [rad], q_{ji} [m]", true};
-  plot.legend = boomsim::render::LegendCorner::automatic;
   std::size_t colour = 0;
   for (const Method& m : kMethods) {
     boomsim::render::Curve curve;
     curve.label = m.label;
     curve.color = boomsim::render::palette()[colour++ % boomsim::render::palette().size()];
-    curve.markers = true;
+    curve.marker = 'o';
     for (int e = 5; e <= 11; ++e) {
       Scenario s = with(base, m.method, m.table);
       s.solver.rtol = std::pow(10.0, -e);

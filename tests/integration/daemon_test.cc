@@ -855,7 +855,7 @@ TEST_F(Daemon, ClientSubmitsWaitsShowsFetchesAndCancels) {
                            "solver_step_size.png"}) {
     EXPECT_TRUE(fs::exists(figs_out / name)) << name;
   }
-  EXPECT_EQ(std::distance(fs::directory_iterator(figs_out), fs::directory_iterator()), 9);
+  EXPECT_EQ(std::distance(fs::directory_iterator(figs_out), fs::directory_iterator()), 10);  // 6 paper, 3 energy, 1 solver
   auto [logs_rc, logs] = client("logs " + id);
   EXPECT_NE(logs.find("start attempt 1"), std::string::npos) << logs;
   EXPECT_NE(logs.find("video"), std::string::npos) << "the worker's stderr" << logs;

@@ -3,6 +3,7 @@
 #include "render/figures.h"
 
 #include <cmath>
+#include <functional>
 #include <map>
 #include <numbers>
 #include <string>
@@ -150,6 +151,49 @@ TEST(Figures, CurvesAreWhereTheDataSay) {
   EXPECT_NEAR(a.x_max, 20.0, 1e-12);
 }
 
+// Legends cover no data: for every curve of the paper figures and of V2, no sample lands in the
+// legend's box (Fig. 1's plateau and energy_lyapunov were covered when legends sat top right).
+TEST(Figures, LegendsCoverNoData) {
+  FigureSpec spec;
+  spec.sets = {"paper", "energy"};
+  const Drawn d = draw_paper(spec);
+  const sim::Trajectory& traj = paper_trajectory();
+  using Value = std::function<double(const sim::Sample&)>;
+  const std::map<std::string, std::vector<Value>> curves = {
+      {"fig1_theta2_tracking",
+       {[](const sim::Sample& x) { return x.x1[1]; }, [](const sim::Sample& x) { return x.r[1]; }}},
+      {"fig2_theta2_error", {[](const sim::Sample& x) { return x.x1[1] - x.r[1]; }}},
+      {"fig4_platform_x_error",
+       {[](const sim::Sample& x) { return x.platform.x() - x.platform_ref.x(); }}},
+      {"energy_lyapunov",
+       {[](const sim::Sample& x) { return x.lyapunov; },
+        [&](const sim::Sample& x) { return traj.samples.front().lyapunov * std::exp(-40 * x.t); }}},
+  };
+  int checked = 0;
+  for (const DrawnFigure& f : d.figures) {
+    const auto it = curves.find(f.name);
+    if (it == curves.end()) continue;
+    const PlotArea& a = f.area;
+    const bool log = f.name == "energy_lyapunov";
+    const auto [l, r, t, b] = a.legend;
+    if (r <= l) continue;  // no legend (a single curve)
+    ++checked;
+    for (const Value& value : it->second) {
+      for (const sim::Sample& x : traj.samples) {
+        const double y = value(x);
+        if (log && !(y > a.y_min)) continue;  // below the axis: not drawn
+        const double col = a.left + (x.t - a.x_min) / (a.x_max - a.x_min) * (a.right - a.left);
+        const double fy = log ? std::log10(y / a.y_min) / std::log10(a.y_max / a.y_min)
+                              : (y - a.y_min) / (a.y_max - a.y_min);
+        const double row = a.bottom - fy * (a.bottom - a.top);
+        ASSERT_FALSE(col >= l && col <= r && row >= t && row <= b)
+            << f.name << ": the legend covers the curve at t = " << x.t;
+      }
+    }
+  }
+  EXPECT_EQ(checked, 2);  // fig1 (θ2 and r2) and energy_lyapunov (V2 and its bound)
+}
+
 TEST(Figures, ThePathFigureHasEqualScales) {
   const Drawn d = draw_paper();
   const PlotArea& a = d.figures.at(2).area;
@@ -164,7 +208,6 @@ TEST(Plotter, LogAxesAndAnAutomaticLegendThatCoversNoCurve) {
   PlotSpec spec;
   spec.x = {"wall time [ms]", true};
   spec.y = {"error", true};
-  spec.legend = LegendCorner::automatic;
   Curve a{{1, 10, 100, 1000}, {1e-2, 1e-4, 1e-6, 1e-8}, "a", palette()[0]};
   Curve b{{2, 20, 200, 2000}, {1e-2, 1e-4, 1e-6, 1e-8}, "b", palette()[1]};
   spec.curves = {a, b};
@@ -228,7 +271,7 @@ TEST(Figures, SizeFormatsAndSetsFollowTheSpec) {
   spec.formats = {FigureFormat::png};
   spec.sets = {"energy", "solver"};
   const Drawn d = draw_paper(spec);
-  EXPECT_EQ(d.files.size(), 3u);
+  EXPECT_EQ(d.files.size(), 4u);  // energy_total, energy_lyapunov, energy_theta2_error_log, step size
   const cv::Mat img = decode(d.files.at("solver_step_size.png"));
   EXPECT_EQ(img.cols, 800);
   EXPECT_EQ(img.rows, 600);
