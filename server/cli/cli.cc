@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -68,6 +69,56 @@ constexpr const char* kUsage =
     "exit codes: 0 success, 1 other error, 2 invalid job (or expectations file),\n"
     "            3 simulation failed, 4 expectations not met; wait: 0 COMPLETED, 5 FAILED,\n"
     "            6 REJECTED, 7 CANCELLED, 8 TIMEOUT, 9 the wait itself timed out\n";
+
+// `boomsim COMMAND --help`: the command's usage and what it does.
+const std::map<std::string, std::string>& command_help() {
+  static const std::map<std::string, std::string> help = {
+      {"run",
+       "usage: boomsim run [JOB] [--out DIR] [--only LIST] [--force]\n"
+       "simulate JOB (default: the paper's Section IV job, embedded) and write its outputs into\n"
+       "DIR (default ./boomsim-out/<name>/). --only takes a comma list of outputs: csv\n"
+       "(trajectory.csv, steps.csv), figures, video (video.mp4 and still_<t>.png), report\n"
+       "(report.html); job.resolved.toml, metrics.json and manifest.json are always written.\n"
+       "DIR holds exactly this run: it appears whole when the run succeeds, replacing an earlier\n"
+       "run; a folder that is not a run is replaced only with --force.\n"},
+      {"validate",
+       "usage: boomsim validate JOB [--max-duration S] [--max-pixels N] [--max-fps N]\n"
+       "                        [--max-frames N] [--max-steps N] [--print-name]\n"
+       "check JOB and print its problems (file:line:column: key: what is wrong; accepted: what\n"
+       "is accepted). The --max options check a server's limits, as boomsimd does;\n"
+       "--print-name prints only the job's name.\n"},
+      {"figures",
+       "usage: boomsim figures RUN_DIR [RUN_DIR ...] --out DIR [--sets LIST] [--formats LIST]\n"
+       "redraw figures from finished runs, overlaid with a legend naming each run. --sets:\n"
+       "paper, modes, forces, energy, solver; --formats: png, svg (defaults: the first run's\n"
+       "[figures]).\n"},
+      {"check",
+       "usage: boomsim check RUN_DIR --expect EXPECT.toml\n"
+       "compare a run's metrics.json with thresholds, e.g.\n"
+       "  \"settling_time.theta2\" = { below = 0.5 }\n"
+       "exit 0 when every expectation holds, 4 when one does not, 2 for a bad file.\n"},
+      {"report",
+       "usage: boomsim report RUN_DIR [RUN_DIR ...] --out DIR\n"
+       "a report of one run, or of several side by side with overlaid figures.\n"},
+      {"submit",
+       "usage: boomsim submit JOB [--spool DIR] [--parsable] [--test-only]\n"
+       "queue JOB for boomsimd (--test-only: validate only; --parsable: print only the id).\n"},
+      {"status", "usage: boomsim status [ID] [--json] [--spool DIR]\nthe spool's jobs, or one.\n"},
+      {"list",
+       "usage: boomsim list [--state S] [--json] [--spool DIR]\n"
+       "the spool's jobs; --state (in any case): only those in state S.\n"},
+      {"wait",
+       "usage: boomsim wait ID [--timeout S] [--spool DIR]\n"
+       "wait for a job to end; exit 0 COMPLETED, 5 FAILED, 6 REJECTED, 7 CANCELLED, 8 TIMEOUT,\n"
+       "9 when the wait itself timed out.\n"},
+      {"cancel", "usage: boomsim cancel ID [--spool DIR]\nask boomsimd to cancel a job.\n"},
+      {"fetch",
+       "usage: boomsim fetch ID [--out DIR] [video|figures|report|csv|all] [--spool DIR]\n"
+       "copy a finished job's results out of the spool.\n"},
+      {"logs", "usage: boomsim logs ID [--spool DIR]\na job's events.log and worker.log.\n"},
+  };
+  return help;
+}
 
 struct RunOptions {
   std::optional<std::string> job_path;
@@ -372,6 +423,7 @@ int command_validate(const std::vector<std::string>& args) {
 
 int run_cli(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
+  std::string current_command;
   try {
     if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
       std::cout << kUsage;
@@ -383,6 +435,14 @@ int run_cli(int argc, char** argv) {
     }
     const std::string command = args[0];
     args.erase(args.begin());
+    if (const auto help = command_help().find(command);
+        help != command_help().end() &&
+        std::any_of(args.begin(), args.end(),
+                    [](const std::string& a) { return a == "--help" || a == "-h"; })) {
+      std::cout << help->second;
+      return kExitOk;
+    }
+    current_command = command;
     if (command == "run") return command_run(args);
     if (command == "validate") return command_validate(args);
     if (command == "figures") return command_figures(args);
@@ -397,7 +457,10 @@ int run_cli(int argc, char** argv) {
     if (command == "logs") return command_logs(args);
     throw UsageError{"unknown command '" + command + "'"};
   } catch (const UsageError& e) {
-    std::cerr << "boomsim: " << e.message << "\n" << kUsage;
+    // One line and where to read more, not the whole usage.
+    const bool known = command_help().contains(current_command);
+    std::cerr << "boomsim: " << e.message << "\n"
+              << "Try 'boomsim " << (known ? current_command + " --help" : "--help") << "'.\n";
     return kExitOther;
   } catch (const std::exception& e) {
     std::cerr << "boomsim: " << e.what() << "\n";

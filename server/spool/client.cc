@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -58,17 +60,40 @@ std::string user_name(long uid) {
   return std::to_string(uid);
 }
 
+// Columns as wide as their widest entry: names are never cut.
 void print_table(const std::vector<JobStatus>& jobs) {
-  std::printf("%-30s  %-16s  %-10s  %-10s  %-9s  %4s  %3s  %s\n", "ID", "NAME", "OWNER", "STATE",
-              "STAGE", "DONE", "TRY", "MESSAGE");
+  struct Row {
+    std::string id, name, owner, state, stage, done, attempts, message;
+  };
+  std::vector<Row> rows = {{"ID", "NAME", "OWNER", "STATE", "STAGE", "DONE", "TRY", "MESSAGE"}};
   for (const JobStatus& s : jobs) {
     // Whatever status.json says is escaped: it may carry text from a job file.
-    const std::string message = printable(s.message.substr(0, s.message.find('\n')));
-    std::printf("%-30s  %-16s  %-10s  %-10s  %-9s  %4s  %3d  %s\n", s.id.c_str(),
-                printable(s.name).substr(0, 16).c_str(), user_name(s.owner).substr(0, 10).c_str(),
-                to_string(s.state), printable(s.stage).c_str(), percent(s).c_str(), s.attempts,
-                message.c_str());
+    rows.push_back({s.id, printable(s.name), user_name(s.owner), to_string(s.state),
+                    printable(s.stage), percent(s), std::to_string(s.attempts),
+                    printable(s.message.substr(0, s.message.find('\n')))});
   }
+  std::array<std::size_t, 7> width{};
+  for (const Row& r : rows) {
+    const std::string* cells[] = {&r.id,    &r.name, &r.owner,   &r.state,
+                                  &r.stage, &r.done, &r.attempts};
+    for (std::size_t i = 0; i < 7; ++i) width[i] = std::max(width[i], cells[i]->size());
+  }
+  for (const Row& r : rows) {
+    std::printf("%-*s  %-*s  %-*s  %-*s  %-*s  %*s  %*s  %s\n", static_cast<int>(width[0]),
+                r.id.c_str(), static_cast<int>(width[1]), r.name.c_str(),
+                static_cast<int>(width[2]), r.owner.c_str(), static_cast<int>(width[3]),
+                r.state.c_str(), static_cast<int>(width[4]), r.stage.c_str(),
+                static_cast<int>(width[5]), r.done.c_str(), static_cast<int>(width[6]),
+                r.attempts.c_str(), r.message.c_str());
+  }
+}
+
+// A spool no daemon serves still queues (it is a queue), but nothing will run: say so.
+void warn_without_daemon(const Spool& spool) {
+  if (spool.daemon_pid()) return;
+  std::cerr << "boomsim: warning: no boomsimd holds " << spool.lock_file().string()
+            << ": the job stays PENDING until one is started on this spool (boomsimd --spool "
+            << spool.root().string() << ")\n";
 }
 
 // A list of jobs as a table, or as a JSON array of status objects.
@@ -123,6 +148,7 @@ int command_submit(const std::vector<std::string>& args) {
     std::cerr << "boomsim: " << id.error() << "\n";
     return kExitOther;
   }
+  warn_without_daemon(spool);
   if (cl.has("--parsable")) {
     std::cout << *id << "\n";
   } else {
@@ -135,6 +161,10 @@ int command_submit(const std::vector<std::string>& args) {
 int command_status(const std::vector<std::string>& args) {
   const CommandLine cl = parse_command_line(args, {"--spool"}, {"--json"});
   const Spool spool = spool_of(cl);
+  if (auto is = spool.check_is_spool(); !is) {
+    std::cerr << "boomsim: " << is.error() << "\n";
+    return kExitOther;
+  }
   if (cl.positional.empty()) {
     auto jobs = spool.list();
     if (!jobs) {
@@ -163,13 +193,20 @@ int command_list(const std::vector<std::string>& args) {
   if (!cl.positional.empty()) throw UsageError{"usage: boomsim list [--state S] [--json]"};
   std::optional<JobState> only;
   if (auto st = cl.get("--state")) {
-    only = enum_from_name<JobState>(*st);
+    std::string upper = *st;  // states in any case: completed, Completed, COMPLETED
+    for (char& ch : upper) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+    only = enum_from_name<JobState>(upper);
     if (!only) {
       throw UsageError{"--state: unknown state '" + *st +
                        "'; accepted: " + enum_name_list<JobState>(false)};
     }
   }
-  auto all = spool_of(cl).list();
+  const Spool spool = spool_of(cl);
+  if (auto is = spool.check_is_spool(); !is) {
+    std::cerr << "boomsim: " << is.error() << "\n";
+    return kExitOther;
+  }
+  auto all = spool.list();
   if (!all) {
     std::cerr << "boomsim: " << all.error() << "\n";
     return kExitOther;
@@ -189,6 +226,8 @@ int command_wait(const std::vector<std::string>& args) {
   const Spool spool = spool_of(cl);
   const bool tty = isatty(STDERR_FILENO) == 1;
   const auto start = std::chrono::steady_clock::now();
+  auto next_daemon_check = start;
+  bool served = true;
   std::string last;
   while (true) {
     auto s = spool.status(id);
@@ -200,12 +239,19 @@ int command_wait(const std::vector<std::string>& args) {
     if (!s->stage.empty() && !is_final(s->state)) {
       line += "  " + printable(s->stage) + " " + percent(*s);
     }
+    // Checked each second while the job is not finished: a daemon may start or stop meanwhile.
+    if (!is_final(s->state) && std::chrono::steady_clock::now() >= next_daemon_check) {
+      served = spool.daemon_pid().has_value();
+      next_daemon_check = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+    }
+    if (!served && !is_final(s->state)) line += "  (no boomsimd holds this spool)";
     if (tty) {
       const int width = 30, filled = static_cast<int>(width * s->progress);
-      std::fprintf(stderr, "\r%-12s [%s%s] %s          ", to_string(s->state),
+      std::fprintf(stderr, "\r%-12s [%s%s] %s%s          ", to_string(s->state),
                    std::string(is_final(s->state) ? width : filled, '#').c_str(),
                    std::string(is_final(s->state) ? 0 : width - filled, '.').c_str(),
-                   (printable(s->stage) + " " + percent(*s)).c_str());
+                   (printable(s->stage) + " " + percent(*s)).c_str(),
+                   !served && !is_final(s->state) ? "  (no boomsimd holds this spool)" : "");
     } else if (line != last) {
       std::fprintf(stderr, "%s %s\n", now_iso().c_str(), line.c_str());
     }

@@ -161,9 +161,9 @@ bool own_folder(const fs::path& path) {
 }
 
 // A child process as boomsimd starts them: the job folder as its working directory, resource
-// limits, stdin from /dev/null, stdout and stderr into `output_fd`, `fd3` as its descriptor 3
-// when set; its own process group, killed with the daemon. Everything is prepared before vfork:
-// the child may only make system calls until exec (it shares our memory).
+// limits, stdin from /dev/null, stdout (unless discarded) and stderr into `output_fd`, `fd3` as its
+// descriptor 3 when set; its own process group, killed with the daemon. Everything is prepared
+// before vfork: the child may only make system calls until exec (it shares our memory).
 struct ChildSpec {
   std::vector<std::string> argv;
   std::vector<std::string> env;
@@ -174,6 +174,7 @@ struct ChildSpec {
   };
   std::vector<Limit> limits;
   int output_fd = -1;
+  bool discard_stdout = false;  // stdout to /dev/null, only stderr into output_fd
   int fd3 = -1;
   int umask = -1;  // the child's umask, when set
 };
@@ -201,10 +202,10 @@ tl::expected<pid_t, std::string> start_child(ChildSpec spec) {
     }
     if (spec.umask >= 0) umask(static_cast<mode_t>(spec.umask));
     if (chdir(spec.folder.c_str()) != 0) _exit(126);
-    const int null_fd = open("/dev/null", O_RDONLY | O_CLOEXEC);
+    const int null_fd = open("/dev/null", O_RDWR | O_CLOEXEC);
     if (null_fd < 0) _exit(126);
     dup2(null_fd, STDIN_FILENO);
-    dup2(spec.output_fd, STDOUT_FILENO);
+    dup2(spec.discard_stdout ? null_fd : spec.output_fd, STDOUT_FILENO);
     dup2(spec.output_fd, STDERR_FILENO);
     if (spec.fd3 >= 0) dup2(spec.fd3, 3);
     execve(argv[0], argv.data(), envp.data());
@@ -992,6 +993,8 @@ class Daemon {
     spec.folder = folder.string();
     spec.limits = worker_limits(config_.cpu_time);
     spec.fd3 = pipe_fds[1];
+    // The worker's stdout is the results folder's path, which the daemon knows: not for the log.
+    spec.discard_stdout = true;
     // worker.log is opened here, without following a link; in a shared spool it is readable by
     // the job's owner, and what the worker writes is nobody else's until it is published.
     const fs::path log_path = folder / "worker.log";

@@ -3,6 +3,7 @@
 
 #include <fcntl.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -285,6 +286,52 @@ tl::expected<std::vector<JobStatus>, std::string> Spool::list() const {
     if (auto s = status(id)) out.push_back(*s);
   }
   return out;
+}
+
+tl::expected<void, std::string> Spool::check_is_spool() const {
+  struct stat st {};
+  if (stat(root_.c_str(), &st) != 0) {
+    return tl::unexpected(errno_text("no spool at " + root_.string()) +
+                          " (boomsimd makes it when it starts, submit when it queues a job)");
+  }
+  if (!S_ISDIR(st.st_mode)) return tl::unexpected(root_.string() + " is not a folder, not a spool");
+  struct stat sub {};
+  const bool has_new = stat(incoming().c_str(), &sub) == 0 && S_ISDIR(sub.st_mode);
+  const int new_errno = has_new ? 0 : errno;
+  const bool has_jobs = stat(jobs().c_str(), &sub) == 0 && S_ISDIR(sub.st_mode);
+  // A shared spool that this user may not read is a spool: list() says why it cannot be read.
+  if (!has_new && !has_jobs && (new_errno == EACCES || errno == EACCES)) return {};
+  if (!has_new && !has_jobs) {
+    return tl::unexpected(root_.string() +
+                          " is not a boomsim spool: it holds neither new/ nor jobs/ (give the "
+                          "spool with --spool DIR or $BOOMSIM_SPOOL)");
+  }
+  return {};
+}
+
+std::optional<long> Spool::daemon_pid() const {
+  const int fd = open(lock_file().c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) return std::nullopt;
+  struct stat st {};
+  const bool known = fstat(fd, &st) == 0;
+  close(fd);
+  if (!known) return std::nullopt;
+  std::ifstream locks("/proc/locks");
+  std::string line;
+  while (std::getline(locks, line)) {
+    // "1: FLOCK  ADVISORY  WRITE 4711 08:01:131 0 EOF" (a blocked waiter's line has "->").
+    if (line.find("->") != std::string::npos) continue;
+    long pid = 0;
+    unsigned major_id = 0, minor_id = 0;
+    unsigned long inode = 0;
+    char kind[16], mode[16], access[16];
+    if (std::sscanf(line.c_str(), "%*d: %15s %15s %15s %ld %x:%x:%lu", kind, mode, access, &pid,
+                    &major_id, &minor_id, &inode) == 7 &&
+        inode == st.st_ino && major_id == major(st.st_dev) && minor_id == minor(st.st_dev)) {
+      return pid;
+    }
+  }
+  return std::nullopt;
 }
 
 tl::expected<void, std::string> Spool::request_cancel(const std::string& id) const {

@@ -100,6 +100,12 @@ class Spool {
   std::optional<JobStatus> status(const std::string& id) const;
   // Every job, oldest first; an error when the spool cannot be read (no access).
   tl::expected<std::vector<JobStatus>, std::string> list() const;
+  // Whether the folder is a spool at all (a folder holding new/ or jobs/): an error saying what
+  // it is instead, for commands that read one.
+  tl::expected<void, std::string> check_is_spool() const;
+  // The pid of the boomsimd that holds this spool's lock, from /proc/locks (reading it takes no
+  // lock, so a daemon starting meanwhile is never disturbed); nothing when none holds it.
+  std::optional<long> daemon_pid() const;
 
   tl::expected<void, std::string> request_cancel(const std::string& id) const;
 

@@ -801,6 +801,51 @@ TEST_F(Daemon, TellsSystemdItIsReadyBusyAndStopping) {
 }
 
 // The client commands, as a user types them, against a running daemon.
+// Without a daemon a spool still queues, but submit warns and wait says so while it waits; a
+// folder that is not a spool is an error for list and status, not an empty table; names are never
+// cut in the table; a usage error is one line and a hint, and each command has --help.
+TEST_F(Daemon, ClientsSayWhatTheSpoolCannotDo) {
+  const fs::path job = folder.path / "long-name.toml";
+  std::ofstream(job) << "name = \"quintic-joints-mismatch-long\"\n"
+                     << "[simulation]\nduration = 0.3\n";
+  auto [rc, id] = client("submit " + job.string() + " --parsable");
+  ASSERT_EQ(rc, 0) << read(folder.path / "err");
+  while (!id.empty() && id.back() == '\n') id.pop_back();
+  EXPECT_NE(read(folder.path / "err").find("warning: no boomsimd holds"), std::string::npos)
+      << read(folder.path / "err");
+  auto [wait_rc, wait_out] = client("wait " + id + " --timeout 1.5");
+  EXPECT_EQ(wait_rc, 9);
+  EXPECT_NE(read(folder.path / "err").find("(no boomsimd holds this spool)"), std::string::npos)
+      << read(folder.path / "err");
+  auto [table_rc, table] = client("list");
+  EXPECT_EQ(table_rc, 0);
+  EXPECT_NE(table.find("quintic-joints-mismatch-long"), std::string::npos) << table;
+  // With a daemon on the spool: no warning.
+  run_daemon();
+  auto [rc2, id2] = client("submit " + job.string() + " --parsable");
+  EXPECT_EQ(rc2, 0);
+  EXPECT_EQ(read(folder.path / "err").find("warning"), std::string::npos)
+      << read(folder.path / "err");
+  // Not a spool, and no spool at all.
+  for (const std::string& where : {folder.path.string(), (folder.path / "nowhere").string()}) {
+    for (const char* command : {"list", "status"}) {
+      const std::string line = std::string(BOOMSIM_BINARY) + " " + command + " --spool " + where +
+                               " >/dev/null 2>" + (folder.path / "err2").string();
+      EXPECT_EQ(WEXITSTATUS(std::system(line.c_str())), 1) << command << " " << where;
+      EXPECT_NE(read(folder.path / "err2").find("spool"), std::string::npos);
+    }
+  }
+  // A usage error: one line and a hint; --help for the command.
+  auto [bad_rc, bad_out] = client("list --frobnicate");
+  EXPECT_EQ(bad_rc, 1);
+  const std::string err = read(folder.path / "err");
+  EXPECT_NE(err.find("Try 'boomsim list --help'."), std::string::npos) << err;
+  EXPECT_LE(std::count(err.begin(), err.end(), '\n'), 2) << err;
+  auto [help_rc, help] = client("list --help");
+  EXPECT_EQ(help_rc, 0);
+  EXPECT_EQ(help.rfind("usage: boomsim list", 0), 0u) << help;
+}
+
 TEST_F(Daemon, ClientSubmitsWaitsShowsFetchesAndCancels) {
   run_daemon();
   const fs::path job = folder.path / "tiny.toml";
@@ -831,8 +876,16 @@ TEST_F(Daemon, ClientSubmitsWaitsShowsFetchesAndCancels) {
   EXPECT_EQ(s["exit_code"], 0);
   auto [list_rc, list_json] = client("list --state COMPLETED --json");
   EXPECT_EQ(nlohmann::json::parse(list_json).size(), 1u);
+  for (const char* state : {"completed", "Completed"}) {  // states in any case
+    auto [any_rc, any_json] = client(std::string("list --json --state ") + state);
+    EXPECT_EQ(any_rc, 0) << read(folder.path / "err");
+    EXPECT_EQ(nlohmann::json::parse(any_json).size(), 1u) << state;
+  }
   auto [table_rc, table] = client("list");
   EXPECT_NE(table.find("COMPLETED"), std::string::npos) << table;
+  // The worker's stdout (its results folder) is not in worker.log.
+  const std::string worker_log = read(spool().job_folder(id) / "worker.log");
+  EXPECT_EQ(worker_log.find(".partial-"), std::string::npos) << worker_log;
 
   const fs::path out = folder.path / "fetched";
   auto [fetch_rc, fetch_out] = client("fetch " + id + " video --out " + out.string());
@@ -855,7 +908,8 @@ TEST_F(Daemon, ClientSubmitsWaitsShowsFetchesAndCancels) {
                            "solver_step_size.png"}) {
     EXPECT_TRUE(fs::exists(figs_out / name)) << name;
   }
-  EXPECT_EQ(std::distance(fs::directory_iterator(figs_out), fs::directory_iterator()), 10);  // 6 paper, 3 energy, 1 solver
+  EXPECT_EQ(std::distance(fs::directory_iterator(figs_out), fs::directory_iterator()),
+            10);  // 6 paper, 3 energy, 1 solver
   auto [logs_rc, logs] = client("logs " + id);
   EXPECT_NE(logs.find("start attempt 1"), std::string::npos) << logs;
   EXPECT_NE(logs.find("video"), std::string::npos) << "the worker's stderr" << logs;

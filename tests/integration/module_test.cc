@@ -76,6 +76,7 @@ const char* const kDrawingLibraries[] = {"libOSMesa",        "libopencv_",  "lib
 TEST(RenderModule, CommandsThatDrawNothingLoadNoDrawingLibrary) {
   boomsim::testing::TempFolder dir;
   const std::string job = std::string(BOOMSIM_SOURCE_DIR) + "/assets/jobs/paper.toml";
+  fs::create_directories(dir.path / "spool" / "new");  // an empty spool (list refuses a non-spool)
   const std::vector<std::vector<std::string>> commands = {
       {"--version"},
       {"validate", job},
