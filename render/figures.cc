@@ -45,6 +45,7 @@ void add_runs(PlotSpec& spec, const Runs& runs, const std::string& quantity, F v
     Curve c = time_curve(*runs[i].trajectory, value);
     c.label = label(runs, i, quantity);
     c.color = palette()[i % palette().size()];
+    c.style = run_style(i);
     spec.curves.push_back(std::move(c));
   }
 }
@@ -120,6 +121,7 @@ PlotSpec fig3(const Runs& runs) {
     }
     c.label = label(runs, i, "platform");
     c.color = palette()[i % palette().size()];
+    c.style = run_style(i);
     s.curves.push_back(c);
     add_path_marks(s, c, i == 0);
   }
@@ -181,6 +183,7 @@ PlotSpec lyapunov(const Runs& runs) {
     Curve v = time_curve(traj, [](const Sample& x) { return x.lyapunov; });
     v.label = label(runs, i, "V_2");
     v.color = color;
+    v.style = run_style(i);
     s.curves.push_back(std::move(v));
     // The bound wherever it is defined: V2(0) > 0.
     const double rate = 2 * std::min(runs[i].c1, runs[i].c2);
@@ -216,6 +219,7 @@ PlotSpec step_size(const Runs& runs) {
     }
     c.label = label(runs, i, "h");
     c.color = palette()[i % palette().size()];
+    c.style = run_style(i);
     s.curves.push_back(std::move(c));
   }
   return s;

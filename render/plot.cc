@@ -118,7 +118,9 @@ std::string scaled_label(const std::string& label, int exponent) {
 }
 
 std::string pen(const Curve& c) {
-  std::string pen = "{x" + c.color + "}" + (c.line ? (c.dashed ? ";2" : "-3") : " ");
+  std::string pen =
+      "{x" + c.color + "}" +
+      (c.line ? (c.dashed ? std::string(";2") : c.style + std::string("3")) : std::string(" "));
   if (c.marker) pen += std::string("#") + c.marker;  // solid
   return pen;
 }
@@ -272,6 +274,11 @@ void draw_legend(mglGraph& gr, const PlotSpec& spec, const LegendLayout& legend,
 }
 
 }  // namespace
+
+char run_style(std::size_t i) {
+  static const char styles[] = {'-', '|', ':', 'j', 'i', '='};
+  return styles[i % sizeof styles];
+}
 
 const std::vector<std::string>& palette() {
   // Okabe-Ito, colour-blind safe.

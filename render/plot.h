@@ -21,7 +21,8 @@ struct Curve {
   std::vector<double> y;
   std::string label;             // MathGL TeX: "\\theta_2", "e_x"; empty: not in the legend
   std::string color = "1f77b4";  // hex RGB
-  bool dashed = false;
+  bool dashed = false;           // a reference: dashed, thinner, on top
+  char style = '-';  // a run's line style (MathGL): '-' solid, '|' long dashes, ':' dots
   char marker = 0;   // MathGL's glyph at every point: 'o' circle, 's' square, '>' '<' '^' 'v'
   bool line = true;  // false: the markers alone
 };
@@ -65,5 +66,7 @@ class Plotter {
 
 // The six colours every figure uses, in order (runs, coordinates).
 const std::vector<std::string>& palette();
+// Run i's line style in every figure: identical curves of two runs stay visible.
+char run_style(std::size_t i);
 
 }  // namespace boomsim::render

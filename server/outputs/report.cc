@@ -6,7 +6,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
+#include <map>
+#include <set>
 #include <sstream>
+
+#include <toml++/toml.h>
 
 #include "render/markup.h"
 #include "server/outputs/atomic_file.h"
@@ -248,33 +253,164 @@ std::string single_run(const ReportRun& run) {
   return h.str();
 }
 
+// Every value of a resolved job by its dotted key ("controller.c1" -> "20"), as TOML prints it.
+std::map<std::string, std::string> job_values(const Job& job) {
+  std::map<std::string, std::string> out;
+  toml::table parsed;
+  try {
+    parsed = toml::parse(resolved_job_toml(job));
+  } catch (const toml::parse_error&) {
+    return out;  // our own writer's output: cannot happen, and would show no differences
+  }
+  const std::function<void(const toml::table&, const std::string&)> walk =
+      [&](const toml::table& t, const std::string& prefix) {
+        for (const auto& [key, node] : t) {
+          const std::string path =
+              prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
+          if (const toml::table* sub = node.as_table()) {
+            walk(*sub, path);
+          } else {
+            std::ostringstream text;
+            node.visit([&](const auto& value) { text << value; });
+            out[path] = text.str();
+          }
+        }
+      };
+  walk(parsed, "");
+  return out;
+}
+
+// The metrics a comparison leads with: label, metric path, unit; lower is better for each.
+struct KeyMetric {
+  const char* label;
+  const char* path;
+  const char* unit;
+};
+constexpr KeyMetric kKeyMetrics[] = {
+    {"θ₂ settling time", "settling_time.theta2", "s"},
+    {"platform settling time", "settling_time.platform", "s"},
+    {"θ₂ max |error|", "max_abs.theta2", "rad"},
+    {"θ₂ RMS error", "rms.theta2", "rad"},
+    {"platform max distance from reference", "max_abs.platform", "m"},
+    {"platform residual after settling (max)", "max_abs_after_settle.platform", "m"},
+    {"platform final distance", "final.platform", "m"},
+    {"peak deflection, boom 1", "peak_deflection.boom1.value", "m"},
+    {"peak deflection, boom 2", "peak_deflection.boom2.value", "m"},
+    {"peak joint torque |Q₁|", "peak_joint_torque.Q1", "N m"},
+    {"peak joint torque |Q₂|", "peak_joint_torque.Q2", "N m"},
+};
+
+// "+0.012 (+4.1 %) worse": a run's value against the first run's, where lower is better.
+std::string change_cell(const json& base, const json& v) {
+  if (!base.is_number() || !v.is_number()) return "<td class=na>—</td>";
+  const double b = base.get<double>(), x = v.get<double>(), d = x - b;
+  std::string text = (d > 0 ? "+" : "") + format_metric(d);
+  if (b != 0) {
+    char rel[48];
+    std::snprintf(rel, sizeof rel, " (%+.3g %%)", 100 * d / std::abs(b));
+    text += rel;
+  }
+  // Within rounding of each other: the same.
+  if (std::abs(d) <= 1e-12 * std::max(std::abs(b), std::abs(x)) || d == 0)
+    return "<td class=num>" + escape(text) + " same</td>";
+  return d < 0 ? "<td class=\"num ok\">" + escape(text) + " better</td>"
+               : "<td class=\"num bad\">" + escape(text) + " worse</td>";
+}
+
+std::string value_cell(const json& metrics, const std::string& path, const json& v) {
+  if (v.is_null() && !why_null(metrics, path).empty())
+    return "<td class=na title=\"" + escape(why_null(metrics, path)) + "\">not settled</td>";
+  return cell(v);
+}
+
 std::string comparison(const std::vector<ReportRun>& runs) {
   std::ostringstream h;
-  h << "<h2>Metrics side by side</h2><p class=note>Δ: each run minus the first ("
-    << escape(runs.front().label) << ").</p><table><tr><th>metric</th>";
+  // 1. What differs between the jobs.
+  std::vector<std::map<std::string, std::string>> values;
+  for (const ReportRun& r : runs) values.push_back(job_values(r.job));
+  std::set<std::string> keys;
+  for (const auto& v : values)
+    for (const auto& [k, _] : v) keys.insert(k);
+  std::vector<std::string> differing;
+  for (const std::string& k : keys) {
+    if (k == "name") continue;  // every run has its own
+    const auto first = values.front().find(k);
+    for (const auto& v : values) {
+      const auto it = v.find(k);
+      if ((it == v.end()) != (first == values.front().end()) ||
+          (it != v.end() && it->second != first->second)) {
+        differing.push_back(k);
+        break;
+      }
+    }
+  }
+  h << "<h2>What differs between the jobs</h2>";
+  if (differing.empty()) {
+    h << "<p class=note>Nothing: the resolved jobs are the same but for their names.</p>";
+  } else {
+    h << "<table class=differs><tr><th>job key</th>";
+    for (const ReportRun& r : runs) h << "<th>" << escape(r.label) << "</th>";
+    h << "</tr>";
+    for (const std::string& k : differing) {
+      h << "<tr><td>" << escape(k) << "</td>";
+      for (const auto& v : values) {
+        const auto it = v.find(k);
+        h << "<td>" << (it == v.end() ? "—" : escape(it->second)) << "</td>";
+      }
+      h << "</tr>";
+    }
+    h << "</table>";
+  }
+  // 2. The key metrics, with units, and each run's change against the first.
+  std::vector<std::map<std::string, json>> flat;
+  for (const ReportRun& r : runs) flat.push_back(flatten_metrics(r.metrics));
+  const auto get = [&](std::size_t i, const std::string& path) {
+    const auto it = flat[i].find(path);
+    return it == flat[i].end() ? json() : it->second;
+  };
+  h << "<h2>Key metrics</h2><p class=note>Change: each run against the first ("
+    << escape(runs.front().label)
+    << "), absolute and relative; lower is better for every one of these.</p><table "
+       "class=key><tr><th>metric</th><th>unit</th>";
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    h << "<th>" << escape(runs[i].label) << "</th>";
+    if (i > 0) h << "<th>change</th>";
+  }
+  h << "</tr>";
+  for (const KeyMetric& k : kKeyMetrics) {
+    h << "<tr><td>" << k.label << "</td><td>" << k.unit << "</td>";
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      h << value_cell(runs[i].metrics, k.path, get(i, k.path));
+      if (i > 0) h << change_cell(get(0, k.path), get(i, k.path));
+    }
+    h << "</tr>";
+  }
+  h << "<tr><td>Lyapunov check</td><td></td>";
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    h << "<td>" << escape(lyapunov_outcome(runs[i].metrics["lyapunov_check"])) << "</td>";
+    if (i > 0) h << "<td></td>";
+  }
+  h << "</tr></table>";
+  // 3. Every metric, folded.
+  h << "<details><summary>All " << flat.front().size()
+    << " metrics side by side</summary><table><tr><th>metric</th>";
   for (std::size_t i = 0; i < runs.size(); ++i) {
     h << "<th>" << escape(runs[i].label) << "</th>";
     if (i > 0) h << "<th>Δ " << escape(runs[i].label) << "</th>";
   }
   h << "</tr>";
-  const auto first = flatten_metrics(runs.front().metrics);
-  for (const auto& [path, value] : first) {
+  for (const auto& [path, value] : flat.front()) {
     if (path.rfind("units.", 0) == 0) continue;
-    h << "<tr><td>" << escape(path) << "</td>" << cell(value);
+    h << "<tr><td>" << escape(path) << "</td>" << value_cell(runs[0].metrics, path, value);
     for (std::size_t i = 1; i < runs.size(); ++i) {
-      const auto other = flatten_metrics(runs[i].metrics);
-      const auto it = other.find(path);
-      const json v = it == other.end() ? json() : it->second;
-      h << cell(v);
-      if (value.is_number() && v.is_number()) {
-        h << cell(v.get<double>() - value.get<double>());
-      } else {
-        h << "<td class=na>—</td>";
-      }
+      const json v = get(i, path);
+      h << value_cell(runs[i].metrics, path, v);
+      h << (value.is_number() && v.is_number() ? cell(v.get<double>() - value.get<double>())
+                                               : std::string("<td class=na>—</td>"));
     }
     h << "</tr>";
   }
-  h << "</table>";
+  h << "</table></details>";
   return h.str();
 }
 

@@ -271,7 +271,8 @@ TEST(Figures, SizeFormatsAndSetsFollowTheSpec) {
   spec.formats = {FigureFormat::png};
   spec.sets = {"energy", "solver"};
   const Drawn d = draw_paper(spec);
-  EXPECT_EQ(d.files.size(), 4u);  // energy_total, energy_lyapunov, energy_theta2_error_log, step size
+  EXPECT_EQ(d.files.size(),
+            4u);  // energy_total, energy_lyapunov, energy_theta2_error_log, step size
   const cv::Mat img = decode(d.files.at("solver_step_size.png"));
   EXPECT_EQ(img.cols, 800);
   EXPECT_EQ(img.rows, 600);
@@ -289,6 +290,30 @@ TEST(Figures, SeveralRunsAreOverlaidInTheirOwnColours) {
   const cv::Mat img = decode(d.files.at("fig5_q11.png"));
   const cv::Vec3b second(0x00, 0x5e, 0xd5);  // palette()[1] = d55e00
   EXPECT_GT(pixels_near(img, img.cols / 2.0, img.rows / 2.0, 800, second), 100);
+}
+
+// Two identical runs: the second's long dashes leave gaps where the first shows through, so
+// both colours are on the curve (with solid lines the second would hide the first).
+TEST(Figures, IdenticalRunsStayVisibleByTheirLineStyles) {
+  FigureSpec spec;
+  spec.formats = {FigureFormat::png};
+  const Drawn d =
+      draw({{"a", &paper_trajectory(), 20, 20}, {"b", &paper_trajectory(), 20, 20}}, spec);
+  const cv::Mat img = decode(d.files.at("fig1_theta2_tracking.png"));
+  const DrawnFigure& fig1 = d.figures.at(0);
+  const PlotArea& a = fig1.area;
+  const cv::Vec3b second(0x00, 0x5e, 0xd5);  // palette()[1] = d55e00
+  int first_seen = 0, second_seen = 0;
+  for (double t = 5; t <= 15; t += 0.25) {  // along the ramp, away from the legend
+    const double col = a.left + (t - a.x_min) / (a.x_max - a.x_min) * (a.right - a.left);
+    const double r2 = std::numbers::pi * t / 180;
+    const double row = a.bottom - (r2 - a.y_min) / (a.y_max - a.y_min) * (a.bottom - a.top);
+    first_seen += pixels_near(img, col, row, 3, kRunBlue) > 0;
+    second_seen += pixels_near(img, col, row, 3, second) > 0;
+  }
+  EXPECT_GT(first_seen, 5);
+  EXPECT_GT(second_seen, 5);
+  EXPECT_NE(run_style(0), run_style(1));
 }
 
 TEST(Figures, ARunWithoutSamplesIsAnError) {

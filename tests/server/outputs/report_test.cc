@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include <gtest/gtest.h>
 
@@ -20,9 +21,10 @@ namespace fs = std::filesystem;
 
 using Folder = boomsim::testing::TempFolder;
 
-ReportRun paper_run(const std::string& label) {
+ReportRun paper_run(const std::string& label, const std::function<void(Job&)>& change = {}) {
   Job job;
   job.scenario.solver.duration = 1;
+  if (change) change(job);
   const sim::Trajectory traj = *sim::simulate(job.scenario);
   RunRecord record{"(embedded paper job)", "name = \"paper\"\n", job,         {}, {},
                    {{"simulate", 0.001}},  traj.stats,           traj.method, {}};
@@ -66,6 +68,41 @@ TEST(Report, ComparesRunsAndEscapesTheirNames) {
   EXPECT_NE(html.find("Δ &lt;b&gt;&amp;x"), std::string::npos);
   EXPECT_EQ(html.find("<b>&x"), std::string::npos);
   EXPECT_NE(html.find("settling_time.theta2"), std::string::npos);
+}
+
+// The comparison leads with exactly the job keys that differ, then the key metrics with units
+// and the change against the first run, better or worse; the rest is folded.
+TEST(Report, AComparisonLeadsWithWhatDiffersAndTheKeyMetrics) {
+  Folder dir;
+  const std::string html =
+      render_report({paper_run("base"), paper_run("heavier",
+                                                  [](Job& j) {
+                                                    j.name = "heavier";
+                                                    j.scenario.vehicle.load = 200;
+                                                    j.scenario.controller.c2 = 25;
+                                                  })},
+                    dir.path, {})
+          .value();
+  const std::size_t start = html.find("<table class=differs>");
+  ASSERT_NE(start, std::string::npos);
+  const std::string differs = html.substr(start, html.find("</table>", start) - start);
+  std::vector<std::string> keys;
+  for (std::size_t at = differs.find("<tr><td>"); at != std::string::npos;
+       at = differs.find("<tr><td>", at + 1)) {
+    const std::size_t from = at + 8;
+    keys.push_back(differs.substr(from, differs.find("</td>", from) - from));
+  }
+  // Exactly the two keys changed (the controller's model is a separate key, left as it was).
+  EXPECT_EQ(keys, (std::vector<std::string>{"controller.c2", "vehicle.load"}));
+  EXPECT_NE(differs.find("<td>200</td>"), std::string::npos) << differs;
+  EXPECT_LT(start, html.find("<table class=key>"));
+  EXPECT_NE(html.find("θ₂ settling time</td><td>s</td>"), std::string::npos);
+  EXPECT_TRUE(html.find(" better</td>") != std::string::npos ||
+              html.find(" worse</td>") != std::string::npos);
+  EXPECT_NE(html.find("<details><summary>All "), std::string::npos);
+  // The same job twice: nothing differs.
+  const std::string same = render_report({paper_run("a"), paper_run("b")}, dir.path, {}).value();
+  EXPECT_NE(same.find("Nothing: the resolved jobs are the same"), std::string::npos);
 }
 
 TEST(Report, AFigureThatCannotBeReadIsAnErrorNamingIt) {
