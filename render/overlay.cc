@@ -41,6 +41,17 @@ bool same_picture(const cv::Mat& picture, cv::Mat& behind) {
 
 }  // namespace
 
+std::pair<std::string, std::string> axis_labels(double lo, double hi) {
+  const double m = std::max(std::abs(lo), std::abs(hi));
+  if (m > 0 && (m < 1e-2 || m >= 1e4)) return {format("%.2e", hi), format("%.2e", lo)};
+  const int decimals =
+      m > 0 ? std::clamp(2 - static_cast<int>(std::floor(std::log10(m))), 0, 4) : 1;
+  char a[64], b[64];
+  std::snprintf(a, sizeof a, "%.*f", decimals, hi);
+  std::snprintf(b, sizeof b, "%.*f", decimals, lo);
+  return {a, b};
+}
+
 Overlay::Overlay(const sim::Trajectory& trajectory, const VideoSpec& spec, std::string title,
                  double exaggeration)
     : spec_(spec),
@@ -68,9 +79,6 @@ Overlay::Inset Overlay::make_inset(const std::vector<double>& t, const std::vect
   inset.where = where;
   const int pad = static_cast<int>(8 * scale_);
   const int label_h = static_cast<int>(22 * scale_);
-  inset.area = cv::Rect(pad + static_cast<int>(52 * scale_), label_h + pad / 2,
-                        where.width - 2 * pad - static_cast<int>(52 * scale_),
-                        where.height - label_h - pad - static_cast<int>(14 * scale_));
   inset.t0 = t.empty() ? 0 : t.front();
   inset.t1 = t.empty() ? 1 : std::max(t.back(), inset.t0 + 1e-9);
   double lo = 0, hi = 0;
@@ -81,18 +89,27 @@ Overlay::Inset Overlay::make_inset(const std::vector<double>& t, const std::vect
   const double pad_y = 0.08 * (hi - lo);
   lo -= pad_y;
   hi += pad_y;
+  // One number format for both limits of the axis: both in e-notation, or both with the same
+  // decimals (never 3.19e-05 beside -0.000431).
+  const auto [hi_text, lo_text] = axis_labels(lo, hi);
+  const double text = 0.38 * scale_;
+  int baseline = 0;
+  const int widest = std::max(cv::getTextSize(hi_text, kFont, text, 1, &baseline).width,
+                              cv::getTextSize(lo_text, kFont, text, 1, &baseline).width);
+  // The plot starts right of its labels: the cursor line never crosses them.
+  const int left = pad / 2 + widest + pad / 2;
+  inset.area = cv::Rect(left, label_h + pad / 2, where.width - left - pad,
+                        where.height - label_h - pad - static_cast<int>(14 * scale_));
   for (cv::Mat* m : {&inset.faint, &inset.bold}) {
     *m = cv::Mat(where.size(), CV_8UC3, cv::Scalar(252, 251, 250));
     const cv::Rect a = inset.area;
     cv::rectangle(*m, a, cv::Scalar(225, 222, 219), 1);
     const int zero = a.y + static_cast<int>((hi - 0) / (hi - lo) * a.height);
     cv::line(*m, {a.x, zero}, {a.x + a.width, zero}, cv::Scalar(200, 196, 192), 1, cv::LINE_AA);
-    const double text = 0.38 * scale_;
     cv::putText(*m, label, {pad, label_h - pad / 2}, kFont, 0.45 * scale_, kText, 1, cv::LINE_AA);
-    cv::putText(*m, format("%.3g", hi), {pad / 2, a.y + static_cast<int>(10 * scale_)}, kFont, text,
-                kMuted, 1, cv::LINE_AA);
-    cv::putText(*m, format("%.3g", lo), {pad / 2, a.y + a.height}, kFont, text, kMuted, 1,
+    cv::putText(*m, hi_text, {pad / 2, a.y + static_cast<int>(10 * scale_)}, kFont, text, kMuted, 1,
                 cv::LINE_AA);
+    cv::putText(*m, lo_text, {pad / 2, a.y + a.height}, kFont, text, kMuted, 1, cv::LINE_AA);
     cv::putText(*m, format("%g s", inset.t1),
                 {a.x + a.width - static_cast<int>(40 * scale_),
                  a.y + a.height + static_cast<int>(13 * scale_)},

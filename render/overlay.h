@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 
 #include <opencv2/core.hpp>
 
@@ -15,6 +16,11 @@
 namespace boomsim::render {
 
 struct FrameState;
+
+// An inset axis's two limit labels (upper, lower) in one number format: both in e-notation
+// (2.13e-05, -4.31e-04) where the larger is below 1e-2 or from 1e4, else both with the same
+// decimals (0.52, -0.04).
+std::pair<std::string, std::string> axis_labels(double lo, double hi);
 
 class Overlay {
  public:

@@ -13,6 +13,7 @@
 
 #include "render/meshes.h"
 #include "render/mp4.h"
+#include "render/overlay.h"
 #include "render/scene.h"
 #include "sim/simulate.h"
 #include "tests/temp_folder.h"
@@ -132,6 +133,22 @@ TEST(Video, StillsAreTheFramesAtTheirTimes) {
   cv::Mat again;
   (*scene)->render(0.25, again);
   EXPECT_EQ(cv::norm(still, again, cv::NORM_INF), 0);
+}
+
+// The inset's two limits share one number format (the video showed 3.19e-05 beside -0.000431).
+TEST(Overlay, InsetLimitsShareOneNumberFormat) {
+  const auto [hi, lo] = axis_labels(-0.000431, 3.19e-05);
+  EXPECT_EQ(hi, "3.19e-05");
+  EXPECT_EQ(lo, "-4.31e-04");
+  const auto [hi2, lo2] = axis_labels(-0.04, 0.52);
+  EXPECT_EQ(hi2, "0.520");
+  EXPECT_EQ(lo2, "-0.040");
+  const auto [hi3, lo3] = axis_labels(-3, 250);
+  EXPECT_EQ(hi3, "250");
+  EXPECT_EQ(lo3, "-3");
+  const auto [hi4, lo4] = axis_labels(0, 2e5);
+  EXPECT_EQ(hi4, "2.00e+05");
+  EXPECT_EQ(lo4, "0.00e+00");
 }
 
 TEST(H264Writer, RefusesOddSizesAndFramesThatDoNotMatch) {
