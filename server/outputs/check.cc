@@ -106,8 +106,12 @@ tl::expected<CheckOutcome, JobError> check_metrics(const nlohmann::json& metrics
             bound.is_boolean() ? nlohmann::json(*bound.value<bool>()) : nlohmann::json(*number);
         ok = value == want;
         verdict = "= " + show(value) + ", expected " + show(want);
-        if (value.is_null() && !why_null(metrics, path).empty())
+        if (value.is_null() && path.starts_with("lyapunov_check.")) {
+          verdict =
+              "is not applicable, expected " + show(want) + " (" + why_null(metrics, path) + ")";
+        } else if (value.is_null() && !why_null(metrics, path).empty()) {
           verdict += " (" + why_null(metrics, path) + ")";
+        }
       } else {
         v.problem(op.source(), path + "." + name, "unknown condition or a value of the wrong type",
                   "below = NUMBER, above = NUMBER, equals = NUMBER or BOOLEAN");

@@ -42,7 +42,8 @@ TEST(Check, ANullMetricFailsWithItsReason) {
   ASSERT_TRUE(out) << out.error().message();
   ASSERT_EQ(out->failed.size(), 2u);
   EXPECT_TRUE(out->passed.empty());
-  EXPECT_EQ(out->failed[0], "lyapunov_check.passed = null, expected true (joints-only actuation)");
+  EXPECT_EQ(out->failed[0],
+            "lyapunov_check.passed is not applicable, expected true (joints-only actuation)");
   EXPECT_EQ(out->failed[1], "settling_time.theta2 is null: not settled within the run: ...");
 }
 
