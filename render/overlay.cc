@@ -169,7 +169,11 @@ void Overlay::draw(cv::Mat& bgr, const FrameState& f) {
   });
   y += line;
   std::string clock = format("t = %7.3f s", f.t);
-  if (spec_.speed != 1) clock += format("   (%gx real time)", spec_.speed);
+  if (f.speed > 0) {
+    clock += format("   (%.3gx real time, auto)", f.speed);
+  } else if (spec_.speed != 1) {
+    clock += format("   (%gx real time)", spec_.speed);
+  }
   const double platform_error = (f.platform - f.platform_ref).norm();
   const std::string lines[] = {
       clock,

@@ -837,9 +837,10 @@ tl::expected<std::unique_ptr<SceneRenderer>, std::string> SceneRenderer::create(
 SceneRenderer::SceneRenderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 SceneRenderer::~SceneRenderer() = default;
 
-FrameState SceneRenderer::render_scene(double t, cv::Mat& bgr) {
+FrameState SceneRenderer::render_scene(double t, cv::Mat& bgr, double speed) {
   impl_->gl->make_current();
-  const FrameState f = state_at(impl_->trajectory, t);
+  FrameState f = state_at(impl_->trajectory, t);
+  f.speed = speed;
   impl_->draw(f);
   impl_->read_picture(bgr);
   return f;
@@ -849,8 +850,8 @@ void SceneRenderer::draw_overlay(cv::Mat& bgr, const FrameState& state) {
   impl_->overlay->draw(bgr, state);
 }
 
-void SceneRenderer::render(double t, cv::Mat& bgr) {
-  draw_overlay(bgr, render_scene(t, bgr));
+void SceneRenderer::render(double t, cv::Mat& bgr, double speed) {
+  draw_overlay(bgr, render_scene(t, bgr, speed));
 }
 
 Camera SceneRenderer::camera_at(double t) const {

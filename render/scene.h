@@ -24,6 +24,7 @@ struct FrameState {
   Eigen::Vector2d platform = Eigen::Vector2d::Zero();
   Eigen::Vector2d platform_ref = Eigen::Vector2d::Zero();
   std::size_t sample = 0;  // last sample at or before t
+  double speed = 0;        // the video clock's speed factor at this frame; 0: the spec's
 };
 FrameState state_at(const sim::Trajectory& trajectory, double t);
 
@@ -53,9 +54,10 @@ class SceneRenderer {
   SceneRenderer& operator=(const SceneRenderer&) = delete;
 
   // The frame at simulated time t, overlay included, as 8-bit BGR (width x height).
-  void render(double t, cv::Mat& bgr);
+  // `speed`: the clock's speed factor the overlay shows (0: the spec's).
+  void render(double t, cv::Mat& bgr, double speed = 0);
   // The same in two steps: the 3D picture (and what it shows), then the overlay onto it.
-  FrameState render_scene(double t, cv::Mat& bgr);
+  FrameState render_scene(double t, cv::Mat& bgr, double speed = 0);
   void draw_overlay(cv::Mat& bgr, const FrameState& state);
   Camera camera_at(double t) const;
   double exaggeration() const;

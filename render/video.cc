@@ -112,6 +112,66 @@ double since(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
+FrameTimes frame_times(const sim::Trajectory& trajectory, const VideoSpec& spec, long frames) {
+  FrameTimes out;
+  const auto& samples = trajectory.samples;
+  if (samples.empty() || frames < 1) return out;
+  const double t0 = samples.front().t, t1 = samples.back().t;
+  out.t.resize(static_cast<std::size_t>(frames));
+  out.speed.resize(out.t.size());
+  if (!spec.auto_speed || samples.size() < 2 || !(t1 > t0)) {
+    for (long k = 0; k < frames; ++k) {
+      out.t[k] = std::min(t1, t0 + k * spec.speed / spec.fps);
+      out.speed[k] = spec.speed;
+    }
+    out.slowest = out.fastest = spec.speed;
+    return out;
+  }
+  // How fast the picture changes between samples: the tracking errors' and the deflections'
+  // rates, each against its own largest, the larger of the two; never below kQuietActivity.
+  const std::size_t n = samples.size();
+  std::vector<double> error_rate(n - 1), bend_rate(n - 1);
+  double error_peak = 0, bend_peak = 0;
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const double dt = samples[i + 1].t - samples[i].t;
+    const sim::Vector6 e0 = samples[i].x1 - samples[i].r, e1 = samples[i + 1].x1 - samples[i + 1].r;
+    error_rate[i] = dt > 0 ? (e1.head<2>() - e0.head<2>()).norm() / dt : 0;
+    bend_rate[i] = dt > 0 ? (e1.tail<4>() - e0.tail<4>()).norm() / dt : 0;
+    error_peak = std::max(error_peak, error_rate[i]);
+    bend_peak = std::max(bend_peak, bend_rate[i]);
+  }
+  // Cumulative video time W at each sample, W' = w(t) in [kQuietActivity, 1].
+  std::vector<double> W(n, 0.0), w(n - 1);
+  // Deflections below a micrometre are the solver's noise, not motion: they set no pace.
+  double bend_size = 0;
+  for (const sim::Sample& x : samples)
+    bend_size = std::max(bend_size, x.x1.tail<4>().cwiseAbs().maxCoeff());
+  if (bend_size < kStillDeflection) bend_peak = 0;
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const double a = error_peak > 0 ? error_rate[i] / error_peak : 0;
+    const double b = bend_peak > 0 ? bend_rate[i] / bend_peak : 0;
+    // The square root: a decaying transient stays slow for its whole visible length, not just
+    // its first instants.
+    w[i] = std::max(kQuietActivity, std::sqrt(std::max(a, b)));
+    W[i + 1] = W[i] + w[i] * (samples[i + 1].t - samples[i].t);
+  }
+  // The video lasts as long as the run: video time v = (t1 - t0) W / W(end).
+  const double scale = (t1 - t0) / W.back();
+  std::size_t i = 0;
+  out.slowest = INFINITY;
+  out.fastest = 0;
+  for (long k = 0; k < frames; ++k) {
+    const double v = std::min(static_cast<double>(k) / spec.fps, t1 - t0) / scale;  // in W
+    while (i + 2 < n && W[i + 1] < v) ++i;
+    const double f = std::clamp((v - W[i]) / (W[i + 1] - W[i]), 0.0, 1.0);
+    out.t[k] = std::min(t1, samples[i].t + f * (samples[i + 1].t - samples[i].t));
+    out.speed[k] = 1.0 / (scale * w[i]);  // dt/dv, with dv/dt = scale w
+    out.slowest = std::min(out.slowest, out.speed[k]);
+    out.fastest = std::max(out.fastest, out.speed[k]);
+  }
+  return out;
+}
+
 tl::expected<VideoResult, std::string> write_video(const sim::Trajectory& trajectory,
                                                    const VideoSpec& spec, const std::string& title,
                                                    const std::filesystem::path& mp4,
@@ -121,6 +181,10 @@ tl::expected<VideoResult, std::string> write_video(const sim::Trajectory& trajec
   if (trajectory.samples.empty()) return tl::unexpected(std::string("nothing was simulated"));
   const double duration = trajectory.samples.back().t - trajectory.samples.front().t;
   const long frames = video_frame_count(spec, duration);
+  const FrameTimes times = frame_times(trajectory, spec, frames);
+  // The trail a frame adds to the path is sized by the fastest the clock runs.
+  VideoSpec scene_spec = spec;
+  scene_spec.speed = times.fastest;
   std::filesystem::path encoding = mp4;
   encoding.replace_filename(std::string(".").append(mp4.stem().string()).append(".encoding.mp4"));
 
@@ -129,6 +193,9 @@ tl::expected<VideoResult, std::string> write_video(const sim::Trajectory& trajec
 
   VideoResult result;
   result.frames = frames;
+  result.frame_times = times.t;
+  result.slowest = times.slowest;
+  result.fastest = times.fastest;
   FrameQueue queue(std::max(2, spec.queue_frames), spec.width, spec.height);
   std::string render_error;
   std::vector<std::pair<std::string, std::vector<std::uint8_t>>> stills;
@@ -138,7 +205,7 @@ tl::expected<VideoResult, std::string> write_video(const sim::Trajectory& trajec
   const auto render_all = [&] {
     const auto busy_start = std::chrono::steady_clock::now();
     double waiting = 0;
-    auto scene = SceneRenderer::create(trajectory, spec, title, result.assets);
+    auto scene = SceneRenderer::create(trajectory, scene_spec, title, result.assets);
     if (!scene) {
       render_error = scene.error();
       queue.close();
@@ -147,13 +214,12 @@ tl::expected<VideoResult, std::string> write_video(const sim::Trajectory& trajec
     result.exaggeration = (*scene)->exaggeration();
     result.gl_version = (*scene)->gl_version();
     result.gl_renderer = (*scene)->gl_renderer();
-    const double t0 = trajectory.samples.front().t;
     for (long k = 0; k < frames; ++k) {
       const auto wait_start = std::chrono::steady_clock::now();
       std::optional<cv::Mat> frame = queue.take_empty();
       waiting += since(wait_start);
       if (!frame) break;  // the encoder gave up
-      (*scene)->render(t0 + k * spec.speed / spec.fps, *frame);
+      (*scene)->render(times.t[k], *frame, spec.auto_speed ? times.speed[k] : 0);
       queue.give_full(std::move(*frame));
     }
     queue.close();

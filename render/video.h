@@ -34,6 +34,20 @@ class H264Writer {
   std::unique_ptr<Impl> impl_;
 };
 
+// The simulated time of each frame and the clock's speed factor there (simulated s per video s).
+// A fixed speed: t = t0 + k speed / fps. With auto_speed the video lasts as long as the run and
+// the clock runs at a speed inversely proportional to w, the square root of how fast the picture
+// changes (the tracking errors' and the deflections' rates, each against its own peak), with w
+// at least kQuietActivity: frame times are monotone, the first is t0, the last at most the end,
+// and the fastest clock is at most 1 / kQuietActivity times the slowest.
+struct FrameTimes {
+  std::vector<double> t, speed;
+  double slowest = 1, fastest = 1;
+};
+inline constexpr double kQuietActivity = 0.05;
+inline constexpr double kStillDeflection = 1e-6;  // [m] below it, deflections set no pace
+FrameTimes frame_times(const sim::Trajectory& trajectory, const VideoSpec& spec, long frames);
+
 // Renders and encodes the video of `trajectory` into `mp4` (a complete, fast-start file when this
 // returns; the caller publishes it), and hands each still's PNG to `sink`. Temp files go beside
 // `mp4` and are removed.

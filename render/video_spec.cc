@@ -8,7 +8,7 @@
 namespace boomsim::render {
 
 long video_frame_count(const VideoSpec& spec, double duration) {
-  return std::max(1L, std::lround(duration * spec.fps / spec.speed));
+  return std::max(1L, std::lround(duration * spec.fps / (spec.auto_speed ? 1.0 : spec.speed)));
 }
 
 std::string still_file_name(double t) {

@@ -24,7 +24,10 @@ struct VideoSpec {
   int width = 1280;  // even
   int height = 720;  // even
   int fps = 30;
-  double speed = 1.0;                  // simulated seconds per second of video
+  double speed = 1.0;  // simulated seconds per second of video
+  // "auto": the clock slows where the state changes fast and runs fast where nothing happens;
+  // the video lasts as long as the run (as at speed 1), the frame times are in the manifest.
+  bool auto_speed = false;
   std::optional<double> exaggeration;  // deflection scale; none: auto
   CameraKind camera = CameraKind::side;
   double fov = 40.0;               // vertical field of view [degrees]
@@ -52,6 +55,8 @@ struct VideoResult {
   std::string gl_version, gl_renderer, encoder;
   std::string assets;               // the folder the meshes were loaded from
   std::vector<std::string> stills;  // file names given to the sink
+  std::vector<double> frame_times;  // the simulated time of each frame
+  double slowest = 1, fastest = 1;  // the speed factors' range (simulated s per video s)
 };
 
 using VideoFileSink = std::function<tl::expected<void, std::string>(

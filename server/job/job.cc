@@ -288,7 +288,10 @@ void read_video(Validator& v, const toml::table& t, double duration, render::Vid
   video.height = static_cast<int>(height);
   video.fps = static_cast<int>(fps);
   video.queue_frames = static_cast<int>(queue);
-  v.number(t, "video", "speed", video.speed, {1e-3, 1e3});
+  std::optional<double> speed = video.speed;  // a number, or "auto"
+  number_or_auto(v, t, "speed", speed, {1e-3, 1e3});
+  video.auto_speed = !speed.has_value();
+  if (speed) video.speed = *speed;
   number_or_auto(v, t, "exaggeration", video.exaggeration, {0, 1e9, true});
   number_or_auto(v, t, "distance", video.distance, {0.5, 1e4});
   v.number(t, "video", "fov", video.fov, {5, 150});

@@ -107,7 +107,8 @@ std::string resolved_job_toml(const Job& job) {
       << "width = " << video.width << "  # px, even\n"
       << "height = " << video.height << "  # px, even\n"
       << "fps = " << video.fps << "\n"
-      << "speed = " << format_number(video.speed) << "  # simulated s per video s\n"
+      << "speed = " << (video.auto_speed ? std::string("\"auto\"") : format_number(video.speed))
+      << "  # simulated s per video s, or \"auto\"\n"
       << "exaggeration = " << number_or_auto(video.exaggeration) << "  # deflection scale\n"
       << "camera = \"" << render::to_string(video.camera) << "\"\n"
       << "fov = " << format_number(video.fov) << "  # degrees, vertical\n"

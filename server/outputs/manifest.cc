@@ -39,6 +39,18 @@ std::string iso_utc(std::chrono::system_clock::time_point t) {
   return buf;
 }
 
+// The video's record; with speed = "auto" the time of every frame and the clock's range.
+json video_json(const VideoRecord& v) {
+  json out = {{"frames", v.frames}, {"exaggeration", v.exaggeration}, {"assets", v.assets}};
+  if (v.auto_speed) {
+    out["speed"] = "auto";
+    out["frame_times"] = v.frame_times;
+    out["slowest"] = v.slowest;
+    out["fastest"] = v.fastest;
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string sha256_hex(std::string_view bytes) {
@@ -93,10 +105,7 @@ json manifest_header(const RunRecord& run) {
         {"ffmpeg_encoder", run.video ? nlohmann::json(run.video->encoder) : nullptr},
         {"gl_version", run.video ? nlohmann::json(run.video->gl_version) : nullptr},
         {"gl_renderer", run.video ? nlohmann::json(run.video->gl_renderer) : nullptr}}},
-      {"video", run.video ? nlohmann::json{{"frames", run.video->frames},
-                                           {"exaggeration", run.video->exaggeration},
-                                           {"assets", run.video->assets}}
-                          : nlohmann::json(nullptr)},
+      {"video", run.video ? video_json(*run.video) : nlohmann::json(nullptr)},
       {"host", host},
       {"started", iso_utc(run.started)},
       {"finished", iso_utc(run.finished)},

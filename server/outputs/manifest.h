@@ -32,6 +32,9 @@ struct VideoRecord {
   std::string assets;  // the folder the meshes came from
   long frames = 0;
   double exaggeration = 1;
+  bool auto_speed = false;
+  std::vector<double> frame_times;  // the simulated time of each frame (recorded with auto speed)
+  double slowest = 1, fastest = 1;  // the clock's speed factors
 };
 
 struct RunRecord {

@@ -179,8 +179,10 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
       return tl::unexpected(other("video: " + video.error()));
     }
     record.stages.push_back({"video", seconds_since(stage_start)});
-    record.video = VideoRecord{video->encoder, video->gl_version, video->gl_renderer,
-                               video->assets,  video->frames,     video->exaggeration};
+    record.video =
+        VideoRecord{video->encoder, video->gl_version,   video->gl_renderer,   video->assets,
+                    video->frames,  video->exaggeration, job.video.auto_speed, video->frame_times,
+                    video->slowest, video->fastest};
     char summary[160];
     std::snprintf(summary, sizeof summary,
                   "%ld frames %dx%d in %.1f s, deflection drawn x%.4g, %zu stills", video->frames,

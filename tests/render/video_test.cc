@@ -135,6 +135,57 @@ TEST(Video, StillsAreTheFramesAtTheirTimes) {
   EXPECT_EQ(cv::norm(still, again, cv::NORM_INF), 0);
 }
 
+// speed = "auto": the video lasts as long as the run; the clock slows down in the paper job's
+// transient (its first 0.3 s) and runs fast where nothing happens; frame times are monotone and
+// each frame's speed factor matches the spacing of the frame times around it.
+TEST(Video, AutoSpeedSlowsTheTransientAndRecordsItsFrameTimes) {
+  sim::Scenario s;
+  s.solver.duration = 5;
+  const sim::Trajectory t = *sim::simulate(s);
+  VideoSpec spec;
+  spec.fps = 30;
+  spec.auto_speed = true;
+  const long frames = video_frame_count(spec, 5);
+  EXPECT_EQ(frames, 150);  // as at speed 1
+  const FrameTimes ft = frame_times(t, spec, frames);
+  ASSERT_EQ(ft.t.size(), 150u);
+  EXPECT_EQ(ft.t.front(), 0.0);
+  EXPECT_LE(ft.t.back(), 5.0);
+  EXPECT_GT(ft.t.back(), 4.8);
+  int in_transient = 0;
+  for (std::size_t k = 0; k + 1 < ft.t.size(); ++k) {
+    ASSERT_LT(ft.t[k], ft.t[k + 1]) << k;
+    in_transient += ft.t[k] < 0.3;
+    // The factor is dt/dv: the next frame comes speed / fps later (within 25 %, the factor
+    // changes from one sample interval to the next).
+    const double spacing = (ft.t[k + 1] - ft.t[k]) * spec.fps;
+    EXPECT_NEAR(spacing / ft.speed[k], 1.0, 0.25) << "frame " << k;
+  }
+  EXPECT_GE(in_transient, 4 * 9) << "at speed 1 the transient has 9 frames";
+  EXPECT_LT(ft.slowest, 0.25);
+  EXPECT_GT(ft.fastest, 1.0);
+  EXPECT_LE(ft.fastest / ft.slowest, 1 / kQuietActivity + 1e-9);
+  // A fixed speed is the plain clock.
+  spec.auto_speed = false;
+  spec.speed = 0.5;
+  const FrameTimes fixed = frame_times(t, spec, video_frame_count(spec, 5));
+  ASSERT_EQ(fixed.t.size(), 300u);
+  EXPECT_DOUBLE_EQ(fixed.t[7], 7 * 0.5 / 30);
+  // The video records the times it drew.
+  testing::TempFolder folder;
+  VideoSpec small;
+  small.width = 96;
+  small.height = 64;
+  small.fps = 10;
+  small.auto_speed = true;
+  small.stills.clear();
+  small.insets = false;
+  const Made m = make(transient(), small, folder.path / "auto.mp4");
+  ASSERT_TRUE(m.result) << m.result.error();
+  EXPECT_EQ(m.result->frame_times, frame_times(transient(), small, m.result->frames).t);
+  EXPECT_LT(m.result->slowest, 1.0);
+}
+
 // The inset's two limits share one number format (the video showed 3.19e-05 beside -0.000431).
 TEST(Overlay, InsetLimitsShareOneNumberFormat) {
   const auto [hi, lo] = axis_labels(-0.000431, 3.19e-05);

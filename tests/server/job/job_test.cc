@@ -218,6 +218,15 @@ TEST(JobValidation, BadVideoOptionsAreRejected) {
                  "\"auto\" or a finite number");
   expect_problem("[video]\nexaggeration = -3\n", "2:16", "video.exaggeration", "> 0");
   expect_problem("[video]\nspeed = 0\n", "2:9", "video.speed", ">= 0.001");
+  expect_problem("[video]\nspeed = \"fast\"\n", "2:9", "video.speed",
+                 "\"auto\" or a finite number");
+  auto auto_speed = parse_job("[video]\nspeed = \"auto\"\n", "job.toml");
+  ASSERT_TRUE(auto_speed) << auto_speed.error().message();
+  EXPECT_TRUE(auto_speed->video.auto_speed);
+  // Written back as "auto", and read again the same.
+  auto again = parse_job(resolved_job_toml(*auto_speed), "again.toml");
+  ASSERT_TRUE(again) << again.error().message();
+  EXPECT_TRUE(again->video.auto_speed);
   expect_problem("[video]\ninsets = 1\n", "2:10", "video.insets", "true or false");
   expect_problem("[video]\nstills = [0.1, 30]\n", "2:16", "video.stills[1]",
                  "from 0 to simulation.duration (20 s)");
