@@ -62,6 +62,7 @@ in vec3 v_color;
 uniform vec3 eye;
 uniform vec3 light;
 uniform float unlit;
+uniform float opacity;
 out vec4 frag;
 void main() {
   vec3 n = normalize(v_normal);
@@ -71,7 +72,7 @@ void main() {
   float specular = pow(max(dot(n, normalize(light + v)), 0.0), 48.0) * 0.22;
   vec3 ambient = mix(vec3(0.30, 0.29, 0.28), vec3(0.45, 0.47, 0.50), 0.5 + 0.5 * n.y);
   vec3 lit = v_color * (ambient + 0.72 * diffuse) + vec3(specular);
-  frag = vec4(mix(lit, v_color, unlit), 1.0);
+  frag = vec4(mix(lit, v_color, unlit), opacity);
 })";
 
 const char* kGroundVertex = R"(#version 330 core
@@ -646,6 +647,7 @@ struct SceneRenderer::Impl {
     const Vector3f light = Vector3f(-0.35f, 0.8f, 0.55f).normalized();
     glUniform3fv(glGetUniformLocation(lit, "light"), 1, light.data());
     glUniform1f(glGetUniformLocation(lit, "unlit"), unlit ? 1.0f : 0.0f);
+    glUniform1f(glGetUniformLocation(lit, "opacity"), 1.0f);
     glUniform3f(glGetUniformLocation(lit, "offset"), 0, 0, 0);
   }
 
@@ -655,11 +657,27 @@ struct SceneRenderer::Impl {
     use_lit(cam, vp, false);
     build_booms(f);
     booms.draw(booms.count);
-    const GLint offset = glGetUniformLocation(lit, "offset");
-    glUniform3f(offset, static_cast<float>(f.platform.x()), static_cast<float>(f.platform.y()), 0);
-    basket.draw(basket.count);
+    // The path before the basket, then the basket faded ([video] basket_opacity, one layer of
+    // it: back faces culled), so that the paths it covers (the reference behind it, the trail
+    // that ends in its bracket) show through.
     use_lit(cam, vp, true);
     actual_path.draw(static_cast<GLsizei>(6 * f.sample));
+    use_lit(cam, vp, false);
+    const GLint offset = glGetUniformLocation(lit, "offset");
+    glUniform3f(offset, static_cast<float>(f.platform.x()), static_cast<float>(f.platform.y()), 0);
+    const bool faded = spec.basket_opacity < 1;
+    if (faded) {
+      glUniform1f(glGetUniformLocation(lit, "opacity"), static_cast<float>(spec.basket_opacity));
+      glEnable(GL_BLEND);
+      glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+      glEnable(GL_CULL_FACE);
+    }
+    basket.draw(basket.count);
+    if (faded) {
+      glDisable(GL_CULL_FACE);
+      glDisable(GL_BLEND);
+      glUniform1f(glGetUniformLocation(lit, "opacity"), 1.0f);
+    }
   }
 
   // Screen rectangles (row 0 at the top) that cover what moves: the booms in pieces of eight

@@ -33,6 +33,7 @@ struct VideoSpec {
   double fov = 40.0;               // vertical field of view [degrees]
   std::optional<double> distance;  // camera to target [m]; none: fit the scene
   bool insets = true;              // live plots of e_θ2 and q11
+  double basket_opacity = 0.75;    // below 1 the paths behind the basket show through it
   Antialias antialias = Antialias::fxaa;
   std::vector<double> stills = {0.0, 0.1, 0.5, 20.0};  // simulated times written as PNG
   int queue_frames = 6;                                // frames rendered ahead of the encoder

@@ -270,9 +270,10 @@ void number_or_auto(Validator& v, const toml::table& t, std::string_view key,
 }
 
 void read_video(Validator& v, const toml::table& t, double duration, render::VideoSpec& video) {
-  v.reject_unknown_keys(t, "video",
-                        {"width", "height", "fps", "speed", "exaggeration", "camera", "fov",
-                         "distance", "insets", "antialias", "stills", "queue_frames"});
+  v.reject_unknown_keys(
+      t, "video",
+      {"width", "height", "fps", "speed", "exaggeration", "camera", "fov", "distance", "insets",
+       "antialias", "stills", "queue_frames", "basket_opacity"});
   long width = video.width, height = video.height, fps = video.fps, queue = video.queue_frames;
   for (auto [key, value, hi] : {std::tuple{"width", &width, 3840L}, {"height", &height, 2160L}}) {
     v.integer(t, "video", key, *value, 64, hi);
@@ -295,6 +296,7 @@ void read_video(Validator& v, const toml::table& t, double duration, render::Vid
   number_or_auto(v, t, "exaggeration", video.exaggeration, {0, 1e9, true});
   number_or_auto(v, t, "distance", video.distance, {0.5, 1e4});
   v.number(t, "video", "fov", video.fov, {5, 150});
+  v.number(t, "video", "basket_opacity", video.basket_opacity, {0.05, 1});
   v.choice(t, "video", "camera", video.camera);
   v.choice(t, "video", "antialias", video.antialias);
   v.boolean(t, "video", "insets", video.insets);

@@ -114,6 +114,8 @@ std::string resolved_job_toml(const Job& job) {
       << "fov = " << format_number(video.fov) << "  # degrees, vertical\n"
       << "distance = " << number_or_auto(video.distance) << "  # m, camera to target\n"
       << "insets = " << (video.insets ? "true" : "false") << "\n"
+      << "basket_opacity = " << format_number(video.basket_opacity)
+      << "  # below 1 the paths show through the basket\n"
       << "antialias = \"" << render::to_string(video.antialias) << "\"\n"
       << "stills = [" << stills << "]  # s\n"
       << "queue_frames = " << video.queue_frames << "\n";

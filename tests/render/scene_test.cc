@@ -131,6 +131,30 @@ TEST(Scene, DrawsThePlatformWhereTheCameraProjectsIt) {
   }
 }
 
+// The paths behind the basket show through it ([video] basket_opacity). On the paper ramp from
+// the reference, at t = 2 s the reference ribbon (blue) where θ2 was 1°, 0.15 m below the
+// platform, runs behind the basket's bracket: opaque, the bracket hides it; at 0.3 the pixel
+// turns blue.
+TEST(Scene, ThePathsShowThroughTheBasket) {
+  const sim::Trajectory t = run(2, start(2 * kPi / 3, 0.0));
+  cv::Vec3b seen[2];
+  int i = 0;
+  for (double opacity : {1.0, 0.3}) {
+    VideoSpec spec = small_spec();
+    spec.insets = false;
+    spec.basket_opacity = opacity;
+    auto s = scene(t, spec);
+    ASSERT_TRUE(s);
+    cv::Mat frame;
+    s->render(2.0, frame);
+    const Eigen::Vector2d p = sim::platform_position(t.vehicle, 2 * kPi / 3, kPi / 180);
+    const Eigen::Vector2d px = s->camera_at(2.0).project({p.x(), p.y(), 0});
+    seen[i++] = frame.at<cv::Vec3b>(int(px.y()), int(px.x()));
+  }
+  EXPECT_TRUE(basket_colored(seen[0])) << seen[0];
+  EXPECT_GT(seen[1][0], seen[0][0] + 30) << "opaque " << seen[0] << ", faded " << seen[1];
+}
+
 // Boom 1 bowed by q11: its drawn centre line at mid-span is off the chord by the exaggerated
 // deflection; with q = 0 the chord's midpoint is on the boom and the bowed point is not.
 TEST(Scene, BowsTheBoomByItsModalCoordinates) {
