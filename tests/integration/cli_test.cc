@@ -382,6 +382,32 @@ TEST_F(Cli, ASolverFailureExitsThreeWithTheTimeReachedAndNoCsv) {
   EXPECT_FALSE(fs::exists(dir / "boomsim-out" / "short" / "trajectory.csv"));
 }
 
+// speed = "auto": the manifest records the time of every frame, monotone from 0 to the end, and
+// the clock's range; a fixed speed records neither.
+TEST_F(Cli, AnAutoSpeedVideoRecordsItsFrameTimes) {
+  std::ofstream(dir / "auto.toml") << "name = \"auto\"\noutputs = [\"video\"]\n[simulation]\n"
+                                      "duration = 1.0\n[video]\nwidth = 96\nheight = 64\n"
+                                      "fps = 10\nstills = []\nspeed = \"auto\"\n";
+  const Result r = boomsim({"run", "auto.toml", "--out", "auto"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto video = nlohmann::json::parse(read(dir / "auto" / "manifest.json"))["video"];
+  ASSERT_EQ(video["speed"], "auto");
+  const std::vector<double> times = video["frame_times"].get<std::vector<double>>();
+  ASSERT_EQ(static_cast<long>(times.size()), video["frames"].get<long>());
+  EXPECT_EQ(times.size(), 10u);  // as long as the run, at 10 fps
+  EXPECT_EQ(times.front(), 0.0);
+  for (std::size_t k = 0; k + 1 < times.size(); ++k) EXPECT_LT(times[k], times[k + 1]);
+  EXPECT_LE(times.back(), 1.0);
+  EXPECT_LT(video["slowest"].get<double>(), 1.0);  // the transient is slowed down
+  EXPECT_GE(video["fastest"].get<double>(), video["slowest"].get<double>());
+  std::ofstream(dir / "fixed.toml") << "name = \"fixed\"\noutputs = [\"video\"]\n[simulation]\n"
+                                       "duration = 0.3\n[video]\nwidth = 96\nheight = 64\n"
+                                       "fps = 10\nstills = []\n";
+  ASSERT_EQ(boomsim({"run", "fixed.toml", "--out", "fixed"}).exit_code, 0);
+  EXPECT_FALSE(nlohmann::json::parse(read(dir / "fixed" / "manifest.json"))["video"].contains(
+      "frame_times"));
+}
+
 TEST_F(Cli, UsageErrorsExitOne) {
   EXPECT_EQ(boomsim({"run", "--only", "movie"}).exit_code, 1);
   EXPECT_EQ(boomsim({"figures", "--out", "x"}).exit_code, 1);
