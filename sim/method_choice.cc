@@ -20,24 +20,24 @@ struct ErkCost {
   double steps_per_period;  // accepted steps per period of a ringing mode, at the job's tolerance
   double stability;         // h |λ_max| the step settles at when stability holds it
   double us_per_step;       // wall time of a step
+  int stages;               // right-hand sides a step (and a sample) of the table costs
 };
 ErkCost erk_cost(ErkTable table) {
   switch (table) {
     case ErkTable::dormand_prince_7_4_5:
-      return {25.1, 2.09, 0.80};
+      return {25.1, 2.09, 0.80, 7};
     case ErkTable::verner_8_5_6:
-      return {15.8, 2.72, 1.03};
+      return {15.8, 2.72, 1.03, 8};
     case ErkTable::fehlberg_13_7_8:
-      return {5.1, 3.73, 1.65};
+      return {5.1, 3.73, 1.65, 13};
   }
-  return {5.1, 3.73, 1.65};
+  return {5.1, 3.73, 1.65, 13};
 }
 constexpr double kBdfStepsPerPeriod = 34;  // 482,339 steps for 14,260 periods
 constexpr double kBdfBaseSteps = 400;      // the paper job: 365 steps
 constexpr double kBdfUsPerStep = 2.1;
 constexpr double kErkBaseSteps = 130;         // the paper job with Fehlberg: 128 steps
 constexpr double kUsPerRightHandSide = 0.13;  // each sample costs stages − 1 of them
-constexpr int kStages[] = {7, 8, 13};         // by ErkTable
 
 }  // namespace
 
@@ -66,7 +66,6 @@ LoopSpectrum loop_spectrum(const Scenario& scenario, const ClosedLoop& loop) {
       out.fastest_damping = zeta;
     }
     if (zeta < kLightDamping && l.imag() > 0) {
-      out.fastest_light = std::max(out.fastest_light, size);
       // It rings until it has decayed by rtol (or through the run, if it does not decay).
       const double decay = -l.real();
       const double rings = decay > decades / T ? decades / decay : T;
@@ -105,9 +104,7 @@ MethodUsed resolve_method(const Scenario& scenario, const ClosedLoop& loop) {
       {erk.steps_per_period * s.ringing_periods, s.fastest * T / erk.stability, kErkBaseSteps});
   const double samples = static_cast<double>(sample_count(cfg));
   const double erk_ms =
-      (erk.us_per_step * erk_steps +
-       samples * (kStages[static_cast<int>(cfg.erk_table)] - 1) * kUsPerRightHandSide) /
-      1e3;
+      (erk.us_per_step * erk_steps + samples * (erk.stages - 1) * kUsPerRightHandSide) / 1e3;
   m.method = erk_ms < bdf_ms ? IntegrationMethod::erk : IntegrationMethod::bdf;
   m.max_order = highest(IntegrationMethod::bdf);
   char text[400];

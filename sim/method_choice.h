@@ -14,7 +14,6 @@ struct LoopSpectrum {
   std::vector<std::complex<double>> eigenvalues;
   double fastest = 0;          // max |λ| [1/s]
   double fastest_damping = 1;  // ζ = −Re λ / |λ| of that eigenvalue
-  double fastest_light = 0;  // max |λ| over the lightly damped (ζ < kLightDamping) ones; 0: none
   // Periods the lightly damped modes ring for before they decay by rtol (or the run ends).
   double ringing_periods = 0;
   bool valid = false;  // false: the loop could not be linearised (a non-finite Jacobian)

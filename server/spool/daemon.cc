@@ -572,28 +572,22 @@ class Daemon {
       // ahead): what the log says stands, and is not logged twice.
       if (const auto logged = logged_transition(folder)) {
         remove_partials(folder);
-        s->worker_pid = 0;
-        s->worker_start = 0;
-        s->message = logged->message;
         if (logged->state == JobState::pending && logged->message == kDaemonStopping) {
-          s->state = JobState::pending;  // as the stopping daemon would have recorded it
-          s->attempts = std::max(0, s->attempts - 1);
-          s->message = kStoppedMessage;
+          mark_stopped(*s);
           queue_.emplace(id, false);
         } else if (logged->state == JobState::pending) {
-          s->state = JobState::pending;  // as requeue() would have recorded it
-          s->requeues += 1;
-          s->message += "; requeued";
-          s->stage.clear();
-          s->progress = 0;
-          if (logged->message.starts_with(kDaemonStopped)) {
+          mark_requeued(*s, logged->message);
+          if (logged->message.starts_with(kDaemonStopped)) {  // as recovery's own requeue counts
             s->attempts = std::max(0, s->attempts - 1);
             s->lost += 1;
           }
           queue_.emplace(id, false);
         } else {
           s->state = logged->state;
+          s->message = logged->message;
           s->finished = logged->time;
+          s->worker_pid = 0;
+          s->worker_start = 0;
           finished_.insert(id);
         }
         save(folder, *s, true);
@@ -629,7 +623,8 @@ class Daemon {
     requeue(folder, s, why);
   }
 
-  void requeue(const fs::path& folder, JobStatus& s, const std::string& why) {
+  // What a requeue records in a status (requeue() writes it; recovery restores it from the log).
+  static void mark_requeued(JobStatus& s, const std::string& why) {
     s.state = JobState::pending;
     s.requeues += 1;
     s.message = why + "; requeued";
@@ -637,6 +632,19 @@ class Daemon {
     s.worker_start = 0;
     s.stage.clear();
     s.progress = 0;
+  }
+
+  // What a stopping daemon records for a job it stopped: pending, that attempt not counted.
+  static void mark_stopped(JobStatus& s) {
+    s.state = JobState::pending;
+    s.attempts = std::max(0, s.attempts - 1);
+    s.message = kStoppedMessage;
+    s.worker_pid = 0;
+    s.worker_start = 0;
+  }
+
+  void requeue(const fs::path& folder, JobStatus& s, const std::string& why) {
+    mark_requeued(s, why);
     event(folder, s.id, "requeue: " + why, true);
     save(folder, s, true);
     queue_.emplace(s.id, false);
@@ -1224,11 +1232,7 @@ class Daemon {
     }
     if (w.stopping) {
       remove_partials(w.folder);
-      s.state = JobState::pending;
-      s.attempts -= 1;  // the daemon stopped it: that attempt does not count
-      s.message = kStoppedMessage;
-      s.worker_pid = 0;
-      s.worker_start = 0;
+      mark_stopped(s);  // the daemon stopped it: that attempt does not count
       event(w.folder, s.id, std::string("requeue: ") + kDaemonStopping, true);
       save(w.folder, s, true);
       return;
