@@ -4,6 +4,9 @@ add_library(boomsim_sim
   model.cc
   reference.cc
   controller.cc
+  actuators.cc
+  sensors.cc
+  disturbance.cc
   second_order_solver.cc
   integrators.cc
   method_choice.cc

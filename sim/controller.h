@@ -19,6 +19,10 @@ struct ControllerSettings {
   double c1 = 20.0;
   double c2 = 20.0;
   Actuation actuation = Actuation::full;
+  // The law as it runs: evaluated every sample_period (0: continuously) and applied `delay`
+  // after its sample, held in between (zero-order hold).
+  double sample_period = 0;  // [s]
+  double delay = 0;          // [s]
   VehicleParameters
       model;  // the controller's model; the plant's values unless a job says otherwise
 
@@ -43,7 +47,7 @@ class BacksteppingController {
   explicit BacksteppingController(const ControllerSettings& settings);
 
   const ControllerSettings& settings() const { return settings_; }
-  // The generalized forces applied to the plant (zeros where the actuation has no actuator).
+  // The generalized forces the law commands (zeros where the actuation has no actuator).
   Vector6 forces(const Vector6& x1, const Vector6& x2, const ReferenceSample& ref) const;
 
  private:

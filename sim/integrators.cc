@@ -18,19 +18,71 @@
 
 namespace boomsim::sim {
 
-ClosedLoop::ClosedLoop(const Scenario& s)
-    : scenario(&s), plant(s.vehicle), controller(s.controller) {}
+ClosedLoop::ClosedLoop(const Scenario& s) : scenario(&s), controller(s.controller) {
+  plants.emplace_back(s.vehicle);
+  VehicleParameters p = s.vehicle;
+  for (const PayloadStep& step : s.disturbance.payload_steps) {
+    p.load = step.load;
+    plants.emplace_back(p);
+  }
+  for (int j = 0; j < 2; ++j) drives[j] = Drive(s.actuators.bandwidth[j], s.actuators.rate_limit[j]);
+}
 
-Vector6 ClosedLoop::acceleration(const Vector6& x1, const Vector6& x2,
+Vector6 ClosedLoop::commanded(const Vector6& x1, const Vector6& x2,
+                              const ReferenceSample& ref) const {
+  if (scenario->sensors.joint_angle == JointAngle::root_tangent) {
+    Vector6 m1 = x1, m2 = x2;
+    root_tangent(scenario->vehicle, m1, m2);
+    return controller.forces(m1, m2, ref);
+  }
+  return controller.forces(x1, x2, ref);
+}
+
+Vector6 ClosedLoop::applied(double t, const Vector6& x1, const Vector6& x2,
+                            const ReferenceSample& ref) const {
+  Vector6 Q;
+  if (scenario->sampled()) {
+    Q = command;
+    for (int j = 0; j < 2; ++j) Q[j] = drives[j].value(t);
+  } else {
+    Q = commanded(x1, x2, ref);
+    for (int j = 0; j < 2; ++j) Q[j] = saturate(Q[j], scenario->actuators.torque_limit[j]);
+  }
+  for (int j = 0; j < 2; ++j) peak_applied[j] = std::max(peak_applied[j], std::abs(Q[j]));
+  return Q;
+}
+
+std::uint8_t ClosedLoop::limits(double t, const Eigen::Vector2d& command_now) const {
+  std::uint8_t out = 0;
+  for (int j = 0; j < 2; ++j) {
+    const double limit = scenario->actuators.torque_limit[j];
+    if (limit > 0 && std::abs(command_now[j]) > limit) out |= kSaturated[j];
+    if (scenario->sampled() && drives[j].slewing(t)) out |= kRateLimited[j];
+  }
+  return out;
+}
+
+void ClosedLoop::apply(double t, const Vector6& new_command) {
+  for (int j = 0; j < 2; ++j) {
+    drives[j].start(t, drives[j].value(t),
+                    saturate(new_command[j], scenario->actuators.torque_limit[j]));
+  }
+  command = new_command;
+}
+
+Vector6 ClosedLoop::acceleration(double t, const Vector6& x1, const Vector6& x2,
                                  const ReferenceSample& ref) const {
-  return plant.accelerations(x1, x2, controller.forces(x1, x2, ref));
+  Vector6 Q = applied(t, x1, x2, ref);
+  if (scenario->disturbance.windy()) Q += wind_forces(scenario->disturbance, scenario->vehicle, t, x1, x2);
+  return plant().accelerations(x1, x2, Q);
 }
 
 bool ClosedLoop::rate(double t, const double* y, double* ydot) {
   const Eigen::Map<const Vector12> state(y);
   Eigen::Map<Vector12> out(ydot);
   out.head<6>() = state.tail<6>();
-  out.tail<6>() = acceleration(state.head<6>(), state.tail<6>(), evaluate(scenario->reference, t));
+  out.tail<6>() =
+      acceleration(t, state.head<6>(), state.tail<6>(), evaluate(scenario->reference, t));
   if (out.allFinite()) return true;
   rhs_error = "the right-hand side is not finite at t = " + std::to_string(t) +
               " s (the state or the forces overflow)";
@@ -49,7 +101,7 @@ Matrix12 ClosedLoop::jacobian(double t, const Vector12& y, const Vector12& ydot,
     const double inc = std::copysign(std::max(srur * std::abs(saved), srur / w[j]), saved);
     state[j] = saved + inc;
     J.block<6, 1>(6, j) =
-        (acceleration(state.head<6>(), state.tail<6>(), ref) - ydot.tail<6>()) / (state[j] - saved);
+        (acceleration(t, state.head<6>(), state.tail<6>(), ref) - ydot.tail<6>()) / (state[j] - saved);
     state[j] = saved;
   }
   return J;

@@ -3,12 +3,15 @@
 // method the same way: through its dense output, never by stepping to the sample times.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <memory>
 #include <string>
 
 #include <Eigen/Dense>
 #include <tl/expected.hpp>
 
+#include "sim/actuators.h"
 #include "sim/controller.h"
 #include "sim/model.h"
 #include "sim/simulate.h"
@@ -18,15 +21,33 @@ namespace boomsim::sim {
 using Vector12 = Eigen::Matrix<double, 12, 1>;
 using Matrix12 = Eigen::Matrix<double, 12, 12>;
 
-// y = [x1; x2], ẏ = [x2; a(t, x1, x2)] with a the plant's accelerations under the controller.
+// y = [x1; x2], ẏ = [x2; a(t, x1, x2)] with a the plant's accelerations under the controller's
+// forces as the drives deliver them, and the wind's.
 struct ClosedLoop {
   const Scenario* scenario;
-  BoomModel plant;
+  std::vector<BoomModel> plants;  // [0] the vehicle, then its load after each payload step
+  std::size_t plant_index = 0;
   BacksteppingController controller;
+  // A sampled controller: the command in force (the last one past its delay), and the drives
+  // following its Q1, Q2 (Q3..Q6 have no drive: the command itself).
+  Vector6 command = Vector6::Zero();
+  std::array<Drive, 2> drives;
   std::string rhs_error;  // why the right-hand side refused, where it did
+  mutable std::array<double, 2> peak_applied = {0, 0};
 
   explicit ClosedLoop(const Scenario& s);
-  Vector6 acceleration(const Vector6& x1, const Vector6& x2, const ReferenceSample& ref) const;
+  const BoomModel& plant() const { return plants[plant_index]; }
+  // The law's command from what it sees of the state (continuous control: the chord angles or
+  // the root tangents, never noise: a sampled controller measures through Sensors).
+  Vector6 commanded(const Vector6& x1, const Vector6& x2, const ReferenceSample& ref) const;
+  // The controller's generalized forces as the plant receives them at t.
+  Vector6 applied(double t, const Vector6& x1, const Vector6& x2, const ReferenceSample& ref) const;
+  // Sample::limits at t for the command in force.
+  std::uint8_t limits(double t, const Eigen::Vector2d& command) const;
+  Vector6 acceleration(double t, const Vector6& x1, const Vector6& x2,
+                       const ReferenceSample& ref) const;
+  // A sampled controller's new command: the drives start from where they are towards it.
+  void apply(double t, const Vector6& new_command);
   // False, with rhs_error saying why, where the rate is not finite.
   bool rate(double t, const double* y, double* ydot);
   // ∂ẏ/∂y: the top half exactly [0 I], the bottom by forward differences with increments

@@ -89,6 +89,14 @@ MethodUsed resolve_method(const Scenario& scenario, const ClosedLoop& loop) {
     m.reason = "named by the job";
     return m;
   }
+  if (scenario.sampled()) {
+    m.method = IntegrationMethod::erk;
+    m.max_order = highest(IntegrationMethod::bdf);
+    m.reason =
+        "erk: a sampled controller restarts the integration at every tick, which a one-step "
+        "method does at no cost (a multistep method starts again at order 1 each time)";
+    return m;
+  }
   const LoopSpectrum s = loop_spectrum(scenario, loop);
   if (!s.valid) {
     m.method = IntegrationMethod::bdf;

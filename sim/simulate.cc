@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <deque>
 #include <memory>
 #include <string>
 
@@ -17,21 +18,125 @@
 namespace boomsim::sim {
 namespace {
 
-Sample make_sample(const ClosedLoop& data, double t, const Vector12& state) {
-  const Scenario& s = *data.scenario;
+Sample make_sample(const ClosedLoop& loop, double t, const Vector12& state) {
+  const Scenario& s = *loop.scenario;
   Sample out;
   out.t = t;
   out.x1 = state.head<6>();
   out.x2 = state.tail<6>();
   const ReferenceSample ref = evaluate(s.reference, t);
   out.r = ref.r;
-  out.Q = data.controller.forces(out.x1, out.x2, ref);
+  out.Q = loop.applied(t, out.x1, out.x2, ref);
+  out.Q_cmd = (s.sampled() ? loop.command : loop.commanded(out.x1, out.x2, ref)).head<2>();
+  out.limits = loop.limits(t, out.Q_cmd);
+  if (s.disturbance.windy())
+    out.Q_disturbance = wind_forces(s.disturbance, s.vehicle, t, out.x1, out.x2, &out.wind_force);
+  out.load = loop.plant().parameters().load;
   out.platform = platform_position(s.vehicle, out.x1[kTheta1], out.x1[kTheta2]);
   out.platform_ref = platform_position(s.vehicle, ref.r[kTheta1], ref.r[kTheta2]);
-  out.energy = data.plant.kinetic_energy(out.x1, out.x2) + data.plant.potential_energy(out.x1);
+  out.energy = loop.plant().kinetic_energy(out.x1, out.x2) + loop.plant().potential_energy(out.x1);
   out.lyapunov = lyapunov_function(s.controller.c1, out.x1, out.x2, ref);
   return out;
 }
+
+// The discrete events of a run, in time: the reference's breakpoints, payload steps, the wind's
+// onset, and a sampled controller's ticks, the arrival of its commands after their delay and the
+// kinks of its drives. The integration stops at each and restarts, never stepping across one.
+class Events {
+ public:
+  Events(const Scenario& s, ClosedLoop& loop, Trajectory& out)
+      : s_(s), loop_(loop), out_(out), sensors_(s.sensors, s.vehicle) {
+    // Two events closer than this are one: k·T + delay and (k + m)·T may differ in the last bit.
+    tolerance_ = 1e-12 * std::max(1.0, s.solver.duration);
+    for (double b : breakpoints(s.reference, s.solver.duration)) fixed_.push_back(b);
+    for (const PayloadStep& p : s.disturbance.payload_steps) fixed_.push_back(p.time);
+    if (s.disturbance.windy() && s.disturbance.wind_start > 0)
+      fixed_.push_back(s.disturbance.wind_start);
+    std::sort(fixed_.begin(), fixed_.end());
+  }
+
+  // The state at t = 0: a sampled controller's first command is in force from the start, the
+  // drives holding it already (as if the loop had been running before t = 0).
+  void start(const Vector12& y0) {
+    if (!s_.sampled()) return;
+    const Vector6 first = tick(0.0, y0);
+    loop_.apply(0.0, first);
+    for (int j = 0; j < 2; ++j) {
+      const double held = saturate(first[j], s_.actuators.torque_limit[j]);
+      loop_.drives[j].start(0.0, held, held);
+    }
+    next_tick_ = 1;
+  }
+
+  // What happens at t (a stop time reached, the state y there): payload steps, then a tick, then
+  // the commands that arrive.
+  void handle(double t, const Vector12& y) {
+    while (next_payload_ < s_.disturbance.payload_steps.size() &&
+           s_.disturbance.payload_steps[next_payload_].time <= t + tolerance_) {
+      PayloadChange change;
+      change.t = t;
+      change.load_before = loop_.plant().parameters().load;
+      change.energy_before = energy(y);
+      ++loop_.plant_index;
+      ++next_payload_;
+      change.load_after = loop_.plant().parameters().load;
+      change.energy_after = energy(y);
+      out_.payload_changes.push_back(change);
+    }
+    if (s_.sampled()) {
+      while (tick_time(next_tick_) <= t + tolerance_) {
+        pending_.push_back({tick_time(next_tick_) + s_.controller.delay, tick(t, y)});
+        ++next_tick_;
+      }
+      while (!pending_.empty() && pending_.front().first <= t + tolerance_) {
+        loop_.apply(t, pending_.front().second);
+        pending_.pop_front();
+      }
+    }
+  }
+
+  // The next stop after t (the run's end at the latest).
+  double next_after(double t) const {
+    double next = s_.solver.duration;
+    auto consider = [&](double candidate) {
+      if (candidate > t + tolerance_) next = std::min(next, candidate);
+    };
+    for (double f : fixed_) consider(f);
+    if (s_.sampled()) {
+      consider(tick_time(next_tick_));
+      if (!pending_.empty()) consider(pending_.front().first);
+      for (const Drive& d : loop_.drives) consider(d.switch_time());
+    }
+    return next;
+  }
+
+ private:
+  double tick_time(long k) const { return static_cast<double>(k) * s_.controller.sample_period; }
+
+  double energy(const Vector12& y) const {
+    return loop_.plant().kinetic_energy(y.head<6>(), y.tail<6>()) +
+           loop_.plant().potential_energy(y.head<6>());
+  }
+
+  // The controller samples the state at t: what it sees (recorded), and what it commands.
+  Vector6 tick(double t, const Vector12& y) {
+    Vector6 x1 = y.head<6>(), x2 = y.tail<6>();
+    sensors_.measure(x1, x2);
+    if (s_.sensors.any()) out_.measured.push_back({t, x1, x2});
+    ++out_.stats.controller_ticks;
+    return loop_.controller.forces(x1, x2, evaluate(s_.reference, t));
+  }
+
+  const Scenario& s_;
+  ClosedLoop& loop_;
+  Trajectory& out_;
+  Sensors sensors_;
+  double tolerance_ = 0;
+  std::vector<double> fixed_;
+  std::size_t next_payload_ = 0;
+  long next_tick_ = 0;
+  std::deque<std::pair<double, Vector6>> pending_;  // (arrival time, command)
+};
 
 }  // namespace
 
@@ -61,17 +166,16 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
 
   ClosedLoop loop(scenario);
   const Vector12 y0 = (Vector12() << scenario.initial.x1, scenario.initial.x2).finished();
+  Trajectory out;
+  out.vehicle = scenario.vehicle;
+  Events events(scenario, loop, out);
+  events.start(y0);
   const MethodUsed method = resolve_method(scenario, loop);
-  // Segments between the reference's breakpoints, each integrated as from a new initial state.
-  std::vector<double> stops = breakpoints(scenario.reference, cfg.duration);
-  stops.push_back(cfg.duration);
-  std::size_t segment = 0;
-  auto made = make_integrator(method, cfg, loop, y0, stops.front());
+  double stop = events.next_after(0.0);
+  auto made = make_integrator(method, cfg, loop, y0, stop);
   if (!made) return fail(made.error(), 0);
   Integrator& integrator = **made;
 
-  Trajectory out;
-  out.vehicle = scenario.vehicle;
   const std::size_t n = sample_count(cfg);
   out.samples.reserve(n);
   // Room for a million steps up front: untouched pages cost nothing (the kernel maps them on
@@ -88,7 +192,15 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
                       : static_cast<double>(k) * cfg.sample_interval;
   };
   out.method = method;
-  out.samples.push_back(make_sample(loop, 0.0, y0));
+  auto record = [&](double ts, const Vector12& state) {
+    out.samples.push_back(make_sample(loop, ts, state));
+    if (!scenario.sampled() && scenario.sensors.any()) {
+      MeasuredSample m{ts, state.head<6>(), state.tail<6>()};
+      root_tangent(scenario.vehicle, m.x1, m.x2);
+      out.measured.push_back(m);
+    }
+  };
+  record(0.0, y0);
 
   Vector12 dense_state;
   std::size_t next = 1;
@@ -108,16 +220,22 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
                       " internal steps were needed",
                   t);
     }
-    while (next < n && sample_time(next) <= t) {
+    // At a stop the events come first: a sample at that very time shows what follows them.
+    const bool at_stop = t == stop && t < cfg.duration;
+    while (next < n && (sample_time(next) < t || (!at_stop && sample_time(next) <= t))) {
       const double ts = sample_time(next);
       if (auto d = integrator.dense(ts, dense_state); !d) return fail(d.error(), t);
-      out.samples.push_back(make_sample(loop, ts, dense_state));
+      record(ts, dense_state);
       ++next;
     }
-    if (t == stops[segment] && segment + 1 < stops.size()) {
-      ++segment;
+    if (at_stop) {
+      Vector12 y;
+      if (auto d = integrator.dense(t, y); !d) return fail(d.error(), t);
+      events.handle(t, y);
+      while (next < n && sample_time(next) <= t) record(sample_time(next++), y);
+      stop = events.next_after(t);
       ++out.stats.restarts;
-      if (auto r = integrator.restart(stops[segment]); !r) return fail(r.error(), t);
+      if (auto r = integrator.restart(stop); !r) return fail(r.error(), t);
     }
     const int percent = static_cast<int>(100 * t / cfg.duration);
     if (progress && percent != reported_percent) {
@@ -126,6 +244,8 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
     }
   }
   integrator.statistics(out.stats);
+  out.stats.peak_applied[0] = loop.peak_applied[0];
+  out.stats.peak_applied[1] = loop.peak_applied[1];
   out.stats.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return out;

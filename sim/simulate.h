@@ -1,5 +1,5 @@
-// A Scenario (plant, initial state, reference, controller, solver settings) and the CVODE
-// integration that turns it into a Trajectory.
+// A Scenario (plant, initial state, reference, controller, its drives and sensors, the
+// environment, solver settings) and the integration that turns it into a Trajectory.
 #pragma once
 
 #include <cstddef>
@@ -8,10 +8,13 @@
 
 #include <tl/expected.hpp>
 
+#include "sim/actuators.h"
 #include "sim/controller.h"
+#include "sim/disturbance.h"
 #include "sim/methods.h"
 #include "sim/parameters.h"
 #include "sim/reference.h"
+#include "sim/sensors.h"
 #include "sim/trajectory.h"
 
 namespace boomsim::sim {
@@ -44,7 +47,12 @@ struct Scenario {
   InitialState initial;
   Reference reference;
   ControllerSettings controller;
+  ActuatorSettings actuators;
+  SensorSettings sensors;
+  DisturbanceSettings disturbance;
   SolverSettings solver;
+
+  bool sampled() const { return controller.sample_period > 0; }
 
   bool operator==(const Scenario&) const = default;
 };

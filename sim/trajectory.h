@@ -2,6 +2,7 @@
 // report). Fixed-rate samples of the closed loop plus the integrator's statistics.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -16,12 +17,37 @@ struct Sample {
   double t = 0;
   Vector6 x1 = Vector6::Zero();                            // θ1 θ2 q11 q12 q21 q22
   Vector6 x2 = Vector6::Zero();                            // their rates
-  Vector6 Q = Vector6::Zero();                             // generalized forces actually applied
+  Vector6 Q = Vector6::Zero();  // the controller's generalized forces as the plant receives them
+  Eigen::Vector2d Q_cmd = Eigen::Vector2d::Zero();  // Q1, Q2 as commanded, before the drives
+  Vector6 Q_disturbance = Vector6::Zero();          // generalized forces of the wind
+  Eigen::Vector2d wind_force = Eigen::Vector2d::Zero();  // the wind's force on the basket [N]
+  double load = 0;                                      // the plant's load at t [kg]
+  std::uint8_t limits = 0;  // kSaturated1 | kSaturated2 | kRateLimited1 | kRateLimited2
   Vector6 r = Vector6::Zero();                             // reference
   Eigen::Vector2d platform = Eigen::Vector2d::Zero();      // work platform (x, y) [m]
   Eigen::Vector2d platform_ref = Eigen::Vector2d::Zero();  // platform position of the reference
   double energy = 0;                                       // plant's kinetic + potential energy [J]
   double lyapunov = 0;                                     // V2 = ½ z1ᵀz1 + ½ z2ᵀz2
+};
+
+// Sample::limits: which drive limit binds at the sample.
+inline constexpr std::uint8_t kSaturated[2] = {1, 2};
+inline constexpr std::uint8_t kRateLimited[2] = {4, 8};
+
+// What the controller saw at one of its samples (sampled control), or at an output sample
+// (continuous control with a root-tangent encoder).
+struct MeasuredSample {
+  double t = 0;
+  Vector6 x1 = Vector6::Zero();
+  Vector6 x2 = Vector6::Zero();
+};
+
+// A payload step as it happened: the energy of the plant just before and after (the added or
+// removed mass's kinetic and potential energy).
+struct PayloadChange {
+  double t = 0;
+  double load_before = 0, load_after = 0;
+  double energy_before = 0, energy_after = 0;
 };
 
 struct SolverStatistics {
@@ -34,7 +60,10 @@ struct SolverStatistics {
   long nonlinear_iters = 0;
   long nonlinear_conv_fails = 0;
   double last_step = 0;
-  long restarts = 0;  // at the reference's breakpoints
+  long restarts = 0;  // at the reference's breakpoints, controller ticks and other events
+  long controller_ticks = 0;  // samples of a sampled controller, t = 0 included
+  // The largest |Q1|, |Q2| the plant received at any evaluation of the right-hand side.
+  double peak_applied[2] = {0, 0};
   double wall_seconds = 0;
 };
 
@@ -59,6 +88,8 @@ struct Trajectory {
   VehicleParameters vehicle;  // the plant the samples belong to
   std::vector<Sample> samples;
   std::vector<StepRecord> steps;
+  std::vector<MeasuredSample> measured;  // empty unless the job sets [sensors]
+  std::vector<PayloadChange> payload_changes;
   SolverStatistics stats;
   MethodUsed method;
 };

@@ -31,6 +31,43 @@ constexpr Bound kRate{-1e4, 1e4};
 constexpr Bound kDeflection{-10, 10};
 constexpr Bound kGain{0, 1e6, true};
 constexpr Bound kTime{0, 1e6};
+constexpr Bound kTorque{0, 1e9};
+constexpr Bound kTorqueRate{0, 1e12};
+constexpr Bound kBandwidth{0, 1e6};
+constexpr std::size_t kMaxPayloadSteps = 1000;
+
+// A number for both joints (or booms), or an array of two: damping = 0.02, torque_limit = [a, b].
+void number_pair(Validator& v, const toml::table& t, std::string_view path, std::string_view name,
+                 std::array<double, 2>& out, Bound bound, std::string_view what,
+                 std::string_view pair) {
+  const toml::node* node = t.get(name);
+  if (!node) return;
+  const std::string key = Validator::join(path, name);
+  const std::string accepted = std::string(what) + " (" + bound.describe() +
+                               ") for both, or an array of two: " + std::string(pair);
+  if (node->is_number()) {
+    double value = 0;
+    if (v.number(t, path, name, value, bound)) out = {value, value};
+  } else if (auto arr = node->as_array(); arr && arr->size() == 2) {
+    for (std::size_t i = 0; i < 2; ++i) {
+      const toml::node& item = *arr->get(i);
+      auto value = item.value<double>();
+      if (!item.is_number() || !value || !std::isfinite(*value) || !bound.contains(*value)) {
+        v.problem(item.source(), key + "[" + std::to_string(i) + "]",
+                  std::string("got ") +
+                      (item.is_number() ? format_number(*value) : type_name(item.type())),
+                  accepted);
+      } else {
+        out[i] = *value;
+      }
+    }
+  } else {
+    v.problem(node->source(), key,
+              "got " + (node->is_array() ? "an array of " + std::to_string(node->as_array()->size())
+                                         : std::string(type_name(node->type()))),
+              accepted);
+  }
+}
 
 const std::vector<std::string_view> kVehicleKeys = {"model", "l1", "l2",  "m1",  "m2",
                                                     "load",  "g",  "EI1", "EI2", "damping"};
@@ -47,35 +84,8 @@ void read_vehicle(Validator& v, const toml::table& t, std::string_view path,
   v.number(t, path, "g", p.g, kGravity);
   v.number(t, path, "EI1", p.EI1, kStiffness);
   v.number(t, path, "EI2", p.EI2, kStiffness);
-  if (const toml::node* node = t.get("damping")) {
-    const std::string key = Validator::join(path, "damping");
-    const std::string accepted = "a modal damping ratio (" + kDampingRatio.describe() +
-                                 ") for both booms, or an array of two: [boom1, boom2]";
-    if (node->is_number()) {
-      double zeta = 0;
-      if (v.number(t, path, "damping", zeta, kDampingRatio)) p.damping = {zeta, zeta};
-    } else if (auto arr = node->as_array(); arr && arr->size() == 2) {
-      for (std::size_t i = 0; i < 2; ++i) {
-        const toml::node& item = *arr->get(i);
-        auto value = item.value<double>();
-        if (!item.is_number() || !value || !std::isfinite(*value) ||
-            !kDampingRatio.contains(*value)) {
-          v.problem(item.source(), key + "[" + std::to_string(i) + "]",
-                    std::string("got ") +
-                        (item.is_number() ? format_number(*value) : type_name(item.type())),
-                    accepted);
-        } else {
-          p.damping[i] = *value;
-        }
-      }
-    } else {
-      v.problem(
-          node->source(), key,
-          "got " + (node->is_array() ? "an array of " + std::to_string(node->as_array()->size())
-                                     : std::string(type_name(node->type()))),
-          accepted);
-    }
-  }
+  number_pair(v, t, path, "damping", p.damping, kDampingRatio, "a modal damping ratio",
+              "[boom1, boom2]");
 }
 
 void read_initial(Validator& v, const toml::table& t, sim::InitialState& init) {
@@ -125,13 +135,89 @@ void read_reference(Validator& v, const toml::table& t, sim::Reference& ref) {
 }
 
 void read_controller(Validator& v, const toml::table& t, sim::ControllerSettings& c) {
-  v.reject_unknown_keys(t, "controller", {"kind", "c1", "c2", "actuation", "model"});
+  v.reject_unknown_keys(t, "controller",
+                        {"kind", "c1", "c2", "actuation", "sample_period", "delay", "model"});
   v.choice(t, "controller", "kind", c.kind);
   v.number(t, "controller", "c1", c.c1, kGain);
   v.number(t, "controller", "c2", c.c2, kGain);
   v.choice(t, "controller", "actuation", c.actuation);
+  v.number(t, "controller", "sample_period", c.sample_period, kTime);
+  v.number(t, "controller", "delay", c.delay, kTime);
   if (const toml::table* model = v.table(t, "controller", "model")) {
     read_vehicle(v, *model, "controller.model", c.model);
+  }
+}
+
+void read_actuators(Validator& v, const toml::table& t, sim::ActuatorSettings& a) {
+  v.reject_unknown_keys(t, "actuators", {"torque_limit", "rate_limit", "bandwidth"});
+  number_pair(v, t, "actuators", "torque_limit", a.torque_limit, kTorque,
+              "a joint torque limit in N m, 0 for none", "[Q1max, Q2max]");
+  number_pair(v, t, "actuators", "rate_limit", a.rate_limit, kTorqueRate,
+              "a slew-rate limit in N m/s, 0 for none", "[joint1, joint2]");
+  number_pair(v, t, "actuators", "bandwidth", a.bandwidth, kBandwidth,
+              "the drive's lag bandwidth in rad/s, 0 for none", "[joint1, joint2]");
+}
+
+void read_sensors(Validator& v, const toml::table& t, sim::SensorSettings& s) {
+  v.reject_unknown_keys(t, "sensors", {"sigma", "seed", "counts_per_rev", "joint_angle"});
+  if (const toml::table* sigma = v.table(t, "sensors", "sigma")) {
+    v.reject_unknown_keys(*sigma, "sensors.sigma", {"theta", "theta_dot", "q", "q_dot"});
+    v.number(*sigma, "sensors.sigma", "theta", s.sigma_theta, {0, 1});
+    v.number(*sigma, "sensors.sigma", "theta_dot", s.sigma_theta_dot, {0, 10});
+    v.number(*sigma, "sensors.sigma", "q", s.sigma_q, {0, 1});
+    v.number(*sigma, "sensors.sigma", "q_dot", s.sigma_q_dot, {0, 100});
+  }
+  long seed = static_cast<long>(s.seed), counts = s.counts_per_rev;
+  v.integer(t, "sensors", "seed", seed, 0, std::numeric_limits<long>::max());
+  v.integer(t, "sensors", "counts_per_rev", counts, 0, 1L << 40);
+  s.seed = static_cast<std::uint64_t>(seed);
+  s.counts_per_rev = counts;
+  v.choice(t, "sensors", "joint_angle", s.joint_angle);
+}
+
+void read_disturbance(Validator& v, const toml::table& t, sim::DisturbanceSettings& d) {
+  v.reject_unknown_keys(t, "disturbance",
+                        {"wind_speed", "wind_start", "gust_amplitude", "gust_period",
+                         "basket_area", "drag_coefficient", "air_density", "boom_area_per_length",
+                         "payload_steps"});
+  v.number(t, "disturbance", "wind_speed", d.wind_speed, {-100, 100});
+  v.number(t, "disturbance", "wind_start", d.wind_start, kTime);
+  v.number(t, "disturbance", "gust_amplitude", d.gust_amplitude, {-100, 100});
+  v.number(t, "disturbance", "gust_period", d.gust_period, kTime);
+  v.number(t, "disturbance", "basket_area", d.basket_area, {0, 100});
+  v.number(t, "disturbance", "drag_coefficient", d.drag_coefficient, {0, 10});
+  v.number(t, "disturbance", "air_density", d.air_density, {0, 10});
+  v.number(t, "disturbance", "boom_area_per_length", d.boom_area_per_length, {0, 10});
+  const toml::node* steps = t.get("payload_steps");
+  if (!steps) return;
+  const std::string accepted =
+      "an array of at most " + std::to_string(kMaxPayloadSteps) +
+      " tables { time = s, load = kg }, in increasing time";
+  const toml::array* arr = steps->as_array();
+  if (!arr || arr->size() > kMaxPayloadSteps) {
+    v.problem(steps->source(), "disturbance.payload_steps",
+              "got " + (arr ? std::to_string(arr->size()) + " items"
+                            : std::string(type_name(steps->type()))),
+              accepted);
+    return;
+  }
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    const std::string path = "disturbance.payload_steps[" + std::to_string(i) + "]";
+    const toml::table* item = arr->get(i)->as_table();
+    if (!item) {
+      v.problem(arr->get(i)->source(), path,
+                std::string("got ") + type_name(arr->get(i)->type()), accepted);
+      continue;
+    }
+    v.reject_unknown_keys(*item, path, {"time", "load"});
+    sim::PayloadStep step{-1, -1};
+    v.number(*item, path, "time", step.time, kTime);
+    v.number(*item, path, "load", step.load, kLoad);
+    if (!item->get("time") || !item->get("load")) {
+      v.problem(item->source(), path, "needs both time and load", accepted);
+      continue;
+    }
+    d.payload_steps.push_back(step);
   }
 }
 
@@ -380,6 +466,102 @@ std::vector<double> default_stills(double duration) {
   return times;
 }
 
+// The source of `section.key` in the job (the section's own place, or the file's, if absent).
+toml::source_region where(const toml::table& root, std::string_view section, std::string_view key) {
+  const toml::node* sec = root.get(section);
+  if (!sec || !sec->as_table()) return root.source();
+  const toml::node* node = sec->as_table()->get(key);
+  return node ? node->source() : sec->source();
+}
+
+// What the new sections ask of each other and of the run, each problem naming both keys.
+void check_combinations(Validator& v, const toml::table& root, const sim::Scenario& sc) {
+  const double T = sc.controller.sample_period, duration = sc.solver.duration;
+  const bool sampled = T > 0;
+  if (sampled && T >= duration) {
+    v.problem(where(root, "controller", "sample_period"), "controller.sample_period",
+              "got " + format_number(T),
+              "0 (continuous) or less than simulation.duration (" + format_number(duration) + ")");
+  } else if (sampled && duration / T > static_cast<double>(sc.solver.max_steps)) {
+    v.problem(where(root, "controller", "sample_period"), "controller.sample_period",
+              "simulation.duration / sample_period asks for " +
+                  format_number(std::floor(duration / T)) +
+                  " ticks, more than simulation.max_steps (" +
+                  std::to_string(sc.solver.max_steps) + "): every tick takes at least one step",
+              "a longer period, or a larger simulation.max_steps");
+  }
+  if (sc.controller.delay > 0 && !sampled) {
+    v.problem(where(root, "controller", "delay"), "controller.delay",
+              "a delay needs a sampled controller (controller.sample_period is 0)",
+              "controller.sample_period > 0 with the delay, or delay = 0");
+  } else if (sc.controller.delay >= duration) {
+    v.problem(where(root, "controller", "delay"), "controller.delay",
+              "got " + format_number(sc.controller.delay) + ", not shorter than the run",
+              "a delay shorter than simulation.duration (" + format_number(duration) + ")");
+  }
+  const sim::ActuatorSettings& a = sc.actuators;
+  for (int j = 0; j < 2; ++j) {
+    const std::string joint = "[" + std::to_string(j) + "]";
+    if (a.rate_limit[j] > 0 && !(a.bandwidth[j] > 0)) {
+      v.problem(where(root, "actuators", "rate_limit"), "actuators.rate_limit" + joint,
+                "a rate limit needs the drive's lag (actuators.bandwidth" + joint +
+                    " is 0): a held command jumps, at an infinite rate",
+                "actuators.bandwidth" + joint + " > 0 with it, or rate_limit" + joint + " = 0");
+    }
+  }
+  for (const char* key : {"bandwidth", "rate_limit"}) {
+    const auto& values = std::string(key) == "bandwidth" ? a.bandwidth : a.rate_limit;
+    if ((values[0] > 0 || values[1] > 0) && !sampled) {
+      v.problem(where(root, "actuators", key), std::string("actuators.") + key,
+                "the drive's lag and slew are modelled between a sampled controller's ticks, and "
+                "controller.sample_period is 0",
+                "controller.sample_period > 0 (a real drive's controller is sampled), or no " +
+                    std::string(key));
+    }
+  }
+  const sim::SensorSettings& se = sc.sensors;
+  if (se.noisy() && !sampled) {
+    v.problem(where(root, "sensors", "sigma"), "sensors.sigma",
+              "noise needs a sampled controller (controller.sample_period is 0): a random "
+              "right-hand side would defeat the integrator's error control",
+              "controller.sample_period > 0 with sensors.sigma, or no sigma");
+  }
+  if (se.counts_per_rev > 0 && !sampled) {
+    v.problem(where(root, "sensors", "counts_per_rev"), "sensors.counts_per_rev",
+              "quantisation needs a sampled controller (controller.sample_period is 0): a "
+              "staircase in the right-hand side would defeat the integrator's error control",
+              "controller.sample_period > 0 with counts_per_rev, or counts_per_rev = 0");
+  }
+  const sim::DisturbanceSettings& d = sc.disturbance;
+  if (d.gust_amplitude != 0 && !(d.gust_period > 0)) {
+    v.problem(where(root, "disturbance", "gust_period"), "disturbance.gust_period",
+              "a gust amplitude needs its period (gust_period is 0)",
+              "a period > 0 s with disturbance.gust_amplitude");
+  }
+  if (d.windy() && d.wind_start >= duration) {
+    v.problem(where(root, "disturbance", "wind_start"), "disturbance.wind_start",
+              "got " + format_number(d.wind_start) + ", at or after the run's end",
+              "a time before simulation.duration (" + format_number(duration) + ")");
+  }
+  const toml::node* dist = root.get("disturbance");
+  const toml::node* steps = dist && dist->as_table() ? dist->as_table()->get("payload_steps") : nullptr;
+  const toml::array* arr = steps ? steps->as_array() : nullptr;
+  double previous = 0;
+  for (std::size_t i = 0; i < d.payload_steps.size() && arr && i < arr->size(); ++i) {
+    const double time = d.payload_steps[i].time;
+    if (!(time > previous) || !(time < duration)) {
+      const toml::table* item = arr->get(i)->as_table();
+      const toml::node* node = item ? item->get("time") : nullptr;
+      v.problem(node ? node->source() : arr->get(i)->source(),
+                "disturbance.payload_steps[" + std::to_string(i) + "].time",
+                "got " + format_number(time),
+                "a time after " + (i == 0 ? std::string("0") : "the step before (" + format_number(previous) + ")") +
+                    " and before simulation.duration (" + format_number(duration) + ")");
+    }
+    previous = std::max(previous, time);
+  }
+}
+
 bool valid_name(std::string_view name) {
   if (name.empty() || name.size() > 64 || name[0] == '.' || name[0] == '-') return false;
   return std::all_of(name.begin(), name.end(), [](char c) {
@@ -447,7 +629,7 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
   Job job;
   v.reject_unknown_keys(root, "",
                         {"name", "outputs", "vehicle", "initial", "reference", "controller",
-                         "simulation", "figures", "video"});
+                         "actuators", "sensors", "disturbance", "simulation", "figures", "video"});
   if (const toml::node* outputs = root.get("outputs")) {
     const std::vector<std::string>& all = output_names();
     const toml::array* arr = outputs->as_array();
@@ -492,7 +674,12 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
   if (const toml::table* t = v.table(root, "", "initial")) read_initial(v, *t, sc.initial);
   if (const toml::table* t = v.table(root, "", "reference")) read_reference(v, *t, sc.reference);
   if (const toml::table* t = v.table(root, "", "controller")) read_controller(v, *t, sc.controller);
+  if (const toml::table* t = v.table(root, "", "actuators")) read_actuators(v, *t, sc.actuators);
+  if (const toml::table* t = v.table(root, "", "sensors")) read_sensors(v, *t, sc.sensors);
+  if (const toml::table* t = v.table(root, "", "disturbance"))
+    read_disturbance(v, *t, sc.disturbance);
   if (const toml::table* t = v.table(root, "", "simulation")) read_simulation(v, *t, sc.solver);
+  check_combinations(v, root, sc);
   if (const toml::table* t = v.table(root, "", "figures")) read_figures(v, *t, job.figures);
   job.video.stills = default_stills(sc.solver.duration);
   const toml::table* video = v.table(root, "", "video");

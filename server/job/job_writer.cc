@@ -70,8 +70,52 @@ std::string resolved_job_toml(const Job& job) {
       << "c1 = " << format_number(s.controller.c1) << "\n"
       << "c2 = " << format_number(s.controller.c2) << "\n"
       << "actuation = \"" << sim::to_string(s.controller.actuation) << "\"\n"
+      << "sample_period = " << format_number(s.controller.sample_period)
+      << "  # s, 0 = continuous\n"
+      << "delay = " << format_number(s.controller.delay) << "  # s, sample to application\n"
       << "\n[controller.model]\n";
   write_vehicle(out, s.controller.model);
+  const auto pair = [](const std::array<double, 2>& x) {
+    std::string text = "[";
+    text += format_number(x[0]);
+    text += ", ";
+    text += format_number(x[1]);
+    return text + "]";
+  };
+  const sim::ActuatorSettings& a = s.actuators;
+  out << "\n[actuators]  # 0 = none\n"
+      << "torque_limit = " << pair(a.torque_limit) << "  # N m\n"
+      << "rate_limit = " << pair(a.rate_limit) << "  # N m/s\n"
+      << "bandwidth = " << pair(a.bandwidth) << "  # rad/s\n";
+  const sim::SensorSettings& se = s.sensors;
+  out << "\n[sensors]\n"
+      << "sigma = { theta = " << format_number(se.sigma_theta)
+      << ", theta_dot = " << format_number(se.sigma_theta_dot)
+      << ", q = " << format_number(se.sigma_q) << ", q_dot = " << format_number(se.sigma_q_dot)
+      << " }  # rad, rad/s, m, m/s\n"
+      << "seed = " << se.seed << "\n"
+      << "counts_per_rev = " << se.counts_per_rev << "  # 0 = exact angles\n"
+      << "joint_angle = \"" << sim::to_string(se.joint_angle) << "\"  # chord or root-tangent\n";
+  const sim::DisturbanceSettings& d = s.disturbance;
+  std::string steps;
+  for (const sim::PayloadStep& p : d.payload_steps) {
+    if (!steps.empty()) steps += ", ";
+    steps += "{ time = ";
+    steps += format_number(p.time);
+    steps += ", load = ";
+    steps += format_number(p.load);
+    steps += " }";
+  }
+  out << "\n[disturbance]\n"
+      << "wind_speed = " << format_number(d.wind_speed) << "  # m/s, + along x\n"
+      << "wind_start = " << format_number(d.wind_start) << "  # s\n"
+      << "gust_amplitude = " << format_number(d.gust_amplitude) << "  # m/s\n"
+      << "gust_period = " << format_number(d.gust_period) << "  # s\n"
+      << "basket_area = " << format_number(d.basket_area) << "  # m^2\n"
+      << "drag_coefficient = " << format_number(d.drag_coefficient) << "\n"
+      << "air_density = " << format_number(d.air_density) << "  # kg/m^3\n"
+      << "boom_area_per_length = " << format_number(d.boom_area_per_length) << "  # m^2/m\n"
+      << "payload_steps = [" << steps << "]  # the plant's load from each time on\n";
   const sim::SolverSettings& v = s.solver;
   out << "\n[simulation]\n"
       << "duration = " << format_number(v.duration) << "  # s\n"

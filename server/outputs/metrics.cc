@@ -7,6 +7,7 @@
 #include <functional>
 #include <numbers>
 #include <optional>
+#include <algorithm>
 
 #include "server/job/number_format.h"
 #include "sim/model.h"
@@ -138,6 +139,111 @@ json peaks(const sim::Trajectory& traj) {
   return out;
 }
 
+// The first sample where a drive limit binds, and the fraction of samples where it does.
+struct LimitUse {
+  std::optional<double> first;
+  double fraction = 0;
+};
+LimitUse limit_use(const sim::Trajectory& traj, std::uint8_t mask) {
+  LimitUse u;
+  std::size_t n = 0;
+  for (const Sample& s : traj.samples) {
+    if (!(s.limits & mask)) continue;
+    if (!u.first) u.first = s.t;
+    ++n;
+  }
+  u.fraction = traj.samples.empty() ? 0 : static_cast<double>(n) / traj.samples.size();
+  return u;
+}
+
+// Per joint: how often the drive's limits bound, and the peaks of command and delivery.
+json actuator_metrics(const Job& job, const sim::Trajectory& traj) {
+  const sim::ActuatorSettings& a = job.scenario.actuators;
+  json out = {{"applies", a.any()}};
+  if (!a.any()) {
+    out["why"] = "no [actuators] in the job: the plant receives the law's torques";
+    return out;
+  }
+  for (int j = 0; j < 2; ++j) {
+    const LimitUse sat = limit_use(traj, sim::kSaturated[j]);
+    const LimitUse rate = limit_use(traj, sim::kRateLimited[j]);
+    double commanded = 0, applied = 0;
+    for (const Sample& s : traj.samples) {
+      commanded = std::max(commanded, std::abs(s.Q_cmd[j]));
+      applied = std::max(applied, std::abs(s.Q[j]));
+    }
+    const std::string name = "Q" + std::to_string(j + 1);
+    out[name] = {{"torque_limit", a.torque_limit[j] > 0 ? json(a.torque_limit[j]) : json(nullptr)},
+                 {"rate_limit", a.rate_limit[j] > 0 ? json(a.rate_limit[j]) : json(nullptr)},
+                 {"bandwidth", a.bandwidth[j] > 0 ? json(a.bandwidth[j]) : json(nullptr)},
+                 {"saturated_fraction", sat.fraction},
+                 {"first_saturated_at", sat.first ? json(*sat.first) : json(nullptr)},
+                 {"rate_limited_fraction", rate.fraction},
+                 {"first_rate_limited_at", rate.first ? json(*rate.first) : json(nullptr)},
+                 {"peak_commanded", commanded},
+                 {"peak_applied", applied},
+                 {"peak_applied_any_evaluation", traj.stats.peak_applied[j]}};
+  }
+  return out;
+}
+
+// The platform's response to each disturbance: its tracking error measured from what it was at
+// the event, peak and final in the window up to the next event, and the time after which it
+// stays within the settling band of its final value.
+json disturbance_metrics(const Job& job, const sim::Trajectory& traj, double noise_floor) {
+  const sim::DisturbanceSettings& d = job.scenario.disturbance;
+  json out = json::object();
+  std::vector<std::pair<std::string, double>> events;
+  if (d.windy()) events.push_back({"wind", d.wind_start});
+  for (std::size_t i = 0; i < d.payload_steps.size(); ++i)
+    events.push_back({"payload_step_" + std::to_string(i + 1), d.payload_steps[i].time});
+  std::sort(events.begin(), events.end(),
+            [](const auto& a, const auto& b) { return a.second < b.second; });
+  const double end_of_run = traj.samples.back().t;
+  for (std::size_t e = 0; e < events.size(); ++e) {
+    const double from = events[e].second;
+    const double to = e + 1 < events.size() ? events[e + 1].second : end_of_run;
+    std::vector<double> t, excursion;
+    Eigen::Vector2d at_event = Eigen::Vector2d::Zero();
+    bool started = false;
+    for (const Sample& s : traj.samples) {
+      if (s.t < from || s.t > to) continue;
+      const Eigen::Vector2d error = s.platform - s.platform_ref;
+      if (!started) at_event = error, started = true;
+      t.push_back(s.t);
+      excursion.push_back((error - at_event).norm());
+    }
+    json item = {{"t", from}, {"window_end", to}};
+    if (t.size() < 2) {
+      item["peak_excursion"] = nullptr;
+      item["recovery_time"] = nullptr;
+      item["why"] = "fewer than two samples between this event and the next";
+      out[events[e].first] = item;
+      continue;
+    }
+    std::size_t peak_at = 0;
+    for (std::size_t k = 0; k < excursion.size(); ++k)
+      if (excursion[k] > excursion[peak_at]) peak_at = k;
+    const double final_value = excursion.back();
+    std::vector<double> from_final;
+    for (double x : excursion) from_final.push_back(x - final_value);
+    const double peak = excursion[peak_at];
+    const std::optional<double> settled =
+        settling_time(t, from_final, std::max(kSettlingBand * peak, noise_floor));
+    item["peak_excursion"] = peak;
+    item["peak_at_t"] = t[peak_at];
+    item["final_offset"] = final_value;
+    item["recovery_time"] = settled ? json(*settled - from) : json(nullptr);
+    if (!settled) {
+      item["why"] =
+          "not recovered before the window's end: the excursion left the band around its final "
+          "value less than 10 % of the window before its end";
+    }
+    out[events[e].first] = item;
+  }
+  return out;
+}
+
 // Where the repository explains each check (docs/MODEL.md, by section).
 constexpr const char* kEnergyDoc =
     "docs/MODEL.md#what-the-print-gets-wrong-and-the-checks-that-show-it";
@@ -152,6 +258,10 @@ json energy_drift(const Job& job, const sim::Trajectory& traj) {
     why = "the controller does work on the plant";
   } else if (s.vehicle.damping[0] > 0 || s.vehicle.damping[1] > 0) {
     why = "modal damping dissipates energy";
+  } else if (s.disturbance.windy()) {
+    why = "the wind does work on the plant";
+  } else if (!s.disturbance.payload_steps.empty()) {
+    why = "the load changes during the run";
   }
   if (!why.empty()) {
     return {{"applies", false}, {"why", why}, {"relative", nullptr}, {"doc", kEnergyDoc}};
@@ -163,6 +273,45 @@ json energy_drift(const Job& job, const sim::Trajectory& traj) {
           {"why", "uncontrolled and undamped: the model conserves energy"},
           {"relative", e0 != 0 ? worst / std::abs(e0) : worst},
           {"doc", kEnergyDoc}};
+}
+
+// What the run did that law (6)'s proof does not allow for (it assumes the exact, continuous,
+// unbounded law on the plant it models, and no other force), each said with where.
+std::vector<std::string> broken_assumptions(const Job& job, const sim::Trajectory& traj) {
+  const sim::Scenario& sc = job.scenario;
+  std::vector<std::string> out;
+  if (sc.sampled()) {
+    out.push_back("the law is sampled every " + format_number(sc.controller.sample_period) +
+                  " s and held" +
+                  (sc.controller.delay > 0
+                       ? ", and applied " + format_number(sc.controller.delay) + " s late"
+                       : std::string()));
+  }
+  const LimitUse sat = limit_use(traj, sim::kSaturated[0] | sim::kSaturated[1]);
+  if (sat.first) {
+    out.push_back("the torque limit was active from t = " + format_number(*sat.first) + " s (" +
+                  format_number(100 * sat.fraction) + " % of the samples)");
+  }
+  const LimitUse rate = limit_use(traj, sim::kRateLimited[0] | sim::kRateLimited[1]);
+  if (rate.first) {
+    out.push_back("the rate limit was active from t = " + format_number(*rate.first) + " s (" +
+                  format_number(100 * rate.fraction) + " % of the samples)");
+  }
+  if (sc.actuators.bandwidth[0] > 0 || sc.actuators.bandwidth[1] > 0)
+    out.push_back("the drives lag the command");
+  if (sc.sensors.noisy()) out.push_back("the controller sees noisy measurements");
+  if (sc.sensors.counts_per_rev > 0) out.push_back("the controller sees quantised angles");
+  if (sc.sensors.joint_angle == sim::JointAngle::root_tangent)
+    out.push_back("the controller sees the root tangents, not the model's chord angles");
+  if (sc.disturbance.windy()) {
+    out.push_back("wind acts from t = " + format_number(sc.disturbance.wind_start) + " s");
+  }
+  if (!sc.disturbance.payload_steps.empty()) {
+    out.push_back("the plant's load changes at t = " +
+                  format_number(sc.disturbance.payload_steps.front().time) +
+                  " s, away from the controller's model");
+  }
+  return out;
 }
 
 // Three outcomes: "holds", "violated" (where and by how much) or "not applicable" (why). Where
@@ -211,12 +360,14 @@ json lyapunov_check(const Job& job, const sim::Trajectory& traj) {
   out["worst_violation"] = v0 > 0 ? json(std::max(worst, 0.0)) : json(nullptr);
   out["worst_at_t"] = v0 > 0 ? json(at_t) : json(nullptr);
   out["peak"] = peak;
-  if (!assumptions) {
-    std::string why = c.actuation == sim::Actuation::joints ? "joints-only actuation"
-                                                            : "the controller's model differs "
-                                                              "from the plant";
-    if (c.actuation == sim::Actuation::joints && !(c.model == job.scenario.vehicle))
-      why += " and the controller's model differs from the plant";
+  const std::vector<std::string> broken = broken_assumptions(job, traj);
+  if (!assumptions || !broken.empty()) {
+    std::string why;
+    if (c.actuation == sim::Actuation::joints) why = "joints-only actuation";
+    if (!(c.model == job.scenario.vehicle))
+      why += std::string(why.empty() ? "" : " and ") + "the controller's model differs from the plant";
+    for (const std::string& b : broken) why += (why.empty() ? "" : "; ") + b;
+    out["assumptions_hold"] = false;
     not_applicable(why + ": the proof's assumptions do not hold, so it promises no bound");
     return out;
   }
@@ -265,9 +416,40 @@ json compute_metrics(const Job& job, const sim::Trajectory& traj) {
   out.update(peaks(traj));
   out["energy_drift"] = energy_drift(job, traj);
   out["lyapunov_check"] = lyapunov_check(job, traj);
-  out["units"] = {{"settling_time", "s"},  {"theta", "rad"},         {"q", "m"},
-                  {"x, y, platform", "m"}, {"peak_deflection", "m"}, {"Q1, Q2", "N m"},
-                  {"Q3..Q6", "N"}};
+  out["actuators"] = actuator_metrics(job, traj);
+  out["disturbance_response"] = disturbance_metrics(job, traj, noise_floor);
+  if (job.scenario.disturbance.windy()) {
+    double peak = 0;
+    for (const Sample& x : traj.samples) peak = std::max(peak, x.wind_force.norm());
+    out["wind"] = {{"peak_basket_force", peak}};
+  }
+  if (!traj.measured.empty()) {
+    // How far what the controller saw was from the state: the leak of the modes into a
+    // root-tangent encoder, the noise, the quantisation.
+    double theta = 0, rate = 0;
+    std::size_t k = 0;
+    for (const sim::MeasuredSample& m : traj.measured) {
+      while (k + 1 < traj.samples.size() && traj.samples[k].t < m.t) ++k;
+      if (traj.samples[k].t != m.t) continue;
+      theta = std::max(theta, (m.x1.head<2>() - traj.samples[k].x1.head<2>()).cwiseAbs().maxCoeff());
+      rate = std::max(rate, (m.x2.head<2>() - traj.samples[k].x2.head<2>()).cwiseAbs().maxCoeff());
+    }
+    out["sensors"] = {{"joint_angle", sim::to_string(job.scenario.sensors.joint_angle)},
+                      {"samples", traj.measured.size()},
+                      {"max_abs_theta_error", theta},
+                      {"max_abs_theta_dot_error", rate},
+                      {"compared_at", "the output samples that coincide with the controller's"}};
+  }
+  if (job.scenario.sampled()) {
+    out["sampled_control"] = {{"sample_period", job.scenario.controller.sample_period},
+                              {"delay", job.scenario.controller.delay},
+                              {"ticks", traj.stats.controller_ticks}};
+  }
+  out["units"] = {{"settling_time", "s"},        {"theta", "rad"},
+                  {"q", "m"},                    {"x, y, platform", "m"},
+                  {"peak_deflection", "m"},      {"Q1, Q2", "N m"},
+                  {"Q3..Q6", "N"},               {"peak_excursion, final_offset", "m"},
+                  {"peak_basket_force", "N"}};
   return out;
 }
 

@@ -20,8 +20,18 @@ std::string joined(std::string_view a, std::string_view b) {
 
 }  // namespace
 
-const std::vector<CsvColumn>& trajectory_columns() {
-  static const std::vector<CsvColumn> columns = [] {
+unsigned csv_extras(const sim::Scenario& scenario) {
+  unsigned extras = 0;
+  if (scenario.actuators.any()) extras |= kCommandColumns;
+  if (scenario.disturbance.windy()) extras |= kWindColumns;
+  if (!scenario.disturbance.payload_steps.empty()) extras |= kLoadColumn;
+  return extras;
+}
+
+namespace {
+
+std::vector<CsvColumn> columns_with(unsigned extras) {
+  {
     using sim::Sample;
     std::vector<CsvColumn> c;
     c.push_back({"t", [](const Sample& s) { return s.t; }, [](Sample& s, double v) { s.t = v; }});
@@ -63,30 +73,84 @@ const std::vector<CsvColumn>& trajectory_columns() {
                  [](Sample& s, double v) { s.energy = v; }});
     c.push_back({"lyapunov", [](const Sample& s) { return s.lyapunov; },
                  [](Sample& s, double v) { s.lyapunov = v; }});
+    if (extras & kCommandColumns) {
+      for (int i = 0; i < 2; ++i) {
+        c.push_back({joined("Q", std::to_string(i + 1)) + "_cmd",
+                     [i](const Sample& s) { return s.Q_cmd[i]; },
+                     [i](Sample& s, double v) { s.Q_cmd[i] = v; }});
+      }
+    }
+    if (extras & kWindColumns) {
+      c.push_back({"wind_Fx", [](const Sample& s) { return s.wind_force.x(); },
+                   [](Sample& s, double v) { s.wind_force.x() = v; }});
+      c.push_back({"wind_Fy", [](const Sample& s) { return s.wind_force.y(); },
+                   [](Sample& s, double v) { s.wind_force.y() = v; }});
+    }
+    if (extras & kLoadColumn) {
+      c.push_back({"load", [](const Sample& s) { return s.load; },
+                   [](Sample& s, double v) { s.load = v; }});
+    }
     return c;
-  }();
-  return columns;
+  }
 }
 
-const std::string& trajectory_csv_header() {
-  static const std::string header = [] {
-    std::string h;
-    for (const CsvColumn& c : trajectory_columns()) {
-      if (!h.empty()) h += ',';
-      h += c.name;
-    }
-    return h;
+constexpr unsigned kAllExtras = kCommandColumns | kWindColumns | kLoadColumn;
+
+}  // namespace
+
+const std::vector<CsvColumn>& trajectory_columns(unsigned extras) {
+  static const std::array<std::vector<CsvColumn>, kAllExtras + 1> columns = [] {
+    std::array<std::vector<CsvColumn>, kAllExtras + 1> all;
+    for (unsigned e = 0; e <= kAllExtras; ++e) all[e] = columns_with(e);
+    return all;
   }();
-  return header;
+  return columns[extras & kAllExtras];
+}
+
+const std::string& trajectory_csv_header(unsigned extras) {
+  static const std::array<std::string, kAllExtras + 1> headers = [] {
+    std::array<std::string, kAllExtras + 1> all;
+    for (unsigned e = 0; e <= kAllExtras; ++e) {
+      for (const CsvColumn& c : trajectory_columns(e)) {
+        if (!all[e].empty()) all[e] += ',';
+        all[e] += c.name;
+      }
+    }
+    return all;
+  }();
+  return headers[extras & kAllExtras];
+}
+
+tl::expected<void, std::string> write_measured_csv(const sim::Trajectory& trajectory,
+                                                   const std::filesystem::path& path,
+                                                   Durability durability) {
+  AtomicFile file(path, durability);
+  std::string row = "t";
+  for (const char* name : sim::kCoordinateNames) row += joined(",", name);
+  for (const char* name : sim::kCoordinateNames) row += joined(",", name) + "_dot";
+  row += "\n";
+  file.write(row);
+  char buf[32];
+  for (const sim::MeasuredSample& m : trajectory.measured) {
+    row.clear();
+    row.append(buf, write_number(buf, m.t));
+    for (int i = 0; i < 12; ++i) {
+      row.push_back(',');
+      row.append(buf, write_number(buf, i < 6 ? m.x1[i] : m.x2[i - 6]));
+    }
+    row.push_back('\n');
+    file.write(row);
+  }
+  return file.commit();
 }
 
 tl::expected<void, std::string> write_trajectory_csv(const sim::Trajectory& trajectory,
                                                      const std::filesystem::path& path,
-                                                     Durability durability) {
+                                                     unsigned extras, Durability durability) {
   AtomicFile file(path, durability);
-  file.write(trajectory_csv_header());
+  file.write(trajectory_csv_header(extras));
   file.write("\n");
-  const std::vector<CsvColumn>& columns = trajectory_columns();
+  const std::vector<CsvColumn>& columns = trajectory_columns(extras);
   std::string row;
   row.reserve(1024);
   char buf[32];
@@ -150,10 +214,16 @@ tl::expected<sim::Trajectory, std::string> read_trajectory_csv(const std::filesy
   std::ifstream in(path);
   if (!in) return tl::unexpected("cannot read " + path.string());
   std::string line;
-  if (!std::getline(in, line) || line != trajectory_csv_header()) {
+  unsigned extras = 0;
+  bool known = false;
+  if (std::getline(in, line)) {
+    for (; extras <= kAllExtras && !(known = line == trajectory_csv_header(extras)); ++extras) {
+    }
+  }
+  if (!known) {
     return tl::unexpected(path.string() + ":1: not a boomsim trajectory.csv (header differs)");
   }
-  const std::vector<CsvColumn>& columns = trajectory_columns();
+  const std::vector<CsvColumn>& columns = trajectory_columns(extras);
   sim::Trajectory traj;
   std::vector<double> v;
   for (std::size_t number = 2; std::getline(in, line); ++number) {

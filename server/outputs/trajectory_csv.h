@@ -9,6 +9,7 @@
 #include <tl/expected.hpp>
 
 #include "server/outputs/atomic_file.h"
+#include "sim/simulate.h"
 #include "sim/trajectory.h"
 
 namespace boomsim::server {
@@ -20,13 +21,26 @@ struct CsvColumn {
   std::function<double(const sim::Sample&)> get;
   std::function<void(sim::Sample&, double)> set;
 };
-const std::vector<CsvColumn>& trajectory_columns();
+// The columns after the fixed ones, written only where the job has what they show, in this order:
+// Q1_cmd,Q2_cmd ([actuators]: the command before the drives), wind_Fx,wind_Fy (wind: its force
+// on the basket, N) and load (payload steps: the plant's load, kg).
+enum CsvExtra : unsigned { kCommandColumns = 1, kWindColumns = 2, kLoadColumn = 4 };
+unsigned csv_extras(const sim::Scenario& scenario);
+
+const std::vector<CsvColumn>& trajectory_columns(unsigned extras = 0);
 
 // The header line, without its newline.
-const std::string& trajectory_csv_header();
+const std::string& trajectory_csv_header(unsigned extras = 0);
+
+// measured.csv: what the controller saw (t and the measured x1, x2), where the job sets
+// [sensors].
+tl::expected<void, std::string> write_measured_csv(const sim::Trajectory& trajectory,
+                                                   const std::filesystem::path& path,
+                                                   Durability durability = Durability::full);
 
 tl::expected<void, std::string> write_trajectory_csv(const sim::Trajectory& trajectory,
                                                      const std::filesystem::path& path,
+                                                     unsigned extras = 0,
                                                      Durability durability = Durability::full);
 
 // steps.csv: the integrator's internal steps (t, h, order), for the solver figures.

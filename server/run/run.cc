@@ -111,9 +111,16 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
   if (outputs.count("csv")) {
     stage_start = std::chrono::steady_clock::now();
     // One after the other: after the first failure nothing more is written.
-    if (auto w = write_trajectory_csv(*trajectory, out_dir / "trajectory.csv", Durability::data);
+    if (auto w = write_trajectory_csv(*trajectory, out_dir / "trajectory.csv",
+                                      csv_extras(job.scenario), Durability::data);
         !w) {
       return tl::unexpected(other(w.error()));
+    }
+    if (!trajectory->measured.empty()) {
+      if (auto w = write_measured_csv(*trajectory, out_dir / "measured.csv", Durability::data);
+          !w) {
+        return tl::unexpected(other(w.error()));
+      }
     }
     if (auto w = write_steps_csv(*trajectory, out_dir / "steps.csv", Durability::data); !w) {
       return tl::unexpected(other(w.error()));

@@ -1,0 +1,58 @@
+// The environment acting on the vehicle besides gravity: wind on the basket (and optionally on
+// the booms), and payload changes of the plant.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "sim/parameters.h"
+
+namespace boomsim::sim {
+
+// The load of the plant becomes `load` at `time` (someone steps in, a tool is put down). The
+// generalized velocities carry on: the mass joins or leaves moving with the platform.
+struct PayloadStep {
+  double time = 0;  // [s]
+  double load = 0;  // [kg]
+
+  bool operator==(const PayloadStep&) const = default;
+};
+
+struct DisturbanceSettings {
+  // Horizontal wind in the boom plane, + along x: speed(t) = wind_speed + gust_amplitude
+  // sin(2π (t − wind_start) / gust_period) from wind_start on, none before.
+  double wind_speed = 0;  // [m/s]
+  double wind_start = 0;  // [s]
+  double gust_amplitude = 0;
+  double gust_period = 0;  // [s]; needed with a gust amplitude
+  double basket_area = 2.0;     // [m²], projected
+  double drag_coefficient = 1.2;  // [-], a flat plate
+  double air_density = 1.225;   // [kg/m³], sea level at 15 °C
+  double boom_area_per_length = 0;  // [m²/m]; 0: the booms catch no wind
+  std::vector<PayloadStep> payload_steps;
+
+  bool windy() const { return wind_speed != 0 || gust_amplitude != 0; }
+  bool any() const { return windy() || !payload_steps.empty(); }
+  bool operator==(const DisturbanceSettings&) const = default;
+};
+
+// The wind speed at t [m/s].
+double wind_speed(const DisturbanceSettings& d, double t);
+
+// The wind's force on the basket [N]: drag ½ ρ Cd A |v| v of the air's velocity relative to the
+// platform (so the basket's own motion is damped by the air).
+Eigen::Vector2d basket_wind_force(const DisturbanceSettings& d, double wind,
+                                  const Eigen::Vector2d& platform_velocity);
+
+// The platform velocity of the rigid booms.
+Eigen::Vector2d platform_velocity(const VehicleParameters& p, const Vector6& x1, const Vector6& x2);
+
+// The generalized forces of the wind: the basket's force through the platform's Jacobian, plus
+// (with boom_area_per_length) a uniform drag normal to each boom from the wind's normal component,
+// through the rotation of the boom and its first (symmetric) mode; `basket` receives the
+// basket's force.
+Vector6 wind_forces(const DisturbanceSettings& d, const VehicleParameters& p, double t,
+                    const Vector6& x1, const Vector6& x2, Eigen::Vector2d* basket = nullptr);
+
+}  // namespace boomsim::sim
