@@ -23,13 +23,17 @@ const std::vector<FigureEntry>& figure_catalogue() {
     e.push_back({"energy", "energy_lyapunov"});
     e.push_back({"energy", "energy_theta2_error_log"});
     e.push_back({"solver", "solver_step_size"});
+    e.push_back({"vehicle", "vehicle_joint_torques"});
+    e.push_back({"vehicle", "vehicle_wind_force"});
+    e.push_back({"vehicle", "vehicle_feedback_error"});
     return e;
   }();
   return entries;
 }
 
 const std::vector<std::string>& figure_set_names() {
-  static const std::vector<std::string> names = {"paper", "modes", "forces", "energy", "solver"};
+  static const std::vector<std::string> names = {"paper", "modes", "forces", "energy", "solver",
+                                                      "vehicle"};
   return names;
 }
 

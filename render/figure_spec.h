@@ -12,6 +12,7 @@
 #include <tl/expected.hpp>
 
 #include "sim/enum_names.h"
+#include "sim/simulate.h"
 #include "sim/trajectory.h"
 
 namespace boomsim::render {
@@ -64,6 +65,9 @@ struct FigureRun {
   const sim::Trajectory* trajectory;
   double c1 = 20;
   double c2 = 20;
+  // The job's drives and environment (limits drawn, events marked); none where absent.
+  const sim::ActuatorSettings* actuators = nullptr;
+  const sim::DisturbanceSettings* disturbance = nullptr;
 };
 
 struct DrawnFigure {

@@ -225,6 +225,117 @@ PlotSpec step_size(const Runs& runs) {
   return s;
 }
 
+// Vertical dotted lines at the first run's events (wind onset, payload steps), spanning the
+// curves drawn so far, each named in the legend.
+void mark_events(PlotSpec& spec, const Runs& runs) {
+  const sim::DisturbanceSettings* d = runs.front().disturbance;
+  if (!d || spec.curves.empty()) return;
+  double lo = INFINITY, hi = -INFINITY;
+  for (const Curve& c : spec.curves) {
+    for (double y : c.y) {
+      if (!std::isfinite(y) || (spec.y.log && y <= 0)) continue;
+      lo = std::min(lo, y), hi = std::max(hi, y);
+    }
+  }
+  if (!(lo <= hi)) return;
+  auto mark = [&](double t, const std::string& text, const char* color) {
+    Curve c;
+    c.x = {t, t};
+    c.y = {lo, hi};
+    c.label = text;
+    c.color = color;
+    c.dashed = true;
+    spec.curves.push_back(std::move(c));
+  };
+  char text[96];
+  if (d->windy()) {
+    std::snprintf(text, sizeof text, "wind %.3g m/s from %.3g s", d->wind_speed, d->wind_start);
+    mark(d->wind_start, text, "0077bb");
+  }
+  double load = runs.front().trajectory->samples.front().load;
+  for (const sim::PayloadStep& step : d->payload_steps) {
+    std::snprintf(text, sizeof text, "load %.4g \\to %.4g kg at %.3g s", load, step.load,
+                  step.time);
+    mark(step.time, text, "aa3377");
+    load = step.load;
+  }
+}
+
+// Q1, Q2 as the plant received them, as commanded, and the torque limits.
+PlotSpec joint_torques(const Runs& runs) {
+  PlotSpec s = time_plot("Joint torques: applied (solid) and commanded (dashed)", "Q_j [N m]");
+  const sim::ActuatorSettings* a = runs.front().actuators;
+  if (!a || !a->any()) s.title += ": no [actuators], the plant receives the command";
+  for (int j = 0; j < 2; ++j) {
+    const std::string n = "Q_" + std::to_string(j + 1);
+    Curve applied = time_curve(*runs.front().trajectory, [j](const Sample& x) { return x.Q[j]; });
+    applied.label = n + " applied";
+    applied.color = palette()[j];
+    s.curves.push_back(std::move(applied));
+    if (a && a->any()) {
+      Curve cmd = time_curve(*runs.front().trajectory, [j](const Sample& x) { return x.Q_cmd[j]; });
+      cmd.label = n + " commanded";
+      cmd.color = palette()[j];
+      cmd.dashed = true;
+      s.curves.push_back(std::move(cmd));
+    }
+    if (a && a->torque_limit[j] > 0) {
+      const auto& samples = runs.front().trajectory->samples;
+      for (double sign : {1.0, -1.0}) {
+        Curve limit;
+        limit.x = {samples.front().t, samples.back().t};
+        limit.y = {sign * a->torque_limit[j], sign * a->torque_limit[j]};
+        limit.label = sign > 0 ? "\\pm " + n + " limit" : "";
+        limit.color = palette()[j];
+        limit.style = ':';
+        s.curves.push_back(std::move(limit));
+      }
+    }
+  }
+  mark_events(s, runs);
+  return s;
+}
+
+PlotSpec wind_force(const Runs& runs) {
+  PlotSpec s = time_plot("Wind force on the basket", "F [N]");
+  const sim::DisturbanceSettings* d = runs.front().disturbance;
+  if (!d || !d->windy()) {
+    s.title += ": no wind in this run";
+    return s;
+  }
+  add_runs(s, runs, "F_x", [](const Sample& x) { return x.wind_force.x(); });
+  add_runs(s, runs, "F_y", [](const Sample& x) { return x.wind_force.y(); });
+  for (std::size_t i = runs.size(); i < s.curves.size(); ++i) s.curves[i].dashed = true;
+  mark_events(s, runs);
+  return s;
+}
+
+// What the controller saw minus the state, at its samples: noise, quantisation, the modes'
+// leak into a root-tangent encoder.
+PlotSpec feedback_error(const Runs& runs) {
+  PlotSpec s = time_plot("Feedback error: measured minus true joint angle", "[rad]");
+  const sim::Trajectory& t = *runs.front().trajectory;
+  if (t.measured.empty()) {
+    s.title += ": no [sensors] (or a run read back without measured.csv)";
+    return s;
+  }
+  for (int j = 0; j < 2; ++j) {
+    Curve c;
+    std::size_t k = 0;
+    for (const sim::MeasuredSample& m : t.measured) {
+      while (k + 1 < t.samples.size() && t.samples[k].t < m.t) ++k;
+      if (t.samples[k].t != m.t) continue;
+      c.x.push_back(m.t);
+      c.y.push_back(m.x1[j] - t.samples[k].x1[j]);
+    }
+    c.label = "\\theta_" + std::to_string(j + 1) + " measured - true";
+    c.color = palette()[j];
+    s.curves.push_back(std::move(c));
+  }
+  mark_events(s, runs);
+  return s;
+}
+
 using FigureBuilder = std::function<PlotSpec(const Runs&)>;
 
 // How each figure of the catalogue (figure_spec.cc names them) is built.
@@ -242,6 +353,9 @@ const std::map<std::string, FigureBuilder>& builders() {
         {"energy_lyapunov", lyapunov},
         {"energy_theta2_error_log", theta2_error_log},
         {"solver_step_size", step_size},
+        {"vehicle_joint_torques", joint_torques},
+        {"vehicle_wind_force", wind_force},
+        {"vehicle_feedback_error", feedback_error},
     };
     for (int i = 0; i < 4; ++i) {
       m[std::string("modes_") + kModalStems[i]] = [i](const Runs& r) {
@@ -284,7 +398,10 @@ tl::expected<std::vector<DrawnFigure>, std::string> draw_figures(const Runs& run
   Plotter plotter(spec.canvas);
   std::vector<DrawnFigure> drawn;
   for (const std::string& name : names) {
-    const PlotSpec plot = builder(name)(runs);
+    PlotSpec plot = builder(name)(runs);
+    // Events on every time axis (the vehicle figures mark their own).
+    if (plot.x.label == kTime && !name.starts_with("vehicle_") && !name.starts_with("solver_"))
+      mark_events(plot, runs);
     DrawnFigure figure{name, plotter.draw(plot)};
     for (FigureFormat format : spec.formats) {
       tl::expected<void, std::string> stored;

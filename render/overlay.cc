@@ -57,7 +57,13 @@ Overlay::Overlay(const sim::Trajectory& trajectory, const VideoSpec& spec, std::
     : spec_(spec),
       title_(std::move(title)),
       exaggeration_(exaggeration),
-      scale_(spec.height / 720.0) {
+      scale_(spec.height / 720.0),
+      trajectory_(&trajectory) {
+  for (const sim::Sample& x : trajectory.samples) {
+    peak_wind_ = std::max(peak_wind_, x.wind_force.norm());
+    environment_ = environment_ || x.load != trajectory.samples.front().load;
+  }
+  environment_ = environment_ || peak_wind_ > 0;
   if (!spec.insets) return;
   std::vector<double> t, e, q;
   for (const sim::Sample& s : trajectory.samples) {
@@ -160,7 +166,8 @@ void Overlay::draw(cv::Mat& bgr, const FrameState& f) {
   const int width = static_cast<int>(420 * s);
   const int x = margin + static_cast<int>(12 * s);
   // Text panel, top left: the title stays, the lines below change every frame.
-  text_panel_.where = {margin, margin, width, static_cast<int>(5.6 * line)};
+  text_panel_.where = {margin, margin, width,
+                       static_cast<int>((environment_ ? 6.6 : 5.6) * line)};
   int y = margin + line;
   draw_layer(bgr, text_panel_, [&](cv::Mat& image, cv::Rect r) {
     panel(image, r);
@@ -184,6 +191,35 @@ void Overlay::draw(cv::Mat& bgr, const FrameState& f) {
   for (const std::string& text : lines) {
     cv::putText(bgr, text, {x, y}, kFont, 0.55 * s, kText, 1, cv::LINE_AA);
     y += line;
+  }
+  if (environment_) {
+    // The wind's force on the basket as an arrow (its length the force over the run's peak), and
+    // the load, with the step that set it for two seconds after it.
+    const auto& samples = trajectory_->samples;
+    const sim::Sample& now = samples[std::min(f.sample, samples.size() - 1)];
+    std::string text = format("wind %4.0f N", now.wind_force.norm());
+    const int arrow_x = x + static_cast<int>(128 * s), arrow_y = y - static_cast<int>(6 * s);
+    text += "            ";
+    const sim::Sample* step = nullptr;
+    for (std::size_t k = 1; k <= f.sample && k < samples.size(); ++k) {
+      if (samples[k].load != samples[k - 1].load) step = &samples[k];
+    }
+    if (step && f.t - step->t < 2.0) {
+      const double before = samples[&*step - &samples[0] - 1].load;
+      text += format("load %.0f", before) + format(" -> %.0f kg", now.load);
+    } else {
+      text += format("load %.0f kg", now.load);
+    }
+    cv::putText(bgr, text, {x, y}, kFont, 0.55 * s, kText, 1, cv::LINE_AA);
+    if (peak_wind_ > 0 && now.wind_force.norm() > 0) {
+      const double reach = 40 * s * now.wind_force.norm() / peak_wind_;
+      const Eigen::Vector2d d = now.wind_force.normalized();
+      const cv::Point from(arrow_x + static_cast<int>(20 * s), arrow_y);
+      const cv::Point to(from.x + static_cast<int>(reach * d.x()),
+                         from.y - static_cast<int>(reach * d.y()));
+      cv::arrowedLine(bgr, from, to, cv::Scalar(187, 119, 0), std::max(2, static_cast<int>(3 * s)),
+                      cv::LINE_AA, 0, 0.35);
+    }
   }
   // Path legend, bottom left.
   const int ly = spec_.height - margin - static_cast<int>(2.2 * line);

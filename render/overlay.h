@@ -54,6 +54,10 @@ class Overlay {
   std::string title_;
   double exaggeration_;
   double scale_;  // text and line size relative to 720 p
+  // The environment line (wind on the basket, the load and its last step), where the run has one.
+  const sim::Trajectory* trajectory_;
+  bool environment_ = false;
+  double peak_wind_ = 0;  // [N]
   std::vector<Inset> insets_;
   Layer text_panel_, legend_;
 };

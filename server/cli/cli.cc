@@ -232,7 +232,8 @@ std::vector<render::FigureRun> figure_runs(const std::vector<FinishedRun>& runs)
   std::vector<render::FigureRun> out;
   for (const FinishedRun& r : runs) {
     const sim::ControllerSettings& c = r.job.job.scenario.controller;
-    out.push_back({r.label, &r.trajectory, c.c1, c.c2});
+    out.push_back({r.label, &r.trajectory, c.c1, c.c2, &r.job.job.scenario.actuators,
+                   &r.job.job.scenario.disturbance});
   }
   return out;
 }

@@ -132,6 +132,7 @@ json manifest_header(const RunRecord& run) {
         {"nonlinear_conv_fails", st.nonlinear_conv_fails},
         {"last_step", st.last_step},
         {"restarts", st.restarts},
+        {"controller_ticks", st.controller_ticks},
         {"wall_seconds", st.wall_seconds}}},
   };
 }

@@ -4,6 +4,7 @@
 #include "server/outputs/metrics.h"
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <numbers>
 #include <optional>
@@ -137,6 +138,13 @@ json peaks(const sim::Trajectory& traj) {
     if (i < 2) out["peak_joint_torque"][name] = best;
   }
   return out;
+}
+
+// A percentage to three significant digits, for sentences.
+std::string percent(double fraction) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g %%", 100 * fraction);
+  return text;
 }
 
 // The first sample where a drive limit binds, and the fraction of samples where it does.
@@ -290,12 +298,12 @@ std::vector<std::string> broken_assumptions(const Job& job, const sim::Trajector
   const LimitUse sat = limit_use(traj, sim::kSaturated[0] | sim::kSaturated[1]);
   if (sat.first) {
     out.push_back("the torque limit was active from t = " + format_number(*sat.first) + " s (" +
-                  format_number(100 * sat.fraction) + " % of the samples)");
+                  percent(sat.fraction) + " of the samples)");
   }
   const LimitUse rate = limit_use(traj, sim::kRateLimited[0] | sim::kRateLimited[1]);
   if (rate.first) {
     out.push_back("the rate limit was active from t = " + format_number(*rate.first) + " s (" +
-                  format_number(100 * rate.fraction) + " % of the samples)");
+                  percent(rate.fraction) + " of the samples)");
   }
   if (sc.actuators.bandwidth[0] > 0 || sc.actuators.bandwidth[1] > 0)
     out.push_back("the drives lag the command");

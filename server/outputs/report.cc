@@ -165,6 +165,76 @@ std::string integration_method(const json& solver) {
   return out;
 }
 
+// One section per feature of the vehicle as it runs: drives, sampled control, sensors, and the
+// response to each disturbance; nothing for a feature the job leaves out.
+std::string vehicle_sections(const json& m) {
+  std::ostringstream h;
+  auto number_or = [](const json& v, const char* none) {
+    return v.is_number() ? format_metric(v.get<double>()) : std::string(none);
+  };
+  if (m.contains("actuators") && m["actuators"].value("applies", false)) {
+    h << "<h2>Drives</h2><p class=note>Saturated: the command beyond the torque limit; "
+         "rate-limited: the drive slewing at its limit. Fractions of the samples.</p><table><tr>"
+         "<th>joint</th><th>torque limit [N m]</th><th>rate limit [N m/s]</th><th>bandwidth "
+         "[rad/s]</th><th>saturated</th><th>first at [s]</th><th>rate-limited</th><th>first at "
+         "[s]</th><th>peak commanded [N m]</th><th>peak applied [N m]</th></tr>";
+    for (const char* q : {"Q1", "Q2"}) {
+      const json& a = m["actuators"][q];
+      h << "<tr><td>" << q << "</td><td>" << number_or(a["torque_limit"], "none") << "</td><td>"
+        << number_or(a["rate_limit"], "none") << "</td><td>" << number_or(a["bandwidth"], "none")
+        << "</td><td>" << format_metric(100 * a["saturated_fraction"].get<double>())
+        << " %</td><td>" << number_or(a["first_saturated_at"], "never") << "</td><td>"
+        << format_metric(100 * a["rate_limited_fraction"].get<double>()) << " %</td><td>"
+        << number_or(a["first_rate_limited_at"], "never") << "</td>" << cell(a["peak_commanded"])
+        << cell(a["peak_applied"]) << "</tr>";
+    }
+    h << "</table>";
+  }
+  if (m.contains("sampled_control")) {
+    const json& c = m["sampled_control"];
+    h << "<h2>Sampled control</h2><p>The law is evaluated every "
+      << format_metric(c["sample_period"].get<double>()) << " s ("
+      << c["ticks"].get<long>() << " samples) and held until the next; each command reaches "
+      << "the drives " << format_metric(c["delay"].get<double>())
+      << " s after its sample. The integration restarts at every tick and arrival.</p>";
+  }
+  if (m.contains("sensors")) {
+    const json& se = m["sensors"];
+    h << "<h2>Sensors</h2><p>Joint angle fed back: <b>" << escape(se["joint_angle"].get<std::string>())
+      << "</b>" << (se["joint_angle"] == "root-tangent" ? " (the modes leak into the feedback)" : "")
+      << ". What the controller saw differed from the state by up to "
+      << format_metric(se["max_abs_theta_error"].get<double>()) << " rad in angle and "
+      << format_metric(se["max_abs_theta_dot_error"].get<double>()) << " rad/s in rate, over "
+      << se["samples"].get<long>() << " samples (measured.csv).</p>";
+  }
+  if (m.contains("disturbance_response") && !m["disturbance_response"].empty()) {
+    h << "<h2>Disturbances</h2><p class=note>Excursion: the platform's tracking error measured "
+         "from what it was at the event, up to the next event; recovered: back within "
+      << format_metric(100 * m["settling_band"].get<double>())
+      << " % of the peak around its final offset for the rest of the window.</p><table><tr>"
+         "<th>event</th><th>at [s]</th><th>peak excursion [m]</th><th>peak at [s]</th><th>final "
+         "offset [m]</th><th>recovery time [s]</th></tr>";
+    for (auto it = m["disturbance_response"].begin(); it != m["disturbance_response"].end(); ++it) {
+      const json& e = it.value();
+      h << "<tr><td>" << escape(it.key()) << "</td>" << cell(e["t"]) << cell(e["peak_excursion"])
+        << cell(e.value("peak_at_t", json(nullptr))) << cell(e.value("final_offset", json(nullptr)));
+      if (e["recovery_time"].is_number()) {
+        h << cell(e["recovery_time"]);
+      } else {
+        h << "<td class=na>not recovered<div class=why>" << escape(e.value("why", std::string()))
+          << "</div></td>";
+      }
+      h << "</tr>";
+    }
+    h << "</table>";
+    if (m.contains("wind")) {
+      h << "<p>Peak wind force on the basket: "
+        << format_metric(m["wind"]["peak_basket_force"].get<double>()) << " N.</p>";
+    }
+  }
+  return h.str();
+}
+
 std::string single_run(const ReportRun& run) {
   const json& m = run.metrics;
   std::ostringstream h;
@@ -227,6 +297,7 @@ std::string single_run(const ReportRun& run) {
       << "</td><td>t = " << format_metric(m["peak_abs_Q_at_t"][q].get<double>()) << " s</td></tr>";
   }
   h << "</table>";
+  h << vehicle_sections(m);
 
   h << "<h2>Can the numbers be "
        "trusted?</h2><table><tr><th>check</th><th>value</th><th>note</th></tr>"

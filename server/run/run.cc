@@ -136,8 +136,12 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
   if (outputs.count("figures")) {
     figures = std::jthread([&] {
       const auto start = std::chrono::steady_clock::now();
-      const render::FigureRun run{job.name, &*trajectory, job.scenario.controller.c1,
-                                  job.scenario.controller.c2};
+      const render::FigureRun run{job.name,
+                                  &*trajectory,
+                                  job.scenario.controller.c1,
+                                  job.scenario.controller.c2,
+                                  &job.scenario.actuators,
+                                  &job.scenario.disturbance};
       render::FigureProgress figure_progress;
       if (!video_asked) figure_progress = [&](double f) { progress.update("figures", f); };
       tl::expected<std::vector<render::DrawnFigure>, std::string> drawn;

@@ -2,6 +2,7 @@
 // line and key; the resolved job reads back to the same job; assets/jobs/paper.toml is the default.
 #include "server/job/job.h"
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -304,6 +305,115 @@ TEST(ResolvedJob, ReadsBackToTheSameJob) {
     ASSERT_TRUE(again) << again.error().message() << resolved;
     EXPECT_EQ(*again, *job) << resolved;
   }
+}
+
+}  // namespace
+}  // namespace boomsim::server
+
+namespace boomsim::server {
+namespace {
+
+TEST(JobValidation, TheRealVehicleSectionsAreReadAndRoundTrip) {
+  const std::string text =
+      "[controller]\nsample_period = 0.002\ndelay = 0.001\n"
+      "[actuators]\ntorque_limit = [4e5, 2e5]\nrate_limit = 1e6\nbandwidth = [150, 120]\n"
+      "[sensors]\nsigma = { theta = 1e-5, q_dot = 1e-3 }\nseed = 42\ncounts_per_rev = 65536\n"
+      "joint_angle = \"root-tangent\"\n"
+      "[disturbance]\nwind_speed = -12.5\nwind_start = 2\ngust_amplitude = 3\ngust_period = 4\n"
+      "boom_area_per_length = 0.4\npayload_steps = [{ time = 8, load = 230 }, { time = 12, "
+      "load = 150 }]\n";
+  auto job = parse_job(text, "job.toml");
+  ASSERT_TRUE(job) << job.error().message();
+  const sim::Scenario& s = job->scenario;
+  EXPECT_EQ(s.controller.sample_period, 0.002);
+  EXPECT_EQ(s.controller.delay, 0.001);
+  EXPECT_EQ(s.actuators.torque_limit[1], 2e5);
+  EXPECT_EQ(s.actuators.rate_limit[0], 1e6);
+  EXPECT_EQ(s.actuators.rate_limit[1], 1e6);
+  EXPECT_EQ(s.sensors.sigma_theta, 1e-5);
+  EXPECT_EQ(s.sensors.sigma_q_dot, 1e-3);
+  EXPECT_EQ(s.sensors.seed, 42u);
+  EXPECT_EQ(s.sensors.joint_angle, sim::JointAngle::root_tangent);
+  EXPECT_EQ(s.disturbance.wind_speed, -12.5);
+  ASSERT_EQ(s.disturbance.payload_steps.size(), 2u);
+  EXPECT_EQ(s.disturbance.payload_steps[1].load, 150);
+  auto again = parse_job(resolved_job_toml(*job), "job.resolved.toml");
+  ASSERT_TRUE(again) << again.error().message();
+  EXPECT_EQ(*again, *job);
+}
+
+TEST(JobValidation, EveryRealVehicleKeyIsCheckedWithLineAndKey) {
+  expect_problem("[actuators]\ntorque_limit = [1e5, -1]\n", "2:22", "actuators.torque_limit[1]",
+                 ">= 0");
+  expect_problem("[actuators]\nbandwidth = \"fast\"\n", "2:13", "actuators.bandwidth",
+                 "an array of two");
+  expect_problem("[actuators]\nslew = 3\n", "2:1", "actuators.slew", "rate_limit");
+  expect_problem("[sensors]\nsigma = { angle = 1e-3 }\n", "2:11", "sensors.sigma.angle",
+                 "theta, theta_dot, q, q_dot");
+  expect_problem("[sensors]\njoint_angle = \"tip\"\n", "2:15", "sensors.joint_angle",
+                 "\"root-tangent\"");
+  expect_problem("[sensors]\nseed = -1\n", "2:8", "sensors.seed", "an integer from 0");
+  expect_problem("[disturbance]\nwind_speed = 1e3\n", "2:14", "disturbance.wind_speed", "<= 100");
+  expect_problem("[disturbance]\npayload_steps = [{ time = 3 }]\n", "2:18",
+                 "disturbance.payload_steps[0]", "needs both time and load");
+  expect_problem("[disturbance]\npayload_steps = [{ time = 3, load = 10, who = 1 }]\n", "2:41",
+                 "disturbance.payload_steps[0].who", "time, load");
+  expect_problem("[disturbance]\npayload_steps = [3]\n", "2:18", "disturbance.payload_steps[0]",
+                 "tables { time = s, load = kg }");
+}
+
+TEST(JobValidation, ImpossibleCombinationsNameBothKeys) {
+  // Noise or quantisation with a continuous controller.
+  expect_problem("[sensors]\nsigma = { theta = 1e-4 }\n", "2:9", "sensors.sigma",
+                 "controller.sample_period > 0");
+  expect_problem("[sensors]\ncounts_per_rev = 4096\n", "2:18", "sensors.counts_per_rev",
+                 "controller.sample_period > 0");
+  // A delay without sampling, or as long as the run.
+  expect_problem("[controller]\ndelay = 0.01\n", "2:9", "controller.delay",
+                 "controller.sample_period > 0");
+  expect_problem("[controller]\nsample_period = 0.01\ndelay = 30\n", "3:9", "controller.delay",
+                 "shorter than simulation.duration (20)");
+  expect_problem("[controller]\nsample_period = 25\n", "2:17", "controller.sample_period",
+                 "less than simulation.duration (20)");
+  expect_problem("[controller]\nsample_period = 1e-6\n", "2:17", "controller.sample_period",
+                 "more than simulation.max_steps");
+  // A rate limit without a lag; a lag without a sampled controller.
+  expect_problem("[controller]\nsample_period = 0.01\n[actuators]\nrate_limit = [1e6, 0]\n",
+                 "4:14", "actuators.rate_limit[0]", "actuators.bandwidth[0] > 0");
+  expect_problem("[actuators]\nbandwidth = 100\n", "2:13", "actuators.bandwidth",
+                 "controller.sample_period > 0");
+  // A gust without a period, wind after the end, payload steps out of order or outside the run.
+  expect_problem("[disturbance]\ngust_amplitude = 2\n", "1:1", "disturbance.gust_period",
+                 "a period > 0 s");
+  expect_problem("[disturbance]\nwind_speed = 5\nwind_start = 20\n", "3:14",
+                 "disturbance.wind_start", "before simulation.duration (20)");
+  expect_problem(
+      "[disturbance]\npayload_steps = [{ time = 5, load = 200 }, { time = 4, load = 100 }]\n",
+      "2:53", "disturbance.payload_steps[1].time", "after the step before (5)");
+  expect_problem("[disturbance]\npayload_steps = [{ time = 0, load = 200 }]\n", "2:27",
+                 "disturbance.payload_steps[0].time", "a time after 0");
+}
+
+}  // namespace
+}  // namespace boomsim::server
+
+namespace boomsim::server {
+namespace {
+
+// Every example job in assets/jobs parses (the README points users at them).
+TEST(JobValidation, EveryExampleJobIsValid) {
+  int jobs = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(BOOMSIM_SOURCE_DIR "/assets/jobs")) {
+    const std::string name = entry.path().filename().string();
+    if (!name.ends_with(".toml") || name.ends_with(".expect.toml")) continue;
+    std::ifstream in(entry.path());
+    std::stringstream text;
+    text << in.rdbuf();
+    auto job = parse_job(text.str(), name);
+    EXPECT_TRUE(job) << job.error().message();
+    ++jobs;
+  }
+  EXPECT_GE(jobs, 9);
 }
 
 }  // namespace
