@@ -24,3 +24,6 @@ target_compile_definitions(startup_bench PRIVATE BOOMSIM_BINARY="$<TARGET_FILE:b
 add_executable(run_bench run_bench.cc)
 add_dependencies(run_bench boomsim)
 target_compile_definitions(run_bench PRIVATE BOOMSIM_BINARY="$<TARGET_FILE:boomsim>")
+
+add_executable(features_bench features_bench.cc)
+target_link_libraries(features_bench PRIVATE boomsim_sim)
