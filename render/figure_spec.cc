@@ -32,8 +32,8 @@ const std::vector<FigureEntry>& figure_catalogue() {
 }
 
 const std::vector<std::string>& figure_set_names() {
-  static const std::vector<std::string> names = {"paper", "modes", "forces", "energy", "solver",
-                                                      "vehicle"};
+  static const std::vector<std::string> names = {"paper",  "modes",  "forces",
+                                                 "energy", "solver", "vehicle"};
   return names;
 }
 

@@ -166,8 +166,7 @@ void Overlay::draw(cv::Mat& bgr, const FrameState& f) {
   const int width = static_cast<int>(420 * s);
   const int x = margin + static_cast<int>(12 * s);
   // Text panel, top left: the title stays, the lines below change every frame.
-  text_panel_.where = {margin, margin, width,
-                       static_cast<int>((environment_ ? 6.6 : 5.6) * line)};
+  text_panel_.where = {margin, margin, width, static_cast<int>((environment_ ? 6.6 : 5.6) * line)};
   int y = margin + line;
   draw_layer(bgr, text_panel_, [&](cv::Mat& image, cv::Rect r) {
     panel(image, r);

@@ -46,8 +46,8 @@ class Drive {
  private:
   double bandwidth_ = 0, rate_limit_ = 0;
   double t0_ = 0, value0_ = 0, target_ = 0;
-  double ramp_end_ = 0;     // the ramp lasts [t0, ramp_end)
-  double ramp_sign_ = 0;    // its direction
+  double ramp_end_ = 0;      // the ramp lasts [t0, ramp_end)
+  double ramp_sign_ = 0;     // its direction
   double value_switch_ = 0;  // Q at ramp_end
 };
 

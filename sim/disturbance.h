@@ -25,10 +25,10 @@ struct DisturbanceSettings {
   double wind_speed = 0;  // [m/s]
   double wind_start = 0;  // [s]
   double gust_amplitude = 0;
-  double gust_period = 0;  // [s]; needed with a gust amplitude
-  double basket_area = 2.0;     // [m²], projected
-  double drag_coefficient = 1.2;  // [-], a flat plate
-  double air_density = 1.225;   // [kg/m³], sea level at 15 °C
+  double gust_period = 0;           // [s]; needed with a gust amplitude
+  double basket_area = 2.0;         // [m²], projected
+  double drag_coefficient = 1.2;    // [-], a flat plate
+  double air_density = 1.225;       // [kg/m³], sea level at 15 °C
   double boom_area_per_length = 0;  // [m²/m]; 0: the booms catch no wind
   std::vector<PayloadStep> payload_steps;
 

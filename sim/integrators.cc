@@ -25,7 +25,8 @@ ClosedLoop::ClosedLoop(const Scenario& s) : scenario(&s), controller(s.controlle
     p.load = step.load;
     plants.emplace_back(p);
   }
-  for (int j = 0; j < 2; ++j) drives[j] = Drive(s.actuators.bandwidth[j], s.actuators.rate_limit[j]);
+  for (int j = 0; j < 2; ++j)
+    drives[j] = Drive(s.actuators.bandwidth[j], s.actuators.rate_limit[j]);
 }
 
 Vector6 ClosedLoop::commanded(const Vector6& x1, const Vector6& x2,
@@ -73,7 +74,8 @@ void ClosedLoop::apply(double t, const Vector6& new_command) {
 Vector6 ClosedLoop::acceleration(double t, const Vector6& x1, const Vector6& x2,
                                  const ReferenceSample& ref) const {
   Vector6 Q = applied(t, x1, x2, ref);
-  if (scenario->disturbance.windy()) Q += wind_forces(scenario->disturbance, scenario->vehicle, t, x1, x2);
+  if (scenario->disturbance.windy())
+    Q += wind_forces(scenario->disturbance, scenario->vehicle, t, x1, x2);
   return plant().accelerations(x1, x2, Q);
 }
 
@@ -101,7 +103,8 @@ Matrix12 ClosedLoop::jacobian(double t, const Vector12& y, const Vector12& ydot,
     const double inc = std::copysign(std::max(srur * std::abs(saved), srur / w[j]), saved);
     state[j] = saved + inc;
     J.block<6, 1>(6, j) =
-        (acceleration(t, state.head<6>(), state.tail<6>(), ref) - ydot.tail<6>()) / (state[j] - saved);
+        (acceleration(t, state.head<6>(), state.tail<6>(), ref) - ydot.tail<6>()) /
+        (state[j] - saved);
     state[j] = saved;
   }
   return J;

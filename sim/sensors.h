@@ -28,9 +28,7 @@ struct SensorSettings {
     return sigma_theta > 0 || sigma_theta_dot > 0 || sigma_q > 0 || sigma_q_dot > 0;
   }
   // Anything that makes what the controller sees differ from the state.
-  bool any() const {
-    return noisy() || counts_per_rev > 0 || joint_angle != JointAngle::chord;
-  }
+  bool any() const { return noisy() || counts_per_rev > 0 || joint_angle != JointAngle::chord; }
   bool operator==(const SensorSettings&) const = default;
 };
 

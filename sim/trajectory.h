@@ -15,15 +15,15 @@ namespace boomsim::sim {
 
 struct Sample {
   double t = 0;
-  Vector6 x1 = Vector6::Zero();                            // θ1 θ2 q11 q12 q21 q22
-  Vector6 x2 = Vector6::Zero();                            // their rates
-  Vector6 Q = Vector6::Zero();  // the controller's generalized forces as the plant receives them
-  Eigen::Vector2d Q_cmd = Eigen::Vector2d::Zero();  // Q1, Q2 as commanded, before the drives
-  Vector6 Q_disturbance = Vector6::Zero();          // generalized forces of the wind
+  Vector6 x1 = Vector6::Zero();  // θ1 θ2 q11 q12 q21 q22
+  Vector6 x2 = Vector6::Zero();  // their rates
+  Vector6 Q = Vector6::Zero();   // the controller's generalized forces as the plant receives them
+  Eigen::Vector2d Q_cmd = Eigen::Vector2d::Zero();       // Q1, Q2 as commanded, before the drives
+  Vector6 Q_disturbance = Vector6::Zero();               // generalized forces of the wind
   Eigen::Vector2d wind_force = Eigen::Vector2d::Zero();  // the wind's force on the basket [N]
-  double load = 0;                                      // the plant's load at t [kg]
-  std::uint8_t limits = 0;  // kSaturated1 | kSaturated2 | kRateLimited1 | kRateLimited2
-  Vector6 r = Vector6::Zero();                             // reference
+  double load = 0;                                       // the plant's load at t [kg]
+  std::uint8_t limits = 0;      // kSaturated1 | kSaturated2 | kRateLimited1 | kRateLimited2
+  Vector6 r = Vector6::Zero();  // reference
   Eigen::Vector2d platform = Eigen::Vector2d::Zero();      // work platform (x, y) [m]
   Eigen::Vector2d platform_ref = Eigen::Vector2d::Zero();  // platform position of the reference
   double energy = 0;                                       // plant's kinetic + potential energy [J]
@@ -60,7 +60,7 @@ struct SolverStatistics {
   long nonlinear_iters = 0;
   long nonlinear_conv_fails = 0;
   double last_step = 0;
-  long restarts = 0;  // at the reference's breakpoints, controller ticks and other events
+  long restarts = 0;          // at the reference's breakpoints, controller ticks and other events
   long controller_ticks = 0;  // samples of a sampled controller, t = 0 included
   // The largest |Q1|, |Q2| the plant received at any evaluation of the right-hand side.
   double peak_applied[2] = {0, 0};

@@ -176,10 +176,10 @@ void read_sensors(Validator& v, const toml::table& t, sim::SensorSettings& s) {
 }
 
 void read_disturbance(Validator& v, const toml::table& t, sim::DisturbanceSettings& d) {
-  v.reject_unknown_keys(t, "disturbance",
-                        {"wind_speed", "wind_start", "gust_amplitude", "gust_period",
-                         "basket_area", "drag_coefficient", "air_density", "boom_area_per_length",
-                         "payload_steps"});
+  v.reject_unknown_keys(
+      t, "disturbance",
+      {"wind_speed", "wind_start", "gust_amplitude", "gust_period", "basket_area",
+       "drag_coefficient", "air_density", "boom_area_per_length", "payload_steps"});
   v.number(t, "disturbance", "wind_speed", d.wind_speed, {-100, 100});
   v.number(t, "disturbance", "wind_start", d.wind_start, kTime);
   v.number(t, "disturbance", "gust_amplitude", d.gust_amplitude, {-100, 100});
@@ -190,9 +190,8 @@ void read_disturbance(Validator& v, const toml::table& t, sim::DisturbanceSettin
   v.number(t, "disturbance", "boom_area_per_length", d.boom_area_per_length, {0, 10});
   const toml::node* steps = t.get("payload_steps");
   if (!steps) return;
-  const std::string accepted =
-      "an array of at most " + std::to_string(kMaxPayloadSteps) +
-      " tables { time = s, load = kg }, in increasing time";
+  const std::string accepted = "an array of at most " + std::to_string(kMaxPayloadSteps) +
+                               " tables { time = s, load = kg }, in increasing time";
   const toml::array* arr = steps->as_array();
   if (!arr || arr->size() > kMaxPayloadSteps) {
     v.problem(steps->source(), "disturbance.payload_steps",
@@ -205,8 +204,8 @@ void read_disturbance(Validator& v, const toml::table& t, sim::DisturbanceSettin
     const std::string path = "disturbance.payload_steps[" + std::to_string(i) + "]";
     const toml::table* item = arr->get(i)->as_table();
     if (!item) {
-      v.problem(arr->get(i)->source(), path,
-                std::string("got ") + type_name(arr->get(i)->type()), accepted);
+      v.problem(arr->get(i)->source(), path, std::string("got ") + type_name(arr->get(i)->type()),
+                accepted);
       continue;
     }
     v.reject_unknown_keys(*item, path, {"time", "load"});
@@ -486,8 +485,8 @@ void check_combinations(Validator& v, const toml::table& root, const sim::Scenar
     v.problem(where(root, "controller", "sample_period"), "controller.sample_period",
               "simulation.duration / sample_period asks for " +
                   format_number(std::floor(duration / T)) +
-                  " ticks, more than simulation.max_steps (" +
-                  std::to_string(sc.solver.max_steps) + "): every tick takes at least one step",
+                  " ticks, more than simulation.max_steps (" + std::to_string(sc.solver.max_steps) +
+                  "): every tick takes at least one step",
               "a longer period, or a larger simulation.max_steps");
   }
   if (sc.controller.delay > 0 && !sampled) {
@@ -544,7 +543,8 @@ void check_combinations(Validator& v, const toml::table& root, const sim::Scenar
               "a time before simulation.duration (" + format_number(duration) + ")");
   }
   const toml::node* dist = root.get("disturbance");
-  const toml::node* steps = dist && dist->as_table() ? dist->as_table()->get("payload_steps") : nullptr;
+  const toml::node* steps =
+      dist && dist->as_table() ? dist->as_table()->get("payload_steps") : nullptr;
   const toml::array* arr = steps ? steps->as_array() : nullptr;
   double previous = 0;
   for (std::size_t i = 0; i < d.payload_steps.size() && arr && i < arr->size(); ++i) {
@@ -552,11 +552,12 @@ void check_combinations(Validator& v, const toml::table& root, const sim::Scenar
     if (!(time > previous) || !(time < duration)) {
       const toml::table* item = arr->get(i)->as_table();
       const toml::node* node = item ? item->get("time") : nullptr;
-      v.problem(node ? node->source() : arr->get(i)->source(),
-                "disturbance.payload_steps[" + std::to_string(i) + "].time",
-                "got " + format_number(time),
-                "a time after " + (i == 0 ? std::string("0") : "the step before (" + format_number(previous) + ")") +
-                    " and before simulation.duration (" + format_number(duration) + ")");
+      v.problem(
+          node ? node->source() : arr->get(i)->source(),
+          "disturbance.payload_steps[" + std::to_string(i) + "].time", "got " + format_number(time),
+          "a time after " +
+              (i == 0 ? std::string("0") : "the step before (" + format_number(previous) + ")") +
+              " and before simulation.duration (" + format_number(duration) + ")");
     }
     previous = std::max(previous, time);
   }

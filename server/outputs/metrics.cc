@@ -3,12 +3,12 @@
 // the Lyapunov decay bound V2(t) ≤ V2(0) e^{−2 min(c1,c2) t}.
 #include "server/outputs/metrics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
 #include <numbers>
 #include <optional>
-#include <algorithm>
 
 #include "server/job/number_format.h"
 #include "sim/model.h"
@@ -289,11 +289,10 @@ std::vector<std::string> broken_assumptions(const Job& job, const sim::Trajector
   const sim::Scenario& sc = job.scenario;
   std::vector<std::string> out;
   if (sc.sampled()) {
-    out.push_back("the law is sampled every " + format_number(sc.controller.sample_period) +
-                  " s and held" +
-                  (sc.controller.delay > 0
-                       ? ", and applied " + format_number(sc.controller.delay) + " s late"
-                       : std::string()));
+    out.push_back(
+        "the law is sampled every " + format_number(sc.controller.sample_period) + " s and held" +
+        (sc.controller.delay > 0 ? ", and applied " + format_number(sc.controller.delay) + " s late"
+                                 : std::string()));
   }
   const LimitUse sat = limit_use(traj, sim::kSaturated[0] | sim::kSaturated[1]);
   if (sat.first) {
@@ -373,7 +372,8 @@ json lyapunov_check(const Job& job, const sim::Trajectory& traj) {
     std::string why;
     if (c.actuation == sim::Actuation::joints) why = "joints-only actuation";
     if (!(c.model == job.scenario.vehicle))
-      why += std::string(why.empty() ? "" : " and ") + "the controller's model differs from the plant";
+      why +=
+          std::string(why.empty() ? "" : " and ") + "the controller's model differs from the plant";
     for (const std::string& b : broken) why += (why.empty() ? "" : "; ") + b;
     out["assumptions_hold"] = false;
     not_applicable(why + ": the proof's assumptions do not hold, so it promises no bound");
@@ -439,7 +439,8 @@ json compute_metrics(const Job& job, const sim::Trajectory& traj) {
     for (const sim::MeasuredSample& m : traj.measured) {
       while (k + 1 < traj.samples.size() && traj.samples[k].t < m.t) ++k;
       if (traj.samples[k].t != m.t) continue;
-      theta = std::max(theta, (m.x1.head<2>() - traj.samples[k].x1.head<2>()).cwiseAbs().maxCoeff());
+      theta =
+          std::max(theta, (m.x1.head<2>() - traj.samples[k].x1.head<2>()).cwiseAbs().maxCoeff());
       rate = std::max(rate, (m.x2.head<2>() - traj.samples[k].x2.head<2>()).cwiseAbs().maxCoeff());
     }
     out["sensors"] = {{"joint_angle", sim::to_string(job.scenario.sensors.joint_angle)},
@@ -453,10 +454,14 @@ json compute_metrics(const Job& job, const sim::Trajectory& traj) {
                               {"delay", job.scenario.controller.delay},
                               {"ticks", traj.stats.controller_ticks}};
   }
-  out["units"] = {{"settling_time", "s"},        {"theta", "rad"},
-                  {"q", "m"},                    {"x, y, platform", "m"},
-                  {"peak_deflection", "m"},      {"Q1, Q2", "N m"},
-                  {"Q3..Q6", "N"},               {"peak_excursion, final_offset", "m"},
+  out["units"] = {{"settling_time", "s"},
+                  {"theta", "rad"},
+                  {"q", "m"},
+                  {"x, y, platform", "m"},
+                  {"peak_deflection", "m"},
+                  {"Q1, Q2", "N m"},
+                  {"Q3..Q6", "N"},
+                  {"peak_excursion, final_offset", "m"},
                   {"peak_basket_force", "N"}};
   return out;
 }

@@ -193,15 +193,16 @@ std::string vehicle_sections(const json& m) {
   if (m.contains("sampled_control")) {
     const json& c = m["sampled_control"];
     h << "<h2>Sampled control</h2><p>The law is evaluated every "
-      << format_metric(c["sample_period"].get<double>()) << " s ("
-      << c["ticks"].get<long>() << " samples) and held until the next; each command reaches "
+      << format_metric(c["sample_period"].get<double>()) << " s (" << c["ticks"].get<long>()
+      << " samples) and held until the next; each command reaches "
       << "the drives " << format_metric(c["delay"].get<double>())
       << " s after its sample. The integration restarts at every tick and arrival.</p>";
   }
   if (m.contains("sensors")) {
     const json& se = m["sensors"];
-    h << "<h2>Sensors</h2><p>Joint angle fed back: <b>" << escape(se["joint_angle"].get<std::string>())
-      << "</b>" << (se["joint_angle"] == "root-tangent" ? " (the modes leak into the feedback)" : "")
+    h << "<h2>Sensors</h2><p>Joint angle fed back: <b>"
+      << escape(se["joint_angle"].get<std::string>()) << "</b>"
+      << (se["joint_angle"] == "root-tangent" ? " (the modes leak into the feedback)" : "")
       << ". What the controller saw differed from the state by up to "
       << format_metric(se["max_abs_theta_error"].get<double>()) << " rad in angle and "
       << format_metric(se["max_abs_theta_dot_error"].get<double>()) << " rad/s in rate, over "
@@ -217,7 +218,8 @@ std::string vehicle_sections(const json& m) {
     for (auto it = m["disturbance_response"].begin(); it != m["disturbance_response"].end(); ++it) {
       const json& e = it.value();
       h << "<tr><td>" << escape(it.key()) << "</td>" << cell(e["t"]) << cell(e["peak_excursion"])
-        << cell(e.value("peak_at_t", json(nullptr))) << cell(e.value("final_offset", json(nullptr)));
+        << cell(e.value("peak_at_t", json(nullptr)))
+        << cell(e.value("final_offset", json(nullptr)));
       if (e["recovery_time"].is_number()) {
         h << cell(e["recovery_time"]);
       } else {

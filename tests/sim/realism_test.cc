@@ -139,7 +139,8 @@ TEST(SampledControl, TheTorqueIsHeldAndChangesOnlyAtTicksPlusTheDelay) {
     if (a.Q == b.Q) continue;
     ++changes;
     // The arrival kT + delay (k >= 1) must lie in (a.t, b.t].
-    const double k_arrival = std::ceil((a.t - s.controller.delay) / s.controller.sample_period - 1e-9);
+    const double k_arrival =
+        std::ceil((a.t - s.controller.delay) / s.controller.sample_period - 1e-9);
     const double arrival = k_arrival * s.controller.sample_period + s.controller.delay;
     EXPECT_GT(arrival, a.t - 1e-12) << b.t;
     EXPECT_LE(arrival, b.t + 1e-12) << b.t;
@@ -156,7 +157,8 @@ TEST(SampledControl, ConvergesToTheContinuousRunAtFirstOrderInThePeriod) {
     const Trajectory t = run(s);
     double worst = 0;
     for (std::size_t k = 0; k < t.samples.size(); ++k)
-      worst = std::max(worst, std::abs(t.samples[k].x1[kTheta2] - continuous.samples[k].x1[kTheta2]));
+      worst =
+          std::max(worst, std::abs(t.samples[k].x1[kTheta2] - continuous.samples[k].x1[kTheta2]));
     errors.push_back(worst);
   }
   for (std::size_t i = 1; i < errors.size(); ++i) {
@@ -196,7 +198,8 @@ TEST(Sensors, TheMeasurementErrorHasTheConfiguredMeanAndDeviation) {
   const Scenario s = noisy_job(11);
   const Trajectory t = run(s);
   ASSERT_EQ(t.measured.size(), t.samples.size() - 1);  // every tick but none at the end
-  for (auto [index, sigma] : {std::pair{0, s.sensors.sigma_theta}, {6, s.sensors.sigma_theta_dot}}) {
+  for (auto [index, sigma] :
+       {std::pair{0, s.sensors.sigma_theta}, {6, s.sensors.sigma_theta_dot}}) {
     double sum = 0, sum2 = 0;
     std::size_t n = 0;
     for (std::size_t k = 0; k < t.measured.size(); ++k) {
@@ -285,9 +288,9 @@ TEST(Payload, AStepGivesTheStaticOffsetTheControllersModelPredicts) {
   const BoomModel plant(heavier), model(s.controller.model);
   const double k = 1 + s.controller.c1 * s.controller.c2;
   const Vector6 zero = Vector6::Zero();
-  const Vector6 predicted =
-      model.mass_matrix(end.x1).ldlt().solve(model.bias_forces(end.x1, zero) -
-                                             plant.bias_forces(end.x1, zero)) / k;
+  const Vector6 predicted = model.mass_matrix(end.x1).ldlt().solve(
+                                model.bias_forces(end.x1, zero) - plant.bias_forces(end.x1, zero)) /
+                            k;
   const Vector6 offset = end.x1 - end.r;
   EXPECT_GT(std::abs(offset[kTheta2]), 1e-5) << "the step should be visible";
   for (int i = 0; i < 2; ++i)

@@ -378,8 +378,8 @@ TEST(JobValidation, ImpossibleCombinationsNameBothKeys) {
   expect_problem("[controller]\nsample_period = 1e-6\n", "2:17", "controller.sample_period",
                  "more than simulation.max_steps");
   // A rate limit without a lag; a lag without a sampled controller.
-  expect_problem("[controller]\nsample_period = 0.01\n[actuators]\nrate_limit = [1e6, 0]\n",
-                 "4:14", "actuators.rate_limit[0]", "actuators.bandwidth[0] > 0");
+  expect_problem("[controller]\nsample_period = 0.01\n[actuators]\nrate_limit = [1e6, 0]\n", "4:14",
+                 "actuators.rate_limit[0]", "actuators.bandwidth[0] > 0");
   expect_problem("[actuators]\nbandwidth = 100\n", "2:13", "actuators.bandwidth",
                  "controller.sample_period > 0");
   // A gust without a period, wind after the end, payload steps out of order or outside the run.

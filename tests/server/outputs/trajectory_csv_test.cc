@@ -96,3 +96,36 @@ TEST(TrajectoryCsv, ReadsBackTrajectoryAndStepsAndRefusesAForeignStepsFile) {
 
 }  // namespace
 }  // namespace boomsim::server
+
+namespace boomsim::server {
+namespace {
+
+TEST(TrajectoryCsv, TheFeatureColumnsAreAppendedOnlyWhereTheJobHasThemAndReadBack) {
+  sim::Scenario s;
+  s.solver.duration = 0.5;
+  s.controller.sample_period = 0.01;
+  s.actuators.torque_limit = {2e5, 1e5};
+  s.disturbance.wind_speed = 10;
+  s.disturbance.payload_steps = {{0.25, 200}};
+  auto traj = sim::simulate(s);
+  ASSERT_TRUE(traj) << traj.error().message;
+  const unsigned extras = csv_extras(s);
+  EXPECT_EQ(extras, kCommandColumns | kWindColumns | kLoadColumn);
+  EXPECT_EQ(csv_extras(sim::Scenario{}), 0u);
+  EXPECT_TRUE(trajectory_csv_header(extras).ends_with(
+      ",energy,lyapunov,Q1_cmd,Q2_cmd,wind_Fx,wind_Fy,load"));
+  testing::TempFolder dir;
+  ASSERT_TRUE(write_trajectory_csv(*traj, dir.path / "trajectory.csv", extras));
+  auto back = read_trajectory_csv(dir.path / "trajectory.csv");
+  ASSERT_TRUE(back) << back.error();
+  ASSERT_EQ(back->samples.size(), traj->samples.size());
+  for (std::size_t k = 0; k < traj->samples.size(); ++k) {
+    EXPECT_EQ(back->samples[k].Q_cmd, traj->samples[k].Q_cmd);
+    EXPECT_EQ(back->samples[k].wind_force, traj->samples[k].wind_force);
+    EXPECT_EQ(back->samples[k].load, traj->samples[k].load);
+  }
+  EXPECT_EQ(back->samples.back().load, 200);
+}
+
+}  // namespace
+}  // namespace boomsim::server
