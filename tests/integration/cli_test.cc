@@ -417,3 +417,47 @@ TEST_F(Cli, UsageErrorsExitOne) {
 }
 
 }  // namespace
+
+namespace {
+
+// A job with every real-vehicle section: the feature columns, measured.csv (in the manifest),
+// the vehicle figures, the report's sections, and `boomsim figures` redrawing from the CSV.
+TEST_F(Cli, ARealVehicleRunWritesItsColumnsMeasurementsFiguresAndReportSections) {
+  write_job("real.toml",
+            "name = \"real\"\n[controller]\nactuation = \"joints\"\nc1 = 10\nc2 = 10\n"
+            "sample_period = 0.002\ndelay = 0.001\n"
+            "[actuators]\ntorque_limit = [1e9, 2e5]\nbandwidth = [300, 300]\n"
+            "[sensors]\nsigma = { theta = 1e-5 }\n"
+            "[disturbance]\nwind_speed = 12.5\nwind_start = 0.5\n"
+            "payload_steps = [{ time = 1.0, load = 230 }]\n"
+            "[simulation]\nduration = 1.5\n[figures]\nsets = [\"paper\", \"vehicle\"]\n"
+            "formats = [\"png\"]\n");
+  const Result r = boomsim({"run", "real.toml", "--out", "o", "--only", "csv,figures,report"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream csv(dir / "o" / "trajectory.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_TRUE(header.ends_with(",lyapunov,Q1_cmd,Q2_cmd,wind_Fx,wind_Fy,load")) << header;
+  std::ifstream measured(dir / "o" / "measured.csv");
+  std::string line;
+  std::size_t rows = 0;
+  std::getline(measured, line);
+  EXPECT_EQ(line.rfind("t,theta1,theta2,", 0), 0u) << line;
+  while (std::getline(measured, line)) ++rows;
+  EXPECT_EQ(rows, 750u);  // 1.5 s at 2 ms, t = 0 included, the end not a tick
+  const std::string manifest = read(dir / "o" / "manifest.json");
+  EXPECT_NE(manifest.find("\"measured.csv\""), std::string::npos);
+  EXPECT_NE(manifest.find("\"controller_ticks\": 750"), std::string::npos);
+  for (const char* f : {"vehicle_joint_torques", "vehicle_wind_force", "vehicle_feedback_error"})
+    EXPECT_GT(fs::file_size(dir / "o" / (std::string(f) + ".png")), 10000u) << f;
+  const std::string report = read(dir / "o" / "report.html");
+  for (const char* section :
+       {"<h2>Drives</h2>", "<h2>Sampled control</h2>", "<h2>Sensors</h2>", "<h2>Disturbances</h2>"})
+    EXPECT_NE(report.find(section), std::string::npos) << section;
+  // Redrawn from the files: the columns read back.
+  const Result again = boomsim({"figures", "o", "--out", "f", "--sets", "vehicle"});
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_GT(fs::file_size(dir / "f" / "vehicle_wind_force.png"), 10000u);
+}
+
+}  // namespace

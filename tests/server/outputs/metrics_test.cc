@@ -255,3 +255,59 @@ TEST(Metrics, FlattenGivesDottedPaths) {
 
 }  // namespace
 }  // namespace boomsim::server
+
+namespace boomsim::server {
+namespace {
+
+TEST(Metrics, AnActiveLimitMakesTheLyapunovCheckNotApplicableAndSaysWhere) {
+  Job job;
+  job.scenario.solver.duration = 2;
+  job.scenario.actuators.torque_limit = {1e9, 1e9};  // never reached: the proof still applies
+  EXPECT_EQ(run(job).metrics["lyapunov_check"]["outcome"], "holds");
+  job.scenario.actuators.torque_limit = {1e9, 2e5};  // the start asks for 5e6 N m on Q2
+  const Outcome r = run(job);
+  const nlohmann::json& ly = r.metrics["lyapunov_check"];
+  EXPECT_EQ(ly["outcome"], "not applicable");
+  EXPECT_EQ(ly["assumptions_hold"], false);
+  const std::string why = ly["why"];
+  EXPECT_NE(why.find("the torque limit was active from t = 0 s"), std::string::npos) << why;
+  // The fraction it names is the metric's, from the samples.
+  const nlohmann::json& q2 = r.metrics["actuators"]["Q2"];
+  std::size_t saturated = 0;
+  for (const sim::Sample& s : r.traj.samples) saturated += std::abs(s.Q_cmd[1]) > 2e5;
+  EXPECT_DOUBLE_EQ(q2["saturated_fraction"].get<double>(),
+                   static_cast<double>(saturated) / r.traj.samples.size());
+  EXPECT_EQ(q2["peak_applied"].get<double>(), 2e5);
+  EXPECT_GT(q2["peak_commanded"].get<double>(), 2e5);
+  EXPECT_EQ(r.metrics["actuators"]["Q1"]["saturated_fraction"].get<double>(), 0.0);
+}
+
+TEST(Metrics, APayloadStepsResponseHasItsPeakOffsetAndRecoveryTime) {
+  Job job;
+  job.scenario.solver.duration = 6;
+  job.scenario.disturbance.payload_steps = {{2.0, 260.0}};
+  const Outcome r = run(job);
+  const nlohmann::json& e = r.metrics["disturbance_response"]["payload_step_1"];
+  // Measured here from the samples: the platform error less its value at the step.
+  double peak = 0, final_value = 0;
+  Eigen::Vector2d at_step = Eigen::Vector2d::Zero();
+  bool started = false;
+  for (const sim::Sample& s : r.traj.samples) {
+    if (s.t < 2.0) continue;
+    const Eigen::Vector2d err = s.platform - s.platform_ref;
+    if (!started) at_step = err, started = true;
+    peak = std::max(peak, (err - at_step).norm());
+    final_value = (err - at_step).norm();
+  }
+  EXPECT_DOUBLE_EQ(e["peak_excursion"].get<double>(), peak);
+  EXPECT_DOUBLE_EQ(e["final_offset"].get<double>(), final_value);
+  EXPECT_GT(peak, 1e-3);
+  ASSERT_TRUE(e["recovery_time"].is_number()) << e.dump();
+  // The law's error dynamics settle in about 0.3 s (c1 = c2 = 20).
+  EXPECT_GT(e["recovery_time"].get<double>(), 0.05);
+  EXPECT_LT(e["recovery_time"].get<double>(), 1.0);
+  EXPECT_EQ(r.metrics["lyapunov_check"]["outcome"], "not applicable");
+}
+
+}  // namespace
+}  // namespace boomsim::server
