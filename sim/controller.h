@@ -1,4 +1,6 @@
-// The backstepping law (6) of the paper, computed with the controller's own model of the vehicle.
+// The controllers: the backstepping law (6) of the paper, computed with the controller's own model
+// of the vehicle, and two baselines engineers use today, joint PD (with gravity compensation and
+// an optional integral) and computed torque on the rigid two-link model.
 #pragma once
 
 #include "sim/enum_names.h"
@@ -10,7 +12,7 @@ namespace boomsim::sim {
 
 using boomsim::to_string;
 
-enum class ControllerKind { backstepping, none };
+enum class ControllerKind { backstepping, pd, computed_torque, none };
 // Which generalized forces reach the plant: all six (the paper) or the joint torques Q1, Q2 only.
 enum class Actuation { full, joints };
 
@@ -18,6 +20,13 @@ struct ControllerSettings {
   ControllerKind kind = ControllerKind::backstepping;
   double c1 = 20.0;
   double c2 = 20.0;
+  // pd: N m/rad, N m s/rad, N m/(rad s); computed-torque: 1/s², 1/s (the error dynamics
+  // ë + kd ė + kp e = 0). Defaults: pd_gains() / computed_torque_gains().
+  std::array<double, 2> kp = {0, 0};
+  std::array<double, 2> kd = {0, 0};
+  std::array<double, 2> ki = {0, 0};              // pd, sampled controllers only
+  std::array<double, 2> integral_limit = {0, 0};  // |ki ∫e| at most this [N m]; 0: none
+  bool gravity_compensation = true;               // pd
   Actuation actuation = Actuation::full;
   // The law as it runs: evaluated every sample_period (0: continuously) and applied `delay`
   // after its sample, held in between (zero-order hold).
@@ -41,18 +50,42 @@ TrackingErrors tracking_errors(double c1, const Vector6& x1, const Vector6& x2,
 double lyapunov_function(double c1, const Vector6& x1, const Vector6& x2,
                          const ReferenceSample& ref);
 
-// Law (6) with the controller's own model (kind "none" applies nothing).
-class BacksteppingController {
+// The rigid two-link model of the controller's vehicle (the booms straight, loads at the tip):
+// M(θ) θ̈ + c(θ, θ̇) + g(θ) = τ, the model of the baselines.
+struct RigidTwoLink {
+  explicit RigidTwoLink(const VehicleParameters& p);
+  Eigen::Matrix2d mass(const Eigen::Vector2d& theta) const;
+  Eigen::Vector2d coriolis(const Eigen::Vector2d& theta, const Eigen::Vector2d& rate) const;
+  Eigen::Vector2d gravity(const Eigen::Vector2d& theta) const;
+
+  double G11, G22, a, gravity1, gravity2;
+};
+
+// The baselines' default gains for a vehicle, so that each is a fair match for backstepping at
+// c1 = c2 = 20: the rigid error dynamics ë + 40 ė + 401 e = 0 (the same ω and ζ as law (6)'s
+// error dynamics). Computed torque gets them directly; PD scales them by the diagonal of the
+// rigid mass matrix at pose `theta` (the inertia each joint sees).
+void computed_torque_gains(ControllerSettings& c);
+void pd_gains(ControllerSettings& c, const VehicleParameters& p, const Eigen::Vector2d& theta);
+
+// The law the settings name, computed with the controller's own model (kind "none" applies
+// nothing). The PD integral is a discrete integrator of a sampled controller: `tick` advances it.
+class Controller {
  public:
-  explicit BacksteppingController(const ControllerSettings& settings);
+  explicit Controller(const ControllerSettings& settings);
 
   const ControllerSettings& settings() const { return settings_; }
   // The generalized forces the law commands (zeros where the actuation has no actuator).
   Vector6 forces(const Vector6& x1, const Vector6& x2, const ReferenceSample& ref) const;
+  // A sampled PD controller's integral over one period: ∫e += period · e, clamped so that
+  // |ki ∫e| stays within integral_limit (anti-windup).
+  void integrate(double period, const Vector6& x1, const ReferenceSample& ref);
 
  private:
   ControllerSettings settings_;
   BoomModel model_;
+  RigidTwoLink rigid_;
+  Eigen::Vector2d integral_ = Eigen::Vector2d::Zero();
 };
 
 }  // namespace boomsim::sim
@@ -61,8 +94,10 @@ namespace boomsim {
 
 template <>
 struct EnumNames<sim::ControllerKind> {
-  static constexpr std::array<std::pair<sim::ControllerKind, const char*>, 2> names = {{
+  static constexpr std::array<std::pair<sim::ControllerKind, const char*>, 4> names = {{
       {sim::ControllerKind::backstepping, "backstepping"},
+      {sim::ControllerKind::pd, "pd"},
+      {sim::ControllerKind::computed_torque, "computed-torque"},
       {sim::ControllerKind::none, "none"},
   }};
 };

@@ -27,7 +27,7 @@ struct ClosedLoop {
   const Scenario* scenario;
   std::vector<BoomModel> plants;  // [0] the vehicle, then its load after each payload step
   std::size_t plant_index = 0;
-  BacksteppingController controller;
+  Controller controller;
   // A sampled controller: the command in force (the last one past its delay), and the drives
   // following its Q1, Q2 (Q3..Q6 have no drive: the command itself).
   Vector6 command = Vector6::Zero();

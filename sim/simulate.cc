@@ -124,7 +124,10 @@ class Events {
     sensors_.measure(x1, x2);
     if (s_.sensors.any()) out_.measured.push_back({t, x1, x2});
     ++out_.stats.controller_ticks;
-    return loop_.controller.forces(x1, x2, evaluate(s_.reference, t));
+    const ReferenceSample ref = evaluate(s_.reference, t);
+    const Vector6 command = loop_.controller.forces(x1, x2, ref);
+    loop_.controller.integrate(s_.controller.sample_period, x1, ref);
+    return command;
   }
 
   const Scenario& s_;

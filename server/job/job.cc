@@ -29,7 +29,7 @@ constexpr Bound kDampingRatio{0, 100};
 constexpr Bound kAngle{-100, 100};
 constexpr Bound kRate{-1e4, 1e4};
 constexpr Bound kDeflection{-10, 10};
-constexpr Bound kGain{0, 1e6, true};
+constexpr Bound kGain{0, 1e12, true};
 constexpr Bound kTime{0, 1e6};
 constexpr Bound kTorque{0, 1e9};
 constexpr Bound kTorqueRate{0, 1e12};
@@ -134,18 +134,51 @@ void read_reference(Validator& v, const toml::table& t, sim::Reference& ref) {
   }
 }
 
-void read_controller(Validator& v, const toml::table& t, sim::ControllerSettings& c) {
-  v.reject_unknown_keys(t, "controller",
-                        {"kind", "c1", "c2", "actuation", "sample_period", "delay", "model"});
+void read_controller(Validator& v, const toml::table& t, const sim::InitialState& initial,
+                     sim::ControllerSettings& c) {
+  using sim::ControllerKind;
   v.choice(t, "controller", "kind", c.kind);
-  v.number(t, "controller", "c1", c.c1, kGain);
-  v.number(t, "controller", "c2", c.c2, kGain);
+  std::vector<std::string_view> keys = {"kind", "actuation", "sample_period", "delay", "model"};
+  const bool baseline = c.kind == ControllerKind::pd || c.kind == ControllerKind::computed_torque;
+  // c1 also sets the V2 every run records.
+  if (c.kind == ControllerKind::backstepping || c.kind == ControllerKind::none)
+    keys.insert(keys.end(), {"c1", "c2"});
+  if (baseline) keys.insert(keys.end(), {"kp", "kd"});
+  if (c.kind == ControllerKind::pd)
+    keys.insert(keys.end(), {"ki", "integral_limit", "gravity_compensation"});
+  v.reject_unknown_keys(t, "controller", keys);
+  if (!baseline) {
+    v.number(t, "controller", "c1", c.c1, kGain);
+    v.number(t, "controller", "c2", c.c2, kGain);
+  }
+  if (baseline) c.actuation = sim::Actuation::joints;  // they apply Q1, Q2 only
   v.choice(t, "controller", "actuation", c.actuation);
+  if (baseline && c.actuation != sim::Actuation::joints) {
+    v.problem(t.get("actuation")->source(), "controller.actuation",
+              "got \"full\" with kind = \"" + std::string(sim::to_string(c.kind)) +
+                  "\", which applies the joint torques only",
+              "\"joints\" (the default for pd and computed-torque)");
+  }
   v.number(t, "controller", "sample_period", c.sample_period, kTime);
   v.number(t, "controller", "delay", c.delay, kTime);
   if (const toml::table* model = v.table(t, "controller", "model")) {
     read_vehicle(v, *model, "controller.model", c.model);
   }
+  if (c.kind == ControllerKind::pd) sim::pd_gains(c, c.model, initial.x1.head<2>());
+  if (c.kind == ControllerKind::computed_torque) sim::computed_torque_gains(c);
+  if (!baseline) return;
+  const char* gain_unit = c.kind == ControllerKind::pd ? "N m/rad" : "1/s^2";
+  number_pair(v, t, "controller", "kp", c.kp, kGain, std::string("a gain in ") + gain_unit,
+              "[joint1, joint2]");
+  number_pair(v, t, "controller", "kd", c.kd, {0, 1e12},
+              c.kind == ControllerKind::pd ? "a gain in N m s/rad" : "a gain in 1/s",
+              "[joint1, joint2]");
+  if (c.kind != ControllerKind::pd) return;
+  number_pair(v, t, "controller", "ki", c.ki, {0, 1e12}, "a gain in N m/(rad s), 0 for none",
+              "[joint1, joint2]");
+  number_pair(v, t, "controller", "integral_limit", c.integral_limit, kTorque,
+              "the most torque the integral may add [N m], 0 for no clamp", "[joint1, joint2]");
+  v.boolean(t, "controller", "gravity_compensation", c.gravity_compensation);
 }
 
 void read_actuators(Validator& v, const toml::table& t, sim::ActuatorSettings& a) {
@@ -498,6 +531,12 @@ void check_combinations(Validator& v, const toml::table& root, const sim::Scenar
               "got " + format_number(sc.controller.delay) + ", not shorter than the run",
               "a delay shorter than simulation.duration (" + format_number(duration) + ")");
   }
+  if ((sc.controller.ki[0] > 0 || sc.controller.ki[1] > 0) && !sampled) {
+    v.problem(where(root, "controller", "ki"), "controller.ki",
+              "an integral needs a sampled controller (controller.sample_period is 0): it is "
+              "the discrete integrator a controller runs",
+              "controller.sample_period > 0 with ki, or ki = 0");
+  }
   const sim::ActuatorSettings& a = sc.actuators;
   for (int j = 0; j < 2; ++j) {
     const std::string joint = "[" + std::to_string(j) + "]";
@@ -674,7 +713,8 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
   sc.controller.model = sc.vehicle;  // the controller's model defaults to the plant
   if (const toml::table* t = v.table(root, "", "initial")) read_initial(v, *t, sc.initial);
   if (const toml::table* t = v.table(root, "", "reference")) read_reference(v, *t, sc.reference);
-  if (const toml::table* t = v.table(root, "", "controller")) read_controller(v, *t, sc.controller);
+  if (const toml::table* t = v.table(root, "", "controller"))
+    read_controller(v, *t, sc.initial, sc.controller);
   if (const toml::table* t = v.table(root, "", "actuators")) read_actuators(v, *t, sc.actuators);
   if (const toml::table* t = v.table(root, "", "sensors")) read_sensors(v, *t, sc.sensors);
   if (const toml::table* t = v.table(root, "", "disturbance"))

@@ -44,6 +44,38 @@ void write_reference(std::ostream& out, const sim::Reference& r) {
   }
 }
 
+std::string pair_text(const std::array<double, 2>& x) {
+  std::string text = "[";
+  text += format_number(x[0]);
+  text += ", ";
+  text += format_number(x[1]);
+  return text + "]";
+}
+
+// The gains of the controller's kind, and only those (the others are refused for it).
+std::string controller_gains(const sim::ControllerSettings& c) {
+  std::ostringstream out;
+  switch (c.kind) {
+    case sim::ControllerKind::backstepping:
+    case sim::ControllerKind::none:
+      out << "c1 = " << format_number(c.c1) << "\n"
+          << "c2 = " << format_number(c.c2) << "\n";
+      break;
+    case sim::ControllerKind::pd:
+      out << "kp = " << pair_text(c.kp) << "  # N m/rad\n"
+          << "kd = " << pair_text(c.kd) << "  # N m s/rad\n"
+          << "ki = " << pair_text(c.ki) << "  # N m/(rad s)\n"
+          << "integral_limit = " << pair_text(c.integral_limit) << "  # N m, 0 = no clamp\n"
+          << "gravity_compensation = " << (c.gravity_compensation ? "true" : "false") << "\n";
+      break;
+    case sim::ControllerKind::computed_torque:
+      out << "kp = " << pair_text(c.kp) << "  # 1/s^2\n"
+          << "kd = " << pair_text(c.kd) << "  # 1/s\n";
+      break;
+  }
+  return out.str();
+}
+
 }  // namespace
 
 std::string resolved_job_toml(const Job& job) {
@@ -67,21 +99,14 @@ std::string resolved_job_toml(const Job& job) {
   write_reference(out, s.reference);
   out << "\n[controller]\n"
       << "kind = \"" << sim::to_string(s.controller.kind) << "\"\n"
-      << "c1 = " << format_number(s.controller.c1) << "\n"
-      << "c2 = " << format_number(s.controller.c2) << "\n"
-      << "actuation = \"" << sim::to_string(s.controller.actuation) << "\"\n"
+      << controller_gains(s.controller) << "actuation = \""
+      << sim::to_string(s.controller.actuation) << "\"\n"
       << "sample_period = " << format_number(s.controller.sample_period)
       << "  # s, 0 = continuous\n"
       << "delay = " << format_number(s.controller.delay) << "  # s, sample to application\n"
       << "\n[controller.model]\n";
   write_vehicle(out, s.controller.model);
-  const auto pair = [](const std::array<double, 2>& x) {
-    std::string text = "[";
-    text += format_number(x[0]);
-    text += ", ";
-    text += format_number(x[1]);
-    return text + "]";
-  };
+  const auto pair = pair_text;
   const sim::ActuatorSettings& a = s.actuators;
   out << "\n[actuators]  # 0 = none\n"
       << "torque_limit = " << pair(a.torque_limit) << "  # N m\n"

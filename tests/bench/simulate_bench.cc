@@ -74,7 +74,7 @@ void print(const char* name, const Figures& f) {
 double rhs_nanoseconds() {
   const Scenario s;
   const BoomModel plant(s.vehicle);
-  const BacksteppingController controller(s.controller);
+  const Controller controller(s.controller);
   Vector6 x1 = s.initial.x1, x2 = Vector6::Constant(0.01);
   const int n = 2'000'000;
   double sink = 0;

@@ -18,7 +18,7 @@ TEST(Backstepping, GivesTheDesignedErrorDynamicsOnTheMatchedPlant) {
     Reference quintic;
     quintic.kind = ReferenceKind::quintic;
     const ReferenceSample ref = evaluate(quintic, 4.0);
-    const Vector6 Q = BacksteppingController(c).forces(kX1, kX2, ref);
+    const Vector6 Q = Controller(c).forces(kX1, kX2, ref);
     const Vector6 acc = BoomModel(c.model).accelerations(kX1, kX2, Q);
     // ż2 = ẋ2 + c1 ż1 − r̈ must equal −z1 − c2 z2.
     const TrackingErrors e = tracking_errors(c.c1, kX1, kX2, ref);
@@ -31,8 +31,8 @@ TEST(Backstepping, JointsActuationAppliesOnlyTheJointTorques) {
   ControllerSettings full, joints;
   joints.actuation = Actuation::joints;
   const ReferenceSample ref = evaluate(Reference{}, 1.0);
-  const Vector6 a = BacksteppingController(full).forces(kX1, kX2, ref);
-  const Vector6 b = BacksteppingController(joints).forces(kX1, kX2, ref);
+  const Vector6 a = Controller(full).forces(kX1, kX2, ref);
+  const Vector6 b = Controller(joints).forces(kX1, kX2, ref);
   EXPECT_EQ(a.head<2>(), b.head<2>());
   EXPECT_EQ(b.tail<4>().norm(), 0.0);
   EXPECT_GT(a.tail<4>().norm(), 0.0);
@@ -42,14 +42,14 @@ TEST(Backstepping, UsesTheControllersOwnModel) {
   ControllerSettings heavy;
   heavy.model.load = 200;
   const ReferenceSample ref = evaluate(Reference{}, 1.0);
-  EXPECT_NE(BacksteppingController(ControllerSettings{}).forces(kX1, kX2, ref)[0],
-            BacksteppingController(heavy).forces(kX1, kX2, ref)[0]);
+  EXPECT_NE(Controller(ControllerSettings{}).forces(kX1, kX2, ref)[0],
+            Controller(heavy).forces(kX1, kX2, ref)[0]);
 }
 
 TEST(NoController, AppliesNothing) {
   ControllerSettings none;
   none.kind = ControllerKind::none;
-  EXPECT_EQ(BacksteppingController(none).forces(kX1, kX2, evaluate(Reference{}, 0)).norm(), 0.0);
+  EXPECT_EQ(Controller(none).forces(kX1, kX2, evaluate(Reference{}, 0)).norm(), 0.0);
 }
 
 TEST(Lyapunov, IsHalfTheSquaredBacksteppingErrors) {

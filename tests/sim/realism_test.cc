@@ -364,3 +364,103 @@ TEST(Sensors, ARootTangentEncoderDestabilisesTheJointsOnlyLoop) {
 
 }  // namespace
 }  // namespace boomsim::sim
+
+namespace boomsim::sim {
+namespace {
+
+// A set point 0.05 rad from the initial pose, held by a joint PD (paper model, joints only).
+Scenario pd_set_point(bool gravity_compensation) {
+  Scenario s = holding_job(8.0);
+  s.reference.theta1 += 0.05;
+  s.reference.theta2 -= 0.05;
+  s.vehicle.damping = {0.02, 0.02};  // so that the ringing the step leaves dies out
+  s.controller.model = s.vehicle;
+  s.controller.kind = ControllerKind::pd;
+  s.controller.actuation = Actuation::joints;
+  s.controller.gravity_compensation = gravity_compensation;
+  pd_gains(s.controller, s.controller.model, s.initial.x1.head<2>());
+  return s;
+}
+
+TEST(Baselines, PdWithGravityCompensationHoldsASetPointWithZeroSteadyError) {
+  const Trajectory t = run(pd_set_point(true));
+  const Sample& end = t.samples.back();
+  // The paper model's gravity on θ is the rigid model's exactly, and its modes carry none: the
+  // equilibrium is θ = r, q = 0. What remains after 8 s is the decaying transient.
+  EXPECT_LT(std::abs(end.x1[kTheta1] - end.r[kTheta1]), 1e-7);
+  EXPECT_LT(std::abs(end.x1[kTheta2] - end.r[kTheta2]), 1e-7);
+}
+
+TEST(Baselines, PdWithoutGravityCompensationSagsByTheGravityTorqueOverTheGain) {
+  const Scenario s = pd_set_point(false);
+  const Trajectory t = run(s);
+  const Sample& end = t.samples.back();
+  // At rest kp (r − θ) = g(θ): solved for θ by fixed-point iteration (a contraction: g'/kp ≪ 1).
+  const RigidTwoLink rigid(s.controller.model);
+  Eigen::Vector2d theta = end.r.head<2>();
+  for (int i = 0; i < 50; ++i) {
+    const Eigen::Vector2d g = rigid.gravity(theta);
+    theta = end.r.head<2>() - Eigen::Vector2d(g[0] / s.controller.kp[0], g[1] / s.controller.kp[1]);
+  }
+  for (int j = 0; j < 2; ++j) {
+    const double predicted = theta[j] - end.r[j];
+    EXPECT_GT(std::abs(predicted), 1e-4);
+    EXPECT_NEAR(end.x1[j] - end.r[j], predicted, 1e-4 * std::abs(predicted)) << j;
+  }
+}
+
+TEST(Baselines, PdUnderAConstantWindSettlesAtTheWindTorqueOverTheGain) {
+  Scenario s = pd_set_point(true);
+  s.reference.theta1 = s.initial.x1[kTheta1];
+  s.reference.theta2 = s.initial.x1[kTheta2];
+  s.disturbance.wind_speed = 12.5;
+  const Trajectory t = run(s);
+  const Sample& end = t.samples.back();
+  // kp (r − θ) + Q_wind = 0 at rest (gravity is compensated).
+  for (int j = 0; j < 2; ++j) {
+    const double predicted = end.Q_disturbance[j] / s.controller.kp[j];
+    EXPECT_GT(std::abs(predicted), 1e-6);
+    EXPECT_NEAR(end.x1[j] - end.r[j], predicted, 2e-3 * std::abs(predicted)) << j;
+  }
+}
+
+TEST(Baselines, ComputedTorqueGivesTheErrorDynamicsItsGainsChoose) {
+  // Nearly rigid booms: the rigid model is then the plant, and e(t) solves ë + kd ė + kp e = 0.
+  Scenario s = holding_job(1.0);
+  s.vehicle.EI1 = s.vehicle.EI2 = 5e12;
+  s.controller.model = s.vehicle;
+  s.controller.kind = ControllerKind::computed_torque;
+  s.controller.actuation = Actuation::joints;
+  computed_torque_gains(s.controller);
+  const double e0 = -0.05;
+  s.reference.theta2 = s.initial.x1[kTheta2] - e0;
+  const Trajectory t = run(s);
+  // kp = 401, kd = 40: roots −20 ± i, e = e^{−20t} (e0 cos t + 20 e0 sin t) from rest.
+  double worst = 0;
+  for (const Sample& x : t.samples) {
+    const double analytic = std::exp(-20 * x.t) * (e0 * std::cos(x.t) + 20 * e0 * std::sin(x.t));
+    worst = std::max(worst, std::abs((x.x1[kTheta2] - x.r[kTheta2]) - analytic));
+  }
+  EXPECT_LT(worst, 1e-4 * std::abs(e0));
+}
+
+TEST(Baselines, ASampledPdIntegralRemovesTheSagAndItsClampBoundsIt) {
+  Scenario s = pd_set_point(false);
+  s.solver.duration = 20;
+  s.controller.sample_period = 1e-3;
+  s.controller.ki = {0.5 * s.controller.kp[0], 0.5 * s.controller.kp[1]};
+  const Trajectory integral = run(s);
+  EXPECT_LT(std::abs(integral.samples.back().x1[kTheta2] - integral.samples.back().r[kTheta2]),
+            1e-6);
+  // A clamp below the gravity torque leaves the rest of the sag: kp e = g − limit.
+  s.controller.integral_limit = {1e3, 1e3};
+  const Trajectory clamped = run(s);
+  const Sample& end = clamped.samples.back();
+  const RigidTwoLink rigid(s.controller.model);
+  const double g2 = rigid.gravity(end.x1.head<2>())[1];
+  EXPECT_NEAR(end.r[kTheta2] - end.x1[kTheta2], (g2 - 1e3) / s.controller.kp[1],
+              1e-3 * std::abs(g2 / s.controller.kp[1]));
+}
+
+}  // namespace
+}  // namespace boomsim::sim

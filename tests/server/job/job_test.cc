@@ -418,3 +418,35 @@ TEST(JobValidation, EveryExampleJobIsValid) {
 
 }  // namespace
 }  // namespace boomsim::server
+
+namespace boomsim::server {
+namespace {
+
+TEST(JobValidation, TheBaselineControllersTakeTheirOwnGainsOnly) {
+  auto pd = parse_job("[controller]\nkind = \"pd\"\n", "job.toml");
+  ASSERT_TRUE(pd) << pd.error().message();
+  const sim::ControllerSettings& c = pd->scenario.controller;
+  EXPECT_EQ(c.actuation, sim::Actuation::joints);
+  // The fair default: 401 and 40 times the rigid inertia each joint sees at the initial pose.
+  const sim::RigidTwoLink rigid(c.model);
+  EXPECT_DOUBLE_EQ(c.kp[0], 401 * rigid.G11);
+  EXPECT_DOUBLE_EQ(c.kd[1], 40 * rigid.G22);
+  auto again = parse_job(resolved_job_toml(*pd), "again.toml");
+  ASSERT_TRUE(again) << again.error().message();
+  EXPECT_EQ(*again, *pd);
+  auto ct = parse_job("[controller]\nkind = \"computed-torque\"\nkp = [100, 200]\n", "job.toml");
+  ASSERT_TRUE(ct) << ct.error().message();
+  EXPECT_EQ(ct->scenario.controller.kp[1], 200);
+  EXPECT_EQ(ct->scenario.controller.kd[0], 40);
+  expect_problem("[controller]\nkind = \"pd\"\nc1 = 5\n", "3:1", "controller.c1", "kp");
+  expect_problem("[controller]\nkind = \"computed-torque\"\nki = 5\n", "3:1", "controller.ki",
+                 "kp");
+  expect_problem("[controller]\nkind = \"pd\"\nactuation = \"full\"\n", "3:13",
+                 "controller.actuation", "\"joints\"");
+  expect_problem("[controller]\nkind = \"pd\"\nki = 1e6\n", "3:6", "controller.ki",
+                 "controller.sample_period > 0");
+  expect_problem("[controller]\nkind = \"pd\"\nkp = [0, 1]\n", "3:7", "controller.kp[0]", "> 0");
+}
+
+}  // namespace
+}  // namespace boomsim::server
