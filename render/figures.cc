@@ -134,6 +134,18 @@ PlotSpec fig3(const Runs& runs) {
   ref.color = kReferenceColor;
   ref.dashed = true;
   s.curves.push_back(std::move(ref));
+  if (const auto& w = runs.front().trajectory->waypoints; !w.empty()) {
+    Curve marks;
+    for (const Eigen::Vector2d& p : w) {
+      marks.x.push_back(p.x());
+      marks.y.push_back(p.y());
+    }
+    marks.label = "waypoints";
+    marks.color = kReferenceColor;
+    marks.marker = 's';
+    marks.line = false;
+    s.curves.push_back(std::move(marks));
+  }
   return s;
 }
 

@@ -185,7 +185,9 @@ void Overlay::draw(cv::Mat& bgr, const FrameState& f) {
       clock,
       format("theta2 error     %+.3e rad", f.x1[sim::kTheta2] - f.r[sim::kTheta2]),
       format("platform error   %.3f mm", 1e3 * platform_error),
-      format("deflection drawn x %.4g", exaggeration_),
+      exaggeration_ == 0
+          ? format("deflection below %.3g um: drawn straight", 1e6 * spec_.deflection_floor)
+          : format("deflection drawn x %.4g", exaggeration_),
   };
   for (const std::string& text : lines) {
     cv::putText(bgr, text, {x, y}, kFont, 0.55 * s, kText, 1, cv::LINE_AA);

@@ -391,15 +391,18 @@ Eigen::Vector2d Camera::project(const Eigen::Vector3d& world) const {
 double exaggeration_for(const sim::Trajectory& trajectory, const VideoSpec& spec) {
   if (spec.exaggeration) return *spec.exaggeration;
   const sim::VehicleParameters& p = trajectory.vehicle;
-  double ratio = 0;  // the largest deflection over boom length
+  double ratio = 0, peak = 0;  // the largest deflection over boom length, and in metres
   for (const sim::Sample& s : trajectory.samples) {
     for (int boom = 1; boom <= 2; ++boom) {
       const double l = boom == 1 ? p.l1 : p.l2;
-      ratio = std::max(ratio, sim::peak_boom_deflection(p, boom, s.x1).value / l);
+      const double w = sim::peak_boom_deflection(p, boom, s.x1).value;
+      ratio = std::max(ratio, w / l);
+      peak = std::max(peak, w);
     }
   }
-  if (ratio <= 0 || !std::isfinite(ratio)) return 1;
-  return std::max(1.0, kAutoDeflectionFraction / ratio);
+  if (!std::isfinite(ratio)) return 1;
+  if (peak < spec.deflection_floor) return 0;  // solver noise, not a deflection: drawn straight
+  return std::clamp(kAutoDeflectionFraction / ratio, 1.0, kMaxAutoExaggeration);
 }
 
 struct SceneRenderer::Impl {
@@ -490,8 +493,16 @@ struct SceneRenderer::Impl {
     const double per_frame = spec.speed / spec.fps / std::max(shortest, 1e-12);
     trail_window = static_cast<std::size_t>(std::min(std::ceil(per_frame), 1e9)) + 1;
     actual_path.upload(actual_ribbon, GL_STATIC_DRAW);
-    reference_path.upload(ribbon(reference, kReferencePathWidth, -0.01f, kReferencePathColor),
-                          GL_STATIC_DRAW);
+    // The reference ribbon, and a diamond at each waypoint of a platform path.
+    std::vector<Vertex> reference_vertices =
+        ribbon(reference, kReferencePathWidth, -0.01f, kReferencePathColor);
+    for (const Vector2d& w : trajectory.waypoints) {
+      const Vector3f n(0, 0, 1);
+      const float x = static_cast<float>(w.x()), y = static_cast<float>(w.y()), r = 0.18f;
+      add_quad(reference_vertices, {x, y - r, -0.005f}, {x + r, y, -0.005f}, {x, y + r, -0.005f},
+               {x - r, y, -0.005f}, n, n, kReferencePathColor);
+    }
+    reference_path.upload(reference_vertices, GL_STATIC_DRAW);
     scene_centre = scene_bounds.center();
 
     const float r = 120;

@@ -29,6 +29,9 @@ struct VideoSpec {
   // the video lasts as long as the run (as at speed 1), the frame times are in the manifest.
   bool auto_speed = false;
   std::optional<double> exaggeration;  // deflection scale; none: auto
+  // Below this peak deflection "auto" draws the booms straight: what the solver resolves, no
+  // finer. Not a job key: the job parser sets max(1 µm, 100 · simulation.atol).
+  double deflection_floor = 1e-6;  // [m]
   CameraKind camera = CameraKind::side;
   double fov = 40.0;               // vertical field of view [degrees]
   std::optional<double> distance;  // camera to target [m]; none: fit the scene
@@ -43,6 +46,9 @@ struct VideoSpec {
 
 // The largest deflection of the run is drawn as this fraction of its boom's length.
 inline constexpr double kAutoDeflectionFraction = 0.04;
+// "auto" never magnifies more than this (a deflection of 3.4 µm on the paper's boom 2 is drawn
+// at 4 % of its length at 1e5; smaller ones above the floor are drawn smaller).
+inline constexpr double kMaxAutoExaggeration = 1e5;
 
 // Number of frames of a video of `duration` simulated seconds: duration · fps / speed, rounded.
 long video_frame_count(const VideoSpec& spec, double duration);

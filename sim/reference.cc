@@ -40,12 +40,29 @@ ReferenceSample evaluate(const Reference& ref, double t) {
       quintic(ref.theta2_start, ref.theta2_end, ref.start_time, ref.end_time, t, s.r[kTheta2],
               s.r_dot[kTheta2], s.r_ddot[kTheta2]);
       break;
+    case ReferenceKind::platform_path: {
+      Eigen::Vector2d p, v, a;
+      platform_reference(ref.path, t, p, v, a);
+      const PlatformPath& path = ref.path;
+      // Validation keeps the path inside the reach annulus and away from singular poses.
+      if (auto pose = inverse_kinematics(path.l1, path.l2, path.elbow, p, v, a)) {
+        s.r.head<2>() = pose->theta;
+        s.r_dot.head<2>() = pose->rate;
+        s.r_ddot.head<2>() = pose->acceleration;
+      }
+      break;
+    }
   }
   return s;
 }
 
 std::vector<double> breakpoints(const Reference& ref, double end) {
   std::vector<double> out;
+  if (ref.kind == ReferenceKind::platform_path) {
+    for (double t : path_breakpoints(ref.path.plan))
+      if (t > 0 && t < end) out.push_back(t);
+    return out;
+  }
   if (ref.kind != ReferenceKind::quintic) return out;
   for (double t : {ref.start_time, ref.end_time}) {
     if (t > 0 && t < end && (out.empty() || t > out.back())) out.push_back(t);

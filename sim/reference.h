@@ -5,15 +5,17 @@
 
 #include "sim/enum_names.h"
 #include "sim/parameters.h"
+#include "sim/path.h"
 
 namespace boomsim::sim {
 
 using boomsim::to_string;
 
 enum class ReferenceKind {
-  paper_ramp,  // the paper's r = [2π/3, πt/180, 0, 0, 0, 0]
-  ramp,        // θj(t) = θj(0) + rate_j t
-  quintic,     // rest-to-rest move θj_start → θj_end between start_time and end_time
+  paper_ramp,     // the paper's r = [2π/3, πt/180, 0, 0, 0, 0]
+  ramp,           // θj(t) = θj(0) + rate_j t
+  quintic,        // rest-to-rest move θj_start → θj_end between start_time and end_time
+  platform_path,  // the platform along straight segments, through the inverse kinematics
 };
 
 struct Reference {
@@ -30,6 +32,8 @@ struct Reference {
   double theta2_end = 0.8;
   double start_time = 0.0;
   double end_time = 10.0;
+  // platform-path (with its own start_time)
+  PlatformPath path;
 
   bool operator==(const Reference&) const = default;
 };
@@ -52,10 +56,11 @@ namespace boomsim {
 
 template <>
 struct EnumNames<sim::ReferenceKind> {
-  static constexpr std::array<std::pair<sim::ReferenceKind, const char*>, 3> names = {{
+  static constexpr std::array<std::pair<sim::ReferenceKind, const char*>, 4> names = {{
       {sim::ReferenceKind::paper_ramp, "paper-ramp"},
       {sim::ReferenceKind::ramp, "ramp"},
       {sim::ReferenceKind::quintic, "quintic"},
+      {sim::ReferenceKind::platform_path, "platform-path"},
   }};
 };
 

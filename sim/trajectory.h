@@ -90,6 +90,7 @@ struct Trajectory {
   std::vector<StepRecord> steps;
   std::vector<MeasuredSample> measured;  // empty unless the job sets [sensors]
   std::vector<PayloadChange> payload_changes;
+  std::vector<Eigen::Vector2d> waypoints;  // a platform path's, to be marked in pictures
   SolverStatistics stats;
   MethodUsed method;
 };

@@ -36,6 +36,13 @@ constexpr Bound kTorqueRate{0, 1e12};
 constexpr Bound kBandwidth{0, 1e6};
 constexpr std::size_t kMaxPayloadSteps = 1000;
 
+// "1.5", "an array of 3", "a string": what a node holds, for "got ..." messages.
+std::string describe_node(const toml::node& node) {
+  if (auto value = node.value<double>(); node.is_number() && value) return format_number(*value);
+  if (const toml::array* arr = node.as_array()) return "an array of " + std::to_string(arr->size());
+  return type_name(node.type());
+}
+
 // A number for both joints (or booms), or an array of two: damping = 0.02, torque_limit = [a, b].
 void number_pair(Validator& v, const toml::table& t, std::string_view path, std::string_view name,
                  std::array<double, 2>& out, Bound bound, std::string_view what,
@@ -92,6 +99,7 @@ void read_initial(Validator& v, const toml::table& t, sim::InitialState& init) {
   std::vector<std::string> names;
   for (const char* c : sim::kCoordinateNames) names.emplace_back(c);
   for (const char* c : sim::kCoordinateNames) names.push_back(std::string(c) + "_dot");
+  names.emplace_back("platform");
   v.reject_unknown_keys(t, "initial", std::vector<std::string_view>(names.begin(), names.end()));
   for (int i = 0; i < 6; ++i) {
     v.number(t, "initial", names[i], init.x1[i], i < 2 ? kAngle : kDeflection);
@@ -99,10 +107,144 @@ void read_initial(Validator& v, const toml::table& t, sim::InitialState& init) {
   }
 }
 
+// A point [x, y] in metres; false (with a problem) when it is not one.
+bool read_point(Validator& v, const toml::node& node, const std::string& key, Eigen::Vector2d& out,
+                std::string_view accepted) {
+  const toml::array* arr = node.as_array();
+  bool ok = arr && arr->size() == 2;
+  for (std::size_t i = 0; ok && i < 2; ++i) {
+    auto value = arr->get(i)->value<double>();
+    ok = arr->get(i)->is_number() && value && std::isfinite(*value) && std::abs(*value) <= 1e4;
+    if (ok) out[static_cast<int>(i)] = *value;
+  }
+  if (!ok) v.problem(node.source(), key, "got " + describe_node(node), accepted);
+  return ok;
+}
+
+// reference.kind = "platform-path": the waypoints (checked against the reach of the booms and
+// their singular poses, exactly along each segment) and the time law (checked against the limits).
+void read_platform_path(Validator& v, const toml::table& t, sim::PlatformPath& path) {
+  using sim::PathProfile;
+  v.choice(t, "reference", "profile", path.profile);
+  v.number(t, "reference", "max_speed", path.max_speed, {0, 100, true});
+  v.number(t, "reference", "max_accel", path.max_accel, {0, 1000, true});
+  v.number(t, "reference", "dwell", path.dwell, kTime);
+  v.number(t, "reference", "start_time", path.start_time, kTime);
+  v.choice(t, "reference", "elbow", path.elbow);
+  const double l1 = path.l1, l2 = path.l2;
+  const std::string reach =
+      "a point [x, y] in m with |l1 - l2| < |p| < l1 + l2 (" + format_number(std::abs(l1 - l2)) +
+      " to " + format_number(l1 + l2) +
+      " m from the boom foot) and |sin(theta1 - theta2)| >= " + format_number(sim::kMinElbowSine) +
+      " there";
+  const toml::node* node = t.get("waypoints");
+  const toml::array* arr = node ? node->as_array() : nullptr;
+  if (!arr || arr->size() < 2 || arr->size() > 1000) {
+    v.problem(node ? node->source() : t.source(), "reference.waypoints",
+              node ? "got " + describe_node(*node) : std::string("is missing"),
+              "an array of 2 to 1000 points [x, y] (m, from the boom foot, in the boom plane)");
+    return;
+  }
+  path.waypoints.clear();
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    const std::string key = "reference.waypoints[" + std::to_string(i) + "]";
+    Eigen::Vector2d p;
+    if (!read_point(v, *arr->get(i), key, p, reach)) continue;
+    const double d = p.norm();
+    if (d <= std::abs(l1 - l2) || d >= l1 + l2) {
+      v.problem(arr->get(i)->source(), key,
+                "is " + format_number(d) + " m from the boom foot, outside the reach annulus",
+                reach);
+      continue;
+    }
+    if (const double sine = sim::elbow_sine(l1, l2, d); sine < sim::kMinElbowSine) {
+      v.problem(arr->get(i)->source(), key,
+                "is too near a singular pose there: |sin(theta1 - theta2)| = " +
+                    format_number(sine) + " (the booms nearly aligned or folded)",
+                reach);
+      continue;
+    }
+    if (!path.waypoints.empty() && (p - path.waypoints.back()).norm() < 1e-6) {
+      v.problem(arr->get(i)->source(), key, "repeats the waypoint before it",
+                "distinct consecutive waypoints (use dwell to wait at one)");
+      continue;
+    }
+    if (!path.waypoints.empty()) {
+      // Along the segment |p| ranges from its closest approach to the foot to its far end; the
+      // elbow's sine is smallest at one end of that range.
+      const Eigen::Vector2d a = path.waypoints.back(), b = p;
+      const double u = std::clamp(-a.dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+      const double d_min = (a + u * (b - a)).norm(), d_max = std::max(a.norm(), b.norm());
+      const double sine = std::min(sim::elbow_sine(l1, l2, d_min), sim::elbow_sine(l1, l2, d_max));
+      if (d_min <= std::abs(l1 - l2) || sine < sim::kMinElbowSine) {
+        v.problem(arr->get(i)->source(), key,
+                  "the segment from waypoint " + std::to_string(i - 1) +
+                      " passes too near a singular pose: |sin(theta1 - theta2)| falls to " +
+                      format_number(sine) + " (at " + format_number(d_min) + " m from the foot)",
+                  "segments that keep |sin(theta1 - theta2)| >= " +
+                      format_number(sim::kMinElbowSine) + " (add a waypoint to go around)");
+      }
+    }
+    path.waypoints.push_back(p);
+  }
+  if (const toml::node* times = t.get("segment_times")) {
+    const toml::array* list = times->as_array();
+    const std::size_t segments = arr->size() - 1;
+    if (!list || list->size() != segments) {
+      v.problem(times->source(), "reference.segment_times", "got " + describe_node(*times),
+                "an array of " + std::to_string(segments) + " durations in s, one a segment");
+    } else {
+      path.segment_times.clear();
+      for (std::size_t i = 0; i < list->size(); ++i) {
+        const std::string key = "reference.segment_times[" + std::to_string(i) + "]";
+        auto value = list->get(i)->value<double>();
+        if (!list->get(i)->is_number() || !value || !std::isfinite(*value) || *value <= 0 ||
+            *value > 1e6) {
+          v.problem(list->get(i)->source(), key, "got " + describe_node(*list->get(i)),
+                    "a duration > 0 and <= 1e6 s");
+          path.segment_times.push_back(1);
+          continue;
+        }
+        path.segment_times.push_back(*value);
+        if (path.waypoints.size() != arr->size()) continue;  // a waypoint was refused
+        const double length = (path.waypoints[i + 1] - path.waypoints[i]).norm();
+        const auto law = sim::law_for_duration(path.profile, length, *value, path.max_accel);
+        if (!law) {
+          v.problem(list->get(i)->source(), key,
+                    "is too short for a trapezoid at max_accel = " + format_number(path.max_accel) +
+                        " m/s^2 over " + format_number(length) + " m",
+                    "at least " + format_number(2 * std::sqrt(length / path.max_accel)) + " s");
+        } else if (law->peak_speed() > path.max_speed * (1 + 1e-9)) {
+          v.problem(
+              list->get(i)->source(), key,
+              "makes the platform reach " + format_number(law->peak_speed()) +
+                  " m/s, above max_speed = " + format_number(path.max_speed),
+              "at least " +
+                  format_number(
+                      sim::fastest_law(path.profile, length, path.max_speed, 1e300).duration) +
+                  " s for this segment");
+        } else if (law->peak_accel() > path.max_accel * (1 + 1e-9)) {
+          v.problem(list->get(i)->source(), key,
+                    "makes the platform accelerate at " + format_number(law->peak_accel()) +
+                        " m/s^2, above max_accel = " + format_number(path.max_accel),
+                    "a longer duration for this segment");
+        }
+      }
+    }
+  }
+  path.plan = sim::plan_path(path);
+}
+
 void read_reference(Validator& v, const toml::table& t, sim::Reference& ref) {
   using sim::ReferenceKind;
   v.choice(t, "reference", "kind", ref.kind);
   switch (ref.kind) {
+    case ReferenceKind::platform_path:
+      v.reject_unknown_keys(t, "reference",
+                            {"kind", "waypoints", "profile", "max_speed", "max_accel",
+                             "segment_times", "dwell", "start_time", "elbow"});
+      read_platform_path(v, t, ref.path);
+      break;
     case ReferenceKind::paper_ramp:
       v.reject_unknown_keys(t, "reference", {"kind"});
       break;
@@ -602,6 +744,35 @@ void check_combinations(Validator& v, const toml::table& root, const sim::Scenar
   }
 }
 
+// [initial] platform = [x, y]: θ1, θ2 from the IK, in the path's elbow (or "up").
+void read_initial_platform(Validator& v, const toml::table& root, sim::Scenario& sc) {
+  const toml::node* init = root.get("initial");
+  const toml::table* t = init ? init->as_table() : nullptr;
+  const toml::node* node = t ? t->get("platform") : nullptr;
+  if (!node) return;
+  if (t->get("theta1") || t->get("theta2")) {
+    v.problem(node->source(), "initial.platform", "is given with initial.theta1 or theta2",
+              "either the platform position or the angles");
+    return;
+  }
+  Eigen::Vector2d p;
+  const std::string accepted = "a point [x, y] in m within the booms' reach";
+  if (!read_point(v, *node, "initial.platform", p, accepted)) return;
+  const sim::Elbow elbow = sc.reference.kind == sim::ReferenceKind::platform_path
+                               ? sc.reference.path.elbow
+                               : sim::Elbow::up;
+  const auto theta = sim::inverse_kinematics(sc.vehicle.l1, sc.vehicle.l2, elbow, p);
+  if (!theta || sim::elbow_sine(sc.vehicle.l1, sc.vehicle.l2, p.norm()) < sim::kMinElbowSine) {
+    v.problem(node->source(), "initial.platform",
+              "is " + format_number(p.norm()) +
+                  " m from the boom foot, out of reach or at a "
+                  "singular pose",
+              accepted);
+    return;
+  }
+  sc.initial.x1.head<2>() = *theta;
+}
+
 bool valid_name(std::string_view name) {
   if (name.empty() || name.size() > 64 || name[0] == '.' || name[0] == '-') return false;
   return std::all_of(name.begin(), name.end(), [](char c) {
@@ -712,7 +883,13 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
     read_vehicle(v, *t, "vehicle", sc.vehicle);
   sc.controller.model = sc.vehicle;  // the controller's model defaults to the plant
   if (const toml::table* t = v.table(root, "", "initial")) read_initial(v, *t, sc.initial);
+  // The IK of a platform path uses the plant's booms, and the initial pose's elbow unless the
+  // path names one.
+  sc.reference.path.l1 = sc.vehicle.l1;
+  sc.reference.path.l2 = sc.vehicle.l2;
+  sc.reference.path.elbow = sim::elbow_of(sc.initial.x1[0], sc.initial.x1[1]);
   if (const toml::table* t = v.table(root, "", "reference")) read_reference(v, *t, sc.reference);
+  read_initial_platform(v, root, sc);
   if (const toml::table* t = v.table(root, "", "controller"))
     read_controller(v, *t, sc.initial, sc.controller);
   if (const toml::table* t = v.table(root, "", "actuators")) read_actuators(v, *t, sc.actuators);
@@ -723,6 +900,7 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
   check_combinations(v, root, sc);
   if (const toml::table* t = v.table(root, "", "figures")) read_figures(v, *t, job.figures);
   job.video.stills = default_stills(sc.solver.duration);
+  job.video.deflection_floor = std::max(1e-6, 100 * sc.solver.atol);
   const toml::table* video = v.table(root, "", "video");
   if (video) read_video(v, *video, sc.solver.duration, job.video);
   check_video_length(v, root, video, job);

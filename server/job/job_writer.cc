@@ -41,6 +41,28 @@ void write_reference(std::ostream& out, const sim::Reference& r) {
       line("start_time", r.start_time);
       line("end_time", r.end_time);
       break;
+    case sim::ReferenceKind::platform_path: {
+      const sim::PlatformPath& p = r.path;
+      out << "waypoints = [";
+      for (std::size_t i = 0; i < p.waypoints.size(); ++i) {
+        out << (i ? ", [" : "[") << format_number(p.waypoints[i].x()) << ", "
+            << format_number(p.waypoints[i].y()) << "]";
+      }
+      out << "]  # m, from the boom foot\n"
+          << "profile = \"" << sim::to_string(p.profile) << "\"\n";
+      line("max_speed", p.max_speed);
+      line("max_accel", p.max_accel);
+      if (!p.segment_times.empty()) {  // absent: each segment as fast as the limits allow
+        out << "segment_times = [";
+        for (std::size_t i = 0; i < p.segment_times.size(); ++i)
+          out << (i ? ", " : "") << format_number(p.segment_times[i]);
+        out << "]  # s\n";
+      }
+      line("dwell", p.dwell);
+      line("start_time", p.start_time);
+      out << "elbow = \"" << sim::to_string(p.elbow) << "\"\n";
+      break;
+    }
   }
 }
 

@@ -41,7 +41,10 @@ std::string iso_utc(std::chrono::system_clock::time_point t) {
 
 // The video's record; with speed = "auto" the time of every frame and the clock's range.
 json video_json(const VideoRecord& v) {
-  json out = {{"frames", v.frames}, {"exaggeration", v.exaggeration}, {"assets", v.assets}};
+  json out = {{"frames", v.frames},
+              {"exaggeration", v.exaggeration},
+              {"drawn_straight", v.exaggeration == 0},
+              {"assets", v.assets}};
   if (v.auto_speed) {
     out["speed"] = "auto";
     out["frame_times"] = v.frame_times;

@@ -11,7 +11,9 @@
 #include <optional>
 
 #include "server/job/number_format.h"
+#include "sim/disturbance.h"
 #include "sim/model.h"
+#include "sim/path.h"
 
 namespace boomsim::server {
 namespace {
@@ -252,6 +254,63 @@ json disturbance_metrics(const Job& job, const sim::Trajectory& traj, double noi
   return out;
 }
 
+// A platform path: the platform's distance from the path (cross-track) and its lag along it
+// (along-track: the arc of its closest point less the reference's), its peak speed (exact, from
+// the rates) and acceleration (central differences of that speed) against the path's limits,
+// and where it was at each waypoint's scheduled time.
+json platform_path_metrics(const Job& job, const sim::Trajectory& traj) {
+  const sim::PlatformPath& path = job.scenario.reference.path;
+  const sim::VehicleParameters& p = job.scenario.vehicle;
+  double cross_max = 0, cross_sum2 = 0, along_max = 0, along_sum2 = 0, speed_max = 0, accel_max = 0,
+         cross_after = 0;
+  std::vector<Eigen::Vector2d> velocity;
+  for (const Sample& s : traj.samples) {
+    const sim::PathProjection proj = sim::project_on_path(path, s.platform);
+    const double along = proj.arc - sim::reference_arc(path.plan, s.t);
+    cross_max = std::max(cross_max, proj.distance);
+    if (s.t >= path.start_time + 1.0) cross_after = std::max(cross_after, proj.distance);
+    cross_sum2 += proj.distance * proj.distance;
+    along_max = std::max(along_max, std::abs(along));
+    along_sum2 += along * along;
+    velocity.push_back(sim::platform_velocity(p, s.x1, s.x2));
+    speed_max = std::max(speed_max, velocity.back().norm());
+  }
+  for (std::size_t k = 1; k + 1 < velocity.size(); ++k) {
+    const double dt = traj.samples[k + 1].t - traj.samples[k - 1].t;
+    accel_max = std::max(accel_max, (velocity[k + 1] - velocity[k - 1]).norm() / dt);
+  }
+  const double n = static_cast<double>(traj.samples.size());
+  json waypoints = json::array();
+  for (std::size_t i = 0; i < path.plan.segments.size(); ++i) {
+    const auto& seg = path.plan.segments[i];
+    const double due = seg.start + seg.law.duration;
+    json item = {{"index", i + 1}, {"due_at", due}};
+    // The sample at or after the time it is due (none if the run ends first).
+    const auto at = std::lower_bound(traj.samples.begin(), traj.samples.end(), due,
+                                     [](const Sample& s, double t) { return s.t < t; });
+    if (at == traj.samples.end()) {
+      item["distance"] = nullptr;
+      item["why"] = "the run ends before the platform is due there";
+    } else {
+      item["distance"] = (at->platform - seg.to).norm();
+      item["sampled_at"] = at->t;
+    }
+    waypoints.push_back(item);
+  }
+  return {{"cross_track",
+           {{"max_abs", cross_max},
+            {"rms", std::sqrt(cross_sum2 / n)},
+            {"max_abs_after_first_second", cross_after}}},
+          {"along_track", {{"max_abs", along_max}, {"rms", std::sqrt(along_sum2 / n)}}},
+          {"peak_speed", speed_max},
+          {"max_speed", path.max_speed},
+          {"peak_accel", accel_max},
+          {"max_accel", path.max_accel},
+          {"accel_method", "central differences of the platform velocity at the samples"},
+          {"end_of_path", path.plan.end},
+          {"waypoints", waypoints}};
+}
+
 // Where the repository explains each check (docs/MODEL.md, by section).
 constexpr const char* kEnergyDoc =
     "docs/MODEL.md#what-the-print-gets-wrong-and-the-checks-that-show-it";
@@ -425,6 +484,8 @@ json compute_metrics(const Job& job, const sim::Trajectory& traj) {
   out["energy_drift"] = energy_drift(job, traj);
   out["lyapunov_check"] = lyapunov_check(job, traj);
   out["actuators"] = actuator_metrics(job, traj);
+  if (job.scenario.reference.kind == sim::ReferenceKind::platform_path)
+    out["platform_path"] = platform_path_metrics(job, traj);
   out["disturbance_response"] = disturbance_metrics(job, traj, noise_floor);
   if (job.scenario.disturbance.windy()) {
     double peak = 0;

@@ -563,9 +563,12 @@ tl::expected<std::string, std::string> render_report(const std::vector<ReportRun
                         ? first.provenance["video"]
                         : json();
     if (v.is_object()) {
-      h << ": " << v["frames"].get<long>() << " frames; deflections drawn "
-        << format_metric(v["exaggeration"].get<double>())
-        << "&times; (the factor is on every frame)";
+      h << ": " << v["frames"].get<long>() << " frames; "
+        << (v["exaggeration"].get<double>() == 0
+                ? std::string("the booms are drawn straight: the run's deflection stays below "
+                              "what the solver resolves (said on every frame)")
+                : "deflections drawn " + format_metric(v["exaggeration"].get<double>()) +
+                      "&times; (the factor is on every frame)");
     }
     h << "</p>";
   } else {

@@ -196,7 +196,8 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
                     video->slowest, video->fastest};
     char summary[160];
     std::snprintf(summary, sizeof summary,
-                  "%ld frames %dx%d in %.1f s, deflection drawn x%.4g, %zu stills", video->frames,
+                  "%ld frames %dx%d in %.1f s, deflection drawn x%.4g (0: straight), %zu stills",
+                  video->frames,
                   job.video.width, job.video.height, video->seconds, video->exaggeration,
                   video->stills.size());
     progress.done("video", summary);

@@ -131,13 +131,14 @@ TEST(Scene, DrawsThePlatformWhereTheCameraProjectsIt) {
   }
 }
 
-// The paths behind the basket show through it ([video] basket_opacity). On the paper ramp from
-// the reference, at t = 2 s the reference ribbon (blue) where θ2 was 1°, 0.15 m below the
-// platform, runs behind the basket's bracket: opaque, the bracket hides it; at 0.3 the pixel
-// turns blue.
+// The paths behind the basket show through it ([video] basket_opacity). On a 20 s paper ramp
+// from the reference, the reference ribbon (blue) runs from the platform back down its arc; a
+// point of it that the opaque basket covers (basket-coloured at opacity 1) takes the paths'
+// colours at 0.3 (the blue reference, or the crimson platform path drawn over it).
 TEST(Scene, ThePathsShowThroughTheBasket) {
-  const sim::Trajectory t = run(2, start(2 * kPi / 3, 0.0));
-  cv::Vec3b seen[2];
+  const sim::Trajectory t = run(20, start(2 * kPi / 3, 0.0));
+  cv::Mat frames[2];
+  Camera camera;
   int i = 0;
   for (double opacity : {1.0, 0.3}) {
     VideoSpec spec = small_spec();
@@ -145,14 +146,22 @@ TEST(Scene, ThePathsShowThroughTheBasket) {
     spec.basket_opacity = opacity;
     auto s = scene(t, spec);
     ASSERT_TRUE(s);
-    cv::Mat frame;
-    s->render(2.0, frame);
-    const Eigen::Vector2d p = sim::platform_position(t.vehicle, 2 * kPi / 3, kPi / 180);
-    const Eigen::Vector2d px = s->camera_at(2.0).project({p.x(), p.y(), 0});
-    seen[i++] = frame.at<cv::Vec3b>(int(px.y()), int(px.x()));
+    s->render(20.0, frames[i++]);
+    camera = s->camera_at(20.0);
   }
-  EXPECT_TRUE(basket_colored(seen[0])) << seen[0];
-  EXPECT_GT(seen[1][0], seen[0][0] + 30) << "opaque " << seen[0] << ", faded " << seen[1];
+  int covered = 0;
+  for (double degrees = 0; degrees < 20; degrees += 0.25) {
+    const Eigen::Vector2d p = sim::platform_position(t.vehicle, 2 * kPi / 3, degrees * kPi / 180);
+    const Eigen::Vector2d px = camera.project({p.x(), p.y(), 0});
+    const cv::Vec3b opaque = frames[0].at<cv::Vec3b>(int(px.y()), int(px.x()));
+    if (!basket_colored(opaque)) continue;
+    ++covered;
+    const cv::Vec3b faded = frames[1].at<cv::Vec3b>(int(px.y()), int(px.x()));
+    const int change = std::abs(faded[0] - opaque[0]) + std::abs(faded[1] - opaque[1]) +
+                       std::abs(faded[2] - opaque[2]);
+    EXPECT_GT(change, 40) << degrees << " deg: opaque " << opaque << ", faded " << faded;
+  }
+  EXPECT_GE(covered, 2) << "the basket should cover part of the path";
 }
 
 // Boom 1 bowed by q11: its drawn centre line at mid-span is off the chord by the exaggerated
@@ -236,6 +245,30 @@ TEST(Scene, MissingMeshesAreAClearError) {
   ASSERT_FALSE(s);
   EXPECT_NE(s.error().find("/nonexistent/assets/meshes/truck.obj"), std::string::npos) << s.error();
   EXPECT_NE(s.error().find("missing"), std::string::npos) << s.error();
+}
+
+}  // namespace
+}  // namespace boomsim::render
+
+namespace boomsim::render {
+namespace {
+
+TEST(Exaggeration, AutoDrawsSolverNoiseStraightAndCapsWhatItMagnifies) {
+  // The paper job's deflections stay near 1e-10 m: below the floor, drawn straight.
+  sim::Scenario paper;
+  paper.solver.duration = 1;
+  paper.controller.model = paper.vehicle;
+  const sim::Trajectory quiet = *sim::simulate(paper);
+  VideoSpec spec;
+  spec.deflection_floor = std::max(1e-6, 100 * paper.solver.atol);
+  EXPECT_EQ(exaggeration_for(quiet, spec), 0.0);
+  // Just above the floor the factor is capped, not the 4 % rule's 3e5.
+  sim::Trajectory small = quiet;
+  for (sim::Sample& s : small.samples) s.x1[sim::kQ21] = 2e-6;
+  EXPECT_EQ(exaggeration_for(small, spec), kMaxAutoExaggeration);
+  // A visible bow keeps the 4 % rule.
+  for (sim::Sample& s : small.samples) s.x1[sim::kQ21] = 0.02;
+  EXPECT_NEAR(exaggeration_for(small, spec), kAutoDeflectionFraction * 8.5 / 0.02, 1e-9);
 }
 
 }  // namespace

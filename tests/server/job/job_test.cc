@@ -1,6 +1,7 @@
 // Tests server/job/job.cc and server/job/job_writer.cc: each kind of validation error names the
 // line and key; the resolved job reads back to the same job; assets/jobs/paper.toml is the default.
 #include "server/job/job.h"
+#include "sim/model.h"
 
 #include <filesystem>
 #include <fstream>
@@ -446,6 +447,55 @@ TEST(JobValidation, TheBaselineControllersTakeTheirOwnGainsOnly) {
   expect_problem("[controller]\nkind = \"pd\"\nki = 1e6\n", "3:6", "controller.ki",
                  "controller.sample_period > 0");
   expect_problem("[controller]\nkind = \"pd\"\nkp = [0, 1]\n", "3:7", "controller.kp[0]", "> 0");
+}
+
+}  // namespace
+}  // namespace boomsim::server
+
+namespace boomsim::server {
+namespace {
+
+TEST(JobValidation, APlatformPathIsCheckedAgainstTheBoomsReachAndItsLimits) {
+  const std::string path = "[reference]\nkind = \"platform-path\"\n";
+  auto job = parse_job(path +
+                           "waypoints = [[4, 10], [6, 11]]\nprofile = \"trapezoid\"\n"
+                           "dwell = 2\n[initial]\nplatform = [4, 10]\n",
+                       "job.toml");
+  ASSERT_TRUE(job) << job.error().message();
+  const sim::Scenario& s = job->scenario;
+  EXPECT_LT(
+      (sim::platform_position(s.vehicle, s.initial.x1[0], s.initial.x1[1]) - Eigen::Vector2d(4, 10))
+          .norm(),
+      1e-12);
+  EXPECT_EQ(s.reference.path.plan.segments.size(), 1u);
+  auto again = parse_job(resolved_job_toml(*job), "again.toml");
+  ASSERT_TRUE(again) << again.error().message() << resolved_job_toml(*job);
+  EXPECT_EQ(*again, *job);
+  // Out of reach (16 m at most), too near a fold (1 m at least), a repeat.
+  expect_problem(path + "waypoints = [[4, 10], [12, 12]]\n", "3:23", "reference.waypoints[1]",
+                 "outside the reach annulus");
+  expect_problem(path + "waypoints = [[4, 10], [15.99, 0]]\n", "3:23", "reference.waypoints[1]",
+                 "too near a singular pose");
+  expect_problem(path + "waypoints = [[4, 10], [4, 10]]\n", "3:23", "reference.waypoints[1]",
+                 "repeats the waypoint");
+  expect_problem(path + "waypoints = [[4, 10]]\n", "3:13", "reference.waypoints", "2 to 1000");
+  // Both ends reachable, the segment passing near the foot where the booms fold.
+  expect_problem(path + "waypoints = [[1.5, 1], [-1.5, 1]]\n", "3:24", "reference.waypoints[1]",
+                 "passes too near a singular pose");
+  // A time law faster than the limits.
+  expect_problem(path + "waypoints = [[4, 10], [6, 11]]\nsegment_times = [2]\n", "4:18",
+                 "reference.segment_times[0]", "above max_speed = 0.4");
+  expect_problem(path +
+                     "waypoints = [[4, 10], [6, 11]]\nprofile = \"trapezoid\"\n"
+                     "segment_times = [1]\n",
+                 "5:18", "reference.segment_times[0]", "too short for a trapezoid");
+  expect_problem(path + "waypoints = [[4, 10], [6, 11]]\nsegment_times = [1, 2]\n", "4:17",
+                 "reference.segment_times", "an array of 1 durations");
+  expect_problem(path + "waypoints = [[4, 10], [6, 11]]\nelbow = \"left\"\n", "4:9",
+                 "reference.elbow", "\"up\"");
+  expect_problem("[initial]\nplatform = [40, 1]\n", "2:12", "initial.platform", "out of reach");
+  expect_problem("[initial]\nplatform = [4, 10]\ntheta1 = 2\n", "2:12", "initial.platform",
+                 "either the platform position or the angles");
 }
 
 }  // namespace

@@ -1,0 +1,126 @@
+// Tests sim/path.cc: the inverse kinematics against the forward kinematics, the reference's
+// derivatives against central differences of itself, the time laws' peaks against their limits,
+// and a platform-path job tracking its path.
+#include "sim/path.h"
+
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "sim/disturbance.h"
+#include "sim/model.h"
+#include "sim/reference.h"
+#include "sim/simulate.h"
+
+namespace boomsim::sim {
+namespace {
+
+TEST(InverseKinematics, ForwardOfInverseIsThePointInBothConfigurations) {
+  const VehicleParameters p;
+  int checked = 0;
+  for (double x = -15; x <= 15; x += 0.37) {
+    for (double y = -15; y <= 15; y += 0.41) {
+      const Eigen::Vector2d target(x, y);
+      if (elbow_sine(p.l1, p.l2, target.norm()) < 1e-3) continue;
+      for (Elbow elbow : {Elbow::up, Elbow::down}) {
+        const auto theta = inverse_kinematics(p.l1, p.l2, elbow, target);
+        if (target.norm() >= p.l1 + p.l2 || target.norm() <= std::abs(p.l1 - p.l2)) {
+          EXPECT_FALSE(theta) << x << ", " << y;
+          continue;
+        }
+        ASSERT_TRUE(theta) << x << ", " << y;
+        EXPECT_LT((platform_position(p, (*theta)[0], (*theta)[1]) - target).norm(), 1e-12);
+        EXPECT_EQ(elbow_of((*theta)[0], (*theta)[1]), elbow);
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 2000);
+}
+
+PlatformPath test_path(PathProfile profile) {
+  PlatformPath path;
+  path.waypoints = {{4.0, 10.0}, {6.0, 11.0}, {6.0, 8.0}, {9.0, 6.0}};
+  path.profile = profile;
+  path.dwell = 0.5;
+  path.start_time = 0.3;
+  path.plan = plan_path(path);
+  return path;
+}
+
+TEST(PlatformPath, TheJointReferenceDerivativesAreThoseOfTheReferenceItself) {
+  for (PathProfile profile : {PathProfile::quintic, PathProfile::trapezoid}) {
+    Reference ref;
+    ref.kind = ReferenceKind::platform_path;
+    ref.path = test_path(profile);
+    const std::vector<double> kinks = breakpoints(ref, 100);
+    const double h = 1e-5;
+    for (double t = 0.05; t < ref.path.plan.end + 1; t += 0.137) {
+      // Central differences need the reference smooth over [t − h, t + h].
+      bool smooth = true;
+      for (double k : kinks) smooth = smooth && std::abs(k - t) > 2 * h;
+      if (!smooth) continue;
+      const ReferenceSample s = evaluate(ref, t), a = evaluate(ref, t - h),
+                            b = evaluate(ref, t + h);
+      for (int j = 0; j < 2; ++j) {
+        EXPECT_NEAR(s.r_dot[j], (b.r[j] - a.r[j]) / (2 * h), 1e-8) << t;
+        EXPECT_NEAR(s.r_ddot[j], (b.r_dot[j] - a.r_dot[j]) / (2 * h), 1e-6) << t;
+      }
+      // And the joint reference puts the platform on the planned point.
+      Eigen::Vector2d p, v, acc;
+      platform_reference(ref.path, t, p, v, acc);
+      EXPECT_LT((platform_position(VehicleParameters{}, s.r[0], s.r[1]) - p).norm(), 1e-12);
+    }
+  }
+}
+
+TEST(PlatformPath, TheFastestLawsReachTheirLimitsAndNoMore) {
+  for (PathProfile profile : {PathProfile::quintic, PathProfile::trapezoid}) {
+    for (double length : {0.05, 0.3, 3.0}) {
+      const SegmentLaw law = fastest_law(profile, length, 0.4, 0.5);
+      double top_v = 0, top_a = 0, s = 0, v = 0, a = 0;
+      for (double tau = 0; tau <= law.duration; tau += law.duration / 20000) {
+        law.at(tau, s, v, a);
+        top_v = std::max(top_v, v);
+        top_a = std::max(top_a, std::abs(a));
+      }
+      law.at(law.duration, s, v, a);
+      EXPECT_NEAR(s, length, 1e-12);
+      EXPECT_LE(top_v, 0.4 * (1 + 1e-9));
+      EXPECT_LE(top_a, 0.5 * (1 + 1e-9));
+      // One of the two limits binds.
+      EXPECT_TRUE(std::abs(top_v - 0.4) < 1e-3 || std::abs(top_a - 0.5) < 1e-3)
+          << to_string(profile) << " " << length << ": " << top_v << ", " << top_a;
+      EXPECT_NEAR(law.peak_speed(), top_v, 1e-3);
+    }
+  }
+}
+
+TEST(PlatformPath, AFullyActuatedJobTracksThePathAndMeetsEachWaypointOnTime) {
+  Scenario s;
+  s.reference.kind = ReferenceKind::platform_path;
+  s.reference.path = test_path(PathProfile::trapezoid);
+  s.initial.x1.head<2>() =
+      *inverse_kinematics(s.vehicle.l1, s.vehicle.l2, Elbow::up, Eigen::Vector2d(4.2, 9.8));
+  s.controller.model = s.vehicle;
+  s.solver.duration = s.reference.path.plan.end + 1;
+  const auto t = simulate(s);
+  ASSERT_TRUE(t) << t.error().message;
+  const PlatformPath& path = s.reference.path;
+  for (const Sample& x : t->samples) {
+    if (x.t < 1.0) continue;
+    EXPECT_LT(project_on_path(path, x.platform).distance, 1e-3) << x.t;
+  }
+  for (const PathPlan::Segment& seg : path.plan.segments) {
+    const double due = seg.start + seg.law.duration;
+    const auto at = std::find_if(t->samples.begin(), t->samples.end(),
+                                 [&](const Sample& x) { return x.t >= due - 1e-12; });
+    ASSERT_NE(at, t->samples.end());
+    // Within the distance the platform can travel in one sample interval.
+    EXPECT_LT((at->platform - seg.to).norm(), 1e-3) << due;
+  }
+}
+
+}  // namespace
+}  // namespace boomsim::sim
