@@ -34,6 +34,8 @@ struct PlotArea {
   double x_min, x_max, y_min, y_max;
   // The legend's box in image pixels (left, right, top, bottom); all 0 when none is drawn.
   std::array<double, 4> legend = {0, 0, 0, 0};
+  // A zoomed inset's box in image pixels (left, right, top, bottom); all 0 when none is drawn.
+  std::array<double, 4> inset = {0, 0, 0, 0};
 };
 
 // One figure of the catalogue: the set it belongs to and its file stem.
@@ -68,6 +70,8 @@ struct FigureRun {
   // The job's drives and environment (limits drawn, events marked); none where absent.
   const sim::ActuatorSettings* actuators = nullptr;
   const sim::DisturbanceSettings* disturbance = nullptr;
+  // Deflections below this are solver noise (max(1 µm, 100 atol)): said, not drawn as a signal.
+  double deflection_floor = 1e-6;
 };
 
 struct DrawnFigure {

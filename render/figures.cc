@@ -160,6 +160,15 @@ const char* const kModalStems[] = {"q11", "q12", "q21", "q22"};
 
 PlotSpec modal(const Runs& runs, int i, const std::string& title) {
   PlotSpec s = time_plot(title, std::string(kModalNames[i]) + " [m]");
+  double peak = 0;
+  for (const FigureRun& run : runs)
+    for (const Sample& x : run.trajectory->samples) peak = std::max(peak, std::abs(x.x1[2 + i]));
+  if (peak < runs.front().deflection_floor) {  // say so, rather than draw noise as a signal
+    char note[96];
+    std::snprintf(note, sizeof note, ": below %.3g m throughout, the solver's resolution",
+                  runs.front().deflection_floor);
+    s.title += note;
+  }
   add_runs(s, runs, kModalNames[i], [i](const Sample& x) { return x.x1[2 + i]; });
   return s;
 }
@@ -348,6 +357,22 @@ PlotSpec feedback_error(const Runs& runs) {
   return s;
 }
 
+// The transient of the first run: until its θ2 error last leaves 2 % of its peak. A window of
+// 2.5 times that from the start when it lasts under a tenth of the run; none otherwise.
+std::optional<std::pair<double, double>> transient_window(const Runs& runs) {
+  const auto& samples = runs.front().trajectory->samples;
+  if (samples.size() < 3) return std::nullopt;
+  double peak = 0;
+  for (const Sample& x : samples) peak = std::max(peak, std::abs(x.x1[1] - x.r[1]));
+  if (!(peak > 0)) return std::nullopt;
+  double last = 0;
+  for (const Sample& x : samples)
+    if (std::abs(x.x1[1] - x.r[1]) > 0.02 * peak) last = x.t;
+  const double start = samples.front().t, end = samples.back().t;
+  if (last <= start || last - start > 0.1 * (end - start)) return std::nullopt;
+  return std::pair{start, start + 2.5 * (last - start)};
+}
+
 using FigureBuilder = std::function<PlotSpec(const Runs&)>;
 
 // How each figure of the catalogue (figure_spec.cc names them) is built.
@@ -411,9 +436,12 @@ tl::expected<std::vector<DrawnFigure>, std::string> draw_figures(const Runs& run
   std::vector<DrawnFigure> drawn;
   for (const std::string& name : names) {
     PlotSpec plot = builder(name)(runs);
-    // Events on every time axis (the vehicle figures mark their own).
-    if (plot.x.label == kTime && !name.starts_with("vehicle_") && !name.starts_with("solver_"))
+    // Events on every time axis (the vehicle figures mark their own), and a zoomed inset of a
+    // transient much shorter than the run.
+    if (plot.x.label == kTime && !name.starts_with("vehicle_") && !name.starts_with("solver_")) {
       mark_events(plot, runs);
+      if (name != "fig5_q11" && !plot.x.log) plot.zoom = transient_window(runs);
+    }
     DrawnFigure figure{name, plotter.draw(plot)};
     for (FigureFormat format : spec.formats) {
       tl::expected<void, std::string> stored;

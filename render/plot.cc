@@ -273,6 +273,71 @@ void draw_legend(mglGraph& gr, const PlotSpec& spec, const LegendLayout& legend,
   }
 }
 
+// The zoomed inset: a corner box (in the plot area's fractions) that no curve and not the legend
+// covers, its own ranges from the curves' points inside the zoom window, a white ground, a frame,
+// axes in a smaller font. Returns the box, or nothing when no corner is free.
+std::optional<std::array<double, 4>> draw_zoom(mglGraph& gr, const Canvas& canvas,
+                                               const PlotSpec& spec,
+                                               const std::optional<LegendLayout>& legend, Range xr,
+                                               Range yr) {
+  const auto [z_lo, z_hi] = *spec.zoom;
+  const double w = 0.40, h = 0.40, m = 0.03;
+  std::optional<std::array<double, 4>> box;
+  for (auto [right, top] : {std::pair{true, true}, {true, false}, {false, true}, {false, false}}) {
+    const double l = right ? 0.985 - w : 0.10, b = top ? 0.975 - h : 0.12;
+    const std::array<double, 4> candidate = {l, l + w, b, b + h};
+    if (legend) {
+      const auto [ll, lr, lb, lt] = legend->box();
+      if (!(lr < l - m || ll > l + w + m || lt < b - m || lb > b + h + m)) continue;
+    }
+    // Room for the inset's tick labels too: the margin is wider on the left and below.
+    if (covered(spec, l - 0.08, l + w + m, b - 0.08, b + h + m, xr, yr) == 0) {
+      box = candidate;
+      break;
+    }
+  }
+  if (!box) return std::nullopt;
+  double y_lo = INFINITY, y_hi = -INFINITY;
+  for (const Curve& c : spec.curves) {
+    for (std::size_t i = 0; i < std::min(c.x.size(), c.y.size()); ++i) {
+      if (c.x[i] < z_lo || c.x[i] > z_hi || !std::isfinite(c.y[i])) continue;
+      y_lo = std::min(y_lo, c.y[i]), y_hi = std::max(y_hi, c.y[i]);
+    }
+  }
+  if (!(y_lo <= y_hi)) return std::nullopt;
+  const Range zy = padded({y_lo, y_hi}, true);
+  const auto [l, r, b, t] = *box;
+  const double X = kRight - kLeft, Y = kTop - kBottom;
+  gr.InPlot(kLeft + l * X, kLeft + r * X, kBottom + b * Y, kBottom + t * Y, false);
+  gr.SetPlotFactor(1);
+  // MathGL scales text with the sub-plot: this gives about 0.8 of the main font.
+  gr.SetFontSizePT(0.8 * kFontPt / std::sqrt(w * h), canvas.dpi);
+  gr.SetFunc("", "");
+  gr.SetRanges(z_lo, z_hi, zy.lo, zy.hi, -1, 1);
+  gr.SetOrigin(z_lo, zy.lo);
+  gr.SetTuneTicks(1);  // the inset's own factor at the axis end
+  // A white ground behind the inset's curves (drawn at z = 0, the ground at the back).
+  gr.Face(mglPoint(z_lo, zy.lo, -1), mglPoint(z_hi, zy.lo, -1), mglPoint(z_lo, zy.hi, -1),
+          mglPoint(z_hi, zy.hi, -1), "w");
+  gr.Box("k", true);
+  gr.Axis("xy", "k");
+  for (const Curve& c : spec.curves) {
+    std::vector<double> x, y;
+    for (std::size_t i = 0; i < std::min(c.x.size(), c.y.size()); ++i) {
+      if (c.x[i] < z_lo || c.x[i] > z_hi) continue;
+      x.push_back(c.x[i]);
+      y.push_back(std::clamp(c.y[i], zy.lo, zy.hi));
+    }
+    if (x.size() < 2) continue;
+    const std::vector<double> z(x.size(), 0.0);
+    const mglData dx(static_cast<int>(x.size()), x.data()),
+        dy(static_cast<int>(y.size()), y.data()), dz(static_cast<int>(z.size()), z.data());
+    gr.Plot(dx, dy, dz, pen(c).c_str());
+  }
+  gr.SetFontSizePT(kFontPt, canvas.dpi);
+  return box;
+}
+
 }  // namespace
 
 char run_style(std::size_t i) {
@@ -358,6 +423,13 @@ PlotArea Plotter::draw(const PlotSpec& spec) {
     const auto [l, r, b, t] = legend->box();
     const double w = area.right - area.left, h = area.bottom - area.top;
     area.legend = {area.left + l * w, area.left + r * w, area.bottom - t * h, area.bottom - b * h};
+  }
+  if (spec.zoom) {
+    if (const auto box = draw_zoom(gr, canvas_, spec, legend, xr, yr)) {
+      const auto [l, r, b, t] = *box;
+      const double w = area.right - area.left, h = area.bottom - area.top;
+      area.inset = {area.left + l * w, area.left + r * w, area.bottom - t * h, area.bottom - b * h};
+    }
   }
   return area;
 }

@@ -5,7 +5,9 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <tl/expected.hpp>
@@ -42,6 +44,9 @@ struct PlotSpec {
   std::vector<Curve> curves;
   bool equal_scale = false;  // one metre is as long across as up (paths, geometry)
   LegendCorner legend = LegendCorner::automatic;
+  // A zoomed inset of the curves over [lo, hi] of x, with its own axes, in the first corner that
+  // neither the legend nor any curve takes (none where no corner is free).
+  std::optional<std::pair<double, double>> zoom;
 };
 
 // Draws figures one after another on one MathGL graph (the font is loaded once).

@@ -18,6 +18,15 @@ enum class ReferenceKind {
   platform_path,  // the platform along straight segments, through the inverse kinematics
 };
 
+// Input shapers: the reference convolved with impulses that cancel a mode's residual vibration
+// (Singer and Seering's ZV and ZVD; EI for a 5 % vibration tolerance, its undamped amplitudes).
+enum class Shaper { none, zv, zvd, ei };
+
+struct ShaperImpulse {
+  double t = 0;  // [s] after the reference's own time
+  double a = 0;  // the amplitudes sum to 1
+};
+
 struct Reference {
   ReferenceKind kind = ReferenceKind::paper_ramp;
   // ramp
@@ -34,6 +43,10 @@ struct Reference {
   double end_time = 10.0;
   // platform-path (with its own start_time)
   PlatformPath path;
+  // Shaping (quintic and platform-path): the mode to cancel, its frequency [Hz] and damping ratio.
+  Shaper shaper = Shaper::none;
+  double shaper_frequency = 1.0;
+  double shaper_damping = 0.0;
 
   bool operator==(const Reference&) const = default;
 };
@@ -46,6 +59,10 @@ struct ReferenceSample {
 
 ReferenceSample evaluate(const Reference& reference, double t);
 
+// The shaper's impulses (one of amplitude 1 at 0 for none); the last one's time is the delay the
+// shaper adds to the move.
+std::vector<ShaperImpulse> shaper_impulses(Shaper shaper, double frequency_hz, double damping);
+
 // The times in (0, end) where r(t) is not smooth (a quintic's start and end, where its third
 // derivative jumps), in order: the integrators stop there and restart, never stepping across.
 std::vector<double> breakpoints(const Reference& reference, double end);
@@ -53,6 +70,16 @@ std::vector<double> breakpoints(const Reference& reference, double end);
 }  // namespace boomsim::sim
 
 namespace boomsim {
+
+template <>
+struct EnumNames<sim::Shaper> {
+  static constexpr std::array<std::pair<sim::Shaper, const char*>, 4> names = {{
+      {sim::Shaper::none, "none"},
+      {sim::Shaper::zv, "zv"},
+      {sim::Shaper::zvd, "zvd"},
+      {sim::Shaper::ei, "ei"},
+  }};
+};
 
 template <>
 struct EnumNames<sim::ReferenceKind> {

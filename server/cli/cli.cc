@@ -236,7 +236,7 @@ std::vector<render::FigureRun> figure_runs(const std::vector<FinishedRun>& runs)
   for (const FinishedRun& r : runs) {
     const sim::ControllerSettings& c = r.job.job.scenario.controller;
     out.push_back({r.label, &r.trajectory, c.c1, c.c2, &r.job.job.scenario.actuators,
-                   &r.job.job.scenario.disturbance});
+                   &r.job.job.scenario.disturbance, r.job.job.video.deflection_floor});
   }
   return out;
 }

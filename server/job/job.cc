@@ -16,6 +16,8 @@
 
 #include "server/job/number_format.h"
 #include "server/job/validator.h"
+#include "sim/integrators.h"
+#include "sim/method_choice.h"
 
 namespace boomsim::server {
 namespace {
@@ -235,15 +237,34 @@ void read_platform_path(Validator& v, const toml::table& t, sim::PlatformPath& p
   path.plan = sim::plan_path(path);
 }
 
-void read_reference(Validator& v, const toml::table& t, sim::Reference& ref) {
+// shaper, shaper_frequency (Hz or "auto": resolved once the whole job is read) and
+// shaper_damping (default: boom 2's modal damping, set by the caller).
+void read_shaper(Validator& v, const toml::table& t, sim::Reference& ref, bool& shaper_auto) {
+  v.choice(t, "reference", "shaper", ref.shaper);
+  v.number(t, "reference", "shaper_damping", ref.shaper_damping, {0, 0.99});
+  if (const toml::node* f = t.get("shaper_frequency")) {
+    if (auto s = f->as_string(); s && s->get() == "auto") {
+      shaper_auto = true;
+    } else if (!f->as_string()) {
+      v.number(t, "reference", "shaper_frequency", ref.shaper_frequency, {0, 1e4, true});
+    } else {
+      v.problem(f->source(), "reference.shaper_frequency", "got \"" + s->get() + "\"",
+                "\"auto\" or a frequency in Hz > 0 and <= 1e4");
+    }
+  }
+}
+
+void read_reference(Validator& v, const toml::table& t, sim::Reference& ref, bool& shaper_auto) {
   using sim::ReferenceKind;
   v.choice(t, "reference", "kind", ref.kind);
   switch (ref.kind) {
     case ReferenceKind::platform_path:
-      v.reject_unknown_keys(t, "reference",
-                            {"kind", "waypoints", "profile", "max_speed", "max_accel",
-                             "segment_times", "dwell", "start_time", "elbow"});
+      v.reject_unknown_keys(
+          t, "reference",
+          {"kind", "waypoints", "profile", "max_speed", "max_accel", "segment_times", "dwell",
+           "start_time", "elbow", "shaper", "shaper_frequency", "shaper_damping"});
       read_platform_path(v, t, ref.path);
+      read_shaper(v, t, ref, shaper_auto);
       break;
     case ReferenceKind::paper_ramp:
       v.reject_unknown_keys(t, "reference", {"kind"});
@@ -257,9 +278,11 @@ void read_reference(Validator& v, const toml::table& t, sim::Reference& ref) {
       v.number(t, "reference", "theta2_rate", ref.theta2_rate, kRate);
       break;
     case ReferenceKind::quintic:
-      v.reject_unknown_keys(t, "reference",
-                            {"kind", "theta1_start", "theta1_end", "theta2_start", "theta2_end",
-                             "start_time", "end_time"});
+      v.reject_unknown_keys(
+          t, "reference",
+          {"kind", "theta1_start", "theta1_end", "theta2_start", "theta2_end", "start_time",
+           "end_time", "shaper", "shaper_frequency", "shaper_damping"});
+      read_shaper(v, t, ref, shaper_auto);
       v.number(t, "reference", "theta1_start", ref.theta1_start, kAngle);
       v.number(t, "reference", "theta1_end", ref.theta1_end, kAngle);
       v.number(t, "reference", "theta2_start", ref.theta2_start, kAngle);
@@ -773,6 +796,32 @@ void read_initial_platform(Validator& v, const toml::table& root, sim::Scenario&
   sc.initial.x1.head<2>() = *theta;
 }
 
+// shaper_frequency = "auto": the lowest lightly damped mode of the loop (plant and controller)
+// linearised at the initial state, at the start of the move; its damping ratio unless the job
+// gives shaper_damping.
+void resolve_shaper(Validator& v, const toml::table& root, sim::Scenario& sc) {
+  sim::Scenario probe = sc;
+  probe.reference.shaper = sim::Shaper::none;
+  const sim::ClosedLoop loop(probe);
+  const sim::LoopSpectrum spectrum = sim::loop_spectrum(probe, loop);
+  double best = INFINITY, zeta = 0;
+  for (const std::complex<double>& l : spectrum.eigenvalues) {
+    const double size = std::abs(l), z = size > 0 ? -l.real() / size : 1;
+    if (l.imag() > 0 && z < sim::kLightDamping && size < best) best = size, zeta = z;
+  }
+  const toml::table* ref = root.get("reference") ? root.get("reference")->as_table() : nullptr;
+  if (!std::isfinite(best)) {
+    v.problem(ref && ref->get("shaper_frequency") ? ref->get("shaper_frequency")->source()
+                                                  : root.source(),
+              "reference.shaper_frequency",
+              "\"auto\" found no lightly damped mode in the loop linearised at the start",
+              "a frequency in Hz");
+    return;
+  }
+  sc.reference.shaper_frequency = best / (2 * std::numbers::pi);
+  if (!(ref && ref->get("shaper_damping"))) sc.reference.shaper_damping = zeta;
+}
+
 bool valid_name(std::string_view name) {
   if (name.empty() || name.size() > 64 || name[0] == '.' || name[0] == '-') return false;
   return std::all_of(name.begin(), name.end(), [](char c) {
@@ -888,7 +937,10 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
   sc.reference.path.l1 = sc.vehicle.l1;
   sc.reference.path.l2 = sc.vehicle.l2;
   sc.reference.path.elbow = sim::elbow_of(sc.initial.x1[0], sc.initial.x1[1]);
-  if (const toml::table* t = v.table(root, "", "reference")) read_reference(v, *t, sc.reference);
+  sc.reference.shaper_damping = sc.vehicle.damping[1];
+  bool shaper_auto = false;
+  if (const toml::table* t = v.table(root, "", "reference"))
+    read_reference(v, *t, sc.reference, shaper_auto);
   read_initial_platform(v, root, sc);
   if (const toml::table* t = v.table(root, "", "controller"))
     read_controller(v, *t, sc.initial, sc.controller);
@@ -898,6 +950,7 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
     read_disturbance(v, *t, sc.disturbance);
   if (const toml::table* t = v.table(root, "", "simulation")) read_simulation(v, *t, sc.solver);
   check_combinations(v, root, sc);
+  if (shaper_auto && v.problems().empty()) resolve_shaper(v, root, sc);
   if (const toml::table* t = v.table(root, "", "figures")) read_figures(v, *t, job.figures);
   job.video.stills = default_stills(sc.solver.duration);
   job.video.deflection_floor = std::max(1e-6, 100 * sc.solver.atol);

@@ -21,6 +21,12 @@ void write_vehicle(std::ostream& out, const sim::VehicleParameters& p) {
       << "]  # modal damping ratio of boom 1, boom 2\n";
 }
 
+void write_shaper(std::ostream& out, const sim::Reference& r) {
+  out << "shaper = \"" << sim::to_string(r.shaper) << "\"  # none, zv, zvd or ei\n"
+      << "shaper_frequency = " << format_number(r.shaper_frequency) << "  # Hz\n"
+      << "shaper_damping = " << format_number(r.shaper_damping) << "\n";
+}
+
 void write_reference(std::ostream& out, const sim::Reference& r) {
   out << "kind = \"" << sim::to_string(r.kind) << "\"\n";
   auto line = [&](const char* key, double v) { out << key << " = " << format_number(v) << "\n"; };
@@ -40,6 +46,7 @@ void write_reference(std::ostream& out, const sim::Reference& r) {
       line("theta2_end", r.theta2_end);
       line("start_time", r.start_time);
       line("end_time", r.end_time);
+      write_shaper(out, r);
       break;
     case sim::ReferenceKind::platform_path: {
       const sim::PlatformPath& p = r.path;
@@ -61,6 +68,7 @@ void write_reference(std::ostream& out, const sim::Reference& r) {
       line("dwell", p.dwell);
       line("start_time", p.start_time);
       out << "elbow = \"" << sim::to_string(p.elbow) << "\"\n";
+      write_shaper(out, r);
       break;
     }
   }

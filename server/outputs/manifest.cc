@@ -39,6 +39,19 @@ std::string iso_utc(std::chrono::system_clock::time_point t) {
   return buf;
 }
 
+// The reference's input shaper: its impulses and the delay it adds to the move; null if none.
+json shaper_json(const sim::Reference& r) {
+  if (r.shaper == sim::Shaper::none) return nullptr;
+  json impulses = json::array();
+  const auto list = sim::shaper_impulses(r.shaper, r.shaper_frequency, r.shaper_damping);
+  for (const sim::ShaperImpulse& i : list) impulses.push_back({{"t", i.t}, {"amplitude", i.a}});
+  return {{"kind", sim::to_string(r.shaper)},
+          {"frequency_hz", r.shaper_frequency},
+          {"damping", r.shaper_damping},
+          {"impulses", impulses},
+          {"delay", list.back().t}};
+}
+
 // The video's record; with speed = "auto" the time of every frame and the clock's range.
 json video_json(const VideoRecord& v) {
   json out = {{"frames", v.frames},
@@ -109,6 +122,7 @@ json manifest_header(const RunRecord& run) {
         {"gl_version", run.video ? nlohmann::json(run.video->gl_version) : nullptr},
         {"gl_renderer", run.video ? nlohmann::json(run.video->gl_renderer) : nullptr}}},
       {"video", run.video ? video_json(*run.video) : nlohmann::json(nullptr)},
+      {"shaper", shaper_json(run.job.scenario.reference)},
       {"host", host},
       {"started", iso_utc(run.started)},
       {"finished", iso_utc(run.finished)},

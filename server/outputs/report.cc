@@ -167,11 +167,48 @@ std::string integration_method(const json& solver) {
 
 // One section per feature of the vehicle as it runs: drives, sampled control, sensors, and the
 // response to each disturbance; nothing for a feature the job leaves out.
-std::string vehicle_sections(const json& m) {
+std::string vehicle_sections(const json& m, const json& provenance) {
   std::ostringstream h;
+  if (provenance.is_object() && provenance.contains("shaper") && provenance["shaper"].is_object()) {
+    const json& s = provenance["shaper"];
+    h << "<h2>Input shaping</h2><p>The reference is convolved with a <b>"
+      << escape(s["kind"].get<std::string>()) << "</b> shaper for the mode at "
+      << format_metric(s["frequency_hz"].get<double>()) << " Hz (damping ratio "
+      << format_metric(s["damping"].get<double>()) << "); it adds "
+      << format_metric(s["delay"].get<double>())
+      << " s to the move.</p><table><tr><th>impulse "
+         "time [s]</th><th>amplitude</th></tr>";
+    for (const json& i : s["impulses"])
+      h << "<tr>" << cell(i["t"]) << cell(i["amplitude"]) << "</tr>";
+    h << "</table>";
+  }
   auto number_or = [](const json& v, const char* none) {
     return v.is_number() ? format_metric(v.get<double>()) : std::string(none);
   };
+  if (m.contains("platform_path")) {
+    const json& pp = m["platform_path"];
+    h << "<h2>Platform path</h2><table><tr><th>quantity</th><th>value</th><th>note</th></tr>"
+      << "<tr><td>cross-track error, max / after the first second / RMS [m]</td><td>"
+      << format_metric(pp["cross_track"]["max_abs"].get<double>()) << " / "
+      << format_metric(pp["cross_track"]["max_abs_after_first_second"].get<double>()) << " / "
+      << format_metric(pp["cross_track"]["rms"].get<double>())
+      << "</td><td>distance from the platform to the path</td></tr>"
+      << "<tr><td>along-track error, max / RMS [m]</td><td>"
+      << format_metric(pp["along_track"]["max_abs"].get<double>()) << " / "
+      << format_metric(pp["along_track"]["rms"].get<double>())
+      << "</td><td>arc of the closest point less the reference's</td></tr>"
+      << "<tr><td>peak platform speed [m/s]</td>" << cell(pp["peak_speed"]) << "<td>limit "
+      << format_metric(pp["max_speed"].get<double>()) << "</td></tr>"
+      << "<tr><td>peak platform acceleration [m/s²]</td>" << cell(pp["peak_accel"]) << "<td>limit "
+      << format_metric(pp["max_accel"].get<double>()) << "; "
+      << escape(pp["accel_method"].get<std::string>()) << "</td></tr>";
+    for (const json& w : pp["waypoints"]) {
+      h << "<tr><td>waypoint " << w["index"].get<long>() << ", due at "
+        << format_metric(w["due_at"].get<double>()) << " s: distance [m]</td>"
+        << cell(w["distance"]) << "<td>" << escape(w.value("why", std::string())) << "</td></tr>";
+    }
+    h << "</table>";
+  }
   if (m.contains("actuators") && m["actuators"].value("applies", false)) {
     h << "<h2>Drives</h2><p class=note>Saturated: the command beyond the torque limit; "
          "rate-limited: the drive slewing at its limit. Fractions of the samples.</p><table><tr>"
@@ -299,7 +336,7 @@ std::string single_run(const ReportRun& run) {
       << "</td><td>t = " << format_metric(m["peak_abs_Q_at_t"][q].get<double>()) << " s</td></tr>";
   }
   h << "</table>";
-  h << vehicle_sections(m);
+  h << vehicle_sections(m, run.provenance);
 
   h << "<h2>Can the numbers be "
        "trusted?</h2><table><tr><th>check</th><th>value</th><th>note</th></tr>"

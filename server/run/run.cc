@@ -141,7 +141,8 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
                                   job.scenario.controller.c1,
                                   job.scenario.controller.c2,
                                   &job.scenario.actuators,
-                                  &job.scenario.disturbance};
+                                  &job.scenario.disturbance,
+                                  job.video.deflection_floor};
       render::FigureProgress figure_progress;
       if (!video_asked) figure_progress = [&](double f) { progress.update("figures", f); };
       tl::expected<std::vector<render::DrawnFigure>, std::string> drawn;
@@ -197,9 +198,8 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
     char summary[160];
     std::snprintf(summary, sizeof summary,
                   "%ld frames %dx%d in %.1f s, deflection drawn x%.4g (0: straight), %zu stills",
-                  video->frames,
-                  job.video.width, job.video.height, video->seconds, video->exaggeration,
-                  video->stills.size());
+                  video->frames, job.video.width, job.video.height, video->seconds,
+                  video->exaggeration, video->stills.size());
     progress.done("video", summary);
     if (!figures_done()) return tl::unexpected(other("figures: " + figures_error));
   }

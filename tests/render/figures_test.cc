@@ -329,3 +329,40 @@ TEST(Figures, ARunWithoutSamplesIsAnError) {
 
 }  // namespace
 }  // namespace boomsim::render
+
+namespace boomsim::render {
+namespace {
+
+// The paper job's θ2 error settles in 0.3 s of 20: its figure gets a zoomed inset of the
+// transient, in a corner the curve and legend leave free, and the inset shows the decay the
+// main axes squeeze into a few pixels.
+TEST(Figures, AShortTransientGetsAZoomedInsetThatShowsIt) {
+  const Drawn d = draw_paper();
+  const DrawnFigure* fig2 = nullptr;
+  for (const DrawnFigure& f : d.figures)
+    if (f.name == "fig2_theta2_error") fig2 = &f;
+  ASSERT_NE(fig2, nullptr);
+  const auto [l, r, t, b] = fig2->area.inset;
+  ASSERT_GT(r - l, 100);
+  ASSERT_GT(b - t, 100);
+  EXPECT_GT(l, fig2->area.left);
+  EXPECT_LT(r, fig2->area.right);
+  // The inset's own curve: many run-blue pixels inside its box, away from its frame; where the
+  // main curve runs (flat at 0, along the bottom) there is no inset.
+  const cv::Mat img = decode(d.files.at("fig2_theta2_error.png"));
+  int blue = 0;
+  for (int row = static_cast<int>(t) + 10; row < static_cast<int>(b) - 10; ++row)
+    for (int col = static_cast<int>(l) + 10; col < static_cast<int>(r) - 10; ++col)
+      blue += pixels_near(img, col, row, 0, kRunBlue) > 0;
+  EXPECT_GT(blue, 300);
+  EXPECT_LT(b, fig2->area.bottom - 0.05 * (fig2->area.bottom - fig2->area.top));
+  // A run whose transient fills the run gets none.
+  PlotSpec spec;
+  spec.x.label = "time t [s]";
+  spec.curves = {{{0, 1, 2}, {0, 1, 0}, "", palette()[0]}};
+  Plotter plotter(Canvas{800, 500, 100});
+  EXPECT_EQ(plotter.draw(spec).inset[1], 0.0);
+}
+
+}  // namespace
+}  // namespace boomsim::render

@@ -8,7 +8,11 @@
 
 #include <gtest/gtest.h>
 
+#include <complex>
+
 #include "sim/disturbance.h"
+#include "sim/integrators.h"
+#include "sim/method_choice.h"
 #include "sim/model.h"
 #include "sim/reference.h"
 #include "sim/simulate.h"
@@ -119,6 +123,85 @@ TEST(PlatformPath, AFullyActuatedJobTracksThePathAndMeetsEachWaypointOnTime) {
     ASSERT_NE(at, t->samples.end());
     // Within the distance the platform can travel in one sample interval.
     EXPECT_LT((at->platform - seg.to).norm(), 1e-3) << due;
+  }
+}
+
+}  // namespace
+}  // namespace boomsim::sim
+
+namespace boomsim::sim {
+namespace {
+
+// The soft-boom vehicle (first modes near 1.5 Hz), joints-only, a rest-to-rest move of θ2.
+Scenario soft_move(Shaper shaper, double frequency, double damping) {
+  Scenario s;
+  s.vehicle.EI1 = 3e5;
+  s.vehicle.EI2 = 2.5e5;
+  s.vehicle.damping = {0.02, 0.02};
+  s.controller.model = s.vehicle;
+  s.controller.actuation = Actuation::joints;
+  s.reference.kind = ReferenceKind::quintic;
+  s.reference.theta2_start = 0.52;
+  s.reference.theta2_end = 0.8;
+  s.reference.start_time = 0.5;
+  s.reference.end_time = 2.5;
+  s.reference.shaper = shaper;
+  s.reference.shaper_frequency = frequency;
+  s.reference.shaper_damping = damping;
+  s.solver.duration = 12;
+  return s;
+}
+
+// The peak |q21| once the (shaped) move is over.
+double residual(const Scenario& s) {
+  const auto t = simulate(s);
+  EXPECT_TRUE(t) << t.error().message;
+  const double over =
+      s.reference.end_time +
+      shaper_impulses(s.reference.shaper, s.reference.shaper_frequency, s.reference.shaper_damping)
+          .back()
+          .t +
+      0.5;
+  double peak = 0;
+  for (const Sample& x : t->samples)
+    if (x.t > over) peak = std::max(peak, std::abs(x.x1[kQ21]));
+  return peak;
+}
+
+TEST(InputShaping, ShapersCancelTheResidualVibrationOfTheLowestMode) {
+  // The loop's lowest lightly damped mode at the start, as shaper_frequency = "auto" finds it.
+  const Scenario plain = soft_move(Shaper::none, 1, 0);
+  const ClosedLoop loop(plain);
+  double wn = INFINITY, zeta = 0;
+  for (auto l : loop_spectrum(plain, loop).eigenvalues) {
+    const double z = -l.real() / std::abs(l);
+    if (l.imag() > 0 && z < kLightDamping && std::abs(l) < wn) wn = std::abs(l), zeta = z;
+  }
+  ASSERT_TRUE(std::isfinite(wn));
+  const double f = wn / (2 * std::numbers::pi);
+  EXPECT_GT(f, 1.0);
+  EXPECT_LT(f, 2.0);
+  const double unshaped = residual(plain);
+  EXPECT_GT(unshaped, 1e-3);
+  EXPECT_LT(residual(soft_move(Shaper::zv, f, zeta)), unshaped / 5);
+  // ZVD is robust: 20 % off the frequency still cuts the vibration threefold.
+  EXPECT_LT(residual(soft_move(Shaper::zvd, 0.8 * f, zeta)), unshaped / 3);
+  EXPECT_LT(residual(soft_move(Shaper::zvd, 1.2 * f, zeta)), unshaped / 3);
+}
+
+TEST(InputShaping, TheImpulsesSumToOneAndZvCancelsItsOwnMode) {
+  for (Shaper s : {Shaper::zv, Shaper::zvd, Shaper::ei}) {
+    double sum = 0;
+    for (const ShaperImpulse& i : shaper_impulses(s, 1.5, 0.03)) sum += i.a;
+    EXPECT_NEAR(sum, 1.0, 1e-15);
+  }
+  // The residual vibration of a damped mode after ZV's impulses: Σ A_i e^{ζ ω t_i} e^{i ω_d t_i}.
+  const double f = 1.5, z = 0.03, wn = 2 * std::numbers::pi * f, wd = wn * std::sqrt(1 - z * z);
+  for (Shaper s : {Shaper::zv, Shaper::zvd}) {
+    std::complex<double> r = 0;
+    for (const ShaperImpulse& i : shaper_impulses(s, f, z))
+      r += i.a * std::exp(z * wn * i.t) * std::exp(std::complex<double>(0, wd * i.t));
+    EXPECT_LT(std::abs(r), 1e-12) << to_string(s);
   }
 }
 
