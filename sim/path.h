@@ -3,6 +3,7 @@
 // kinematics of the rigid booms, with θ̇ and θ̈ from the analytic Jacobian and its derivative.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,6 +24,12 @@ enum class Elbow { up, down };
 // The smallest |sin(θ1 − θ2)| a path may reach: booms aligned or folded make the Jacobian
 // singular (joint rates without bound for a finite platform speed).
 inline constexpr double kMinElbowSine = 0.1;
+
+// Optional joint limits [lo, hi] of θ1, θ2 [rad], checked along a platform path.
+struct JointRanges {
+  std::optional<std::array<double, 2>> theta1, theta2;
+  bool operator==(const JointRanges&) const = default;
+};
 
 struct JointPose {
   Eigen::Vector2d theta = Eigen::Vector2d::Zero();

@@ -50,6 +50,7 @@ struct Scenario {
   ActuatorSettings actuators;
   SensorSettings sensors;
   DisturbanceSettings disturbance;
+  JointRanges joint_ranges;  // [vehicle] theta1_range, theta2_range
   SolverSettings solver;
 
   bool sampled() const { return controller.sample_period > 0; }

@@ -82,8 +82,26 @@ const std::vector<std::string_view> kVehicleKeys = {"model", "l1", "l2",  "m1", 
                                                     "load",  "g",  "EI1", "EI2", "damping"};
 
 void read_vehicle(Validator& v, const toml::table& t, std::string_view path,
-                  sim::VehicleParameters& p) {
-  v.reject_unknown_keys(t, path, kVehicleKeys);
+                  sim::VehicleParameters& p, sim::JointRanges* ranges = nullptr) {
+  std::vector<std::string_view> keys = kVehicleKeys;
+  if (ranges) keys.insert(keys.end(), {"theta1_range", "theta2_range"});
+  v.reject_unknown_keys(t, path, keys);
+  if (ranges) {
+    for (auto [key, out] : {std::pair{"theta1_range", &ranges->theta1}, {"theta2_range", &ranges->theta2}}) {
+      std::array<double, 2> range = {0, 0};
+      const toml::node* node = t.get(key);
+      if (!node) continue;
+      const std::size_t before = v.problems().size();
+      number_pair(v, t, path, key, range, kAngle, "an angle in rad", "[lo, hi]");
+      if (v.problems().size() != before) continue;
+      if (!node->is_array() || !(range[0] < range[1])) {
+        v.problem(node->source(), Validator::join(path, key), "got " + describe_node(*node),
+                  "an array [lo, hi] of angles in rad with lo < hi");
+        continue;
+      }
+      *out = range;
+    }
+  }
   v.choice(t, path, "model", p.model);
   v.number(t, path, "l1", p.l1, kLength);
   v.number(t, path, "l2", p.l2, kLength);
@@ -235,6 +253,38 @@ void read_platform_path(Validator& v, const toml::table& t, sim::PlatformPath& p
     }
   }
   path.plan = sim::plan_path(path);
+}
+
+// [vehicle] theta1_range, theta2_range along a platform path: each segment's IK at 400 points
+// and its ends (a stated resolution: 1/400 of the segment).
+void check_joint_ranges(Validator& v, const toml::table& root, const sim::Scenario& sc) {
+  const sim::PlatformPath& path = sc.reference.path;
+  if (sc.reference.kind != sim::ReferenceKind::platform_path) return;
+  const toml::node* ref = root.get("reference");
+  const toml::node* wp = ref && ref->as_table() ? ref->as_table()->get("waypoints") : nullptr;
+  const toml::array* arr = wp ? wp->as_array() : nullptr;
+  if (!arr || arr->size() != path.waypoints.size()) return;  // already refused
+  for (std::size_t i = 1; i < path.waypoints.size(); ++i) {
+    bool reported = false;
+    for (int k = 0; k <= 400 && !reported; ++k) {
+      const Eigen::Vector2d p =
+          path.waypoints[i - 1] + (k / 400.0) * (path.waypoints[i] - path.waypoints[i - 1]);
+      const auto theta = sim::inverse_kinematics(path.l1, path.l2, path.elbow, p);
+      if (!theta) continue;
+      for (int j = 0; j < 2 && !reported; ++j) {
+        const auto& range = j == 0 ? sc.joint_ranges.theta1 : sc.joint_ranges.theta2;
+        if (!range || ((*theta)[j] >= (*range)[0] && (*theta)[j] <= (*range)[1])) continue;
+        const std::string name = j == 0 ? "theta1" : "theta2";
+        v.problem(arr->get(i)->source(), "reference.waypoints[" + std::to_string(i) + "]",
+                  "the segment from waypoint " + std::to_string(i - 1) + " takes " + name +
+                      " to " + format_number((*theta)[j]) + " rad at [" + format_number(p.x()) +
+                      ", " + format_number(p.y()) + "], outside vehicle." + name + "_range [" +
+                      format_number((*range)[0]) + ", " + format_number((*range)[1]) + "]",
+                  "waypoints whose segments keep both joints within their ranges");
+        reported = true;
+      }
+    }
+  }
 }
 
 // shaper, shaper_frequency (Hz or "auto": resolved once the whole job is read) and
@@ -929,7 +979,7 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
   }
   sim::Scenario& sc = job.scenario;
   if (const toml::table* t = v.table(root, "", "vehicle"))
-    read_vehicle(v, *t, "vehicle", sc.vehicle);
+    read_vehicle(v, *t, "vehicle", sc.vehicle, &sc.joint_ranges);
   sc.controller.model = sc.vehicle;  // the controller's model defaults to the plant
   if (const toml::table* t = v.table(root, "", "initial")) read_initial(v, *t, sc.initial);
   // The IK of a platform path uses the plant's booms, and the initial pose's elbow unless the
@@ -950,6 +1000,7 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
     read_disturbance(v, *t, sc.disturbance);
   if (const toml::table* t = v.table(root, "", "simulation")) read_simulation(v, *t, sc.solver);
   check_combinations(v, root, sc);
+  check_joint_ranges(v, root, sc);
   if (shaper_auto && v.problems().empty()) resolve_shaper(v, root, sc);
   if (const toml::table* t = v.table(root, "", "figures")) read_figures(v, *t, job.figures);
   job.video.stills = default_stills(sc.solver.duration);

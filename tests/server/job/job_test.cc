@@ -2,6 +2,8 @@
 // line and key; the resolved job reads back to the same job; assets/jobs/paper.toml is the default.
 #include "server/job/job.h"
 #include "sim/model.h"
+#include "server/job/number_format.h"
+#include "sim/path.h"
 
 #include <filesystem>
 #include <fstream>
@@ -496,6 +498,39 @@ TEST(JobValidation, APlatformPathIsCheckedAgainstTheBoomsReachAndItsLimits) {
   expect_problem("[initial]\nplatform = [40, 1]\n", "2:12", "initial.platform", "out of reach");
   expect_problem("[initial]\nplatform = [4, 10]\ntheta1 = 2\n", "2:12", "initial.platform",
                  "either the platform position or the angles");
+}
+
+}  // namespace
+}  // namespace boomsim::server
+
+namespace boomsim::server {
+namespace {
+
+TEST(JobValidation, JointRangesAreCheckedAlongThePlatformPath) {
+  const auto a = *sim::inverse_kinematics(7.5, 8.5, sim::Elbow::up, {4, 10});
+  const auto b = *sim::inverse_kinematics(7.5, 8.5, sim::Elbow::up, {6, 11});
+  const double lo = std::min(a[1], b[1]) - 0.01, hi = std::max(a[1], b[1]) + 0.01;
+  const std::string path =
+      "[reference]\nkind = \"platform-path\"\nwaypoints = [[4, 10], [6, 11]]\n";
+  auto job = parse_job("[vehicle]\ntheta2_range = [" + format_number(lo) + ", " +
+                           format_number(hi) + "]\n" + path,
+                       "job.toml");
+  ASSERT_TRUE(job) << job.error().message();
+  ASSERT_TRUE(job->scenario.joint_ranges.theta2);
+  auto again = parse_job(resolved_job_toml(*job), "again.toml");
+  ASSERT_TRUE(again) << again.error().message();
+  EXPECT_EQ(*again, *job);
+  const double cut = 0.5 * (a[1] + b[1]);  // the segment's far half leaves the range
+  const std::string p = only_problem("[vehicle]\ntheta2_range = [" + format_number(lo) + ", " +
+                                     format_number(cut) + "]\n" + path);
+  EXPECT_NE(p.find("job.toml:5:23: reference.waypoints[1]: the segment from waypoint 0 takes "
+                   "theta2 to"),
+            std::string::npos)
+      << p;
+  EXPECT_NE(p.find("outside vehicle.theta2_range"), std::string::npos) << p;
+  expect_problem("[vehicle]\ntheta1_range = [2, 1]\n", "2:16", "vehicle.theta1_range", "lo < hi");
+  expect_problem("[controller.model]\ntheta1_range = [1, 2]\n", "2:1",
+                 "controller.model.theta1_range", "unknown key");
 }
 
 }  // namespace
