@@ -87,7 +87,8 @@ void read_vehicle(Validator& v, const toml::table& t, std::string_view path,
   if (ranges) keys.insert(keys.end(), {"theta1_range", "theta2_range"});
   v.reject_unknown_keys(t, path, keys);
   if (ranges) {
-    for (auto [key, out] : {std::pair{"theta1_range", &ranges->theta1}, {"theta2_range", &ranges->theta2}}) {
+    for (auto [key, out] :
+         {std::pair{"theta1_range", &ranges->theta1}, {"theta2_range", &ranges->theta2}}) {
       std::array<double, 2> range = {0, 0};
       const toml::node* node = t.get(key);
       if (!node) continue;
@@ -276,9 +277,9 @@ void check_joint_ranges(Validator& v, const toml::table& root, const sim::Scenar
         if (!range || ((*theta)[j] >= (*range)[0] && (*theta)[j] <= (*range)[1])) continue;
         const std::string name = j == 0 ? "theta1" : "theta2";
         v.problem(arr->get(i)->source(), "reference.waypoints[" + std::to_string(i) + "]",
-                  "the segment from waypoint " + std::to_string(i - 1) + " takes " + name +
-                      " to " + format_number((*theta)[j]) + " rad at [" + format_number(p.x()) +
-                      ", " + format_number(p.y()) + "], outside vehicle." + name + "_range [" +
+                  "the segment from waypoint " + std::to_string(i - 1) + " takes " + name + " to " +
+                      format_number((*theta)[j]) + " rad at [" + format_number(p.x()) + ", " +
+                      format_number(p.y()) + "], outside vehicle." + name + "_range [" +
                       format_number((*range)[0]) + ", " + format_number((*range)[1]) + "]",
                   "waypoints whose segments keep both joints within their ranges");
         reported = true;

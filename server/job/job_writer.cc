@@ -118,8 +118,8 @@ std::string resolved_job_toml(const Job& job) {
   out << "outputs = [" << outputs << "]  # what `boomsim run` writes\n"
       << "\n[vehicle]\n";
   write_vehicle(out, s.vehicle);
-  for (auto [key, range] :
-       {std::pair{"theta1_range", &s.joint_ranges.theta1}, {"theta2_range", &s.joint_ranges.theta2}}) {
+  for (auto [key, range] : {std::pair{"theta1_range", &s.joint_ranges.theta1},
+                            {"theta2_range", &s.joint_ranges.theta2}}) {
     if (*range) out << key << " = " << pair_text(**range) << "  # rad, along a platform path\n";
   }
   out << "\n[initial]  # rad, m and their rates\n";

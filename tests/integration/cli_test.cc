@@ -461,3 +461,21 @@ TEST_F(Cli, ARealVehicleRunWritesItsColumnsMeasurementsFiguresAndReportSections)
 }
 
 }  // namespace
+
+namespace {
+
+// The paper job's deflections are solver noise: its video draws the booms straight and says so
+// (manifest, frame); a bowed initial state is still drawn bowed.
+TEST_F(Cli, SolverNoiseIsDrawnStraightAndARealBowIsNot) {
+  write_job("small.toml", kSmallVideoJob);
+  ASSERT_EQ(boomsim({"run", "small.toml", "--out", "quiet", "--only", "video"}).exit_code, 0);
+  const std::string quiet = read(dir / "quiet" / "manifest.json");
+  EXPECT_NE(quiet.find("\"drawn_straight\": true"), std::string::npos) << quiet;
+  EXPECT_NE(quiet.find("\"exaggeration\": 0.0"), std::string::npos) << quiet;
+  write_job("bowed.toml", std::string(kSmallVideoJob) + "[initial]\nq11 = 0.02\n");
+  ASSERT_EQ(boomsim({"run", "bowed.toml", "--out", "bowed", "--only", "video"}).exit_code, 0);
+  const std::string bowed = read(dir / "bowed" / "manifest.json");
+  EXPECT_NE(bowed.find("\"drawn_straight\": false"), std::string::npos) << bowed;
+}
+
+}  // namespace

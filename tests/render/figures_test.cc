@@ -366,3 +366,23 @@ TEST(Figures, AShortTransientGetsAZoomedInsetThatShowsIt) {
 
 }  // namespace
 }  // namespace boomsim::render
+
+namespace boomsim::render {
+namespace {
+
+// Fig. 5 of the paper job: q11 stays near 1e-10 m, below what the solver resolves, and the
+// figure says so rather than drawing the noise as a signal; a real deflection is not flagged.
+TEST(Figures, Fig5SaysWhenTheDeflectionIsBelowTheSolversResolution) {
+  const Drawn quiet = draw_paper();
+  const auto& svg = quiet.files.at("fig5_q11.svg");
+  const std::string text(svg.begin(), svg.end());
+  EXPECT_NE(text.find("below 1e-06 m throughout"), std::string::npos);
+  sim::Trajectory bowed = paper_trajectory();
+  for (sim::Sample& s : bowed.samples) s.x1[sim::kQ11] = 1e-3;
+  const Drawn loud = draw({{"bowed", &bowed, 20, 20}}, {});
+  const auto& svg2 = loud.files.at("fig5_q11.svg");
+  EXPECT_EQ(std::string(svg2.begin(), svg2.end()).find("below 1e-06"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace boomsim::render

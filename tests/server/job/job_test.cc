@@ -1,8 +1,8 @@
 // Tests server/job/job.cc and server/job/job_writer.cc: each kind of validation error names the
 // line and key; the resolved job reads back to the same job; assets/jobs/paper.toml is the default.
 #include "server/job/job.h"
-#include "sim/model.h"
 #include "server/job/number_format.h"
+#include "sim/model.h"
 #include "sim/path.h"
 
 #include <filesystem>
@@ -512,9 +512,9 @@ TEST(JobValidation, JointRangesAreCheckedAlongThePlatformPath) {
   const double lo = std::min(a[1], b[1]) - 0.01, hi = std::max(a[1], b[1]) + 0.01;
   const std::string path =
       "[reference]\nkind = \"platform-path\"\nwaypoints = [[4, 10], [6, 11]]\n";
-  auto job = parse_job("[vehicle]\ntheta2_range = [" + format_number(lo) + ", " +
-                           format_number(hi) + "]\n" + path,
-                       "job.toml");
+  auto job = parse_job(
+      "[vehicle]\ntheta2_range = [" + format_number(lo) + ", " + format_number(hi) + "]\n" + path,
+      "job.toml");
   ASSERT_TRUE(job) << job.error().message();
   ASSERT_TRUE(job->scenario.joint_ranges.theta2);
   auto again = parse_job(resolved_job_toml(*job), "again.toml");
