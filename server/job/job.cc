@@ -37,6 +37,8 @@ constexpr Bound kTorque{0, 1e9};
 constexpr Bound kTorqueRate{0, 1e12};
 constexpr Bound kBandwidth{0, 1e6};
 constexpr std::size_t kMaxPayloadSteps = 1000;
+// Commands computed and not yet applied (delay / sample_period): each is held until it applies.
+constexpr double kMaxCommandsInFlight = 1e5;
 
 // "1.5", "an array of 3", "a string": what a node holds, for "got ..." messages.
 std::string describe_node(const toml::node& node) {
@@ -737,6 +739,20 @@ void check_combinations(Validator& v, const toml::table& root, const sim::Scenar
                   " ticks, more than simulation.max_steps (" + std::to_string(sc.solver.max_steps) +
                   "): every tick takes at least one step",
               "a longer period, or a larger simulation.max_steps");
+  }
+  if (sampled && sc.controller.delay / T > kMaxCommandsInFlight) {
+    v.problem(where(root, "controller", "delay"), "controller.delay",
+              "holds " + format_number(std::floor(sc.controller.delay / T)) +
+                  " commands in flight (delay / sample_period); at most " +
+                  format_number(kMaxCommandsInFlight) + " are accepted",
+              "a shorter delay or a longer sample_period");
+  }
+  if (sampled && sc.sensors.any() && duration / T > static_cast<double>(kMaxSamples)) {
+    v.problem(where(root, "controller", "sample_period"), "controller.sample_period",
+              "with [sensors], measured.csv would hold a row for each of " +
+                  format_number(std::floor(duration / T)) + " ticks; at most " +
+                  std::to_string(kMaxSamples) + " are accepted",
+              "a longer sample_period or a shorter run");
   }
   if (sc.controller.delay > 0 && !sampled) {
     v.problem(where(root, "controller", "delay"), "controller.delay",

@@ -380,6 +380,12 @@ TEST(JobValidation, ImpossibleCombinationsNameBothKeys) {
                  "less than simulation.duration (20)");
   expect_problem("[controller]\nsample_period = 1e-6\n", "2:17", "controller.sample_period",
                  "more than simulation.max_steps");
+  // What a hostile job could make boomsim hold: commands in flight, rows of measured.csv.
+  expect_problem("[controller]\nsample_period = 1e-5\ndelay = 10\n", "3:9", "controller.delay",
+                 "commands in flight");
+  expect_problem("[controller]\nsample_period = 5e-6\n[sensors]\njoint_angle = \"root-tangent\"\n"
+                 "[simulation]\nmax_steps = 20000000\n",
+                 "2:17", "controller.sample_period", "measured.csv would hold");
   // A rate limit without a lag; a lag without a sampled controller.
   expect_problem("[controller]\nsample_period = 0.01\n[actuators]\nrate_limit = [1e6, 0]\n", "4:14",
                  "actuators.rate_limit[0]", "actuators.bandwidth[0] > 0");
