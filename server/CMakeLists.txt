@@ -2,6 +2,7 @@
 #   job/      the job language: parsing, validation with positions, the resolved job
 #   outputs/  atomic files, trajectory CSV, metrics, checks, report, manifest
 #   run/      the pipeline of one run and its progress protocol
+#   study/    study files: variants of a job (grid and random axes)
 #   spool/    the spool, its client commands and boomsimd
 #   cli/      argument parsing, exit codes, the `boomsim` commands
 # It links no drawing library: what draws goes through the render module (render/module.h).
@@ -19,6 +20,7 @@ add_library(boomsim_server
   run/progress.cc
   run/run.cc
   run/run_folder.cc
+  study/study.cc
   spool/spool.cc
   spool/client.cc
   spool/daemon.cc

@@ -889,14 +889,14 @@ void resolve_shaper(Validator& v, const toml::table& root, sim::Scenario& sc) {
   if (!(ref && ref->get("shaper_damping"))) sc.reference.shaper_damping = zeta;
 }
 
+}  // namespace
+
 bool valid_name(std::string_view name) {
   if (name.empty() || name.size() > 64 || name[0] == '.' || name[0] == '-') return false;
   return std::all_of(name.begin(), name.end(), [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
   });
 }
-
-}  // namespace
 
 std::optional<std::string> video_too_long(const Job& job) {
   const long frames = render::video_frame_count(job.video, job.scenario.solver.duration);
@@ -944,12 +944,7 @@ std::string_view default_job_text() {
 
 tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view source_name) {
   Validator v(source_name);
-  if (text.size() > kMaxJobFileBytes) {
-    v.problem({}, "(file)", "it has " + std::to_string(text.size()) + " bytes",
-              "at most " + std::to_string(kMaxJobFileBytes) + " bytes");
-    return tl::unexpected(JobError{std::move(v.problems())});
-  }
-  const std::optional<toml::table> parsed = v.parse(text);
+  const std::optional<toml::table> parsed = v.parse(text, kMaxJobFileBytes);
   if (!parsed) return tl::unexpected(JobError{std::move(v.problems())});
   const toml::table& root = *parsed;
 

@@ -210,6 +210,15 @@ std::string Validator::message() const {
   return out;
 }
 
+std::optional<toml::table> Validator::parse(std::string_view text, std::size_t max_bytes) {
+  if (text.size() > max_bytes) {
+    problem({}, "(file)", "it has " + std::to_string(text.size()) + " bytes",
+            "at most " + std::to_string(max_bytes) + " bytes");
+    return std::nullopt;
+  }
+  return parse(text);
+}
+
 std::optional<toml::table> Validator::parse(std::string_view text) {
   // toml++ recurses once a level: input nested deeper than any boomsim file is refused before it
   // can run the parser (or the walk over its tree) out of stack.

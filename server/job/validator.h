@@ -55,6 +55,8 @@ class Validator {
 
   // Parses `text`; a syntax error is a problem of key "(syntax)" and gives nullopt.
   std::optional<toml::table> parse(std::string_view text);
+  // The same for a file of at most `max_bytes` (a longer one is a problem of key "(file)").
+  std::optional<toml::table> parse(std::string_view text, std::size_t max_bytes);
 
   // Reports every key of `table` that is not in `accepted`, with the closest accepted one.
   void reject_unknown_keys(const toml::table& table, std::string_view path,

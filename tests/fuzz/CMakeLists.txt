@@ -23,3 +23,5 @@ endfunction()
 boomsim_fuzz(job_parser ${CMAKE_CURRENT_SOURCE_DIR}/seeds ${PROJECT_SOURCE_DIR}/assets/jobs
              DICT ${CMAKE_CURRENT_SOURCE_DIR}/job.dict)
 boomsim_fuzz(config_parser ${CMAKE_CURRENT_SOURCE_DIR}/config_seeds)
+boomsim_fuzz(study_parser ${CMAKE_CURRENT_SOURCE_DIR}/study_seeds
+             DICT ${CMAKE_CURRENT_SOURCE_DIR}/job.dict)

@@ -479,3 +479,30 @@ TEST_F(Cli, SolverNoiseIsDrawnStraightAndARealBowIsNot) {
 }
 
 }  // namespace
+
+namespace {
+
+// `boomsim study validate` prints the variant count, `study list` every variant's values in
+// index order; a bad study is exit 2 with its line and key.
+TEST_F(Cli, StudyValidateAndListShowTheVariants) {
+  write_job("gains.toml",
+            "name = \"gains\"\n[[grid]]\nkey = \"controller.c1\"\nvalues = [5, 10]\n"
+            "[[grid]]\nkey = \"controller.c2\"\nrange = { from = 5, to = 40, count = 8 }\n");
+  const Result v = boomsim({"study", "validate", "gains.toml"});
+  ASSERT_EQ(v.exit_code, 0) << v.err;
+  EXPECT_NE(v.out.find("16 variants (grid 2 x 8)"), std::string::npos) << v.out;
+  const Result l = boomsim({"study", "list", "gains.toml"});
+  ASSERT_EQ(l.exit_code, 0) << l.err;
+  EXPECT_EQ(l.out.rfind("index,controller.c1,controller.c2\n0,5,5\n1,5,10\n", 0), 0u) << l.out;
+  EXPECT_NE(l.out.find("\n15,10,40\n"), std::string::npos) << l.out;
+  write_job("bad.toml", "name = \"bad\"\n[[grid]]\nkey = \"controller.c2\"\nvalues = [1, -5]\n");
+  const Result bad = boomsim({"study", "validate", "bad.toml"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("bad.toml:4:10: grid[0].values: variant 1 sets controller.c2 = -5; "
+                         "accepted:"),
+            std::string::npos)
+      << bad.err;
+  EXPECT_EQ(boomsim({"study", "run", "gains.toml"}).exit_code, 1);  // not built yet: usage
+}
+
+}  // namespace

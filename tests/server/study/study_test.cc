@@ -1,0 +1,207 @@
+// Tests server/study/study.cc: the variants a study gives (order, values, determinism), the
+// sampling (Latin hypercube strata, moments, the inverse normal CDF), and every validation
+// error kind with line and key.
+#include "server/study/study.h"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "tests/temp_folder.h"
+
+namespace boomsim::server {
+namespace {
+
+tl::expected<Study, JobError> parse(const std::string& text,
+                                    const std::filesystem::path& path = "study.toml") {
+  return parse_study(text, path);
+}
+
+// The one problem a study gives; fails the test if it parses or gives several.
+std::string only_problem(const std::string& text) {
+  auto s = parse(text);
+  if (s) {
+    ADD_FAILURE() << "accepted:\n" << text;
+    return {};
+  }
+  EXPECT_EQ(s.error().problems.size(), 1u) << s.error().message();
+  return s.error().problems.front();
+}
+
+void expect_problem(const std::string& text, const std::string& where, const std::string& what) {
+  const std::string p = only_problem(text);
+  EXPECT_EQ(p.rfind("study.toml:" + where + ": ", 0), 0u) << p;
+  EXPECT_NE(p.find(what), std::string::npos) << p;
+}
+
+const std::string kGains =
+    "name = \"gains\"\n"
+    "[job.simulation]\nduration = 5.0\n"
+    "[[grid]]\nkey = \"controller.c1\"\nvalues = [5, 10, 20, 40]\n"
+    "[[grid]]\nkey = \"controller.c2\"\nrange = { from = 5, to = 40, count = 8 }\n"
+    "[random]\nsamples = 3\nseed = 7\n"
+    "[random.vary]\n\"vehicle.load\" = { uniform = [100, 300] }\n";
+
+TEST(Study, VariantsAreTheGridTimesTheSamplesInIndexOrder) {
+  auto s = parse(kGains);
+  ASSERT_TRUE(s) << s.error().message();
+  EXPECT_EQ(s->variant_count(), 4u * 8 * 3);
+  // i = ((c1 index) · 8 + c2 index) · 3 + sample: the last grid axis fastest, samples innermost.
+  const auto v = s->values(2 * 24 + 5 * 3 + 1);
+  ASSERT_EQ(v.size(), 3u);
+  EXPECT_EQ(v[0].second, 20);
+  EXPECT_EQ(v[1].second, 5 + 5 * 5);  // 5, 10, ..., 40
+  EXPECT_EQ(v[2].second, s->draws[0][1]);
+  auto job = variant_job(*s, 2 * 24 + 5 * 3 + 1);
+  ASSERT_TRUE(job) << job.error().message();
+  EXPECT_EQ(job->scenario.controller.c1, 20);
+  EXPECT_EQ(job->scenario.controller.c2, 30);
+  EXPECT_EQ(job->scenario.vehicle.load, s->draws[0][1]);
+  EXPECT_EQ(job->scenario.solver.duration, 5.0);  // the override
+}
+
+TEST(Study, TheSameSeedGivesTheSameVariantsAndAnotherSeedOthers) {
+  auto a = parse(kGains), b = parse(kGains);
+  std::string other = kGains;
+  other.replace(other.find("seed = 7"), 8, "seed = 8");
+  auto c = parse(other);
+  ASSERT_TRUE(a && b && c);
+  EXPECT_EQ(a->draws, b->draws);
+  EXPECT_NE(a->draws, c->draws);
+}
+
+TEST(Study, ALatinHypercubeHasOneSampleInEachStratumOfEveryAxis) {
+  const int n = 500;
+  auto s = parse("name = \"lhs\"\n[random]\nsamples = " + std::to_string(n) +
+                 "\nseed = 3\n[random.vary]\n\"vehicle.load\" = { uniform = [100, 300] }\n"
+                 "\"vehicle.EI2\" = { normal = [5e8, 2.5e7] }\n"
+                 "\"vehicle.m2\" = { lognormal = [550, 0.1], max = 600 }\n");
+  ASSERT_TRUE(s) << s.error().message();
+  const auto cdf = [](double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); };
+  const double top = cdf((std::log(600.0) - std::log(550.0)) / 0.1);
+  // The axes in key order (a TOML table's), each its own stream.
+  const auto axis = [&](const std::string& key) {
+    for (std::size_t d = 0; d < s->random.size(); ++d)
+      if (s->random[d].key == key) return d;
+    ADD_FAILURE() << key;
+    return std::size_t{0};
+  };
+  const std::size_t load = axis("vehicle.load"), stiffness = axis("vehicle.EI2"),
+                    mass = axis("vehicle.m2");
+  for (std::size_t d : {load, stiffness, mass}) {
+    std::set<int> strata;
+    for (double x : s->draws[d]) {
+      const double u = d == load        ? (x - 100) / 200
+                       : d == stiffness ? cdf((x - 5e8) / 2.5e7)
+                                        : cdf((std::log(x) - std::log(550.0)) / 0.1) / top;
+      strata.insert(static_cast<int>(std::floor(u * n)));
+    }
+    EXPECT_EQ(strata.size(), static_cast<std::size_t>(n)) << d;
+    EXPECT_EQ(*strata.begin(), 0);
+    EXPECT_EQ(*strata.rbegin(), n - 1);
+  }
+  for (double x : s->draws[mass]) EXPECT_LE(x, 600);  // truncated, not clamped
+  // Moments of the normal axis within 5 standard errors.
+  double sum = 0, sum2 = 0;
+  for (double x : s->draws[stiffness]) sum += x, sum2 += x * x;
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(mean, 5e8, 5 * 2.5e7 / std::sqrt(n));
+  EXPECT_NEAR(sd, 2.5e7, 5 * 2.5e7 / std::sqrt(2.0 * n));
+}
+
+TEST(Study, MonteCarloSamplesHaveTheUniformsMoments) {
+  const int n = 20000;
+  auto s = parse(
+      "name = \"mc\"\n[random]\nsamples = 20000\nmethod = \"monte-carlo\"\n"
+      "[random.vary]\n\"vehicle.load\" = { uniform = [0, 1] }\n");
+  ASSERT_TRUE(s) << s.error().message();
+  double sum = 0, sum2 = 0;
+  for (double x : s->draws[0]) sum += x, sum2 += x * x;
+  const double mean = sum / n, var = sum2 / n - mean * mean;
+  EXPECT_NEAR(mean, 0.5, 5 * std::sqrt(1.0 / 12 / n));
+  EXPECT_NEAR(var, 1.0 / 12, 5 * std::sqrt(1.0 / 180 / n));
+}
+
+TEST(Study, TheInverseNormalCdfInvertsTheCdf) {
+  for (double p : {1e-300, 1e-12, 1e-3, 0.02, 0.3, 0.5, 0.77, 0.99, 1 - 1e-10}) {
+    const double x = inverse_normal_cdf(p);
+    EXPECT_NEAR(0.5 * std::erfc(-x / std::sqrt(2.0)), p, 1e-14 * std::max(p, 1e-2)) << p;
+  }
+}
+
+TEST(Study, AVariantThatIsNotAJobIsAStudyErrorNamingTheAxisVariantAndValue) {
+  std::string text = kGains;
+  text.replace(text.find("from = 5"), 8, "from = -5");
+  const std::string p = only_problem(text);
+  EXPECT_EQ(p,
+            "study.toml:9:9: grid[1].range: variant 0 sets controller.c2 = -5; accepted: a "
+            "finite number > 0 and <= 1e+12");
+  expect_problem("name = \"x\"\n[[grid]]\nkey = \"vehicle.mass\"\nvalues = [1]\n", "4:10",
+                 "variant 0 sets vehicle.mass = 1: unknown key");
+  expect_problem("name = \"x\"\n[job.vehicle]\nl1 = -1\n", "2:1",
+                 "the base job with these overrides is not valid: vehicle.l1: got -1");
+}
+
+TEST(Study, EveryKindOfStudyErrorNamesItsLineAndKey) {
+  expect_problem("[[grid]]\nkey = \"controller.c1\"\nvalues = [1]\n", "1:1", "name: is missing");
+  expect_problem("name = \"x\"\nvideo = 3\n", "2:1", "video: unknown key");
+  expect_problem("name = \"x\"\n[[grid]]\nkey = \"controller.c1\"\nvalues = []\n", "4:10",
+                 "grid[0].values: is empty");
+  expect_problem("name = \"x\"\n[[grid]]\nkey = \"controller.c1\"\n", "2:1",
+                 "grid[0]: has neither values nor range");
+  expect_problem(
+      "name = \"x\"\n[[grid]]\nkey = \"controller.c1\"\nvalues = [1]\n[[grid]]\n"
+      "key = \"controller.c1\"\nvalues = [2]\n",
+      "7:10", "grid[1].values: sets controller.c1 as an axis before it does");
+  expect_problem(
+      "name = \"x\"\n[random]\nsamples = 2\n[random.vary]\n\"vehicle.load\" = { "
+      "gamma = [1, 2] }\n",
+      "5:20", "gamma: unknown key");
+  expect_problem(
+      "name = \"x\"\n[random]\nsamples = 2\n[random.vary]\n\"vehicle.load\" = { "
+      "normal = [1, -2] }\n",
+      "5:29", "[mean, sd] with sd > 0");
+  expect_problem(
+      "name = \"x\"\n[[grid]]\nkey = \"controller.c1\"\nrange = { from = 1, to = "
+      "2, count = 1000 }\n[[grid]]\nkey = \"controller.c2\"\nrange = { from = 1, to "
+      "= 2, count = 1001 }\n",
+      "1:1", "(variants): the axes give 1001000 variants");
+  expect_problem("name = \"x\"\nbase = \"missing.toml\"\n", "2:8", "base: ");
+}
+
+TEST(Study, TheBaseJobIsReadBesideTheStudyAndALinkIsNotFollowed) {
+  testing::TempFolder dir;
+  std::ofstream(dir.path / "base.toml") << "name = \"b\"\n[controller]\nc1 = 7\n";
+  std::filesystem::create_symlink(dir.path / "base.toml", dir.path / "link.toml");
+  auto s = parse("name = \"x\"\nbase = \"base.toml\"\n", dir.path / "study.toml");
+  ASSERT_TRUE(s) << s.error().message();
+  EXPECT_EQ(variant_job(*s, 0)->scenario.controller.c1, 7);
+  auto linked = parse("name = \"x\"\nbase = \"link.toml\"\n", dir.path / "study.toml");
+  ASSERT_FALSE(linked);
+  EXPECT_NE(linked.error().message().find("base: "), std::string::npos);
+}
+
+}  // namespace
+}  // namespace boomsim::server
+
+namespace boomsim::server {
+namespace {
+
+TEST(Study, TheExampleStudiesAreValid) {
+  int studies = 0;
+  for (const auto& e : std::filesystem::directory_iterator(BOOMSIM_SOURCE_DIR "/assets/studies")) {
+    std::ifstream in(e.path());
+    std::stringstream text;
+    text << in.rdbuf();
+    auto s = parse_study(text.str(), e.path());
+    EXPECT_TRUE(s) << e.path() << "\n" << s.error().message();
+    ++studies;
+  }
+  EXPECT_GE(studies, 2);
+}
+
+}  // namespace
+}  // namespace boomsim::server
