@@ -294,7 +294,8 @@ void check_joint_ranges(Validator& v, const toml::table& root, const sim::Scenar
 // shaper_damping (default: boom 2's modal damping, set by the caller).
 void read_shaper(Validator& v, const toml::table& t, sim::Reference& ref, bool& shaper_auto) {
   v.choice(t, "reference", "shaper", ref.shaper);
-  v.number(t, "reference", "shaper_damping", ref.shaper_damping, {0, 0.99});
+  // As wide as a modal damping ratio, which gives the default; a shaper needs one below 1.
+  v.number(t, "reference", "shaper_damping", ref.shaper_damping, kDampingRatio);
   if (const toml::node* f = t.get("shaper_frequency")) {
     if (auto s = f->as_string(); s && s->get() == "auto") {
       shaper_auto = true;
@@ -885,8 +886,19 @@ void resolve_shaper(Validator& v, const toml::table& root, sim::Scenario& sc) {
               "a frequency in Hz");
     return;
   }
-  sc.reference.shaper_frequency = best / (2 * std::numbers::pi);
-  if (!(ref && ref->get("shaper_damping"))) sc.reference.shaper_damping = zeta;
+  const double hz = best / (2 * std::numbers::pi);
+  if (hz > 1e4) {
+    v.problem(ref && ref->get("shaper_frequency") ? ref->get("shaper_frequency")->source()
+                                                  : root.source(),
+              "reference.shaper_frequency",
+              "\"auto\" found the lowest lightly damped mode at " + format_number(hz) + " Hz",
+              "a frequency in Hz <= 1e4 (such a mode is too fast for a shaper to matter)");
+    return;
+  }
+  sc.reference.shaper_frequency = hz;
+  // An undamped mode's difference-quotient eigenvalue may sit a hair to the right of the axis
+  // (ζ ≈ −1e-6): it is undamped.
+  if (!(ref && ref->get("shaper_damping"))) sc.reference.shaper_damping = std::max(0.0, zeta);
 }
 
 }  // namespace
@@ -1013,6 +1025,17 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
   if (const toml::table* t = v.table(root, "", "simulation")) read_simulation(v, *t, sc.solver);
   check_combinations(v, root, sc);
   check_joint_ranges(v, root, sc);
+  if (sc.reference.shaper != sim::Shaper::none && !shaper_auto &&
+      !(sc.reference.shaper_damping < 1)) {
+    const toml::node* ref = root.get("reference");
+    const toml::table* t = ref ? ref->as_table() : nullptr;
+    const toml::node* node =
+        t && t->get("shaper_damping") ? t->get("shaper_damping") : (t ? t->get("shaper") : nullptr);
+    v.problem(node ? node->source() : root.source(), "reference.shaper_damping",
+              "is " + format_number(sc.reference.shaper_damping) +
+                  ": a mode damped that much does not ring, and a shaper has nothing to cancel",
+              "a damping ratio below 1 (the default is boom 2's modal damping)");
+  }
   if (shaper_auto && v.problems().empty()) resolve_shaper(v, root, sc);
   if (const toml::table* t = v.table(root, "", "figures")) read_figures(v, *t, job.figures);
   job.video.stills = default_stills(sc.solver.duration);

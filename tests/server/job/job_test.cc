@@ -383,9 +383,10 @@ TEST(JobValidation, ImpossibleCombinationsNameBothKeys) {
   // What a hostile job could make boomsim hold: commands in flight, rows of measured.csv.
   expect_problem("[controller]\nsample_period = 1e-5\ndelay = 10\n", "3:9", "controller.delay",
                  "commands in flight");
-  expect_problem("[controller]\nsample_period = 5e-6\n[sensors]\njoint_angle = \"root-tangent\"\n"
-                 "[simulation]\nmax_steps = 20000000\n",
-                 "2:17", "controller.sample_period", "measured.csv would hold");
+  expect_problem(
+      "[controller]\nsample_period = 5e-6\n[sensors]\njoint_angle = \"root-tangent\"\n"
+      "[simulation]\nmax_steps = 20000000\n",
+      "2:17", "controller.sample_period", "measured.csv would hold");
   // A rate limit without a lag; a lag without a sampled controller.
   expect_problem("[controller]\nsample_period = 0.01\n[actuators]\nrate_limit = [1e6, 0]\n", "4:14",
                  "actuators.rate_limit[0]", "actuators.bandwidth[0] > 0");
@@ -537,6 +538,34 @@ TEST(JobValidation, JointRangesAreCheckedAlongThePlatformPath) {
   expect_problem("[vehicle]\ntheta1_range = [2, 1]\n", "2:16", "vehicle.theta1_range", "lo < hi");
   expect_problem("[controller.model]\ntheta1_range = [1, 2]\n", "2:1",
                  "controller.model.theta1_range", "unknown key");
+}
+
+}  // namespace
+}  // namespace boomsim::server
+
+namespace boomsim::server {
+namespace {
+
+// Found by the fuzzer: a shaper's damping defaults to boom 2's modal damping, which may be over 1
+// (accepted, and read back, while no shaper uses it); "auto" on an undamped mode gave −1e-6.
+TEST(JobValidation, AShapersDampingReadsBackAndMustBeBelowOneToShape) {
+  auto job = parse_job("[vehicle]\ndamping = 5.02\n[reference]\nkind = \"quintic\"\n", "job.toml");
+  ASSERT_TRUE(job) << job.error().message();
+  auto again = parse_job(resolved_job_toml(*job), "again.toml");
+  ASSERT_TRUE(again) << again.error().message();
+  EXPECT_EQ(*again, *job);
+  expect_problem("[vehicle]\ndamping = 5.02\n[reference]\nkind = \"quintic\"\nshaper = \"zv\"\n",
+                 "5:10", "reference.shaper_damping", "a damping ratio below 1");
+  auto undamped = parse_job(
+      "[reference]\nkind = \"quintic\"\nshaper = \"zvd\"\nshaper_frequency = \"auto\"\n"
+      "[controller]\nactuation = \"joints\"\n",
+      "job.toml");
+  ASSERT_TRUE(undamped) << undamped.error().message();
+  EXPECT_GE(undamped->scenario.reference.shaper_damping, 0.0);
+  EXPECT_GT(undamped->scenario.reference.shaper_frequency, 1.0);
+  auto back = parse_job(resolved_job_toml(*undamped), "again.toml");
+  ASSERT_TRUE(back) << back.error().message();
+  EXPECT_EQ(*back, *undamped);
 }
 
 }  // namespace
