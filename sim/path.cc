@@ -57,6 +57,13 @@ Elbow elbow_of(double theta1, double theta2) {
   return std::sin(theta1 - theta2) >= 0 ? Elbow::up : Elbow::down;
 }
 
+void quintic_profile(double length, double duration, double t, double& s, double& v, double& a) {
+  const double x = std::clamp(t, 0.0, duration) / duration, x2 = x * x, x3 = x2 * x;
+  s = length * (10 * x3 - 15 * x3 * x + 6 * x3 * x2);
+  v = length * (30 * x2 - 60 * x3 + 30 * x3 * x) / duration;
+  a = length * (60 * x - 180 * x2 + 120 * x3) / (duration * duration);
+}
+
 void SegmentLaw::at(double tau, double& s, double& v, double& a) const {
   tau = std::clamp(tau, 0.0, duration);
   if (duration <= 0) {
@@ -64,10 +71,7 @@ void SegmentLaw::at(double tau, double& s, double& v, double& a) const {
     return;
   }
   if (profile == PathProfile::quintic) {
-    const double x = tau / duration, x2 = x * x, x3 = x2 * x;
-    s = length * (10 * x3 - 15 * x3 * x + 6 * x3 * x2);
-    v = length * (30 * x2 - 60 * x3 + 30 * x3 * x) / duration;
-    a = length * (60 * x - 180 * x2 + 120 * x3) / (duration * duration);
+    quintic_profile(length, duration, tau, s, v, a);
     return;
   }
   const double ramp = cruise / accel;

@@ -49,6 +49,10 @@ double elbow_sine(double l1, double l2, double d);
 // The elbow of a joint configuration.
 Elbow elbow_of(double theta1, double theta2);
 
+// The rest-to-rest quintic over `length` in `duration`: s = L (10τ³ − 15τ⁴ + 6τ⁵), τ = t / T
+// clamped to [0, 1], and its first two derivatives (the joint moves' law and the paths').
+void quintic_profile(double length, double duration, double t, double& s, double& v, double& a);
+
 // One segment's time law over its length: distance, speed and acceleration along it.
 struct SegmentLaw {
   PathProfile profile = PathProfile::quintic;

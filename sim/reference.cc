@@ -11,13 +11,9 @@ namespace {
 // Value and derivatives of a rest-to-rest quintic from a to b over [t0, t1].
 void quintic(double a, double b, double t0, double t1, double t, double& x, double& v,
              double& acc) {
-  const double T = t1 - t0;
-  const double tau = std::clamp((t - t0) / T, 0.0, 1.0);
-  const double tau2 = tau * tau, tau3 = tau2 * tau;
-  const double d = b - a;
-  x = a + d * (10 * tau3 - 15 * tau3 * tau + 6 * tau3 * tau2);
-  v = d * (30 * tau2 - 60 * tau3 + 30 * tau3 * tau) / T;
-  acc = d * (60 * tau - 180 * tau2 + 120 * tau3) / (T * T);
+  double s = 0;
+  quintic_profile(b - a, t1 - t0, t - t0, s, v, acc);
+  x = a + s;
 }
 
 }  // namespace
