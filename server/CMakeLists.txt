@@ -21,12 +21,14 @@ add_library(boomsim_server
   run/run.cc
   run/run_folder.cc
   study/study.cc
+  study/study_run.cc
   spool/spool.cc
   spool/client.cc
   spool/daemon.cc
   spool/owner_access.cc
   cli/command_line.cc
   cli/cli.cc
+  cli/study_cli.cc
 )
 target_include_directories(boomsim_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(boomsim_server

@@ -27,7 +27,7 @@
 #include "server/outputs/trajectory_csv.h"
 #include "server/run/run.h"
 #include "server/spool/client.h"
-#include "server/study/study.h"
+#include "server/cli/study_cli.h"
 
 namespace boomsim::server {
 namespace {
@@ -44,7 +44,8 @@ constexpr const char* kUsage =
     "       boomsim figures RUN_DIR [RUN_DIR ...] --out DIR [--sets LIST] [--formats LIST]\n"
     "       boomsim check RUN_DIR --expect EXPECT.toml\n"
     "       boomsim report RUN_DIR [RUN_DIR ...] --out DIR\n"
-    "       boomsim study validate STUDY | study list STUDY\n"
+    "       boomsim study validate|list STUDY | study run STUDY [--out DIR] [--jobs N]\n"
+    "       boomsim study resume DIR [--jobs N] | study status DIR | study collect DIR\n"
     "       boomsim --version\n"
     "\n"
     "run       simulate JOB (default: the paper's Section IV job, embedded) and write its\n"
@@ -64,8 +65,10 @@ constexpr const char* kUsage =
     "check     compare a run's metrics.json with thresholds, e.g.\n"
     "          \"settling_time.theta2\" = { below = 0.5 }\n"
     "report    a report of several runs side by side, with overlaid figures.\n"
-    "study     the variants of a study file (grid axes times random samples of job keys):\n"
-    "          validate prints their count, list their values (CSV, in index order).\n"
+    "study     many variants of a job (grid axes times random samples of job keys):\n"
+    "          validate prints their count, list their values; run runs them all on N\n"
+    "          threads into DIR (default ./boomsim-out/<name>/) with summary.csv;\n"
+    "          resume runs what a folder still lacks; status counts its variants.\n"
     "\n"
     "submit, status, list, wait, cancel, fetch, logs: jobs queued for boomsimd in the spool\n"
     "          --spool DIR, else $BOOMSIM_SPOOL, else $XDG_STATE_HOME/boomsim/spool, else\n"
@@ -86,10 +89,7 @@ const std::map<std::string, std::string>& command_help() {
        "(report.html); job.resolved.toml, metrics.json and manifest.json are always written.\n"
        "DIR holds exactly this run: it appears whole when the run succeeds, replacing an earlier\n"
        "run; a folder that is not a run is replaced only with --force.\n"},
-      {"study",
-       "usage: boomsim study validate STUDY | study list STUDY\n"
-       "the variants of a study file: validate checks it (each axis value in a variant that\n"
-       "has it) and prints their count; list prints index and values, one variant a line.\n"},
+      {"study", std::string(kStudyHelp)},
       {"validate",
        "usage: boomsim validate JOB [--max-duration S] [--max-pixels N] [--max-fps N]\n"
        "                        [--max-frames N] [--max-steps N] [--print-name]\n"
@@ -403,48 +403,6 @@ int command_figures(const std::vector<std::string>& args) {
 
 // `validate JOB`, and the server's limits when given (boomsimd validates each job file this way,
 // in a child process of its own, with --print-name).
-// boomsim study validate STUDY | study list STUDY: the variants a study file gives (running them
-// comes next).
-int command_study(const std::vector<std::string>& args) {
-  if (args.size() != 2 || (args[0] != "validate" && args[0] != "list"))
-    throw UsageError{"study takes validate STUDY or list STUDY"};
-  const fs::path path = args[1];
-  auto text = read_whole_file(path, /*follow_links=*/true, kMaxJobFileBytes + 1);
-  if (!text) {
-    std::cerr << "boomsim: " << text.error() << "\n";
-    return kExitInvalidJob;
-  }
-  auto study = parse_study(*text, path);
-  if (!study) {
-    std::cerr << study.error().message() << path.string() << ": " << study.error().problems.size()
-              << " problem(s); nothing was run\n";
-    return kExitInvalidJob;
-  }
-  const std::size_t n = study->variant_count();
-  if (args[0] == "validate") {
-    std::cout << path.string() << ": valid study '" << study->name << "': " << n << " variants";
-    std::string axes;
-    for (const GridAxis& a : study->grid)
-      axes += (axes.empty() ? "" : " x ") + std::to_string(a.values.size());
-    if (!axes.empty()) std::cout << " (grid " << axes;
-    if (study->samples > 0)
-      std::cout << (axes.empty() ? " (" : ", ") << study->samples << " " << to_string(study->method)
-                << " samples";
-    if (!axes.empty() || study->samples > 0) std::cout << ")";
-    std::cout << " of " << study->base_source << "\n";
-    return kExitOk;
-  }
-  std::cout << "index";
-  for (const auto& [key, value] : study->values(0)) std::cout << "," << key;
-  std::cout << "\n";
-  for (std::size_t i = 0; i < n; ++i) {
-    std::cout << i;
-    for (const auto& [key, value] : study->values(i)) std::cout << "," << format_number(value);
-    std::cout << "\n";
-  }
-  return kExitOk;
-}
-
 int command_validate(const std::vector<std::string>& args) {
   const CommandLine cl = parse_command_line(
       args, {"--max-duration", "--max-pixels", "--max-fps", "--max-frames", "--max-steps"},

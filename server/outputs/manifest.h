@@ -17,6 +17,8 @@
 namespace boomsim::server {
 
 std::string sha256_hex(std::string_view bytes);
+// "2026-12-16T16:38:44.123Z"
+std::string iso_utc(std::chrono::system_clock::time_point t);
 tl::expected<std::string, std::string> sha256_file(const std::filesystem::path& path);
 
 struct StageTiming {

@@ -11,6 +11,8 @@ namespace boomsim::server {
 
 ProgressLine::ProgressLine() : tty_(isatty(STDERR_FILENO) == 1) {}
 
+ProgressLine::ProgressLine(Quiet) : tty_(false), quiet_(true) {}
+
 tl::expected<std::unique_ptr<ProgressLine>, std::string> ProgressLine::open() {
   auto line = std::make_unique<ProgressLine>();
   const char* value = std::getenv(kProgressFdVariable);
@@ -36,6 +38,7 @@ ProgressLine::~ProgressLine() {
 }
 
 void ProgressLine::update(const char* stage, double fraction) {
+  if (quiet_) return;
   std::lock_guard lock(mutex_);
   const int percent = static_cast<int>(100 * fraction);
   if (machine_ && (percent != last_percent_ || stage != last_stage_)) {
@@ -50,6 +53,7 @@ void ProgressLine::update(const char* stage, double fraction) {
 }
 
 void ProgressLine::done(const char* stage, const std::string& summary) {
+  if (quiet_) return;
   std::lock_guard lock(mutex_);
   if (machine_) {
     std::fputs(progress_line(stage, 1).c_str(), machine_);

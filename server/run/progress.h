@@ -53,6 +53,9 @@ class ProgressLine {
   static tl::expected<std::unique_ptr<ProgressLine>, std::string> open();
   // Terminal only.
   ProgressLine();
+  // Silent: neither a terminal line nor summaries (a study's variants, run many at once).
+  struct Quiet {};
+  explicit ProgressLine(Quiet);
   ~ProgressLine();
   ProgressLine(const ProgressLine&) = delete;
   ProgressLine& operator=(const ProgressLine&) = delete;
@@ -63,6 +66,7 @@ class ProgressLine {
  private:
   std::mutex mutex_;  // figures and video report from their own threads
   bool tty_;
+  bool quiet_ = false;
   std::FILE* machine_ = nullptr;
   int last_percent_ = -1;
   std::string last_stage_;

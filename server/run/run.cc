@@ -58,11 +58,11 @@ bool outputs_draw(const std::set<std::string>& outputs) {
   return outputs.count("figures") > 0 || outputs.count("video") > 0;
 }
 
-render::FigureSink folder_sink(const fs::path& folder) {
-  return [folder](const std::string& name, std::span<const std::uint8_t> bytes) {
+render::FigureSink folder_sink(const fs::path& folder, Durability durability) {
+  return [folder, durability](const std::string& name, std::span<const std::uint8_t> bytes) {
     return write_file_atomically(
         folder / name, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
-        Durability::data);
+        durability);
   };
 }
 
@@ -82,14 +82,36 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
     if (!loaded_module) return tl::unexpected(other(loaded_module.error()));
     module = *loaded_module;
   }
-  RunRecord record{
-      loaded.source, loaded.text, job, std::chrono::system_clock::now(), {}, {}, {}, {}, {}};
   auto run_folder = RunFolder::open(target, replace_any);
   if (!run_folder) return tl::unexpected(other(run_folder.error()));
-  const fs::path& out_dir = run_folder->building();
+  if (auto written = write_run(loaded, run_folder->building(), outputs, module, progress);
+      !written) {
+    return tl::unexpected(written.error());
+  }
+  // The whole run appears in the target at once, replacing the earlier one.
+  if (auto published = run_folder->publish(); !published) {
+    return tl::unexpected(other(published.error()));
+  }
+  return {};
+}
+
+tl::expected<void, RunFailure> write_run(const LoadedJob& loaded, const fs::path& out_dir,
+                                         const std::set<std::string>& outputs,
+                                         const render::RenderModule* module, ProgressLine& progress,
+                                         const RunSettings& settings) {
+  const Job& job = loaded.job;
+  const Durability durability = settings.durability;
+  if (auto too_long = video_too_long(job); too_long && outputs.count("video")) {
+    return tl::unexpected(RunFailure{kExitInvalidJob, loaded.source + ": " + *too_long});
+  }
+  if (outputs_draw(outputs) && !module) {
+    return tl::unexpected(other("the render module was not loaded"));
+  }
+  RunRecord record{
+      loaded.source, loaded.text, job, std::chrono::system_clock::now(), {}, {}, {}, {}, {}};
   std::error_code ec;
-  if (auto w = write_file_atomically(out_dir / "job.resolved.toml", resolved_job_toml(job),
-                                     Durability::data);
+  if (auto w =
+          write_file_atomically(out_dir / "job.resolved.toml", resolved_job_toml(job), durability);
       !w) {
     return tl::unexpected(other(w.error()));
   }
@@ -112,17 +134,16 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
     stage_start = std::chrono::steady_clock::now();
     // One after the other: after the first failure nothing more is written.
     if (auto w = write_trajectory_csv(*trajectory, out_dir / "trajectory.csv",
-                                      csv_extras(job.scenario), Durability::data);
+                                      csv_extras(job.scenario), durability);
         !w) {
       return tl::unexpected(other(w.error()));
     }
     if (!trajectory->measured.empty()) {
-      if (auto w = write_measured_csv(*trajectory, out_dir / "measured.csv", Durability::data);
-          !w) {
+      if (auto w = write_measured_csv(*trajectory, out_dir / "measured.csv", durability); !w) {
         return tl::unexpected(other(w.error()));
       }
     }
-    if (auto w = write_steps_csv(*trajectory, out_dir / "steps.csv", Durability::data); !w) {
+    if (auto w = write_steps_csv(*trajectory, out_dir / "steps.csv", durability); !w) {
       return tl::unexpected(other(w.error()));
     }
     record.stages.push_back({"csv", seconds_since(stage_start)});
@@ -148,7 +169,8 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
       tl::expected<std::vector<render::DrawnFigure>, std::string> drawn;
       // An exception must not leave this thread (it would end the process).
       if (auto e = exception_from([&] {
-            drawn = module->draw_figures({run}, job.figures, folder_sink(out_dir), figure_progress);
+            drawn = module->draw_figures({run}, job.figures, folder_sink(out_dir, durability),
+                                         figure_progress);
           })) {
         drawn = tl::unexpected(*e);
       }
@@ -174,14 +196,14 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
     const fs::path partial = out_dir / ".video.partial.mp4";
     tl::expected<render::VideoResult, std::string> video;
     if (auto e = exception_from([&] {
-          video =
-              module->write_video(*trajectory, job.video, job.name, partial, folder_sink(out_dir),
-                                  [&](double f) { progress.update("video", f); });
+          video = module->write_video(*trajectory, job.video, job.name, partial,
+                                      folder_sink(out_dir, durability),
+                                      [&](double f) { progress.update("video", f); });
         })) {
       video = tl::unexpected(*e);
     }
     if (video) {
-      if (auto p = publish_file(partial, out_dir / "video.mp4", Durability::data); !p)
+      if (auto p = publish_file(partial, out_dir / "video.mp4", durability); !p)
         video = tl::unexpected(p.error());
     }
     if (!video) {
@@ -205,8 +227,7 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
   }
   stage_start = std::chrono::steady_clock::now();
   const nlohmann::json metrics = compute_metrics(job, *trajectory);
-  if (auto w =
-          write_file_atomically(out_dir / "metrics.json", metrics.dump(2) + "\n", Durability::data);
+  if (auto w = write_file_atomically(out_dir / "metrics.json", metrics.dump(2) + "\n", durability);
       !w) {
     return tl::unexpected(other(w.error()));
   }
@@ -217,24 +238,24 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
     auto html = render_report({{job.name, job, metrics, manifest_header(record)}}, out_dir,
                               render::figure_names(job.figures));
     if (!html) return tl::unexpected(other(html.error()));
-    if (auto w = write_file_atomically(out_dir / "report.html", *html, Durability::data); !w) {
+    if (auto w = write_file_atomically(out_dir / "report.html", *html, durability); !w) {
       return tl::unexpected(other(w.error()));
     }
     record.stages.push_back({"report", seconds_since(stage_start)});
   }
   record.finished = std::chrono::system_clock::now();
   nlohmann::json manifest = manifest_header(record);
+  manifest.update(settings.manifest_extra);
   if (auto files = add_output_files(manifest, out_dir); !files) {
     return tl::unexpected(other(files.error()));
   }
   // Every file's bytes were synced before its rename; one fsync of the folder makes all the names
   // durable, manifest.json's last of all.
-  if (auto w = write_file_atomically(out_dir / "manifest.json", manifest.dump(2) + "\n"); !w) {
+  if (auto w = write_file_atomically(
+          out_dir / "manifest.json", manifest.dump(2) + "\n",
+          durability == Durability::none ? Durability::none : Durability::full);
+      !w) {
     return tl::unexpected(other(w.error()));
-  }
-  // The whole run appears in the target at once, replacing the earlier one.
-  if (auto published = run_folder->publish(); !published) {
-    return tl::unexpected(other(published.error()));
   }
   return {};
 }

@@ -11,8 +11,12 @@
 
 #include <tl/expected.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include "render/figure_spec.h"
+#include "render/module.h"
 #include "server/job/job_file.h"
+#include "server/outputs/atomic_file.h"
 #include "server/run/progress.h"
 
 namespace boomsim::server {
@@ -26,7 +30,24 @@ struct RunFailure {
 bool outputs_draw(const std::set<std::string>& outputs);
 
 // Writes every file the sink is given into `folder`, atomically.
-render::FigureSink folder_sink(const std::filesystem::path& folder);
+render::FigureSink folder_sink(const std::filesystem::path& folder,
+                               Durability durability = Durability::data);
+
+// How one run's files are written.
+struct RunSettings {
+  // Durability::data (what `boomsim run` does): each file's bytes are synced, the folder once with
+  // manifest.json. Durability::none: nothing is synced (a study syncs many variants at once).
+  Durability durability = Durability::data;
+  nlohmann::json manifest_extra = nlohmann::json::object();  // merged into manifest.json
+};
+
+// Writes the run of `job` into `out_dir`, a private folder nobody else writes (a RunFolder's
+// building folder), stage by stage, manifest.json last; `module` must be loaded when the
+// outputs draw. On failure the files written so far stay in `out_dir`.
+tl::expected<void, RunFailure> write_run(const LoadedJob& job, const std::filesystem::path& out_dir,
+                                         const std::set<std::string>& outputs,
+                                         const render::RenderModule* module, ProgressLine& progress,
+                                         const RunSettings& settings = {});
 
 // Runs `job` into the folder `target`, writing `outputs` (names from job_outputs());
 // job.resolved.toml, metrics.json and manifest.json always. The run is built beside `target` and

@@ -69,9 +69,8 @@ tl::expected<RunFolder, std::string> RunFolder::open(const fs::path& target, boo
       close(f.lock_fd_);
       f.lock_fd_ = -1;
       if (error == EWOULDBLOCK) {
-        return tl::unexpected("another boomsim run is writing " + f.target_.string() +
-                              " (it holds " + f.lock_path_.string() +
-                              "); wait for it or choose another --out");
+        return tl::unexpected(std::string(kBusy) + f.target_.string() + " (it holds " +
+                              f.lock_path_.string() + "); wait for it or choose another --out");
       }
       errno = error;
       return tl::unexpected(errno_text("cannot lock " + f.lock_path_.string()));
@@ -124,7 +123,7 @@ RunFolder::~RunFolder() {
   }
 }
 
-tl::expected<void, std::string> RunFolder::publish() {
+tl::expected<void, std::string> RunFolder::publish(bool sync_parent) {
   // A folder's mode as mkdir would give it (mkdtemp made it 0700).
   const mode_t mask = umask(022);
   umask(mask);
@@ -142,7 +141,7 @@ tl::expected<void, std::string> RunFolder::publish() {
   }
   published_ = true;
   const fs::path parent = target_.has_parent_path() ? target_.parent_path() : fs::path(".");
-  auto synced = fsync_folder(parent);
+  auto synced = sync_parent ? fsync_folder(parent) : tl::expected<void, std::string>{};
   // The earlier run now has the building folder's name: removed (a link is removed, not followed).
   std::error_code ec;
   if (replaced) fs::remove_all(building_, ec);

@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 #include <tl/expected.hpp>
 
@@ -16,6 +17,9 @@ namespace boomsim::server {
 
 class RunFolder {
  public:
+  // How open()'s error begins when another run holds the target's lock.
+  static constexpr std::string_view kBusy = "another boomsim run is writing ";
+
   // Locks `target` and makes the folder to build in. `replace_any`: the target may be anything
   // (a folder that is not a run, a file, a link: the link itself is replaced, never followed).
   static tl::expected<RunFolder, std::string> open(const std::filesystem::path& target,
@@ -28,8 +32,9 @@ class RunFolder {
   // Where the outputs are written.
   const std::filesystem::path& building() const { return building_; }
   // Moves the built folder to the target in one rename, replacing the earlier run (removed
-  // afterwards), and syncs the parent folder.
-  tl::expected<void, std::string> publish();
+  // afterwards), and syncs the parent folder (unless `sync_parent` is false: a study syncs many
+  // published variants at once).
+  tl::expected<void, std::string> publish(bool sync_parent = true);
 
   // Whether `folder` holds a boomsim run (a real folder with a manifest.json or
   // job.resolved.toml, or an empty folder): what a run may replace without --force.

@@ -272,9 +272,7 @@ void read_random(Validator& v, const toml::table& root, Study& s) {
     }
     v.reject_unknown_keys(*t, axis.origin, {"uniform", "normal", "lognormal", "min", "max"});
     int kinds = 0;
-    for (auto [name, d] : {std::pair{"uniform", Distribution::uniform},
-                           {"normal", Distribution::normal},
-                           {"lognormal", Distribution::lognormal}}) {
+    for (auto [d, name] : EnumNames<Distribution>::names) {
       const toml::node* p = t->get(name);
       if (!p) continue;
       ++kinds;
@@ -326,6 +324,50 @@ void read_random(Validator& v, const toml::table& root, Study& s) {
   }
 }
 
+// video_for = ["worst:METRIC", "best:METRIC", INDEX]: a variant index is checked against the
+// count once the axes are known.
+void read_video_for(Validator& v, const toml::table& root, Study& s) {
+  const toml::node* node = root.get("video_for");
+  if (!node) return;
+  const std::string accepted =
+      "an array of variant indices and \"best:METRIC\" or \"worst:METRIC\" (at most 100)";
+  const toml::array* arr = node->as_array();
+  if (!arr || arr->size() > 100) {
+    v.problem(node->source(), "video_for",
+              arr ? "names " + std::to_string(arr->size()) + " videos" : "is not an array",
+              accepted);
+    return;
+  }
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    const toml::node& item = *arr->get(i);
+    const std::string path = "video_for[" + std::to_string(i) + "]";
+    VideoPick pick;
+    if (auto n = item.as_integer()) {
+      if (n->get() < 0 || n->get() >= static_cast<std::int64_t>(kMaxVariants)) {
+        v.problem(item.source(), path, "got " + std::to_string(n->get()),
+                  "a variant index from 0 to the variant count - 1");
+        continue;
+      }
+      pick.index = static_cast<std::size_t>(n->get());
+      pick.text = std::to_string(n->get());
+    } else if (auto t = item.as_string()) {
+      pick.text = t->get();
+      const std::size_t colon = pick.text.find(':');
+      const std::string kind = pick.text.substr(0, colon);
+      pick.metric = colon == std::string::npos ? "" : pick.text.substr(colon + 1);
+      if ((kind != "best" && kind != "worst") || !dotted_name(pick.metric)) {
+        v.problem(item.source(), path, "got \"" + pick.text + "\"", accepted);
+        continue;
+      }
+      pick.kind = kind == "best" ? VideoPick::Kind::best : VideoPick::Kind::worst;
+    } else {
+      v.problem(item.source(), path, std::string("got ") + type_name(item.type()), accepted);
+      continue;
+    }
+    s.video_for.push_back(pick);
+  }
+}
+
 }  // namespace
 
 double inverse_normal_cdf(double p) {
@@ -362,9 +404,9 @@ double inverse_normal_cdf(double p) {
 }
 
 const std::vector<std::string>& default_study_metrics() {
-  static const std::vector<std::string> m = {"settling_time.theta2", "max_abs.platform",
-                                             "final.platform", "peak_joint_torque.Q1",
-                                             "peak_joint_torque.Q2"};
+  static const std::vector<std::string> m = {"settling_time.theta2",
+                                             "max_abs_after_settle.platform", "final.platform",
+                                             "peak_joint_torque.Q1", "peak_joint_torque.Q2"};
   return m;
 }
 
@@ -396,6 +438,49 @@ std::string Study::variant_text(std::size_t i) const {
   return out.str();
 }
 
+std::string resolved_study_toml(const Study& study) {
+  toml::table root;
+  root.insert("name", study.name);
+  root.insert("base", "base.toml");
+  toml::array outputs, metrics, videos;
+  for (const std::string& o : study.outputs) outputs.push_back(o);
+  for (const std::string& m : study.metrics) metrics.push_back(m);
+  for (const VideoPick& p : study.video_for) {
+    if (p.kind == VideoPick::Kind::index)
+      videos.push_back(static_cast<std::int64_t>(p.index));
+    else
+      videos.push_back(p.text);
+  }
+  root.insert("outputs", outputs);
+  root.insert("metrics", metrics);
+  if (!videos.empty()) root.insert("video_for", videos);
+  if (!study.overrides.empty()) root.insert("job", study.overrides);
+  toml::array grid;
+  for (const GridAxis& a : study.grid) {
+    toml::array values;
+    for (double x : a.values) values.push_back(x);
+    grid.push_back(toml::table{{"key", a.key}, {"values", values}});
+  }
+  if (!grid.empty()) root.insert("grid", grid);
+  if (!study.random.empty()) {
+    toml::table vary;
+    for (const RandomAxis& a : study.random) {
+      toml::table d;
+      d.insert(to_string(a.distribution), toml::array{a.a, a.b});
+      if (a.min) d.insert("min", *a.min);
+      if (a.max) d.insert("max", *a.max);
+      vary.insert(a.key, d);
+    }
+    root.insert("random", toml::table{{"samples", static_cast<std::int64_t>(study.samples)},
+                                      {"seed", static_cast<std::int64_t>(study.seed)},
+                                      {"method", to_string(study.method)},
+                                      {"vary", vary}});
+  }
+  std::ostringstream out;
+  out << root << "\n";
+  return out.str();
+}
+
 tl::expected<Job, JobError> variant_job(const Study& study, std::size_t i) {
   return parse_job(study.variant_text(i), "variant " + std::to_string(i));
 }
@@ -408,7 +493,8 @@ tl::expected<Study, JobError> parse_study(std::string_view text,
   const toml::table& root = *parsed;
   Study s;
   s.source = path.string();
-  v.reject_unknown_keys(root, "", {"name", "base", "outputs", "metrics", "job", "grid", "random"});
+  v.reject_unknown_keys(
+      root, "", {"name", "base", "outputs", "metrics", "video_for", "job", "grid", "random"});
   const std::string name_rule =
       "a string of 1 to 64 letters, digits, '-', '_' or '.', not starting with '.' or '-' (it "
       "names the study's folder)";
@@ -474,6 +560,7 @@ tl::expected<Study, JobError> parse_study(std::string_view text,
   if (const toml::table* job = v.table(root, "", "job")) s.overrides = *job;
   read_grid(v, root, s);
   read_random(v, root, s);
+  read_video_for(v, root, s);
   if (root.get("random") && s.random.empty() && v.ok()) {
     v.problem(root.get("random")->source(), "random", "has no usable axis", "random.vary");
   }
@@ -498,6 +585,15 @@ tl::expected<Study, JobError> parse_study(std::string_view text,
               "asks for " + std::to_string(s.samples) + " samples of " +
                   std::to_string(s.random.size()) + " axes",
               "at most " + format_number(kMaxDraws) + " draws (samples x axes)");
+  }
+  const bool counted = v.ok();  // the variant count is known
+  for (std::size_t i = 0; counted && i < s.video_for.size(); ++i) {
+    if (s.video_for[i].kind == VideoPick::Kind::index && s.video_for[i].index >= s.variant_count())
+      v.problem(root.get("video_for")->as_array()->get(i)->source(),
+                "video_for[" + std::to_string(i) + "]",
+                "names variant " + std::to_string(s.video_for[i].index) + " of " +
+                    std::to_string(s.variant_count()),
+                "a variant index from 0 to " + std::to_string(s.variant_count() - 1));
   }
   if (!v.ok()) return tl::unexpected(JobError{std::move(v.problems())});
   s.draws = draw(s);

@@ -44,6 +44,14 @@ struct RandomAxis {
 // A study holds at most this many variants.
 inline constexpr std::size_t kMaxVariants = 1'000'000;
 
+// An extra video after the study: variant `index`, or the best or worst variant by a metric.
+struct VideoPick {
+  enum class Kind { index, best, worst } kind = Kind::index;
+  std::size_t index = 0;
+  std::string metric;
+  std::string text;  // as written: "worst:settling_time.theta2" or "17"
+};
+
 struct Study {
   std::string name;
   std::string source;       // the study file
@@ -51,7 +59,8 @@ struct Study {
   std::string base_text;
   std::vector<std::string> outputs = {};  // per variant, besides metrics.json and manifest.json
   std::vector<std::string> metrics;       // the summary's columns
-  toml::table overrides;                  // [job...]: applied to every variant
+  std::vector<VideoPick> video_for;
+  toml::table overrides;  // [job...]: applied to every variant
   std::vector<GridAxis> grid;
   std::vector<RandomAxis> random;
   long samples = 0;  // 0: no random axes
@@ -66,6 +75,10 @@ struct Study {
   // Variant i as a job file's text (the base with the overrides and the values).
   std::string variant_text(std::size_t i) const;
 };
+
+// The study with every default spelt out, its grid axes as values, its base job named
+// "base.toml" (the study folder holds a copy): parsing it beside that copy gives the same variants.
+std::string resolved_study_toml(const Study& study);
 
 // The default summary columns when a study names none.
 const std::vector<std::string>& default_study_metrics();
@@ -83,6 +96,15 @@ double inverse_normal_cdf(double p);
 }  // namespace boomsim::server
 
 namespace boomsim {
+
+template <>
+struct EnumNames<server::Distribution> {
+  static constexpr std::array<std::pair<server::Distribution, const char*>, 3> names = {{
+      {server::Distribution::uniform, "uniform"},
+      {server::Distribution::normal, "normal"},
+      {server::Distribution::lognormal, "lognormal"},
+  }};
+};
 
 template <>
 struct EnumNames<server::SamplingMethod> {

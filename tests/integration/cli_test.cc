@@ -502,7 +502,11 @@ TEST_F(Cli, StudyValidateAndListShowTheVariants) {
                          "accepted:"),
             std::string::npos)
       << bad.err;
-  EXPECT_EQ(boomsim({"study", "run", "gains.toml"}).exit_code, 1);  // not built yet: usage
+  const Result unknown = boomsim({"study", "frobnicate", "gains.toml"});
+  EXPECT_EQ(unknown.exit_code, 1);
+  EXPECT_NE(unknown.err.find("accepted: validate, list, run, resume, status, collect"),
+            std::string::npos)
+      << unknown.err;
 }
 
 }  // namespace

@@ -1,0 +1,588 @@
+// A study's folder and its runner (see study_run.h).
+#include "server/study/study_run.h"
+
+#include <fcntl.h>
+#include <sched.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "render/module.h"
+#include "server/job/job_file.h"
+#include "server/job/number_format.h"
+#include "server/outputs/atomic_file.h"
+#include "server/outputs/manifest.h"
+#include "server/outputs/metrics.h"
+#include "server/run/progress.h"
+#include "server/run/run.h"
+#include "server/run/run_folder.h"
+#include "sim/guarded.h"
+
+namespace boomsim::server {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr int kStudyFolderFormat = 1;
+constexpr std::size_t kMaxStateBytes = 64u << 20;
+
+bool is_real_folder(const fs::path& p) {
+  struct stat st {};
+  return lstat(p.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+bool exists_at_all(const fs::path& p) {
+  struct stat st {};
+  return lstat(p.c_str(), &st) == 0;
+}
+
+std::string identity_of(const std::string& resolved, const std::string& base) {
+  return sha256_hex(resolved + '\0' + base);
+}
+
+// A JSON file in the study folder, read without following a link; nullopt if absent or not JSON.
+std::optional<json> read_json_file(const fs::path& path, std::string* why = nullptr) {
+  auto bytes = read_whole_file(path, /*follow_links=*/false, kMaxStateBytes);
+  if (!bytes) {
+    if (why) *why = bytes.error();
+    return std::nullopt;
+  }
+  json j = json::parse(*bytes, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) {
+    if (why) *why = path.string() + " is not JSON";
+    return std::nullopt;
+  }
+  return j;
+}
+
+json values_json(const Study& study, std::size_t i) {
+  json values = json::object();
+  for (const auto& [key, value] : study.values(i)) values[key] = value;
+  return values;
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string csv_value(const json& v) {
+  if (v.is_number()) return format_number(v.get<double>());
+  if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
+  if (v.is_string()) return csv_field(v.get<std::string>());
+  return "";  // null, or not a single value
+}
+
+std::string variants_csv(const Study& study) {
+  std::string out = "index";
+  for (const auto& [key, value] : study.values(0)) out += "," + key;
+  out += "\n";
+  char buf[32];
+  for (std::size_t i = 0; i < study.variant_count(); ++i) {
+    out += std::to_string(i);
+    for (const auto& [key, value] : study.values(i)) {
+      out += ',';
+      out.append(buf, write_number(buf, value));
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+// Progress on stderr: a bar rewritten in place on a terminal, a line every 10 % otherwise.
+class StudyProgress {
+ public:
+  StudyProgress(std::string name, std::size_t total, bool enabled)
+      : name_(std::move(name)),
+        total_(total),
+        enabled_(enabled),
+        tty_(isatty(STDERR_FILENO) == 1),
+        start_(std::chrono::steady_clock::now()) {}
+
+  void show(std::size_t done, std::size_t failed, std::size_t running, bool last) {
+    if (!enabled_) return;
+    const std::size_t finished = done + failed;
+    const int decile = total_ ? static_cast<int>(10 * finished / total_) : 10;
+    if (!tty_ && !last && (decile == last_decile_ || finished == total_)) return;
+    last_decile_ = decile;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    std::string eta = "ETA --";
+    if (last) {
+      char b[48];
+      std::snprintf(b, sizeof b, "in %.1f s", elapsed);
+      eta = b;
+    } else if (finished > 0) {
+      char b[48];
+      std::snprintf(
+          b, sizeof b, "ETA %.0f s",
+          elapsed / static_cast<double>(finished) * static_cast<double>(total_ - finished));
+      eta = b;
+    }
+    constexpr int kWidth = 24;
+    const int filled = total_ ? static_cast<int>(kWidth * finished / total_) : kWidth;
+    std::string bar(static_cast<std::size_t>(filled), '#');
+    bar.resize(kWidth, '.');
+    std::fprintf(stderr, "%sstudy %s [%s] %zu/%zu done, %zu failed, %zu running, %s%s",
+                 tty_ ? "\r" : "", name_.c_str(), bar.c_str(), finished, total_, failed, running,
+                 eta.c_str(), tty_ && !last ? "   " : "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  std::string name_;
+  std::size_t total_;
+  bool enabled_, tty_;
+  int last_decile_ = -1;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace
+
+int available_cpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+tl::expected<StudyFolder, std::string> open_study_folder(const Study& study,
+                                                         std::string_view study_text,
+                                                         const fs::path& dir) {
+  StudyFolder folder{dir, study, ""};
+  const std::string resolved = resolved_study_toml(study);
+  folder.identity = identity_of(resolved, study.base_text);
+  struct stat st {};
+  if (lstat(dir.c_str(), &st) == 0) {
+    if (!S_ISDIR(st.st_mode)) {
+      return tl::unexpected(dir.string() + " is " +
+                            (S_ISLNK(st.st_mode) ? "a symbolic link" : "not a folder") +
+                            "; a study writes only into a folder of its own: choose another --out");
+    }
+    if (exists_at_all(dir / "study.json")) {
+      std::string why;
+      auto held = read_json_file(dir / "study.json", &why);
+      if (!held || !held->contains("identity") || !(*held)["identity"].is_string()) {
+        return tl::unexpected(dir.string() + " holds a study.json boomsim cannot read (" + why +
+                              "); choose another --out");
+      }
+      const std::string other = (*held)["identity"].get<std::string>();
+      if (other != folder.identity) {
+        return tl::unexpected(
+            dir.string() + " holds another study ('" + held->value("name", std::string("?")) +
+            "' from " + held->value("study_source", std::string("?")) + ", identity " +
+            other.substr(0, 12) + "), not " + study.source + " (identity " +
+            folder.identity.substr(0, 12) +
+            "): a study folder holds one study; choose another --out, or remove " + dir.string());
+      }
+      if (!is_real_folder(dir / "runs")) {
+        return tl::unexpected((dir / "runs").string() + " is not a folder");
+      }
+      return load_study_folder(dir);
+    }
+    std::error_code ec;
+    if (!fs::is_empty(dir, ec) || ec) {
+      return tl::unexpected(dir.string() +
+                            " is a folder that holds no boomsim study; a study writes only into a "
+                            "new or empty folder, or one holding the same study: choose another "
+                            "--out");
+    }
+  } else {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) return tl::unexpected("cannot create " + dir.string() + ": " + ec.message());
+  }
+  if (mkdir((dir / "runs").c_str(), 0777) != 0 &&
+      !(errno == EEXIST && is_real_folder(dir / "runs")))
+    return tl::unexpected(errno_text("cannot create " + (dir / "runs").string()));
+  // The folder's description, before any variant runs: study.json last (it makes DIR a study's).
+  const std::string header = "# The study " + study.name + " as run (" + study.source +
+                             ", sha256 " + sha256_hex(study_text) +
+                             "), every default spelt out.\n# Its base job is base.toml beside "
+                             "it (a copy of " +
+                             study.base_source + ").\n";
+  const json description = {
+      {"format", kStudyFolderFormat},
+      {"name", study.name},
+      {"identity", folder.identity},
+      {"study_source", study.source},
+      {"study_sha256", sha256_hex(study_text)},
+      {"base_source", study.base_source},
+      {"base_sha256", sha256_hex(study.base_text)},
+      {"variants", study.variant_count()},
+      {"created", iso_utc(std::chrono::system_clock::now())},
+  };
+  for (const auto& [name, bytes] : std::vector<std::pair<std::string, std::string>>{
+           {"base.toml", study.base_text},
+           {"study.resolved.toml", header + resolved},
+           {"variants.csv", variants_csv(study)},
+           {"study.json", description.dump(2) + "\n"}}) {
+    if (auto w = write_file_atomically(dir / name, bytes); !w) return tl::unexpected(w.error());
+  }
+  return load_study_folder(dir);
+}
+
+tl::expected<StudyFolder, std::string> load_study_folder(const fs::path& dir) {
+  if (!is_real_folder(dir)) return tl::unexpected(dir.string() + " is not a study folder");
+  std::string why;
+  auto description = read_json_file(dir / "study.json", &why);
+  if (!description) {
+    return tl::unexpected(dir.string() + " is not a study folder (" + why + ")");
+  }
+  if (description->value("format", 0) != kStudyFolderFormat ||
+      !(*description)["identity"].is_string())
+    return tl::unexpected((dir / "study.json").string() + ": not a study folder of this boomsim");
+  const fs::path resolved_path = dir / "study.resolved.toml";
+  auto text = read_whole_file(resolved_path, /*follow_links=*/false, kMaxJobFileBytes);
+  if (!text) return tl::unexpected(text.error());
+  auto study = parse_study(*text, resolved_path);
+  if (!study) return tl::unexpected(study.error().message());
+  StudyFolder folder{dir, std::move(*study), ""};
+  // The identity of the body (the header comment is provenance, not content).
+  std::string body = *text;
+  while (body.starts_with("#")) body.erase(0, body.find('\n') + 1);
+  folder.identity = identity_of(body, folder.study.base_text);
+  if (folder.identity != (*description)["identity"].get<std::string>()) {
+    return tl::unexpected(dir.string() +
+                          ": study.resolved.toml or base.toml changed after the study was "
+                          "created (its identity no longer matches study.json); run the study "
+                          "into a new folder");
+  }
+  if (!is_real_folder(dir / "runs"))
+    return tl::unexpected((dir / "runs").string() + " is not a folder");
+  return folder;
+}
+
+VariantState variant_state(const StudyFolder& folder, std::size_t i, std::string* message) {
+  const fs::path run = folder.dir / "runs" / std::to_string(i);
+  if (!is_real_folder(run)) return VariantState::missing;
+  auto names_this = [&](const json& j) {
+    return j.is_object() && j.contains("variant") && j["variant"].is_object() &&
+           j["variant"].value("identity", std::string()) == folder.identity &&
+           j["variant"].value("index", static_cast<std::size_t>(-1)) == i;
+  };
+  if (auto failure = read_json_file(run / "failure.json")) {
+    if (!names_this(*failure)) return VariantState::missing;
+    if (message) *message = failure->value("message", std::string());
+    return VariantState::failed;
+  }
+  auto manifest = read_json_file(run / "manifest.json");
+  if (!manifest || !names_this(*manifest) || !(*manifest)["outputs"].is_array())
+    return VariantState::missing;
+  for (const json& f : (*manifest)["outputs"]) {
+    if (!f.is_object() || !f["name"].is_string() || !f["bytes"].is_number_unsigned())
+      return VariantState::missing;
+    const std::string name = f["name"].get<std::string>();
+    if (name.find('/') != std::string::npos || name == ".." || name == ".")
+      return VariantState::missing;
+    struct stat st {};
+    if (lstat((run / name).c_str(), &st) != 0 || !S_ISREG(st.st_mode) ||
+        static_cast<std::uint64_t>(st.st_size) != f["bytes"].get<std::uint64_t>())
+      return VariantState::missing;
+  }
+  return VariantState::completed;
+}
+
+VariantCounts count_variants(const StudyFolder& folder) {
+  VariantCounts c;
+  for (std::size_t i = 0; i < folder.study.variant_count(); ++i) {
+    switch (variant_state(folder, i)) {
+      case VariantState::completed:
+        ++c.completed;
+        break;
+      case VariantState::failed:
+        ++c.failed;
+        break;
+      case VariantState::missing:
+        ++c.missing;
+        break;
+    }
+  }
+  return c;
+}
+
+std::vector<std::size_t> variants_to_run(const StudyFolder& folder, bool include_failed) {
+  // Only the names runs/ holds are looked at: a fresh study costs one listing.
+  std::set<std::string> present;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(folder.dir / "runs", ec))
+    present.insert(e.path().filename().string());
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < folder.study.variant_count(); ++i) {
+    if (!present.count(std::to_string(i))) {
+      todo.push_back(i);
+      continue;
+    }
+    const VariantState s = variant_state(folder, i);
+    if (s == VariantState::missing || (include_failed && s == VariantState::failed))
+      todo.push_back(i);
+  }
+  return todo;
+}
+
+namespace {
+
+enum class VariantOutcome { completed, failed, busy, skipped };
+
+// One variant into DIR/runs/<i>: the run, or its failure, published whole.
+tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder, std::size_t i,
+                                                      const render::RenderModule* module,
+                                                      bool include_failed) {
+  const Study& study = folder.study;
+  // runs/ is the study's own: whatever stands at runs/<i> without being its result (a folder
+  // from a crash, a planted link) is replaced whole, never followed.
+  auto run_folder = RunFolder::open(folder.dir / "runs" / std::to_string(i), /*replace_any=*/true);
+  if (!run_folder) {
+    if (run_folder.error().starts_with(RunFolder::kBusy)) return VariantOutcome::busy;
+    return tl::unexpected(run_folder.error());
+  }
+  // Another runner may have finished it since the folder was scanned.
+  if (const VariantState s = variant_state(folder, i);
+      s == VariantState::completed || (s == VariantState::failed && !include_failed))
+    return VariantOutcome::skipped;
+  const fs::path& out = run_folder->building();
+  const json variant = {{"study", study.name},
+                        {"identity", folder.identity},
+                        {"index", i},
+                        {"values", values_json(study, i)}};
+  const auto started = std::chrono::system_clock::now();
+  const std::string source = "variant " + std::to_string(i) + " of " + study.name;
+  std::string text;
+  std::optional<RunFailure> failure;
+  if (auto e = exception_from([&] {
+        text = study.variant_text(i);
+        auto job = parse_job(text, source);
+        if (!job) {
+          failure = RunFailure{2, job.error().message()};
+          return;
+        }
+        const std::set<std::string> outputs(study.outputs.begin(), study.outputs.end());
+        ProgressLine quiet{ProgressLine::Quiet{}};
+        RunSettings settings{Durability::none, {{"variant", variant}}};
+        if (auto r = write_run(LoadedJob{std::move(*job), text, source}, out, outputs, module,
+                               quiet, settings);
+            !r) {
+          failure = r.error();
+        }
+      })) {
+    failure = RunFailure{1, "an exception: " + *e};
+  }
+  if (failure) {
+    // Only the record of the failure, and the job that failed.
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(out, ec)) fs::remove_all(e.path(), ec);
+    if (!text.empty()) {
+      if (auto w = write_file_atomically(out / "job.toml", text, Durability::none); !w)
+        return tl::unexpected(w.error());
+    }
+    json record = {{"variant", variant},
+                   {"status", "failed"},
+                   {"exit_code", failure->exit_code},
+                   {"message", failure->message},
+                   {"started", iso_utc(started)},
+                   {"finished", iso_utc(std::chrono::system_clock::now())}};
+    if (auto w =
+            write_file_atomically(out / "failure.json", record.dump(2) + "\n", Durability::none);
+        !w)
+      return tl::unexpected(w.error());
+  }
+  if (auto p = run_folder->publish(/*sync_parent=*/false); !p) return tl::unexpected(p.error());
+  return failure ? VariantOutcome::failed : VariantOutcome::completed;
+}
+
+// The study's metrics that a variant's metrics.json lacks, each with the paths it may have meant
+// (those sharing its first or last part).
+void warn_missing_metrics(const Study& study, const fs::path& metrics_file) {
+  auto metrics = read_json_file(metrics_file);
+  if (!metrics) return;
+  const auto flat = flatten_metrics(*metrics);
+  for (const std::string& m : study.metrics) {
+    if (flat.count(m)) continue;
+    const std::string first = m.substr(0, m.find('.')), last = m.substr(m.rfind('.') + 1);
+    std::string near;
+    int shown = 0;
+    for (const auto& [path, value] : flat) {
+      if (shown < 6 && (path.starts_with(first + ".") || path.ends_with("." + last))) {
+        near += (shown++ ? ", " : "") + path;
+      }
+    }
+    std::fprintf(stderr,
+                 "boomsim: warning: %s: metrics: \"%s\" is not in the first variant's "
+                 "metrics.json (%s); its summary column stays empty where a variant lacks it%s%s\n",
+                 study.source.c_str(), m.c_str(), metrics_file.string().c_str(),
+                 near.empty() ? "" : "; did you mean one of: ", near.c_str());
+  }
+}
+
+// syncfs of the file system DIR is on: one sync for every variant published since the last.
+void sync_study(const fs::path& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;
+  syncfs(fd);
+  close(fd);
+}
+
+}  // namespace
+
+tl::expected<StudyRunOutcome, std::string> run_variants(const StudyFolder& folder,
+                                                        const std::vector<std::size_t>& todo,
+                                                        int jobs, bool progress) {
+  const Study& study = folder.study;
+  const std::set<std::string> outputs(study.outputs.begin(), study.outputs.end());
+  const render::RenderModule* module = nullptr;
+  if (outputs_draw(outputs)) {
+    auto loaded = render::load_render_module("the study's figures or videos");
+    if (!loaded) return tl::unexpected(loaded.error());
+    module = *loaded;
+  }
+  const bool include_failed = true;  // a runner is given only what it must run
+  std::atomic<std::size_t> next{0}, completed{0}, failed{0}, busy{0}, running{0};
+  std::atomic<bool> stop{false};
+  std::mutex error_mutex;
+  std::string error;
+  std::once_flag metrics_checked;
+  StudyProgress bar(study.name, todo.size(), progress);
+  const int threads = std::max(1, std::min<int>(jobs, static_cast<int>(todo.size())));
+  {
+    std::vector<std::jthread> workers;
+    for (int t = 0; t < threads; ++t) {
+      workers.emplace_back([&] {
+        while (!stop) {
+          const std::size_t k = next++;
+          if (k >= todo.size()) return;
+          ++running;
+          tl::expected<VariantOutcome, std::string> r;
+          if (auto e =
+                  exception_from([&] { r = run_variant(folder, todo[k], module, include_failed); }))
+            r = tl::unexpected(*e);
+          --running;
+          if (!r) {
+            std::lock_guard lock(error_mutex);
+            if (error.empty()) error = r.error();
+            stop = true;
+            return;
+          }
+          switch (*r) {
+            case VariantOutcome::completed:
+              ++completed;
+              std::call_once(metrics_checked, [&] {
+                warn_missing_metrics(
+                    study, folder.dir / "runs" / std::to_string(todo[k]) / "metrics.json");
+              });
+              break;
+            case VariantOutcome::failed:
+              ++failed;
+              break;
+            case VariantOutcome::busy:
+              ++busy;
+              break;
+            case VariantOutcome::skipped:
+              break;
+          }
+        }
+      });
+    }
+    // The main thread shows progress and syncs what was published, every so often.
+    auto last_sync = std::chrono::steady_clock::now();
+    while (completed + failed + busy < todo.size() && !stop) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      bar.show(completed, failed, running, false);
+      if (std::chrono::steady_clock::now() - last_sync > std::chrono::seconds(2)) {
+        sync_study(folder.dir);
+        last_sync = std::chrono::steady_clock::now();
+      }
+      // Skipped variants do not count: stop waiting once the workers are done.
+      if (next >= todo.size() && running == 0) break;
+    }
+  }
+  sync_study(folder.dir);
+  bar.show(completed, failed, 0, true);
+  if (!error.empty()) return tl::unexpected(error);
+  return StudyRunOutcome{completed, failed, busy};
+}
+
+tl::expected<VariantCounts, std::string> write_summary(const StudyFolder& folder) {
+  // Both files are written row by row: memory does not grow with the variants.
+  const Study& study = folder.study;
+  const std::size_t n = study.variant_count();
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : study.values(0)) keys.push_back(key);
+  AtomicFile csv(folder.dir / "summary.csv"), js(folder.dir / "summary.json");
+  if (!csv.ok()) return tl::unexpected(csv.error());
+  if (!js.ok()) return tl::unexpected(js.error());
+  std::string line = "index,status";
+  for (const std::string& k : keys) line += "," + csv_field(k);
+  for (const std::string& m : study.metrics) line += "," + csv_field(m);
+  csv.write(line + "\n");
+  js.write("{\n \"study\": " + json(study.name).dump() + ",\n \"identity\": \"" + folder.identity +
+           "\",\n \"varied\": " + json(keys).dump() +
+           ",\n \"metrics\": " + json(study.metrics).dump() + ",\n \"rows\": [");
+  VariantCounts counts;
+  std::set<std::string> seen_metrics;
+  char buf[32];
+  for (std::size_t i = 0; i < n; ++i) {
+    std::string message;
+    const VariantState state = variant_state(folder, i, &message);
+    json row = {{"index", i}, {"values", values_json(study, i)}};
+    std::map<std::string, json> flat;
+    if (state == VariantState::completed) {
+      auto metrics = read_json_file(folder.dir / "runs" / std::to_string(i) / "metrics.json");
+      if (metrics) flat = flatten_metrics(*metrics);
+    }
+    const char* status = state == VariantState::completed ? "ok"
+                         : state == VariantState::failed  ? "FAILED"
+                                                          : "MISSING";
+    (state == VariantState::completed ? counts.completed
+     : state == VariantState::failed  ? counts.failed
+                                      : counts.missing)++;
+    row["status"] = status;
+    if (state == VariantState::failed) row["message"] = message;
+    line = std::to_string(i) + "," + status;
+    for (const auto& [key, value] : study.values(i)) {
+      line += ',';
+      line.append(buf, write_number(buf, value));
+    }
+    json metrics_row = json::object();
+    for (const std::string& m : study.metrics) {
+      const auto it = flat.find(m);
+      const json v = it == flat.end() ? json(nullptr) : it->second;
+      if (it != flat.end()) seen_metrics.insert(m);
+      line += "," + csv_value(v);
+      metrics_row[m] = v;
+    }
+    row["metrics"] = std::move(metrics_row);
+    csv.write(line + "\n");
+    js.write((i ? ",\n  " : "\n  ") + row.dump());
+  }
+  json absent = json::array();
+  for (const std::string& m : study.metrics)
+    if (counts.completed > 0 && !seen_metrics.count(m)) absent.push_back(m);
+  js.write("\n ],\n \"variants\": " + std::to_string(n) + ",\n \"completed\": " +
+           std::to_string(counts.completed) + ",\n \"failed\": " + std::to_string(counts.failed) +
+           ",\n \"missing\": " + std::to_string(counts.missing) +
+           ",\n \"metrics_in_no_variant\": " + absent.dump() + "\n}\n");
+  if (auto c = csv.commit(); !c) return tl::unexpected(c.error());
+  if (auto c = js.commit(); !c) return tl::unexpected(c.error());
+  for (const json& m : absent)
+    std::fprintf(stderr,
+                 "boomsim: warning: %s is in no variant's metrics.json; its summary column is "
+                 "empty (see a variant's metrics.json for the paths)\n",
+                 m.get<std::string>().c_str());
+  return counts;
+}
+
+}  // namespace boomsim::server

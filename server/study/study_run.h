@@ -1,0 +1,80 @@
+// Running a study: its folder, its variants in-process on worker threads, its summary.
+//
+//   DIR/study.json            what the folder holds: the study's identity, counts, provenance
+//   DIR/study.resolved.toml   the study with every default; parsed beside DIR/base.toml (a copy of
+//                             the base job) it gives the same variants
+//   DIR/variants.csv          index and values of every variant
+//   DIR/runs/<index>/         one variant, published whole by one rename: the files `boomsim
+//                             run` writes (manifest.json last) or, for a failed one, failure.json
+//   DIR/summary.csv, summary.json
+//
+// A variant folder counts as done only when its manifest.json (or failure.json) names this
+// study and this index and every file the manifest lists has its recorded size: a folder from a
+// crash, another study or a hand never passes for a result. Published folders are synced in
+// batches (one syncfs for many variants), so a kill -9 loses at most the variants in flight.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <tl/expected.hpp>
+
+#include "server/study/study.h"
+
+namespace boomsim::server {
+
+struct StudyFolder {
+  std::filesystem::path dir;
+  Study study;           // as DIR/study.resolved.toml gives it
+  std::string identity;  // SHA-256 of the resolved study and the base job's text
+};
+
+// Creates DIR for `study` (its files written before any variant runs), or opens it when it
+// already holds this very study. Refuses a link, a folder that holds something else, and a
+// folder holding another study (naming both). `study_text` is the study file's bytes.
+tl::expected<StudyFolder, std::string> open_study_folder(const Study& study,
+                                                         std::string_view study_text,
+                                                         const std::filesystem::path& dir);
+
+// Opens an existing study folder as it is (resume, status, summary).
+tl::expected<StudyFolder, std::string> load_study_folder(const std::filesystem::path& dir);
+
+enum class VariantState { missing, completed, failed };
+
+// What DIR/runs/<i> holds (see above); `message` gets a failure's message.
+VariantState variant_state(const StudyFolder& folder, std::size_t i,
+                           std::string* message = nullptr);
+
+struct VariantCounts {
+  std::size_t completed = 0, failed = 0, missing = 0;
+};
+VariantCounts count_variants(const StudyFolder& folder);
+
+// The variants without a result (missing), and with `include_failed` the failed ones too.
+std::vector<std::size_t> variants_to_run(const StudyFolder& folder, bool include_failed);
+
+struct StudyRunOutcome {
+  std::size_t completed = 0, failed = 0;
+  std::size_t busy = 0;  // held by another runner at the time, left to it
+};
+
+// Runs `todo` on `jobs` threads in this process; each variant published whole, a failing one
+// recorded as such. `progress`: draw the progress bar on stderr. A variant's failure is not an
+// error; an error is what stops the study (the render module missing, the folder unwritable, a
+// metric the study names that a variant's metrics.json lacks).
+tl::expected<StudyRunOutcome, std::string> run_variants(const StudyFolder& folder,
+                                                        const std::vector<std::size_t>& todo,
+                                                        int jobs, bool progress);
+
+// DIR/summary.csv and DIR/summary.json from the variant folders (missing ones included as
+// MISSING rows); returns the counts.
+tl::expected<VariantCounts, std::string> write_summary(const StudyFolder& folder);
+
+// The number of CPUs this process may run on (its affinity mask: a Slurm task's allocation).
+int available_cpus();
+
+}  // namespace boomsim::server

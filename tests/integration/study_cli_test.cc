@@ -1,0 +1,149 @@
+// Runs the real `boomsim study` commands: kill -9 at random moments and resume, refusals and
+// messages as a user sees them.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/temp_folder.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Starts `boomsim ARGS` in `dir` with its output in dir/.out and dir/.err.
+pid_t start(const fs::path& dir, std::vector<std::string> args) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (chdir(dir.c_str()) != 0) _exit(126);
+    if (!freopen(".out", "w", stdout) || !freopen(".err", "w", stderr)) _exit(126);
+    std::vector<char*> argv{const_cast<char*>(BOOMSIM_BINARY)};
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(BOOMSIM_BINARY, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int finish(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+// Each completed variant's manifest start time, by index.
+std::map<std::size_t, std::string> started_times(const fs::path& runs) {
+  std::map<std::size_t, std::string> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(runs, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || name[0] == '.' || !fs::exists(e.path() / "manifest.json")) continue;
+    const json m = json::parse(read(e.path() / "manifest.json"), nullptr, false);
+    if (m.is_object() && m.contains("started")) out[std::stoul(name)] = m["started"];
+  }
+  return out;
+}
+
+// 400 variants of the paper job (20 s simulated): about 0.4 s on two threads, after about 40 ms
+// of start and validation.
+const char* kStudy =
+    "name = \"kill\"\n"
+    "[[grid]]\nkey = \"controller.c1\"\nrange = { from = 8, to = 12, count = 20 }\n"
+    "[[grid]]\nkey = \"controller.c2\"\nrange = { from = 8, to = 12, count = 20 }\n";
+
+TEST(StudyCli, KillNineAtRandomMomentsThenResumeCompletesWithoutRunningAVariantTwice) {
+  boomsim::testing::TempFolder tmp;
+  std::ofstream(tmp.path / "kill.toml") << kStudy;
+  const fs::path runs = tmp.path / "out" / "runs";
+  std::mt19937 rng(20261216);
+  std::map<std::size_t, std::string> seen;  // every completed variant's start time, once seen
+  std::vector<std::size_t> done_after;
+  for (int round = 0; round < 6; ++round) {
+    const pid_t pid = start(tmp.path, {"study", "run", "kill.toml", "--out", "out", "--jobs", "2"});
+    std::this_thread::sleep_for(
+        std::chrono::milliseconds(std::uniform_int_distribution<int>(0, 100)(rng)));
+    kill(pid, SIGKILL);
+    EXPECT_EQ(finish(pid), 128 + SIGKILL) << "the study ended before the kill";
+    for (const auto& [index, t] : started_times(runs)) {
+      auto [it, fresh] = seen.emplace(index, t);
+      EXPECT_EQ(it->second, t) << "variant " << index << " ran again after a kill";
+    }
+    done_after.push_back(seen.size());
+  }
+  // The kills fell inside the study, not only before its first variant.
+  EXPECT_GT(seen.size(), 0u);
+  EXPECT_LT(seen.size(), 400u);
+  const pid_t pid = start(tmp.path, {"study", "resume", "out"});
+  ASSERT_EQ(finish(pid), 0) << read(tmp.path / ".err");
+  EXPECT_NE(read(tmp.path / ".err").find("400 variants: 400 completed, 0 failed, 0 missing"),
+            std::string::npos)
+      << read(tmp.path / ".err");
+  const auto final_times = started_times(runs);
+  EXPECT_EQ(final_times.size(), 400u);
+  for (const auto& [index, t] : seen) EXPECT_EQ(final_times.at(index), t) << index;
+  // Nothing of the killed runs is left: only the 400 variant folders.
+  std::size_t entries = 0;
+  for (const auto& e : fs::directory_iterator(runs)) {
+    ++entries;
+    EXPECT_NE(e.path().filename().string()[0], '.') << e.path();
+  }
+  EXPECT_EQ(entries, 400u);
+  const std::string summary = read(tmp.path / "out" / "summary.csv");
+  EXPECT_EQ(std::count(summary.begin(), summary.end(), '\n'), 401);
+  EXPECT_EQ(summary.find("MISSING"), std::string::npos);
+  EXPECT_EQ(summary.find("FAILED"), std::string::npos);
+  std::cout << "variants completed after each kill:";
+  for (std::size_t n : done_after) std::cout << " " << n;
+  std::cout << "\n";
+}
+
+TEST(StudyCli, RunIntoAFolderOfAnotherStudyIsRefusedAndStatusCounts) {
+  boomsim::testing::TempFolder tmp;
+  std::ofstream(tmp.path / "a.toml") << "name = \"a\"\n[job.simulation]\nduration = 1.0\n"
+                                        "[[grid]]\nkey = \"controller.c1\"\nvalues = [5, 10]\n";
+  std::ofstream(tmp.path / "b.toml") << "name = \"b\"\n[job.simulation]\nduration = 1.0\n"
+                                        "[[grid]]\nkey = \"controller.c1\"\nvalues = [5, 11]\n";
+  ASSERT_EQ(finish(start(tmp.path, {"study", "run", "a.toml", "--out", "s"})), 0)
+      << read(tmp.path / ".err");
+  EXPECT_EQ(read(tmp.path / ".out"), "s\n");
+  EXPECT_EQ(finish(start(tmp.path, {"study", "run", "b.toml", "--out", "s"})), 1);
+  const std::string err = read(tmp.path / ".err");
+  EXPECT_NE(err.find("boomsim: s holds another study ('a' from a.toml"), std::string::npos) << err;
+  EXPECT_NE(err.find("not b.toml"), std::string::npos) << err;
+  // The same study again runs nothing.
+  ASSERT_EQ(finish(start(tmp.path, {"study", "run", "a.toml", "--out", "s"})), 0);
+  EXPECT_NE(read(tmp.path / ".err").find("2 of 2 variants already have results"),
+            std::string::npos);
+  fs::remove_all(tmp.path / "s" / "runs" / "1");
+  ASSERT_EQ(finish(start(tmp.path, {"study", "status", "s"})), 0);
+  EXPECT_EQ(read(tmp.path / ".out"), "a: 2 variants: 1 completed, 0 failed, 1 missing\n");
+  ASSERT_EQ(finish(start(tmp.path, {"study", "status", "s", "--json"})), 0);
+  const json status = json::parse(read(tmp.path / ".out"));
+  EXPECT_EQ(status["missing"], 1);
+  // A file that is not a study folder.
+  EXPECT_EQ(finish(start(tmp.path, {"study", "resume", "a.toml"})), 1);
+  EXPECT_NE(read(tmp.path / ".err").find("a.toml is not a study folder"), std::string::npos);
+}
+
+}  // namespace

@@ -1,0 +1,276 @@
+// Tests server/study/study_run.cc in-process: a gains grid against the closed-form error
+// dynamics, summaries independent of the worker count, the folder's identity and refusals,
+// failed variants, what counts as a result, and resume.
+#include "server/study/study_run.h"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <complex>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "server/outputs/atomic_file.h"
+#include "sim/reference.h"
+#include "tests/temp_folder.h"
+
+namespace boomsim::server {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Parses `text` as DIR/../NAME.toml and opens DIR for it.
+tl::expected<StudyFolder, std::string> open_folder(const std::string& text, const fs::path& dir) {
+  auto study = parse_study(text, dir.parent_path() / "study.toml");
+  if (!study) return tl::unexpected(study.error().message());
+  return open_study_folder(*study, text, dir);
+}
+
+// Runs every variant the folder lacks and writes the summary; the counts.
+VariantCounts run_all(const StudyFolder& folder, int jobs) {
+  auto outcome = run_variants(folder, variants_to_run(folder, true), jobs, false);
+  EXPECT_TRUE(outcome) << (outcome ? "" : outcome.error());
+  auto counts = write_summary(folder);
+  EXPECT_TRUE(counts) << (counts ? "" : counts.error());
+  return counts ? *counts : VariantCounts{};
+}
+
+// summary.csv as rows of fields (no quoting in these tests' columns).
+std::vector<std::vector<std::string>> csv_rows(const fs::path& p) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(read(p));
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> fields;
+    std::stringstream ls(line);
+    for (std::string f; std::getline(ls, f, ',');) fields.push_back(f);
+    if (!line.empty() && line.back() == ',') fields.emplace_back();
+    rows.push_back(fields);
+  }
+  return rows;
+}
+
+const std::string kGrid =
+    "name = \"gains\"\n"
+    "metrics = [\"settling_time.theta2\", \"peak_joint_torque.Q2\"]\n"
+    "[[grid]]\nkey = \"controller.c1\"\nvalues = [5, 10, 20]\n"
+    "[[grid]]\nkey = \"controller.c2\"\nvalues = [5, 12, 40]\n";
+
+// The error of the matched, fully actuated loop solves e'' + (c1 + c2) e' + (1 + c1 c2) e = 0
+// (z1 = e, z2 = e' + c1 e, z2' = -c2 z2 - z1): its closed form, from e(0) and e'(0).
+double error_closed_form(double c1, double c2, double e0, double v0, double t) {
+  const double b = c1 + c2, k = 1 + c1 * c2;
+  const double disc = b * b - 4 * k;  // (c1 - c2)^2 - 4
+  if (std::abs(disc) < 1e-12) {
+    const double l = -b / 2;
+    return (e0 + (v0 - l * e0) * t) * std::exp(l * t);
+  }
+  const std::complex<double> s = std::sqrt(std::complex<double>(disc));
+  const std::complex<double> l1 = (-b + s) / 2.0, l2 = (-b - s) / 2.0;
+  // e = A exp(l1 t) + B exp(l2 t), A + B = e0, l1 A + l2 B = v0.
+  const std::complex<double> a = (v0 - l2 * e0) / (l1 - l2), bb = e0 - a;
+  return (a * std::exp(l1 * t) + bb * std::exp(l2 * t)).real();
+}
+
+TEST(StudyRun, EveryGainVariantSettlesWhenTheClosedFormOfItsErrorDynamicsDoes) {
+  testing::TempFolder tmp;
+  auto folder = open_folder(kGrid, tmp.path / "gains");
+  ASSERT_TRUE(folder) << folder.error();
+  const VariantCounts counts = run_all(*folder, 2);
+  ASSERT_EQ(counts.completed, 9u);
+  const auto rows = csv_rows(tmp.path / "gains" / "summary.csv");
+  ASSERT_EQ(rows.size(), 10u);
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"index", "status", "controller.c1", "controller.c2",
+                                               "settling_time.theta2", "peak_joint_torque.Q2"}));
+  // The settling time's definition (docs/MODEL.md): the last time |e| is above 2 % of its peak
+  // (or 100 atol), here on the closed form sampled every 10 us.
+  auto job = variant_job(folder->study, 0);
+  ASSERT_TRUE(job);
+  const sim::Scenario& sc = job->scenario;
+  const sim::ReferenceSample r0 = sim::evaluate(sc.reference, 0.0);
+  const double e0 = sc.initial.x1[1] - r0.r[1], v0 = sc.initial.x2[1] - r0.r_dot[1];
+  ASSERT_GT(std::abs(e0), 0.1);
+  const double duration = sc.solver.duration, dt = 1e-5;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    ASSERT_EQ(rows[i][1], "ok");
+    const double c1 = std::stod(rows[i][2]), c2 = std::stod(rows[i][3]);
+    double peak = 0;
+    for (double t = 0; t <= duration; t += dt)
+      peak = std::max(peak, std::abs(error_closed_form(c1, c2, e0, v0, t)));
+    const double band = std::max(0.02 * peak, 100 * sc.solver.atol);
+    double last_out = 0;
+    for (double t = 0; t <= duration; t += dt)
+      if (std::abs(error_closed_form(c1, c2, e0, v0, t)) > band) last_out = t;
+    EXPECT_NEAR(std::stod(rows[i][4]), last_out, sc.solver.sample_interval)
+        << "c1 = " << c1 << ", c2 = " << c2;
+  }
+}
+
+TEST(StudyRun, TheSummaryIsTheSameForOneWorkerAndForFour) {
+  testing::TempFolder tmp;
+  auto one = open_folder(kGrid, tmp.path / "one");
+  auto four = open_folder(kGrid, tmp.path / "four");
+  ASSERT_TRUE(one && four);
+  run_all(*one, 1);
+  run_all(*four, 4);
+  const std::string a = read(tmp.path / "one" / "summary.csv");
+  EXPECT_EQ(std::count(a.begin(), a.end(), '\n'), 10);
+  EXPECT_EQ(a, read(tmp.path / "four" / "summary.csv"));
+  EXPECT_EQ(read(tmp.path / "one" / "variants.csv"), read(tmp.path / "four" / "variants.csv"));
+}
+
+TEST(StudyRun, TheResolvedStudyBesideItsBaseGivesTheSameStudyAndVariants) {
+  testing::TempFolder tmp;
+  const std::string text =
+      "name = \"mixed\"\n[job.simulation]\nduration = 0.5\n"
+      "[[grid]]\nkey = \"controller.c1\"\nrange = { from = 1, to = 30, count = 7, log = true }\n"
+      "[random]\nsamples = 5\nseed = 11\n"
+      "[random.vary]\n\"vehicle.load\" = { normal = [150, 30], min = 100 }\n"
+      "\"vehicle.EI2\" = { lognormal = [5e8, 0.1] }\n";
+  auto study = parse_study(text, tmp.path / "s.toml");
+  ASSERT_TRUE(study);
+  auto folder = open_study_folder(*study, text, tmp.path / "out");
+  ASSERT_TRUE(folder) << folder.error();
+  ASSERT_EQ(folder->study.variant_count(), study->variant_count());
+  for (std::size_t i = 0; i < study->variant_count(); ++i) {
+    EXPECT_EQ(folder->study.values(i), study->values(i)) << i;
+    EXPECT_EQ(folder->study.variant_text(i), study->variant_text(i)) << i;
+  }
+  EXPECT_EQ(resolved_study_toml(folder->study), resolved_study_toml(*study));
+  // Opening it again with the same study file is the same folder.
+  auto again = open_study_folder(*study, text, tmp.path / "out");
+  ASSERT_TRUE(again) << again.error();
+  EXPECT_EQ(again->identity, folder->identity);
+}
+
+TEST(StudyRun, AFolderHoldingAnotherStudyOrAnythingElseIsRefused) {
+  testing::TempFolder tmp;
+  ASSERT_TRUE(open_folder(kGrid, tmp.path / "a"));
+  std::string other = kGrid;
+  other.replace(other.find("[5, 12, 40]"), 11, "[5, 12, 41]");
+  auto refused = open_folder(other, tmp.path / "a");
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().find("holds another study ('gains'"), std::string::npos)
+      << refused.error();
+  fs::create_directories(tmp.path / "b");
+  std::ofstream(tmp.path / "b" / "notes.txt") << "mine\n";
+  refused = open_folder(kGrid, tmp.path / "b");
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().find("holds no boomsim study"), std::string::npos);
+  fs::create_directory_symlink(tmp.path / "a", tmp.path / "link");
+  refused = open_folder(kGrid, tmp.path / "link");
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().find("is a symbolic link"), std::string::npos);
+  // An edited study.resolved.toml no longer matches the identity in study.json.
+  std::ofstream(tmp.path / "a" / "study.resolved.toml", std::ios::app)
+      << "# edited\nmetrics = [\"x.y\"]\n";
+  auto loaded = load_study_folder(tmp.path / "a");
+  EXPECT_FALSE(loaded);
+}
+
+TEST(StudyRun, FailingVariantsAreFailedRowsWithTheirMessageAndTheOthersComplete) {
+  testing::TempFolder tmp;
+  // 250 internal steps are enough for 2 s of the paper job, not for 5 s or 20 s.
+  const std::string text =
+      "name = \"partly\"\n[job.simulation]\nmax_steps = 250\n"
+      "[[grid]]\nkey = \"simulation.duration\"\nvalues = [2, 20, 1, 5]\n";
+  auto folder = open_folder(text, tmp.path / "p");
+  ASSERT_TRUE(folder) << folder.error();
+  const VariantCounts counts = run_all(*folder, 2);
+  EXPECT_EQ(counts.completed, 2u);
+  EXPECT_EQ(counts.failed, 2u);
+  const auto rows = csv_rows(tmp.path / "p" / "summary.csv");
+  ASSERT_EQ(rows.size(), 5u);
+  EXPECT_EQ(rows[1][1], "ok");
+  EXPECT_EQ(rows[2][1], "FAILED");
+  EXPECT_EQ(rows[3][1], "ok");
+  EXPECT_EQ(rows[4][1], "FAILED");
+  for (std::size_t k = 3; k < rows[2].size(); ++k) EXPECT_EQ(rows[2][k], "") << k;
+  EXPECT_NE(rows[1][3], "");
+  const json summary = json::parse(read(tmp.path / "p" / "summary.json"));
+  EXPECT_EQ(summary["failed"], 2);
+  EXPECT_NE(summary["rows"][1]["message"].get<std::string>().find("max_steps = 250"),
+            std::string::npos);
+  std::string message;
+  EXPECT_EQ(variant_state(*folder, 3, &message), VariantState::failed);
+  EXPECT_NE(message.find("simulation failed at t ="), std::string::npos) << message;
+  EXPECT_TRUE(fs::exists(tmp.path / "p" / "runs" / "3" / "job.toml"));
+}
+
+// The grid study run into dir.
+StudyFolder completed_grid(const fs::path& dir) {
+  auto folder = open_folder(kGrid, dir);
+  EXPECT_TRUE(folder) << (folder ? "" : folder.error());
+  run_all(*folder, 2);
+  return *folder;
+}
+
+TEST(StudyRun, OnlyAWholeFolderOfThisStudyAndIndexIsAResult) {
+  testing::TempFolder tmp;
+  const StudyFolder folder = completed_grid(tmp.path / "g");
+  const fs::path runs = tmp.path / "g" / "runs";
+  for (std::size_t i = 0; i < 9; ++i) ASSERT_EQ(variant_state(folder, i), VariantState::completed);
+  // Truncated metrics.json (as after a crash that lost its bytes): not a result.
+  fs::resize_file(runs / "1" / "metrics.json", 10);
+  // Variant 2's folder copied into 3's place: it names index 2.
+  fs::remove_all(runs / "3");
+  fs::copy(runs / "2", runs / "3");
+  // A link in place of a variant's folder is not followed.
+  fs::remove_all(runs / "4");
+  fs::create_directory_symlink(runs / "5", runs / "4");
+  // A folder with nothing in it.
+  fs::remove_all(runs / "6");
+  fs::create_directory(runs / "6");
+  EXPECT_EQ(variant_state(folder, 1), VariantState::missing);
+  EXPECT_EQ(variant_state(folder, 3), VariantState::missing);
+  EXPECT_EQ(variant_state(folder, 4), VariantState::missing);
+  EXPECT_EQ(variant_state(folder, 6), VariantState::missing);
+  EXPECT_EQ(variants_to_run(folder, true), (std::vector<std::size_t>{1, 3, 4, 6}));
+  // Run again, each is replaced whole; the link is replaced, not followed.
+  const std::string five = read(runs / "5" / "manifest.json");
+  EXPECT_EQ(run_all(folder, 2).completed, 9u);
+  EXPECT_FALSE(fs::is_symlink(runs / "4"));
+  EXPECT_EQ(read(runs / "5" / "manifest.json"), five);
+}
+
+TEST(StudyRun, ResumeRunsExactlyTheVariantsWithoutAResult) {
+  testing::TempFolder tmp;
+  completed_grid(tmp.path / "g");
+  const fs::path runs = tmp.path / "g" / "runs";
+  std::map<std::size_t, std::string> started;
+  for (std::size_t i = 0; i < 9; ++i)
+    started[i] = json::parse(read(runs / std::to_string(i) / "manifest.json"))["started"];
+  const std::string summary = read(tmp.path / "g" / "summary.csv");
+  fs::remove_all(runs / "2");
+  fs::resize_file(runs / "7" / "manifest.json", 3);
+  fs::remove(tmp.path / "g" / "summary.csv");
+  usleep(5000);  // a rerun's start time differs by at least its resolution (1 ms)
+  auto reopened = load_study_folder(tmp.path / "g");
+  ASSERT_TRUE(reopened) << reopened.error();
+  ASSERT_EQ(variants_to_run(*reopened, true), (std::vector<std::size_t>{2, 7}));
+  EXPECT_EQ(run_all(*reopened, 3).completed, 9u);
+  for (std::size_t i = 0; i < 9; ++i) {
+    const std::string now =
+        json::parse(read(runs / std::to_string(i) / "manifest.json"))["started"];
+    if (i == 2 || i == 7)
+      EXPECT_NE(now, started[i]) << i;
+    else
+      EXPECT_EQ(now, started[i]) << i << " ran again";
+  }
+  EXPECT_EQ(read(tmp.path / "g" / "summary.csv"), summary);
+}
+
+}  // namespace
+}  // namespace boomsim::server
