@@ -428,6 +428,22 @@ void warn_missing_metrics(const Study& study, const fs::path& metrics_file) {
   }
 }
 
+// What runners killed between publishing a variant and unlocking it leave in runs/ (the lock
+// file .N.boomsim-lock), or before publishing (a building folder .N.boomsim-XXXXXX): opening
+// and closing a RunFolder for N removes both, unless a live runner holds N.
+void remove_leftovers(const fs::path& runs) {
+  std::set<std::string> indices;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(runs, ec)) {
+    const std::string name = e.path().filename().string();
+    const std::size_t end = name.find(".boomsim-");
+    if (name.size() > 1 && name[0] == '.' && end != std::string::npos && end > 1 &&
+        name.find_first_not_of("0123456789", 1) == end)
+      indices.insert(name.substr(1, end - 1));
+  }
+  for (const std::string& i : indices) (void)RunFolder::open(runs / i, /*replace_any=*/true);
+}
+
 // syncfs of the file system DIR is on: one sync for every variant published since the last.
 void sync_study(const fs::path& dir) {
   const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
@@ -509,6 +525,7 @@ tl::expected<StudyRunOutcome, std::string> run_variants(const StudyFolder& folde
       if (next >= todo.size() && running == 0) break;
     }
   }
+  remove_leftovers(folder.dir / "runs");
   sync_study(folder.dir);
   bar.show(completed, failed, 0, true);
   if (!error.empty()) return tl::unexpected(error);

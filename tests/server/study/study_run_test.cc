@@ -238,11 +238,16 @@ TEST(StudyRun, OnlyAWholeFolderOfThisStudyAndIndexIsAResult) {
   EXPECT_EQ(variant_state(folder, 4), VariantState::missing);
   EXPECT_EQ(variant_state(folder, 6), VariantState::missing);
   EXPECT_EQ(variants_to_run(folder, true), (std::vector<std::size_t>{1, 3, 4, 6}));
+  // What a runner killed after publishing variant 5 (its lock) or while building it leaves.
+  std::ofstream(runs / ".5.boomsim-lock");
+  fs::create_directory(runs / ".5.boomsim-a1b2c3");
   // Run again, each is replaced whole; the link is replaced, not followed.
   const std::string five = read(runs / "5" / "manifest.json");
   EXPECT_EQ(run_all(folder, 2).completed, 9u);
   EXPECT_FALSE(fs::is_symlink(runs / "4"));
   EXPECT_EQ(read(runs / "5" / "manifest.json"), five);
+  for (const auto& e : fs::directory_iterator(runs))
+    EXPECT_NE(e.path().filename().string()[0], '.') << e.path() << " left";
 }
 
 TEST(StudyRun, ResumeRunsExactlyTheVariantsWithoutAResult) {
