@@ -22,6 +22,7 @@ add_library(boomsim_server
   run/run_folder.cc
   study/study.cc
   study/study_run.cc
+  study/slurm.cc
   spool/spool.cc
   spool/client.cc
   spool/daemon.cc

@@ -12,7 +12,12 @@ function(boomsim_test name)
   target_link_libraries(${name} PRIVATE boomsim_server boomsim_render GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     BOOMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BOOMSIM_BINARY="$<TARGET_FILE:boomsim>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  if(name STREQUAL "slurm_test")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300
+                         RESOURCE_LOCK local_slurm)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  endif()
 endfunction()
 
 boomsim_test(model_test sim/model_test.cc)
@@ -53,6 +58,9 @@ boomsim_test(cli_test integration/cli_test.cc)
 add_dependencies(cli_test boomsim boomsim_render_module)
 boomsim_test(study_cli_test integration/study_cli_test.cc)
 add_dependencies(study_cli_test boomsim boomsim_render_module)
+# Each test process starts its own one-node Slurm on fixed ports: never two at once.
+boomsim_test(slurm_test integration/slurm_test.cc)
+add_dependencies(slurm_test boomsim)
 boomsim_test(daemon_test integration/daemon_test.cc)
 add_dependencies(daemon_test boomsim boomsimd boomsim_render_module)
 target_compile_definitions(daemon_test PRIVATE BOOMSIMD_BINARY="$<TARGET_FILE:boomsimd>")

@@ -1,9 +1,16 @@
 // `boomsim study validate|list|run|resume|status|collect`.
 #include "server/cli/study_cli.h"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <set>
+
+#include <nlohmann/json.hpp>
 #include <optional>
 
 #include "server/cli/command_line.h"
@@ -11,6 +18,7 @@
 #include "server/job/job.h"
 #include "server/job/number_format.h"
 #include "server/outputs/atomic_file.h"
+#include "server/study/slurm.h"
 #include "server/study/study.h"
 #include "server/study/study_run.h"
 
@@ -23,12 +31,22 @@ const char* const kStudyHelp =
     "       boomsim study resume DIR [--jobs N]\n"
     "       boomsim study status DIR [--json]\n"
     "       boomsim study collect DIR           write DIR/summary.csv and summary.json again\n"
+    "       boomsim study submit STUDY --slurm [--out DIR] [SLURM OPTIONS] [-- SBATCH ARGS]\n"
+    "       boomsim study resume DIR --slurm [SLURM OPTIONS] [-- SBATCH ARGS]\n"
+    "       boomsim study run-task DIR --submission S --task K   (what an array task runs)\n"
     "run: every variant in this process on N threads (default: the CPUs it may use) into DIR\n"
     "(default ./boomsim-out/<name>/): DIR/runs/<index>/ per variant, published whole, a failed\n"
     "one recorded with its message; then DIR/summary.csv and summary.json. Into a DIR that\n"
     "holds the same study it runs only what is missing or failed (as resume does); a DIR\n"
     "holding another study is refused. Exit 0 when every variant has a result (failed ones\n"
-    "included: `boomsim check DIR --expect` decides what passes), 1 when the study stopped.\n";
+    "included: `boomsim check DIR --expect` decides what passes), 1 when the study stopped.\n"
+    "submit: the variants as Slurm array tasks (--tasks M, default one per 64 variants;\n"
+    "--throttle K: at most K at once; --time T and --partition P for each task;\n"
+    "--cpus-per-task C, default 1) and a collect job (afterany) that writes the summary.\n"
+    "DIR must be on a file system every node sees: a DIR under /tmp, /var/tmp, /dev/shm or\n"
+    "/run is refused unless --allow-local. --parsable prints ARRAY_IDS;COLLECT_ID only.\n"
+    "resume --slurm submits the missing and failed variants again. status counts completed,\n"
+    "failed, running, pending and missing variants (from the folders and squeue).\n";
 
 namespace {
 
@@ -84,12 +102,77 @@ int run_and_collect(const StudyFolder& folder, int jobs) {
   return counts->missing == 0 || outcome->busy ? kExitOk : kExitOther;
 }
 
+// The Slurm options of submit and resume --slurm.
+const std::set<std::string> kSlurmOptions = {"--partition", "--tasks", "--throttle", "--time",
+                                             "--cpus-per-task"};
+const std::set<std::string> kSlurmFlags = {"--slurm", "--parsable", "--allow-local"};
+
+// Submits what `folder` lacks (missing, and failed variants) to Slurm; prints the job ids.
+int submit(const StudyFolder& folder, const CommandLine& cl, std::vector<std::string> extra) {
+  if (!cl.has("--slurm"))
+    throw UsageError{
+        "a study is submitted to Slurm: give --slurm (boomsim has no scheduler of its "
+        "own; `study run` runs it on this machine)"};
+  const StudyStatus status = study_status(folder);
+  if (!status.queued_jobs.empty()) {
+    std::string ids;
+    for (const std::string& id : status.queued_jobs) ids += (ids.empty() ? "" : ", ") + id;
+    std::cerr << "boomsim: submission " << *status.submission << " of study " << folder.study.name
+              << " is still queued or running (jobs " << ids
+              << "): wait for it, or scancel it, before submitting again\n";
+    return kExitOther;
+  }
+  SubmitOptions o;
+  o.partition = cl.get("--partition").value_or("");
+  o.time = cl.get("--time").value_or("");
+  o.tasks = integer_option(cl, "--tasks", 1, 100'000'000).value_or(0);
+  o.throttle = integer_option(cl, "--throttle", 1, 100'000'000).value_or(0);
+  o.cpus_per_task = integer_option(cl, "--cpus-per-task", 1, 4096).value_or(1);
+  o.allow_local = cl.has("--allow-local");
+  o.extra = std::move(extra);
+  std::error_code ec;
+  o.boomsim = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) {
+    std::cerr << "boomsim: cannot find this executable: " << ec.message() << "\n";
+    return kExitOther;
+  }
+  const std::vector<std::size_t> todo = variants_to_run(folder, /*include_failed=*/true);
+  if (todo.empty()) {
+    std::cerr << "study " << folder.study.name << ": every variant has a result; nothing to "
+              << "submit\n";
+    std::cout << folder.dir.string() << "\n";
+    return kExitOk;
+  }
+  auto sub = submit_study(folder, todo, o);
+  if (!sub) {
+    std::cerr << "boomsim: " << sub.error() << "\n";
+    return kExitOther;
+  }
+  std::string arrays;
+  for (const std::string& id : sub->array_ids) arrays += (arrays.empty() ? "" : ",") + id;
+  if (cl.has("--parsable")) {
+    std::cout << arrays << ";" << sub->collect_id << "\n";
+    return kExitOk;
+  }
+  std::cout << "study " << folder.study.name << ": submission " << sub->number << ", "
+            << sub->variants << " variants as " << sub->tasks << " array tasks: job"
+            << (sub->array_ids.size() > 1 ? "s " : " ") << arrays << "; collect job "
+            << sub->collect_id << " (after any)\n"
+            << "watch it with: boomsim study status " << folder.dir.string() << "\n";
+  return kExitOk;
+}
+
 }  // namespace
 
 int command_study(const std::vector<std::string>& all) {
   if (all.empty()) throw UsageError{"study takes validate, list, run, resume, status or collect"};
   const std::string verb = all[0];
-  const std::vector<std::string> args(all.begin() + 1, all.end());
+  // After "--": sbatch's arguments (submit and resume --slurm).
+  const auto dashes = std::find(all.begin() + 1, all.end(), "--");
+  const std::vector<std::string> args(all.begin() + 1, dashes);
+  const std::vector<std::string> extra(dashes == all.end() ? dashes : dashes + 1, all.end());
+  if (!extra.empty() && verb != "submit" && verb != "resume")
+    throw UsageError{"only submit and resume --slurm take sbatch arguments after --"};
   if (verb == "validate" || verb == "list") {
     const CommandLine cl = parse_command_line(args, {});
     if (cl.positional.size() != 1) throw UsageError{"study " + verb + " takes one study file"};
@@ -137,36 +220,138 @@ int command_study(const std::vector<std::string>& all) {
     }
     return run_and_collect(*folder, jobs);
   }
+  if (verb == "submit") {
+    std::set<std::string> options = kSlurmOptions;
+    options.insert("--out");
+    const CommandLine cl = parse_command_line(args, options, kSlurmFlags);
+    if (cl.positional.size() != 1) throw UsageError{"study submit takes one study file"};
+    std::string text;
+    const std::optional<Study> study = load_study_or_print(cl.positional[0], text);
+    if (!study) return kExitInvalidJob;
+    if (!cl.has("--slurm")) return submit(StudyFolder{}, cl, extra);  // the usage error
+    const fs::path dir =
+        cl.get("--out") ? fs::path(*cl.get("--out")) : fs::path("boomsim-out") / study->name;
+    // Refused before the folder is made.
+    if (auto local = node_local_problem(dir, cl.has("--allow-local"))) {
+      std::cerr << "boomsim: " << *local << "\n";
+      return kExitOther;
+    }
+    auto folder = open_study_folder(*study, text, dir);
+    if (!folder) {
+      std::cerr << "boomsim: " << folder.error() << "\n";
+      return kExitOther;
+    }
+    return submit(*folder, cl, extra);
+  }
+  if (verb == "run-task") {
+    const CommandLine cl = parse_command_line(args, {"--submission", "--task", "--jobs"});
+    const auto s = integer_option(cl, "--submission", 1, 1'000'000);
+    const auto task = integer_option(cl, "--task", 0, 100'000'000);
+    if (cl.positional.size() != 1 || !s || !task)
+      throw UsageError{"study run-task takes DIR --submission S --task K"};
+    auto folder = load_study_folder(cl.positional[0]);
+    if (!folder) {
+      std::cerr << "boomsim: " << folder.error() << "\n";
+      return kExitOther;
+    }
+    auto todo = task_variants(*folder, static_cast<int>(*s), *task);
+    if (!todo) {
+      std::cerr << "boomsim: " << todo.error() << "\n";
+      return kExitOther;
+    }
+    // The CPUs Slurm gave this task, else those this process may use.
+    int jobs = available_cpus();
+    if (const char* c = std::getenv("SLURM_CPUS_PER_TASK"))
+      jobs = static_cast<int>(parse_integer(c, 1, 4096).value_or(jobs));
+    if (cl.get("--jobs")) jobs = jobs_option(cl);
+    std::cerr << "study " << folder->study.name << ": submission " << *s << ", task " << *task
+              << ": " << todo->size() << " variants on " << jobs << " threads\n";
+    auto outcome = run_variants(*folder, *todo, jobs, /*progress=*/true);
+    if (!outcome) {
+      std::cerr << "boomsim: study " << folder->study.name << " stopped: " << outcome.error()
+                << "\n";
+      return kExitOther;
+    }
+    return kExitOk;
+  }
   if (verb == "resume" || verb == "status" || verb == "collect") {
-    const CommandLine cl = parse_command_line(
-        args, verb == "resume" ? std::set<std::string>{"--jobs"} : std::set<std::string>{},
-        verb == "status" ? std::set<std::string>{"--json"} : std::set<std::string>{});
+    std::set<std::string> options, flags;
+    if (verb == "resume") {
+      options = kSlurmOptions;
+      options.insert("--jobs");
+      flags = kSlurmFlags;
+    }
+    if (verb == "collect") options = {"--submission"};
+    if (verb == "status") flags = {"--json"};
+    const CommandLine cl = parse_command_line(args, options, flags);
     if (cl.positional.size() != 1) throw UsageError{"study " + verb + " takes one study folder"};
     auto folder = load_study_folder(cl.positional[0]);
     if (!folder) {
       std::cerr << "boomsim: " << folder.error() << "\n";
       return kExitOther;
     }
-    if (verb == "resume") return run_and_collect(*folder, jobs_option(cl));
+    if (verb == "resume") {
+      if (cl.has("--slurm")) return submit(*folder, cl, extra);
+      for (const std::string& o : kSlurmOptions)
+        if (cl.get(o)) throw UsageError{o + " is a Slurm option: give --slurm with it"};
+      return run_and_collect(*folder, jobs_option(cl));
+    }
     if (verb == "collect") {
       auto counts = write_summary(*folder);
       if (!counts) {
         std::cerr << "boomsim: " << counts.error() << "\n";
         return kExitOther;
       }
+      std::cerr << "study " << folder->study.name << ": " << folder->study.variant_count()
+                << " variants: " << counts->completed << " completed, " << counts->failed
+                << " failed, " << counts->missing << " missing\n";
+      if (const auto s = integer_option(cl, "--submission", 1, 1'000'000)) {
+        // What the collect job of submission S found, for status.
+        const nlohmann::json done = {{"completed", counts->completed},
+                                     {"failed", counts->failed},
+                                     {"missing", counts->missing}};
+        if (auto w = write_file_atomically(
+                folder->dir / "slurm" / std::to_string(*s) / "collected.json", done.dump() + "\n");
+            !w) {
+          std::cerr << "boomsim: " << w.error() << "\n";
+          return kExitOther;
+        }
+      }
       std::cout << folder->dir.string() << "\n";
       return kExitOk;
     }
-    const VariantCounts c = count_variants(*folder);
+    const StudyStatus st = study_status(*folder);
+    const std::size_t queued = st.running + st.pending;
+    const std::size_t missing = st.counts.missing - std::min(queued, st.counts.missing);
     if (cl.has("--json")) {
-      std::cout << "{\"study\": \"" << folder->study.name
-                << "\", \"variants\": " << folder->study.variant_count()
-                << ", \"completed\": " << c.completed << ", \"failed\": " << c.failed
-                << ", \"missing\": " << c.missing << "}\n";
+      nlohmann::json j = {
+          {"study", folder->study.name},
+          {"variants", folder->study.variant_count()},
+          {"completed", st.counts.completed},
+          {"failed", st.counts.failed},
+          {"running", st.running},
+          {"pending", st.pending},
+          {"missing", missing},
+          {"submission", st.submission ? nlohmann::json(*st.submission) : nlohmann::json(nullptr)},
+          {"queued_jobs", st.queued_jobs}};
+      if (!st.slurm_note.empty()) j["note"] = st.slurm_note;
+      std::cout << j.dump() << "\n";
     } else {
       std::cout << folder->study.name << ": " << folder->study.variant_count()
-                << " variants: " << c.completed << " completed, " << c.failed << " failed, "
-                << c.missing << " missing\n";
+                << " variants: " << st.counts.completed << " completed, " << st.counts.failed
+                << " failed, ";
+      if (st.submission) std::cout << st.running << " running, " << st.pending << " pending, ";
+      std::cout << missing << " missing";
+      if (st.submission) {
+        std::cout << " (Slurm submission " << *st.submission;
+        if (!st.queued_jobs.empty()) {
+          std::cout << ", queued jobs";
+          for (const std::string& id : st.queued_jobs) std::cout << " " << id;
+        }
+        std::cout << ")";
+      }
+      std::cout << "\n";
+      if (!st.slurm_note.empty()) std::cout << "note: " << st.slurm_note << "\n";
     }
     return kExitOk;
   }

@@ -17,19 +17,14 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "tests/temp_folder.h"
+#include "tests/study_folder.h"
 
 namespace {
 
 namespace fs = std::filesystem;
+using boomsim::testing::read_text;
+using boomsim::testing::started_times;
 using nlohmann::json;
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // Starts `boomsim ARGS` in `dir` with its output in dir/.out and dir/.err.
 pid_t start(const fs::path& dir, std::vector<std::string> args) {
@@ -50,19 +45,6 @@ int finish(pid_t pid) {
   int status = 0;
   waitpid(pid, &status, 0);
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-// Each completed variant's manifest start time, by index.
-std::map<std::size_t, std::string> started_times(const fs::path& runs) {
-  std::map<std::size_t, std::string> out;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(runs, ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.empty() || name[0] == '.' || !fs::exists(e.path() / "manifest.json")) continue;
-    const json m = json::parse(read(e.path() / "manifest.json"), nullptr, false);
-    if (m.is_object() && m.contains("started")) out[std::stoul(name)] = m["started"];
-  }
-  return out;
 }
 
 // 400 variants of the paper job (20 s simulated): about 0.4 s on two threads, after about 40 ms
@@ -95,10 +77,10 @@ TEST(StudyCli, KillNineAtRandomMomentsThenResumeCompletesWithoutRunningAVariantT
   EXPECT_GT(seen.size(), 0u);
   EXPECT_LT(seen.size(), 400u);
   const pid_t pid = start(tmp.path, {"study", "resume", "out"});
-  ASSERT_EQ(finish(pid), 0) << read(tmp.path / ".err");
-  EXPECT_NE(read(tmp.path / ".err").find("400 variants: 400 completed, 0 failed, 0 missing"),
+  ASSERT_EQ(finish(pid), 0) << read_text(tmp.path / ".err");
+  EXPECT_NE(read_text(tmp.path / ".err").find("400 variants: 400 completed, 0 failed, 0 missing"),
             std::string::npos)
-      << read(tmp.path / ".err");
+      << read_text(tmp.path / ".err");
   const auto final_times = started_times(runs);
   EXPECT_EQ(final_times.size(), 400u);
   for (const auto& [index, t] : seen) EXPECT_EQ(final_times.at(index), t) << index;
@@ -109,7 +91,7 @@ TEST(StudyCli, KillNineAtRandomMomentsThenResumeCompletesWithoutRunningAVariantT
     EXPECT_NE(e.path().filename().string()[0], '.') << e.path();
   }
   EXPECT_EQ(entries, 400u);
-  const std::string summary = read(tmp.path / "out" / "summary.csv");
+  const std::string summary = read_text(tmp.path / "out" / "summary.csv");
   EXPECT_EQ(std::count(summary.begin(), summary.end(), '\n'), 401);
   EXPECT_EQ(summary.find("MISSING"), std::string::npos);
   EXPECT_EQ(summary.find("FAILED"), std::string::npos);
@@ -125,25 +107,25 @@ TEST(StudyCli, RunIntoAFolderOfAnotherStudyIsRefusedAndStatusCounts) {
   std::ofstream(tmp.path / "b.toml") << "name = \"b\"\n[job.simulation]\nduration = 1.0\n"
                                         "[[grid]]\nkey = \"controller.c1\"\nvalues = [5, 11]\n";
   ASSERT_EQ(finish(start(tmp.path, {"study", "run", "a.toml", "--out", "s"})), 0)
-      << read(tmp.path / ".err");
-  EXPECT_EQ(read(tmp.path / ".out"), "s\n");
+      << read_text(tmp.path / ".err");
+  EXPECT_EQ(read_text(tmp.path / ".out"), "s\n");
   EXPECT_EQ(finish(start(tmp.path, {"study", "run", "b.toml", "--out", "s"})), 1);
-  const std::string err = read(tmp.path / ".err");
+  const std::string err = read_text(tmp.path / ".err");
   EXPECT_NE(err.find("boomsim: s holds another study ('a' from a.toml"), std::string::npos) << err;
   EXPECT_NE(err.find("not b.toml"), std::string::npos) << err;
   // The same study again runs nothing.
   ASSERT_EQ(finish(start(tmp.path, {"study", "run", "a.toml", "--out", "s"})), 0);
-  EXPECT_NE(read(tmp.path / ".err").find("2 of 2 variants already have results"),
+  EXPECT_NE(read_text(tmp.path / ".err").find("2 of 2 variants already have results"),
             std::string::npos);
   fs::remove_all(tmp.path / "s" / "runs" / "1");
   ASSERT_EQ(finish(start(tmp.path, {"study", "status", "s"})), 0);
-  EXPECT_EQ(read(tmp.path / ".out"), "a: 2 variants: 1 completed, 0 failed, 1 missing\n");
+  EXPECT_EQ(read_text(tmp.path / ".out"), "a: 2 variants: 1 completed, 0 failed, 1 missing\n");
   ASSERT_EQ(finish(start(tmp.path, {"study", "status", "s", "--json"})), 0);
-  const json status = json::parse(read(tmp.path / ".out"));
+  const json status = json::parse(read_text(tmp.path / ".out"));
   EXPECT_EQ(status["missing"], 1);
   // A file that is not a study folder.
   EXPECT_EQ(finish(start(tmp.path, {"study", "resume", "a.toml"})), 1);
-  EXPECT_NE(read(tmp.path / ".err").find("a.toml is not a study folder"), std::string::npos);
+  EXPECT_NE(read_text(tmp.path / ".err").find("a.toml is not a study folder"), std::string::npos);
 }
 
 }  // namespace

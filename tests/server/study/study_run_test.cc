@@ -17,20 +17,14 @@
 
 #include "server/outputs/atomic_file.h"
 #include "sim/reference.h"
-#include "tests/temp_folder.h"
+#include "tests/study_folder.h"
 
 namespace boomsim::server {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::read_text;
 
 // Parses `text` as DIR/../NAME.toml and opens DIR for it.
 tl::expected<StudyFolder, std::string> open_folder(const std::string& text, const fs::path& dir) {
@@ -51,7 +45,7 @@ VariantCounts run_all(const StudyFolder& folder, int jobs) {
 // summary.csv as rows of fields (no quoting in these tests' columns).
 std::vector<std::vector<std::string>> csv_rows(const fs::path& p) {
   std::vector<std::vector<std::string>> rows;
-  std::istringstream in(read(p));
+  std::istringstream in(read_text(p));
   for (std::string line; std::getline(in, line);) {
     std::vector<std::string> fields;
     std::stringstream ls(line);
@@ -125,10 +119,11 @@ TEST(StudyRun, TheSummaryIsTheSameForOneWorkerAndForFour) {
   ASSERT_TRUE(one && four);
   run_all(*one, 1);
   run_all(*four, 4);
-  const std::string a = read(tmp.path / "one" / "summary.csv");
+  const std::string a = read_text(tmp.path / "one" / "summary.csv");
   EXPECT_EQ(std::count(a.begin(), a.end(), '\n'), 10);
-  EXPECT_EQ(a, read(tmp.path / "four" / "summary.csv"));
-  EXPECT_EQ(read(tmp.path / "one" / "variants.csv"), read(tmp.path / "four" / "variants.csv"));
+  EXPECT_EQ(a, read_text(tmp.path / "four" / "summary.csv"));
+  EXPECT_EQ(read_text(tmp.path / "one" / "variants.csv"),
+            read_text(tmp.path / "four" / "variants.csv"));
 }
 
 TEST(StudyRun, TheResolvedStudyBesideItsBaseGivesTheSameStudyAndVariants) {
@@ -199,7 +194,7 @@ TEST(StudyRun, FailingVariantsAreFailedRowsWithTheirMessageAndTheOthersComplete)
   EXPECT_EQ(rows[4][1], "FAILED");
   for (std::size_t k = 3; k < rows[2].size(); ++k) EXPECT_EQ(rows[2][k], "") << k;
   EXPECT_NE(rows[1][3], "");
-  const json summary = json::parse(read(tmp.path / "p" / "summary.json"));
+  const json summary = json::parse(read_text(tmp.path / "p" / "summary.json"));
   EXPECT_EQ(summary["failed"], 2);
   EXPECT_NE(summary["rows"][1]["message"].get<std::string>().find("max_steps = 250"),
             std::string::npos);
@@ -242,10 +237,10 @@ TEST(StudyRun, OnlyAWholeFolderOfThisStudyAndIndexIsAResult) {
   std::ofstream(runs / ".5.boomsim-lock");
   fs::create_directory(runs / ".5.boomsim-a1b2c3");
   // Run again, each is replaced whole; the link is replaced, not followed.
-  const std::string five = read(runs / "5" / "manifest.json");
+  const std::string five = read_text(runs / "5" / "manifest.json");
   EXPECT_EQ(run_all(folder, 2).completed, 9u);
   EXPECT_FALSE(fs::is_symlink(runs / "4"));
-  EXPECT_EQ(read(runs / "5" / "manifest.json"), five);
+  EXPECT_EQ(read_text(runs / "5" / "manifest.json"), five);
   for (const auto& e : fs::directory_iterator(runs))
     EXPECT_NE(e.path().filename().string()[0], '.') << e.path() << " left";
 }
@@ -256,8 +251,8 @@ TEST(StudyRun, ResumeRunsExactlyTheVariantsWithoutAResult) {
   const fs::path runs = tmp.path / "g" / "runs";
   std::map<std::size_t, std::string> started;
   for (std::size_t i = 0; i < 9; ++i)
-    started[i] = json::parse(read(runs / std::to_string(i) / "manifest.json"))["started"];
-  const std::string summary = read(tmp.path / "g" / "summary.csv");
+    started[i] = json::parse(read_text(runs / std::to_string(i) / "manifest.json"))["started"];
+  const std::string summary = read_text(tmp.path / "g" / "summary.csv");
   fs::remove_all(runs / "2");
   fs::resize_file(runs / "7" / "manifest.json", 3);
   fs::remove(tmp.path / "g" / "summary.csv");
@@ -268,13 +263,13 @@ TEST(StudyRun, ResumeRunsExactlyTheVariantsWithoutAResult) {
   EXPECT_EQ(run_all(*reopened, 3).completed, 9u);
   for (std::size_t i = 0; i < 9; ++i) {
     const std::string now =
-        json::parse(read(runs / std::to_string(i) / "manifest.json"))["started"];
+        json::parse(read_text(runs / std::to_string(i) / "manifest.json"))["started"];
     if (i == 2 || i == 7)
       EXPECT_NE(now, started[i]) << i;
     else
       EXPECT_EQ(now, started[i]) << i << " ran again";
   }
-  EXPECT_EQ(read(tmp.path / "g" / "summary.csv"), summary);
+  EXPECT_EQ(read_text(tmp.path / "g" / "summary.csv"), summary);
 }
 
 }  // namespace
