@@ -23,6 +23,7 @@ add_library(boomsim_server
   study/study.cc
   study/study_run.cc
   study/slurm.cc
+  study/study_check.cc
   spool/spool.cc
   spool/client.cc
   spool/daemon.cc

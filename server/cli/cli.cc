@@ -18,6 +18,7 @@
 
 #include "render/module.h"
 #include "server/cli/command_line.h"
+#include "server/cli/study_cli.h"
 #include "server/job/job.h"
 #include "server/job/job_file.h"
 #include "server/job/number_format.h"
@@ -27,7 +28,7 @@
 #include "server/outputs/trajectory_csv.h"
 #include "server/run/run.h"
 #include "server/spool/client.h"
-#include "server/cli/study_cli.h"
+#include "server/study/study_check.h"
 
 namespace boomsim::server {
 namespace {
@@ -295,17 +296,28 @@ int command_check(const std::vector<std::string>& args) {
   const CommandLine cl = parse_command_line(args, {"--expect"});
   const std::optional<std::string> expect = cl.get("--expect");
   if (cl.positional.size() != 1 || !expect) {
-    throw UsageError{"usage: boomsim check RUN_DIR --expect EXPECT.toml"};
+    throw UsageError{"usage: boomsim check RUN_DIR|STUDY_DIR --expect EXPECT.toml"};
   }
   const std::optional<std::string> run_dir = cl.positional[0];
-  const std::optional<nlohmann::json> metrics = read_json(fs::path(*run_dir) / "metrics.json");
-  if (!metrics) return kExitOther;
   auto text = read_whole_file(*expect, /*follow_links=*/true, kMaxJobFileBytes);
   if (!text) {
     std::cerr << "boomsim: expectations: " << text.error() << "\n";
     return kExitInvalidJob;
   }
-  auto outcome = check_metrics(*metrics, *text, *expect);
+  tl::expected<CheckOutcome, JobError> outcome;
+  if (fs::exists(fs::path(*run_dir) / "study.json")) {
+    // A study's folder: expectations over its variants.
+    auto folder = load_study_folder(*run_dir);
+    if (!folder) {
+      std::cerr << "boomsim: " << folder.error() << "\n";
+      return kExitOther;
+    }
+    outcome = check_study(*folder, *text, *expect);
+  } else {
+    const std::optional<nlohmann::json> metrics = read_json(fs::path(*run_dir) / "metrics.json");
+    if (!metrics) return kExitOther;
+    outcome = check_metrics(*metrics, *text, *expect);
+  }
   if (!outcome) {
     std::cerr << outcome.error().message();
     return kExitInvalidJob;

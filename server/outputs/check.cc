@@ -19,9 +19,10 @@ std::string show(const nlohmann::json& v) {
 
 constexpr std::int64_t kExactIntegers = std::int64_t{1} << 53;  // larger integers are not doubles
 
-// A threshold: a finite number (an integer only up to 2^53, which a double holds exactly);
-// anything else is a problem, reported, and nullopt.
-std::optional<double> threshold(Validator& v, const toml::node& bound, const std::string& key) {
+}  // namespace
+
+std::optional<double> check_threshold(Validator& v, const toml::node& bound,
+                                      const std::string& key) {
   if (auto i = bound.as_integer()) {
     if (i->get() >= -kExactIntegers && i->get() <= kExactIntegers) {
       return static_cast<double>(i->get());
@@ -34,11 +35,11 @@ std::optional<double> threshold(Validator& v, const toml::node& bound, const std
     if (std::isfinite(f->get())) return f->get();
     v.problem(bound.source(), key, "got " + format_number(f->get()),
               "a finite number (nan never compares, inf always does)");
+    return std::nullopt;
   }
+  v.problem(bound.source(), key, std::string("got ") + type_name(bound.type()), "a finite number");
   return std::nullopt;
 }
-
-}  // namespace
 
 tl::expected<CheckOutcome, JobError> check_metrics(const nlohmann::json& metrics,
                                                    std::string_view text, std::string_view source) {
@@ -87,7 +88,7 @@ tl::expected<CheckOutcome, JobError> check_metrics(const nlohmann::json& metrics
       std::string verdict;
       bool ok = false;
       if ((name == "below" || name == "above") && bound.is_number()) {
-        const std::optional<double> given = threshold(v, bound, path + "." + name);
+        const std::optional<double> given = check_threshold(v, bound, path + "." + name);
         if (!given) continue;
         const double limit = *given;
         if (value.is_null() && !why_null(metrics, path).empty()) {
@@ -101,7 +102,7 @@ tl::expected<CheckOutcome, JobError> check_metrics(const nlohmann::json& metrics
         }
       } else if (name == "equals" && (bound.is_boolean() || bound.is_number())) {
         std::optional<double> number;
-        if (bound.is_number() && !(number = threshold(v, bound, path + "." + name))) continue;
+        if (bound.is_number() && !(number = check_threshold(v, bound, path + "." + name))) continue;
         const nlohmann::json want =
             bound.is_boolean() ? nlohmann::json(*bound.value<bool>()) : nlohmann::json(*number);
         ok = value == want;

@@ -15,7 +15,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "server/job/number_format.h"
 #include "server/outputs/atomic_file.h"
+#include "server/study/study_check.h"
 #include "sim/reference.h"
 #include "tests/study_folder.h"
 
@@ -270,6 +272,117 @@ TEST(StudyRun, ResumeRunsExactlyTheVariantsWithoutAResult) {
       EXPECT_EQ(now, started[i]) << i << " ran again";
   }
   EXPECT_EQ(read_text(tmp.path / "g" / "summary.csv"), summary);
+}
+
+}  // namespace
+}  // namespace boomsim::server
+
+namespace boomsim::server {
+namespace {
+
+TEST(StudyCheck, QuantilesInterpolateBetweenOrderStatistics) {
+  // numpy.quantile([1, 2, 3, 4], q): 1, 1.75, 2.5, 3.85, 4.
+  const std::vector<double> x = {1, 2, 3, 4};
+  EXPECT_DOUBLE_EQ(quantile(x, 0), 1);
+  EXPECT_DOUBLE_EQ(quantile(x, 0.25), 1.75);
+  EXPECT_DOUBLE_EQ(quantile(x, 0.5), 2.5);
+  EXPECT_DOUBLE_EQ(quantile(x, 0.95), 3.85);
+  EXPECT_DOUBLE_EQ(quantile(x, 1), 4);
+  EXPECT_EQ(quantile({1, 2, INFINITY}, 1), INFINITY);
+  EXPECT_DOUBLE_EQ(quantile({7}, 0.3), 7);
+}
+
+TEST(StudyCheck, BoundsOverAllVariantsNameTheWorstVariantAndCountFailures) {
+  testing::TempFolder tmp;
+  const StudyFolder folder = completed_grid(tmp.path / "g");
+  // The largest settling time, read from the summary (an independent path to the numbers).
+  const auto rows = csv_rows(tmp.path / "g" / "summary.csv");
+  double largest = 0;
+  std::size_t at = 0;
+  std::vector<double> all;
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    const double x = std::stod(rows[r][4]);
+    all.push_back(x);
+    if (x > largest) largest = x, at = r - 1;
+  }
+  auto check = [&](const std::string& text) {
+    auto o = check_study(folder, text, "e.toml");
+    EXPECT_TRUE(o) << (o ? "" : o.error().message());
+    return o ? *o : CheckOutcome{};
+  };
+  auto above = check("\"settling_time.theta2\" = { all_below = " + format_number(largest * 1.001) +
+                     " }\nvariants = { failed = 0, missing = 0 }\n");
+  EXPECT_EQ(above.failed.size(), 0u);
+  EXPECT_EQ(above.passed.size(), 3u);
+  auto below =
+      check("\"settling_time.theta2\" = { all_below = " + format_number(largest * 0.999) + " }\n");
+  ASSERT_EQ(below.failed.size(), 1u);
+  EXPECT_NE(below.failed[0].find("(variant " + std::to_string(at) + ")"), std::string::npos)
+      << below.failed[0];
+  std::sort(all.begin(), all.end());
+  const double median = all[4];  // of 9 values, the 5th
+  auto q = check(
+      "\"settling_time.theta2\" = { quantile = 0.5, below = " + format_number(median * 1.0001) +
+      " }\n\"peak_joint_torque.Q2\" = { quantile = "
+      "0.5, above = 0 }\n\"lyapunov_check.passed\" = { all_equal = true }\n");
+  EXPECT_EQ(q.failed.size(), 0u) << (q.failed.empty() ? "" : q.failed[0]);
+  auto q_low = check("\"settling_time.theta2\" = { quantile = 0.5, below = " +
+                     format_number(median * 0.9999) + " }\n");
+  EXPECT_EQ(q_low.failed.size(), 1u);
+  // A missing variant counts.
+  fs::remove_all(tmp.path / "g" / "runs" / "4");
+  auto counted = check("variants = { missing = 0 }\n");
+  ASSERT_EQ(counted.failed.size(), 1u);
+  EXPECT_EQ(counted.failed[0], "variants: 1 missing of 9, expected at most 0 (4)");
+}
+
+TEST(StudyCheck, AVariantWithoutANumberFailsEveryBound) {
+  testing::TempFolder tmp;
+  // 0.2 s is too short for c1 = c2 = 1 to settle: its settling time is null.
+  auto folder = open_folder(
+      "name = \"short\"\n[job.simulation]\nduration = 0.2\n"
+      "[[grid]]\nkey = \"controller.c1\"\nvalues = [1, 40]\n",
+      tmp.path / "s");
+  ASSERT_TRUE(folder);
+  run_all(*folder, 1);
+  auto o = check_study(*folder,
+                       "\"settling_time.theta2\" = { all_below = 100 }\n"
+                       "\"settling_time.x\" = { quantile = 0.9, below = 100 }\n",
+                       "e.toml");
+  ASSERT_TRUE(o) << o.error().message();
+  ASSERT_EQ(o->failed.size(), 2u);
+  // Key order: settling_time.theta2, then .x.
+  EXPECT_NE(o->failed[0].find("no number (null: "), std::string::npos) << o->failed[0];
+  EXPECT_NE(o->failed[0].find("in variants 0"), std::string::npos) << o->failed[0];
+  EXPECT_NE(o->failed[1].find("1 without a number count as the worst"), std::string::npos)
+      << o->failed[1];
+}
+
+TEST(StudyCheck, EveryExpectationsErrorNamesItsLineAndKey) {
+  testing::TempFolder tmp;
+  const StudyFolder folder = completed_grid(tmp.path / "g");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"\"nope.x\" = { all_below = 1 }\n",
+       "e.toml:1:1: nope.x: is in no completed variant's metrics.json"},
+      {"\"final.platform\" = { below = 1 }\n",
+       "e.toml:1:20: final.platform: has below or above without a quantile"},
+      {"\"final.platform\" = { quantile = 0.5 }\n",
+       "e.toml:1:20: final.platform: has a quantile but no bound"},
+      {"\"final.platform\" = { quantile = 1.5, below = 1 }\n",
+       "e.toml:1:33: final.platform.quantile: got 1.5"},
+      {"\"final.platform\" = { all_below = \"x\" }\n", "e.toml:1:34: final.platform.all_below"},
+      {"\"final.platform\" = { all_under = 1 }\n", "e.toml:1:22: final.platform.all_under"},
+      {"variants = { failed = -1 }\n", "e.toml:1:23: variants.failed"},
+      {"variants = { lost = 0 }\n", "e.toml:1:14: variants.lost"},
+      {"\"final.platform\" = 3\n", "e.toml:1:20: final.platform: is not a table"},
+      {"", "e.toml:1:1: (expectations): the file holds no expectation"},
+  };
+  for (const auto& [text, want] : cases) {
+    auto o = check_study(folder, text, "e.toml");
+    ASSERT_FALSE(o) << text;
+    EXPECT_EQ(o.error().problems.size(), 1u) << o.error().message();
+    EXPECT_EQ(o.error().problems[0].rfind(want, 0), 0u) << o.error().problems[0];
+  }
 }
 
 }  // namespace
