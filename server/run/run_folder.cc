@@ -41,7 +41,8 @@ bool RunFolder::is_run_folder(const fs::path& folder) {
   return fs::is_empty(folder, ec) && !ec;
 }
 
-tl::expected<RunFolder, std::string> RunFolder::open(const fs::path& target, bool replace_any) {
+tl::expected<RunFolder, std::string> RunFolder::open(const fs::path& target, bool replace_any,
+                                                     bool remove_stale) {
   RunFolder f;
   // "results/" names the folder results.
   f.target_ = target.has_filename() || !target.has_parent_path() ? target : target.parent_path();
@@ -90,9 +91,11 @@ tl::expected<RunFolder, std::string> RunFolder::open(const fs::path& target, boo
   // run owns one.
   const std::string stale = hidden + ".boomsim-";
   std::vector<fs::path> left;
-  for (const auto& e : fs::directory_iterator(parent, ec)) {
-    const std::string entry = e.path().filename().string();
-    if (entry.starts_with(stale) && entry.size() == stale.size() + 6) left.push_back(e.path());
+  if (remove_stale) {
+    for (const auto& e : fs::directory_iterator(parent, ec)) {
+      const std::string entry = e.path().filename().string();
+      if (entry.starts_with(stale) && entry.size() == stale.size() + 6) left.push_back(e.path());
+    }
   }
   for (const fs::path& p : left) fs::remove_all(p, ec);
   std::string pattern = (parent / (hidden + ".boomsim-XXXXXX")).string();

@@ -22,8 +22,10 @@ class RunFolder {
 
   // Locks `target` and makes the folder to build in. `replace_any`: the target may be anything
   // (a folder that is not a run, a file, a link: the link itself is replaced, never followed).
+  // `remove_stale`: remove the building folders of killed runs into the same target (a listing
+  // of the parent folder; a study, with thousands of targets in one folder, does it once for all).
   static tl::expected<RunFolder, std::string> open(const std::filesystem::path& target,
-                                                   bool replace_any);
+                                                   bool replace_any, bool remove_stale = true);
   RunFolder(RunFolder&& other) noexcept;
   RunFolder& operator=(RunFolder&&) = delete;
   RunFolder(const RunFolder&) = delete;

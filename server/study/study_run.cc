@@ -163,11 +163,12 @@ int available_cpus() {
 tl::expected<StudyFolder, std::string> open_study_folder(const Study& study,
                                                          std::string_view study_text,
                                                          const fs::path& dir) {
-  StudyFolder folder{dir, study, ""};
   const std::string resolved = resolved_study_toml(study);
-  folder.identity = identity_of(resolved, study.base_text);
-  struct stat st {};
-  if (lstat(dir.c_str(), &st) == 0) {
+  const std::string identity = identity_of(resolved, study.base_text);
+  // What DIR holds now: nullopt when it may be made (absent, or an empty folder).
+  auto held = [&]() -> std::optional<tl::expected<StudyFolder, std::string>> {
+    struct stat st {};
+    if (lstat(dir.c_str(), &st) != 0) return std::nullopt;
     if (!S_ISDIR(st.st_mode)) {
       return tl::unexpected(dir.string() + " is " +
                             (S_ISLNK(st.st_mode) ? "a symbolic link" : "not a folder") +
@@ -175,22 +176,21 @@ tl::expected<StudyFolder, std::string> open_study_folder(const Study& study,
     }
     if (exists_at_all(dir / "study.json")) {
       std::string why;
-      auto held = read_json_file(dir / "study.json", &why);
-      if (!held || !held->contains("identity") || !(*held)["identity"].is_string()) {
+      auto description = read_json_file(dir / "study.json", &why);
+      if (!description || !description->contains("identity") ||
+          !(*description)["identity"].is_string()) {
         return tl::unexpected(dir.string() + " holds a study.json boomsim cannot read (" + why +
                               "); choose another --out");
       }
-      const std::string other = (*held)["identity"].get<std::string>();
-      if (other != folder.identity) {
+      const std::string other = (*description)["identity"].get<std::string>();
+      if (other != identity) {
         return tl::unexpected(
-            dir.string() + " holds another study ('" + held->value("name", std::string("?")) +
-            "' from " + held->value("study_source", std::string("?")) + ", identity " +
+            dir.string() + " holds another study ('" +
+            description->value("name", std::string("?")) + "' from " +
+            description->value("study_source", std::string("?")) + ", identity " +
             other.substr(0, 12) + "), not " + study.source + " (identity " +
-            folder.identity.substr(0, 12) +
+            identity.substr(0, 12) +
             "): a study folder holds one study; choose another --out, or remove " + dir.string());
-      }
-      if (!is_real_folder(dir / "runs")) {
-        return tl::unexpected((dir / "runs").string() + " is not a folder");
       }
       return load_study_folder(dir);
     }
@@ -201,15 +201,17 @@ tl::expected<StudyFolder, std::string> open_study_folder(const Study& study,
                             "new or empty folder, or one holding the same study: choose another "
                             "--out");
     }
-  } else {
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) return tl::unexpected("cannot create " + dir.string() + ": " + ec.message());
-  }
-  if (mkdir((dir / "runs").c_str(), 0777) != 0 &&
-      !(errno == EEXIST && is_real_folder(dir / "runs")))
-    return tl::unexpected(errno_text("cannot create " + (dir / "runs").string()));
-  // The folder's description, before any variant runs: study.json last (it makes DIR a study's).
+    return std::nullopt;
+  };
+  if (auto h = held()) return *h;
+  // Made whole beside DIR and published in one rename, as a run is: a kill while it is made
+  // leaves DIR as it was. Under the lock, another `study run` may have made it meanwhile.
+  auto made = RunFolder::open(dir, /*replace_any=*/true);
+  if (!made) return tl::unexpected(made.error());
+  if (auto h = held()) return *h;
+  const fs::path& out = made->building();
+  if (mkdir((out / "runs").c_str(), 0777) != 0)
+    return tl::unexpected(errno_text("cannot create " + (out / "runs").string()));
   const std::string header = "# The study " + study.name + " as run (" + study.source +
                              ", sha256 " + sha256_hex(study_text) +
                              "), every default spelt out.\n# Its base job is base.toml beside "
@@ -218,7 +220,7 @@ tl::expected<StudyFolder, std::string> open_study_folder(const Study& study,
   const json description = {
       {"format", kStudyFolderFormat},
       {"name", study.name},
-      {"identity", folder.identity},
+      {"identity", identity},
       {"study_source", study.source},
       {"study_sha256", sha256_hex(study_text)},
       {"base_source", study.base_source},
@@ -231,8 +233,10 @@ tl::expected<StudyFolder, std::string> open_study_folder(const Study& study,
            {"study.resolved.toml", header + resolved},
            {"variants.csv", variants_csv(study)},
            {"study.json", description.dump(2) + "\n"}}) {
-    if (auto w = write_file_atomically(dir / name, bytes); !w) return tl::unexpected(w.error());
+    if (auto w = write_file_atomically(out / name, bytes, Durability::data); !w)
+      return tl::unexpected(w.error());
   }
+  if (auto p = made->publish(); !p) return tl::unexpected(p.error());
   return load_study_folder(dir);
 }
 
@@ -345,7 +349,9 @@ tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder,
   const Study& study = folder.study;
   // runs/ is the study's own: whatever stands at runs/<i> without being its result (a folder
   // from a crash, a planted link) is replaced whole, never followed.
-  auto run_folder = RunFolder::open(folder.dir / "runs" / std::to_string(i), /*replace_any=*/true);
+  // What killed runners left is removed before and after (remove_leftovers), not per variant.
+  auto run_folder = RunFolder::open(folder.dir / "runs" / std::to_string(i), /*replace_any=*/true,
+                                    /*remove_stale=*/false);
   if (!run_folder) {
     if (run_folder.error().starts_with(RunFolder::kBusy)) return VariantOutcome::busy;
     return tl::unexpected(run_folder.error());
@@ -471,6 +477,7 @@ tl::expected<StudyRunOutcome, std::string> run_variants(const StudyFolder& folde
   std::mutex error_mutex;
   std::string error;
   std::once_flag metrics_checked;
+  remove_leftovers(folder.dir / "runs");
   StudyProgress bar(study.name, todo.size(), progress);
   const int threads = std::max(1, std::min<int>(jobs, static_cast<int>(todo.size())));
   {

@@ -47,8 +47,7 @@ int finish(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
-// 400 variants of the paper job (20 s simulated): about 0.4 s on two threads, after about 40 ms
-// of start and validation.
+// 400 variants of the paper job (20 s simulated): about 0.4 s on two threads.
 const char* kStudy =
     "name = \"kill\"\n"
     "[[grid]]\nkey = \"controller.c1\"\nrange = { from = 8, to = 12, count = 20 }\n"
@@ -61,10 +60,37 @@ TEST(StudyCli, KillNineAtRandomMomentsThenResumeCompletesWithoutRunningAVariantT
   std::mt19937 rng(20261216);
   std::map<std::size_t, std::string> seen;  // every completed variant's start time, once seen
   std::vector<std::size_t> done_after;
+  // Published variant folders (a building folder's name starts with '.').
+  auto published = [&] {
+    std::size_t n = 0;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(runs, ec))
+      n += e.path().filename().string()[0] != '.';
+    return n;
+  };
   for (int round = 0; round < 6; ++round) {
     const pid_t pid = start(tmp.path, {"study", "run", "kill.toml", "--out", "out", "--jobs", "2"});
-    std::this_thread::sleep_for(
-        std::chrono::milliseconds(std::uniform_int_distribution<int>(0, 100)(rng)));
+    if (round == 0) {
+      // Early: while the folder is made or the first variants run.
+      std::this_thread::sleep_for(
+          std::chrono::milliseconds(std::uniform_int_distribution<int>(0, 30)(rng)));
+    } else {
+      // Inside the study whatever this build's speed: after 10 to 50 more variants, then 0 to 5 ms.
+      const std::size_t target =
+          std::min<std::size_t>(390, seen.size() + std::uniform_int_distribution<int>(10, 50)(rng));
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+      int status = 0;
+      while (published() < target && std::chrono::steady_clock::now() < deadline) {
+        if (waitpid(pid, &status, WNOHANG) == pid) {
+          ADD_FAILURE() << "the study exited (status " << status
+                        << ") before the kill: " << read_text(tmp.path / ".err");
+          return;
+        }
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+      }
+      std::this_thread::sleep_for(
+          std::chrono::microseconds(std::uniform_int_distribution<int>(0, 5000)(rng)));
+    }
     kill(pid, SIGKILL);
     EXPECT_EQ(finish(pid), 128 + SIGKILL) << "the study ended before the kill";
     for (const auto& [index, t] : started_times(runs)) {
