@@ -18,6 +18,7 @@ add_library(boomsim_render
   plot.cc
   png.cc
   figures.cc
+  study_figures.cc
   offscreen_gl.cc
   meshes.cc
   scene.cc

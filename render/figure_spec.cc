@@ -1,6 +1,7 @@
 // The figure catalogue's names, defined once: the job validator, the run pipeline, the report,
 // the client's `fetch figures` and the drawing module all read this list.
 #include "render/figure_spec.h"
+#include "render/study_figure_spec.h"
 
 #include <algorithm>
 
@@ -44,6 +45,12 @@ std::vector<std::string> figure_names(const FigureSpec& spec) {
       out.push_back(entry.name);
     }
   }
+  return out;
+}
+
+std::string study_figure_slug(const std::string& name) {
+  std::string out = "study_" + name;
+  std::replace(out.begin(), out.end(), '.', '-');
   return out;
 }
 

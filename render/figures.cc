@@ -443,20 +443,8 @@ tl::expected<std::vector<DrawnFigure>, std::string> draw_figures(const Runs& run
       if (name != "fig5_q11" && !plot.x.log) plot.zoom = transient_window(runs);
     }
     DrawnFigure figure{name, plotter.draw(plot)};
-    for (FigureFormat format : spec.formats) {
-      tl::expected<void, std::string> stored;
-      if (format == FigureFormat::png) {
-        auto bytes = plotter.png();
-        if (!bytes) return tl::unexpected(name + ".png: " + bytes.error());
-        stored = sink(name + ".png", *bytes);
-      } else {
-        auto text = plotter.svg(plot);
-        if (!text) return tl::unexpected(name + ".svg: " + text.error());
-        stored = sink(name + ".svg",
-                      {reinterpret_cast<const std::uint8_t*>(text->data()), text->size()});
-      }
-      if (!stored) return tl::unexpected(stored.error());
-    }
+    if (auto stored = plotter.store(plot, name, spec.formats, sink); !stored)
+      return tl::unexpected(stored.error());
     drawn.push_back(figure);
     if (progress) progress(static_cast<double>(drawn.size()) / names.size());
   }

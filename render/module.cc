@@ -2,6 +2,7 @@
 #include "render/module.h"
 #include "render/figures.h"
 #include "render/offscreen_gl.h"
+#include "render/study_figures.h"
 #include "render/video.h"
 
 namespace {
@@ -13,6 +14,11 @@ tl::expected<std::vector<DrawnFigure>, std::string> draw(const std::vector<Figur
                                                          const FigureSink& sink,
                                                          const FigureProgress& progress) {
   return draw_figures(runs, spec, sink, progress);
+}
+
+tl::expected<std::vector<DrawnFigure>, std::string> study(const StudyFigureData& data,
+                                                          const FigureSink& sink) {
+  return draw_study_figures(data, sink);
 }
 
 tl::expected<VideoResult, std::string> video(const boomsim::sim::Trajectory& trajectory,
@@ -29,6 +35,6 @@ extern "C" __attribute__((visibility("default"))) const RenderModule* boomsim_re
   // The loader calls this before the caller starts any thread of its own (setenv is not
   // thread-safe), and before the first GL context reads LP_NUM_THREADS.
   default_llvmpipe_threads();
-  static const RenderModule module{kRenderModuleAbi, render_module_build(), draw, video};
+  static const RenderModule module{kRenderModuleAbi, render_module_build(), draw, study, video};
   return &module;
 }

@@ -11,13 +11,14 @@
 #include <tl/expected.hpp>
 
 #include "render/figure_spec.h"
+#include "render/study_figure_spec.h"
 #include "render/video_spec.h"
 #include "sim/trajectory.h"
 
 namespace boomsim::render {
 
 // Bumped whenever RenderModule or a type it passes changes: a module of another build is refused.
-inline constexpr int kRenderModuleAbi = 1;
+inline constexpr int kRenderModuleAbi = 2;
 
 // What the module offers, as plain function pointers (one table, looked up by one symbol).
 struct RenderModule {
@@ -27,6 +28,10 @@ struct RenderModule {
   tl::expected<std::vector<DrawnFigure>, std::string> (*draw_figures)(
       const std::vector<FigureRun>& runs, const FigureSpec& spec, const FigureSink& sink,
       const FigureProgress& progress);
+
+  // A study's figures (see render/study_figures.h).
+  tl::expected<std::vector<DrawnFigure>, std::string> (*draw_study_figures)(
+      const StudyFigureData& data, const FigureSink& sink);
 
   // Renders and encodes the video of `trajectory` into `mp4` (see render/video.h).
   tl::expected<VideoResult, std::string> (*write_video)(

@@ -359,7 +359,98 @@ Plotter::Plotter(const Canvas& canvas)
 
 Plotter::~Plotter() = default;
 
+namespace {
+
+// Viridis, by five stops (perceptually even, readable in grey and by the colour-blind).
+std::array<double, 3> viridis(double t) {
+  static constexpr double stops[5][3] = {{0x44, 0x01, 0x54},
+                                         {0x3b, 0x52, 0x8b},
+                                         {0x21, 0x91, 0x8c},
+                                         {0x5e, 0xc9, 0x62},
+                                         {0xfd, 0xe7, 0x25}};
+  t = std::clamp(t, 0.0, 1.0) * 4;
+  const int k = std::min(3, static_cast<int>(t));
+  const double f = t - k;
+  std::array<double, 3> c{};
+  for (int i = 0; i < 3; ++i) c[i] = stops[k][i] + f * (stops[k + 1][i] - stops[k][i]);
+  return c;
+}
+
+std::string hex_rgb(const std::array<double, 3>& c) {
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "%02x%02x%02x", static_cast<int>(std::lround(c[0])),
+                static_cast<int>(std::lround(c[1])), static_cast<int>(std::lround(c[2])));
+  return buf;
+}
+
+// "a\nb\nc" for SetTicksVal.
+std::string tick_text(const std::vector<std::string>& ticks) {
+  std::string out;
+  for (std::size_t i = 0; i < ticks.size(); ++i) out += (i ? "\n" : "") + ticks[i];
+  return out;
+}
+
+}  // namespace
+
+PlotArea Plotter::draw_heatmap(const PlotSpec& spec) {
+  mglGraph& gr = *graph_;
+  const Heatmap& h = *spec.heatmap;
+  const int nx = static_cast<int>(h.x_ticks.size()), ny = static_cast<int>(h.y_ticks.size());
+  gr.Clf("w");
+  gr.InPlot(0, 1, 0, 1, false);
+  gr.SetPlotFactor(1);
+  gr.SetQuality(MGL_DRAW_NORM);
+  gr.SetFontSizePT(kFontPt, canvas_.dpi);
+  gr.SetTickRotate(false);
+  if (!spec.title.empty()) gr.Title(spec.title.c_str(), "", -1.5);
+  gr.InPlot(kLeft, kRight, kBottom, kTop, false);
+  gr.SetPlotFactor(1);
+  gr.SetFunc("", "");
+  gr.SetRanges(-0.5, nx - 0.5, -0.5, ny - 0.5);
+  gr.SetOrigin(-0.5, -0.5);
+  std::vector<double> xs(static_cast<std::size_t>(nx)), ys(static_cast<std::size_t>(ny));
+  for (int i = 0; i < nx; ++i) xs[static_cast<std::size_t>(i)] = i;
+  for (int j = 0; j < ny; ++j) ys[static_cast<std::size_t>(j)] = j;
+  gr.SetTicksVal('x', mglData(nx, xs.data()), tick_text(h.x_ticks).c_str());
+  gr.SetTicksVal('y', mglData(ny, ys.data()), tick_text(h.y_ticks).c_str());
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& row : h.z)
+    for (double v : row)
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  // The text shrinks with the cells, and is left out where it cannot fit.
+  const double cell_px = std::min((kRight - kLeft) * canvas_.width / std::max(nx, 1),
+                                  (kTop - kBottom) * canvas_.height / std::max(ny, 1));
+  const bool text = cell_px > 60;
+  const double size = cell_px > 160 ? -1.0 : cell_px > 100 ? -0.85 : -0.7;
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      const double v = h.z[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)];
+      const bool has = std::isfinite(v);
+      const std::array<double, 3> c = has ? viridis(hi > lo ? (v - lo) / (hi - lo) : 0.5)
+                                          : std::array<double, 3>{215, 215, 215};
+      gr.Face(mglPoint(i - 0.5, j - 0.5), mglPoint(i + 0.5, j - 0.5), mglPoint(i - 0.5, j + 0.5),
+              mglPoint(i + 0.5, j + 0.5), ("{x" + hex_rgb(c) + "}").c_str());
+      if (!text) continue;
+      char value[32];
+      std::snprintf(value, sizeof value, "%.4g", v);
+      // Dark cells get white text (relative luminance below about 0.45).
+      const double luminance = (0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]) / 255;
+      const std::string font = std::string(luminance < 0.45 ? "{xffffff}" : "{x000000}") + ":C";
+      gr.Puts(mglPoint(i, j), has ? value : h.missing.c_str(), font.c_str(), size);
+    }
+  }
+  gr.Box("k", false);
+  gr.Axis("xy", "k");
+  gr.Label('x', spec.x.label.c_str(), 0, "value 0.12");
+  gr.Label('y', spec.y.label.c_str(), 0, "value 0.45");
+  const mglPoint a = gr.CalcScr(mglPoint(-0.5, -0.5));
+  const mglPoint b = gr.CalcScr(mglPoint(nx - 0.5, ny - 0.5));
+  return PlotArea{a.x,  b.x,     canvas_.height - b.y, canvas_.height - a.y, -0.5, nx - 0.5,
+                  -0.5, ny - 0.5};
+}
+
 PlotArea Plotter::draw(const PlotSpec& spec) {
+  if (spec.heatmap) return draw_heatmap(spec);
   mglGraph& gr = *graph_;
   gr.Clf("w");
   gr.InPlot(0, 1, 0, 1, false);  // forget the previous figure's layout before the title
@@ -440,6 +531,26 @@ tl::expected<std::vector<std::uint8_t>, std::string> Plotter::png() const {
     return tl::unexpected(std::string("MathGL gave no picture"));
   }
   return encode_png(rgb.data(), canvas_.width, canvas_.height, canvas_.dpi);
+}
+
+tl::expected<void, std::string> Plotter::store(const PlotSpec& spec, const std::string& name,
+                                               const std::vector<FigureFormat>& formats,
+                                               const FigureSink& sink) const {
+  for (FigureFormat format : formats) {
+    tl::expected<void, std::string> stored;
+    if (format == FigureFormat::png) {
+      auto bytes = png();
+      if (!bytes) return tl::unexpected(name + ".png: " + bytes.error());
+      stored = sink(name + ".png", *bytes);
+    } else {
+      auto text = svg(spec);
+      if (!text) return tl::unexpected(name + ".svg: " + text.error());
+      stored =
+          sink(name + ".svg", {reinterpret_cast<const std::uint8_t*>(text->data()), text->size()});
+    }
+    if (!stored) return tl::unexpected(stored.error());
+  }
+  return {};
 }
 
 tl::expected<std::string, std::string> Plotter::svg(const PlotSpec& spec) const {

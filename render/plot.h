@@ -38,6 +38,14 @@ struct Axis {
 // room is made below them (a plot with equal scales takes the corner covering least).
 enum class LegendCorner { top_right, bottom_left, automatic };
 
+// A table of values drawn as coloured cells with each value written in its cell (a study's two
+// grid axes). Cells without a number are grey and say why (`missing`).
+struct Heatmap {
+  std::vector<std::string> x_ticks, y_ticks;  // the axes' values, one per column and per row
+  std::vector<std::vector<double>> z;         // [row][column]; NaN: no number
+  std::string missing = "none";               // written in a cell without a number
+};
+
 struct PlotSpec {
   std::string title;
   Axis x, y;
@@ -47,6 +55,9 @@ struct PlotSpec {
   // A zoomed inset of the curves over [lo, hi] of x, with its own axes, in the first corner that
   // neither the legend nor any curve takes (none where no corner is free).
   std::optional<std::pair<double, double>> zoom;
+  // Instead of the curves: a heatmap (x and y label its axes, the title names the value). Its
+  // tick labels stay set on the graph: draw heatmaps on a Plotter of their own.
+  std::optional<Heatmap> heatmap;
 };
 
 // Draws figures one after another on one MathGL graph (the font is loaded once).
@@ -63,8 +74,13 @@ class Plotter {
   tl::expected<std::vector<std::uint8_t>, std::string> png() const;
   // The drawn figure as SVG text, titled and described for search and screen readers.
   tl::expected<std::string, std::string> svg(const PlotSpec& spec) const;
+  // The drawn figure (drawn from `spec`) in each format, to the sink as NAME.png, NAME.svg.
+  tl::expected<void, std::string> store(const PlotSpec& spec, const std::string& name,
+                                        const std::vector<FigureFormat>& formats,
+                                        const FigureSink& sink) const;
 
  private:
+  PlotArea draw_heatmap(const PlotSpec& spec);
   Canvas canvas_;
   std::unique_ptr<mglGraph> graph_;
 };

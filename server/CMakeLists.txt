@@ -24,6 +24,7 @@ add_library(boomsim_server
   study/study_run.cc
   study/slurm.cc
   study/study_check.cc
+  study/study_report.cc
   spool/spool.cc
   spool/client.cc
   spool/daemon.cc

@@ -20,6 +20,7 @@
 #include "server/outputs/atomic_file.h"
 #include "server/study/slurm.h"
 #include "server/study/study.h"
+#include "server/study/study_report.h"
 #include "server/study/study_run.h"
 
 namespace boomsim::server {
@@ -72,7 +73,20 @@ int jobs_option(const CommandLine& cl) {
   return static_cast<int>(integer_option(cl, "--jobs", 1, 4096).value_or(available_cpus()));
 }
 
-// Runs what `folder` lacks, then the summary; prints the folder.
+// After the summary: the videos video_for asks for, then the figures and report.html.
+bool videos_and_report(const StudyFolder& folder) {
+  if (auto v = render_study_videos(folder); !v) {
+    std::cerr << "boomsim: video_for: " << v.error() << "\n";
+    return false;
+  }
+  if (auto r = write_study_report(folder); !r) {
+    std::cerr << "boomsim: the study report: " << r.error() << "\n";
+    return false;
+  }
+  return true;
+}
+
+// Runs what `folder` lacks, then the summary, the videos and the report; prints the folder.
 int run_and_collect(const StudyFolder& folder, int jobs) {
   const auto start = std::chrono::steady_clock::now();
   const std::vector<std::size_t> todo = variants_to_run(folder, /*include_failed=*/true);
@@ -90,6 +104,7 @@ int run_and_collect(const StudyFolder& folder, int jobs) {
     std::cerr << "boomsim: " << counts.error() << "\n";
     return kExitOther;
   }
+  if (!videos_and_report(folder)) return kExitOther;
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::cerr << "study " << folder.study.name << ": " << n << " variants: " << counts->completed
@@ -305,6 +320,7 @@ int command_study(const std::vector<std::string>& all) {
       std::cerr << "study " << folder->study.name << ": " << folder->study.variant_count()
                 << " variants: " << counts->completed << " completed, " << counts->failed
                 << " failed, " << counts->missing << " missing\n";
+      if (!videos_and_report(*folder)) return kExitOther;
       if (const auto s = integer_option(cl, "--submission", 1, 1'000'000)) {
         // What the collect job of submission S found, for status.
         const nlohmann::json done = {{"completed", counts->completed},

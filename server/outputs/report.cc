@@ -23,31 +23,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string escape(const std::string& s) {
-  return render::escape_xml(s);
-}
-
-std::string base64(const std::string& bytes) {
-  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  std::size_t i = 0;
-  for (; i + 2 < bytes.size(); i += 3) {
-    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) |
-                       (static_cast<unsigned char>(bytes[i + 1]) << 8) |
-                       static_cast<unsigned char>(bytes[i + 2]);
-    out += {table[v >> 18], table[(v >> 12) & 63], table[(v >> 6) & 63], table[v & 63]};
-  }
-  if (i + 1 == bytes.size()) {
-    const unsigned v = static_cast<unsigned char>(bytes[i]) << 16;
-    out += {table[v >> 18], table[(v >> 12) & 63], '=', '='};
-  } else if (i + 2 == bytes.size()) {
-    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) |
-                       (static_cast<unsigned char>(bytes[i + 1]) << 8);
-    out += {table[v >> 18], table[(v >> 12) & 63], table[(v >> 6) & 63], '='};
-  }
-  return out;
-}
-
 // A figure or still to inline: a regular file, never through a link (the folder may be shared).
 tl::expected<std::string, std::string> read_file(const fs::path& p) {
   auto bytes = read_whole_file(p, /*follow_links=*/false);
@@ -63,7 +38,7 @@ bool present(const fs::path& p) {
 // " (see docs/MODEL.md#…)" for a check whose metrics name the section that explains it.
 std::string doc_note(const json& check) {
   if (!check.is_object() || !check.contains("doc") || !check["doc"].is_string()) return "";
-  return " (see <code>" + escape(check["doc"].get<std::string>()) +
+  return " (see <code>" + html_escape(check["doc"].get<std::string>()) +
          "</code> in the boomsim repository)";
 }
 
@@ -71,42 +46,8 @@ std::string cell(const json& v) {
   if (v.is_null()) return "<td class=na>—</td>";
   if (v.is_boolean()) return v.get<bool>() ? "<td class=ok>yes</td>" : "<td class=bad>no</td>";
   if (v.is_number()) return "<td class=num>" + format_metric(v.get<double>()) + "</td>";
-  return "<td>" + escape(v.dump()) + "</td>";
+  return "<td>" + html_escape(v.dump()) + "</td>";
 }
-
-const char* const kStyle = R"(
-:root { --ink: #1b1f24; --muted: #5b6470; --line: #d8dde3; --accent: #0072b2; --ok: #18794e;
-        --bad: #b42318; --bg: #f7f8fa; }
-* { box-sizing: border-box; }
-body { font: 15px/1.5 -apple-system, "Segoe UI", Roboto, "Helvetica Neue", Arial, sans-serif;
-       color: var(--ink); background: var(--bg); margin: 0; }
-main { max-width: 1120px; margin: 0 auto; padding: 28px 28px 60px; background: #fff; }
-h1 { font-size: 26px; margin: 0 0 4px; }
-h2 { font-size: 19px; margin: 34px 0 10px; padding-bottom: 4px; border-bottom: 2px solid var(--line); }
-.sub { color: var(--muted); margin: 0 0 18px; }
-.cards { display: grid; grid-template-columns: repeat(auto-fit, minmax(220px, 1fr)); gap: 12px; }
-.card { border: 1px solid var(--line); border-radius: 8px; padding: 12px 14px; }
-.card .k { color: var(--muted); font-size: 13px; }
-.card .v { font-size: 20px; font-weight: 600; }
-.card.ok .v { color: var(--ok); } .card.bad .v { color: var(--bad); }
-.card.na .v { color: var(--muted); } .card .why { font-size: 12px; font-weight: 400; }
-table { border-collapse: collapse; width: 100%; font-size: 14px; margin: 6px 0; }
-th, td { padding: 5px 8px; border-bottom: 1px solid var(--line); text-align: left; }
-th { background: #f0f2f5; font-weight: 600; }
-td.num { text-align: right; font-variant-numeric: tabular-nums; font-family: ui-monospace, Menlo, monospace; }
-td.ok { color: var(--ok); font-weight: 600; } td.bad { color: var(--bad); font-weight: 600; }
-td.na { color: var(--muted); text-align: right; }
-tr:nth-child(even) td { background: #fafbfc; }
-.figs { display: grid; grid-template-columns: repeat(auto-fit, minmax(480px, 1fr)); gap: 16px; }
-figure { margin: 0; border: 1px solid var(--line); border-radius: 6px; padding: 6px; }
-figure img, video { width: 100%; height: auto; display: block; }
-figcaption { color: var(--muted); font-size: 13px; padding: 4px 2px 0; }
-pre { background: #f4f5f7; border: 1px solid var(--line); border-radius: 6px; padding: 10px;
-      font-size: 12.5px; overflow-x: auto; }
-.note { color: var(--muted); font-size: 13px; }
-@media print { body { background: #fff; } main { padding: 0; max-width: none; }
-  figure, table, .card { break-inside: avoid; } h2 { break-after: avoid; } }
-)";
 
 struct Row {
   std::string label;
@@ -148,8 +89,8 @@ std::string lyapunov_outcome(const json& ly) {
 }
 
 std::string card(const std::string& key, const std::string& value, const std::string& cls = "") {
-  return "<div class=\"card " + cls + "\"><div class=k>" + escape(key) + "</div><div class=v>" +
-         value + "</div></div>";
+  return "<div class=\"card " + cls + "\"><div class=k>" + html_escape(key) +
+         "</div><div class=v>" + value + "</div></div>";
 }
 
 // "erk (fehlberg-13-7-8), chosen by auto", "bdf (orders up to 5)": what integrated the run.
@@ -172,7 +113,7 @@ std::string vehicle_sections(const json& m, const json& provenance) {
   if (provenance.is_object() && provenance.contains("shaper") && provenance["shaper"].is_object()) {
     const json& s = provenance["shaper"];
     h << "<h2>Input shaping</h2><p>The reference is convolved with a <b>"
-      << escape(s["kind"].get<std::string>()) << "</b> shaper for the mode at "
+      << html_escape(s["kind"].get<std::string>()) << "</b> shaper for the mode at "
       << format_metric(s["frequency_hz"].get<double>()) << " Hz (damping ratio "
       << format_metric(s["damping"].get<double>()) << "); it adds "
       << format_metric(s["delay"].get<double>())
@@ -201,11 +142,12 @@ std::string vehicle_sections(const json& m, const json& provenance) {
       << format_metric(pp["max_speed"].get<double>()) << "</td></tr>"
       << "<tr><td>peak platform acceleration [m/s²]</td>" << cell(pp["peak_accel"]) << "<td>limit "
       << format_metric(pp["max_accel"].get<double>()) << "; "
-      << escape(pp["accel_method"].get<std::string>()) << "</td></tr>";
+      << html_escape(pp["accel_method"].get<std::string>()) << "</td></tr>";
     for (const json& w : pp["waypoints"]) {
       h << "<tr><td>waypoint " << w["index"].get<long>() << ", due at "
         << format_metric(w["due_at"].get<double>()) << " s: distance [m]</td>"
-        << cell(w["distance"]) << "<td>" << escape(w.value("why", std::string())) << "</td></tr>";
+        << cell(w["distance"]) << "<td>" << html_escape(w.value("why", std::string()))
+        << "</td></tr>";
     }
     h << "</table>";
   }
@@ -238,7 +180,7 @@ std::string vehicle_sections(const json& m, const json& provenance) {
   if (m.contains("sensors")) {
     const json& se = m["sensors"];
     h << "<h2>Sensors</h2><p>Joint angle fed back: <b>"
-      << escape(se["joint_angle"].get<std::string>()) << "</b>"
+      << html_escape(se["joint_angle"].get<std::string>()) << "</b>"
       << (se["joint_angle"] == "root-tangent" ? " (the modes leak into the feedback)" : "")
       << ". What the controller saw differed from the state by up to "
       << format_metric(se["max_abs_theta_error"].get<double>()) << " rad in angle and "
@@ -254,14 +196,14 @@ std::string vehicle_sections(const json& m, const json& provenance) {
          "offset [m]</th><th>recovery time [s]</th></tr>";
     for (auto it = m["disturbance_response"].begin(); it != m["disturbance_response"].end(); ++it) {
       const json& e = it.value();
-      h << "<tr><td>" << escape(it.key()) << "</td>" << cell(e["t"]) << cell(e["peak_excursion"])
-        << cell(e.value("peak_at_t", json(nullptr)))
+      h << "<tr><td>" << html_escape(it.key()) << "</td>" << cell(e["t"])
+        << cell(e["peak_excursion"]) << cell(e.value("peak_at_t", json(nullptr)))
         << cell(e.value("final_offset", json(nullptr)));
       if (e["recovery_time"].is_number()) {
         h << cell(e["recovery_time"]);
       } else {
-        h << "<td class=na>not recovered<div class=why>" << escape(e.value("why", std::string()))
-          << "</div></td>";
+        h << "<td class=na>not recovered<div class=why>"
+          << html_escape(e.value("why", std::string())) << "</div></td>";
       }
       h << "</tr>";
     }
@@ -286,9 +228,9 @@ std::string single_run(const ReportRun& run) {
             settling_text(m["settling_time"]["platform"]) + " / " +
                 format_metric(m["final"]["platform"].get<double>()) + " m")
     << card("Lyapunov decay at rate " + format_metric(ly["rate"].get<double>()) + " 1/s",
-            escape(outcome) +
+            html_escape(outcome) +
                 (outcome == "not applicable"
-                     ? "<div class=why>" + escape(ly["why"].get<std::string>()) + "</div>"
+                     ? "<div class=why>" + html_escape(ly["why"].get<std::string>()) + "</div>"
                      : ""),
             outcome == "holds"      ? "ok"
             : outcome == "violated" ? "bad"
@@ -345,15 +287,15 @@ std::string single_run(const ReportRun& run) {
     << (outcome == "holds"      ? "ok"
         : outcome == "violated" ? "bad"
                                 : "na")
-    << ">" << escape(outcome) << "</td><td>" << escape(ly["why"].get<std::string>()) << ". "
-    << escape(ly["rate_reason"].get<std::string>()) << doc_note(ly) << "</td></tr>"
+    << ">" << html_escape(outcome) << "</td><td>" << html_escape(ly["why"].get<std::string>())
+    << ". " << html_escape(ly["rate_reason"].get<std::string>()) << doc_note(ly) << "</td></tr>"
     << "<tr><td>worst excess over the bound (relative)</td>" << cell(ly["worst_violation"])
     << "<td>tolerance " << format_metric(ly["tolerance"].get<double>()) << "</td></tr>"
     << "<tr><td>energy drift (relative)</td>" << cell(m["energy_drift"]["relative"]) << "<td>"
-    << escape(m["energy_drift"]["why"].get<std::string>()) << doc_note(m["energy_drift"])
+    << html_escape(m["energy_drift"]["why"].get<std::string>()) << doc_note(m["energy_drift"])
     << "</td></tr>"
-    << "<tr><td>integration</td><td>" << escape(integration_method(solver)) << "</td><td>"
-    << escape(solver.value("method_reason", std::string())) << "; rtol "
+    << "<tr><td>integration</td><td>" << html_escape(integration_method(solver)) << "</td><td>"
+    << html_escape(solver.value("method_reason", std::string())) << "; rtol "
     << format_metric(solver["rtol"].get<double>()) << ", atol "
     << format_metric(solver["atol"].get<double>()) << "; " << solver["steps"].get<long>()
     << " steps, " << solver["rhs_evals"].get<long>() << " right-hand sides, "
@@ -422,14 +364,14 @@ std::string change_cell(const json& base, const json& v) {
   }
   // Within rounding of each other: the same.
   if (std::abs(d) <= 1e-12 * std::max(std::abs(b), std::abs(x)) || d == 0)
-    return "<td class=num>" + escape(text) + " same</td>";
-  return d < 0 ? "<td class=\"num ok\">" + escape(text) + " better</td>"
-               : "<td class=\"num bad\">" + escape(text) + " worse</td>";
+    return "<td class=num>" + html_escape(text) + " same</td>";
+  return d < 0 ? "<td class=\"num ok\">" + html_escape(text) + " better</td>"
+               : "<td class=\"num bad\">" + html_escape(text) + " worse</td>";
 }
 
 std::string value_cell(const json& metrics, const std::string& path, const json& v) {
   if (v.is_null() && !why_null(metrics, path).empty())
-    return "<td class=na title=\"" + escape(why_null(metrics, path)) + "\">not settled</td>";
+    return "<td class=na title=\"" + html_escape(why_null(metrics, path)) + "\">not settled</td>";
   return cell(v);
 }
 
@@ -459,13 +401,13 @@ std::string comparison(const std::vector<ReportRun>& runs) {
     h << "<p class=note>Nothing: the resolved jobs are the same but for their names.</p>";
   } else {
     h << "<table class=differs><tr><th>job key</th>";
-    for (const ReportRun& r : runs) h << "<th>" << escape(r.label) << "</th>";
+    for (const ReportRun& r : runs) h << "<th>" << html_escape(r.label) << "</th>";
     h << "</tr>";
     for (const std::string& k : differing) {
-      h << "<tr><td>" << escape(k) << "</td>";
+      h << "<tr><td>" << html_escape(k) << "</td>";
       for (const auto& v : values) {
         const auto it = v.find(k);
-        h << "<td>" << (it == v.end() ? "—" : escape(it->second)) << "</td>";
+        h << "<td>" << (it == v.end() ? "—" : html_escape(it->second)) << "</td>";
       }
       h << "</tr>";
     }
@@ -479,11 +421,11 @@ std::string comparison(const std::vector<ReportRun>& runs) {
     return it == flat[i].end() ? json() : it->second;
   };
   h << "<h2>Key metrics</h2><p class=note>Change: each run against the first ("
-    << escape(runs.front().label)
+    << html_escape(runs.front().label)
     << "), absolute and relative; lower is better for every one of these.</p><table "
        "class=key><tr><th>metric</th><th>unit</th>";
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    h << "<th>" << escape(runs[i].label) << "</th>";
+    h << "<th>" << html_escape(runs[i].label) << "</th>";
     if (i > 0) h << "<th>change</th>";
   }
   h << "</tr>";
@@ -497,7 +439,7 @@ std::string comparison(const std::vector<ReportRun>& runs) {
   }
   h << "<tr><td>Lyapunov check</td><td></td>";
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    h << "<td>" << escape(lyapunov_outcome(runs[i].metrics["lyapunov_check"])) << "</td>";
+    h << "<td>" << html_escape(lyapunov_outcome(runs[i].metrics["lyapunov_check"])) << "</td>";
     if (i > 0) h << "<td></td>";
   }
   h << "</tr></table>";
@@ -505,13 +447,13 @@ std::string comparison(const std::vector<ReportRun>& runs) {
   h << "<details><summary>All " << flat.front().size()
     << " metrics side by side</summary><table><tr><th>metric</th>";
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    h << "<th>" << escape(runs[i].label) << "</th>";
-    if (i > 0) h << "<th>Δ " << escape(runs[i].label) << "</th>";
+    h << "<th>" << html_escape(runs[i].label) << "</th>";
+    if (i > 0) h << "<th>Δ " << html_escape(runs[i].label) << "</th>";
   }
   h << "</tr>";
   for (const auto& [path, value] : flat.front()) {
     if (path.rfind("units.", 0) == 0) continue;
-    h << "<tr><td>" << escape(path) << "</td>" << value_cell(runs[0].metrics, path, value);
+    h << "<tr><td>" << html_escape(path) << "</td>" << value_cell(runs[0].metrics, path, value);
     for (std::size_t i = 1; i < runs.size(); ++i) {
       const json v = get(i, path);
       h << value_cell(runs[i].metrics, path, v);
@@ -525,6 +467,67 @@ std::string comparison(const std::vector<ReportRun>& runs) {
 }
 
 }  // namespace
+
+std::string html_escape(const std::string& s) {
+  return render::escape_xml(s);
+}
+
+std::string base64(std::string_view bytes) {
+  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  std::size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) |
+                       (static_cast<unsigned char>(bytes[i + 1]) << 8) |
+                       static_cast<unsigned char>(bytes[i + 2]);
+    out += {table[v >> 18], table[(v >> 12) & 63], table[(v >> 6) & 63], table[v & 63]};
+  }
+  if (i + 1 == bytes.size()) {
+    const unsigned v = static_cast<unsigned char>(bytes[i]) << 16;
+    out += {table[v >> 18], table[(v >> 12) & 63], '=', '='};
+  } else if (i + 2 == bytes.size()) {
+    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) |
+                       (static_cast<unsigned char>(bytes[i + 1]) << 8);
+    out += {table[v >> 18], table[(v >> 12) & 63], table[(v >> 6) & 63], '='};
+  }
+  return out;
+}
+
+const char* report_style() {
+  return R"(
+:root { --ink: #1b1f24; --muted: #5b6470; --line: #d8dde3; --accent: #0072b2; --ok: #18794e;
+        --bad: #b42318; --bg: #f7f8fa; }
+* { box-sizing: border-box; }
+body { font: 15px/1.5 -apple-system, "Segoe UI", Roboto, "Helvetica Neue", Arial, sans-serif;
+       color: var(--ink); background: var(--bg); margin: 0; }
+main { max-width: 1120px; margin: 0 auto; padding: 28px 28px 60px; background: #fff; }
+h1 { font-size: 26px; margin: 0 0 4px; }
+h2 { font-size: 19px; margin: 34px 0 10px; padding-bottom: 4px; border-bottom: 2px solid var(--line); }
+.sub { color: var(--muted); margin: 0 0 18px; }
+.cards { display: grid; grid-template-columns: repeat(auto-fit, minmax(220px, 1fr)); gap: 12px; }
+.card { border: 1px solid var(--line); border-radius: 8px; padding: 12px 14px; }
+.card .k { color: var(--muted); font-size: 13px; }
+.card .v { font-size: 20px; font-weight: 600; }
+.card.ok .v { color: var(--ok); } .card.bad .v { color: var(--bad); }
+.card.na .v { color: var(--muted); } .card .why { font-size: 12px; font-weight: 400; }
+table { border-collapse: collapse; width: 100%; font-size: 14px; margin: 6px 0; }
+th, td { padding: 5px 8px; border-bottom: 1px solid var(--line); text-align: left; }
+th { background: #f0f2f5; font-weight: 600; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; font-family: ui-monospace, Menlo, monospace; }
+td.ok { color: var(--ok); font-weight: 600; } td.bad { color: var(--bad); font-weight: 600; }
+td.na { color: var(--muted); text-align: right; }
+tr:nth-child(even) td { background: #fafbfc; }
+.figs { display: grid; grid-template-columns: repeat(auto-fit, minmax(480px, 1fr)); gap: 16px; }
+figure { margin: 0; border: 1px solid var(--line); border-radius: 6px; padding: 6px; }
+figure img, video { width: 100%; height: auto; display: block; }
+figcaption { color: var(--muted); font-size: 13px; padding: 4px 2px 0; }
+pre { background: #f4f5f7; border: 1px solid var(--line); border-radius: 6px; padding: 10px;
+      font-size: 12.5px; overflow-x: auto; }
+.note { color: var(--muted); font-size: 13px; }
+@media print { body { background: #fff; } main { padding: 0; max-width: none; }
+  figure, table, .card { break-inside: avoid; } h2 { break-after: avoid; } }
+)";
+}
 
 std::string format_metric(double v) {
   char buf[32];
@@ -542,9 +545,9 @@ tl::expected<std::string, std::string> render_report(const std::vector<ReportRun
       runs.size() == 1 ? first.job.name : "comparison of " + std::to_string(runs.size()) + " runs";
   h << "<!doctype html><html lang=en><head><meta charset=utf-8>"
     << "<meta name=viewport content=\"width=device-width, initial-scale=1\">"
-    << "<title>boomsim report: " << escape(title) << "</title><style>" << kStyle
+    << "<title>boomsim report: " << html_escape(title) << "</title><style>" << report_style()
     << "</style></head><body><main>";
-  h << "<h1>boomsim report: " << escape(title) << "</h1><p class=sub>";
+  h << "<h1>boomsim report: " << html_escape(title) << "</h1><p class=sub>";
   if (runs.size() == 1) {
     h << "Folding-boom aerial platform, model <b>" << sim::to_string(s.vehicle.model)
       << "</b>, controller <b>" << sim::to_string(s.controller.kind)
@@ -555,7 +558,7 @@ tl::expected<std::string, std::string> render_report(const std::vector<ReportRun
       << " s simulated.";
   } else {
     for (std::size_t i = 0; i < runs.size(); ++i) {
-      h << (i ? ", " : "Runs: ") << "<b>" << escape(runs[i].label) << "</b>";
+      h << (i ? ", " : "Runs: ") << "<b>" << html_escape(runs[i].label) << "</b>";
     }
   }
   h << "</p>";
@@ -573,8 +576,8 @@ tl::expected<std::string, std::string> render_report(const std::vector<ReportRun
     if (!present(file)) continue;
     auto data = read_file(file);
     if (!data) return tl::unexpected(data.error());
-    h << "<figure><img alt=\"" << escape(name) << "\" src=\"data:" << mime << ";base64,"
-      << base64(*data) << "\"><figcaption>" << escape(name) << "</figcaption></figure>";
+    h << "<figure><img alt=\"" << html_escape(name) << "\" src=\"data:" << mime << ";base64,"
+      << base64(*data) << "\"><figcaption>" << html_escape(name) << "</figcaption></figure>";
     ++shown;
   }
   h << "</div>";
@@ -614,26 +617,27 @@ tl::expected<std::string, std::string> render_report(const std::vector<ReportRun
 
   for (const ReportRun& run : runs) {
     const json& p = run.provenance;
-    h << "<h2>What was run" << (runs.size() > 1 ? ": " + escape(run.label) : "") << "</h2>"
-      << "<table><tr><th>boomsim</th><td>" << escape(p["boomsim"]["version"].get<std::string>())
-      << " (" << escape(p["boomsim"]["commit"].get<std::string>()) << ")</td></tr>"
-      << "<tr><th>job</th><td>" << escape(p["job"]["source"].get<std::string>()) << ", SHA-256 "
-      << escape(p["job"]["sha256"].get<std::string>()) << "</td></tr>"
-      << "<tr><th>host, times</th><td>" << escape(p["host"].get<std::string>()) << ", "
-      << escape(p["started"].get<std::string>()) << " to "
-      << escape(p["finished"].get<std::string>()) << "</td></tr><tr><th>wall time</th><td>";
+    h << "<h2>What was run" << (runs.size() > 1 ? ": " + html_escape(run.label) : "") << "</h2>"
+      << "<table><tr><th>boomsim</th><td>"
+      << html_escape(p["boomsim"]["version"].get<std::string>()) << " ("
+      << html_escape(p["boomsim"]["commit"].get<std::string>()) << ")</td></tr>"
+      << "<tr><th>job</th><td>" << html_escape(p["job"]["source"].get<std::string>())
+      << ", SHA-256 " << html_escape(p["job"]["sha256"].get<std::string>()) << "</td></tr>"
+      << "<tr><th>host, times</th><td>" << html_escape(p["host"].get<std::string>()) << ", "
+      << html_escape(p["started"].get<std::string>()) << " to "
+      << html_escape(p["finished"].get<std::string>()) << "</td></tr><tr><th>wall time</th><td>";
     for (auto it = p["wall_seconds"]["stages"].begin(); it != p["wall_seconds"]["stages"].end();
          ++it) {
-      h << escape(it.key()) << " " << format_metric(it.value().get<double>()) << " s; ";
+      h << html_escape(it.key()) << " " << format_metric(it.value().get<double>()) << " s; ";
     }
     h << "</td></tr><tr><th>libraries</th><td>";
     for (auto it = p["libraries"].begin(); it != p["libraries"].end(); ++it) {
       if (it.value().is_string()) {
-        h << escape(it.key()) << " " << escape(it.value().get<std::string>()) << "; ";
+        h << html_escape(it.key()) << " " << html_escape(it.value().get<std::string>()) << "; ";
       }
     }
     h << "</td></tr></table><details><summary>The resolved job (every parameter)</summary><pre>"
-      << escape(p["job"]["resolved"].get<std::string>()) << "</pre></details>";
+      << html_escape(p["job"]["resolved"].get<std::string>()) << "</pre></details>";
   }
   h << "</main></body></html>\n";
   return h.str();

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -20,6 +21,11 @@ struct ReportRun {
   nlohmann::json metrics;
   nlohmann::json provenance;  // manifest.json without its file list
 };
+
+// Text for HTML, a file's bytes as base64 (data URIs), and the reports' one style sheet.
+std::string html_escape(const std::string& s);
+std::string base64(std::string_view bytes);
+const char* report_style();
 
 // How every number is printed in the report (tests read the page with the same rule).
 std::string format_metric(double v);

@@ -342,10 +342,13 @@ namespace {
 
 enum class VariantOutcome { completed, failed, busy, skipped };
 
-// One variant into DIR/runs/<i>: the run, or its failure, published whole.
+// One variant into DIR/runs/<i>: the run, or its failure, published whole. `again`: run it even
+// when it has a result (to add outputs to it).
 tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder, std::size_t i,
                                                       const render::RenderModule* module,
-                                                      bool include_failed) {
+                                                      bool include_failed,
+                                                      const std::set<std::string>& extra = {},
+                                                      bool again = false) {
   const Study& study = folder.study;
   // runs/ is the study's own: whatever stands at runs/<i> without being its result (a folder
   // from a crash, a planted link) is replaced whole, never followed.
@@ -358,7 +361,7 @@ tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder,
   }
   // Another runner may have finished it since the folder was scanned.
   if (const VariantState s = variant_state(folder, i);
-      s == VariantState::completed || (s == VariantState::failed && !include_failed))
+      !again && (s == VariantState::completed || (s == VariantState::failed && !include_failed)))
     return VariantOutcome::skipped;
   const fs::path& out = run_folder->building();
   const json variant = {{"study", study.name},
@@ -376,7 +379,8 @@ tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder,
           failure = RunFailure{2, job.error().message()};
           return;
         }
-        const std::set<std::string> outputs(study.outputs.begin(), study.outputs.end());
+        std::set<std::string> outputs(study.outputs.begin(), study.outputs.end());
+        outputs.insert(extra.begin(), extra.end());
         ProgressLine quiet{ProgressLine::Quiet{}};
         RunSettings settings{Durability::none, {{"variant", variant}}};
         if (auto r = write_run(LoadedJob{std::move(*job), text, source}, out, outputs, module,
@@ -459,6 +463,24 @@ void sync_study(const fs::path& dir) {
 }
 
 }  // namespace
+
+tl::expected<bool, std::string> run_variant_again(const StudyFolder& folder, std::size_t i,
+                                                  const std::set<std::string>& extra) {
+  const render::RenderModule* module = nullptr;
+  std::set<std::string> outputs(folder.study.outputs.begin(), folder.study.outputs.end());
+  outputs.insert(extra.begin(), extra.end());
+  if (outputs_draw(outputs)) {
+    auto loaded = render::load_render_module("a study's video");
+    if (!loaded) return tl::unexpected(loaded.error());
+    module = *loaded;
+  }
+  auto r = run_variant(folder, i, module, true, extra, /*again=*/true);
+  if (!r) return tl::unexpected(r.error());
+  if (*r == VariantOutcome::busy)
+    return tl::unexpected("variant " + std::to_string(i) + " is being run by another runner");
+  sync_study(folder.dir);
+  return *r == VariantOutcome::completed;
+}
 
 tl::expected<StudyRunOutcome, std::string> run_variants(const StudyFolder& folder,
                                                         const std::vector<std::size_t>& todo,

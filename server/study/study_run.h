@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -69,6 +70,11 @@ struct StudyRunOutcome {
 tl::expected<StudyRunOutcome, std::string> run_variants(const StudyFolder& folder,
                                                         const std::vector<std::size_t>& todo,
                                                         int jobs, bool progress);
+
+// Runs variant i again with its outputs and `extra` ("video"), replacing its folder whole;
+// whether it completed (false: it failed, and is recorded so).
+tl::expected<bool, std::string> run_variant_again(const StudyFolder& folder, std::size_t i,
+                                                  const std::set<std::string>& extra);
 
 // DIR/summary.csv and DIR/summary.json from the variant folders (missing ones included as
 // MISSING rows); returns the counts.

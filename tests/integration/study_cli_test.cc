@@ -155,3 +155,63 @@ TEST(StudyCli, RunIntoAFolderOfAnotherStudyIsRefusedAndStatusCounts) {
 }
 
 }  // namespace
+
+namespace {
+
+// The report of a two-axis grid: a heatmap per metric (PNG and SVG), best and worst linked to
+// the variants the summary says, and video_for's video in the worst variant's folder.
+TEST(StudyCli, TheReportShowsHeatmapsBestAndWorstAndTheWorstVariantsVideo) {
+  boomsim::testing::TempFolder tmp;
+  std::ofstream(tmp.path / "g.toml")
+      << "name = \"g\"\nmetrics = [\"settling_time.theta2\", \"peak_joint_torque.Q2\"]\n"
+         "video_for = [\"worst:settling_time.theta2\"]\n"
+         "[job.simulation]\nduration = 2.0\n"
+         "[job.video]\nwidth = 96\nheight = 64\nfps = 10\nstills = [0.0]\n"
+         "[[grid]]\nkey = \"controller.c1\"\nvalues = [5, 20]\n"
+         "[[grid]]\nkey = \"controller.c2\"\nvalues = [5, 10, 40]\n";
+  ASSERT_EQ(finish(start(tmp.path, {"study", "run", "g.toml", "--out", "s"})), 0)
+      << read_text(tmp.path / ".err");
+  const fs::path s = tmp.path / "s";
+  for (const char* m : {"settling_time-theta2", "peak_joint_torque-Q2"})
+    for (const char* ext : {".png", ".svg"})
+      EXPECT_TRUE(fs::exists(s / "figures" / (std::string("study_") + m + "_heatmap" + ext)))
+          << m << ext;
+  // The worst settling time, from summary.csv.
+  std::istringstream csv(read_text(s / "summary.csv"));
+  std::string line;
+  std::getline(csv, line);
+  double worst = -1;
+  std::string worst_index, best_index;
+  double best = 1e300;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    const double v = std::stod(f[4]);
+    if (v > worst) worst = v, worst_index = f[0];
+    if (v < best) best = v, best_index = f[0];
+  }
+  const std::string report = read_text(s / "report.html");
+  EXPECT_NE(report.find("<td>settling_time.theta2</td><td class=num>6</td><td><a href=\"runs/" +
+                        best_index + "/\">variant " + best_index + "</a>"),
+            std::string::npos)
+      << report.substr(0, 3000);
+  EXPECT_NE(report.find("<a href=\"runs/" + worst_index + "/\">variant " + worst_index + "</a>: "),
+            std::string::npos);
+  EXPECT_NE(report.find("data:image/png;base64,"), std::string::npos);
+  EXPECT_NE(report.find("src=\"runs/" + worst_index + "/video.mp4\""), std::string::npos);
+  EXPECT_NE(report.find("Rank correlations (Spearman)"), std::string::npos);
+  EXPECT_GT(fs::file_size(s / "runs" / worst_index / "video.mp4"), 1000u);
+  EXPECT_NE(read_text(s / "runs" / worst_index / "manifest.json").find("\"video.mp4\""),
+            std::string::npos);
+  // Only that variant has a video; the summary did not change.
+  std::size_t videos = 0;
+  for (const auto& e : fs::directory_iterator(s / "runs"))
+    videos += fs::exists(e.path() / "video.mp4");
+  EXPECT_EQ(videos, 1u);
+  const std::string summary = read_text(s / "summary.csv");
+  ASSERT_EQ(finish(start(tmp.path, {"study", "collect", "s"})), 0) << read_text(tmp.path / ".err");
+  EXPECT_EQ(read_text(s / "summary.csv"), summary);
+}
+
+}  // namespace

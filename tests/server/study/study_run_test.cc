@@ -18,6 +18,7 @@
 #include "server/job/number_format.h"
 #include "server/outputs/atomic_file.h"
 #include "server/study/study_check.h"
+#include "server/study/study_report.h"
 #include "sim/reference.h"
 #include "tests/study_folder.h"
 
@@ -383,6 +384,26 @@ TEST(StudyCheck, EveryExpectationsErrorNamesItsLineAndKey) {
     EXPECT_EQ(o.error().problems.size(), 1u) << o.error().message();
     EXPECT_EQ(o.error().problems[0].rfind(want, 0), 0u) << o.error().problems[0];
   }
+}
+
+}  // namespace
+}  // namespace boomsim::server
+
+namespace boomsim::server {
+namespace {
+
+TEST(StudyReport, SpearmanIsPearsonOfTheRanksWithTiesSharingTheirMeanRank) {
+  // Monotone either way, whatever the spacing.
+  EXPECT_DOUBLE_EQ(spearman({1, 2, 3, 10}, {0.1, 5, 7, 8}), 1.0);
+  EXPECT_DOUBLE_EQ(spearman({1, 2, 3, 10}, {9, 5, 2, 1}), -1.0);
+  // No ties: 1 - 6 sum(d^2) / (n (n^2 - 1)); x ranks 1..5, y ranks 2 1 4 3 5: sum d^2 = 4.
+  EXPECT_NEAR(spearman({1, 2, 3, 4, 5}, {20, 10, 40, 30, 50}), 1 - 6.0 * 4 / (5 * 24), 1e-15);
+  // Ties: x ranks 1.5 1.5 3 4, y ranks 1 2 3 4; Pearson of those by hand: 0.9486832980505138.
+  EXPECT_NEAR(spearman({7, 7, 8, 9}, {1, 2, 3, 4}), 0.9486832980505138, 1e-15);
+  // Pairs without a number are left out; too few or a constant side give no number.
+  EXPECT_DOUBLE_EQ(spearman({1, NAN, 2, 3}, {1, 5, 2, 3}), 1.0);
+  EXPECT_TRUE(std::isnan(spearman({1, 2}, {1, 2})));
+  EXPECT_TRUE(std::isnan(spearman({1, 1, 1}, {1, 2, 3})));
 }
 
 }  // namespace

@@ -1,0 +1,340 @@
+// The study's report and figures, from DIR/summary.json (see study_report.h).
+#include "server/study/study_report.h"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "render/module.h"
+#include "render/study_figure_spec.h"
+#include "server/job/number_format.h"
+#include "server/outputs/atomic_file.h"
+#include "server/outputs/report.h"
+#include "server/run/run.h"
+
+namespace boomsim::server {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// The summary's rows as numbers: NaN where a variant has none.
+struct Table {
+  std::vector<std::string> keys, metrics;
+  std::vector<std::string> status;
+  std::vector<std::string> message;
+  std::vector<std::vector<double>> values, results;
+};
+
+tl::expected<Table, std::string> read_table(const StudyFolder& folder) {
+  auto bytes =
+      read_whole_file(folder.dir / "summary.json", /*follow_links=*/false, std::size_t{4} << 30);
+  if (!bytes) return tl::unexpected(bytes.error());
+  const json s = json::parse(*bytes, nullptr, false);
+  if (s.is_discarded() || !s.is_object() || s.value("identity", std::string()) != folder.identity)
+    return tl::unexpected((folder.dir / "summary.json").string() +
+                          " is not this study's summary: run `boomsim study collect` first");
+  Table t;
+  t.keys = s["varied"].get<std::vector<std::string>>();
+  t.metrics = s["metrics"].get<std::vector<std::string>>();
+  for (const json& row : s["rows"]) {
+    t.status.push_back(row["status"]);
+    t.message.push_back(row.value("message", std::string()));
+    std::vector<double> v, r;
+    for (const std::string& k : t.keys) v.push_back(row["values"].value(k, NAN));
+    for (const std::string& m : t.metrics) {
+      const json& x = row["metrics"][m];
+      r.push_back(x.is_number() ? x.get<double>() : NAN);
+    }
+    t.values.push_back(std::move(v));
+    t.results.push_back(std::move(r));
+  }
+  return t;
+}
+
+std::vector<double> ranks(const std::vector<double>& x) {
+  std::vector<std::size_t> order(x.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return x[a] < x[b]; });
+  std::vector<double> r(x.size());
+  for (std::size_t k = 0; k < order.size();) {
+    std::size_t e = k;
+    while (e + 1 < order.size() && x[order[e + 1]] == x[order[k]]) ++e;
+    const double mean = 0.5 * static_cast<double>(k + e) + 1;  // ranks from 1
+    for (std::size_t j = k; j <= e; ++j) r[order[j]] = mean;
+    k = e + 1;
+  }
+  return r;
+}
+
+std::string num(double v) {
+  return std::isfinite(v) ? format_metric(v) : std::string("—");
+}
+
+}  // namespace
+
+double spearman(const std::vector<double>& x, const std::vector<double>& y) {
+  std::vector<double> a, b;
+  for (std::size_t i = 0; i < x.size() && i < y.size(); ++i) {
+    if (std::isfinite(x[i]) && std::isfinite(y[i])) {
+      a.push_back(x[i]);
+      b.push_back(y[i]);
+    }
+  }
+  if (a.size() < 3) return NAN;
+  const std::vector<double> ra = ranks(a), rb = ranks(b);
+  const double n = static_cast<double>(a.size());
+  const double ma = std::accumulate(ra.begin(), ra.end(), 0.0) / n;
+  const double mb = std::accumulate(rb.begin(), rb.end(), 0.0) / n;
+  double sab = 0, saa = 0, sbb = 0;
+  for (std::size_t i = 0; i < ra.size(); ++i) {
+    sab += (ra[i] - ma) * (rb[i] - mb);
+    saa += (ra[i] - ma) * (ra[i] - ma);
+    sbb += (rb[i] - mb) * (rb[i] - mb);
+  }
+  if (saa == 0 || sbb == 0) return NAN;
+  return sab / std::sqrt(saa * sbb);
+}
+
+std::optional<std::size_t> resolve_pick(const StudyFolder& folder, const VideoPick& pick) {
+  if (pick.kind == VideoPick::Kind::index) return pick.index;
+  auto table = read_table(folder);
+  if (!table) return std::nullopt;
+  // The pick's metric: among the summary's columns, else read from each variant.
+  std::optional<std::size_t> best;
+  double best_value = 0;
+  const bool worst = pick.kind == VideoPick::Kind::worst;
+  const auto column = std::find(table->metrics.begin(), table->metrics.end(), pick.metric);
+  for (std::size_t i = 0; i < table->status.size(); ++i) {
+    if (table->status[i] != "ok") continue;
+    double v = NAN;
+    if (column != table->metrics.end()) {
+      v = table->results[i][static_cast<std::size_t>(column - table->metrics.begin())];
+    } else {
+      auto bytes = read_whole_file(folder.dir / "runs" / std::to_string(i) / "metrics.json", false,
+                                   64u << 20);
+      const json m = bytes ? json::parse(*bytes, nullptr, false) : json();
+      const json* at = &m;
+      std::string path = pick.metric;
+      for (std::size_t dot; at && at->is_object();) {
+        dot = path.find('.');
+        const std::string part = path.substr(0, dot);
+        at = at->contains(part) ? &(*at)[part] : nullptr;
+        if (dot == std::string::npos) break;
+        path.erase(0, dot + 1);
+      }
+      if (at && at->is_number()) v = at->get<double>();
+    }
+    if (!std::isfinite(v)) continue;
+    if (!best || (worst ? v > best_value : v < best_value)) {
+      best = i;
+      best_value = v;
+    }
+  }
+  return best;
+}
+
+tl::expected<void, std::string> render_study_videos(const StudyFolder& folder) {
+  for (const VideoPick& pick : folder.study.video_for) {
+    const std::optional<std::size_t> i = resolve_pick(folder, pick);
+    if (!i) {
+      std::fprintf(stderr, "study %s: video_for %s: no completed variant has a number for it\n",
+                   folder.study.name.c_str(), pick.text.c_str());
+      continue;
+    }
+    const fs::path run = folder.dir / "runs" / std::to_string(*i);
+    if (is_plain_file(run / "video.mp4") && variant_state(folder, *i) == VariantState::completed)
+      continue;
+    std::fprintf(stderr, "study %s: video_for %s: variant %zu, run again with its video\n",
+                 folder.study.name.c_str(), pick.text.c_str(), *i);
+    auto r = run_variant_again(folder, *i, {"video"});
+    if (!r) return tl::unexpected(r.error());
+    if (!*r)
+      std::fprintf(stderr, "study %s: variant %zu failed when run with its video (see %s)\n",
+                   folder.study.name.c_str(), *i, (run / "failure.json").c_str());
+  }
+  return {};
+}
+
+tl::expected<void, std::string> write_study_report(const StudyFolder& folder) {
+  auto table = read_table(folder);
+  if (!table) return tl::unexpected(table.error());
+  const Study& study = folder.study;
+  const Table& t = *table;
+  const std::size_t n = t.status.size();
+  std::size_t completed = 0, failed = 0, missing = 0;
+  for (const std::string& s : t.status)
+    (s == "ok" ? completed : s == "FAILED" ? failed : missing)++;
+
+  // The figures, through the render module.
+  std::vector<std::string> figures;
+  std::string figure_note;
+  {
+    const fs::path dir = folder.dir / "figures";
+    struct stat st {};
+    if (lstat(dir.c_str(), &st) == 0 && !S_ISDIR(st.st_mode))
+      return tl::unexpected(dir.string() + " is not a folder (a link is not followed)");
+    if (mkdir(dir.c_str(), 0777) != 0 && errno != EEXIST)
+      return tl::unexpected(errno_text("cannot create " + dir.string()));
+    auto module = render::load_render_module("the study's figures");
+    if (!module) {
+      figure_note = "No figures: " + module.error();
+    } else {
+      render::StudyFigureData data;
+      data.study = study.name;
+      data.keys = t.keys;
+      data.grid_axes = study.grid.size();
+      data.random = !study.random.empty();
+      for (const GridAxis& a : study.grid) data.grid_values.push_back(a.values);
+      data.metrics = t.metrics;
+      data.values = t.values;
+      data.results = t.results;
+      data.spec.canvas = {1600, 1000, 200};
+      auto drawn = (*module)->draw_study_figures(data, folder_sink(dir, Durability::full));
+      if (!drawn) return tl::unexpected("study figures: " + drawn.error());
+      for (const render::DrawnFigure& f : *drawn) figures.push_back(f.name);
+    }
+  }
+
+  std::ostringstream h;
+  h << "<!doctype html><html lang=en><head><meta charset=utf-8>"
+    << "<meta name=viewport content=\"width=device-width, initial-scale=1\">"
+    << "<title>boomsim study: " << html_escape(study.name) << "</title><style>" << report_style()
+    << "</style></head><body><main>";
+  h << "<h1>Study " << html_escape(study.name) << "</h1><p class=sub>" << n << " variants of "
+    << html_escape(study.base_source) << "; identity " << folder.identity.substr(0, 12) << "</p>";
+  h << "<div class=cards>"
+    << "<div class=\"card " << (completed == n ? "ok" : "") << "\"><div class=k>completed</div>"
+    << "<div class=v>" << completed << " of " << n << "</div></div>"
+    << "<div class=\"card " << (failed ? "bad" : "") << "\"><div class=k>failed</div><div class=v>"
+    << failed << "</div></div>"
+    << "<div class=\"card " << (missing ? "bad" : "") << "\"><div class=k>missing</div>"
+    << "<div class=v>" << missing << "</div></div></div>";
+
+  h << "<h2>Axes</h2><table><tr><th>job key</th><th>axis</th><th>values</th></tr>";
+  for (const GridAxis& a : study.grid) {
+    std::string values;
+    for (std::size_t k = 0; k < a.values.size() && k < 12; ++k)
+      values += (k ? ", " : "") + format_number(a.values[k]);
+    if (a.values.size() > 12) values += ", ... (" + std::to_string(a.values.size()) + ")";
+    h << "<tr><td>" << html_escape(a.key) << "</td><td>grid</td><td>" << values << "</td></tr>";
+  }
+  for (const RandomAxis& a : study.random) {
+    h << "<tr><td>" << html_escape(a.key) << "</td><td>random (" << to_string(study.method) << ", "
+      << study.samples << " samples, seed " << study.seed << ")</td><td>"
+      << to_string(a.distribution) << " [" << format_number(a.a) << ", " << format_number(a.b)
+      << "]";
+    if (a.min) h << ", min " << format_number(*a.min);
+    if (a.max) h << ", max " << format_number(*a.max);
+    h << "</td></tr>";
+  }
+  h << "</table>";
+
+  // Best and worst: the smallest and largest number of each metric.
+  h << "<h2>Best and worst variant per metric</h2><p class=note>Best is the smallest value, "
+       "worst the largest, over the completed variants with a number.</p>"
+    << "<table><tr><th>metric</th><th>variants with a number</th><th>best</th><th>worst</th></tr>";
+  for (std::size_t m = 0; m < t.metrics.size(); ++m) {
+    std::optional<std::size_t> lo, hi;
+    std::size_t with = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double v = t.results[i][m];
+      if (!std::isfinite(v)) continue;
+      ++with;
+      if (!lo || v < t.results[*lo][m]) lo = i;
+      if (!hi || v > t.results[*hi][m]) hi = i;
+    }
+    auto link = [&](std::optional<std::size_t> i) {
+      if (!i) return std::string("<td class=na>—</td>");
+      const std::string idx = std::to_string(*i);
+      return "<td><a href=\"runs/" + idx + "/\">variant " + idx + "</a>: " + num(t.results[*i][m]) +
+             "</td>";
+    };
+    h << "<tr><td>" << html_escape(t.metrics[m]) << "</td><td class=num>" << with << "</td>"
+      << link(lo) << link(hi) << "</tr>";
+  }
+  h << "</table>";
+
+  // Which parameter matters.
+  if (!t.keys.empty() && completed >= 3) {
+    h << "<h2>Rank correlations (Spearman)</h2><p class=note>ρ of each metric with each varied "
+         "key over the completed variants with a number: +1 the metric grows with the key, −1 it "
+         "falls, near 0 the key does not matter (monotonically).</p><table><tr><th>metric</th>";
+    for (const std::string& k : t.keys) h << "<th>" << html_escape(k) << "</th>";
+    h << "</tr>";
+    for (std::size_t m = 0; m < t.metrics.size(); ++m) {
+      h << "<tr><td>" << html_escape(t.metrics[m]) << "</td>";
+      std::vector<double> y(n);
+      for (std::size_t i = 0; i < n; ++i) y[i] = t.results[i][m];
+      for (std::size_t k = 0; k < t.keys.size(); ++k) {
+        std::vector<double> x(n);
+        for (std::size_t i = 0; i < n; ++i) x[i] = t.values[i][k];
+        const double rho = spearman(x, y);
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%+.3f", rho);
+        const int shade = std::isfinite(rho) ? static_cast<int>(255 - 110 * std::abs(rho)) : 255;
+        h << "<td class=num style=\"background: rgb(" << shade << "," << shade << ",255)\">"
+          << (std::isfinite(rho) ? buf : "—") << "</td>";
+      }
+      h << "</tr>";
+    }
+    h << "</table>";
+  }
+
+  if (!study.video_for.empty()) {
+    h << "<h2>Videos</h2><div class=figs>";
+    for (const VideoPick& pick : study.video_for) {
+      const std::optional<std::size_t> i = resolve_pick(folder, pick);
+      if (!i || !is_plain_file(folder.dir / "runs" / std::to_string(*i) / "video.mp4")) {
+        h << "<p class=note>" << html_escape(pick.text) << ": no video (no variant qualifies, "
+          << "or it failed)</p>";
+        continue;
+      }
+      const std::string idx = std::to_string(*i);
+      h << "<figure><video controls preload=metadata src=\"runs/" << idx
+        << "/video.mp4\"></video><figcaption>" << html_escape(pick.text) << ": <a href=\"runs/"
+        << idx << "/\">variant " << idx << "</a></figcaption></figure>";
+    }
+    h << "</div>";
+  }
+
+  h << "<h2>Figures</h2>";
+  if (!figure_note.empty()) h << "<p class=note>" << html_escape(figure_note) << "</p>";
+  h << "<div class=figs>";
+  for (const std::string& f : figures) {
+    auto bytes = read_whole_file(folder.dir / "figures" / (f + ".png"), false, 64u << 20);
+    if (!bytes) continue;
+    h << "<figure><img alt=\"" << html_escape(f) << "\" src=\"data:image/png;base64,"
+      << base64(*bytes) << "\"><figcaption>" << html_escape(f) << " (<a href=\"figures/"
+      << html_escape(f) << ".svg\">SVG</a>)</figcaption></figure>";
+  }
+  h << "</div>";
+
+  // The table, or its beginning.
+  constexpr std::size_t kShown = 500;
+  h << "<h2>Summary</h2><p class=note>" << (n > kShown ? "The first 500 of " : "All ") << n
+    << " variants; the whole table is <a href=\"summary.csv\">summary.csv</a> (and "
+       "summary.json, with the failures' messages).</p><table><tr><th>index</th><th>status</th>";
+  for (const std::string& k : t.keys) h << "<th>" << html_escape(k) << "</th>";
+  for (const std::string& m : t.metrics) h << "<th>" << html_escape(m) << "</th>";
+  h << "</tr>";
+  for (std::size_t i = 0; i < n && i < kShown; ++i) {
+    const std::string idx = std::to_string(i);
+    h << "<tr><td><a href=\"runs/" << idx << "/\">" << idx
+      << "</a></td><td class=" << (t.status[i] == "ok" ? "ok" : "bad") << " title=\""
+      << html_escape(t.message[i]) << "\">" << t.status[i] << "</td>";
+    for (double v : t.values[i]) h << "<td class=num>" << format_number(v) << "</td>";
+    for (double v : t.results[i]) h << "<td class=num>" << num(v) << "</td>";
+    h << "</tr>";
+  }
+  h << "</table></main></body></html>\n";
+  return write_file_atomically(folder.dir / "report.html", h.str());
+}
+
+}  // namespace boomsim::server
