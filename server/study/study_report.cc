@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numeric>
 #include <sstream>
 
@@ -47,7 +48,8 @@ tl::expected<Table, std::string> read_table(const StudyFolder& folder) {
     t.status.push_back(row["status"]);
     t.message.push_back(row.value("message", std::string()));
     std::vector<double> v, r;
-    for (const std::string& k : t.keys) v.push_back(row["values"].value(k, NAN));
+    for (const std::string& k : t.keys)
+      v.push_back(row["values"].value(k, std::numeric_limits<double>::quiet_NaN()));
     for (const std::string& m : t.metrics) {
       const json& x = row["metrics"][m];
       r.push_back(x.is_number() ? x.get<double>() : NAN);

@@ -408,3 +408,26 @@ TEST(StudyReport, SpearmanIsPearsonOfTheRanksWithTiesSharingTheirMeanRank) {
 
 }  // namespace
 }  // namespace boomsim::server
+
+namespace boomsim::server {
+namespace {
+
+// The report shows every varied value exactly as variants.csv has it (shortest round trip).
+TEST(StudyReport, TheReportsTableHoldsTheValuesAsTheyWereRun) {
+  testing::TempFolder tmp;
+  auto folder = open_folder(
+      "name = \"r\"\n[job.simulation]\nduration = 0.3\n[random]\nsamples = 4\nseed = 3\n"
+      "[random.vary]\n\"vehicle.EI2\" = { normal = [5.1e8, 1e7] }\n",
+      tmp.path / "r");
+  ASSERT_TRUE(folder);
+  run_all(*folder, 2);
+  ASSERT_TRUE(write_study_report(*folder));
+  const std::string report = read_text(tmp.path / "r" / "report.html");
+  for (std::size_t i = 0; i < 4; ++i) {
+    const std::string v = format_number(folder->study.values(i)[0].second);
+    EXPECT_NE(report.find("<td class=num>" + v + "</td>"), std::string::npos) << v;
+  }
+}
+
+}  // namespace
+}  // namespace boomsim::server
