@@ -37,7 +37,8 @@ class LocalSlurm {
   bool up() const { return skip.empty() && error.empty(); }
   std::filesystem::path root;
 
-  LocalSlurm() {
+  // `max_array_size`: the cluster's MaxArraySize (array indices 0 to it - 1).
+  explicit LocalSlurm(long max_array_size = 1001) {
     namespace fs = std::filesystem;
     if (geteuid() != 0) {
       skip = "needs root (it starts munged, slurmctld and slurmd)";
@@ -90,9 +91,9 @@ class LocalSlurm {
            "SelectType=select/cons_tres\nSelectTypeParameters=CR_Core\n"
            "AccountingStorageType=accounting_storage/none\n"
            "JobAcctGatherType=jobacct_gather/none\nSchedulerParameters=batch_sched_delay=0\n"
-           "MaxArraySize=1001\nReturnToService=2\nMpiDefault=none\n"
-           "StateSaveLocation="
-        << r << "/state\nSlurmdSpoolDir=" << r << "/spool\n"
+           "ReturnToService=2\nMpiDefault=none\n"
+        << "MaxArraySize=" << max_array_size << "\nStateSaveLocation=" << r
+        << "/state\nSlurmdSpoolDir=" << r << "/spool\n"
         << "SlurmctldPidFile=" << r << "/state/slurmctld.pid\nSlurmdPidFile=" << r
         << "/spool/slurmd.pid\nSlurmctldLogFile=" << r
         << "/state/slurmctld.log\nSlurmdLogFile=" << r << "/spool/slurmd.log\n"

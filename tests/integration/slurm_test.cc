@@ -47,10 +47,11 @@ const char* kGrid =
     "[[grid]]\nkey = \"controller.c1\"\nvalues = [5, 10, 20]\n"
     "[[grid]]\nkey = \"controller.c2\"\nvalues = [5, 10, 20, 40]\n";
 
-class Slurm : public ::testing::Test {
+template <long kMaxArraySize>
+class SlurmCluster : public ::testing::Test {
  protected:
   static inline boomsim::testing::LocalSlurm* cluster = nullptr;
-  static void SetUpTestSuite() { cluster = new boomsim::testing::LocalSlurm(); }
+  static void SetUpTestSuite() { cluster = new boomsim::testing::LocalSlurm(kMaxArraySize); }
   static void TearDownTestSuite() {
     delete cluster;
     cluster = nullptr;
@@ -61,6 +62,8 @@ class Slurm : public ::testing::Test {
   }
   boomsim::testing::TempFolder tmp;
 };
+using Slurm = SlurmCluster<1001>;
+using SlurmSmallArrays = SlurmCluster<3>;  // MaxArraySize 3: four tasks need two arrays
 
 TEST_F(Slurm, AGridAsFourArrayTasksGivesTheSummaryOfALocalRun) {
   std::cout << "the one-node cluster was idle after " << cluster->up_seconds << " s\n";
@@ -148,6 +151,27 @@ TEST_F(Slurm, ACancelledTaskLeavesItsVariantsMissingAndResumeRunsExactlyThose) {
   for (const auto& [i, t] : before) EXPECT_EQ(after.at(i), t) << "variant " << i << " ran again";
   const std::string complete = read_text(tmp.path / "s" / "summary.csv");
   EXPECT_EQ(complete.find("MISSING"), std::string::npos) << complete;
+}
+
+TEST_F(SlurmSmallArrays, TasksBeyondMaxArraySizeGoIntoFurtherArrays) {
+  std::ofstream(tmp.path / "grid.toml") << kGrid;
+  const auto sub = boomsim(tmp.path, {"study", "submit", "grid.toml", "--slurm", "--out", "s",
+                                      "--tasks", "4", "--allow-local", "--parsable"});
+  ASSERT_EQ(sub.exit_code, 0) << sub.err << sub.out;
+  const auto [arrays, collect] = ids(sub.out);
+  const std::size_t comma = arrays.find(',');
+  ASSERT_NE(comma, std::string::npos) << "one array for 4 tasks with MaxArraySize 3: " << arrays;
+  const std::string first = arrays.substr(0, comma), second = arrays.substr(comma + 1);
+  EXPECT_NE(read_text(tmp.path / "s" / "slurm" / "1" / "array-1.sh").find("--task \"$((3 + "),
+            std::string::npos);
+  ASSERT_TRUE(cluster->wait_gone({first, second, collect}, 90));
+  const std::string summary = read_text(tmp.path / "s" / "summary.csv");
+  EXPECT_EQ(std::count(summary.begin(), summary.end(), '\n'), 13);
+  EXPECT_EQ(summary.find("MISSING"), std::string::npos) << summary;
+  // The second array's one task ran the last three variants.
+  EXPECT_NE(read_text(tmp.path / "s" / "slurm" / "1" / "logs" / ("task-" + second + "_0.log"))
+                .find("task 3: 3 variants"),
+            std::string::npos);
 }
 
 }  // namespace
