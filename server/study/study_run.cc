@@ -87,20 +87,23 @@ std::string csv_value(const json& v) {
   return "";  // null, or not a single value
 }
 
-std::string variants_csv(const Study& study) {
-  std::string out = "index";
-  for (const auto& [key, value] : study.values(0)) out += "," + key;
-  out += "\n";
+// variants.csv, row by row (memory does not grow with the variants).
+tl::expected<void, std::string> write_variants_csv(const Study& study, const fs::path& file) {
+  AtomicFile out(file, Durability::data);
+  if (!out.ok()) return tl::unexpected(out.error());
+  std::string line = "index";
+  for (const auto& [key, value] : study.values(0)) line += "," + key;
+  out.write(line + "\n");
   char buf[32];
   for (std::size_t i = 0; i < study.variant_count(); ++i) {
-    out += std::to_string(i);
+    line = std::to_string(i);
     for (const auto& [key, value] : study.values(i)) {
-      out += ',';
-      out.append(buf, write_number(buf, value));
+      line += ',';
+      line.append(buf, write_number(buf, value));
     }
-    out += '\n';
+    out.write(line + "\n");
   }
-  return out;
+  return out.commit();
 }
 
 // Progress on stderr: a bar rewritten in place on a terminal, a line every 10 % otherwise.
@@ -231,11 +234,12 @@ tl::expected<StudyFolder, std::string> open_study_folder(const Study& study,
   for (const auto& [name, bytes] : std::vector<std::pair<std::string, std::string>>{
            {"base.toml", study.base_text},
            {"study.resolved.toml", header + resolved},
-           {"variants.csv", variants_csv(study)},
            {"study.json", description.dump(2) + "\n"}}) {
     if (auto w = write_file_atomically(out / name, bytes, Durability::data); !w)
       return tl::unexpected(w.error());
   }
+  if (auto w = write_variants_csv(study, out / "variants.csv"); !w)
+    return tl::unexpected(w.error());
   if (auto p = made->publish(); !p) return tl::unexpected(p.error());
   return load_study_folder(dir);
 }
