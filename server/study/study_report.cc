@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <limits>
 #include <numeric>
 #include <sstream>
@@ -33,18 +34,38 @@ struct Table {
   std::vector<std::vector<double>> values, results;
 };
 
+// summary.json as write_summary writes it: a header, then one row a line (read line by line,
+// so that memory grows only by the numbers kept).
 tl::expected<Table, std::string> read_table(const StudyFolder& folder) {
-  auto bytes =
-      read_whole_file(folder.dir / "summary.json", /*follow_links=*/false, std::size_t{4} << 30);
-  if (!bytes) return tl::unexpected(bytes.error());
-  const json s = json::parse(*bytes, nullptr, false);
-  if (s.is_discarded() || !s.is_object() || s.value("identity", std::string()) != folder.identity)
-    return tl::unexpected((folder.dir / "summary.json").string() +
-                          " is not this study's summary: run `boomsim study collect` first");
+  const fs::path file = folder.dir / "summary.json";
+  const std::string not_ours =
+      file.string() + " is not this study's summary: run `boomsim study collect` first";
+  if (!is_plain_file(file)) return tl::unexpected(not_ours);
+  std::ifstream in(file);
   Table t;
-  t.keys = s["varied"].get<std::vector<std::string>>();
-  t.metrics = s["metrics"].get<std::vector<std::string>>();
-  for (const json& row : s["rows"]) {
+  bool identity = false, rows = false;
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line.back() == ',') line.pop_back();
+    if (!rows) {
+      if (line == " \"rows\": [") {
+        rows = true;
+        continue;
+      }
+      if (!line.starts_with(" \"")) continue;
+      const json field = json::parse("{" + line + "}", nullptr, false);
+      if (field.is_discarded()) return tl::unexpected(not_ours);
+      if (field.contains("identity")) identity = field["identity"] == folder.identity;
+      if (field.contains("varied") && field["varied"].is_array())
+        t.keys = field["varied"].get<std::vector<std::string>>();
+      if (field.contains("metrics") && field["metrics"].is_array())
+        t.metrics = field["metrics"].get<std::vector<std::string>>();
+      continue;
+    }
+    if (!line.starts_with("  {")) break;  // " ]": the rows are over
+    const json row = json::parse(line, nullptr, false);
+    if (row.is_discarded() || !row.is_object() || !row["values"].is_object() ||
+        !row["metrics"].is_object() || !row["status"].is_string())
+      return tl::unexpected(not_ours);
     t.status.push_back(row["status"]);
     t.message.push_back(row.value("message", std::string()));
     std::vector<double> v, r;
@@ -57,6 +78,8 @@ tl::expected<Table, std::string> read_table(const StudyFolder& folder) {
     t.values.push_back(std::move(v));
     t.results.push_back(std::move(r));
   }
+  if (!identity || !rows || t.status.size() != folder.study.variant_count())
+    return tl::unexpected(not_ours);
   return t;
 }
 
