@@ -7,17 +7,18 @@ endif()
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# boomsim_test(NAME SOURCES... [RESOURCE_LOCK LOCK]): LOCK keeps its tests from running at once.
 function(boomsim_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(PARSE_ARGV 1 TEST "" "RESOURCE_LOCK" "")
+  add_executable(${name} ${TEST_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE boomsim_server boomsim_render GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     BOOMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BOOMSIM_BINARY="$<TARGET_FILE:boomsim>")
-  if(name STREQUAL "slurm_test")
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300
-                         RESOURCE_LOCK local_slurm)
-  else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  set(properties TIMEOUT 300)
+  if(TEST_RESOURCE_LOCK)
+    list(APPEND properties RESOURCE_LOCK ${TEST_RESOURCE_LOCK})
   endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
 
 boomsim_test(model_test sim/model_test.cc)
@@ -59,7 +60,7 @@ add_dependencies(cli_test boomsim boomsim_render_module)
 boomsim_test(study_cli_test integration/study_cli_test.cc)
 add_dependencies(study_cli_test boomsim boomsim_render_module)
 # Each test process starts its own one-node Slurm on fixed ports: never two at once.
-boomsim_test(slurm_test integration/slurm_test.cc)
+boomsim_test(slurm_test integration/slurm_test.cc RESOURCE_LOCK local_slurm)
 add_dependencies(slurm_test boomsim)
 boomsim_test(daemon_test integration/daemon_test.cc)
 add_dependencies(daemon_test boomsim boomsimd boomsim_render_module)

@@ -82,14 +82,6 @@ std::vector<int> submissions(const StudyFolder& folder) {
   return out;
 }
 
-std::optional<json> read_state(const fs::path& p) {
-  auto bytes = read_whole_file(p, /*follow_links=*/false, 256u << 20);
-  if (!bytes) return std::nullopt;
-  json j = json::parse(*bytes, nullptr, false);
-  if (j.is_discarded()) return std::nullopt;
-  return j;
-}
-
 json ranges_of(const std::vector<std::size_t>& v) {
   json out = json::array();
   for (std::size_t k = 0; k < v.size();) {
@@ -306,7 +298,7 @@ tl::expected<Submission, std::string> submit_study(const StudyFolder& folder,
 tl::expected<std::vector<std::size_t>, std::string> task_variants(const StudyFolder& folder,
                                                                   int submission, long task) {
   const fs::path file = submission_dir(folder, submission) / "tasks.json";
-  auto j = read_state(file);
+  auto j = read_json_file(file);
   if (!j || !j->is_object() || (*j)["identity"] != folder.identity || !(*j)["tasks"].is_array())
     return tl::unexpected(file.string() + " is missing or not this study's");
   const json& tasks = (*j)["tasks"];
@@ -332,7 +324,7 @@ StudyStatus study_status(const StudyFolder& folder) {
   // The latest submission that sbatch accepted.
   std::optional<json> record;
   for (int s : submissions(folder)) {
-    if (auto r = read_state(submission_dir(folder, s) / "submission.json")) {
+    if (auto r = read_json_file(submission_dir(folder, s) / "submission.json")) {
       st.submission = s;
       record = r;
     }

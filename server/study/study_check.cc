@@ -33,10 +33,8 @@ std::string variant_list(const std::vector<std::size_t>& v) {
 
 // Why variant i's metric is null, as its metrics.json says.
 std::string why_null_reason(const StudyFolder& folder, std::size_t i, const std::string& metric) {
-  auto bytes = read_whole_file(folder.dir / "runs" / std::to_string(i) / "metrics.json",
-                               /*follow_links=*/false, 64u << 20);
-  const json metrics = bytes ? json::parse(*bytes, nullptr, false) : json();
-  const std::string why = metrics.is_object() ? why_null(metrics, metric) : "";
+  const auto metrics = read_json_file(folder.dir / "runs" / std::to_string(i) / "metrics.json");
+  const std::string why = metrics && metrics->is_object() ? why_null(*metrics, metric) : "";
   return why.empty() ? "no reason given" : why;
 }
 
@@ -91,11 +89,7 @@ tl::expected<CheckOutcome, JobError> check_study(const StudyFolder& folder, std:
     if (s == VariantState::missing) missing.push_back(i);
     if (s != VariantState::completed) continue;
     ++completed;
-    auto bytes = read_whole_file(folder.dir / "runs" / std::to_string(i) / "metrics.json",
-                                 /*follow_links=*/false, 64u << 20);
-    const json metrics = bytes ? json::parse(*bytes, nullptr, false) : json();
-    const auto flat =
-        metrics.is_object() ? flatten_metrics(metrics) : std::map<std::string, json>{};
+    const auto flat = variant_metrics(folder, i);
     for (const Expectation& e : wanted) {
       const auto it = flat.find(e.metric);
       if (it != flat.end()) values[e.metric].push_back({i, it->second});

@@ -142,19 +142,9 @@ std::optional<std::size_t> resolve_pick(const StudyFolder& folder, const VideoPi
     if (column != table->metrics.end()) {
       v = table->results[i][static_cast<std::size_t>(column - table->metrics.begin())];
     } else {
-      auto bytes = read_whole_file(folder.dir / "runs" / std::to_string(i) / "metrics.json", false,
-                                   64u << 20);
-      const json m = bytes ? json::parse(*bytes, nullptr, false) : json();
-      const json* at = &m;
-      std::string path = pick.metric;
-      for (std::size_t dot; at && at->is_object();) {
-        dot = path.find('.');
-        const std::string part = path.substr(0, dot);
-        at = at->contains(part) ? &(*at)[part] : nullptr;
-        if (dot == std::string::npos) break;
-        path.erase(0, dot + 1);
-      }
-      if (at && at->is_number()) v = at->get<double>();
+      const auto flat = variant_metrics(folder, i);
+      const auto it = flat.find(pick.metric);
+      if (it != flat.end() && it->second.is_number()) v = it->second.get<double>();
     }
     if (!std::isfinite(v)) continue;
     if (!best || (worst ? v > best_value : v < best_value)) {

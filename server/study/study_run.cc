@@ -49,21 +49,6 @@ std::string identity_of(const std::string& resolved, const std::string& base) {
   return sha256_hex(resolved + '\0' + base);
 }
 
-// A JSON file in the study folder, read without following a link; nullopt if absent or not JSON.
-std::optional<json> read_json_file(const fs::path& path, std::string* why = nullptr) {
-  auto bytes = read_whole_file(path, /*follow_links=*/false, kMaxStateBytes);
-  if (!bytes) {
-    if (why) *why = bytes.error();
-    return std::nullopt;
-  }
-  json j = json::parse(*bytes, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) {
-    if (why) *why = path.string() + " is not JSON";
-    return std::nullopt;
-  }
-  return j;
-}
-
 json values_json(const Study& study, std::size_t i) {
   json values = json::object();
   for (const auto& [key, value] : study.values(i)) values[key] = value;
@@ -155,6 +140,26 @@ class StudyProgress {
 };
 
 }  // namespace
+
+std::optional<json> read_json_file(const fs::path& path, std::string* why) {
+  auto bytes = read_whole_file(path, /*follow_links=*/false, kMaxStateBytes);
+  if (!bytes) {
+    if (why) *why = bytes.error();
+    return std::nullopt;
+  }
+  json j = json::parse(*bytes, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) {
+    if (why) *why = path.string() + " is not JSON";
+    return std::nullopt;
+  }
+  return j;
+}
+
+std::map<std::string, json> variant_metrics(const StudyFolder& folder, std::size_t i) {
+  const auto metrics = read_json_file(folder.dir / "runs" / std::to_string(i) / "metrics.json");
+  return metrics && metrics->is_object() ? flatten_metrics(*metrics)
+                                         : std::map<std::string, json>{};
+}
 
 int available_cpus() {
   cpu_set_t set;
@@ -420,10 +425,11 @@ tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder,
 
 // The study's metrics that a variant's metrics.json lacks, each with the paths it may have meant
 // (those sharing its first or last part).
-void warn_missing_metrics(const Study& study, const fs::path& metrics_file) {
-  auto metrics = read_json_file(metrics_file);
-  if (!metrics) return;
-  const auto flat = flatten_metrics(*metrics);
+void warn_missing_metrics(const StudyFolder& folder, std::size_t i) {
+  const Study& study = folder.study;
+  const fs::path metrics_file = folder.dir / "runs" / std::to_string(i) / "metrics.json";
+  const auto flat = variant_metrics(folder, i);
+  if (flat.empty()) return;
   for (const std::string& m : study.metrics) {
     if (flat.count(m)) continue;
     const std::string first = m.substr(0, m.find('.')), last = m.substr(m.rfind('.') + 1);
@@ -528,10 +534,7 @@ tl::expected<StudyRunOutcome, std::string> run_variants(const StudyFolder& folde
           switch (*r) {
             case VariantOutcome::completed:
               ++completed;
-              std::call_once(metrics_checked, [&] {
-                warn_missing_metrics(
-                    study, folder.dir / "runs" / std::to_string(todo[k]) / "metrics.json");
-              });
+              std::call_once(metrics_checked, [&] { warn_missing_metrics(folder, todo[k]); });
               break;
             case VariantOutcome::failed:
               ++failed;
@@ -588,11 +591,9 @@ tl::expected<VariantCounts, std::string> write_summary(const StudyFolder& folder
     std::string message;
     const VariantState state = variant_state(folder, i, &message);
     json row = {{"index", i}, {"values", values_json(study, i)}};
-    std::map<std::string, json> flat;
-    if (state == VariantState::completed) {
-      auto metrics = read_json_file(folder.dir / "runs" / std::to_string(i) / "metrics.json");
-      if (metrics) flat = flatten_metrics(*metrics);
-    }
+    const std::map<std::string, json> flat = state == VariantState::completed
+                                                 ? variant_metrics(folder, i)
+                                                 : std::map<std::string, json>{};
     const char* status = state == VariantState::completed ? "ok"
                          : state == VariantState::failed  ? "FAILED"
                                                           : "MISSING";

@@ -16,6 +16,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -43,6 +44,14 @@ tl::expected<StudyFolder, std::string> open_study_folder(const Study& study,
 
 // Opens an existing study folder as it is (resume, status, summary).
 tl::expected<StudyFolder, std::string> load_study_folder(const std::filesystem::path& dir);
+
+// A JSON file of a study folder, read without following a link (at most 64 MiB); nullopt when it
+// is absent, unreadable or not JSON, with the reason in `why`.
+std::optional<nlohmann::json> read_json_file(const std::filesystem::path& path,
+                                             std::string* why = nullptr);
+
+// Variant i's metrics.json flattened to dotted paths (flatten_metrics); empty when it has none.
+std::map<std::string, nlohmann::json> variant_metrics(const StudyFolder& folder, std::size_t i);
 
 enum class VariantState { missing, completed, failed };
 
