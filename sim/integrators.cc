@@ -83,8 +83,10 @@ bool ClosedLoop::rate(double t, const double* y, double* ydot) {
   const Eigen::Map<const Vector12> state(y);
   Eigen::Map<Vector12> out(ydot);
   out.head<6>() = state.tail<6>();
-  out.tail<6>() =
-      acceleration(t, state.head<6>(), state.tail<6>(), evaluate(scenario->reference, t));
+  // A sampled law is evaluated at its ticks only: between them nothing needs the reference.
+  const ReferenceSample ref =
+      scenario->sampled() ? ReferenceSample{} : evaluate(scenario->reference, t);
+  out.tail<6>() = acceleration(t, state.head<6>(), state.tail<6>(), ref);
   if (out.allFinite()) return true;
   rhs_error = "the right-hand side is not finite at t = " + std::to_string(t) +
               " s (the state or the forces overflow)";

@@ -25,6 +25,7 @@ BoomModel::BoomModel(const VehicleParameters& p) : p_(p) {
   gravity2_ = (0.5 * p.m2 + p.load) * p.g * p.l2;
   stiffness_ = modal_stiffness(p);
   modal_mass_ = modal_mass(p);
+  inverse_modal_mass_ = modal_mass_.cwiseInverse();
   for (int i = 0; i < 4; ++i) {
     damping_[i] = 2 * p.damping[i / 2] * std::sqrt(stiffness_[i] * modal_mass_[i]);
   }
@@ -133,16 +134,29 @@ BoomModel::Terms BoomModel::terms(const Vector6& x1, const Vector6& x2) const {
   return {assemble(mass_blocks(angles, x1)), bias(angles, x1, x2)};
 }
 
+// M ẍ = f with M = [G H; Hᵀ D], D diagonal: the Schur complement S = G − H D⁻¹ Hᵀ (2 × 2) gives
+// the joint accelerations and D the modal ones. H's zeros are spelt out (row θ1 couples q11, q12
+// and q21; row θ2 couples q21 and q22): this is most of the right-hand side's cost.
 Vector6 BoomModel::accelerations(const Vector6& x1, const Vector6& x2, const Vector6& Q) const {
   const Angles angles(x1);
   const MassBlocks m = mass_blocks(angles, x1);
   const Vector6 f = Q - bias(angles, x1, x2);
-  const Eigen::Matrix<double, 2, 4> H_over_D =
-      m.H.array().rowwise() / modal_mass_.transpose().array();
-  const Eigen::Matrix2d schur = m.G - H_over_D * m.H.transpose();
+  const Eigen::Vector4d& d = inverse_modal_mass_;
+  const double h13 = m.H(0, 2);  // b cos δ
+  const double s00 = m.G(0, 0) - (H11_ * H11_ * d[0] + H12_ * H12_ * d[1] + h13 * h13 * d[2]);
+  const double s01 = m.G(0, 1) - h13 * H23_ * d[2];
+  const double s11 = m.G(1, 1) - (H23_ * H23_ * d[2] + H24_ * H24_ * d[3]);
+  const double r0 =
+      f[kTheta1] - (H11_ * d[0] * f[kQ11] + H12_ * d[1] * f[kQ12] + h13 * d[2] * f[kQ21]);
+  const double r1 = f[kTheta2] - (H23_ * d[2] * f[kQ21] + H24_ * d[3] * f[kQ22]);
+  const double inverse_det = 1.0 / (s00 * s11 - s01 * s01);
   Vector6 acc;
-  acc.head<2>() = schur.inverse() * (f.head<2>() - H_over_D * f.tail<4>());
-  acc.tail<4>() = (f.tail<4>() - m.H.transpose() * acc.head<2>()).cwiseQuotient(modal_mass_);
+  acc[kTheta1] = (s11 * r0 - s01 * r1) * inverse_det;
+  acc[kTheta2] = (s00 * r1 - s01 * r0) * inverse_det;
+  acc[kQ11] = (f[kQ11] - H11_ * acc[kTheta1]) * d[0];
+  acc[kQ12] = (f[kQ12] - H12_ * acc[kTheta1]) * d[1];
+  acc[kQ21] = (f[kQ21] - h13 * acc[kTheta1] - H23_ * acc[kTheta2]) * d[2];
+  acc[kQ22] = (f[kQ22] - H24_ * acc[kTheta2]) * d[3];
   return acc;
 }
 

@@ -58,7 +58,7 @@ class BoomModel {
   double G11_, G22_;
   double H11_, H12_, H23_, H24_;  // the constant entries of H
   double gravity1_, gravity2_;    // (½ m1 + m2 + m) g l1 and (½ m2 + m) g l2
-  Eigen::Vector4d stiffness_, modal_mass_, damping_;
+  Eigen::Vector4d stiffness_, modal_mass_, inverse_modal_mass_, damping_;
 };
 
 // The work platform (tip of boom 2). The pinned-pinned modes vanish at the boom ends, so it

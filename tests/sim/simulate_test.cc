@@ -310,8 +310,10 @@ TEST(Methods, TheLoopSpectrumOfThePaperJobIsItsErrorDynamics) {
   ASSERT_TRUE(spectrum.valid);
   ASSERT_EQ(spectrum.eigenvalues.size(), 12u);
   for (const auto& l : spectrum.eigenvalues) {
-    EXPECT_NEAR(l.real(), -20, 1e-3);
-    EXPECT_NEAR(std::abs(l.imag()), 1, 2e-2);
+    // Central differences put each within 3e-4 (forward ones, before, within 0.14): the
+    // eigenvalue is six-fold, so it moves with the square root of J's error.
+    EXPECT_NEAR(l.real(), -20, 1e-4);
+    EXPECT_NEAR(std::abs(l.imag()), 1, 2e-3);
   }
   EXPECT_EQ(spectrum.ringing_periods, 0);
 }
