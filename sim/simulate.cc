@@ -6,6 +6,7 @@
 #include <cfloat>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <deque>
 #include <memory>
@@ -141,6 +142,31 @@ class Events {
   std::deque<std::pair<double, Vector6>> pending_;  // (arrival time, command)
 };
 
+std::string three_digits(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", v);
+  return text;
+}
+
+// Where a boom deflects more than `limit` of its length at the state x1: why the run has
+// diverged; empty otherwise. |q_j1| + |q_j2| bounds the deflection, so the exact peak is only
+// sought near the limit.
+std::string divergence(const VehicleParameters& p, double limit, const Vector6& x1) {
+  if (!(limit > 0)) return {};
+  for (int boom = 1; boom <= 2; ++boom) {
+    const int first = boom == 1 ? kQ11 : kQ21;
+    const double length = boom == 1 ? p.l1 : p.l2;
+    if (std::abs(x1[first]) + std::abs(x1[first + 1]) <= limit * length) continue;
+    const DeflectionPeak peak = peak_boom_deflection(p, boom, x1);
+    if (peak.value <= limit * length) continue;
+    return "diverged: boom " + std::to_string(boom) + " deflects " + three_digits(peak.value) +
+           " m at " + three_digits(peak.at_s) + " m from its root, more than " +
+           "simulation.divergence_deflection = " + three_digits(limit) + " of its " +
+           three_digits(length) + " m length, far beyond the small deflections the model holds for";
+  }
+  return {};
+}
+
 }  // namespace
 
 std::size_t sample_count(const SolverSettings& solver) {
@@ -224,6 +250,15 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
       return fail("more than simulation.max_steps = " + std::to_string(cfg.max_steps) +
                       " internal steps were needed",
                   t);
+    }
+    if (cfg.divergence_deflection > 0) {
+      if (auto d = integrator.dense(t, dense_state); !d) return fail(d.error(), t);
+      if (std::string why =
+              divergence(scenario.vehicle, cfg.divergence_deflection, dense_state.head<6>());
+          !why.empty()) {
+        integrator.statistics(out.stats);
+        return fail(why, t);
+      }
     }
     // At a stop the events come first: a sample at that very time shows what follows them.
     const bool at_stop = t == stop && t < cfg.duration;

@@ -31,6 +31,9 @@ struct SolverSettings {
   double atol = 1e-10;
   double max_step = 0.0;       // 0: no limit
   long max_steps = 2'000'000;  // internal steps over the whole run (a row of steps.csv each)
+  // A boom deflecting more than this fraction of its length ends the run as diverged: far beyond
+  // the small deflections the assumed modes describe (0: never).
+  double divergence_deflection = 0.1;
 
   bool operator==(const SolverSettings&) const = default;
 };

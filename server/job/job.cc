@@ -475,7 +475,7 @@ void read_disturbance(Validator& v, const toml::table& t, sim::DisturbanceSettin
 void read_simulation(Validator& v, const toml::table& t, sim::SolverSettings& s) {
   v.reject_unknown_keys(t, "simulation",
                         {"duration", "sample_interval", "method", "max_order", "erk_table", "rtol",
-                         "atol", "max_step", "max_steps"});
+                         "atol", "max_step", "max_steps", "divergence_deflection"});
   // Bounds a run can meet: a duration below a microsecond or an atol in the denormals (1e-320)
   // passed validation and always failed in the solver. Below atol = 1e-20 the paper job needs
   // more than max_steps even for 0.1 s (measured: 1e-22 fails at t = 0.03 s, 1e-20 runs).
@@ -501,6 +501,8 @@ void read_simulation(Validator& v, const toml::table& t, sim::SolverSettings& s)
   v.number(t, "simulation", "rtol", s.rtol, {1e-14, 0.1});
   v.number(t, "simulation", "atol", s.atol, {1e-20, 1});
   v.number(t, "simulation", "max_step", s.max_step, {0, 1e6});
+  // A fraction of the boom's length; 0 turns the check off.
+  v.number(t, "simulation", "divergence_deflection", s.divergence_deflection, {0, 10});
   // Each step is a row of steps.csv (about 35 bytes) and 24 bytes of memory while the run lasts:
   // 20 million steps are 700 MB of file and 480 MB of memory, the most a job may ask for.
   if (const toml::node* steps = t.get("max_steps");

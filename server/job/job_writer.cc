@@ -185,7 +185,9 @@ std::string resolved_job_toml(const Job& job) {
       << "rtol = " << format_number(v.rtol) << "\n"
       << "atol = " << format_number(v.atol) << "\n"
       << "max_step = " << format_number(v.max_step) << "  # s, 0 = no limit\n"
-      << "max_steps = " << v.max_steps << "\n";
+      << "max_steps = " << v.max_steps << "\n"
+      << "divergence_deflection = " << format_number(v.divergence_deflection)
+      << "  # of a boom's length: more ends the run as diverged; 0 = never\n";
   const render::FigureSpec& f = job.figures;
   auto list = [&](const auto& items, auto name) {
     std::string text;

@@ -67,6 +67,9 @@ TEST(Actuators, TheAppliedTorqueNeverExceedsTheLimitAtAnySampleOrEvaluation) {
   Scenario s = short_paper_job();
   s.actuators.torque_limit = {8e4, 1.5e5};
   s.solver.sample_interval = 1e-3;
+  // The unlimited modal forces then bend boom 2 past 10 % of its length: the run is about the
+  // limit, not about the model's range, so the divergence check is off.
+  s.solver.divergence_deflection = 0;
   const Trajectory t = run(s);
   bool bound = false;
   for (const Sample& x : t.samples) {

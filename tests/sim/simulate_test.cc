@@ -270,6 +270,62 @@ TEST(Failures, ErkReportsANonFiniteRightHandSideAndTheStepBudget) {
   EXPECT_GT(short_of_steps.error().time_reached, 0.0);
 }
 
+// A plant softer than the controller's model is unstable under full actuation (the law puts back
+// more modal stiffness than boom 2 has): the run ends as diverged within a fraction of a second,
+// in a few hundred steps, where without the check it grinds on to max_steps.
+TEST(Failures, AnUnstableLoopEndsAsDivergedOnceABoomDeflectsPastTheLimit) {
+  Scenario s;
+  s.controller.model = s.vehicle;
+  s.vehicle.EI2 = 4.8e8;  // the model keeps 5e8
+  auto diverged = simulate(s);
+  ASSERT_FALSE(diverged);
+  const std::string& why = diverged.error().message;
+  EXPECT_EQ(why.rfind("diverged: boom 2 deflects ", 0), 0u) << why;
+  EXPECT_NE(why.find("simulation.divergence_deflection = 0.1 of its 8.5 m length"),
+            std::string::npos)
+      << why;
+  EXPECT_LT(diverged.error().time_reached, 0.5);
+  // The reported deflection is past 10 % of l2 = 0.85 m.
+  const double reported = std::stod(why.substr(std::string("diverged: boom 2 deflects ").size()));
+  EXPECT_GT(reported, 0.85);
+  EXPECT_LT(reported, 2.0);  // caught at the first step past the limit, not long after
+
+  Scenario unchecked = s;
+  unchecked.solver.divergence_deflection = 0;
+  unchecked.solver.max_steps = 20000;
+  auto ground_on = simulate(unchecked);
+  ASSERT_FALSE(ground_on);
+  EXPECT_NE(ground_on.error().message.find("max_steps"), std::string::npos)
+      << ground_on.error().message;
+}
+
+// The check uses the boom's exact peak deflection: against the peak of the run's own samples
+// (joints only, where the modes ring), a limit at half that peak ends the run as diverged and one
+// at twice it lets the run finish.
+TEST(Failures, TheDivergenceLimitIsTheBoomsPeakDeflection) {
+  Scenario s;
+  s.controller.actuation = Actuation::joints;
+  s.solver.duration = 2.0;
+  auto free = simulate(s);
+  ASSERT_TRUE(free);
+  double peak = 0;  // as a fraction of the boom's length, the larger of the two
+  for (const Sample& sample : free->samples) {
+    peak = std::max({peak, peak_boom_deflection(s.vehicle, 1, sample.x1).value / s.vehicle.l1,
+                     peak_boom_deflection(s.vehicle, 2, sample.x1).value / s.vehicle.l2});
+  }
+  ASSERT_GT(peak, 1e-6);
+  ASSERT_LT(peak, 0.1);  // the default limit lets it run, as above
+
+  Scenario tight = s;
+  tight.solver.divergence_deflection = peak / 2;
+  auto stopped = simulate(tight);
+  ASSERT_FALSE(stopped);
+  EXPECT_EQ(stopped.error().message.rfind("diverged: boom ", 0), 0u) << stopped.error().message;
+  Scenario loose = s;
+  loose.solver.divergence_deflection = 2 * peak;
+  EXPECT_TRUE(simulate(loose));
+}
+
 // auto: bdf where nothing rings (the paper job: the controller pins every mode), erk where the
 // four modes ring through the run (joints only), and the figures behind the pick in the reason.
 TEST(Methods, AutoPicksByTheRingingOfTheModesAndSaysWhy) {

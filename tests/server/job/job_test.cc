@@ -91,6 +91,8 @@ TEST(JobValidation, OutOfRangeNumbersAreRejected) {
   expect_problem("[vehicle]\nl2 = -8.5\n", "2:6", "vehicle.l2", "> 0");
   expect_problem("[controller]\nc1 = 0\n", "2:6", "controller.c1", "> 0");
   expect_problem("[simulation]\nrtol = 0.5\n", "2:8", "simulation.rtol", "<= 0.1");
+  expect_problem("[simulation]\ndivergence_deflection = -0.1\n", "2:25",
+                 "simulation.divergence_deflection", ">= 0");
   expect_problem("[vehicle]\ndamping = [0.1, -0.2]\n", "2:17", "vehicle.damping[1]", ">= 0");
 }
 
@@ -283,7 +285,7 @@ TEST(ResolvedJob, ReadsBackToTheSameJob) {
       "name = \"mismatch\"\n[vehicle]\nmodel = \"full\"\nload = 200\ndamping = [0.01, 0.03]\n"
       "[controller]\nactuation = \"joints\"\nc1 = 12.5\n[controller.model]\nload = 150\n"
       "[initial]\nq11 = 0.001\nq21_dot = -0.3\n[simulation]\nmethod = \"adams\"\n"
-      "max_step = 0.001\nrtol = 3.3e-9\n",
+      "max_step = 0.001\nrtol = 3.3e-9\ndivergence_deflection = 0.025\n",
       "[reference]\nkind = \"ramp\"\ntheta1_rate = 0.01\n",
       "[reference]\nkind = \"quintic\"\ntheta2_end = 1.1\nend_time = 7.25\n",
       "[figures]\nsets = [\"solver\", \"energy\"]\nformats = [\"svg\", \"png\"]\ndpi = 300\n",

@@ -22,7 +22,12 @@ struct Outcome {
 };
 
 Outcome run(const Job& job) {
-  Outcome r{job, *sim::simulate(job.scenario), {}};
+  auto traj = sim::simulate(job.scenario);
+  if (!traj) {  // a failure, not a crash
+    ADD_FAILURE() << traj.error().message;
+    return {job, {}, nlohmann::json::object()};
+  }
+  Outcome r{job, std::move(*traj), {}};
   r.metrics = compute_metrics(r.job, r.traj);
   return r;
 }
@@ -265,6 +270,8 @@ TEST(Metrics, AnActiveLimitMakesTheLyapunovCheckNotApplicableAndSaysWhere) {
   job.scenario.actuators.torque_limit = {1e9, 1e9};  // never reached: the proof still applies
   EXPECT_EQ(run(job).metrics["lyapunov_check"]["outcome"], "holds");
   job.scenario.actuators.torque_limit = {1e9, 2e5};  // the start asks for 5e6 N m on Q2
+  // which bends boom 2 past 10 % of its length (the modal forces are not limited): off.
+  job.scenario.solver.divergence_deflection = 0;
   const Outcome r = run(job);
   const nlohmann::json& ly = r.metrics["lyapunov_check"];
   EXPECT_EQ(ly["outcome"], "not applicable");
