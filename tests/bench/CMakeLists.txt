@@ -33,3 +33,6 @@ target_link_libraries(study_bench PRIVATE boomsim_server)
 target_include_directories(study_bench PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(study_bench boomsim)
 target_compile_definitions(study_bench PRIVATE BOOMSIM_BINARY="$<TARGET_FILE:boomsim>")
+
+add_executable(exponential_trial exponential_trial.cc)
+target_link_libraries(exponential_trial PRIVATE boomsim_sim)

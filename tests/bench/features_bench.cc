@@ -1,7 +1,9 @@
 // What each real-vehicle feature costs against the plain paper job (20 s, bdf chosen by auto):
 // sampled control at 1 kHz (the target: under 10x the continuous run), with a delay,
 // sensor noise, wind, torque limits and lagged drives. Prints the best of several runs of
-// sim::simulate alone (no files), with its steps and restarts.
+// sim::simulate alone (no files; the cases interleaved, so that a noisy machine slows them
+// alike), with steps, restarts and each run's largest error in θ and in q against the same case
+// integrated by erk at rtol 1e-13 (the accuracy that a cheaper setting would give up).
 //   build/release/tests/bench/features_bench [repeats]
 #include <algorithm>
 #include <chrono>
@@ -28,6 +30,17 @@ Scenario paper() {
   return s;
 }
 
+// Sampled at 1 kHz with erk's `table` at `rtol` (atol two decades below).
+std::function<void(Scenario&)> sampled_erk(boomsim::sim::ErkTable table, double rtol) {
+  return [=](Scenario& s) {
+    s.controller.sample_period = 1e-3;
+    s.solver.method = boomsim::sim::IntegrationMethod::erk;
+    s.solver.erk_table = table;
+    s.solver.rtol = rtol;
+    s.solver.atol = rtol * 1e-2;
+  };
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -40,6 +53,13 @@ int main(int argc, char** argv) {
          s.controller.sample_period = 1e-3;
          s.solver.erk_table = boomsim::sim::ErkTable::dormand_prince_7_4_5;
        }},
+      // What the order-8 table costs at one step a tick, tolerances six decades looser (its
+      // floor), and Dormand-Prince at one step a tick: cheaper, and less accurate than the
+      // continuous run in q.
+      {"sampled 1 kHz, erk, rtol 1e-2 (one step a tick)",
+       sampled_erk(boomsim::sim::ErkTable::fehlberg_13_7_8, 1e-2)},
+      {"sampled 1 kHz, dormand-prince, rtol 1e-3",
+       sampled_erk(boomsim::sim::ErkTable::dormand_prince_7_4_5, 1e-3)},
       {"sampled 1 kHz + 0.5 ms delay",
        [](Scenario& s) {
          s.controller.sample_period = 1e-3;
@@ -81,31 +101,54 @@ int main(int argc, char** argv) {
          s.actuators.bandwidth = {60, 60};
        }},
   };
-  std::printf("%-54s %10s %9s %9s %9s  %s\n", "case (20 s simulated)", "best ms", "x paper",
-              "steps", "restarts", "method");
-  double baseline = 0;
-  for (const Case& c : cases) {
-    Scenario s = paper();
-    c.set(s);
-    double best = 1e300;
-    boomsim::sim::Trajectory last;
-    for (int i = 0; i < repeats; ++i) {
+  std::printf("%-54s %9s %8s %8s %8s %9s %9s  %s\n", "case (20 s simulated)", "best ms", "x paper",
+              "steps", "restarts", "err theta", "err q", "method");
+  std::vector<double> best(cases.size(), 1e300);
+  std::vector<boomsim::sim::Trajectory> last(cases.size());
+  std::vector<std::string> failed(cases.size());
+  for (int i = 0; i < repeats; ++i) {
+    for (std::size_t c = 0; c < cases.size(); ++c) {
+      if (!failed[c].empty()) continue;
+      Scenario s = paper();
+      cases[c].set(s);
       const auto start = std::chrono::steady_clock::now();
       auto t = boomsim::sim::simulate(s);
       const double ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
               .count();
       if (!t) {
-        std::printf("%-54s failed: %s\n", c.name.c_str(), t.error().message.c_str());
-        break;
+        failed[c] = t.error().message;
+        continue;
       }
-      best = std::min(best, ms);
-      last = std::move(*t);
+      best[c] = std::min(best[c], ms);
+      if (i == 0) last[c] = std::move(*t);
     }
-    if (best == 1e300) continue;
-    if (baseline == 0) baseline = best;
-    std::printf("%-54s %10.2f %9.1f %9ld %9ld  %s\n", c.name.c_str(), best, best / baseline,
-                last.stats.steps, last.stats.restarts, boomsim::sim::to_string(last.method.method));
+  }
+  for (std::size_t c = 0; c < cases.size(); ++c) {
+    if (!failed[c].empty()) {
+      std::printf("%-54s failed: %s\n", cases[c].name.c_str(), failed[c].c_str());
+      continue;
+    }
+    Scenario reference = paper();
+    cases[c].set(reference);
+    reference.solver.method = boomsim::sim::IntegrationMethod::erk;
+    reference.solver.erk_table = boomsim::sim::ErkTable::fehlberg_13_7_8;
+    reference.solver.rtol = 1e-13;
+    reference.solver.atol = 1e-15;
+    auto r = boomsim::sim::simulate(reference);
+    double theta = -1, q = -1;
+    if (r && r->samples.size() == last[c].samples.size()) {
+      theta = q = 0;
+      for (std::size_t k = 0; k < r->samples.size(); ++k) {
+        const auto d = (last[c].samples[k].x1 - r->samples[k].x1).cwiseAbs();
+        theta = std::max(theta, d.head<2>().maxCoeff());
+        q = std::max(q, d.tail<4>().maxCoeff());
+      }
+    }
+    const boomsim::sim::Trajectory& t = last[c];
+    std::printf("%-54s %9.2f %8.1f %8ld %8ld %9.1e %9.1e  %s\n", cases[c].name.c_str(), best[c],
+                best[c] / best[0], t.stats.steps, t.stats.restarts, theta, q,
+                boomsim::sim::to_string(t.method.method));
   }
   return 0;
 }
