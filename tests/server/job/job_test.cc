@@ -404,6 +404,12 @@ TEST(JobValidation, ImpossibleCombinationsNameBothKeys) {
       "2:53", "disturbance.payload_steps[1].time", "after the step before (5)");
   expect_problem("[disturbance]\npayload_steps = [{ time = 0, load = 200 }]\n", "2:27",
                  "disturbance.payload_steps[0].time", "a time after 0");
+  // A start past the divergence limit (10 % of l2 = 8.5 m is 0.85 m), unless the check is off.
+  expect_problem("[initial]\nq21 = 0.9\n", "2:7", "initial.q21",
+                 "a larger simulation.divergence_deflection");
+  EXPECT_TRUE(parse_job("[initial]\nq21 = 0.84\n", "job.toml"));
+  EXPECT_TRUE(
+      parse_job("[initial]\nq21 = 0.9\n[simulation]\ndivergence_deflection = 0\n", "job.toml"));
 }
 
 }  // namespace
