@@ -22,6 +22,7 @@ target_compile_definitions(startup_bench PRIVATE BOOMSIM_BINARY="$<TARGET_FILE:b
   BOOMSIMD_BINARY="$<TARGET_FILE:boomsimd>" BOOMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(run_bench run_bench.cc)
+target_include_directories(run_bench PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(run_bench boomsim)
 target_compile_definitions(run_bench PRIVATE BOOMSIM_BINARY="$<TARGET_FILE:boomsim>")
 

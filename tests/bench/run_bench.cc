@@ -4,8 +4,6 @@
 // matplotlib animation of the same job (2D lines only) takes on this machine.
 //   run_bench [RUNS=5]        target: at least 5x faster than 33 s, i.e. at most 6.6 s
 #include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -14,6 +12,7 @@
 #include <filesystem>
 #include <string>
 #include <vector>
+#include "tests/child_process.h"
 
 namespace fs = std::filesystem;
 
@@ -29,24 +28,16 @@ struct Timing {
 // One `boomsim run --out folder` in a child process, its output discarded.
 bool run_once(const fs::path& folder, Timing& timing) {
   fs::remove_all(folder);
-  std::fflush(stdout);
   const auto start = std::chrono::steady_clock::now();
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::freopen("/dev/null", "w", stdout);
-    std::freopen("/dev/null", "w", stderr);
-    execl(BOOMSIM_BINARY, BOOMSIM_BINARY, "run", "--out", folder.c_str(), nullptr);
-    _exit(127);
-  }
-  int status = 0;
   rusage usage{};
-  if (pid < 0 || wait4(pid, &status, 0, &usage) != pid) return false;
+  const int code = boomsim::testing::wait_child(
+      boomsim::testing::start_child(BOOMSIM_BINARY, {"run", "--out", folder.string()}), &usage);
+  if (code < 0) return false;
   timing.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   timing.cpu = usage.ru_utime.tv_sec + usage.ru_utime.tv_usec * 1e-6 + usage.ru_stime.tv_sec +
                usage.ru_stime.tv_usec * 1e-6;
   timing.peak_kib = usage.ru_maxrss;
-  return WIFEXITED(status) && WEXITSTATUS(status) == 0 && fs::exists(folder / "video.mp4") &&
-         fs::exists(folder / "report.html");
+  return code == 0 && fs::exists(folder / "video.mp4") && fs::exists(folder / "report.html");
 }
 
 }  // namespace

@@ -25,6 +25,7 @@
 
 #include "server/spool/spool.h"
 #include "tests/bench/daemon_process.h"
+#include "tests/child_process.h"
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -48,26 +49,17 @@ struct Sample {
 
 // Runs boomsim with `args` once, its output discarded; `env` is added to the environment.
 Sample run_once(const std::vector<std::string>& args, const std::string& env = {}) {
-  std::vector<char*> argv{const_cast<char*>(BOOMSIM_BINARY)};
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  std::fflush(stdout);
   const auto start = Clock::now();
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::freopen("/dev/null", "w", stdout);
-    std::freopen("/dev/null", "w", stderr);
-    if (!env.empty()) putenv(const_cast<char*>(env.c_str()));
-    execv(BOOMSIM_BINARY, argv.data());
-    _exit(127);
-  }
-  int status = 0;
   rusage usage{};
+  boomsim::testing::ChildOptions options;
+  options.env = env;
+  const int code = boomsim::testing::wait_child(
+      boomsim::testing::start_child(BOOMSIM_BINARY, args, options), &usage);
   Sample s;
-  if (pid < 0 || wait4(pid, &status, 0, &usage) != pid) return s;
+  if (code < 0) return s;
   s.wall_ms = 1e3 * std::chrono::duration<double>(Clock::now() - start).count();
   s.rss_mib = usage.ru_maxrss / 1024.0;
-  s.ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  s.ok = code == 0;
   return s;
 }
 

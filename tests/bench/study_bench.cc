@@ -19,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/child_process.h"
 #include "tests/slurm_cluster.h"
 #include "tests/temp_folder.h"
 
@@ -34,24 +35,14 @@ struct Measured {
 
 // boomsim ARGS in `dir`, its output discarded; wall time and peak RSS (wait4).
 Measured run_boomsim(const fs::path& dir, std::vector<std::string> args) {
-  std::fflush(stdout);
   const auto start = std::chrono::steady_clock::now();
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (chdir(dir.c_str()) != 0 || !freopen("/dev/null", "w", stderr) ||
-        !freopen("/dev/null", "w", stdout))
-      _exit(126);
-    std::vector<char*> argv{const_cast<char*>(BOOMSIM_BINARY)};
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(BOOMSIM_BINARY, argv.data());
-    _exit(127);
-  }
-  int status = 0;
   rusage usage{};
-  wait4(pid, &status, 0, &usage);
+  boomsim::testing::ChildOptions options;
+  options.dir = dir;
+  const int code = boomsim::testing::wait_child(
+      boomsim::testing::start_child(BOOMSIM_BINARY, std::move(args), options), &usage);
   return {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-          usage.ru_maxrss, WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status)};
+          usage.ru_maxrss, code};
 }
 
 void write_study(const fs::path& file, long n) {

@@ -1,7 +1,6 @@
 // Runs the real `boomsim` binary: outputs, exit codes and error messages as a user sees them.
 #include <sys/mount.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -16,6 +15,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/child_process.h"
 #include "tests/temp_folder.h"
 
 namespace {
@@ -46,21 +46,9 @@ class Cli : public ::testing::Test {
 
   Result boomsim(std::vector<std::string> args) {
     const fs::path out = dir / ".stdout", err = dir / ".stderr";
-    const pid_t pid = fork();
-    if (pid == 0) {
-      if (chdir(dir.c_str()) != 0) _exit(126);
-      freopen(out.c_str(), "w", stdout);
-      freopen(err.c_str(), "w", stderr);
-      std::vector<char*> argv{const_cast<char*>(BOOMSIM_BINARY)};
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv(BOOMSIM_BINARY, argv.data());
-      _exit(127);
-    }
-    int status = 0;
-    waitpid(pid, &status, 0);
-    Result r{WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), read(out),
-             read(err)};
+    const int code = boomsim::testing::wait_child(
+        boomsim::testing::start_child(BOOMSIM_BINARY, std::move(args), {dir, out, err, {}}));
+    Result r{code, read(out), read(err)};
     fs::remove(out);
     fs::remove(err);
     return r;
@@ -257,12 +245,10 @@ TEST_F(Cli, ASecondRunIntoAFolderInUseIsRefused) {
   write_job("long.toml",
             "name = \"long\"\noutputs = [\"video\"]\n[simulation]\nduration = 8\n[video]\n"
             "width = 320\nheight = 240\nfps = 30\nstills = []\n");
-  const pid_t first = fork();
-  if (first == 0) {
-    if (chdir(dir.c_str()) != 0 || !freopen("/dev/null", "w", stderr)) _exit(126);
-    execl(BOOMSIM_BINARY, BOOMSIM_BINARY, "run", "long.toml", "--out", "out", nullptr);
-    _exit(127);
-  }
+  boomsim::testing::ChildOptions in_dir;
+  in_dir.dir = dir;
+  const pid_t first =
+      boomsim::testing::start_child(BOOMSIM_BINARY, {"run", "long.toml", "--out", "out"}, in_dir);
   // The first run holds the lock once its building folder is there.
   bool building = false;
   for (int i = 0; i < 500 && !building; ++i) {
@@ -271,11 +257,10 @@ TEST_F(Cli, ASecondRunIntoAFolderInUseIsRefused) {
   }
   ASSERT_TRUE(building);
   const Result second = boomsim({"run", "--only", "csv", "--out", "out"});
-  int status = 0;
-  waitpid(first, &status, 0);
+  const int first_code = boomsim::testing::wait_child(first);
   EXPECT_EQ(second.exit_code, 1);
   EXPECT_NE(second.err.find("another boomsim run is writing out"), std::string::npos) << second.err;
-  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  ASSERT_EQ(first_code, 0);
   EXPECT_TRUE(fs::exists(dir / "out" / "video.mp4"));
   EXPECT_FALSE(fs::exists(dir / "out" / "trajectory.csv"));
   EXPECT_EQ(names_in(dir), (std::vector<std::string>{"long.toml", "out"}));

@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/child_process.h"
 #include "tests/study_folder.h"
 
 namespace {
@@ -28,23 +29,11 @@ using nlohmann::json;
 
 // Starts `boomsim ARGS` in `dir` with its output in dir/.out and dir/.err.
 pid_t start(const fs::path& dir, std::vector<std::string> args) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (chdir(dir.c_str()) != 0) _exit(126);
-    if (!freopen(".out", "w", stdout) || !freopen(".err", "w", stderr)) _exit(126);
-    std::vector<char*> argv{const_cast<char*>(BOOMSIM_BINARY)};
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(BOOMSIM_BINARY, argv.data());
-    _exit(127);
-  }
-  return pid;
+  return boomsim::testing::start_child(BOOMSIM_BINARY, std::move(args), {dir, ".out", ".err", {}});
 }
 
 int finish(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return boomsim::testing::wait_child(pid);
 }
 
 // 400 variants of the paper job (20 s simulated): about 0.4 s on two threads.
