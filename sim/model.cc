@@ -216,4 +216,15 @@ DeflectionPeak peak_boom_deflection(const VehicleParameters& p, int boom, const 
   return peak;
 }
 
+std::optional<DeflectionPeak> deflection_past(const VehicleParameters& p, int boom, double fraction,
+                                              const Vector6& x1) {
+  const int first = boom == 1 ? kQ11 : kQ21;
+  const double limit = fraction * (boom == 1 ? p.l1 : p.l2);
+  // |q_j1| + |q_j2| bounds the deflection: the exact peak is only sought near the limit.
+  if (std::abs(x1[first]) + std::abs(x1[first + 1]) <= limit) return std::nullopt;
+  const DeflectionPeak peak = peak_boom_deflection(p, boom, x1);
+  if (peak.value <= limit) return std::nullopt;
+  return peak;
+}
+
 }  // namespace boomsim::sim

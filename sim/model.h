@@ -2,6 +2,8 @@
 // M̄(x1) ẋ2 = Q − h(x1, x2), with h = V̄ x2² + N̄ x1 + R̄ (+ modal damping) in the paper's notation.
 #pragma once
 
+#include <optional>
+
 #include <Eigen/Dense>
 
 #include "sim/parameters.h"
@@ -78,5 +80,10 @@ struct DeflectionPeak {
   double at_s = 0;   // [m] from the boom's root
 };
 DeflectionPeak peak_boom_deflection(const VehicleParameters& p, int boom, const Vector6& x1);
+
+// Boom j's peak deflection at x1 where it is more than `fraction` of the boom's length, none
+// otherwise: what simulation.divergence_deflection checks, in the run and in the initial state.
+std::optional<DeflectionPeak> deflection_past(const VehicleParameters& p, int boom, double fraction,
+                                              const Vector6& x1);
 
 }  // namespace boomsim::sim

@@ -148,21 +148,17 @@ std::string three_digits(double v) {
   return text;
 }
 
-// Where a boom deflects more than `limit` of its length at the state x1: why the run has
-// diverged; empty otherwise. |q_j1| + |q_j2| bounds the deflection, so the exact peak is only
-// sought near the limit.
+// Why the run has diverged at x1 (a boom deflecting more than `limit` of its length); empty
+// where it has not.
 std::string divergence(const VehicleParameters& p, double limit, const Vector6& x1) {
-  if (!(limit > 0)) return {};
   for (int boom = 1; boom <= 2; ++boom) {
-    const int first = boom == 1 ? kQ11 : kQ21;
-    const double length = boom == 1 ? p.l1 : p.l2;
-    if (std::abs(x1[first]) + std::abs(x1[first + 1]) <= limit * length) continue;
-    const DeflectionPeak peak = peak_boom_deflection(p, boom, x1);
-    if (peak.value <= limit * length) continue;
-    return "diverged: boom " + std::to_string(boom) + " deflects " + three_digits(peak.value) +
-           " m at " + three_digits(peak.at_s) + " m from its root, more than " +
+    const auto peak = deflection_past(p, boom, limit, x1);
+    if (!peak) continue;
+    return "diverged: boom " + std::to_string(boom) + " deflects " + three_digits(peak->value) +
+           " m at " + three_digits(peak->at_s) + " m from its root, more than " +
            "simulation.divergence_deflection = " + three_digits(limit) + " of its " +
-           three_digits(length) + " m length, far beyond the small deflections the model holds for";
+           three_digits(boom == 1 ? p.l1 : p.l2) +
+           " m length, far beyond the small deflections the model holds for";
   }
   return {};
 }

@@ -730,16 +730,14 @@ toml::source_region where(const toml::table& root, std::string_view section, std
 // What the new sections ask of each other and of the run, each problem naming both keys.
 void check_combinations(Validator& v, const toml::table& root, const sim::Scenario& sc) {
   // A start the run would at once end as diverged.
-  if (const double limit = sc.solver.divergence_deflection; limit > 0) {
-    for (int boom = 1; boom <= 2; ++boom) {
-      const double length = boom == 1 ? sc.vehicle.l1 : sc.vehicle.l2;
-      const sim::DeflectionPeak peak = sim::peak_boom_deflection(sc.vehicle, boom, sc.initial.x1);
-      if (peak.value <= limit * length) continue;
+  const double limit = sc.solver.divergence_deflection;
+  for (int boom = 1; limit > 0 && boom <= 2; ++boom) {
+    if (auto peak = sim::deflection_past(sc.vehicle, boom, limit, sc.initial.x1)) {
       const std::string key = boom == 1 ? "q11" : "q21";
       v.problem(where(root, "initial", key), "initial." + key,
-                "boom " + std::to_string(boom) + " starts deflected " + format_number(peak.value) +
+                "boom " + std::to_string(boom) + " starts deflected " + format_number(peak->value) +
                     " m, more than simulation.divergence_deflection (" + format_number(limit) +
-                    ") of its " + format_number(length) +
+                    ") of its " + format_number(boom == 1 ? sc.vehicle.l1 : sc.vehicle.l2) +
                     " m length: the run would end at once "
                     "as diverged",
                 "a smaller initial deflection, or a larger simulation.divergence_deflection (0: "
