@@ -1,52 +1,23 @@
-# boomsim_server: everything a user touches, in rooms by concern:
+# server/: everything a user touches, one library per room, each linked exactly as ARCHITECTURE.md's
+# room table allows (tests/structure/check_structure.py checks the #include lines against it):
+#   base/     files (read, atomic write), number and command-line parsing, text escaping,
+#             exit-code values, the name rule
 #   job/      the job language: parsing, validation with positions, the resolved job
-#   outputs/  atomic files, trajectory CSV, metrics, checks, report, manifest
-#   run/      the pipeline of one run and its progress protocol
-#   study/    study files: variants of a job (grid and random axes)
-#   spool/    the spool, its client commands and boomsimd
-#   cli/      argument parsing, exit codes, the `boomsim` commands
-# It links no drawing library: what draws goes through the render module (render/module.h).
-add_library(boomsim_server
-  job/validator.cc
-  job/job.cc
-  job/job_writer.cc
-  job/job_file.cc
-  outputs/atomic_file.cc
-  outputs/trajectory_csv.cc
-  outputs/metrics.cc
-  outputs/manifest.cc
-  outputs/report.cc
-  outputs/check.cc
-  run/progress.cc
-  run/run.cc
-  run/run_folder.cc
-  study/study.cc
-  study/study_run.cc
-  study/slurm.cc
-  study/study_check.cc
-  study/study_report.cc
-  spool/spool.cc
-  spool/client.cc
-  spool/daemon.cc
-  spool/owner_access.cc
-  cli/command_line.cc
-  cli/cli.cc
-  cli/study_cli.cc
-)
-target_include_directories(boomsim_server PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(boomsim_server
-  PUBLIC boomsim_sim boomsim_render_spec tomlplusplus::tomlplusplus tl::expected
-         nlohmann_json::nlohmann_json
-  PRIVATE OpenSSL::Crypto PkgConfig::SYSTEMD)
-# The manifest records the drawing libraries' versions from their headers (no linking).
-target_include_directories(boomsim_server SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
-target_compile_definitions(boomsim_server PRIVATE
-  BOOMSIM_VERSION="${PROJECT_VERSION}" BOOMSIM_GIT_COMMIT="${BOOMSIM_GIT_COMMIT}")
+#   outputs/  trajectory CSV, metrics, checks, report, manifest
+#   run/      the pipeline of one run; its progress protocol (a library of its own)
+#   study/    studies: variants of a job, run in-process or on Slurm, their report
+#   spool/    the spool protocol
+#   daemon/   boomsimd
+#   cli/      the `boomsim` commands: argument handling, printing, exit codes; nothing links it
+# None links a drawing library: what draws goes through the render module (render/module.h).
+foreach(room base job outputs run study spool daemon cli)
+  add_subdirectory(${room})
+endforeach()
 
 add_executable(boomsim cli/main.cc)
-target_link_libraries(boomsim PRIVATE boomsim_server)
-add_executable(boomsimd spool/boomsimd.cc)
-target_link_libraries(boomsimd PRIVATE boomsim_server)
+target_link_libraries(boomsim PRIVATE boomsim_cli)
+add_executable(boomsimd daemon/boomsimd.cc)
+target_link_libraries(boomsimd PRIVATE boomsim_daemon)
 set_target_properties(boomsim boomsimd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # boomsim draws through the module: building boomsim builds it.
 add_dependencies(boomsim boomsim_render_module)

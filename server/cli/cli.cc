@@ -17,17 +17,17 @@
 #include <nlohmann/json.hpp>
 
 #include "render/module.h"
-#include "server/cli/command_line.h"
+#include "server/base/command_line.h"
 #include "server/cli/study_cli.h"
 #include "server/job/job.h"
 #include "server/job/job_file.h"
-#include "server/job/number_format.h"
-#include "server/outputs/atomic_file.h"
+#include "server/base/number_format.h"
+#include "server/base/atomic_file.h"
 #include "server/outputs/check.h"
 #include "server/outputs/report.h"
 #include "server/outputs/trajectory_csv.h"
 #include "server/run/run.h"
-#include "server/spool/client.h"
+#include "server/cli/spool_commands.h"
 #include "server/study/study_check.h"
 
 namespace boomsim::server {
@@ -274,9 +274,9 @@ int command_run(const std::vector<std::string>& args) {
   const fs::path out_dir =
       opts.out_dir ? fs::path(*opts.out_dir) : fs::path("boomsim-out") / job.name;
   if (auto run = run_job(*loaded, out_dir, outputs, **progress, opts.force); !run) {
-    std::cerr << (run.error().exit_code == kExitInvalidJob ? "" : "boomsim: ")
+    std::cerr << (run.error().kind == FailureKind::invalid_job ? "" : "boomsim: ")
               << run.error().message << "\n";
-    return run.error().exit_code;
+    return exit_code_of(run.error().kind);
   }
   std::cout << out_dir.string() << "\n";
   return kExitOk;

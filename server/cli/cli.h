@@ -1,7 +1,7 @@
 // The `boomsim` command line: run, validate, figures, check, report, and the spool client.
 #pragma once
 
-#include "server/cli/exit_codes.h"
+#include "server/base/exit_codes.h"
 
 namespace boomsim::server {
 

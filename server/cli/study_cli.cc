@@ -13,11 +13,11 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "server/cli/command_line.h"
-#include "server/cli/exit_codes.h"
+#include "server/base/command_line.h"
+#include "server/base/exit_codes.h"
 #include "server/job/job.h"
-#include "server/job/number_format.h"
-#include "server/outputs/atomic_file.h"
+#include "server/base/number_format.h"
+#include "server/base/atomic_file.h"
 #include "server/study/slurm.h"
 #include "server/study/study.h"
 #include "server/study/study_report.h"

@@ -14,7 +14,7 @@
 
 #include <toml++/toml.h>
 
-#include "server/job/number_format.h"
+#include "server/base/number_format.h"
 #include "server/job/validator.h"
 #include "sim/integrators.h"
 #include "sim/method_choice.h"
@@ -919,13 +919,6 @@ void resolve_shaper(Validator& v, const toml::table& root, sim::Scenario& sc) {
 }
 
 }  // namespace
-
-bool valid_name(std::string_view name) {
-  if (name.empty() || name.size() > 64 || name[0] == '.' || name[0] == '-') return false;
-  return std::all_of(name.begin(), name.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
-  });
-}
 
 std::optional<std::string> video_too_long(const Job& job) {
   const long frames = render::video_frame_count(job.video, job.scenario.solver.duration);

@@ -12,6 +12,7 @@
 
 #include "render/figure_spec.h"
 #include "render/video_spec.h"
+#include "server/base/text.h"
 #include "sim/simulate.h"
 
 namespace boomsim::server {
@@ -69,10 +70,6 @@ struct JobLimits {
 std::optional<std::string> over_limits(const Job& job, const JobLimits& limits);
 
 tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view source_name);
-
-// A name of 1 to 64 letters, digits, '-', '_' or '.', not starting with '.' or '-': it names an
-// output folder (jobs and studies).
-bool valid_name(std::string_view name);
 
 // The embedded default job: the paper's Section IV, every value a default.
 std::string_view default_job_text();

@@ -5,7 +5,7 @@
 
 #include <filesystem>
 
-#include "server/outputs/atomic_file.h"
+#include "server/base/atomic_file.h"
 
 namespace boomsim::server {
 

@@ -2,7 +2,7 @@
 #include <sstream>
 
 #include "server/job/job.h"
-#include "server/job/number_format.h"
+#include "server/base/number_format.h"
 
 namespace boomsim::server {
 namespace {

@@ -178,22 +178,6 @@ const char* type_name(toml::node_type type) {
   }
 }
 
-std::string printable(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    const auto u = static_cast<unsigned char>(c);
-    if (u < 0x20 || u == 0x7f) {
-      char escaped[8];
-      std::snprintf(escaped, sizeof escaped, "\\x%02x", u);
-      out += escaped;
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
 void Validator::problem(const toml::source_region& where, std::string_view key,
                         std::string_view wrong, std::string_view accepted) {
   std::ostringstream out;

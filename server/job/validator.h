@@ -11,17 +11,14 @@
 
 #include <toml++/toml.h>
 
-#include "server/job/number_format.h"
+#include "server/base/number_format.h"
+#include "server/base/text.h"
 #include "sim/enum_names.h"
 
 namespace boomsim::server {
 
 // "a string", "an integer", ...: what a node is, for "got ..." messages.
 const char* type_name(toml::node_type type);
-
-// `text` with control characters (and DEL) written as \xNN: what a file or a status says is
-// never echoed raw to a terminal.
-std::string printable(std::string_view text);
 
 // A closed or half-open interval of accepted values, for numbers.
 struct Bound {

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <sstream>
 
-#include "server/job/number_format.h"
+#include "server/base/number_format.h"
 #include "server/job/validator.h"
 #include "server/outputs/metrics.h"
 

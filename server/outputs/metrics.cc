@@ -10,7 +10,7 @@
 #include <numbers>
 #include <optional>
 
-#include "server/job/number_format.h"
+#include "server/base/number_format.h"
 #include "sim/disturbance.h"
 #include "sim/model.h"
 #include "sim/path.h"

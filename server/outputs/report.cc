@@ -14,7 +14,7 @@
 #include <toml++/toml.h>
 
 #include "render/markup.h"
-#include "server/outputs/atomic_file.h"
+#include "server/base/atomic_file.h"
 #include "server/outputs/metrics.h"
 
 namespace boomsim::server {

@@ -4,8 +4,8 @@
 #include <charconv>
 #include <fstream>
 
-#include "server/job/number_format.h"
-#include "server/outputs/atomic_file.h"
+#include "server/base/number_format.h"
+#include "server/base/atomic_file.h"
 
 namespace boomsim::server {
 

@@ -8,7 +8,7 @@
 
 #include <tl/expected.hpp>
 
-#include "server/outputs/atomic_file.h"
+#include "server/base/atomic_file.h"
 #include "sim/simulate.h"
 #include "sim/trajectory.h"
 

@@ -12,8 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "render/module.h"
-#include "server/cli/exit_codes.h"
-#include "server/outputs/atomic_file.h"
+#include "server/base/atomic_file.h"
 #include "server/outputs/manifest.h"
 #include "server/outputs/metrics.h"
 #include "server/outputs/report.h"
@@ -49,7 +48,7 @@ std::string statistics_line(const sim::Trajectory& trajectory) {
 }
 
 RunFailure other(const std::string& message) {
-  return {kExitOther, message};
+  return {FailureKind::other, message};
 }
 
 }  // namespace
@@ -71,7 +70,7 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
                                        bool replace_any) {
   const Job& job = loaded.job;
   if (auto too_long = video_too_long(job); too_long && outputs.count("video")) {
-    return tl::unexpected(RunFailure{kExitInvalidJob, loaded.source + ": " + *too_long});
+    return tl::unexpected(RunFailure{FailureKind::invalid_job, loaded.source + ": " + *too_long});
   }
   // Loaded before any thread starts and before the simulation, so that a missing module costs
   // nothing but the message.
@@ -102,7 +101,7 @@ tl::expected<void, RunFailure> write_run(const LoadedJob& loaded, const fs::path
   const Job& job = loaded.job;
   const Durability durability = settings.durability;
   if (auto too_long = video_too_long(job); too_long && outputs.count("video")) {
-    return tl::unexpected(RunFailure{kExitInvalidJob, loaded.source + ": " + *too_long});
+    return tl::unexpected(RunFailure{FailureKind::invalid_job, loaded.source + ": " + *too_long});
   }
   if (outputs_draw(outputs) && !module) {
     return tl::unexpected(other("the render module was not loaded"));
@@ -121,7 +120,7 @@ tl::expected<void, RunFailure> write_run(const LoadedJob& loaded, const fs::path
   if (!trajectory) {
     progress.done("simulate", "failed");
     return tl::unexpected(
-        RunFailure{kExitSimulationFailed,
+        RunFailure{FailureKind::simulation_failed,
                    "simulation failed at t = " + std::to_string(trajectory.error().time_reached) +
                        " s: " + trajectory.error().message});
   }

@@ -1,6 +1,6 @@
 // The pipeline of one run: a validated job → its output folder, stage by stage (simulate, csv,
 // figures beside the video, metrics, report, manifest). `boomsim run` calls it, the study runner
-// will call it in-process; boomsimd runs it through `boomsim run` in a child process.
+// calls it in-process for every variant; boomsimd runs it through `boomsim run` in a child process.
 #pragma once
 
 #include <cstdint>
@@ -16,13 +16,14 @@
 #include "render/figure_spec.h"
 #include "render/module.h"
 #include "server/job/job_file.h"
-#include "server/outputs/atomic_file.h"
+#include "server/base/atomic_file.h"
+#include "server/base/exit_codes.h"
 #include "server/run/progress.h"
 
 namespace boomsim::server {
 
 struct RunFailure {
-  int exit_code;        // an ExitCode
+  FailureKind kind;
   std::string message;  // what to print, without "boomsim: "
 };
 

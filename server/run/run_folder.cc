@@ -11,7 +11,7 @@
 #include <cstring>
 #include <vector>
 
-#include "server/outputs/atomic_file.h"
+#include "server/base/atomic_file.h"
 
 namespace boomsim::server {
 namespace fs = std::filesystem;

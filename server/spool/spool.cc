@@ -18,7 +18,7 @@
 #include <sstream>
 #include <type_traits>
 
-#include "server/outputs/atomic_file.h"
+#include "server/base/atomic_file.h"
 
 namespace boomsim::server {
 namespace fs = std::filesystem;

@@ -14,7 +14,7 @@
 
 #include <nlohmann/json.hpp>
 #include <tl/expected.hpp>
-#include "server/outputs/atomic_file.h"
+#include "server/base/atomic_file.h"
 #include "sim/enum_names.h"
 
 namespace boomsim::server {

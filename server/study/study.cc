@@ -11,9 +11,9 @@
 #include <sstream>
 
 #include "server/job/job_file.h"
-#include "server/job/number_format.h"
+#include "server/base/number_format.h"
 #include "server/job/validator.h"
-#include "server/outputs/atomic_file.h"
+#include "server/base/atomic_file.h"
 
 namespace boomsim::server {
 namespace {

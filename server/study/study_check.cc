@@ -7,9 +7,9 @@
 #include <limits>
 #include <map>
 
-#include "server/job/number_format.h"
+#include "server/base/number_format.h"
 #include "server/job/validator.h"
-#include "server/outputs/atomic_file.h"
+#include "server/base/atomic_file.h"
 #include "server/outputs/metrics.h"
 
 namespace boomsim::server {

@@ -15,8 +15,8 @@
 
 #include "render/module.h"
 #include "render/study_figure_spec.h"
-#include "server/job/number_format.h"
-#include "server/outputs/atomic_file.h"
+#include "server/base/number_format.h"
+#include "server/base/atomic_file.h"
 #include "server/outputs/report.h"
 #include "server/run/run.h"
 

@@ -17,8 +17,8 @@
 
 #include "render/module.h"
 #include "server/job/job_file.h"
-#include "server/job/number_format.h"
-#include "server/outputs/atomic_file.h"
+#include "server/base/number_format.h"
+#include "server/base/atomic_file.h"
 #include "server/outputs/manifest.h"
 #include "server/outputs/metrics.h"
 #include "server/run/progress.h"
@@ -385,7 +385,7 @@ tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder,
         text = study.variant_text(i);
         auto job = parse_job(text, source);
         if (!job) {
-          failure = RunFailure{2, job.error().message()};
+          failure = RunFailure{FailureKind::invalid_job, job.error().message()};
           return;
         }
         std::set<std::string> outputs(study.outputs.begin(), study.outputs.end());
@@ -398,7 +398,7 @@ tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder,
           failure = r.error();
         }
       })) {
-    failure = RunFailure{1, "an exception: " + *e};
+    failure = RunFailure{FailureKind::other, "an exception: " + *e};
   }
   if (failure) {
     // Only the record of the failure, and the job that failed.
@@ -410,7 +410,7 @@ tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder,
     }
     json record = {{"variant", variant},
                    {"status", "failed"},
-                   {"exit_code", failure->exit_code},
+                   {"exit_code", exit_code_of(failure->kind)},
                    {"message", failure->message},
                    {"started", iso_utc(started)},
                    {"finished", iso_utc(std::chrono::system_clock::now())}};

@@ -10,13 +10,13 @@ target_link_libraries(video_bench PRIVATE boomsim_render)
 
 add_executable(null_worker null_worker.cc)
 add_executable(daemon_bench daemon_bench.cc)
-target_link_libraries(daemon_bench PRIVATE boomsim_server)
+target_link_libraries(daemon_bench PRIVATE boomsim_spool)
 add_dependencies(daemon_bench boomsimd null_worker)
 target_compile_definitions(daemon_bench PRIVATE BOOMSIMD_BINARY="$<TARGET_FILE:boomsimd>"
                                                 NULL_WORKER="$<TARGET_FILE:null_worker>")
 
 add_executable(startup_bench startup_bench.cc)
-target_link_libraries(startup_bench PRIVATE boomsim_server)
+target_link_libraries(startup_bench PRIVATE boomsim_spool)
 add_dependencies(startup_bench boomsim boomsimd)
 target_compile_definitions(startup_bench PRIVATE BOOMSIM_BINARY="$<TARGET_FILE:boomsim>"
   BOOMSIMD_BINARY="$<TARGET_FILE:boomsimd>" BOOMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -30,7 +30,7 @@ add_executable(features_bench features_bench.cc)
 target_link_libraries(features_bench PRIVATE boomsim_sim)
 
 add_executable(study_bench study_bench.cc)
-target_link_libraries(study_bench PRIVATE boomsim_server)
+target_link_libraries(study_bench PRIVATE boomsim_base)
 target_include_directories(study_bench PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(study_bench boomsim)
 target_compile_definitions(study_bench PRIVATE BOOMSIM_BINARY="$<TARGET_FILE:boomsim>")

@@ -1,7 +1,7 @@
 // Tests server/job/job.cc and server/job/job_writer.cc: each kind of validation error names the
 // line and key; the resolved job reads back to the same job; assets/jobs/paper.toml is the default.
 #include "server/job/job.h"
-#include "server/job/number_format.h"
+#include "server/base/number_format.h"
 #include "sim/model.h"
 #include "sim/path.h"
 

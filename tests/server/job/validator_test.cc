@@ -8,7 +8,7 @@
 
 #include "server/job/job.h"
 #include "server/outputs/check.h"
-#include "server/spool/daemon.h"
+#include "server/daemon/daemon.h"
 
 namespace boomsim::server {
 namespace {

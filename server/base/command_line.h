@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "server/base/text.h"
+
 namespace boomsim::server {
 
 // A command used wrongly: the message is printed with the usage, exit code 1.
@@ -38,8 +40,5 @@ std::optional<long> integer_option(const CommandLine& cl, const std::string& nam
 // The same for a finite number, e.g. seconds.
 std::optional<double> number_option(const CommandLine& cl, const std::string& name, double lo,
                                     double hi);
-
-// A whole number from lo to hi in `text`, or nullopt; no sign games, no trailing text.
-std::optional<long> parse_integer(const std::string& text, long lo, long hi);
 
 }  // namespace boomsim::server

@@ -1,6 +1,6 @@
 // Client commands: files in the spool are the whole protocol (see spool.h); none needs the
 // daemon to be running except for a job to make progress.
-#include "server/spool/client.h"
+#include "server/cli/spool_commands.h"
 
 #include <fcntl.h>
 #include <pwd.h>
@@ -18,11 +18,11 @@
 #include <thread>
 
 #include "render/figure_spec.h"
-#include "server/cli/command_line.h"
-#include "server/cli/exit_codes.h"
+#include "server/base/command_line.h"
+#include "server/base/exit_codes.h"
 #include "server/job/job_file.h"
 #include "server/job/validator.h"
-#include "server/outputs/atomic_file.h"
+#include "server/base/atomic_file.h"
 #include "server/spool/spool.h"
 
 namespace boomsim::server {

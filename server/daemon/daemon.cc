@@ -1,6 +1,6 @@
 // boomsimd's event loop: signalfd (TERM, INT, HUP, CHLD), inotify on new/ and cancel/, the
 // workers' progress pipes, and a periodic tick for rescans, deadlines and the watchdog.
-#include "server/spool/daemon.h"
+#include "server/daemon/daemon.h"
 
 #include <fcntl.h>
 #include <grp.h>
@@ -31,12 +31,12 @@
 
 #include <toml++/toml.h>
 
-#include "server/cli/command_line.h"
+#include "server/base/command_line.h"
 #include "server/job/job.h"
 #include "server/job/validator.h"
-#include "server/outputs/atomic_file.h"
+#include "server/base/atomic_file.h"
 #include "server/run/progress.h"
-#include "server/spool/owner_access.h"
+#include "server/daemon/owner_access.h"
 #include "server/spool/spool.h"
 
 namespace boomsim::server {

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "server/spool/daemon.h"
+#include "server/daemon/daemon.h"
 #include "sim/guarded.h"
 
 int main(int argc, char** argv) {

@@ -1,6 +1,6 @@
 // POSIX access ACLs written as the kernel reads them (system.posix_acl_access): a version, then
 // entries sorted by tag and id. No library: the format is the kernel's stable interface.
-#include "server/spool/owner_access.h"
+#include "server/daemon/owner_access.h"
 
 #include <fcntl.h>
 #include <linux/posix_acl.h>

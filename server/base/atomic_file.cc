@@ -1,5 +1,5 @@
 // AtomicFile: temp + fsync + rename + fsync(folder), as Redis publishes its dump.
-#include "server/outputs/atomic_file.h"
+#include "server/base/atomic_file.h"
 
 #include <cerrno>
 #include <cstring>

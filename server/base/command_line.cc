@@ -1,5 +1,5 @@
 // The one command-line parser of boomsim and boomsimd.
-#include "server/cli/command_line.h"
+#include "server/base/command_line.h"
 
 #include <charconv>
 #include <cmath>
@@ -26,16 +26,6 @@ CommandLine parse_command_line(const std::vector<std::string>& args,
     }
   }
   return out;
-}
-
-std::optional<long> parse_integer(const std::string& text, long lo, long hi) {
-  long value = 0;
-  const char* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-  if (text.empty() || ec != std::errc() || ptr != end || value < lo || value > hi) {
-    return std::nullopt;
-  }
-  return value;
 }
 
 std::optional<long> integer_option(const CommandLine& cl, const std::string& name, long lo,

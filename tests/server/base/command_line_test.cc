@@ -1,6 +1,6 @@
 // Tests server/cli/command_line.cc: options, flags and positionals; checked numbers refuse what
 // they do not accept, naming the option.
-#include "server/cli/command_line.h"
+#include "server/base/command_line.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // Tests server/outputs/atomic_file.cc: a file appears whole on commit, and not at all otherwise.
-#include "server/outputs/atomic_file.h"
+#include "server/base/atomic_file.h"
 
 #include <filesystem>
 #include <fstream>

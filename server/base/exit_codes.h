@@ -1,0 +1,40 @@
+// Exit codes of every boomsim command, in one place, and the one map from what failed to its code
+// (the CLI exits with it; a study variant's failure.json records it).
+#pragma once
+
+namespace boomsim::server {
+
+enum ExitCode {
+  kExitOk = 0,
+  kExitOther = 1,
+  kExitInvalidJob = 2,
+  kExitSimulationFailed = 3,
+  kExitChecksFailed = 4,
+  // boomsim wait: the job's final state
+  kExitJobFailed = 5,
+  kExitJobRejected = 6,
+  kExitJobCancelled = 7,
+  kExitJobTimeout = 8,
+  kExitWaitTimedOut = 9,
+};
+
+// What made a run fail; the run pipeline and the study runner say this, never a number.
+enum class FailureKind {
+  other,              // I/O, a missing render module, an exception
+  invalid_job,        // the job (or what a command asked of it) is refused
+  simulation_failed,  // the solver failed or the loop diverged
+};
+
+constexpr int exit_code_of(FailureKind kind) {
+  switch (kind) {
+    case FailureKind::invalid_job:
+      return kExitInvalidJob;
+    case FailureKind::simulation_failed:
+      return kExitSimulationFailed;
+    case FailureKind::other:
+      break;
+  }
+  return kExitOther;
+}
+
+}  // namespace boomsim::server

@@ -1,0 +1,15 @@
+# boomsim_outputs: the files of a run besides the pictures: CSV, metrics, checks, report, manifest.
+add_library(boomsim_outputs
+  trajectory_csv.cc
+  metrics.cc
+  manifest.cc
+  report.cc
+  check.cc
+)
+target_link_libraries(boomsim_outputs
+  PUBLIC boomsim_job boomsim_base boomsim_sim boomsim_render_spec nlohmann_json::nlohmann_json
+  PRIVATE OpenSSL::Crypto)
+# The manifest records the drawing libraries' versions from their headers (no linking).
+target_include_directories(boomsim_outputs SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
+target_compile_definitions(boomsim_outputs PRIVATE
+  BOOMSIM_VERSION="${PROJECT_VERSION}" BOOMSIM_GIT_COMMIT="${BOOMSIM_GIT_COMMIT}")

@@ -1,0 +1,10 @@
+# boomsim_study: study files, their variants run in-process or as Slurm array tasks, the report.
+add_library(boomsim_study
+  study.cc
+  study_run.cc
+  slurm.cc
+  study_check.cc
+  study_report.cc
+)
+target_link_libraries(boomsim_study
+  PUBLIC boomsim_run boomsim_outputs boomsim_job boomsim_base boomsim_sim boomsim_render_spec)
