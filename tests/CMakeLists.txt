@@ -6,12 +6,18 @@ endif()
 
 # The house's walls, from the source text: includes against ARCHITECTURE.md's room table, file
 # and function lengths, a test (or a named cover) for every source.
-find_package(Python3 REQUIRED COMPONENTS Interpreter)
+# Debian's python3 (where python3-pytest is), before any other on the PATH.
+find_program(BOOMSIM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(BOOMSIM_PYTHON3 python3 REQUIRED)
 foreach(check rooms lengths tests)
   add_test(NAME structure.${check}
-           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/structure/check_structure.py
+           COMMAND ${BOOMSIM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/structure/check_structure.py
                    ${check} ${PROJECT_SOURCE_DIR})
 endforeach()
+add_test(NAME structure.checker
+         COMMAND ${BOOMSIM_PYTHON3} -m pytest -q -p no:cacheprovider
+                 ${CMAKE_CURRENT_SOURCE_DIR}/structure/check_structure_test.py)
+set_tests_properties(structure.checker PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
 
 find_package(GTest REQUIRED)
 include(GoogleTest)

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <exception>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -94,12 +95,228 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
   return {};
 }
 
+namespace {
+
+// What every stage of one run shares: the job, the folder it writes, how durably, and the record
+// the manifest is made from.
+struct RunContext {
+  const LoadedJob& loaded;
+  const fs::path& out_dir;
+  Durability durability;
+  ProgressLine& progress;
+  RunRecord& record;
+
+  const Job& job() const { return loaded.job; }
+  void stage_done(const char* name, std::chrono::steady_clock::time_point start) {
+    record.stages.push_back({name, seconds_since(start)});
+  }
+};
+
+using Stage = tl::expected<void, RunFailure>;
+
+Stage write_csv_stage(RunContext& run, const sim::Trajectory& trajectory) {
+  const auto start = std::chrono::steady_clock::now();
+  // One after the other: after the first failure nothing more is written.
+  if (auto w = write_trajectory_csv(trajectory, run.out_dir / "trajectory.csv",
+                                    csv_extras(run.job().scenario), run.durability);
+      !w) {
+    return tl::unexpected(other(w.error()));
+  }
+  if (!trajectory.measured.empty()) {
+    if (auto w = write_measured_csv(trajectory, run.out_dir / "measured.csv", run.durability);
+        !w) {
+      return tl::unexpected(other(w.error()));
+    }
+  }
+  if (auto w = write_steps_csv(trajectory, run.out_dir / "steps.csv", run.durability); !w) {
+    return tl::unexpected(other(w.error()));
+  }
+  run.stage_done("csv", start);
+  return {};
+}
+
+// The figures, drawn on their own thread while the video is made (each leaves a core idle part
+// of the time); with a video their progress is only their summary line.
+class FiguresThread {
+ public:
+  FiguresThread(RunContext& run, const sim::Trajectory& trajectory,
+                const render::RenderModule* module, bool video_asked)
+      : run_(run) {
+    thread_ = std::jthread([this, &trajectory, module, video_asked] {
+      draw(trajectory, module, video_asked);
+    });
+  }
+  // Waits for the figures (once); false when they failed, with error() saying why.
+  bool finish() {
+    if (!thread_.joinable()) return error_.empty();
+    thread_.join();
+    run_.record.stages.push_back({"figures", seconds_});
+    return error_.empty();
+  }
+  const std::string& error() const { return error_; }
+
+ private:
+  void draw(const sim::Trajectory& trajectory, const render::RenderModule* module,
+            bool video_asked) {
+    const Job& job = run_.job();
+    const auto start = std::chrono::steady_clock::now();
+    const render::FigureRun figure_run{job.name,
+                                       &trajectory,
+                                       job.scenario.controller.c1,
+                                       job.scenario.controller.c2,
+                                       &job.scenario.actuators,
+                                       &job.scenario.disturbance,
+                                       job.video.deflection_floor};
+    render::FigureProgress figure_progress;
+    if (!video_asked) figure_progress = [this](double f) { run_.progress.update("figures", f); };
+    tl::expected<std::vector<render::DrawnFigure>, std::string> drawn;
+    // An exception must not leave this thread (it would end the process).
+    if (auto e = exception_from([&] {
+          drawn = module->draw_figures({figure_run}, job.figures,
+                                       folder_sink(run_.out_dir, run_.durability),
+                                       figure_progress);
+        })) {
+      drawn = tl::unexpected(*e);
+    }
+    seconds_ = seconds_since(start);
+    if (!drawn) {
+      error_ = drawn.error();
+      run_.progress.done("figures", "failed");
+      return;
+    }
+    run_.progress.done("figures", std::to_string(drawn->size()) + " figures in " +
+                                      std::to_string(static_cast<int>(1e3 * seconds_)) + " ms");
+  }
+
+  RunContext& run_;
+  std::string error_;
+  double seconds_ = 0;
+  std::jthread thread_;
+};
+
+Stage write_video_stage(RunContext& run, const sim::Trajectory& trajectory,
+                        const render::RenderModule* module) {
+  const Job& job = run.job();
+  const auto start = std::chrono::steady_clock::now();
+  const fs::path partial = run.out_dir / ".video.partial.mp4";
+  tl::expected<render::VideoResult, std::string> video;
+  if (auto e = exception_from([&] {
+        video = module->write_video(trajectory, job.video, job.name, partial,
+                                    folder_sink(run.out_dir, run.durability),
+                                    [&](double f) { run.progress.update("video", f); });
+      })) {
+    video = tl::unexpected(*e);
+  }
+  if (video) {
+    if (auto p = publish_file(partial, run.out_dir / "video.mp4", run.durability); !p)
+      video = tl::unexpected(p.error());
+  }
+  if (!video) {
+    std::error_code ec;
+    fs::remove(partial, ec);
+    run.progress.done("video", "failed");
+    return tl::unexpected(other("video: " + video.error()));
+  }
+  run.stage_done("video", start);
+  run.record.video =
+      VideoRecord{video->encoder, video->gl_version,   video->gl_renderer,   video->assets,
+                  video->frames,  video->exaggeration, job.video.auto_speed, video->frame_times,
+                  video->slowest, video->fastest};
+  char summary[160];
+  std::snprintf(summary, sizeof summary,
+                "%ld frames %dx%d in %.1f s, deflection drawn x%.4g (0: straight), %zu stills",
+                video->frames, job.video.width, job.video.height, video->seconds,
+                video->exaggeration, video->stills.size());
+  run.progress.done("video", summary);
+  return {};
+}
+
+// The pictures: the figures beside the video, or the figures alone.
+Stage draw_pictures(RunContext& run, const sim::Trajectory& trajectory,
+                    const std::set<std::string>& outputs, const render::RenderModule* module) {
+  const bool video_asked = outputs.count("video") > 0;
+  std::optional<FiguresThread> figures;
+  if (outputs.count("figures")) figures.emplace(run, trajectory, module, video_asked);
+  if (video_asked) {
+    if (auto video = write_video_stage(run, trajectory, module); !video) {
+      if (figures) figures->finish();
+      return video;
+    }
+  }
+  if (figures && !figures->finish()) return tl::unexpected(other("figures: " + figures->error()));
+  return {};
+}
+
+tl::expected<nlohmann::json, RunFailure> write_metrics_stage(RunContext& run,
+                                                             const sim::Trajectory& trajectory) {
+  const auto start = std::chrono::steady_clock::now();
+  nlohmann::json metrics = compute_metrics(run.job(), trajectory);
+  if (auto w = write_file_atomically(run.out_dir / "metrics.json", metrics.dump(2) + "\n",
+                                     run.durability);
+      !w) {
+    return tl::unexpected(other(w.error()));
+  }
+  run.stage_done("metrics", start);
+  return metrics;
+}
+
+Stage write_report_stage(RunContext& run, const nlohmann::json& metrics) {
+  const Job& job = run.job();
+  const auto start = std::chrono::steady_clock::now();
+  run.record.finished = std::chrono::system_clock::now();
+  auto html = render_report({{job.name, job, metrics, manifest_header(run.record)}}, run.out_dir,
+                            render::figure_names(job.figures));
+  if (!html) return tl::unexpected(other(html.error()));
+  if (auto w = write_file_atomically(run.out_dir / "report.html", *html, run.durability); !w) {
+    return tl::unexpected(other(w.error()));
+  }
+  run.stage_done("report", start);
+  return {};
+}
+
+Stage write_manifest_stage(RunContext& run, const nlohmann::json& extra) {
+  run.record.finished = std::chrono::system_clock::now();
+  nlohmann::json manifest = manifest_header(run.record);
+  manifest.update(extra);
+  if (auto files = add_output_files(manifest, run.out_dir); !files) {
+    return tl::unexpected(other(files.error()));
+  }
+  // Every file's bytes were synced before its rename; one fsync of the folder makes all the names
+  // durable, manifest.json's last of all.
+  if (auto w = write_file_atomically(
+          run.out_dir / "manifest.json", manifest.dump(2) + "\n",
+          run.durability == Durability::none ? Durability::none : Durability::full);
+      !w) {
+    return tl::unexpected(other(w.error()));
+  }
+  return {};
+}
+
+tl::expected<sim::Trajectory, RunFailure> simulate_stage(RunContext& run) {
+  const auto start = std::chrono::steady_clock::now();
+  auto trajectory =
+      sim::simulate(run.job().scenario, [&](double f) { run.progress.update("simulate", f); });
+  if (!trajectory) {
+    run.progress.done("simulate", "failed");
+    return tl::unexpected(
+        RunFailure{FailureKind::simulation_failed,
+                   "simulation failed at t = " + std::to_string(trajectory.error().time_reached) +
+                       " s: " + trajectory.error().message});
+  }
+  run.stage_done("simulate", start);
+  run.record.solver = trajectory->stats;
+  run.record.method = trajectory->method;
+  run.progress.done("simulate", statistics_line(*trajectory));
+  return std::move(*trajectory);
+}
+
+}  // namespace
+
 tl::expected<void, RunFailure> write_run(const LoadedJob& loaded, const fs::path& out_dir,
                                          const std::set<std::string>& outputs,
                                          const render::RenderModule* module, ProgressLine& progress,
                                          const RunSettings& settings) {
   const Job& job = loaded.job;
-  const Durability durability = settings.durability;
   if (auto too_long = video_too_long(job); too_long && outputs.count("video")) {
     return tl::unexpected(RunFailure{FailureKind::invalid_job, loaded.source + ": " + *too_long});
   }
@@ -108,155 +325,24 @@ tl::expected<void, RunFailure> write_run(const LoadedJob& loaded, const fs::path
   }
   RunRecord record{
       loaded.source, loaded.text, job, std::chrono::system_clock::now(), {}, {}, {}, {}, {}};
-  std::error_code ec;
-  if (auto w =
-          write_file_atomically(out_dir / "job.resolved.toml", resolved_job_toml(job), durability);
+  RunContext run{loaded, out_dir, settings.durability, progress, record};
+  if (auto w = write_file_atomically(out_dir / "job.resolved.toml", resolved_job_toml(job),
+                                     settings.durability);
       !w) {
     return tl::unexpected(other(w.error()));
   }
-
-  auto stage_start = std::chrono::steady_clock::now();
-  auto trajectory = sim::simulate(job.scenario, [&](double f) { progress.update("simulate", f); });
-  if (!trajectory) {
-    progress.done("simulate", "failed");
-    return tl::unexpected(
-        RunFailure{FailureKind::simulation_failed,
-                   "simulation failed at t = " + std::to_string(trajectory.error().time_reached) +
-                       " s: " + trajectory.error().message});
-  }
-  record.stages.push_back({"simulate", seconds_since(stage_start)});
-  record.solver = trajectory->stats;
-  record.method = trajectory->method;
-  progress.done("simulate", statistics_line(*trajectory));
-
+  auto trajectory = simulate_stage(run);
+  if (!trajectory) return tl::unexpected(trajectory.error());
   if (outputs.count("csv")) {
-    stage_start = std::chrono::steady_clock::now();
-    // One after the other: after the first failure nothing more is written.
-    if (auto w = write_trajectory_csv(*trajectory, out_dir / "trajectory.csv",
-                                      csv_extras(job.scenario), durability);
-        !w) {
-      return tl::unexpected(other(w.error()));
-    }
-    if (!trajectory->measured.empty()) {
-      if (auto w = write_measured_csv(*trajectory, out_dir / "measured.csv", durability); !w) {
-        return tl::unexpected(other(w.error()));
-      }
-    }
-    if (auto w = write_steps_csv(*trajectory, out_dir / "steps.csv", durability); !w) {
-      return tl::unexpected(other(w.error()));
-    }
-    record.stages.push_back({"csv", seconds_since(stage_start)});
+    if (auto csv = write_csv_stage(run, *trajectory); !csv) return csv;
   }
-  // Figures are drawn on their own thread while the video is made (each leaves a core idle part
-  // of the time); with a video their progress is only their summary line.
-  const bool video_asked = outputs.count("video") > 0;
-  std::string figures_error;
-  double figures_seconds = 0;
-  std::jthread figures;
-  if (outputs.count("figures")) {
-    figures = std::jthread([&] {
-      const auto start = std::chrono::steady_clock::now();
-      const render::FigureRun run{job.name,
-                                  &*trajectory,
-                                  job.scenario.controller.c1,
-                                  job.scenario.controller.c2,
-                                  &job.scenario.actuators,
-                                  &job.scenario.disturbance,
-                                  job.video.deflection_floor};
-      render::FigureProgress figure_progress;
-      if (!video_asked) figure_progress = [&](double f) { progress.update("figures", f); };
-      tl::expected<std::vector<render::DrawnFigure>, std::string> drawn;
-      // An exception must not leave this thread (it would end the process).
-      if (auto e = exception_from([&] {
-            drawn = module->draw_figures({run}, job.figures, folder_sink(out_dir, durability),
-                                         figure_progress);
-          })) {
-        drawn = tl::unexpected(*e);
-      }
-      figures_seconds = seconds_since(start);
-      if (!drawn) {
-        figures_error = drawn.error();
-        progress.done("figures", "failed");
-        return;
-      }
-      progress.done("figures", std::to_string(drawn->size()) + " figures in " +
-                                   std::to_string(static_cast<int>(1e3 * figures_seconds)) + " ms");
-    });
-  }
-  auto figures_done = [&]() -> bool {
-    if (!figures.joinable()) return true;
-    figures.join();
-    record.stages.push_back({"figures", figures_seconds});
-    return figures_error.empty();
-  };
-  if (!video_asked && !figures_done()) return tl::unexpected(other("figures: " + figures_error));
-  if (video_asked) {
-    stage_start = std::chrono::steady_clock::now();
-    const fs::path partial = out_dir / ".video.partial.mp4";
-    tl::expected<render::VideoResult, std::string> video;
-    if (auto e = exception_from([&] {
-          video = module->write_video(*trajectory, job.video, job.name, partial,
-                                      folder_sink(out_dir, durability),
-                                      [&](double f) { progress.update("video", f); });
-        })) {
-      video = tl::unexpected(*e);
-    }
-    if (video) {
-      if (auto p = publish_file(partial, out_dir / "video.mp4", durability); !p)
-        video = tl::unexpected(p.error());
-    }
-    if (!video) {
-      fs::remove(partial, ec);
-      progress.done("video", "failed");
-      figures_done();
-      return tl::unexpected(other("video: " + video.error()));
-    }
-    record.stages.push_back({"video", seconds_since(stage_start)});
-    record.video =
-        VideoRecord{video->encoder, video->gl_version,   video->gl_renderer,   video->assets,
-                    video->frames,  video->exaggeration, job.video.auto_speed, video->frame_times,
-                    video->slowest, video->fastest};
-    char summary[160];
-    std::snprintf(summary, sizeof summary,
-                  "%ld frames %dx%d in %.1f s, deflection drawn x%.4g (0: straight), %zu stills",
-                  video->frames, job.video.width, job.video.height, video->seconds,
-                  video->exaggeration, video->stills.size());
-    progress.done("video", summary);
-    if (!figures_done()) return tl::unexpected(other("figures: " + figures_error));
-  }
-  stage_start = std::chrono::steady_clock::now();
-  const nlohmann::json metrics = compute_metrics(job, *trajectory);
-  if (auto w = write_file_atomically(out_dir / "metrics.json", metrics.dump(2) + "\n", durability);
-      !w) {
-    return tl::unexpected(other(w.error()));
-  }
-  record.stages.push_back({"metrics", seconds_since(stage_start)});
+  if (auto pictures = draw_pictures(run, *trajectory, outputs, module); !pictures) return pictures;
+  auto metrics = write_metrics_stage(run, *trajectory);
+  if (!metrics) return tl::unexpected(metrics.error());
   if (outputs.count("report")) {
-    stage_start = std::chrono::steady_clock::now();
-    record.finished = std::chrono::system_clock::now();
-    auto html = render_report({{job.name, job, metrics, manifest_header(record)}}, out_dir,
-                              render::figure_names(job.figures));
-    if (!html) return tl::unexpected(other(html.error()));
-    if (auto w = write_file_atomically(out_dir / "report.html", *html, durability); !w) {
-      return tl::unexpected(other(w.error()));
-    }
-    record.stages.push_back({"report", seconds_since(stage_start)});
+    if (auto report = write_report_stage(run, *metrics); !report) return report;
   }
-  record.finished = std::chrono::system_clock::now();
-  nlohmann::json manifest = manifest_header(record);
-  manifest.update(settings.manifest_extra);
-  if (auto files = add_output_files(manifest, out_dir); !files) {
-    return tl::unexpected(other(files.error()));
-  }
-  // Every file's bytes were synced before its rename; one fsync of the folder makes all the names
-  // durable, manifest.json's last of all.
-  if (auto w = write_file_atomically(
-          out_dir / "manifest.json", manifest.dump(2) + "\n",
-          durability == Durability::none ? Durability::none : Durability::full);
-      !w) {
-    return tl::unexpected(other(w.error()));
-  }
-  return {};
+  return write_manifest_stage(run, settings.manifest_extra);
 }
 
 }  // namespace boomsim::server
