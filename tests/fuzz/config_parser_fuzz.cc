@@ -7,7 +7,7 @@
 #include <string_view>
 
 #include "server/outputs/check.h"
-#include "server/spool/daemon.h"
+#include "server/daemon/daemon.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace boomsim::server;
