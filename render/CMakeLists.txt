@@ -22,6 +22,10 @@ add_library(boomsim_render
   offscreen_gl.cc
   meshes.cc
   scene.cc
+  scene_frame.cc
+  scene_geometry.cc
+  scene_gl.cc
+  scene_shaders.cc
   overlay.cc
   mp4.cc
   video.cc
