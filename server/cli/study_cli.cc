@@ -1,23 +1,26 @@
-// `boomsim study validate|list|run|resume|status|collect`.
+// `boomsim study validate|list|run|submit|run-task|resume|status|collect`: one function a verb,
+// found by name in a table.
 #include "server/cli/study_cli.h"
 
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <set>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
-#include <optional>
 
+#include "server/base/atomic_file.h"
 #include "server/base/command_line.h"
 #include "server/base/exit_codes.h"
-#include "server/job/job.h"
 #include "server/base/number_format.h"
-#include "server/base/atomic_file.h"
+#include "server/job/job.h"
 #include "server/study/slurm.h"
 #include "server/study/study.h"
 #include "server/study/study_report.h"
@@ -177,6 +180,246 @@ int submit(const StudyFolder& folder, const CommandLine& cl, std::vector<std::st
   return kExitOk;
 }
 
+// A study folder, or nullopt after saying why it is not one.
+std::optional<StudyFolder> load_folder_or_print(const fs::path& dir) {
+  auto folder = load_study_folder(dir);
+  if (!folder) {
+    std::cerr << "boomsim: " << folder.error() << "\n";
+    return std::nullopt;
+  }
+  return std::move(*folder);
+}
+
+// The folder a study file runs into: --out, else ./boomsim-out/<name>/.
+fs::path out_dir(const CommandLine& cl, const Study& study) {
+  return cl.get("--out") ? fs::path(*cl.get("--out")) : fs::path("boomsim-out") / study.name;
+}
+
+// Each verb gets its arguments before "--" and, for submit and resume --slurm, sbatch's after it.
+using Args = std::vector<std::string>;
+
+// `study validate STUDY`: the variant count, the grid's shape and the samples.
+int verb_validate(const Args& args, const Args&) {
+  const CommandLine cl = parse_command_line(args, {});
+  if (cl.positional.size() != 1) throw UsageError{"study validate takes one study file"};
+  const fs::path path = cl.positional[0];
+  std::string text;
+  const std::optional<Study> study = load_study_or_print(path, text);
+  if (!study) return kExitInvalidJob;
+  std::cout << path.string() << ": valid study '" << study->name << "': " << study->variant_count()
+            << " variants";
+  std::string axes;
+  for (const GridAxis& a : study->grid)
+    axes += (axes.empty() ? "" : " x ") + std::to_string(a.values.size());
+  if (!axes.empty()) std::cout << " (grid " << axes;
+  if (study->samples > 0)
+    std::cout << (axes.empty() ? " (" : ", ") << study->samples << " " << to_string(study->method)
+              << " samples";
+  if (!axes.empty() || study->samples > 0) std::cout << ")";
+  std::cout << " of " << study->base_source << "\n";
+  return kExitOk;
+}
+
+// `study list STUDY`: index and values of every variant, as CSV.
+int verb_list(const Args& args, const Args&) {
+  const CommandLine cl = parse_command_line(args, {});
+  if (cl.positional.size() != 1) throw UsageError{"study list takes one study file"};
+  std::string text;
+  const std::optional<Study> study = load_study_or_print(cl.positional[0], text);
+  if (!study) return kExitInvalidJob;
+  std::cout << "index";
+  for (const auto& [key, value] : study->values(0)) std::cout << "," << key;
+  std::cout << "\n";
+  for (std::size_t i = 0; i < study->variant_count(); ++i) {
+    std::cout << i;
+    for (const auto& [key, value] : study->values(i)) std::cout << "," << format_number(value);
+    std::cout << "\n";
+  }
+  return kExitOk;
+}
+
+// `study run STUDY [--out DIR] [--jobs N]`: every variant in this process.
+int verb_run(const Args& args, const Args&) {
+  const CommandLine cl = parse_command_line(args, {"--out", "--jobs"});
+  if (cl.positional.size() != 1) throw UsageError{"study run takes one study file"};
+  const int jobs = jobs_option(cl);
+  std::string text;
+  const std::optional<Study> study = load_study_or_print(cl.positional[0], text);
+  if (!study) return kExitInvalidJob;
+  auto folder = open_study_folder(*study, text, out_dir(cl, *study));
+  if (!folder) {
+    std::cerr << "boomsim: " << folder.error() << "\n";
+    return kExitOther;
+  }
+  return run_and_collect(*folder, jobs);
+}
+
+// `study submit STUDY --slurm [--out DIR] [SLURM OPTIONS] [-- SBATCH ARGS]`.
+int verb_submit(const Args& args, const Args& extra) {
+  std::set<std::string> options = kSlurmOptions;
+  options.insert("--out");
+  const CommandLine cl = parse_command_line(args, options, kSlurmFlags);
+  if (cl.positional.size() != 1) throw UsageError{"study submit takes one study file"};
+  std::string text;
+  const std::optional<Study> study = load_study_or_print(cl.positional[0], text);
+  if (!study) return kExitInvalidJob;
+  if (!cl.has("--slurm")) return submit(StudyFolder{}, cl, extra);  // the usage error
+  const fs::path dir = out_dir(cl, *study);
+  // Refused before the folder is made.
+  if (auto local = node_local_problem(dir, cl.has("--allow-local"))) {
+    std::cerr << "boomsim: " << *local << "\n";
+    return kExitOther;
+  }
+  auto folder = open_study_folder(*study, text, dir);
+  if (!folder) {
+    std::cerr << "boomsim: " << folder.error() << "\n";
+    return kExitOther;
+  }
+  return submit(*folder, cl, extra);
+}
+
+// `study run-task DIR --submission S --task K`: what an array task runs.
+int verb_run_task(const Args& args, const Args&) {
+  const CommandLine cl = parse_command_line(args, {"--submission", "--task", "--jobs"});
+  const auto s = integer_option(cl, "--submission", 1, 1'000'000);
+  const auto task = integer_option(cl, "--task", 0, 100'000'000);
+  if (cl.positional.size() != 1 || !s || !task)
+    throw UsageError{"study run-task takes DIR --submission S --task K"};
+  const std::optional<StudyFolder> folder = load_folder_or_print(cl.positional[0]);
+  if (!folder) return kExitOther;
+  auto todo = task_variants(*folder, static_cast<int>(*s), *task);
+  if (!todo) {
+    std::cerr << "boomsim: " << todo.error() << "\n";
+    return kExitOther;
+  }
+  // The CPUs Slurm gave this task, else those this process may use.
+  int jobs = available_cpus();
+  if (const char* c = std::getenv("SLURM_CPUS_PER_TASK"))
+    jobs = static_cast<int>(parse_integer(c, 1, 4096).value_or(jobs));
+  if (cl.get("--jobs")) jobs = jobs_option(cl);
+  std::cerr << "study " << folder->study.name << ": submission " << *s << ", task " << *task << ": "
+            << todo->size() << " variants on " << jobs << " threads\n";
+  auto outcome = run_variants(*folder, *todo, jobs, /*progress=*/true);
+  if (!outcome) {
+    std::cerr << "boomsim: study " << folder->study.name << " stopped: " << outcome.error() << "\n";
+    return kExitOther;
+  }
+  return kExitOk;
+}
+
+// `study resume DIR [--jobs N]`, or with --slurm as array tasks.
+int verb_resume(const Args& args, const Args& extra) {
+  std::set<std::string> options = kSlurmOptions;
+  options.insert("--jobs");
+  const CommandLine cl = parse_command_line(args, options, kSlurmFlags);
+  if (cl.positional.size() != 1) throw UsageError{"study resume takes one study folder"};
+  const std::optional<StudyFolder> folder = load_folder_or_print(cl.positional[0]);
+  if (!folder) return kExitOther;
+  if (cl.has("--slurm")) return submit(*folder, cl, extra);
+  for (const std::string& o : kSlurmOptions)
+    if (cl.get(o)) throw UsageError{o + " is a Slurm option: give --slurm with it"};
+  return run_and_collect(*folder, jobs_option(cl));
+}
+
+// `study collect DIR [--submission S]`: the summary, the videos and the report again.
+int verb_collect(const Args& args, const Args&) {
+  const CommandLine cl = parse_command_line(args, {"--submission"}, {});
+  if (cl.positional.size() != 1) throw UsageError{"study collect takes one study folder"};
+  const std::optional<StudyFolder> folder = load_folder_or_print(cl.positional[0]);
+  if (!folder) return kExitOther;
+  auto counts = write_summary(*folder);
+  if (!counts) {
+    std::cerr << "boomsim: " << counts.error() << "\n";
+    return kExitOther;
+  }
+  std::cerr << "study " << folder->study.name << ": " << folder->study.variant_count()
+            << " variants: " << counts->completed << " completed, " << counts->failed << " failed, "
+            << counts->missing << " missing\n";
+  if (!videos_and_report(*folder)) return kExitOther;
+  if (const auto s = integer_option(cl, "--submission", 1, 1'000'000)) {
+    // What the collect job of submission S found, for status.
+    const nlohmann::json done = {
+        {"completed", counts->completed}, {"failed", counts->failed}, {"missing", counts->missing}};
+    if (auto w = write_file_atomically(
+            folder->dir / "slurm" / std::to_string(*s) / "collected.json", done.dump() + "\n");
+        !w) {
+      std::cerr << "boomsim: " << w.error() << "\n";
+      return kExitOther;
+    }
+  }
+  std::cout << folder->dir.string() << "\n";
+  return kExitOk;
+}
+
+// What `study status` shows as missing: the variants without a result that Slurm does not hold.
+std::size_t unqueued_missing(const StudyStatus& st) {
+  const std::size_t queued = st.running + st.pending;
+  return st.counts.missing - std::min(queued, st.counts.missing);
+}
+
+void print_status_json(const StudyFolder& folder, const StudyStatus& st) {
+  nlohmann::json j = {
+      {"study", folder.study.name},
+      {"variants", folder.study.variant_count()},
+      {"completed", st.counts.completed},
+      {"failed", st.counts.failed},
+      {"running", st.running},
+      {"pending", st.pending},
+      {"missing", unqueued_missing(st)},
+      {"submission", st.submission ? nlohmann::json(*st.submission) : nlohmann::json(nullptr)},
+      {"queued_jobs", st.queued_jobs}};
+  if (!st.slurm_note.empty()) j["note"] = st.slurm_note;
+  std::cout << j.dump() << "\n";
+}
+
+void print_status(const StudyFolder& folder, const StudyStatus& st) {
+  std::cout << folder.study.name << ": " << folder.study.variant_count()
+            << " variants: " << st.counts.completed << " completed, " << st.counts.failed
+            << " failed, ";
+  if (st.submission) std::cout << st.running << " running, " << st.pending << " pending, ";
+  std::cout << unqueued_missing(st) << " missing";
+  if (st.submission) {
+    std::cout << " (Slurm submission " << *st.submission;
+    if (!st.queued_jobs.empty()) {
+      std::cout << ", queued jobs";
+      for (const std::string& id : st.queued_jobs) std::cout << " " << id;
+    }
+    std::cout << ")";
+  }
+  std::cout << "\n";
+  if (!st.slurm_note.empty()) std::cout << "note: " << st.slurm_note << "\n";
+}
+
+// `study status DIR [--json]`: the counts, from the folders and squeue.
+int verb_status(const Args& args, const Args&) {
+  const CommandLine cl = parse_command_line(args, {}, {"--json"});
+  if (cl.positional.size() != 1) throw UsageError{"study status takes one study folder"};
+  const std::optional<StudyFolder> folder = load_folder_or_print(cl.positional[0]);
+  if (!folder) return kExitOther;
+  const StudyStatus st = study_status(*folder);
+  if (cl.has("--json"))
+    print_status_json(*folder, st);
+  else
+    print_status(*folder, st);
+  return kExitOk;
+}
+
+struct StudyVerb {
+  std::string_view name;
+  int (*run)(const Args& args, const Args& extra);
+};
+
+constexpr std::array<StudyVerb, 8> kStudyVerbs = {{
+    {"validate", verb_validate},
+    {"list", verb_list},
+    {"run", verb_run},
+    {"submit", verb_submit},
+    {"run-task", verb_run_task},
+    {"resume", verb_resume},
+    {"status", verb_status},
+    {"collect", verb_collect},
+}};
+
 }  // namespace
 
 int command_study(const std::vector<std::string>& all) {
@@ -184,193 +427,12 @@ int command_study(const std::vector<std::string>& all) {
   const std::string verb = all[0];
   // After "--": sbatch's arguments (submit and resume --slurm).
   const auto dashes = std::find(all.begin() + 1, all.end(), "--");
-  const std::vector<std::string> args(all.begin() + 1, dashes);
-  const std::vector<std::string> extra(dashes == all.end() ? dashes : dashes + 1, all.end());
+  const Args args(all.begin() + 1, dashes);
+  const Args extra(dashes == all.end() ? dashes : dashes + 1, all.end());
   if (!extra.empty() && verb != "submit" && verb != "resume")
     throw UsageError{"only submit and resume --slurm take sbatch arguments after --"};
-  if (verb == "validate" || verb == "list") {
-    const CommandLine cl = parse_command_line(args, {});
-    if (cl.positional.size() != 1) throw UsageError{"study " + verb + " takes one study file"};
-    const fs::path path = cl.positional[0];
-    std::string text;
-    const std::optional<Study> study = load_study_or_print(path, text);
-    if (!study) return kExitInvalidJob;
-    const std::size_t n = study->variant_count();
-    if (verb == "validate") {
-      std::cout << path.string() << ": valid study '" << study->name << "': " << n << " variants";
-      std::string axes;
-      for (const GridAxis& a : study->grid)
-        axes += (axes.empty() ? "" : " x ") + std::to_string(a.values.size());
-      if (!axes.empty()) std::cout << " (grid " << axes;
-      if (study->samples > 0)
-        std::cout << (axes.empty() ? " (" : ", ") << study->samples << " "
-                  << to_string(study->method) << " samples";
-      if (!axes.empty() || study->samples > 0) std::cout << ")";
-      std::cout << " of " << study->base_source << "\n";
-      return kExitOk;
-    }
-    std::cout << "index";
-    for (const auto& [key, value] : study->values(0)) std::cout << "," << key;
-    std::cout << "\n";
-    for (std::size_t i = 0; i < n; ++i) {
-      std::cout << i;
-      for (const auto& [key, value] : study->values(i)) std::cout << "," << format_number(value);
-      std::cout << "\n";
-    }
-    return kExitOk;
-  }
-  if (verb == "run") {
-    const CommandLine cl = parse_command_line(args, {"--out", "--jobs"});
-    if (cl.positional.size() != 1) throw UsageError{"study run takes one study file"};
-    const int jobs = jobs_option(cl);
-    std::string text;
-    const std::optional<Study> study = load_study_or_print(cl.positional[0], text);
-    if (!study) return kExitInvalidJob;
-    const fs::path dir =
-        cl.get("--out") ? fs::path(*cl.get("--out")) : fs::path("boomsim-out") / study->name;
-    auto folder = open_study_folder(*study, text, dir);
-    if (!folder) {
-      std::cerr << "boomsim: " << folder.error() << "\n";
-      return kExitOther;
-    }
-    return run_and_collect(*folder, jobs);
-  }
-  if (verb == "submit") {
-    std::set<std::string> options = kSlurmOptions;
-    options.insert("--out");
-    const CommandLine cl = parse_command_line(args, options, kSlurmFlags);
-    if (cl.positional.size() != 1) throw UsageError{"study submit takes one study file"};
-    std::string text;
-    const std::optional<Study> study = load_study_or_print(cl.positional[0], text);
-    if (!study) return kExitInvalidJob;
-    if (!cl.has("--slurm")) return submit(StudyFolder{}, cl, extra);  // the usage error
-    const fs::path dir =
-        cl.get("--out") ? fs::path(*cl.get("--out")) : fs::path("boomsim-out") / study->name;
-    // Refused before the folder is made.
-    if (auto local = node_local_problem(dir, cl.has("--allow-local"))) {
-      std::cerr << "boomsim: " << *local << "\n";
-      return kExitOther;
-    }
-    auto folder = open_study_folder(*study, text, dir);
-    if (!folder) {
-      std::cerr << "boomsim: " << folder.error() << "\n";
-      return kExitOther;
-    }
-    return submit(*folder, cl, extra);
-  }
-  if (verb == "run-task") {
-    const CommandLine cl = parse_command_line(args, {"--submission", "--task", "--jobs"});
-    const auto s = integer_option(cl, "--submission", 1, 1'000'000);
-    const auto task = integer_option(cl, "--task", 0, 100'000'000);
-    if (cl.positional.size() != 1 || !s || !task)
-      throw UsageError{"study run-task takes DIR --submission S --task K"};
-    auto folder = load_study_folder(cl.positional[0]);
-    if (!folder) {
-      std::cerr << "boomsim: " << folder.error() << "\n";
-      return kExitOther;
-    }
-    auto todo = task_variants(*folder, static_cast<int>(*s), *task);
-    if (!todo) {
-      std::cerr << "boomsim: " << todo.error() << "\n";
-      return kExitOther;
-    }
-    // The CPUs Slurm gave this task, else those this process may use.
-    int jobs = available_cpus();
-    if (const char* c = std::getenv("SLURM_CPUS_PER_TASK"))
-      jobs = static_cast<int>(parse_integer(c, 1, 4096).value_or(jobs));
-    if (cl.get("--jobs")) jobs = jobs_option(cl);
-    std::cerr << "study " << folder->study.name << ": submission " << *s << ", task " << *task
-              << ": " << todo->size() << " variants on " << jobs << " threads\n";
-    auto outcome = run_variants(*folder, *todo, jobs, /*progress=*/true);
-    if (!outcome) {
-      std::cerr << "boomsim: study " << folder->study.name << " stopped: " << outcome.error()
-                << "\n";
-      return kExitOther;
-    }
-    return kExitOk;
-  }
-  if (verb == "resume" || verb == "status" || verb == "collect") {
-    std::set<std::string> options, flags;
-    if (verb == "resume") {
-      options = kSlurmOptions;
-      options.insert("--jobs");
-      flags = kSlurmFlags;
-    }
-    if (verb == "collect") options = {"--submission"};
-    if (verb == "status") flags = {"--json"};
-    const CommandLine cl = parse_command_line(args, options, flags);
-    if (cl.positional.size() != 1) throw UsageError{"study " + verb + " takes one study folder"};
-    auto folder = load_study_folder(cl.positional[0]);
-    if (!folder) {
-      std::cerr << "boomsim: " << folder.error() << "\n";
-      return kExitOther;
-    }
-    if (verb == "resume") {
-      if (cl.has("--slurm")) return submit(*folder, cl, extra);
-      for (const std::string& o : kSlurmOptions)
-        if (cl.get(o)) throw UsageError{o + " is a Slurm option: give --slurm with it"};
-      return run_and_collect(*folder, jobs_option(cl));
-    }
-    if (verb == "collect") {
-      auto counts = write_summary(*folder);
-      if (!counts) {
-        std::cerr << "boomsim: " << counts.error() << "\n";
-        return kExitOther;
-      }
-      std::cerr << "study " << folder->study.name << ": " << folder->study.variant_count()
-                << " variants: " << counts->completed << " completed, " << counts->failed
-                << " failed, " << counts->missing << " missing\n";
-      if (!videos_and_report(*folder)) return kExitOther;
-      if (const auto s = integer_option(cl, "--submission", 1, 1'000'000)) {
-        // What the collect job of submission S found, for status.
-        const nlohmann::json done = {{"completed", counts->completed},
-                                     {"failed", counts->failed},
-                                     {"missing", counts->missing}};
-        if (auto w = write_file_atomically(
-                folder->dir / "slurm" / std::to_string(*s) / "collected.json", done.dump() + "\n");
-            !w) {
-          std::cerr << "boomsim: " << w.error() << "\n";
-          return kExitOther;
-        }
-      }
-      std::cout << folder->dir.string() << "\n";
-      return kExitOk;
-    }
-    const StudyStatus st = study_status(*folder);
-    const std::size_t queued = st.running + st.pending;
-    const std::size_t missing = st.counts.missing - std::min(queued, st.counts.missing);
-    if (cl.has("--json")) {
-      nlohmann::json j = {
-          {"study", folder->study.name},
-          {"variants", folder->study.variant_count()},
-          {"completed", st.counts.completed},
-          {"failed", st.counts.failed},
-          {"running", st.running},
-          {"pending", st.pending},
-          {"missing", missing},
-          {"submission", st.submission ? nlohmann::json(*st.submission) : nlohmann::json(nullptr)},
-          {"queued_jobs", st.queued_jobs}};
-      if (!st.slurm_note.empty()) j["note"] = st.slurm_note;
-      std::cout << j.dump() << "\n";
-    } else {
-      std::cout << folder->study.name << ": " << folder->study.variant_count()
-                << " variants: " << st.counts.completed << " completed, " << st.counts.failed
-                << " failed, ";
-      if (st.submission) std::cout << st.running << " running, " << st.pending << " pending, ";
-      std::cout << missing << " missing";
-      if (st.submission) {
-        std::cout << " (Slurm submission " << *st.submission;
-        if (!st.queued_jobs.empty()) {
-          std::cout << ", queued jobs";
-          for (const std::string& id : st.queued_jobs) std::cout << " " << id;
-        }
-        std::cout << ")";
-      }
-      std::cout << "\n";
-      if (!st.slurm_note.empty()) std::cout << "note: " << st.slurm_note << "\n";
-    }
-    return kExitOk;
-  }
+  for (const StudyVerb& v : kStudyVerbs)
+    if (v.name == verb) return v.run(args, extra);
   throw UsageError{"unknown study command '" + verb +
                    "'; accepted: validate, list, run, resume, status, collect"};
 }

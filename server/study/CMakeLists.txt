@@ -1,6 +1,8 @@
 # boomsim_study: study files, their variants run in-process or as Slurm array tasks, the report.
 add_library(boomsim_study
   study.cc
+  study_sampling.cc
+  study_variants.cc
   study_run.cc
   slurm.cc
   study_check.cc

@@ -7,9 +7,9 @@
 #include <limits>
 #include <map>
 
+#include "server/base/atomic_file.h"
 #include "server/base/number_format.h"
 #include "server/job/validator.h"
-#include "server/base/atomic_file.h"
 #include "server/outputs/metrics.h"
 
 namespace boomsim::server {
@@ -23,6 +23,9 @@ struct Expectation {
   const toml::node* key_node;
   toml::source_region where;
 };
+
+// A metric's values over the completed variants that have it: (index, value).
+using MetricValues = std::vector<std::pair<std::size_t, json>>;
 
 std::string variant_list(const std::vector<std::size_t>& v) {
   std::string out;
@@ -38,28 +41,13 @@ std::string why_null_reason(const StudyFolder& folder, std::size_t i, const std:
   return why.empty() ? "no reason given" : why;
 }
 
-}  // namespace
-
-double quantile(const std::vector<double>& sorted, double q) {
-  const double h = q * static_cast<double>(sorted.size() - 1);
-  const std::size_t lo = static_cast<std::size_t>(std::floor(h));
-  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
-  if (std::isinf(sorted[lo]) || std::isinf(sorted[hi])) return h - lo > 0 ? sorted[hi] : sorted[lo];
-  return sorted[lo] + (h - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
-}
-
-tl::expected<CheckOutcome, JobError> check_study(const StudyFolder& folder, std::string_view text,
-                                                 std::string_view source) {
-  Validator v(source);
-  const std::optional<toml::table> parsed = v.parse(text);
-  if (!parsed) return tl::unexpected(JobError{std::move(v.problems())});
-  const toml::table& root = *parsed;
+// The file's expectations, one per metric, in its order; `counts` gets the variants table.
+std::vector<Expectation> read_expectations(Validator& v, const toml::table& root,
+                                           const toml::table*& counts) {
   if (root.empty())
     v.problem(root.source(), "(expectations)", "the file holds no expectation",
               "at least one, e.g. \"settling_time.theta2\" = { quantile = 0.95, below = 0.5 }");
-  // The values of every metric named, over the completed variants.
   std::vector<Expectation> wanted;
-  const toml::table* counts = nullptr;
   for (const auto& [key, node] : root) {
     const std::string name(key.str());
     const toml::table* t = node.as_table();
@@ -77,141 +65,220 @@ tl::expected<CheckOutcome, JobError> check_study(const StudyFolder& folder, std:
       wanted.push_back({name, t, &node, key.source()});
     }
   }
-  if (!v.ok()) return tl::unexpected(JobError{std::move(v.problems())});
+  return wanted;
+}
 
-  const std::size_t n = folder.study.variant_count();
-  std::map<std::string, std::vector<std::pair<std::size_t, json>>> values;
+// What the variants hold: the values of every metric named, over the completed variants, and
+// which variants failed or are missing.
+struct Collected {
+  std::map<std::string, MetricValues> values;
   std::vector<std::size_t> failed, missing;
   std::size_t completed = 0;
-  for (std::size_t i = 0; i < n; ++i) {
+};
+
+tl::expected<Collected, std::string> collect(const StudyFolder& folder,
+                                             const std::vector<Expectation>& wanted) {
+  Collected c;
+  for (std::size_t i = 0; i < folder.study.variant_count(); ++i) {
     const VariantState s = variant_state(folder, i);
-    if (s == VariantState::failed) failed.push_back(i);
-    if (s == VariantState::missing) missing.push_back(i);
+    if (s == VariantState::failed) c.failed.push_back(i);
+    if (s == VariantState::missing) c.missing.push_back(i);
     if (s != VariantState::completed) continue;
-    ++completed;
+    ++c.completed;
     const auto flat = variant_metrics(folder, i);
+    if (!flat) return tl::unexpected(flat.error());
     for (const Expectation& e : wanted) {
-      const auto it = flat.find(e.metric);
-      if (it != flat.end()) values[e.metric].push_back({i, it->second});
+      const auto it = flat->find(e.metric);
+      if (it != flat->end()) c.values[e.metric].push_back({i, it->second});
     }
   }
-  CheckOutcome outcome;
-  if (counts) {
-    for (const auto& [what, list] : {std::pair{"failed", &failed}, {"missing", &missing}}) {
-      long most = -1;
-      if (!counts->get(what)) continue;
-      v.integer(*counts, "variants", what, most, 0, 1'000'000'000);
-      if (most < 0) continue;  // reported
-      const bool ok = static_cast<long>(list->size()) <= most;
-      std::string line = std::string("variants: ") + std::to_string(list->size()) + " " + what +
-                         " of " + std::to_string(n) + ", expected at most " + std::to_string(most);
-      if (!ok) line += " (" + variant_list(*list) + ")";
-      (ok ? outcome.passed : outcome.failed).push_back(line);
-    }
+  return c;
+}
+
+// variants = { failed = N, missing = N }: at most so many of n.
+void check_counts(Validator& v, const toml::table& counts, const Collected& c, std::size_t n,
+                  CheckOutcome& outcome) {
+  for (const auto& [what, list] : {std::pair{"failed", &c.failed}, {"missing", &c.missing}}) {
+    long most = -1;
+    if (!counts.get(what)) continue;
+    v.integer(counts, "variants", what, most, 0, 1000000000);
+    if (most < 0) continue;  // reported
+    const bool ok = static_cast<long>(list->size()) <= most;
+    std::string line = std::string("variants: ") + std::to_string(list->size()) + " " + what +
+                       " of " + std::to_string(n) + ", expected at most " + std::to_string(most);
+    if (!ok) line += " (" + variant_list(*list) + ")";
+    (ok ? outcome.passed : outcome.failed).push_back(line);
   }
-  for (const Expectation& e : wanted) {
-    const auto& got = values[e.metric];
-    if (got.empty() && completed > 0) {
-      v.problem(e.where, e.metric, "is in no completed variant's metrics.json",
-                "a dotted metric path such as settling_time.theta2 or lyapunov_check.passed");
-      continue;
-    }
-    v.reject_unknown_keys(*e.conditions, e.metric,
-                          {"all_below", "all_above", "all_equal", "quantile", "below", "above"});
-    const toml::node* q = e.conditions->get("quantile");
-    const bool bounds = e.conditions->get("below") || e.conditions->get("above");
-    if (bounds != (q != nullptr)) {
-      v.problem(e.conditions->source(), e.metric,
-                q ? "has a quantile but no bound" : "has below or above without a quantile",
-                "{ quantile = 0.95, below = X } (or above), or { all_below = X }, { all_above = "
-                "X }, { all_equal = VALUE }");
-      continue;
-    }
-    const std::string over = " over " + std::to_string(completed) + " completed variants";
-    if (completed == 0) {
-      outcome.failed.push_back(e.metric + ": no variant completed");
-      continue;
-    }
+}
+
+// One metric's conditions, checked over its values; each a line of `outcome`, or a problem.
+class MetricCheck {
+ public:
+  MetricCheck(Validator& v, const StudyFolder& folder, const Expectation& e,
+              const MetricValues& got, std::size_t completed, CheckOutcome& outcome)
+      : v_(v),
+        folder_(folder),
+        e_(e),
+        got_(got),
+        over_(" over " + std::to_string(completed) + " completed variants"),
+        outcome_(outcome) {
     // Nulls and non-numbers fail every numeric bound.
-    std::vector<std::size_t> null_at;
-    for (const auto& [i, value] : got)
-      if (!value.is_number()) null_at.push_back(i);
-    for (const auto& [op, bound] : *e.conditions) {
-      const std::string name(op.str());
-      if (name == "quantile" || name == "below" || name == "above") continue;
-      if (name == "all_equal") {
-        if (!bound.is_boolean() && !bound.is_number()) {
-          v.problem(bound.source(), e.metric + ".all_equal", "is not a boolean or a number",
-                    "all_equal = true, false or a number");
-          continue;
-        }
-        const json want =
-            bound.is_boolean() ? json(*bound.value<bool>()) : json(*bound.value<double>());
-        std::vector<std::size_t> differ;
-        for (const auto& [i, value] : got)
-          if (value != want) differ.push_back(i);
-        std::string line = e.metric + ": " + std::to_string(got.size() - differ.size()) + " of " +
-                           std::to_string(got.size()) + " equal " + want.dump() + over;
-        if (!differ.empty()) line += "; not in variants " + variant_list(differ);
-        (differ.empty() ? outcome.passed : outcome.failed).push_back(line);
-        continue;
-      }
-      const std::optional<double> limit = check_threshold(v, bound, e.metric + "." + name);
-      if (!limit) continue;
-      const bool below = name == "all_below";
-      double worst = below ? -INFINITY : INFINITY;
-      std::size_t worst_at = 0;
-      std::vector<std::size_t> beyond;
-      for (const auto& [i, value] : got) {
-        if (!value.is_number()) continue;
-        const double x = value.get<double>();
-        if (below ? x > worst : x < worst) {
-          worst = x;
-          worst_at = i;
-        }
-        if (below ? !(x < *limit) : !(x > *limit)) beyond.push_back(i);
-      }
-      const bool ok = beyond.empty() && null_at.empty();
-      std::string line = e.metric + ": " + (below ? "largest" : "smallest") + over + " = " +
-                         (std::isinf(worst) ? std::string("none")
-                                            : format_number(worst) + " (variant " +
-                                                  std::to_string(worst_at) + ")") +
-                         ", expected all " + (below ? "below " : "above ") + format_number(*limit);
-      if (!beyond.empty()) line += "; beyond it: variants " + variant_list(beyond);
-      if (!null_at.empty())
-        line += "; no number (null: " + why_null_reason(folder, null_at.front(), e.metric) +
-                ") in variants " + variant_list(null_at);
-      (ok ? outcome.passed : outcome.failed).push_back(line);
+    for (const auto& [i, value] : got_)
+      if (!value.is_number()) null_at_.push_back(i);
+  }
+
+  // all_equal = VALUE: every value equals it.
+  void all_equal(const toml::node& bound) {
+    if (!bound.is_boolean() && !bound.is_number()) {
+      v_.problem(bound.source(), e_.metric + ".all_equal", "is not a boolean or a number",
+                 "all_equal = true, false or a number");
+      return;
     }
-    if (!q) continue;
-    const std::optional<double> p = check_threshold(v, *q, e.metric + ".quantile");
-    if (!p) continue;
+    const json want =
+        bound.is_boolean() ? json(*bound.value<bool>()) : json(*bound.value<double>());
+    std::vector<std::size_t> differ;
+    for (const auto& [i, value] : got_)
+      if (value != want) differ.push_back(i);
+    std::string line = e_.metric + ": " + std::to_string(got_.size() - differ.size()) + " of " +
+                       std::to_string(got_.size()) + " equal " + want.dump() + over_;
+    if (!differ.empty()) line += "; not in variants " + variant_list(differ);
+    (differ.empty() ? outcome_.passed : outcome_.failed).push_back(line);
+  }
+
+  // all_below = X (`name`; anything else as all_above = X): every value a number beyond X.
+  void all_bound(const std::string& name, const toml::node& bound) {
+    const std::optional<double> limit = check_threshold(v_, bound, e_.metric + "." + name);
+    if (!limit) return;
+    const bool below = name == "all_below";
+    double worst = below ? -INFINITY : INFINITY;
+    std::size_t worst_at = 0;
+    std::vector<std::size_t> beyond;
+    for (const auto& [i, value] : got_) {
+      if (!value.is_number()) continue;
+      const double x = value.get<double>();
+      if (below ? x > worst : x < worst) {
+        worst = x;
+        worst_at = i;
+      }
+      if (below ? !(x < *limit) : !(x > *limit)) beyond.push_back(i);
+    }
+    const bool ok = beyond.empty() && null_at_.empty();
+    std::string line =
+        e_.metric + ": " + (below ? "largest" : "smallest") + over_ + " = " +
+        (std::isinf(worst) ? std::string("none")
+                           : format_number(worst) + " (variant " + std::to_string(worst_at) + ")") +
+        ", expected all " + (below ? "below " : "above ") + format_number(*limit);
+    if (!beyond.empty()) line += "; beyond it: variants " + variant_list(beyond);
+    if (!null_at_.empty())
+      line += "; no number (null: " + why_null_reason(folder_, null_at_.front(), e_.metric) +
+              ") in variants " + variant_list(null_at_);
+    (ok ? outcome_.passed : outcome_.failed).push_back(line);
+  }
+
+  // quantile = P with below = X and/or above = X.
+  void quantile_bounds(const toml::node& q) {
+    const std::optional<double> p = check_threshold(v_, q, e_.metric + ".quantile");
+    if (!p) return;
     if (!(*p >= 0 && *p <= 1)) {
-      v.problem(q->source(), e.metric + ".quantile", "got " + format_number(*p), "0 to 1");
-      continue;
+      v_.problem(q.source(), e_.metric + ".quantile", "got " + format_number(*p), "0 to 1");
+      return;
     }
     for (const char* side : {"below", "above"}) {
-      const toml::node* b = e.conditions->get(side);
+      const toml::node* b = e_.conditions->get(side);
       if (!b) continue;
-      const std::optional<double> limit = check_threshold(v, *b, e.metric + "." + side);
+      const std::optional<double> limit = check_threshold(v_, *b, e_.metric + "." + side);
       if (!limit) continue;
       const bool below = std::string(side) == "below";
       // A variant without a number counts as the worst possible value.
       std::vector<double> xs;
-      for (const auto& [i, value] : got)
+      for (const auto& [i, value] : got_)
         xs.push_back(value.is_number() ? value.get<double>() : below ? INFINITY : -INFINITY);
       std::sort(xs.begin(), xs.end());
       const double x = quantile(xs, *p);
       const bool ok = below ? x < *limit : x > *limit;
-      std::string line = e.metric + ": " + format_number(*p) + "-quantile" + over + " = " +
+      std::string line = e_.metric + ": " + format_number(*p) + "-quantile" + over_ + " = " +
                          (std::isinf(x) ? std::string("none (null: a variant without a number)")
                                         : format_number(x)) +
                          ", expected " + side + " " + format_number(*limit);
-      if (!null_at.empty())
-        line += " (" + std::to_string(null_at.size()) + " without a number count as the worst)";
-      (ok ? outcome.passed : outcome.failed).push_back(line);
+      if (!null_at_.empty())
+        line += " (" + std::to_string(null_at_.size()) + " without a number count as the worst)";
+      (ok ? outcome_.passed : outcome_.failed).push_back(line);
     }
   }
+
+ private:
+  Validator& v_;
+  const StudyFolder& folder_;
+  const Expectation& e_;
+  const MetricValues& got_;
+  std::vector<std::size_t> null_at_;
+  std::string over_;
+  CheckOutcome& outcome_;
+};
+
+// One metric's expectation: its conditions checked, or the problems of how they are written.
+void check_expectation(Validator& v, const StudyFolder& folder, const Expectation& e,
+                       const Collected& c, CheckOutcome& outcome) {
+  static const MetricValues kNone;
+  const auto found = c.values.find(e.metric);
+  const MetricValues& got = found == c.values.end() ? kNone : found->second;
+  if (got.empty() && c.completed > 0) {
+    v.problem(e.where, e.metric, "is in no completed variant's metrics.json",
+              "a dotted metric path such as settling_time.theta2 or lyapunov_check.passed");
+    return;
+  }
+  v.reject_unknown_keys(*e.conditions, e.metric,
+                        {"all_below", "all_above", "all_equal", "quantile", "below", "above"});
+  const toml::node* q = e.conditions->get("quantile");
+  const bool bounds = e.conditions->get("below") || e.conditions->get("above");
+  if (bounds != (q != nullptr)) {
+    v.problem(e.conditions->source(), e.metric,
+              q ? "has a quantile but no bound" : "has below or above without a quantile",
+              "{ quantile = 0.95, below = X } (or above), or { all_below = X }, { all_above = "
+              "X }, { all_equal = VALUE }");
+    return;
+  }
+  if (c.completed == 0) {
+    outcome.failed.push_back(e.metric + ": no variant completed");
+    return;
+  }
+  MetricCheck check(v, folder, e, got, c.completed, outcome);
+  for (const auto& [op, bound] : *e.conditions) {
+    const std::string name(op.str());
+    if (name == "quantile" || name == "below" || name == "above") continue;
+    if (name == "all_equal")
+      check.all_equal(bound);
+    else
+      check.all_bound(name, bound);
+  }
+  if (q) check.quantile_bounds(*q);
+}
+
+}  // namespace
+
+double quantile(const std::vector<double>& sorted, double q) {
+  const double h = q * static_cast<double>(sorted.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(h));
+  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
+  if (std::isinf(sorted[lo]) || std::isinf(sorted[hi])) return h - lo > 0 ? sorted[hi] : sorted[lo];
+  return sorted[lo] + (h - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
+}
+
+tl::expected<CheckOutcome, JobError> check_study(const StudyFolder& folder, std::string_view text,
+                                                 std::string_view source) {
+  Validator v(source);
+  const std::optional<toml::table> parsed = v.parse(text);
+  if (!parsed) return tl::unexpected(JobError{std::move(v.problems())});
+  const toml::table* counts = nullptr;
+  const std::vector<Expectation> wanted = read_expectations(v, *parsed, counts);
+  if (!v.ok()) return tl::unexpected(JobError{std::move(v.problems())});
+  // The values of every metric named, over the completed variants; a metrics.json that cannot
+  // be read is the study folder's problem, named as such.
+  auto collected = collect(folder, wanted);
+  if (!collected) return tl::unexpected(JobError{{collected.error()}});
+  CheckOutcome outcome;
+  if (counts) check_counts(v, *counts, *collected, folder.study.variant_count(), outcome);
+  for (const Expectation& e : wanted) check_expectation(v, folder, e, *collected, outcome);
   if (!v.ok()) return tl::unexpected(JobError{std::move(v.problems())});
   return outcome;
 }

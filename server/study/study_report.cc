@@ -15,8 +15,8 @@
 
 #include "render/module.h"
 #include "render/study_figure_spec.h"
-#include "server/base/number_format.h"
 #include "server/base/atomic_file.h"
+#include "server/base/number_format.h"
 #include "server/outputs/report.h"
 #include "server/run/run.h"
 
@@ -127,7 +127,8 @@ double spearman(const std::vector<double>& x, const std::vector<double>& y) {
   return sab / std::sqrt(saa * sbb);
 }
 
-std::optional<std::size_t> resolve_pick(const StudyFolder& folder, const VideoPick& pick) {
+tl::expected<std::optional<std::size_t>, std::string> resolve_pick(const StudyFolder& folder,
+                                                                   const VideoPick& pick) {
   if (pick.kind == VideoPick::Kind::index) return pick.index;
   auto table = read_table(folder);
   if (!table) return std::nullopt;
@@ -143,8 +144,9 @@ std::optional<std::size_t> resolve_pick(const StudyFolder& folder, const VideoPi
       v = table->results[i][static_cast<std::size_t>(column - table->metrics.begin())];
     } else {
       const auto flat = variant_metrics(folder, i);
-      const auto it = flat.find(pick.metric);
-      if (it != flat.end() && it->second.is_number()) v = it->second.get<double>();
+      if (!flat) return tl::unexpected(flat.error());
+      const auto it = flat->find(pick.metric);
+      if (it != flat->end() && it->second.is_number()) v = it->second.get<double>();
     }
     if (!std::isfinite(v)) continue;
     if (!best || (worst ? v > best_value : v < best_value)) {
@@ -157,7 +159,9 @@ std::optional<std::size_t> resolve_pick(const StudyFolder& folder, const VideoPi
 
 tl::expected<void, std::string> render_study_videos(const StudyFolder& folder) {
   for (const VideoPick& pick : folder.study.video_for) {
-    const std::optional<std::size_t> i = resolve_pick(folder, pick);
+    const auto picked = resolve_pick(folder, pick);
+    if (!picked) return tl::unexpected(picked.error());
+    const std::optional<std::size_t> i = *picked;
     if (!i) {
       std::fprintf(stderr, "study %s: video_for %s: no completed variant has a number for it\n",
                    folder.study.name.c_str(), pick.text.c_str());
@@ -177,47 +181,60 @@ tl::expected<void, std::string> render_study_videos(const StudyFolder& folder) {
   return {};
 }
 
-tl::expected<void, std::string> write_study_report(const StudyFolder& folder) {
-  auto table = read_table(folder);
-  if (!table) return tl::unexpected(table.error());
-  const Study& study = folder.study;
-  const Table& t = *table;
-  const std::size_t n = t.status.size();
+namespace {
+
+// How many variants completed, failed, or are missing, as summary.json says.
+struct StatusCounts {
   std::size_t completed = 0, failed = 0, missing = 0;
+};
+
+StatusCounts count_statuses(const Table& t) {
+  StatusCounts c;
   for (const std::string& s : t.status)
-    (s == "ok" ? completed : s == "FAILED" ? failed : missing)++;
+    (s == "ok" ? c.completed : s == "FAILED" ? c.failed : c.missing)++;
+  return c;
+}
 
-  // The figures, through the render module.
-  std::vector<std::string> figures;
-  std::string figure_note;
-  {
-    const fs::path dir = folder.dir / "figures";
-    struct stat st {};
-    if (lstat(dir.c_str(), &st) == 0 && !S_ISDIR(st.st_mode))
-      return tl::unexpected(dir.string() + " is not a folder (a link is not followed)");
-    if (mkdir(dir.c_str(), 0777) != 0 && errno != EEXIST)
-      return tl::unexpected(errno_text("cannot create " + dir.string()));
-    auto module = render::load_render_module("the study's figures");
-    if (!module) {
-      figure_note = "No figures: " + module.error();
-    } else {
-      render::StudyFigureData data;
-      data.study = study.name;
-      data.keys = t.keys;
-      data.grid_axes = study.grid.size();
-      data.random = !study.random.empty();
-      for (const GridAxis& a : study.grid) data.grid_values.push_back(a.values);
-      data.metrics = t.metrics;
-      data.values = t.values;
-      data.results = t.results;
-      data.spec.canvas = {1600, 1000, 200};
-      auto drawn = (*module)->draw_study_figures(data, folder_sink(dir, Durability::full));
-      if (!drawn) return tl::unexpected("study figures: " + drawn.error());
-      for (const render::DrawnFigure& f : *drawn) figures.push_back(f.name);
-    }
+// The figures drawn into DIR/figures/ by the render module, or why there are none.
+struct Figures {
+  std::vector<std::string> names;
+  std::string note;  // "No figures: ..." without the render module
+};
+
+tl::expected<Figures, std::string> draw_figures(const StudyFolder& folder, const Table& t) {
+  const Study& study = folder.study;
+  Figures figures;
+  const fs::path dir = folder.dir / "figures";
+  struct stat st {};
+  if (lstat(dir.c_str(), &st) == 0 && !S_ISDIR(st.st_mode))
+    return tl::unexpected(dir.string() + " is not a folder (a link is not followed)");
+  if (mkdir(dir.c_str(), 0777) != 0 && errno != EEXIST)
+    return tl::unexpected(errno_text("cannot create " + dir.string()));
+  auto module = render::load_render_module("the study's figures");
+  if (!module) {
+    figures.note = "No figures: " + module.error();
+    return figures;
   }
+  render::StudyFigureData data;
+  data.study = study.name;
+  data.keys = t.keys;
+  data.grid_axes = study.grid.size();
+  data.random = !study.random.empty();
+  for (const GridAxis& a : study.grid) data.grid_values.push_back(a.values);
+  data.metrics = t.metrics;
+  data.values = t.values;
+  data.results = t.results;
+  data.spec.canvas = {1600, 1000, 200};
+  auto drawn = (*module)->draw_study_figures(data, folder_sink(dir, Durability::full));
+  if (!drawn) return tl::unexpected("study figures: " + drawn.error());
+  for (const render::DrawnFigure& f : *drawn) figures.names.push_back(f.name);
+  return figures;
+}
 
-  std::ostringstream h;
+// The head, the title and the cards of the counts.
+void write_heading(std::ostringstream& h, const StudyFolder& folder, std::size_t n,
+                   const StatusCounts& c) {
+  const Study& study = folder.study;
   h << "<!doctype html><html lang=en><head><meta charset=utf-8>"
     << "<meta name=viewport content=\"width=device-width, initial-scale=1\">"
     << "<title>boomsim study: " << html_escape(study.name) << "</title><style>" << report_style()
@@ -225,13 +242,16 @@ tl::expected<void, std::string> write_study_report(const StudyFolder& folder) {
   h << "<h1>Study " << html_escape(study.name) << "</h1><p class=sub>" << n << " variants of "
     << html_escape(study.base_source) << "; identity " << folder.identity.substr(0, 12) << "</p>";
   h << "<div class=cards>"
-    << "<div class=\"card " << (completed == n ? "ok" : "") << "\"><div class=k>completed</div>"
-    << "<div class=v>" << completed << " of " << n << "</div></div>"
-    << "<div class=\"card " << (failed ? "bad" : "") << "\"><div class=k>failed</div><div class=v>"
-    << failed << "</div></div>"
-    << "<div class=\"card " << (missing ? "bad" : "") << "\"><div class=k>missing</div>"
-    << "<div class=v>" << missing << "</div></div></div>";
+    << "<div class=\"card " << (c.completed == n ? "ok" : "") << "\"><div class=k>completed</div>"
+    << "<div class=v>" << c.completed << " of " << n << "</div></div>"
+    << "<div class=\"card " << (c.failed ? "bad" : "") << "\"><div class=k>failed</div>"
+    << "<div class=v>" << c.failed << "</div></div>"
+    << "<div class=\"card " << (c.missing ? "bad" : "") << "\"><div class=k>missing</div>"
+    << "<div class=v>" << c.missing << "</div></div></div>";
+}
 
+// Each axis: its job key, grid or random, its values or distribution.
+void write_axes(std::ostringstream& h, const Study& study) {
   h << "<h2>Axes</h2><table><tr><th>job key</th><th>axis</th><th>values</th></tr>";
   for (const GridAxis& a : study.grid) {
     std::string values;
@@ -250,8 +270,11 @@ tl::expected<void, std::string> write_study_report(const StudyFolder& folder) {
     h << "</td></tr>";
   }
   h << "</table>";
+}
 
-  // Best and worst: the smallest and largest number of each metric.
+// Best and worst: the smallest and largest number of each metric.
+void write_best_and_worst(std::ostringstream& h, const Table& t) {
+  const std::size_t n = t.status.size();
   h << "<h2>Best and worst variant per metric</h2><p class=note>Best is the smallest value, "
        "worst the largest, over the completed variants with a number.</p>"
     << "<table><tr><th>metric</th><th>variants with a number</th><th>best</th><th>worst</th></tr>";
@@ -275,54 +298,62 @@ tl::expected<void, std::string> write_study_report(const StudyFolder& folder) {
       << link(lo) << link(hi) << "</tr>";
   }
   h << "</table>";
+}
 
-  // Which parameter matters.
-  if (!t.keys.empty() && completed >= 3) {
-    h << "<h2>Rank correlations (Spearman)</h2><p class=note>ρ of each metric with each varied "
-         "key over the completed variants with a number: +1 the metric grows with the key, −1 it "
-         "falls, near 0 the key does not matter (monotonically).</p><table><tr><th>metric</th>";
-    for (const std::string& k : t.keys) h << "<th>" << html_escape(k) << "</th>";
+// Which parameter matters: Spearman's rho of each metric with each varied key.
+void write_correlations(std::ostringstream& h, const Table& t) {
+  const std::size_t n = t.status.size();
+  h << "<h2>Rank correlations (Spearman)</h2><p class=note>ρ of each metric with each varied "
+       "key over the completed variants with a number: +1 the metric grows with the key, −1 it "
+       "falls, near 0 the key does not matter (monotonically).</p><table><tr><th>metric</th>";
+  for (const std::string& k : t.keys) h << "<th>" << html_escape(k) << "</th>";
+  h << "</tr>";
+  for (std::size_t m = 0; m < t.metrics.size(); ++m) {
+    h << "<tr><td>" << html_escape(t.metrics[m]) << "</td>";
+    std::vector<double> y(n);
+    for (std::size_t i = 0; i < n; ++i) y[i] = t.results[i][m];
+    for (std::size_t k = 0; k < t.keys.size(); ++k) {
+      std::vector<double> x(n);
+      for (std::size_t i = 0; i < n; ++i) x[i] = t.values[i][k];
+      const double rho = spearman(x, y);
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%+.3f", rho);
+      const int shade = std::isfinite(rho) ? static_cast<int>(255 - 110 * std::abs(rho)) : 255;
+      h << "<td class=num style=\"background: rgb(" << shade << "," << shade << ",255)\">"
+        << (std::isfinite(rho) ? buf : "—") << "</td>";
+    }
     h << "</tr>";
-    for (std::size_t m = 0; m < t.metrics.size(); ++m) {
-      h << "<tr><td>" << html_escape(t.metrics[m]) << "</td>";
-      std::vector<double> y(n);
-      for (std::size_t i = 0; i < n; ++i) y[i] = t.results[i][m];
-      for (std::size_t k = 0; k < t.keys.size(); ++k) {
-        std::vector<double> x(n);
-        for (std::size_t i = 0; i < n; ++i) x[i] = t.values[i][k];
-        const double rho = spearman(x, y);
-        char buf[32];
-        std::snprintf(buf, sizeof buf, "%+.3f", rho);
-        const int shade = std::isfinite(rho) ? static_cast<int>(255 - 110 * std::abs(rho)) : 255;
-        h << "<td class=num style=\"background: rgb(" << shade << "," << shade << ",255)\">"
-          << (std::isfinite(rho) ? buf : "—") << "</td>";
-      }
-      h << "</tr>";
-    }
-    h << "</table>";
   }
+  h << "</table>";
+}
 
-  if (!study.video_for.empty()) {
-    h << "<h2>Videos</h2><div class=figs>";
-    for (const VideoPick& pick : study.video_for) {
-      const std::optional<std::size_t> i = resolve_pick(folder, pick);
-      if (!i || !is_plain_file(folder.dir / "runs" / std::to_string(*i) / "video.mp4")) {
-        h << "<p class=note>" << html_escape(pick.text) << ": no video (no variant qualifies, "
-          << "or it failed)</p>";
-        continue;
-      }
-      const std::string idx = std::to_string(*i);
-      h << "<figure><video controls preload=metadata src=\"runs/" << idx
-        << "/video.mp4\"></video><figcaption>" << html_escape(pick.text) << ": <a href=\"runs/"
-        << idx << "/\">variant " << idx << "</a></figcaption></figure>";
+// The videos video_for asks for, where their variant has one.
+tl::expected<void, std::string> write_videos(std::ostringstream& h, const StudyFolder& folder) {
+  h << "<h2>Videos</h2><div class=figs>";
+  for (const VideoPick& pick : folder.study.video_for) {
+    const auto picked = resolve_pick(folder, pick);
+    if (!picked) return tl::unexpected(picked.error());
+    const std::optional<std::size_t> i = *picked;
+    if (!i || !is_plain_file(folder.dir / "runs" / std::to_string(*i) / "video.mp4")) {
+      h << "<p class=note>" << html_escape(pick.text) << ": no video (no variant qualifies, "
+        << "or it failed)</p>";
+      continue;
     }
-    h << "</div>";
+    const std::string idx = std::to_string(*i);
+    h << "<figure><video controls preload=metadata src=\"runs/" << idx
+      << "/video.mp4\"></video><figcaption>" << html_escape(pick.text) << ": <a href=\"runs/" << idx
+      << "/\">variant " << idx << "</a></figcaption></figure>";
   }
+  h << "</div>";
+  return {};
+}
 
+// The figures inlined as PNG, each linked to its SVG.
+void write_figures(std::ostringstream& h, const StudyFolder& folder, const Figures& figures) {
   h << "<h2>Figures</h2>";
-  if (!figure_note.empty()) h << "<p class=note>" << html_escape(figure_note) << "</p>";
+  if (!figures.note.empty()) h << "<p class=note>" << html_escape(figures.note) << "</p>";
   h << "<div class=figs>";
-  for (const std::string& f : figures) {
+  for (const std::string& f : figures.names) {
     auto bytes = read_whole_file(folder.dir / "figures" / (f + ".png"), false, 64u << 20);
     if (!bytes) continue;
     h << "<figure><img alt=\"" << html_escape(f) << "\" src=\"data:image/png;base64,"
@@ -330,8 +361,11 @@ tl::expected<void, std::string> write_study_report(const StudyFolder& folder) {
       << html_escape(f) << ".svg\">SVG</a>)</figcaption></figure>";
   }
   h << "</div>";
+}
 
-  // The table, or its beginning.
+// The summary table, or its beginning, and the end of the page.
+void write_summary_table(std::ostringstream& h, const Table& t) {
+  const std::size_t n = t.status.size();
   constexpr std::size_t kShown = 500;
   h << "<h2>Summary</h2><p class=note>" << (n > kShown ? "The first 500 of " : "All ") << n
     << " variants; the whole table is <a href=\"summary.csv\">summary.csv</a> (and "
@@ -349,6 +383,27 @@ tl::expected<void, std::string> write_study_report(const StudyFolder& folder) {
     h << "</tr>";
   }
   h << "</table></main></body></html>\n";
+}
+
+}  // namespace
+
+tl::expected<void, std::string> write_study_report(const StudyFolder& folder) {
+  auto table = read_table(folder);
+  if (!table) return tl::unexpected(table.error());
+  const Table& t = *table;
+  const StatusCounts counts = count_statuses(t);
+  auto figures = draw_figures(folder, t);
+  if (!figures) return tl::unexpected(figures.error());
+  std::ostringstream h;
+  write_heading(h, folder, t.status.size(), counts);
+  write_axes(h, folder.study);
+  write_best_and_worst(h, t);
+  if (!t.keys.empty() && counts.completed >= 3) write_correlations(h, t);
+  if (!folder.study.video_for.empty()) {
+    if (auto v = write_videos(h, folder); !v) return tl::unexpected(v.error());
+  }
+  write_figures(h, folder, *figures);
+  write_summary_table(h, t);
   return write_file_atomically(folder.dir / "report.html", h.str());
 }
 

@@ -4,6 +4,8 @@
 // DIR/summary.json; and the extra videos that video_for asks for.
 #pragma once
 
+#include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,8 +20,11 @@ namespace boomsim::server {
 double spearman(const std::vector<double>& x, const std::vector<double>& y);
 
 // The variant a video_for pick names, from DIR/summary.json ("best:M" the smallest number of M
-// over completed variants, "worst:M" the largest); nullopt when none has a number.
-std::optional<std::size_t> resolve_pick(const StudyFolder& folder, const VideoPick& pick);
+// over completed variants, "worst:M" the largest, M read from each variant's metrics.json when it
+// is not a summary column); nullopt when none has a number, an error when a completed variant's
+// metrics.json cannot be read.
+tl::expected<std::optional<std::size_t>, std::string> resolve_pick(const StudyFolder& folder,
+                                                                   const VideoPick& pick);
 
 // Renders the video (and stills) of each pick into its variant's folder: the variant is run again
 // with its outputs and the video, and published whole. A variant that has its video is left.

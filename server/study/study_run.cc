@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <mutex>
@@ -16,9 +17,9 @@
 #include <thread>
 
 #include "render/module.h"
-#include "server/job/job_file.h"
-#include "server/base/number_format.h"
 #include "server/base/atomic_file.h"
+#include "server/base/number_format.h"
+#include "server/job/job_file.h"
 #include "server/outputs/manifest.h"
 #include "server/outputs/metrics.h"
 #include "server/run/progress.h"
@@ -155,10 +156,17 @@ std::optional<json> read_json_file(const fs::path& path, std::string* why) {
   return j;
 }
 
-std::map<std::string, json> variant_metrics(const StudyFolder& folder, std::size_t i) {
-  const auto metrics = read_json_file(folder.dir / "runs" / std::to_string(i) / "metrics.json");
-  return metrics && metrics->is_object() ? flatten_metrics(*metrics)
-                                         : std::map<std::string, json>{};
+tl::expected<std::map<std::string, json>, std::string> variant_metrics(const StudyFolder& folder,
+                                                                       std::size_t i) {
+  const fs::path file = folder.dir / "runs" / std::to_string(i) / "metrics.json";
+  struct stat st {};
+  if (lstat(file.c_str(), &st) != 0 && (errno == ENOENT || errno == ENOTDIR))
+    return std::map<std::string, json>{};  // the variant has none: it failed, or is missing
+  std::string why;
+  const auto metrics = read_json_file(file, &why);
+  if (!metrics) return tl::unexpected(why);
+  if (!metrics->is_object()) return tl::unexpected(file.string() + " is not a JSON object");
+  return flatten_metrics(*metrics);
 }
 
 int available_cpus() {
@@ -428,8 +436,10 @@ tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder,
 void warn_missing_metrics(const StudyFolder& folder, std::size_t i) {
   const Study& study = folder.study;
   const fs::path metrics_file = folder.dir / "runs" / std::to_string(i) / "metrics.json";
-  const auto flat = variant_metrics(folder, i);
-  if (flat.empty()) return;
+  // A metrics.json that cannot be read is the summary's to report (write_summary).
+  const auto metrics = variant_metrics(folder, i);
+  if (!metrics || metrics->empty()) return;
+  const std::map<std::string, json>& flat = *metrics;
   for (const std::string& m : study.metrics) {
     if (flat.count(m)) continue;
     const std::string first = m.substr(0, m.find('.')), last = m.substr(m.rfind('.') + 1);
@@ -450,8 +460,13 @@ void warn_missing_metrics(const StudyFolder& folder, std::size_t i) {
 
 // What runners killed between publishing a variant and unlocking it leave in runs/ (the lock
 // file .N.boomsim-lock), or before publishing (a building folder .N.boomsim-XXXXXX): opening
-// and closing a RunFolder for N removes both, unless a live runner holds N.
-void remove_leftovers(const fs::path& runs) {
+// and closing a RunFolder for N removes both, unless a live runner holds N. A best-effort
+// cleanup: what it cannot remove stays, with a warning on stderr (`warned`: each given once).
+void remove_leftovers(const fs::path& runs, std::set<std::string>& warned) {
+  auto warn = [&](const std::string& what) {
+    if (warned.insert(what).second)
+      std::fprintf(stderr, "boomsim: warning: %s; left as it is\n", what.c_str());
+  };
   std::set<std::string> indices;
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(runs, ec)) {
@@ -461,15 +476,30 @@ void remove_leftovers(const fs::path& runs) {
         name.find_first_not_of("0123456789", 1) == end)
       indices.insert(name.substr(1, end - 1));
   }
-  for (const std::string& i : indices) (void)RunFolder::open(runs / i, /*replace_any=*/true);
+  if (ec)
+    warn("cannot list " + runs.string() + " for what killed runners left in it: " + ec.message());
+  for (const std::string& i : indices) {
+    auto opened = RunFolder::open(runs / i, /*replace_any=*/true);
+    // A live runner holds N: what is there is its own.
+    if (!opened && !opened.error().starts_with(RunFolder::kBusy))
+      warn("cannot remove what a killed runner left of variant " + i + " in " + runs.string() +
+           ": " + opened.error());
+  }
 }
 
 // syncfs of the file system DIR is on: one sync for every variant published since the last.
-void sync_study(const fs::path& dir) {
+tl::expected<void, std::string> sync_study(const fs::path& dir) {
   const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0) return;
-  syncfs(fd);
+  if (fd < 0) return tl::unexpected(errno_text("cannot open the study folder " + dir.string()));
+  const bool synced = syncfs(fd) == 0;
+  const int error = errno;
   close(fd);
+  if (!synced) {
+    errno = error;
+    return tl::unexpected(errno_text("cannot flush the file system of " + dir.string() +
+                                     " (the variants published since the last sync may be lost)"));
+  }
+  return {};
 }
 
 }  // namespace
@@ -488,7 +518,7 @@ tl::expected<bool, std::string> run_variant_again(const StudyFolder& folder, std
   if (!r) return tl::unexpected(r.error());
   if (*r == VariantOutcome::busy)
     return tl::unexpected("variant " + std::to_string(i) + " is being run by another runner");
-  sync_study(folder.dir);
+  if (auto synced = sync_study(folder.dir); !synced) return tl::unexpected(synced.error());
   return *r == VariantOutcome::completed;
 }
 
@@ -509,7 +539,8 @@ tl::expected<StudyRunOutcome, std::string> run_variants(const StudyFolder& folde
   std::mutex error_mutex;
   std::string error;
   std::once_flag metrics_checked;
-  remove_leftovers(folder.dir / "runs");
+  std::set<std::string> warned;  // remove_leftovers' warnings, each given once
+  remove_leftovers(folder.dir / "runs", warned);
   StudyProgress bar(study.name, todo.size(), progress);
   const int threads = std::max(1, std::min<int>(jobs, static_cast<int>(todo.size())));
   {
@@ -554,17 +585,23 @@ tl::expected<StudyRunOutcome, std::string> run_variants(const StudyFolder& folde
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
       bar.show(completed, failed, running, false);
       if (std::chrono::steady_clock::now() - last_sync > std::chrono::seconds(2)) {
-        sync_study(folder.dir);
+        // Files that cannot be made durable stop the study, as a worker's error does.
+        if (auto synced = sync_study(folder.dir); !synced) {
+          std::lock_guard lock(error_mutex);
+          if (error.empty()) error = synced.error();
+          stop = true;
+        }
         last_sync = std::chrono::steady_clock::now();
       }
       // Skipped variants do not count: stop waiting once the workers are done.
       if (next >= todo.size() && running == 0) break;
     }
   }
-  remove_leftovers(folder.dir / "runs");
-  sync_study(folder.dir);
+  remove_leftovers(folder.dir / "runs", warned);
+  const auto synced = sync_study(folder.dir);
   bar.show(completed, failed, 0, true);
   if (!error.empty()) return tl::unexpected(error);
+  if (!synced) return tl::unexpected(synced.error());
   return StudyRunOutcome{completed, failed, busy};
 }
 
@@ -591,9 +628,12 @@ tl::expected<VariantCounts, std::string> write_summary(const StudyFolder& folder
     std::string message;
     const VariantState state = variant_state(folder, i, &message);
     json row = {{"index", i}, {"values", values_json(study, i)}};
-    const std::map<std::string, json> flat = state == VariantState::completed
-                                                 ? variant_metrics(folder, i)
-                                                 : std::map<std::string, json>{};
+    std::map<std::string, json> flat;
+    if (state == VariantState::completed) {
+      auto metrics = variant_metrics(folder, i);
+      if (!metrics) return tl::unexpected(metrics.error());
+      flat = std::move(*metrics);
+    }
     const char* status = state == VariantState::completed ? "ok"
                          : state == VariantState::failed  ? "FAILED"
                                                           : "MISSING";

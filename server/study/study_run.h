@@ -50,8 +50,11 @@ tl::expected<StudyFolder, std::string> load_study_folder(const std::filesystem::
 std::optional<nlohmann::json> read_json_file(const std::filesystem::path& path,
                                              std::string* why = nullptr);
 
-// Variant i's metrics.json flattened to dotted paths (flatten_metrics); empty when it has none.
-std::map<std::string, nlohmann::json> variant_metrics(const StudyFolder& folder, std::size_t i);
+// Variant i's metrics.json flattened to dotted paths (flatten_metrics); empty when it has none
+// (it failed, or is missing); an error naming the file when it is there but cannot be read, is
+// not JSON or not an object.
+tl::expected<std::map<std::string, nlohmann::json>, std::string> variant_metrics(
+    const StudyFolder& folder, std::size_t i);
 
 enum class VariantState { missing, completed, failed };
 
@@ -74,14 +77,15 @@ struct StudyRunOutcome {
 
 // Runs `todo` on `jobs` threads in this process; each variant published whole, a failing one
 // recorded as such. `progress`: draw the progress bar on stderr. A variant's failure is not an
-// error; an error is what stops the study (the render module missing, the folder unwritable, a
-// metric the study names that a variant's metrics.json lacks).
+// error; an error is what stops the study (the render module missing, the folder unwritable, its
+// files not made durable: a failed syncfs). A metric the study names that the first completed
+// variant's metrics.json lacks is a warning; what killed runners left that cannot be removed too.
 tl::expected<StudyRunOutcome, std::string> run_variants(const StudyFolder& folder,
                                                         const std::vector<std::size_t>& todo,
                                                         int jobs, bool progress);
 
-// Runs variant i again with its outputs and `extra` ("video"), replacing its folder whole;
-// whether it completed (false: it failed, and is recorded so).
+// Runs variant i again with its outputs and `extra` ("video"), replacing its folder whole, and
+// syncs it; whether it completed (false: it failed, and is recorded so).
 tl::expected<bool, std::string> run_variant_again(const StudyFolder& folder, std::size_t i,
                                                   const std::set<std::string>& extra);
 

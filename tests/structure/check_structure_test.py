@@ -79,11 +79,12 @@ def test_braces_in_strings_comments_and_lambdas_do_not_split_a_function():
             '  const char* s = "}}}";  // }\n'
             '  /* { */ auto l = [] { return 0; };\n'
             "  char c = '}';\n"
+            "  long big = 1'000'000'000;\n"
             '  const char* r = R"x(} { })x";\n'
             '  if (l()) { return; }\n'
             '}\n'
             'void g() {}\n')
-    assert [(n, c) for n, _, c in check_structure.functions(text)] == [("f", 7), ("g", 1)]
+    assert [(n, c) for n, _, c in check_structure.functions(text)] == [("f", 8), ("g", 1)]
 
 
 def test_file_over_700_lines_is_a_breach(tmp_path):

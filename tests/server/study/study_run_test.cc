@@ -15,8 +15,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "server/base/number_format.h"
 #include "server/base/atomic_file.h"
+#include "server/base/number_format.h"
 #include "server/study/study_check.h"
 #include "server/study/study_report.h"
 #include "sim/reference.h"
@@ -427,6 +427,90 @@ TEST(StudyReport, TheReportsTableHoldsTheValuesAsTheyWereRun) {
     const std::string v = format_number(folder->study.values(i)[0].second);
     EXPECT_NE(report.find("<td class=num>" + v + "</td>"), std::string::npos) << v;
   }
+}
+
+}  // namespace
+}  // namespace boomsim::server
+
+namespace boomsim::server {
+namespace {
+
+// Errors that propagate: files that cannot be made durable, a result's metrics.json that cannot
+// be read; and what a best-effort cleanup could not do, said once with its cause.
+
+TEST(StudyRun, AStudyWhoseFolderCannotBeSyncedSaysSo) {
+  testing::TempFolder tmp;
+  auto folder = open_folder(kGrid, tmp.path / "gone");
+  ASSERT_TRUE(folder) << folder.error();
+  fs::remove_all(tmp.path / "gone");
+  ::testing::internal::CaptureStderr();
+  auto outcome = run_variants(*folder, {}, 1, false);
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  ASSERT_FALSE(outcome);
+  EXPECT_EQ(outcome.error(), "cannot open the study folder " + (tmp.path / "gone").string() +
+                                 ": No such file or directory");
+  // The cleanup before and after could not list runs/: said once.
+  const std::string warning = "boomsim: warning: cannot list " +
+                              (tmp.path / "gone" / "runs").string() +
+                              " for what killed runners left in it: No such file or directory";
+  EXPECT_NE(err.find(warning), std::string::npos) << err;
+  EXPECT_EQ(err.find(warning), err.rfind(warning)) << err;
+}
+
+TEST(StudyRun, WhatAKilledRunnerLeftThatCannotBeRemovedIsAWarningNamingItOnce) {
+  testing::TempFolder tmp;
+  const StudyFolder folder = completed_grid(tmp.path / "g");
+  const fs::path runs = tmp.path / "g" / "runs";
+  // A folder where variant 3's lock file would be: RunFolder cannot open it to clean up.
+  fs::create_directory(runs / ".3.boomsim-lock");
+  ::testing::internal::CaptureStderr();
+  auto outcome = run_variants(folder, {}, 1, false);
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  ASSERT_TRUE(outcome) << outcome.error();
+  const std::string warning =
+      "boomsim: warning: cannot remove what a killed runner left of "
+      "variant 3 in " +
+      runs.string() + ": cannot lock " + (runs / ".3.boomsim-lock").string() +
+      ": Is a directory; left as it is\n";
+  EXPECT_NE(err.find(warning), std::string::npos) << err;
+  EXPECT_EQ(err.find(warning), err.rfind(warning)) << err;
+  EXPECT_TRUE(fs::is_directory(runs / ".3.boomsim-lock"));
+}
+
+TEST(StudyRun, ACompletedVariantsMetricsThatCannotBeReadAreAnErrorNamingTheFile) {
+  testing::TempFolder tmp;
+  const StudyFolder folder = completed_grid(tmp.path / "g");
+  const fs::path runs = tmp.path / "g" / "runs";
+  ASSERT_TRUE(variant_metrics(folder, 1));
+  EXPECT_FALSE(variant_metrics(folder, 1)->empty());
+  // A variant without metrics.json has none (a failed or missing one).
+  fs::remove_all(runs / "4");
+  ASSERT_TRUE(variant_metrics(folder, 4));
+  EXPECT_TRUE(variant_metrics(folder, 4)->empty());
+  // Variant 0's metrics.json damaged in place, at its size: still a result by its manifest.
+  const fs::path metrics = runs / "0" / "metrics.json";
+  std::string bytes = read_text(metrics);
+  bytes[0] = 'x';
+  std::ofstream(metrics, std::ios::binary | std::ios::trunc) << bytes;
+  ASSERT_EQ(variant_state(folder, 0), VariantState::completed);
+  const std::string why = metrics.string() + " is not JSON";
+  auto m = variant_metrics(folder, 0);
+  ASSERT_FALSE(m);
+  EXPECT_EQ(m.error(), why);
+  // The summary, the check and a video pick read from it all fail with it.
+  const std::string summary = read_text(tmp.path / "g" / "summary.json");
+  auto counts = write_summary(folder);
+  ASSERT_FALSE(counts);
+  EXPECT_EQ(counts.error(), why);
+  EXPECT_EQ(read_text(tmp.path / "g" / "summary.json"), summary);  // left as it was
+  auto checked = check_study(folder, "\"final.platform\" = { all_below = 1 }\n", "e.toml");
+  ASSERT_FALSE(checked);
+  EXPECT_EQ(checked.error().problems, std::vector<std::string>{why});
+  // final.platform is not a summary column: the pick reads it from each variant.
+  const VideoPick pick{VideoPick::Kind::best, 0, "final.platform", "best:final.platform"};
+  auto picked = resolve_pick(folder, pick);
+  ASSERT_FALSE(picked);
+  EXPECT_EQ(picked.error(), why);
 }
 
 }  // namespace
