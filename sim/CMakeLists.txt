@@ -12,6 +12,7 @@ add_library(boomsim_sim
   integrators.cc
   method_choice.cc
   simulate.cc
+  compile.cc
 )
 target_include_directories(boomsim_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(boomsim_sim

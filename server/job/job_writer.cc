@@ -1,8 +1,8 @@
 // The resolved job: every field written out, so that a run says exactly what it simulated.
 #include <sstream>
 
-#include "server/job/job.h"
 #include "server/base/number_format.h"
+#include "server/job/job.h"
 
 namespace boomsim::server {
 namespace {
@@ -106,6 +106,106 @@ std::string controller_gains(const sim::ControllerSettings& c) {
   return out.str();
 }
 
+// [actuators] and [sensors].
+void write_drives(std::ostream& out, const sim::Scenario& s) {
+  const auto pair = pair_text;
+  const sim::ActuatorSettings& a = s.actuators;
+  out << "\n[actuators]  # 0 = none\n"
+      << "torque_limit = " << pair(a.torque_limit) << "  # N m\n"
+      << "rate_limit = " << pair(a.rate_limit) << "  # N m/s\n"
+      << "bandwidth = " << pair(a.bandwidth) << "  # rad/s\n";
+  const sim::SensorSettings& se = s.sensors;
+  out << "\n[sensors]\n"
+      << "sigma = { theta = " << format_number(se.sigma_theta)
+      << ", theta_dot = " << format_number(se.sigma_theta_dot)
+      << ", q = " << format_number(se.sigma_q) << ", q_dot = " << format_number(se.sigma_q_dot)
+      << " }  # rad, rad/s, m, m/s\n"
+      << "seed = " << se.seed << "\n"
+      << "counts_per_rev = " << se.counts_per_rev << "  # 0 = exact angles\n"
+      << "joint_angle = \"" << sim::to_string(se.joint_angle) << "\"  # chord or root-tangent\n";
+}
+
+void write_disturbance(std::ostream& out, const sim::Scenario& s) {
+  const sim::DisturbanceSettings& d = s.disturbance;
+  std::string steps;
+  for (const sim::PayloadStep& p : d.payload_steps) {
+    if (!steps.empty()) steps += ", ";
+    steps += "{ time = ";
+    steps += format_number(p.time);
+    steps += ", load = ";
+    steps += format_number(p.load);
+    steps += " }";
+  }
+  out << "\n[disturbance]\n"
+      << "wind_speed = " << format_number(d.wind_speed) << "  # m/s, + along x\n"
+      << "wind_start = " << format_number(d.wind_start) << "  # s\n"
+      << "gust_amplitude = " << format_number(d.gust_amplitude) << "  # m/s\n"
+      << "gust_period = " << format_number(d.gust_period) << "  # s\n"
+      << "basket_area = " << format_number(d.basket_area) << "  # m^2\n"
+      << "drag_coefficient = " << format_number(d.drag_coefficient) << "\n"
+      << "air_density = " << format_number(d.air_density) << "  # kg/m^3\n"
+      << "boom_area_per_length = " << format_number(d.boom_area_per_length) << "  # m^2/m\n"
+      << "payload_steps = [" << steps << "]  # the plant's load from each time on\n";
+}
+
+void write_simulation(std::ostream& out, const sim::Scenario& s) {
+  const sim::SolverSettings& v = s.solver;
+  out << "\n[simulation]\n"
+      << "duration = " << format_number(v.duration) << "  # s\n"
+      << "sample_interval = " << format_number(v.sample_interval) << "  # s\n"
+      << "method = \"" << sim::to_string(v.method) << "\"  # auto, bdf, adams or erk\n"
+      << "max_order = " << v.max_order << "  # bdf, adams; 0 = the method's highest\n"
+      << "erk_table = \"" << sim::to_string(v.erk_table) << "\"\n"
+      << "rtol = " << format_number(v.rtol) << "\n"
+      << "atol = " << format_number(v.atol) << "\n"
+      << "max_step = " << format_number(v.max_step) << "  # s, 0 = no limit\n"
+      << "max_steps = " << v.max_steps << "\n"
+      << "divergence_deflection = " << format_number(v.divergence_deflection)
+      << "  # of a boom's length: more ends the run as diverged; 0 = never\n";
+}
+
+void write_figures(std::ostream& out, const Job& job) {
+  const render::FigureSpec& f = job.figures;
+  auto list = [&](const auto& items, auto name) {
+    std::string text;
+    for (const auto& item : items)
+      text += (text.empty() ? "\"" : ", \"") + std::string(name(item)) + "\"";
+    return "[" + text + "]";
+  };
+  out << "\n[figures]\n"
+      << "sets = " << list(f.sets, [](const std::string& s) { return s; }) << "\n"
+      << "formats = "
+      << list(f.formats, [](render::FigureFormat x) { return render::to_string(x); }) << "\n"
+      << "width = " << f.canvas.width << "  # px\n"
+      << "height = " << f.canvas.height << "  # px\n"
+      << "dpi = " << f.canvas.dpi << "\n";
+}
+
+void write_video(std::ostream& out, const Job& job) {
+  const render::VideoSpec& video = job.video;
+  auto number_or_auto = [](const std::optional<double>& x) {
+    return x ? format_number(*x) : std::string("\"auto\"");
+  };
+  std::string stills;
+  for (double t : video.stills) stills += (stills.empty() ? "" : ", ") + format_number(t);
+  out << "\n[video]\n"
+      << "width = " << video.width << "  # px, even\n"
+      << "height = " << video.height << "  # px, even\n"
+      << "fps = " << video.fps << "\n"
+      << "speed = " << (video.auto_speed ? std::string("\"auto\"") : format_number(video.speed))
+      << "  # simulated s per video s, or \"auto\"\n"
+      << "exaggeration = " << number_or_auto(video.exaggeration) << "  # deflection scale\n"
+      << "camera = \"" << render::to_string(video.camera) << "\"\n"
+      << "fov = " << format_number(video.fov) << "  # degrees, vertical\n"
+      << "distance = " << number_or_auto(video.distance) << "  # m, camera to target\n"
+      << "insets = " << (video.insets ? "true" : "false") << "\n"
+      << "basket_opacity = " << format_number(video.basket_opacity)
+      << "  # below 1 the paths show through the basket\n"
+      << "antialias = \"" << render::to_string(video.antialias) << "\"\n"
+      << "stills = [" << stills << "]  # s\n"
+      << "queue_frames = " << video.queue_frames << "\n";
+}
+
 }  // namespace
 
 std::string resolved_job_toml(const Job& job) {
@@ -140,90 +240,11 @@ std::string resolved_job_toml(const Job& job) {
       << "delay = " << format_number(s.controller.delay) << "  # s, sample to application\n"
       << "\n[controller.model]\n";
   write_vehicle(out, s.controller.model);
-  const auto pair = pair_text;
-  const sim::ActuatorSettings& a = s.actuators;
-  out << "\n[actuators]  # 0 = none\n"
-      << "torque_limit = " << pair(a.torque_limit) << "  # N m\n"
-      << "rate_limit = " << pair(a.rate_limit) << "  # N m/s\n"
-      << "bandwidth = " << pair(a.bandwidth) << "  # rad/s\n";
-  const sim::SensorSettings& se = s.sensors;
-  out << "\n[sensors]\n"
-      << "sigma = { theta = " << format_number(se.sigma_theta)
-      << ", theta_dot = " << format_number(se.sigma_theta_dot)
-      << ", q = " << format_number(se.sigma_q) << ", q_dot = " << format_number(se.sigma_q_dot)
-      << " }  # rad, rad/s, m, m/s\n"
-      << "seed = " << se.seed << "\n"
-      << "counts_per_rev = " << se.counts_per_rev << "  # 0 = exact angles\n"
-      << "joint_angle = \"" << sim::to_string(se.joint_angle) << "\"  # chord or root-tangent\n";
-  const sim::DisturbanceSettings& d = s.disturbance;
-  std::string steps;
-  for (const sim::PayloadStep& p : d.payload_steps) {
-    if (!steps.empty()) steps += ", ";
-    steps += "{ time = ";
-    steps += format_number(p.time);
-    steps += ", load = ";
-    steps += format_number(p.load);
-    steps += " }";
-  }
-  out << "\n[disturbance]\n"
-      << "wind_speed = " << format_number(d.wind_speed) << "  # m/s, + along x\n"
-      << "wind_start = " << format_number(d.wind_start) << "  # s\n"
-      << "gust_amplitude = " << format_number(d.gust_amplitude) << "  # m/s\n"
-      << "gust_period = " << format_number(d.gust_period) << "  # s\n"
-      << "basket_area = " << format_number(d.basket_area) << "  # m^2\n"
-      << "drag_coefficient = " << format_number(d.drag_coefficient) << "\n"
-      << "air_density = " << format_number(d.air_density) << "  # kg/m^3\n"
-      << "boom_area_per_length = " << format_number(d.boom_area_per_length) << "  # m^2/m\n"
-      << "payload_steps = [" << steps << "]  # the plant's load from each time on\n";
-  const sim::SolverSettings& v = s.solver;
-  out << "\n[simulation]\n"
-      << "duration = " << format_number(v.duration) << "  # s\n"
-      << "sample_interval = " << format_number(v.sample_interval) << "  # s\n"
-      << "method = \"" << sim::to_string(v.method) << "\"  # auto, bdf, adams or erk\n"
-      << "max_order = " << v.max_order << "  # bdf, adams; 0 = the method's highest\n"
-      << "erk_table = \"" << sim::to_string(v.erk_table) << "\"\n"
-      << "rtol = " << format_number(v.rtol) << "\n"
-      << "atol = " << format_number(v.atol) << "\n"
-      << "max_step = " << format_number(v.max_step) << "  # s, 0 = no limit\n"
-      << "max_steps = " << v.max_steps << "\n"
-      << "divergence_deflection = " << format_number(v.divergence_deflection)
-      << "  # of a boom's length: more ends the run as diverged; 0 = never\n";
-  const render::FigureSpec& f = job.figures;
-  auto list = [&](const auto& items, auto name) {
-    std::string text;
-    for (const auto& item : items)
-      text += (text.empty() ? "\"" : ", \"") + std::string(name(item)) + "\"";
-    return "[" + text + "]";
-  };
-  out << "\n[figures]\n"
-      << "sets = " << list(f.sets, [](const std::string& s) { return s; }) << "\n"
-      << "formats = "
-      << list(f.formats, [](render::FigureFormat x) { return render::to_string(x); }) << "\n"
-      << "width = " << f.canvas.width << "  # px\n"
-      << "height = " << f.canvas.height << "  # px\n"
-      << "dpi = " << f.canvas.dpi << "\n";
-  const render::VideoSpec& video = job.video;
-  auto number_or_auto = [](const std::optional<double>& x) {
-    return x ? format_number(*x) : std::string("\"auto\"");
-  };
-  std::string stills;
-  for (double t : video.stills) stills += (stills.empty() ? "" : ", ") + format_number(t);
-  out << "\n[video]\n"
-      << "width = " << video.width << "  # px, even\n"
-      << "height = " << video.height << "  # px, even\n"
-      << "fps = " << video.fps << "\n"
-      << "speed = " << (video.auto_speed ? std::string("\"auto\"") : format_number(video.speed))
-      << "  # simulated s per video s, or \"auto\"\n"
-      << "exaggeration = " << number_or_auto(video.exaggeration) << "  # deflection scale\n"
-      << "camera = \"" << render::to_string(video.camera) << "\"\n"
-      << "fov = " << format_number(video.fov) << "  # degrees, vertical\n"
-      << "distance = " << number_or_auto(video.distance) << "  # m, camera to target\n"
-      << "insets = " << (video.insets ? "true" : "false") << "\n"
-      << "basket_opacity = " << format_number(video.basket_opacity)
-      << "  # below 1 the paths show through the basket\n"
-      << "antialias = \"" << render::to_string(video.antialias) << "\"\n"
-      << "stills = [" << stills << "]  # s\n"
-      << "queue_frames = " << video.queue_frames << "\n";
+  write_drives(out, s);
+  write_disturbance(out, s);
+  write_simulation(out, s);
+  write_figures(out, job);
+  write_video(out, job);
   return out.str();
 }
 
