@@ -2,7 +2,9 @@
 add_library(boomsim_job
   validator.cc
   job.cc
+  job_sections.cc
   job_writer.cc
+  job_keys.cc
   job_file.cc
 )
 target_link_libraries(boomsim_job

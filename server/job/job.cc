@@ -15,6 +15,7 @@
 #include <toml++/toml.h>
 
 #include "server/base/number_format.h"
+#include "server/job/job_keys.h"
 #include "server/job/job_sections.h"
 #include "server/job/validator.h"
 #include "sim/compile.h"
@@ -64,7 +65,7 @@ void choice_list(Validator& v, const toml::table& t, std::string_view key, std::
 }
 
 void read_figures(Validator& v, const toml::table& t, render::FigureSpec& f) {
-  v.reject_unknown_keys(t, "figures", {"sets", "formats", "width", "height", "dpi"});
+  v.reject_unknown_keys(t, "figures", accepted_keys("figures"));
   std::vector<std::pair<std::string, std::string>> sets;
   for (const std::string& name : render::figure_set_names()) sets.emplace_back(name, name);
   choice_list(v, t, "sets", f.sets, sets);
@@ -140,10 +141,7 @@ void read_stills(Validator& v, const toml::table& t, double duration, render::Vi
 }
 
 void read_video(Validator& v, const toml::table& t, double duration, render::VideoSpec& video) {
-  v.reject_unknown_keys(
-      t, "video",
-      {"width", "height", "fps", "speed", "exaggeration", "camera", "fov", "distance", "insets",
-       "antialias", "stills", "queue_frames", "basket_opacity"});
+  v.reject_unknown_keys(t, "video", accepted_keys("video"));
   long width = video.width, height = video.height, fps = video.fps, queue = video.queue_frames;
   for (auto [key, value, hi] : {std::tuple{"width", &width, 3840L}, {"height", &height, 2160L}}) {
     v.integer(t, "video", key, *value, 64, hi);
@@ -363,9 +361,7 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
   const toml::table& root = *parsed;
 
   Job job;
-  v.reject_unknown_keys(root, "",
-                        {"name", "outputs", "vehicle", "initial", "reference", "controller",
-                         "actuators", "sensors", "disturbance", "simulation", "figures", "video"});
+  v.reject_unknown_keys(root, "", accepted_keys(""));
   read_outputs_and_name(v, root, job);
   ValueSlots slots;
   const sim::Draft draft = read_scenario(v, root, slots);

@@ -16,6 +16,7 @@
 
 #include "server/base/number_format.h"
 #include "server/job/job.h"
+#include "server/job/job_keys.h"
 #include "sim/path.h"
 
 namespace boomsim::server {
@@ -77,14 +78,10 @@ void number_pair(Validator& v, const toml::table& t, std::string_view path, std:
   }
 }
 
-const std::vector<std::string_view> kVehicleKeys = {"model", "l1", "l2",  "m1",  "m2",
-                                                    "load",  "g",  "EI1", "EI2", "damping"};
-
 void read_vehicle(Validator& v, const toml::table& t, std::string_view path,
                   sim::VehicleParameters& p, sim::JointRanges* ranges = nullptr) {
-  std::vector<std::string_view> keys = kVehicleKeys;
-  if (ranges) keys.insert(keys.end(), {"theta1_range", "theta2_range"});
-  v.reject_unknown_keys(t, path, keys);
+  // Only the top-level [vehicle] has the joint ranges ([controller.model] is a model).
+  v.reject_unknown_keys(t, path, accepted_keys("vehicle", ranges ? "top-level" : "model"));
   if (ranges) {
     for (auto [key, out] :
          {std::pair{"theta1_range", &ranges->theta1}, {"theta2_range", &ranges->theta2}}) {
@@ -120,7 +117,7 @@ void read_initial(Validator& v, const toml::table& t, sim::InitialState& init) {
   for (const char* c : sim::kCoordinateNames) names.emplace_back(c);
   for (const char* c : sim::kCoordinateNames) names.push_back(std::string(c) + "_dot");
   names.emplace_back("platform");
-  v.reject_unknown_keys(t, "initial", std::vector<std::string_view>(names.begin(), names.end()));
+  v.reject_unknown_keys(t, "initial", accepted_keys("initial"));
   for (int i = 0; i < 6; ++i) {
     v.number(t, "initial", names[i], init.x1[i], i < 2 ? kAngle : kDeflection);
     v.number(t, "initial", names[i + 6], init.x2[i], kRate);
@@ -232,31 +229,21 @@ void read_reference(Validator& v, const toml::table& t, const sim::VehicleParame
   using sim::ReferenceKind;
   sim::Reference& ref = draft.scenario.reference;
   v.choice(t, "reference", "kind", ref.kind);
+  v.reject_unknown_keys(t, "reference", accepted_keys("reference", sim::to_string(ref.kind)));
   switch (ref.kind) {
     case ReferenceKind::platform_path:
-      v.reject_unknown_keys(
-          t, "reference",
-          {"kind", "waypoints", "profile", "max_speed", "max_accel", "segment_times", "dwell",
-           "start_time", "elbow", "shaper", "shaper_frequency", "shaper_damping"});
       read_platform_path(v, t, vehicle, draft, slots);
       read_shaper(v, t, draft);
       break;
     case ReferenceKind::paper_ramp:
-      v.reject_unknown_keys(t, "reference", {"kind"});
       break;
     case ReferenceKind::ramp:
-      v.reject_unknown_keys(t, "reference",
-                            {"kind", "theta1", "theta2", "theta1_rate", "theta2_rate"});
       v.number(t, "reference", "theta1", ref.theta1, kAngle);
       v.number(t, "reference", "theta2", ref.theta2, kAngle);
       v.number(t, "reference", "theta1_rate", ref.theta1_rate, kRate);
       v.number(t, "reference", "theta2_rate", ref.theta2_rate, kRate);
       break;
     case ReferenceKind::quintic:
-      v.reject_unknown_keys(
-          t, "reference",
-          {"kind", "theta1_start", "theta1_end", "theta2_start", "theta2_end", "start_time",
-           "end_time", "shaper", "shaper_frequency", "shaper_damping"});
       read_shaper(v, t, draft);
       v.number(t, "reference", "theta1_start", ref.theta1_start, kAngle);
       v.number(t, "reference", "theta1_end", ref.theta1_end, kAngle);
@@ -279,15 +266,9 @@ void read_controller(Validator& v, const toml::table& t, sim::Draft& draft) {
   sim::ControllerSettings& c = draft.scenario.controller;
   using sim::ControllerKind;
   v.choice(t, "controller", "kind", c.kind);
-  std::vector<std::string_view> keys = {"kind", "actuation", "sample_period", "delay", "model"};
+  // Each kind takes its own gains (c1 also sets the V2 every run records, so `none` takes it).
+  v.reject_unknown_keys(t, "controller", accepted_keys("controller", sim::to_string(c.kind)));
   const bool baseline = c.kind == ControllerKind::pd || c.kind == ControllerKind::computed_torque;
-  // c1 also sets the V2 every run records.
-  if (c.kind == ControllerKind::backstepping || c.kind == ControllerKind::none)
-    keys.insert(keys.end(), {"c1", "c2"});
-  if (baseline) keys.insert(keys.end(), {"kp", "kd"});
-  if (c.kind == ControllerKind::pd)
-    keys.insert(keys.end(), {"ki", "integral_limit", "gravity_compensation"});
-  v.reject_unknown_keys(t, "controller", keys);
   if (!baseline) {
     v.number(t, "controller", "c1", c.c1, kGain);
     v.number(t, "controller", "c2", c.c2, kGain);
@@ -323,7 +304,7 @@ void read_controller(Validator& v, const toml::table& t, sim::Draft& draft) {
 }
 
 void read_actuators(Validator& v, const toml::table& t, sim::ActuatorSettings& a) {
-  v.reject_unknown_keys(t, "actuators", {"torque_limit", "rate_limit", "bandwidth"});
+  v.reject_unknown_keys(t, "actuators", accepted_keys("actuators"));
   number_pair(v, t, "actuators", "torque_limit", a.torque_limit, kTorque,
               "a joint torque limit in N m, 0 for none", "[Q1max, Q2max]");
   number_pair(v, t, "actuators", "rate_limit", a.rate_limit, kTorqueRate,
@@ -333,9 +314,9 @@ void read_actuators(Validator& v, const toml::table& t, sim::ActuatorSettings& a
 }
 
 void read_sensors(Validator& v, const toml::table& t, sim::SensorSettings& s) {
-  v.reject_unknown_keys(t, "sensors", {"sigma", "seed", "counts_per_rev", "joint_angle"});
+  v.reject_unknown_keys(t, "sensors", accepted_keys("sensors"));
   if (const toml::table* sigma = v.table(t, "sensors", "sigma")) {
-    v.reject_unknown_keys(*sigma, "sensors.sigma", {"theta", "theta_dot", "q", "q_dot"});
+    v.reject_unknown_keys(*sigma, "sensors.sigma", accepted_keys("sensors.sigma"));
     v.number(*sigma, "sensors.sigma", "theta", s.sigma_theta, {0, 1});
     v.number(*sigma, "sensors.sigma", "theta_dot", s.sigma_theta_dot, {0, 10});
     v.number(*sigma, "sensors.sigma", "q", s.sigma_q, {0, 1});
@@ -350,10 +331,7 @@ void read_sensors(Validator& v, const toml::table& t, sim::SensorSettings& s) {
 }
 
 void read_disturbance(Validator& v, const toml::table& t, sim::DisturbanceSettings& d) {
-  v.reject_unknown_keys(
-      t, "disturbance",
-      {"wind_speed", "wind_start", "gust_amplitude", "gust_period", "basket_area",
-       "drag_coefficient", "air_density", "boom_area_per_length", "payload_steps"});
+  v.reject_unknown_keys(t, "disturbance", accepted_keys("disturbance"));
   v.number(t, "disturbance", "wind_speed", d.wind_speed, {-100, 100});
   v.number(t, "disturbance", "wind_start", d.wind_start, kTime);
   v.number(t, "disturbance", "gust_amplitude", d.gust_amplitude, {-100, 100});
@@ -382,7 +360,7 @@ void read_disturbance(Validator& v, const toml::table& t, sim::DisturbanceSettin
                 accepted);
       continue;
     }
-    v.reject_unknown_keys(*item, path, {"time", "load"});
+    v.reject_unknown_keys(*item, path, accepted_keys("disturbance.payload_steps"));
     sim::PayloadStep step{-1, -1};
     v.number(*item, path, "time", step.time, kTime);
     v.number(*item, path, "load", step.load, kLoad);
@@ -395,9 +373,7 @@ void read_disturbance(Validator& v, const toml::table& t, sim::DisturbanceSettin
 }
 
 void read_simulation(Validator& v, const toml::table& t, sim::SolverSettings& s) {
-  v.reject_unknown_keys(t, "simulation",
-                        {"duration", "sample_interval", "method", "max_order", "erk_table", "rtol",
-                         "atol", "max_step", "max_steps", "divergence_deflection"});
+  v.reject_unknown_keys(t, "simulation", accepted_keys("simulation"));
   // Bounds a run can meet: a duration below a microsecond or an atol in the denormals (1e-320)
   // passed validation and always failed in the solver. Below atol = 1e-20 the paper job needs
   // more than max_steps even for 0.1 s (measured: 1e-22 fails at t = 0.03 s, 1e-20 runs).
