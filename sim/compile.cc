@@ -363,13 +363,6 @@ void resolve_shaper(const Draft& draft, Scenario& sc, Problems& out) {
 
 }  // namespace
 
-std::string number_text(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[32];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
-}
-
 std::string waypoint_accepted(double l1, double l2) {
   return "a point [x, y] in m with |l1 - l2| < |p| < l1 + l2 (" + number_text(std::abs(l1 - l2)) +
          " to " + number_text(l1 + l2) +

@@ -10,6 +10,7 @@
 
 #include <Eigen/Dense>
 
+#include "sim/number_text.h"
 #include "sim/simulate.h"
 
 namespace boomsim::sim {
@@ -80,9 +81,5 @@ Compiled compile(const Draft& draft, const CompileOptions& options = {});
 // What a waypoint must be, as problems say it (the reader's of a waypoint that is not a point
 // too): within the booms' reach annulus and away from their singular poses.
 std::string waypoint_accepted(double l1, double l2);
-
-// Shortest text that reads back to the same double, nan and inf as in TOML: the numbers of the
-// problems (the same rule as the server's format_number, which sim does not include).
-std::string number_text(double v);
 
 }  // namespace boomsim::sim

@@ -1,23 +1,20 @@
-// Shortest text that reads back to the same double (std::to_chars), for TOML, CSV and messages.
+// Numbers as the server writes them: sim/number_text.h's rule (shortest round trip, nan and inf
+// as in TOML) under the server's names.
 #pragma once
 
-#include <algorithm>
-#include <charconv>
-#include <cmath>
 #include <string>
+
+#include "sim/number_text.h"
 
 namespace boomsim::server {
 
-// Writes v into buf (at least 32 chars) and returns the end; nan and inf are spelt as in TOML.
+// Writes v into buf (at least 32 chars) and returns the end.
 inline char* write_number(char* buf, double v) {
-  if (std::isnan(v)) return std::copy_n("nan", 3, buf);
-  if (std::isinf(v)) return v > 0 ? std::copy_n("inf", 3, buf) : std::copy_n("-inf", 4, buf);
-  return std::to_chars(buf, buf + 32, v).ptr;
+  return sim::write_number(buf, v);
 }
 
 inline std::string format_number(double v) {
-  char buf[32];
-  return std::string(buf, write_number(buf, v));
+  return sim::number_text(v);
 }
 
 }  // namespace boomsim::server

@@ -17,17 +17,17 @@
 #include <nlohmann/json.hpp>
 
 #include "render/module.h"
+#include "server/base/atomic_file.h"
 #include "server/base/command_line.h"
+#include "server/base/number_format.h"
+#include "server/cli/spool_commands.h"
 #include "server/cli/study_cli.h"
 #include "server/job/job.h"
 #include "server/job/job_file.h"
-#include "server/base/number_format.h"
-#include "server/base/atomic_file.h"
 #include "server/outputs/check.h"
 #include "server/outputs/report.h"
 #include "server/outputs/trajectory_csv.h"
 #include "server/run/run.h"
-#include "server/cli/spool_commands.h"
 #include "server/study/study_check.h"
 
 namespace boomsim::server {
@@ -133,8 +133,8 @@ const std::map<std::string, std::string>& command_help() {
 struct RunOptions {
   std::optional<std::string> job_path;
   std::optional<std::string> out_dir;
-  std::optional<std::set<std::string>> outputs;  // --only; else the job's `outputs`
-  bool force = false;                            // replace what --out holds, even if not a run
+  std::optional<OutputSet> outputs;  // --only; else the job's `outputs`
+  bool force = false;                // replace what --out holds, even if not a run
 };
 
 // A comma list whose every item is one of `accepted`, in the order given.
@@ -155,9 +155,13 @@ std::vector<std::string> parse_list(const std::string& option, const std::string
   return out;
 }
 
-std::set<std::string> parse_only(const std::string& list) {
-  const auto items = parse_list("--only", list, output_names());
-  return {items.begin(), items.end()};
+OutputSet parse_only(const std::string& list) {
+  std::vector<std::string> names;
+  for (Output o : kEveryOutput) names.emplace_back(to_string(o));
+  OutputSet outputs;
+  for (const std::string& item : parse_list("--only", list, names))
+    outputs.insert(*enum_from_name<Output>(item));
+  return outputs;
 }
 
 RunOptions parse_run_options(const std::vector<std::string>& args) {
@@ -264,8 +268,7 @@ int command_run(const std::vector<std::string>& args) {
   const std::optional<LoadedJob> loaded = load_job_or_print(opts.job_path);
   if (!loaded) return kExitInvalidJob;
   const Job& job = loaded->job;
-  const std::set<std::string> outputs =
-      opts.outputs ? *opts.outputs : std::set<std::string>(job.outputs.begin(), job.outputs.end());
+  const OutputSet outputs = opts.outputs ? *opts.outputs : OutputSet::of(job.outputs);
   auto progress = ProgressLine::open();
   if (!progress) {
     std::cerr << "boomsim: " << progress.error() << "\n";
@@ -273,7 +276,9 @@ int command_run(const std::vector<std::string>& args) {
   }
   const fs::path out_dir =
       opts.out_dir ? fs::path(*opts.out_dir) : fs::path("boomsim-out") / job.name;
-  if (auto run = run_job(*loaded, out_dir, outputs, **progress, opts.force); !run) {
+  if (auto run = run_job(*loaded, out_dir, outputs, **progress,
+                         opts.force ? Replace::anything : Replace::earlier_run);
+      !run) {
     std::cerr << (run.error().kind == FailureKind::invalid_job ? "" : "boomsim: ")
               << run.error().message << "\n";
     return exit_code_of(run.error().kind);

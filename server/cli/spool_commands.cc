@@ -18,11 +18,11 @@
 #include <thread>
 
 #include "render/figure_spec.h"
+#include "server/base/atomic_file.h"
 #include "server/base/command_line.h"
 #include "server/base/exit_codes.h"
 #include "server/job/job_file.h"
 #include "server/job/validator.h"
-#include "server/base/atomic_file.h"
 #include "server/spool/spool.h"
 
 namespace boomsim::server {

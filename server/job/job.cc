@@ -181,7 +181,7 @@ std::string too_many_frames(long frames) {
 // back). The problem points at what sets the length: fps, speed, or the run's duration.
 void check_video_length(Validator& v, const toml::table& root, const toml::table* video,
                         const Job& job) {
-  if (!job.makes("video")) return;
+  if (!job.makes(Output::video)) return;
   const long frames = render::video_frame_count(job.video, job.scenario.solver.duration);
   if (frames <= kMaxVideoFrames) return;
   const toml::node* where = nullptr;
@@ -270,22 +270,21 @@ sim::Scenario compile_scenario(Validator& v, std::string_view source_name, const
 // outputs = [...] and name = "...".
 void read_outputs_and_name(Validator& v, const toml::table& root, Job& job) {
   if (const toml::node* outputs = root.get("outputs")) {
-    const std::vector<std::string>& all = output_names();
     const toml::array* arr = outputs->as_array();
-    std::vector<std::string> chosen;
+    std::vector<Output> chosen;
     bool ok = arr != nullptr;
     for (std::size_t i = 0; arr && i < arr->size(); ++i) {
       auto item = arr->get(i)->as_string();
-      if (!item || std::find(all.begin(), all.end(), item->get()) == all.end() ||
-          std::find(chosen.begin(), chosen.end(), item->get()) != chosen.end()) {
+      const std::optional<Output> output =
+          item ? enum_from_name<Output>(item->get()) : std::nullopt;
+      if (!output || std::find(chosen.begin(), chosen.end(), *output) != chosen.end()) {
         ok = false;
         break;
       }
-      chosen.push_back(item->get());
+      chosen.push_back(*output);
     }
     if (!ok) {
-      std::string names;
-      for (const std::string& n : all) names += (names.empty() ? "\"" : ", \"") + n + "\"";
+      const std::string names = enum_name_list<Output>();
       v.problem(outputs->source(), "outputs",
                 std::string("got ") +
                     (arr ? "values outside the list, or one twice" : type_name(outputs->type())),
@@ -329,7 +328,7 @@ std::optional<std::string> over_limits(const Job& job, const JobLimits& limits) 
            " is over this server's limit of " + std::to_string(limits.max_steps) +
            " (each step is a row of steps.csv)";
   }
-  if (!job.makes("video")) return std::nullopt;
+  if (!job.makes(Output::video)) return std::nullopt;
   if (static_cast<long>(v.width) * v.height > limits.max_pixels) {
     return "video.width x video.height is over this server's limit of " +
            std::to_string(limits.max_pixels) + " pixels";

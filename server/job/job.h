@@ -13,24 +13,20 @@
 #include "render/figure_spec.h"
 #include "render/video_spec.h"
 #include "server/base/text.h"
+#include "server/job/outputs.h"
 #include "sim/simulate.h"
 
 namespace boomsim::server {
-
-// What `boomsim run` can write besides metrics.json and manifest.json (always written), in order.
-inline const std::vector<std::string>& output_names() {
-  static const std::vector<std::string> names = {"csv", "figures", "video", "report"};
-  return names;
-}
 
 struct Job {
   std::string name = "paper";
   sim::Scenario scenario;
   render::FigureSpec figures;
   render::VideoSpec video;
-  std::vector<std::string> outputs = output_names();  // what `run` writes
+  // What `run` writes, in the order the job lists them.
+  std::vector<Output> outputs{kEveryOutput.begin(), kEveryOutput.end()};
 
-  bool makes(std::string_view output) const {
+  bool makes(Output output) const {
     return std::find(outputs.begin(), outputs.end(), output) != outputs.end();
   }
   bool operator==(const Job&) const = default;

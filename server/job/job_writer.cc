@@ -214,7 +214,11 @@ std::string resolved_job_toml(const Job& job) {
   out << "# boomsim resolved job: every field, defaults filled in.\n"
       << "name = \"" << job.name << "\"\n";
   std::string outputs;
-  for (const std::string& o : job.outputs) outputs += (outputs.empty() ? "\"" : ", \"") + o + "\"";
+  for (Output o : job.outputs) {
+    outputs += outputs.empty() ? "\"" : ", \"";
+    outputs += to_string(o);
+    outputs += '"';
+  }
   out << "outputs = [" << outputs << "]  # what `boomsim run` writes\n"
       << "\n[vehicle]\n";
   write_vehicle(out, s.vehicle);

@@ -4,8 +4,8 @@
 #include <charconv>
 #include <fstream>
 
-#include "server/base/number_format.h"
 #include "server/base/atomic_file.h"
+#include "server/base/number_format.h"
 
 namespace boomsim::server {
 

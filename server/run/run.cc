@@ -54,10 +54,6 @@ RunFailure other(const std::string& message) {
 
 }  // namespace
 
-bool outputs_draw(const std::set<std::string>& outputs) {
-  return outputs.count("figures") > 0 || outputs.count("video") > 0;
-}
-
 render::FigureSink folder_sink(const fs::path& folder, Durability durability) {
   return [folder, durability](const std::string& name, std::span<const std::uint8_t> bytes) {
     return write_file_atomically(
@@ -67,22 +63,21 @@ render::FigureSink folder_sink(const fs::path& folder, Durability durability) {
 }
 
 tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& target,
-                                       const std::set<std::string>& outputs, ProgressLine& progress,
-                                       bool replace_any) {
+                                       OutputSet outputs, ProgressLine& progress, Replace replace) {
   const Job& job = loaded.job;
-  if (auto too_long = video_too_long(job); too_long && outputs.count("video")) {
+  if (auto too_long = video_too_long(job); too_long && outputs.has(Output::video)) {
     return tl::unexpected(RunFailure{FailureKind::invalid_job, loaded.source + ": " + *too_long});
   }
   // Loaded before any thread starts and before the simulation, so that a missing module costs
   // nothing but the message.
   const render::RenderModule* module = nullptr;
-  if (outputs_draw(outputs)) {
+  if (outputs.draws()) {
     auto loaded_module =
-        render::load_render_module(outputs.count("video") ? "the video" : "figures");
+        render::load_render_module(outputs.has(Output::video) ? "the video" : "figures");
     if (!loaded_module) return tl::unexpected(other(loaded_module.error()));
     module = *loaded_module;
   }
-  auto run_folder = RunFolder::open(target, replace_any);
+  auto run_folder = RunFolder::open(target, replace);
   if (!run_folder) return tl::unexpected(other(run_folder.error()));
   if (auto written = write_run(loaded, run_folder->building(), outputs, module, progress);
       !written) {
@@ -123,8 +118,7 @@ Stage write_csv_stage(RunContext& run, const sim::Trajectory& trajectory) {
     return tl::unexpected(other(w.error()));
   }
   if (!trajectory.measured.empty()) {
-    if (auto w = write_measured_csv(trajectory, run.out_dir / "measured.csv", run.durability);
-        !w) {
+    if (auto w = write_measured_csv(trajectory, run.out_dir / "measured.csv", run.durability); !w) {
       return tl::unexpected(other(w.error()));
     }
   }
@@ -142,9 +136,8 @@ class FiguresThread {
   FiguresThread(RunContext& run, const sim::Trajectory& trajectory,
                 const render::RenderModule* module, bool video_asked)
       : run_(run) {
-    thread_ = std::jthread([this, &trajectory, module, video_asked] {
-      draw(trajectory, module, video_asked);
-    });
+    thread_ = std::jthread(
+        [this, &trajectory, module, video_asked] { draw(trajectory, module, video_asked); });
   }
   // Waits for the figures (once); false when they failed, with error() saying why.
   bool finish() {
@@ -173,8 +166,7 @@ class FiguresThread {
     // An exception must not leave this thread (it would end the process).
     if (auto e = exception_from([&] {
           drawn = module->draw_figures({figure_run}, job.figures,
-                                       folder_sink(run_.out_dir, run_.durability),
-                                       figure_progress);
+                                       folder_sink(run_.out_dir, run_.durability), figure_progress);
         })) {
       drawn = tl::unexpected(*e);
     }
@@ -232,11 +224,11 @@ Stage write_video_stage(RunContext& run, const sim::Trajectory& trajectory,
 }
 
 // The pictures: the figures beside the video, or the figures alone.
-Stage draw_pictures(RunContext& run, const sim::Trajectory& trajectory,
-                    const std::set<std::string>& outputs, const render::RenderModule* module) {
-  const bool video_asked = outputs.count("video") > 0;
+Stage draw_pictures(RunContext& run, const sim::Trajectory& trajectory, OutputSet outputs,
+                    const render::RenderModule* module) {
+  const bool video_asked = outputs.has(Output::video);
   std::optional<FiguresThread> figures;
-  if (outputs.count("figures")) figures.emplace(run, trajectory, module, video_asked);
+  if (outputs.has(Output::figures)) figures.emplace(run, trajectory, module, video_asked);
   if (video_asked) {
     if (auto video = write_video_stage(run, trajectory, module); !video) {
       if (figures) figures->finish();
@@ -313,14 +305,13 @@ tl::expected<sim::Trajectory, RunFailure> simulate_stage(RunContext& run) {
 }  // namespace
 
 tl::expected<void, RunFailure> write_run(const LoadedJob& loaded, const fs::path& out_dir,
-                                         const std::set<std::string>& outputs,
-                                         const render::RenderModule* module, ProgressLine& progress,
-                                         const RunSettings& settings) {
+                                         OutputSet outputs, const render::RenderModule* module,
+                                         ProgressLine& progress, const RunSettings& settings) {
   const Job& job = loaded.job;
-  if (auto too_long = video_too_long(job); too_long && outputs.count("video")) {
+  if (auto too_long = video_too_long(job); too_long && outputs.has(Output::video)) {
     return tl::unexpected(RunFailure{FailureKind::invalid_job, loaded.source + ": " + *too_long});
   }
-  if (outputs_draw(outputs) && !module) {
+  if (outputs.draws() && !module) {
     return tl::unexpected(other("the render module was not loaded"));
   }
   RunRecord record{
@@ -333,13 +324,13 @@ tl::expected<void, RunFailure> write_run(const LoadedJob& loaded, const fs::path
   }
   auto trajectory = simulate_stage(run);
   if (!trajectory) return tl::unexpected(trajectory.error());
-  if (outputs.count("csv")) {
+  if (outputs.has(Output::csv)) {
     if (auto csv = write_csv_stage(run, *trajectory); !csv) return csv;
   }
   if (auto pictures = draw_pictures(run, *trajectory, outputs, module); !pictures) return pictures;
   auto metrics = write_metrics_stage(run, *trajectory);
   if (!metrics) return tl::unexpected(metrics.error());
-  if (outputs.count("report")) {
+  if (outputs.has(Output::report)) {
     if (auto report = write_report_stage(run, *metrics); !report) return report;
   }
   return write_manifest_stage(run, settings.manifest_extra);

@@ -15,10 +15,11 @@
 
 #include "render/figure_spec.h"
 #include "render/module.h"
-#include "server/job/job_file.h"
 #include "server/base/atomic_file.h"
 #include "server/base/exit_codes.h"
+#include "server/job/job_file.h"
 #include "server/run/progress.h"
+#include "server/run/run_folder.h"
 
 namespace boomsim::server {
 
@@ -26,9 +27,6 @@ struct RunFailure {
   FailureKind kind;
   std::string message;  // what to print, without "boomsim: "
 };
-
-// Whether these outputs need the render module (figures or the video).
-bool outputs_draw(const std::set<std::string>& outputs);
 
 // Writes every file the sink is given into `folder`, atomically.
 render::FigureSink folder_sink(const std::filesystem::path& folder,
@@ -46,17 +44,16 @@ struct RunSettings {
 // building folder), stage by stage, manifest.json last; `module` must be loaded when the
 // outputs draw. On failure the files written so far stay in `out_dir`.
 tl::expected<void, RunFailure> write_run(const LoadedJob& job, const std::filesystem::path& out_dir,
-                                         const std::set<std::string>& outputs,
-                                         const render::RenderModule* module, ProgressLine& progress,
-                                         const RunSettings& settings = {});
+                                         OutputSet outputs, const render::RenderModule* module,
+                                         ProgressLine& progress, const RunSettings& settings = {});
 
-// Runs `job` into the folder `target`, writing `outputs` (names from job_outputs());
+// Runs `job` into the folder `target`, writing `outputs`;
 // job.resolved.toml, metrics.json and manifest.json always. The run is built beside `target` and
-// published whole, replacing an earlier run there (anything else only with `replace_any`); on
+// published whole, replacing an earlier run there (anything else only with Replace::anything); on
 // failure `target` is left as it was. The render module is loaded first when the outputs draw,
 // so a missing module fails before the simulation runs.
 tl::expected<void, RunFailure> run_job(const LoadedJob& job, const std::filesystem::path& target,
-                                       const std::set<std::string>& outputs, ProgressLine& progress,
-                                       bool replace_any = false);
+                                       OutputSet outputs, ProgressLine& progress,
+                                       Replace replace = Replace::earlier_run);
 
 }  // namespace boomsim::server

@@ -18,9 +18,9 @@ namespace fs = std::filesystem;
 namespace {
 
 // Why `target` may not be replaced, or "" when it may (absent, or an earlier run).
-std::string refusal(const fs::path& target, bool replace_any) {
+std::string refusal(const fs::path& target, Replace replace) {
   struct stat st {};
-  if (lstat(target.c_str(), &st) != 0 || replace_any) return "";
+  if (lstat(target.c_str(), &st) != 0 || replace == Replace::anything) return "";
   if (RunFolder::is_run_folder(target)) return "";
   const char* what = S_ISLNK(st.st_mode)   ? "a symbolic link"
                      : S_ISDIR(st.st_mode) ? "a folder that holds no boomsim run"
@@ -41,12 +41,12 @@ bool RunFolder::is_run_folder(const fs::path& folder) {
   return fs::is_empty(folder, ec) && !ec;
 }
 
-tl::expected<RunFolder, std::string> RunFolder::open(const fs::path& target, bool replace_any,
-                                                     bool remove_stale) {
+tl::expected<RunFolder, std::string> RunFolder::open(const fs::path& target, Replace replace,
+                                                     StaleBuilds stale_builds) {
   RunFolder f;
   // "results/" names the folder results.
   f.target_ = target.has_filename() || !target.has_parent_path() ? target : target.parent_path();
-  f.replace_any_ = replace_any;
+  f.replace_ = replace;
   const fs::path name = f.target_.filename();
   if (name.empty() || name == "." || name == ".." || f.target_ == f.target_.root_path()) {
     return tl::unexpected("--out " + target.string() +
@@ -86,12 +86,12 @@ tl::expected<RunFolder, std::string> RunFolder::open(const fs::path& target, boo
     f.lock_fd_ = -1;
     if (attempt == 16) return tl::unexpected("cannot lock " + f.lock_path_.string());
   }
-  if (std::string why = refusal(f.target_, replace_any); !why.empty()) return tl::unexpected(why);
+  if (std::string why = refusal(f.target_, replace); !why.empty()) return tl::unexpected(why);
   // Building folders of runs into this target that were killed: with the lock held, no other
   // run owns one.
   const std::string stale = hidden + ".boomsim-";
   std::vector<fs::path> left;
-  if (remove_stale) {
+  if (stale_builds == StaleBuilds::remove) {
     for (const auto& e : fs::directory_iterator(parent, ec)) {
       const std::string entry = e.path().filename().string();
       if (entry.starts_with(stale) && entry.size() == stale.size() + 6) left.push_back(e.path());
@@ -111,7 +111,7 @@ RunFolder::RunFolder(RunFolder&& other) noexcept
       building_(std::move(other.building_)),
       lock_path_(std::move(other.lock_path_)),
       lock_fd_(other.lock_fd_),
-      replace_any_(other.replace_any_),
+      replace_(other.replace_),
       published_(other.published_) {
   other.lock_fd_ = -1;
   other.building_.clear();
@@ -126,14 +126,14 @@ RunFolder::~RunFolder() {
   }
 }
 
-tl::expected<void, std::string> RunFolder::publish(bool sync_parent) {
+tl::expected<void, std::string> RunFolder::publish(ParentSync parent_sync) {
   // A folder's mode as mkdir would give it (mkdtemp made it 0700).
   const mode_t mask = umask(022);
   umask(mask);
   if (chmod(building_.c_str(), 0777 & ~mask) != 0) {
     return tl::unexpected(errno_text("cannot set the mode of " + building_.string()));
   }
-  if (std::string why = refusal(target_, replace_any_); !why.empty()) return tl::unexpected(why);
+  if (std::string why = refusal(target_, replace_); !why.empty()) return tl::unexpected(why);
   bool replaced = false;
   if (renameat2(AT_FDCWD, building_.c_str(), AT_FDCWD, target_.c_str(), RENAME_NOREPLACE) != 0) {
     if (errno != EEXIST ||
@@ -144,7 +144,8 @@ tl::expected<void, std::string> RunFolder::publish(bool sync_parent) {
   }
   published_ = true;
   const fs::path parent = target_.has_parent_path() ? target_.parent_path() : fs::path(".");
-  auto synced = sync_parent ? fsync_folder(parent) : tl::expected<void, std::string>{};
+  auto synced =
+      parent_sync == ParentSync::sync ? fsync_folder(parent) : tl::expected<void, std::string>{};
   // The earlier run now has the building folder's name: removed (a link is removed, not followed).
   std::error_code ec;
   if (replaced) fs::remove_all(building_, ec);

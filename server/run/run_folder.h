@@ -15,17 +15,26 @@
 
 namespace boomsim::server {
 
+// What RunFolder::open may replace at its target: an earlier run only (what `boomsim run` does
+// without --force), or anything (a folder that is not a run, a file, a link: the link itself is
+// replaced, never followed).
+enum class Replace { earlier_run, anything };
+// Whether open() first removes the building folders of killed runs into the same target (a
+// listing of the parent folder; a study, with thousands of targets in one folder, does it once for
+// all and keeps them here).
+enum class StaleBuilds { remove, keep };
+// Whether publish() syncs the parent folder (a study syncs many published variants at once).
+enum class ParentSync { sync, later };
+
 class RunFolder {
  public:
   // How open()'s error begins when another run holds the target's lock.
   static constexpr std::string_view kBusy = "another boomsim run is writing ";
 
-  // Locks `target` and makes the folder to build in. `replace_any`: the target may be anything
-  // (a folder that is not a run, a file, a link: the link itself is replaced, never followed).
-  // `remove_stale`: remove the building folders of killed runs into the same target (a listing
-  // of the parent folder; a study, with thousands of targets in one folder, does it once for all).
+  // Locks `target` and makes the folder to build in.
   static tl::expected<RunFolder, std::string> open(const std::filesystem::path& target,
-                                                   bool replace_any, bool remove_stale = true);
+                                                   Replace replace,
+                                                   StaleBuilds stale = StaleBuilds::remove);
   RunFolder(RunFolder&& other) noexcept;
   RunFolder& operator=(RunFolder&&) = delete;
   RunFolder(const RunFolder&) = delete;
@@ -34,9 +43,8 @@ class RunFolder {
   // Where the outputs are written.
   const std::filesystem::path& building() const { return building_; }
   // Moves the built folder to the target in one rename, replacing the earlier run (removed
-  // afterwards), and syncs the parent folder (unless `sync_parent` is false: a study syncs many
-  // published variants at once).
-  tl::expected<void, std::string> publish(bool sync_parent = true);
+  // afterwards), and syncs the parent folder unless told it is synced later.
+  tl::expected<void, std::string> publish(ParentSync parent = ParentSync::sync);
 
   // Whether `folder` holds a boomsim run (a real folder with a manifest.json or
   // job.resolved.toml, or an empty folder): what a run may replace without --force.
@@ -46,7 +54,7 @@ class RunFolder {
   RunFolder() = default;
   std::filesystem::path target_, building_, lock_path_;
   int lock_fd_ = -1;
-  bool replace_any_ = false;
+  Replace replace_ = Replace::earlier_run;
   bool published_ = false;
 };
 

@@ -19,8 +19,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "server/base/text.h"
 #include "server/base/atomic_file.h"
+#include "server/base/text.h"
 #include "server/outputs/manifest.h"
 
 extern char** environ;

@@ -338,7 +338,7 @@ void read_base(Validator& v, const toml::table& root, const std::filesystem::pat
 // outputs: "metrics" (always) and what `boomsim run` writes.
 void read_outputs(Validator& v, const toml::table& root, Study& s) {
   std::vector<std::string> accepted_outputs = {"metrics"};
-  for (const std::string& o : output_names()) accepted_outputs.push_back(o);
+  for (Output o : kEveryOutput) accepted_outputs.emplace_back(to_string(o));
   s.outputs = {"metrics"};
   const toml::node* o = root.get("outputs");
   if (!o) return;

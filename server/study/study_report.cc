@@ -172,7 +172,7 @@ tl::expected<void, std::string> render_study_videos(const StudyFolder& folder) {
       continue;
     std::fprintf(stderr, "study %s: video_for %s: variant %zu, run again with its video\n",
                  folder.study.name.c_str(), pick.text.c_str(), *i);
-    auto r = run_variant_again(folder, *i, {"video"});
+    auto r = run_variant_again(folder, *i, {Output::video});
     if (!r) return tl::unexpected(r.error());
     if (!*r)
       std::fprintf(stderr, "study %s: variant %zu failed when run with its video (see %s)\n",

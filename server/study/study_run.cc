@@ -222,7 +222,7 @@ tl::expected<StudyFolder, std::string> open_study_folder(const Study& study,
   if (auto h = held()) return *h;
   // Made whole beside DIR and published in one rename, as a run is: a kill while it is made
   // leaves DIR as it was. Under the lock, another `study run` may have made it meanwhile.
-  auto made = RunFolder::open(dir, /*replace_any=*/true);
+  auto made = RunFolder::open(dir, Replace::anything);
   if (!made) return tl::unexpected(made.error());
   if (auto h = held()) return *h;
   const fs::path& out = made->building();
@@ -359,26 +359,41 @@ namespace {
 
 enum class VariantOutcome { completed, failed, busy, skipped };
 
-// One variant into DIR/runs/<i>: the run, or its failure, published whole. `again`: run it even
-// when it has a result (to add outputs to it).
+// What a variant's run writes: the study's outputs (its list also names "metrics", which every
+// run writes) and `extra`.
+OutputSet variant_outputs(const Study& study, OutputSet extra = {}) {
+  OutputSet outputs = extra;
+  for (const std::string& name : study.outputs) {
+    if (auto o = enum_from_name<Output>(name)) outputs.insert(*o);
+  }
+  return outputs;
+}
+
+// Which variants run_variant runs, and what it adds to their outputs.
+struct VariantRun {
+  bool include_failed = true;  // run a variant that failed before (else: skipped)
+  bool again = false;          // run it even when it has a result (to add outputs to it)
+  OutputSet extra = {};
+};
+
+// One variant into DIR/runs/<i>: the run, or its failure, published whole.
 tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder, std::size_t i,
                                                       const render::RenderModule* module,
-                                                      bool include_failed,
-                                                      const std::set<std::string>& extra = {},
-                                                      bool again = false) {
+                                                      const VariantRun& how) {
   const Study& study = folder.study;
   // runs/ is the study's own: whatever stands at runs/<i> without being its result (a folder
   // from a crash, a planted link) is replaced whole, never followed.
   // What killed runners left is removed before and after (remove_leftovers), not per variant.
-  auto run_folder = RunFolder::open(folder.dir / "runs" / std::to_string(i), /*replace_any=*/true,
-                                    /*remove_stale=*/false);
+  auto run_folder = RunFolder::open(folder.dir / "runs" / std::to_string(i), Replace::anything,
+                                    StaleBuilds::keep);
   if (!run_folder) {
     if (run_folder.error().starts_with(RunFolder::kBusy)) return VariantOutcome::busy;
     return tl::unexpected(run_folder.error());
   }
   // Another runner may have finished it since the folder was scanned.
   if (const VariantState s = variant_state(folder, i);
-      !again && (s == VariantState::completed || (s == VariantState::failed && !include_failed)))
+      !how.again &&
+      (s == VariantState::completed || (s == VariantState::failed && !how.include_failed)))
     return VariantOutcome::skipped;
   const fs::path& out = run_folder->building();
   const json variant = {{"study", study.name},
@@ -396,8 +411,7 @@ tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder,
           failure = RunFailure{FailureKind::invalid_job, job.error().message()};
           return;
         }
-        std::set<std::string> outputs(study.outputs.begin(), study.outputs.end());
-        outputs.insert(extra.begin(), extra.end());
+        const OutputSet outputs = variant_outputs(study, how.extra);
         ProgressLine quiet{ProgressLine::Quiet{}};
         RunSettings settings{Durability::none, {{"variant", variant}}};
         if (auto r = write_run(LoadedJob{std::move(*job), text, source}, out, outputs, module,
@@ -427,7 +441,7 @@ tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder,
         !w)
       return tl::unexpected(w.error());
   }
-  if (auto p = run_folder->publish(/*sync_parent=*/false); !p) return tl::unexpected(p.error());
+  if (auto p = run_folder->publish(ParentSync::later); !p) return tl::unexpected(p.error());
   return failure ? VariantOutcome::failed : VariantOutcome::completed;
 }
 
@@ -479,7 +493,7 @@ void remove_leftovers(const fs::path& runs, std::set<std::string>& warned) {
   if (ec)
     warn("cannot list " + runs.string() + " for what killed runners left in it: " + ec.message());
   for (const std::string& i : indices) {
-    auto opened = RunFolder::open(runs / i, /*replace_any=*/true);
+    auto opened = RunFolder::open(runs / i, Replace::anything);
     // A live runner holds N: what is there is its own.
     if (!opened && !opened.error().starts_with(RunFolder::kBusy))
       warn("cannot remove what a killed runner left of variant " + i + " in " + runs.string() +
@@ -505,16 +519,14 @@ tl::expected<void, std::string> sync_study(const fs::path& dir) {
 }  // namespace
 
 tl::expected<bool, std::string> run_variant_again(const StudyFolder& folder, std::size_t i,
-                                                  const std::set<std::string>& extra) {
+                                                  OutputSet extra) {
   const render::RenderModule* module = nullptr;
-  std::set<std::string> outputs(folder.study.outputs.begin(), folder.study.outputs.end());
-  outputs.insert(extra.begin(), extra.end());
-  if (outputs_draw(outputs)) {
+  if (variant_outputs(folder.study, extra).draws()) {
     auto loaded = render::load_render_module("a study's video");
     if (!loaded) return tl::unexpected(loaded.error());
     module = *loaded;
   }
-  auto r = run_variant(folder, i, module, true, extra, /*again=*/true);
+  auto r = run_variant(folder, i, module, {.include_failed = true, .again = true, .extra = extra});
   if (!r) return tl::unexpected(r.error());
   if (*r == VariantOutcome::busy)
     return tl::unexpected("variant " + std::to_string(i) + " is being run by another runner");
@@ -526,9 +538,8 @@ tl::expected<StudyRunOutcome, std::string> run_variants(const StudyFolder& folde
                                                         const std::vector<std::size_t>& todo,
                                                         int jobs, bool progress) {
   const Study& study = folder.study;
-  const std::set<std::string> outputs(study.outputs.begin(), study.outputs.end());
   const render::RenderModule* module = nullptr;
-  if (outputs_draw(outputs)) {
+  if (variant_outputs(study).draws()) {
     auto loaded = render::load_render_module("the study's figures or videos");
     if (!loaded) return tl::unexpected(loaded.error());
     module = *loaded;
@@ -552,8 +563,9 @@ tl::expected<StudyRunOutcome, std::string> run_variants(const StudyFolder& folde
           if (k >= todo.size()) return;
           ++running;
           tl::expected<VariantOutcome, std::string> r;
-          if (auto e =
-                  exception_from([&] { r = run_variant(folder, todo[k], module, include_failed); }))
+          if (auto e = exception_from([&] {
+                r = run_variant(folder, todo[k], module, {.include_failed = include_failed});
+              }))
             r = tl::unexpected(*e);
           --running;
           if (!r) {
@@ -652,7 +664,8 @@ tl::expected<VariantCounts, std::string> write_summary(const StudyFolder& folder
       const auto it = flat.find(m);
       const json v = it == flat.end() ? json(nullptr) : it->second;
       if (it != flat.end()) seen_metrics.insert(m);
-      line += "," + csv_value(v);
+      line += ',';  // piece by piece: "," + std::string trips g++ 12's -Wrestrict false positive
+      line += csv_value(v);
       metrics_row[m] = v;
     }
     row["metrics"] = std::move(metrics_row);

@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 #include <tl/expected.hpp>
 
+#include "server/job/outputs.h"
 #include "server/study/study.h"
 
 namespace boomsim::server {
@@ -87,7 +88,7 @@ tl::expected<StudyRunOutcome, std::string> run_variants(const StudyFolder& folde
 // Runs variant i again with its outputs and `extra` ("video"), replacing its folder whole, and
 // syncs it; whether it completed (false: it failed, and is recorded so).
 tl::expected<bool, std::string> run_variant_again(const StudyFolder& folder, std::size_t i,
-                                                  const std::set<std::string>& extra);
+                                                  OutputSet extra);
 
 // DIR/summary.csv and DIR/summary.json from the variant folders (missing ones included as
 // MISSING rows); returns the counts.

@@ -30,7 +30,7 @@ add_executable(features_bench features_bench.cc)
 target_link_libraries(features_bench PRIVATE boomsim_sim)
 
 add_executable(study_bench study_bench.cc)
-target_link_libraries(study_bench PRIVATE boomsim_base)
+target_link_libraries(study_bench PRIVATE boomsim_study)
 target_include_directories(study_bench PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(study_bench boomsim)
 target_compile_definitions(study_bench PRIVATE BOOMSIM_BINARY="$<TARGET_FILE:boomsim>")

@@ -6,8 +6,8 @@
 #include <string>
 #include <string_view>
 
-#include "server/outputs/check.h"
 #include "server/daemon/daemon.h"
+#include "server/outputs/check.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace boomsim::server;

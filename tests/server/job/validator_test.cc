@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include "server/daemon/daemon.h"
 #include "server/job/job.h"
 #include "server/outputs/check.h"
-#include "server/daemon/daemon.h"
 
 namespace boomsim::server {
 namespace {

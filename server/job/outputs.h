@@ -1,0 +1,58 @@
+// What `boomsim run` can write besides metrics.json and manifest.json (always written): one enum,
+// its names (the job's `outputs`, `--only`), and a set of them for the run pipeline.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <initializer_list>
+#include <utility>
+#include <vector>
+
+#include "sim/enum_names.h"
+
+namespace boomsim::server {
+
+enum class Output { csv, figures, video, report };
+
+// Every output, in the order of the job's default `outputs`.
+inline constexpr std::array<Output, 4> kEveryOutput = {Output::csv, Output::figures, Output::video,
+                                                       Output::report};
+
+class OutputSet {
+ public:
+  OutputSet() = default;
+  OutputSet(std::initializer_list<Output> outputs) {
+    for (Output o : outputs) insert(o);
+  }
+  template <class Range>
+  static OutputSet of(const Range& outputs) {
+    OutputSet set;
+    for (Output o : outputs) set.insert(o);
+    return set;
+  }
+
+  void insert(Output o) { bits_ |= bit(o); }
+  bool has(Output o) const { return (bits_ & bit(o)) != 0; }
+  bool empty() const { return bits_ == 0; }
+  // Whether these outputs need the render module.
+  bool draws() const { return has(Output::figures) || has(Output::video); }
+  bool operator==(const OutputSet&) const = default;
+
+ private:
+  static std::uint8_t bit(Output o) { return static_cast<std::uint8_t>(1u << static_cast<int>(o)); }
+  std::uint8_t bits_ = 0;
+};
+
+}  // namespace boomsim::server
+
+namespace boomsim {
+template <>
+struct EnumNames<server::Output> {
+  static constexpr std::array<std::pair<server::Output, const char*>, 4> names = {{
+      {server::Output::csv, "csv"},
+      {server::Output::figures, "figures"},
+      {server::Output::video, "video"},
+      {server::Output::report, "report"},
+  }};
+};
+}  // namespace boomsim
