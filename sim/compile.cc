@@ -173,8 +173,9 @@ void check_start(const Scenario& sc, Problems& out) {
 
 // The sampled controller against the run: its ticks, the commands in flight, measured.csv.
 void check_sampling(const Scenario& sc, const CompileOptions& options, Problems& out) {
-  const double T = sc.controller.sample_period, duration = sc.solver.duration;
-  if (!(T > 0)) return;
+  const SampledTiming* sampled = sc.sampled();
+  if (!sampled) return;
+  const double T = sampled->period, duration = sc.solver.duration;
   if (T >= duration) {
     add(out, "controller", "sample_period", "got " + number_text(T),
         "0 (continuous) or less than simulation.duration (" + number_text(duration) + ")");
@@ -185,9 +186,9 @@ void check_sampling(const Scenario& sc, const CompileOptions& options, Problems&
             "): every tick takes at least one step",
         "a longer period, or a larger simulation.max_steps");
   }
-  if (sc.controller.delay / T > kMaxCommandsInFlight) {
+  if (sampled->delay / T > kMaxCommandsInFlight) {
     add(out, "controller", "delay",
-        "holds " + number_text(std::floor(sc.controller.delay / T)) +
+        "holds " + number_text(std::floor(sampled->delay / T)) +
             " commands in flight (delay / sample_period); at most " +
             number_text(kMaxCommandsInFlight) + " are accepted",
         "a shorter delay or a longer sample_period");
@@ -201,17 +202,16 @@ void check_sampling(const Scenario& sc, const CompileOptions& options, Problems&
   }
 }
 
-// What only a sampled controller has: a delay, an integral.
-void check_controller(const Scenario& sc, Problems& out) {
-  const bool sampled = sc.sampled();
+// What only a sampled controller has: a delay (as written), an integral.
+void check_controller(const Scenario& sc, double delay, Problems& out) {
+  const bool sampled = sc.sampled() != nullptr;
   const double duration = sc.solver.duration;
-  if (sc.controller.delay > 0 && !sampled) {
+  if (delay > 0 && !sampled) {
     add(out, "controller", "delay",
         "a delay needs a sampled controller (controller.sample_period is 0)",
         "controller.sample_period > 0 with the delay, or delay = 0");
-  } else if (sc.controller.delay >= duration) {
-    add(out, "controller", "delay",
-        "got " + number_text(sc.controller.delay) + ", not shorter than the run",
+  } else if (delay >= duration) {
+    add(out, "controller", "delay", "got " + number_text(delay) + ", not shorter than the run",
         "a delay shorter than simulation.duration (" + number_text(duration) + ")");
   }
   if ((sc.controller.ki[0] > 0 || sc.controller.ki[1] > 0) && !sampled) {
@@ -373,6 +373,11 @@ std::string waypoint_accepted(double l1, double l2) {
 Compiled compile(const Draft& draft, const CompileOptions& options) {
   Compiled out{draft.scenario, {}, {}};
   Scenario& sc = out.scenario;
+  if (draft.sample_period > 0) {
+    sc.controller.timing = SampledTiming{draft.sample_period, draft.delay};
+  } else {
+    sc.controller.timing = ContinuousTiming{};
+  }
   // The IK of a platform path uses the plant's booms, and the initial pose's elbow unless the
   // path names one.
   PlatformPath& path = sc.reference.path;
@@ -388,7 +393,7 @@ Compiled compile(const Draft& draft, const CompileOptions& options) {
   Problems& problems = out.scenario_problems;
   check_start(sc, problems);
   check_sampling(sc, options, problems);
-  check_controller(sc, problems);
+  check_controller(sc, draft.delay, problems);
   check_drives(sc, problems);
   check_sensors(sc, problems);
   check_disturbance(sc, problems);

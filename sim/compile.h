@@ -32,6 +32,10 @@ struct Draft {
   // unless shaper_damping is given (the key is there; a default is boom 2's modal damping).
   bool shaper_frequency_auto = false;
   bool shaper_damping_given = false;
+  // [controller] sample_period and delay as written: compile makes the controller's timing of
+  // them (sampled when the period is > 0), and checks that a delay has a sampled controller.
+  double sample_period = 0;
+  double delay = 0;
 };
 
 // One problem, by key: the reader reports it as "SECTION.KEY: MESSAGE; accepted: ACCEPTED" at

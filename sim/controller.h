@@ -3,6 +3,8 @@
 // an optional integral) and computed torque on the rigid two-link model.
 #pragma once
 
+#include <variant>
+
 #include "sim/enum_names.h"
 #include "sim/model.h"
 #include "sim/parameters.h"
@@ -16,6 +18,18 @@ enum class ControllerKind { backstepping, pd, computed_torque, none };
 // Which generalized forces reach the plant: all six (the paper) or the joint torques Q1, Q2 only.
 enum class Actuation { full, joints };
 
+// The law as it runs: continuously, or evaluated every `period` and applied `delay` after its
+// sample, held in between (zero-order hold).
+struct ContinuousTiming {
+  bool operator==(const ContinuousTiming&) const = default;
+};
+struct SampledTiming {
+  double period;     // [s], > 0
+  double delay = 0;  // [s]
+  bool operator==(const SampledTiming&) const = default;
+};
+using ControllerTiming = std::variant<ContinuousTiming, SampledTiming>;
+
 struct ControllerSettings {
   ControllerKind kind = ControllerKind::backstepping;
   double c1 = 20.0;
@@ -28,10 +42,7 @@ struct ControllerSettings {
   std::array<double, 2> integral_limit = {0, 0};  // |ki ∫e| at most this [N m]; 0: none
   bool gravity_compensation = true;               // pd
   Actuation actuation = Actuation::full;
-  // The law as it runs: evaluated every sample_period (0: continuously) and applied `delay`
-  // after its sample, held in between (zero-order hold).
-  double sample_period = 0;  // [s]
-  double delay = 0;          // [s]
+  ControllerTiming timing;  // continuous unless sampled
   VehicleParameters
       model;  // the controller's model; the plant's values unless a job says otherwise
 

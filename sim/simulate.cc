@@ -86,7 +86,7 @@ class Events {
     }
     if (s_.sampled()) {
       while (tick_time(next_tick_) <= t + tolerance_) {
-        pending_.push_back({tick_time(next_tick_) + s_.controller.delay, tick(t, y)});
+        pending_.push_back({tick_time(next_tick_) + s_.sampled()->delay, tick(t, y)});
         ++next_tick_;
       }
       while (!pending_.empty() && pending_.front().first <= t + tolerance_) {
@@ -112,7 +112,7 @@ class Events {
   }
 
  private:
-  double tick_time(long k) const { return static_cast<double>(k) * s_.controller.sample_period; }
+  double tick_time(long k) const { return static_cast<double>(k) * s_.sampled()->period; }
 
   double energy(const Vector12& y) const {
     return loop_.plant().kinetic_energy(y.head<6>(), y.tail<6>()) +
@@ -127,7 +127,7 @@ class Events {
     ++out_.stats.controller_ticks;
     const ReferenceSample ref = evaluate(s_.reference, t);
     const Vector6 command = loop_.controller.forces(x1, x2, ref);
-    loop_.controller.integrate(s_.controller.sample_period, x1, ref);
+    loop_.controller.integrate(s_.sampled()->period, x1, ref);
     return command;
   }
 

@@ -2,6 +2,7 @@
 // environment, solver settings) and the integration that turns it into a Trajectory.
 #pragma once
 
+#include <variant>
 #include <cstddef>
 #include <functional>
 #include <string>
@@ -56,7 +57,8 @@ struct Scenario {
   JointRanges joint_ranges;  // [vehicle] theta1_range, theta2_range
   SolverSettings solver;
 
-  bool sampled() const { return controller.sample_period > 0; }
+  // The sampled controller's period and delay; null when the law acts continuously.
+  const SampledTiming* sampled() const { return std::get_if<SampledTiming>(&controller.timing); }
 
   bool operator==(const Scenario&) const = default;
 };

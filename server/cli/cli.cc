@@ -317,7 +317,16 @@ int command_check(const std::vector<std::string>& args) {
       std::cerr << "boomsim: " << folder.error() << "\n";
       return kExitOther;
     }
-    outcome = check_study(*folder, *text, *expect);
+    auto checked = check_study(*folder, *text, *expect);
+    if (!checked && checked.error().of_the_folder) {
+      std::cerr << "boomsim: " << checked.error().problems.front() << "\n";
+      return kExitOther;
+    }
+    if (checked) {
+      outcome = std::move(*checked);
+    } else {
+      outcome = tl::unexpected(JobError(checked.error()));
+    }
   } else {
     const std::optional<nlohmann::json> metrics = read_json(fs::path(*run_dir) / "metrics.json");
     if (!metrics) return kExitOther;

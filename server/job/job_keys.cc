@@ -300,7 +300,11 @@ std::string kinds_note(const JobKey& key) {
   std::string_view rest = key.kinds;
   while (!rest.empty()) {
     const std::size_t space = rest.find(' ');
-    note += (note.empty() ? "" : ", ") + ("`" + std::string(rest.substr(0, space)) + "`");
+    // Appended piece by piece: "`" + std::string trips g++ 12's -Wrestrict false positive.
+    if (!note.empty()) note += ", ";
+    note += '`';
+    note += rest.substr(0, space);
+    note += '`';
     rest = space == std::string_view::npos ? std::string_view{} : rest.substr(space + 1);
   }
   return note;

@@ -281,8 +281,8 @@ void read_controller(Validator& v, const toml::table& t, sim::Draft& draft) {
                   "\", which applies the joint torques only",
               "\"joints\" (the default for pd and computed-torque)");
   }
-  v.number(t, "controller", "sample_period", c.sample_period, kTime);
-  v.number(t, "controller", "delay", c.delay, kTime);
+  v.number(t, "controller", "sample_period", draft.sample_period, kTime);
+  v.number(t, "controller", "delay", draft.delay, kTime);
   if (const toml::table* model = v.table(t, "controller", "model")) {
     read_vehicle(v, *model, "controller.model", c.model);
   }

@@ -239,9 +239,10 @@ std::string resolved_job_toml(const Job& job) {
       << "kind = \"" << sim::to_string(s.controller.kind) << "\"\n"
       << controller_gains(s.controller) << "actuation = \""
       << sim::to_string(s.controller.actuation) << "\"\n"
-      << "sample_period = " << format_number(s.controller.sample_period)
+      << "sample_period = " << format_number(s.sampled() ? s.sampled()->period : 0)
       << "  # s, 0 = continuous\n"
-      << "delay = " << format_number(s.controller.delay) << "  # s, sample to application\n"
+      << "delay = " << format_number(s.sampled() ? s.sampled()->delay : 0)
+      << "  # s, sample to application\n"
       << "\n[controller.model]\n";
   write_vehicle(out, s.controller.model);
   write_drives(out, s);

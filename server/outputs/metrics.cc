@@ -347,11 +347,10 @@ json energy_drift(const Job& job, const sim::Trajectory& traj) {
 std::vector<std::string> broken_assumptions(const Job& job, const sim::Trajectory& traj) {
   const sim::Scenario& sc = job.scenario;
   std::vector<std::string> out;
-  if (sc.sampled()) {
-    out.push_back(
-        "the law is sampled every " + format_number(sc.controller.sample_period) + " s and held" +
-        (sc.controller.delay > 0 ? ", and applied " + format_number(sc.controller.delay) + " s late"
-                                 : std::string()));
+  if (const sim::SampledTiming* sampled = sc.sampled()) {
+    out.push_back("the law is sampled every " + format_number(sampled->period) + " s and held" +
+                  (sampled->delay > 0 ? ", and applied " + format_number(sampled->delay) + " s late"
+                                      : std::string()));
   }
   const LimitUse sat = limit_use(traj, sim::kSaturated[0] | sim::kSaturated[1]);
   if (sat.first) {
@@ -510,9 +509,9 @@ json compute_metrics(const Job& job, const sim::Trajectory& traj) {
                       {"max_abs_theta_dot_error", rate},
                       {"compared_at", "the output samples that coincide with the controller's"}};
   }
-  if (job.scenario.sampled()) {
-    out["sampled_control"] = {{"sample_period", job.scenario.controller.sample_period},
-                              {"delay", job.scenario.controller.delay},
+  if (const sim::SampledTiming* sampled = job.scenario.sampled()) {
+    out["sampled_control"] = {{"sample_period", sampled->period},
+                              {"delay", sampled->delay},
                               {"ticks", traj.stats.controller_ticks}};
   }
   out["units"] = {{"settling_time", "s"},

@@ -264,22 +264,26 @@ double quantile(const std::vector<double>& sorted, double q) {
   return sorted[lo] + (h - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
 }
 
-tl::expected<CheckOutcome, JobError> check_study(const StudyFolder& folder, std::string_view text,
-                                                 std::string_view source) {
+tl::expected<CheckOutcome, StudyCheckError> check_study(const StudyFolder& folder,
+                                                        std::string_view text,
+                                                        std::string_view source) {
+  auto problems = [](std::vector<std::string> p) {
+    return tl::unexpected(StudyCheckError{{std::move(p)}, false});
+  };
   Validator v(source);
   const std::optional<toml::table> parsed = v.parse(text);
-  if (!parsed) return tl::unexpected(JobError{std::move(v.problems())});
+  if (!parsed) return problems(std::move(v.problems()));
   const toml::table* counts = nullptr;
   const std::vector<Expectation> wanted = read_expectations(v, *parsed, counts);
-  if (!v.ok()) return tl::unexpected(JobError{std::move(v.problems())});
+  if (!v.ok()) return problems(std::move(v.problems()));
   // The values of every metric named, over the completed variants; a metrics.json that cannot
   // be read is the study folder's problem, named as such.
   auto collected = collect(folder, wanted);
-  if (!collected) return tl::unexpected(JobError{{collected.error()}});
+  if (!collected) return tl::unexpected(StudyCheckError{{{collected.error()}}, true});
   CheckOutcome outcome;
   if (counts) check_counts(v, *counts, *collected, folder.study.variant_count(), outcome);
   for (const Expectation& e : wanted) check_expectation(v, folder, e, *collected, outcome);
-  if (!v.ok()) return tl::unexpected(JobError{std::move(v.problems())});
+  if (!v.ok()) return problems(std::move(v.problems()));
   return outcome;
 }
 

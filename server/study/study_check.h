@@ -16,9 +16,15 @@
 
 namespace boomsim::server {
 
-tl::expected<CheckOutcome, JobError> check_study(const StudyFolder& folder,
-                                                 std::string_view expect_text,
-                                                 std::string_view source_name);
+// The expectations file's problems (each with line and key), or the study folder's: a completed
+// variant's metrics.json that cannot be read is no fault of the expectations.
+struct StudyCheckError : JobError {
+  bool of_the_folder = false;
+};
+
+tl::expected<CheckOutcome, StudyCheckError> check_study(const StudyFolder& folder,
+                                                        std::string_view expect_text,
+                                                        std::string_view source_name);
 
 // The q-quantile of `sorted` (ascending, not empty), linear between order statistics (as numpy's
 // default): q = 0 the smallest, q = 1 the largest.

@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
 
   boomsim::sim::Scenario s;
   s.controller.model = s.vehicle;
-  s.controller.sample_period = 1e-3;
+  s.controller.timing = boomsim::sim::SampledTiming{1e-3};
   s.solver.sample_interval = 1e-3;  // a sample at every tick, to compare there
   boomsim::sim::Scenario tight = s;
   tight.solver.method = boomsim::sim::IntegrationMethod::erk;
@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "the erk runs failed\n");
     return 1;
   }
-  const double h = s.controller.sample_period;
+  const double h = s.sampled()->period;
   const long ticks = std::lround(s.solver.duration / h);
   auto errors = [&](const auto& state_at, double& theta, double& q) {
     theta = q = 0;

@@ -33,7 +33,7 @@ Scenario paper() {
 // Sampled at 1 kHz with erk's `table` at `rtol` (atol two decades below).
 std::function<void(Scenario&)> sampled_erk(boomsim::sim::ErkTable table, double rtol) {
   return [=](Scenario& s) {
-    s.controller.sample_period = 1e-3;
+    s.controller.timing = boomsim::sim::SampledTiming{1e-3};
     s.solver.method = boomsim::sim::IntegrationMethod::erk;
     s.solver.erk_table = table;
     s.solver.rtol = rtol;
@@ -47,10 +47,11 @@ int main(int argc, char** argv) {
   const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 7;
   const std::vector<Case> cases = {
       {"paper job, continuous (baseline)", [](Scenario&) {}},
-      {"sampled 1 kHz", [](Scenario& s) { s.controller.sample_period = 1e-3; }},
+      {"sampled 1 kHz",
+       [](Scenario& s) { s.controller.timing = boomsim::sim::SampledTiming{1e-3}; }},
       {"sampled 1 kHz, erk dormand-prince-7-4-5",
        [](Scenario& s) {
-         s.controller.sample_period = 1e-3;
+         s.controller.timing = boomsim::sim::SampledTiming{1e-3};
          s.solver.erk_table = boomsim::sim::ErkTable::dormand_prince_7_4_5;
        }},
       // What the order-8 table costs at one step a tick, tolerances six decades looser (its
@@ -62,12 +63,11 @@ int main(int argc, char** argv) {
        sampled_erk(boomsim::sim::ErkTable::dormand_prince_7_4_5, 1e-3)},
       {"sampled 1 kHz + 0.5 ms delay",
        [](Scenario& s) {
-         s.controller.sample_period = 1e-3;
-         s.controller.delay = 5e-4;
+         s.controller.timing = boomsim::sim::SampledTiming{1e-3, 5e-4};
        }},
       {"sampled 1 kHz + noise + 20-bit encoder",
        [](Scenario& s) {
-         s.controller.sample_period = 1e-3;
+         s.controller.timing = boomsim::sim::SampledTiming{1e-3};
          s.sensors.sigma_theta = 2e-5;
          s.sensors.sigma_theta_dot = 2e-4;
          s.sensors.counts_per_rev = 1 << 20;
@@ -89,13 +89,13 @@ int main(int argc, char** argv) {
       {"sampled 1 kHz, joints-only",
        [](Scenario& s) {
          s.controller.actuation = boomsim::sim::Actuation::joints;
-         s.controller.sample_period = 1e-3;
+         s.controller.timing = boomsim::sim::SampledTiming{1e-3};
        }},
       {"lagged, slew-limited drives at 1 kHz (joints, c = 10)",
        [](Scenario& s) {
          s.controller.actuation = boomsim::sim::Actuation::joints;
          s.controller.c1 = s.controller.c2 = 10;
-         s.controller.sample_period = 1e-3;
+         s.controller.timing = boomsim::sim::SampledTiming{1e-3};
          s.actuators.torque_limit = {3e5, 1.5e5};
          s.actuators.rate_limit = {2e6, 1e6};
          s.actuators.bandwidth = {60, 60};

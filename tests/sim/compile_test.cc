@@ -137,7 +137,7 @@ TEST(Compile, TheBaselinesDefaultGainsAreTheRigidInertiaTimesTheErrorDynamics) {
 TEST(Compile, CombinationsComeBackByKeyWithThePlaceToPointAt) {
   Draft draft;
   Scenario& s = draft.scenario;
-  s.controller.sample_period = 25;  // longer than the 20 s run
+  draft.sample_period = 25;  // longer than the 20 s run
   s.actuators.rate_limit = {1e6, 0};
   s.disturbance.payload_steps = {{5, 200}, {4, 100}};
   s.initial.x1[4] = 0.9;  // q21: past 10 % of l2

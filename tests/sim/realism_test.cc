@@ -95,7 +95,7 @@ TEST(Actuators, LimitsFarAboveThePeakGiveTheSameRunBitForBit) {
   }
   // A lagged drive with a rate limit that never binds equals the lag alone.
   Scenario lag = short_paper_job(0.5);
-  lag.controller.sample_period = 1e-3;
+  lag.controller.timing = sim::SampledTiming{1e-3};
   lag.controller.actuation = Actuation::joints;
   lag.actuators.bandwidth = {300, 300};
   const Trajectory lag_only = run(lag);
@@ -108,7 +108,7 @@ TEST(Actuators, LimitsFarAboveThePeakGiveTheSameRunBitForBit) {
 
 TEST(Actuators, TheRateLimitBoundsTheSlopeOfTheAppliedTorque) {
   Scenario s = short_paper_job(0.5);
-  s.controller.sample_period = 2e-3;
+  s.controller.timing = sim::SampledTiming{2e-3};
   s.controller.actuation = Actuation::joints;
   s.actuators.torque_limit = {2e5, 2e5};
   s.actuators.bandwidth = {200, 200};
@@ -131,8 +131,8 @@ TEST(Actuators, TheRateLimitBoundsTheSlopeOfTheAppliedTorque) {
 
 TEST(SampledControl, TheTorqueIsHeldAndChangesOnlyAtTicksPlusTheDelay) {
   Scenario s = short_paper_job(0.3);
-  s.controller.sample_period = 0.01;
-  s.controller.delay = 0.0037;
+  const sim::SampledTiming timing{0.01, 0.0037};
+  s.controller.timing = timing;
   s.solver.sample_interval = 2.5e-4;
   const Trajectory t = run(s);
   EXPECT_EQ(t.stats.controller_ticks, 30);
@@ -142,9 +142,8 @@ TEST(SampledControl, TheTorqueIsHeldAndChangesOnlyAtTicksPlusTheDelay) {
     if (a.Q == b.Q) continue;
     ++changes;
     // The arrival kT + delay (k >= 1) must lie in (a.t, b.t].
-    const double k_arrival =
-        std::ceil((a.t - s.controller.delay) / s.controller.sample_period - 1e-9);
-    const double arrival = k_arrival * s.controller.sample_period + s.controller.delay;
+    const double k_arrival = std::ceil((a.t - timing.delay) / timing.period - 1e-9);
+    const double arrival = k_arrival * timing.period + timing.delay;
     EXPECT_GT(arrival, a.t - 1e-12) << b.t;
     EXPECT_LE(arrival, b.t + 1e-12) << b.t;
   }
@@ -156,7 +155,7 @@ TEST(SampledControl, ConvergesToTheContinuousRunAtFirstOrderInThePeriod) {
   std::vector<double> errors;
   for (double period : {4e-3, 2e-3, 1e-3}) {
     Scenario s = short_paper_job(1.0);
-    s.controller.sample_period = period;
+    s.controller.timing = sim::SampledTiming{period};
     const Trajectory t = run(s);
     double worst = 0;
     for (std::size_t k = 0; k < t.samples.size(); ++k)
@@ -173,7 +172,7 @@ TEST(SampledControl, ConvergesToTheContinuousRunAtFirstOrderInThePeriod) {
 
 TEST(SampledControl, AutoPicksTheOneStepMethodAndSaysWhy) {
   Scenario s = short_paper_job(0.2);
-  s.controller.sample_period = 1e-3;
+  s.controller.timing = sim::SampledTiming{1e-3};
   const Trajectory t = run(s);
   EXPECT_EQ(t.method.method, IntegrationMethod::erk);
   EXPECT_NE(t.method.reason.find("sampled controller"), std::string::npos) << t.method.reason;
@@ -181,7 +180,7 @@ TEST(SampledControl, AutoPicksTheOneStepMethodAndSaysWhy) {
 
 Scenario noisy_job(std::uint64_t seed) {
   Scenario s = short_paper_job(2.0);
-  s.controller.sample_period = 1e-3;
+  s.controller.timing = sim::SampledTiming{1e-3};
   s.solver.sample_interval = 1e-3;
   s.sensors.sigma_theta = 2e-4;
   s.sensors.sigma_theta_dot = 1e-3;
@@ -224,7 +223,7 @@ TEST(Sensors, TheMeasurementErrorHasTheConfiguredMeanAndDeviation) {
 
 TEST(Sensors, QuantisedAnglesAreWholeCountsWithinHalfAStep) {
   Scenario s = short_paper_job(0.5);
-  s.controller.sample_period = 1e-3;
+  s.controller.timing = sim::SampledTiming{1e-3};
   s.solver.sample_interval = 1e-3;
   s.sensors.counts_per_rev = 4096;
   const Trajectory t = run(s);
@@ -450,7 +449,7 @@ TEST(Baselines, ComputedTorqueGivesTheErrorDynamicsItsGainsChoose) {
 TEST(Baselines, ASampledPdIntegralRemovesTheSagAndItsClampBoundsIt) {
   Scenario s = pd_set_point(false);
   s.solver.duration = 20;
-  s.controller.sample_period = 1e-3;
+  s.controller.timing = sim::SampledTiming{1e-3};
   s.controller.ki = {0.5 * s.controller.kp[0], 0.5 * s.controller.kp[1]};
   const Trajectory integral = run(s);
   EXPECT_LT(std::abs(integral.samples.back().x1[kTheta2] - integral.samples.back().r[kTheta2]),

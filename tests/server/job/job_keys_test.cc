@@ -148,7 +148,9 @@ TEST(JobKeys, TheResolvedJobWritesRowsAndEveryRowIsWrittenBySomeJob) {
     const std::string full = key.section.empty()
                                  ? std::string(key.name)
                                  : std::string(key.section) + "." + std::string(key.name);
-    const std::string kinds = " " + std::string(key.kinds) + " ";
+    std::string kinds = " ";  // piece by piece: g++ 12's -Wrestrict false positive
+    kinds += key.kinds;
+    kinds += ' ';
     bool found = false;
     for (const auto& [section, name, kind] : written) {
       found |= section == key.section && name == key.name &&

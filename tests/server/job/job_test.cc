@@ -330,8 +330,9 @@ TEST(JobValidation, TheRealVehicleSectionsAreReadAndRoundTrip) {
   auto job = parse_job(text, "job.toml");
   ASSERT_TRUE(job) << job.error().message();
   const sim::Scenario& s = job->scenario;
-  EXPECT_EQ(s.controller.sample_period, 0.002);
-  EXPECT_EQ(s.controller.delay, 0.001);
+  ASSERT_TRUE(s.sampled());
+  EXPECT_EQ(s.sampled()->period, 0.002);
+  EXPECT_EQ(s.sampled()->delay, 0.001);
   EXPECT_EQ(s.actuators.torque_limit[1], 2e5);
   EXPECT_EQ(s.actuators.rate_limit[0], 1e6);
   EXPECT_EQ(s.actuators.rate_limit[1], 1e6);

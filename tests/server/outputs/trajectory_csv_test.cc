@@ -103,7 +103,7 @@ namespace {
 TEST(TrajectoryCsv, TheFeatureColumnsAreAppendedOnlyWhereTheJobHasThemAndReadBack) {
   sim::Scenario s;
   s.solver.duration = 0.5;
-  s.controller.sample_period = 0.01;
+  s.controller.timing = sim::SampledTiming{0.01};
   s.actuators.torque_limit = {2e5, 1e5};
   s.disturbance.wind_speed = 10;
   s.disturbance.payload_steps = {{0.25, 200}};

@@ -506,6 +506,7 @@ TEST(StudyRun, ACompletedVariantsMetricsThatCannotBeReadAreAnErrorNamingTheFile)
   auto checked = check_study(folder, "\"final.platform\" = { all_below = 1 }\n", "e.toml");
   ASSERT_FALSE(checked);
   EXPECT_EQ(checked.error().problems, std::vector<std::string>{why});
+  EXPECT_TRUE(checked.error().of_the_folder);  // boomsim check says it as such: exit 1
   // final.platform is not a summary column: the pick reads it from each variant.
   const VideoPick pick{VideoPick::Kind::best, 0, "final.platform", "best:final.platform"};
   auto picked = resolve_pick(folder, pick);
