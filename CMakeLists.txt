@@ -13,6 +13,7 @@ endif()
 option(BOOMSIM_TESTS "Build the test suite" ON)
 option(BOOMSIM_BENCH "Build the benchmarks in tests/bench" ON)
 option(BOOMSIM_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(BOOMSIM_PCH "Precompile the third-party headers (g++ only: clang refuses a shared one)" ON)
 set(BOOMSIM_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
 
 add_compile_options(-Wall -Wextra -Wpedantic)
@@ -20,9 +21,13 @@ if(BOOMSIM_SANITIZE)
   add_compile_options(-fsanitize=${BOOMSIM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${BOOMSIM_SANITIZE})
 endif()
-if(BOOMSIM_FUZZ)
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined)
-  add_link_options(-fsanitize=address,undefined)
+# The fuzz targets build in the sanitizer tree (clang): the rooms with parsers get libFuzzer's
+# coverage instrumentation (below), the numerical code does not, so the tests stay fast.
+if(BOOMSIM_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "BOOMSIM_FUZZ needs clang++ (libFuzzer); this is ${CMAKE_CXX_COMPILER_ID}")
+endif()
+if(BOOMSIM_FUZZ AND NOT BOOMSIM_SANITIZE MATCHES "address")
+  message(FATAL_ERROR "BOOMSIM_FUZZ needs BOOMSIM_SANITIZE with address (the fuzz targets' checks)")
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -47,13 +52,6 @@ pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 find_package(assimp 5.2 REQUIRED)
 find_package(Threads REQUIRED)
 
-# The git commit goes into the binary so that every output can say what made it.
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE BOOMSIM_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT BOOMSIM_GIT_COMMIT)
-  set(BOOMSIM_GIT_COMMIT "unknown")
-endif()
-
 # Every library is also linked into the render module (a shared object).
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 # Binaries name only the shared libraries they use: a light command must not load what a library
@@ -71,6 +69,27 @@ file(RELATIVE_PATH BOOMSIM_ASSETS_RELATIVE /${BOOMSIM_MODULE_DIR} /${BOOMSIM_ASS
 add_subdirectory(sim)
 add_subdirectory(render)
 add_subdirectory(server)
+# Half of a typical translation unit's time is Eigen, toml++, nlohmann/json and the standard
+# library's headers: each room parses them once. g++ only: clang's check of a precompiled header
+# against each command line is stricter than the tests' shared one allows (tests/CMakeLists.txt).
+if(BOOMSIM_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(BOOMSIM_PCH_STD <algorithm> <array> <cmath> <filesystem> <fstream> <functional> <map>
+      <memory> <optional> <sstream> <string> <string_view> <vector> <Eigen/Dense>
+      <tl/expected.hpp>)
+  foreach(target boomsim_sim boomsim_render_spec boomsim_render boomsim_base)
+    target_precompile_headers(${target} PRIVATE ${BOOMSIM_PCH_STD})
+  endforeach()
+  target_precompile_headers(boomsim_job PRIVATE ${BOOMSIM_PCH_STD} <toml++/toml.h>)
+  foreach(room outputs run study spool daemon cli)
+    target_precompile_headers(boomsim_${room} PRIVATE ${BOOMSIM_PCH_STD} <toml++/toml.h>
+                              <nlohmann/json.hpp>)
+  endforeach()
+endif()
+if(BOOMSIM_FUZZ)
+  foreach(room base job study daemon spool)
+    target_compile_options(boomsim_${room} PRIVATE -fsanitize=fuzzer-no-link)
+  endforeach()
+endif()
 
 install(DIRECTORY assets/meshes assets/jobs DESTINATION ${BOOMSIM_ASSET_INSTALL_DIR}
         PATTERN "*.py" EXCLUDE)

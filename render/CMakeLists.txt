@@ -8,7 +8,6 @@ add_library(boomsim_render_spec
 target_include_directories(boomsim_render_spec PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(boomsim_render_spec PUBLIC boomsim_sim tl::expected PRIVATE ${CMAKE_DL_LIBS})
 target_compile_definitions(boomsim_render_spec PRIVATE
-  BOOMSIM_VERSION="${PROJECT_VERSION}" BOOMSIM_GIT_COMMIT="${BOOMSIM_GIT_COMMIT}"
   BOOMSIM_MODULE_RELATIVE="${BOOMSIM_MODULE_RELATIVE}")
 
 # boomsim_render: trajectories into pictures: figures (MathGL), the 3D scene (OSMesa, assimp) and

@@ -7,6 +7,8 @@
 #include <mutex>
 #include <system_error>
 
+#include "sim/version.h"
+
 namespace boomsim::render {
 namespace fs = std::filesystem;
 
@@ -62,7 +64,8 @@ tl::expected<const RenderModule*, std::string> load_render_module(const std::str
 }
 
 const char* render_module_build() {
-  return BOOMSIM_VERSION " (" BOOMSIM_GIT_COMMIT "), compiler " __VERSION__;
+  static const std::string build = build_text() + ", compiler " __VERSION__;
+  return build.c_str();
 }
 
 }  // namespace boomsim::render

@@ -13,7 +13,15 @@ add_library(boomsim_sim
   method_choice.cc
   simulate.cc
   compile.cc
+  ${CMAKE_CURRENT_BINARY_DIR}/version.cc
 )
+# The version, commit and tree state, written at every build (only a change recompiles it).
+add_custom_target(boomsim_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+          -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/version.cc -P ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/version.cc
+  COMMENT "" VERBATIM)
+add_dependencies(boomsim_sim boomsim_version)
 target_include_directories(boomsim_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(boomsim_sim
   PUBLIC Eigen3::Eigen tl::expected

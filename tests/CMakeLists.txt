@@ -1,7 +1,12 @@
 # Unit tests mirror the source folders; integration tests run the real binaries.
-if(BOOMSIM_FUZZ)
-  add_subdirectory(fuzz)  # the fuzz build (clang, sanitizers) runs only the fuzz targets
+# The main command installs only what boomsim needs; the tests come with `.ci/install-deps --tests`.
+find_package(GTest)
+if(NOT GTest_FOUND)
+  message(STATUS "boomsim: no GoogleTest, so no tests in this tree (bash .ci/install-deps --tests)")
   return()
+endif()
+if(BOOMSIM_FUZZ)
+  add_subdirectory(fuzz)  # in the sanitizer tree (clang): ctest's fuzz.* tests
 endif()
 
 # The house's walls, from the source text: includes against ARCHITECTURE.md's room table, file
@@ -19,8 +24,22 @@ add_test(NAME structure.checker
                  ${CMAKE_CURRENT_SOURCE_DIR}/structure/check_structure_test.py)
 set_tests_properties(structure.checker PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
 
-find_package(GTest REQUIRED)
 include(GoogleTest)
+
+# The tests' precompiled headers, one for the tests of sim/ and render/ and one for those of
+# server/ (toml++ and nlohmann/json besides): a test is one translation unit, too small for one of
+# its own, so each reuses the PCH of a small executable built with the same flags.
+set(BOOMSIM_TEST_PCH "")
+if(BOOMSIM_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_executable(boomsim_test_pch_sim pch_main.cc)
+  target_link_libraries(boomsim_test_pch_sim PRIVATE boomsim_sim GTest::gtest)
+  target_precompile_headers(boomsim_test_pch_sim PRIVATE ${BOOMSIM_PCH_STD} <gtest/gtest.h>)
+  add_executable(boomsim_test_pch_server pch_main.cc)
+  target_link_libraries(boomsim_test_pch_server PRIVATE boomsim_job GTest::gtest
+                                                        nlohmann_json::nlohmann_json)
+  target_precompile_headers(boomsim_test_pch_server PRIVATE ${BOOMSIM_PCH_STD} <gtest/gtest.h>
+                            <toml++/toml.h> <nlohmann/json.hpp>)
+endif()
 
 # boomsim_test(NAME SOURCES... LINK ROOMS... [RESOURCE_LOCK LOCK]): a test links only the rooms it
 # tests (their libraries); LOCK keeps its tests from running at once.
@@ -31,6 +50,16 @@ function(boomsim_test name)
   endif()
   add_executable(${name} ${TEST_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE ${TEST_LINK} GTest::gtest_main)
+  if(TARGET boomsim_test_pch_sim)
+    # A test of a room with job files (toml++ among its headers) takes the server tests' PCH.
+    set(pch boomsim_test_pch_sim)
+    foreach(lib ${TEST_LINK})
+      if(NOT lib MATCHES "^boomsim_(sim|render|render_spec|base|progress)$")
+        set(pch boomsim_test_pch_server)
+      endif()
+    endforeach()
+    target_precompile_headers(${name} REUSE_FROM ${pch})
+  endif()
   target_compile_definitions(${name} PRIVATE
     BOOMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BOOMSIM_BINARY="$<TARGET_FILE:boomsim>")
   set(properties TIMEOUT 300)
@@ -86,6 +115,7 @@ boomsim_test(atomic_file_test server/base/atomic_file_test.cc LINK boomsim_base)
 boomsim_test(trajectory_csv_test server/outputs/trajectory_csv_test.cc LINK boomsim_outputs)
 boomsim_test(cli_test integration/cli_test.cc LINK boomsim_base)
 add_dependencies(cli_test boomsim boomsim_render_module)
+target_compile_definitions(cli_test PRIVATE BOOMSIM_PROJECT_VERSION="${PROJECT_VERSION}")
 boomsim_test(study_cli_test integration/study_cli_test.cc LINK boomsim_base)
 add_dependencies(study_cli_test boomsim boomsim_render_module)
 # Each test process starts its own one-node Slurm on fixed ports: never two at once.

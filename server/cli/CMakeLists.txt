@@ -8,5 +8,3 @@ add_library(boomsim_cli
 target_link_libraries(boomsim_cli
   PUBLIC boomsim_study boomsim_run boomsim_outputs boomsim_spool boomsim_job boomsim_base
          boomsim_sim boomsim_render_spec)
-target_compile_definitions(boomsim_cli PRIVATE
-  BOOMSIM_VERSION="${PROJECT_VERSION}" BOOMSIM_GIT_COMMIT="${BOOMSIM_GIT_COMMIT}")

@@ -29,6 +29,7 @@
 #include "server/outputs/trajectory_csv.h"
 #include "server/run/run.h"
 #include "server/study/study_check.h"
+#include "sim/version.h"
 
 namespace boomsim::server {
 namespace {
@@ -469,7 +470,7 @@ int run_cli(int argc, char** argv) {
       return args.empty() ? kExitOther : kExitOk;
     }
     if (args[0] == "--version") {
-      std::cout << "boomsim " << BOOMSIM_VERSION << " (" << BOOMSIM_GIT_COMMIT << ")\n";
+      std::cout << "boomsim " << build_text() << "\n";
       return kExitOk;
     }
     const std::string command = args[0];

@@ -11,5 +11,3 @@ target_link_libraries(boomsim_outputs
   PRIVATE OpenSSL::Crypto)
 # The manifest records the drawing libraries' versions from their headers (no linking).
 target_include_directories(boomsim_outputs SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
-target_compile_definitions(boomsim_outputs PRIVATE
-  BOOMSIM_VERSION="${PROJECT_VERSION}" BOOMSIM_GIT_COMMIT="${BOOMSIM_GIT_COMMIT}")

@@ -14,6 +14,8 @@
 #include <Eigen/Core>
 #include <opencv2/core/version.hpp>
 
+#include "sim/version.h"
+
 namespace boomsim::server {
 namespace {
 
@@ -104,7 +106,10 @@ json manifest_header(const RunRecord& run) {
   }
   const sim::SolverStatistics& st = run.solver;
   return {
-      {"boomsim", {{"version", BOOMSIM_VERSION}, {"commit", BOOMSIM_GIT_COMMIT}}},
+      {"boomsim",
+       {{"version", build_info().version},
+        {"commit", build_info().commit},
+        {"tree_clean", build_info().tree_clean}}},
       {"job",
        {{"name", run.job.name},
         {"source", run.job_source},

@@ -620,7 +620,9 @@ tl::expected<std::string, std::string> render_report(const std::vector<ReportRun
     h << "<h2>What was run" << (runs.size() > 1 ? ": " + html_escape(run.label) : "") << "</h2>"
       << "<table><tr><th>boomsim</th><td>"
       << html_escape(p["boomsim"]["version"].get<std::string>()) << " ("
-      << html_escape(p["boomsim"]["commit"].get<std::string>()) << ")</td></tr>"
+      << html_escape(p["boomsim"]["commit"].get<std::string>())
+      << (p["boomsim"].value("tree_clean", true) ? "" : ", with uncommitted changes")
+      << ")</td></tr>"
       << "<tr><th>job</th><td>" << html_escape(p["job"]["source"].get<std::string>())
       << ", SHA-256 " << html_escape(p["job"]["sha256"].get<std::string>()) << "</td></tr>"
       << "<tr><th>host, times</th><td>" << html_escape(p["host"].get<std::string>()) << ", "

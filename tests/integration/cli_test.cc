@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -399,6 +400,30 @@ TEST_F(Cli, UsageErrorsExitOne) {
   EXPECT_EQ(boomsim({"fly"}).exit_code, 1);
   EXPECT_EQ(boomsim({"run", "--out"}).exit_code, 1);
   EXPECT_EQ(boomsim({"--version"}).exit_code, 0);
+}
+
+// --version and the manifest say the same: the project's version, a commit of this repository,
+// and whether the tree had changes when it was built.
+TEST_F(Cli, VersionNamesTheProjectVersionACommitOfThisRepositoryAndTheTreeState) {
+  const Result v = boomsim({"--version"});
+  ASSERT_EQ(v.exit_code, 0);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_match(
+      v.out, m, std::regex(R"(boomsim (\S+) \(([0-9a-f]{12}|unknown)(, modified)?\)\n)")))
+      << v.out;
+  EXPECT_EQ(m[1], BOOMSIM_PROJECT_VERSION);
+  const std::string commit = m[2];
+  if (commit != "unknown") {
+    const int found = boomsim::testing::wait_child(boomsim::testing::start_child(
+        "/usr/bin/git", {"-C", BOOMSIM_SOURCE_DIR, "cat-file", "-e", commit + "^{commit}"},
+        {dir, dir / ".git-out", dir / ".git-err", {}}));
+    EXPECT_EQ(found, 0) << commit << " is not a commit of " << BOOMSIM_SOURCE_DIR;
+  }
+  ASSERT_EQ(boomsim({"run", "--only", "csv", "--out", "run"}).exit_code, 0);
+  const auto manifest = nlohmann::json::parse(read(dir / "run" / "manifest.json"))["boomsim"];
+  EXPECT_EQ(manifest["version"], BOOMSIM_PROJECT_VERSION);
+  EXPECT_EQ(manifest["commit"], commit);
+  EXPECT_EQ(manifest["tree_clean"].get<bool>(), !m[3].matched);
 }
 
 }  // namespace

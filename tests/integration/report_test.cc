@@ -100,7 +100,7 @@ TEST_F(Report, CheckPassesThePaperJobAndFailsAWorseOneByName) {
 
 TEST_F(Report, ChromiumShowsTheReportWithTheMetrics) {
   ASSERT_TRUE(fs::exists("/usr/bin/chromium"))
-      << "Debian's chromium (.ci/install-deps installs it)";
+      << "Debian's chromium (.ci/install-deps --tests installs it)";
   const std::string flags =
       "/usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
       "--disable-background-networking --disable-component-update --disable-sync "
