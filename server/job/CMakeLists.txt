@@ -5,6 +5,8 @@ add_library(boomsim_job
   job_sections.cc
   job_writer.cc
   job_keys.cc
+  job_keys_markdown.cc
+  key_rows.cc
   job_file.cc
 )
 target_link_libraries(boomsim_job

@@ -8,7 +8,6 @@
 #include <cstdlib>
 #include <optional>
 #include <string>
-#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -17,6 +16,7 @@
 #include "server/base/number_format.h"
 #include "server/job/job_keys.h"
 #include "server/job/job_sections.h"
+#include "server/job/key_rows.h"
 #include "server/job/validator.h"
 #include "sim/compile.h"
 
@@ -65,38 +65,19 @@ void choice_list(Validator& v, const toml::table& t, std::string_view key, std::
 }
 
 void read_figures(Validator& v, const toml::table& t, render::FigureSpec& f) {
-  v.reject_unknown_keys(t, "figures", accepted_keys("figures"));
-  std::vector<std::pair<std::string, std::string>> sets;
-  for (const std::string& name : render::figure_set_names()) sets.emplace_back(name, name);
-  choice_list(v, t, "sets", f.sets, sets);
-  std::vector<std::pair<std::string, render::FigureFormat>> formats;
-  for (const auto& [value, name] : EnumNames<render::FigureFormat>::names) {
-    formats.emplace_back(name, value);
-  }
-  choice_list(v, t, "formats", f.formats, formats);
-  long width = f.canvas.width, height = f.canvas.height, dpi = f.canvas.dpi;
-  v.integer(t, "figures", "width", width, 200, 8000);
-  v.integer(t, "figures", "height", height, 200, 8000);
-  v.integer(t, "figures", "dpi", dpi, 50, 1200);
-  f.canvas = {static_cast<int>(width), static_cast<int>(height), static_cast<int>(dpi)};
-}
-
-// A number or the string "auto" (nullopt).
-void number_or_auto(Validator& v, const toml::table& t, std::string_view key,
-                    std::optional<double>& out, Bound bound) {
-  const toml::node* node = t.get(key);
-  if (!node) return;
-  if (auto s = node->as_string()) {
-    if (s->get() == "auto") {
-      out.reset();
-    } else {
-      v.problem(node->source(), Validator::join("video", key), "got \"" + s->get() + "\"",
-                "\"auto\" or " + bound.describe());
+  read_table(v, t, "figures", "figures", "", KeyTargets(f), [&](const JobKey& key) {
+    if (key.name == "sets") {
+      std::vector<std::pair<std::string, std::string>> sets;
+      for (const std::string& name : render::figure_set_names()) sets.emplace_back(name, name);
+      choice_list(v, t, "sets", f.sets, sets);
+    } else if (key.name == "formats") {
+      std::vector<std::pair<std::string, render::FigureFormat>> formats;
+      for (const auto& [value, name] : EnumNames<render::FigureFormat>::names) {
+        formats.emplace_back(name, value);
+      }
+      choice_list(v, t, "formats", f.formats, formats);
     }
-    return;
-  }
-  double value = 0;
-  if (v.number(t, "video", key, value, bound)) out = value;
+  });
 }
 
 // video.stills: distinct times within the run, each its own file.
@@ -140,35 +121,24 @@ void read_stills(Validator& v, const toml::table& t, double duration, render::Vi
   video.stills = times;
 }
 
-void read_video(Validator& v, const toml::table& t, double duration, render::VideoSpec& video) {
-  v.reject_unknown_keys(t, "video", accepted_keys("video"));
-  long width = video.width, height = video.height, fps = video.fps, queue = video.queue_frames;
-  for (auto [key, value, hi] : {std::tuple{"width", &width, 3840L}, {"height", &height, 2160L}}) {
-    v.integer(t, "video", key, *value, 64, hi);
-    if (*value % 2 != 0) {
-      v.problem(t.get(key)->source(), Validator::join("video", key),
-                "got " + std::to_string(*value),
-                "an even number of pixels (H.264 yuv420p halves the colour planes)");
-    }
+// video.width, video.height: H.264 yuv420p halves the colour planes, so the sizes are even.
+void read_frame_size(Validator& v, const toml::table& t, const JobKey& key, int& out) {
+  long value = out;
+  v.integer(t, "video", key.name, value, *key.integers);
+  if (value % 2 != 0) {
+    v.problem(t.get(key.name)->source(), Validator::join("video", key.name),
+              "got " + std::to_string(value),
+              "an even number of pixels (H.264 yuv420p halves the colour planes)");
   }
-  v.integer(t, "video", "fps", fps, 1, 120);
-  v.integer(t, "video", "queue_frames", queue, 2, 64);
-  video.width = static_cast<int>(width);
-  video.height = static_cast<int>(height);
-  video.fps = static_cast<int>(fps);
-  video.queue_frames = static_cast<int>(queue);
-  std::optional<double> speed = video.speed;  // a number, or "auto"
-  number_or_auto(v, t, "speed", speed, {1e-3, 1e3});
-  video.auto_speed = !speed.has_value();
-  if (speed) video.speed = *speed;
-  number_or_auto(v, t, "exaggeration", video.exaggeration, {0, 1e9, true});
-  number_or_auto(v, t, "distance", video.distance, {0.5, 1e4});
-  v.number(t, "video", "fov", video.fov, {5, 150});
-  v.number(t, "video", "basket_opacity", video.basket_opacity, {0.05, 1});
-  v.choice(t, "video", "camera", video.camera);
-  v.choice(t, "video", "antialias", video.antialias);
-  v.boolean(t, "video", "insets", video.insets);
-  read_stills(v, t, duration, video);
+  out = static_cast<int>(value);
+}
+
+void read_video(Validator& v, const toml::table& t, double duration, render::VideoSpec& video) {
+  read_table(v, t, "video", "video", "", KeyTargets(video), [&](const JobKey& key) {
+    if (key.name == "width") read_frame_size(v, t, key, video.width);
+    if (key.name == "height") read_frame_size(v, t, key, video.height);
+    if (key.name == "stills") read_stills(v, t, duration, video);
+  });
 }
 
 std::string too_many_frames(long frames) {
@@ -270,41 +240,20 @@ sim::Scenario compile_scenario(Validator& v, std::string_view source_name, const
 // outputs = [...] and name = "...".
 void read_outputs_and_name(Validator& v, const toml::table& root, Job& job) {
   if (const toml::node* outputs = root.get("outputs")) {
-    const toml::array* arr = outputs->as_array();
-    std::vector<Output> chosen;
-    bool ok = arr != nullptr;
-    for (std::size_t i = 0; arr && i < arr->size(); ++i) {
-      auto item = arr->get(i)->as_string();
-      const std::optional<Output> output =
-          item ? enum_from_name<Output>(item->get()) : std::nullopt;
-      if (!output || std::find(chosen.begin(), chosen.end(), *output) != chosen.end()) {
-        ok = false;
-        break;
-      }
-      chosen.push_back(*output);
-    }
-    if (!ok) {
-      const std::string names = enum_name_list<Output>();
+    std::vector<std::string> names;
+    for (Output o : kEveryOutput) names.emplace_back(to_string(o));
+    if (const auto chosen = distinct_names(*outputs, names)) {
+      job.outputs.clear();
+      for (const std::string& name : *chosen) job.outputs.push_back(*enum_from_name<Output>(name));
+    } else {
       v.problem(outputs->source(), "outputs",
-                std::string("got ") +
-                    (arr ? "values outside the list, or one twice" : type_name(outputs->type())),
-                "an array of distinct values from " + names +
+                std::string("got ") + (outputs->is_array() ? "values outside the list, or one twice"
+                                                           : type_name(outputs->type())),
+                "an array of distinct values from " + enum_name_list<Output>() +
                     " (metrics.json and manifest.json are always written)");
-    } else {
-      job.outputs = chosen;
     }
   }
-  if (const toml::node* name = root.get("name")) {
-    auto s = name->as_string();
-    if (!s || !valid_name(s->get())) {
-      v.problem(name->source(), "name",
-                "got " + (s ? "\"" + s->get() + "\"" : std::string(type_name(name->type()))),
-                "a string of 1 to 64 letters, digits, '-', '_' or '.', not starting "
-                "with '.' or '-' (it names the output folder)");
-    } else {
-      job.name = s->get();
-    }
-  }
+  read_name(v, root, job.name, "the output folder");
 }
 
 }  // namespace

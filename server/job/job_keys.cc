@@ -2,286 +2,604 @@
 #include "server/job/job_keys.h"
 
 #include <algorithm>
-#include <sstream>
+#include <limits>
 
 namespace boomsim::server {
 namespace {
 
-// In the order the parser lists a table's keys; a key whose meaning differs by kind has a row
-// for each (reference.start_time).
+template <class S, class T>
+S struct_of(T S::*);
+
+// The member M of its struct among the targets.
+template <auto M>
+Slot field(const KeyTargets& t) {
+  return &(t.get<decltype(struct_of(M))>().*M);
+}
+// Item I of the array member M ([initial]'s coordinates).
+template <auto M, int I>
+Slot item(const KeyTargets& t) {
+  return &(t.get<decltype(struct_of(M))>().*M)[I];
+}
+// Member N of the struct member M ([figures]' canvas).
+template <auto M, auto N>
+Slot nested(const KeyTargets& t) {
+  return &((t.get<decltype(struct_of(M))>().*M).*N);
+}
+// The number M with the "auto" flag F beside it ([video] speed).
+template <auto M, auto F>
+Slot flagged(const KeyTargets& t) {
+  auto& s = t.get<decltype(struct_of(M))>();
+  return FlaggedNumber{&(s.*M), &(s.*F)};
+}
+
+using Vehicle = sim::VehicleParameters;
+using Initial = sim::InitialState;
+using Controller = sim::ControllerSettings;
+using Sensors = sim::SensorSettings;
+using Disturbance = sim::DisturbanceSettings;
+using Solver = sim::SolverSettings;
+using Video = render::VideoSpec;
+
+// A row as the table writes it: the maker of its type with what every row of the type has, then
+// what it adds (`.kinds("ramp").rule("...")`).
+struct Row {
+  JobKey key;
+
+  constexpr operator JobKey() const { return key; }  // NOLINT(google-explicit-constructor)
+
+  template <auto Field, class T>
+  constexpr Row with(T value) const {
+    Row row = *this;
+    row.key.*Field = value;
+    return row;
+  }
+  constexpr Row kinds(std::string_view v) const { return with<&JobKey::kinds>(v); }
+  constexpr Row accepted(std::string_view v) const { return with<&JobKey::accepted>(v); }
+  constexpr Row rule(std::string_view v) const { return with<&JobKey::rule>(v); }
+  constexpr Row comment(std::string_view v) const { return with<&JobKey::comment>(v); }
+  constexpr Row unit(std::string_view v) const { return with<&JobKey::unit>(v); }
+  constexpr Row integers(IntegerBound v) const { return with<&JobKey::integers>(v); }
+  constexpr Row read_rank(std::int8_t v) const { return with<&JobKey::read_rank>(v); }
+  constexpr Row write_rank(std::int8_t v) const { return with<&JobKey::write_rank>(v); }
+};
+
+using Text = std::string_view;
+
+constexpr Row number(Text section, Text name, Member member, Bound bound, Text unit, Text value,
+                     Text meaning) {
+  return {{.section = section,
+           .name = name,
+           .type = KeyType::number,
+           .member = member,
+           .bound = bound,
+           .unit = unit,
+           .default_value = value,
+           .meaning = meaning}};
+}
+constexpr Row number_or_auto(Text section, Text name, Member member, Bound bound, Text unit,
+                             Text value, Text meaning) {
+  Row row = number(section, name, member, bound, unit, value, meaning);
+  row.key.type = KeyType::number_or_auto;
+  return row;
+}
+constexpr Row angle_range(Text section, Text name, Member member, Bound bound, Text unit,
+                          Text value, Text meaning) {
+  Row row = number(section, name, member, bound, unit, value, meaning);
+  row.key.type = KeyType::angle_range;
+  return row;
+}
+// `what` and `pair` as its messages name the value and the array: "a gain in N m/rad",
+// "[joint1, joint2]".
+constexpr Row number_pair(Text section, Text name, Member member, Bound bound, Text unit,
+                          Text value, Text meaning, Text what, Text pair) {
+  Row row = number(section, name, member, bound, unit, value, meaning);
+  row.key.type = KeyType::number_pair;
+  row.key.what = what;
+  row.key.pair = pair;
+  return row;
+}
+constexpr Row integer(Text section, Text name, Member member, IntegerBound integers, Text unit,
+                      Text value, Text meaning) {
+  return {{.section = section,
+           .name = name,
+           .type = KeyType::integer,
+           .member = member,
+           .integers = integers,
+           .unit = unit,
+           .default_value = value,
+           .meaning = meaning}};
+}
+constexpr Row choice(Text section, Text name, Member member, Text value, Text meaning) {
+  return {{.section = section,
+           .name = name,
+           .type = KeyType::choice,
+           .member = member,
+           .default_value = value,
+           .meaning = meaning}};
+}
+constexpr Row boolean(Text section, Text name, Member member, Text value, Text meaning) {
+  Row row = choice(section, name, member, value, meaning);
+  row.key.type = KeyType::boolean;
+  return row;
+}
+constexpr Row kind(Text section, Member member, Text value, Text meaning) {
+  Row row = choice(section, "kind", member, value, meaning);
+  row.key.type = KeyType::kind;
+  return row;
+}
+constexpr Row inline_table(Text section, Text name, Text value, Text meaning) {
+  return {{.section = section,
+           .name = name,
+           .type = KeyType::table,
+           .default_value = value,
+           .meaning = meaning}};
+}
+constexpr Row custom(Text section, Text name, Member member, Text value, Text meaning) {
+  return {{.section = section,
+           .name = name,
+           .type = KeyType::custom,
+           .member = member,
+           .default_value = value,
+           .meaning = meaning}};
+}
+
+constexpr std::string_view kBaselineGains =
+    "the baselines' gains; the defaults give the rigid error dynamics ë + 40 ė + 401 e = 0, the "
+    "same as law (6)'s at c1 = c2 = 20 (ω 20 1/s, ζ 1): a fair match";
+constexpr std::string_view kDrag =
+    "the basket's drag ½ ρ Cd A \\|v\\| v, v the air relative to the basket";
+constexpr std::string_view kPathLimits =
+    "`platform-path`: the platform's speed and acceleration limits (EN 280 uses 0.4 m/s); each "
+    "segment is as fast as they allow";
+constexpr std::string_view kSampled = "needs `sample_period` > 0";
+
+// In the order the parser lists a table's keys; a key whose meaning, unit or message differs by
+// kind has a row for each (reference.start_time, controller.kp).
 constexpr JobKey kJobKeys[] = {
-    {"", "name", "", "`\"paper\"`", "1-64 of `A-Z a-z 0-9 - _ .`, not starting with `.` or `-`",
-     "names the output folder"},
-    {"", "outputs", "", "`[\"csv\", \"figures\", \"video\", \"report\"]`",
-     "distinct values of those",
-     "what `boomsim run` (and so the daemon) writes; `--only` overrides. `metrics.json` and "
-     "`manifest.json` are always written"},
-    {"vehicle", "model", "", "`\"paper\"`", "`\"paper\"`, `\"consistent\"`, `\"full\"`",
-     "equations as printed; with the two errata corrections (energy-consistent); the complete "
-     "assumed-mode Lagrangian (modal gravity, q-dependent inertia)"},
-    {"vehicle", "l1", "", "`7.5`", "> 0, ≤ 1000", "boom 1's length [m]"},
-    {"vehicle", "l2", "", "`8.5`", "> 0, ≤ 1000", "boom 2's length [m]"},
-    {"vehicle", "m1", "", "`650`", "> 0, ≤ 1e7", "boom 1's mass [kg]"},
-    {"vehicle", "m2", "", "`550`", "> 0, ≤ 1e7", "boom 2's mass [kg]"},
-    {"vehicle", "load", "", "`150`", "≥ 0, ≤ 1e7", "platform and load at the tip [kg]"},
-    {"vehicle", "g", "", "`9.8`", "≥ 0, ≤ 1000", "gravity [m/s²]"},
-    {"vehicle", "EI1", "", "`6e8`", "> 0, ≤ 1e15", "boom 1's bending stiffness [N·m²]"},
-    {"vehicle", "EI2", "", "`5e8`", "> 0, ≤ 1e15", "boom 2's bending stiffness [N·m²]"},
-    {"vehicle", "damping", "", "`[0, 0]`",
-     "a number (both booms) or `[boom1, boom2]`, each ≥ 0, ≤ 100", "modal damping ratio ζ"},
-    {"vehicle", "theta1_range", "top-level", "none",
-     "`[lo, hi]` [rad], lo < hi; top-level `[vehicle]` only",
-     "joint limits, checked along a platform path (each segment at 400 points and its ends)"},
-    {"vehicle", "theta2_range", "top-level", "none",
-     "`[lo, hi]` [rad], lo < hi; top-level `[vehicle]` only",
-     "joint limits, checked along a platform path (each segment at 400 points and its ends)"},
-    {"initial", "theta1", "", "`2.0943951023931953` (2π/3)", "within ±100",
-     "boom angles from the horizontal [rad]"},
-    {"initial", "theta2", "", "`0.52`", "within ±100", "boom angles from the horizontal [rad]"},
-    {"initial", "q11", "", "`0`", "within ±10", "modal coordinates [m]"},
-    {"initial", "q12", "", "`0`", "within ±10", "modal coordinates [m]"},
-    {"initial", "q21", "", "`0`", "within ±10", "modal coordinates [m]"},
-    {"initial", "q22", "", "`0`", "within ±10", "modal coordinates [m]"},
-    {"initial", "theta1_dot", "", "`0`", "within ±1e4", "their rates"},
-    {"initial", "theta2_dot", "", "`0`", "within ±1e4", "their rates"},
-    {"initial", "q11_dot", "", "`0`", "within ±1e4", "their rates"},
-    {"initial", "q12_dot", "", "`0`", "within ±1e4", "their rates"},
-    {"initial", "q21_dot", "", "`0`", "within ±1e4", "their rates"},
-    {"initial", "q22_dot", "", "`0`", "within ±1e4", "their rates"},
-    {"initial", "platform", "", "absent", "`[x, y]` within reach; not with `theta1`, `theta2`",
-     "the initial pose from the platform's position (the path's elbow, or up)"},
-    {"reference", "kind", "", "`\"paper-ramp\"`", "`\"paper-ramp\"`, `\"ramp\"`, `\"quintic\"`",
-     "the paper's r = [2π/3, πt/180, 0, 0, 0, 0] (takes no other key); a ramp; a rest-to-rest "
-     "quintic move"},
-    {"reference", "theta1", "ramp", "`2π/3`", "within ±100", "`ramp`: values at t = 0 [rad]"},
-    {"reference", "theta2", "ramp", "`0`", "within ±100", "`ramp`: values at t = 0 [rad]"},
-    {"reference", "theta1_rate", "ramp", "`0`", "within ±1e4", "`ramp`: rates [rad/s]"},
-    {"reference", "theta2_rate", "ramp", "`π/180`", "within ±1e4", "`ramp`: rates [rad/s]"},
-    {"reference", "theta1_start", "quintic", "`2π/3`", "within ±100",
-     "`quintic`: θ1 before and after the move [rad]"},
-    {"reference", "theta1_end", "quintic", "`2π/3`", "within ±100",
-     "`quintic`: θ1 before and after the move [rad]"},
-    {"reference", "theta2_start", "quintic", "`0.52`", "within ±100",
-     "`quintic`: θ2 before and after [rad]"},
-    {"reference", "theta2_end", "quintic", "`0.8`", "within ±100",
-     "`quintic`: θ2 before and after [rad]"},
-    {"reference", "start_time", "quintic", "`0`", "0 to 1e6, end > start",
-     "`quintic`: when the move happens [s]"},
-    {"reference", "end_time", "quintic", "`10`", "0 to 1e6, end > start",
-     "`quintic`: when the move happens [s]"},
-    {"reference", "waypoints", "platform-path", "none (required)",
-     "2 to 1000 points `[x, y]` [m], each within reach (\\|l1 − l2\\| < \\|p\\| < l1 + l2) and "
-     "every segment keeping \\|sin(θ1 − θ2)\\| ≥ 0.1 (checked exactly)",
-     "`platform-path`: the platform's straight segments, in `trajectory.csv`'s platform "
-     "coordinates (boom plane, from the boom foot)"},
-    {"reference", "profile", "platform-path", "`\"quintic\"`", "`\"quintic\"`, `\"trapezoid\"`",
-     "`platform-path`: each segment's time law (rest to rest; the quintic smooth to the second "
-     "derivative)"},
-    {"reference", "max_speed", "platform-path", "`0.4`", "> 0",
-     "`platform-path`: the platform's speed and acceleration limits [m/s, m/s²] (EN 280 uses 0.4 "
-     "m/s); each segment is as fast as they allow"},
-    {"reference", "max_accel", "platform-path", "`0.5`", "> 0",
-     "`platform-path`: the platform's speed and acceleration limits [m/s, m/s²] (EN 280 uses 0.4 "
-     "m/s); each segment is as fast as they allow"},
-    {"reference", "segment_times", "platform-path", "absent",
-     "one duration > 0 a segment, within the limits",
-     "`platform-path`: each segment's duration instead [s]"},
-    {"reference", "dwell", "platform-path", "`0`", "0 to 1e6",
-     "`platform-path`: the wait at each intermediate waypoint [s]"},
-    {"reference", "start_time", "platform-path", "`0`", "0 to 1e6",
-     "`platform-path`: when the first segment starts [s]"},
-    {"reference", "elbow", "platform-path", "the initial pose's", "`\"up\"`, `\"down\"`",
-     "`platform-path`: the knuckle above (θ1 > θ2) or below the line from the foot to the "
-     "platform"},
-    {"reference", "shaper", "quintic platform-path", "`\"none\"`",
-     "`\"none\"`, `\"zv\"`, `\"zvd\"`, `\"ei\"`",
-     "`quintic`, `platform-path`: convolve the reference (a platform path: in the platform's "
-     "space) with a shaper's impulses"},
-    {"reference", "shaper_frequency", "quintic platform-path", "`1`", "> 0, or `\"auto\"`",
-     "the mode to cancel [Hz]; `\"auto\"`: the loop's lowest lightly damped mode, linearised at "
-     "the initial state (the resolved job holds the number)"},
-    {"reference", "shaper_damping", "quintic platform-path",
-     "boom 2's `damping` (auto: the mode's)", "0 to 0.99", "its damping ratio"},
-    {"controller", "kind", "", "`\"backstepping\"`",
-     "`\"backstepping\"`, `\"pd\"`, `\"computed-torque\"`, `\"none\"`",
-     "law (6) of the paper; joint PD with gravity compensation; computed torque on the rigid "
-     "two-link model; or no control (Q = 0). The baselines apply Q1, Q2 only (`actuation` defaults "
-     "to, and must be, `\"joints\"`)"},
-    {"controller", "actuation", "", "`\"full\"`", "`\"full\"`, `\"joints\"`",
-     "all six Q applied (the paper); only the joint torques Q1, Q2 (a real vehicle)"},
-    {"controller", "sample_period", "", "`0`",
-     "0 to 1e6, less than `duration`; at most `max_steps` ticks",
-     "0: the law acts continuously; > 0: it is evaluated every period and held (zero-order hold) "
-     "[s]"},
-    {"controller", "delay", "", "`0`", "0 to 1e6, less than `duration`; needs `sample_period` > 0",
-     "each command reaches the drives this long after its sample [s]"},
-    {"controller", "model", "", "the plant's values",
-     "a table of any `[vehicle]` key but the ranges",
-     "the controller's own model, to simulate model uncertainty (e.g. plant `load = 200`, "
-     "controller `load = 150`)"},
-    {"controller", "c1", "backstepping none", "`20`", "> 0, ≤ 1e6", "backstepping gains"},
-    {"controller", "c2", "backstepping none", "`20`", "> 0, ≤ 1e6", "backstepping gains"},
-    {"controller", "kp", "pd computed-torque",
-     "pd: 401 and 40 × the rigid inertia each joint sees at the initial pose (N m/rad, N m s/rad); "
-     "computed-torque: `[401, 401]`",
-     "a number or `[joint1, joint2]` > 0",
-     "the baselines' gains; the defaults give the rigid error dynamics ë + 40 ė + 401 e = 0, the "
-     "same as law (6)'s at c1 = c2 = 20 (ω 20 1/s, ζ 1): a fair match"},
-    {"controller", "kd", "pd computed-torque", "`[40, 40]` (1/s², 1/s)",
-     "a number or `[joint1, joint2]` > 0",
-     "the baselines' gains; the defaults give the rigid error dynamics ë + 40 ė + 401 e = 0, the "
-     "same as law (6)'s at c1 = c2 = 20 (ω 20 1/s, ζ 1): a fair match"},
-    {"controller", "ki", "pd", "`[0, 0]`", "≥ 0; ki needs `sample_period` > 0",
-     "pd: a discrete integral of the joint error, clamped so that \\|ki ∫e\\| ≤ integral_limit "
-     "(anti-windup; 0: no clamp)"},
-    {"controller", "integral_limit", "pd", "`[0, 0]`", "≥ 0; ki needs `sample_period` > 0",
-     "pd: a discrete integral of the joint error, clamped so that \\|ki ∫e\\| ≤ integral_limit "
-     "(anti-windup; 0: no clamp)"},
-    {"controller", "gravity_compensation", "pd", "`true`", "`true`, `false`",
-     "pd: add the rigid booms' gravity torques"},
-    {"actuators", "torque_limit", "", "`[0, 0]`",
-     "a number (both joints) or `[Q1max, Q2max]`, each 0 to 1e9; 0 = none",
-     "saturation of the commanded Q1, Q2 [N m]"},
-    {"actuators", "rate_limit", "", "`[0, 0]`",
-     "as above, 0 to 1e12; needs the joint's `bandwidth`", "slew-rate limit of the drive [N m/s]"},
-    {"actuators", "bandwidth", "", "`[0, 0]`", "as above, 0 to 1e6; needs `sample_period` > 0",
-     "a first-order lag of the drive [rad/s]"},
-    {"sensors", "sigma", "", "`{ theta = 0, theta_dot = 0, q = 0, q_dot = 0 }`",
-     "inline table, each ≥ 0; needs `sample_period` > 0",
-     "white Gaussian noise on angles [rad], their rates [rad/s], modal coordinates [m] (strain "
-     "gauges) and theirs [m/s], one draw per controller sample"},
-    {"sensors", "seed", "", "`1`", "integer ≥ 0",
-     "the noise generator's seed: the same seed gives the same run bit for bit"},
-    {"sensors", "counts_per_rev", "", "`0`", "integer 0 to 2^40; needs `sample_period` > 0",
-     "encoder resolution on θ (0: exact)"},
-    {"sensors", "joint_angle", "", "`\"chord\"`", "`\"chord\"`, `\"root-tangent\"`",
-     "the model's θ_j (the paper), or the bent boom's tangent at its joint, θ_j + Σ_i (iπ/l_j) "
-     "q_ji (what a joint encoder reads)"},
-    {"sensors.sigma", "theta", "", "`0`", "≥ 0; needs `sample_period` > 0",
-     "noise on the angles [rad]"},
-    {"sensors.sigma", "theta_dot", "", "`0`", "≥ 0; needs `sample_period` > 0",
-     "noise on the angle rates [rad/s]"},
-    {"sensors.sigma", "q", "", "`0`", "≥ 0; needs `sample_period` > 0",
-     "noise on the modal coordinates [m]"},
-    {"sensors.sigma", "q_dot", "", "`0`", "≥ 0; needs `sample_period` > 0",
-     "noise on their rates [m/s]"},
-    {"disturbance", "wind_speed", "", "`0`", "within ±100",
-     "horizontal wind in the boom plane, + along x [m/s]"},
-    {"disturbance", "wind_start", "", "`0`", "0 to 1e6, before the end",
-     "when the wind begins [s]"},
-    {"disturbance", "gust_amplitude", "", "`0`", "within ±100; > 0 with an amplitude",
-     "a sinusoidal gust on the wind [m/s, s]"},
-    {"disturbance", "gust_period", "", "`0`", "within ±100; > 0 with an amplitude",
-     "a sinusoidal gust on the wind [m/s, s]"},
-    {"disturbance", "basket_area", "", "`2`", "0 to 100, 0 to 10, 0 to 10",
-     "the basket's drag ½ ρ Cd A \\|v\\| v, v the air relative to the basket [m², -, kg/m³]"},
-    {"disturbance", "drag_coefficient", "", "`1.2`", "0 to 100, 0 to 10, 0 to 10",
-     "the basket's drag ½ ρ Cd A \\|v\\| v, v the air relative to the basket [m², -, kg/m³]"},
-    {"disturbance", "air_density", "", "`1.225`", "0 to 100, 0 to 10, 0 to 10",
-     "the basket's drag ½ ρ Cd A \\|v\\| v, v the air relative to the basket [m², -, kg/m³]"},
-    {"disturbance", "boom_area_per_length", "", "`0`", "0 to 10",
-     "the booms' drag per metre from the wind's normal component (0: the booms catch no wind) "
-     "[m²/m]"},
-    {"disturbance", "payload_steps", "", "`[]`",
-     "up to 1000 `{ time = s, load = kg }`, in increasing time within the run",
-     "the plant's load from each time on; the controller's model keeps its own"},
-    {"disturbance.payload_steps", "time", "", "none (required)",
-     "0 to the run's end, increasing from step to step", "when the step happens [s]"},
-    {"disturbance.payload_steps", "load", "", "none (required)", "≥ 0",
-     "the plant's load from then on [kg]"},
-    {"simulation", "duration", "", "`20`", "≥ 1e-6, ≤ 1e6", "simulated time [s]"},
-    {"simulation", "sample_interval", "", "`0.01`", "> 0, ≤ duration; at most 2,000,000 samples",
-     "output sample spacing [s]; samples come from the method's dense output (erk: a step of the "
-     "same method to the sample time), so the steps, and the results, do not depend on it"},
-    {"simulation", "method", "", "`\"auto\"`", "`\"auto\"`, `\"bdf\"`, `\"adams\"`, `\"erk\"`",
-     "the integrator. `bdf`, `adams`: CVODE's multistep methods (Newton iteration with a direct "
-     "solve of the 6x6 reduced system); `erk`: explicit embedded Runge-Kutta (ARKODE's tables); "
-     "`auto` picks `bdf` or `erk` per run from the linearised loop and records the pick and its "
-     "figures in `manifest.json` (see [Integrators](docs/INTEGRATORS.md))"},
-    {"simulation", "max_order", "", "`0`",
-     "integer 0 to 5 (`bdf`, `auto`), 0 to 12 (`adams`); 0 with `erk`",
-     "the highest order the multistep method may use; 0: its own (5, 12)"},
-    {"simulation", "erk_table", "", "`\"fehlberg-13-7-8\"`",
-     "`\"fehlberg-13-7-8\"` (order 8), `\"verner-8-5-6\"` (6), `\"dormand-prince-7-4-5\"` (5)",
-     "the table of `erk` (and of `auto` when it picks `erk`)"},
-    {"simulation", "rtol", "", "`1e-8`", "1e-14 to 0.1", "relative tolerance"},
-    {"simulation", "atol", "", "`1e-10`", "≥ 1e-20, ≤ 1",
-     "absolute tolerance (below 1e-20 no run finishes)"},
-    {"simulation", "max_step", "", "`0`", "0 to 1e6; 0 = no limit", "largest internal step [s]"},
-    {"simulation", "max_steps", "", "`2000000`", "integer 1 to 2e7",
-     "internal steps allowed over the whole run; more is a solver failure (exit 3). Each step is a "
-     "row of `steps.csv` (about 35 bytes) and 24 bytes of memory, so this bounds both"},
-    {"simulation", "divergence_deflection", "", "`0.1`", "0 to 10; 0 = never",
-     "a boom deflecting more than this fraction of its length (the exact peak of its two modes, "
-     "checked after every internal step) ends the run as diverged (exit 3, the message names the "
-     "boom, the deflection and where): an unstable loop stops within a fraction of a second "
-     "instead of grinding on to `max_steps`. An `[initial]` deflection already past it is a "
-     "validation error"},
-    {"figures", "sets", "", "`[\"paper\"]`",
-     "distinct values of `\"paper\"`, `\"modes\"`, `\"forces\"`, `\"energy\"`, `\"solver\"`, "
-     "`\"vehicle\"`",
-     "which figures a run draws (`vehicle`: the joint torques applied and commanded with the "
-     "limits, the wind force, the feedback error)"},
-    {"figures", "formats", "", "`[\"png\", \"svg\"]`", "distinct values of `\"png\"`, `\"svg\"`",
-     "the files each figure is written as: PNG (with the dpi recorded) and SVG"},
-    {"figures", "width", "", "`1600`", "integer 200 to 8000", "size in pixels"},
-    {"figures", "height", "", "`1000`", "integer 200 to 8000", "size in pixels"},
-    {"figures", "dpi", "", "`200`", "integer 50 to 1200",
-     "sets the text size in points and the PNG's recorded resolution"},
-    {"video", "width", "", "`1280`", "even integer, 64 to 3840 and 64 to 2160",
-     "frame size in pixels (H.264 yuv420p needs even sizes)"},
-    {"video", "height", "", "`720`", "even integer, 64 to 3840 and 64 to 2160",
-     "frame size in pixels (H.264 yuv420p needs even sizes)"},
-    {"video", "fps", "", "`30`", "integer 1 to 120", "frames per second of video"},
-    {"video", "speed", "", "`1`", "0.001 to 1000, or `\"auto\"`",
-     "simulated seconds per second of video: the video lasts duration / speed (`0.1` slows the 0.3 "
-     "s transient down tenfold). `\"auto\"`: the video lasts as long as the run and its clock "
-     "slows where the picture changes fast (the tracking errors' and, above 1 µm, the deflections' "
-     "rates) and runs fast where nothing happens, at most 20 times faster than its slowest; the "
-     "frame shows the real time and the current factor, and `manifest.json` records every frame's "
-     "time (`video.frame_times`) and the range (`slowest`, `fastest`). For the paper job over 5 s, "
-     "the 0.3 s transient takes 65 of the 150 frames instead of 9. Not the default: a clock whose "
-     "pace changes must be read from the frame"},
-    {"video", "exaggeration", "", "`\"auto\"`", "`\"auto\"` or a number > 0",
-     "deflections are drawn this many times larger; `\"auto\"` draws the run's largest deflection "
-     "as 4 % of its boom's length, at most 1e5 times, and draws the booms straight when the run's "
-     "peak deflection is below max(1 µm, 100 · atol), what the solver resolves (the paper job: "
-     "\"deflection below 1 um: drawn straight\"). The factor (0: straight) is on every frame and "
-     "in `manifest.json`"},
-    {"video", "camera", "", "`\"side\"`", "`\"side\"`, `\"three-quarter\"`, `\"follow\"`",
-     "side: straight at the boom plane; three-quarter: from the cab side, above; follow: "
-     "three-quarter view that tracks the platform"},
-    {"video", "fov", "", "`40`", "5 to 150", "vertical field of view [degrees]"},
-    {"video", "distance", "", "`\"auto\"`", "`\"auto\"` or 0.5 to 1e4",
-     "camera to target [m]; auto fits the whole run in the frame (follow: 14 m)"},
-    {"video", "insets", "", "`true`", "`true`, `false`",
-     "live plots of e_θ2 and q11 (bottom right) whose cursor follows the frame clock"},
-    {"video", "antialias", "", "`\"fxaa\"`", "`\"fxaa\"`, `\"msaa2\"`, `\"msaa4\"`, `\"none\"`",
-     "edge smoothing: with a fixed camera the still background is drawn once with 4x MSAA and FXAA "
-     "runs only around what moves (see Speed)"},
-    {"video", "stills", "", "`[0, 0.1, 0.5, duration]`",
-     "up to 64 distinct times from 0 to `duration`",
-     "instants also written as `still_<t>.png` (t to the millisecond)"},
-    {"video", "queue_frames", "", "`6`", "integer 2 to 64",
-     "frames rendered ahead of the encoder (memory is this many frames, whatever the duration)"},
-    {"video", "basket_opacity", "", "`0.75`", "0.05 to 1",
-     "how opaque the basket is drawn: below 1 the platform's path and the reference show through "
-     "it where it covers them (1: solid)"},
+    custom("", "name", field<&Job::name>, "`\"paper\"`", "names the output folder")
+        .accepted(kNameRule),
+    custom("", "outputs", field<&Job::outputs>, "`[\"csv\", \"figures\", \"video\", \"report\"]`",
+           "what `boomsim run` (and so the daemon) writes; `--only` overrides. "
+           "`metrics.json` and `manifest.json` are always written")
+        .accepted("distinct values of those")
+        .comment("what `boomsim run` writes"),
+    // [vehicle]; [controller.model] takes the same rows but the ranges.
+    choice("vehicle", "model", field<&Vehicle::model>, "`\"paper\"`",
+           "equations as printed; with the two errata corrections (energy-consistent); the "
+           "complete assumed-mode Lagrangian (modal gravity, q-dependent inertia)"),
+    number("vehicle", "l1", field<&Vehicle::l1>, kLength, "m", "`7.5`", "boom 1's length"),
+    number("vehicle", "l2", field<&Vehicle::l2>, kLength, "m", "`8.5`", "boom 2's length"),
+    number("vehicle", "m1", field<&Vehicle::m1>, kMass, "kg", "`650`", "boom 1's mass"),
+    number("vehicle", "m2", field<&Vehicle::m2>, kMass, "kg", "`550`", "boom 2's mass"),
+    number("vehicle", "load", field<&Vehicle::load>, kLoad, "kg", "`150`",
+           "platform and load at the tip"),
+    number("vehicle", "g", field<&Vehicle::g>, kGravity, "m/s^2", "`9.8`", "gravity"),
+    number("vehicle", "EI1", field<&Vehicle::EI1>, kStiffness, "N m^2", "`6e8`",
+           "boom 1's bending stiffness"),
+    number("vehicle", "EI2", field<&Vehicle::EI2>, kStiffness, "N m^2", "`5e8`",
+           "boom 2's bending stiffness"),
+    number_pair("vehicle", "damping", field<&Vehicle::damping>, kDampingRatio, "", "`[0, 0]`",
+                "modal damping ratio ζ", "a modal damping ratio", "[boom1, boom2]")
+        .comment("modal damping ratio of boom 1, boom 2"),
+    angle_range("vehicle", "theta1_range", field<&sim::JointRanges::theta1>, kAngle, "rad", "none",
+                "joint limits, checked along a platform path (each segment at 400 points and "
+                "its ends)")
+        .kinds("top-level")
+        .rule("top-level `[vehicle]` only")
+        .comment("along a platform path")
+        .read_rank(-1),
+    angle_range("vehicle", "theta2_range", field<&sim::JointRanges::theta2>, kAngle, "rad", "none",
+                "joint limits, checked along a platform path (each segment at 400 points and "
+                "its ends)")
+        .kinds("top-level")
+        .rule("top-level `[vehicle]` only")
+        .comment("along a platform path")
+        .read_rank(-1),
+    // [initial]: each angle or modal coordinate is checked with its rate.
+    number("initial", "theta1", item<&Initial::x1, 0>, kAngle, "rad", "`2.0943951023931953` (2π/3)",
+           "boom angles from the horizontal"),
+    number("initial", "theta2", item<&Initial::x1, 1>, kAngle, "rad", "`0.52`",
+           "boom angles from the horizontal")
+        .read_rank(1),
+    number("initial", "q11", item<&Initial::x1, 2>, kDeflection, "m", "`0`", "modal coordinates")
+        .read_rank(2),
+    number("initial", "q12", item<&Initial::x1, 3>, kDeflection, "m", "`0`", "modal coordinates")
+        .read_rank(3),
+    number("initial", "q21", item<&Initial::x1, 4>, kDeflection, "m", "`0`", "modal coordinates")
+        .read_rank(4),
+    number("initial", "q22", item<&Initial::x1, 5>, kDeflection, "m", "`0`", "modal coordinates")
+        .read_rank(5),
+    number("initial", "theta1_dot", item<&Initial::x2, 0>, kRate, "rad/s", "`0`", "their rates"),
+    number("initial", "theta2_dot", item<&Initial::x2, 1>, kRate, "rad/s", "`0`", "their rates")
+        .read_rank(1),
+    number("initial", "q11_dot", item<&Initial::x2, 2>, kRate, "m/s", "`0`", "their rates")
+        .read_rank(2),
+    number("initial", "q12_dot", item<&Initial::x2, 3>, kRate, "m/s", "`0`", "their rates")
+        .read_rank(3),
+    number("initial", "q21_dot", item<&Initial::x2, 4>, kRate, "m/s", "`0`", "their rates")
+        .read_rank(4),
+    number("initial", "q22_dot", item<&Initial::x2, 5>, kRate, "m/s", "`0`", "their rates")
+        .read_rank(5),
+    // Read after [reference] (its IK takes the path's elbow); the resolved job has the angles.
+    custom("initial", "platform", nullptr, "absent",
+           "the initial pose from the platform's position (the path's elbow, or up)")
+        .accepted("`[x, y]` within reach; not with `theta1`, `theta2`")
+        .unit("m"),
+    // [reference]: types, units and bounds for the reference only; read_reference and
+    // write_reference plug into the rows (members) once sim::Reference is a variant.
+    kind("reference", nullptr, "`\"paper-ramp\"`",
+         "the paper's r = [2π/3, πt/180, 0, 0, 0, 0] (takes no other key); a ramp; a "
+         "rest-to-rest quintic move; a path of the platform")
+        .accepted("`\"paper-ramp\"`, `\"ramp\"`, `\"quintic\"`, `\"platform-path\"`"),
+    number("reference", "theta1", nullptr, kAngle, "rad", "`2π/3`", "`ramp`: values at t = 0")
+        .kinds("ramp"),
+    number("reference", "theta2", nullptr, kAngle, "rad", "`0`", "`ramp`: values at t = 0")
+        .kinds("ramp"),
+    number("reference", "theta1_rate", nullptr, kRate, "rad/s", "`0`", "`ramp`: rates")
+        .kinds("ramp"),
+    number("reference", "theta2_rate", nullptr, kRate, "rad/s", "`π/180`", "`ramp`: rates")
+        .kinds("ramp"),
+    number("reference", "theta1_start", nullptr, kAngle, "rad", "`2π/3`",
+           "`quintic`: θ1 before and after the move")
+        .kinds("quintic"),
+    number("reference", "theta1_end", nullptr, kAngle, "rad", "`2π/3`",
+           "`quintic`: θ1 before and after the move")
+        .kinds("quintic"),
+    number("reference", "theta2_start", nullptr, kAngle, "rad", "`0.52`",
+           "`quintic`: θ2 before and after")
+        .kinds("quintic"),
+    number("reference", "theta2_end", nullptr, kAngle, "rad", "`0.8`",
+           "`quintic`: θ2 before and after")
+        .kinds("quintic"),
+    number("reference", "start_time", nullptr, kTime, "s", "`0`",
+           "`quintic`: when the move happens")
+        .kinds("quintic"),
+    number("reference", "end_time", nullptr, kTime, "s", "`10`", "`quintic`: when the move happens")
+        .kinds("quintic")
+        .rule("later than `start_time`"),
+    custom("reference", "waypoints", nullptr, "none (required)",
+           "`platform-path`: the platform's straight segments, in `trajectory.csv`'s "
+           "platform coordinates (boom plane, from the boom foot)")
+        .kinds("platform-path")
+        .accepted("2 to 1000 points `[x, y]`, each within ±1e4 and within reach (\\|l1 − l2\\| < "
+                  "\\|p\\| < l1 + l2), every segment keeping \\|sin(θ1 − θ2)\\| ≥ 0.1 (checked "
+                  "exactly)")
+        .unit("m"),
+    choice("reference", "profile", nullptr, "`\"quintic\"`",
+           "`platform-path`: each segment's time law (rest to rest; the quintic smooth to "
+           "the second derivative)")
+        .kinds("platform-path")
+        .accepted("`\"quintic\"`, `\"trapezoid\"`"),
+    number("reference", "max_speed", nullptr, Bound{0, 100, true}, "m/s", "`0.4`", kPathLimits)
+        .kinds("platform-path"),
+    number("reference", "max_accel", nullptr, Bound{0, 1000, true}, "m/s^2", "`0.5`", kPathLimits)
+        .kinds("platform-path"),
+    custom("reference", "segment_times", nullptr, "absent",
+           "`platform-path`: each segment's duration instead")
+        .kinds("platform-path")
+        .accepted("one duration a segment, each > 0, ≤ 1e6, within the limits")
+        .unit("s"),
+    number("reference", "dwell", nullptr, kTime, "s", "`0`",
+           "`platform-path`: the wait at each intermediate waypoint")
+        .kinds("platform-path"),
+    number("reference", "start_time", nullptr, kTime, "s", "`0`",
+           "`platform-path`: when the first segment starts")
+        .kinds("platform-path"),
+    choice("reference", "elbow", nullptr, "the initial pose's",
+           "`platform-path`: the knuckle above (θ1 > θ2) or below the line from the foot to "
+           "the platform")
+        .kinds("platform-path")
+        .accepted("`\"up\"`, `\"down\"`"),
+    choice("reference", "shaper", nullptr, "`\"none\"`",
+           "`quintic`, `platform-path`: convolve the reference (a platform path: in the "
+           "platform's space) with a shaper's impulses")
+        .kinds("quintic platform-path")
+        .accepted("`\"none\"`, `\"zv\"`, `\"zvd\"`, `\"ei\"`"),
+    number_or_auto("reference", "shaper_frequency", nullptr, Bound{0, 1e4, true}, "Hz", "`1`",
+                   "the mode to cancel; `\"auto\"`: the loop's lowest lightly damped mode, "
+                   "linearised at the initial state (the resolved job holds the number)")
+        .kinds("quintic platform-path"),
+    number("reference", "shaper_damping", nullptr, kDampingRatio, "",
+           "boom 2's `damping` (auto: the mode's)", "its damping ratio")
+        .kinds("quintic platform-path")
+        .rule("below 1 for a shaper"),
+    // [controller]: law (6)'s gains are checked before the keys of every kind, a baseline's after.
+    kind("controller", field<&Controller::kind>, "`\"backstepping\"`",
+         "law (6) of the paper; joint PD with gravity compensation; computed torque on the "
+         "rigid two-link model; or no control (Q = 0). The baselines apply Q1, Q2 only "
+         "(`actuation` defaults to, and must be, `\"joints\"`)"),
+    custom("controller", "actuation", field<&Controller::actuation>, "`\"full\"`",
+           "all six Q applied (the paper); only the joint torques Q1, Q2 (a real vehicle)")
+        .rule("`\"joints\"` with `pd` and `computed-torque`")
+        .write_rank(1),
+    number("controller", "sample_period", field<&sim::Draft::sample_period>, kTime, "s", "`0`",
+           "0: the law acts continuously; > 0: it is evaluated every period and held "
+           "(zero-order hold)")
+        .rule("less than `duration`; at most `max_steps` ticks")
+        .comment("0 = continuous")
+        .write_rank(1),
+    number("controller", "delay", field<&sim::Draft::delay>, kTime, "s", "`0`",
+           "each command reaches the drives this long after its sample")
+        .rule("less than `duration`; needs `sample_period` > 0")
+        .comment("sample to application")
+        .write_rank(1),
+    custom("controller", "model", nullptr, "the plant's values",
+           "the controller's own model, to simulate model uncertainty (e.g. plant `load = "
+           "200`, controller `load = 150`)")
+        .accepted("a table of any `[vehicle]` key but the ranges"),
+    number("controller", "c1", field<&Controller::c1>, kGain, "", "`20`",
+           "backstepping gains [1/s]")
+        .kinds("backstepping none")
+        .read_rank(-1),
+    number("controller", "c2", field<&Controller::c2>, kGain, "", "`20`",
+           "backstepping gains [1/s]")
+        .kinds("backstepping none")
+        .read_rank(-1),
+    number_pair("controller", "kp", field<&Controller::kp>, kGain, "N m/rad",
+                "401 × the rigid inertia each joint sees at the initial pose", kBaselineGains,
+                "a gain in N m/rad", "[joint1, joint2]")
+        .kinds("pd"),
+    number_pair("controller", "kp", field<&Controller::kp>, kGain, "1/s^2", "`[401, 401]`",
+                kBaselineGains, "a gain in 1/s^2", "[joint1, joint2]")
+        .kinds("computed-torque"),
+    number_pair("controller", "kd", field<&Controller::kd>, Bound{0, 1e12}, "N m s/rad",
+                "40 × the rigid inertia each joint sees at the initial pose", kBaselineGains,
+                "a gain in N m s/rad", "[joint1, joint2]")
+        .kinds("pd"),
+    number_pair("controller", "kd", field<&Controller::kd>, Bound{0, 1e12}, "1/s", "`[40, 40]`",
+                kBaselineGains, "a gain in 1/s", "[joint1, joint2]")
+        .kinds("computed-torque"),
+    number_pair("controller", "ki", field<&Controller::ki>, Bound{0, 1e12}, "N m/(rad s)",
+                "`[0, 0]`",
+                "a discrete integral of the joint error, clamped so that \\|ki ∫e\\| ≤ "
+                "integral_limit (anti-windup; 0: no clamp)",
+                "a gain in N m/(rad s), 0 for none", "[joint1, joint2]")
+        .kinds("pd")
+        .rule(kSampled),
+    number_pair("controller", "integral_limit", field<&Controller::integral_limit>, kTorque, "N m",
+                "`[0, 0]`", "the clamp of `ki`'s integral (0: none)",
+                "the most torque the integral may add [N m], 0 for no clamp", "[joint1, joint2]")
+        .kinds("pd")
+        .comment("0 = no clamp"),
+    boolean("controller", "gravity_compensation", field<&Controller::gravity_compensation>,
+            "`true`", "add the rigid booms' gravity torques")
+        .kinds("pd"),
+    number_pair("actuators", "torque_limit", field<&sim::ActuatorSettings::torque_limit>, kTorque,
+                "N m", "`[0, 0]`", "saturation of the commanded Q1, Q2 (0: none)",
+                "a joint torque limit in N m, 0 for none", "[Q1max, Q2max]"),
+    number_pair("actuators", "rate_limit", field<&sim::ActuatorSettings::rate_limit>, kTorqueRate,
+                "N m/s", "`[0, 0]`", "slew-rate limit of the drive (0: none)",
+                "a slew-rate limit in N m/s, 0 for none", "[joint1, joint2]")
+        .rule("needs the joint's `bandwidth`"),
+    number_pair("actuators", "bandwidth", field<&sim::ActuatorSettings::bandwidth>, kBandwidth,
+                "rad/s", "`[0, 0]`", "a first-order lag of the drive (0: none)",
+                "the drive's lag bandwidth in rad/s, 0 for none", "[joint1, joint2]")
+        .rule(kSampled),
+    inline_table("sensors", "sigma", "`{ theta = 0, theta_dot = 0, q = 0, q_dot = 0 }`",
+                 "white Gaussian noise on angles, their rates, modal coordinates (strain gauges) "
+                 "and theirs, one draw per controller sample")
+        .rule(kSampled),
+    integer("sensors", "seed", field<&Sensors::seed>,
+            IntegerBound{0, std::numeric_limits<long>::max()}, "", "`1`",
+            "the noise generator's seed: the same seed gives the same run bit for bit"),
+    integer("sensors", "counts_per_rev", field<&Sensors::counts_per_rev>, IntegerBound{0, 1L << 40},
+            "", "`0`", "encoder resolution on θ (0: exact)")
+        .rule(kSampled)
+        .comment("0 = exact angles"),
+    choice("sensors", "joint_angle", field<&Sensors::joint_angle>, "`\"chord\"`",
+           "the model's θ_j (the paper), or the bent boom's tangent at its joint, θ_j + Σ_i "
+           "(iπ/l_j) q_ji (what a joint encoder reads)")
+        .comment("chord or root-tangent"),
+    number("sensors.sigma", "theta", field<&Sensors::sigma_theta>, Bound{0, 1}, "rad", "`0`",
+           "noise on the angles")
+        .rule(kSampled),
+    number("sensors.sigma", "theta_dot", field<&Sensors::sigma_theta_dot>, Bound{0, 10}, "rad/s",
+           "`0`", "noise on the angle rates")
+        .rule(kSampled),
+    number("sensors.sigma", "q", field<&Sensors::sigma_q>, Bound{0, 1}, "m", "`0`",
+           "noise on the modal coordinates")
+        .rule(kSampled),
+    number("sensors.sigma", "q_dot", field<&Sensors::sigma_q_dot>, Bound{0, 100}, "m/s", "`0`",
+           "noise on their rates")
+        .rule(kSampled),
+    number("disturbance", "wind_speed", field<&Disturbance::wind_speed>, Bound{-100, 100}, "m/s",
+           "`0`", "horizontal wind in the boom plane, + along x")
+        .comment("+ along x"),
+    number("disturbance", "wind_start", field<&Disturbance::wind_start>, kTime, "s", "`0`",
+           "when the wind begins")
+        .rule("before the end"),
+    number("disturbance", "gust_amplitude", field<&Disturbance::gust_amplitude>, Bound{-100, 100},
+           "m/s", "`0`", "a sinusoidal gust on the wind"),
+    number("disturbance", "gust_period", field<&Disturbance::gust_period>, kTime, "s", "`0`",
+           "the gust's period")
+        .rule("> 0 with an amplitude"),
+    number("disturbance", "basket_area", field<&Disturbance::basket_area>, Bound{0, 100}, "m^2",
+           "`2`", kDrag),
+    number("disturbance", "drag_coefficient", field<&Disturbance::drag_coefficient>, Bound{0, 10},
+           "", "`1.2`", kDrag),
+    number("disturbance", "air_density", field<&Disturbance::air_density>, Bound{0, 10}, "kg/m^3",
+           "`1.225`", kDrag),
+    number("disturbance", "boom_area_per_length", field<&Disturbance::boom_area_per_length>,
+           Bound{0, 10}, "m^2/m", "`0`",
+           "the booms' drag per metre from the wind's normal component (0: the booms catch "
+           "no wind)"),
+    custom("disturbance", "payload_steps", field<&Disturbance::payload_steps>, "`[]`",
+           "the plant's load from each time on; the controller's model keeps its own")
+        .accepted("up to 1000 `{ time = s, load = kg }`, in increasing time within the run")
+        .comment("the plant's load from each time on"),
+    number("disturbance.payload_steps", "time", field<&sim::PayloadStep::time>, kTime, "s",
+           "none (required)", "when the step happens")
+        .rule("within the run, increasing from step to step"),
+    number("disturbance.payload_steps", "load", field<&sim::PayloadStep::load>, kLoad, "kg",
+           "none (required)", "the plant's load from then on"),
+    // [simulation]: bounds a run can meet. A duration below a microsecond or an atol in the
+    // denormals (1e-320) passed validation and always failed in the solver; below atol = 1e-20
+    // the paper job needs more than max_steps even for 0.1 s (1e-22 fails at t = 0.03 s).
+    number("simulation", "duration", field<&Solver::duration>, Bound{1e-6, 1e6}, "s", "`20`",
+           "simulated time")
+        .read_rank(-1),
+    number("simulation", "sample_interval", field<&Solver::sample_interval>, Bound{0, 1e6, true},
+           "s", "`0.01`",
+           "output sample spacing; samples come from the method's dense output (erk: a step "
+           "of the same method to the sample time), so the steps, and the results, do not "
+           "depend on it")
+        .rule("at most `duration`; at most 2,000,000 samples")
+        .read_rank(-1),
+    choice("simulation", "method", field<&Solver::method>, "`\"auto\"`",
+           "the integrator. `bdf`, `adams`: CVODE's multistep methods (Newton iteration with "
+           "a direct solve of the 6x6 reduced system); `erk`: explicit embedded Runge-Kutta "
+           "(ARKODE's tables); `auto` picks `bdf` or `erk` per run from the linearised loop "
+           "and records the pick and its figures in `manifest.json` (see "
+           "[Integrators](docs/INTEGRATORS.md))")
+        .comment("auto, bdf, adams or erk")
+        .read_rank(-1),
+    // bdf's orders are 1-5, adams' 1-12 (with auto the bound is bdf's, the method auto may pick
+    // that has one); erk's order is its table's.
+    custom("simulation", "max_order", field<&Solver::max_order>, "`0`",
+           "the highest order the multistep method may use; 0: its own (5, 12)")
+        .rule("0 to 12 with `adams`, 0 with `erk`")
+        .comment("bdf, adams; 0 = the method's highest")
+        .integers(IntegerBound{0, 5}),
+    choice("simulation", "erk_table", field<&Solver::erk_table>, "`\"fehlberg-13-7-8\"`",
+           "the table of `erk` (and of `auto` when it picks `erk`): orders 5, 6 and 8")
+        .read_rank(-1),
+    number("simulation", "rtol", field<&Solver::rtol>, Bound{1e-14, 0.1}, "", "`1e-8`",
+           "relative tolerance"),
+    number("simulation", "atol", field<&Solver::atol>, Bound{1e-20, 1}, "", "`1e-10`",
+           "absolute tolerance (below 1e-20 no run finishes)"),
+    number("simulation", "max_step", field<&Solver::max_step>, kTime, "s", "`0`",
+           "largest internal step (0: no limit)")
+        .comment("0 = no limit"),
+    // Each step is a row of steps.csv (about 35 bytes) and 24 bytes of memory while the run
+    // lasts: 20 million steps are 700 MB of file and 480 MB of memory, the most a job may ask for.
+    custom("simulation", "max_steps", field<&Solver::max_steps>, "`2000000`",
+           "internal steps allowed over the whole run; more is a solver failure (exit 3). "
+           "Each step is a row of `steps.csv` (about 35 bytes) and 24 bytes of memory, so "
+           "this bounds both")
+        .integers(IntegerBound{1, kMaxSteps})
+        .read_rank(1),
+    number("simulation", "divergence_deflection", field<&Solver::divergence_deflection>,
+           Bound{0, 10}, "", "`0.1`",
+           "a boom deflecting more than this fraction of its length (the exact peak of its "
+           "two modes, checked after every internal step) ends the run as diverged (exit 3, "
+           "the message names the boom, the deflection and where): an unstable loop stops "
+           "within a fraction of a second instead of grinding on to `max_steps`. An "
+           "`[initial]` deflection already past it is a validation error (0: never)")
+        .comment("of a boom's length: more ends the run as diverged; 0 = never"),
+    custom("figures", "sets", field<&render::FigureSpec::sets>, "`[\"paper\"]`",
+           "which figures a run draws (`vehicle`: the joint torques applied and commanded "
+           "with the limits, the wind force, the feedback error)")
+        .accepted("distinct values of `\"paper\"`, `\"modes\"`, `\"forces\"`, `\"energy\"`, "
+                  "`\"solver\"`, `\"vehicle\"`"),
+    custom("figures", "formats", field<&render::FigureSpec::formats>, "`[\"png\", \"svg\"]`",
+           "the files each figure is written as: PNG (with the dpi recorded) and SVG")
+        .accepted("distinct values of `\"png\"`, `\"svg\"`"),
+    integer("figures", "width", nested<&render::FigureSpec::canvas, &render::Canvas::width>,
+            IntegerBound{200, 8000}, "px", "`1600`", "size"),
+    integer("figures", "height", nested<&render::FigureSpec::canvas, &render::Canvas::height>,
+            IntegerBound{200, 8000}, "px", "`1000`", "size"),
+    integer("figures", "dpi", nested<&render::FigureSpec::canvas, &render::Canvas::dpi>,
+            IntegerBound{50, 1200}, "", "`200`",
+            "sets the text size in points and the PNG's recorded resolution"),
+    // [video]: H.264 yuv420p halves the colour planes, so its frame needs even sizes.
+    custom("video", "width", field<&Video::width>, "`1280`",
+           "frame size (H.264 yuv420p needs even sizes)")
+        .rule("even")
+        .comment("even")
+        .unit("px")
+        .integers(IntegerBound{64, 3840}),
+    custom("video", "height", field<&Video::height>, "`720`",
+           "frame size (H.264 yuv420p needs even sizes)")
+        .rule("even")
+        .comment("even")
+        .unit("px")
+        .integers(IntegerBound{64, 2160}),
+    integer("video", "fps", field<&Video::fps>, IntegerBound{1, 120}, "", "`30`",
+            "frames per second of video"),
+    number_or_auto(
+        "video", "speed", flagged<&Video::speed, &Video::auto_speed>, Bound{1e-3, 1e3},
+        "simulated s per video s", "`1`",
+        "the video lasts duration / speed (`0.1` slows the 0.3 s transient down tenfold). "
+        "`\"auto\"`: the video lasts as long as the run and its clock slows where the "
+        "picture changes fast (the tracking errors' and, above 1 µm, the deflections' "
+        "rates) and runs fast where nothing happens, at most 20 times faster than its "
+        "slowest; the frame shows the real time and the current factor, and "
+        "`manifest.json` records every frame's time (`video.frame_times`) and the range "
+        "(`slowest`, `fastest`). For the paper job over 5 s, the 0.3 s transient takes 65 "
+        "of the 150 frames instead of 9. Not the default: a clock whose pace changes must "
+        "be read from the frame")
+        .comment("or \"auto\"")
+        .read_rank(1),
+    number_or_auto(
+        "video", "exaggeration", field<&Video::exaggeration>, Bound{0, 1e9, true}, "", "`\"auto\"`",
+        "deflections are drawn this many times larger; `\"auto\"` draws the run's largest "
+        "deflection as 4 % of its boom's length, at most 1e5 times, and draws the booms "
+        "straight when the run's peak deflection is below max(1 µm, 100 · atol), what the "
+        "solver resolves (the paper job: \"deflection below 1 um: drawn straight\"). The "
+        "factor (0: straight) is on every frame and in `manifest.json`")
+        .comment("deflection scale")
+        .read_rank(1),
+    choice("video", "camera", field<&Video::camera>, "`\"side\"`",
+           "side: straight at the boom plane; three-quarter: from the cab side, above; "
+           "follow: three-quarter view that tracks the platform")
+        .read_rank(3),
+    number("video", "fov", field<&Video::fov>, Bound{5, 150}, "degrees", "`40`",
+           "vertical field of view")
+        .comment("vertical")
+        .read_rank(2),
+    number_or_auto("video", "distance", field<&Video::distance>, Bound{0.5, 1e4}, "m", "`\"auto\"`",
+                   "camera to target; auto fits the whole run in the frame (follow: 14 m)")
+        .comment("camera to target")
+        .read_rank(1),
+    boolean("video", "insets", field<&Video::insets>, "`true`",
+            "live plots of e_θ2 and q11 (bottom right) whose cursor follows the frame clock")
+        .read_rank(4),
+    choice("video", "antialias", field<&Video::antialias>, "`\"fxaa\"`",
+           "edge smoothing: with a fixed camera the still background is drawn once with 4x "
+           "MSAA and FXAA runs only around what moves (see Speed)")
+        .read_rank(3)
+        .write_rank(1),
+    custom("video", "stills", field<&Video::stills>, "`[0, 0.1, 0.5, duration]`",
+           "instants also written as `still_<t>.png` (t to the millisecond)")
+        .accepted("up to 64 distinct times from 0 to `duration`, apart by a millisecond")
+        .unit("s")
+        .read_rank(4)
+        .write_rank(1),
+    integer("video", "queue_frames", field<&Video::queue_frames>, IntegerBound{2, 64}, "", "`6`",
+            "frames rendered ahead of the encoder (memory is this many frames, whatever the "
+            "duration)")
+        .write_rank(1),
+    number("video", "basket_opacity", field<&Video::basket_opacity>, Bound{0.05, 1}, "", "`0.75`",
+           "how opaque the basket is drawn: below 1 the platform's path and the reference "
+           "show through it where it covers them (1: solid)")
+        .comment("below 1 the paths show through the basket")
+        .read_rank(2),
 };
 
 constexpr JobSection kJobSections[] = {
     {"vehicle", "", "the plant"},
-    {"initial", "", "state at t = 0"},
+    {"initial", "", "state at t = 0", "rad, m and their rates", true},
     {"reference", "", "r(t) for θ1, θ2 (the modal references are zero)"},
     {"controller", "", ""},
     {"actuators", "none",
-     "the joint drives between the law and the plant ([docs/VEHICLE.md](docs/VEHICLE.md))"},
+     "the joint drives between the law and the plant ([docs/VEHICLE.md](docs/VEHICLE.md))",
+     "0 = none"},
     {"sensors", "exact", "what the controller sees"},
     {"disturbance", "none", "the environment"},
     {"simulation", "", ""},
     {"figures", "", ""},
     {"video", "", ""},
 };
+
+}  // namespace
+
+std::span<const JobKey> job_keys() {
+  return kJobKeys;
+}
+
+std::span<const JobSection> job_sections() {
+  return kJobSections;
+}
 
 bool takes(const JobKey& key, std::string_view kind) {
   if (key.kinds.empty()) return true;
@@ -294,30 +612,23 @@ bool takes(const JobKey& key, std::string_view kind) {
   return false;
 }
 
-std::string kinds_note(const JobKey& key) {
-  if (key.kinds.empty() || key.kinds == "top-level") return "";
-  std::string note;
-  std::string_view rest = key.kinds;
-  while (!rest.empty()) {
-    const std::size_t space = rest.find(' ');
-    // Appended piece by piece: "`" + std::string trips g++ 12's -Wrestrict false positive.
-    if (!note.empty()) note += ", ";
-    note += '`';
-    note += rest.substr(0, space);
-    note += '`';
-    rest = space == std::string_view::npos ? std::string_view{} : rest.substr(space + 1);
+std::vector<const JobKey*> keys_of(std::string_view section, std::string_view kind,
+                                   std::int8_t JobKey::*rank) {
+  std::vector<const JobKey*> keys;
+  for (const JobKey& key : kJobKeys) {
+    if (key.section == section && takes(key, kind)) keys.push_back(&key);
   }
-  return note;
+  std::stable_sort(keys.begin(), keys.end(),
+                   [&](const JobKey* a, const JobKey* b) { return a->*rank < b->*rank; });
+  return keys;
 }
 
-}  // namespace
-
-std::span<const JobKey> job_keys() {
-  return kJobKeys;
-}
-
-std::span<const JobSection> job_sections() {
-  return kJobSections;
+const JobKey& job_key(std::string_view section, std::string_view name, std::string_view kind) {
+  for (const JobKey& key : kJobKeys) {
+    if (key.section == section && key.name == name && (kind.empty() || takes(key, kind)))
+      return key;
+  }
+  throw std::logic_error("no job key row " + std::string(section) + "." + std::string(name));
 }
 
 std::vector<std::string_view> accepted_keys(std::string_view section, std::string_view kind) {
@@ -330,45 +641,6 @@ std::vector<std::string_view> accepted_keys(std::string_view section, std::strin
     for (const JobSection& s : kJobSections) keys.push_back(s.name);
   }
   return keys;
-}
-
-std::string job_keys_markdown() {
-  std::ostringstream out;
-  out << "# Job file keys\n\n"
-      << "Made from the job language's rows (`server/job/job_keys.cc`), from which the parser's\n"
-      << "lists of accepted keys come too; the test suite checks that this file matches them\n"
-      << "(`job_keys_test`; it writes the file to match into its build folder when it does "
-         "not).\n\n"
-      << "Every key is optional; a missing key takes the default below, which is the paper's\n"
-      << "Section IV. Unknown keys are errors (they are usually typos: boomsim suggests the "
-         "closest\n"
-      << "key). Numbers may be written as integers or floats; `nan` and `inf` are rejected.\n"
-      << "`assets/jobs/paper.toml` is the paper job written out with comments.\n\n"
-      << "| key | default | accepted | meaning |\n|---|---|---|---|\n";
-  auto row = [&](const JobKey& key, std::string_view prefix) {
-    const std::string note = kinds_note(key);
-    out << "| `" << prefix << key.name << "` | " << key.default_value << " | " << key.accepted
-        << " | " << (note.empty() ? "" : "(" + note + ") ") << key.meaning << " |\n";
-  };
-  for (const JobKey& key : kJobKeys) {
-    if (key.section.empty()) row(key, "");
-  }
-  for (const JobSection& s : kJobSections) {
-    out << "| **`[" << s.name << "]`** | " << s.default_value << " | | " << s.meaning << " |\n";
-    for (const JobKey& key : kJobKeys) {
-      if (key.section == s.name) row(key, "");
-      // An inline table's or an array item's keys follow their table.
-      if (key.section.size() > s.name.size() && key.section.starts_with(s.name) &&
-          key.section[s.name.size()] == '.') {
-        row(key, std::string(key.section.substr(s.name.size() + 1)) + ".");
-      }
-    }
-  }
-  // The rows link the docs as the README does; this file stands in docs/ itself.
-  std::string text = out.str();
-  for (std::size_t at = 0; (at = text.find("](docs/", at)) != std::string::npos;)
-    text.erase(at + 2, 5);
-  return text;
 }
 
 }  // namespace boomsim::server

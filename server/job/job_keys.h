@@ -1,39 +1,198 @@
 // The job language's keys, one row each: where a key stands, which kinds of its section take it,
-// its default, what it accepts and what it means. The parser's lists of accepted keys and the key
-// reference (docs/JOB-KEYS.md) come from these rows.
+// its type, where its value lives (the member), its bound and unit, its default and what it means.
+// The parser's readers of plain keys and its lists of accepted keys, the writer of the resolved
+// job and the key reference (docs/JOB-KEYS.md) all come from these rows (server/job/key_rows.h).
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <string_view>
+#include <tuple>
+#include <variant>
 #include <vector>
+
+#include "render/figure_spec.h"
+#include "render/video_spec.h"
+#include "server/job/job.h"
+#include "server/job/validator.h"
+#include "sim/compile.h"
 
 namespace boomsim::server {
 
-struct JobKey {
-  std::string_view section;  // "" (top level), "vehicle", ..., "sensors.sigma" (an inline table)
-  std::string_view name;
-  // The kinds of the section that take the key, space-separated ("quintic platform-path"); empty:
-  // every kind. `[vehicle]`'s ranges are "top-level": not in `[controller.model]`.
-  std::string_view kinds;
-  std::string_view default_value;  // as the reference shows it (Markdown)
-  std::string_view accepted;
-  std::string_view meaning;
+// How a key's value is written, and so how the rows' reader checks it.
+enum class KeyType : std::uint8_t {
+  number,          // a finite number within `bound`
+  number_pair,     // a number for both (booms, joints) or an array of two, each within `bound`
+  angle_range,     // an array [lo, hi] of angles within `bound`, lo < hi
+  integer,         // an integer within `integers`
+  boolean,         // true or false
+  choice,          // a name of the member's enum
+  kind,            // a choice that says which of its table's rows apply; read before the others
+  number_or_auto,  // a number within `bound`, or "auto"
+  table,           // an inline table of the rows of section "SECTION.NAME", in the same structs
+  custom,          // read by its section's own code: its rules are beyond a type and a bound
 };
 
-// A table of the job file, as the reference heads it.
-struct JobSection {
-  std::string_view name;
-  std::string_view default_value;
-  std::string_view meaning;
+// The speed of the video: a number, or "auto" as a flag beside it.
+struct FlaggedNumber {
+  double* value;
+  bool* automatic;
 };
+
+// Where a key's value lives, typed: what a row's member gives.
+using Slot =
+    std::variant<double*, std::array<double, 2>*, std::optional<std::array<double, 2>>*, int*,
+                 long*, std::uint64_t*, bool*, std::string*, std::optional<double>*, FlaggedNumber,
+                 std::vector<double>*, std::vector<std::string>*, std::vector<sim::PayloadStep>*,
+                 std::vector<Output>*, std::vector<render::FigureFormat>*, sim::ModelVariant*,
+                 sim::ControllerKind*, sim::Actuation*, sim::JointAngle*, sim::IntegrationMethod*,
+                 sim::ErkTable*, render::CameraKind*, render::Antialias*>;
+
+// The structs a table's values are read into (and written from): a row's member takes its own
+// of them. A reader gives those of the table it reads (a [controller.model] the controller's
+// model, a payload step its item).
+class KeyTargets {
+ public:
+  template <class... S>
+  explicit KeyTargets(S&... structs) {
+    ((std::get<S*>(at_) = &structs), ...);
+  }
+
+  template <class S>
+  S& get() const {
+    S* s = std::get<S*>(at_);
+    if (!s)
+      throw std::logic_error("a job key's row reaches a struct its table's reader did not give");
+    return *s;
+  }
+
+ private:
+  std::tuple<Job*, sim::Draft*, sim::VehicleParameters*, sim::JointRanges*, sim::InitialState*,
+             sim::ControllerSettings*, sim::ActuatorSettings*, sim::SensorSettings*,
+             sim::DisturbanceSettings*, sim::PayloadStep*, sim::SolverSettings*,
+             render::FigureSpec*, render::VideoSpec*>
+      at_{};
+};
+
+using Member = Slot (*)(const KeyTargets&);
+
+// Each struct a row's member may reach, default-constructed: for what the rows say of themselves
+// (their members' types, their choices), in the reference and the tests; not a job's.
+struct DefaultStructs {
+  DefaultStructs() = default;
+  DefaultStructs(const DefaultStructs&) = delete;  // `targets` points into this one
+  DefaultStructs& operator=(const DefaultStructs&) = delete;
+
+  Job job;
+  sim::Draft draft;
+  sim::VehicleParameters vehicle;
+  sim::JointRanges ranges;
+  sim::InitialState initial;
+  sim::ControllerSettings controller;
+  sim::ActuatorSettings actuators;
+  sim::SensorSettings sensors;
+  sim::DisturbanceSettings disturbance;
+  sim::PayloadStep payload_step;
+  sim::SolverSettings solver;
+  render::FigureSpec figures;
+  render::VideoSpec video;
+  KeyTargets targets{job,     draft,       vehicle,      ranges, initial, controller, actuators,
+                     sensors, disturbance, payload_step, solver, figures, video};
+};
+
+struct JobKey {
+  std::string_view section{};  // "" (top level), "vehicle", ..., "sensors.sigma" (an inline table)
+  std::string_view name{};
+  // The kinds of the section that take the key, space-separated ("quintic platform-path"); empty:
+  // every kind. `[vehicle]`'s ranges are "top-level": not in `[controller.model]`.
+  std::string_view kinds{};
+  KeyType type = KeyType::custom;
+  // Where the value lives; null where the section's code reads and writes it by hand (the
+  // reference's keys until its reader plugs into the rows).
+  Member member = nullptr;
+  std::optional<Bound> bound{};            // the numbers the validator accepts
+  std::optional<IntegerBound> integers{};  // the integers it accepts
+  std::string_view unit{};           // "m/s^2": in the reference and the resolved job's comment
+  std::string_view default_value{};  // as the reference shows it (Markdown)
+  // What is accepted where the type and the bound do not say it (custom keys, the reference's
+  // choices), for the reference (Markdown).
+  std::string_view accepted{};
+  // A further rule the reference gives after the bound: "later than `start_time`".
+  std::string_view rule{};
+  std::string_view meaning{};
+  // number_pair: the value and the pair as messages name them ("a gain in N m/rad",
+  // "[joint1, joint2]").
+  std::string_view what{};
+  std::string_view pair{};
+  std::string_view comment{};  // the resolved job's comment after the unit: "0 = no clamp"
+  // The reader checks a table's rows by (read_rank, row), the writer writes them by
+  // (write_rank, row): the order their problems and lines have always come in.
+  std::int8_t read_rank = 0;
+  std::int8_t write_rank = 0;
+};
+
+// A table of the job file, as the reference heads it and the resolved job writes it.
+struct JobSection {
+  std::string_view name{};
+  std::string_view default_value{};
+  std::string_view meaning{};
+  std::string_view comment{};     // the resolved job's comment on the table's header
+  bool header_has_units = false;  // that comment gives the keys' units: none key by key
+};
+
+// The bounds rows share, and the reference's reader with them (it plugs into the rows later).
+inline constexpr Bound kLength{0, 1000, true};
+inline constexpr Bound kMass{0, 1e7, true};
+inline constexpr Bound kLoad{0, 1e7};
+inline constexpr Bound kGravity{0, 1000};
+inline constexpr Bound kStiffness{0, 1e15, true};
+inline constexpr Bound kDampingRatio{0, 100};
+inline constexpr Bound kAngle{-100, 100};
+inline constexpr Bound kRate{-1e4, 1e4};
+inline constexpr Bound kDeflection{-10, 10};
+inline constexpr Bound kGain{0, 1e12, true};
+inline constexpr Bound kTime{0, 1e6};
+inline constexpr Bound kTorque{0, 1e9};
+inline constexpr Bound kTorqueRate{0, 1e12};
+inline constexpr Bound kBandwidth{0, 1e6};
 
 std::span<const JobKey> job_keys();
 std::span<const JobSection> job_sections();
 
+// The row of `section`.`name` that `kind` takes; throws std::logic_error when there is none.
+const JobKey& job_key(std::string_view section, std::string_view name, std::string_view kind = {});
+
+// Whether `kind` of the key's section takes the key.
+bool takes(const JobKey& key, std::string_view kind);
+
+// The rows of `section` that `kind` takes, by (`rank`, row): the reader's order
+// (&JobKey::read_rank) or the writer's (&JobKey::write_rank).
+std::vector<const JobKey*> keys_of(std::string_view section, std::string_view kind,
+                                   std::int8_t JobKey::*rank);
+
 // The keys a table of `section` of this kind accepts, in the rows' order (which is the order an
 // unknown key's message lists them in). The top level ("") also takes every section's table.
 std::vector<std::string_view> accepted_keys(std::string_view section, std::string_view kind = {});
+
+// What a name (a job's, a study's: it names a folder) may be: server/base/text.h's valid_name.
+inline constexpr std::string_view kNameRule =
+    "a string of 1 to 64 letters, digits, '-', '_' or '.', not starting with '.' or '-'";
+// kNameRule as a message gives it, ending with what the name names: "(it names the output
+// folder)".
+std::string name_rule(std::string_view names);
+// `name` of `t`, when it is there: into `out` when name_rule holds, else a problem.
+void read_name(Validator& v, const toml::table& t, std::string& out, std::string_view names);
+// The `outputs` of a job (and of a study, which adds "metrics"): distinct names from `allowed`,
+// in the file's order; nullopt when the node is not such an array.
+std::optional<std::vector<std::string>> distinct_names(const toml::node& node,
+                                                       const std::vector<std::string>& allowed);
+
+// What the reference says the key accepts: its `accepted` text, or what its type, bound and
+// member's choices give; then its rule.
+std::string accepted_text(const JobKey& key);
 
 // docs/JOB-KEYS.md, made from the rows.
 std::string job_keys_markdown();

@@ -1,15 +1,10 @@
 // The readers of a job's scenario sections: each value as written, checked against its own
 // bounds and type, into a sim::Draft; what needs the physics is sim::compile's (server/job/job.cc).
+// A plain key is read by its row (key_rows.h); what is here is what rows do not say.
 #include "server/job/job_sections.h"
 
-#include <array>
 #include <cmath>
-#include <cstdint>
-#include <initializer_list>
-#include <limits>
-#include <optional>
 #include <string_view>
-#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -17,110 +12,38 @@
 #include "server/base/number_format.h"
 #include "server/job/job.h"
 #include "server/job/job_keys.h"
+#include "server/job/key_rows.h"
 #include "sim/path.h"
 
 namespace boomsim::server {
 namespace {
 
-constexpr Bound kLength{0, 1000, true};
-constexpr Bound kMass{0, 1e7, true};
-constexpr Bound kLoad{0, 1e7};
-constexpr Bound kGravity{0, 1000};
-constexpr Bound kStiffness{0, 1e15, true};
-constexpr Bound kDampingRatio{0, 100};
-constexpr Bound kAngle{-100, 100};
-constexpr Bound kRate{-1e4, 1e4};
-constexpr Bound kDeflection{-10, 10};
-constexpr Bound kGain{0, 1e12, true};
-constexpr Bound kTime{0, 1e6};
-constexpr Bound kTorque{0, 1e9};
-constexpr Bound kTorqueRate{0, 1e12};
-constexpr Bound kBandwidth{0, 1e6};
 constexpr std::size_t kMaxPayloadSteps = 1000;
-
-// "1.5", "an array of 3", "a string": what a node holds, for "got ..." messages.
-std::string describe_node(const toml::node& node) {
-  if (auto value = node.value<double>(); node.is_number() && value) return format_number(*value);
-  if (const toml::array* arr = node.as_array()) return "an array of " + std::to_string(arr->size());
-  return type_name(node.type());
-}
-
-// A number for both joints (or booms), or an array of two: damping = 0.02, torque_limit = [a, b].
-void number_pair(Validator& v, const toml::table& t, std::string_view path, std::string_view name,
-                 std::array<double, 2>& out, Bound bound, std::string_view what,
-                 std::string_view pair) {
-  const toml::node* node = t.get(name);
-  if (!node) return;
-  const std::string key = Validator::join(path, name);
-  const std::string accepted = std::string(what) + " (" + bound.describe() +
-                               ") for both, or an array of two: " + std::string(pair);
-  if (node->is_number()) {
-    double value = 0;
-    if (v.number(t, path, name, value, bound)) out = {value, value};
-  } else if (auto arr = node->as_array(); arr && arr->size() == 2) {
-    for (std::size_t i = 0; i < 2; ++i) {
-      const toml::node& item = *arr->get(i);
-      auto value = item.value<double>();
-      if (!item.is_number() || !value || !std::isfinite(*value) || !bound.contains(*value)) {
-        v.problem(item.source(), key + "[" + std::to_string(i) + "]",
-                  std::string("got ") +
-                      (item.is_number() ? format_number(*value) : type_name(item.type())),
-                  accepted);
-      } else {
-        out[i] = *value;
-      }
-    }
-  } else {
-    v.problem(node->source(), key,
-              "got " + (node->is_array() ? "an array of " + std::to_string(node->as_array()->size())
-                                         : std::string(type_name(node->type()))),
-              accepted);
-  }
-}
+constexpr long kAdamsMaxOrder = 12;  // adams' orders are 1-12, bdf's (the row's bound) 1-5
 
 void read_vehicle(Validator& v, const toml::table& t, std::string_view path,
                   sim::VehicleParameters& p, sim::JointRanges* ranges = nullptr) {
   // Only the top-level [vehicle] has the joint ranges ([controller.model] is a model).
-  v.reject_unknown_keys(t, path, accepted_keys("vehicle", ranges ? "top-level" : "model"));
   if (ranges) {
-    for (auto [key, out] :
-         {std::pair{"theta1_range", &ranges->theta1}, {"theta2_range", &ranges->theta2}}) {
-      std::array<double, 2> range = {0, 0};
-      const toml::node* node = t.get(key);
-      if (!node) continue;
-      const std::size_t before = v.problems().size();
-      number_pair(v, t, path, key, range, kAngle, "an angle in rad", "[lo, hi]");
-      if (v.problems().size() != before) continue;
-      if (!node->is_array() || !(range[0] < range[1])) {
-        v.problem(node->source(), Validator::join(path, key), "got " + describe_node(*node),
-                  "an array [lo, hi] of angles in rad with lo < hi");
-        continue;
-      }
-      *out = range;
-    }
+    read_table(v, t, path, "vehicle", "top-level", KeyTargets(p, *ranges));
+  } else {
+    read_table(v, t, path, "vehicle", "model", KeyTargets(p));
   }
-  v.choice(t, path, "model", p.model);
-  v.number(t, path, "l1", p.l1, kLength);
-  v.number(t, path, "l2", p.l2, kLength);
-  v.number(t, path, "m1", p.m1, kMass);
-  v.number(t, path, "m2", p.m2, kMass);
-  v.number(t, path, "load", p.load, kLoad);
-  v.number(t, path, "g", p.g, kGravity);
-  v.number(t, path, "EI1", p.EI1, kStiffness);
-  v.number(t, path, "EI2", p.EI2, kStiffness);
-  number_pair(v, t, path, "damping", p.damping, kDampingRatio, "a modal damping ratio",
-              "[boom1, boom2]");
 }
 
 void read_initial(Validator& v, const toml::table& t, sim::InitialState& init) {
-  std::vector<std::string> names;
-  for (const char* c : sim::kCoordinateNames) names.emplace_back(c);
-  for (const char* c : sim::kCoordinateNames) names.push_back(std::string(c) + "_dot");
-  names.emplace_back("platform");
-  v.reject_unknown_keys(t, "initial", accepted_keys("initial"));
-  for (int i = 0; i < 6; ++i) {
-    v.number(t, "initial", names[i], init.x1[i], i < 2 ? kAngle : kDeflection);
-    v.number(t, "initial", names[i + 6], init.x2[i], kRate);
+  // initial.platform is read after [reference] (read_initial_platform): the IK takes its elbow.
+  read_table(v, t, "initial", "initial", "", KeyTargets(init));
+}
+
+// controller.actuation: the baselines apply the joint torques only.
+void read_actuation(Validator& v, const toml::table& t, sim::ControllerSettings& c, bool baseline) {
+  v.choice(t, "controller", "actuation", c.actuation);
+  if (baseline && c.actuation != sim::Actuation::joints) {
+    v.problem(t.get("actuation")->source(), "controller.actuation",
+              "got \"full\" with kind = \"" + std::string(sim::to_string(c.kind)) +
+                  "\", which applies the joint torques only",
+              "\"joints\" (the default for pd and computed-torque)");
   }
 }
 
@@ -265,81 +188,32 @@ void read_reference(Validator& v, const toml::table& t, const sim::VehicleParame
 void read_controller(Validator& v, const toml::table& t, sim::Draft& draft) {
   sim::ControllerSettings& c = draft.scenario.controller;
   using sim::ControllerKind;
-  v.choice(t, "controller", "kind", c.kind);
-  // Each kind takes its own gains (c1 also sets the V2 every run records, so `none` takes it).
-  v.reject_unknown_keys(t, "controller", accepted_keys("controller", sim::to_string(c.kind)));
+  const KeyTargets targets(c, draft);
+  read_kind(v, t, "controller", targets);
   const bool baseline = c.kind == ControllerKind::pd || c.kind == ControllerKind::computed_torque;
-  if (!baseline) {
-    v.number(t, "controller", "c1", c.c1, kGain);
-    v.number(t, "controller", "c2", c.c2, kGain);
-  }
   if (baseline) c.actuation = sim::Actuation::joints;  // they apply Q1, Q2 only
-  v.choice(t, "controller", "actuation", c.actuation);
-  if (baseline && c.actuation != sim::Actuation::joints) {
-    v.problem(t.get("actuation")->source(), "controller.actuation",
-              "got \"full\" with kind = \"" + std::string(sim::to_string(c.kind)) +
-                  "\", which applies the joint torques only",
-              "\"joints\" (the default for pd and computed-torque)");
-  }
-  v.number(t, "controller", "sample_period", draft.sample_period, kTime);
-  v.number(t, "controller", "delay", draft.delay, kTime);
-  if (const toml::table* model = v.table(t, "controller", "model")) {
-    read_vehicle(v, *model, "controller.model", c.model);
-  }
-  if (!baseline) return;
-  draft.kp_given = t.get("kp") != nullptr;
-  draft.kd_given = t.get("kd") != nullptr;
-  const char* gain_unit = c.kind == ControllerKind::pd ? "N m/rad" : "1/s^2";
-  number_pair(v, t, "controller", "kp", c.kp, kGain, std::string("a gain in ") + gain_unit,
-              "[joint1, joint2]");
-  number_pair(v, t, "controller", "kd", c.kd, {0, 1e12},
-              c.kind == ControllerKind::pd ? "a gain in N m s/rad" : "a gain in 1/s",
-              "[joint1, joint2]");
-  if (c.kind != ControllerKind::pd) return;
-  number_pair(v, t, "controller", "ki", c.ki, {0, 1e12}, "a gain in N m/(rad s), 0 for none",
-              "[joint1, joint2]");
-  number_pair(v, t, "controller", "integral_limit", c.integral_limit, kTorque,
-              "the most torque the integral may add [N m], 0 for no clamp", "[joint1, joint2]");
-  v.boolean(t, "controller", "gravity_compensation", c.gravity_compensation);
+  // Each kind takes its own gains (c1 also sets the V2 every run records, so `none` takes it).
+  read_table(v, t, "controller", "controller", sim::to_string(c.kind), targets,
+             [&](const JobKey& key) {
+               if (key.name == "actuation") read_actuation(v, t, c, baseline);
+               if (key.name != "model") return;
+               if (const toml::table* model = v.table(t, "controller", "model"))
+                 read_vehicle(v, *model, "controller.model", c.model);
+             });
+  draft.kp_given = baseline && t.get("kp") != nullptr;
+  draft.kd_given = baseline && t.get("kd") != nullptr;
 }
 
 void read_actuators(Validator& v, const toml::table& t, sim::ActuatorSettings& a) {
-  v.reject_unknown_keys(t, "actuators", accepted_keys("actuators"));
-  number_pair(v, t, "actuators", "torque_limit", a.torque_limit, kTorque,
-              "a joint torque limit in N m, 0 for none", "[Q1max, Q2max]");
-  number_pair(v, t, "actuators", "rate_limit", a.rate_limit, kTorqueRate,
-              "a slew-rate limit in N m/s, 0 for none", "[joint1, joint2]");
-  number_pair(v, t, "actuators", "bandwidth", a.bandwidth, kBandwidth,
-              "the drive's lag bandwidth in rad/s, 0 for none", "[joint1, joint2]");
+  read_table(v, t, "actuators", "actuators", "", KeyTargets(a));
 }
 
 void read_sensors(Validator& v, const toml::table& t, sim::SensorSettings& s) {
-  v.reject_unknown_keys(t, "sensors", accepted_keys("sensors"));
-  if (const toml::table* sigma = v.table(t, "sensors", "sigma")) {
-    v.reject_unknown_keys(*sigma, "sensors.sigma", accepted_keys("sensors.sigma"));
-    v.number(*sigma, "sensors.sigma", "theta", s.sigma_theta, {0, 1});
-    v.number(*sigma, "sensors.sigma", "theta_dot", s.sigma_theta_dot, {0, 10});
-    v.number(*sigma, "sensors.sigma", "q", s.sigma_q, {0, 1});
-    v.number(*sigma, "sensors.sigma", "q_dot", s.sigma_q_dot, {0, 100});
-  }
-  long seed = static_cast<long>(s.seed), counts = s.counts_per_rev;
-  v.integer(t, "sensors", "seed", seed, 0, std::numeric_limits<long>::max());
-  v.integer(t, "sensors", "counts_per_rev", counts, 0, 1L << 40);
-  s.seed = static_cast<std::uint64_t>(seed);
-  s.counts_per_rev = counts;
-  v.choice(t, "sensors", "joint_angle", s.joint_angle);
+  read_table(v, t, "sensors", "sensors", "", KeyTargets(s));
 }
 
-void read_disturbance(Validator& v, const toml::table& t, sim::DisturbanceSettings& d) {
-  v.reject_unknown_keys(t, "disturbance", accepted_keys("disturbance"));
-  v.number(t, "disturbance", "wind_speed", d.wind_speed, {-100, 100});
-  v.number(t, "disturbance", "wind_start", d.wind_start, kTime);
-  v.number(t, "disturbance", "gust_amplitude", d.gust_amplitude, {-100, 100});
-  v.number(t, "disturbance", "gust_period", d.gust_period, kTime);
-  v.number(t, "disturbance", "basket_area", d.basket_area, {0, 100});
-  v.number(t, "disturbance", "drag_coefficient", d.drag_coefficient, {0, 10});
-  v.number(t, "disturbance", "air_density", d.air_density, {0, 10});
-  v.number(t, "disturbance", "boom_area_per_length", d.boom_area_per_length, {0, 10});
+// disturbance.payload_steps: at most kMaxPayloadSteps tables, each with both its keys.
+void read_payload_steps(Validator& v, const toml::table& t, sim::DisturbanceSettings& d) {
   const toml::node* steps = t.get("payload_steps");
   if (!steps) return;
   const std::string accepted = "an array of at most " + std::to_string(kMaxPayloadSteps) +
@@ -360,10 +234,8 @@ void read_disturbance(Validator& v, const toml::table& t, sim::DisturbanceSettin
                 accepted);
       continue;
     }
-    v.reject_unknown_keys(*item, path, accepted_keys("disturbance.payload_steps"));
     sim::PayloadStep step{-1, -1};
-    v.number(*item, path, "time", step.time, kTime);
-    v.number(*item, path, "load", step.load, kLoad);
+    read_table(v, *item, path, "disturbance.payload_steps", "", KeyTargets(step));
     if (!item->get("time") || !item->get("load")) {
       v.problem(item->source(), path, "needs both time and load", accepted);
       continue;
@@ -372,47 +244,46 @@ void read_disturbance(Validator& v, const toml::table& t, sim::DisturbanceSettin
   }
 }
 
-void read_simulation(Validator& v, const toml::table& t, sim::SolverSettings& s) {
-  v.reject_unknown_keys(t, "simulation", accepted_keys("simulation"));
-  // Bounds a run can meet: a duration below a microsecond or an atol in the denormals (1e-320)
-  // passed validation and always failed in the solver. Below atol = 1e-20 the paper job needs
-  // more than max_steps even for 0.1 s (measured: 1e-22 fails at t = 0.03 s, 1e-20 runs).
-  v.number(t, "simulation", "duration", s.duration, {1e-6, 1e6});
-  v.number(t, "simulation", "sample_interval", s.sample_interval, {0, 1e6, true});
-  v.choice(t, "simulation", "method", s.method);
-  v.choice(t, "simulation", "erk_table", s.erk_table);
-  if (const toml::node* order = t.get("max_order")) {
-    // bdf's orders are 1-5, adams' 1-12; with auto the bound is bdf's (the method auto may pick
-    // that has one); erk's order is its table's.
-    const long top = s.method == sim::IntegrationMethod::adams ? 12 : 5;
-    long value = 0;
-    v.integer(t, "simulation", "max_order", value, 0, top);
-    if (s.method == sim::IntegrationMethod::erk && value != 0) {
-      v.problem(
-          order->source(), "simulation.max_order",
-          "got " + std::to_string(value) + " with method = \"erk\", whose order is its table's",
-          "max_order with method = \"bdf\", \"adams\" or \"auto\" (0: the method's highest)");
-    } else {
-      s.max_order = static_cast<int>(value);
-    }
+void read_disturbance(Validator& v, const toml::table& t, sim::DisturbanceSettings& d) {
+  read_table(v, t, "disturbance", "disturbance", "", KeyTargets(d), [&](const JobKey& key) {
+    if (key.name == "payload_steps") read_payload_steps(v, t, d);
+  });
+}
+
+// simulation.max_order: its bound is the method's (the method is read before it).
+void read_max_order(Validator& v, const toml::table& t, const JobKey& key, sim::SolverSettings& s) {
+  const toml::node* order = t.get("max_order");
+  if (!order) return;
+  const long top = s.method == sim::IntegrationMethod::adams ? kAdamsMaxOrder : key.integers->hi;
+  long value = 0;
+  v.integer(t, "simulation", "max_order", value, key.integers->lo, top);
+  if (s.method == sim::IntegrationMethod::erk && value != 0) {
+    v.problem(order->source(), "simulation.max_order",
+              "got " + std::to_string(value) + " with method = \"erk\", whose order is its table's",
+              "max_order with method = \"bdf\", \"adams\" or \"auto\" (0: the method's highest)");
+  } else {
+    s.max_order = static_cast<int>(value);
   }
-  v.number(t, "simulation", "rtol", s.rtol, {1e-14, 0.1});
-  v.number(t, "simulation", "atol", s.atol, {1e-20, 1});
-  v.number(t, "simulation", "max_step", s.max_step, {0, 1e6});
-  // A fraction of the boom's length; 0 turns the check off.
-  v.number(t, "simulation", "divergence_deflection", s.divergence_deflection, {0, 10});
-  // Each step is a row of steps.csv (about 35 bytes) and 24 bytes of memory while the run lasts:
-  // 20 million steps are 700 MB of file and 480 MB of memory, the most a job may ask for.
+}
+
+// simulation.max_steps: an integer out of bound is told what a step costs.
+void read_max_steps(Validator& v, const toml::table& t, const JobKey& key, sim::SolverSettings& s) {
   if (const toml::node* steps = t.get("max_steps");
-      steps && steps->as_integer() &&
-      (steps->as_integer()->get() < 1 || steps->as_integer()->get() > kMaxSteps)) {
+      steps && steps->as_integer() && !key.integers->contains(steps->as_integer()->get())) {
     v.problem(steps->source(), "simulation.max_steps",
               "got " + std::to_string(steps->as_integer()->get()),
-              "an integer from 1 to " + std::to_string(kMaxSteps) +
+              key.integers->describe() +
                   " (each step is a row of steps.csv, about 35 bytes, and 24 bytes of memory)");
   } else {
-    v.integer(t, "simulation", "max_steps", s.max_steps, 1, kMaxSteps);
+    v.integer(t, "simulation", "max_steps", s.max_steps, *key.integers);
   }
+}
+
+void read_simulation(Validator& v, const toml::table& t, sim::SolverSettings& s) {
+  read_table(v, t, "simulation", "simulation", "", KeyTargets(s), [&](const JobKey& key) {
+    if (key.name == "max_order") read_max_order(v, t, key, s);
+    if (key.name == "max_steps") read_max_steps(v, t, key, s);
+  });
   const toml::node* interval = t.get("sample_interval");
   const toml::source_region where = interval ? interval->source() : t.source();
   if (s.sample_interval > s.duration) {

@@ -1,25 +1,17 @@
-// The resolved job: every field written out, so that a run says exactly what it simulated.
+// The resolved job: every field written out, so that a run says exactly what it simulated. Each
+// key's line comes from its row (job_keys.h): its member's value, its unit and its comment.
+#include <concepts>
+#include <optional>
 #include <sstream>
+#include <type_traits>
+#include <variant>
 
 #include "server/base/number_format.h"
 #include "server/job/job.h"
+#include "server/job/job_keys.h"
 
 namespace boomsim::server {
 namespace {
-
-void write_vehicle(std::ostream& out, const sim::VehicleParameters& p) {
-  out << "model = \"" << sim::to_string(p.model) << "\"\n"
-      << "l1 = " << format_number(p.l1) << "  # m\n"
-      << "l2 = " << format_number(p.l2) << "  # m\n"
-      << "m1 = " << format_number(p.m1) << "  # kg\n"
-      << "m2 = " << format_number(p.m2) << "  # kg\n"
-      << "load = " << format_number(p.load) << "  # kg\n"
-      << "g = " << format_number(p.g) << "  # m/s^2\n"
-      << "EI1 = " << format_number(p.EI1) << "  # N m^2\n"
-      << "EI2 = " << format_number(p.EI2) << "  # N m^2\n"
-      << "damping = [" << format_number(p.damping[0]) << ", " << format_number(p.damping[1])
-      << "]  # modal damping ratio of boom 1, boom 2\n";
-}
 
 void write_shaper(std::ostream& out, const sim::Reference& r) {
   out << "shaper = \"" << sim::to_string(r.shaper) << "\"  # none, zv, zvd or ei\n"
@@ -82,174 +74,155 @@ std::string pair_text(const std::array<double, 2>& x) {
   return text + "]";
 }
 
-// The gains of the controller's kind, and only those (the others are refused for it).
-std::string controller_gains(const sim::ControllerSettings& c) {
-  std::ostringstream out;
-  switch (c.kind) {
-    case sim::ControllerKind::backstepping:
-    case sim::ControllerKind::none:
-      out << "c1 = " << format_number(c.c1) << "\n"
-          << "c2 = " << format_number(c.c2) << "\n";
-      break;
-    case sim::ControllerKind::pd:
-      out << "kp = " << pair_text(c.kp) << "  # N m/rad\n"
-          << "kd = " << pair_text(c.kd) << "  # N m s/rad\n"
-          << "ki = " << pair_text(c.ki) << "  # N m/(rad s)\n"
-          << "integral_limit = " << pair_text(c.integral_limit) << "  # N m, 0 = no clamp\n"
-          << "gravity_compensation = " << (c.gravity_compensation ? "true" : "false") << "\n";
-      break;
-    case sim::ControllerKind::computed_torque:
-      out << "kp = " << pair_text(c.kp) << "  # 1/s^2\n"
-          << "kd = " << pair_text(c.kd) << "  # 1/s\n";
-      break;
+// "\"text\"" (appended piece by piece: "\"" + std::string trips g++ 12's -Wrestrict false
+// positive).
+std::string quoted(std::string_view text) {
+  std::string out = "\"";
+  out += text;
+  out += '"';
+  return out;
+}
+
+std::string inline_table(std::string_view section, const KeyTargets& targets);
+
+// A key's value as TOML, through its row's member.
+struct ValueText {
+  std::string_view section;  // the row's, for the rows of its items
+
+  std::string operator()(double* x) const { return format_number(*x); }
+  std::string operator()(std::array<double, 2>* x) const { return pair_text(*x); }
+  std::string operator()(std::optional<std::array<double, 2>>* x) const { return pair_text(**x); }
+  std::string operator()(bool* x) const { return *x ? "true" : "false"; }
+  template <std::integral I>
+  std::string operator()(I* x) const {
+    return std::to_string(*x);
   }
-  return out.str();
-}
-
-// [actuators] and [sensors].
-void write_drives(std::ostream& out, const sim::Scenario& s) {
-  const auto pair = pair_text;
-  const sim::ActuatorSettings& a = s.actuators;
-  out << "\n[actuators]  # 0 = none\n"
-      << "torque_limit = " << pair(a.torque_limit) << "  # N m\n"
-      << "rate_limit = " << pair(a.rate_limit) << "  # N m/s\n"
-      << "bandwidth = " << pair(a.bandwidth) << "  # rad/s\n";
-  const sim::SensorSettings& se = s.sensors;
-  out << "\n[sensors]\n"
-      << "sigma = { theta = " << format_number(se.sigma_theta)
-      << ", theta_dot = " << format_number(se.sigma_theta_dot)
-      << ", q = " << format_number(se.sigma_q) << ", q_dot = " << format_number(se.sigma_q_dot)
-      << " }  # rad, rad/s, m, m/s\n"
-      << "seed = " << se.seed << "\n"
-      << "counts_per_rev = " << se.counts_per_rev << "  # 0 = exact angles\n"
-      << "joint_angle = \"" << sim::to_string(se.joint_angle) << "\"  # chord or root-tangent\n";
-}
-
-void write_disturbance(std::ostream& out, const sim::Scenario& s) {
-  const sim::DisturbanceSettings& d = s.disturbance;
-  std::string steps;
-  for (const sim::PayloadStep& p : d.payload_steps) {
-    if (!steps.empty()) steps += ", ";
-    steps += "{ time = ";
-    steps += format_number(p.time);
-    steps += ", load = ";
-    steps += format_number(p.load);
-    steps += " }";
+  std::string operator()(std::string* x) const { return quoted(*x); }
+  template <NamedEnum E>
+  std::string operator()(E* x) const {
+    return quoted(to_string(*x));
   }
-  out << "\n[disturbance]\n"
-      << "wind_speed = " << format_number(d.wind_speed) << "  # m/s, + along x\n"
-      << "wind_start = " << format_number(d.wind_start) << "  # s\n"
-      << "gust_amplitude = " << format_number(d.gust_amplitude) << "  # m/s\n"
-      << "gust_period = " << format_number(d.gust_period) << "  # s\n"
-      << "basket_area = " << format_number(d.basket_area) << "  # m^2\n"
-      << "drag_coefficient = " << format_number(d.drag_coefficient) << "\n"
-      << "air_density = " << format_number(d.air_density) << "  # kg/m^3\n"
-      << "boom_area_per_length = " << format_number(d.boom_area_per_length) << "  # m^2/m\n"
-      << "payload_steps = [" << steps << "]  # the plant's load from each time on\n";
-}
-
-void write_simulation(std::ostream& out, const sim::Scenario& s) {
-  const sim::SolverSettings& v = s.solver;
-  out << "\n[simulation]\n"
-      << "duration = " << format_number(v.duration) << "  # s\n"
-      << "sample_interval = " << format_number(v.sample_interval) << "  # s\n"
-      << "method = \"" << sim::to_string(v.method) << "\"  # auto, bdf, adams or erk\n"
-      << "max_order = " << v.max_order << "  # bdf, adams; 0 = the method's highest\n"
-      << "erk_table = \"" << sim::to_string(v.erk_table) << "\"\n"
-      << "rtol = " << format_number(v.rtol) << "\n"
-      << "atol = " << format_number(v.atol) << "\n"
-      << "max_step = " << format_number(v.max_step) << "  # s, 0 = no limit\n"
-      << "max_steps = " << v.max_steps << "\n"
-      << "divergence_deflection = " << format_number(v.divergence_deflection)
-      << "  # of a boom's length: more ends the run as diverged; 0 = never\n";
-}
-
-void write_figures(std::ostream& out, const Job& job) {
-  const render::FigureSpec& f = job.figures;
-  auto list = [&](const auto& items, auto name) {
+  std::string operator()(std::optional<double>* x) const {
+    return *x ? format_number(**x) : quoted("auto");
+  }
+  std::string operator()(FlaggedNumber x) const {
+    return *x.automatic ? quoted("auto") : format_number(*x.value);
+  }
+  template <class T>
+  std::string operator()(std::vector<T>* items) const {
     std::string text;
-    for (const auto& item : items)
-      text += (text.empty() ? "\"" : ", \"") + std::string(name(item)) + "\"";
+    for (T& item : *items) {
+      if (!text.empty()) text += ", ";
+      if constexpr (std::is_same_v<T, double>) {
+        text += format_number(item);
+      } else if constexpr (std::is_same_v<T, std::string>) {
+        text += quoted(item);
+      } else if constexpr (NamedEnum<T>) {
+        text += quoted(to_string(item));
+      } else {  // a table a item: disturbance.payload_steps
+        text += inline_table(section, KeyTargets(item));
+      }
+    }
     return "[" + text + "]";
-  };
-  out << "\n[figures]\n"
-      << "sets = " << list(f.sets, [](const std::string& s) { return s; }) << "\n"
-      << "formats = "
-      << list(f.formats, [](render::FigureFormat x) { return render::to_string(x); }) << "\n"
-      << "width = " << f.canvas.width << "  # px\n"
-      << "height = " << f.canvas.height << "  # px\n"
-      << "dpi = " << f.canvas.dpi << "\n";
+  }
+};
+
+std::string value_text(const JobKey& key, const KeyTargets& targets) {
+  return std::visit(ValueText{Validator::join(key.section, key.name)}, key.member(targets));
 }
 
-void write_video(std::ostream& out, const Job& job) {
-  const render::VideoSpec& video = job.video;
-  auto number_or_auto = [](const std::optional<double>& x) {
-    return x ? format_number(*x) : std::string("\"auto\"");
+// "{ theta = 0, q = 0 }": the rows of an inline table (or of an array's item).
+std::string inline_table(std::string_view section, const KeyTargets& targets) {
+  std::string text;
+  for (const JobKey* key : keys_of(section, "", &JobKey::write_rank)) {
+    text += text.empty() ? "{ " : ", ";
+    text += key->name;
+    text += " = ";
+    text += value_text(*key, targets);
+  }
+  return text + " }";
+}
+
+// A key's comment: its unit (an inline table's, its keys' units) and its own comment.
+std::string comment(const JobKey& key, bool units) {
+  std::string text;
+  auto add = [&](std::string_view part) {
+    if (part.empty()) return;
+    if (!text.empty()) text += ", ";
+    text += part;
   };
-  std::string stills;
-  for (double t : video.stills) stills += (stills.empty() ? "" : ", ") + format_number(t);
-  out << "\n[video]\n"
-      << "width = " << video.width << "  # px, even\n"
-      << "height = " << video.height << "  # px, even\n"
-      << "fps = " << video.fps << "\n"
-      << "speed = " << (video.auto_speed ? std::string("\"auto\"") : format_number(video.speed))
-      << "  # simulated s per video s, or \"auto\"\n"
-      << "exaggeration = " << number_or_auto(video.exaggeration) << "  # deflection scale\n"
-      << "camera = \"" << render::to_string(video.camera) << "\"\n"
-      << "fov = " << format_number(video.fov) << "  # degrees, vertical\n"
-      << "distance = " << number_or_auto(video.distance) << "  # m, camera to target\n"
-      << "insets = " << (video.insets ? "true" : "false") << "\n"
-      << "basket_opacity = " << format_number(video.basket_opacity)
-      << "  # below 1 the paths show through the basket\n"
-      << "antialias = \"" << render::to_string(video.antialias) << "\"\n"
-      << "stills = [" << stills << "]  # s\n"
-      << "queue_frames = " << video.queue_frames << "\n";
+  if (units && key.type == KeyType::table) {
+    for (const JobKey* inner :
+         keys_of(Validator::join(key.section, key.name), "", &JobKey::write_rank))
+      add(inner->unit);
+  }
+  if (units) add(key.unit);
+  add(key.comment);
+  return text;
+}
+
+// The keys of `section` that `kind` takes and that have a member (or are an inline table of
+// them), by (write_rank, row); a range not given is left out. `units`: each key's unit comments it.
+void write_keys(std::ostream& out, std::string_view section, std::string_view kind,
+                const KeyTargets& targets, bool units = true) {
+  for (const JobKey* key : keys_of(section, kind, &JobKey::write_rank)) {
+    // [controller.model] is a table of its own; initial.platform is written as the angles.
+    if (key->type != KeyType::table && !key->member) continue;
+    if (key->member) {
+      const Slot slot = key->member(targets);
+      auto range = std::get_if<std::optional<std::array<double, 2>>*>(&slot);
+      if (range && !**range) continue;  // a range the job does not give
+    }
+    const std::string value = key->type == KeyType::table
+                                  ? inline_table(Validator::join(section, key->name), targets)
+                                  : value_text(*key, targets);
+    const std::string note = comment(*key, units);
+    out << key->name << " = " << value << (note.empty() ? "" : "  # ") << note << "\n";
+  }
+}
+
+// "\n[PATH]  # ITS COMMENT\n" and its keys.
+void write_table(std::ostream& out, std::string_view path, std::string_view section,
+                 std::string_view kind, const KeyTargets& targets) {
+  const JobSection* table = nullptr;
+  for (const JobSection& s : job_sections())
+    if (s.name == path) table = &s;
+  out << "\n[" << path << "]";
+  if (table && !table->comment.empty()) out << "  # " << table->comment;
+  out << "\n";
+  write_keys(out, section, kind, targets, !(table && table->header_has_units));
 }
 
 }  // namespace
 
-std::string resolved_job_toml(const Job& job) {
+std::string resolved_job_toml(const Job& resolved) {
+  // The rows' members are places (the reader writes through them): the writer reads a copy.
+  Job job = resolved;
   const sim::Scenario& s = job.scenario;
+  sim::Scenario& scenario = job.scenario;
+  // [controller] sample_period and delay as a job writes them: the compiled timing's.
+  sim::Draft timing;
+  if (const sim::SampledTiming* sampled = s.sampled()) {
+    timing.sample_period = sampled->period;
+    timing.delay = sampled->delay;
+  }
   std::ostringstream out;
-  out << "# boomsim resolved job: every field, defaults filled in.\n"
-      << "name = \"" << job.name << "\"\n";
-  std::string outputs;
-  for (Output o : job.outputs) {
-    outputs += outputs.empty() ? "\"" : ", \"";
-    outputs += to_string(o);
-    outputs += '"';
-  }
-  out << "outputs = [" << outputs << "]  # what `boomsim run` writes\n"
-      << "\n[vehicle]\n";
-  write_vehicle(out, s.vehicle);
-  for (auto [key, range] : {std::pair{"theta1_range", &s.joint_ranges.theta1},
-                            {"theta2_range", &s.joint_ranges.theta2}}) {
-    if (*range) out << key << " = " << pair_text(**range) << "  # rad, along a platform path\n";
-  }
-  out << "\n[initial]  # rad, m and their rates\n";
-  for (int i = 0; i < 6; ++i) {
-    out << sim::kCoordinateNames[i] << " = " << format_number(s.initial.x1[i]) << "\n";
-  }
-  for (int i = 0; i < 6; ++i) {
-    out << sim::kCoordinateNames[i] << "_dot = " << format_number(s.initial.x2[i]) << "\n";
-  }
+  out << "# boomsim resolved job: every field, defaults filled in.\n";
+  write_keys(out, "", "", KeyTargets(job));
+  write_table(out, "vehicle", "vehicle", "top-level",
+              KeyTargets(scenario.vehicle, scenario.joint_ranges));
+  write_table(out, "initial", "initial", "", KeyTargets(scenario.initial));
   out << "\n[reference]\n";
   write_reference(out, s.reference);
-  out << "\n[controller]\n"
-      << "kind = \"" << sim::to_string(s.controller.kind) << "\"\n"
-      << controller_gains(s.controller) << "actuation = \""
-      << sim::to_string(s.controller.actuation) << "\"\n"
-      << "sample_period = " << format_number(s.sampled() ? s.sampled()->period : 0)
-      << "  # s, 0 = continuous\n"
-      << "delay = " << format_number(s.sampled() ? s.sampled()->delay : 0)
-      << "  # s, sample to application\n"
-      << "\n[controller.model]\n";
-  write_vehicle(out, s.controller.model);
-  write_drives(out, s);
-  write_disturbance(out, s);
-  write_simulation(out, s);
-  write_figures(out, job);
-  write_video(out, job);
+  write_table(out, "controller", "controller", sim::to_string(s.controller.kind),
+              KeyTargets(scenario.controller, timing));
+  write_table(out, "controller.model", "vehicle", "model", KeyTargets(scenario.controller.model));
+  write_table(out, "actuators", "actuators", "", KeyTargets(scenario.actuators));
+  write_table(out, "sensors", "sensors", "", KeyTargets(scenario.sensors));
+  write_table(out, "disturbance", "disturbance", "", KeyTargets(scenario.disturbance));
+  write_table(out, "simulation", "simulation", "", KeyTargets(scenario.solver));
+  write_table(out, "figures", "figures", "", KeyTargets(job.figures));
+  write_table(out, "video", "video", "", KeyTargets(job.video));
   return out.str();
 }
 

@@ -268,8 +268,7 @@ void Validator::integer(const toml::table& t, std::string_view path, std::string
                         long& out, long lo, long hi) {
   const toml::node* node = t.get(key);
   if (!node) return;
-  const std::string accepted =
-      "an integer from " + std::to_string(lo) + " to " + std::to_string(hi);
+  const std::string accepted = IntegerBound{lo, hi}.describe();
   if (auto i = node->as_integer()) {
     if (i->get() >= lo && i->get() <= hi) {
       out = static_cast<long>(i->get());

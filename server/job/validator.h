@@ -33,6 +33,17 @@ struct Bound {
   }
 };
 
+// A closed interval of accepted integers; `describe` is Validator::integer's accepted part.
+struct IntegerBound {
+  long lo;
+  long hi;
+
+  bool contains(long v) const { return v >= lo && v <= hi; }
+  std::string describe() const {
+    return "an integer from " + std::to_string(lo) + " to " + std::to_string(hi);
+  }
+};
+
 // How deep a boomsim TOML file may nest (tables, dotted keys, inline tables and arrays together):
 // every schema needs fewer than 8 levels; the parser recurses once a level.
 inline constexpr std::size_t kMaxTomlNesting = 32;
@@ -69,6 +80,10 @@ class Validator {
               Bound bound);
   void integer(const toml::table& t, std::string_view path, std::string_view key, long& out,
                long lo, long hi);
+  void integer(const toml::table& t, std::string_view path, std::string_view key, long& out,
+               IntegerBound bound) {
+    integer(t, path, key, out, bound.lo, bound.hi);
+  }
   void boolean(const toml::table& t, std::string_view path, std::string_view key, bool& out);
   void string(const toml::table& t, std::string_view path, std::string_view key, std::string& out,
               std::string_view accepted);

@@ -42,7 +42,7 @@ TEST(JobKeys, EveryRowHasADefaultAcceptedValuesAndAMeaning) {
   for (const JobKey& key : job_keys()) {
     EXPECT_FALSE(key.name.empty());
     EXPECT_FALSE(key.default_value.empty()) << key.section << "." << key.name;
-    EXPECT_FALSE(key.accepted.empty()) << key.section << "." << key.name;
+    EXPECT_FALSE(accepted_text(key).empty()) << key.section << "." << key.name;
     EXPECT_FALSE(key.meaning.empty()) << key.section << "." << key.name;
     EXPECT_TRUE(seen.insert({key.section, key.name, key.kinds}).second)
         << key.section << "." << key.name << " has two rows for the same kinds";
