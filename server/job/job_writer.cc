@@ -13,6 +13,19 @@
 namespace boomsim::server {
 namespace {
 
+void write_keys(std::ostream& out, std::string_view section, std::string_view kind,
+                const KeyTargets& targets, bool units = true);
+
+void write_vehicle(std::ostream& out, sim::VehicleParameters& p,
+                   sim::JointRanges* ranges = nullptr) {
+  // Only the plant's [vehicle] has the joint ranges ([controller.model] is a model).
+  if (ranges) {
+    write_keys(out, "vehicle", "top-level", KeyTargets(p, *ranges));
+  } else {
+    write_keys(out, "vehicle", "model", KeyTargets(p));
+  }
+}
+
 void write_shaper(std::ostream& out, const sim::Reference& r) {
   out << "shaper = \"" << sim::to_string(r.shaper) << "\"  # none, zv, zvd or ei\n"
       << "shaper_frequency = " << format_number(r.shaper_frequency) << "  # Hz\n"
@@ -164,7 +177,7 @@ std::string comment(const JobKey& key, bool units) {
 // The keys of `section` that `kind` takes and that have a member (or are an inline table of
 // them), by (write_rank, row); a range not given is left out. `units`: each key's unit comments it.
 void write_keys(std::ostream& out, std::string_view section, std::string_view kind,
-                const KeyTargets& targets, bool units = true) {
+                const KeyTargets& targets, bool units) {
   for (const JobKey* key : keys_of(section, kind, &JobKey::write_rank)) {
     // [controller.model] is a table of its own; initial.platform is written as the angles.
     if (key->type != KeyType::table && !key->member) continue;
@@ -181,13 +194,13 @@ void write_keys(std::ostream& out, std::string_view section, std::string_view ki
   }
 }
 
-// "\n[PATH]  # ITS COMMENT\n" and its keys.
-void write_table(std::ostream& out, std::string_view path, std::string_view section,
-                 std::string_view kind, const KeyTargets& targets) {
+// "\n[SECTION]  # ITS COMMENT\n" and its keys.
+void write_table(std::ostream& out, std::string_view section, std::string_view kind,
+                 const KeyTargets& targets) {
   const JobSection* table = nullptr;
   for (const JobSection& s : job_sections())
-    if (s.name == path) table = &s;
-  out << "\n[" << path << "]";
+    if (s.name == section) table = &s;
+  out << "\n[" << section << "]";
   if (table && !table->comment.empty()) out << "  # " << table->comment;
   out << "\n";
   write_keys(out, section, kind, targets, !(table && table->header_has_units));
@@ -209,20 +222,21 @@ std::string resolved_job_toml(const Job& resolved) {
   std::ostringstream out;
   out << "# boomsim resolved job: every field, defaults filled in.\n";
   write_keys(out, "", "", KeyTargets(job));
-  write_table(out, "vehicle", "vehicle", "top-level",
-              KeyTargets(scenario.vehicle, scenario.joint_ranges));
-  write_table(out, "initial", "initial", "", KeyTargets(scenario.initial));
+  out << "\n[vehicle]\n";
+  write_vehicle(out, scenario.vehicle, &scenario.joint_ranges);
+  write_table(out, "initial", "", KeyTargets(scenario.initial));
   out << "\n[reference]\n";
   write_reference(out, s.reference);
-  write_table(out, "controller", "controller", sim::to_string(s.controller.kind),
+  write_table(out, "controller", sim::to_string(s.controller.kind),
               KeyTargets(scenario.controller, timing));
-  write_table(out, "controller.model", "vehicle", "model", KeyTargets(scenario.controller.model));
-  write_table(out, "actuators", "actuators", "", KeyTargets(scenario.actuators));
-  write_table(out, "sensors", "sensors", "", KeyTargets(scenario.sensors));
-  write_table(out, "disturbance", "disturbance", "", KeyTargets(scenario.disturbance));
-  write_table(out, "simulation", "simulation", "", KeyTargets(scenario.solver));
-  write_table(out, "figures", "figures", "", KeyTargets(job.figures));
-  write_table(out, "video", "video", "", KeyTargets(job.video));
+  out << "\n[controller.model]\n";
+  write_vehicle(out, scenario.controller.model);
+  write_table(out, "actuators", "", KeyTargets(scenario.actuators));
+  write_table(out, "sensors", "", KeyTargets(scenario.sensors));
+  write_table(out, "disturbance", "", KeyTargets(scenario.disturbance));
+  write_table(out, "simulation", "", KeyTargets(scenario.solver));
+  write_table(out, "figures", "", KeyTargets(job.figures));
+  write_table(out, "video", "", KeyTargets(job.video));
   return out.str();
 }
 
