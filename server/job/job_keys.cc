@@ -2,7 +2,6 @@
 #include "server/job/job_keys.h"
 
 #include <algorithm>
-#include <limits>
 
 namespace boomsim::server {
 namespace {
@@ -65,82 +64,60 @@ struct Row {
 
 using Text = std::string_view;
 
+constexpr Row row(KeyType type, Text section, Text name, Member member, Text value, Text meaning) {
+  JobKey key;
+  key.section = section;
+  key.name = name;
+  key.type = type;
+  key.member = member;
+  key.default_value = value;
+  key.meaning = meaning;
+  return {key};
+}
+
 constexpr Row number(Text section, Text name, Member member, Bound bound, Text unit, Text value,
                      Text meaning) {
-  return {{.section = section,
-           .name = name,
-           .type = KeyType::number,
-           .member = member,
-           .bound = bound,
-           .unit = unit,
-           .default_value = value,
-           .meaning = meaning}};
+  return row(KeyType::number, section, name, member, value, meaning)
+      .with<&JobKey::bound>(bound)
+      .unit(unit);
 }
 constexpr Row number_or_auto(Text section, Text name, Member member, Bound bound, Text unit,
                              Text value, Text meaning) {
-  Row row = number(section, name, member, bound, unit, value, meaning);
-  row.key.type = KeyType::number_or_auto;
-  return row;
+  return number(section, name, member, bound, unit, value, meaning)
+      .with<&JobKey::type>(KeyType::number_or_auto);
 }
 constexpr Row angle_range(Text section, Text name, Member member, Bound bound, Text unit,
                           Text value, Text meaning) {
-  Row row = number(section, name, member, bound, unit, value, meaning);
-  row.key.type = KeyType::angle_range;
-  return row;
+  return number(section, name, member, bound, unit, value, meaning)
+      .with<&JobKey::type>(KeyType::angle_range);
 }
 // `what` and `pair` as its messages name the value and the array: "a gain in N m/rad",
 // "[joint1, joint2]".
 constexpr Row number_pair(Text section, Text name, Member member, Bound bound, Text unit,
                           Text value, Text meaning, Text what, Text pair) {
-  Row row = number(section, name, member, bound, unit, value, meaning);
-  row.key.type = KeyType::number_pair;
-  row.key.what = what;
-  row.key.pair = pair;
-  return row;
+  return number(section, name, member, bound, unit, value, meaning)
+      .with<&JobKey::type>(KeyType::number_pair)
+      .with<&JobKey::what>(what)
+      .with<&JobKey::pair>(pair);
 }
 constexpr Row integer(Text section, Text name, Member member, IntegerBound integers, Text unit,
                       Text value, Text meaning) {
-  return {{.section = section,
-           .name = name,
-           .type = KeyType::integer,
-           .member = member,
-           .integers = integers,
-           .unit = unit,
-           .default_value = value,
-           .meaning = meaning}};
+  return row(KeyType::integer, section, name, member, value, meaning).integers(integers).unit(unit);
 }
 constexpr Row choice(Text section, Text name, Member member, Text value, Text meaning) {
-  return {{.section = section,
-           .name = name,
-           .type = KeyType::choice,
-           .member = member,
-           .default_value = value,
-           .meaning = meaning}};
+  return row(KeyType::choice, section, name, member, value, meaning);
 }
 constexpr Row boolean(Text section, Text name, Member member, Text value, Text meaning) {
-  Row row = choice(section, name, member, value, meaning);
-  row.key.type = KeyType::boolean;
-  return row;
+  return row(KeyType::boolean, section, name, member, value, meaning);
 }
 constexpr Row kind(Text section, Member member, Text value, Text meaning) {
-  Row row = choice(section, "kind", member, value, meaning);
-  row.key.type = KeyType::kind;
-  return row;
+  return row(KeyType::kind, section, "kind", member, value, meaning);
 }
 constexpr Row inline_table(Text section, Text name, Text value, Text meaning) {
-  return {{.section = section,
-           .name = name,
-           .type = KeyType::table,
-           .default_value = value,
-           .meaning = meaning}};
+  return row(KeyType::table, section, name, nullptr, value, meaning);
 }
 constexpr Row custom(Text section, Text name, Member member, Text value, Text meaning) {
-  return {{.section = section,
-           .name = name,
-           .type = KeyType::custom,
-           .member = member,
-           .default_value = value,
-           .meaning = meaning}};
+  return row(KeyType::custom, section, name, member, value, meaning);
 }
 
 constexpr std::string_view kBaselineGains =
@@ -379,8 +356,7 @@ constexpr JobKey kJobKeys[] = {
                  "white Gaussian noise on angles, their rates, modal coordinates (strain gauges) "
                  "and theirs, one draw per controller sample")
         .rule(kSampled),
-    integer("sensors", "seed", field<&Sensors::seed>,
-            IntegerBound{0, std::numeric_limits<long>::max()}, "", "`1`",
+    integer("sensors", "seed", field<&Sensors::seed>, kSeeds, "", "`1`",
             "the noise generator's seed: the same seed gives the same run bit for bit"),
     integer("sensors", "counts_per_rev", field<&Sensors::counts_per_rev>, IntegerBound{0, 1L << 40},
             "", "`0`", "encoder resolution on θ (0: exact)")
