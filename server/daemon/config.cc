@@ -12,6 +12,7 @@
 #include <toml++/toml.h>
 
 #include "server/job/job.h"
+#include "server/job/job_keys.h"
 #include "server/job/validator.h"
 
 namespace boomsim::server {
@@ -41,7 +42,9 @@ tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& t
   }
   v.integer(t, "", "max_pixels", c.limits.max_pixels, 4096, 1'000'000'000);
   v.integer(t, "", "max_frames", c.limits.max_frames, 1, 1'000'000'000);
-  v.integer(t, "", "max_steps", c.limits.max_steps, 1, kMaxSteps);
+  // A server's limits on a job's keys end where the keys' own bounds do.
+  v.integer(t, "", "max_steps", c.limits.max_steps, *job_key("simulation", "max_steps").integers);
+  const double longest = job_key("simulation", "duration").bound->hi;
   for (auto [key, out, bound] : {std::tuple{"wall_time", &c.wall_time, Bound{1, 1e7}},
                                  {"cpu_time", &c.cpu_time, Bound{1, 1e7}},
                                  {"memory_mib", &c.memory_mib, Bound{0, 1e7}},
@@ -51,7 +54,7 @@ tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& t
                                  {"grace_period", &c.grace_period, Bound{0, 86400}},
                                  {"cancel_grace", &c.cancel_grace, Bound{0, 3600}},
                                  {"validate_time", &c.validate_time, Bound{0.1, 3600}},
-                                 {"max_duration", &c.limits.max_duration, Bound{0.001, 1e6}}}) {
+                                 {"max_duration", &c.limits.max_duration, Bound{0.001, longest}}}) {
     v.number(t, "", key, *out, bound);
   }
   v.boolean(t, "", "requeue_on_signal", c.requeue_on_signal);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -110,8 +111,9 @@ struct JobKey {
   // every kind. `[vehicle]`'s ranges are "top-level": not in `[controller.model]`.
   std::string_view kinds{};
   KeyType type = KeyType::custom;
-  // Where the value lives; null where the section's code reads and writes it by hand (the
-  // reference's keys until its reader plugs into the rows).
+  // Where the value lives: the rows' reader reads a plain key into it, the writer writes every
+  // key that has one. Null: [reference]'s keys (until its reader and writer plug into the rows),
+  // initial.platform (written as the angles) and controller.model (a table of its own).
   Member member = nullptr;
   std::optional<Bound> bound{};            // the numbers the validator accepts
   std::optional<IntegerBound> integers{};  // the integers it accepts
@@ -142,6 +144,9 @@ struct JobSection {
   std::string_view comment{};     // the resolved job's comment on the table's header
   bool header_has_units = false;  // that comment gives the keys' units: none key by key
 };
+
+// What a seed may be: any integer >= 0 (sensors.seed, a study's random.seed).
+inline constexpr IntegerBound kSeeds{0, std::numeric_limits<long>::max()};
 
 // The bounds rows share, and the reference's reader with them (it plugs into the rows later).
 inline constexpr Bound kLength{0, 1000, true};

@@ -5,14 +5,13 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <limits>
 #include <set>
 #include <sstream>
 
 #include "server/base/atomic_file.h"
 #include "server/base/number_format.h"
-#include "server/base/text.h"
 #include "server/job/job_file.h"
+#include "server/job/job_keys.h"
 #include "server/job/validator.h"
 #include "server/study/study_sampling.h"
 
@@ -246,7 +245,7 @@ void read_random(Validator& v, const toml::table& root, Study& s) {
     v.problem(r->source(), "random.samples", "is missing", "an integer from 1 to 1000000");
   }
   v.integer(*r, "random", "samples", s.samples, 1, static_cast<long>(kMaxVariants));
-  v.integer(*r, "random", "seed", seed, 0, std::numeric_limits<long>::max());
+  v.integer(*r, "random", "seed", seed, kSeeds);
   s.seed = static_cast<std::uint64_t>(seed);
   v.choice(*r, "random", "method", s.method);
   const toml::table* vary = v.table(*r, "random", "vary");
@@ -304,15 +303,13 @@ void read_video_for(Validator& v, const toml::table& root, Study& s) {
   }
 }
 
-// name: it names the study's folder.
-void read_name(Validator& v, const toml::table& root, Study& s) {
-  const std::string name_rule =
-      "a string of 1 to 64 letters, digits, '-', '_' or '.', not starting with '.' or '-' (it "
-      "names the study's folder)";
-  v.string(root, "", "name", s.name, name_rule);
-  if (!root.get("name") || !valid_name(s.name))
-    v.problem(root.get("name") ? root.get("name")->source() : root.source(), "name",
-              root.get("name") ? "got \"" + s.name + "\"" : std::string("is missing"), name_rule);
+// name: it names the study's folder (the rule is a job's name's).
+void read_study_name(Validator& v, const toml::table& root, Study& s) {
+  if (!root.get("name")) {
+    v.problem(root.source(), "name", "is missing", name_rule("the study's folder"));
+    return;
+  }
+  read_name(v, root, s.name, "the study's folder");
 }
 
 // base: the base job, relative to the study file, read without following a link; without it
@@ -335,28 +332,19 @@ void read_base(Validator& v, const toml::table& root, const std::filesystem::pat
   }
 }
 
-// outputs: "metrics" (always) and what `boomsim run` writes.
+// outputs: "metrics" (always) and what `boomsim run` writes, as a job's outputs.
 void read_outputs(Validator& v, const toml::table& root, Study& s) {
   std::vector<std::string> accepted_outputs = {"metrics"};
   for (Output o : kEveryOutput) accepted_outputs.emplace_back(to_string(o));
   s.outputs = {"metrics"};
   const toml::node* o = root.get("outputs");
   if (!o) return;
-  const toml::array* arr = o->as_array();
-  std::set<std::string> seen;
-  bool ok = arr != nullptr;
-  for (std::size_t i = 0; arr && i < arr->size(); ++i) {
-    auto item = arr->get(i)->as_string();
-    ok = ok && item &&
-         std::find(accepted_outputs.begin(), accepted_outputs.end(), item->get()) !=
-             accepted_outputs.end() &&
-         seen.insert(item->get()).second;
-  }
-  if (!ok) {
-    v.problem(o->source(), "outputs", "got values outside the list, or one twice",
-              "distinct values of \"metrics\", \"csv\", \"figures\", \"video\", \"report\"");
+  if (const auto names = distinct_names(*o, accepted_outputs)) {
+    const std::set<std::string> sorted(names->begin(), names->end());
+    s.outputs.assign(sorted.begin(), sorted.end());
   } else {
-    s.outputs.assign(seen.begin(), seen.end());
+    v.problem(o->source(), "outputs", "got values outside the list, or one twice",
+              "distinct values of \"metrics\", " + enum_name_list<Output>());
   }
 }
 
@@ -586,7 +574,7 @@ tl::expected<Study, JobError> parse_study(std::string_view text,
   s.source = path.string();
   v.reject_unknown_keys(
       root, "", {"name", "base", "outputs", "metrics", "video_for", "job", "grid", "random"});
-  read_name(v, root, s);
+  read_study_name(v, root, s);
   read_base(v, root, path, s);
   read_outputs(v, root, s);
   read_metrics(v, root, s);

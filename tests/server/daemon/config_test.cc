@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include "server/base/number_format.h"
+#include "server/job/job_keys.h"
+
 namespace boomsim::server::boomsimd {
 namespace {
 
@@ -43,6 +46,27 @@ TEST(DaemonConfig, EveryKeyLandsInItsOwnSetting) {
   EXPECT_FALSE(c->requeue_on_signal);
   EXPECT_TRUE(c->access.share_results);
   EXPECT_EQ(c->worker, "/opt/boomsim");
+}
+
+// The limits on a job's keys end where the keys' own bounds do (server/job/job_keys.h).
+TEST(DaemonConfig, TheLimitsOnAJobsKeysEndAtTheKeysOwnBounds) {
+  const IntegerBound steps = *job_key("simulation", "max_steps").integers;
+  auto over = parse_daemon_config("max_steps = " + std::to_string(steps.hi + 1) + "\n", "c.toml");
+  ASSERT_FALSE(over);
+  EXPECT_NE(over.error().find("max_steps: got " + std::to_string(steps.hi + 1) +
+                              "; accepted: " + steps.describe()),
+            std::string::npos)
+      << over.error();
+  const double longest = job_key("simulation", "duration").bound->hi;
+  auto too_long =
+      parse_daemon_config("max_duration = " + format_number(2 * longest) + "\n", "c.toml");
+  ASSERT_FALSE(too_long);
+  EXPECT_NE(too_long.error().find("and <= " + format_number(longest)), std::string::npos)
+      << too_long.error();
+  auto limits = parse_daemon_config("max_steps = " + std::to_string(steps.hi) +
+                                        "\nmax_duration = " + format_number(longest) + "\n",
+                                    "c.toml");
+  ASSERT_TRUE(limits) << limits.error();
 }
 
 TEST(DaemonConfig, ValuesOutOfTheirBoundsAreRefusedByKey) {

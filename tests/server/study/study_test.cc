@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "server/job/job_keys.h"
 #include "tests/temp_folder.h"
 
 namespace boomsim::server {
@@ -170,6 +171,22 @@ TEST(Study, EveryKindOfStudyErrorNamesItsLineAndKey) {
       "= 2, count = 1001 }\n",
       "1:1", "(variants): the axes give 1001000 variants");
   expect_problem("name = \"x\"\nbase = \"missing.toml\"\n", "2:8", "base: ");
+}
+
+// A study's name, outputs and seed are read by a job's rules (server/job/job_keys.h): a name
+// that is no string is one problem (it was two: the second for the empty name it left).
+TEST(Study, ItsNameOutputsAndSeedAreReadByTheJobsRules) {
+  EXPECT_EQ(only_problem("name = \".x\"\n"),
+            "study.toml:1:8: name: got \".x\"; accepted: " + name_rule("the study's folder"));
+  expect_problem("name = 5\n", "1:8", "name: got an integer; accepted: " + std::string(kNameRule));
+  expect_problem("name = \"x\"\noutputs = [\"movie\"]\n", "2:11",
+                 "outputs: got values outside the list, or one twice; accepted: distinct values "
+                 "of \"metrics\", " +
+                     enum_name_list<Output>());
+  expect_problem(
+      "name = \"x\"\n[random]\nsamples = 2\nseed = -1\n[random.vary]\n\"vehicle.load\" = { "
+      "uniform = [100, 200] }\n",
+      "4:8", "random.seed: got -1; accepted: " + kSeeds.describe());
 }
 
 TEST(Study, TheBaseJobIsReadBesideTheStudyAndALinkIsNotFollowed) {
