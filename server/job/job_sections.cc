@@ -184,6 +184,8 @@ void read_reference(Validator& v, const toml::table& t, const sim::VehicleParame
   }
 }
 
+// read_reference plugs into the rows (read_table of [reference]) once sim::Reference is a variant.
+
 // The controller as written; a baseline's gains left out are compile's defaults.
 void read_controller(Validator& v, const toml::table& t, sim::Draft& draft) {
   sim::ControllerSettings& c = draft.scenario.controller;
