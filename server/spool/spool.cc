@@ -310,12 +310,10 @@ tl::expected<void, std::string> Spool::check_is_spool() const {
 }
 
 std::optional<long> Spool::daemon_pid() const {
-  const int fd = open(lock_file().c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
-  if (fd < 0) return std::nullopt;
+  // The lock file's identity only: a shared spool's members may not open it (it is the
+  // daemon's, 0600), and a link's own inode is locked by nobody.
   struct stat st {};
-  const bool known = fstat(fd, &st) == 0;
-  close(fd);
-  if (!known) return std::nullopt;
+  if (lstat(lock_file().c_str(), &st) != 0) return std::nullopt;
   std::ifstream locks("/proc/locks");
   std::string line;
   while (std::getline(locks, line)) {

@@ -404,6 +404,8 @@ TEST_F(Daemon, ASharedSpoolTakesJobsFromItsGroupAndKeepsEachJobItsOwners) {
   const AsUser submitted =
       as_user(kAlice, {kGroup}, {"submit", job.string(), "--parsable"}, spool_dir);
   ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  // The daemon's lock file is not hers to open; that a daemon holds it is still hers to see.
+  EXPECT_EQ(submitted.err.find("no boomsimd holds"), std::string::npos) << submitted.err;
   const std::string id = submitted.out.substr(0, submitted.out.find('\n'));
   const JobStatus done = wait_final(id);
   EXPECT_EQ(done.state, JobState::completed) << done.message;
