@@ -79,3 +79,6 @@ if(BOOMSIM_TESTS OR BOOMSIM_FUZZ)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# The Debian package (CPack DEB): `cmake --workflow --preset package`; see packaging/README.md.
+add_subdirectory(packaging)

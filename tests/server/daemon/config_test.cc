@@ -1,6 +1,10 @@
 // Tests server/daemon/config.cc: every key of a daemon config lands in its own setting and is
-// bounded, the defaults that depend on the cores, and what a reload keeps of the command line.
+// bounded, the defaults that depend on the cores, what a reload keeps of the command line, and
+// the config the Debian package installs.
 #include "server/daemon/config.h"
+
+#include <fstream>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -43,6 +47,29 @@ TEST(DaemonConfig, EveryKeyLandsInItsOwnSetting) {
   EXPECT_FALSE(c->requeue_on_signal);
   EXPECT_TRUE(c->access.share_results);
   EXPECT_EQ(c->worker, "/opt/boomsim");
+}
+
+// packaging/boomsimd.toml, the Debian package's conffile, names the group boomsim, and its
+// commented keys (`#key = value`) uncommented are a valid config of the defaults.
+TEST(DaemonConfig, ThePackagedConfigShowsTheDefaults) {
+  std::ifstream in(std::string(BOOMSIM_SOURCE_DIR) + "/packaging/boomsimd.toml");
+  ASSERT_TRUE(in);
+  std::string text;
+  bool group = false;
+  for (std::string line; std::getline(in, line);) {
+    if (line == "group = \"boomsim\"") {
+      group = true;  // left out: the group need not exist where the test runs
+      continue;
+    }
+    if (line.size() > 1 && line[0] == '#' && line[1] != ' ') line.erase(0, 1);
+    text += line + "\n";
+  }
+  EXPECT_TRUE(group);
+  auto c = parse_daemon_config(text, "boomsimd.toml");
+  ASSERT_TRUE(c) << c.error();
+  DaemonConfig defaults;
+  defaults.worker = "/usr/bin/boomsim";  // what the package installs beside boomsimd
+  EXPECT_EQ(*c, defaults);
 }
 
 TEST(DaemonConfig, ValuesOutOfTheirBoundsAreRefusedByKey) {
