@@ -22,10 +22,11 @@ set_tests_properties(structure.checker PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYT
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# boomsim_test(NAME SOURCES... LINK ROOMS... [RESOURCE_LOCK LOCK]): a test links only the rooms it
-# tests (their libraries); LOCK keeps its tests from running at once.
+# boomsim_test(NAME SOURCES... LINK ROOMS... [RESOURCE_LOCK LOCK] [TIMEOUT S]): a test links only
+# the rooms it tests (their libraries); LOCK keeps its tests from running at once; each test may
+# take S seconds (300 unless told).
 function(boomsim_test name)
-  cmake_parse_arguments(PARSE_ARGV 1 TEST "" "RESOURCE_LOCK" "LINK")
+  cmake_parse_arguments(PARSE_ARGV 1 TEST "" "RESOURCE_LOCK;TIMEOUT" "LINK")
   if(NOT TEST_LINK)
     message(FATAL_ERROR "boomsim_test(${name}): name the rooms it links (LINK ...)")
   endif()
@@ -33,7 +34,10 @@ function(boomsim_test name)
   target_link_libraries(${name} PRIVATE ${TEST_LINK} GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     BOOMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BOOMSIM_BINARY="$<TARGET_FILE:boomsim>")
-  set(properties TIMEOUT 300)
+  if(NOT TEST_TIMEOUT)
+    set(TEST_TIMEOUT 300)
+  endif()
+  set(properties TIMEOUT ${TEST_TIMEOUT})
   if(TEST_RESOURCE_LOCK)
     list(APPEND properties RESOURCE_LOCK ${TEST_RESOURCE_LOCK})
   endif()
@@ -98,6 +102,13 @@ boomsim_test(module_test integration/module_test.cc LINK boomsim_base)
 add_dependencies(module_test boomsim boomsimd boomsim_render_module)
 target_compile_definitions(module_test PRIVATE BOOMSIMD_BINARY="$<TARGET_FILE:boomsimd>"
   CMAKE_COMMAND="${CMAKE_COMMAND}" BOOMSIM_BUILD_DIR="${PROJECT_BINARY_DIR}")
+# Builds the Debian package from this tree, installs it, serves a job and purges it (root only):
+# one test at a time on a machine, and never beside another that installs packages.
+boomsim_test(package_test integration/package_test.cc LINK boomsim_base
+             RESOURCE_LOCK system_package TIMEOUT 900)
+add_dependencies(package_test boomsim boomsimd boomsim_render_module)
+target_compile_definitions(package_test PRIVATE CPACK_COMMAND="${CMAKE_CPACK_COMMAND}"
+  BOOMSIM_BUILD_DIR="${PROJECT_BINARY_DIR}" BOOMSIM_PACKAGE_VERSION="${PROJECT_VERSION}")
 
 if(BOOMSIM_BENCH)
   add_subdirectory(bench)

@@ -26,6 +26,7 @@
 #include <nlohmann/json.hpp>
 
 #include "server/spool/spool.h"
+#include "tests/shared_spool.h"
 #include "tests/temp_folder.h"
 
 namespace boomsim::server {
@@ -382,16 +383,7 @@ TEST_F(Daemon, ASharedSpoolTakesJobsFromItsGroupAndKeepsEachJobItsOwners) {
                                    fs::perms::others_exec);
   run_daemon("group = 4242\n");
   ASSERT_TRUE(alive());
-  for (const auto& [sub, mode] : {std::pair{"", 02750u},
-                                  {"tmp", 03770u},
-                                  {"new", 03770u},
-                                  {"cancel", 03770u},
-                                  {"jobs", 02750u}}) {
-    struct stat st {};
-    ASSERT_EQ(lstat((spool_dir / sub).c_str(), &st), 0);
-    EXPECT_EQ(st.st_mode & 07777, mode) << sub;
-    EXPECT_EQ(st.st_gid, kGroup) << sub;
-  }
+  ASSERT_NO_FATAL_FAILURE(testing::expect_shared_spool_folders(spool_dir, kGroup));
   const fs::path job = folder.path / "tiny.toml", long_job = folder.path / "long.toml";
   std::ofstream(job) << kTinyJob;
   std::ofstream(long_job) << kLongJob;
