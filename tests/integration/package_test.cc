@@ -1,12 +1,13 @@
 // The Debian package, made and installed for real: cpack builds it from this very build tree,
-// lintian finds no error and no warning but those listed below, dpkg installs it, the installed
-// boomsim runs the paper job, the installed boomsimd serves the installed spool and config as its
-// unit would, a member of the boomsim group submits a job and fetches its video, and dpkg purges
-// it: once while the boomsim user still owns a file (user and group stay, as Debian keeps them)
-// and, after a second installation, once when it owns none (they go). Root only; skipped where
-// dpkg, lintian or setpriv is missing, or where the machine already has boomsim installed, a
-// boomsim user or group, or /var/spool/boomsim or /etc/boomsim. TearDown leaves the machine as
-// it was, also when an assertion fails midway.
+// lintian finds no error and no warning but those listed below, dpkg installs it and
+// systemd-analyze (where there is one) finds its unit sound, the installed boomsim runs the paper
+// job, the installed boomsimd serves the installed spool and config as its unit would, a member of
+// the boomsim group submits a job and fetches its video, and dpkg purges it: once while the boomsim
+// user still owns a file (user and group stay, as Debian keeps them) and, after a second
+// installation, once when it owns none (they go). Root only; skipped where dpkg, lintian or setpriv
+// is missing, or where the machine already has boomsim installed, a boomsim user or group, or
+// /var/spool/boomsim or /etc/boomsim. TearDown leaves the machine as it was, also when an assertion
+// fails midway.
 #include <grp.h>
 #include <pwd.h>
 #include <signal.h>
@@ -230,6 +231,12 @@ class Package : public ::testing::Test {
     EXPECT_EQ(st.st_mode & 07777, 02750u);
     EXPECT_NE(read_text(kConfigDir / "boomsimd.toml").find("\ngroup = \"boomsim\"\n"),
               std::string::npos);
+    // systemd (where it is installed) finds nothing wrong with the unit and its binary.
+    if (access("/usr/bin/systemd-analyze", X_OK) == 0) {
+      const Shell verify = sh("systemd-analyze verify --man=no " + kUnit.string());
+      EXPECT_EQ(verify.code, 0) << verify.all();
+      EXPECT_EQ(verify.all(), "");
+    }
     // Enabled (deb-systemd-helper's link), not started: no process runs the installed boomsimd.
     std::error_code ec;
     EXPECT_EQ(fs::read_symlink(kWants, ec), kUnit) << ec.message();
