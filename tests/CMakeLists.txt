@@ -29,7 +29,6 @@ include(GoogleTest)
 # The tests' precompiled headers, one for the tests of sim/ and render/ and one for those of
 # server/ (toml++ and nlohmann/json besides): a test is one translation unit, too small for one of
 # its own, so each reuses the PCH of a small executable built with the same flags.
-set(BOOMSIM_TEST_PCH "")
 if(BOOMSIM_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_executable(boomsim_test_pch_sim pch_main.cc)
   target_link_libraries(boomsim_test_pch_sim PRIVATE boomsim_sim GTest::gtest)
@@ -41,10 +40,11 @@ if(BOOMSIM_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
                             <toml++/toml.h> <nlohmann/json.hpp>)
 endif()
 
-# boomsim_test(NAME SOURCES... LINK ROOMS... [RESOURCE_LOCK LOCK]): a test links only the rooms it
-# tests (their libraries); LOCK keeps its tests from running at once.
+# boomsim_test(NAME SOURCES... LINK ROOMS... [RESOURCE_LOCK LOCK] [TIMEOUT S]): a test links only
+# the rooms it tests (their libraries); LOCK keeps its tests from running at once; each test may
+# take S seconds (300 unless told).
 function(boomsim_test name)
-  cmake_parse_arguments(PARSE_ARGV 1 TEST "" "RESOURCE_LOCK" "LINK")
+  cmake_parse_arguments(PARSE_ARGV 1 TEST "" "RESOURCE_LOCK;TIMEOUT" "LINK")
   if(NOT TEST_LINK)
     message(FATAL_ERROR "boomsim_test(${name}): name the rooms it links (LINK ...)")
   endif()
@@ -62,7 +62,10 @@ function(boomsim_test name)
   endif()
   target_compile_definitions(${name} PRIVATE
     BOOMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BOOMSIM_BINARY="$<TARGET_FILE:boomsim>")
-  set(properties TIMEOUT 300)
+  if(NOT TEST_TIMEOUT)
+    set(TEST_TIMEOUT 300)
+  endif()
+  set(properties TIMEOUT ${TEST_TIMEOUT})
   if(TEST_RESOURCE_LOCK)
     list(APPEND properties RESOURCE_LOCK ${TEST_RESOURCE_LOCK})
   endif()
@@ -129,6 +132,16 @@ boomsim_test(module_test integration/module_test.cc LINK boomsim_base)
 add_dependencies(module_test boomsim boomsimd boomsim_render_module)
 target_compile_definitions(module_test PRIVATE BOOMSIMD_BINARY="$<TARGET_FILE:boomsimd>"
   CMAKE_COMMAND="${CMAKE_COMMAND}" BOOMSIM_BUILD_DIR="${PROJECT_BINARY_DIR}")
+# Builds the Debian package from this tree, installs it, serves a job and purges it (root only):
+# one test at a time on a machine, and never beside another that installs packages. Not in the
+# sanitizer tree: what users install is the release build.
+if(NOT BOOMSIM_SANITIZE)
+  boomsim_test(package_test integration/package_test.cc LINK boomsim_base
+               RESOURCE_LOCK system_package TIMEOUT 900)
+  add_dependencies(package_test boomsim boomsimd boomsim_render_module)
+  target_compile_definitions(package_test PRIVATE CPACK_COMMAND="${CMAKE_CPACK_COMMAND}"
+    BOOMSIM_BUILD_DIR="${PROJECT_BINARY_DIR}" BOOMSIM_PACKAGE_VERSION="${PROJECT_VERSION}")
+endif()
 
 if(BOOMSIM_BENCH)
   add_subdirectory(bench)

@@ -26,6 +26,7 @@
 #include <nlohmann/json.hpp>
 
 #include "server/spool/spool.h"
+#include "tests/shared_spool.h"
 #include "tests/temp_folder.h"
 
 namespace boomsim::server {
@@ -382,16 +383,7 @@ TEST_F(Daemon, ASharedSpoolTakesJobsFromItsGroupAndKeepsEachJobItsOwners) {
                                    fs::perms::others_exec);
   run_daemon("group = 4242\n");
   ASSERT_TRUE(alive());
-  for (const auto& [sub, mode] : {std::pair{"", 02750u},
-                                  {"tmp", 03770u},
-                                  {"new", 03770u},
-                                  {"cancel", 03770u},
-                                  {"jobs", 02750u}}) {
-    struct stat st {};
-    ASSERT_EQ(lstat((spool_dir / sub).c_str(), &st), 0);
-    EXPECT_EQ(st.st_mode & 07777, mode) << sub;
-    EXPECT_EQ(st.st_gid, kGroup) << sub;
-  }
+  ASSERT_NO_FATAL_FAILURE(testing::expect_shared_spool_folders(spool_dir, kGroup));
   const fs::path job = folder.path / "tiny.toml", long_job = folder.path / "long.toml";
   std::ofstream(job) << kTinyJob;
   std::ofstream(long_job) << kLongJob;
@@ -404,6 +396,8 @@ TEST_F(Daemon, ASharedSpoolTakesJobsFromItsGroupAndKeepsEachJobItsOwners) {
   const AsUser submitted =
       as_user(kAlice, {kGroup}, {"submit", job.string(), "--parsable"}, spool_dir);
   ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  // The daemon's lock file is not hers to open; that a daemon holds it is still hers to see.
+  EXPECT_EQ(submitted.err.find("no boomsimd holds"), std::string::npos) << submitted.err;
   const std::string id = submitted.out.substr(0, submitted.out.find('\n'));
   const JobStatus done = wait_final(id);
   EXPECT_EQ(done.state, JobState::completed) << done.message;
