@@ -89,7 +89,7 @@ std::string pair_text(const std::array<double, 2>& x) {
 
 // "\"text\"" (appended piece by piece: "\"" + std::string trips g++ 12's -Wrestrict false
 // positive).
-std::string quoted(std::string_view text) {
+std::string toml_string(std::string_view text) {
   std::string out = "\"";
   out += text;
   out += '"';
@@ -110,16 +110,16 @@ struct ValueText {
   std::string operator()(I* x) const {
     return std::to_string(*x);
   }
-  std::string operator()(std::string* x) const { return quoted(*x); }
+  std::string operator()(std::string* x) const { return toml_string(*x); }
   template <NamedEnum E>
   std::string operator()(E* x) const {
-    return quoted(to_string(*x));
+    return toml_string(to_string(*x));
   }
   std::string operator()(std::optional<double>* x) const {
-    return *x ? format_number(**x) : quoted("auto");
+    return *x ? format_number(**x) : toml_string("auto");
   }
   std::string operator()(FlaggedNumber x) const {
-    return *x.automatic ? quoted("auto") : format_number(*x.value);
+    return *x.automatic ? toml_string("auto") : format_number(*x.value);
   }
   template <class T>
   std::string operator()(std::vector<T>* items) const {
@@ -129,9 +129,9 @@ struct ValueText {
       if constexpr (std::is_same_v<T, double>) {
         text += format_number(item);
       } else if constexpr (std::is_same_v<T, std::string>) {
-        text += quoted(item);
+        text += toml_string(item);
       } else if constexpr (NamedEnum<T>) {
-        text += quoted(to_string(item));
+        text += toml_string(to_string(item));
       } else {  // a table a item: disturbance.payload_steps
         text += inline_table(section, KeyTargets(item));
       }
