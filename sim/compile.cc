@@ -128,8 +128,8 @@ void compile_path(PlatformPath& path, Problems& out) {
 
 // [initial] platform = [x, y]: θ1, θ2 from the IK, in the path's elbow (or "up").
 void place_initial_platform(Scenario& sc, const Eigen::Vector2d& p, Problems& out) {
-  const Elbow elbow =
-      sc.reference.kind == ReferenceKind::platform_path ? sc.reference.path.elbow : Elbow::up;
+  const PlatformPath* path = sc.reference.path();
+  const Elbow elbow = path ? path->elbow : Elbow::up;
   const auto theta = inverse_kinematics(sc.vehicle.l1, sc.vehicle.l2, elbow, p);
   if (!theta || elbow_sine(sc.vehicle.l1, sc.vehicle.l2, p.norm()) < kMinElbowSine) {
     add(out, "initial", "platform",
@@ -291,8 +291,7 @@ void check_disturbance(const Scenario& sc, Problems& out) {
 
 // [vehicle] theta1_range, theta2_range along a platform path whose every waypoint was accepted:
 // each segment's IK at 400 points and its ends (a stated resolution: 1/400 of the segment).
-void check_joint_ranges(const Scenario& sc, Problems& out) {
-  const PlatformPath& path = sc.reference.path;
+void check_joint_ranges(const Scenario& sc, const PlatformPath& path, Problems& out) {
   for (std::size_t i = 1; i < path.waypoints.size(); ++i) {
     bool reported = false;
     for (int k = 0; k <= 400 && !reported; ++k) {
@@ -318,12 +317,13 @@ void check_joint_ranges(const Scenario& sc, Problems& out) {
 
 // A shaper needs a mode that rings: a damping ratio below 1 (given, or boom 2's).
 void check_shaper_damping(const Draft& draft, const Scenario& sc, Problems& out) {
-  if (sc.reference.shaper == Shaper::none || draft.shaper_frequency_auto ||
-      sc.reference.shaper_damping < 1) {
+  const Shaping* shaping = sc.reference.shaping();
+  if (!shaping || shaping->shaper == Shaper::none || draft.shaper_frequency_auto ||
+      shaping->damping < 1) {
     return;
   }
   add(out, "reference", "shaper_damping",
-      "is " + number_text(sc.reference.shaper_damping) +
+      "is " + number_text(shaping->damping) +
           ": a mode damped that much does not ring, and a shaper has nothing to cancel",
       "a damping ratio below 1 (the default is boom 2's modal damping)",
       draft.shaper_damping_given ? "shaper_damping" : "shaper");
@@ -332,9 +332,9 @@ void check_shaper_damping(const Draft& draft, const Scenario& sc, Problems& out)
 // shaper_frequency = "auto": the lowest lightly damped mode of the loop (plant and controller)
 // linearised at the initial state, at the start of the move; its damping ratio unless the job
 // gives shaper_damping.
-void resolve_shaper(const Draft& draft, Scenario& sc, Problems& out) {
+void resolve_shaper(const Draft& draft, Scenario& sc, Shaping& shaping, Problems& out) {
   Scenario probe = sc;
-  probe.reference.shaper = Shaper::none;
+  probe.reference.shaping()->shaper = Shaper::none;
   const ClosedLoop loop(probe);
   const LoopSpectrum spectrum = loop_spectrum(probe, loop);
   double best = std::numeric_limits<double>::infinity(), zeta = 0;
@@ -355,10 +355,10 @@ void resolve_shaper(const Draft& draft, Scenario& sc, Problems& out) {
         "a frequency in Hz <= 1e4 (such a mode is too fast for a shaper to matter)");
     return;
   }
-  sc.reference.shaper_frequency = hz;
+  shaping.frequency = hz;
   // An undamped mode's difference-quotient eigenvalue may sit a hair to the right of the axis
   // (ζ ≈ −1e-6): it is undamped.
-  if (!draft.shaper_damping_given) sc.reference.shaper_damping = std::max(0.0, zeta);
+  if (!draft.shaper_damping_given) shaping.damping = std::max(0.0, zeta);
 }
 
 }  // namespace
@@ -380,12 +380,14 @@ Compiled compile(const Draft& draft, const CompileOptions& options) {
   }
   // The IK of a platform path uses the plant's booms, and the initial pose's elbow unless the
   // path names one.
-  PlatformPath& path = sc.reference.path;
-  path.l1 = sc.vehicle.l1;
-  path.l2 = sc.vehicle.l2;
-  if (!draft.elbow_given) path.elbow = elbow_of(sc.initial.x1[0], sc.initial.x1[1]);
-  const std::size_t written_waypoints = path.waypoints.size();
-  if (sc.reference.kind == ReferenceKind::platform_path) compile_path(path, out.value_problems);
+  PlatformPath* path = sc.reference.path();
+  const std::size_t written_waypoints = path ? path->waypoints.size() : 0;
+  if (path) {
+    path->l1 = sc.vehicle.l1;
+    path->l2 = sc.vehicle.l2;
+    if (!draft.elbow_given) path->elbow = elbow_of(sc.initial.x1[0], sc.initial.x1[1]);
+    compile_path(*path, out.value_problems);
+  }
   if (draft.initial_platform)
     place_initial_platform(sc, *draft.initial_platform, out.value_problems);
   default_gains(draft, sc);
@@ -397,12 +399,11 @@ Compiled compile(const Draft& draft, const CompileOptions& options) {
   check_drives(sc, problems);
   check_sensors(sc, problems);
   check_disturbance(sc, problems);
-  if (sc.reference.kind == ReferenceKind::platform_path &&
-      path.waypoints.size() == written_waypoints)
-    check_joint_ranges(sc, problems);
+  if (path && path->waypoints.size() == written_waypoints) check_joint_ranges(sc, *path, problems);
   check_shaper_damping(draft, sc, problems);
-  if (draft.shaper_frequency_auto && options.resolve_auto && out.ok())
-    resolve_shaper(draft, sc, problems);
+  Shaping* shaping = sc.reference.shaping();
+  if (shaping && draft.shaper_frequency_auto && options.resolve_auto && out.ok())
+    resolve_shaper(draft, sc, *shaping, problems);
   return out;
 }
 

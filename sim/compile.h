@@ -16,12 +16,12 @@
 namespace boomsim::sim {
 
 // A scenario as written: the job's values and the defaults of the others, and what compile is to
-// derive left as it is: the IK's booms and elbow (reference.path l1, l2, elbow), the path's plan,
+// derive left as it is: the IK's booms and elbow (the platform path's l1, l2, elbow), its plan,
 // the initial angles of a platform position, the baselines' default gains, an "auto" shaper.
 struct Draft {
-  // reference.path.waypoints and segment_times as written, one an item of the array; an item the
-  // reader refused is NaN (the problem is the reader's) and compile passes over it. Compile keeps
-  // the accepted waypoints, and plans a path without problems.
+  // A platform path's waypoints and segment_times as written, one an item of the array; an item
+  // the reader refused is NaN (the problem is the reader's) and compile passes over it. Compile
+  // keeps the accepted waypoints, and plans a path without problems.
   Scenario scenario;
   // [initial] platform = [x, y]: θ1 and θ2 by the IK, in the path's elbow (or "up").
   std::optional<Eigen::Vector2d> initial_platform;

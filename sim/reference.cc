@@ -4,8 +4,21 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <type_traits>
+#include <utility>
 
 namespace boomsim::sim {
+
+// Reference::kind() is the index of the form's alternative: one a kind, in the enum's order.
+using Form = decltype(Reference::form);
+template <ReferenceKind K>
+using Alternative = std::variant_alternative_t<static_cast<std::size_t>(K), Form>;
+static_assert(std::is_same_v<Alternative<ReferenceKind::paper_ramp>, PaperRamp>);
+static_assert(std::is_same_v<Alternative<ReferenceKind::ramp>, Ramp>);
+static_assert(std::is_same_v<Alternative<ReferenceKind::quintic>, Quintic>);
+static_assert(std::is_same_v<Alternative<ReferenceKind::platform_path>, PathReference>);
+static_assert(std::variant_size_v<Form> == EnumNames<ReferenceKind>::names.size());
+
 namespace {
 
 // Value and derivatives of a rest-to-rest quintic from a to b over [t0, t1].
@@ -16,63 +29,114 @@ void quintic(double a, double b, double t0, double t1, double t, double& x, doub
   x = a + s;
 }
 
-}  // namespace
+std::vector<ShaperImpulse> impulses(const Shaping& s) {
+  return shaper_impulses(s.shaper, s.frequency, s.damping);
+}
 
-// The reference before shaping.
-static ReferenceSample unshaped(const Reference& ref, double t) {
+// Each kind's r(t), shaped where it takes a shaper.
+ReferenceSample sample(const PaperRamp&, double t) {
   ReferenceSample s;
-  switch (ref.kind) {
-    case ReferenceKind::paper_ramp:
-      s.r[kTheta1] = 2 * std::numbers::pi / 3;
-      s.r[kTheta2] = std::numbers::pi * t / 180;
-      s.r_dot[kTheta2] = std::numbers::pi / 180;
-      break;
-    case ReferenceKind::ramp:
-      s.r[kTheta1] = ref.theta1 + ref.theta1_rate * t;
-      s.r[kTheta2] = ref.theta2 + ref.theta2_rate * t;
-      s.r_dot[kTheta1] = ref.theta1_rate;
-      s.r_dot[kTheta2] = ref.theta2_rate;
-      break;
-    case ReferenceKind::quintic:
-      quintic(ref.theta1_start, ref.theta1_end, ref.start_time, ref.end_time, t, s.r[kTheta1],
-              s.r_dot[kTheta1], s.r_ddot[kTheta1]);
-      quintic(ref.theta2_start, ref.theta2_end, ref.start_time, ref.end_time, t, s.r[kTheta2],
-              s.r_dot[kTheta2], s.r_ddot[kTheta2]);
-      break;
-    case ReferenceKind::platform_path: {
-      // Shaped in the platform's space: a convex combination of points of a segment stays on it.
-      Eigen::Vector2d p = Eigen::Vector2d::Zero(), v = p, a = p;
-      for (const ShaperImpulse& i :
-           shaper_impulses(ref.shaper, ref.shaper_frequency, ref.shaper_damping)) {
-        Eigen::Vector2d pi, vi, ai;
-        platform_reference(ref.path, t - i.t, pi, vi, ai);
-        p += i.a * pi, v += i.a * vi, a += i.a * ai;
-      }
-      const PlatformPath& path = ref.path;
-      // Validation keeps the path inside the reach annulus and away from singular poses.
-      if (auto pose = inverse_kinematics(path.l1, path.l2, path.elbow, p, v, a)) {
-        s.r.head<2>() = pose->theta;
-        s.r_dot.head<2>() = pose->rate;
-        s.r_ddot.head<2>() = pose->acceleration;
-      }
-      break;
-    }
+  s.r[kTheta1] = 2 * std::numbers::pi / 3;
+  s.r[kTheta2] = std::numbers::pi * t / 180;
+  s.r_dot[kTheta2] = std::numbers::pi / 180;
+  return s;
+}
+
+ReferenceSample sample(const Ramp& ramp, double t) {
+  ReferenceSample s;
+  s.r[kTheta1] = ramp.theta1 + ramp.theta1_rate * t;
+  s.r[kTheta2] = ramp.theta2 + ramp.theta2_rate * t;
+  s.r_dot[kTheta1] = ramp.theta1_rate;
+  s.r_dot[kTheta2] = ramp.theta2_rate;
+  return s;
+}
+
+ReferenceSample unshaped(const Quintic& q, double t) {
+  ReferenceSample s;
+  quintic(q.theta1_start, q.theta1_end, q.start_time, q.end_time, t, s.r[kTheta1], s.r_dot[kTheta1],
+          s.r_ddot[kTheta1]);
+  quintic(q.theta2_start, q.theta2_end, q.start_time, q.end_time, t, s.r[kTheta2], s.r_dot[kTheta2],
+          s.r_ddot[kTheta2]);
+  return s;
+}
+
+ReferenceSample sample(const Quintic& q, double t) {
+  if (q.shaping.shaper == Shaper::none) return unshaped(q, t);
+  ReferenceSample out;
+  for (const ShaperImpulse& i : impulses(q.shaping)) {
+    const ReferenceSample s = unshaped(q, t - i.t);
+    out.r += i.a * s.r;
+    out.r_dot += i.a * s.r_dot;
+    out.r_ddot += i.a * s.r_ddot;
+  }
+  return out;
+}
+
+// Shaped in the platform's space: a convex combination of points of a segment stays on it.
+ReferenceSample sample(const PathReference& ref, double t) {
+  ReferenceSample s;
+  Eigen::Vector2d p = Eigen::Vector2d::Zero(), v = p, a = p;
+  for (const ShaperImpulse& i : impulses(ref.shaping)) {
+    Eigen::Vector2d pi, vi, ai;
+    platform_reference(ref.path, t - i.t, pi, vi, ai);
+    p += i.a * pi, v += i.a * vi, a += i.a * ai;
+  }
+  const PlatformPath& path = ref.path;
+  // Validation keeps the path inside the reach annulus and away from singular poses.
+  if (auto pose = inverse_kinematics(path.l1, path.l2, path.elbow, p, v, a)) {
+    s.r.head<2>() = pose->theta;
+    s.r_dot.head<2>() = pose->rate;
+    s.r_ddot.head<2>() = pose->acceleration;
   }
   return s;
 }
 
-static std::vector<double> unshaped_breakpoints(const Reference& ref, double end) {
+std::vector<double> unshaped_breakpoints(const Reference& ref, double end) {
   std::vector<double> out;
-  if (ref.kind == ReferenceKind::platform_path) {
-    for (double t : path_breakpoints(ref.path.plan))
+  if (const PathReference* p = std::get_if<PathReference>(&ref.form)) {
+    for (double t : path_breakpoints(p->path.plan))
       if (t > 0 && t < end) out.push_back(t);
     return out;
   }
-  if (ref.kind != ReferenceKind::quintic) return out;
-  for (double t : {ref.start_time, ref.end_time}) {
+  const Quintic* q = std::get_if<Quintic>(&ref.form);
+  if (!q) return out;
+  for (double t : {q->start_time, q->end_time}) {
     if (t > 0 && t < end && (out.empty() || t > out.back())) out.push_back(t);
   }
   return out;
+}
+
+// The form's alternative at `index` (the kind's), from its defaults.
+template <std::size_t... I>
+void emplace_at(Form& form, std::size_t index, std::index_sequence<I...>) {
+  ((index == I ? (void)form.emplace<I>() : void()), ...);
+}
+
+}  // namespace
+
+void Reference::set_kind(ReferenceKind kind) {
+  if (kind == this->kind()) return;
+  emplace_at(form, static_cast<std::size_t>(kind),
+             std::make_index_sequence<std::variant_size_v<Form>>());
+}
+
+const PlatformPath* Reference::path() const {
+  const PathReference* p = std::get_if<PathReference>(&form);
+  return p ? &p->path : nullptr;
+}
+
+PlatformPath* Reference::path() {
+  return const_cast<PlatformPath*>(std::as_const(*this).path());
+}
+
+const Shaping* Reference::shaping() const {
+  if (const Quintic* q = std::get_if<Quintic>(&form)) return &q->shaping;
+  if (const PathReference* p = std::get_if<PathReference>(&form)) return &p->shaping;
+  return nullptr;
+}
+
+Shaping* Reference::shaping() {
+  return const_cast<Shaping*>(std::as_const(*this).shaping());
 }
 
 std::vector<ShaperImpulse> shaper_impulses(Shaper shaper, double frequency_hz, double damping) {
@@ -99,23 +163,14 @@ std::vector<ShaperImpulse> shaper_impulses(Shaper shaper, double frequency_hz, d
 }
 
 ReferenceSample evaluate(const Reference& ref, double t) {
-  if (ref.shaper == Shaper::none || ref.kind == ReferenceKind::platform_path)
-    return unshaped(ref, t);
-  ReferenceSample out;
-  for (const ShaperImpulse& i :
-       shaper_impulses(ref.shaper, ref.shaper_frequency, ref.shaper_damping)) {
-    const ReferenceSample s = unshaped(ref, t - i.t);
-    out.r += i.a * s.r;
-    out.r_dot += i.a * s.r_dot;
-    out.r_ddot += i.a * s.r_ddot;
-  }
-  return out;
+  return std::visit([t](const auto& kind) { return sample(kind, t); }, ref.form);
 }
 
 std::vector<double> breakpoints(const Reference& ref, double end) {
   std::vector<double> out;
-  for (const ShaperImpulse& i :
-       shaper_impulses(ref.shaper, ref.shaper_frequency, ref.shaper_damping)) {
+  const Shaping* shaping = ref.shaping();
+  if (!shaping) return out;  // the ramps: smooth, and never shaped
+  for (const ShaperImpulse& i : impulses(*shaping)) {
     for (double b : unshaped_breakpoints(ref, end)) {
       if (b + i.t > 0 && b + i.t < end) out.push_back(b + i.t);
     }

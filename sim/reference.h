@@ -1,6 +1,8 @@
 // Reference trajectories r(t), ṙ(t), r̈(t) for the six coordinates (the modal ones are zero).
 #pragma once
 
+#include <numbers>
+#include <variant>
 #include <vector>
 
 #include "sim/enum_names.h"
@@ -27,26 +29,67 @@ struct ShaperImpulse {
   double a = 0;  // the amplitudes sum to 1
 };
 
-struct Reference {
-  ReferenceKind kind = ReferenceKind::paper_ramp;
-  // ramp
+// A shaper and the mode it cancels: its frequency [Hz] and damping ratio.
+struct Shaping {
+  Shaper shaper = Shaper::none;
+  double frequency = 1.0;
+  double damping = 0.0;
+
+  bool operator==(const Shaping&) const = default;
+};
+
+// One struct a kind, each with its own fields and their defaults (the paper's): a field of
+// another kind is not there to be read or written. Only the kinds a shaper applies to carry a
+// Shaping, so a ramp cannot be given a shaper that nothing would apply. Members are `= {}` where
+// their type has no default of its own, so that a designated initializer may leave them out.
+struct PaperRamp {
+  bool operator==(const PaperRamp&) const = default;
+};
+
+struct Ramp {
   double theta1 = 2 * std::numbers::pi / 3;
   double theta2 = 0.0;
   double theta1_rate = 0.0;
   double theta2_rate = std::numbers::pi / 180;
-  // quintic
+
+  bool operator==(const Ramp&) const = default;
+};
+
+struct Quintic {
   double theta1_start = 2 * std::numbers::pi / 3;
   double theta1_end = 2 * std::numbers::pi / 3;
   double theta2_start = 0.52;
   double theta2_end = 0.8;
   double start_time = 0.0;
   double end_time = 10.0;
-  // platform-path (with its own start_time)
-  PlatformPath path;
-  // Shaping (quintic and platform-path): the mode to cancel, its frequency [Hz] and damping ratio.
-  Shaper shaper = Shaper::none;
-  double shaper_frequency = 1.0;
-  double shaper_damping = 0.0;
+  Shaping shaping = {};  // in the joints' space
+
+  bool operator==(const Quintic&) const = default;
+};
+
+struct PathReference {
+  PlatformPath path = {};  // with its own start_time
+  Shaping shaping = {};    // in the platform's space
+
+  bool operator==(const PathReference&) const = default;
+};
+
+struct Reference {
+  // In ReferenceKind's order (reference.cc checks it), so that kind() is the index.
+  std::variant<PaperRamp, Ramp, Quintic, PathReference> form;
+
+  ReferenceKind kind() const { return static_cast<ReferenceKind>(form.index()); }
+  // The job reader names the kind before its keys: a kind other than the present one starts
+  // from its defaults; the same kind keeps its values. Out of line, and the way to change the
+  // kind of a Reference in place: g++ 12 takes the variant's reset, inlined, for a read of
+  // uninitialized vectors (a -Wmaybe-uninitialized false positive).
+  void set_kind(ReferenceKind kind);
+
+  // The platform path, or the shaping; null for a kind without one.
+  const PlatformPath* path() const;
+  PlatformPath* path();
+  const Shaping* shaping() const;
+  Shaping* shaping();
 
   bool operator==(const Reference&) const = default;
 };

@@ -193,8 +193,7 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
   const Vector12 y0 = (Vector12() << scenario.initial.x1, scenario.initial.x2).finished();
   Trajectory out;
   out.vehicle = scenario.vehicle;
-  if (scenario.reference.kind == ReferenceKind::platform_path)
-    out.waypoints = scenario.reference.path.waypoints;
+  if (const PlatformPath* path = scenario.reference.path()) out.waypoints = path->waypoints;
   Events events(scenario, loop, out);
   events.start(y0);
   const MethodUsed method = resolve_method(scenario, loop);

@@ -228,9 +228,8 @@ std::vector<FinishedRun> load_finished_runs(const std::vector<std::string>& dirs
       exit_code = kExitOther;
       return {};
     }
-    const sim::Reference& reference = job->job.scenario.reference;
-    if (reference.kind == sim::ReferenceKind::platform_path)
-      traj->waypoints = reference.path.waypoints;
+    if (const sim::PlatformPath* path = job->job.scenario.reference.path())
+      traj->waypoints = path->waypoints;
     runs.push_back({dir, std::move(*job), std::move(*traj), {}});
   }
   for (FinishedRun& run : runs) {

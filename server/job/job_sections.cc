@@ -10,6 +10,7 @@
 #include <optional>
 #include <string_view>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -182,8 +183,7 @@ void read_segment_times(Validator& v, const toml::table& t, std::size_t segments
 // reference.kind = "platform-path": the waypoints and the time law as written (the IK's booms are
 // the vehicle's).
 void read_platform_path(Validator& v, const toml::table& t, const sim::VehicleParameters& vehicle,
-                        sim::Draft& draft, ValueSlots& slots) {
-  sim::PlatformPath& path = draft.scenario.reference.path;
+                        sim::PlatformPath& path, sim::Draft& draft, ValueSlots& slots) {
   v.choice(t, "reference", "profile", path.profile);
   v.number(t, "reference", "max_speed", path.max_speed, {0, 100, true});
   v.number(t, "reference", "max_accel", path.max_accel, {0, 1000, true});
@@ -206,17 +206,16 @@ void read_platform_path(Validator& v, const toml::table& t, const sim::VehiclePa
 
 // shaper, shaper_frequency (Hz or "auto": compile resolves it) and shaper_damping (default:
 // boom 2's modal damping, set by the caller).
-void read_shaper(Validator& v, const toml::table& t, sim::Draft& draft) {
-  sim::Reference& ref = draft.scenario.reference;
-  v.choice(t, "reference", "shaper", ref.shaper);
+void read_shaper(Validator& v, const toml::table& t, sim::Shaping& shaping, sim::Draft& draft) {
+  v.choice(t, "reference", "shaper", shaping.shaper);
   // As wide as a modal damping ratio, which gives the default; a shaper needs one below 1.
-  v.number(t, "reference", "shaper_damping", ref.shaper_damping, kDampingRatio);
+  v.number(t, "reference", "shaper_damping", shaping.damping, kDampingRatio);
   draft.shaper_damping_given = t.get("shaper_damping") != nullptr;
   if (const toml::node* f = t.get("shaper_frequency")) {
     if (auto s = f->as_string(); s && s->get() == "auto") {
       draft.shaper_frequency_auto = true;
     } else if (!f->as_string()) {
-      v.number(t, "reference", "shaper_frequency", ref.shaper_frequency, {0, 1e4, true});
+      v.number(t, "reference", "shaper_frequency", shaping.frequency, {0, 1e4, true});
     } else {
       v.problem(f->source(), "reference.shaper_frequency", "got \"" + s->get() + "\"",
                 "\"auto\" or a frequency in Hz > 0 and <= 1e4");
@@ -228,36 +227,46 @@ void read_reference(Validator& v, const toml::table& t, const sim::VehicleParame
                     sim::Draft& draft, ValueSlots& slots) {
   using sim::ReferenceKind;
   sim::Reference& ref = draft.scenario.reference;
-  v.choice(t, "reference", "kind", ref.kind);
-  v.reject_unknown_keys(t, "reference", accepted_keys("reference", sim::to_string(ref.kind)));
-  switch (ref.kind) {
-    case ReferenceKind::platform_path:
-      read_platform_path(v, t, vehicle, draft, slots);
-      read_shaper(v, t, draft);
+  ReferenceKind kind = ref.kind();
+  v.choice(t, "reference", "kind", kind);
+  ref.set_kind(kind);
+  v.reject_unknown_keys(t, "reference", accepted_keys("reference", sim::to_string(kind)));
+  // A shaper's damping ratio defaults to boom 2's modal damping.
+  if (sim::Shaping* shaping = ref.shaping()) shaping->damping = vehicle.damping[1];
+  switch (kind) {
+    case ReferenceKind::platform_path: {
+      auto& p = std::get<sim::PathReference>(ref.form);
+      read_platform_path(v, t, vehicle, p.path, draft, slots);
+      read_shaper(v, t, p.shaping, draft);
       break;
+    }
     case ReferenceKind::paper_ramp:
       break;
-    case ReferenceKind::ramp:
-      v.number(t, "reference", "theta1", ref.theta1, kAngle);
-      v.number(t, "reference", "theta2", ref.theta2, kAngle);
-      v.number(t, "reference", "theta1_rate", ref.theta1_rate, kRate);
-      v.number(t, "reference", "theta2_rate", ref.theta2_rate, kRate);
+    case ReferenceKind::ramp: {
+      auto& r = std::get<sim::Ramp>(ref.form);
+      v.number(t, "reference", "theta1", r.theta1, kAngle);
+      v.number(t, "reference", "theta2", r.theta2, kAngle);
+      v.number(t, "reference", "theta1_rate", r.theta1_rate, kRate);
+      v.number(t, "reference", "theta2_rate", r.theta2_rate, kRate);
       break;
-    case ReferenceKind::quintic:
-      read_shaper(v, t, draft);
-      v.number(t, "reference", "theta1_start", ref.theta1_start, kAngle);
-      v.number(t, "reference", "theta1_end", ref.theta1_end, kAngle);
-      v.number(t, "reference", "theta2_start", ref.theta2_start, kAngle);
-      v.number(t, "reference", "theta2_end", ref.theta2_end, kAngle);
-      v.number(t, "reference", "start_time", ref.start_time, kTime);
-      v.number(t, "reference", "end_time", ref.end_time, kTime);
-      if (!(ref.end_time > ref.start_time)) {
+    }
+    case ReferenceKind::quintic: {
+      auto& q = std::get<sim::Quintic>(ref.form);
+      read_shaper(v, t, q.shaping, draft);
+      v.number(t, "reference", "theta1_start", q.theta1_start, kAngle);
+      v.number(t, "reference", "theta1_end", q.theta1_end, kAngle);
+      v.number(t, "reference", "theta2_start", q.theta2_start, kAngle);
+      v.number(t, "reference", "theta2_end", q.theta2_end, kAngle);
+      v.number(t, "reference", "start_time", q.start_time, kTime);
+      v.number(t, "reference", "end_time", q.end_time, kTime);
+      if (!(q.end_time > q.start_time)) {
         const toml::node* node = t.get("end_time");
         v.problem(node ? node->source() : t.source(), "reference.end_time",
-                  "got " + format_number(ref.end_time),
-                  "a time later than reference.start_time (" + format_number(ref.start_time) + ")");
+                  "got " + format_number(q.end_time),
+                  "a time later than reference.start_time (" + format_number(q.start_time) + ")");
       }
       break;
+    }
   }
 }
 
@@ -457,7 +466,6 @@ sim::Draft read_scenario(Validator& v, const toml::table& root, ValueSlots& slot
     read_vehicle(v, *t, "vehicle", sc.vehicle, &sc.joint_ranges);
   sc.controller.model = sc.vehicle;  // the controller's model defaults to the plant
   if (const toml::table* t = v.table(root, "", "initial")) read_initial(v, *t, sc.initial);
-  sc.reference.shaper_damping = sc.vehicle.damping[1];
   if (const toml::table* t = v.table(root, "", "reference"))
     read_reference(v, *t, sc.vehicle, draft, slots);
   read_initial_platform(v, root, draft, slots);

@@ -1,5 +1,6 @@
 // The resolved job: every field written out, so that a run says exactly what it simulated.
 #include <sstream>
+#include <variant>
 
 #include "server/base/number_format.h"
 #include "server/job/job.h"
@@ -21,57 +22,62 @@ void write_vehicle(std::ostream& out, const sim::VehicleParameters& p) {
       << "]  # modal damping ratio of boom 1, boom 2\n";
 }
 
-void write_shaper(std::ostream& out, const sim::Reference& r) {
-  out << "shaper = \"" << sim::to_string(r.shaper) << "\"  # none, zv, zvd or ei\n"
-      << "shaper_frequency = " << format_number(r.shaper_frequency) << "  # Hz\n"
-      << "shaper_damping = " << format_number(r.shaper_damping) << "\n";
+void write_line(std::ostream& out, const char* key, double v) {
+  out << key << " = " << format_number(v) << "\n";
+}
+
+void write_shaping(std::ostream& out, const sim::Shaping& s) {
+  out << "shaper = \"" << sim::to_string(s.shaper) << "\"  # none, zv, zvd or ei\n"
+      << "shaper_frequency = " << format_number(s.frequency) << "  # Hz\n"
+      << "shaper_damping = " << format_number(s.damping) << "\n";
+}
+
+// Each kind's keys, after the kind.
+void write_kind(std::ostream&, const sim::PaperRamp&) {}
+
+void write_kind(std::ostream& out, const sim::Ramp& r) {
+  write_line(out, "theta1", r.theta1);
+  write_line(out, "theta2", r.theta2);
+  write_line(out, "theta1_rate", r.theta1_rate);
+  write_line(out, "theta2_rate", r.theta2_rate);
+}
+
+void write_kind(std::ostream& out, const sim::Quintic& q) {
+  write_line(out, "theta1_start", q.theta1_start);
+  write_line(out, "theta1_end", q.theta1_end);
+  write_line(out, "theta2_start", q.theta2_start);
+  write_line(out, "theta2_end", q.theta2_end);
+  write_line(out, "start_time", q.start_time);
+  write_line(out, "end_time", q.end_time);
+  write_shaping(out, q.shaping);
+}
+
+void write_kind(std::ostream& out, const sim::PathReference& r) {
+  const sim::PlatformPath& p = r.path;
+  out << "waypoints = [";
+  for (std::size_t i = 0; i < p.waypoints.size(); ++i) {
+    out << (i ? ", [" : "[") << format_number(p.waypoints[i].x()) << ", "
+        << format_number(p.waypoints[i].y()) << "]";
+  }
+  out << "]  # m, from the boom foot\n"
+      << "profile = \"" << sim::to_string(p.profile) << "\"\n";
+  write_line(out, "max_speed", p.max_speed);
+  write_line(out, "max_accel", p.max_accel);
+  if (!p.segment_times.empty()) {  // absent: each segment as fast as the limits allow
+    out << "segment_times = [";
+    for (std::size_t i = 0; i < p.segment_times.size(); ++i)
+      out << (i ? ", " : "") << format_number(p.segment_times[i]);
+    out << "]  # s\n";
+  }
+  write_line(out, "dwell", p.dwell);
+  write_line(out, "start_time", p.start_time);
+  out << "elbow = \"" << sim::to_string(p.elbow) << "\"\n";
+  write_shaping(out, r.shaping);
 }
 
 void write_reference(std::ostream& out, const sim::Reference& r) {
-  out << "kind = \"" << sim::to_string(r.kind) << "\"\n";
-  auto line = [&](const char* key, double v) { out << key << " = " << format_number(v) << "\n"; };
-  switch (r.kind) {
-    case sim::ReferenceKind::paper_ramp:
-      break;
-    case sim::ReferenceKind::ramp:
-      line("theta1", r.theta1);
-      line("theta2", r.theta2);
-      line("theta1_rate", r.theta1_rate);
-      line("theta2_rate", r.theta2_rate);
-      break;
-    case sim::ReferenceKind::quintic:
-      line("theta1_start", r.theta1_start);
-      line("theta1_end", r.theta1_end);
-      line("theta2_start", r.theta2_start);
-      line("theta2_end", r.theta2_end);
-      line("start_time", r.start_time);
-      line("end_time", r.end_time);
-      write_shaper(out, r);
-      break;
-    case sim::ReferenceKind::platform_path: {
-      const sim::PlatformPath& p = r.path;
-      out << "waypoints = [";
-      for (std::size_t i = 0; i < p.waypoints.size(); ++i) {
-        out << (i ? ", [" : "[") << format_number(p.waypoints[i].x()) << ", "
-            << format_number(p.waypoints[i].y()) << "]";
-      }
-      out << "]  # m, from the boom foot\n"
-          << "profile = \"" << sim::to_string(p.profile) << "\"\n";
-      line("max_speed", p.max_speed);
-      line("max_accel", p.max_accel);
-      if (!p.segment_times.empty()) {  // absent: each segment as fast as the limits allow
-        out << "segment_times = [";
-        for (std::size_t i = 0; i < p.segment_times.size(); ++i)
-          out << (i ? ", " : "") << format_number(p.segment_times[i]);
-        out << "]  # s\n";
-      }
-      line("dwell", p.dwell);
-      line("start_time", p.start_time);
-      out << "elbow = \"" << sim::to_string(p.elbow) << "\"\n";
-      write_shaper(out, r);
-      break;
-    }
-  }
+  out << "kind = \"" << sim::to_string(r.kind()) << "\"\n";
+  std::visit([&](const auto& kind) { write_kind(out, kind); }, r.form);
 }
 
 std::string pair_text(const std::array<double, 2>& x) {

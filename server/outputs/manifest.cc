@@ -29,13 +29,14 @@ std::string hex(const unsigned char* data, unsigned n) {
 
 // The reference's input shaper: its impulses and the delay it adds to the move; null if none.
 json shaper_json(const sim::Reference& r) {
-  if (r.shaper == sim::Shaper::none) return nullptr;
+  const sim::Shaping* s = r.shaping();
+  if (!s || s->shaper == sim::Shaper::none) return nullptr;
   json impulses = json::array();
-  const auto list = sim::shaper_impulses(r.shaper, r.shaper_frequency, r.shaper_damping);
+  const auto list = sim::shaper_impulses(s->shaper, s->frequency, s->damping);
   for (const sim::ShaperImpulse& i : list) impulses.push_back({{"t", i.t}, {"amplitude", i.a}});
-  return {{"kind", sim::to_string(r.shaper)},
-          {"frequency_hz", r.shaper_frequency},
-          {"damping", r.shaper_damping},
+  return {{"kind", sim::to_string(s->shaper)},
+          {"frequency_hz", s->frequency},
+          {"damping", s->damping},
           {"impulses", impulses},
           {"delay", list.back().t}};
 }

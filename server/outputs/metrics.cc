@@ -258,8 +258,8 @@ json disturbance_metrics(const Job& job, const sim::Trajectory& traj, double noi
 // (along-track: the arc of its closest point less the reference's), its peak speed (exact, from
 // the rates) and acceleration (central differences of that speed) against the path's limits,
 // and where it was at each waypoint's scheduled time.
-json platform_path_metrics(const Job& job, const sim::Trajectory& traj) {
-  const sim::PlatformPath& path = job.scenario.reference.path;
+json platform_path_metrics(const Job& job, const sim::PlatformPath& path,
+                           const sim::Trajectory& traj) {
   const sim::VehicleParameters& p = job.scenario.vehicle;
   double cross_max = 0, cross_sum2 = 0, along_max = 0, along_sum2 = 0, speed_max = 0, accel_max = 0,
          cross_after = 0;
@@ -483,8 +483,8 @@ json compute_metrics(const Job& job, const sim::Trajectory& traj) {
   out["energy_drift"] = energy_drift(job, traj);
   out["lyapunov_check"] = lyapunov_check(job, traj);
   out["actuators"] = actuator_metrics(job, traj);
-  if (job.scenario.reference.kind == sim::ReferenceKind::platform_path)
-    out["platform_path"] = platform_path_metrics(job, traj);
+  if (const sim::PlatformPath* path = job.scenario.reference.path())
+    out["platform_path"] = platform_path_metrics(job, *path, traj);
   out["disturbance_response"] = disturbance_metrics(job, traj, noise_floor);
   if (job.scenario.disturbance.windy()) {
     double peak = 0;

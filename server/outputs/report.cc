@@ -554,7 +554,7 @@ tl::expected<std::string, std::string> render_report(const std::vector<ReportRun
       << "</b> (c1 = " << format_metric(s.controller.c1)
       << ", c2 = " << format_metric(s.controller.c2) << ", actuation "
       << sim::to_string(s.controller.actuation) << "), reference <b>"
-      << sim::to_string(s.reference.kind) << "</b>, " << format_metric(s.solver.duration)
+      << sim::to_string(s.reference.kind()) << "</b>, " << format_metric(s.solver.duration)
       << " s simulated.";
   } else {
     for (std::size_t i = 0; i < runs.size(); ++i) {

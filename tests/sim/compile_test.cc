@@ -16,8 +16,8 @@ namespace {
 // A platform path from [4, 10] to [6, 11] with the paper's vehicle, as a reader leaves it.
 Draft path_draft(std::vector<Eigen::Vector2d> waypoints = {{4, 10}, {6, 11}}) {
   Draft draft;
-  draft.scenario.reference.kind = ReferenceKind::platform_path;
-  draft.scenario.reference.path.waypoints = std::move(waypoints);
+  draft.scenario.reference.set_kind(ReferenceKind::platform_path);
+  draft.scenario.reference.path()->waypoints = std::move(waypoints);
   return draft;
 }
 
@@ -39,7 +39,7 @@ bool has_problem(const std::vector<Problem>& problems, const std::string& sectio
 TEST(Compile, TheStartPoseFromThePathReachesItsFirstWaypoint) {
   for (Elbow elbow : {Elbow::up, Elbow::down}) {
     Draft draft = path_draft();
-    draft.scenario.reference.path.elbow = elbow;
+    draft.scenario.reference.path()->elbow = elbow;
     draft.elbow_given = true;
     draft.initial_platform = Eigen::Vector2d(4, 10);
     const Compiled c = compile(draft);
@@ -48,8 +48,8 @@ TEST(Compile, TheStartPoseFromThePathReachesItsFirstWaypoint) {
     EXPECT_LT((forward(s.vehicle, s.initial.x1) - Eigen::Vector2d(4, 10)).norm(), 1e-12);
     // In the path's elbow: the knuckle above the line to the platform is sin(θ1 − θ2) > 0.
     EXPECT_EQ(std::sin(s.initial.x1[0] - s.initial.x1[1]) > 0, elbow == Elbow::up);
-    EXPECT_EQ(s.reference.path.l1, s.vehicle.l1);
-    EXPECT_EQ(s.reference.path.l2, s.vehicle.l2);
+    EXPECT_EQ(s.reference.path()->l1, s.vehicle.l1);
+    EXPECT_EQ(s.reference.path()->l2, s.vehicle.l2);
   }
 }
 
@@ -57,10 +57,10 @@ TEST(Compile, TheElbowDefaultsToTheInitialPoses) {
   Draft draft = path_draft();
   draft.scenario.initial.x1[0] = 0.3;  // θ1 < θ2: the knuckle below
   draft.scenario.initial.x1[1] = 1.2;
-  EXPECT_EQ(compile(draft).scenario.reference.path.elbow, Elbow::down);
-  draft.scenario.reference.path.elbow = Elbow::up;
+  EXPECT_EQ(compile(draft).scenario.reference.path()->elbow, Elbow::down);
+  draft.scenario.reference.path()->elbow = Elbow::up;
   draft.elbow_given = true;
-  EXPECT_EQ(compile(draft).scenario.reference.path.elbow, Elbow::up);
+  EXPECT_EQ(compile(draft).scenario.reference.path()->elbow, Elbow::up);
 }
 
 TEST(Compile, AnUnreachablePathPointComesBackByItsKey) {
@@ -79,7 +79,7 @@ TEST(Compile, AnUnreachablePathPointComesBackByItsKey) {
   EXPECT_NE(p.accepted.find("(1 to 16 m from the boom foot)"), std::string::npos) << p.accepted;
   EXPECT_TRUE(has_problem(c.value_problems, "initial", "platform", "out of reach"));
   // The accepted waypoints remain; a path with problems is not planned.
-  const PlatformPath& path = c.scenario.reference.path;
+  const PlatformPath& path = *c.scenario.reference.path();
   ASSERT_EQ(path.waypoints.size(), 2u);
   EXPECT_EQ(path.waypoints[1], Eigen::Vector2d(6, 11));
   EXPECT_TRUE(path.plan.segments.empty());
@@ -93,18 +93,18 @@ TEST(Compile, SingularPosesRepeatsAndFastSegmentsAreRefused) {
   EXPECT_TRUE(has_problem(compile(path_draft({{1.5, 1}, {-1.5, 1}})).value_problems, "reference",
                           "waypoints[1]", "passes too near a singular pose"));
   Draft fast = path_draft();
-  fast.scenario.reference.path.segment_times = {2};
+  fast.scenario.reference.path()->segment_times = {2};
   EXPECT_TRUE(has_problem(compile(fast).value_problems, "reference", "segment_times[0]",
                           "above max_speed = 0.4"));
 }
 
 TEST(Compile, ThePlanTakesEachSegmentAsFastAsTheLimitsAllow) {
   Draft draft = path_draft({{4, 10}, {6, 11}, {6, 12}});
-  draft.scenario.reference.path.dwell = 2;
-  draft.scenario.reference.path.start_time = 1;
+  draft.scenario.reference.path()->dwell = 2;
+  draft.scenario.reference.path()->start_time = 1;
   const Compiled c = compile(draft);
   ASSERT_TRUE(c.ok());
-  const PathPlan& plan = c.scenario.reference.path.plan;
+  const PathPlan& plan = c.scenario.reference.path()->plan;
   ASSERT_EQ(plan.segments.size(), 2u);
   // The quintic's peak speed is 15/8 L/T and its peak acceleration 10/√3 L/T²: with 0.4 m/s and
   // 0.5 m/s², the speed binds on both segments (√5 m and 1 m).
@@ -164,23 +164,23 @@ TEST(Compile, JointRangesAreCheckedAlongTheWholePath) {
 TEST(Compile, AnAutoShaperTakesTheLoopsLowestLightlyDampedMode) {
   Draft draft;
   Scenario& s = draft.scenario;
-  s.reference.kind = ReferenceKind::quintic;
-  s.reference.shaper = Shaper::zvd;
+  s.reference.set_kind(ReferenceKind::quintic);
+  s.reference.shaping()->shaper = Shaper::zvd;
   s.controller.actuation = Actuation::joints;
   draft.shaper_frequency_auto = true;
   const Compiled c = compile(draft);
   ASSERT_TRUE(c.ok());
-  EXPECT_GT(c.scenario.reference.shaper_frequency, 1.0);
-  EXPECT_GE(c.scenario.reference.shaper_damping, 0.0);
-  EXPECT_LT(c.scenario.reference.shaper_damping, 0.2);
+  EXPECT_GT(c.scenario.reference.shaping()->frequency, 1.0);
+  EXPECT_GE(c.scenario.reference.shaping()->damping, 0.0);
+  EXPECT_LT(c.scenario.reference.shaping()->damping, 0.2);
   // Left unresolved where the reader found problems already.
-  EXPECT_EQ(compile(draft, {.resolve_auto = false}).scenario.reference.shaper_frequency,
-            s.reference.shaper_frequency);
+  EXPECT_EQ(compile(draft, {.resolve_auto = false}).scenario.reference.shaping()->frequency,
+            s.reference.shaping()->frequency);
   // A shaper needs a damping below 1; pointed at shaper when shaper_damping is not given.
   Draft damped;
-  damped.scenario.reference.kind = ReferenceKind::quintic;
-  damped.scenario.reference.shaper = Shaper::zv;
-  damped.scenario.reference.shaper_damping = 5;
+  damped.scenario.reference.set_kind(ReferenceKind::quintic);
+  damped.scenario.reference.shaping()->shaper = Shaper::zv;
+  damped.scenario.reference.shaping()->damping = 5;
   const Compiled d = compile(damped);
   ASSERT_EQ(d.scenario_problems.size(), 1u);
   EXPECT_EQ(d.scenario_problems[0].key, "shaper_damping");

@@ -15,8 +15,7 @@ TEST(Backstepping, GivesTheDesignedErrorDynamicsOnTheMatchedPlant) {
     c.c1 = 7;
     c.c2 = 3;
     c.model.model = m;
-    Reference quintic;
-    quintic.kind = ReferenceKind::quintic;
+    const Reference quintic{Quintic{}};
     const ReferenceSample ref = evaluate(quintic, 4.0);
     const Vector6 Q = Controller(c).forces(kX1, kX2, ref);
     const Vector6 acc = BoomModel(c.model).accelerations(kX1, kX2, Q);

@@ -55,12 +55,10 @@ PlatformPath test_path(PathProfile profile) {
 
 TEST(PlatformPath, TheJointReferenceDerivativesAreThoseOfTheReferenceItself) {
   for (PathProfile profile : {PathProfile::quintic, PathProfile::trapezoid}) {
-    Reference ref;
-    ref.kind = ReferenceKind::platform_path;
-    ref.path = test_path(profile);
+    const Reference ref{PathReference{.path = test_path(profile)}};
     const std::vector<double> kinks = breakpoints(ref, 100);
     const double h = 1e-5;
-    for (double t = 0.05; t < ref.path.plan.end + 1; t += 0.137) {
+    for (double t = 0.05; t < ref.path()->plan.end + 1; t += 0.137) {
       // Central differences need the reference smooth over [t − h, t + h].
       bool smooth = true;
       for (double k : kinks) smooth = smooth && std::abs(k - t) > 2 * h;
@@ -73,7 +71,7 @@ TEST(PlatformPath, TheJointReferenceDerivativesAreThoseOfTheReferenceItself) {
       }
       // And the joint reference puts the platform on the planned point.
       Eigen::Vector2d p, v, acc;
-      platform_reference(ref.path, t, p, v, acc);
+      platform_reference(*ref.path(), t, p, v, acc);
       EXPECT_LT((platform_position(VehicleParameters{}, s.r[0], s.r[1]) - p).norm(), 1e-12);
     }
   }
@@ -103,15 +101,15 @@ TEST(PlatformPath, TheFastestLawsReachTheirLimitsAndNoMore) {
 
 TEST(PlatformPath, AFullyActuatedJobTracksThePathAndMeetsEachWaypointOnTime) {
   Scenario s;
-  s.reference.kind = ReferenceKind::platform_path;
-  s.reference.path = test_path(PathProfile::trapezoid);
+  s.reference.set_kind(ReferenceKind::platform_path);
+  *s.reference.path() = test_path(PathProfile::trapezoid);
   s.initial.x1.head<2>() =
       *inverse_kinematics(s.vehicle.l1, s.vehicle.l2, Elbow::up, Eigen::Vector2d(4.2, 9.8));
   s.controller.model = s.vehicle;
-  s.solver.duration = s.reference.path.plan.end + 1;
+  s.solver.duration = s.reference.path()->plan.end + 1;
   const auto t = simulate(s);
   ASSERT_TRUE(t) << t.error().message;
-  const PlatformPath& path = s.reference.path;
+  const PlatformPath& path = *s.reference.path();
   for (const Sample& x : t->samples) {
     if (x.t < 1.0) continue;
     EXPECT_LT(project_on_path(path, x.platform).distance, 1e-3) << x.t;
@@ -140,14 +138,13 @@ Scenario soft_move(Shaper shaper, double frequency, double damping) {
   s.vehicle.damping = {0.02, 0.02};
   s.controller.model = s.vehicle;
   s.controller.actuation = Actuation::joints;
-  s.reference.kind = ReferenceKind::quintic;
-  s.reference.theta2_start = 0.52;
-  s.reference.theta2_end = 0.8;
-  s.reference.start_time = 0.5;
-  s.reference.end_time = 2.5;
-  s.reference.shaper = shaper;
-  s.reference.shaper_frequency = frequency;
-  s.reference.shaper_damping = damping;
+  s.reference.set_kind(ReferenceKind::quintic);
+  Quintic& move = std::get<Quintic>(s.reference.form);
+  move.theta2_start = 0.52;
+  move.theta2_end = 0.8;
+  move.start_time = 0.5;
+  move.end_time = 2.5;
+  move.shaping = {shaper, frequency, damping};
   s.solver.duration = 12;
   return s;
 }
@@ -156,12 +153,10 @@ Scenario soft_move(Shaper shaper, double frequency, double damping) {
 double residual(const Scenario& s) {
   const auto t = simulate(s);
   EXPECT_TRUE(t) << t.error().message;
+  const Quintic& q = std::get<Quintic>(s.reference.form);
   const double over =
-      s.reference.end_time +
-      shaper_impulses(s.reference.shaper, s.reference.shaper_frequency, s.reference.shaper_damping)
-          .back()
-          .t +
-      0.5;
+      q.end_time +
+      shaper_impulses(q.shaping.shaper, q.shaping.frequency, q.shaping.damping).back().t + 0.5;
   double peak = 0;
   for (const Sample& x : t->samples)
     if (x.t > over) peak = std::max(peak, std::abs(x.x1[kQ21]));

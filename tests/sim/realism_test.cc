@@ -28,11 +28,12 @@ Scenario short_paper_job(double duration = 2.0) {
 // Holding still at the initial pose: a ramp of zero rate from it.
 Scenario holding_job(double duration) {
   Scenario s = short_paper_job(duration);
-  s.reference.kind = ReferenceKind::ramp;
-  s.reference.theta1 = s.initial.x1[kTheta1];
-  s.reference.theta2 = s.initial.x1[kTheta2];
-  s.reference.theta1_rate = 0;
-  s.reference.theta2_rate = 0;
+  s.reference.set_kind(ReferenceKind::ramp);
+  Ramp& ramp = std::get<Ramp>(s.reference.form);
+  ramp.theta1 = s.initial.x1[kTheta1];
+  ramp.theta2 = s.initial.x1[kTheta2];
+  ramp.theta1_rate = 0;
+  ramp.theta2_rate = 0;
   return s;
 }
 
@@ -373,8 +374,9 @@ namespace {
 // A set point 0.05 rad from the initial pose, held by a joint PD (paper model, joints only).
 Scenario pd_set_point(bool gravity_compensation) {
   Scenario s = holding_job(8.0);
-  s.reference.theta1 += 0.05;
-  s.reference.theta2 -= 0.05;
+  Ramp& ramp = std::get<Ramp>(s.reference.form);
+  ramp.theta1 += 0.05;
+  ramp.theta2 -= 0.05;
   s.vehicle.damping = {0.02, 0.02};  // so that the ringing the step leaves dies out
   s.controller.model = s.vehicle;
   s.controller.kind = ControllerKind::pd;
@@ -413,8 +415,9 @@ TEST(Baselines, PdWithoutGravityCompensationSagsByTheGravityTorqueOverTheGain) {
 
 TEST(Baselines, PdUnderAConstantWindSettlesAtTheWindTorqueOverTheGain) {
   Scenario s = pd_set_point(true);
-  s.reference.theta1 = s.initial.x1[kTheta1];
-  s.reference.theta2 = s.initial.x1[kTheta2];
+  Ramp& ramp = std::get<Ramp>(s.reference.form);
+  ramp.theta1 = s.initial.x1[kTheta1];
+  ramp.theta2 = s.initial.x1[kTheta2];
   s.disturbance.wind_speed = 12.5;
   const Trajectory t = run(s);
   const Sample& end = t.samples.back();
@@ -435,7 +438,7 @@ TEST(Baselines, ComputedTorqueGivesTheErrorDynamicsItsGainsChoose) {
   s.controller.actuation = Actuation::joints;
   computed_torque_gains(s.controller);
   const double e0 = -0.05;
-  s.reference.theta2 = s.initial.x1[kTheta2] - e0;
+  std::get<Ramp>(s.reference.form).theta2 = s.initial.x1[kTheta2] - e0;
   const Trajectory t = run(s);
   // kp = 401, kd = 40: roots −20 ± i, e = e^{−20t} (e0 cos t + 20 e0 sin t) from rest.
   double worst = 0;

@@ -100,9 +100,10 @@ TEST(ClosedLoop, NonZeroDeflectionsAndUnequalGainsFollowTheAnalyticSolution) {
   s.controller.c2 = 1;  // d = 2: the real-exponential branch
   s.initial.x1.tail<4>() << 0.01, -0.002, 0.015, 0.001;
   s.initial.x2.tail<4>() << 0.0, 0.3, -0.1, 0.0;
-  s.reference.kind = ReferenceKind::quintic;
-  s.reference.start_time = 1;
-  s.reference.end_time = 4;
+  s.reference.set_kind(ReferenceKind::quintic);
+  Quintic& move = std::get<Quintic>(s.reference.form);
+  move.start_time = 1;
+  move.end_time = 4;
   s.solver.duration = 6;
   EXPECT_LT(worst_deviation_from_analytic(s), 1e-7);
 
@@ -379,9 +380,10 @@ TEST(Methods, TheLoopSpectrumOfThePaperJobIsItsErrorDynamics) {
 // analytic solution where 1e-7 holds with the restarts).
 TEST(Restarts, EveryMethodStopsAtTheReferencesBreakpoints) {
   Scenario s;
-  s.reference.kind = ReferenceKind::quintic;
-  s.reference.start_time = 1.25;
-  s.reference.end_time = 3.5;
+  s.reference.set_kind(ReferenceKind::quintic);
+  Quintic& move = std::get<Quintic>(s.reference.form);
+  move.start_time = 1.25;
+  move.end_time = 3.5;
   s.solver.duration = 5;
   for (const NamedMethod& method : kEveryMethod) {
     auto run = simulate(with_method(s, method));

@@ -201,7 +201,7 @@ TEST(JobParsing, TheEmbeddedDefaultIsSectionFour) {
   EXPECT_EQ(s.vehicle.EI2, 5e8);
   EXPECT_EQ(s.initial.x1[1], 0.52);
   EXPECT_EQ(s.controller.c1, 20);
-  EXPECT_EQ(s.reference.kind, sim::ReferenceKind::paper_ramp);
+  EXPECT_EQ(s.reference.kind(), sim::ReferenceKind::paper_ramp);
   EXPECT_EQ(s.solver.duration, 20);
 }
 
@@ -485,7 +485,7 @@ TEST(JobValidation, APlatformPathIsCheckedAgainstTheBoomsReachAndItsLimits) {
       (sim::platform_position(s.vehicle, s.initial.x1[0], s.initial.x1[1]) - Eigen::Vector2d(4, 10))
           .norm(),
       1e-12);
-  EXPECT_EQ(s.reference.path.plan.segments.size(), 1u);
+  EXPECT_EQ(s.reference.path()->plan.segments.size(), 1u);
   auto again = parse_job(resolved_job_toml(*job), "again.toml");
   ASSERT_TRUE(again) << again.error().message() << resolved_job_toml(*job);
   EXPECT_EQ(*again, *job);
@@ -570,8 +570,8 @@ TEST(JobValidation, AShapersDampingReadsBackAndMustBeBelowOneToShape) {
       "[controller]\nactuation = \"joints\"\n",
       "job.toml");
   ASSERT_TRUE(undamped) << undamped.error().message();
-  EXPECT_GE(undamped->scenario.reference.shaper_damping, 0.0);
-  EXPECT_GT(undamped->scenario.reference.shaper_frequency, 1.0);
+  EXPECT_GE(undamped->scenario.reference.shaping()->damping, 0.0);
+  EXPECT_GT(undamped->scenario.reference.shaping()->frequency, 1.0);
   auto back = parse_job(resolved_job_toml(*undamped), "again.toml");
   ASSERT_TRUE(back) << back.error().message();
   EXPECT_EQ(*back, *undamped);
