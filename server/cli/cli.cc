@@ -24,6 +24,7 @@
 #include "server/cli/study_cli.h"
 #include "server/job/job.h"
 #include "server/job/job_file.h"
+#include "server/job/job_keys.h"
 #include "server/outputs/check.h"
 #include "server/outputs/report.h"
 #include "server/outputs/trajectory_csv.h"
@@ -436,11 +437,17 @@ int command_validate(const std::vector<std::string>& args) {
   if (cl.positional.size() != 1) throw UsageError{"validate takes exactly one job file"};
   JobLimits limits;
   const bool limited = !cl.options.empty();
-  limits.max_duration = number_option(cl, "--max-duration", 1e-3, 1e6).value_or(1e6);
-  limits.max_pixels = integer_option(cl, "--max-pixels", 1, 1'000'000'000).value_or(1'000'000'000);
-  limits.max_fps = static_cast<int>(integer_option(cl, "--max-fps", 1, 1000).value_or(1000));
-  limits.max_frames = integer_option(cl, "--max-frames", 1, 1'000'000'000).value_or(1'000'000'000);
-  limits.max_steps = integer_option(cl, "--max-steps", 1, kMaxSteps).value_or(kMaxSteps);
+  // Each limit not given is its widest.
+  const JobLimitBounds b = job_limit_bounds();
+  auto integer = [&](const char* name, IntegerBound bound) {
+    return integer_option(cl, name, bound.lo, bound.hi).value_or(bound.hi);
+  };
+  limits.max_duration = number_option(cl, "--max-duration", b.max_duration.lo, b.max_duration.hi)
+                            .value_or(b.max_duration.hi);
+  limits.max_pixels = integer("--max-pixels", b.max_pixels);
+  limits.max_fps = static_cast<int>(integer("--max-fps", b.max_fps));
+  limits.max_frames = integer("--max-frames", b.max_frames);
+  limits.max_steps = integer("--max-steps", b.max_steps);
   const std::string& path = cl.positional[0];
   const std::optional<LoadedJob> loaded = load_job_or_print(path);
   if (!loaded) return kExitInvalidJob;

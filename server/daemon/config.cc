@@ -34,17 +34,19 @@ tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& t
   for (auto [key, out, lo, hi] : {std::tuple{"workers", &c.workers, 0L, 256L},
                                   {"max_attempts", &c.max_attempts, 1L, 100L},
                                   {"max_lost", &c.max_lost, 0L, 1000L},
-                                  {"llvmpipe_threads", &c.llvmpipe_threads, 0L, 256L},
-                                  {"max_fps", &c.limits.max_fps, 1L, 1000L}}) {
+                                  {"llvmpipe_threads", &c.llvmpipe_threads, 0L, 256L}}) {
     long value = *out;
     v.integer(t, "", key, value, lo, hi);
     *out = static_cast<int>(value);
   }
-  v.integer(t, "", "max_pixels", c.limits.max_pixels, 4096, 1'000'000'000);
-  v.integer(t, "", "max_frames", c.limits.max_frames, 1, 1'000'000'000);
   // A server's limits on a job's keys end where the keys' own bounds do.
-  v.integer(t, "", "max_steps", c.limits.max_steps, *job_key("simulation", "max_steps").integers);
-  const double longest = job_key("simulation", "duration").bound->hi;
+  const JobLimitBounds limits = job_limit_bounds();
+  long fps = c.limits.max_fps;
+  v.integer(t, "", "max_fps", fps, limits.max_fps);
+  c.limits.max_fps = static_cast<int>(fps);
+  v.integer(t, "", "max_pixels", c.limits.max_pixels, limits.max_pixels);
+  v.integer(t, "", "max_frames", c.limits.max_frames, limits.max_frames);
+  v.integer(t, "", "max_steps", c.limits.max_steps, limits.max_steps);
   for (auto [key, out, bound] : {std::tuple{"wall_time", &c.wall_time, Bound{1, 1e7}},
                                  {"cpu_time", &c.cpu_time, Bound{1, 1e7}},
                                  {"memory_mib", &c.memory_mib, Bound{0, 1e7}},
@@ -54,7 +56,7 @@ tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& t
                                  {"grace_period", &c.grace_period, Bound{0, 86400}},
                                  {"cancel_grace", &c.cancel_grace, Bound{0, 3600}},
                                  {"validate_time", &c.validate_time, Bound{0.1, 3600}},
-                                 {"max_duration", &c.limits.max_duration, Bound{0.001, longest}}}) {
+                                 {"max_duration", &c.limits.max_duration, limits.max_duration}}) {
     v.number(t, "", key, *out, bound);
   }
   v.boolean(t, "", "requeue_on_signal", c.requeue_on_signal);

@@ -31,6 +31,16 @@ Slot flagged(const KeyTargets& t) {
   return FlaggedNumber{&(s.*M), &(s.*F)};
 }
 
+// [reference]'s kind: the reference itself, whose form is the kind.
+Slot reference_kind(const KeyTargets& t) {
+  return &t.get<sim::Reference>();
+}
+// The shaper's frequency, "auto" flagged in the draft.
+Slot shaper_frequency(const KeyTargets& t) {
+  return FlaggedNumber{&t.get<sim::Shaping>().frequency,
+                       &t.get<sim::Draft>().shaper_frequency_auto};
+}
+
 using Vehicle = sim::VehicleParameters;
 using Initial = sim::InitialState;
 using Controller = sim::ControllerSettings;
@@ -60,6 +70,7 @@ struct Row {
   constexpr Row integers(IntegerBound v) const { return with<&JobKey::integers>(v); }
   constexpr Row read_rank(std::int8_t v) const { return with<&JobKey::read_rank>(v); }
   constexpr Row write_rank(std::int8_t v) const { return with<&JobKey::write_rank>(v); }
+  constexpr Row absent_when_empty() const { return with<&JobKey::absent_when_empty>(true); }
 };
 
 using Text = std::string_view;
@@ -202,84 +213,102 @@ constexpr JobKey kJobKeys[] = {
            "the initial pose from the platform's position (the path's elbow, or up)")
         .accepted("`[x, y]` within reach; not with `theta1`, `theta2`")
         .unit("m"),
-    // [reference]: types, units and bounds for the reference only; read_reference and
-    // write_reference plug into the rows (members) once sim::Reference is a variant.
-    kind("reference", nullptr, "`\"paper-ramp\"`",
+    // [reference]: the kind's struct among reference_targets; problems come as the rows are
+    // read (the path's keys, then the waypoints, then the shaper's), lines as written.
+    kind("reference", reference_kind, "`\"paper-ramp\"`",
          "the paper's r = [2π/3, πt/180, 0, 0, 0, 0] (takes no other key); a ramp; a "
          "rest-to-rest quintic move; a path of the platform")
         .accepted("`\"paper-ramp\"`, `\"ramp\"`, `\"quintic\"`, `\"platform-path\"`"),
-    number("reference", "theta1", nullptr, kAngle, "rad", "`2π/3`", "`ramp`: values at t = 0")
+    number("reference", "theta1", field<&sim::Ramp::theta1>, kAngle, "rad", "`2π/3`",
+           "`ramp`: values at t = 0")
         .kinds("ramp"),
-    number("reference", "theta2", nullptr, kAngle, "rad", "`0`", "`ramp`: values at t = 0")
+    number("reference", "theta2", field<&sim::Ramp::theta2>, kAngle, "rad", "`0`",
+           "`ramp`: values at t = 0")
         .kinds("ramp"),
-    number("reference", "theta1_rate", nullptr, kRate, "rad/s", "`0`", "`ramp`: rates")
+    number("reference", "theta1_rate", field<&sim::Ramp::theta1_rate>, kRate, "rad/s", "`0`",
+           "`ramp`: rates")
         .kinds("ramp"),
-    number("reference", "theta2_rate", nullptr, kRate, "rad/s", "`π/180`", "`ramp`: rates")
+    number("reference", "theta2_rate", field<&sim::Ramp::theta2_rate>, kRate, "rad/s", "`π/180`",
+           "`ramp`: rates")
         .kinds("ramp"),
-    number("reference", "theta1_start", nullptr, kAngle, "rad", "`2π/3`",
+    number("reference", "theta1_start", field<&sim::Quintic::theta1_start>, kAngle, "rad", "`2π/3`",
            "`quintic`: θ1 before and after the move")
         .kinds("quintic"),
-    number("reference", "theta1_end", nullptr, kAngle, "rad", "`2π/3`",
+    number("reference", "theta1_end", field<&sim::Quintic::theta1_end>, kAngle, "rad", "`2π/3`",
            "`quintic`: θ1 before and after the move")
         .kinds("quintic"),
-    number("reference", "theta2_start", nullptr, kAngle, "rad", "`0.52`",
+    number("reference", "theta2_start", field<&sim::Quintic::theta2_start>, kAngle, "rad", "`0.52`",
            "`quintic`: θ2 before and after")
         .kinds("quintic"),
-    number("reference", "theta2_end", nullptr, kAngle, "rad", "`0.8`",
+    number("reference", "theta2_end", field<&sim::Quintic::theta2_end>, kAngle, "rad", "`0.8`",
            "`quintic`: θ2 before and after")
         .kinds("quintic"),
-    number("reference", "start_time", nullptr, kTime, "s", "`0`",
+    number("reference", "start_time", field<&sim::Quintic::start_time>, kTime, "s", "`0`",
            "`quintic`: when the move happens")
         .kinds("quintic"),
-    number("reference", "end_time", nullptr, kTime, "s", "`10`", "`quintic`: when the move happens")
+    number("reference", "end_time", field<&sim::Quintic::end_time>, kTime, "s", "`10`",
+           "`quintic`: when the move happens")
         .kinds("quintic")
         .rule("later than `start_time`"),
-    custom("reference", "waypoints", nullptr, "none (required)",
+    custom("reference", "waypoints", field<&sim::PlatformPath::waypoints>, "none (required)",
            "`platform-path`: the platform's straight segments, in `trajectory.csv`'s "
            "platform coordinates (boom plane, from the boom foot)")
         .kinds("platform-path")
         .accepted("2 to 1000 points `[x, y]`, each within ±1e4 and within reach (\\|l1 − l2\\| < "
                   "\\|p\\| < l1 + l2), every segment keeping \\|sin(θ1 − θ2)\\| ≥ 0.1 (checked "
                   "exactly)")
-        .unit("m"),
-    choice("reference", "profile", nullptr, "`\"quintic\"`",
+        .unit("m")
+        .comment("m, from the boom foot")
+        .read_rank(1),
+    choice("reference", "profile", field<&sim::PlatformPath::profile>, "`\"quintic\"`",
            "`platform-path`: each segment's time law (rest to rest; the quintic smooth to "
            "the second derivative)")
         .kinds("platform-path")
         .accepted("`\"quintic\"`, `\"trapezoid\"`"),
-    number("reference", "max_speed", nullptr, Bound{0, 100, true}, "m/s", "`0.4`", kPathLimits)
+    number("reference", "max_speed", field<&sim::PlatformPath::max_speed>, Bound{0, 100, true},
+           "m/s", "`0.4`", kPathLimits)
         .kinds("platform-path"),
-    number("reference", "max_accel", nullptr, Bound{0, 1000, true}, "m/s^2", "`0.5`", kPathLimits)
+    number("reference", "max_accel", field<&sim::PlatformPath::max_accel>, Bound{0, 1000, true},
+           "m/s^2", "`0.5`", kPathLimits)
         .kinds("platform-path"),
-    custom("reference", "segment_times", nullptr, "absent",
+    custom("reference", "segment_times", field<&sim::PlatformPath::segment_times>, "absent",
            "`platform-path`: each segment's duration instead")
         .kinds("platform-path")
         .accepted("one duration a segment, each > 0, ≤ 1e6, within the limits")
-        .unit("s"),
-    number("reference", "dwell", nullptr, kTime, "s", "`0`",
+        .unit("s")
+        .comment("s")
+        .absent_when_empty(),
+    number("reference", "dwell", field<&sim::PlatformPath::dwell>, kTime, "s", "`0`",
            "`platform-path`: the wait at each intermediate waypoint")
         .kinds("platform-path"),
-    number("reference", "start_time", nullptr, kTime, "s", "`0`",
+    number("reference", "start_time", field<&sim::PlatformPath::start_time>, kTime, "s", "`0`",
            "`platform-path`: when the first segment starts")
         .kinds("platform-path"),
-    choice("reference", "elbow", nullptr, "the initial pose's",
+    custom("reference", "elbow", field<&sim::PlatformPath::elbow>, "the initial pose's",
            "`platform-path`: the knuckle above (θ1 > θ2) or below the line from the foot to "
            "the platform")
         .kinds("platform-path")
         .accepted("`\"up\"`, `\"down\"`"),
-    choice("reference", "shaper", nullptr, "`\"none\"`",
+    choice("reference", "shaper", field<&sim::Shaping::shaper>, "`\"none\"`",
            "`quintic`, `platform-path`: convolve the reference (a platform path: in the "
            "platform's space) with a shaper's impulses")
         .kinds("quintic platform-path")
-        .accepted("`\"none\"`, `\"zv\"`, `\"zvd\"`, `\"ei\"`"),
-    number_or_auto("reference", "shaper_frequency", nullptr, Bound{0, 1e4, true}, "Hz", "`1`",
+        .accepted("`\"none\"`, `\"zv\"`, `\"zvd\"`, `\"ei\"`")
+        .comment("none, zv, zvd or ei")
+        .read_rank(2),
+    number_or_auto("reference", "shaper_frequency", shaper_frequency, Bound{0, 1e4, true}, "Hz",
+                   "`1`",
                    "the mode to cancel; `\"auto\"`: the loop's lowest lightly damped mode, "
                    "linearised at the initial state (the resolved job holds the number)")
-        .kinds("quintic platform-path"),
-    number("reference", "shaper_damping", nullptr, kDampingRatio, "",
+        .kinds("quintic platform-path")
+        .with<&JobKey::what>("a frequency in Hz")
+        .comment("Hz")
+        .read_rank(3),
+    number("reference", "shaper_damping", field<&sim::Shaping::damping>, kDampingRatio, "",
            "boom 2's `damping` (auto: the mode's)", "its damping ratio")
         .kinds("quintic platform-path")
-        .rule("below 1 for a shaper"),
+        .rule("below 1 for a shaper")
+        .read_rank(2),
     // [controller]: law (6)'s gains are checked before the keys of every kind, a baseline's after.
     kind("controller", field<&Controller::kind>, "`\"backstepping\"`",
          "law (6) of the paper; joint PD with gravity compensation; computed torque on the "
@@ -554,8 +583,8 @@ constexpr JobKey kJobKeys[] = {
 
 constexpr JobSection kJobSections[] = {
     {"vehicle", "", "the plant"},
-    {"initial", "", "state at t = 0", "rad, m and their rates", true},
-    {"reference", "", "r(t) for θ1, θ2 (the modal references are zero)"},
+    {"initial", "", "state at t = 0", "rad, m and their rates", false},
+    {"reference", "", "r(t) for θ1, θ2 (the modal references are zero)", "", false},
     {"controller", "", ""},
     {"actuators", "none",
      "the joint drives between the law and the plant ([docs/VEHICLE.md](docs/VEHICLE.md))",
@@ -568,6 +597,23 @@ constexpr JobSection kJobSections[] = {
 };
 
 }  // namespace
+
+KeyTargets reference_targets(sim::Reference& reference, sim::Draft& draft) {
+  KeyTargets targets(reference, draft);
+  targets.set(std::get_if<sim::Ramp>(&reference.form))
+      .set(std::get_if<sim::Quintic>(&reference.form))
+      .set(reference.path())
+      .set(reference.shaping());
+  return targets;
+}
+
+JobLimitBounds job_limit_bounds() {
+  const IntegerBound width = *job_key("video", "width").integers;
+  const IntegerBound height = *job_key("video", "height").integers;
+  return {Bound{1e-3, job_key("simulation", "duration").bound->hi},
+          IntegerBound{width.lo * height.lo, 1'000'000'000}, IntegerBound{1, 1000},
+          IntegerBound{1, 1'000'000'000}, *job_key("simulation", "max_steps").integers};
+}
 
 std::span<const JobKey> job_keys() {
   return kJobKeys;

@@ -15,11 +15,15 @@
 #include <variant>
 #include <vector>
 
+#include <Eigen/Dense>
+
 #include "render/figure_spec.h"
 #include "render/video_spec.h"
 #include "server/job/job.h"
 #include "server/job/validator.h"
 #include "sim/compile.h"
+#include "sim/path.h"
+#include "sim/reference.h"
 
 namespace boomsim::server {
 
@@ -48,18 +52,27 @@ using Slot =
     std::variant<double*, std::array<double, 2>*, std::optional<std::array<double, 2>>*, int*,
                  long*, std::uint64_t*, bool*, std::string*, std::optional<double>*, FlaggedNumber,
                  std::vector<double>*, std::vector<std::string>*, std::vector<sim::PayloadStep>*,
-                 std::vector<Output>*, std::vector<render::FigureFormat>*, sim::ModelVariant*,
-                 sim::ControllerKind*, sim::Actuation*, sim::JointAngle*, sim::IntegrationMethod*,
-                 sim::ErkTable*, render::CameraKind*, render::Antialias*>;
+                 std::vector<Output>*, std::vector<render::FigureFormat>*,
+                 std::vector<Eigen::Vector2d>*, sim::ModelVariant*, sim::ControllerKind*,
+                 sim::Actuation*, sim::JointAngle*, sim::IntegrationMethod*, sim::ErkTable*,
+                 sim::PathProfile*, sim::Elbow*, sim::Shaper*, sim::Reference*, render::CameraKind*,
+                 render::Antialias*>;
 
 // The structs a table's values are read into (and written from): a row's member takes its own
 // of them. A reader gives those of the table it reads (a [controller.model] the controller's
-// model, a payload step its item).
+// model, a payload step its item, a [reference] its kind's; reference_targets).
 class KeyTargets {
  public:
   template <class... S>
   explicit KeyTargets(S&... structs) {
     ((std::get<S*>(at_) = &structs), ...);
+  }
+
+  // Gives `s` (null: none) for the rows that reach an S.
+  template <class S>
+  KeyTargets& set(S* s) {
+    std::get<S*>(at_) = s;
+    return *this;
   }
 
   template <class S>
@@ -74,9 +87,14 @@ class KeyTargets {
   std::tuple<Job*, sim::Draft*, sim::VehicleParameters*, sim::JointRanges*, sim::InitialState*,
              sim::ControllerSettings*, sim::ActuatorSettings*, sim::SensorSettings*,
              sim::DisturbanceSettings*, sim::PayloadStep*, sim::SolverSettings*,
-             render::FigureSpec*, render::VideoSpec*>
+             render::FigureSpec*, render::VideoSpec*, sim::Reference*, sim::Ramp*, sim::Quintic*,
+             sim::PlatformPath*, sim::Shaping*>
       at_{};
 };
+
+// The targets of [reference]'s rows: the reference (its kind), its kind's struct, its path and
+// its shaping where the kind has them, and the draft (the flags of what was written).
+KeyTargets reference_targets(sim::Reference& reference, sim::Draft& draft);
 
 using Member = Slot (*)(const KeyTargets&);
 
@@ -100,8 +118,14 @@ struct DefaultStructs {
   sim::SolverSettings solver;
   render::FigureSpec figures;
   render::VideoSpec video;
-  KeyTargets targets{job,     draft,       vehicle,      ranges, initial, controller, actuators,
-                     sensors, disturbance, payload_step, solver, figures, video};
+  sim::Reference reference;
+  sim::Ramp ramp;
+  sim::Quintic quintic;
+  sim::PlatformPath path;
+  sim::Shaping shaping;
+  KeyTargets targets{job,       draft,     vehicle,     ranges,       initial, controller,
+                     actuators, sensors,   disturbance, payload_step, solver,  figures,
+                     video,     reference, ramp,        quintic,      path,    shaping};
 };
 
 struct JobKey {
@@ -112,8 +136,8 @@ struct JobKey {
   std::string_view kinds{};
   KeyType type = KeyType::custom;
   // Where the value lives: the rows' reader reads a plain key into it, the writer writes every
-  // key that has one. Null: [reference]'s keys (until its reader and writer plug into the rows),
-  // initial.platform (written as the angles) and controller.model (a table of its own).
+  // key that has one. Null: initial.platform (written as the angles) and controller.model (a
+  // table of its own).
   Member member = nullptr;
   std::optional<Bound> bound{};            // the numbers the validator accepts
   std::optional<IntegerBound> integers{};  // the integers it accepts
@@ -126,10 +150,13 @@ struct JobKey {
   std::string_view rule{};
   std::string_view meaning{};
   // number_pair: the value and the pair as messages name them ("a gain in N m/rad",
-  // "[joint1, joint2]").
+  // "[joint1, joint2]"); number_or_auto: the number, as its message names it ("a frequency in
+  // Hz": "\"auto\" or a frequency in Hz > 0 and <= 1e4").
   std::string_view what{};
   std::string_view pair{};
   std::string_view comment{};  // the resolved job's comment after the unit: "0 = no clamp"
+  // A list the job may leave out (reference.segment_times): the writer leaves it out when empty.
+  bool absent_when_empty = false;
   // The reader checks a table's rows by (read_rank, row), the writer writes them by
   // (write_rank, row): the order their problems and lines have always come in.
   std::int8_t read_rank = 0;
@@ -141,14 +168,16 @@ struct JobSection {
   std::string_view name{};
   std::string_view default_value{};
   std::string_view meaning{};
-  std::string_view comment{};     // the resolved job's comment on the table's header
-  bool header_has_units = false;  // that comment gives the keys' units: none key by key
+  std::string_view comment{};  // the resolved job's comment on the table's header
+  // The resolved job comments each key with its unit; false: the header's comment gives them
+  // ([initial]), or the keys' own comments do ([reference], as its lines have always been).
+  bool units_by_key = true;
 };
 
 // What a seed may be: any integer >= 0 (sensors.seed, a study's random.seed).
 inline constexpr IntegerBound kSeeds{0, std::numeric_limits<long>::max()};
 
-// The bounds rows share, and the reference's reader with them (it plugs into the rows later).
+// The bounds rows share.
 inline constexpr Bound kLength{0, 1000, true};
 inline constexpr Bound kMass{0, 1e7, true};
 inline constexpr Bound kLoad{0, 1e7};
@@ -163,6 +192,18 @@ inline constexpr Bound kTime{0, 1e6};
 inline constexpr Bound kTorque{0, 1e9};
 inline constexpr Bound kTorqueRate{0, 1e12};
 inline constexpr Bound kBandwidth{0, 1e6};
+
+// What a server may set each of its JobLimits to (boomsimd's config, `validate --max-*`): they
+// end where the job keys' own bounds do (max_duration at simulation.duration's, max_steps at
+// simulation.max_steps', max_pixels from the smallest video frame).
+struct JobLimitBounds {
+  Bound max_duration;
+  IntegerBound max_pixels;
+  IntegerBound max_fps;
+  IntegerBound max_frames;
+  IntegerBound max_steps;
+};
+JobLimitBounds job_limit_bounds();
 
 std::span<const JobKey> job_keys();
 std::span<const JobSection> job_sections();

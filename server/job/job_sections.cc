@@ -104,18 +104,9 @@ void read_segment_times(Validator& v, const toml::table& t, std::size_t segments
   }
 }
 
-// reference.kind = "platform-path": the waypoints and the time law as written (the IK's booms are
-// the vehicle's).
-void read_platform_path(Validator& v, const toml::table& t, const sim::VehicleParameters& vehicle,
-                        sim::PlatformPath& path, sim::Draft& draft, ValueSlots& slots) {
-  v.choice(t, "reference", "profile", path.profile);
-  v.number(t, "reference", "max_speed", path.max_speed, {0, 100, true});
-  v.number(t, "reference", "max_accel", path.max_accel, {0, 1000, true});
-  v.number(t, "reference", "dwell", path.dwell, kTime);
-  v.number(t, "reference", "start_time", path.start_time, kTime);
-  const std::size_t before = v.problems().size();
-  v.choice(t, "reference", "elbow", path.elbow);
-  draft.elbow_given = t.get("elbow") && v.problems().size() == before;
+// reference.waypoints, and segment_times (its row's place), which needs their count.
+void read_path_points(Validator& v, const toml::table& t, const sim::VehicleParameters& vehicle,
+                      sim::PlatformPath& path, ValueSlots& slots) {
   const toml::node* node = t.get("waypoints");
   const toml::array* arr = node ? node->as_array() : nullptr;
   if (!arr || arr->size() < 2 || arr->size() > 1000) {
@@ -128,73 +119,33 @@ void read_platform_path(Validator& v, const toml::table& t, const sim::VehiclePa
   read_segment_times(v, t, arr->size() - 1, path, slots);
 }
 
-// shaper, shaper_frequency (Hz or "auto": compile resolves it) and shaper_damping (default:
-// boom 2's modal damping, set by the caller).
-void read_shaper(Validator& v, const toml::table& t, sim::Shaping& shaping, sim::Draft& draft) {
-  v.choice(t, "reference", "shaper", shaping.shaper);
-  // As wide as a modal damping ratio, which gives the default; a shaper needs one below 1.
-  v.number(t, "reference", "shaper_damping", shaping.damping, kDampingRatio);
-  draft.shaper_damping_given = t.get("shaper_damping") != nullptr;
-  if (const toml::node* f = t.get("shaper_frequency")) {
-    if (auto s = f->as_string(); s && s->get() == "auto") {
-      draft.shaper_frequency_auto = true;
-    } else if (!f->as_string()) {
-      v.number(t, "reference", "shaper_frequency", shaping.frequency, {0, 1e4, true});
-    } else {
-      v.problem(f->source(), "reference.shaper_frequency", "got \"" + s->get() + "\"",
-                "\"auto\" or a frequency in Hz > 0 and <= 1e4");
-    }
-  }
-}
-
+// The kind, then its rows (reference_targets); what the rows leave: the path's points and elbow
+// (its flag), the shaper's damping default and flag, a quintic's times against each other.
 void read_reference(Validator& v, const toml::table& t, const sim::VehicleParameters& vehicle,
                     sim::Draft& draft, ValueSlots& slots) {
-  using sim::ReferenceKind;
   sim::Reference& ref = draft.scenario.reference;
-  ReferenceKind kind = ref.kind();
-  v.choice(t, "reference", "kind", kind);
-  ref.set_kind(kind);
-  v.reject_unknown_keys(t, "reference", accepted_keys("reference", sim::to_string(kind)));
+  read_kind(v, t, "reference", KeyTargets(ref));
   // A shaper's damping ratio defaults to boom 2's modal damping.
   if (sim::Shaping* shaping = ref.shaping()) shaping->damping = vehicle.damping[1];
-  switch (kind) {
-    case ReferenceKind::platform_path: {
-      auto& p = std::get<sim::PathReference>(ref.form);
-      read_platform_path(v, t, vehicle, p.path, draft, slots);
-      read_shaper(v, t, p.shaping, draft);
-      break;
-    }
-    case ReferenceKind::paper_ramp:
-      break;
-    case ReferenceKind::ramp: {
-      auto& r = std::get<sim::Ramp>(ref.form);
-      v.number(t, "reference", "theta1", r.theta1, kAngle);
-      v.number(t, "reference", "theta2", r.theta2, kAngle);
-      v.number(t, "reference", "theta1_rate", r.theta1_rate, kRate);
-      v.number(t, "reference", "theta2_rate", r.theta2_rate, kRate);
-      break;
-    }
-    case ReferenceKind::quintic: {
-      auto& q = std::get<sim::Quintic>(ref.form);
-      read_shaper(v, t, q.shaping, draft);
-      v.number(t, "reference", "theta1_start", q.theta1_start, kAngle);
-      v.number(t, "reference", "theta1_end", q.theta1_end, kAngle);
-      v.number(t, "reference", "theta2_start", q.theta2_start, kAngle);
-      v.number(t, "reference", "theta2_end", q.theta2_end, kAngle);
-      v.number(t, "reference", "start_time", q.start_time, kTime);
-      v.number(t, "reference", "end_time", q.end_time, kTime);
-      if (!(q.end_time > q.start_time)) {
-        const toml::node* node = t.get("end_time");
-        v.problem(node ? node->source() : t.source(), "reference.end_time",
-                  "got " + format_number(q.end_time),
-                  "a time later than reference.start_time (" + format_number(q.start_time) + ")");
-      }
-      break;
-    }
+  read_table(v, t, "reference", "reference", sim::to_string(ref.kind()),
+             reference_targets(ref, draft), [&](const JobKey& key) {
+               if (key.name == "waypoints") {
+                 read_path_points(v, t, vehicle, *ref.path(), slots);
+               } else if (key.name == "elbow") {
+                 const std::size_t before = v.problems().size();
+                 v.choice(t, "reference", "elbow", ref.path()->elbow);
+                 draft.elbow_given = t.get("elbow") && v.problems().size() == before;
+               }  // segment_times: read with the waypoints
+             });
+  if (ref.shaping()) draft.shaper_damping_given = t.get("shaper_damping") != nullptr;
+  const auto* q = std::get_if<sim::Quintic>(&ref.form);
+  if (q && !(q->end_time > q->start_time)) {
+    const toml::node* node = t.get("end_time");
+    v.problem(node ? node->source() : t.source(), "reference.end_time",
+              "got " + format_number(q->end_time),
+              "a time later than reference.start_time (" + format_number(q->start_time) + ")");
   }
 }
-
-// read_reference plugs into the rows (read_table of [reference]) once sim::Reference is a variant.
 
 // The controller as written; a baseline's gains left out are compile's defaults.
 void read_controller(Validator& v, const toml::table& t, sim::Draft& draft) {

@@ -26,64 +26,6 @@ void write_vehicle(std::ostream& out, sim::VehicleParameters& p,
   }
 }
 
-void write_line(std::ostream& out, const char* key, double v) {
-  out << key << " = " << format_number(v) << "\n";
-}
-
-void write_shaping(std::ostream& out, const sim::Shaping& s) {
-  out << "shaper = \"" << sim::to_string(s.shaper) << "\"  # none, zv, zvd or ei\n"
-      << "shaper_frequency = " << format_number(s.frequency) << "  # Hz\n"
-      << "shaper_damping = " << format_number(s.damping) << "\n";
-}
-
-// Each kind's keys, after the kind.
-void write_kind(std::ostream&, const sim::PaperRamp&) {}
-
-void write_kind(std::ostream& out, const sim::Ramp& r) {
-  write_line(out, "theta1", r.theta1);
-  write_line(out, "theta2", r.theta2);
-  write_line(out, "theta1_rate", r.theta1_rate);
-  write_line(out, "theta2_rate", r.theta2_rate);
-}
-
-void write_kind(std::ostream& out, const sim::Quintic& q) {
-  write_line(out, "theta1_start", q.theta1_start);
-  write_line(out, "theta1_end", q.theta1_end);
-  write_line(out, "theta2_start", q.theta2_start);
-  write_line(out, "theta2_end", q.theta2_end);
-  write_line(out, "start_time", q.start_time);
-  write_line(out, "end_time", q.end_time);
-  write_shaping(out, q.shaping);
-}
-
-void write_kind(std::ostream& out, const sim::PathReference& r) {
-  const sim::PlatformPath& p = r.path;
-  out << "waypoints = [";
-  for (std::size_t i = 0; i < p.waypoints.size(); ++i) {
-    out << (i ? ", [" : "[") << format_number(p.waypoints[i].x()) << ", "
-        << format_number(p.waypoints[i].y()) << "]";
-  }
-  out << "]  # m, from the boom foot\n"
-      << "profile = \"" << sim::to_string(p.profile) << "\"\n";
-  write_line(out, "max_speed", p.max_speed);
-  write_line(out, "max_accel", p.max_accel);
-  if (!p.segment_times.empty()) {  // absent: each segment as fast as the limits allow
-    out << "segment_times = [";
-    for (std::size_t i = 0; i < p.segment_times.size(); ++i)
-      out << (i ? ", " : "") << format_number(p.segment_times[i]);
-    out << "]  # s\n";
-  }
-  write_line(out, "dwell", p.dwell);
-  write_line(out, "start_time", p.start_time);
-  out << "elbow = \"" << sim::to_string(p.elbow) << "\"\n";
-  write_shaping(out, r.shaping);
-}
-
-void write_reference(std::ostream& out, const sim::Reference& r) {
-  out << "kind = \"" << sim::to_string(r.kind()) << "\"\n";
-  std::visit([&](const auto& kind) { write_kind(out, kind); }, r.form);
-}
-
 std::string pair_text(const std::array<double, 2>& x) {
   std::string text = "[";
   text += format_number(x[0]);
@@ -120,6 +62,7 @@ struct ValueText {
   std::string operator()(E* x) const {
     return toml_string(to_string(*x));
   }
+  std::string operator()(sim::Reference* x) const { return toml_string(to_string(x->kind())); }
   std::string operator()(std::optional<double>* x) const {
     return *x ? format_number(**x) : toml_string("auto");
   }
@@ -137,6 +80,12 @@ struct ValueText {
         text += toml_string(item);
       } else if constexpr (NamedEnum<T>) {
         text += toml_string(to_string(item));
+      } else if constexpr (std::is_same_v<T, Eigen::Vector2d>) {  // a point [x, y]
+        text += "[";
+        text += format_number(item.x());
+        text += ", ";
+        text += format_number(item.y());
+        text += "]";
       } else {  // a table a item: disturbance.payload_steps
         text += inline_table(section, KeyTargets(item));
       }
@@ -190,6 +139,8 @@ void write_keys(std::ostream& out, std::string_view section, std::string_view ki
       const Slot slot = key->member(targets);
       auto range = std::get_if<std::optional<std::array<double, 2>>*>(&slot);
       if (range && !**range) continue;  // a range the job does not give
+      auto list = std::get_if<std::vector<double>*>(&slot);
+      if (list && key->absent_when_empty && (*list)->empty()) continue;
     }
     const std::string value = key->type == KeyType::table
                                   ? inline_table(Validator::join(section, key->name), targets)
@@ -208,7 +159,7 @@ void write_table(std::ostream& out, std::string_view section, std::string_view k
   out << "\n[" << section << "]";
   if (table && !table->comment.empty()) out << "  # " << table->comment;
   out << "\n";
-  write_keys(out, section, kind, targets, !(table && table->header_has_units));
+  write_keys(out, section, kind, targets, !table || table->units_by_key);
 }
 
 }  // namespace
@@ -230,8 +181,8 @@ std::string resolved_job_toml(const Job& resolved) {
   out << "\n[vehicle]\n";
   write_vehicle(out, scenario.vehicle, &scenario.joint_ranges);
   write_table(out, "initial", "", KeyTargets(scenario.initial));
-  out << "\n[reference]\n";
-  write_reference(out, s.reference);
+  write_table(out, "reference", sim::to_string(s.reference.kind()),
+              reference_targets(scenario.reference, timing));
   write_table(out, "controller", sim::to_string(s.controller.kind),
               KeyTargets(scenario.controller, timing));
   out << "\n[controller.model]\n";

@@ -62,6 +62,14 @@ void read_value(Validator& v, const toml::table& t, std::string_view path, const
   v.choice(t, path, key.name, *out);
 }
 
+// [reference]'s kind: a kind other than the present one starts from its defaults.
+void read_value(Validator& v, const toml::table& t, std::string_view path, const JobKey& key,
+                sim::Reference* out) {
+  sim::ReferenceKind kind = out->kind();
+  v.choice(t, path, key.name, kind);
+  out->set_kind(kind);
+}
+
 // A number or the string "auto": nullopt when the key is absent or refused, else the number or
 // (for "auto") an empty value.
 std::optional<std::optional<double>> number_or_auto(Validator& v, const toml::table& t,
@@ -70,8 +78,10 @@ std::optional<std::optional<double>> number_or_auto(Validator& v, const toml::ta
   if (!node) return std::nullopt;
   if (auto s = node->as_string()) {
     if (s->get() == "auto") return std::optional<double>{};
+    const std::string number =
+        key.what.empty() ? key.bound->describe() : std::string(key.what) + " " + key.bound->range();
     v.problem(node->source(), Validator::join(path, key.name), "got \"" + s->get() + "\"",
-              "\"auto\" or " + key.bound->describe());
+              "\"auto\" or " + number);
     return std::nullopt;
   }
   double value = 0;

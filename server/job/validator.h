@@ -27,10 +27,11 @@ struct Bound {
   bool lo_open = false;
 
   bool contains(double v) const { return (lo_open ? v > lo : v >= lo) && v <= hi; }
-  std::string describe() const {
-    return "a finite number " + std::string(lo_open ? "> " : ">= ") + format_number(lo) +
-           " and <= " + format_number(hi);
+  // "> 0 and <= 1e4"
+  std::string range() const {
+    return std::string(lo_open ? "> " : ">= ") + format_number(lo) + " and <= " + format_number(hi);
   }
+  std::string describe() const { return "a finite number " + range(); }
 };
 
 // A closed interval of accepted integers; `describe` is Validator::integer's accepted part.

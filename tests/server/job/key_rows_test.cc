@@ -42,8 +42,9 @@ bool fits(KeyType type, const Slot& slot) {
           case KeyType::boolean:
             return std::is_same_v<T, bool*>;
           case KeyType::choice:
-          case KeyType::kind:
             return NamedEnum<V>;
+          case KeyType::kind:  // [reference]'s is the reference, whose form is its kind
+            return NamedEnum<V> || std::is_same_v<T, sim::Reference*>;
           case KeyType::number_or_auto:
             return std::is_same_v<T, std::optional<double>*> || std::is_same_v<T, FlaggedNumber>;
           case KeyType::table:
@@ -60,11 +61,8 @@ TEST(KeyRows, EachRowsTypeFitsItsMemberAndItsBound) {
   const DefaultStructs structs;
   for (const JobKey& key : job_keys()) {
     const std::string name = full_name(key);
-    // The reference's rows get their members when its reader plugs into the rows.
-    const bool by_hand = key.type == KeyType::custom || key.type == KeyType::table;
-    EXPECT_EQ(key.member != nullptr,
-              key.section != "reference" && key.type != KeyType::table &&
-                  !(by_hand && (name == "initial.platform" || name == "controller.model")))
+    EXPECT_EQ(key.member != nullptr, key.type != KeyType::table && name != "initial.platform" &&
+                                         name != "controller.model")
         << name;
     if (key.member) {
       EXPECT_TRUE(fits(key.type, key.member(structs.targets))) << name;
