@@ -402,6 +402,21 @@ TEST_F(Cli, UsageErrorsExitOne) {
   EXPECT_EQ(boomsim({"--version"}).exit_code, 0);
 }
 
+// validate's --max-* take what boomsimd's config takes (config_test holds the config to the same
+// ends): a pixel limit below the smallest video frame (64 x 64) would refuse every video.
+TEST_F(Cli, ValidateTakesTheServerLimitsABoomsimdConfigTakes) {
+  const std::string job = BOOMSIM_SOURCE_DIR "/assets/jobs/paper.toml";
+  EXPECT_EQ(boomsim({"validate", job, "--max-pixels", "4095"}).exit_code, 1);
+  EXPECT_EQ(boomsim({"validate", job, "--max-pixels", "4096"}).exit_code, 2);  // the video's over
+  EXPECT_EQ(boomsim({"validate", job, "--max-pixels", "921600"}).exit_code, 0);
+  EXPECT_EQ(boomsim({"validate", job, "--max-duration", "0.0009"}).exit_code, 1);
+  EXPECT_EQ(boomsim({"validate", job, "--max-duration", "1e6"}).exit_code, 0);
+  EXPECT_EQ(boomsim({"validate", job, "--max-duration", "1.000001e6"}).exit_code, 1);
+  EXPECT_EQ(boomsim({"validate", job, "--max-fps", "1001"}).exit_code, 1);
+  EXPECT_EQ(boomsim({"validate", job, "--max-steps", "20000001"}).exit_code, 1);
+  EXPECT_EQ(boomsim({"validate", job, "--max-steps", "20000000"}).exit_code, 0);
+}
+
 // --version and the manifest say the same: the project's version, a commit of this repository,
 // and whether the tree had changes when it was built.
 TEST_F(Cli, VersionNamesTheProjectVersionACommitOfThisRepositoryAndTheTreeState) {
