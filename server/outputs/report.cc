@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <map>
@@ -311,8 +312,11 @@ std::map<std::string, std::string> job_values(const Job& job) {
   toml::table parsed;
   try {
     parsed = toml::parse(resolved_job_toml(job));
-  } catch (const toml::parse_error&) {
-    return out;  // our own writer's output: cannot happen, and would show no differences
+  } catch (const toml::parse_error& e) {
+    // Our own writer's output, which parses back (job_test, the fuzz target): a bug otherwise.
+    std::fprintf(stderr, "boomsim: internal error: the resolved job does not parse: %s\n",
+                 std::string(e.description()).c_str());
+    std::abort();
   }
   const std::function<void(const toml::table&, const std::string&)> walk =
       [&](const toml::table& t, const std::string& prefix) {

@@ -26,6 +26,9 @@ constexpr std::size_t kMaxCheckedValues = 1000;
 bool dotted_name(std::string_view s) {
   if (s.empty() || s.front() == '.' || s.back() == '.' || s.find("..") != std::string_view::npos)
     return false;
+  // A variant's text nests a table a part: no deeper than a job file may.
+  if (static_cast<std::size_t>(std::count(s.begin(), s.end(), '.')) >= kMaxTomlNesting)
+    return false;
   return std::all_of(s.begin(), s.end(), [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.';
   });
@@ -122,7 +125,8 @@ std::optional<GridAxis> read_grid_axis(Validator& v, const toml::node& item,
   if (!t->get("key") || !dotted_name(axis.key)) {
     v.problem(t->get("key") ? t->get("key")->source() : t->source(), path + ".key",
               t->get("key") ? "got \"" + axis.key + "\"" : std::string("is missing"),
-              "a job key by its dotted path, e.g. \"controller.c1\"");
+              "a job key by its dotted path (at most " + std::to_string(kMaxTomlNesting) +
+                  " parts), e.g. \"controller.c1\"");
     return std::nullopt;
   }
   const toml::node* values = t->get("values");
@@ -322,10 +326,17 @@ void read_base(Validator& v, const toml::table& root, const std::filesystem::pat
     auto bytes = read_whole_file(file, /*follow_links=*/false, kMaxJobFileBytes);
     if (!bytes) {
       v.problem(root.get("base")->source(), "base", bytes.error(), "a readable job file");
-    } else {
-      s.base_source = file.string();
-      s.base_text = *bytes;
+      return;
     }
+    // The base is parsed as a job file is (the depth guard, then toml++), its problems in its
+    // own FILE:LINE:COL: the variants' texts are made from it.
+    Validator base_file(file.string());
+    if (!base_file.parse(*bytes)) {
+      for (std::string& p : base_file.problems()) v.problems().push_back(std::move(p));
+      return;
+    }
+    s.base_source = file.string();
+    s.base_text = *bytes;
   } else {
     s.base_source = "(embedded paper job)";
     s.base_text = std::string(default_job_text());

@@ -1,16 +1,53 @@
 // Fuzzes server/study/study.cc: any bytes either give problems with positions or a study whose
 // first and last variants are job texts the job parser reads (valid or with problems). Never a
-// crash, a hang or a sanitizer report.
+// crash, a hang or a sanitizer report. Bytes after a line "#base" are the study's base job: the
+// study is read beside it as base.toml, so the fuzzer reaches the base's own parse and the
+// variant texts merged from it.
+#include <unistd.h>
+
 #include <cstdint>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
 #include <string_view>
 
 #include "server/study/study.h"
 
+namespace {
+
+std::filesystem::path folder_of_this_process() {
+  return std::filesystem::temp_directory_path() /
+         ("boomsim-study-fuzz-" + std::to_string(::getpid()));
+}
+
+// A folder of this process's for the base job, made once and removed at exit.
+const std::filesystem::path& base_folder() {
+  static const std::filesystem::path folder = [] {
+    std::filesystem::create_directories(folder_of_this_process());
+    std::atexit([] {
+      std::error_code ignored;  // at exit, nothing is left to report it to
+      std::filesystem::remove_all(folder_of_this_process(), ignored);
+    });
+    return folder_of_this_process();
+  }();
+  return folder;
+}
+
+}  // namespace
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace boomsim::server;
-  const std::string_view text(reinterpret_cast<const char*>(data), size);
-  auto study = parse_study(text, "fuzz.toml");
+  std::string_view text(reinterpret_cast<const char*>(data), size);
+  std::filesystem::path path = "fuzz.toml";
+  constexpr std::string_view kBase = "\n#base\n";
+  if (const std::size_t at = text.find(kBase); at != std::string_view::npos) {
+    std::ofstream(base_folder() / "base.toml", std::ios::binary | std::ios::trunc)
+        << text.substr(at + kBase.size());
+    text = text.substr(0, at);
+    path = base_folder() / "fuzz.toml";
+  }
+  auto study = parse_study(text, path);
   if (!study) {
     if (study.error().problems.empty()) std::abort();  // an error must say what is wrong
     return 0;

@@ -201,6 +201,34 @@ TEST(Study, TheBaseJobIsReadBesideTheStudyAndALinkIsNotFollowed) {
   EXPECT_NE(linked.error().message().find("base: "), std::string::npos);
 }
 
+// A base job goes through the job file's depth guard and parser: 35,000 dotted keys (which
+// overflowed the stack in toml++) or text that is not TOML are the base file's problems, at its
+// line and column; an axis key may not nest deeper than a job file.
+TEST(Study, ABaseTooDeepOrNotTomlIsTheBaseFilesProblemAtItsLine) {
+  testing::TempFolder dir;
+  std::string deep = "[controller]\n";
+  for (int i = 0; i < 35000; ++i) deep += "a.";
+  std::ofstream(dir.path / "deep.toml") << deep << "b = 1\n";
+  std::ofstream(dir.path / "bad.toml") << "[controller]\nc1 = = 5\n";
+  const std::string arrays = std::string(300, '[') + std::string(300, ']');
+  std::ofstream(dir.path / "arrays.toml") << "x = " << arrays << "\n";
+  for (const auto& [file, where, what] :
+       {std::tuple{"deep.toml", ":2:1: a.a.a.a", "nested 35002 levels deep"},
+        {"bad.toml", ":2:", "(syntax)"},
+        {"arrays.toml", ":1:", "levels deep"}}) {
+    auto s = parse("name = \"x\"\nbase = \"" + std::string(file) + "\"\n", dir.path / "study.toml");
+    ASSERT_FALSE(s) << file;
+    ASSERT_EQ(s.error().problems.size(), 1u) << s.error().message();
+    const std::string& p = s.error().problems[0];
+    EXPECT_EQ(p.rfind((dir.path / file).string() + where, 0), 0u) << p;
+    EXPECT_NE(p.find(what), std::string::npos) << p;
+  }
+  std::string key = "controller";
+  for (int i = 0; i < 40; ++i) key += ".c1";
+  expect_problem("name = \"x\"\n[[grid]]\nkey = \"" + key + "\"\nvalues = [1]\n", "3:7",
+                 "at most 32 parts");
+}
+
 }  // namespace
 }  // namespace boomsim::server
 
