@@ -224,7 +224,8 @@ std::vector<FinishedRun> load_finished_runs(const std::vector<std::string>& dirs
       exit_code = kExitInvalidJob;
       return {};
     }
-    auto traj = read_trajectory_csv(fs::path(dir) / "trajectory.csv");
+    auto traj =
+        read_trajectory_csv(fs::path(dir) / "trajectory.csv", csv_bounds(job->job.scenario.solver));
     if (!traj) {
       std::cerr << "boomsim: " << traj.error() << "\n";
       exit_code = kExitOther;

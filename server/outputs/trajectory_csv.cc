@@ -1,8 +1,9 @@
 // Writes the trajectory as CSV through an AtomicFile, shortest round-trip number formatting.
 #include "server/outputs/trajectory_csv.h"
 
+#include <algorithm>
 #include <charconv>
-#include <fstream>
+#include <string_view>
 
 #include "server/base/atomic_file.h"
 #include "server/base/number_format.h"
@@ -210,13 +211,53 @@ bool parse_numbers(const std::string& line, std::vector<double>& out) {
 
 }  // namespace
 
-tl::expected<sim::Trajectory, std::string> read_trajectory_csv(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) return tl::unexpected("cannot read " + path.string());
+namespace {
+
+// The longest number a field holds (the shortest round trip of a double:
+// "-2.2250738585072014e-308") and its comma.
+constexpr std::size_t kFieldBytes = 25;
+
+// Each line of `text` in turn (without its newline); false at the end.
+class Lines {
+ public:
+  explicit Lines(std::string_view text) : rest_(text) {}
+  bool next(std::string& line) {
+    if (rest_.empty()) return false;
+    const std::size_t end = rest_.find('\n');
+    line.assign(rest_.substr(0, end));
+    rest_ = end == std::string_view::npos ? std::string_view{} : rest_.substr(end + 1);
+    return true;
+  }
+
+ private:
+  std::string_view rest_;
+};
+
+}  // namespace
+
+// The header (with every extra column) and its newline, then the rows.
+std::size_t CsvBounds::trajectory_bytes() const {
+  return trajectory_csv_header(kAllExtras).size() + 1 +
+         samples * trajectory_columns(kAllExtras).size() * kFieldBytes;
+}
+
+std::size_t CsvBounds::steps_bytes() const {
+  return std::string_view(kStepsCsvHeader).size() + 1 + steps * 3 * kFieldBytes;
+}
+
+CsvBounds csv_bounds(const sim::SolverSettings& solver) {
+  return {sim::sample_count(solver), static_cast<std::size_t>(std::max(solver.max_steps, 0L))};
+}
+
+tl::expected<sim::Trajectory, std::string> read_trajectory_csv(const std::filesystem::path& path,
+                                                               const CsvBounds& bounds) {
+  auto text = read_whole_file(path, /*follow_links=*/false, bounds.trajectory_bytes());
+  if (!text) return tl::unexpected(text.error());
+  Lines lines(*text);
   std::string line;
   unsigned extras = 0;
   bool known = false;
-  if (std::getline(in, line)) {
+  if (lines.next(line)) {
     for (; extras <= kAllExtras && !(known = line == trajectory_csv_header(extras)); ++extras) {
     }
   }
@@ -226,7 +267,7 @@ tl::expected<sim::Trajectory, std::string> read_trajectory_csv(const std::filesy
   const std::vector<CsvColumn>& columns = trajectory_columns(extras);
   sim::Trajectory traj;
   std::vector<double> v;
-  for (std::size_t number = 2; std::getline(in, line); ++number) {
+  for (std::size_t number = 2; lines.next(line); ++number) {
     if (!parse_numbers(line, v) || v.size() != columns.size()) {
       return tl::unexpected(path.string() + ":" + std::to_string(number) + ": expected " +
                             std::to_string(columns.size()) + " numbers separated by commas");
@@ -243,20 +284,18 @@ tl::expected<sim::Trajectory, std::string> read_trajectory_csv(const std::filesy
   if (std::filesystem::symlink_status(steps, ec).type() == std::filesystem::file_type::not_found) {
     return traj;
   }
-  std::ifstream step_in(steps);
-  if (!step_in) return tl::unexpected("cannot read " + steps.string());
-  if (!std::getline(step_in, line) || line != kStepsCsvHeader) {
+  auto step_text = read_whole_file(steps, /*follow_links=*/false, bounds.steps_bytes());
+  if (!step_text) return tl::unexpected(step_text.error());
+  Lines step_lines(*step_text);
+  if (!step_lines.next(line) || line != kStepsCsvHeader) {
     return tl::unexpected(steps.string() + ":1: not a boomsim steps.csv (expected the header " +
                           kStepsCsvHeader + ")");
   }
-  {
-    for (std::size_t number = 2; std::getline(step_in, line); ++number) {
-      if (!parse_numbers(line, v) || v.size() != 3) {
-        return tl::unexpected(steps.string() + ":" + std::to_string(number) +
-                              ": expected t,h,order");
-      }
-      traj.steps.push_back({v[0], v[1], static_cast<int>(v[2])});
+  for (std::size_t number = 2; step_lines.next(line); ++number) {
+    if (!parse_numbers(line, v) || v.size() != 3) {
+      return tl::unexpected(steps.string() + ":" + std::to_string(number) + ": expected t,h,order");
     }
+    traj.steps.push_back({v[0], v[1], static_cast<int>(v[2])});
   }
   return traj;
 }

@@ -49,8 +49,22 @@ tl::expected<void, std::string> write_steps_csv(const sim::Trajectory& trajector
                                                 const std::filesystem::path& path,
                                                 Durability durability = Durability::full);
 
+// What a run's CSV files can hold, from its job's solver settings: its samples and its steps'
+// budget, and so at most how many bytes each file has.
+struct CsvBounds {
+  std::size_t samples = 0;
+  std::size_t steps = 0;
+
+  std::size_t trajectory_bytes() const;
+  std::size_t steps_bytes() const;
+};
+CsvBounds csv_bounds(const sim::SolverSettings& solver);
+
 // Reads a finished run's trajectory.csv (and steps.csv beside it, where there is one) back into
-// samples; errors name the file and line.
-tl::expected<sim::Trajectory, std::string> read_trajectory_csv(const std::filesystem::path& path);
+// samples; errors name the file and line. Each file must be a regular file (a link is not
+// followed; a FIFO is refused, never waited on) no larger than `bounds` allow, checked before it
+// is read.
+tl::expected<sim::Trajectory, std::string> read_trajectory_csv(const std::filesystem::path& path,
+                                                               const CsvBounds& bounds);
 
 }  // namespace boomsim::server

@@ -2,6 +2,8 @@
 // and what is read back (trajectory and steps) is checked, not guessed.
 #include "server/outputs/trajectory_csv.h"
 
+#include <sys/stat.h>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -72,7 +74,7 @@ TEST(TrajectoryCsv, ReadsBackTrajectoryAndStepsAndRefusesAForeignStepsFile) {
   ASSERT_TRUE(traj);
   ASSERT_TRUE(write_trajectory_csv(*traj, dir.path / "trajectory.csv"));
   ASSERT_TRUE(write_steps_csv(*traj, dir.path / "steps.csv"));
-  auto back = read_trajectory_csv(dir.path / "trajectory.csv");
+  auto back = read_trajectory_csv(dir.path / "trajectory.csv", csv_bounds(s.solver));
   ASSERT_TRUE(back) << back.error();
   ASSERT_EQ(back->samples.size(), traj->samples.size());
   ASSERT_EQ(back->steps.size(), traj->steps.size());
@@ -80,18 +82,56 @@ TEST(TrajectoryCsv, ReadsBackTrajectoryAndStepsAndRefusesAForeignStepsFile) {
   EXPECT_EQ(back->samples.back().x1, traj->samples.back().x1);
 
   std::ofstream(dir.path / "steps.csv") << "time,step\n0,1\n";  // someone else's file
-  auto foreign = read_trajectory_csv(dir.path / "trajectory.csv");
+  auto foreign = read_trajectory_csv(dir.path / "trajectory.csv", csv_bounds(s.solver));
   ASSERT_FALSE(foreign);
   EXPECT_NE(foreign.error().find("steps.csv:1:"), std::string::npos) << foreign.error();
 
   fs::remove(dir.path / "steps.csv");
   fs::create_directory(dir.path / "steps.csv");  // there, but not readable as a file
-  EXPECT_FALSE(read_trajectory_csv(dir.path / "trajectory.csv"));
+  EXPECT_FALSE(read_trajectory_csv(dir.path / "trajectory.csv", csv_bounds(s.solver)));
 
   fs::remove(dir.path / "steps.csv");  // absent: the samples alone
-  auto alone = read_trajectory_csv(dir.path / "trajectory.csv");
+  auto alone = read_trajectory_csv(dir.path / "trajectory.csv", csv_bounds(s.solver));
   ASSERT_TRUE(alone) << alone.error();
   EXPECT_TRUE(alone->steps.empty());
+}
+
+// A run folder is another user's file: a FIFO is refused at once (not waited on), a link is not
+// followed, and a file larger than the job's samples (or steps) can fill is refused before it is
+// read.
+TEST(TrajectoryCsv, AFifoALinkOrAFileLargerThanTheJobAllowsIsRefusedBeforeItIsRead) {
+  boomsim::testing::TempFolder dir;
+  sim::Scenario s;
+  s.solver.duration = 0.2;
+  auto traj = sim::simulate(s);
+  ASSERT_TRUE(traj);
+  const fs::path csv = dir.path / "trajectory.csv";
+  ASSERT_TRUE(write_trajectory_csv(*traj, csv));
+  ASSERT_TRUE(write_steps_csv(*traj, dir.path / "steps.csv"));
+  const CsvBounds bounds = csv_bounds(s.solver);
+  EXPECT_EQ(bounds.samples, traj->samples.size());
+  ASSERT_TRUE(read_trajectory_csv(csv, bounds));
+
+  // The job of a tenth of the samples: this file is larger than any it could write.
+  CsvBounds small = bounds;
+  small.samples /= 10;
+  auto over = read_trajectory_csv(csv, small);
+  ASSERT_FALSE(over);
+  EXPECT_NE(over.error().find("is larger than"), std::string::npos) << over.error();
+  CsvBounds few_steps = bounds;
+  few_steps.steps = 1;
+  EXPECT_FALSE(read_trajectory_csv(csv, few_steps));
+
+  fs::rename(dir.path / "steps.csv", dir.path / "real_steps.csv");
+  ASSERT_EQ(mkfifo((dir.path / "steps.csv").c_str(), 0600), 0);
+  auto fifo = read_trajectory_csv(csv, bounds);  // returns at once: nothing writes the FIFO
+  ASSERT_FALSE(fifo);
+  EXPECT_NE(fifo.error().find("not a regular file"), std::string::npos) << fifo.error();
+  fs::remove(dir.path / "steps.csv");
+
+  fs::rename(csv, dir.path / "real.csv");
+  fs::create_symlink(dir.path / "real.csv", csv);
+  EXPECT_FALSE(read_trajectory_csv(csv, bounds));
 }
 
 }  // namespace
@@ -116,7 +156,7 @@ TEST(TrajectoryCsv, TheFeatureColumnsAreAppendedOnlyWhereTheJobHasThemAndReadBac
       ",energy,lyapunov,Q1_cmd,Q2_cmd,wind_Fx,wind_Fy,load"));
   testing::TempFolder dir;
   ASSERT_TRUE(write_trajectory_csv(*traj, dir.path / "trajectory.csv", extras));
-  auto back = read_trajectory_csv(dir.path / "trajectory.csv");
+  auto back = read_trajectory_csv(dir.path / "trajectory.csv", csv_bounds(s.solver));
   ASSERT_TRUE(back) << back.error();
   ASSERT_EQ(back->samples.size(), traj->samples.size());
   for (std::size_t k = 0; k < traj->samples.size(); ++k) {
