@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -66,14 +67,20 @@ TEST(TrajectoryCsv, RoundTripsEveryNumberExactly) {
   fs::remove(path);
 }
 
+// A 0.2 s paper run written into `dir` as a run writes it: trajectory.csv and steps.csv.
+sim::Trajectory written_run(const fs::path& dir, sim::Scenario& s) {
+  s.solver.duration = 0.2;
+  auto traj = sim::simulate(s);
+  EXPECT_TRUE(traj);
+  EXPECT_TRUE(write_trajectory_csv(*traj, dir / "trajectory.csv"));
+  EXPECT_TRUE(write_steps_csv(*traj, dir / "steps.csv"));
+  return *traj;
+}
+
 TEST(TrajectoryCsv, ReadsBackTrajectoryAndStepsAndRefusesAForeignStepsFile) {
   boomsim::testing::TempFolder dir;
   sim::Scenario s;
-  s.solver.duration = 0.2;
-  auto traj = sim::simulate(s);
-  ASSERT_TRUE(traj);
-  ASSERT_TRUE(write_trajectory_csv(*traj, dir.path / "trajectory.csv"));
-  ASSERT_TRUE(write_steps_csv(*traj, dir.path / "steps.csv"));
+  const auto traj = std::optional(written_run(dir.path, s));
   auto back = read_trajectory_csv(dir.path / "trajectory.csv", csv_bounds(s.solver));
   ASSERT_TRUE(back) << back.error();
   ASSERT_EQ(back->samples.size(), traj->samples.size());
@@ -102,14 +109,10 @@ TEST(TrajectoryCsv, ReadsBackTrajectoryAndStepsAndRefusesAForeignStepsFile) {
 TEST(TrajectoryCsv, AFifoALinkOrAFileLargerThanTheJobAllowsIsRefusedBeforeItIsRead) {
   boomsim::testing::TempFolder dir;
   sim::Scenario s;
-  s.solver.duration = 0.2;
-  auto traj = sim::simulate(s);
-  ASSERT_TRUE(traj);
+  const sim::Trajectory traj = written_run(dir.path, s);
   const fs::path csv = dir.path / "trajectory.csv";
-  ASSERT_TRUE(write_trajectory_csv(*traj, csv));
-  ASSERT_TRUE(write_steps_csv(*traj, dir.path / "steps.csv"));
   const CsvBounds bounds = csv_bounds(s.solver);
-  EXPECT_EQ(bounds.samples, traj->samples.size());
+  EXPECT_EQ(bounds.samples, traj.samples.size());
   ASSERT_TRUE(read_trajectory_csv(csv, bounds));
 
   // The job of a tenth of the samples: this file is larger than any it could write.
