@@ -237,6 +237,21 @@ std::optional<RandomAxis> read_random_axis(Validator& v, std::string_view key,
               "min < max, overlapping the distribution (lognormal: min > 0)");
     return std::nullopt;
   }
+  // The tail sampler works in log space, where a truncation 1e150 standard deviations out is the
+  // first that does not fit a double (its log-probability overflows).
+  if (axis.distribution != Distribution::uniform) {
+    const bool log = axis.distribution == Distribution::lognormal;
+    const double mu = log ? std::log(axis.a) : axis.a;
+    auto sds = [&](double x) { return ((log ? std::log(x) : x) - mu) / axis.b; };
+    constexpr double kFarthest = 1e150;
+    if ((axis.min && sds(*axis.min) > kFarthest) || (axis.max && sds(*axis.max) < -kFarthest)) {
+      v.problem(node.source(), axis.origin,
+                "min and max lie more than 1e150 standard deviations from the distribution's "
+                "centre, beyond what can be drawn",
+                "min and max within 1e150 standard deviations of the centre");
+      return std::nullopt;
+    }
+  }
   return axis;
 }
 

@@ -31,6 +31,58 @@ double normal_cdf(double x) {
   return 0.5 * std::erfc(-x / std::numbers::sqrt2);
 }
 
+// Q(x) = P(Z > x) for a standard normal Z and x >= 0, as log Q and the Mills ratio R = Q/φ: by
+// erfc while Q is far above the smallest double, else by R's continued fraction
+// R = 1/(x + 1/(x + 2/(x + 3/(x + ...)))), which converges fast this far out; never underflows.
+struct UpperTail {
+  double log_q;
+  double mills;
+};
+
+UpperTail upper_tail(double x) {
+  const double log_root_two_pi = 0.5 * std::log(2 * std::numbers::pi);
+  if (x < 30) {
+    const double q = 0.5 * std::erfc(x / std::numbers::sqrt2);
+    return {std::log(q), q * std::exp(0.5 * x * x + log_root_two_pi)};
+  }
+  double t = x;
+  for (int k = 40; k >= 1; --k) t = x + k / t;
+  return {-0.5 * x * x - log_root_two_pi - std::log(t), 1 / t};
+}
+
+// The x in [a, b] (0 <= a < b, b may be +inf) with P(a < Z < x) = v P(a < Z < b), v in [0, 1]:
+// solved in log space, log Q(x) = L, by Newton's method (d log Q/dx = -1/R), which converges
+// monotonically from the right (log Q is concave and decreasing): as accurate however far out in
+// the tail [a, b] lies.
+double upper_tail_quantile(double a, double b, double v) {
+  if (std::isinf(b)) v = std::min(v, 1 - 0x1p-53);  // v = 1 would be +inf
+  const double log_qa = upper_tail(a).log_q;
+  const double d = std::isinf(b) ? -INFINITY : upper_tail(b).log_q - log_qa;  // <= 0
+  const double target = log_qa + std::log1p(v * std::expm1(d));
+  double x = a;
+  for (int i = 0; i < 200; ++i) {
+    const UpperTail tail = upper_tail(x);
+    const double step = (tail.log_q - target) * tail.mills;
+    x += step;
+    if (!(std::abs(step) > 4 * std::numeric_limits<double>::epsilon() * std::max(1.0, x))) break;
+  }
+  return std::clamp(x, a, b);
+}
+
+// The standard normal truncated to [lo, hi] (either end may be infinite) at u in [0, 1): its
+// inverse CDF, each half of the line through the upper tail (the lower by symmetry), so that a
+// truncation far out in either tail is drawn as accurately as one around the mean.
+double truncated_standard_normal(double lo, double hi, double u) {
+  if (lo >= 0) return upper_tail_quantile(lo, hi, u);
+  if (hi <= 0) return -upper_tail_quantile(-hi, -lo, 1 - u);
+  // Straddling 0: the mass on each side, then the side u falls in.
+  const double below = 0.5 - std::exp(upper_tail(-lo).log_q);
+  const double above = 0.5 - std::exp(upper_tail(hi).log_q);
+  const double t = u * (below + above);
+  if (t < below) return -upper_tail_quantile(0, -lo, 1 - t / below);
+  return upper_tail_quantile(0, hi, std::min(1.0, (t - below) / above));
+}
+
 // u in [0, 1) to the axis's distribution, truncated to [min, max] exactly.
 double from_unit(const RandomAxis& a, double u) {
   switch (a.distribution) {
@@ -43,11 +95,10 @@ double from_unit(const RandomAxis& a, double u) {
       const bool log = a.distribution == Distribution::lognormal;
       const double mu = log ? std::log(a.a) : a.a, sd = a.b;
       const auto z = [&](double x) { return ((log ? std::log(x) : x) - mu) / sd; };
-      const double lo = a.min ? normal_cdf(z(*a.min)) : 0.0,
-                   hi = a.max ? normal_cdf(z(*a.max)) : 1.0;
-      const double p = std::clamp(lo + u * (hi - lo), 1e-300, 1 - 1e-16);
-      const double x = mu + sd * inverse_normal_cdf(p);
-      return log ? std::exp(x) : x;
+      const double z_lo = a.min ? z(*a.min) : -INFINITY, z_hi = a.max ? z(*a.max) : INFINITY;
+      const double y = mu + sd * truncated_standard_normal(z_lo, z_hi, u);
+      // The last rounding of mu + sd z (and of exp) may step a draw one ulp past its bound.
+      return std::clamp(log ? std::exp(y) : y, a.min.value_or(-INFINITY), a.max.value_or(INFINITY));
     }
   }
   return 0;

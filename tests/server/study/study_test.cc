@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <set>
 #include <sstream>
 
@@ -111,6 +112,62 @@ TEST(Study, ALatinHypercubeHasOneSampleInEachStratumOfEveryAxis) {
   const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
   EXPECT_NEAR(mean, 5e8, 5 * 2.5e7 / std::sqrt(n));
   EXPECT_NEAR(sd, 2.5e7, 5 * 2.5e7 / std::sqrt(2.0 * n));
+}
+
+// A truncation far in a tail is drawn by its own inverse CDF: every draw within [min, max] and
+// one in each Latin hypercube stratum, the strata found with long double erfc (a second
+// implementation, whose range reaches far past these tails), down to 37 standard deviations out.
+TEST(Study, TruncatedDrawsFarInATailLieWithinTheirBoundsOneInEachStratum) {
+  const int n = 16;
+  auto s = parse("name = \"tails\"\n[random]\nsamples = " + std::to_string(n) +
+                 "\nseed = 11\n[random.vary]\n"
+                 "\"vehicle.EI1\" = { normal = [5e8, 2.5e7], min = 7.5e8 }\n"      // 10 sd out
+                 "\"controller.c1\" = { normal = [0, 1], min = 37 }\n"             // 37 sd
+                 "\"controller.c2\" = { normal = [100, 1], max = 70, min = 1 }\n"  // -30 sd
+                 "\"vehicle.m2\" = { lognormal = [150, 0.3], min = 500, max = 600 }\n"
+                 "\"vehicle.EI2\" = { normal = [5e8, 1e8], min = 4e8, max = 1e10 }\n");
+  ASSERT_TRUE(s) << s.error().message();
+  // P(Z < z) in long double, as a complement where that keeps its digits.
+  const auto below = [](long double z) { return 0.5L * std::erfc(-z / std::sqrt(2.0L)); };
+  const auto above = [](long double z) { return 0.5L * std::erfc(z / std::sqrt(2.0L)); };
+  struct Case {
+    std::string key;
+    double lo, hi;                         // the bounds
+    std::function<long double(double)> u;  // a draw's place in the truncated distribution
+  };
+  const std::vector<Case> cases = {
+      {"vehicle.EI1", 7.5e8, INFINITY,
+       [&](double x) { return 1 - above((x - 5e8L) / 2.5e7L) / above(10); }},
+      {"controller.c1", 37, INFINITY, [&](double x) { return 1 - above(x) / above(37); }},
+      {"controller.c2", 1, 70,
+       [&](double x) { return (below(x - 100.0L) - below(-99)) / (below(-30) - below(-99)); }},
+      {"vehicle.m2", 500, 600,
+       [&](double x) {
+         const auto z = [](long double y) { return (std::log(y) - std::log(150.0L)) / 0.3L; };
+         return (above(z(500)) - above(z(x))) / (above(z(500)) - above(z(600)));
+       }},
+      {"vehicle.EI2", 4e8, 1e10,
+       [&](double x) { return (below((x - 5e8L) / 1e8L) - below(-1)) / (1 - below(-1)); }},
+  };
+  for (const Case& c : cases) {
+    std::size_t d = 0;
+    while (d < s->random.size() && s->random[d].key != c.key) ++d;
+    ASSERT_LT(d, s->random.size()) << c.key;
+    std::set<int> strata;
+    for (double x : s->draws[d]) {
+      EXPECT_GE(x, c.lo) << c.key;
+      EXPECT_LE(x, c.hi) << c.key;
+      strata.insert(static_cast<int>(std::floor(c.u(x) * n)));
+    }
+    EXPECT_EQ(strata.size(), static_cast<std::size_t>(n)) << c.key;
+    EXPECT_EQ(*strata.begin(), 0) << c.key;
+    EXPECT_EQ(*strata.rbegin(), n - 1) << c.key;
+  }
+  // Only a truncation whose log-probability overflows a double is refused, with its line.
+  expect_problem(
+      "name = \"x\"\n[random]\nsamples = 2\n[random.vary]\n"
+      "\"controller.c1\" = { normal = [0, 1e-300], min = 1 }\n",
+      "5:19", "1e150 standard deviations");
 }
 
 TEST(Study, MonteCarloSamplesHaveTheUniformsMoments) {
