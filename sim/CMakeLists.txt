@@ -2,6 +2,7 @@
 add_library(boomsim_sim
   parameters.cc
   model.cc
+  cantilever_modes.cc
   reference.cc
   path.cc
   controller.cc

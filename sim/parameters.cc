@@ -16,6 +16,12 @@ std::string check_parameters(const VehicleParameters& p) {
   for (double zeta : p.damping) {
     if (!std::isfinite(zeta) || zeta < 0) return "damping must be finite and >= 0";
   }
+  if (p.modes == ModeFamily::clamped_free && p.model != ModelVariant::full) {
+    return std::string("modes = \"clamped-free\" needs model = \"full\", not \"") +
+           to_string(p.model) +
+           "\": the paper's and the consistent model's printed matrices belong to the "
+           "pinned-pinned sine modes";
+  }
   return {};
 }
 

@@ -25,8 +25,14 @@ inline constexpr std::array<const char*, 6> kCoordinateNames = {"theta1", "theta
 // inertia).
 enum class ModelVariant { paper, consistent, full };
 
+// Which assumed modes the booms bend in: the paper's pinned-pinned sin(iπs/l) (bending never moves
+// the platform), or each boom's first two clamped-free modes with what it carries at its tip
+// (sim/cantilever_modes.h; only with ModelVariant::full).
+enum class ModeFamily { pinned_pinned, clamped_free };
+
 struct VehicleParameters {
   ModelVariant model = ModelVariant::paper;
+  ModeFamily modes = ModeFamily::pinned_pinned;
   double l1 = 7.5;                             // length of boom 1 [m]
   double l2 = 8.5;                             // length of boom 2 [m]
   double m1 = 650.0;                           // mass of boom 1 [kg]
@@ -43,7 +49,7 @@ struct VehicleParameters {
 // Returns an empty string when the parameters are physical, else which field is wrong and why.
 std::string check_parameters(const VehicleParameters& p);
 
-// Modal stiffness N (diagonal) and modal mass M (diagonal) of the four assumed modes
+// Modal stiffness N (diagonal) and modal mass M (diagonal) of the four pinned-pinned modes
 // φ_i(s) = sin(iπs/l), in the order q11 q12 q21 q22.
 Eigen::Vector4d modal_stiffness(const VehicleParameters& p);
 Eigen::Vector4d modal_mass(const VehicleParameters& p);
@@ -60,6 +66,14 @@ struct EnumNames<sim::ModelVariant> {
       {sim::ModelVariant::paper, "paper"},
       {sim::ModelVariant::consistent, "consistent"},
       {sim::ModelVariant::full, "full"},
+  }};
+};
+
+template <>
+struct EnumNames<sim::ModeFamily> {
+  static constexpr std::array<std::pair<sim::ModeFamily, const char*>, 2> names = {{
+      {sim::ModeFamily::pinned_pinned, "pinned-pinned"},
+      {sim::ModeFamily::clamped_free, "clamped-free"},
   }};
 };
 
