@@ -3,6 +3,7 @@ add_library(boomsim_sim
   parameters.cc
   model.cc
   cantilever_modes.cc
+  cantilever_model.cc
   reference.cc
   path.cc
   controller.cc

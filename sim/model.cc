@@ -5,10 +5,22 @@
 #include <cmath>
 #include <numbers>
 
+#include "sim/cantilever_model.h"
+#include "sim/cantilever_modes.h"
+
 namespace boomsim::sim {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+
+bool clamped_free(const VehicleParameters& p) {
+  return p.modes == ModeFamily::clamped_free;
+}
+
+// Boom j's modal coordinates [q_j1 q_j2].
+Eigen::Vector2d boom_q(int boom, const Vector6& x1) {
+  return x1.segment<2>(boom == 1 ? kQ11 : kQ21);
+}
 
 }  // namespace
 
@@ -29,6 +41,7 @@ BoomModel::BoomModel(const VehicleParameters& p) : p_(p) {
   for (int i = 0; i < 4; ++i) {
     damping_[i] = 2 * p.damping[i / 2] * std::sqrt(stiffness_[i] * modal_mass_[i]);
   }
+  if (clamped_free(p)) cantilever_ = std::make_shared<const CantileverModel>(p);
 }
 
 BoomModel::Angles::Angles(const Vector6& x1)
@@ -54,6 +67,7 @@ BoomModel::MassBlocks BoomModel::mass_blocks(const Angles& angles, const Vector6
 }
 
 Matrix6 BoomModel::mass_matrix(const Vector6& x1) const {
+  if (cantilever_) return cantilever_->mass_matrix(x1);
   return assemble(mass_blocks(Angles(x1), x1));
 }
 
@@ -126,10 +140,15 @@ Vector6 BoomModel::bias(const Angles& angles, const Vector6& x1, const Vector6& 
 }
 
 Vector6 BoomModel::bias_forces(const Vector6& x1, const Vector6& x2) const {
+  if (cantilever_) return cantilever_->bias_forces(x1, x2);
   return bias(Angles(x1), x1, x2);
 }
 
 BoomModel::Terms BoomModel::terms(const Vector6& x1, const Vector6& x2) const {
+  if (cantilever_) {
+    CantileverModel::Terms t = cantilever_->terms(x1, x2);
+    return {t.mass, t.bias};
+  }
   const Angles angles(x1);
   return {assemble(mass_blocks(angles, x1)), bias(angles, x1, x2)};
 }
@@ -138,6 +157,7 @@ BoomModel::Terms BoomModel::terms(const Vector6& x1, const Vector6& x2) const {
 // the joint accelerations and D the modal ones. H's zeros are spelt out (row θ1 couples q11, q12
 // and q21; row θ2 couples q21 and q22): this is most of the right-hand side's cost.
 Vector6 BoomModel::accelerations(const Vector6& x1, const Vector6& x2, const Vector6& Q) const {
+  if (cantilever_) return cantilever_->accelerations(x1, x2, Q);
   const Angles angles(x1);
   const MassBlocks m = mass_blocks(angles, x1);
   const Vector6 f = Q - bias(angles, x1, x2);
@@ -161,10 +181,12 @@ Vector6 BoomModel::accelerations(const Vector6& x1, const Vector6& x2, const Vec
 }
 
 double BoomModel::kinetic_energy(const Vector6& x1, const Vector6& x2) const {
+  if (cantilever_) return cantilever_->kinetic_energy(x1, x2);
   return 0.5 * x2.dot(mass_matrix(x1) * x2);
 }
 
 double BoomModel::potential_energy(const Vector6& x1) const {
+  if (cantilever_) return cantilever_->potential_energy(x1);
   const double s1 = std::sin(x1[kTheta1]), s2 = std::sin(x1[kTheta2]);
   double gravity = gravity1_ * s1 + gravity2_ * s2;
   if (p_.model == ModelVariant::full) {
@@ -181,19 +203,53 @@ Eigen::Vector2d platform_position(const VehicleParameters& p, double theta1, dou
           p.l1 * std::sin(theta1) + p.l2 * std::sin(theta2)};
 }
 
+Eigen::Vector2d platform_position(const VehicleParameters& p, const Vector6& x1) {
+  if (!clamped_free(p)) return platform_position(p, x1[kTheta1], x1[kTheta2]);
+  const double t1 = x1[kTheta1], t2 = x1[kTheta2];
+  const double W1 = x1[kQ11] + x1[kQ12], W2 = x1[kQ21] + x1[kQ22];
+  const Eigen::Vector2d e1(std::cos(t1), std::sin(t1)), n1(-e1.y(), e1.x());
+  const Eigen::Vector2d e2(std::cos(t2), std::sin(t2)), n2(-e2.y(), e2.x());
+  return p.l1 * e1 + W1 * n1 + p.l2 * e2 + W2 * n2;
+}
+
+// δ(joint 1) = δθ1 + Σ φ1i'(0) δq1i, δ(joint 2) = δθ2 + Σ φ2i'(0) δq2i − δθ1 − Σ φ1i'(l1) δq1i.
+Vector6 pin_forces(const VehicleParameters& p, const Vector6& /*x1*/, double tau1, double tau2) {
+  Eigen::Vector2d root1 = Eigen::Vector2d::Zero(), tip1, root2 = Eigen::Vector2d::Zero();
+  if (clamped_free(p)) {
+    tip1 = cantilever_boom(p, 1).tip_slope;
+  } else {
+    // φ_i' = (iπ/l) cos(iπs/l): iπ/l at the root, (−1)^i iπ/l at the tip.
+    root1 << kPi / p.l1, 2 * kPi / p.l1;
+    tip1 << -kPi / p.l1, 2 * kPi / p.l1;
+    root2 << kPi / p.l2, 2 * kPi / p.l2;
+  }
+  Vector6 Q;
+  Q[kTheta1] = tau1 - tau2;
+  Q[kTheta2] = tau2;
+  Q.segment<2>(kQ11) = tau1 * root1 - tau2 * tip1;
+  Q.segment<2>(kQ21) = tau2 * root2;
+  return Q;
+}
+
 double boom_deflection(const VehicleParameters& p, int boom, const Vector6& x1, double s) {
+  if (clamped_free(p)) return cantilever_boom(p, boom).deflection(boom_q(boom, x1), s);
   const double l = boom == 1 ? p.l1 : p.l2;
   const int first = boom == 1 ? kQ11 : kQ21;
   return x1[first] * std::sin(kPi * s / l) + x1[first + 1] * std::sin(2 * kPi * s / l);
 }
 
 double boom_slope(const VehicleParameters& p, int boom, const Vector6& x1, double s) {
+  if (clamped_free(p)) return cantilever_boom(p, boom).slope(boom_q(boom, x1), s);
   const double l = boom == 1 ? p.l1 : p.l2, k = kPi / l;
   const int first = boom == 1 ? kQ11 : kQ21;
   return x1[first] * k * std::cos(k * s) + x1[first + 1] * 2 * k * std::cos(2 * k * s);
 }
 
 DeflectionPeak peak_boom_deflection(const VehicleParameters& p, int boom, const Vector6& x1) {
+  if (clamped_free(p)) {
+    const CantileverBoom::Peak peak = cantilever_boom(p, boom).peak(boom_q(boom, x1));
+    return {peak.value, peak.at_s};
+  }
   // With u = πs/l and c = cos u, w = a sin u + b sin 2u has dw/du = 4b c² + a c − 2b, zero at
   // c = (−a ± √(a² + 32 b²)) / 8b (c = 0 when b = 0); w vanishes at both ends.
   const int first = boom == 1 ? kQ11 : kQ21;
@@ -220,8 +276,16 @@ std::optional<DeflectionPeak> deflection_past(const VehicleParameters& p, int bo
                                               const Vector6& x1) {
   const int first = boom == 1 ? kQ11 : kQ21;
   const double limit = fraction * (boom == 1 ? p.l1 : p.l2);
-  // |q_j1| + |q_j2| bounds the deflection: the exact peak is only sought near the limit.
-  if (std::abs(x1[first]) + std::abs(x1[first + 1]) <= limit) return std::nullopt;
+  // |q_j1| max|φ_j1| + |q_j2| max|φ_j2| bounds the deflection (max|sin| = 1): the exact peak is
+  // only sought near the limit.
+  if (clamped_free(p)) {
+    const Eigen::Vector2d bound = cantilever_boom(p, boom).mode_peak;
+    if (std::abs(x1[first]) * bound[0] + std::abs(x1[first + 1]) * bound[1] <= limit) {
+      return std::nullopt;
+    }
+  } else if (std::abs(x1[first]) + std::abs(x1[first + 1]) <= limit) {
+    return std::nullopt;
+  }
   const DeflectionPeak peak = peak_boom_deflection(p, boom, x1);
   if (peak.value <= limit) return std::nullopt;
   return peak;

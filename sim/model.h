@@ -2,6 +2,7 @@
 // M̄(x1) ẋ2 = Q − h(x1, x2), with h = V̄ x2² + N̄ x1 + R̄ (+ modal damping) in the paper's notation.
 #pragma once
 
+#include <memory>
 #include <optional>
 
 #include <Eigen/Dense>
@@ -10,8 +11,12 @@
 
 namespace boomsim::sim {
 
+class CantileverModel;
+
 // The equations of one model variant for one set of parameters. Construction precomputes the
-// coefficients; every method is a pure function of its arguments.
+// coefficients; every method is a pure function of its arguments. With clamped-free modes
+// (p.modes) the equations are CantileverModel's (sim/cantilever_model.h), M̄ has a coupled modal
+// block and accelerations() solves the 6 × 6 system.
 class BoomModel {
  public:
   explicit BoomModel(const VehicleParameters& p);
@@ -55,6 +60,7 @@ class BoomModel {
   Vector6 full_bias(const Angles& a, const Vector6& x1, const Vector6& x2) const;
 
   VehicleParameters p_;
+  std::shared_ptr<const CantileverModel> cantilever_;  // set for clamped-free modes only
   double a_;  // (½ m2 + m) l1 l2: rigid coupling of the two booms
   double b_;  // (2/π) m2 l1: coupling of boom 1's rotation with boom 2's first mode
   double G11_, G22_;
@@ -63,18 +69,30 @@ class BoomModel {
   Eigen::Vector4d stiffness_, modal_mass_, inverse_modal_mass_, damping_;
 };
 
-// The work platform (tip of boom 2). The pinned-pinned modes vanish at the boom ends, so it
-// depends on θ1, θ2 only.
+// The work platform (tip of boom 2) by the rigid kinematics of θ1, θ2: the true position for
+// pinned-pinned modes, which vanish at the boom ends.
 Eigen::Vector2d platform_position(const VehicleParameters& p, double theta1, double theta2);
+// The platform's true position with bending: P + l2 e2 + W2 n2 for clamped-free modes (P boom 1's
+// deflected tip, W_j = q_j1 + q_j2 boom j's tip deflection); the rigid one for pinned-pinned.
+Eigen::Vector2d platform_position(const VehicleParameters& p, const Vector6& x1);
 
-// Transverse deflection w_j(s) = q_j1 sin(πs/l_j) + q_j2 sin(2πs/l_j) of boom j (1 or 2) at arc
-// position s ∈ [0, l_j] [m]: the one implementation the metrics and the video use.
+// Generalized forces of the motor torques τ1 (turntable on boom 1's root) and τ2 (boom 1's tip on
+// boom 2's root) by virtual work on the relative angles at the pins: joint 1 turns by
+// θ1 + w1'(0), joint 2 by θ2 + w2'(0) − θ1 − w1'(l1). For clamped-free modes (w'(0) = 0)
+// Q = [τ1 − τ2, τ2, −τ2 φ11'(l1), −τ2 φ12'(l1), 0, 0]; for pinned-pinned the sine modes' slopes
+// at both pins enter.
+Vector6 pin_forces(const VehicleParameters& p, const Vector6& x1, double tau1, double tau2);
+
+// Transverse deflection w_j(s) of boom j (1 or 2) at arc position s ∈ [0, l_j] [m]:
+// q_j1 sin(πs/l_j) + q_j2 sin(2πs/l_j), or Σ φ_ji(s) q_ji in the clamped-free modes. The one
+// implementation the metrics and the video use.
 double boom_deflection(const VehicleParameters& p, int boom, const Vector6& x1, double s);
 // Its slope dw_j/ds at s.
 double boom_slope(const VehicleParameters& p, int boom, const Vector6& x1, double s);
 
-// The largest |w_j(s)| along boom j and where it is, exactly (the roots of dw/ds in closed form,
-// not a search on a grid).
+// The largest |w_j(s)| along boom j and where it is, exactly: for pinned-pinned modes the roots of
+// dw/ds in closed form; for clamped-free ones the roots of dw/ds bracketed on a fine grid and
+// bisected, and the tip (to ~1e-12 of the boom's length in s, far finer in w).
 struct DeflectionPeak {
   double value = 0;  // |w| [m]
   double at_s = 0;   // [m] from the boom's root

@@ -74,6 +74,7 @@ endfunction()
 
 boomsim_test(model_test sim/model_test.cc LINK boomsim_sim)
 boomsim_test(cantilever_modes_test sim/cantilever_modes_test.cc LINK boomsim_sim)
+boomsim_test(cantilever_model_test sim/cantilever_model_test.cc LINK boomsim_sim)
 boomsim_test(reference_test sim/reference_test.cc LINK boomsim_sim)
 boomsim_test(controller_test sim/controller_test.cc LINK boomsim_sim)
 boomsim_test(simulate_test sim/simulate_test.cc LINK boomsim_sim)
