@@ -9,6 +9,7 @@
 namespace boomsim::sim {
 
 void root_tangent(const VehicleParameters& p, Vector6& x1, Vector6& x2) {
+  if (p.modes == ModeFamily::clamped_free) return;  // θ_j is the tangent at the clamped root
   const double k1 = std::numbers::pi / p.l1, k2 = std::numbers::pi / p.l2;
   x1[kTheta1] += k1 * (x1[kQ11] + 2 * x1[kQ12]);
   x1[kTheta2] += k2 * (x1[kQ21] + 2 * x1[kQ22]);

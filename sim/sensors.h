@@ -14,7 +14,8 @@ namespace boomsim::sim {
 using boomsim::to_string;
 
 // chord: θ_j, the model's coordinate; root_tangent: θ_j + Σ_i (iπ/l_j) q_ji, the tangent of the
-// bent boom at its joint (what an encoder on the joint reads).
+// bent boom at its joint (what an encoder on the joint reads); θ_j itself for clamped-free modes,
+// whose booms are clamped at their roots at θ_j.
 enum class JointAngle { chord, root_tangent };
 
 struct SensorSettings {

@@ -259,6 +259,21 @@ TEST(Sensors, TheRootTangentIsTheChordAngleplusTheBoomsSlopeAtTheJoint) {
   EXPECT_GT(leak, 1e-7) << "the modes should leak into the measured angle";
 }
 
+// Clamped-free booms are clamped at their roots at θ_j: the root tangent is θ_j itself.
+TEST(Sensors, TheRootTangentOfClampedFreeBoomsIsTheirAngle) {
+  VehicleParameters p;
+  p.model = ModelVariant::full;
+  p.modes = ModeFamily::clamped_free;
+  const Vector6 x1 = (Vector6() << 1.1, 0.4, 0.01, -0.002, 0.02, 0.003).finished();
+  const Vector6 x2 = (Vector6() << 0.2, -0.1, 0.3, 0.1, -0.2, 0.05).finished();
+  Vector6 y1 = x1, y2 = x2;
+  root_tangent(p, y1, y2);
+  EXPECT_EQ(y1, x1);
+  EXPECT_EQ(y2, x2);
+  EXPECT_EQ(boom_slope(p, 1, x1, 0), 0);
+  EXPECT_EQ(boom_slope(p, 2, x1, 0), 0);
+}
+
 TEST(Wind, TheBasketForceIsTheDragOfTheWindAndBacksteppingHoldsThePredictedOffset) {
   Scenario s = holding_job(3.0);
   s.disturbance.wind_speed = 12.5;
