@@ -193,6 +193,9 @@ TEST(CantileverModes, PrintTheDefaultVehiclesModeTable) {
                 b.A[1], b.B[0], b.B[1], b.C(0, 0), b.C(0, 1), b.C(1, 1), b.K(0, 0), b.K(0, 1),
                 b.K(1, 1));
   }
+  const Eigen::Vector4d pinned = modal_frequencies(p) / (2 * kPi);
+  std::printf("pinned-pinned, for comparison: %.4f %.4f Hz (boom 1), %.4f %.4f Hz (boom 2)\n",
+              pinned[0], pinned[1], pinned[2], pinned[3]);
   EXPECT_NEAR(cantilever_boom(p, 1).tip_mass, 700, 0);
   EXPECT_NEAR(cantilever_boom(p, 2).tip_mass, 150, 0);
 }
