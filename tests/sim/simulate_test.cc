@@ -115,6 +115,26 @@ TEST(ClosedLoop, NonZeroDeflectionsAndUnequalGainsFollowTheAnalyticSolution) {
   }
 }
 
+// The clamped-free model behind the same law: with all six Q and the controller's model equal to
+// the plant, the error still obeys the linear dynamics (the law needs only M and h).
+TEST(ClosedLoop, ClampedFreeBoomsFollowTheAnalyticErrorDynamics) {
+  Scenario s;
+  s.vehicle.model = ModelVariant::full;
+  s.vehicle.modes = ModeFamily::clamped_free;
+  s.vehicle.damping = {0.01, 0.02};
+  s.controller.model = s.vehicle;
+  s.initial.x1.tail<4>() << 0.01, -0.001, 0.015, 0.0005;
+  s.initial.x2.tail<4>() << 0.0, 0.03, -0.1, 0.0;
+  s.reference.set_kind(ReferenceKind::quintic);
+  Quintic& move = std::get<Quintic>(s.reference.form);
+  move.start_time = 0.5;
+  move.end_time = 2;
+  s.solver.duration = 3;
+  for (const NamedMethod& method : {NamedMethod{IntegrationMethod::automatic}, kEveryMethod[1]}) {
+    EXPECT_LT(worst_deviation_from_analytic(with_method(s, method)), 1e-7) << name(method);
+  }
+}
+
 // The joints-only job: its four modes (74-300 Hz) ring undamped, 1426 periods in 2 s. The
 // reference is Adams at rtol 1e-12, and erk (Fehlberg) at 1e-12 agrees with it to 2e-12 m (a
 // second method). A tolerance-controlled method's global error on an oscillator grows with the
