@@ -8,6 +8,7 @@
 #include <complex>
 #include <limits>
 #include <numbers>
+#include <tuple>
 #include <utility>
 
 #include "sim/controller.h"
@@ -153,6 +154,37 @@ void default_gains(const Draft& draft, Scenario& sc) {
   }
   if (!draft.kp_given) c.kp = defaults.kp;
   if (!draft.kd_given) c.kd = defaults.kd;
+}
+
+// Joints-only actuation: motor torques at the pins unless the job says "chord", read by encoders
+// at the pins unless the job names the sensor.
+void default_input_map(const Draft& draft, Scenario& sc) {
+  ControllerSettings& c = sc.controller;
+  if (c.actuation != Actuation::joints) return;
+  if (!draft.torque_map_given) c.torque_map = TorqueMap::pins;
+  if (!draft.joint_angle_given && c.torque_map == TorqueMap::pins)
+    sc.sensors.joint_angle = JointAngle::root_tangent;
+}
+
+// The cantilever modes come with the complete Lagrangian only: the paper's printed matrices are
+// the sine modes'.
+void check_modes(const Scenario& sc, Problems& out) {
+  for (const auto& [p, section, key] :
+       {std::tuple{&sc.vehicle, "vehicle", "modes"},
+        std::tuple{&sc.controller.model, "controller", "model.modes"}}) {
+    if (p->modes != ModeFamily::clamped_free || p->model == ModelVariant::full) continue;
+    // The controller's model is the plant's unless the job says otherwise: one problem then.
+    const VehicleParameters& plant = sc.vehicle;
+    if (p != &plant && p->modes == plant.modes && p->model == plant.model) continue;
+    add(out, section, key,
+        std::string("got \"clamped-free\" with ") +
+            (section == std::string("vehicle") ? "" : "controller.") + "model = \"" +
+            to_string(p->model) +
+            "\", whose printed matrices belong to the "
+            "pinned-pinned sine modes",
+        "\"clamped-free\" with model = \"full\" (the complete Lagrangian), or "
+        "\"pinned-pinned\"");
+  }
 }
 
 // A start the run would at once end as diverged.
@@ -391,8 +423,10 @@ Compiled compile(const Draft& draft, const CompileOptions& options) {
   if (draft.initial_platform)
     place_initial_platform(sc, *draft.initial_platform, out.value_problems);
   default_gains(draft, sc);
+  default_input_map(draft, sc);
 
   Problems& problems = out.scenario_problems;
+  check_modes(sc, problems);
   check_start(sc, problems);
   check_sampling(sc, options, problems);
   check_controller(sc, draft.delay, problems);

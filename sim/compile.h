@@ -28,6 +28,10 @@ struct Draft {
   bool elbow_given = false;  // reference.elbow read (else the initial pose's elbow)
   bool kp_given = false;     // controller.kp (else the baseline's default gains)
   bool kd_given = false;     // controller.kd
+  // controller.torque_map and sensors.joint_angle: else, with joints-only actuation, torques at
+  // the pins read by encoders at the pins (the physical pair).
+  bool torque_map_given = false;
+  bool joint_angle_given = false;
   // reference.shaper_frequency = "auto": the loop's lowest lightly damped mode, and its damping
   // unless shaper_damping is given (the key is there; a default is boom 2's modal damping).
   bool shaper_frequency_auto = false;

@@ -17,6 +17,11 @@ using boomsim::to_string;
 enum class ControllerKind { backstepping, pd, computed_torque, none };
 // Which generalized forces reach the plant: all six (the paper) or the joint torques Q1, Q2 only.
 enum class Actuation { full, joints };
+// How joints-only commands U1, U2 (meant for θ1, θ2) reach the plant: as motor torques at the
+// pins, τ2 = U2 between boom 1's tip and boom 2's root, τ1 = U1 + U2 between the turntable and
+// boom 1's root, which by virtual work also drive the modes (pin_forces); or on the chord angles
+// alone (Q = [U1, U2, 0, 0, 0, 0]: boomsim's earlier map, where no pin is; not physical).
+enum class TorqueMap { pins, chord };
 
 // The law as it runs: continuously, or evaluated every `period` and applied `delay` after its
 // sample, held in between (zero-order hold).
@@ -42,7 +47,8 @@ struct ControllerSettings {
   std::array<double, 2> integral_limit = {0, 0};  // |ki ∫e| at most this [N m]; 0: none
   bool gravity_compensation = true;               // pd
   Actuation actuation = Actuation::full;
-  ControllerTiming timing;  // continuous unless sampled
+  TorqueMap torque_map = TorqueMap::chord;  // joints only; a job's default is pins (compile)
+  ControllerTiming timing;                  // continuous unless sampled
   VehicleParameters
       model;  // the controller's model; the plant's values unless a job says otherwise
 
@@ -118,6 +124,14 @@ struct EnumNames<sim::Actuation> {
   static constexpr std::array<std::pair<sim::Actuation, const char*>, 2> names = {{
       {sim::Actuation::full, "full"},
       {sim::Actuation::joints, "joints"},
+  }};
+};
+
+template <>
+struct EnumNames<sim::TorqueMap> {
+  static constexpr std::array<std::pair<sim::TorqueMap, const char*>, 2> names = {{
+      {sim::TorqueMap::pins, "pins"},
+      {sim::TorqueMap::chord, "chord"},
   }};
 };
 

@@ -49,6 +49,11 @@ Vector6 ClosedLoop::applied(double t, const Vector6& x1, const Vector6& x2,
     Q = commanded(x1, x2, ref);
     for (int j = 0; j < 2; ++j) Q[j] = saturate(Q[j], scenario->actuators.torque_limit[j]);
   }
+  // Joints-only commands as motor torques at the pins: τ2 = U2, τ1 = U1 + U2 (so that the
+  // joint angles' own forces are still U1, U2); the drives and limits act on U.
+  const ControllerSettings& c = scenario->controller;
+  if (c.actuation == Actuation::joints && c.torque_map == TorqueMap::pins)
+    Q = pin_forces(plant().parameters(), x1, Q[0] + Q[1], Q[1]);
   for (int j = 0; j < 2; ++j) peak_applied[j] = std::max(peak_applied[j], std::abs(Q[j]));
   return Q;
 }

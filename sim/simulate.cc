@@ -33,7 +33,10 @@ Sample make_sample(const ClosedLoop& loop, double t, const Vector12& state) {
   if (s.disturbance.windy())
     out.Q_disturbance = wind_forces(s.disturbance, s.vehicle, t, out.x1, out.x2, &out.wind_force);
   out.load = loop.plant().parameters().load;
-  out.platform = platform_position(s.vehicle, out.x1[kTheta1], out.x1[kTheta2]);
+  out.platform = platform_position(s.vehicle, out.x1);
+  out.sway = out.platform - platform_position(s.vehicle, out.x1[kTheta1], out.x1[kTheta2]);
+  out.tip = {boom_deflection(s.vehicle, 1, out.x1, s.vehicle.l1),
+             boom_deflection(s.vehicle, 2, out.x1, s.vehicle.l2)};
   out.platform_ref = platform_position(s.vehicle, ref.r[kTheta1], ref.r[kTheta2]);
   out.energy = loop.plant().kinetic_energy(out.x1, out.x2) + loop.plant().potential_energy(out.x1);
   out.lyapunov = lyapunov_function(s.controller.c1, out.x1, out.x2, ref);

@@ -24,7 +24,11 @@ struct Sample {
   double load = 0;                                       // the plant's load at t [kg]
   std::uint8_t limits = 0;      // kSaturated1 | kSaturated2 | kRateLimited1 | kRateLimited2
   Vector6 r = Vector6::Zero();  // reference
-  Eigen::Vector2d platform = Eigen::Vector2d::Zero();      // work platform (x, y) [m]
+  Eigen::Vector2d platform = Eigen::Vector2d::Zero();  // work platform (x, y), with bending [m]
+  // The platform's displacement from the rigid kinematics of θ1, θ2, and each boom's tip
+  // deflection w_j(l_j) [m]: zero for pinned-pinned modes, which vanish at the boom ends.
+  Eigen::Vector2d sway = Eigen::Vector2d::Zero();
+  Eigen::Vector2d tip = Eigen::Vector2d::Zero();
   Eigen::Vector2d platform_ref = Eigen::Vector2d::Zero();  // platform position of the reference
   double energy = 0;                                       // plant's kinetic + potential energy [J]
   double lyapunov = 0;                                     // V2 = ½ z1ᵀz1 + ½ z2ᵀz2

@@ -155,6 +155,11 @@ constexpr JobKey kJobKeys[] = {
     choice("vehicle", "model", field<&Vehicle::model>, "`\"paper\"`",
            "equations as printed; with the two errata corrections (energy-consistent); the "
            "complete assumed-mode Lagrangian (modal gravity, q-dependent inertia)"),
+    choice("vehicle", "modes", field<&Vehicle::modes>, "`\"pinned-pinned\"`",
+           "the booms' assumed modes: the paper's sin(iπs/l), zero at both ends of each boom "
+           "(the platform never sways); or each boom's first two cantilever modes, clamped at "
+           "its root with what it carries at its tip (docs/MODEL.md)")
+        .rule("`\"clamped-free\"` needs `model = \"full\"`"),
     number("vehicle", "l1", field<&Vehicle::l1>, kLength, "m", "`7.5`", "boom 1's length"),
     number("vehicle", "l2", field<&Vehicle::l2>, kLength, "m", "`8.5`", "boom 2's length"),
     number("vehicle", "m1", field<&Vehicle::m1>, kMass, "kg", "`650`", "boom 1's mass"),
@@ -318,6 +323,12 @@ constexpr JobKey kJobKeys[] = {
            "all six Q applied (the paper); only the joint torques Q1, Q2 (a real vehicle)")
         .rule("`\"joints\"` with `pd` and `computed-torque`")
         .write_rank(1),
+    choice("controller", "torque_map", field<&Controller::torque_map>,
+           "`\"pins\"` (with `actuation = \"joints\"`)",
+           "joints only: the commands U1, U2 as motor torques at the pins (τ2 = U2 at the "
+           "knuckle, τ1 = U1 + U2 at the turntable), which also drive the modes; or on the chord "
+           "angles alone (boomsim's earlier map: not physical, kept for comparison)")
+        .write_rank(1),
     number("controller", "sample_period", field<&sim::Draft::sample_period>, kTime, "s", "`0`",
            "0: the law acts continuously; > 0: it is evaluated every period and held "
            "(zero-order hold)")
@@ -391,9 +402,11 @@ constexpr JobKey kJobKeys[] = {
             "", "`0`", "encoder resolution on θ (0: exact)")
         .rule(kSampled)
         .comment("0 = exact angles"),
-    choice("sensors", "joint_angle", field<&Sensors::joint_angle>, "`\"chord\"`",
+    choice("sensors", "joint_angle", field<&Sensors::joint_angle>,
+           "`\"root-tangent\"` with torques at the pins, else `\"chord\"`",
            "the model's θ_j (the paper), or the bent boom's tangent at its joint, θ_j + Σ_i "
-           "(iπ/l_j) q_ji (what a joint encoder reads)")
+           "(iπ/l_j) q_ji with pinned-pinned modes, θ_j itself with clamped-free ones (what a "
+           "joint encoder reads)")
         .comment("chord or root-tangent"),
     number("sensors.sigma", "theta", field<&Sensors::sigma_theta>, Bound{0, 1}, "rad", "`0`",
            "noise on the angles")

@@ -53,10 +53,10 @@ using Slot =
                  long*, std::uint64_t*, bool*, std::string*, std::optional<double>*, FlaggedNumber,
                  std::vector<double>*, std::vector<std::string>*, std::vector<sim::PayloadStep>*,
                  std::vector<Output>*, std::vector<render::FigureFormat>*,
-                 std::vector<Eigen::Vector2d>*, sim::ModelVariant*, sim::ControllerKind*,
-                 sim::Actuation*, sim::JointAngle*, sim::IntegrationMethod*, sim::ErkTable*,
-                 sim::PathProfile*, sim::Elbow*, sim::Shaper*, sim::Reference*, render::CameraKind*,
-                 render::Antialias*>;
+                 std::vector<Eigen::Vector2d>*, sim::ModelVariant*, sim::ModeFamily*,
+                 sim::ControllerKind*, sim::TorqueMap*, sim::Actuation*, sim::JointAngle*,
+                 sim::IntegrationMethod*, sim::ErkTable*, sim::PathProfile*, sim::Elbow*,
+                 sim::Shaper*, sim::Reference*, render::CameraKind*, render::Antialias*>;
 
 // The structs a table's values are read into (and written from): a row's member takes its own
 // of them. A reader gives those of the table it reads (a [controller.model] the controller's

@@ -163,6 +163,7 @@ void read_controller(Validator& v, const toml::table& t, sim::Draft& draft) {
                if (const toml::table* model = v.table(t, "controller", "model"))
                  read_vehicle(v, *model, "controller.model", c.model);
              });
+  draft.torque_map_given = t.get("torque_map") != nullptr;
   draft.kp_given = baseline && t.get("kp") != nullptr;
   draft.kd_given = baseline && t.get("kd") != nullptr;
 }
@@ -296,7 +297,10 @@ sim::Draft read_scenario(Validator& v, const toml::table& root, ValueSlots& slot
   read_initial_platform(v, root, draft, slots);
   if (const toml::table* t = v.table(root, "", "controller")) read_controller(v, *t, draft);
   if (const toml::table* t = v.table(root, "", "actuators")) read_actuators(v, *t, sc.actuators);
-  if (const toml::table* t = v.table(root, "", "sensors")) read_sensors(v, *t, sc.sensors);
+  if (const toml::table* t = v.table(root, "", "sensors")) {
+    read_sensors(v, *t, sc.sensors);
+    draft.joint_angle_given = t->get("joint_angle") != nullptr;
+  }
   if (const toml::table* t = v.table(root, "", "disturbance"))
     read_disturbance(v, *t, sc.disturbance);
   if (const toml::table* t = v.table(root, "", "simulation")) read_simulation(v, *t, sc.solver);

@@ -26,6 +26,7 @@ unsigned csv_extras(const sim::Scenario& scenario) {
   if (scenario.actuators.any()) extras |= kCommandColumns;
   if (scenario.disturbance.windy()) extras |= kWindColumns;
   if (!scenario.disturbance.payload_steps.empty()) extras |= kLoadColumn;
+  if (scenario.vehicle.modes == sim::ModeFamily::clamped_free) extras |= kSwayColumns;
   return extras;
 }
 
@@ -91,11 +92,22 @@ std::vector<CsvColumn> columns_with(unsigned extras) {
       c.push_back({"load", [](const Sample& s) { return s.load; },
                    [](Sample& s, double v) { s.load = v; }});
     }
+    if (extras & kSwayColumns) {
+      for (int i = 0; i < 2; ++i) {
+        c.push_back({i ? "sway_y" : "sway_x", [i](const Sample& s) { return s.sway[i]; },
+                     [i](Sample& s, double v) { s.sway[i] = v; }});
+      }
+      for (int i = 0; i < 2; ++i) {
+        c.push_back({joined("tip", std::to_string(i + 1)),
+                     [i](const Sample& s) { return s.tip[i]; },
+                     [i](Sample& s, double v) { s.tip[i] = v; }});
+      }
+    }
     return c;
   }
 }
 
-constexpr unsigned kAllExtras = kCommandColumns | kWindColumns | kLoadColumn;
+constexpr unsigned kAllExtras = kCommandColumns | kWindColumns | kLoadColumn | kSwayColumns;
 
 }  // namespace
 

@@ -23,8 +23,15 @@ struct CsvColumn {
 };
 // The columns after the fixed ones, written only where the job has what they show, in this order:
 // Q1_cmd,Q2_cmd ([actuators]: the command before the drives), wind_Fx,wind_Fy (wind: its force
-// on the basket, N) and load (payload steps: the plant's load, kg).
-enum CsvExtra : unsigned { kCommandColumns = 1, kWindColumns = 2, kLoadColumn = 4 };
+// on the basket, N), load (payload steps: the plant's load, kg) and sway_x,sway_y,tip1,tip2
+// (clamped-free modes: the platform's displacement from the rigid kinematics and each boom's tip
+// deflection, m; x, y are then the platform's true position).
+enum CsvExtra : unsigned {
+  kCommandColumns = 1,
+  kWindColumns = 2,
+  kLoadColumn = 4,
+  kSwayColumns = 8
+};
 unsigned csv_extras(const sim::Scenario& scenario);
 
 const std::vector<CsvColumn>& trajectory_columns(unsigned extras = 0);
