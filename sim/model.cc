@@ -212,6 +212,22 @@ Eigen::Vector2d platform_position(const VehicleParameters& p, const Vector6& x1)
   return p.l1 * e1 + W1 * n1 + p.l2 * e2 + W2 * n2;
 }
 
+Eigen::Matrix<double, 2, 6> platform_jacobian(const VehicleParameters& p, const Vector6& x1) {
+  const double t1 = x1[kTheta1], t2 = x1[kTheta2];
+  const Eigen::Vector2d e1(std::cos(t1), std::sin(t1)), n1(-e1.y(), e1.x());
+  const Eigen::Vector2d e2(std::cos(t2), std::sin(t2)), n2(-e2.y(), e2.x());
+  Eigen::Matrix<double, 2, 6> J = Eigen::Matrix<double, 2, 6>::Zero();
+  J.col(kTheta1) = p.l1 * n1;
+  J.col(kTheta2) = p.l2 * n2;
+  if (!clamped_free(p)) return J;
+  // de/dθ = n and dn/dθ = −e: the deflections W_j n_j turn with their booms.
+  J.col(kTheta1) -= (x1[kQ11] + x1[kQ12]) * e1;
+  J.col(kTheta2) -= (x1[kQ21] + x1[kQ22]) * e2;
+  J.col(kQ11) = J.col(kQ12) = n1;
+  J.col(kQ21) = J.col(kQ22) = n2;
+  return J;
+}
+
 // δ(joint 1) = δθ1 + Σ φ1i'(0) δq1i, δ(joint 2) = δθ2 + Σ φ2i'(0) δq2i − δθ1 − Σ φ1i'(l1) δq1i.
 Vector6 pin_forces(const VehicleParameters& p, const Vector6& /*x1*/, double tau1, double tau2) {
   Eigen::Vector2d root1 = Eigen::Vector2d::Zero(), tip1, root2 = Eigen::Vector2d::Zero();

@@ -75,6 +75,9 @@ Eigen::Vector2d platform_position(const VehicleParameters& p, double theta1, dou
 // The platform's true position with bending: P + l2 e2 + W2 n2 for clamped-free modes (P boom 1's
 // deflected tip, W_j = q_j1 + q_j2 boom j's tip deflection); the rigid one for pinned-pinned.
 Eigen::Vector2d platform_position(const VehicleParameters& p, const Vector6& x1);
+// Its Jacobian ∂p/∂x1: l_j n_j on θ_j for pinned-pinned modes (which do not move the platform);
+// for clamped-free ones l_j n_j − W_j e_j on θ_j and n_j on q_j1 and q_j2.
+Eigen::Matrix<double, 2, 6> platform_jacobian(const VehicleParameters& p, const Vector6& x1);
 
 // Generalized forces of the motor torques τ1 (turntable on boom 1's root) and τ2 (boom 1's tip on
 // boom 2's root) by virtual work on the relative angles at the pins: joint 1 turns by
