@@ -45,13 +45,16 @@ double wind_speed(const DisturbanceSettings& d, double t);
 Eigen::Vector2d basket_wind_force(const DisturbanceSettings& d, double wind,
                                   const Eigen::Vector2d& platform_velocity);
 
-// The platform velocity of the rigid booms.
+// The platform's true velocity J ẋ1, J = platform_jacobian(p, x1) (sim/model.h): the rigid booms'
+// for pinned-pinned modes, with the tip deflections' share for clamped-free ones.
 Eigen::Vector2d platform_velocity(const VehicleParameters& p, const Vector6& x1, const Vector6& x2);
 
-// The generalized forces of the wind: the basket's force through the platform's Jacobian, plus
-// (with boom_area_per_length) a uniform drag normal to each boom from the wind's normal component,
-// through the rotation of the boom and its first (symmetric) mode; `basket` receives the
-// basket's force.
+// The generalized forces of the wind: the basket's force (at the platform's true velocity) through
+// the true platform's Jacobian, Jᵀ F, plus (with boom_area_per_length) a uniform drag normal to
+// each boom from the wind's component along its root normal n_j, by virtual work on every point
+// of the booms (through ∫φ_ji ds on the modes, and for boom 2 through the motion of its root,
+// boom 1's tip); `basket` receives the basket's force. The booms' own motion and slope are left
+// out of their drag.
 Vector6 wind_forces(const DisturbanceSettings& d, const VehicleParameters& p, double t,
                     const Vector6& x1, const Vector6& x2, Eigen::Vector2d* basket = nullptr);
 
