@@ -21,8 +21,7 @@ bool clamped_free(const VehicleParameters& p) {
 // per q1i, so u·n2 = l1 cd − W1 sd and n1·n2 = cd.
 Vector6 clamped_free_boom_drag(const VehicleParameters& p, const Vector6& x1, double f1,
                                double f2) {
-  const CantileverBoom& boom1 = cantilever_boom(p, 1);
-  const Eigen::Vector2d span1 = boom1.A * (p.l1 / p.m1);
+  const Eigen::Vector2d span1 = cantilever_boom(p, 1).A * (p.l1 / p.m1);
   const Eigen::Vector2d span2 = cantilever_boom(p, 2).A * (p.l2 / p.m2);
   const double delta = x1[kTheta1] - x1[kTheta2];
   const double cd = std::cos(delta), sd = std::sin(delta);
