@@ -50,19 +50,27 @@ std::vector<Vertex> ribbon(const std::vector<Vector2d>& points, float width, flo
   return out;
 }
 
-// Boom j (0 or 1) from `start` at the state x1, appended to `out`; returns the boom's far end on
-// its undeflected line (where the next boom's pin is).
-Vector2d add_boom(std::vector<Vertex>& out, const sim::VehicleParameters& p, const sim::Vector6& x1,
-                  double exaggeration, int j, const Vector2d& start) {
+bool clamped_free(const sim::VehicleParameters& p) {
+  return p.modes == sim::ModeFamily::clamped_free;
+}
+
+// Boom j (0 or 1) from `start` at the state x1, appended to `out`, its centre line into `line`.
+// Returns where the next boom's root is drawn: the boom's far end on its undeflected line for
+// pinned-pinned modes (they vanish there), its drawn, deflected tip for clamped-free ones.
+Vector2d add_boom(std::vector<Vertex>& out, std::vector<Vector2d>& line,
+                  const sim::VehicleParameters& p, const sim::Vector6& x1, double exaggeration,
+                  int j, const Vector2d& start) {
   const double theta = x1[j], l = j == 0 ? p.l1 : p.l2;
   const Vector2d e(std::cos(theta), std::sin(theta)), n(-e.y(), e.x());
   const float a = kBoomHalfHeight[j], b = kBoomHalfWidth[j];
   std::vector<Vector3f> centre(kBoomSegments + 1), across(kBoomSegments + 1);
+  line.clear();
   for (int i = 0; i <= kBoomSegments; ++i) {
     const double s = l * i / kBoomSegments;
     const double w = exaggeration * sim::boom_deflection(p, j + 1, x1, s);
     const double slope = exaggeration * sim::boom_slope(p, j + 1, x1, s);
-    centre[i] = to3(start + s * e + w * n);
+    line.push_back(start + s * e + w * n);
+    centre[i] = to3(line.back());
     const Vector2d tangent = (e + slope * n).normalized();
     across[i] = to3(Vector2d(-tangent.y(), tangent.x()));
   }
@@ -89,7 +97,7 @@ Vector2d add_boom(std::vector<Vertex>& out, const sim::VehicleParameters& p, con
              c0 + a * m0 - b * z, -z, -z, color);
   }
   cap(kBoomSegments);
-  return start + l * e;
+  return clamped_free(p) ? line.back() : start + l * e;
 }
 
 // The knuckle: a pin through both booms at `pin`, boom 1's tip.
@@ -147,20 +155,42 @@ std::vector<Vertex> ground_vertices() {
   return quad;
 }
 
+DrawnJoints drawn_joints(const sim::VehicleParameters& p, const sim::Vector6& x1,
+                         double exaggeration) {
+  const double theta1 = x1[sim::kTheta1], theta2 = x1[sim::kTheta2];
+  if (!clamped_free(p)) {
+    return {Vector2d(p.l1 * std::cos(theta1), p.l1 * std::sin(theta1)),
+            sim::platform_position(p, theta1, theta2)};
+  }
+  // As add_boom draws the tips: start + l e + k w(l) n, boom 2 starting at boom 1's.
+  const Vector2d e1(std::cos(theta1), std::sin(theta1)), n1(-e1.y(), e1.x());
+  const Vector2d e2(std::cos(theta2), std::sin(theta2)), n2(-e2.y(), e2.x());
+  const double w1 = exaggeration * sim::boom_deflection(p, 1, x1, p.l1);
+  const double w2 = exaggeration * sim::boom_deflection(p, 2, x1, p.l2);
+  DrawnJoints d;
+  d.knuckle = p.l1 * e1 + w1 * n1;
+  d.platform = d.knuckle + p.l2 * e2 + w2 * n2;
+  return d;
+}
+
 void BoomMesh::reserve() {
   // Both booms (4 quads a segment, two caps) and the pin, with room to spare.
   vertices.reserve(2 * (4 * 6 * kBoomSegments + 12) + 6 * 4 * 16);
+  for (std::vector<Vector2d>& line : centre_lines) line.reserve(kBoomSegments + 1);
 }
 
 void BoomMesh::build(const sim::VehicleParameters& p, const sim::Vector6& x1, double exaggeration) {
   vertices.clear();
   Vector2d start(0, 0);
   for (int j = 0; j < 2; ++j) {
-    start = add_boom(vertices, p, x1, exaggeration, j, start);
+    start = add_boom(vertices, centre_lines[j], p, x1, exaggeration, j, start);
     part_ends[j] = vertices.size();
   }
-  // Boom 1's tip: back from boom 2's far end along boom 2.
-  add_pin(vertices, to3(start - p.l2 * Vector2d(std::cos(x1[1]), std::sin(x1[1]))));
+  // Boom 1's tip: where boom 2 starts for clamped-free modes; for pinned-pinned (boom 2 on the
+  // undeflected line) back from boom 2's far end along boom 2.
+  pin = clamped_free(p) ? centre_lines[1].front()
+                        : Vector2d(start - p.l2 * Vector2d(std::cos(x1[1]), std::sin(x1[1])));
+  add_pin(vertices, to3(pin));
   part_ends[2] = vertices.size();
 }
 

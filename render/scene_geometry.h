@@ -32,10 +32,26 @@ std::vector<Vertex> reference_path_vertices(const std::vector<Eigen::Vector2d>& 
 // The ground: one large square at the ground's level, for the grid shader.
 std::vector<Vertex> ground_vertices();
 
-// The two booms as box sections bent along w_j(s) (exaggerated), and the knuckle pin.
+// Where the drawing puts the knuckle (boom 1's drawn tip, boom 2's root) and the platform (boom
+// 2's drawn tip) at x1 with the deflections drawn `exaggeration` (k) times. Clamped-free booms
+// carry boom 2 on boom 1's deflected tip: knuckle P = l1 e1 + k W1 n1, platform P + l2 e2 + k W2 n2
+// (W_j boom j's tip deflection; k = 1 gives the true sim::platform_position(p, x1)). Pinned-pinned
+// modes vanish at the ends: the rigid l1 e1 and sim::platform_position(p, θ1, θ2), whatever k.
+struct DrawnJoints {
+  Eigen::Vector2d knuckle = Eigen::Vector2d::Zero();
+  Eigen::Vector2d platform = Eigen::Vector2d::Zero();
+};
+DrawnJoints drawn_joints(const sim::VehicleParameters& p, const sim::Vector6& x1,
+                         double exaggeration);
+
+// The two booms as box sections bent along w_j(s) (exaggerated), and the knuckle pin. Clamped-free
+// booms are drawn as drawn_joints says: boom 2 from boom 1's drawn tip.
 struct BoomMesh {
   std::vector<Vertex> vertices;
   std::size_t part_ends[3] = {};  // where boom 1's, boom 2's and the pin's vertices end
+  // Boom j's drawn centre line in the motion plane, root to tip, and the pin's centre [m].
+  std::vector<Eigen::Vector2d> centre_lines[2];
+  Eigen::Vector2d pin = Eigen::Vector2d::Zero();
   // Reserves room for the mesh (the same for every state: the GL buffer is made this large).
   void reserve();
   void build(const sim::VehicleParameters& p, const sim::Vector6& x1, double exaggeration);
