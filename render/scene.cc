@@ -97,16 +97,18 @@ struct SceneRenderer::Impl {
   }
 
   // The actual and reference paths, the scene's bounds (the basket wherever the platform, its
-  // reference or the elbow goes) and the most samples one frame adds to the path.
+  // reference or the elbow goes) and the most samples one frame adds to the path. The actual
+  // path is where the basket is drawn (clamped-free: bending exaggerated as the booms' is, so the
+  // path ends at the basket); the reference path is rigid.
   void build_paths() {
     std::vector<Vector2d> actual, reference;  // one point per sample
     const sim::VehicleParameters& p = trajectory.vehicle;
     for (const sim::Sample& s : trajectory.samples) {
-      actual.push_back(s.platform);
+      const Vector2d platform = drawn_platform(p, s.x1, s.platform, exaggeration);
+      actual.push_back(platform);
       reference.push_back(s.platform_ref);
-      const Vector2d elbow(p.l1 * std::cos(s.x1[sim::kTheta1]),
-                           p.l1 * std::sin(s.x1[sim::kTheta1]));
-      for (const Vector2d& q : {s.platform, s.platform_ref, elbow}) {
+      const Vector2d elbow = drawn_joints(p, s.x1, exaggeration).knuckle;
+      for (const Vector2d& q : {platform, s.platform_ref, elbow}) {
         scene_bounds.extend(to3(q) + basket_bounds.min());
         scene_bounds.extend(to3(q) + basket_bounds.max());
       }
@@ -196,7 +198,8 @@ struct SceneRenderer::Impl {
     use_lit(cam, vp, false);
     const GLuint lit = programs.lit;
     const GLint offset = glGetUniformLocation(lit, "offset");
-    glUniform3f(offset, static_cast<float>(f.platform.x()), static_cast<float>(f.platform.y()), 0);
+    glUniform3f(offset, static_cast<float>(f.platform_drawn.x()),
+                static_cast<float>(f.platform_drawn.y()), 0);
     const bool faded = spec.basket_opacity < 1;
     if (faded) {
       glUniform1f(glGetUniformLocation(lit, "opacity"), static_cast<float>(spec.basket_opacity));
@@ -246,7 +249,8 @@ struct SceneRenderer::Impl {
     std::vector<Eigen::Vector3d> corners;
     for (int k = 0; k < 8; ++k) {
       const Vector3f c = basket_bounds.corner(static_cast<Eigen::AlignedBox3f::CornerType>(k));
-      corners.push_back(c.cast<double>() + Eigen::Vector3d(f.platform.x(), f.platform.y(), 0));
+      corners.push_back(c.cast<double>() +
+                        Eigen::Vector3d(f.platform_drawn.x(), f.platform_drawn.y(), 0));
     }
     add(corners.begin(), corners.end(), [](const Eigen::Vector3d& p) { return p; });
     // The path so far stays drawn in the frame target; only its newest segments change.
@@ -391,7 +395,7 @@ SceneRenderer::~SceneRenderer() = default;
 
 FrameState SceneRenderer::render_scene(double t, cv::Mat& bgr, double speed) {
   impl_->gl->make_current();
-  FrameState f = state_at(impl_->trajectory, t);
+  FrameState f = state_at(impl_->trajectory, t, impl_->exaggeration);
   f.speed = speed;
   impl_->draw(f);
   impl_->read_picture(bgr);
@@ -407,7 +411,7 @@ void SceneRenderer::render(double t, cv::Mat& bgr, double speed) {
 }
 
 Camera SceneRenderer::camera_at(double t) const {
-  return impl_->camera(state_at(impl_->trajectory, t));
+  return impl_->camera(state_at(impl_->trajectory, t, impl_->exaggeration));
 }
 double SceneRenderer::exaggeration() const {
   return impl_->exaggeration;

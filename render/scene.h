@@ -21,12 +21,22 @@ struct FrameState {
   double t = 0;
   sim::Vector6 x1 = sim::Vector6::Zero();
   sim::Vector6 r = sim::Vector6::Zero();
-  Eigen::Vector2d platform = Eigen::Vector2d::Zero();
-  Eigen::Vector2d platform_ref = Eigen::Vector2d::Zero();
+  Eigen::Vector2d platform = Eigen::Vector2d::Zero();  // true, with bending: platform_position(x1)
+  Eigen::Vector2d platform_ref = Eigen::Vector2d::Zero();  // the reference's, rigid
+  // Where the basket is drawn: at the drawn booms' tip, bending exaggerated as theirs is
+  // (drawn_platform); `platform` itself for pinned-pinned modes.
+  Eigen::Vector2d platform_drawn = Eigen::Vector2d::Zero();
   std::size_t sample = 0;  // last sample at or before t
   double speed = 0;        // the video clock's speed factor at this frame; 0: the spec's
 };
-FrameState state_at(const sim::Trajectory& trajectory, double t);
+// The state at t, its deflections drawn `exaggeration` times (platform_drawn).
+FrameState state_at(const sim::Trajectory& trajectory, double t, double exaggeration = 1);
+
+// Where the video draws the platform of the state x1 whose platform, as recorded or computed, is
+// `platform`: the end of the drawn clamped-free booms (drawn_joints), or `platform` itself for
+// pinned-pinned modes, which do not move it (so their drawing keeps the recorded numbers).
+Eigen::Vector2d drawn_platform(const sim::VehicleParameters& p, const sim::Vector6& x1,
+                               const Eigen::Vector2d& platform, double exaggeration);
 
 // A pinhole camera; pixels have x to the right and y down, (0, 0) the top-left corner.
 struct Camera {

@@ -1,5 +1,6 @@
-// Frame state and camera: state_at (cubic Hermite between a Trajectory's samples), the deflection
-// scale of a run, and the cameras (render/scene.h, render/scene_frame.h).
+// Frame state and camera: state_at (cubic Hermite between a Trajectory's samples, the platform
+// true and as drawn), the deflection scale of a run, and the cameras (render/scene.h,
+// render/scene_frame.h).
 #include "render/scene_frame.h"
 
 #include <algorithm>
@@ -46,7 +47,13 @@ Eigen::Matrix4f perspective(double fovy, double aspect, double near, double far)
 
 }  // namespace
 
-FrameState state_at(const sim::Trajectory& trajectory, double t) {
+Eigen::Vector2d drawn_platform(const sim::VehicleParameters& p, const sim::Vector6& x1,
+                               const Eigen::Vector2d& platform, double exaggeration) {
+  if (p.modes != sim::ModeFamily::clamped_free) return platform;
+  return drawn_joints(p, x1, exaggeration).platform;
+}
+
+FrameState state_at(const sim::Trajectory& trajectory, double t, double exaggeration) {
   const std::vector<sim::Sample>& s = trajectory.samples;
   FrameState f;
   f.t = t;
@@ -67,8 +74,10 @@ FrameState state_at(const sim::Trajectory& trajectory, double t) {
     f.x1 = h00 * a.x1 + h10 * h * a.x2 + h01 * b.x1 + h11 * h * b.x2;
     f.r = (1 - u) * a.r + u * b.r;
   }
-  f.platform = sim::platform_position(trajectory.vehicle, f.x1[sim::kTheta1], f.x1[sim::kTheta2]);
+  // The true platform (the rigid one for pinned-pinned modes); the reference is rigid.
+  f.platform = sim::platform_position(trajectory.vehicle, f.x1);
   f.platform_ref = sim::platform_position(trajectory.vehicle, f.r[sim::kTheta1], f.r[sim::kTheta2]);
+  f.platform_drawn = drawn_platform(trajectory.vehicle, f.x1, f.platform, exaggeration);
   return f;
 }
 
@@ -119,7 +128,7 @@ Camera scene_camera(const VideoSpec& spec, const Eigen::AlignedBox3f& scene_boun
                            static_cast<float>(std::cos(kAzimuth) * std::cos(kElevation)));
       distance = 1.05 * half.norm() / std::sin(std::atan(std::min(tan_x, tan_y)));
       if (spec.camera == CameraKind::follow) {
-        target = to3(f.platform);
+        target = to3(f.platform_drawn);
         distance = kFollowDistance;
       }
       break;

@@ -10,7 +10,8 @@
 namespace boomsim::render {
 
 // The spec's camera at the frame `f` of a scene inside `scene_bounds` (centred at `scene_centre`):
-// the side and three-quarter views fit the whole scene, the follow camera aims at the platform.
+// the side and three-quarter views fit the whole scene, the follow camera aims at the platform as
+// drawn.
 Camera scene_camera(const VideoSpec& spec, const Eigen::AlignedBox3f& scene_bounds,
                     const Eigen::Vector3f& scene_centre, const FrameState& f);
 

@@ -1,6 +1,7 @@
 // Tests render/scene.cc, render/overlay.cc and render/offscreen_gl.cc on a real OSMesa context:
 // interpolation between samples, the platform drawn where the camera projects it, the booms bowed
-// by their modal coordinates and straight without, every camera, the overlay present.
+// by their modal coordinates and straight without, clamped-free booms bent with the basket at
+// their tip, every camera, the overlay present.
 #include "render/scene.h"
 
 #include <cmath>
@@ -11,6 +12,7 @@
 
 #include "render/meshes.h"
 #include "render/offscreen_gl.h"
+#include "render/scene_geometry.h"
 #include "sim/model.h"
 #include "sim/simulate.h"
 
@@ -196,6 +198,65 @@ TEST(Scene, BowsTheBoomByItsModalCoordinates) {
   EXPECT_LT(distance(bowed_at_bow, straight_at_chord), 12) << bowed_at_bow << straight_at_chord;
   EXPECT_GT(distance(straight_at_bow, straight_at_chord), 40) << straight_at_bow;
   EXPECT_GT(distance(bowed_at_chord, straight_at_chord), 40) << bowed_at_chord;
+}
+
+// Clamped-free booms with decimetres of tip deflection, drawn 8 times: the basket is at the end of
+// the bent booms (the true platform, exaggerated), no longer at the rigid pose's platform, and the
+// knuckle pin sits at boom 1's drawn tip.
+TEST(Scene, DrawsClampedFreeBoomsBentWithTheBasketAtTheirTip) {
+  sim::Vector6 bent;
+  bent << 2.0, 0.15, 0.25, -0.03, 0.3, 0.03;
+  const sim::Vector6 rigid = start(bent[0], bent[1]);
+  VideoSpec spec = small_spec();
+  spec.width = 960;
+  spec.height = 640;
+  spec.insets = false;
+  spec.exaggeration = 8.0;
+  struct Drawn {
+    cv::Mat frame;
+    Camera camera;
+    Eigen::Vector2d knuckle, platform;
+  };
+  auto draw = [&](const sim::Vector6& x1) {
+    sim::Trajectory t;
+    t.vehicle.model = sim::ModelVariant::full;
+    t.vehicle.modes = sim::ModeFamily::clamped_free;
+    for (const double at : {0.0, 0.1}) {
+      sim::Sample s;
+      s.t = at;
+      s.x1 = x1;
+      s.r = rigid;
+      s.platform = sim::platform_position(t.vehicle, x1);
+      s.platform_ref = sim::platform_position(t.vehicle, rigid[0], rigid[1]);
+      t.samples.push_back(s);
+    }
+    Drawn d;
+    auto s = scene(t, spec);
+    s->render_scene(0, d.frame);  // no overlay panel over the knuckle
+    d.camera = s->camera_at(0);
+    const DrawnJoints joints = drawn_joints(t.vehicle, x1, 8.0);
+    d.knuckle = joints.knuckle;
+    d.platform = joints.platform;
+    return d;
+  };
+  const Drawn b = draw(bent), r = draw(rigid);
+  ASSERT_GT((b.platform - r.platform).norm(), 2.5);  // the bending moves the basket metres
+  ASSERT_GT((b.knuckle - r.knuckle).norm(), 1.5);
+  auto pixel = [](const Drawn& d, const Eigen::Vector2d& w, double z = 0) {
+    const Eigen::Vector2d px = d.camera.project({w.x(), w.y(), z});
+    return d.frame.at<cv::Vec3b>(int(px.y()), int(px.x()));
+  };
+  // The basket's body hangs below and beyond the platform point (its bracket).
+  const Eigen::Vector2d body(0.45, -0.6);
+  EXPECT_TRUE(basket_colored(pixel(r, r.platform + body))) << pixel(r, r.platform + body);
+  EXPECT_TRUE(basket_colored(pixel(b, b.platform + body))) << pixel(b, b.platform + body);
+  EXPECT_FALSE(basket_colored(pixel(b, r.platform + body))) << pixel(b, r.platform + body);
+  // The pin's front face (z = 0.3 m, dark grey) at the drawn knuckle, in either pose.
+  auto dark = [](const cv::Vec3b& c) { return c[0] < 110 && c[1] < 110 && c[2] < 110; };
+  EXPECT_TRUE(dark(pixel(r, r.knuckle, 0.3))) << pixel(r, r.knuckle, 0.3);
+  EXPECT_TRUE(dark(pixel(b, b.knuckle, 0.3))) << pixel(b, b.knuckle, 0.3);
+  EXPECT_FALSE(dark(pixel(b, r.knuckle, 0.3))) << pixel(b, r.knuckle, 0.3);
+  EXPECT_GT(cv::norm(b.frame, r.frame, cv::NORM_L1), 1e5);
 }
 
 TEST(Scene, OverlayAndInsetsAreDrawn) {
