@@ -194,16 +194,26 @@ std::vector<double> path_breakpoints(const PathPlan& plan) {
   return out;
 }
 
-PathProjection project_on_path(const PlatformPath& path, const Eigen::Vector2d& p) {
+PathProjection project_on_path(const PlatformPath& path, const Eigen::Vector2d& p,
+                               double reference_arc) {
+  // The reference's segment: the last that starts at or before its arc.
+  const std::size_t segments = path.waypoints.size() > 1 ? path.waypoints.size() - 1 : 0;
+  std::size_t on = 0;
+  double start = 0;
+  for (std::size_t i = 0; i + 1 < segments; ++i) {
+    start += (path.waypoints[i + 1] - path.waypoints[i]).norm();
+    if (start <= reference_arc) on = i + 1;
+  }
   PathProjection best{INFINITY, 0};
   double before = 0;
-  for (std::size_t i = 0; i + 1 < path.waypoints.size(); ++i) {
+  for (std::size_t i = 0; i < segments; ++i) {
     const Eigen::Vector2d a = path.waypoints[i], b = path.waypoints[i + 1];
     const double length = (b - a).norm();
+    const bool near = i + 1 >= on && i <= on + 1;  // the reference's segment or a neighbour
     const double u =
         length > 0 ? std::clamp((p - a).dot(b - a) / (length * length), 0.0, 1.0) : 0.0;
     const double distance = (a + u * (b - a) - p).norm();
-    if (distance < best.distance) best = {distance, before + u * length};
+    if (near && distance < best.distance) best = {distance, before + u * length};
     before += length;
   }
   if (path.waypoints.size() == 1) best = {(p - path.waypoints.front()).norm(), 0};

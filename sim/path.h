@@ -110,12 +110,15 @@ void platform_reference(const PlatformPath& path, double t, Eigen::Vector2d& p, 
 // The times where the reference is not smooth: segment starts and ends, trapezoid corners.
 std::vector<double> path_breakpoints(const PathPlan& plan);
 
-// The distance from p to the path (the polyline of the waypoints) and the arc length of the
-// closest point.
+// The distance from p to the path and the arc length of the closest point, on the segment the
+// reference is on (at arc `reference_arc`) or its neighbours: a path that comes back on itself
+// (closed, or retracing a segment) is followed where the reference is, not at whichever of its
+// passes happens to be nearest.
 struct PathProjection {
   double distance = 0, arc = 0;
 };
-PathProjection project_on_path(const PlatformPath& path, const Eigen::Vector2d& p);
+PathProjection project_on_path(const PlatformPath& path, const Eigen::Vector2d& p,
+                               double reference_arc);
 // The arc length travelled by the reference at t.
 double reference_arc(const PathPlan& plan, double t);
 

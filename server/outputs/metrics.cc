@@ -9,6 +9,10 @@
 #include <functional>
 #include <numbers>
 #include <optional>
+#include <string>
+#include <utility>
+#include <variant>
+#include <vector>
 
 #include "server/base/number_format.h"
 #include "sim/disturbance.h"
@@ -265,8 +269,9 @@ json platform_path_metrics(const Job& job, const sim::PlatformPath& path,
          cross_after = 0;
   std::vector<Eigen::Vector2d> velocity;
   for (const Sample& s : traj.samples) {
-    const sim::PathProjection proj = sim::project_on_path(path, s.platform);
-    const double along = proj.arc - sim::reference_arc(path.plan, s.t);
+    const double reference = sim::reference_arc(path.plan, s.t);
+    const sim::PathProjection proj = sim::project_on_path(path, s.platform, reference);
+    const double along = proj.arc - reference;
     cross_max = std::max(cross_max, proj.distance);
     if (s.t >= path.start_time + 1.0) cross_after = std::max(cross_after, proj.distance);
     cross_sum2 += proj.distance * proj.distance;
@@ -315,6 +320,85 @@ json platform_path_metrics(const Job& job, const sim::PlatformPath& path,
 constexpr const char* kEnergyDoc =
     "docs/MODEL.md#what-the-print-gets-wrong-and-the-checks-that-show-it";
 constexpr const char* kLyapunovDoc = "docs/MODEL.md#the-lyapunov-argument-behind-the-reports-check";
+
+// The events after which the sway is measured: each move's end (a path's segments, a quintic's
+// end), the wind's onset and each payload step, in time; `starts` gets when each move starts.
+std::vector<std::pair<double, std::string>> sway_events(const Job& job,
+                                                        std::vector<double>& starts) {
+  std::vector<std::pair<double, std::string>> events;
+  const sim::Scenario& s = job.scenario;
+  if (const sim::PlatformPath* path = s.reference.path()) {
+    for (std::size_t i = 0; i < path->plan.segments.size(); ++i) {
+      const auto& seg = path->plan.segments[i];
+      events.push_back(
+          {seg.start + seg.law.duration, "segment " + std::to_string(i + 1) + " ends"});
+      starts.push_back(seg.start);
+    }
+  } else if (const auto* q = std::get_if<sim::Quintic>(&s.reference.form)) {
+    events.push_back({q->end_time, "the move ends"});
+    starts.push_back(q->start_time);
+  }
+  if (s.disturbance.windy()) events.push_back({s.disturbance.wind_start, "the wind starts"});
+  for (const sim::PayloadStep& step : s.disturbance.payload_steps)
+    events.push_back({step.time, "the load steps to " + format_number(step.load) + " kg"});
+  std::sort(events.begin(), events.end());
+  return events;
+}
+
+// The platform's sway (its displacement from the rigid kinematics of θ1, θ2): its peak and RMS,
+// and after each event the residual, the largest distance of the sway from its mean over the
+// window up to the next event or the next move's start (or the run's end): what still rings, the
+// static sag apart.
+json platform_sway_metrics(const Job& job, const sim::Trajectory& traj) {
+  json out;
+  if (job.scenario.vehicle.modes != sim::ModeFamily::clamped_free || traj.samples.empty()) {
+    out["applies"] = false;
+    out["why"] =
+        "pinned-pinned modes vanish at both ends of each boom: the platform does not sway "
+        "(vehicle.modes = \"clamped-free\" makes it)";
+    return out;
+  }
+  double peak = 0, sum2 = 0, tip[2] = {0, 0};
+  for (const Sample& x : traj.samples) {
+    peak = std::max(peak, x.sway.norm());
+    sum2 += x.sway.squaredNorm();
+    for (int j = 0; j < 2; ++j) tip[j] = std::max(tip[j], std::abs(x.tip[j]));
+  }
+  out["applies"] = true;
+  out["peak"] = peak;
+  out["rms"] = std::sqrt(sum2 / traj.samples.size());
+  out["peak_tip_deflection"] = {{"boom1", tip[0]}, {"boom2", tip[1]}};
+  out["residual_is"] = "the largest distance of the sway from its mean over the window";
+  std::vector<double> starts;  // of each move: they end the window before them
+  const auto events = sway_events(job, starts);
+  const double end = traj.samples.back().t;
+  json after = json::array();
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    const double from = events[i].first;
+    double until = i + 1 < events.size() ? events[i + 1].first : end;
+    for (double start : starts)
+      if (start > from) until = std::min(until, start);
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    std::size_t n = 0;
+    for (const Sample& x : traj.samples) {
+      if (x.t < from || x.t > until) continue;
+      mean += x.sway;
+      ++n;
+    }
+    if (n == 0 || !(until > from)) continue;  // an event at the run's end, or two at once
+    mean /= static_cast<double>(n);
+    double residual = 0;
+    for (const Sample& x : traj.samples)
+      if (x.t >= from && x.t <= until) residual = std::max(residual, (x.sway - mean).norm());
+    after.push_back({{"event", events[i].second},
+                     {"from", from},
+                     {"until", until},
+                     {"residual", residual},
+                     {"mean", {mean.x(), mean.y()}}});
+  }
+  out["after"] = after;
+  return out;
+}
 
 json energy_drift(const Job& job, const sim::Trajectory& traj) {
   const sim::Scenario& s = job.scenario;
@@ -486,6 +570,7 @@ json compute_metrics(const Job& job, const sim::Trajectory& traj) {
   if (const sim::PlatformPath* path = job.scenario.reference.path())
     out["platform_path"] = platform_path_metrics(job, *path, traj);
   out["disturbance_response"] = disturbance_metrics(job, traj, noise_floor);
+  out["platform_sway"] = platform_sway_metrics(job, traj);
   if (job.scenario.disturbance.windy()) {
     double peak = 0;
     for (const Sample& x : traj.samples) peak = std::max(peak, x.wind_force.norm());
@@ -514,15 +599,11 @@ json compute_metrics(const Job& job, const sim::Trajectory& traj) {
                               {"delay", sampled->delay},
                               {"ticks", traj.stats.controller_ticks}};
   }
-  out["units"] = {{"settling_time", "s"},
-                  {"theta", "rad"},
-                  {"q", "m"},
-                  {"x, y, platform", "m"},
-                  {"peak_deflection", "m"},
-                  {"Q1, Q2", "N m"},
-                  {"Q3..Q6", "N"},
-                  {"peak_excursion, final_offset", "m"},
-                  {"peak_basket_force", "N"}};
+  out["units"] = {
+      {"settling_time", "s"},    {"theta", "rad"},         {"q", "m"},
+      {"x, y, platform", "m"},   {"peak_deflection", "m"}, {"platform_sway", "m"},
+      {"Q1, Q2", "N m"},         {"Q3..Q6", "N"},          {"peak_excursion, final_offset", "m"},
+      {"peak_basket_force", "N"}};
   return out;
 }
 

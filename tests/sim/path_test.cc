@@ -99,6 +99,27 @@ TEST(PlatformPath, TheFastestLawsReachTheirLimitsAndNoMore) {
   }
 }
 
+// A closed path (it ends where it starts) near its start: the platform 1 mm off is projected on
+// the first segment, where the reference is (along-track 0), not on the last pass through the
+// same point (along-track the whole path's length, as the nearest point of the polyline gave).
+TEST(PlatformPath, AClosedPathIsFollowedWhereTheReferenceIsNotAtItsNearestPass) {
+  PlatformPath path;
+  path.waypoints = {{4, 10}, {7, 11}, {7, 8.5}, {4, 10}};
+  double length = 0;
+  for (std::size_t i = 0; i + 1 < path.waypoints.size(); ++i)
+    length += (path.waypoints[i + 1] - path.waypoints[i]).norm();
+  // Just off the start, on the side of the closing segment: nearest to it.
+  const Eigen::Vector2d e = (path.waypoints[2] - path.waypoints[3]).normalized();
+  const Eigen::Vector2d p = path.waypoints[0] + 1e-3 * e + 1e-4 * Eigen::Vector2d(-e.y(), e.x());
+  const PathProjection start = project_on_path(path, p, 0);
+  EXPECT_LT(start.arc, 1.1e-3);
+  EXPECT_LT(start.distance, 1.1e-3);
+  // At the end of the path the same point is the last segment's end.
+  const PathProjection end = project_on_path(path, p, length);
+  EXPECT_NEAR(end.arc, length - 1e-3, 1e-6);
+  EXPECT_NEAR(end.distance, 1e-4, 1e-9);
+}
+
 TEST(PlatformPath, AFullyActuatedJobTracksThePathAndMeetsEachWaypointOnTime) {
   Scenario s;
   s.reference.set_kind(ReferenceKind::platform_path);
@@ -112,7 +133,8 @@ TEST(PlatformPath, AFullyActuatedJobTracksThePathAndMeetsEachWaypointOnTime) {
   const PlatformPath& path = *s.reference.path();
   for (const Sample& x : t->samples) {
     if (x.t < 1.0) continue;
-    EXPECT_LT(project_on_path(path, x.platform).distance, 1e-3) << x.t;
+    EXPECT_LT(project_on_path(path, x.platform, reference_arc(path.plan, x.t)).distance, 1e-3)
+        << x.t;
   }
   for (const PathPlan::Segment& seg : path.plan.segments) {
     const double due = seg.start + seg.law.duration;

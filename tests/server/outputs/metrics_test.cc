@@ -318,3 +318,39 @@ TEST(Metrics, APayloadStepsResponseHasItsPeakOffsetAndRecoveryTime) {
 
 }  // namespace
 }  // namespace boomsim::server
+
+namespace boomsim::server {
+namespace {
+
+// The sway metrics of a trajectory whose sway is known in closed form: a static sag of 0.1 m and,
+// after a quintic move ends at t = 2 s, a ring of 0.01 m at 1 Hz (whole periods to t = 6 s), so
+// that the residual after the move is the ring's amplitude (its mean is the sag) and the peak
+// the sag and ring together; pinned-pinned booms say the platform does not sway.
+TEST(Metrics, PlatformSwayIsItsPeakRmsAndTheResidualAfterEachMove) {
+  Job job;
+  job.scenario.vehicle.model = sim::ModelVariant::full;
+  job.scenario.vehicle.modes = sim::ModeFamily::clamped_free;
+  job.scenario.reference.set_kind(sim::ReferenceKind::quintic);
+  std::get<sim::Quintic>(job.scenario.reference.form).end_time = 2;
+  sim::Trajectory traj;
+  for (int k = 0; k <= 6000; ++k) {
+    sim::Sample x;
+    x.t = k * 1e-3;
+    x.sway = {x.t >= 2 ? 0.01 * std::cos(2 * std::numbers::pi * x.t) : 0, -0.1};
+    x.tip = {0.02, -0.1};
+    traj.samples.push_back(x);
+  }
+  const nlohmann::json m = compute_metrics(job, traj)["platform_sway"];
+  ASSERT_TRUE(m["applies"].get<bool>()) << m.dump();
+  EXPECT_NEAR(m["peak"].get<double>(), std::hypot(0.01, 0.1), 1e-12);
+  EXPECT_NEAR(m["peak_tip_deflection"]["boom2"].get<double>(), 0.1, 1e-15);
+  ASSERT_EQ(m["after"].size(), 1u);
+  EXPECT_EQ(m["after"][0]["event"], "the move ends");
+  EXPECT_NEAR(m["after"][0]["residual"].get<double>(), 0.01, 2e-5);  // the mean over 4 periods
+  EXPECT_NEAR(m["after"][0]["mean"][1].get<double>(), -0.1, 1e-12);
+  job.scenario.vehicle.modes = sim::ModeFamily::pinned_pinned;
+  EXPECT_FALSE(compute_metrics(job, traj)["platform_sway"]["applies"].get<bool>());
+}
+
+}  // namespace
+}  // namespace boomsim::server
