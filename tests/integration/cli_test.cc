@@ -449,10 +449,12 @@ namespace {
 // the vehicle figures, the report's sections, and `boomsim figures` redrawing from the CSV.
 TEST_F(Cli, ARealVehicleRunWritesItsColumnsMeasurementsFiguresAndReportSections) {
   write_job("real.toml",
-            "name = \"real\"\n[controller]\nactuation = \"joints\"\nc1 = 10\nc2 = 10\n"
-            "sample_period = 0.002\ndelay = 0.001\n"
+            // The chord pair: with torques at the pins and pin encoders this sampled loop
+            // diverges at once (docs/VEHICLE.md); the test is of the outputs.
+            "name = \"real\"\n[controller]\nactuation = \"joints\"\ntorque_map = \"chord\"\n"
+            "c1 = 10\nc2 = 10\nsample_period = 0.002\ndelay = 0.001\n"
             "[actuators]\ntorque_limit = [1e9, 2e5]\nbandwidth = [300, 300]\n"
-            "[sensors]\nsigma = { theta = 1e-5 }\n"
+            "[sensors]\njoint_angle = \"chord\"\nsigma = { theta = 1e-5 }\n"
             "[disturbance]\nwind_speed = 12.5\nwind_start = 0.5\n"
             "payload_steps = [{ time = 1.0, load = 230 }]\n"
             "[simulation]\nduration = 1.5\n[figures]\nsets = [\"paper\", \"vehicle\"]\n"

@@ -359,9 +359,11 @@ TEST(Payload, TheWorkOfTheForcesEqualsTheChangeOfEnergyAcrossSteps) {
 }
 
 TEST(Sensors, ARootTangentEncoderDestabilisesTheJointsOnlyLoop) {
-  // A finding, checked on the linearisation: feeding back the root tangent puts the booms'
+  // A finding, checked on the linearisation, of the torques on the chord angles (the sim's
+  // default map; a job's is the pins): feeding back the root tangent then puts the booms'
   // undamped modes into the joint loop, non-collocated; the loop at t = 0 has an eigenvalue in
-  // the right half plane, while the chord-angle loop has none.
+  // the right half plane, while the chord-angle loop has none. With torques at the pins the
+  // tangent is collocated and the loop stable (TheEncoderFindingWithEachInputMapSensorAndModeFamily).
   Scenario s = short_paper_job(1.0);
   s.controller.actuation = Actuation::joints;
   auto growth = [](const Scenario& sc) {
@@ -480,6 +482,75 @@ TEST(Baselines, ASampledPdIntegralRemovesTheSagAndItsClampBoundsIt) {
   const double g2 = rigid.gravity(end.x1.head<2>())[1];
   EXPECT_NEAR(end.r[kTheta2] - end.x1[kTheta2], (g2 - 1e3) / s.controller.kp[1],
               1e-3 * std::abs(g2 / s.controller.kp[1]));
+}
+
+}  // namespace
+}  // namespace boomsim::sim
+
+namespace boomsim::sim {
+namespace {
+
+// The encoder finding redone with each input map (torques at the pins or on the chord angles),
+// each joint sensor (chord angle or the tangent at the pin) and each mode family, for joints-only
+// backstepping and PD holding the paper vehicle's initial pose: the largest real part of the loop
+// linearised there (loop_spectrum, difference quotients).
+TEST(Sensors, TheEncoderFindingWithEachInputMapSensorAndModeFamily) {
+  auto growth = [](ModeFamily modes, ControllerKind kind, TorqueMap map, JointAngle sensor) {
+    Scenario s = holding_job(1.0);
+    s.vehicle.modes = modes;
+    if (modes == ModeFamily::clamped_free) s.vehicle.model = ModelVariant::full;
+    s.controller.model = s.vehicle;
+    s.controller.kind = kind;
+    s.controller.actuation = Actuation::joints;
+    s.controller.torque_map = map;
+    s.sensors.joint_angle = sensor;
+    if (kind == ControllerKind::pd)
+      pd_gains(s.controller, s.controller.model, s.initial.x1.head<2>());
+    ClosedLoop loop(s);
+    double most = -INFINITY;
+    for (auto l : loop_spectrum(s, loop).eigenvalues) most = std::max(most, l.real());
+    return most;
+  };
+  const auto pp = ModeFamily::pinned_pinned, cf = ModeFamily::clamped_free;
+  const auto bs = ControllerKind::backstepping, pd = ControllerKind::pd;
+  const auto pins = TorqueMap::pins, chord_map = TorqueMap::chord;
+  const auto tangent = JointAngle::root_tangent, chord = JointAngle::chord;
+  // Measured (docs/VEHICLE.md's table); each bound well clear of its value. The physical pair,
+  // torques at the pins read at the pins, is collocated: stable on pinned-pinned booms. Feeding
+  // back the chord angle with pin torques (PD), or the tangent with chord torques, is not.
+  struct Expect {
+    ModeFamily modes;
+    ControllerKind kind;
+    TorqueMap map;
+    JointAngle sensor;
+    double measured, lo, hi;
+  };
+  for (const Expect& e : std::vector<Expect>{
+           {pp, bs, pins, tangent, -16.67, -INFINITY, -10},
+           {pp, bs, pins, chord, 0.0002, -0.1, 0.1},
+           {pp, bs, chord_map, tangent, 60.59, 10, INFINITY},
+           {pp, bs, chord_map, chord, 0, -0.1, 0.1},
+           {pp, pd, pins, tangent, -16.78, -INFINITY, -10},
+           {pp, pd, pins, chord, 51.27, 10, INFINITY},
+           {pp, pd, chord_map, tangent, 50.92, 10, INFINITY},
+           {pp, pd, chord_map, chord, -1.045, -INFINITY, -0.5},
+           // Clamped-free: the tangent at the root is θ itself, so both sensors are one.
+           {cf, bs, pins, tangent, 0.4918, 0.2, 1},
+           {cf, bs, chord_map, tangent, 0.0072, -0.1, 0.1},
+           {cf, pd, pins, tangent, -15.42, -INFINITY, -10},
+           {cf, pd, chord_map, tangent, -15.83, -INFINITY, -10},
+       }) {
+    const double most = growth(e.modes, e.kind, e.map, e.sensor);
+    std::printf("%s %s, torques %s, sensor %s: max Re = %.4g 1/s\n", to_string(e.modes),
+                to_string(e.kind), to_string(e.map), to_string(e.sensor), most);
+    EXPECT_GT(most, e.lo) << to_string(e.modes) << " " << to_string(e.kind) << " "
+                          << to_string(e.map) << " " << to_string(e.sensor);
+    EXPECT_LT(most, e.hi) << to_string(e.modes) << " " << to_string(e.kind) << " "
+                          << to_string(e.map) << " " << to_string(e.sensor);
+    if (e.modes == cf) {
+      EXPECT_EQ(most, growth(e.modes, e.kind, e.map, chord));  // the same loop
+    }
+  }
 }
 
 }  // namespace

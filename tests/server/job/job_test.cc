@@ -39,7 +39,7 @@ TEST(JobValidation, SyntaxErrorNamesTheLine) {
 
 TEST(JobValidation, UnknownKeyIsATypoWithASuggestion) {
   expect_problem("[vehicle]\nl1 = 7.5\nmass1 = 600\n", "3:1", "vehicle.mass1",
-                 "unknown key; accepted: one of the keys model, l1");
+                 "unknown key; accepted: one of the keys model, modes, l1");
   expect_problem("[vehicel]\n", "1:2", "vehicel", "did you mean 'vehicle'?");
   expect_problem("[simulation]\nrtoll = 1e-6\n", "2:1", "simulation.rtoll", "did you mean 'rtol'?");
 }
