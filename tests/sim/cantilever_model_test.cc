@@ -437,5 +437,132 @@ TEST(CantileverParameters, OnlyTheFullModelTakesClampedFreeModes) {
   EXPECT_EQ(enum_from_name<ModeFamily>("pinned-pinned"), ModeFamily::pinned_pinned);
 }
 
+// A joints-only PD holding a pose (torques at the pins, heavy modal damping so that the booms
+// come to rest) sags each cantilever boom as Euler-Bernoulli beam theory says: boom 2 under its
+// weight and the load's at its tip, boom 1 under its weight, the force of boom 2 and the load at
+// its tip, and the moment -τ2 the joint-2 motor reacts on it (τ2 holding boom 2 up). The
+// platform's sway is δ1 n1 + δ2 n2 (boom 2 is clamped at θ2 whatever boom 1's tip slope). The
+// tolerance is the two-mode truncation, measured (below). Without the pins' modal reaction
+// -τ2 φ1i'(l1) the sag would be the beam's without the tip moment, far outside it.
+TEST(CantileverModel, AJointsOnlyHoldSagsTheBoomsAsBeamTheorySays) {
+  Scenario s;
+  VehicleParameters& p = s.vehicle;
+  p.model = ModelVariant::full;
+  p.modes = ModeFamily::clamped_free;
+  p.EI1 = 2e7;
+  p.EI2 = 5e6;
+  p.damping = {0.7, 0.7};
+  s.controller.model = p;
+  s.controller.kind = ControllerKind::pd;
+  s.controller.actuation = Actuation::joints;
+  s.controller.torque_map = TorqueMap::pins;
+  s.sensors.joint_angle = JointAngle::root_tangent;
+  pd_gains(s.controller, s.controller.model, s.initial.x1.head<2>());
+  s.reference.set_kind(ReferenceKind::ramp);
+  Ramp& hold = std::get<Ramp>(s.reference.form);
+  hold.theta1 = s.initial.x1[kTheta1];
+  hold.theta2 = s.initial.x1[kTheta2];
+  hold.theta1_rate = hold.theta2_rate = 0;
+  s.solver.duration = 15;
+  const auto traj = simulate(s);
+  ASSERT_TRUE(traj) << traj.error().message;
+  const Sample& end = traj->samples.back();
+  ASSERT_LT(end.x2.norm(), 1e-7);  // at rest
+  const double t1 = end.x1[kTheta1], t2 = end.x1[kTheta2], g = p.g;
+  const Eigen::Vector2d n1(-std::sin(t1), std::cos(t1)), n2(-std::sin(t2), std::cos(t2));
+  // Boom 2: its weight and the load's, each across the boom (their components along n2).
+  const double w2 = -p.m2 / p.l2 * g * std::cos(t2), f2 = -p.load * g * std::cos(t2);
+  const double delta2 = w2 * std::pow(p.l2, 4) / (8 * p.EI2) + f2 * std::pow(p.l2, 3) / (3 * p.EI2);
+  // The motor at joint 2 holds boom 2 and the load about the knuckle, each weight at its bent
+  // place s e2 + w2(s) n2 (the beam's curve w2 = w s²(6L² − 4Ls + s²)/24EI + f s²(3L − s)/6EI,
+  // whose integral is w L⁵/20EI + f L⁴/8EI).
+  const double bent = w2 * std::pow(p.l2, 5) / (20 * p.EI2) + f2 * std::pow(p.l2, 4) / (8 * p.EI2);
+  const double tau2 = g * (p.m2 * p.l2 / 2 * std::cos(t2) - p.m2 / p.l2 * bent * std::sin(t2) +
+                           p.load * (p.l2 * std::cos(t2) - delta2 * std::sin(t2)));
+  const double w1 = -p.m1 / p.l1 * g * std::cos(t1), f1 = -(p.m2 + p.load) * g * std::cos(t1);
+  const double uniform1 = w1 * std::pow(p.l1, 4) / (8 * p.EI1);
+  const double force1 = f1 * std::pow(p.l1, 3) / (3 * p.EI1);
+  const double moment1 = -tau2 * p.l1 * p.l1 / (2 * p.EI1);
+  const double without_moment = uniform1 + force1, delta1 = without_moment + moment1;
+  const Eigen::Vector2d beam = delta1 * n1 + delta2 * n2;
+  std::printf("tip deflections: model %.6g, %.6g m; beam %.6g, %.6g m (without the moment %.6g)\n",
+              end.tip[0], end.tip[1], delta1, delta2, without_moment);
+  // Two cantilever modes carry a tip force or a uniform load to 4e-5 of the beam's tip deflection
+  // and a tip moment to 2e-3 (Ritz with these modes, measured): the tolerance is 3e-3 of each
+  // load's share.
+  const double tolerance1 = 3e-3 * (std::abs(uniform1) + std::abs(force1) + std::abs(moment1));
+  const double tolerance2 = 3e-3 * (std::abs(w2 * std::pow(p.l2, 4) / (8 * p.EI2)) +
+                                    std::abs(f2 * std::pow(p.l2, 3) / (3 * p.EI2)));
+  EXPECT_NEAR(end.tip[0], delta1, tolerance1);
+  EXPECT_NEAR(end.tip[1], delta2, tolerance2);
+  EXPECT_LT((end.sway - beam).norm(), std::hypot(tolerance1, tolerance2));
+  EXPECT_GT(std::abs(without_moment - delta1), 10 * tolerance1);  // the test can fail
+}
+
+// The pins' work balance in a controlled move: the motors' work on their joints' angles,
+// τ1 on α1 = θ1 and τ2 on α2 = θ2 − θ1 − w1'(l1) (τ2 = Q2, τ1 = Q1 + Q2 of the applied forces),
+// integrated over the run (Simpson on 0.1 ms samples), is the change of T + V (no damping,
+// no wind): the pins' modal reactions do exactly the work the modes take.
+TEST(PinForces, TheMotorsWorkOnTheirJointAnglesIsTheEnergyTheBoomsGain) {
+  Scenario s;
+  VehicleParameters& p = s.vehicle;
+  p.model = ModelVariant::full;
+  p.modes = ModeFamily::clamped_free;
+  p.EI1 = 2e7;
+  p.EI2 = 5e6;
+  s.controller.model = p;
+  s.controller.kind = ControllerKind::pd;
+  s.controller.actuation = Actuation::joints;
+  s.controller.torque_map = TorqueMap::pins;
+  pd_gains(s.controller, s.controller.model, s.initial.x1.head<2>());
+  s.reference.set_kind(ReferenceKind::quintic);
+  auto& move = std::get<Quintic>(s.reference.form);
+  move.theta1_start = move.theta1_end = s.initial.x1[kTheta1];
+  move.theta2_start = s.initial.x1[kTheta2];
+  move.theta2_end = move.theta2_start + 0.3;
+  move.start_time = 0.2;
+  move.end_time = 1.5;
+  s.solver.duration = 2;
+  s.solver.sample_interval = 1e-4;
+  s.solver.rtol = 1e-10;
+  s.solver.atol = 1e-12;
+  const auto traj = simulate(s);
+  ASSERT_TRUE(traj) << traj.error().message;
+  const CantileverBoom boom1 = cantilever_boom(p, 1);
+  auto alpha_rates = [&](const Sample& x) {
+    const double slope = boom1.tip_slope.dot(x.x2.segment<2>(kQ11));
+    return Eigen::Vector2d(x.x2[kTheta1], x.x2[kTheta2] - x.x2[kTheta1] - slope);
+  };
+  auto power = [&](const Sample& x) {
+    const Eigen::Vector2d tau(x.Q[kTheta1] + x.Q[kTheta2], x.Q[kTheta2]);
+    return tau.dot(alpha_rates(x));
+  };
+  // Simpson's rule on the uniform samples (an even number of intervals).
+  const std::vector<Sample>& x = traj->samples;
+  ASSERT_EQ(x.size() % 2, 1u);
+  double work = 0, scale = 0;
+  for (std::size_t k = 0; k + 2 < x.size(); k += 2) {
+    const double h = (x[k + 2].t - x[k].t) / 6;
+    work += h * (power(x[k]) + 4 * power(x[k + 1]) + power(x[k + 2]));
+    scale +=
+        h * (std::abs(power(x[k])) + 4 * std::abs(power(x[k + 1])) + std::abs(power(x[k + 2])));
+  }
+  const double gained = traj->samples.back().energy - traj->samples.front().energy;
+  std::printf("pin work %.9g J, energy gained %.9g J, |work| %.6g J\n", work, gained, scale);
+  EXPECT_NEAR(work, gained, 1e-6 * scale);
+  EXPECT_GT(scale, 1e3);  // the motors did work
+  // The knuckle's bend is in it: τ2's work on θ2 − θ1 alone misses what the modes took.
+  double chord_work = 0;
+  for (std::size_t k = 0; k + 2 < x.size(); k += 2) {
+    auto chord_power = [](const Sample& y) {
+      return (y.Q[kTheta1] + y.Q[kTheta2]) * y.x2[kTheta1] +
+             y.Q[kTheta2] * (y.x2[kTheta2] - y.x2[kTheta1]);
+    };
+    chord_work += (x[k + 2].t - x[k].t) / 6 *
+                  (chord_power(x[k]) + 4 * chord_power(x[k + 1]) + chord_power(x[k + 2]));
+  }
+  EXPECT_GT(std::abs(chord_work - gained), 100 * 1e-6 * scale);
+}
+
 }  // namespace
 }  // namespace boomsim::sim
