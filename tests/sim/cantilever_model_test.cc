@@ -444,20 +444,28 @@ TEST(CantileverParameters, OnlyTheFullModelTakesClampedFreeModes) {
 // platform's sway is δ1 n1 + δ2 n2 (boom 2 is clamped at θ2 whatever boom 1's tip slope). The
 // tolerance is the two-mode truncation, measured (below). Without the pins' modal reaction
 // -τ2 φ1i'(l1) the sag would be the beam's without the tip moment, far outside it.
-TEST(CantileverModel, AJointsOnlyHoldSagsTheBoomsAsBeamTheorySays) {
+// Soft clamped-free booms (2.0 and 1.37 Hz with what they carry) under a joints-only PD, torques
+// at the pins read at the pins, with modal damping ζ.
+Scenario pin_driven_pd(double damping) {
   Scenario s;
   VehicleParameters& p = s.vehicle;
   p.model = ModelVariant::full;
   p.modes = ModeFamily::clamped_free;
   p.EI1 = 2e7;
   p.EI2 = 5e6;
-  p.damping = {0.7, 0.7};
+  p.damping = {damping, damping};
   s.controller.model = p;
   s.controller.kind = ControllerKind::pd;
   s.controller.actuation = Actuation::joints;
   s.controller.torque_map = TorqueMap::pins;
   s.sensors.joint_angle = JointAngle::root_tangent;
   pd_gains(s.controller, s.controller.model, s.initial.x1.head<2>());
+  return s;
+}
+
+TEST(CantileverModel, AJointsOnlyHoldSagsTheBoomsAsBeamTheorySays) {
+  Scenario s = pin_driven_pd(0.7);
+  const VehicleParameters& p = s.vehicle;
   s.reference.set_kind(ReferenceKind::ramp);
   Ramp& hold = std::get<Ramp>(s.reference.form);
   hold.theta1 = s.initial.x1[kTheta1];
@@ -504,17 +512,8 @@ TEST(CantileverModel, AJointsOnlyHoldSagsTheBoomsAsBeamTheorySays) {
 // integrated over the run (Simpson on 0.1 ms samples), is the change of T + V (no damping,
 // no wind): the pins' modal reactions do exactly the work the modes take.
 TEST(PinForces, TheMotorsWorkOnTheirJointAnglesIsTheEnergyTheBoomsGain) {
-  Scenario s;
-  VehicleParameters& p = s.vehicle;
-  p.model = ModelVariant::full;
-  p.modes = ModeFamily::clamped_free;
-  p.EI1 = 2e7;
-  p.EI2 = 5e6;
-  s.controller.model = p;
-  s.controller.kind = ControllerKind::pd;
-  s.controller.actuation = Actuation::joints;
-  s.controller.torque_map = TorqueMap::pins;
-  pd_gains(s.controller, s.controller.model, s.initial.x1.head<2>());
+  Scenario s = pin_driven_pd(0);
+  const VehicleParameters& p = s.vehicle;
   s.reference.set_kind(ReferenceKind::quintic);
   auto& move = std::get<Quintic>(s.reference.form);
   move.theta1_start = move.theta1_end = s.initial.x1[kTheta1];
