@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <complex>
+#include <cstdio>
+#include <utility>
 
 #include "sim/disturbance.h"
 #include "sim/integrators.h"
@@ -219,6 +221,25 @@ TEST(InputShaping, TheImpulsesSumToOneAndZvCancelsItsOwnMode) {
     for (const ShaperImpulse& i : shaper_impulses(s, f, z))
       r += i.a * std::exp(z * wn * i.t) * std::exp(std::complex<double>(0, wd * i.t));
     EXPECT_LT(std::abs(r), 1e-12) << to_string(s);
+  }
+}
+
+// EI's amplitudes are the undamped ones, at the damped period: on a damped mode its residual
+// vibration at the design frequency (relative to an unshaped impulse's, e^{−ζ ω t_last} |Σ A_i
+// e^{ζ ω t_i} e^{i ω_d t_i}|) stays near the 5 % it is designed for, measured: 4.79 % at ζ = 0.02,
+// 4.83 % at 0.05, 5.57 % at 0.1, 8.52 % at 0.2 (docs/PATHS.md).
+TEST(InputShaping, TheEiShapersResidualOnADampedModeStaysNearItsFivePercent) {
+  const double f = 1.5, wn = 2 * std::numbers::pi * f;
+  for (const auto& [z, measured] :
+       {std::pair{0.0, 0.05}, {0.02, 0.04793}, {0.05, 0.04828}, {0.1, 0.05571}, {0.2, 0.08515}}) {
+    const double wd = wn * std::sqrt(1 - z * z);
+    const std::vector<ShaperImpulse> impulses = shaper_impulses(Shaper::ei, f, z);
+    std::complex<double> r = 0;
+    for (const ShaperImpulse& i : impulses)
+      r += i.a * std::exp(z * wn * i.t) * std::exp(std::complex<double>(0, wd * i.t));
+    const double residual = std::exp(-z * wn * impulses.back().t) * std::abs(r);
+    std::printf("EI at zeta = %.2f: residual %.5f of the unshaped\n", z, residual);
+    EXPECT_NEAR(residual, measured, 1e-5) << z;
   }
 }
 
