@@ -18,6 +18,7 @@
 #include "sim/disturbance.h"
 #include "sim/model.h"
 #include "sim/path.h"
+#include "sim/reference.h"
 
 namespace boomsim::server {
 namespace {
@@ -327,15 +328,19 @@ std::vector<std::pair<double, std::string>> sway_events(const Job& job,
                                                         std::vector<double>& starts) {
   std::vector<std::pair<double, std::string>> events;
   const sim::Scenario& s = job.scenario;
+  // A shaped reference ends its moves later, by its last impulse.
+  double lag = 0;
+  if (const sim::Shaping* shaping = s.reference.shaping())
+    lag = sim::shaper_impulses(shaping->shaper, shaping->frequency, shaping->damping).back().t;
   if (const sim::PlatformPath* path = s.reference.path()) {
     for (std::size_t i = 0; i < path->plan.segments.size(); ++i) {
       const auto& seg = path->plan.segments[i];
       events.push_back(
-          {seg.start + seg.law.duration, "segment " + std::to_string(i + 1) + " ends"});
+          {seg.start + seg.law.duration + lag, "segment " + std::to_string(i + 1) + " ends"});
       starts.push_back(seg.start);
     }
   } else if (const auto* q = std::get_if<sim::Quintic>(&s.reference.form)) {
-    events.push_back({q->end_time, "the move ends"});
+    events.push_back({q->end_time + lag, "the move ends"});
     starts.push_back(q->start_time);
   }
   if (s.disturbance.windy()) events.push_back({s.disturbance.wind_start, "the wind starts"});
