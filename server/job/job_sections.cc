@@ -54,13 +54,27 @@ bool read_point(Validator& v, const toml::node& node, const std::string& key, Ei
                 std::string_view accepted) {
   const toml::array* arr = node.as_array();
   bool ok = arr && arr->size() == 2;
-  for (std::size_t i = 0; ok && i < 2; ++i) {
+  bool numbers = ok, finite = ok;
+  for (std::size_t i = 0; arr && arr->size() == 2 && i < 2; ++i) {
     auto value = arr->get(i)->value<double>();
-    ok = arr->get(i)->is_number() && value && std::isfinite(*value) && std::abs(*value) <= 1e4;
+    const bool number = arr->get(i)->is_number() && value;
+    numbers = numbers && number;
+    finite = finite && number && std::isfinite(*value);
+    ok = ok && number && std::isfinite(*value) && std::abs(*value) <= 1e4;
     if (ok) out[static_cast<int>(i)] = *value;
   }
-  if (!ok) v.problem(node.source(), key, "got " + describe_node(node), accepted);
-  return ok;
+  if (ok) return true;
+  // Two numbers are shown as written, a NaN or an infinity said to be one.
+  std::string got = "got " + describe_node(node);
+  if (numbers) {
+    got = "got [";
+    got += format_number(*arr->get(0)->value<double>());
+    got += ", ";
+    got += format_number(*arr->get(1)->value<double>());
+    got += finite ? "]" : "] (not a finite number)";
+  }
+  v.problem(node.source(), key, got, accepted);
+  return false;
 }
 
 // reference.waypoints: each a point [x, y], or NaN where it is not one (its problem reported);

@@ -497,6 +497,13 @@ TEST(JobValidation, APlatformPathIsCheckedAgainstTheBoomsReachAndItsLimits) {
   expect_problem(path + "waypoints = [[4, 10], [4, 10]]\n", "3:23", "reference.waypoints[1]",
                  "repeats the waypoint");
   expect_problem(path + "waypoints = [[4, 10]]\n", "3:13", "reference.waypoints", "2 to 1000");
+  // A waypoint that is not a point says what it holds: a NaN is not "an array of 2".
+  expect_problem(path + "waypoints = [[4, 10], [nan, 5]]\n", "3:23", "reference.waypoints[1]",
+                 "got [nan, 5] (not a finite number)");
+  expect_problem(path + "waypoints = [[4, 10], [2e4, 5]]\n", "3:23", "reference.waypoints[1]",
+                 "got [20000, 5]; accepted");
+  expect_problem(path + "waypoints = [[4, 10], [1, 2, 3]]\n", "3:23", "reference.waypoints[1]",
+                 "got an array of 3");
   // Both ends reachable, the segment passing near the foot where the booms fold.
   expect_problem(path + "waypoints = [[1.5, 1], [-1.5, 1]]\n", "3:24", "reference.waypoints[1]",
                  "passes too near a singular pose");
