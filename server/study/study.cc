@@ -34,6 +34,22 @@ bool dotted_name(std::string_view s) {
   });
 }
 
+// "[5, -1]", "[nan, 1] (not a finite number)", "an array of 3", "a string": what a distribution's
+// parameters hold, for its message.
+std::string pair_text(const toml::node* node) {
+  const toml::array* pair = node->as_array();
+  if (!pair) return type_name(node->type());
+  std::string text = "an array of " + std::to_string(pair->size());
+  if (pair->size() != 2 || !pair->get(0)->is_number() || !pair->get(1)->is_number()) return text;
+  const double a = *pair->get(0)->value<double>(), b = *pair->get(1)->value<double>();
+  text = "[";
+  text += format_number(a);
+  text += ", ";
+  text += format_number(b);
+  text += std::isfinite(a) && std::isfinite(b) ? "]" : "] (not a finite number)";
+  return text;
+}
+
 std::optional<double> finite_number(const toml::node& n) {
   if (auto f = n.as_floating_point(); f && std::isfinite(f->get())) return f->get();
   if (auto i = n.as_integer()) return static_cast<double>(i->get());
@@ -75,11 +91,13 @@ bool read_grid_range(Validator& v, const toml::node& range, GridAxis& axis) {
   long count = 0;
   bool log = false;
   const bool have = r->get("from") && r->get("to");
+  const std::size_t before = v.problems().size();
   v.number(*r, axis.origin, "from", from, {-1e300, 1e300});
   v.number(*r, axis.origin, "to", to, {-1e300, 1e300});
   v.integer(*r, axis.origin, "count", count, 1, static_cast<long>(kMaxVariants));
   v.number(*r, axis.origin, "step", step, {0, 1e300, true});
   v.boolean(*r, axis.origin, "log", log);
+  if (v.problems().size() != before) return false;  // each refused value said once
   if (!have || (!!r->get("count") == !!r->get("step"))) {
     v.problem(range.source(), axis.origin,
               !have ? "needs from and to" : "needs exactly one of count and step",
@@ -180,9 +198,7 @@ int read_distribution(Validator& v, const toml::table& t, RandomAxis& axis) {
         a && b &&
         (d == Distribution::uniform ? *a < *b : *b > 0 && (d == Distribution::normal || *a > 0));
     if (!ok) {
-      v.problem(p->source(), axis.origin + "." + name,
-                "got " + std::string(pair ? "an array of " + std::to_string(pair->size())
-                                          : type_name(p->type())),
+      v.problem(p->source(), axis.origin + "." + name, "got " + pair_text(p),
                 d == Distribution::uniform  ? "[lo, hi] with lo < hi"
                 : d == Distribution::normal ? "[mean, sd] with sd > 0"
                                             : "[median, sd] with median > 0 and sd > 0");

@@ -228,6 +228,20 @@ TEST(Study, EveryKindOfStudyErrorNamesItsLineAndKey) {
       "= 2, count = 1001 }\n",
       "1:1", "(variants): the axes give 1001000 variants");
   expect_problem("name = \"x\"\nbase = \"missing.toml\"\n", "2:8", "base: ");
+  // A refused value is one problem (a step of 0 no longer also "gives inf values"), and a
+  // distribution's parameters are shown as written, a NaN said to be one.
+  expect_problem(
+      "name = \"x\"\n[[grid]]\nkey = \"controller.c1\"\n"
+      "range = { from = 1, to = 5, step = 0 }\n",
+      "4:36", "grid[0].range.step: got 0");
+  expect_problem(
+      "name = \"x\"\n[random]\nsamples = 2\n[random.vary]\n\"vehicle.load\" = { "
+      "normal = [nan, 1] }\n",
+      "5:29", "got [nan, 1] (not a finite number)");
+  expect_problem(
+      "name = \"x\"\n[random]\nsamples = 2\n[random.vary]\n\"vehicle.load\" = { "
+      "normal = [1, -2] }\n",
+      "5:29", "got [1, -2]; accepted: [mean, sd] with sd > 0");
 }
 
 // A study's name, outputs and seed are read by a job's rules (server/job/job_keys.h): a name
