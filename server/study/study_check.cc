@@ -238,6 +238,20 @@ void check_expectation(Validator& v, const StudyFolder& folder, const Expectatio
               "X }, { all_equal = VALUE }");
     return;
   }
+  // Both bounds of one metric must leave room between them, as a run's checks require.
+  for (const auto& [lo_key, hi_key] : {std::pair{"all_above", "all_below"}, {"above", "below"}}) {
+    const toml::node* above = e.conditions->get(lo_key);
+    const toml::node* below = e.conditions->get(hi_key);
+    const auto lo = above ? above->value<double>() : std::nullopt;
+    const auto hi = below ? below->value<double>() : std::nullopt;
+    if (lo && hi && above->is_number() && below->is_number() && *lo >= *hi) {
+      v.problem(below->source(), e.metric,
+                std::string(lo_key) + " = " + format_number(*lo) + " and " + hi_key + " = " +
+                    format_number(*hi) + " can never both hold",
+                std::string(lo_key) + " < " + hi_key);
+      return;
+    }
+  }
   if (c.completed == 0) {
     outcome.failed.push_back(e.metric + ": no variant completed");
     return;

@@ -376,6 +376,11 @@ TEST(StudyCheck, EveryExpectationsErrorNamesItsLineAndKey) {
       {"variants = { failed = -1 }\n", "e.toml:1:23: variants.failed"},
       {"variants = { lost = 0 }\n", "e.toml:1:14: variants.lost"},
       {"\"final.platform\" = 3\n", "e.toml:1:20: final.platform: is not a table"},
+      // Bounds that leave nothing between them, as a run's checks refuse above >= below.
+      {"\"final.platform\" = { all_below = 1, all_above = 2 }\n",
+       "e.toml:1:34: final.platform: all_above = 2 and all_below = 1 can never both hold"},
+      {"\"final.platform\" = { quantile = 0.5, below = 1, above = 1 }\n",
+       "e.toml:1:46: final.platform: above = 1 and below = 1 can never both hold"},
       {"", "e.toml:1:1: (expectations): the file holds no expectation"},
   };
   for (const auto& [text, want] : cases) {
