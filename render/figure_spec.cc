@@ -27,14 +27,16 @@ const std::vector<FigureEntry>& figure_catalogue() {
     e.push_back({"vehicle", "vehicle_joint_torques"});
     e.push_back({"vehicle", "vehicle_wind_force"});
     e.push_back({"vehicle", "vehicle_feedback_error"});
+    e.push_back({"sway", "sway_platform"});
+    e.push_back({"sway", "sway_tip_deflection"});
     return e;
   }();
   return entries;
 }
 
 const std::vector<std::string>& figure_set_names() {
-  static const std::vector<std::string> names = {"paper",  "modes",  "forces",
-                                                 "energy", "solver", "vehicle"};
+  static const std::vector<std::string> names = {"paper",  "modes",   "forces", "energy",
+                                                 "solver", "vehicle", "sway"};
   return names;
 }
 

@@ -44,10 +44,12 @@ struct FigureEntry {
   std::string name;  // e.g. "fig1_theta2_tracking"
 };
 
-// Every figure, in drawing order: the paper's six, then modes, forces, energy, solver.
+// Every figure, in drawing order: the paper's six, then modes, forces, energy, solver, vehicle,
+// sway.
 const std::vector<FigureEntry>& figure_catalogue();
 
-// The sets a job can ask for, in catalogue order: paper, modes, forces, energy, solver.
+// The sets a job can ask for, in catalogue order: paper, modes, forces, energy, solver, vehicle,
+// sway.
 const std::vector<std::string>& figure_set_names();
 
 struct FigureSpec {

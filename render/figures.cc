@@ -357,6 +357,53 @@ PlotSpec feedback_error(const Runs& runs) {
   return s;
 }
 
+// The sway set: the platform's displacement from the rigid kinematics of θ1, θ2 and each boom's
+// tip deflection, which only clamped-free booms have. Where no run has them the figure says why
+// (pinned-pinned modes vanish at the boom ends) instead of drawing zeros as if measured.
+bool any_run_sways(const Runs& runs) {
+  return std::any_of(runs.begin(), runs.end(), [](const FigureRun& r) {
+    return r.trajectory->vehicle.modes == sim::ModeFamily::clamped_free;
+  });
+}
+constexpr const char* kNoSway =
+    ": none, pinned-pinned modes vanish at the boom ends (vehicle.modes = \"clamped-free\" "
+    "booms sway)";
+
+// Each run's second quantity dashed; with one run, in the palette's second colour as well.
+void dash_second_quantity(PlotSpec& s, const Runs& runs) {
+  for (std::size_t i = runs.size(); i < s.curves.size(); ++i) {
+    s.curves[i].dashed = true;
+    if (runs.size() == 1) s.curves[i].color = palette()[1];
+  }
+}
+
+PlotSpec platform_sway(const Runs& runs) {
+  PlotSpec s = time_plot(
+      "Platform sway: displacement from the rigid kinematics of \\theta_1, "
+      "\\theta_2",
+      "sway [m]");
+  if (!any_run_sways(runs)) {
+    s.title += kNoSway;
+    return s;
+  }
+  add_runs(s, runs, "sway_x", [](const Sample& x) { return x.sway.x(); });
+  add_runs(s, runs, "sway_y", [](const Sample& x) { return x.sway.y(); });
+  dash_second_quantity(s, runs);
+  return s;
+}
+
+PlotSpec tip_deflection(const Runs& runs) {
+  PlotSpec s = time_plot("Tip deflection of each boom", "w_j(l_j) [m]");
+  if (!any_run_sways(runs)) {
+    s.title += kNoSway;
+    return s;
+  }
+  add_runs(s, runs, "tip_1 = w_1(l_1)", [](const Sample& x) { return x.tip[0]; });
+  add_runs(s, runs, "tip_2 = w_2(l_2)", [](const Sample& x) { return x.tip[1]; });
+  dash_second_quantity(s, runs);
+  return s;
+}
+
 // The transient of the first run: until its θ2 error last leaves 2 % of its peak. A window of
 // 2.5 times that from the start when it lasts under a tenth of the run; none otherwise.
 std::optional<std::pair<double, double>> transient_window(const Runs& runs) {
@@ -393,6 +440,8 @@ const std::map<std::string, FigureBuilder>& builders() {
         {"vehicle_joint_torques", joint_torques},
         {"vehicle_wind_force", wind_force},
         {"vehicle_feedback_error", feedback_error},
+        {"sway_platform", platform_sway},
+        {"sway_tip_deflection", tip_deflection},
     };
     for (int i = 0; i < 4; ++i) {
       m[std::string("modes_") + kModalStems[i]] = [i](const Runs& r) {

@@ -62,8 +62,8 @@ constexpr const char* kUsage =
     "          accepted: what is accepted). The --max options check a server's limits, as\n"
     "          boomsimd does; --print-name prints only the job's name.\n"
     "figures   redraw figures from finished runs, overlaid with a legend naming each run.\n"
-    "          --sets: paper, modes, forces, energy, solver; --formats: png, svg (defaults:\n"
-    "          the first run's [figures]).\n"
+    "          --sets: paper, modes, forces, energy, solver, vehicle, sway; --formats: png,\n"
+    "          svg (defaults: the first run's [figures]).\n"
     "\n"
     "check     compare a run's metrics.json with thresholds, e.g.\n"
     "          \"settling_time.theta2\" = { below = 0.5 }\n"
@@ -102,8 +102,8 @@ const std::map<std::string, std::string>& command_help() {
       {"figures",
        "usage: boomsim figures RUN_DIR [RUN_DIR ...] --out DIR [--sets LIST] [--formats LIST]\n"
        "redraw figures from finished runs, overlaid with a legend naming each run. --sets:\n"
-       "paper, modes, forces, energy, solver; --formats: png, svg (defaults: the first run's\n"
-       "[figures]).\n"},
+       "paper, modes, forces, energy, solver, vehicle, sway; --formats: png, svg (defaults:\n"
+       "the first run's [figures]).\n"},
       {"check",
        "usage: boomsim check RUN_DIR --expect EXPECT.toml\n"
        "compare a run's metrics.json with thresholds, e.g.\n"
@@ -231,6 +231,7 @@ std::vector<FinishedRun> load_finished_runs(const std::vector<std::string>& dirs
       exit_code = kExitOther;
       return {};
     }
+    traj->vehicle = job->job.scenario.vehicle;  // the plant its samples belong to (its modes)
     if (const sim::PlatformPath* path = job->job.scenario.reference.path())
       traj->waypoints = path->waypoints;
     runs.push_back({dir, std::move(*job), std::move(*traj), {}});

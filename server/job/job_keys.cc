@@ -506,9 +506,11 @@ constexpr JobKey kJobKeys[] = {
         .comment("of a boom's length: more ends the run as diverged; 0 = never"),
     custom("figures", "sets", field<&render::FigureSpec::sets>, "`[\"paper\"]`",
            "which figures a run draws (`vehicle`: the joint torques applied and commanded "
-           "with the limits, the wind force, the feedback error)")
+           "with the limits, the wind force, the feedback error; `sway`: the platform's sway "
+           "and the booms' tip deflections against time, for clamped-free booms; with "
+           "pinned-pinned ones its figures say that the platform does not sway)")
         .accepted("distinct values of `\"paper\"`, `\"modes\"`, `\"forces\"`, `\"energy\"`, "
-                  "`\"solver\"`, `\"vehicle\"`"),
+                  "`\"solver\"`, `\"vehicle\"`, `\"sway\"`"),
     custom("figures", "formats", field<&render::FigureSpec::formats>, "`[\"png\", \"svg\"]`",
            "the files each figure is written as: PNG (with the dpi recorded) and SVG")
         .accepted("distinct values of `\"png\"`, `\"svg\"`"),

@@ -386,3 +386,98 @@ TEST(Figures, Fig5SaysWhenTheDeflectionIsBelowTheSolversResolution) {
 
 }  // namespace
 }  // namespace boomsim::render
+
+namespace boomsim::render {
+namespace {
+
+// Clamped-free booms under the paper's law with a quintic move, bent at the start: the platform
+// sways (sway_x, sway_y) and both tips deflect, some centimetres.
+const sim::Trajectory& clamped_free_trajectory() {
+  static const sim::Trajectory traj = [] {
+    sim::Scenario s;
+    s.vehicle.model = sim::ModelVariant::full;
+    s.vehicle.modes = sim::ModeFamily::clamped_free;
+    s.vehicle.damping = {0.01, 0.02};
+    s.controller.model = s.vehicle;
+    s.initial.x1.tail<4>() << 0.01, -0.001, 0.015, 0.0005;
+    s.reference.set_kind(sim::ReferenceKind::quintic);
+    std::get<sim::Quintic>(s.reference.form).start_time = 0.5;
+    std::get<sim::Quintic>(s.reference.form).end_time = 2;
+    s.solver.duration = 3;
+    return *sim::simulate(s);
+  }();
+  return traj;
+}
+
+std::string svg_text(const Drawn& d, const std::string& name) {
+  const auto& bytes = d.files.at(name + ".svg");
+  return {bytes.begin(), bytes.end()};
+}
+
+// The sway set: two figures against time, each two curves with a legend and units on the axes,
+// the run's colours where its samples say; the figure's y range holds what the samples hold.
+TEST(Figures, TheSwaySetDrawsThePlatformsSwayAndTheTipDeflections) {
+  const sim::Trajectory& traj = clamped_free_trajectory();
+  double sway = 0, tip = 0;
+  for (const sim::Sample& x : traj.samples) {
+    sway = std::max(sway, x.sway.cwiseAbs().maxCoeff());
+    tip = std::max(tip, x.tip.cwiseAbs().maxCoeff());
+  }
+  ASSERT_GT(sway, 1e-3);  // the run sways: a real signal to draw
+  ASSERT_GT(tip, 1e-3);
+  FigureSpec spec;
+  spec.sets = {"sway"};
+  EXPECT_EQ(figure_names(spec), (std::vector<std::string>{"sway_platform", "sway_tip_deflection"}));
+  const Drawn d = draw({{"clamped", &traj, 20, 20}}, spec);
+  ASSERT_EQ(d.figures.size(), 2u);
+  const std::map<std::string, std::vector<std::string>> labels = {
+      {"sway_platform", {"time t [s]", "sway [m]", "sway_x", "sway_y"}},
+      {"sway_tip_deflection", {"time t [s]", "w_j(l_j) [m]", "tip_1", "tip_2"}}};
+  for (const DrawnFigure& f : d.figures) {
+    const cv::Mat img = decode(d.files.at(f.name + ".png"));
+    ASSERT_FALSE(img.empty()) << f.name;
+    EXPECT_EQ(img.cols, 1600);
+    EXPECT_EQ(img.rows, 1000);
+    cv::Mat gray, ink;
+    cv::cvtColor(img, gray, cv::COLOR_BGR2GRAY);
+    cv::threshold(gray, ink, 128, 255, cv::THRESH_BINARY_INV);
+    const double inked = cv::countNonZero(ink) / static_cast<double>(img.total());
+    EXPECT_GT(inked, 0.005) << f.name << " is blank";
+    EXPECT_LT(inked, 0.5) << f.name;
+    const cv::Vec3b second(0x00, 0x5e, 0xd5);  // palette()[1] = d55e00: the y / tip 2 curve
+    EXPECT_GT(pixels_near(img, img.cols / 2.0, img.rows / 2.0, 800, kRunBlue), 200) << f.name;
+    EXPECT_GT(pixels_near(img, img.cols / 2.0, img.rows / 2.0, 800, second), 200) << f.name;
+    EXPECT_GT(f.area.legend[1] - f.area.legend[0], 0) << f.name << ": no legend";
+    const std::string svg = svg_text(d, f.name);
+    for (const std::string& label : labels.at(f.name))
+      EXPECT_NE(svg.find(label), std::string::npos) << f.name << ": " << label;
+    EXPECT_EQ(svg.find("pinned-pinned"), std::string::npos) << f.name;
+  }
+  // Where the data are: the y axis spans each figure's extremes (both of its curves).
+  const PlotArea& tips = d.figures[1].area;
+  double lo = 0, hi = 0;
+  for (const sim::Sample& x : traj.samples) {
+    lo = std::min({lo, x.tip[0], x.tip[1]});
+    hi = std::max({hi, x.tip[0], x.tip[1]});
+  }
+  EXPECT_LE(tips.y_min, lo);
+  EXPECT_GE(tips.y_max, hi);
+}
+
+// Pinned-pinned booms do not move the platform: the sway figures say so in their titles and
+// draw no curve (not zeros as if measured).
+TEST(Figures, TheSwaySetSaysPinnedPinnedBoomsDoNotSway) {
+  FigureSpec spec;
+  spec.sets = {"sway"};
+  const Drawn d = draw_paper(spec);
+  for (const char* name : {"sway_platform", "sway_tip_deflection"}) {
+    const std::string svg = svg_text(d, name);
+    EXPECT_NE(svg.find("none, pinned-pinned modes vanish at the boom ends"), std::string::npos)
+        << name;
+    const cv::Mat img = decode(d.files.at(std::string(name) + ".png"));
+    EXPECT_EQ(pixels_near(img, img.cols / 2.0, img.rows / 2.0, 800, kRunBlue), 0) << name;
+  }
+}
+
+}  // namespace
+}  // namespace boomsim::render
