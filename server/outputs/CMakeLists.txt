@@ -3,6 +3,7 @@ add_library(boomsim_outputs
   trajectory_csv.cc
   metrics.cc
   manifest.cc
+  frequencies.cc
   report.cc
   check.cc
 )

@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 #include <opencv2/core/version.hpp>
 
+#include "server/outputs/frequencies.h"
 #include "sim/version.h"
 
 namespace boomsim::server {
@@ -129,6 +130,7 @@ json manifest_header(const RunRecord& run) {
         {"gl_renderer", run.video ? nlohmann::json(run.video->gl_renderer) : nullptr}}},
       {"video", run.video ? video_json(*run.video) : nlohmann::json(nullptr)},
       {"shaper", shaper_json(run.job.scenario.reference)},
+      {"frequencies", frequencies_json(run.job.scenario)},
       {"host", host},
       {"started", iso_utc(run.started)},
       {"finished", iso_utc(run.finished)},

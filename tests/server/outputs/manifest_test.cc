@@ -1,4 +1,5 @@
-// Tests server/outputs/manifest.cc: SHA-256 against the FIPS 180-2 test vectors, the output list.
+// Tests server/outputs/manifest.cc: SHA-256 against the FIPS 180-2 test vectors, the output list,
+// the header's fields (the frequencies among them).
 #include "server/outputs/manifest.h"
 
 #include <filesystem>
@@ -6,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "server/outputs/frequencies.h"
 #include "tests/temp_folder.h"
 
 namespace boomsim::server {
@@ -36,6 +38,25 @@ TEST(Manifest, ListsOutputsButNotItselfOrTempFiles) {
   EXPECT_EQ(m["outputs"][1]["bytes"], 200000);
   EXPECT_EQ(m["outputs"][1]["sha256"], sha256_hex(big));
   EXPECT_EQ(*sha256_file(dir / "a.json"), sha256_hex("{}"));
+}
+
+// The header keeps its fields and adds "frequencies", the job's own (frequencies_test checks
+// their values): a clamped-free job's with its booms' cantilever table.
+TEST(Manifest, TheHeaderRecordsTheJobsFrequencies) {
+  Job job;
+  job.scenario.vehicle.model = sim::ModelVariant::full;
+  job.scenario.vehicle.modes = sim::ModeFamily::clamped_free;
+  job.scenario.controller.model = job.scenario.vehicle;
+  const RunRecord record{"(test)", "", job, {}, {}, {}, {}, {}, {}};
+  const nlohmann::json header = manifest_header(record);
+  std::vector<std::string> keys;
+  for (auto it = header.begin(); it != header.end(); ++it) keys.push_back(it.key());
+  EXPECT_EQ(keys, (std::vector<std::string>{"boomsim", "finished", "frequencies", "host", "job",
+                                            "libraries", "shaper", "solver", "started", "video",
+                                            "wall_seconds"}));
+  EXPECT_EQ(header["frequencies"], frequencies_json(job.scenario));
+  EXPECT_TRUE(header["frequencies"]["cantilever"]["applies"].get<bool>());
+  EXPECT_GT(header["frequencies"]["cantilever"]["boom1"]["f1_hz"].get<double>(), 0);
 }
 
 }  // namespace

@@ -1,0 +1,129 @@
+// The booms' cantilever frequencies (sim::cantilever_boom) and the loop's lightly damped modes
+// (sim::loop_spectrum), as JSON for the manifest and as the report's table.
+#include "server/outputs/frequencies.h"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <numbers>
+#include <sstream>
+#include <vector>
+
+#include "server/outputs/report.h"
+#include "sim/cantilever_modes.h"
+#include "sim/integrators.h"
+#include "sim/method_choice.h"
+
+namespace boomsim::server {
+namespace {
+
+using nlohmann::json;
+
+constexpr double kTwoPi = 2 * std::numbers::pi;
+
+json cantilever_json(const sim::VehicleParameters& p) {
+  if (p.modes != sim::ModeFamily::clamped_free) {
+    return {{"applies", false},
+            {"why",
+             "pinned-pinned booms: their modes (modal_frequencies, joints locked) are not "
+             "cantilevers and carry no tip mass"}};
+  }
+  json out = {{"applies", true},
+              {"tip_mass_is", "boom 1: m2 + load; boom 2: load (the job's initial load)"}};
+  for (int j = 1; j <= 2; ++j) {
+    const sim::CantileverBoom b = sim::cantilever_boom(p, j);
+    out["boom" + std::to_string(j)] = {{"tip_mass", b.tip_mass},
+                                       {"mu", b.tip_mass / b.mass},
+                                       {"lambda", {b.modes[0].lambda(), b.modes[1].lambda()}},
+                                       {"omega", {b.frequency[0], b.frequency[1]}},
+                                       {"f1_hz", b.frequency[0] / kTwoPi},
+                                       {"f2_hz", b.frequency[1] / kTwoPi}};
+  }
+  return out;
+}
+
+json loop_modes_json(const sim::Scenario& scenario) {
+  json out = {{"at", "the closed loop linearised at t = 0 (the initial pose)"},
+              {"damping_below", sim::kLightDamping}};
+  const sim::ClosedLoop loop(scenario);
+  const sim::LoopSpectrum spectrum = sim::loop_spectrum(scenario, loop);
+  out["valid"] = spectrum.valid;
+  std::vector<std::complex<double>> light;
+  for (const std::complex<double>& l : spectrum.eigenvalues) {
+    const double size = std::abs(l);
+    if (l.imag() > 0 && size > 0 && -l.real() / size < sim::kLightDamping) light.push_back(l);
+  }
+  std::sort(light.begin(), light.end(),
+            [](const auto& a, const auto& b) { return std::abs(a) < std::abs(b); });
+  json modes = json::array();
+  for (std::size_t i = 0; i < light.size() && i < kListedLoopModes; ++i) {
+    const std::complex<double> l = light[i];
+    modes.push_back({{"frequency_hz", std::abs(l) / kTwoPi},
+                     {"damped_frequency_hz", l.imag() / kTwoPi},
+                     {"damping", -l.real() / std::abs(l)},
+                     {"eigenvalue", {l.real(), l.imag()}}});
+  }
+  out["modes"] = modes;
+  out["lightly_damped"] = light.size();
+  return out;
+}
+
+}  // namespace
+
+json frequencies_json(const sim::Scenario& scenario) {
+  return {{"cantilever", cantilever_json(scenario.vehicle)},
+          {"loop_modes", loop_modes_json(scenario)}};
+}
+
+std::string frequencies_html(const json& provenance) {
+  if (!provenance.is_object() || !provenance.contains("frequencies")) return "";
+  const json& f = provenance["frequencies"];
+  std::ostringstream h;
+  h << "<h2>Frequencies</h2>";
+  const json& c = f["cantilever"];
+  if (c.value("applies", false)) {
+    h << "<p class=note>Each boom bends as a cantilever clamped at its root, carrying a point "
+         "mass at its tip ("
+      << html_escape(c.value("tip_mass_is", std::string()))
+      << "); its first two Euler-Bernoulli modes alone, the joints held.</p><table><tr>"
+         "<th>boom</th><th>tip mass [kg]</th><th>μ = tip mass / boom mass</th><th>f₁ [Hz]</th>"
+         "<th>f₂ [Hz]</th></tr>";
+    for (const char* boom : {"boom1", "boom2"}) {
+      const json& b = c[boom];
+      h << "<tr><td>" << (boom[4] == '1' ? "boom 1" : "boom 2") << "</td>"
+        << "<td class=num>" << format_metric(b["tip_mass"].get<double>()) << "</td>"
+        << "<td class=num>" << format_metric(b["mu"].get<double>()) << "</td>"
+        << "<td class=num>" << format_metric(b["f1_hz"].get<double>()) << "</td>"
+        << "<td class=num>" << format_metric(b["f2_hz"].get<double>()) << "</td></tr>";
+    }
+    h << "</table>";
+  }
+  const json& loop = f["loop_modes"];
+  if (!loop.value("valid", false)) {
+    h << "<p class=note>The closed loop could not be linearised at t = 0 (a non-finite "
+         "Jacobian): no loop modes to list.</p>";
+    return h.str();
+  }
+  const json& modes = loop["modes"];
+  h << "<p class=note>The closed loop (plant, controller, drives) linearised at t = 0, the "
+       "initial pose: its lowest modes with damping ratio ζ below "
+    << format_metric(loop["damping_below"].get<double>())
+    << ". f = |λ|/2π, the undamped frequency; the damped one is Im λ/2π.</p>";
+  if (modes.empty()) {
+    h << "<p>No lightly damped mode: every eigenvalue of the loop has ζ ≥ "
+      << format_metric(loop["damping_below"].get<double>()) << ".</p>";
+    return h.str();
+  }
+  h << "<table><tr><th>loop mode</th><th>f [Hz]</th><th>damped f [Hz]</th><th>ζ</th></tr>";
+  for (std::size_t i = 0; i < modes.size(); ++i) {
+    const json& m = modes[i];
+    h << "<tr><td>" << i + 1 << "</td><td class=num>"
+      << format_metric(m["frequency_hz"].get<double>()) << "</td><td class=num>"
+      << format_metric(m["damped_frequency_hz"].get<double>()) << "</td><td class=num>"
+      << format_metric(m["damping"].get<double>()) << "</td></tr>";
+  }
+  h << "</table>";
+  return h.str();
+}
+
+}  // namespace boomsim::server
