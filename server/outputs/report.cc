@@ -16,6 +16,7 @@
 
 #include "render/markup.h"
 #include "server/base/atomic_file.h"
+#include "server/outputs/frequencies.h"
 #include "server/outputs/metrics.h"
 
 namespace boomsim::server {
@@ -217,6 +218,32 @@ std::string vehicle_sections(const json& m, const json& provenance) {
   return h.str();
 }
 
+// Clamped-free booms: the platform's peak sway and what still rings after the last move (from
+// metrics.json's platform_sway); nothing for pinned-pinned booms, whose platform does not sway.
+std::string sway_cards(const json& m) {
+  if (!m.contains("platform_sway") || !m["platform_sway"].value("applies", false)) return "";
+  const json& sway = m["platform_sway"];
+  std::string out =
+      card("peak platform sway (displacement from the rigid kinematics, static sag included)",
+           format_metric(sway["peak"].get<double>()) + " m");
+  const json* last_move = nullptr;
+  for (const json& a : sway["after"]) {
+    const std::string event = a["event"].get<std::string>();
+    if (event == "the move ends" || (event.starts_with("segment ") && event.ends_with(" ends")))
+      last_move = &a;
+  }
+  if (!last_move) {
+    return out + card("platform sway after the last move",
+                      "not measured: no move ends within the run", "na");
+  }
+  const json& a = *last_move;
+  return out +
+         card("platform sway after the last move (" + a["event"].get<std::string>() + ", " +
+                  format_metric(a["from"].get<double>()) + " to " +
+                  format_metric(a["until"].get<double>()) + " s): largest distance from its mean",
+              format_metric(a["residual"].get<double>()) + " m");
+}
+
 std::string single_run(const ReportRun& run) {
   const json& m = run.metrics;
   std::ostringstream h;
@@ -240,7 +267,7 @@ std::string single_run(const ReportRun& run) {
             format_metric(m["peak_joint_torque"]["Q2"].get<double>()) + " N m")
     << card("solver", std::to_string(solver["steps"].get<long>()) + " steps (" +
                           std::to_string(solver["error_test_fails"].get<long>()) + " retried)")
-    << "</div>";
+    << sway_cards(m) << "</div>";
 
   h << "<h2>Tracking</h2><p class=note>Errors are state − reference. Settled: within "
     << format_metric(100 * m["settling_band"].get<double>()) << " % of the error's peak (or "
@@ -279,7 +306,7 @@ std::string single_run(const ReportRun& run) {
       << "</td><td>t = " << format_metric(m["peak_abs_Q_at_t"][q].get<double>()) << " s</td></tr>";
   }
   h << "</table>";
-  h << vehicle_sections(m, run.provenance);
+  h << vehicle_sections(m, run.provenance) << frequencies_html(run.provenance);
 
   h << "<h2>Can the numbers be "
        "trusted?</h2><table><tr><th>check</th><th>value</th><th>note</th></tr>"

@@ -491,6 +491,45 @@ TEST_F(Cli, ARealVehicleRunWritesItsColumnsMeasurementsFiguresAndReportSections)
 
 namespace {
 
+// A clamped-free run (the example's booms, one move of its path, ending at 11.0 s): the sway
+// figures, the sway cards and the frequencies in the report and manifest, and `boomsim figures`
+// redrawing the sway from trajectory.csv's sway_x, sway_y, tip1, tip2 (not the pinned-pinned
+// "none").
+constexpr const char* kClampedFreeJob =
+    "name = \"clamped\"\n[vehicle]\nmodel = \"full\"\nmodes = \"clamped-free\"\n"
+    "EI1 = 2.0e7\nEI2 = 5.0e6\nload = 200\ndamping = 0.02\n"
+    "[initial]\nplatform = [4.0, 10.0]\n[reference]\nkind = \"platform-path\"\n"
+    "waypoints = [[4.0, 10.0], [6.0, 11.0]]\nprofile = \"quintic\"\nstart_time = 0.5\n"
+    "[controller]\nkind = \"pd\"\n[simulation]\nduration = 12\n"
+    "[figures]\nsets = [\"sway\"]\nformats = [\"png\", \"svg\"]\n";
+
+TEST_F(Cli, AClampedFreeRunDrawsAndRedrawsItsSway) {
+  write_job("clamped.toml", kClampedFreeJob);
+  const Result r = boomsim({"run", "clamped.toml", "--out", "o", "--only", "csv,figures,report"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"sway_platform", "sway_tip_deflection"}) {
+    EXPECT_GT(fs::file_size(dir / "o" / (std::string(f) + ".png")), 10000u) << f;
+    EXPECT_EQ(read(dir / "o" / (std::string(f) + ".svg")).find("pinned-pinned"), std::string::npos);
+  }
+  const nlohmann::json metrics = nlohmann::json::parse(read(dir / "o" / "metrics.json"));
+  ASSERT_TRUE(metrics["platform_sway"]["applies"].get<bool>());
+  const std::string report = read(dir / "o" / "report.html");
+  EXPECT_NE(report.find("peak platform sway"), std::string::npos);
+  EXPECT_NE(report.find("platform sway after the last move (segment 1 ends"), std::string::npos);
+  EXPECT_NE(report.find("<h2>Frequencies</h2>"), std::string::npos);
+  const nlohmann::json manifest = nlohmann::json::parse(read(dir / "o" / "manifest.json"));
+  EXPECT_TRUE(manifest["frequencies"]["cantilever"]["applies"].get<bool>());
+  const Result again = boomsim({"figures", "o", "--out", "f"});
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  for (const char* f : {"sway_platform", "sway_tip_deflection"}) {
+    EXPECT_GT(fs::file_size(dir / "f" / (std::string(f) + ".png")), 10000u) << f;
+    // The same curves from the CSV: the sway columns read back, the modes known from the job.
+    const std::string svg = read(dir / "f" / (std::string(f) + ".svg"));
+    EXPECT_EQ(svg.find("pinned-pinned"), std::string::npos) << f;
+    EXPECT_EQ(svg, read(dir / "o" / (std::string(f) + ".svg"))) << f;
+  }
+}
+
 // The paper job's deflections are solver noise: its video draws the booms straight and says so
 // (manifest, frame); a bowed initial state is still drawn bowed.
 TEST_F(Cli, SolverNoiseIsDrawnStraightAndARealBowIsNot) {

@@ -1,5 +1,6 @@
 // Tests server/outputs/report.cc: the page is self-contained, escapes what it shows, links a video
-// with its first still as poster, and sets several runs side by side.
+// with its first still as poster, sets several runs side by side, and shows a clamped-free run's
+// sway and frequencies.
 #include "server/outputs/report.h"
 
 #include <filesystem>
@@ -134,6 +135,50 @@ TEST(Report, NumbersArePrintedToFourSignificantDigits) {
   EXPECT_EQ(format_metric(0.290585), "0.2906");
   EXPECT_EQ(format_metric(4974320.36), "4.974e+06");
   EXPECT_EQ(format_metric(0), "0");
+}
+
+// Clamped-free booms under the paper's law, a quintic move ending at 2 s of 3: the platform
+// sways. The headline cards give its peak and the residual after the move as metrics.json has
+// them; pinned-pinned booms get no sway card. The frequencies section follows the manifest.
+TEST(Report, AClampedFreeRunHasTheSwayAmongItsCardsAndAPinnedPinnedOneNone) {
+  Folder dir;
+  const ReportRun run = paper_run("clamped", [](Job& j) {
+    j.scenario.vehicle.model = sim::ModelVariant::full;
+    j.scenario.vehicle.modes = sim::ModeFamily::clamped_free;
+    j.scenario.vehicle.damping = {0.01, 0.02};
+    j.scenario.controller.model = j.scenario.vehicle;
+    j.scenario.initial.x1.tail<4>() << 0.01, -0.001, 0.015, 0.0005;
+    j.scenario.reference.set_kind(sim::ReferenceKind::quintic);
+    std::get<sim::Quintic>(j.scenario.reference.form).start_time = 0.5;
+    std::get<sim::Quintic>(j.scenario.reference.form).end_time = 2;
+    j.scenario.solver.duration = 3;
+  });
+  const nlohmann::json& sway = run.metrics["platform_sway"];
+  ASSERT_TRUE(sway["applies"].get<bool>());
+  ASSERT_EQ(sway["after"].size(), 1u);
+  ASSERT_GT(sway["peak"].get<double>(), 1e-3);
+  const std::string html = render_report({run}, dir.path, {}).value();
+  const std::string cards = html.substr(0, html.find("<h2>Tracking</h2>"));
+  const std::string peak =
+      "peak platform sway (displacement from the rigid kinematics, static sag included)</div>"
+      "<div class=v>" +
+      format_metric(sway["peak"].get<double>()) + " m</div>";
+  EXPECT_NE(cards.find(peak), std::string::npos) << cards;
+  const nlohmann::json& after = sway["after"][0];
+  const std::string residual = "platform sway after the last move (the move ends, " +
+                               format_metric(after["from"].get<double>()) + " to " +
+                               format_metric(after["until"].get<double>()) +
+                               " s): largest distance from its mean</div><div class=v>" +
+                               format_metric(after["residual"].get<double>()) + " m</div>";
+  EXPECT_NE(cards.find(residual), std::string::npos) << cards;
+  EXPECT_NE(html.find("<h2>Frequencies</h2>"), std::string::npos);
+  const double f1 = run.provenance["frequencies"]["cantilever"]["boom1"]["f1_hz"].get<double>();
+  EXPECT_NE(html.find("<td class=num>" + format_metric(f1) + "</td>"), std::string::npos);
+
+  const std::string pinned = render_report({paper_run("paper")}, dir.path, {}).value();
+  EXPECT_EQ(pinned.find("platform sway"), std::string::npos);
+  EXPECT_NE(pinned.find("<h2>Frequencies</h2>"), std::string::npos);
+  EXPECT_EQ(pinned.find("f₁ [Hz]"), std::string::npos);
 }
 
 }  // namespace
