@@ -69,6 +69,29 @@ tl::expected<std::string, std::string> read_whole_file(const std::filesystem::pa
   return out;
 }
 
+tl::expected<void, std::string> make_output_folder(const std::filesystem::path& dir,
+                                                   bool replace_link) {
+  struct stat st {};
+  if (lstat(dir.c_str(), &st) == 0 && S_ISLNK(st.st_mode)) {
+    if (!replace_link) {
+      return tl::unexpected(dir.string() +
+                            " is a symbolic link, which is not followed (give a folder, or "
+                            "--force to replace the link with one)");
+    }
+    if (unlink(dir.c_str()) != 0)
+      return tl::unexpected(describe_errno("cannot remove", dir.string()));
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  // Made, or there: it must be a folder itself (not a link that appeared meanwhile).
+  if (ec || lstat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
+    return tl::unexpected(
+        "cannot make the output folder " + dir.string() + ": " +
+        (ec ? ec.message() : std::string("something other than a folder is there")));
+  }
+  return {};
+}
+
 bool is_plain_file(const std::filesystem::path& path) {
   struct stat st {};
   return lstat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);

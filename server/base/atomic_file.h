@@ -67,6 +67,12 @@ tl::expected<void, std::string> copy_file_atomically(const std::filesystem::path
 // fsync of a folder, so that names created or renamed in it survive a crash; an error names it.
 tl::expected<void, std::string> fsync_folder(const std::filesystem::path& folder);
 
+// A command's output folder DIR (figures, report, fetch), made with its parents when absent. A
+// symbolic link at DIR is never followed: it is refused, or with `replace_link` removed and a
+// folder made in its place; anything else there that is not a folder is refused.
+tl::expected<void, std::string> make_output_folder(const std::filesystem::path& dir,
+                                                   bool replace_link);
+
 // Reading a whole file. `follow_links = false` for files in folders other users may write
 // (output folders, the spool): a link there is refused, never followed. A folder, a FIFO or a
 // file over `max_bytes` is an error, as is any read error; each names the file.

@@ -41,12 +41,14 @@ constexpr const char* kUsage =
     "usage: boomsim run [JOB] [--out DIR] [--only LIST] [--force]\n"
     "       boomsim submit JOB [--spool DIR] [--parsable] [--test-only]\n"
     "       boomsim status [ID] [--json] | list [--state S] [--json] | wait ID [--timeout S]\n"
-    "       boomsim cancel ID | fetch ID [--out DIR] [video|figures|report|csv|all] | logs ID\n"
+    "       boomsim cancel ID | fetch ID [--out DIR] [--force] [video|figures|report|csv|all]\n"
+    "       boomsim logs ID\n"
     "       boomsim validate JOB [--max-duration S] [--max-pixels N] [--max-fps N]\n"
     "                        [--max-frames N] [--max-steps N] [--print-name]\n"
-    "       boomsim figures RUN_DIR [RUN_DIR ...] --out DIR [--sets LIST] [--formats LIST]\n"
+    "       boomsim figures RUN_DIR [RUN_DIR ...] --out DIR [--sets LIST] [--formats LIST] "
+    "[--force]\n"
     "       boomsim check RUN_DIR --expect EXPECT.toml\n"
-    "       boomsim report RUN_DIR [RUN_DIR ...] --out DIR\n"
+    "       boomsim report RUN_DIR [RUN_DIR ...] --out DIR [--force]\n"
     "       boomsim study validate|list STUDY | study run STUDY [--out DIR] [--jobs N]\n"
     "       boomsim study resume DIR [--jobs N] | study status DIR | study collect DIR\n"
     "       boomsim --version\n"
@@ -101,17 +103,20 @@ const std::map<std::string, std::string>& command_help() {
        "--print-name prints only the job's name.\n"},
       {"figures",
        "usage: boomsim figures RUN_DIR [RUN_DIR ...] --out DIR [--sets LIST] [--formats LIST]\n"
+       "                       [--force]\n"
        "redraw figures from finished runs, overlaid with a legend naming each run. --sets:\n"
        "paper, modes, forces, energy, solver, vehicle, sway; --formats: png, svg (defaults:\n"
-       "the first run's [figures]).\n"},
+       "the first run's [figures]). A link at DIR is not followed: refused, or with --force\n"
+       "replaced by a folder.\n"},
       {"check",
        "usage: boomsim check RUN_DIR --expect EXPECT.toml\n"
        "compare a run's metrics.json with thresholds, e.g.\n"
        "  \"settling_time.theta2\" = { below = 0.5 }\n"
        "exit 0 when every expectation holds, 4 when one does not, 2 for a bad file.\n"},
       {"report",
-       "usage: boomsim report RUN_DIR [RUN_DIR ...] --out DIR\n"
-       "a report of one run, or of several side by side with overlaid figures.\n"},
+       "usage: boomsim report RUN_DIR [RUN_DIR ...] --out DIR [--force]\n"
+       "a report of one run, or of several side by side with overlaid figures. A link at DIR\n"
+       "is not followed: refused, or with --force replaced by a folder.\n"},
       {"submit",
        "usage: boomsim submit JOB [--spool DIR] [--parsable] [--test-only]\n"
        "queue JOB for boomsimd (--test-only: validate only; --parsable: print only the id).\n"},
@@ -125,8 +130,10 @@ const std::map<std::string, std::string>& command_help() {
        "9 when the wait itself timed out.\n"},
       {"cancel", "usage: boomsim cancel ID [--spool DIR]\nask boomsimd to cancel a job.\n"},
       {"fetch",
-       "usage: boomsim fetch ID [--out DIR] [video|figures|report|csv|all] [--spool DIR]\n"
-       "copy a finished job's results out of the spool.\n"},
+       "usage: boomsim fetch ID [--out DIR] [--force] [video|figures|report|csv|all] [--spool "
+       "DIR]\n"
+       "copy a finished job's results out of the spool into DIR (default ./ID); a link at DIR\n"
+       "is not followed: refused, or with --force replaced by a folder.\n"},
       {"logs", "usage: boomsim logs ID [--spool DIR]\na job's events.log and worker.log.\n"},
   };
   return help;
@@ -258,12 +265,11 @@ std::vector<render::FigureRun> figure_runs(const std::vector<FinishedRun>& runs)
   return out;
 }
 
-bool make_folder(const fs::path& folder) {
-  std::error_code ec;
-  fs::create_directories(folder, ec);
-  if (ec)
-    std::cerr << "boomsim: cannot create output folder " << folder << ": " << ec.message() << "\n";
-  return !ec;
+// figures' and report's --out: a link there is refused unless --force (make_output_folder).
+bool make_folder(const fs::path& folder, bool force) {
+  auto made = make_output_folder(folder, force);
+  if (!made) std::cerr << "boomsim: " << made.error() << "\n";
+  return made.has_value();
 }
 
 int command_run(const std::vector<std::string>& args) {
@@ -347,10 +353,10 @@ int command_check(const std::vector<std::string>& args) {
 }
 
 int command_report(const std::vector<std::string>& args) {
-  const CommandLine cl = parse_command_line(args, {"--out"});
+  const CommandLine cl = parse_command_line(args, {"--out"}, {"--force"});
   const std::optional<std::string> out_dir = cl.get("--out");
   if (cl.positional.empty() || !out_dir) {
-    throw UsageError{"usage: boomsim report RUN_DIR... --out DIR"};
+    throw UsageError{"usage: boomsim report RUN_DIR... --out DIR [--force]"};
   }
   int exit_code = kExitOk;
   const std::vector<FinishedRun> finished = load_finished_runs(cl.positional, exit_code);
@@ -364,7 +370,7 @@ int command_report(const std::vector<std::string>& args) {
     runs.push_back({r.label, r.job.job, *metrics, *manifest});
   }
   const render::RenderModule* module = render_module_or_print("the report's figures");
-  if (!module || !make_folder(*out_dir)) return kExitOther;
+  if (!module || !make_folder(*out_dir, cl.has("--force"))) return kExitOther;
   render::FigureSpec spec = runs.front().job.figures;
   spec.formats = {render::FigureFormat::png};
   if (auto drawn = module->draw_figures(figure_runs(finished), spec, folder_sink(*out_dir), {});
@@ -387,7 +393,7 @@ int command_report(const std::vector<std::string>& args) {
 }
 
 int command_figures(const std::vector<std::string>& args) {
-  const CommandLine cl = parse_command_line(args, {"--out", "--sets", "--formats"});
+  const CommandLine cl = parse_command_line(args, {"--out", "--sets", "--formats"}, {"--force"});
   const std::optional<std::string> out_dir = cl.get("--out"), sets = cl.get("--sets"),
                                    formats = cl.get("--formats");
   if (cl.positional.empty()) throw UsageError{"figures needs at least one finished run folder"};
@@ -412,7 +418,7 @@ int command_figures(const std::vector<std::string>& args) {
   spec.formats = formats ? chosen : first.formats;
   const std::vector<render::FigureRun> runs = figure_runs(finished);
   const render::RenderModule* module = render_module_or_print("figures");
-  if (!module || !make_folder(*out_dir)) return kExitOther;
+  if (!module || !make_folder(*out_dir, cl.has("--force"))) return kExitOther;
   ProgressLine progress;
   auto drawn = module->draw_figures(runs, spec, folder_sink(*out_dir),
                                     [&](double f) { progress.update("figures", f); });

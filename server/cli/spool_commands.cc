@@ -297,9 +297,9 @@ int command_cancel(const std::vector<std::string>& args) {
 }
 
 int command_fetch(const std::vector<std::string>& args) {
-  const CommandLine cl = parse_command_line(args, {"--spool", "--out"});
+  const CommandLine cl = parse_command_line(args, {"--spool", "--out"}, {"--force"});
   if (cl.positional.empty() || cl.positional.size() > 2) {
-    throw UsageError{"usage: boomsim fetch ID [--out DIR] [video|figures|report|csv|all]"};
+    throw UsageError{"usage: boomsim fetch ID [--out DIR] [--force] [video|figures|report|csv|all]"};
   }
   const std::string id = cl.positional[0];
   if (!valid_job_id(id)) throw UsageError{"'" + id + "' is not a job id"};
@@ -333,8 +333,11 @@ int command_fetch(const std::vector<std::string>& args) {
     return name == "report.html" || video;  // the report links the video and its poster
   };
   const fs::path out = cl.get("--out") ? fs::path(*cl.get("--out")) : fs::path(id);
-  std::error_code ec;
-  fs::create_directories(out, ec);
+  // DIR (or the default ./ID) a link someone planted: refused, or with --force replaced.
+  if (auto made = make_output_folder(out, cl.has("--force")); !made) {
+    std::cerr << "boomsim: " << made.error() << "\n";
+    return kExitOther;
+  }
   int copied = 0;
   // Links are followed in neither direction: one in results/ is skipped (and refused when it
   // appears between the listing and the copy), one planted in DIR is replaced by the file.

@@ -287,6 +287,34 @@ TEST_F(Cli, FiguresRedrawsAndOverlaysFinishedRuns) {
   EXPECT_EQ(boomsim({"figures", "nowhere", "--out", "x"}).exit_code, 2);
 }
 
+// figures --out and report --out are written as run --out is: a link planted at DIR is not
+// followed (its target is left as it was), refused, or with --force replaced by a folder.
+TEST_F(Cli, FiguresAndReportNeverWriteThroughALinkAtTheirOutputFolder) {
+  write_job("short.toml", "name = \"short\"\n[simulation]\nduration = 0.5\n");
+  ASSERT_EQ(boomsim({"run", "short.toml", "--out", "a", "--only", "csv"}).exit_code, 0);
+  fs::create_directory(dir / "target");
+  std::ofstream(dir / "target" / "keep.txt") << "someone else's";
+  for (const std::string command : {"figures", "report"}) {
+    fs::remove_all(dir / "out");
+    fs::create_directory_symlink(dir / "target", dir / "out");
+    std::vector<std::string> args = {command, "a", "--out", "out"};
+    if (command == "figures") args.insert(args.end(), {"--formats", "svg"});
+    const Result refused = boomsim(args);
+    EXPECT_EQ(refused.exit_code, 1) << command;
+    EXPECT_NE(refused.err.find("is a symbolic link"), std::string::npos) << refused.err;
+    args.push_back("--force");
+    const Result forced = boomsim(args);
+    EXPECT_EQ(forced.exit_code, 0) << command << forced.err;
+    EXPECT_FALSE(fs::is_symlink(dir / "out")) << command;
+    EXPECT_TRUE(fs::is_directory(dir / "out")) << command;
+    // The link's target holds what it held, and nothing was written into it.
+    std::size_t files = 0;
+    for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir / "target")) ++files;
+    EXPECT_EQ(files, 1u) << command;
+    EXPECT_EQ(read(dir / "target" / "keep.txt"), "someone else's");
+  }
+}
+
 TEST_F(Cli, TheResolvedJobRunsAgainToTheSameTrajectory) {
   ASSERT_EQ(boomsim({"run", "--out", "a", "--only", "csv"}).exit_code, 0);
   const Result again = boomsim({"run", "a/job.resolved.toml", "--out", "b", "--only", "csv"});

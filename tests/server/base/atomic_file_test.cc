@@ -103,3 +103,30 @@ TEST(ReadWholeFile, RefusesLinksWhereAskedFifosAndOversizedFiles) {
 
 }  // namespace
 }  // namespace boomsim::server
+
+namespace boomsim::server {
+namespace {
+
+// The output folder of figures, report and fetch: made with its parents; a link at it refused
+// (its target untouched) or with replace_link removed and a folder made; a file there refused.
+TEST(MakeOutputFolder, MakesAFolderAndNeverFollowsALinkAtIt) {
+  testing::TempFolder dir;
+  ASSERT_TRUE(make_output_folder(dir.path / "a" / "b", false));
+  EXPECT_TRUE(std::filesystem::is_directory(dir.path / "a" / "b"));
+  ASSERT_TRUE(make_output_folder(dir.path / "a" / "b", false));  // there already: fine
+  std::filesystem::create_directory(dir.path / "target");
+  std::filesystem::create_directory_symlink(dir.path / "target", dir.path / "link");
+  auto refused = make_output_folder(dir.path / "link", false);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().find("is a symbolic link"), std::string::npos) << refused.error();
+  EXPECT_TRUE(std::filesystem::is_symlink(dir.path / "link"));
+  ASSERT_TRUE(make_output_folder(dir.path / "link", true));
+  EXPECT_FALSE(std::filesystem::is_symlink(dir.path / "link"));
+  EXPECT_TRUE(std::filesystem::is_directory(dir.path / "link"));
+  EXPECT_TRUE(std::filesystem::is_directory(dir.path / "target"));
+  std::ofstream(dir.path / "file") << "x";
+  EXPECT_FALSE(make_output_folder(dir.path / "file", true));
+}
+
+}  // namespace
+}  // namespace boomsim::server
