@@ -54,26 +54,15 @@ bool read_point(Validator& v, const toml::node& node, const std::string& key, Ei
                 std::string_view accepted) {
   const toml::array* arr = node.as_array();
   bool ok = arr && arr->size() == 2;
-  bool numbers = ok, finite = ok;
-  for (std::size_t i = 0; arr && arr->size() == 2 && i < 2; ++i) {
+  for (std::size_t i = 0; ok && i < 2; ++i) {
     auto value = arr->get(i)->value<double>();
-    const bool number = arr->get(i)->is_number() && value;
-    numbers = numbers && number;
-    finite = finite && number && std::isfinite(*value);
-    ok = ok && number && std::isfinite(*value) && std::abs(*value) <= 1e4;
+    ok = arr->get(i)->is_number() && value && std::isfinite(*value) && std::abs(*value) <= 1e4;
     if (ok) out[static_cast<int>(i)] = *value;
   }
   if (ok) return true;
   // Two numbers are shown as written, a NaN or an infinity said to be one.
-  std::string got = "got " + describe_node(node);
-  if (numbers) {
-    got = "got [";
-    got += format_number(*arr->get(0)->value<double>());
-    got += ", ";
-    got += format_number(*arr->get(1)->value<double>());
-    got += finite ? "]" : "] (not a finite number)";
-  }
-  v.problem(node.source(), key, got, accepted);
+  v.problem(node.source(), key, "got " + number_pair_text(node).value_or(describe_node(node)),
+            accepted);
   return false;
 }
 

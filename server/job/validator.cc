@@ -178,6 +178,19 @@ const char* type_name(toml::node_type type) {
   }
 }
 
+std::optional<std::string> number_pair_text(const toml::node& node) {
+  const toml::array* pair = node.as_array();
+  if (!pair || pair->size() != 2 || !pair->get(0)->is_number() || !pair->get(1)->is_number())
+    return std::nullopt;
+  const double a = *pair->get(0)->value<double>(), b = *pair->get(1)->value<double>();
+  std::string text = "[";
+  text += format_number(a);
+  text += ", ";
+  text += format_number(b);
+  text += std::isfinite(a) && std::isfinite(b) ? "]" : "] (not a finite number)";
+  return text;
+}
+
 void Validator::problem(const toml::source_region& where, std::string_view key,
                         std::string_view wrong, std::string_view accepted) {
   std::ostringstream out;

@@ -20,6 +20,10 @@ namespace boomsim::server {
 // "a string", "an integer", ...: what a node is, for "got ..." messages.
 const char* type_name(toml::node_type type);
 
+// "[5, -1]" or "[nan, 1] (not a finite number)" for an array of exactly two numbers, as written
+// (a waypoint, a distribution's parameters); nullopt for anything else.
+std::optional<std::string> number_pair_text(const toml::node& node);
+
 // A closed or half-open interval of accepted values, for numbers.
 struct Bound {
   double lo;

@@ -37,17 +37,9 @@ bool dotted_name(std::string_view s) {
 // "[5, -1]", "[nan, 1] (not a finite number)", "an array of 3", "a string": what a distribution's
 // parameters hold, for its message.
 std::string pair_text(const toml::node* node) {
-  const toml::array* pair = node->as_array();
-  if (!pair) return type_name(node->type());
-  std::string text = "an array of " + std::to_string(pair->size());
-  if (pair->size() != 2 || !pair->get(0)->is_number() || !pair->get(1)->is_number()) return text;
-  const double a = *pair->get(0)->value<double>(), b = *pair->get(1)->value<double>();
-  text = "[";
-  text += format_number(a);
-  text += ", ";
-  text += format_number(b);
-  text += std::isfinite(a) && std::isfinite(b) ? "]" : "] (not a finite number)";
-  return text;
+  if (auto pair = number_pair_text(*node)) return *pair;
+  const toml::array* arr = node->as_array();
+  return arr ? "an array of " + std::to_string(arr->size()) : std::string(type_name(node->type()));
 }
 
 std::optional<double> finite_number(const toml::node& n) {
