@@ -10,6 +10,7 @@ add_library(boomsim_sim
   actuators.cc
   sensors.cc
   disturbance.cc
+  envelope.cc
   second_order_solver.cc
   integrators.cc
   method_choice.cc

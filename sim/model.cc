@@ -228,6 +228,18 @@ Eigen::Matrix<double, 2, 6> platform_jacobian(const VehicleParameters& p, const 
   return J;
 }
 
+Eigen::Vector2d platform_acceleration(const VehicleParameters& p, const Vector6& x1,
+                                      const Vector6& x2, const Vector6& a) {
+  Eigen::Vector2d out = platform_jacobian(p, x1) * a;
+  const double speed = x2.norm();
+  if (speed == 0) return out;
+  const double h = 1e-5;
+  const Vector6 u = x2 / speed;
+  const Eigen::Matrix<double, 2, 6> dJ =
+      (platform_jacobian(p, x1 + h * u) - platform_jacobian(p, x1 - h * u)) / (2 * h);
+  return out + speed * (dJ * x2);
+}
+
 // δ(joint 1) = δθ1 + Σ φ1i'(0) δq1i, δ(joint 2) = δθ2 + Σ φ2i'(0) δq2i − δθ1 − Σ φ1i'(l1) δq1i.
 Vector6 pin_forces(const VehicleParameters& p, const Vector6& /*x1*/, double tau1, double tau2) {
   Eigen::Vector2d root1 = Eigen::Vector2d::Zero(), tip1, root2 = Eigen::Vector2d::Zero();
@@ -252,6 +264,16 @@ double boom_deflection(const VehicleParameters& p, int boom, const Vector6& x1, 
   const double l = boom == 1 ? p.l1 : p.l2;
   const int first = boom == 1 ? kQ11 : kQ21;
   return x1[first] * std::sin(kPi * s / l) + x1[first + 1] * std::sin(2 * kPi * s / l);
+}
+
+Eigen::Vector2d boom_point(const VehicleParameters& p, int boom, const Vector6& x1, double s) {
+  auto axis = [](double theta) { return Eigen::Vector2d(std::cos(theta), std::sin(theta)); };
+  auto normal = [](double theta) { return Eigen::Vector2d(-std::sin(theta), std::cos(theta)); };
+  const double t1 = x1[kTheta1];
+  if (boom == 1) return s * axis(t1) + boom_deflection(p, 1, x1, s) * normal(t1);
+  const double t2 = x1[kTheta2];
+  const Eigen::Vector2d root = p.l1 * axis(t1) + boom_deflection(p, 1, x1, p.l1) * normal(t1);
+  return root + s * axis(t2) + boom_deflection(p, 2, x1, s) * normal(t2);
 }
 
 double boom_slope(const VehicleParameters& p, int boom, const Vector6& x1, double s) {

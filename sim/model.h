@@ -78,6 +78,10 @@ Eigen::Vector2d platform_position(const VehicleParameters& p, const Vector6& x1)
 // Its Jacobian ∂p/∂x1: l_j n_j on θ_j for pinned-pinned modes (which do not move the platform);
 // for clamped-free ones l_j n_j − W_j e_j on θ_j and n_j on q_j1 and q_j2.
 Eigen::Matrix<double, 2, 6> platform_jacobian(const VehicleParameters& p, const Vector6& x1);
+// The platform's acceleration J(x1) a + J̇ ẋ1 for the rates x2 and accelerations a, J̇ ẋ1 by a
+// central difference of J along ẋ1 (step 1e-5 of its direction: error ~1e-10 relative).
+Eigen::Vector2d platform_acceleration(const VehicleParameters& p, const Vector6& x1,
+                                      const Vector6& x2, const Vector6& a);
 
 // Generalized forces of the motor torques τ1 (turntable on boom 1's root) and τ2 (boom 1's tip on
 // boom 2's root) by virtual work on the relative angles at the pins: joint 1 turns by
@@ -90,6 +94,10 @@ Vector6 pin_forces(const VehicleParameters& p, const Vector6& x1, double tau1, d
 // q_j1 sin(πs/l_j) + q_j2 sin(2πs/l_j), or Σ φ_ji(s) q_ji in the clamped-free modes. The one
 // implementation the metrics and the video use.
 double boom_deflection(const VehicleParameters& p, int boom, const Vector6& x1, double s);
+// The point of boom j at arc position s ∈ [0, l_j] in the boom plane, bent: s e1 + w1(s) n1 for
+// boom 1, P + s e2 + w2(s) n2 for boom 2 with P = l1 e1 + w1(l1) n1 its root at boom 1's tip (the
+// platform is boom 2's point at l2).
+Eigen::Vector2d boom_point(const VehicleParameters& p, int boom, const Vector6& x1, double s);
 // Its slope dw_j/ds at s.
 double boom_slope(const VehicleParameters& p, int boom, const Vector6& x1, double s);
 

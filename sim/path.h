@@ -25,9 +25,10 @@ enum class Elbow { up, down };
 // singular (joint rates without bound for a finite platform speed).
 inline constexpr double kMinElbowSine = 0.1;
 
-// Optional joint limits [lo, hi] of θ1, θ2 [rad], checked along a platform path.
+// Optional joint limits [lo, hi] of θ1, θ2 and of joint 2's relative angle θ2 − θ1 [rad], checked
+// along a platform path (θ1, θ2) and during the run (all three; sim/envelope.h).
 struct JointRanges {
-  std::optional<std::array<double, 2>> theta1, theta2;
+  std::optional<std::array<double, 2>> theta1, theta2, joint2;
   bool operator==(const JointRanges&) const = default;
 };
 

@@ -12,6 +12,7 @@
 #include <memory>
 #include <string>
 
+#include "sim/envelope.h"
 #include "sim/integrators.h"
 #include "sim/method_choice.h"
 #include "sim/model.h"
@@ -37,6 +38,9 @@ Sample make_sample(const ClosedLoop& loop, double t, const Vector12& state) {
   out.sway = out.platform - platform_position(s.vehicle, out.x1[kTheta1], out.x1[kTheta2]);
   out.tip = {boom_deflection(s.vehicle, 1, out.x1, s.vehicle.l1),
              boom_deflection(s.vehicle, 2, out.x1, s.vehicle.l2)};
+  out.platform_velocity = platform_velocity(s.vehicle, out.x1, out.x2);
+  const Vector6 a = loop.plant().accelerations(out.x1, out.x2, out.Q + out.Q_disturbance);
+  out.platform_acceleration = platform_acceleration(s.vehicle, out.x1, out.x2, a);
   out.platform_ref = platform_position(s.vehicle, ref.r[kTheta1], ref.r[kTheta2]);
   out.energy = loop.plant().kinetic_energy(out.x1, out.x2) + loop.plant().potential_energy(out.x1);
   out.lyapunov = lyapunov_function(s.controller.c1, out.x1, out.x2, ref);
@@ -221,8 +225,13 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
                       : static_cast<double>(k) * cfg.sample_interval;
   };
   out.method = method;
+  EnvelopeMonitor envelope(scenario.envelope, scenario.joint_ranges, scenario.vehicle);
+  bool outside = false;  // on_violation = "stop": the envelope ends the run at this sample
   auto record = [&](double ts, const Vector12& state) {
+    if (outside) return;
+    const double interval = out.samples.empty() ? 0.0 : ts - out.samples.back().t;
     out.samples.push_back(make_sample(loop, ts, state));
+    outside = envelope.observe(out.samples.back(), interval);
     if (!scenario.sampled() && scenario.sensors.any()) {
       MeasuredSample m{ts, state.head<6>(), state.tail<6>()};
       root_tangent(scenario.vehicle, m.x1, m.x2);
@@ -235,7 +244,7 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
   std::size_t next = 1;
   int reported_percent = -1;
   double t = 0;
-  while (next < n) {
+  while (next < n && !outside) {
     auto step = integrator.step();
     if (!step) {
       integrator.statistics(out.stats);
@@ -282,6 +291,7 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
     }
   }
   integrator.statistics(out.stats);
+  out.envelope = envelope.outcome();
   out.stats.peak_applied[0] = loop.peak_applied[0];
   out.stats.peak_applied[1] = loop.peak_applied[1];
   out.stats.wall_seconds =

@@ -12,6 +12,7 @@
 #include "sim/actuators.h"
 #include "sim/controller.h"
 #include "sim/disturbance.h"
+#include "sim/envelope.h"
 #include "sim/methods.h"
 #include "sim/parameters.h"
 #include "sim/reference.h"
@@ -54,7 +55,8 @@ struct Scenario {
   ActuatorSettings actuators;
   SensorSettings sensors;
   DisturbanceSettings disturbance;
-  JointRanges joint_ranges;  // [vehicle] theta1_range, theta2_range
+  JointRanges joint_ranges;  // [vehicle] theta1_range, theta2_range, joint2_range
+  EnvelopeSettings envelope;
   SolverSettings solver;
 
   // The sampled controller's period and delay; null when the law acts continuously.

@@ -29,6 +29,10 @@ struct Sample {
   // deflection w_j(l_j) [m]: zero for pinned-pinned modes, which vanish at the boom ends.
   Eigen::Vector2d sway = Eigen::Vector2d::Zero();
   Eigen::Vector2d tip = Eigen::Vector2d::Zero();
+  // The platform's true velocity J(x1) ẋ1 and acceleration J ẍ1 + J̇ ẋ1, from the model's
+  // accelerations at the sample [m/s, m/s²].
+  Eigen::Vector2d platform_velocity = Eigen::Vector2d::Zero();
+  Eigen::Vector2d platform_acceleration = Eigen::Vector2d::Zero();
   Eigen::Vector2d platform_ref = Eigen::Vector2d::Zero();  // platform position of the reference
   double energy = 0;                                       // plant's kinetic + potential energy [J]
   double lyapunov = 0;                                     // V2 = ½ z1ᵀz1 + ½ z2ᵀz2
@@ -88,6 +92,25 @@ struct MethodUsed {
   bool operator==(const MethodUsed&) const = default;
 };
 
+// One limit crossed: when first, how far at worst, for how long in all.
+struct EnvelopeViolation {
+  std::string key;     // the job key of the limit: "envelope.ground", "vehicle.theta1_range", ...
+  std::string what;    // "lowest point", "platform speed", "theta1", "joint 2 (theta2 - theta1)"
+  std::string unit;    // "m", "m/s", "m/s^2", "rad"
+  double limit = 0;    // the bound crossed (the range's end for a range)
+  bool below = false;  // true: the value went below `limit` (ground, a range's low end)
+  double first_time = 0;
+  std::string first_where;  // where it first happened: "boom 2 at 3.12 m from its root"
+  double worst_value = 0, worst_time = 0;
+  double time_outside = 0;  // [s], counted at the sample interval
+};
+
+struct EnvelopeOutcome {
+  std::vector<EnvelopeViolation> violations;  // in the order they were first crossed
+  bool stopped = false;                       // on_violation = "stop" ended the run at `stopped_at`
+  double stopped_at = 0;
+};
+
 struct Trajectory {
   VehicleParameters vehicle;  // the plant the samples belong to
   std::vector<Sample> samples;
@@ -97,6 +120,7 @@ struct Trajectory {
   std::vector<Eigen::Vector2d> waypoints;  // a platform path's, to be marked in pictures
   SolverStatistics stats;
   MethodUsed method;
+  EnvelopeOutcome envelope;  // the limits crossed; stopped: the run ended at the first
 };
 
 }  // namespace boomsim::sim

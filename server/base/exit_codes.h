@@ -10,12 +10,15 @@ enum ExitCode {
   kExitInvalidJob = 2,
   kExitSimulationFailed = 3,
   kExitChecksFailed = 4,
+  // boomsim run: the run left its envelope (envelope.on_violation = "stop"), every output written
+  // up to then; boomsim wait: the job's final state ENVELOPE
+  kExitLeftEnvelope = 5,
   // boomsim wait: the job's final state
-  kExitJobFailed = 5,
   kExitJobRejected = 6,
   kExitJobCancelled = 7,
   kExitJobTimeout = 8,
   kExitWaitTimedOut = 9,
+  kExitJobFailed = 10,
 };
 
 // What made a run fail; the run pipeline and the study runner say this, never a number.

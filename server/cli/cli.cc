@@ -26,6 +26,7 @@
 #include "server/job/job_file.h"
 #include "server/job/job_keys.h"
 #include "server/outputs/check.h"
+#include "server/outputs/envelope.h"
 #include "server/outputs/report.h"
 #include "server/outputs/trajectory_csv.h"
 #include "server/run/run.h"
@@ -272,6 +273,19 @@ bool make_folder(const fs::path& folder, bool force) {
   return made.has_value();
 }
 
+// The limits the run crossed, on stderr: what stopped it, or each as a warning.
+void print_envelope(const std::string& source, const sim::EnvelopeOutcome& envelope) {
+  for (const sim::EnvelopeViolation& v : envelope.violations) {
+    std::cerr << "boomsim: " << source << ": " << v.key << ": "
+              << (envelope.stopped ? "" : "warning: ") << violation_line(v) << "\n";
+  }
+  if (envelope.stopped) {
+    std::cerr << "boomsim: " << source << ": the run left its envelope and was stopped at t = "
+              << format_number(envelope.stopped_at)
+              << " s (envelope.on_violation = \"stop\"); every output is written up to then\n";
+  }
+}
+
 int command_run(const std::vector<std::string>& args) {
   const RunOptions opts = parse_run_options(args);
   const std::optional<LoadedJob> loaded = load_job_or_print(opts.job_path);
@@ -285,15 +299,16 @@ int command_run(const std::vector<std::string>& args) {
   }
   const fs::path out_dir =
       opts.out_dir ? fs::path(*opts.out_dir) : fs::path("boomsim-out") / job.name;
-  if (auto run = run_job(*loaded, out_dir, outputs, **progress,
-                         opts.force ? Replace::anything : Replace::earlier_run);
-      !run) {
+  auto run = run_job(*loaded, out_dir, outputs, **progress,
+                     opts.force ? Replace::anything : Replace::earlier_run);
+  if (!run) {
     std::cerr << (run.error().kind == FailureKind::invalid_job ? "" : "boomsim: ")
               << run.error().message << "\n";
     return exit_code_of(run.error().kind);
   }
+  print_envelope(loaded->source, run->envelope);
   std::cout << out_dir.string() << "\n";
-  return kExitOk;
+  return run->left_envelope() ? kExitLeftEnvelope : kExitOk;
 }
 
 // The render module for a command that draws, or nullptr with the reason printed.

@@ -111,6 +111,8 @@ int exit_code_of(JobState state) {
   switch (state) {
     case JobState::completed:
       return kExitOk;
+    case JobState::envelope:
+      return kExitLeftEnvelope;
     case JobState::failed:
       return kExitJobFailed;
     case JobState::rejected:
@@ -315,7 +317,8 @@ int command_fetch(const std::vector<std::string>& args) {
     return kExitOther;
   }
   const fs::path results = spool.job_folder(id) / "results";
-  if (s->state != JobState::completed || !fs::is_directory(results)) {
+  const bool has_results = s->state == JobState::completed || s->state == JobState::envelope;
+  if (!has_results || !fs::is_directory(results)) {
     std::cerr << "boomsim: " << id << " is " << to_string(s->state) << ": no results to fetch\n";
     return kExitOther;
   }

@@ -363,6 +363,7 @@ void print_status_json(const StudyFolder& folder, const StudyStatus& st) {
       {"variants", folder.study.variant_count()},
       {"completed", st.counts.completed},
       {"failed", st.counts.failed},
+      {"envelope", st.counts.envelope},
       {"running", st.running},
       {"pending", st.pending},
       {"missing", unqueued_missing(st)},
@@ -376,6 +377,7 @@ void print_status(const StudyFolder& folder, const StudyStatus& st) {
   std::cout << folder.study.name << ": " << folder.study.variant_count()
             << " variants: " << st.counts.completed << " completed, " << st.counts.failed
             << " failed, ";
+  if (st.counts.envelope) std::cout << st.counts.envelope << " left the envelope, ";
   if (st.submission) std::cout << st.running << " running, " << st.pending << " pending, ";
   std::cout << unqueued_missing(st) << " missing";
   if (st.submission) {

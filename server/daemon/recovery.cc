@@ -10,6 +10,8 @@
 #include <thread>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "server/base/atomic_file.h"
 #include "server/daemon/daemon_internal.h"
 #include "server/daemon/queue.h"
@@ -43,6 +45,15 @@ std::string lost_worker_why(const JobStatus& s) {
 }
 
 namespace {
+
+// Whether a run's manifest (the daemon's own worker wrote it) records that the envelope stopped
+// it: `"ended": "envelope"`.
+bool ended_at_envelope(const fs::path& manifest) {
+  auto text = read_whole_file(manifest, false, 64u << 20);
+  if (!text) return false;
+  const nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
+  return j.is_object() && j.value("ended", "") == "envelope";
+}
 
 // A worker of a previous daemon that still runs (its pid and start time recorded) is killed, and
 // waited for (5 s at most), so that nothing runs twice.
@@ -101,7 +112,12 @@ void recover_job(Daemon& d, const fs::path& folder) {
   }
   if (is_plain_file(folder / "results" / "manifest.json")) {
     remove_partials(folder);
-    d.finish(folder, *s, JobState::completed, "");
+    // The worker's exit code is lost with the daemon: its manifest says how the run ended.
+    if (ended_at_envelope(folder / "results" / "manifest.json")) {
+      d.finish(folder, *s, JobState::envelope, "the run left its envelope (from its manifest)");
+    } else {
+      d.finish(folder, *s, JobState::completed, "");
+    }
     return;
   }
   remove_partials(folder);

@@ -19,6 +19,7 @@
 #include <system_error>
 
 #include "server/base/atomic_file.h"
+#include "server/base/exit_codes.h"
 #include "server/base/number_format.h"
 #include "server/daemon/owner_access.h"
 #include "server/daemon/queue.h"
@@ -54,6 +55,8 @@ WorkerOutcome outcome_of(WorkerState state, int wait_status) {
   if (state == WorkerState::timing_out) return WorkerOutcome::timed_out;
   if (state == WorkerState::stopping) return WorkerOutcome::stopped;
   if (WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 0) return WorkerOutcome::succeeded;
+  if (WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == kExitLeftEnvelope)
+    return WorkerOutcome::left_envelope;
   if (WIFSIGNALED(wait_status)) {
     const int sig = WTERMSIG(wait_status);
     return sig == SIGXCPU || sig == SIGXFSZ ? WorkerOutcome::over_limit : WorkerOutcome::killed;
@@ -428,7 +431,12 @@ void Workers::settle(Worker& w, int wait_status) {
   if (sig) s.signal = sig;
   const WorkerOutcome outcome = outcome_of(w.state, wait_status);
   if (outcome == WorkerOutcome::succeeded) {
-    publish(w);
+    publish(w, JobState::completed, "");
+    return;
+  }
+  if (outcome == WorkerOutcome::left_envelope) {
+    // Its results are whole (boomsim run wrote every output up to the moment it stopped).
+    publish(w, JobState::envelope, last_line(w.folder / "worker.log"));
     return;
   }
   remove_partials(w.folder);  // frees space first: a full disk must still take the status
@@ -475,13 +483,14 @@ void Workers::settle(Worker& w, int wait_status) {
       return;
     }
     case WorkerOutcome::succeeded:
+    case WorkerOutcome::left_envelope:
       return;  // published above
   }
 }
 
-// Exit 0: the results are published by renaming .partial-N to results/, made readable by the job's
-// owner in a shared spool and durable; only then is the job COMPLETED.
-void Workers::publish(Worker& w) {
+// Exit 0 (or 5): the results are published by renaming .partial-N to results/, made readable by
+// the job's owner in a shared spool and durable; only then is the job COMPLETED (or ENVELOPE).
+void Workers::publish(Worker& w, JobState final_state, const std::string& message) {
   JobStatus& s = w.status;
   std::error_code ec;
   s.state = JobState::completing;
@@ -510,7 +519,7 @@ void Workers::publish(Worker& w) {
     return;
   }
   s.progress = 1;
-  d_.finish(w.folder, s, JobState::completed, "");
+  d_.finish(w.folder, s, final_state, message);
 }
 
 }  // namespace boomsim::server::boomsimd

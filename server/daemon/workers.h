@@ -50,6 +50,7 @@ enum class WorkerOutcome {
   timed_out,   // TIMEOUT
   stopped,     // PENDING again: the daemon stopped it (the attempt does not count)
   succeeded,   // exit 0: its results are published, then COMPLETED
+  left_envelope,  // exit 5: the run stopped at its envelope; results published, then ENVELOPE
   over_limit,  // SIGXCPU or SIGXFSZ, a resource limit: FAILED at once, naming the limit
   killed,      // another signal: requeued or FAILED (requeue_on_signal)
   failed,      // a non-zero exit: FAILED with the worker's last stderr line
@@ -138,7 +139,7 @@ class Workers {
   void read_progress(Worker& w);
   // The outcome of a worker that exited.
   void settle(Worker& w, int wait_status);
-  void publish(Worker& w);
+  void publish(Worker& w, JobState final_state, const std::string& message);
 
   Daemon& d_;
   std::map<pid_t, Worker> slots_;

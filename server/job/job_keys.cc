@@ -47,6 +47,7 @@ using Controller = sim::ControllerSettings;
 using Sensors = sim::SensorSettings;
 using Disturbance = sim::DisturbanceSettings;
 using Solver = sim::SolverSettings;
+using Envelope = sim::EnvelopeSettings;
 using Video = render::VideoSpec;
 
 // A row as the table writes it: the maker of its type with what every row of the type has, then
@@ -130,6 +131,17 @@ constexpr Row inline_table(Text section, Text name, Text value, Text meaning) {
 constexpr Row custom(Text section, Text name, Member member, Text value, Text meaning) {
   return row(KeyType::custom, section, name, member, value, meaning);
 }
+// A joint range of the top-level [vehicle] (not [controller.model]'s).
+constexpr Row joint_range(Text name, Member member, Text meaning) {
+  return angle_range("vehicle", name, member, kAngle, "rad", "none", meaning)
+      .kinds("top-level")
+      .rule("top-level `[vehicle]` only")
+      .comment("along a path and during the run")
+      .read_rank(-1);
+}
+constexpr Text kJointLimits =
+    "joint limits, checked along a platform path (each segment at 400 points and its ends) and at "
+    "every sample of the run (`[envelope]`)";
 
 constexpr std::string_view kBaselineGains =
     "the baselines' gains; the defaults give the rigid error dynamics ë + 40 ė + 401 e = 0, the "
@@ -174,20 +186,11 @@ constexpr JobKey kJobKeys[] = {
     number_pair("vehicle", "damping", field<&Vehicle::damping>, kDampingRatio, "", "`[0, 0]`",
                 "modal damping ratio ζ", "a modal damping ratio", "[boom1, boom2]")
         .comment("modal damping ratio of boom 1, boom 2"),
-    angle_range("vehicle", "theta1_range", field<&sim::JointRanges::theta1>, kAngle, "rad", "none",
-                "joint limits, checked along a platform path (each segment at 400 points and "
-                "its ends)")
-        .kinds("top-level")
-        .rule("top-level `[vehicle]` only")
-        .comment("along a platform path")
-        .read_rank(-1),
-    angle_range("vehicle", "theta2_range", field<&sim::JointRanges::theta2>, kAngle, "rad", "none",
-                "joint limits, checked along a platform path (each segment at 400 points and "
-                "its ends)")
-        .kinds("top-level")
-        .rule("top-level `[vehicle]` only")
-        .comment("along a platform path")
-        .read_rank(-1),
+    joint_range("theta1_range", field<&sim::JointRanges::theta1>, kJointLimits),
+    joint_range("theta2_range", field<&sim::JointRanges::theta2>, kJointLimits),
+    joint_range("joint2_range", field<&sim::JointRanges::joint2>,
+                "joint 2's limits on the relative angle θ2 − θ1, checked during the run")
+        .comment("during the run"),
     // [initial]: each angle or modal coordinate is checked with its rate.
     number("initial", "theta1", item<&Initial::x1, 0>, kAngle, "rad", "`2.0943951023931953` (2π/3)",
            "boom angles from the horizontal"),
@@ -453,6 +456,18 @@ constexpr JobKey kJobKeys[] = {
     // [simulation]: bounds a run can meet. A duration below a microsecond or an atol in the
     // denormals (1e-320) passed validation and always failed in the solver; below atol = 1e-20
     // the paper job needs more than max_steps even for 0.1 s (1e-22 fails at t = 0.03 s).
+    number("envelope", "ground", field<&Envelope::ground>, Bound{-1e4, 1e4}, "m", "`-2`",
+           "the ground's height (the boom foot at 0): no point of the booms may go below it"),
+    number("envelope", "platform_speed", field<&Envelope::platform_speed>, Bound{0, 1e4}, "m/s",
+           "`0`", "the platform's true speed at most this (0: none; EN 280's limit is 0.4)")
+        .comment("0 = none"),
+    number("envelope", "platform_accel", field<&Envelope::platform_accel>, Bound{0, 1e6}, "m/s^2",
+           "`0`", "the platform's true acceleration at most this (0: none)")
+        .comment("0 = none"),
+    choice("envelope", "on_violation", field<&Envelope::on_violation>, "`\"stop\"`",
+           "end the run at the first sample outside the envelope (exit 5, every output written up "
+           "to then); or run on and list every limit crossed")
+        .comment("stop or warn"),
     number("simulation", "duration", field<&Solver::duration>, Bound{1e-6, 1e6}, "s", "`20`",
            "simulated time")
         .read_rank(-1),
@@ -606,6 +621,7 @@ constexpr JobSection kJobSections[] = {
      "0 = none"},
     {"sensors", "exact", "what the controller sees"},
     {"disturbance", "none", "the environment"},
+    {"envelope", "", "the vehicle's limits during the run ([docs/VEHICLE.md](docs/VEHICLE.md))"},
     {"simulation", "", ""},
     {"figures", "", ""},
     {"video", "", ""},

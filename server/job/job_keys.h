@@ -56,7 +56,7 @@ using Slot =
                  std::vector<Eigen::Vector2d>*, sim::ModelVariant*, sim::ModeFamily*,
                  sim::ControllerKind*, sim::TorqueMap*, sim::Actuation*, sim::JointAngle*,
                  sim::IntegrationMethod*, sim::ErkTable*, sim::PathProfile*, sim::Elbow*,
-                 sim::Shaper*, sim::Reference*, render::CameraKind*, render::Antialias*>;
+                 sim::Shaper*, sim::OnViolation*, sim::Reference*, render::CameraKind*, render::Antialias*>;
 
 // The structs a table's values are read into (and written from): a row's member takes its own
 // of them. A reader gives those of the table it reads (a [controller.model] the controller's
@@ -86,7 +86,8 @@ class KeyTargets {
  private:
   std::tuple<Job*, sim::Draft*, sim::VehicleParameters*, sim::JointRanges*, sim::InitialState*,
              sim::ControllerSettings*, sim::ActuatorSettings*, sim::SensorSettings*,
-             sim::DisturbanceSettings*, sim::PayloadStep*, sim::SolverSettings*,
+             sim::DisturbanceSettings*, sim::EnvelopeSettings*, sim::PayloadStep*,
+             sim::SolverSettings*,
              render::FigureSpec*, render::VideoSpec*, sim::Reference*, sim::Ramp*, sim::Quintic*,
              sim::PlatformPath*, sim::Shaping*>
       at_{};
@@ -114,6 +115,7 @@ struct DefaultStructs {
   sim::ActuatorSettings actuators;
   sim::SensorSettings sensors;
   sim::DisturbanceSettings disturbance;
+  sim::EnvelopeSettings envelope;
   sim::PayloadStep payload_step;
   sim::SolverSettings solver;
   render::FigureSpec figures;
@@ -124,7 +126,7 @@ struct DefaultStructs {
   sim::PlatformPath path;
   sim::Shaping shaping;
   KeyTargets targets{job,       draft,     vehicle,     ranges,       initial, controller,
-                     actuators, sensors,   disturbance, payload_step, solver,  figures,
+                     actuators, sensors,   disturbance, envelope, payload_step, solver,  figures,
                      video,     reference, ramp,        quintic,      path,    shaping};
 };
 

@@ -306,6 +306,8 @@ sim::Draft read_scenario(Validator& v, const toml::table& root, ValueSlots& slot
   }
   if (const toml::table* t = v.table(root, "", "disturbance"))
     read_disturbance(v, *t, sc.disturbance);
+  if (const toml::table* t = v.table(root, "", "envelope"))
+    read_table(v, *t, "envelope", "envelope", "", KeyTargets(sc.envelope));
   if (const toml::table* t = v.table(root, "", "simulation")) read_simulation(v, *t, sc.solver);
   return draft;
 }

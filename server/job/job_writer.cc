@@ -190,6 +190,7 @@ std::string resolved_job_toml(const Job& resolved) {
   write_table(out, "actuators", "", KeyTargets(scenario.actuators));
   write_table(out, "sensors", "", KeyTargets(scenario.sensors));
   write_table(out, "disturbance", "", KeyTargets(scenario.disturbance));
+  write_table(out, "envelope", "", KeyTargets(scenario.envelope));
   write_table(out, "simulation", "", KeyTargets(scenario.solver));
   write_table(out, "figures", "", KeyTargets(job.figures));
   write_table(out, "video", "", KeyTargets(job.video));

@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 #include <opencv2/core/version.hpp>
 
+#include "server/outputs/envelope.h"
 #include "server/outputs/frequencies.h"
 #include "sim/version.h"
 
@@ -97,6 +98,15 @@ tl::expected<std::string, std::string> sha256_file(const fs::path& path) {
   return hex(digest, length);
 }
 
+// What the envelope did: whether it stopped the run, and each limit crossed as one line.
+static json envelope_record(const sim::EnvelopeOutcome& e) {
+  json violations = json::array();
+  for (const sim::EnvelopeViolation& v : e.violations) violations.push_back(violation_line(v));
+  return {{"stopped", e.stopped},
+          {"stopped_at", e.stopped ? json(e.stopped_at) : json(nullptr)},
+          {"violations", violations}};
+}
+
 json manifest_header(const RunRecord& run) {
   char host[256] = {};
   gethostname(host, sizeof host - 1);
@@ -131,6 +141,8 @@ json manifest_header(const RunRecord& run) {
       {"video", run.video ? video_json(*run.video) : nlohmann::json(nullptr)},
       {"shaper", shaper_json(run.job.scenario.reference)},
       {"frequencies", frequencies_json(run.job.scenario)},
+      {"ended", run_ended(run.envelope)},
+      {"envelope", envelope_record(run.envelope)},
       {"host", host},
       {"started", iso_utc(run.started)},
       {"finished", iso_utc(run.finished)},

@@ -48,6 +48,7 @@ struct RunRecord {
   std::vector<StageTiming> stages;
   sim::SolverStatistics solver;
   sim::MethodUsed method;  // what integrated the run (the job's method, or auto's pick)
+  sim::EnvelopeOutcome envelope;  // the limits crossed, and whether they ended the run
   std::optional<VideoRecord> video;
 };
 

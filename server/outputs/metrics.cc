@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "server/base/number_format.h"
+#include "server/outputs/envelope.h"
 #include "sim/disturbance.h"
 #include "sim/model.h"
 #include "sim/path.h"
@@ -260,15 +261,13 @@ json disturbance_metrics(const Job& job, const sim::Trajectory& traj, double noi
 }
 
 // A platform path: the platform's distance from the path (cross-track) and its lag along it
-// (along-track: the arc of its closest point less the reference's), its peak speed (exact, from
-// the rates) and acceleration (central differences of that speed) against the path's limits,
-// and where it was at each waypoint's scheduled time.
+// (along-track: the arc of its closest point less the reference's), its peak speed and
+// acceleration (the true ones at the samples, from the model's rates and accelerations) against
+// the path's limits, and where it was at each waypoint's scheduled time.
 json platform_path_metrics(const Job& job, const sim::PlatformPath& path,
                            const sim::Trajectory& traj) {
-  const sim::VehicleParameters& p = job.scenario.vehicle;
   double cross_max = 0, cross_sum2 = 0, along_max = 0, along_sum2 = 0, speed_max = 0, accel_max = 0,
          cross_after = 0;
-  std::vector<Eigen::Vector2d> velocity;
   for (const Sample& s : traj.samples) {
     const double reference = sim::reference_arc(path.plan, s.t);
     const sim::PathProjection proj = sim::project_on_path(path, s.platform, reference);
@@ -278,12 +277,8 @@ json platform_path_metrics(const Job& job, const sim::PlatformPath& path,
     cross_sum2 += proj.distance * proj.distance;
     along_max = std::max(along_max, std::abs(along));
     along_sum2 += along * along;
-    velocity.push_back(sim::platform_velocity(p, s.x1, s.x2));
-    speed_max = std::max(speed_max, velocity.back().norm());
-  }
-  for (std::size_t k = 1; k + 1 < velocity.size(); ++k) {
-    const double dt = traj.samples[k + 1].t - traj.samples[k - 1].t;
-    accel_max = std::max(accel_max, (velocity[k + 1] - velocity[k - 1]).norm() / dt);
+    speed_max = std::max(speed_max, s.platform_velocity.norm());
+    accel_max = std::max(accel_max, s.platform_acceleration.norm());
   }
   const double n = static_cast<double>(traj.samples.size());
   json waypoints = json::array();
@@ -312,7 +307,9 @@ json platform_path_metrics(const Job& job, const sim::PlatformPath& path,
           {"max_speed", path.max_speed},
           {"peak_accel", accel_max},
           {"max_accel", path.max_accel},
-          {"accel_method", "central differences of the platform velocity at the samples"},
+          {"accel_method",
+           "the model's accelerations at the samples: J(x1) x1'' + J' x1' (exact to the solver's "
+           "tolerance; between samples not seen)"},
           {"end_of_path", path.plan.end},
           {"waypoints", waypoints}};
 }
@@ -576,6 +573,8 @@ json compute_metrics(const Job& job, const sim::Trajectory& traj) {
     out["platform_path"] = platform_path_metrics(job, *path, traj);
   out["disturbance_response"] = disturbance_metrics(job, traj, noise_floor);
   out["platform_sway"] = platform_sway_metrics(job, traj);
+  out["ended"] = run_ended(traj.envelope);
+  out["envelope"] = envelope_json(job.scenario, traj);
   if (job.scenario.disturbance.windy()) {
     double peak = 0;
     for (const Sample& x : traj.samples) peak = std::max(peak, x.wind_force.norm());

@@ -244,13 +244,31 @@ std::string sway_cards(const json& m) {
               format_metric(a["residual"].get<double>()) + " m");
 }
 
+// The envelope: what stopped the run, or the limits it crossed (warned), or that it stayed in.
+std::string envelope_card(const json& m) {
+  if (!m.contains("envelope") || !m["envelope"].is_object()) return "";
+  const json& e = m["envelope"];
+  std::string lines;
+  for (const json& v : e["violations"])
+    lines += "<div class=why>" + html_escape(v["text"].get<std::string>()) + "</div>";
+  if (e["stopped"].get<bool>())
+    return card(
+        "left its envelope: stopped at t = " + format_metric(e["stopped_at"].get<double>()) + " s",
+        "ENVELOPE" + lines, "bad");
+  if (!e["violations"].empty())
+    return card("envelope crossed (on_violation = \"warn\": the run went on)",
+                std::to_string(e["violations"].size()) + " limits" + lines, "bad");
+  return card("envelope (ground, joint ranges, platform speed and acceleration)",
+              "within it at every output sample", "ok");
+}
+
 std::string single_run(const ReportRun& run) {
   const json& m = run.metrics;
   std::ostringstream h;
   const json& ly = m["lyapunov_check"];
   const std::string outcome = lyapunov_outcome(ly);
   const json& solver = run.provenance["solver"];
-  h << "<div class=cards>"
+  h << "<div class=cards>" << envelope_card(m)
     << card("θ₂ settling time (2 % band)", settling_text(m["settling_time"]["theta2"]))
     << card("platform settling time / final error",
             settling_text(m["settling_time"]["platform"]) + " / " +

@@ -62,8 +62,9 @@ render::FigureSink folder_sink(const fs::path& folder, Durability durability) {
   };
 }
 
-tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& target,
-                                       OutputSet outputs, ProgressLine& progress, Replace replace) {
+tl::expected<RunEnd, RunFailure> run_job(const LoadedJob& loaded, const fs::path& target,
+                                         OutputSet outputs, ProgressLine& progress,
+                                         Replace replace) {
   const Job& job = loaded.job;
   if (auto too_long = video_too_long(job); too_long && outputs.has(Output::video)) {
     return tl::unexpected(RunFailure{FailureKind::invalid_job, loaded.source + ": " + *too_long});
@@ -79,15 +80,13 @@ tl::expected<void, RunFailure> run_job(const LoadedJob& loaded, const fs::path& 
   }
   auto run_folder = RunFolder::open(target, replace);
   if (!run_folder) return tl::unexpected(other(run_folder.error()));
-  if (auto written = write_run(loaded, run_folder->building(), outputs, module, progress);
-      !written) {
-    return tl::unexpected(written.error());
-  }
+  auto written = write_run(loaded, run_folder->building(), outputs, module, progress);
+  if (!written) return tl::unexpected(written.error());
   // The whole run appears in the target at once, replacing the earlier one.
   if (auto published = run_folder->publish(); !published) {
     return tl::unexpected(other(published.error()));
   }
-  return {};
+  return written;
 }
 
 namespace {
@@ -298,15 +297,16 @@ tl::expected<sim::Trajectory, RunFailure> simulate_stage(RunContext& run) {
   run.stage_done("simulate", start);
   run.record.solver = trajectory->stats;
   run.record.method = trajectory->method;
+  run.record.envelope = trajectory->envelope;
   run.progress.done("simulate", statistics_line(*trajectory));
   return std::move(*trajectory);
 }
 
 }  // namespace
 
-tl::expected<void, RunFailure> write_run(const LoadedJob& loaded, const fs::path& out_dir,
-                                         OutputSet outputs, const render::RenderModule* module,
-                                         ProgressLine& progress, const RunSettings& settings) {
+tl::expected<RunEnd, RunFailure> write_run(const LoadedJob& loaded, const fs::path& out_dir,
+                                           OutputSet outputs, const render::RenderModule* module,
+                                           ProgressLine& progress, const RunSettings& settings) {
   const Job& job = loaded.job;
   if (auto too_long = video_too_long(job); too_long && outputs.has(Output::video)) {
     return tl::unexpected(RunFailure{FailureKind::invalid_job, loaded.source + ": " + *too_long});
@@ -325,15 +325,19 @@ tl::expected<void, RunFailure> write_run(const LoadedJob& loaded, const fs::path
   auto trajectory = simulate_stage(run);
   if (!trajectory) return tl::unexpected(trajectory.error());
   if (outputs.has(Output::csv)) {
-    if (auto csv = write_csv_stage(run, *trajectory); !csv) return csv;
+    if (auto csv = write_csv_stage(run, *trajectory); !csv) return tl::unexpected(csv.error());
   }
-  if (auto pictures = draw_pictures(run, *trajectory, outputs, module); !pictures) return pictures;
+  if (auto pictures = draw_pictures(run, *trajectory, outputs, module); !pictures)
+    return tl::unexpected(pictures.error());
   auto metrics = write_metrics_stage(run, *trajectory);
   if (!metrics) return tl::unexpected(metrics.error());
   if (outputs.has(Output::report)) {
-    if (auto report = write_report_stage(run, *metrics); !report) return report;
+    if (auto report = write_report_stage(run, *metrics); !report)
+      return tl::unexpected(report.error());
   }
-  return write_manifest_stage(run, settings.manifest_extra);
+  if (auto manifest = write_manifest_stage(run, settings.manifest_extra); !manifest)
+    return tl::unexpected(manifest.error());
+  return RunEnd{trajectory->envelope};
 }
 
 }  // namespace boomsim::server

@@ -20,12 +20,20 @@
 #include "server/job/job_file.h"
 #include "server/run/progress.h"
 #include "server/run/run_folder.h"
+#include "sim/trajectory.h"
 
 namespace boomsim::server {
 
 struct RunFailure {
   FailureKind kind;
   std::string message;  // what to print, without "boomsim: "
+};
+
+// How a run that wrote its outputs ended: at its duration, or stopped by its envelope (every
+// output written up to then); the limits crossed either way.
+struct RunEnd {
+  sim::EnvelopeOutcome envelope;
+  bool left_envelope() const { return envelope.stopped; }
 };
 
 // Writes every file the sink is given into `folder`, atomically.
@@ -43,17 +51,19 @@ struct RunSettings {
 // Writes the run of `job` into `out_dir`, a private folder nobody else writes (a RunFolder's
 // building folder), stage by stage, manifest.json last; `module` must be loaded when the
 // outputs draw. On failure the files written so far stay in `out_dir`.
-tl::expected<void, RunFailure> write_run(const LoadedJob& job, const std::filesystem::path& out_dir,
-                                         OutputSet outputs, const render::RenderModule* module,
-                                         ProgressLine& progress, const RunSettings& settings = {});
+tl::expected<RunEnd, RunFailure> write_run(const LoadedJob& job,
+                                           const std::filesystem::path& out_dir, OutputSet outputs,
+                                           const render::RenderModule* module,
+                                           ProgressLine& progress,
+                                           const RunSettings& settings = {});
 
 // Runs `job` into the folder `target`, writing `outputs`;
 // job.resolved.toml, metrics.json and manifest.json always. The run is built beside `target` and
 // published whole, replacing an earlier run there (anything else only with Replace::anything); on
 // failure `target` is left as it was. The render module is loaded first when the outputs draw,
 // so a missing module fails before the simulation runs.
-tl::expected<void, RunFailure> run_job(const LoadedJob& job, const std::filesystem::path& target,
-                                       OutputSet outputs, ProgressLine& progress,
-                                       Replace replace = Replace::earlier_run);
+tl::expected<RunEnd, RunFailure> run_job(const LoadedJob& job, const std::filesystem::path& target,
+                                         OutputSet outputs, ProgressLine& progress,
+                                         Replace replace = Replace::earlier_run);
 
 }  // namespace boomsim::server

@@ -73,7 +73,7 @@ std::string job_name_in(const fs::path& file) {
 }  // namespace
 
 bool is_final(JobState s) {
-  return s == JobState::completed || s == JobState::failed || s == JobState::cancelled ||
+  return s == JobState::completed || s == JobState::envelope || s == JobState::failed || s == JobState::cancelled ||
          s == JobState::timeout || s == JobState::rejected;
 }
 

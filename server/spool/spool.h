@@ -26,6 +26,7 @@ enum class JobState {
   running,
   completing,
   completed,
+  envelope,  // the run left its envelope and was stopped (boomsim run's exit 5): results published
   failed,
   cancelled,
   timeout,
@@ -140,11 +141,12 @@ namespace boomsim {
 
 template <>
 struct EnumNames<server::JobState> {
-  static constexpr std::array<std::pair<server::JobState, const char*>, 9> names = {{
+  static constexpr std::array<std::pair<server::JobState, const char*>, 10> names = {{
       {server::JobState::pending, "PENDING"},
       {server::JobState::running, "RUNNING"},
       {server::JobState::completing, "COMPLETING"},
       {server::JobState::completed, "COMPLETED"},
+      {server::JobState::envelope, "ENVELOPE"},
       {server::JobState::failed, "FAILED"},
       {server::JobState::cancelled, "CANCELLED"},
       {server::JobState::timeout, "TIMEOUT"},

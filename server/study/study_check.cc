@@ -53,13 +53,13 @@ std::vector<Expectation> read_expectations(Validator& v, const toml::table& root
     const toml::table* t = node.as_table();
     if (!t || t->empty()) {
       v.problem(node.source(), name, t ? "is an empty table" : "is not a table",
-                name == "variants" ? "{ failed = N, missing = N }"
+                name == "variants" ? "{ failed = N, missing = N, envelope = N }"
                                    : "a table of conditions, e.g. { all_below = 0.5 } or "
                                      "{ quantile = 0.95, below = 0.5 }");
       continue;
     }
     if (name == "variants") {
-      v.reject_unknown_keys(*t, "variants", {"failed", "missing"});
+      v.reject_unknown_keys(*t, "variants", {"failed", "missing", "envelope"});
       counts = t;
     } else {
       wanted.push_back({name, t, &node, key.source()});
@@ -72,7 +72,7 @@ std::vector<Expectation> read_expectations(Validator& v, const toml::table& root
 // which variants failed or are missing.
 struct Collected {
   std::map<std::string, MetricValues> values;
-  std::vector<std::size_t> failed, missing;
+  std::vector<std::size_t> failed, missing, envelope;
   std::size_t completed = 0;
 };
 
@@ -83,6 +83,7 @@ tl::expected<Collected, std::string> collect(const StudyFolder& folder,
     const VariantState s = variant_state(folder, i);
     if (s == VariantState::failed) c.failed.push_back(i);
     if (s == VariantState::missing) c.missing.push_back(i);
+    if (s == VariantState::envelope) c.envelope.push_back(i);
     if (s != VariantState::completed) continue;
     ++c.completed;
     const auto flat = variant_metrics(folder, i);
@@ -95,10 +96,11 @@ tl::expected<Collected, std::string> collect(const StudyFolder& folder,
   return c;
 }
 
-// variants = { failed = N, missing = N }: at most so many of n.
+// variants = { failed = N, missing = N, envelope = N }: at most so many of n.
 void check_counts(Validator& v, const toml::table& counts, const Collected& c, std::size_t n,
                   CheckOutcome& outcome) {
-  for (const auto& [what, list] : {std::pair{"failed", &c.failed}, {"missing", &c.missing}}) {
+  for (const auto& [what, list] :
+       {std::pair{"failed", &c.failed}, {"missing", &c.missing}, {"envelope", &c.envelope}}) {
     long most = -1;
     if (!counts.get(what)) continue;
     v.integer(counts, "variants", what, most, 0, 1000000000);

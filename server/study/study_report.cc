@@ -185,13 +185,16 @@ namespace {
 
 // How many variants completed, failed, or are missing, as summary.json says.
 struct StatusCounts {
-  std::size_t completed = 0, failed = 0, missing = 0;
+  std::size_t completed = 0, failed = 0, missing = 0, envelope = 0;
 };
 
 StatusCounts count_statuses(const Table& t) {
   StatusCounts c;
   for (const std::string& s : t.status)
-    (s == "ok" ? c.completed : s == "FAILED" ? c.failed : c.missing)++;
+    (s == "ok"         ? c.completed
+     : s == "FAILED"   ? c.failed
+     : s == "ENVELOPE" ? c.envelope
+                       : c.missing)++;
   return c;
 }
 
@@ -246,6 +249,9 @@ void write_heading(std::ostringstream& h, const StudyFolder& folder, std::size_t
     << "<div class=v>" << c.completed << " of " << n << "</div></div>"
     << "<div class=\"card " << (c.failed ? "bad" : "") << "\"><div class=k>failed</div>"
     << "<div class=v>" << c.failed << "</div></div>"
+    << "<div class=\"card " << (c.envelope ? "bad" : "")
+    << "\"><div class=k>left the envelope</div>"
+    << "<div class=v>" << c.envelope << "</div></div>"
     << "<div class=\"card " << (c.missing ? "bad" : "") << "\"><div class=k>missing</div>"
     << "<div class=v>" << c.missing << "</div></div></div>";
 }

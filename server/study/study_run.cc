@@ -20,6 +20,7 @@
 #include "server/base/atomic_file.h"
 #include "server/base/number_format.h"
 #include "server/job/job_file.h"
+#include "server/outputs/envelope.h"
 #include "server/outputs/manifest.h"
 #include "server/outputs/metrics.h"
 #include "server/run/progress.h"
@@ -315,23 +316,17 @@ VariantState variant_state(const StudyFolder& folder, std::size_t i, std::string
         static_cast<std::uint64_t>(st.st_size) != f["bytes"].get<std::uint64_t>())
       return VariantState::missing;
   }
+  if (manifest->value("ended", std::string()) == "envelope") {
+    if (message) *message = what_stopped(*manifest);
+    return VariantState::envelope;
+  }
   return VariantState::completed;
 }
 
 VariantCounts count_variants(const StudyFolder& folder) {
   VariantCounts c;
   for (std::size_t i = 0; i < folder.study.variant_count(); ++i) {
-    switch (variant_state(folder, i)) {
-      case VariantState::completed:
-        ++c.completed;
-        break;
-      case VariantState::failed:
-        ++c.failed;
-        break;
-      case VariantState::missing:
-        ++c.missing;
-        break;
-    }
+    ++c.of(variant_state(folder, i));
   }
   return c;
 }
@@ -641,19 +636,18 @@ tl::expected<VariantCounts, std::string> write_summary(const StudyFolder& folder
     const VariantState state = variant_state(folder, i, &message);
     json row = {{"index", i}, {"values", values_json(study, i)}};
     std::map<std::string, json> flat;
-    if (state == VariantState::completed) {
+    if (state == VariantState::completed || state == VariantState::envelope) {
       auto metrics = variant_metrics(folder, i);
       if (!metrics) return tl::unexpected(metrics.error());
       flat = std::move(*metrics);
     }
-    const char* status = state == VariantState::completed ? "ok"
-                         : state == VariantState::failed  ? "FAILED"
-                                                          : "MISSING";
-    (state == VariantState::completed ? counts.completed
-     : state == VariantState::failed  ? counts.failed
-                                      : counts.missing)++;
+    const char* status = state == VariantState::completed  ? "ok"
+                         : state == VariantState::failed   ? "FAILED"
+                         : state == VariantState::envelope ? "ENVELOPE"
+                                                           : "MISSING";
+    ++counts.of(state);
     row["status"] = status;
-    if (state == VariantState::failed) row["message"] = message;
+    if (state == VariantState::failed || state == VariantState::envelope) row["message"] = message;
     line = std::to_string(i) + "," + status;
     for (const auto& [key, value] : study.values(i)) {
       line += ',';

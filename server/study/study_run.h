@@ -57,14 +57,22 @@ std::optional<nlohmann::json> read_json_file(const std::filesystem::path& path,
 tl::expected<std::map<std::string, nlohmann::json>, std::string> variant_metrics(
     const StudyFolder& folder, std::size_t i);
 
-enum class VariantState { missing, completed, failed };
+// envelope: a result whose run the envelope stopped (manifest.json's "ended"); neither ok nor
+// failed.
+enum class VariantState { missing, completed, failed, envelope };
 
 // What DIR/runs/<i> holds (see above); `message` gets a failure's message.
 VariantState variant_state(const StudyFolder& folder, std::size_t i,
                            std::string* message = nullptr);
 
 struct VariantCounts {
-  std::size_t completed = 0, failed = 0, missing = 0;
+  std::size_t completed = 0, failed = 0, missing = 0, envelope = 0;
+  std::size_t& of(VariantState s) {
+    return s == VariantState::completed  ? completed
+           : s == VariantState::failed   ? failed
+           : s == VariantState::envelope ? envelope
+                                         : missing;
+  }
 };
 VariantCounts count_variants(const StudyFolder& folder);
 

@@ -396,6 +396,64 @@ TEST_F(Cli, ASolverFailureExitsThreeWithTheTimeReachedAndNoCsv) {
   EXPECT_FALSE(fs::exists(dir / "boomsim-out" / "short" / "trajectory.csv"));
 }
 
+// Torque limits far below gravity: the booms fall. Stopped by the envelope (the default), the run
+// exits 5 with every output written up to the first sample below the ground, and says where and
+// when; told to warn, it runs to its end, exit 0, with the crossing listed.
+TEST_F(Cli, AFallingJobStopsAtTheGroundWithExitFiveAndEveryOutputOrWarnsAndRunsOn) {
+  const std::string fall =
+      "name = \"fall\"\noutputs = [\"csv\", \"figures\", \"video\", \"report\"]\n"
+      "[controller]\nactuation = \"joints\"\n[actuators]\ntorque_limit = [20000, 20000]\n"
+      "[simulation]\nduration = 5\n[video]\nwidth = 320\nheight = 240\n";
+  write_job("fall.toml", fall);
+  const Result r = boomsim({"run", "fall.toml", "--out", "fall"});
+  ASSERT_EQ(r.exit_code, 5) << r.err;
+  EXPECT_NE(r.err.find("fall.toml: envelope.ground: lowest point below envelope.ground = -2 m "
+                       "from t = "),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("the run left its envelope and was stopped at t = "), std::string::npos);
+  for (const char* f : {"trajectory.csv", "video.mp4", "report.html", "metrics.json",
+                        "manifest.json", "fig3_platform_path.png"}) {
+    EXPECT_TRUE(fs::is_regular_file(dir / "fall" / f)) << f;
+  }
+  const auto metrics = nlohmann::json::parse(read(dir / "fall" / "metrics.json"));
+  const auto manifest = nlohmann::json::parse(read(dir / "fall" / "manifest.json"));
+  EXPECT_EQ(metrics["ended"], "envelope");
+  EXPECT_EQ(manifest["ended"], "envelope");
+  ASSERT_EQ(manifest["envelope"]["violations"].size(), 1u);
+  const double stopped_at = metrics["envelope"]["stopped_at"].get<double>();
+  // The trajectory written ends at that sample: the platform (the lowest point as the booms fall
+  // forward) below the ground there and not at the sample before.
+  std::istringstream csv(read(dir / "fall" / "trajectory.csv"));
+  std::string line, last, before;
+  while (std::getline(csv, line)) {
+    before = last;
+    last = line;
+  }
+  auto column = [](const std::string& row, int k) {
+    std::istringstream in(row);
+    std::string cell;
+    for (int i = 0; i <= k; ++i) std::getline(in, cell, ',');
+    return std::stod(cell);
+  };
+  constexpr int kT = 0, kY = 28;  // t, ..., x, y
+  EXPECT_EQ(column(last, kT), stopped_at);
+  EXPECT_LT(column(last, kY), -2.0);
+  EXPECT_GE(column(before, kY), -2.0);
+  const std::string report = read(dir / "fall" / "report.html");
+  EXPECT_NE(report.find("left its envelope"), std::string::npos);
+
+  write_job("warn.toml", fall + "[envelope]\non_violation = \"warn\"\n");
+  const Result w = boomsim({"run", "warn.toml", "--out", "warn", "--only", "csv"});
+  EXPECT_EQ(w.exit_code, 0) << w.err;
+  EXPECT_NE(w.err.find("warn.toml: envelope.ground: warning: lowest point below"),
+            std::string::npos)
+      << w.err;
+  const auto warned = nlohmann::json::parse(read(dir / "warn" / "metrics.json"));
+  EXPECT_EQ(warned["ended"], "end");
+  EXPECT_EQ(warned["envelope"]["violations"][0]["first_time"].get<double>(), stopped_at);
+}
+
 // speed = "auto": the manifest records the time of every frame, monotone from 0 to the end, and
 // the clock's range; a fixed speed records neither.
 TEST_F(Cli, AnAutoSpeedVideoRecordsItsFrameTimes) {

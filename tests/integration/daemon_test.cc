@@ -840,6 +840,33 @@ TEST_F(Daemon, ClientsSayWhatTheSpoolCannotDo) {
   EXPECT_EQ(help.rfind("usage: boomsim list", 0), 0u) << help;
 }
 
+// A job whose booms fall through the ground: boomsim run exits 5 with its outputs, the daemon
+// publishes them and calls the job ENVELOPE (not FAILED), and `wait` exits 5.
+TEST_F(Daemon, AJobThatLeavesItsEnvelopeEndsEnvelopeWithItsResultsAndWaitExitsFive) {
+  run_daemon();
+  const fs::path job = folder.path / "fall.toml";
+  std::ofstream(job) << "name = \"fall\"\noutputs = [\"csv\"]\n[controller]\nactuation = "
+                        "\"joints\"\n[actuators]\ntorque_limit = [20000, 20000]\n"
+                        "[simulation]\nduration = 5\n";
+  auto [rc, id] = client("submit " + job.string() + " --parsable");
+  ASSERT_EQ(rc, 0);
+  while (!id.empty() && id.back() == '\n') id.pop_back();
+  auto [wait_rc, wait_out] = client("wait " + id + " --timeout 60");
+  EXPECT_EQ(wait_rc, 5) << wait_out << read(folder.path / "err");
+  EXPECT_NE(wait_out.find(id + " ENVELOPE"), std::string::npos) << wait_out;
+  auto [status_rc, status_json] = client("status " + id + " --json");
+  ASSERT_EQ(status_rc, 0);
+  const auto s = nlohmann::json::parse(status_json);
+  EXPECT_EQ(s["state"], "ENVELOPE");
+  EXPECT_EQ(s["exit_code"], 5);
+  EXPECT_NE(s["message"].get<std::string>().find("left its envelope"), std::string::npos) << s;
+  EXPECT_TRUE(fs::is_regular_file(spool().job_folder(id) / "results" / "trajectory.csv"));
+  const fs::path out = folder.path / "fetched";
+  auto [fetch_rc, fetch_out] = client("fetch " + id + " csv --out " + out.string());
+  EXPECT_EQ(fetch_rc, 0) << fetch_out;
+  EXPECT_TRUE(fs::exists(out / "trajectory.csv"));
+}
+
 TEST_F(Daemon, ClientSubmitsWaitsShowsFetchesAndCancels) {
   run_daemon();
   const fs::path job = folder.path / "tiny.toml";

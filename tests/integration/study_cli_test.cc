@@ -143,6 +143,32 @@ TEST(StudyCli, RunIntoAFolderOfAnotherStudyIsRefusedAndStatusCounts) {
   EXPECT_NE(read_text(tmp.path / ".err").find("a.toml is not a study folder"), std::string::npos);
 }
 
+// A variant whose booms fall through the ground is neither ok nor FAILED: the study counts it
+// as having left its envelope, the summary says ENVELOPE with what stopped it, and `check` can
+// expect none.
+TEST(StudyCli, AVariantThatLeavesItsEnvelopeIsCountedAsSuch) {
+  boomsim::testing::TempFolder tmp;
+  std::ofstream(tmp.path / "fall.toml")
+      << "name = \"fall\"\n[job.controller]\nactuation = \"joints\"\n"
+         "[job.simulation]\nduration = 5\n"
+         "[[grid]]\nkey = \"actuators.torque_limit\"\nvalues = [1e6, 20000]\n";
+  ASSERT_EQ(finish(start(tmp.path, {"study", "run", "fall.toml", "--out", "s"})), 0)
+      << read_text(tmp.path / ".err");
+  ASSERT_EQ(finish(start(tmp.path, {"study", "status", "s"})), 0);
+  EXPECT_EQ(read_text(tmp.path / ".out"),
+            "fall: 2 variants: 1 completed, 0 failed, 1 left the envelope, 0 missing\n");
+  const json summary = json::parse(read_text(tmp.path / "s" / "summary.json"));
+  EXPECT_EQ(summary["rows"][0]["status"], "ok");
+  EXPECT_EQ(summary["rows"][1]["status"], "ENVELOPE");
+  EXPECT_NE(summary["rows"][1]["message"].get<std::string>().find("envelope.ground"),
+            std::string::npos);
+  std::ofstream(tmp.path / "e.toml") << "[variants]\nenvelope = 0\nfailed = 0\n";
+  EXPECT_EQ(finish(start(tmp.path, {"check", "s", "--expect", "e.toml"})), 4);
+  const std::string out = read_text(tmp.path / ".out") + read_text(tmp.path / ".err");
+  EXPECT_NE(out.find("FAIL  variants: 1 envelope of 2, expected at most 0 (1)"), std::string::npos)
+      << out;
+}
+
 }  // namespace
 
 namespace {

@@ -314,6 +314,7 @@ TEST(Failures, AnUnstableLoopEndsAsDivergedOnceABoomDeflectsPastTheLimit) {
   Scenario unchecked = s;
   unchecked.solver.divergence_deflection = 0;
   unchecked.solver.max_steps = 20000;
+  unchecked.envelope.on_violation = sim::OnViolation::warn;  // it soon goes through the ground
   auto ground_on = simulate(unchecked);
   ASSERT_FALSE(ground_on);
   EXPECT_NE(ground_on.error().message.find("max_steps"), std::string::npos)

@@ -125,7 +125,7 @@ TEST(JobKeys, TheResolvedJobWritesRowsAndEveryRowIsWrittenBySomeJob) {
       "[reference]\nkind = \"ramp\"\n",
       "[controller]\nkind = \"none\"\n[reference]\nkind = \"quintic\"\n",
       "[controller]\nkind = \"pd\"\nsample_period = 0.001\nki = [1, 1]\n[controller.model]\n"
-      "load = 100\n[vehicle]\ntheta1_range = [0, 3]\ntheta2_range = [-1, 2]\n"
+      "load = 100\n[vehicle]\ntheta1_range = [0, 3]\ntheta2_range = [-1, 2]\njoint2_range = [-3, 3]\n"
       "[sensors]\nsigma = { theta = 1e-4 }\n"
       "[disturbance]\npayload_steps = [{ time = 1, load = 200 }]\n",
   };
