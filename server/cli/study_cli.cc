@@ -49,8 +49,10 @@ const char* const kStudyHelp =
     "--cpus-per-task C, default 1) and a collect job (afterany) that writes the summary.\n"
     "DIR must be on a file system every node sees: a DIR under /tmp, /var/tmp, /dev/shm or\n"
     "/run is refused unless --allow-local. --parsable prints ARRAY_IDS;COLLECT_ID only.\n"
-    "resume --slurm submits the missing and failed variants again. status counts completed,\n"
-    "failed, running, pending and missing variants (from the folders and squeue).\n";
+    "resume --slurm submits the missing and failed variants again; while the last submission\n"
+    "is queued it is refused, and so it is when squeue does not answer, unless --force.\n"
+    "status counts completed, failed, running, pending and missing variants (from the folders\n"
+    "and squeue).\n";
 
 namespace {
 
@@ -123,14 +125,31 @@ int run_and_collect(const StudyFolder& folder, int jobs) {
 // The Slurm options of submit and resume --slurm.
 const std::set<std::string> kSlurmOptions = {"--partition", "--tasks", "--throttle", "--time",
                                              "--cpus-per-task"};
-const std::set<std::string> kSlurmFlags = {"--slurm", "--parsable", "--allow-local"};
+const std::set<std::string> kSlurmFlags = {"--slurm", "--parsable", "--allow-local", "--force"};
+
+// The Slurm options of the command line, and sbatch's arguments after "--".
+SubmitOptions submit_options(const CommandLine& cl, std::vector<std::string> extra) {
+  SubmitOptions o;
+  o.partition = cl.get("--partition").value_or("");
+  o.time = cl.get("--time").value_or("");
+  o.tasks = integer_option(cl, "--tasks", 1, 100'000'000).value_or(0);
+  o.throttle = integer_option(cl, "--throttle", 1, 100'000'000).value_or(0);
+  o.cpus_per_task = integer_option(cl, "--cpus-per-task", 1, 4096).value_or(1);
+  o.allow_local = cl.has("--allow-local");
+  o.extra = std::move(extra);
+  return o;
+}
 
 // Submits what `folder` lacks (missing, and failed variants) to Slurm; prints the job ids.
-int submit(const StudyFolder& folder, const CommandLine& cl, std::vector<std::string> extra) {
+int submit(const StudyFolder& folder, const CommandLine& cl, SubmitOptions o) {
   if (!cl.has("--slurm"))
     throw UsageError{
         "a study is submitted to Slurm: give --slurm (boomsim has no scheduler of its "
         "own; `study run` runs it on this machine)"};
+  if (auto problem = submit_problem(folder.dir, o)) {
+    std::cerr << "boomsim: " << *problem << "\n";
+    return kExitOther;
+  }
   const StudyStatus status = study_status(folder);
   if (!status.queued_jobs.empty()) {
     std::string ids;
@@ -140,14 +159,14 @@ int submit(const StudyFolder& folder, const CommandLine& cl, std::vector<std::st
               << "): wait for it, or scancel it, before submitting again\n";
     return kExitOther;
   }
-  SubmitOptions o;
-  o.partition = cl.get("--partition").value_or("");
-  o.time = cl.get("--time").value_or("");
-  o.tasks = integer_option(cl, "--tasks", 1, 100'000'000).value_or(0);
-  o.throttle = integer_option(cl, "--throttle", 1, 100'000'000).value_or(0);
-  o.cpus_per_task = integer_option(cl, "--cpus-per-task", 1, 4096).value_or(1);
-  o.allow_local = cl.has("--allow-local");
-  o.extra = std::move(extra);
+  // Not knowing what is queued is not "nothing is": its variants would run twice.
+  if (!status.slurm_note.empty() && !cl.has("--force")) {
+    std::cerr << "boomsim: cannot tell whether submission " << *status.submission << " of study "
+              << folder.study.name << " is still queued: " << status.slurm_note
+              << "; submitting now could run its variants twice: try again when squeue answers, "
+              << "or give --force if you know that none of its jobs is queued\n";
+    return kExitOther;
+  }
   std::error_code ec;
   o.boomsim = fs::read_symlink("/proc/self/exe", ec);
   if (ec) {
@@ -176,7 +195,7 @@ int submit(const StudyFolder& folder, const CommandLine& cl, std::vector<std::st
             << sub->variants << " variants as " << sub->tasks << " array tasks: job"
             << (sub->array_ids.size() > 1 ? "s " : " ") << arrays << "; collect job "
             << sub->collect_id << " (after any)\n"
-            << "watch it with: boomsim study status " << folder.dir.string() << "\n";
+            << "watch it with: boomsim study status " << shell_quote(folder.dir.string()) << "\n";
   return kExitOk;
 }
 
@@ -263,11 +282,12 @@ int verb_submit(const Args& args, const Args& extra) {
   std::string text;
   const std::optional<Study> study = load_study_or_print(cl.positional[0], text);
   if (!study) return kExitInvalidJob;
-  if (!cl.has("--slurm")) return submit(StudyFolder{}, cl, extra);  // the usage error
+  const SubmitOptions o = submit_options(cl, extra);
+  if (!cl.has("--slurm")) return submit(StudyFolder{}, cl, o);  // the usage error
   const fs::path dir = out_dir(cl, *study);
   // Refused before the folder is made.
-  if (auto local = node_local_problem(dir, cl.has("--allow-local"))) {
-    std::cerr << "boomsim: " << *local << "\n";
+  if (auto problem = submit_problem(dir, o)) {
+    std::cerr << "boomsim: " << *problem << "\n";
     return kExitOther;
   }
   auto folder = open_study_folder(*study, text, dir);
@@ -275,7 +295,7 @@ int verb_submit(const Args& args, const Args& extra) {
     std::cerr << "boomsim: " << folder.error() << "\n";
     return kExitOther;
   }
-  return submit(*folder, cl, extra);
+  return submit(*folder, cl, o);
 }
 
 // `study run-task DIR --submission S --task K`: what an array task runs.
@@ -315,7 +335,7 @@ int verb_resume(const Args& args, const Args& extra) {
   if (cl.positional.size() != 1) throw UsageError{"study resume takes one study folder"};
   const std::optional<StudyFolder> folder = load_folder_or_print(cl.positional[0]);
   if (!folder) return kExitOther;
-  if (cl.has("--slurm")) return submit(*folder, cl, extra);
+  if (cl.has("--slurm")) return submit(*folder, cl, submit_options(cl, extra));
   for (const std::string& o : kSlurmOptions)
     if (cl.get(o)) throw UsageError{o + " is a Slurm option: give --slurm with it"};
   return run_and_collect(*folder, jobs_option(cl));

@@ -10,10 +10,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <map>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -30,13 +32,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-// 'text' for sh, whatever it holds.
-std::string shell_quote(const std::string& text) {
-  std::string out = "'";
-  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
 
 std::string trim(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
@@ -93,7 +88,75 @@ json ranges_of(const std::vector<std::size_t>& v) {
   return out;
 }
 
+// Slurm's time limits: MINUTES, MINUTES:SECONDS, HOURS:MINUTES:SECONDS, DAYS-HOURS,
+// DAYS-HOURS:MINUTES, DAYS-HOURS:MINUTES:SECONDS, or no limit.
+bool slurm_time(const std::string& t) {
+  static const std::regex form(R"(\d+(:\d+){0,2}|\d+-\d+(:\d+){0,2})");
+  for (const char* unlimited : {"UNLIMITED", "unlimited", "INFINITE", "infinite"})
+    if (t == unlimited) return true;
+  return std::regex_match(t, form);
+}
+
+bool has_control(const std::string& text) {
+  return std::any_of(text.begin(), text.end(),
+                     [](char c) { return std::iscntrl(static_cast<unsigned char>(c)) != 0; });
+}
+
+// What sbatch said when it refused, or that it could not be run at all.
+std::string sbatch_failure(const CommandResult& r, const std::string& what) {
+  if (r.exit_code == -1)
+    return "cannot run sbatch (" + trim(r.err) +
+           "): Slurm's sbatch is not on this PATH; submit from a machine that has Slurm's client "
+           "commands (a login node), or run the study here with `boomsim study run`";
+  if (r.timed_out) return "sbatch did not answer for " + what + " within 120 s";
+  return "sbatch refused " + what + " (exit " + std::to_string(r.exit_code) +
+         "): " + trim(r.err + r.out);
+}
+
 }  // namespace
+
+std::string shell_quote(std::string_view text) {
+  const bool plain = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) ||
+           std::string_view("_-./=:,+@%").find(c) != std::string_view::npos;
+  });
+  if (plain) return std::string(text);
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string slurm_literal(const std::string& path) {
+  std::string out;
+  for (char c : path) out += c == '%' ? std::string("%%") : std::string(1, c);
+  return out;
+}
+
+std::optional<std::string> submit_problem(const fs::path& dir, const SubmitOptions& o) {
+  if (auto local = node_local_problem(dir, o.allow_local)) return local;
+  const std::string where = fs::absolute(dir).string();
+  if (where.find('\\') != std::string::npos || has_control(where))
+    return "the study folder " + printable(where) + " holds a " +
+           (has_control(where) ? "control character" : "backslash") +
+           ", with which Slurm would not expand the %A and %a of the tasks' --output files (they "
+           "would overwrite each other): choose a folder without one (--out DIR)";
+  if (!o.time.empty() && !slurm_time(o.time))
+    return "--time: '" + printable(o.time) +
+           "' is not a Slurm time limit; accepted: MINUTES, MINUTES:SECONDS, "
+           "HOURS:MINUTES:SECONDS, DAYS-HOURS, DAYS-HOURS:MINUTES, DAYS-HOURS:MINUTES:SECONDS or "
+           "UNLIMITED";
+  static const std::regex partitions(R"([A-Za-z0-9_.-]+(,[A-Za-z0-9_.-]+)*)");
+  if (!o.partition.empty() && !std::regex_match(o.partition, partitions))
+    return "--partition: '" + printable(o.partition) +
+           "' is not a partition name; accepted: letters, digits, '_', '-' and '.', or a comma "
+           "list of such names";
+  for (const std::string& a : o.extra)
+    if (a.empty() || has_control(a))
+      return "sbatch argument '" + printable(a) + "' after --: " +
+             (a.empty() ? "empty" : "holds a control character (a newline, a tab...)") +
+             "; sbatch would read it as something else";
+  return std::nullopt;
+}
 
 CommandResult run_command(const std::vector<std::string>& argv, double timeout_s) {
   CommandResult r;
@@ -176,26 +239,17 @@ std::optional<std::string> node_local_problem(const fs::path& dir, bool allow_lo
   return std::nullopt;
 }
 
-tl::expected<Submission, std::string> submit_study(const StudyFolder& folder,
-                                                   const std::vector<std::size_t>& todo,
-                                                   const SubmitOptions& o) {
+namespace {
+
+// Submission `sub.number` into its folder `sdir`: the task file, the scripts, sbatch for each
+// array and the collect job, and submission.json; on a failure the arrays already taken are
+// cancelled (the caller removes `sdir`).
+tl::expected<void, std::string> submit_into(const StudyFolder& folder,
+                                            const std::vector<std::size_t>& todo,
+                                            const SubmitOptions& o, const fs::path& sdir,
+                                            Submission& sub) {
   const Study& study = folder.study;
-  if (todo.empty()) return tl::unexpected(std::string("no variant to submit"));
-  if (auto local = node_local_problem(folder.dir, o.allow_local)) return tl::unexpected(*local);
   const fs::path dir = fs::absolute(folder.dir);
-  if (mkdir((dir / "slurm").c_str(), 0777) != 0 && errno != EEXIST)
-    return tl::unexpected(errno_text("cannot create " + (dir / "slurm").string()));
-  Submission sub;
-  {
-    const std::vector<int> earlier = submissions(folder);
-    sub.number = earlier.empty() ? 1 : earlier.back() + 1;
-    // mkdir is the claim: two submitters never share a number.
-    while (mkdir(submission_dir(folder, sub.number).c_str(), 0777) != 0) {
-      if (errno != EEXIST) return tl::unexpected(errno_text("cannot create a submission folder"));
-      ++sub.number;
-    }
-  }
-  const fs::path sdir = fs::absolute(submission_dir(folder, sub.number));
   std::error_code ec;
   fs::create_directory(sdir / "logs", ec);
   if (ec) return tl::unexpected("cannot create " + (sdir / "logs").string() + ": " + ec.message());
@@ -238,13 +292,14 @@ tl::expected<Submission, std::string> submit_study(const StudyFolder& folder,
                              std::to_string(sub.number) + " --task \"$((" + std::to_string(first) +
                              " + SLURM_ARRAY_TASK_ID))\"\n";
     if (auto w = write_file_atomically(script, text); !w) return tl::unexpected(w.error());
-    std::vector<std::string> a = {"sbatch",
-                                  "--parsable",
-                                  "--job-name=boomsim-" + study.name,
-                                  "--array=0-" + std::to_string(n - 1) +
-                                      (o.throttle > 0 ? "%" + std::to_string(o.throttle) : ""),
-                                  "--cpus-per-task=" + std::to_string(o.cpus_per_task),
-                                  "--output=" + (sdir / "logs" / "task-%A_%a.log").string()};
+    std::vector<std::string> a = {
+        "sbatch",
+        "--parsable",
+        "--job-name=boomsim-" + study.name,
+        "--array=0-" + std::to_string(n - 1) +
+            (o.throttle > 0 ? "%" + std::to_string(o.throttle) : ""),
+        "--cpus-per-task=" + std::to_string(o.cpus_per_task),
+        "--output=" + slurm_literal((sdir / "logs").string()) + "/task-%A_%a.log"};
     if (!o.time.empty()) a.push_back("--time=" + o.time);
     common(a);
     a.push_back(script.string());
@@ -252,8 +307,7 @@ tl::expected<Submission, std::string> submit_study(const StudyFolder& folder,
     const auto id = job_id(r.out);
     if (r.exit_code != 0 || !id) {
       cancel_all();
-      return tl::unexpected("sbatch refused array " + std::to_string(j) + " (exit " +
-                            std::to_string(r.exit_code) + "): " + trim(r.err + r.out) +
+      return tl::unexpected(sbatch_failure(r, "array " + std::to_string(j)) +
                             (sub.array_ids.empty() ? "" : "; the arrays before it were cancelled"));
     }
     sub.array_ids.push_back(*id);
@@ -271,16 +325,19 @@ tl::expected<Submission, std::string> submit_study(const StudyFolder& folder,
   std::string after = "--dependency=afterany";
   for (const std::string& id : sub.array_ids) after += ":" + id;
   std::vector<std::string> a = {
-      "sbatch", "--parsable",        "--job-name=boomsim-" + study.name + "-collect",
-      after,    "--cpus-per-task=1", "--output=" + (sdir / "logs" / "collect-%j.log").string()};
+      "sbatch",
+      "--parsable",
+      "--job-name=boomsim-" + study.name + "-collect",
+      after,
+      "--cpus-per-task=1",
+      "--output=" + slurm_literal((sdir / "logs").string()) + "/collect-%j.log"};
   common(a);
   a.push_back(collect.string());
   const CommandResult r = run_command(a, 120);
   const auto id = job_id(r.out);
   if (r.exit_code != 0 || !id) {
     cancel_all();
-    return tl::unexpected("sbatch refused the collect job (exit " + std::to_string(r.exit_code) +
-                          "): " + trim(r.err + r.out) + "; the arrays were cancelled");
+    return tl::unexpected(sbatch_failure(r, "the collect job") + "; the arrays were cancelled");
   }
   sub.collect_id = *id;
   const json record = {{"submission", sub.number},
@@ -290,8 +347,44 @@ tl::expected<Submission, std::string> submit_study(const StudyFolder& folder,
                        {"variants", sub.variants},
                        {"tasks", sub.tasks},
                        {"submitted", iso_utc(std::chrono::system_clock::now())}};
-  if (auto w = write_file_atomically(sdir / "submission.json", record.dump(2) + "\n"); !w)
-    return tl::unexpected(w.error());
+  if (auto w = write_file_atomically(sdir / "submission.json", record.dump(2) + "\n"); !w) {
+    // Unrecorded, they could be neither watched nor resumed: taken back, the collect job too.
+    sub.array_ids.push_back(sub.collect_id);
+    cancel_all();
+    return tl::unexpected(w.error() + "; the submitted jobs were cancelled");
+  }
+  return {};
+}
+
+}  // namespace
+
+tl::expected<Submission, std::string> submit_study(const StudyFolder& folder,
+                                                   const std::vector<std::size_t>& todo,
+                                                   const SubmitOptions& o) {
+  if (todo.empty()) return tl::unexpected(std::string("no variant to submit"));
+  if (auto problem = submit_problem(folder.dir, o)) return tl::unexpected(*problem);
+  const fs::path dir = fs::absolute(folder.dir);
+  if (mkdir((dir / "slurm").c_str(), 0777) != 0 && errno != EEXIST)
+    return tl::unexpected(errno_text("cannot create " + (dir / "slurm").string()));
+  Submission sub;
+  {
+    const std::vector<int> earlier = submissions(folder);
+    sub.number = earlier.empty() ? 1 : earlier.back() + 1;
+    // mkdir is the claim: two submitters never share a number.
+    while (mkdir(submission_dir(folder, sub.number).c_str(), 0777) != 0) {
+      if (errno != EEXIST) return tl::unexpected(errno_text("cannot create a submission folder"));
+      ++sub.number;
+    }
+  }
+  // What was not submitted is not left behind: the next submission takes this number again.
+  const fs::path sdir = fs::absolute(submission_dir(folder, sub.number));
+  if (auto done = submit_into(folder, todo, o, sdir, sub); !done) {
+    std::error_code ec;
+    fs::remove_all(sdir, ec);
+    if (ec)
+      return tl::unexpected(done.error() + "; " + sdir.string() + " was left: " + ec.message());
+    return tl::unexpected(done.error());
+  }
   return sub;
 }
 

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <tl/expected.hpp>
@@ -56,7 +57,25 @@ struct Submission {
 // each node's own), the message to print; nullopt if it may, or with `allow_local`.
 std::optional<std::string> node_local_problem(const std::filesystem::path& dir, bool allow_local);
 
-// Submits `todo` (non-empty) as array tasks plus a collect job.
+// Why a study in `dir` cannot be submitted with `options`, checked before anything is made or
+// sbatch runs: a node-local `dir` (node_local_problem), one that Slurm's --output patterns cannot
+// name (a backslash turns their %A and %a off), and values sbatch would take for something else:
+// --time not in Slurm's forms, a --partition that is not a list of names, a control character
+// (a newline...) in any value or sbatch argument. The message names the value.
+std::optional<std::string> submit_problem(const std::filesystem::path& dir,
+                                          const SubmitOptions& options);
+
+// `text` as one word for sh (batch scripts, the commands printed for the user): as it is when it
+// holds only letters, digits and `_-./=:,+@%`, otherwise in single quotes (a quote in it written
+// '\'').
+std::string shell_quote(std::string_view text);
+
+// `path` as a Slurm filename pattern that stands for itself: each '%' doubled.
+std::string slurm_literal(const std::string& path);
+
+// Submits `todo` (non-empty) as array tasks plus a collect job. A submission that fails leaves
+// nothing behind: the arrays sbatch took are cancelled and DIR/slurm/<S>/ is removed, so that the
+// next one takes S again.
 tl::expected<Submission, std::string> submit_study(const StudyFolder& folder,
                                                    const std::vector<std::size_t>& todo,
                                                    const SubmitOptions& options);
