@@ -39,11 +39,12 @@ class Intake {
   // The full scan (at start, periodically, after an inotify overflow): new/, and jobs/ for jobs
   // put back to PENDING. Jobs known to be finished are not read again.
   void scan();
+  // Moves a non-job entry of new/ aside (into bad/, logged with `why`), so that it is neither run
+  // nor seen again.
+  void quarantine(const std::string& name, const std::string& why);
 
  private:
   void rescan_jobs();
-  // Moves a non-job entry of new/ aside, so that it is neither run nor seen again.
-  void quarantine(const std::string& name, const std::string& why);
 
   Daemon& d_;
   long quarantined_ = 0;

@@ -12,6 +12,7 @@
 
 #include "server/base/atomic_file.h"
 #include "server/daemon/daemon_internal.h"
+#include "server/daemon/intake.h"
 #include "server/daemon/validation.h"
 #include "server/daemon/workers.h"
 #include "server/job/job.h"
@@ -52,7 +53,12 @@ std::optional<JobStatus> Queue::claim(const std::string& id) {
     log(kError, "job %s: cannot create %s: %s", id.c_str(), folder.c_str(), std::strerror(errno));
     return std::nullopt;
   }
-  if (!d_.adoptable(folder)) return std::nullopt;
+  // new/ID.toml of an id that jobs/ holds (never a client's: it checks that the id is unused) is
+  // not that job: moved aside once, not tried again at every rescan.
+  if (!d_.adoptable(folder)) {
+    d_.intake().quarantine(id + ".toml", "jobs/" + id + " is not a job folder of this daemon's");
+    return std::nullopt;
+  }
   // A shared spool's job folder: the group may read its status and events (2750; set-group-id,
   // so that what is made in it belongs to the spool's group).
   if (d_.config.access.shared() && chmod(folder.c_str(), 02750) != 0) {
@@ -60,7 +66,9 @@ std::optional<JobStatus> Queue::claim(const std::string& id) {
         std::strerror(errno));
   }
   if (renameat2(AT_FDCWD, source.c_str(), AT_FDCWD, job_file.c_str(), RENAME_NOREPLACE) != 0) {
-    if (errno != ENOENT) {  // gone: claimed as cancelled, or taken out of new/ by hand
+    if (errno == EEXIST) {
+      d_.intake().quarantine(id + ".toml", "job " + id + " exists already (jobs/" + id + ")");
+    } else if (errno != ENOENT) {  // gone: claimed as cancelled, or taken out of new/ by hand
       log(kError, "job %s: cannot claim: %s", id.c_str(), std::strerror(errno));
     }
     return std::nullopt;

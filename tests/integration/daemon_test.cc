@@ -456,6 +456,33 @@ TEST_F(Daemon, ASharedSpoolTakesJobsFromItsGroupAndKeepsEachJobItsOwners) {
   EXPECT_TRUE(alive());
 }
 
+// new/ID.toml of an id that jobs/ holds (a member's, or left by hand) was tried at every rescan
+// for ever ("cannot claim: File exists"): it is moved to bad/ once, with the reason.
+TEST_F(Daemon, AFileInNewWithTheIdOfAnExistingJobIsMovedToBadOnce) {
+  run_daemon();
+  const std::string id = submit(kTinyJob);
+  ASSERT_EQ(wait_final(id).state, JobState::completed);
+  const fs::path events = spool().job_folder(id) / "events.log";
+  const std::string events_before = read(events);
+  std::ofstream(spool().tmp() / (id + ".toml")) << kTinyJob;
+  fs::rename(spool().tmp() / (id + ".toml"), spool().incoming() / (id + ".toml"));
+  std::this_thread::sleep_for(2s);  // ten rescans
+  EXPECT_FALSE(fs::exists(spool().incoming() / (id + ".toml")));
+  std::vector<std::string> bad;
+  for (const auto& e : fs::directory_iterator(spool().bad())) bad.push_back(e.path().filename());
+  ASSERT_EQ(bad.size(), 1u);
+  EXPECT_EQ(bad[0].rfind(id + ".toml.", 0), 0u) << bad[0];
+  const fs::path log = folder.path / "boomsimd-1.log";
+  EXPECT_EQ(count_lines(log, "cannot claim"), 0) << read(log);
+  EXPECT_EQ(count_lines(log, "new/" + id + ".toml is not a job (job " + id +
+                                 " exists already (jobs/" + id + ")): moved to"),
+            1)
+      << read(log);
+  EXPECT_EQ(read(events), events_before);
+  EXPECT_EQ(spool().status(id)->state, JobState::completed);
+  EXPECT_TRUE(alive());
+}
+
 // A crash between the claim (job.toml in jobs/ID/) and the first status write left a job PENDING
 // for ever: recovery and rescans skipped it.
 TEST_F(Daemon, AJobClaimedButNeverStartedRunsAfterARestart) {
