@@ -37,9 +37,11 @@ std::optional<std::string> folder_refusal(const fs::path& folder) {
          std::to_string(geteuid()) + ")";
 }
 
-std::optional<std::string> spool_gone(const Spool& spool, int lock_fd, const struct stat& root) {
+std::optional<std::string> spool_gone(const Spool& spool, int lock_fd,
+                                      const ServedFolders& served) {
   struct stat held {
   }, at_path{}, now{};
+  const struct stat& root = served.root;
   if (fstat(lock_fd, &held) != 0 || held.st_nlink == 0 ||
       lstat(spool.lock_file().c_str(), &at_path) != 0 || at_path.st_ino != held.st_ino ||
       at_path.st_dev != held.st_dev) {
@@ -49,6 +51,11 @@ std::optional<std::string> spool_gone(const Spool& spool, int lock_fd, const str
       now.st_dev != root.st_dev) {
     return "the spool " + spool.root().string() + " was removed or replaced";
   }
+  // Its running jobs' records and results would go nowhere (or into a folder of the same name).
+  if (lstat(spool.jobs().c_str(), &now) != 0 || now.st_ino != served.jobs.st_ino ||
+      now.st_dev != served.jobs.st_dev) {
+    return "the spool's " + spool.jobs().string() + " was moved away or replaced";
+  }
   return std::nullopt;
 }
 
@@ -57,7 +64,7 @@ int Loop::run() {
   while (true) {
     const auto now = Clock::now();
     if (now >= next_rescan_) {
-      if (auto gone = spool_gone(d_.spool, lock_fd_, root_)) {
+      if (auto gone = spool_gone(d_.spool, lock_fd_, served_)) {
         // Its jobs' folders and the lock are gone: a second daemon could start on a new spool
         // of the same name, so this one stops, with its workers.
         log(kError, "%s: stopping, and stopping %zu running workers", gone->c_str(),
@@ -93,9 +100,12 @@ bool Loop::start() {
     return false;
   }
   if (!check_spool() || !lock()) return false;
-  if (lstat(d_.spool.root().c_str(), &root_) != 0) {
-    log(kError, "cannot stat %s: %s", d_.spool.root().c_str(), std::strerror(errno));
-    return false;
+  for (auto [folder, st] :
+       {std::pair{d_.spool.root(), &served_.root}, std::pair{d_.spool.jobs(), &served_.jobs}}) {
+    if (lstat(folder.c_str(), st) != 0) {
+      log(kError, "cannot stat %s: %s", folder.c_str(), std::strerror(errno));
+      return false;
+    }
   }
   d_.config = with_defaults(d_.config, machine_cores());
   if (!setup_fds()) return false;

@@ -17,10 +17,17 @@ namespace boomsim::server::boomsimd {
 // link", "not a folder", or another user's; nullopt when it is a folder of this daemon's.
 std::optional<std::string> folder_refusal(const std::filesystem::path& folder);
 
+// The folders a daemon serves, as lstat saw them when it started: a new folder of the same name
+// is not one of them.
+struct ServedFolders {
+  struct stat root {};  // the spool
+  struct stat jobs {};  // its jobs/, where the running jobs' records and results are
+};
+
 // Why the spool this daemon serves is no longer there (removed, replaced, its lock file
-// deleted or replaced), or nullopt while it is. `lock_fd`: the lock file it holds; `root`: the
-// lstat of the spool folder it started with.
-std::optional<std::string> spool_gone(const Spool& spool, int lock_fd, const struct stat& root);
+// deleted or replaced, its jobs/ moved away or replaced), or nullopt while it is. `lock_fd`: the
+// lock file it holds.
+std::optional<std::string> spool_gone(const Spool& spool, int lock_fd, const ServedFolders& served);
 
 class Loop {
  public:
@@ -45,7 +52,7 @@ class Loop {
   Daemon& d_;
   std::string config_path_;
   int workers_option_ = -1;  // --workers, which a reload keeps
-  struct stat root_ {};      // the spool folder served: a new folder of the same name is not it
+  ServedFolders served_;     // the spool folder and its jobs/ as they were at the start
   int lock_fd_ = -1, signal_fd_ = -1, inotify_fd_ = -1, new_watch_ = -1, cancel_watch_ = -1;
   bool watchdog_ = false;
   std::uint64_t watchdog_usec_ = 0;

@@ -242,17 +242,22 @@ TEST_F(Daemon, AValidatorThatHangsOrCrashesRejectsItsJobOnly) {
 
 // rm -rf of the spool while the daemon ran: it logged errors ten times a second, lost the running
 // job's state, and a second daemon could start on the recreated spool (the lock was on the deleted
-// file). It now notices, stops its workers and exits 1; so it does when only its lock is removed.
+// file). It now notices, stops its workers and exits 1; so it does when only its lock is removed,
+// and when its jobs/ is moved away (it logged a line per progress update, lost the result and
+// left the job RUNNING).
 TEST_F(Daemon, ADaemonWhoseSpoolOrLockIsRemovedStopsWithItsWorkers) {
-  for (const bool whole_spool : {true, false}) {
+  enum Removed { whole_spool, lock, jobs };
+  for (const Removed removed : {whole_spool, lock, jobs}) {
     run_daemon();
     const std::string id = submit(kLongJob);
     const pid_t worker = static_cast<pid_t>(wait_state(id, JobState::running).worker_pid);
     std::error_code ec;
-    if (whole_spool) {
+    if (removed == whole_spool) {
       for (int i = 0; i < 10 && fs::exists(spool_dir); ++i) fs::remove_all(spool_dir, ec);
-    } else {
+    } else if (removed == lock) {
       fs::remove(spool_dir / "boomsimd.lock");
+    } else {
+      fs::rename(spool().jobs(), folder.path / "jobs.moved");
     }
     int status = 0;
     pid_t done = 0;
@@ -267,16 +272,16 @@ TEST_F(Daemon, ADaemonWhoseSpoolOrLockIsRemovedStopsWithItsWorkers) {
     EXPECT_NE(kill(worker, 0), 0) << "its worker still runs";
     const std::string log =
         read(folder.path / ("boomsimd-" + std::to_string(daemon_count) + ".log"));
-    EXPECT_NE(
-        log.find(whole_spool ? "was removed or replaced: stopping" : "boomsimd.lock was removed"),
-        std::string::npos)
-        << log;
+    const char* said[] = {"was removed or replaced: stopping", "boomsimd.lock was removed",
+                          "jobs was moved away or replaced: stopping"};
+    EXPECT_NE(log.find(said[removed]), std::string::npos) << log;
     // A new daemon serves the spool as it now is.
     run_daemon();
     EXPECT_TRUE(alive());
     EXPECT_EQ(wait_final(submit(kTinyJob)).state, JobState::completed);
     stop(SIGTERM);
     fs::remove_all(spool_dir, ec);
+    fs::remove_all(folder.path / "jobs.moved", ec);
   }
 }
 

@@ -1,5 +1,5 @@
 // Tests server/daemon/loop.cc's checks of the spool it serves, without starting a daemon: which
-// folders it refuses to serve, and how it sees that its spool or lock file is gone.
+// folders it refuses to serve, and how it sees that its spool, lock file or jobs/ is gone.
 #include "server/daemon/loop.h"
 
 #include <fcntl.h>
@@ -39,37 +39,48 @@ class SpoolGone : public ::testing::Test {
     ASSERT_TRUE(spool.create());
     lock_fd = open(spool.lock_file().c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600);
     ASSERT_GE(lock_fd, 0);
-    ASSERT_EQ(lstat(spool.root().c_str(), &root), 0);
+    ASSERT_EQ(lstat(spool.root().c_str(), &served.root), 0);
+    ASSERT_EQ(lstat(spool.jobs().c_str(), &served.jobs), 0);
   }
   void TearDown() override { close(lock_fd); }
 
   boomsim::testing::TempFolder temp;
   Spool spool{temp.path / "spool"};
   int lock_fd = -1;
-  struct stat root {};
+  ServedFolders served;
 };
 
 TEST_F(SpoolGone, NotWhileTheSpoolAndItsLockAreThere) {
-  EXPECT_FALSE(spool_gone(spool, lock_fd, root));
+  EXPECT_FALSE(spool_gone(spool, lock_fd, served));
 }
 
 TEST_F(SpoolGone, WhenTheLockFileIsRemovedOrReplaced) {
   const std::string why =
       "the lock file " + spool.lock_file().string() + " was removed or replaced";
   fs::remove(spool.lock_file());
-  EXPECT_EQ(spool_gone(spool, lock_fd, root), why);
+  EXPECT_EQ(spool_gone(spool, lock_fd, served), why);
   std::ofstream(spool.lock_file()) << "1\n";  // a new file of the same name is not the lock
-  EXPECT_EQ(spool_gone(spool, lock_fd, root), why);
+  EXPECT_EQ(spool_gone(spool, lock_fd, served), why);
 }
 
 TEST_F(SpoolGone, WhenTheSpoolIsReplaced) {
   // The lock moves with the old folder; a new folder of the same name holds a new lock file.
   fs::rename(spool.root(), temp.path / "old");
-  EXPECT_TRUE(spool_gone(spool, lock_fd, root));
+  EXPECT_TRUE(spool_gone(spool, lock_fd, served));
   ASSERT_TRUE(spool.create());
   fs::rename(temp.path / "old" / "boomsimd.lock", spool.lock_file());
-  EXPECT_EQ(spool_gone(spool, lock_fd, root),
+  EXPECT_EQ(spool_gone(spool, lock_fd, served),
             "the spool " + spool.root().string() + " was removed or replaced");
+}
+
+// jobs/ moved away while a job ran: the daemon went on writing into the moved folder and lost
+// the result. Like a removed spool, it is a reason to stop.
+TEST_F(SpoolGone, WhenItsJobsFolderIsMovedAwayOrReplaced) {
+  const std::string why = "the spool's " + spool.jobs().string() + " was moved away or replaced";
+  fs::rename(spool.jobs(), temp.path / "jobs.moved");
+  EXPECT_EQ(spool_gone(spool, lock_fd, served), why);
+  fs::create_directory(spool.jobs());  // a new folder of the same name is not the one served
+  EXPECT_EQ(spool_gone(spool, lock_fd, served), why);
 }
 
 }  // namespace
