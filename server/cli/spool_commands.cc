@@ -91,9 +91,11 @@ void print_table(const std::vector<JobStatus>& jobs) {
 // A spool no daemon serves still queues (it is a queue), but nothing will run: say so.
 void warn_without_daemon(const Spool& spool) {
   if (spool.daemon_pid()) return;
-  std::cerr << "boomsim: warning: no boomsimd holds " << spool.lock_file().string()
-            << ": the job stays PENDING until one is started on this spool (boomsimd --spool "
-            << spool.root().string() << ")\n";
+  std::cerr << "boomsim: warning: no boomsimd holds " << spool.root().string()
+            << " (none has written " << spool.heartbeat_file().filename().string()
+            << " in the last " << kHeartbeatStale
+            << " s): the job stays PENDING until one is started on this spool "
+            << "(boomsimd --spool " << spool.root().string() << ")\n";
 }
 
 // A list of jobs as a table, or as a JSON array of status objects.

@@ -75,6 +75,7 @@ int Loop::run() {
       }
     }
     if (!d_.stopping && now >= next_rescan_) rescan(now);
+    if (now >= next_heartbeat_) beat(now);
     if (watchdog_ && now >= next_watchdog_) {
       sd_notify(0, "WATCHDOG=1");
       next_watchdog_ = now + std::chrono::microseconds(watchdog_usec_ / 2);
@@ -90,8 +91,21 @@ int Loop::run() {
     }
     if (!wait()) break;
   }
+  // Stopped with the spool still its own: no heartbeat says that a daemon serves it.
+  if (unlink(d_.spool.heartbeat_file().c_str()) != 0 && errno != ENOENT) {
+    log(kWarning, "cannot remove %s: %s", d_.spool.heartbeat_file().c_str(), std::strerror(errno));
+  }
   log(kInfo, "stopped");
   return 0;
+}
+
+void Loop::beat(Clock::time_point now) {
+  next_heartbeat_ = now + seconds(kHeartbeatInterval);
+  auto written = d_.spool.beat(d_.config.access.state_mode());
+  if (!written && !heartbeat_failed_) {
+    log(kWarning, "%s: clients will say that no boomsimd holds the spool", written.error().c_str());
+  }
+  heartbeat_failed_ = !written;
 }
 
 bool Loop::start() {
@@ -155,6 +169,7 @@ bool Loop::lock() {
         spool.root().c_str());
     return false;
   }
+  beat(Clock::now());
   const std::string pid = std::to_string(getpid()) + "\n";
   if (ftruncate(lock_fd_, 0) != 0 || pwrite(lock_fd_, pid.data(), pid.size(), 0) < 0) {
     log(kWarning, "cannot record the pid in %s", spool.lock_file().c_str());

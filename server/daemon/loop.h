@@ -48,6 +48,7 @@ class Loop {
   void read_signals();
   void begin_stop();
   void reload();
+  void beat(Clock::time_point now);
 
   Daemon& d_;
   std::string config_path_;
@@ -56,7 +57,8 @@ class Loop {
   int lock_fd_ = -1, signal_fd_ = -1, inotify_fd_ = -1, new_watch_ = -1, cancel_watch_ = -1;
   bool watchdog_ = false;
   std::uint64_t watchdog_usec_ = 0;
-  Clock::time_point next_rescan_, next_watchdog_;
+  Clock::time_point next_rescan_, next_watchdog_, next_heartbeat_;
+  bool heartbeat_failed_ = false;  // logged once, until a heartbeat is written again
   Clock::time_point stop_deadline_ = Clock::time_point::max();  // the grace period's end
 };
 

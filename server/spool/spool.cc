@@ -2,8 +2,8 @@
 #include "server/spool/spool.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
-#include <sys/sysmacros.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,12 +13,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
+#include <ctime>
 #include <random>
 #include <sstream>
 #include <type_traits>
 
 #include "server/base/atomic_file.h"
+#include "server/base/text.h"
 
 namespace boomsim::server {
 namespace fs = std::filesystem;
@@ -310,26 +311,25 @@ tl::expected<void, std::string> Spool::check_is_spool() const {
 }
 
 std::optional<long> Spool::daemon_pid() const {
-  // The lock file's identity only: a shared spool's members may not open it (it is the
-  // daemon's, 0600), and a link's own inode is locked by nobody.
+  // Not the lock: it is the daemon's (0600: a member who could open it could flock it and keep a
+  // daemon from starting), and /proc/locks names a lock by its file system's device, which is
+  // not the one stat() gives on btrfs subvolumes, nor shows the locks of NFS's other clients.
   struct stat st {};
-  if (lstat(lock_file().c_str(), &st) != 0) return std::nullopt;
-  std::ifstream locks("/proc/locks");
-  std::string line;
-  while (std::getline(locks, line)) {
-    // "1: FLOCK  ADVISORY  WRITE 4711 08:01:131 0 EOF" (a blocked waiter's line has "->").
-    if (line.find("->") != std::string::npos) continue;
-    long pid = 0;
-    unsigned major_id = 0, minor_id = 0;
-    unsigned long inode = 0;
-    char kind[16], mode[16], access[16];
-    if (std::sscanf(line.c_str(), "%*d: %15s %15s %15s %ld %x:%x:%lu", kind, mode, access, &pid,
-                    &major_id, &minor_id, &inode) == 7 &&
-        inode == st.st_ino && major_id == major(st.st_dev) && minor_id == minor(st.st_dev)) {
-      return pid;
-    }
-  }
-  return std::nullopt;
+  if (lstat(heartbeat_file().c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return std::nullopt;
+  const double age = std::difftime(std::time(nullptr), st.st_mtime);
+  if (age > kHeartbeatStale || age < -kHeartbeatStale) return std::nullopt;
+  auto text = read_whole_file(heartbeat_file(), /*follow_links=*/false, 64);
+  if (!text) return std::nullopt;
+  const auto pid = parse_integer(text->substr(0, text->find('\n')), 1, 1L << 30);
+  // A daemon killed without stopping leaves its last heartbeat: its pid is gone (another user's
+  // process that exists answers EPERM).
+  if (!pid || (kill(static_cast<pid_t>(*pid), 0) != 0 && errno == ESRCH)) return std::nullopt;
+  return *pid;
+}
+
+tl::expected<void, std::string> Spool::beat(FileMode mode) const {
+  return write_file_atomically(heartbeat_file(), std::to_string(getpid()) + "\n", Durability::none,
+                               mode);
 }
 
 tl::expected<void, std::string> Spool::request_cancel(const std::string& id) const {

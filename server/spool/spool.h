@@ -5,6 +5,8 @@
 //   cancel/   an empty file ID asks for job ID to be cancelled
 //   bad/      entries of new/ that are not jobs (links, FIFOs, oversized, bad names), kept aside
 //   boomsimd.lock  held (flock) by the one daemon of this spool; holds its pid
+//   boomsimd.alive the heartbeat: that daemon's pid, rewritten while it serves the spool and
+//                  readable by whoever may read the spool (the lock is the daemon's alone)
 #pragma once
 
 #include <filesystem>
@@ -86,6 +88,7 @@ class Spool {
   std::filesystem::path cancel_requests() const { return root_ / "cancel"; }
   std::filesystem::path bad() const { return root_ / "bad"; }
   std::filesystem::path lock_file() const { return root_ / "boomsimd.lock"; }
+  std::filesystem::path heartbeat_file() const { return root_ / "boomsimd.alive"; }
   std::filesystem::path job_folder(const std::string& id) const { return jobs() / id; }
 
   // Creates the folders: 0700 for a new private spool (what a client makes). With a shared
@@ -103,15 +106,22 @@ class Spool {
   // Whether the folder is a spool at all (a folder holding new/ or jobs/): an error saying what
   // it is instead, for commands that read one.
   tl::expected<void, std::string> check_is_spool() const;
-  // The pid of the boomsimd that holds this spool's lock, from /proc/locks (reading it takes no
-  // lock, so a daemon starting meanwhile is never disturbed); nothing when none holds it.
+  // The pid of the boomsimd that serves this spool, from its heartbeat: written within the last
+  // kHeartbeatStale seconds by a process that still exists; nothing when none serves it. Reading
+  // it takes no lock, so a daemon starting meanwhile is never disturbed.
   std::optional<long> daemon_pid() const;
+  // The daemon's heartbeat (its pid into heartbeat_file(), atomically, not synced): at its start
+  // and every kHeartbeatInterval seconds while it serves the spool.
+  tl::expected<void, std::string> beat(FileMode mode) const;
 
   tl::expected<void, std::string> request_cancel(const std::string& id) const;
 
  private:
   std::filesystem::path root_;
 };
+
+inline constexpr double kHeartbeatInterval = 2;  // s between the daemon's heartbeats
+inline constexpr double kHeartbeatStale = 10;    // s after which a heartbeat is no daemon's
 
 // A new job id: submission time in UTC to the microsecond, then random hex, e.g.
 // "20261214T183535.123456Z-3f9a1c"; ids sort by submission time.

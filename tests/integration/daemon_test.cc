@@ -3,6 +3,7 @@
 // disk (a 1 MiB tmpfs). Every test is bounded in time.
 #include <fcntl.h>
 #include <grp.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/mount.h>
 #include <sys/socket.h>
@@ -25,6 +26,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "server/base/exit_codes.h"
 #include "server/spool/spool.h"
 #include "tests/shared_spool.h"
 #include "tests/temp_folder.h"
@@ -43,6 +45,11 @@ const char* kTinyJob =
 const char* kLongJob =
     "name = \"long\"\noutputs = [\"video\"]\n[simulation]\nduration = 20\n"
     "[video]\nwidth = 320\nheight = 240\nfps = 30\nstills = []\nantialias = \"msaa4\"\n";
+
+// A shared spool's group, two of its members and a user outside it (the tests that act as them
+// need root).
+constexpr gid_t kGroup = 4242;
+constexpr uid_t kAlice = 12345, kBob = 12346, kEve = 12347;
 
 std::string read(const fs::path& p) {
   std::ifstream in(p);
@@ -103,6 +110,23 @@ class Daemon : public ::testing::Test {
     return pid;
   }
   void run_daemon(const std::string& extra = "") { daemon = start(config(extra)); }
+
+  // A daemon serving the spool for group kGroup, with FOLDER/tiny.toml and FOLDER/long.toml that
+  // everybody may read.
+  void serve_shared_spool() {
+    fs::permissions(folder.path, fs::perms::owner_all | fs::perms::group_read |
+                                     fs::perms::group_exec | fs::perms::others_read |
+                                     fs::perms::others_exec);
+    run_daemon("group = " + std::to_string(kGroup) + "\n");
+    ASSERT_TRUE(alive());
+    ASSERT_NO_FATAL_FAILURE(testing::expect_shared_spool_folders(spool_dir, kGroup));
+    const fs::path job = folder.path / "tiny.toml", long_job = folder.path / "long.toml";
+    std::ofstream(job) << kTinyJob;
+    std::ofstream(long_job) << kLongJob;
+    for (const fs::path& f : {job, long_job})
+      fs::permissions(f, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
+                             fs::perms::others_read);
+  }
 
   int stop(int sig) {
     if (!daemon) return -1;
@@ -330,19 +354,25 @@ TEST_F(Daemon, TheDaemonTrustsNoLinkAndNoFolderItDidNotMake) {
 }
 
 // `boomsim WORDS --spool SPOOL` run as `uid` with the supplementary groups `groups`: exit code,
-// stdout and stderr.
+// stdout and stderr. `hide_proc_locks`: in a mount namespace of its own, with an empty
+// /proc/locks (as on a system whose /proc/locks does not show the daemon's lock).
 struct AsUser {
   int exit_code;
   std::string out, err;
 };
 AsUser as_user(uid_t uid, const std::vector<gid_t>& groups, const std::vector<std::string>& words,
-               const fs::path& spool) {
+               const fs::path& spool, bool hide_proc_locks = false) {
   int out[2], err[2];
   if (pipe(out) != 0 || pipe(err) != 0) return {-1, "", "pipe"};
   const pid_t pid = fork();
   if (pid == 0) {
     dup2(out[1], STDOUT_FILENO);
     dup2(err[1], STDERR_FILENO);
+    if (hide_proc_locks &&
+        (unshare(CLONE_NEWNS) != 0 || mount(nullptr, "/", nullptr, MS_REC | MS_PRIVATE, nullptr) ||
+         mount("/dev/null", "/proc/locks", nullptr, MS_BIND, nullptr) != 0)) {
+      _exit(124);
+    }
     const gid_t primary = groups.empty() ? uid : groups[0];
     if (setgroups(groups.size(), groups.data()) != 0 || setresgid(primary, primary, primary) != 0 ||
         setresuid(uid, uid, uid) != 0) {
@@ -381,21 +411,8 @@ AsUser as_user(uid_t uid, const std::vector<gid_t>& groups, const std::vector<st
 // without access so.
 TEST_F(Daemon, ASharedSpoolTakesJobsFromItsGroupAndKeepsEachJobItsOwners) {
   if (geteuid() != 0) GTEST_SKIP() << "acting as other users needs root";
-  constexpr gid_t kGroup = 4242;
-  constexpr uid_t kAlice = 12345, kBob = 12346, kEve = 12347;
-  fs::permissions(folder.path, fs::perms::owner_all | fs::perms::group_read |
-                                   fs::perms::group_exec | fs::perms::others_read |
-                                   fs::perms::others_exec);
-  run_daemon("group = 4242\n");
-  ASSERT_TRUE(alive());
-  ASSERT_NO_FATAL_FAILURE(testing::expect_shared_spool_folders(spool_dir, kGroup));
+  ASSERT_NO_FATAL_FAILURE(serve_shared_spool());
   const fs::path job = folder.path / "tiny.toml", long_job = folder.path / "long.toml";
-  std::ofstream(job) << kTinyJob;
-  std::ofstream(long_job) << kLongJob;
-  for (const fs::path& f : {job, long_job})
-    fs::permissions(f, fs::perms::all & ~fs::perms::owner_exec & ~fs::perms::group_write &
-                           ~fs::perms::others_write & ~fs::perms::group_exec &
-                           ~fs::perms::others_exec);
 
   // A member submits; the job is hers.
   const AsUser submitted =
@@ -459,6 +476,41 @@ TEST_F(Daemon, ASharedSpoolTakesJobsFromItsGroupAndKeepsEachJobItsOwners) {
   EXPECT_EQ(as_user(kAlice, {kGroup}, {"cancel", long_id}, spool_dir).exit_code, 0);
   EXPECT_EQ(wait_final(long_id).state, JobState::cancelled);
   EXPECT_TRUE(alive());
+}
+
+// A member could not tell that a daemon served the spool where /proc/locks does not show the
+// daemon's lock (it names a lock by a device that stat() does not give on btrfs subvolumes):
+// submit warned "no boomsimd holds" and wait marked the job "(no boomsimd holds this spool)". The
+// heartbeat is the member's to read; a daemon killed without stopping leaves one that says none.
+TEST_F(Daemon, AMemberSeesThatADaemonServesTheSpoolFromItsHeartbeat) {
+  if (geteuid() != 0) GTEST_SKIP() << "acting as other users needs root";
+  ASSERT_NO_FATAL_FAILURE(serve_shared_spool());
+  const AsUser submitted =
+      as_user(kAlice, {kGroup}, {"submit", (folder.path / "long.toml").string(), "--parsable"},
+              spool_dir, /*hide_proc_locks=*/true);
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  EXPECT_EQ(submitted.err.find("no boomsimd holds"), std::string::npos) << submitted.err;
+  const std::string id = submitted.out.substr(0, submitted.out.find('\n'));
+  struct stat beat {};
+  EXPECT_EQ(lstat(spool().heartbeat_file().c_str(), &beat), 0);
+  EXPECT_EQ(beat.st_mode & 07777, 0640u);  // the group's to read, nobody's to write
+  EXPECT_EQ(beat.st_gid, kGroup);
+  wait_state(id, JobState::running);
+  // Over two heartbeats: the daemon keeps writing it.
+  const AsUser waited = as_user(kAlice, {kGroup}, {"wait", id, "--timeout", "5"}, spool_dir, true);
+  EXPECT_EQ(waited.exit_code, kExitWaitTimedOut) << waited.err;
+  EXPECT_NE(waited.err.find("RUNNING"), std::string::npos) << waited.err;
+  EXPECT_EQ(waited.err.find("no boomsimd holds"), std::string::npos) << waited.err;
+  stop(SIGKILL);
+  const AsUser orphaned =
+      as_user(kAlice, {kGroup}, {"wait", id, "--timeout", "1"}, spool_dir, true);
+  EXPECT_NE(orphaned.err.find("(no boomsimd holds this spool)"), std::string::npos) << orphaned.err;
+  // A daemon that stops removes its heartbeat (the job is removed first: it would run again).
+  fs::remove_all(spool().job_folder(id));
+  run_daemon("group = " + std::to_string(kGroup) + "\n");
+  EXPECT_TRUE(fs::exists(spool().heartbeat_file()));
+  EXPECT_EQ(WEXITSTATUS(stop(SIGTERM)), 0);
+  EXPECT_FALSE(fs::exists(spool().heartbeat_file()));
 }
 
 // new/ID.toml of an id that jobs/ holds (a member's, or left by hand) was tried at every rescan
