@@ -49,17 +49,6 @@ std::string percent(const JobStatus& s) {
   return text;
 }
 
-// A uid's login name, or the number where it has none ("-" when the owner is not known).
-std::string user_name(long uid) {
-  if (uid < 0) return "-";
-  passwd entry{}, *found = nullptr;
-  char buffer[4096];
-  if (getpwuid_r(static_cast<uid_t>(uid), &entry, buffer, sizeof buffer, &found) == 0 && found) {
-    return printable(found->pw_name);
-  }
-  return std::to_string(uid);
-}
-
 // Columns as wide as their widest entry: names are never cut.
 void print_table(const std::vector<JobStatus>& jobs) {
   struct Row {
@@ -96,6 +85,21 @@ void warn_without_daemon(const Spool& spool) {
             << " in the last " << kHeartbeatStale
             << " s): the job stays PENDING until one is started on this spool "
             << "(boomsimd --spool " << spool.root().string() << ")\n";
+}
+
+// Whether this user may not use the spool (to submit or cancel: `write`), after saying what is
+// denied and why.
+bool denied(const Spool& spool, bool write) {
+  const auto problem = spool.access_problem(write);
+  if (problem) std::cerr << "boomsim: " << *problem << "\n";
+  return problem.has_value();
+}
+
+// "no job ID in SPOOL", or why this user cannot see it.
+int no_job(const Spool& spool, const std::string& id) {
+  if (!denied(spool, false))
+    std::cerr << "boomsim: no job " << id << " in " << spool.root().string() << "\n";
+  return kExitOther;
 }
 
 // A list of jobs as a table, or as a JSON array of status objects.
@@ -145,6 +149,7 @@ int command_submit(const std::vector<std::string>& args) {
     return kExitOk;
   }
   const Spool spool = spool_of(cl);
+  if (denied(spool, true)) return kExitOther;
   auto id = spool.submit(loaded->text);
   if (!id) {
     std::cerr << "boomsim: " << id.error() << "\n";
@@ -178,10 +183,7 @@ int command_status(const std::vector<std::string>& args) {
   }
   const std::string id = one_id(cl, "usage: boomsim status [ID] [--json] [--spool DIR]");
   auto s = spool.status(id);
-  if (!s) {
-    std::cerr << "boomsim: no job " << id << " in " << spool.root().string() << "\n";
-    return kExitOther;
-  }
+  if (!s) return no_job(spool, id);
   if (cl.has("--json")) {
     std::cout << s->to_json().dump(2) << "\n";
   } else {
@@ -233,10 +235,7 @@ int command_wait(const std::vector<std::string>& args) {
   std::string last;
   while (true) {
     auto s = spool.status(id);
-    if (!s) {
-      std::cerr << "boomsim: no job " << id << " in " << spool.root().string() << "\n";
-      return kExitOther;
-    }
+    if (!s) return no_job(spool, id);
     std::string line = std::string(to_string(s->state));
     if (!s->stage.empty() && !is_final(s->state)) {
       line += "  " + printable(s->stage) + " " + percent(*s);
@@ -281,14 +280,24 @@ int command_cancel(const std::vector<std::string>& args) {
   const std::string id = one_id(cl, "usage: boomsim cancel ID [--spool DIR]");
   const Spool spool = spool_of(cl);
   auto s = spool.status(id);
-  if (!s) {
-    std::cerr << "boomsim: no job " << id << " in " << spool.root().string() << "\n";
-    return kExitOther;
-  }
+  if (!s) return no_job(spool, id);
   if (is_final(s->state)) {
     std::cout << id << " is already " << to_string(s->state) << "; nothing to cancel\n";
     return kExitOk;
   }
+  // The daemon refuses a request from anyone else than those who may (its user owns the spool):
+  // said here, not left to its log.
+  struct stat root {};
+  const long me = static_cast<long>(getuid());
+  if (stat(spool.root().c_str(), &root) == 0 && !may_cancel_job(me, s->owner, root.st_uid)) {
+    std::cerr << "boomsim: cannot cancel " << id << ": Permission denied: "
+              << (s->owner >= 0 ? "it is " + user_name(s->owner) + "'s job (uid " +
+                                      std::to_string(s->owner) + "), and only its owner"
+                                : std::string("its owner is not known, and only boomsimd's user"))
+              << " may cancel it (boomsimd refuses a request of " << user_name(me) << ")\n";
+    return kExitOther;
+  }
+  if (denied(spool, true)) return kExitOther;
   if (auto r = spool.request_cancel(id); !r) {
     std::cerr << "boomsim: " << r.error() << "\n";
     return kExitOther;
@@ -301,7 +310,8 @@ int command_cancel(const std::vector<std::string>& args) {
 int command_fetch(const std::vector<std::string>& args) {
   const CommandLine cl = parse_command_line(args, {"--spool", "--out"}, {"--force"});
   if (cl.positional.empty() || cl.positional.size() > 2) {
-    throw UsageError{"usage: boomsim fetch ID [--out DIR] [--force] [video|figures|report|csv|all]"};
+    throw UsageError{
+        "usage: boomsim fetch ID [--out DIR] [--force] [video|figures|report|csv|all]"};
   }
   const std::string id = cl.positional[0];
   if (!valid_job_id(id)) throw UsageError{"'" + id + "' is not a job id"};
@@ -312,10 +322,7 @@ int command_fetch(const std::vector<std::string>& args) {
   }
   const Spool spool = spool_of(cl);
   auto s = spool.status(id);
-  if (!s) {
-    std::cerr << "boomsim: no job " << id << " in " << spool.root().string() << "\n";
-    return kExitOther;
-  }
+  if (!s) return no_job(spool, id);
   const fs::path results = spool.job_folder(id) / "results";
   if (s->state != JobState::completed || !fs::is_directory(results)) {
     std::cerr << "boomsim: " << id << " is " << to_string(s->state) << ": no results to fetch\n";
@@ -334,6 +341,26 @@ int command_fetch(const std::vector<std::string>& args) {
     if (what == "csv") return name.ends_with(".csv");
     return name == "report.html" || video;  // the report links the video and its poster
   };
+  // Listed before DIR is made: results that cannot be read leave nothing behind. Links are
+  // followed in neither direction: one in results/ is skipped (and refused when it appears
+  // between the listing and the copy), one planted in DIR is replaced by the file.
+  std::vector<fs::path> files;
+  std::error_code ec;
+  for (fs::directory_iterator e(results, ec), end; !ec && e != end; e.increment(ec)) {
+    const std::string name = e->path().filename().string();
+    if (e->symlink_status().type() == fs::file_type::regular && wanted(name))
+      files.push_back(e->path());
+  }
+  if (ec) {
+    std::cerr << "boomsim: cannot fetch " << id << ": cannot read " << results.string() << ": "
+              << ec.message();
+    if (ec == std::errc::permission_denied && s->owner != static_cast<long>(getuid())) {
+      std::cerr << ": it is " << user_name(s->owner) << "'s job, and a shared spool shows a "
+                << "job's results to its owner only (to its whole group with share_results)";
+    }
+    std::cerr << "\n";
+    return kExitOther;
+  }
   const fs::path out = cl.get("--out") ? fs::path(*cl.get("--out")) : fs::path(id);
   // DIR (or the default ./ID) a link someone planted: refused, or with --force replaced.
   if (auto made = make_output_folder(out, cl.has("--force")); !made) {
@@ -341,12 +368,9 @@ int command_fetch(const std::vector<std::string>& args) {
     return kExitOther;
   }
   int copied = 0;
-  // Links are followed in neither direction: one in results/ is skipped (and refused when it
-  // appears between the listing and the copy), one planted in DIR is replaced by the file.
-  for (const auto& e : fs::directory_iterator(results)) {
-    const std::string name = e.path().filename().string();
-    if (e.symlink_status().type() != fs::file_type::regular || !wanted(name)) continue;
-    if (auto c = copy_file_atomically(e.path(), out / name, Durability::data); !c) {
+  for (const fs::path& file : files) {
+    const std::string name = file.filename().string();
+    if (auto c = copy_file_atomically(file, out / name, Durability::data); !c) {
       std::cerr << "boomsim: cannot fetch " << name << ": " << c.error() << "\n";
       return kExitOther;
     }
@@ -364,10 +388,8 @@ int command_logs(const std::vector<std::string>& args) {
   const CommandLine cl = parse_command_line(args, {"--spool"});
   const std::string id = one_id(cl, "usage: boomsim logs ID [--spool DIR]");
   const Spool spool = spool_of(cl);
-  if (!spool.status(id)) {
-    std::cerr << "boomsim: no job " << id << " in " << spool.root().string() << "\n";
-    return kExitOther;
-  }
+  const auto s = spool.status(id);
+  if (!s) return no_job(spool, id);
   // Opened without following links (a worker.log linked to a secret is not printed), and with
   // control characters escaped, line by line.
   for (const char* name : {"events.log", "worker.log"}) {
@@ -375,6 +397,11 @@ int command_logs(const std::vector<std::string>& args) {
     const fs::path file = spool.job_folder(id) / name;
     const int fd = open(file.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
     struct stat st {};
+    if (fd < 0 && errno == EACCES) {
+      std::cout << "(cannot read " << name << ": Permission denied: it is " << user_name(s->owner)
+                << "'s job, and a shared spool shows a job's " << name << " to its owner only)\n";
+      continue;
+    }
     if (fd < 0 || fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
       if (fd >= 0 || errno != ENOENT) std::cout << "(not a regular file: not shown)\n";
       if (fd >= 0) close(fd);

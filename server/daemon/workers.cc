@@ -136,8 +136,7 @@ bool may_cancel(const fs::path& request, long owner, uid_t& asked_by) {
   struct stat st {};
   if (lstat(request.c_str(), &st) != 0) return false;
   asked_by = st.st_uid;
-  return st.st_uid == 0 || st.st_uid == geteuid() ||
-         (owner >= 0 && static_cast<long>(st.st_uid) == owner);
+  return may_cancel_job(static_cast<long>(st.st_uid), owner, static_cast<long>(geteuid()));
 }
 
 bool take_progress(std::string& buffer, JobStatus& status) {

@@ -2,6 +2,8 @@
 #include "server/spool/spool.h"
 
 #include <fcntl.h>
+#include <grp.h>
+#include <pwd.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -252,8 +254,11 @@ std::optional<JobStatus> Spool::status(const std::string& id) const {
   if (fs::exists(queued, ec) || fs::exists(job_folder(id), ec)) {
     JobStatus s;
     s.id = id;
-    s.name = job_name_in(fs::exists(queued) ? queued : job_folder(id) / "job.toml");
+    const fs::path job_file = fs::exists(queued) ? queued : job_folder(id) / "job.toml";
+    s.name = job_name_in(job_file);
     s.submitted = submitted_time(id);
+    // Not claimed yet: the job is whoever wrote the file's (as the daemon records at the claim).
+    if (struct stat st{}; lstat(job_file.c_str(), &st) == 0) s.owner = st.st_uid;
     return s;
   }
   return std::nullopt;
@@ -332,6 +337,39 @@ tl::expected<void, std::string> Spool::beat(FileMode mode) const {
                                mode);
 }
 
+std::optional<std::string> Spool::access_problem(bool write) const {
+  struct stat st {};
+  if (stat(root_.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return std::nullopt;
+  std::string denied;
+  if (access(root_.c_str(), R_OK | X_OK) != 0 && errno == EACCES) {
+    denied = root_.string();
+  } else if (write) {
+    for (const fs::path& folder : {tmp(), incoming(), cancel_requests()}) {
+      if (access(folder.c_str(), W_OK | X_OK) != 0 && errno == EACCES) {
+        denied = folder.string();
+        break;
+      }
+    }
+  }
+  if (denied.empty()) return std::nullopt;
+  const std::string who =
+      user_name(static_cast<long>(getuid())) + " (uid " + std::to_string(getuid()) + ")";
+  char mode[8];
+  std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
+  std::string why = denied + ": Permission denied: " + root_.string();
+  if (st.st_mode & S_IRWXG) {
+    why += " is a shared spool of group " + group_name(static_cast<long>(st.st_gid)) + " (mode " +
+           mode + "), and " + who + " is not a member: only its members may " +
+           (write ? "submit and cancel jobs" : "see its jobs") +
+           " (its administrator adds one with `adduser USER " +
+           group_name(static_cast<long>(st.st_gid)) + "`)";
+  } else {
+    why += " is the private spool of " + user_name(static_cast<long>(st.st_uid)) + " (mode " +
+           mode + "): " + who + " may not use it";
+  }
+  return why;
+}
+
 tl::expected<void, std::string> Spool::request_cancel(const std::string& id) const {
   if (auto c = create(); !c) return tl::unexpected(c.error());
   const fs::path request = cancel_requests() / id;
@@ -339,6 +377,29 @@ tl::expected<void, std::string> Spool::request_cancel(const std::string& id) con
   if (fd < 0) return tl::unexpected(errno_text("cannot create " + request.string()));
   close(fd);
   return {};
+}
+
+bool may_cancel_job(long asker, long owner, long daemon_user) {
+  return asker == 0 || asker == daemon_user || (owner >= 0 && asker == owner);
+}
+
+std::string user_name(long uid) {
+  if (uid < 0) return "-";
+  passwd entry{}, *found = nullptr;
+  char buffer[4096];
+  if (getpwuid_r(static_cast<uid_t>(uid), &entry, buffer, sizeof buffer, &found) == 0 && found) {
+    return printable(found->pw_name);
+  }
+  return std::to_string(uid);
+}
+
+std::string group_name(long gid) {
+  group entry{}, *found = nullptr;
+  char buffer[4096];
+  if (getgrgid_r(static_cast<gid_t>(gid), &entry, buffer, sizeof buffer, &found) == 0 && found) {
+    return printable(found->gr_name);
+  }
+  return std::to_string(gid);
 }
 
 std::string new_job_id() {

@@ -114,6 +114,11 @@ class Spool {
   // and every kHeartbeatInterval seconds while it serves the spool.
   tl::expected<void, std::string> beat(FileMode mode) const;
 
+  // Why this user may not use the spool, saying what is denied and why (a shared spool of a
+  // group they are not in, another user's private spool); `write`: to submit or cancel, else to
+  // read. nullopt when they may, or when there is no spool yet (submit makes one).
+  std::optional<std::string> access_problem(bool write) const;
+
   tl::expected<void, std::string> request_cancel(const std::string& id) const;
 
  private:
@@ -122,6 +127,16 @@ class Spool {
 
 inline constexpr double kHeartbeatInterval = 2;  // s between the daemon's heartbeats
 inline constexpr double kHeartbeatStale = 10;    // s after which a heartbeat is no daemon's
+
+// Who may cancel a job: root, the daemon's own user, and the job's owner (`owner` -1: not known,
+// then only the first two). The daemon applies it to the uid of each request in cancel/; a client
+// to itself, before it asks.
+bool may_cancel_job(long asker, long owner, long daemon_user);
+
+// A uid's login name, or the number where it has none ("-" when the owner is not known); a gid's
+// group name, or the number. Escaped for a terminal.
+std::string user_name(long uid);
+std::string group_name(long gid);
 
 // A new job id: submission time in UTC to the microsecond, then random hex, e.g.
 // "20261214T183535.123456Z-3f9a1c"; ids sort by submission time.

@@ -404,6 +404,12 @@ AsUser as_user(uid_t uid, const std::vector<gid_t>& groups, const std::vector<st
   return r;
 }
 
+// The id `boomsim submit JOB --parsable` printed; a failure is the test's.
+std::string submitted_id(const AsUser& submitted) {
+  EXPECT_EQ(submitted.exit_code, 0) << submitted.err;
+  return submitted.out.substr(0, submitted.out.find('\n'));
+}
+
 // The spool was 0700 and its results 0600 whatever the umask: another user's submit failed with
 // "Permission denied", list showed an empty table with exit 0, and nothing recorded who owned a
 // job. A shared spool (group = GID) takes jobs from its group's members, records each job's owner,
@@ -462,7 +468,18 @@ TEST_F(Daemon, ASharedSpoolTakesJobsFromItsGroupAndKeepsEachJobItsOwners) {
   ASSERT_EQ(long_submitted.exit_code, 0) << long_submitted.err;
   const std::string long_id = long_submitted.out.substr(0, long_submitted.out.find('\n'));
   wait_state(long_id, JobState::running);
-  EXPECT_EQ(as_user(kBob, {kGroup}, {"cancel", long_id}, spool_dir).exit_code, 0);
+  // Bob's client refuses (MembersAreToldWhatIsDeniedAndWhy); a request he makes himself is
+  // refused by the daemon.
+  const pid_t asker = fork();
+  if (asker == 0) {
+    if (setgroups(1, &kGroup) != 0 || setresgid(kGroup, kGroup, kGroup) != 0 ||
+        setresuid(kBob, kBob, kBob) != 0)
+      _exit(125);
+    const int fd = open((spool().cancel_requests() / long_id).c_str(), O_WRONLY | O_CREAT, 0600);
+    _exit(fd < 0 ? 1 : 0);
+  }
+  waitpid(asker, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "Bob could not ask";
   const auto until = std::chrono::steady_clock::now() + 10s;
   while (std::chrono::steady_clock::now() < until &&
          read(spool().job_folder(long_id) / "events.log").find("cancel refused") ==
@@ -474,6 +491,67 @@ TEST_F(Daemon, ASharedSpoolTakesJobsFromItsGroupAndKeepsEachJobItsOwners) {
       std::string::npos);
   EXPECT_EQ(spool().status(long_id)->state, JobState::running);
   EXPECT_EQ(as_user(kAlice, {kGroup}, {"cancel", long_id}, spool_dir).exit_code, 0);
+  EXPECT_EQ(wait_final(long_id).state, JobState::cancelled);
+  EXPECT_TRUE(alive());
+}
+
+// A member's client said "cancel requested ... boomsimd stops it" (exit 0) of another's job, which
+// the daemon refused; fetch of another's job printed a raw "filesystem error: directory
+// iterator..."; logs said "not a regular file" of a worker.log that is one, unreadable; a
+// non-member's submit said "cannot create .../tmp" of a folder that exists. Each now says what is
+// denied and why, with exit 1.
+TEST_F(Daemon, MembersAreToldWhatIsDeniedAndWhy) {
+  if (geteuid() != 0) GTEST_SKIP() << "acting as other users needs root";
+  ASSERT_NO_FATAL_FAILURE(serve_shared_spool());
+  const fs::path job = folder.path / "tiny.toml", long_job = folder.path / "long.toml";
+  const std::string id =
+      submitted_id(as_user(kAlice, {kGroup}, {"submit", job.string(), "--parsable"}, spool_dir));
+  ASSERT_EQ(wait_final(id).state, JobState::completed);
+
+  const fs::path out = folder.path / "bobs";
+  const AsUser fetched = as_user(kBob, {kGroup}, {"fetch", id, "--out", out.string()}, spool_dir);
+  EXPECT_EQ(fetched.exit_code, 1);
+  EXPECT_EQ(fetched.err.find("filesystem error"), std::string::npos) << fetched.err;
+  EXPECT_NE(fetched.err.find("Permission denied: it is " + std::to_string(kAlice) +
+                             "'s job, and a shared spool shows a job's results to its owner only"),
+            std::string::npos)
+      << fetched.err;
+  EXPECT_FALSE(fs::exists(out)) << "a fetch that could read nothing made its folder";
+
+  const AsUser logs = as_user(kBob, {kGroup}, {"logs", id}, spool_dir);
+  EXPECT_EQ(logs.exit_code, 0) << logs.err;
+  EXPECT_NE(logs.out.find("finish COMPLETED"), std::string::npos) << logs.out;  // events.log
+  EXPECT_EQ(logs.out.find("not a regular file"), std::string::npos) << logs.out;
+  EXPECT_NE(logs.out.find("(cannot read worker.log: Permission denied: it is " +
+                          std::to_string(kAlice) + "'s job"),
+            std::string::npos)
+      << logs.out;
+
+  const AsUser outsider = as_user(kEve, {}, {"submit", job.string()}, spool_dir);
+  EXPECT_EQ(outsider.exit_code, 1);
+  EXPECT_EQ(outsider.err.find("cannot create"), std::string::npos) << outsider.err;
+  EXPECT_NE(outsider.err.find(spool_dir.string() + ": Permission denied: " + spool_dir.string() +
+                              " is a shared spool of group " + std::to_string(kGroup)),
+            std::string::npos)
+      << outsider.err;
+  EXPECT_NE(outsider.err.find("uid " + std::to_string(kEve) + ") is not a member"),
+            std::string::npos)
+      << outsider.err;
+
+  const std::string long_id = submitted_id(
+      as_user(kAlice, {kGroup}, {"submit", long_job.string(), "--parsable"}, spool_dir));
+  wait_state(long_id, JobState::running);
+  const AsUser refused = as_user(kBob, {kGroup}, {"cancel", long_id}, spool_dir);
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_EQ(refused.out.find("cancel requested"), std::string::npos) << refused.out;
+  EXPECT_NE(refused.err.find("cannot cancel " + long_id + ": Permission denied: it is " +
+                             std::to_string(kAlice) + "'s job (uid " + std::to_string(kAlice) +
+                             "), and only its owner may cancel it"),
+            std::string::npos)
+      << refused.err;
+  EXPECT_FALSE(fs::exists(spool().cancel_requests() / long_id));
+  const AsUser cancelled = as_user(kAlice, {kGroup}, {"cancel", long_id}, spool_dir);
+  EXPECT_EQ(cancelled.exit_code, 0) << cancelled.err;
   EXPECT_EQ(wait_final(long_id).state, JobState::cancelled);
   EXPECT_TRUE(alive());
 }
