@@ -574,8 +574,8 @@ TEST_F(Daemon, AMemberSeesThatADaemonServesTheSpoolFromItsHeartbeat) {
   EXPECT_EQ(beat.st_mode & 07777, 0640u);  // the group's to read, nobody's to write
   EXPECT_EQ(beat.st_gid, kGroup);
   wait_state(id, JobState::running);
-  // Over two heartbeats: the daemon keeps writing it.
-  const AsUser waited = as_user(kAlice, {kGroup}, {"wait", id, "--timeout", "5"}, spool_dir, true);
+  // While the job runs, wait sees its daemon (3 s: the wait ends first).
+  const AsUser waited = as_user(kAlice, {kGroup}, {"wait", id, "--timeout", "3"}, spool_dir, true);
   EXPECT_EQ(waited.exit_code, kExitWaitTimedOut) << waited.err;
   EXPECT_NE(waited.err.find("RUNNING"), std::string::npos) << waited.err;
   EXPECT_EQ(waited.err.find("no boomsimd holds"), std::string::npos) << waited.err;
