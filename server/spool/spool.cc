@@ -2,8 +2,10 @@
 #include "server/spool/spool.h"
 
 #include <fcntl.h>
+#include <grp.h>
+#include <pwd.h>
+#include <signal.h>
 #include <sys/stat.h>
-#include <sys/sysmacros.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,12 +15,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
+#include <ctime>
 #include <random>
 #include <sstream>
 #include <type_traits>
 
 #include "server/base/atomic_file.h"
+#include "server/base/text.h"
 
 namespace boomsim::server {
 namespace fs = std::filesystem;
@@ -251,8 +254,11 @@ std::optional<JobStatus> Spool::status(const std::string& id) const {
   if (fs::exists(queued, ec) || fs::exists(job_folder(id), ec)) {
     JobStatus s;
     s.id = id;
-    s.name = job_name_in(fs::exists(queued) ? queued : job_folder(id) / "job.toml");
+    const fs::path job_file = fs::exists(queued) ? queued : job_folder(id) / "job.toml";
+    s.name = job_name_in(job_file);
     s.submitted = submitted_time(id);
+    // Not claimed yet: the job is whoever wrote the file's (as the daemon records at the claim).
+    if (struct stat st{}; lstat(job_file.c_str(), &st) == 0) s.owner = st.st_uid;
     return s;
   }
   return std::nullopt;
@@ -310,26 +316,58 @@ tl::expected<void, std::string> Spool::check_is_spool() const {
 }
 
 std::optional<long> Spool::daemon_pid() const {
-  // The lock file's identity only: a shared spool's members may not open it (it is the
-  // daemon's, 0600), and a link's own inode is locked by nobody.
+  // Not the lock: it is the daemon's (0600: a member who could open it could flock it and keep a
+  // daemon from starting), and /proc/locks names a lock by its file system's device, which is
+  // not the one stat() gives on btrfs subvolumes, nor shows the locks of NFS's other clients.
   struct stat st {};
-  if (lstat(lock_file().c_str(), &st) != 0) return std::nullopt;
-  std::ifstream locks("/proc/locks");
-  std::string line;
-  while (std::getline(locks, line)) {
-    // "1: FLOCK  ADVISORY  WRITE 4711 08:01:131 0 EOF" (a blocked waiter's line has "->").
-    if (line.find("->") != std::string::npos) continue;
-    long pid = 0;
-    unsigned major_id = 0, minor_id = 0;
-    unsigned long inode = 0;
-    char kind[16], mode[16], access[16];
-    if (std::sscanf(line.c_str(), "%*d: %15s %15s %15s %ld %x:%x:%lu", kind, mode, access, &pid,
-                    &major_id, &minor_id, &inode) == 7 &&
-        inode == st.st_ino && major_id == major(st.st_dev) && minor_id == minor(st.st_dev)) {
-      return pid;
+  if (lstat(heartbeat_file().c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return std::nullopt;
+  const double age = std::difftime(std::time(nullptr), st.st_mtime);
+  if (age > kHeartbeatStale || age < -kHeartbeatStale) return std::nullopt;
+  auto text = read_whole_file(heartbeat_file(), /*follow_links=*/false, 64);
+  if (!text) return std::nullopt;
+  const auto pid = parse_integer(text->substr(0, text->find('\n')), 1, 1L << 30);
+  // A daemon killed without stopping leaves its last heartbeat: its pid is gone (another user's
+  // process that exists answers EPERM).
+  if (!pid || (kill(static_cast<pid_t>(*pid), 0) != 0 && errno == ESRCH)) return std::nullopt;
+  return *pid;
+}
+
+tl::expected<void, std::string> Spool::beat(FileMode mode) const {
+  return write_file_atomically(heartbeat_file(), std::to_string(getpid()) + "\n", Durability::none,
+                               mode);
+}
+
+std::optional<std::string> Spool::access_problem(bool write) const {
+  struct stat st {};
+  if (stat(root_.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return std::nullopt;
+  std::string denied;
+  if (access(root_.c_str(), R_OK | X_OK) != 0 && errno == EACCES) {
+    denied = root_.string();
+  } else if (write) {
+    for (const fs::path& folder : {tmp(), incoming(), cancel_requests()}) {
+      if (access(folder.c_str(), W_OK | X_OK) != 0 && errno == EACCES) {
+        denied = folder.string();
+        break;
+      }
     }
   }
-  return std::nullopt;
+  if (denied.empty()) return std::nullopt;
+  const std::string who =
+      user_name(static_cast<long>(getuid())) + " (uid " + std::to_string(getuid()) + ")";
+  char mode[8];
+  std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
+  std::string why = denied + ": Permission denied: " + root_.string();
+  if (st.st_mode & S_IRWXG) {
+    why += " is a shared spool of group " + group_name(static_cast<long>(st.st_gid)) + " (mode " +
+           mode + "), and " + who + " is not a member: only its members may " +
+           (write ? "submit and cancel jobs" : "see its jobs") +
+           " (its administrator adds one with `adduser USER " +
+           group_name(static_cast<long>(st.st_gid)) + "`)";
+  } else {
+    why += " is the private spool of " + user_name(static_cast<long>(st.st_uid)) + " (mode " +
+           mode + "): " + who + " may not use it";
+  }
+  return why;
 }
 
 tl::expected<void, std::string> Spool::request_cancel(const std::string& id) const {
@@ -339,6 +377,29 @@ tl::expected<void, std::string> Spool::request_cancel(const std::string& id) con
   if (fd < 0) return tl::unexpected(errno_text("cannot create " + request.string()));
   close(fd);
   return {};
+}
+
+bool may_cancel_job(long asker, long owner, long daemon_user) {
+  return asker == 0 || asker == daemon_user || (owner >= 0 && asker == owner);
+}
+
+std::string user_name(long uid) {
+  if (uid < 0) return "-";
+  passwd entry{}, *found = nullptr;
+  char buffer[4096];
+  if (getpwuid_r(static_cast<uid_t>(uid), &entry, buffer, sizeof buffer, &found) == 0 && found) {
+    return printable(found->pw_name);
+  }
+  return std::to_string(uid);
+}
+
+std::string group_name(long gid) {
+  group entry{}, *found = nullptr;
+  char buffer[4096];
+  if (getgrgid_r(static_cast<gid_t>(gid), &entry, buffer, sizeof buffer, &found) == 0 && found) {
+    return printable(found->gr_name);
+  }
+  return std::to_string(gid);
 }
 
 std::string new_job_id() {

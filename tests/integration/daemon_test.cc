@@ -3,6 +3,7 @@
 // disk (a 1 MiB tmpfs). Every test is bounded in time.
 #include <fcntl.h>
 #include <grp.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/mount.h>
 #include <sys/socket.h>
@@ -25,6 +26,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "server/base/exit_codes.h"
 #include "server/spool/spool.h"
 #include "tests/shared_spool.h"
 #include "tests/temp_folder.h"
@@ -43,6 +45,11 @@ const char* kTinyJob =
 const char* kLongJob =
     "name = \"long\"\noutputs = [\"video\"]\n[simulation]\nduration = 20\n"
     "[video]\nwidth = 320\nheight = 240\nfps = 30\nstills = []\nantialias = \"msaa4\"\n";
+
+// A shared spool's group, two of its members and a user outside it (the tests that act as them
+// need root).
+constexpr gid_t kGroup = 4242;
+constexpr uid_t kAlice = 12345, kBob = 12346, kEve = 12347;
 
 std::string read(const fs::path& p) {
   std::ifstream in(p);
@@ -103,6 +110,23 @@ class Daemon : public ::testing::Test {
     return pid;
   }
   void run_daemon(const std::string& extra = "") { daemon = start(config(extra)); }
+
+  // A daemon serving the spool for group kGroup, with FOLDER/tiny.toml and FOLDER/long.toml that
+  // everybody may read.
+  void serve_shared_spool() {
+    fs::permissions(folder.path, fs::perms::owner_all | fs::perms::group_read |
+                                     fs::perms::group_exec | fs::perms::others_read |
+                                     fs::perms::others_exec);
+    run_daemon("group = " + std::to_string(kGroup) + "\n");
+    ASSERT_TRUE(alive());
+    ASSERT_NO_FATAL_FAILURE(testing::expect_shared_spool_folders(spool_dir, kGroup));
+    const fs::path job = folder.path / "tiny.toml", long_job = folder.path / "long.toml";
+    std::ofstream(job) << kTinyJob;
+    std::ofstream(long_job) << kLongJob;
+    for (const fs::path& f : {job, long_job})
+      fs::permissions(f, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
+                             fs::perms::others_read);
+  }
 
   int stop(int sig) {
     if (!daemon) return -1;
@@ -242,17 +266,22 @@ TEST_F(Daemon, AValidatorThatHangsOrCrashesRejectsItsJobOnly) {
 
 // rm -rf of the spool while the daemon ran: it logged errors ten times a second, lost the running
 // job's state, and a second daemon could start on the recreated spool (the lock was on the deleted
-// file). It now notices, stops its workers and exits 1; so it does when only its lock is removed.
+// file). It now notices, stops its workers and exits 1; so it does when only its lock is removed,
+// and when its jobs/ is moved away (it logged a line per progress update, lost the result and
+// left the job RUNNING).
 TEST_F(Daemon, ADaemonWhoseSpoolOrLockIsRemovedStopsWithItsWorkers) {
-  for (const bool whole_spool : {true, false}) {
+  enum Removed { whole_spool, lock, jobs };
+  for (const Removed removed : {whole_spool, lock, jobs}) {
     run_daemon();
     const std::string id = submit(kLongJob);
     const pid_t worker = static_cast<pid_t>(wait_state(id, JobState::running).worker_pid);
     std::error_code ec;
-    if (whole_spool) {
+    if (removed == whole_spool) {
       for (int i = 0; i < 10 && fs::exists(spool_dir); ++i) fs::remove_all(spool_dir, ec);
-    } else {
+    } else if (removed == lock) {
       fs::remove(spool_dir / "boomsimd.lock");
+    } else {
+      fs::rename(spool().jobs(), folder.path / "jobs.moved");
     }
     int status = 0;
     pid_t done = 0;
@@ -267,16 +296,16 @@ TEST_F(Daemon, ADaemonWhoseSpoolOrLockIsRemovedStopsWithItsWorkers) {
     EXPECT_NE(kill(worker, 0), 0) << "its worker still runs";
     const std::string log =
         read(folder.path / ("boomsimd-" + std::to_string(daemon_count) + ".log"));
-    EXPECT_NE(
-        log.find(whole_spool ? "was removed or replaced: stopping" : "boomsimd.lock was removed"),
-        std::string::npos)
-        << log;
+    const char* said[] = {"was removed or replaced: stopping", "boomsimd.lock was removed",
+                          "jobs was moved away or replaced: stopping"};
+    EXPECT_NE(log.find(said[removed]), std::string::npos) << log;
     // A new daemon serves the spool as it now is.
     run_daemon();
     EXPECT_TRUE(alive());
     EXPECT_EQ(wait_final(submit(kTinyJob)).state, JobState::completed);
     stop(SIGTERM);
     fs::remove_all(spool_dir, ec);
+    fs::remove_all(folder.path / "jobs.moved", ec);
   }
 }
 
@@ -325,19 +354,25 @@ TEST_F(Daemon, TheDaemonTrustsNoLinkAndNoFolderItDidNotMake) {
 }
 
 // `boomsim WORDS --spool SPOOL` run as `uid` with the supplementary groups `groups`: exit code,
-// stdout and stderr.
+// stdout and stderr. `hide_proc_locks`: in a mount namespace of its own, with an empty
+// /proc/locks (as on a system whose /proc/locks does not show the daemon's lock).
 struct AsUser {
   int exit_code;
   std::string out, err;
 };
 AsUser as_user(uid_t uid, const std::vector<gid_t>& groups, const std::vector<std::string>& words,
-               const fs::path& spool) {
+               const fs::path& spool, bool hide_proc_locks = false) {
   int out[2], err[2];
   if (pipe(out) != 0 || pipe(err) != 0) return {-1, "", "pipe"};
   const pid_t pid = fork();
   if (pid == 0) {
     dup2(out[1], STDOUT_FILENO);
     dup2(err[1], STDERR_FILENO);
+    if (hide_proc_locks &&
+        (unshare(CLONE_NEWNS) != 0 || mount(nullptr, "/", nullptr, MS_REC | MS_PRIVATE, nullptr) ||
+         mount("/dev/null", "/proc/locks", nullptr, MS_BIND, nullptr) != 0)) {
+      _exit(124);
+    }
     const gid_t primary = groups.empty() ? uid : groups[0];
     if (setgroups(groups.size(), groups.data()) != 0 || setresgid(primary, primary, primary) != 0 ||
         setresuid(uid, uid, uid) != 0) {
@@ -369,6 +404,12 @@ AsUser as_user(uid_t uid, const std::vector<gid_t>& groups, const std::vector<st
   return r;
 }
 
+// The id `boomsim submit JOB --parsable` printed; a failure is the test's.
+std::string submitted_id(const AsUser& submitted) {
+  EXPECT_EQ(submitted.exit_code, 0) << submitted.err;
+  return submitted.out.substr(0, submitted.out.find('\n'));
+}
+
 // The spool was 0700 and its results 0600 whatever the umask: another user's submit failed with
 // "Permission denied", list showed an empty table with exit 0, and nothing recorded who owned a
 // job. A shared spool (group = GID) takes jobs from its group's members, records each job's owner,
@@ -376,21 +417,8 @@ AsUser as_user(uid_t uid, const std::vector<gid_t>& groups, const std::vector<st
 // without access so.
 TEST_F(Daemon, ASharedSpoolTakesJobsFromItsGroupAndKeepsEachJobItsOwners) {
   if (geteuid() != 0) GTEST_SKIP() << "acting as other users needs root";
-  constexpr gid_t kGroup = 4242;
-  constexpr uid_t kAlice = 12345, kBob = 12346, kEve = 12347;
-  fs::permissions(folder.path, fs::perms::owner_all | fs::perms::group_read |
-                                   fs::perms::group_exec | fs::perms::others_read |
-                                   fs::perms::others_exec);
-  run_daemon("group = 4242\n");
-  ASSERT_TRUE(alive());
-  ASSERT_NO_FATAL_FAILURE(testing::expect_shared_spool_folders(spool_dir, kGroup));
+  ASSERT_NO_FATAL_FAILURE(serve_shared_spool());
   const fs::path job = folder.path / "tiny.toml", long_job = folder.path / "long.toml";
-  std::ofstream(job) << kTinyJob;
-  std::ofstream(long_job) << kLongJob;
-  for (const fs::path& f : {job, long_job})
-    fs::permissions(f, fs::perms::all & ~fs::perms::owner_exec & ~fs::perms::group_write &
-                           ~fs::perms::others_write & ~fs::perms::group_exec &
-                           ~fs::perms::others_exec);
 
   // A member submits; the job is hers.
   const AsUser submitted =
@@ -440,7 +468,18 @@ TEST_F(Daemon, ASharedSpoolTakesJobsFromItsGroupAndKeepsEachJobItsOwners) {
   ASSERT_EQ(long_submitted.exit_code, 0) << long_submitted.err;
   const std::string long_id = long_submitted.out.substr(0, long_submitted.out.find('\n'));
   wait_state(long_id, JobState::running);
-  EXPECT_EQ(as_user(kBob, {kGroup}, {"cancel", long_id}, spool_dir).exit_code, 0);
+  // Bob's client refuses (MembersAreToldWhatIsDeniedAndWhy); a request he makes himself is
+  // refused by the daemon.
+  const pid_t asker = fork();
+  if (asker == 0) {
+    if (setgroups(1, &kGroup) != 0 || setresgid(kGroup, kGroup, kGroup) != 0 ||
+        setresuid(kBob, kBob, kBob) != 0)
+      _exit(125);
+    const int fd = open((spool().cancel_requests() / long_id).c_str(), O_WRONLY | O_CREAT, 0600);
+    _exit(fd < 0 ? 1 : 0);
+  }
+  waitpid(asker, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "Bob could not ask";
   const auto until = std::chrono::steady_clock::now() + 10s;
   while (std::chrono::steady_clock::now() < until &&
          read(spool().job_folder(long_id) / "events.log").find("cancel refused") ==
@@ -453,6 +492,129 @@ TEST_F(Daemon, ASharedSpoolTakesJobsFromItsGroupAndKeepsEachJobItsOwners) {
   EXPECT_EQ(spool().status(long_id)->state, JobState::running);
   EXPECT_EQ(as_user(kAlice, {kGroup}, {"cancel", long_id}, spool_dir).exit_code, 0);
   EXPECT_EQ(wait_final(long_id).state, JobState::cancelled);
+  EXPECT_TRUE(alive());
+}
+
+// A member's client said "cancel requested ... boomsimd stops it" (exit 0) of another's job, which
+// the daemon refused; fetch of another's job printed a raw "filesystem error: directory
+// iterator..."; logs said "not a regular file" of a worker.log that is one, unreadable; a
+// non-member's submit said "cannot create .../tmp" of a folder that exists. Each now says what is
+// denied and why, with exit 1.
+TEST_F(Daemon, MembersAreToldWhatIsDeniedAndWhy) {
+  if (geteuid() != 0) GTEST_SKIP() << "acting as other users needs root";
+  ASSERT_NO_FATAL_FAILURE(serve_shared_spool());
+  const fs::path job = folder.path / "tiny.toml", long_job = folder.path / "long.toml";
+  const std::string id =
+      submitted_id(as_user(kAlice, {kGroup}, {"submit", job.string(), "--parsable"}, spool_dir));
+  ASSERT_EQ(wait_final(id).state, JobState::completed);
+
+  const fs::path out = folder.path / "bobs";
+  const AsUser fetched = as_user(kBob, {kGroup}, {"fetch", id, "--out", out.string()}, spool_dir);
+  EXPECT_EQ(fetched.exit_code, 1);
+  EXPECT_EQ(fetched.err.find("filesystem error"), std::string::npos) << fetched.err;
+  EXPECT_NE(fetched.err.find("Permission denied: it is " + std::to_string(kAlice) +
+                             "'s job, and a shared spool shows a job's results to its owner only"),
+            std::string::npos)
+      << fetched.err;
+  EXPECT_FALSE(fs::exists(out)) << "a fetch that could read nothing made its folder";
+
+  const AsUser logs = as_user(kBob, {kGroup}, {"logs", id}, spool_dir);
+  EXPECT_EQ(logs.exit_code, 0) << logs.err;
+  EXPECT_NE(logs.out.find("finish COMPLETED"), std::string::npos) << logs.out;  // events.log
+  EXPECT_EQ(logs.out.find("not a regular file"), std::string::npos) << logs.out;
+  EXPECT_NE(logs.out.find("(cannot read worker.log: Permission denied: it is " +
+                          std::to_string(kAlice) + "'s job"),
+            std::string::npos)
+      << logs.out;
+
+  const AsUser outsider = as_user(kEve, {}, {"submit", job.string()}, spool_dir);
+  EXPECT_EQ(outsider.exit_code, 1);
+  EXPECT_EQ(outsider.err.find("cannot create"), std::string::npos) << outsider.err;
+  EXPECT_NE(outsider.err.find(spool_dir.string() + ": Permission denied: " + spool_dir.string() +
+                              " is a shared spool of group " + std::to_string(kGroup)),
+            std::string::npos)
+      << outsider.err;
+  EXPECT_NE(outsider.err.find("uid " + std::to_string(kEve) + ") is not a member"),
+            std::string::npos)
+      << outsider.err;
+
+  const std::string long_id = submitted_id(
+      as_user(kAlice, {kGroup}, {"submit", long_job.string(), "--parsable"}, spool_dir));
+  wait_state(long_id, JobState::running);
+  const AsUser refused = as_user(kBob, {kGroup}, {"cancel", long_id}, spool_dir);
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_EQ(refused.out.find("cancel requested"), std::string::npos) << refused.out;
+  EXPECT_NE(refused.err.find("cannot cancel " + long_id + ": Permission denied: it is " +
+                             std::to_string(kAlice) + "'s job (uid " + std::to_string(kAlice) +
+                             "), and only its owner may cancel it"),
+            std::string::npos)
+      << refused.err;
+  EXPECT_FALSE(fs::exists(spool().cancel_requests() / long_id));
+  const AsUser cancelled = as_user(kAlice, {kGroup}, {"cancel", long_id}, spool_dir);
+  EXPECT_EQ(cancelled.exit_code, 0) << cancelled.err;
+  EXPECT_EQ(wait_final(long_id).state, JobState::cancelled);
+  EXPECT_TRUE(alive());
+}
+
+// A member could not tell that a daemon served the spool where /proc/locks does not show the
+// daemon's lock (it names a lock by a device that stat() does not give on btrfs subvolumes):
+// submit warned "no boomsimd holds" and wait marked the job "(no boomsimd holds this spool)". The
+// heartbeat is the member's to read; a daemon killed without stopping leaves one that says none.
+TEST_F(Daemon, AMemberSeesThatADaemonServesTheSpoolFromItsHeartbeat) {
+  if (geteuid() != 0) GTEST_SKIP() << "acting as other users needs root";
+  ASSERT_NO_FATAL_FAILURE(serve_shared_spool());
+  const AsUser submitted =
+      as_user(kAlice, {kGroup}, {"submit", (folder.path / "long.toml").string(), "--parsable"},
+              spool_dir, /*hide_proc_locks=*/true);
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  EXPECT_EQ(submitted.err.find("no boomsimd holds"), std::string::npos) << submitted.err;
+  const std::string id = submitted.out.substr(0, submitted.out.find('\n'));
+  struct stat beat {};
+  EXPECT_EQ(lstat(spool().heartbeat_file().c_str(), &beat), 0);
+  EXPECT_EQ(beat.st_mode & 07777, 0640u);  // the group's to read, nobody's to write
+  EXPECT_EQ(beat.st_gid, kGroup);
+  wait_state(id, JobState::running);
+  // While the job runs, wait sees its daemon (3 s: the wait ends first).
+  const AsUser waited = as_user(kAlice, {kGroup}, {"wait", id, "--timeout", "3"}, spool_dir, true);
+  EXPECT_EQ(waited.exit_code, kExitWaitTimedOut) << waited.err;
+  EXPECT_NE(waited.err.find("RUNNING"), std::string::npos) << waited.err;
+  EXPECT_EQ(waited.err.find("no boomsimd holds"), std::string::npos) << waited.err;
+  stop(SIGKILL);
+  const AsUser orphaned =
+      as_user(kAlice, {kGroup}, {"wait", id, "--timeout", "1"}, spool_dir, true);
+  EXPECT_NE(orphaned.err.find("(no boomsimd holds this spool)"), std::string::npos) << orphaned.err;
+  // A daemon that stops removes its heartbeat (the job is removed first: it would run again).
+  fs::remove_all(spool().job_folder(id));
+  run_daemon("group = " + std::to_string(kGroup) + "\n");
+  EXPECT_TRUE(fs::exists(spool().heartbeat_file()));
+  EXPECT_EQ(WEXITSTATUS(stop(SIGTERM)), 0);
+  EXPECT_FALSE(fs::exists(spool().heartbeat_file()));
+}
+
+// new/ID.toml of an id that jobs/ holds (a member's, or left by hand) was tried at every rescan
+// for ever ("cannot claim: File exists"): it is moved to bad/ once, with the reason.
+TEST_F(Daemon, AFileInNewWithTheIdOfAnExistingJobIsMovedToBadOnce) {
+  run_daemon();
+  const std::string id = submit(kTinyJob);
+  ASSERT_EQ(wait_final(id).state, JobState::completed);
+  const fs::path events = spool().job_folder(id) / "events.log";
+  const std::string events_before = read(events);
+  std::ofstream(spool().tmp() / (id + ".toml")) << kTinyJob;
+  fs::rename(spool().tmp() / (id + ".toml"), spool().incoming() / (id + ".toml"));
+  std::this_thread::sleep_for(2s);  // ten rescans
+  EXPECT_FALSE(fs::exists(spool().incoming() / (id + ".toml")));
+  std::vector<std::string> bad;
+  for (const auto& e : fs::directory_iterator(spool().bad())) bad.push_back(e.path().filename());
+  ASSERT_EQ(bad.size(), 1u);
+  EXPECT_EQ(bad[0].rfind(id + ".toml.", 0), 0u) << bad[0];
+  const fs::path log = folder.path / "boomsimd-1.log";
+  EXPECT_EQ(count_lines(log, "cannot claim"), 0) << read(log);
+  EXPECT_EQ(count_lines(log, "new/" + id + ".toml is not a job (job " + id +
+                                 " exists already (jobs/" + id + ")): moved to"),
+            1)
+      << read(log);
+  EXPECT_EQ(read(events), events_before);
+  EXPECT_EQ(spool().status(id)->state, JobState::completed);
   EXPECT_TRUE(alive());
 }
 
