@@ -41,14 +41,19 @@ Vector6 ClosedLoop::commanded(const Vector6& x1, const Vector6& x2,
 
 Vector6 ClosedLoop::applied(double t, const Vector6& x1, const Vector6& x2,
                             const ReferenceSample& ref) const {
-  Vector6 Q;
-  if (scenario->sampled()) {
-    Q = command;
-    for (int j = 0; j < 2; ++j) Q[j] = drives[j].value(t);
-  } else {
-    Q = commanded(x1, x2, ref);
-    for (int j = 0; j < 2; ++j) Q[j] = saturate(Q[j], scenario->actuators.torque_limit[j]);
-  }
+  if (!scenario->sampled()) return delivered(x1, commanded(x1, x2, ref));
+  Vector6 Q = command;
+  for (int j = 0; j < 2; ++j) Q[j] = drives[j].value(t);
+  return to_pins(x1, Q);
+}
+
+Vector6 ClosedLoop::delivered(const Vector6& x1, const Vector6& command_now) const {
+  Vector6 Q = command_now;
+  for (int j = 0; j < 2; ++j) Q[j] = saturate(Q[j], scenario->actuators.torque_limit[j]);
+  return to_pins(x1, Q);
+}
+
+Vector6 ClosedLoop::to_pins(const Vector6& x1, Vector6 Q) const {
   // Joints-only commands as motor torques at the pins: τ2 = U2, τ1 = U1 + U2 (so that the
   // joint angles' own forces are still U1, U2); the drives and limits act on U.
   const ControllerSettings& c = scenario->controller;
@@ -78,7 +83,11 @@ void ClosedLoop::apply(double t, const Vector6& new_command) {
 
 Vector6 ClosedLoop::acceleration(double t, const Vector6& x1, const Vector6& x2,
                                  const ReferenceSample& ref) const {
-  Vector6 Q = applied(t, x1, x2, ref);
+  return plant_acceleration(t, x1, x2, applied(t, x1, x2, ref));
+}
+
+Vector6 ClosedLoop::plant_acceleration(double t, const Vector6& x1, const Vector6& x2,
+                                       Vector6 Q) const {
   if (scenario->disturbance.windy())
     Q += wind_forces(scenario->disturbance, scenario->vehicle, t, x1, x2);
   return plant().accelerations(x1, x2, Q);

@@ -42,10 +42,15 @@ struct ClosedLoop {
   Vector6 commanded(const Vector6& x1, const Vector6& x2, const ReferenceSample& ref) const;
   // The controller's generalized forces as the plant receives them at t.
   Vector6 applied(double t, const Vector6& x1, const Vector6& x2, const ReferenceSample& ref) const;
+  // What a continuous law's command (U1, U2 or Q1..Q6) becomes at the plant: saturated, then
+  // through the torque map.
+  Vector6 delivered(const Vector6& x1, const Vector6& command) const;
   // Sample::limits at t for the command in force.
   std::uint8_t limits(double t, const Eigen::Vector2d& command) const;
   Vector6 acceleration(double t, const Vector6& x1, const Vector6& x2,
                        const ReferenceSample& ref) const;
+  // The plant's accelerations under the generalized forces Q (and the wind's).
+  Vector6 plant_acceleration(double t, const Vector6& x1, const Vector6& x2, Vector6 Q) const;
   // A sampled controller's new command: the drives start from where they are towards it.
   void apply(double t, const Vector6& new_command);
   // False, with rhs_error saying why, where the rate is not finite.
@@ -53,6 +58,10 @@ struct ClosedLoop {
   // ∂ẏ/∂y: the top half exactly [0 I], the bottom by forward differences with increments
   // max(√ε |y_j|, √ε / w_j) (CVODE's own rule; w the error weights).
   Matrix12 jacobian(double t, const Vector12& y, const Vector12& ydot, const Vector12& w) const;
+
+ private:
+  // The torque map of joints-only commands (pins: motor torques τ1 = U1 + U2, τ2 = U2).
+  Vector6 to_pins(const Vector6& x1, Vector6 Q) const;
 };
 
 struct StepTaken {
