@@ -13,6 +13,7 @@ add_library(boomsim_sim
   second_order_solver.cc
   integrators.cc
   method_choice.cc
+  linearize.cc
   simulate.cc
   compile.cc
   ${CMAKE_CURRENT_BINARY_DIR}/version.cc

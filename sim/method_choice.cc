@@ -8,8 +8,11 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
+#include <optional>
 
 #include <Eigen/Eigenvalues>
+
+#include "sim/linearize.h"
 
 namespace boomsim::sim {
 namespace {
@@ -48,22 +51,13 @@ LoopSpectrum loop_spectrum(const Scenario& scenario, const ClosedLoop& loop) {
   ClosedLoop probe = loop;  // rate() may record an error; the caller's loop stays clean
   LoopSpectrum out;
   if (!probe.rate(0.0, y.data(), ydot.data())) return out;
-  // Central differences with increments ε^⅓ max(|y_j|, 1e-3): the solver's forward ones (√ε / w_j,
-  // w_j up to 1/atol) are far too small for a spectrum. Rounding in the right-hand side is then
-  // 1e-7 of an entry rather than 1e-4, which matters here: the paper loop's eigenvalue is
-  // six-fold, and a multiple eigenvalue moves with the square root of an error in J.
-  const double step = std::cbrt(std::numeric_limits<double>::epsilon());
-  Matrix12 J;
-  for (int j = 0; j < 12; ++j) {
-    const double inc = step * std::max(std::abs(y[j]), 1e-3);
-    Vector12 up = y, down = y, f_up, f_down;
-    up[j] += inc;
-    down[j] -= inc;
-    if (!probe.rate(0.0, up.data(), f_up.data()) || !probe.rate(0.0, down.data(), f_down.data()))
-      return out;
-    J.col(j) = (f_up - f_down) / (up[j] - down[j]);
-  }
-  if (!J.allFinite()) return out;
+  // The loop's Jacobian by central differences (sim/linearize.h, with its accuracy): the
+  // solver's forward ones (√ε / w_j, w_j up to 1/atol) are far too small for a spectrum. That
+  // matters here: the paper loop's eigenvalue is six-fold, and a multiple eigenvalue can move
+  // with the square root of an error in J.
+  const std::optional<Matrix12> jacobian = loop_jacobian(probe, 0.0, y);
+  if (!jacobian) return out;
+  const Matrix12& J = *jacobian;
   const Eigen::EigenSolver<Matrix12> eigen(J, /*computeEigenvectors=*/false);
   if (eigen.info() != Eigen::Success) return out;
   const double T = scenario.solver.duration;
