@@ -18,6 +18,7 @@ add_library(boomsim_render
   png.cc
   figures.cc
   study_figures.cc
+  bode_figures.cc
   offscreen_gl.cc
   meshes.cc
   scene.cc

@@ -1,5 +1,6 @@
 // The render module's entry point: the only symbol boomsim-render.so exports.
 #include "render/module.h"
+#include "render/bode_figures.h"
 #include "render/figures.h"
 #include "render/offscreen_gl.h"
 #include "render/study_figures.h"
@@ -21,6 +22,11 @@ tl::expected<std::vector<DrawnFigure>, std::string> study(const StudyFigureData&
   return draw_study_figures(data, sink);
 }
 
+tl::expected<std::vector<DrawnFigure>, std::string> bode(const BodeFigureData& data,
+                                                         const FigureSink& sink) {
+  return draw_bode_figures(data, sink);
+}
+
 tl::expected<VideoResult, std::string> video(const boomsim::sim::Trajectory& trajectory,
                                              const VideoSpec& spec, const std::string& title,
                                              const std::filesystem::path& mp4,
@@ -35,6 +41,7 @@ extern "C" __attribute__((visibility("default"))) const RenderModule* boomsim_re
   // The loader calls this before the caller starts any thread of its own (setenv is not
   // thread-safe), and before the first GL context reads LP_NUM_THREADS.
   default_llvmpipe_threads();
-  static const RenderModule module{kRenderModuleAbi, render_module_build(), draw, study, video};
+  static const RenderModule module{
+      kRenderModuleAbi, render_module_build(), draw, study, bode, video};
   return &module;
 }

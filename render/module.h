@@ -10,6 +10,7 @@
 
 #include <tl/expected.hpp>
 
+#include "render/bode_figure_spec.h"
 #include "render/figure_spec.h"
 #include "render/study_figure_spec.h"
 #include "render/video_spec.h"
@@ -18,7 +19,7 @@
 namespace boomsim::render {
 
 // Bumped whenever RenderModule or a type it passes changes: a module of another build is refused.
-inline constexpr int kRenderModuleAbi = 2;
+inline constexpr int kRenderModuleAbi = 3;
 
 // What the module offers, as plain function pointers (one table, looked up by one symbol).
 struct RenderModule {
@@ -32,6 +33,10 @@ struct RenderModule {
   // A study's figures (see render/study_figures.h).
   tl::expected<std::vector<DrawnFigure>, std::string> (*draw_study_figures)(
       const StudyFigureData& data, const FigureSink& sink);
+
+  // A linear model's Bode figures (see render/bode_figures.h).
+  tl::expected<std::vector<DrawnFigure>, std::string> (*draw_bode_figures)(
+      const BodeFigureData& data, const FigureSink& sink);
 
   // Renders and encodes the video of `trajectory` into `mp4` (see render/video.h).
   tl::expected<VideoResult, std::string> (*write_video)(
