@@ -3,6 +3,7 @@
 add_library(boomsim_cli
   cli.cc
   study_cli.cc
+  linear_cli.cc
   spool_commands.cc
 )
 target_link_libraries(boomsim_cli

@@ -20,6 +20,7 @@
 #include "server/base/atomic_file.h"
 #include "server/base/command_line.h"
 #include "server/base/number_format.h"
+#include "server/cli/linear_cli.h"
 #include "server/cli/spool_commands.h"
 #include "server/cli/study_cli.h"
 #include "server/job/job.h"
@@ -49,6 +50,7 @@ constexpr const char* kUsage =
     "[--force]\n"
     "       boomsim check RUN_DIR --expect EXPECT.toml\n"
     "       boomsim report RUN_DIR [RUN_DIR ...] --out DIR [--force]\n"
+    "       boomsim linearize [JOB] [--at T] [--out DIR] [--force]\n"
     "       boomsim study validate|list STUDY | study run STUDY [--out DIR] [--jobs N]\n"
     "       boomsim study resume DIR [--jobs N] | study status DIR | study collect DIR\n"
     "       boomsim --version\n"
@@ -70,6 +72,8 @@ constexpr const char* kUsage =
     "check     compare a run's metrics.json with thresholds, e.g.\n"
     "          \"settling_time.theta2\" = { below = 0.5 }\n"
     "report    a report of several runs side by side, with overlaid figures.\n"
+    "linearize the plant and the closed loop of JOB linearised at T s of its run:\n"
+    "          linear.json (A, B, C, D, poles, modes) and Bode figures into DIR.\n"
     "study     many variants of a job (grid axes times random samples of job keys):\n"
     "          validate prints their count, list their values; run runs them all on N\n"
     "          threads into DIR (default ./boomsim-out/<name>/) with summary.csv;\n"
@@ -95,6 +99,7 @@ const std::map<std::string, std::string>& command_help() {
        "DIR holds exactly this run: it appears whole when the run succeeds, replacing an earlier\n"
        "run; a folder that is not a run is replaced only with --force.\n"},
       {"study", std::string(kStudyHelp)},
+      {"linearize", std::string(kLinearizeHelp)},
       {"validate",
        "usage: boomsim validate JOB [--max-duration S] [--max-pixels N] [--max-fps N]\n"
        "                        [--max-frames N] [--max-steps N] [--print-name]\n"
@@ -503,6 +508,7 @@ int run_cli(int argc, char** argv) {
     if (command == "figures") return command_figures(args);
     if (command == "check") return command_check(args);
     if (command == "report") return command_report(args);
+    if (command == "linearize") return command_linearize(args);
     if (command == "submit") return command_submit(args);
     if (command == "status") return command_status(args);
     if (command == "list") return command_list(args);

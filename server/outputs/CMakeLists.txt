@@ -4,6 +4,7 @@ add_library(boomsim_outputs
   metrics.cc
   manifest.cc
   frequencies.cc
+  linear_model.cc
   report.cc
   check.cc
 )

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <vector>
 
+#include "server/outputs/linear_model.h"
 #include "server/outputs/report.h"
 #include "sim/cantilever_modes.h"
 #include "sim/integrators.h"
@@ -57,11 +58,7 @@ json loop_modes_json(const sim::Scenario& scenario) {
             [](const auto& a, const auto& b) { return std::abs(a) < std::abs(b); });
   json modes = json::array();
   for (std::size_t i = 0; i < light.size() && i < kListedLoopModes; ++i) {
-    const std::complex<double> l = light[i];
-    modes.push_back({{"frequency_hz", std::abs(l) / kTwoPi},
-                     {"damped_frequency_hz", l.imag() / kTwoPi},
-                     {"damping", -l.real() / std::abs(l)},
-                     {"eigenvalue", {l.real(), l.imag()}}});
+    modes.push_back(mode_json(sim::mode_of(light[i])));
   }
   out["modes"] = modes;
   out["lightly_damped"] = light.size();

@@ -603,4 +603,87 @@ TEST_F(Cli, StudyValidateAndListShowTheVariants) {
       << unknown.err;
 }
 
+class LinearCli : public Cli {
+ protected:
+  // `boomsim linearize job.toml --at AT --out lin` of the job `text`: its linear.json (null when
+  // it failed, with its output in `result`).
+  nlohmann::json linearize(const std::string& text, const std::string& at) {
+    write_job("job.toml", text);
+    result = boomsim({"linearize", "job.toml", "--at", at, "--out", "lin"});
+    if (result.exit_code != 0) return nullptr;
+    return nlohmann::json::parse(read(dir / "lin" / "linear.json"));
+  }
+  Result result;
+};
+
+// linearize: linear.json (the models with their signals, the operating point, poles and modes)
+// and the Bode figures of each output against each input, PNG and SVG.
+TEST_F(LinearCli, WritesTheModelsAndTheirBodeFigures) {
+  const auto model = linearize(
+      "name = \"pd\"\n[controller]\nkind = \"pd\"\nactuation = \"joints\"\n"
+      "[simulation]\nduration = 2\n[figures]\nwidth = 300\nheight = 200\n",
+      "1");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.out.find("pd linearised at t = 1 s"), std::string::npos) << result.out;
+  EXPECT_NE(result.out.find("wrote lin/linear.json and 8 Bode figures"), std::string::npos)
+      << result.out;
+  EXPECT_EQ(model["at"], 1.0);
+  const auto& plant = model["plant"];
+  EXPECT_EQ(plant["A"].size(), 12u);
+  EXPECT_EQ(plant["B"][0].size(), 2u);
+  EXPECT_EQ(plant["C"].size(), 4u);
+  EXPECT_EQ(plant["inputs"][1]["name"], "U2");
+  EXPECT_EQ(plant["inputs"][1]["unit"], "N m");
+  EXPECT_EQ(plant["outputs"][2]["name"], "platform_x");
+  EXPECT_EQ(plant["poles"].size(), 12u);
+  const auto& loop = model["closed_loop"];
+  ASSERT_EQ(loop["inputs"].size(), 2u) << "PD reads the joint angles' reference only";
+  EXPECT_EQ(loop["inputs"][0]["name"], "r_theta1");
+  for (const auto& m : loop["modes"]) EXPECT_GT(m["damping"].get<double>(), 0) << m;
+  EXPECT_EQ(model["operating_point"]["state"].size(), 12u);
+  for (const std::string system : {"plant_U1", "plant_U2", "loop_r_theta1", "loop_r_theta2"}) {
+    for (const std::string part : {"_magnitude", "_phase"}) {
+      EXPECT_EQ(read(dir / "lin" / ("bode_" + system + part + ".png")).substr(1, 3), "PNG");
+      EXPECT_NE(read(dir / "lin" / ("bode_" + system + part + ".svg")).find("<svg"),
+                std::string::npos);
+    }
+  }
+}
+
+TEST_F(LinearCli, GivesThePaperLoopsAnalyticPoles) {
+  const auto model = linearize(
+      "name = \"paper\"\n[figures]\nformats = [\"png\"]\nwidth = 300\nheight = 200\n", "3");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  ASSERT_EQ(model["closed_loop"]["poles"].size(), 12u);
+  for (const auto& pole : model["closed_loop"]["poles"]) {  // −20 ± 1i, six-fold
+    EXPECT_NEAR(pole[0].get<double>(), -20, 2e-5) << pole;
+    EXPECT_NEAR(std::abs(pole[1].get<double>()), 1, 2e-5) << pole;
+  }
+  EXPECT_NE(result.out.find("-20           ± 1i"), std::string::npos) << result.out;
+}
+
+TEST_F(LinearCli, RefusesABadTimeABadJobAndALinkAtItsFolder) {
+  write_job("short.toml", "name = \"short\"\n[simulation]\nduration = 2\n");
+  for (const std::string at : {"30", "-1", "soon", "nan"}) {
+    const Result r = boomsim({"linearize", "short.toml", "--at", at, "--out", "lin"});
+    EXPECT_EQ(r.exit_code, 1) << at;
+    EXPECT_NE(r.err.find("--at: expected a number from 0 to 2, got '" + at + "'"),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("from 0 to its duration"), std::string::npos) << r.err;
+  }
+  write_job("bad.toml", "name = \"bad\"\n[vehicle]\nl1 = -7.5\n");
+  const Result bad = boomsim({"linearize", "bad.toml", "--out", "lin"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("bad.toml:3:"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "lin"));
+  EXPECT_EQ(boomsim({"linearize", "short.toml", "other.toml"}).exit_code, 1);
+  fs::create_directory(dir / "target");
+  fs::create_directory_symlink(dir / "target", dir / "lin");
+  const Result link = boomsim({"linearize", "short.toml", "--out", "lin"});
+  EXPECT_EQ(link.exit_code, 1);
+  EXPECT_NE(link.err.find("is a symbolic link"), std::string::npos) << link.err;
+  EXPECT_TRUE(fs::is_empty(dir / "target"));
+}
+
 }  // namespace
