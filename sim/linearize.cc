@@ -253,8 +253,8 @@ tl::expected<Linearization, SimulationError> linearize(const Scenario& scenario,
     continuous.controller.timing = ContinuousTiming{};
     out.notes.push_back(
         "the controller is sampled: linearised is its continuous-time equivalent (the law acting "
-        "continuously on the state, without hold, delay, drive lag or the PD integral); the "
-        "operating point is the sampled run's state");
+        "continuously on the state, without hold, delay, drive lag and slew, sensor noise and "
+        "quantisation, or the PD integral); the operating point is the sampled run's state");
   }
   out.at.t = t;
   out.at.y << scenario.initial.x1, scenario.initial.x2;

@@ -92,7 +92,8 @@ struct Linearization {
 
 // The job's run linearised at t (0 ≤ t ≤ its duration): the run is simulated to t for the state
 // there (none for t = 0). A sampled controller is linearised as its continuous-time equivalent
-// (the law acting continuously, no hold, no delay, no drive lag, the PD integral left out);
+// (the law acting continuously, no hold, no delay, no drive lag or slew, no sensor noise, the PD
+// integral left out);
 // `notes` says so. A solver failure on the way comes back as its error.
 tl::expected<Linearization, SimulationError> linearize(const Scenario& scenario, double t);
 

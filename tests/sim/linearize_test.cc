@@ -79,6 +79,25 @@ TEST(Linear, PaperLoopTracksExactlyAtEveryFrequency) {
   EXPECT_NEAR(m[0].damping, 20 / std::sqrt(401.0), 1e-6);
 }
 
+// A sampled law is linearised as its continuous-time equivalent, and says so: at t = 0 (the same
+// state) its models are the continuous law's, to the last bit.
+TEST(Linear, ASampledLawIsLinearisedAsItsContinuousEquivalent) {
+  Scenario sampled = backstepping(ModelVariant::consistent, 20, 20);
+  sampled.controller.timing = SampledTiming{.period = 1e-3, .delay = 5e-4};
+  const auto model = linearize(sampled, 0.0);
+  const auto continuous = linearize(backstepping(ModelVariant::consistent, 20, 20), 0.0);
+  ASSERT_TRUE(model && continuous);
+  ASSERT_EQ(model->notes.size(), 1u);
+  EXPECT_NE(model->notes[0].find("continuous-time equivalent"), std::string::npos);
+  EXPECT_TRUE(continuous->notes.empty());
+  EXPECT_EQ(model->loop.A, continuous->loop.A);
+  EXPECT_EQ(model->plant.B, continuous->plant.B);
+  auto later = linearize(sampled, 0.5);
+  ASSERT_TRUE(later) << later.error().message;
+  EXPECT_EQ(later->at.t, 0.5);
+  EXPECT_NE(later->at.y, model->at.y) << "the operating point is the sampled run's state at 0.5 s";
+}
+
 // A nonlinear loop: joints-only commands as pin torques, clamped-free booms bending the
 // platform, modal damping; law (6) holding the initial pose.
 Scenario joints_only() {
