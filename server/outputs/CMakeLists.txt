@@ -5,6 +5,7 @@ add_library(boomsim_outputs
   manifest.cc
   frequencies.cc
   envelope.cc
+  linear_model.cc
   report.cc
   check.cc
 )
