@@ -11,6 +11,7 @@ add_library(boomsim_sim
   sensors.cc
   disturbance.cc
   envelope.cc
+  chassis.cc
   second_order_solver.cc
   integrators.cc
   method_choice.cc

@@ -347,6 +347,16 @@ void check_joint_ranges(const Scenario& sc, const PlatformPath& path, Problems& 
   }
 }
 
+// The chassis's pads in order: rear behind front.
+void check_chassis(const Scenario& sc, Problems& out) {
+  const auto& x = sc.chassis.supports;
+  if (!sc.chassis.given() || x[0] < x[1]) return;
+  add(out, "vehicle.chassis", "supports",
+      "the rear pad at x = " + number_text(x[0]) +
+          " m is not behind the front one at x = " + number_text(x[1]) + " m",
+      "[x_rear, x_front] with x_rear < x_front");
+}
+
 // A shaper needs a mode that rings: a damping ratio below 1 (given, or boom 2's).
 void check_shaper_damping(const Draft& draft, const Scenario& sc, Problems& out) {
   const Shaping* shaping = sc.reference.shaping();
@@ -433,6 +443,7 @@ Compiled compile(const Draft& draft, const CompileOptions& options) {
   check_drives(sc, problems);
   check_sensors(sc, problems);
   check_disturbance(sc, problems);
+  check_chassis(sc, problems);
   if (path && path->waypoints.size() == written_waypoints) check_joint_ranges(sc, *path, problems);
   check_shaper_damping(draft, sc, problems);
   Shaping* shaping = sc.reference.shaping();

@@ -119,4 +119,27 @@ Vector6 wind_forces(const DisturbanceSettings& d, const VehicleParameters& p, do
   return Q;
 }
 
+WindResultant wind_resultant(const DisturbanceSettings& d, const VehicleParameters& p, double t,
+                             const Vector6& x1, const Vector6& x2) {
+  WindResultant out;
+  const double wind = wind_speed(d, t);
+  const Eigen::Vector2d v = platform_velocity(p, x1, x2);
+  if (wind == 0 && v.isZero()) return out;
+  auto cross = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() * b.y() - a.y() * b.x();
+  };
+  const Eigen::Vector2d F = basket_wind_force(d, wind, v);
+  out.force = F;
+  out.moment = cross(platform_position(p, x1), F);
+  if (d.boom_area_per_length > 0 && wind != 0) {
+    const double t1 = x1[kTheta1], t2 = x1[kTheta2];
+    const Eigen::Vector2d f = boom_drag_per_length(d, wind, std::sin(t1), std::sin(t2));
+    const Eigen::Vector2d n1(-std::sin(t1), std::cos(t1)), n2(-std::sin(t2), std::cos(t2));
+    const Eigen::Vector2d root2 = boom_point(p, 2, x1, 0);
+    out.force += f[0] * p.l1 * n1 + f[1] * p.l2 * n2;
+    out.moment += f[0] * p.l1 * p.l1 / 2 + f[1] * (p.l2 * cross(root2, n2) + p.l2 * p.l2 / 2);
+  }
+  return out;
+}
+
 }  // namespace boomsim::sim

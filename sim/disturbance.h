@@ -58,4 +58,14 @@ Eigen::Vector2d platform_velocity(const VehicleParameters& p, const Vector6& x1,
 Vector6 wind_forces(const DisturbanceSettings& d, const VehicleParameters& p, double t,
                     const Vector6& x1, const Vector6& x2, Eigen::Vector2d* basket = nullptr);
 
+// The same loads as one force [N] and its moment about the boom foot [N m, counter-clockwise]:
+// the basket's force at the platform's true position, each boom's uniform drag f_j n_j along
+// its bent centre line (∫ r × n_j ds = l_j²/2 for boom 1; boom 2's adds l2 P × n2 of its root P).
+struct WindResultant {
+  Eigen::Vector2d force = Eigen::Vector2d::Zero();
+  double moment = 0;
+};
+WindResultant wind_resultant(const DisturbanceSettings& d, const VehicleParameters& p, double t,
+                             const Vector6& x1, const Vector6& x2);
+
 }  // namespace boomsim::sim

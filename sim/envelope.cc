@@ -87,6 +87,12 @@ bool EnvelopeMonitor::observe(const Sample& s, double interval) {
         std::nullopt, limit(envelope_.platform_speed), "");
   check(s, interval, "envelope.platform_accel", "platform acceleration", "m/s^2",
         s.platform_acceleration.norm(), std::nullopt, limit(envelope_.platform_accel), "");
+  if (chassis_) {
+    check(s, interval, "envelope.min_stability_margin", "stability margin", "", s.stability_margin,
+          envelope_.min_stability_margin, std::nullopt,
+          s.supports[0] < s.supports[1] ? "the rear pad lifts: tipping over the front"
+                                        : "the front pad lifts: tipping over the rear");
+  }
   if (outside_now_ && envelope_.on_violation == OnViolation::stop && !outcome_.stopped) {
     outcome_.stopped = true;
     outcome_.stopped_at = s.t;

@@ -27,6 +27,8 @@ struct EnvelopeSettings {
   // the paper's job, whose move peaks at 14.5 m/s: a user sets the vehicle's own limit.
   double platform_speed = 0;
   double platform_accel = 0;  // [m/s²]; 0: none
+  // The chassis's stability margin at least this, where [vehicle.chassis] is given.
+  double min_stability_margin = 0;
   OnViolation on_violation = OnViolation::stop;
 
   bool operator==(const EnvelopeSettings&) const = default;
@@ -45,8 +47,8 @@ LowestPoint lowest_point(const VehicleParameters& p, const Vector6& x1);
 class EnvelopeMonitor {
  public:
   EnvelopeMonitor(const EnvelopeSettings& envelope, const JointRanges& ranges,
-                  const VehicleParameters& vehicle)
-      : envelope_(envelope), ranges_(ranges), vehicle_(vehicle) {}
+                  const VehicleParameters& vehicle, bool chassis)
+      : envelope_(envelope), ranges_(ranges), vehicle_(vehicle), chassis_(chassis) {}
 
   // Checks the sample (interval: the time since the previous one); true where the run must stop.
   bool observe(const Sample& s, double interval);
@@ -61,6 +63,7 @@ class EnvelopeMonitor {
   EnvelopeSettings envelope_;
   JointRanges ranges_;
   VehicleParameters vehicle_;
+  bool chassis_ = false;
   EnvelopeOutcome outcome_;
   bool outside_now_ = false;
 };

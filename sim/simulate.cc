@@ -41,6 +41,17 @@ Sample make_sample(const ClosedLoop& loop, double t, const Vector12& state) {
   out.platform_velocity = platform_velocity(s.vehicle, out.x1, out.x2);
   const Vector6 a = loop.plant().accelerations(out.x1, out.x2, out.Q + out.Q_disturbance);
   out.platform_acceleration = platform_acceleration(s.vehicle, out.x1, out.x2, a);
+  if (s.chassis.given()) {
+    const VehicleParameters& p = loop.plant().parameters();  // with the load at t
+    const WindResultant wind = s.disturbance.windy()
+                                   ? wind_resultant(s.disturbance, p, t, out.x1, out.x2)
+                                   : WindResultant{};
+    const SupportReactions r =
+        support_reactions(s.chassis, p.g, s.envelope.ground, p.m1 + p.m2 + p.load,
+                          boom_loads(p, out.x1, out.x2, a, wind));
+    out.supports = {r.rear, r.front};
+    out.stability_margin = r.margin;
+  }
   out.platform_ref = platform_position(s.vehicle, ref.r[kTheta1], ref.r[kTheta2]);
   out.energy = loop.plant().kinetic_energy(out.x1, out.x2) + loop.plant().potential_energy(out.x1);
   out.lyapunov = lyapunov_function(s.controller.c1, out.x1, out.x2, ref);
@@ -225,7 +236,8 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
                       : static_cast<double>(k) * cfg.sample_interval;
   };
   out.method = method;
-  EnvelopeMonitor envelope(scenario.envelope, scenario.joint_ranges, scenario.vehicle);
+  EnvelopeMonitor envelope(scenario.envelope, scenario.joint_ranges, scenario.vehicle,
+                           scenario.chassis.given());
   bool outside = false;  // on_violation = "stop": the envelope ends the run at this sample
   auto record = [&](double ts, const Vector12& state) {
     if (outside) return;

@@ -2,14 +2,15 @@
 // environment, solver settings) and the integration that turns it into a Trajectory.
 #pragma once
 
-#include <variant>
 #include <cstddef>
 #include <functional>
 #include <string>
+#include <variant>
 
 #include <tl/expected.hpp>
 
 #include "sim/actuators.h"
+#include "sim/chassis.h"
 #include "sim/controller.h"
 #include "sim/disturbance.h"
 #include "sim/envelope.h"
@@ -57,6 +58,7 @@ struct Scenario {
   DisturbanceSettings disturbance;
   JointRanges joint_ranges;  // [vehicle] theta1_range, theta2_range, joint2_range
   EnvelopeSettings envelope;
+  ChassisParameters chassis;  // [vehicle.chassis]
   SolverSettings solver;
 
   // The sampled controller's period and delay; null when the law acts continuously.

@@ -33,6 +33,10 @@ struct Sample {
   // accelerations at the sample [m/s, m/s²].
   Eigen::Vector2d platform_velocity = Eigen::Vector2d::Zero();
   Eigen::Vector2d platform_acceleration = Eigen::Vector2d::Zero();
+  // The chassis's support reactions (rear, front) [N], upward, and its stability margin (the
+  // smaller over the total weight): zero without [vehicle.chassis].
+  Eigen::Vector2d supports = Eigen::Vector2d::Zero();
+  double stability_margin = 0;
   Eigen::Vector2d platform_ref = Eigen::Vector2d::Zero();  // platform position of the reference
   double energy = 0;                                       // plant's kinetic + potential energy [J]
   double lyapunov = 0;                                     // V2 = ½ z1ᵀz1 + ½ z2ᵀz2

@@ -3,33 +3,12 @@
 
 #include <algorithm>
 
+#include "server/job/job_key_makers.h"
+
 namespace boomsim::server {
 namespace {
 
-template <class S, class T>
-S struct_of(T S::*);
-
-// The member M of its struct among the targets.
-template <auto M>
-Slot field(const KeyTargets& t) {
-  return &(t.get<decltype(struct_of(M))>().*M);
-}
-// Item I of the array member M ([initial]'s coordinates).
-template <auto M, int I>
-Slot item(const KeyTargets& t) {
-  return &(t.get<decltype(struct_of(M))>().*M)[I];
-}
-// Member N of the struct member M ([figures]' canvas).
-template <auto M, auto N>
-Slot nested(const KeyTargets& t) {
-  return &((t.get<decltype(struct_of(M))>().*M).*N);
-}
-// The number M with the "auto" flag F beside it ([video] speed).
-template <auto M, auto F>
-Slot flagged(const KeyTargets& t) {
-  auto& s = t.get<decltype(struct_of(M))>();
-  return FlaggedNumber{&(s.*M), &(s.*F)};
-}
+using namespace key_makers;  // NOLINT(google-build-using-namespace): the table's vocabulary
 
 // [reference]'s kind: the reference itself, whose form is the kind.
 Slot reference_kind(const KeyTargets& t) {
@@ -48,89 +27,9 @@ using Sensors = sim::SensorSettings;
 using Disturbance = sim::DisturbanceSettings;
 using Solver = sim::SolverSettings;
 using Envelope = sim::EnvelopeSettings;
+using Chassis = sim::ChassisParameters;
 using Video = render::VideoSpec;
 
-// A row as the table writes it: the maker of its type with what every row of the type has, then
-// what it adds (`.kinds("ramp").rule("...")`).
-struct Row {
-  JobKey key;
-
-  constexpr operator JobKey() const { return key; }  // NOLINT(google-explicit-constructor)
-
-  template <auto Field, class T>
-  constexpr Row with(T value) const {
-    Row row = *this;
-    row.key.*Field = value;
-    return row;
-  }
-  constexpr Row kinds(std::string_view v) const { return with<&JobKey::kinds>(v); }
-  constexpr Row accepted(std::string_view v) const { return with<&JobKey::accepted>(v); }
-  constexpr Row rule(std::string_view v) const { return with<&JobKey::rule>(v); }
-  constexpr Row comment(std::string_view v) const { return with<&JobKey::comment>(v); }
-  constexpr Row unit(std::string_view v) const { return with<&JobKey::unit>(v); }
-  constexpr Row integers(IntegerBound v) const { return with<&JobKey::integers>(v); }
-  constexpr Row read_rank(std::int8_t v) const { return with<&JobKey::read_rank>(v); }
-  constexpr Row write_rank(std::int8_t v) const { return with<&JobKey::write_rank>(v); }
-  constexpr Row absent_when_empty() const { return with<&JobKey::absent_when_empty>(true); }
-};
-
-using Text = std::string_view;
-
-constexpr Row row(KeyType type, Text section, Text name, Member member, Text value, Text meaning) {
-  JobKey key;
-  key.section = section;
-  key.name = name;
-  key.type = type;
-  key.member = member;
-  key.default_value = value;
-  key.meaning = meaning;
-  return {key};
-}
-
-constexpr Row number(Text section, Text name, Member member, Bound bound, Text unit, Text value,
-                     Text meaning) {
-  return row(KeyType::number, section, name, member, value, meaning)
-      .with<&JobKey::bound>(bound)
-      .unit(unit);
-}
-constexpr Row number_or_auto(Text section, Text name, Member member, Bound bound, Text unit,
-                             Text value, Text meaning) {
-  return number(section, name, member, bound, unit, value, meaning)
-      .with<&JobKey::type>(KeyType::number_or_auto);
-}
-constexpr Row angle_range(Text section, Text name, Member member, Bound bound, Text unit,
-                          Text value, Text meaning) {
-  return number(section, name, member, bound, unit, value, meaning)
-      .with<&JobKey::type>(KeyType::angle_range);
-}
-// `what` and `pair` as its messages name the value and the array: "a gain in N m/rad",
-// "[joint1, joint2]".
-constexpr Row number_pair(Text section, Text name, Member member, Bound bound, Text unit,
-                          Text value, Text meaning, Text what, Text pair) {
-  return number(section, name, member, bound, unit, value, meaning)
-      .with<&JobKey::type>(KeyType::number_pair)
-      .with<&JobKey::what>(what)
-      .with<&JobKey::pair>(pair);
-}
-constexpr Row integer(Text section, Text name, Member member, IntegerBound integers, Text unit,
-                      Text value, Text meaning) {
-  return row(KeyType::integer, section, name, member, value, meaning).integers(integers).unit(unit);
-}
-constexpr Row choice(Text section, Text name, Member member, Text value, Text meaning) {
-  return row(KeyType::choice, section, name, member, value, meaning);
-}
-constexpr Row boolean(Text section, Text name, Member member, Text value, Text meaning) {
-  return row(KeyType::boolean, section, name, member, value, meaning);
-}
-constexpr Row kind(Text section, Member member, Text value, Text meaning) {
-  return row(KeyType::kind, section, "kind", member, value, meaning);
-}
-constexpr Row inline_table(Text section, Text name, Text value, Text meaning) {
-  return row(KeyType::table, section, name, nullptr, value, meaning);
-}
-constexpr Row custom(Text section, Text name, Member member, Text value, Text meaning) {
-  return row(KeyType::custom, section, name, member, value, meaning);
-}
 // A joint range of the top-level [vehicle] (not [controller.model]'s).
 constexpr Row joint_range(Text name, Member member, Text meaning) {
   return angle_range("vehicle", name, member, kAngle, "rad", "none", meaning)
@@ -191,6 +90,22 @@ constexpr JobKey kJobKeys[] = {
     joint_range("joint2_range", field<&sim::JointRanges::joint2>,
                 "joint 2's limits on the relative angle θ2 − θ1, checked during the run")
         .comment("during the run"),
+    inline_table("vehicle", "chassis", "none",
+                 "the chassis and turntable on their outriggers, for the support reactions and "
+                 "the stability margin ([docs/VEHICLE.md](docs/VEHICLE.md))")
+        .kinds("top-level")
+        .rule("top-level `[vehicle]` only")
+        .read_rank(-1),
+    number("vehicle.chassis", "mass", field<&Chassis::mass>, Bound{0, 1e7}, "kg", "`0`",
+           "chassis and turntable (0: not modelled, no reactions)"),
+    number_pair("vehicle.chassis", "cog", field<&Chassis::cog>, Bound{-100, 100}, "m", "`[0, -1]`",
+                "their centre of gravity from the boom foot", "a coordinate in m", "[x, y]"),
+    number_pair("vehicle.chassis", "supports", field<&Chassis::supports>, Bound{-100, 100}, "m",
+                "`[-2.5, 2.5]`",
+                "the x of the rear and front pads (the tipping lines), at the "
+                "height of `envelope.ground`",
+                "an x in m", "[x_rear, x_front]")
+        .rule("x_rear < x_front"),
     // [initial]: each angle or modal coordinate is checked with its rate.
     number("initial", "theta1", item<&Initial::x1, 0>, kAngle, "rad", "`2.0943951023931953` (2π/3)",
            "boom angles from the horizontal"),
@@ -464,6 +379,10 @@ constexpr JobKey kJobKeys[] = {
     number("envelope", "platform_accel", field<&Envelope::platform_accel>, Bound{0, 1e6}, "m/s^2",
            "`0`", "the platform's true acceleration at most this (0: none)")
         .comment("0 = none"),
+    number("envelope", "min_stability_margin", field<&Envelope::min_stability_margin>, Bound{-1, 1},
+           "", "`0`",
+           "the smaller support reaction over the total weight at least this (with "
+           "`[vehicle.chassis]`; below 0 the vehicle tips)"),
     choice("envelope", "on_violation", field<&Envelope::on_violation>, "`\"stop\"`",
            "end the run at the first sample outside the envelope (exit 5, every output written up "
            "to then); or run on and list every limit crossed")

@@ -48,15 +48,14 @@ struct FlaggedNumber {
 };
 
 // Where a key's value lives, typed: what a row's member gives.
-using Slot =
-    std::variant<double*, std::array<double, 2>*, std::optional<std::array<double, 2>>*, int*,
-                 long*, std::uint64_t*, bool*, std::string*, std::optional<double>*, FlaggedNumber,
-                 std::vector<double>*, std::vector<std::string>*, std::vector<sim::PayloadStep>*,
-                 std::vector<Output>*, std::vector<render::FigureFormat>*,
-                 std::vector<Eigen::Vector2d>*, sim::ModelVariant*, sim::ModeFamily*,
-                 sim::ControllerKind*, sim::TorqueMap*, sim::Actuation*, sim::JointAngle*,
-                 sim::IntegrationMethod*, sim::ErkTable*, sim::PathProfile*, sim::Elbow*,
-                 sim::Shaper*, sim::OnViolation*, sim::Reference*, render::CameraKind*, render::Antialias*>;
+using Slot = std::variant<
+    double*, std::array<double, 2>*, std::optional<std::array<double, 2>>*, int*, long*,
+    std::uint64_t*, bool*, std::string*, std::optional<double>*, FlaggedNumber,
+    std::vector<double>*, std::vector<std::string>*, std::vector<sim::PayloadStep>*,
+    std::vector<Output>*, std::vector<render::FigureFormat>*, std::vector<Eigen::Vector2d>*,
+    sim::ModelVariant*, sim::ModeFamily*, sim::ControllerKind*, sim::TorqueMap*, sim::Actuation*,
+    sim::JointAngle*, sim::IntegrationMethod*, sim::ErkTable*, sim::PathProfile*, sim::Elbow*,
+    sim::Shaper*, sim::OnViolation*, sim::Reference*, render::CameraKind*, render::Antialias*>;
 
 // The structs a table's values are read into (and written from): a row's member takes its own
 // of them. A reader gives those of the table it reads (a [controller.model] the controller's
@@ -84,12 +83,11 @@ class KeyTargets {
   }
 
  private:
-  std::tuple<Job*, sim::Draft*, sim::VehicleParameters*, sim::JointRanges*, sim::InitialState*,
-             sim::ControllerSettings*, sim::ActuatorSettings*, sim::SensorSettings*,
-             sim::DisturbanceSettings*, sim::EnvelopeSettings*, sim::PayloadStep*,
-             sim::SolverSettings*,
-             render::FigureSpec*, render::VideoSpec*, sim::Reference*, sim::Ramp*, sim::Quintic*,
-             sim::PlatformPath*, sim::Shaping*>
+  std::tuple<Job*, sim::Draft*, sim::VehicleParameters*, sim::JointRanges*, sim::ChassisParameters*,
+             sim::InitialState*, sim::ControllerSettings*, sim::ActuatorSettings*,
+             sim::SensorSettings*, sim::DisturbanceSettings*, sim::EnvelopeSettings*,
+             sim::PayloadStep*, sim::SolverSettings*, render::FigureSpec*, render::VideoSpec*,
+             sim::Reference*, sim::Ramp*, sim::Quintic*, sim::PlatformPath*, sim::Shaping*>
       at_{};
 };
 
@@ -110,6 +108,7 @@ struct DefaultStructs {
   sim::Draft draft;
   sim::VehicleParameters vehicle;
   sim::JointRanges ranges;
+  sim::ChassisParameters chassis;
   sim::InitialState initial;
   sim::ControllerSettings controller;
   sim::ActuatorSettings actuators;
@@ -125,9 +124,9 @@ struct DefaultStructs {
   sim::Quintic quintic;
   sim::PlatformPath path;
   sim::Shaping shaping;
-  KeyTargets targets{job,       draft,     vehicle,     ranges,       initial, controller,
+  KeyTargets targets{job,       draft,     vehicle,     ranges,   chassis,      initial, controller,
                      actuators, sensors,   disturbance, envelope, payload_step, solver,  figures,
-                     video,     reference, ramp,        quintic,      path,    shaping};
+                     video,     reference, ramp,        quintic,  path,         shaping};
 };
 
 struct JobKey {

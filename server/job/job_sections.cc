@@ -24,10 +24,12 @@ constexpr std::size_t kMaxPayloadSteps = 1000;
 constexpr long kAdamsMaxOrder = 12;  // adams' orders are 1-12, bdf's (the row's bound) 1-5
 
 void read_vehicle(Validator& v, const toml::table& t, std::string_view path,
-                  sim::VehicleParameters& p, sim::JointRanges* ranges = nullptr) {
-  // Only the top-level [vehicle] has the joint ranges ([controller.model] is a model).
+                  sim::VehicleParameters& p, sim::JointRanges* ranges = nullptr,
+                  sim::ChassisParameters* chassis = nullptr) {
+  // Only the top-level [vehicle] has the joint ranges and the chassis ([controller.model] is a
+  // model of the booms).
   if (ranges) {
-    read_table(v, t, path, "vehicle", "top-level", KeyTargets(p, *ranges));
+    read_table(v, t, path, "vehicle", "top-level", KeyTargets(p, *ranges, *chassis));
   } else {
     read_table(v, t, path, "vehicle", "model", KeyTargets(p));
   }
@@ -292,7 +294,7 @@ sim::Draft read_scenario(Validator& v, const toml::table& root, ValueSlots& slot
   sim::Draft draft;
   sim::Scenario& sc = draft.scenario;
   if (const toml::table* t = v.table(root, "", "vehicle"))
-    read_vehicle(v, *t, "vehicle", sc.vehicle, &sc.joint_ranges);
+    read_vehicle(v, *t, "vehicle", sc.vehicle, &sc.joint_ranges, &sc.chassis);
   sc.controller.model = sc.vehicle;  // the controller's model defaults to the plant
   if (const toml::table* t = v.table(root, "", "initial")) read_initial(v, *t, sc.initial);
   if (const toml::table* t = v.table(root, "", "reference"))

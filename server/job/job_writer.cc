@@ -16,11 +16,12 @@ namespace {
 void write_keys(std::ostream& out, std::string_view section, std::string_view kind,
                 const KeyTargets& targets, bool units = true);
 
-void write_vehicle(std::ostream& out, sim::VehicleParameters& p,
-                   sim::JointRanges* ranges = nullptr) {
-  // Only the plant's [vehicle] has the joint ranges ([controller.model] is a model).
+void write_vehicle(std::ostream& out, sim::VehicleParameters& p, sim::JointRanges* ranges = nullptr,
+                   sim::ChassisParameters* chassis = nullptr) {
+  // Only the plant's [vehicle] has the joint ranges and the chassis ([controller.model] is a
+  // model of the booms).
   if (ranges) {
-    write_keys(out, "vehicle", "top-level", KeyTargets(p, *ranges));
+    write_keys(out, "vehicle", "top-level", KeyTargets(p, *ranges, *chassis));
   } else {
     write_keys(out, "vehicle", "model", KeyTargets(p));
   }
@@ -179,7 +180,7 @@ std::string resolved_job_toml(const Job& resolved) {
   out << "# boomsim resolved job: every field, defaults filled in.\n";
   write_keys(out, "", "", KeyTargets(job));
   out << "\n[vehicle]\n";
-  write_vehicle(out, scenario.vehicle, &scenario.joint_ranges);
+  write_vehicle(out, scenario.vehicle, &scenario.joint_ranges, &scenario.chassis);
   write_table(out, "initial", "", KeyTargets(scenario.initial));
   write_table(out, "reference", sim::to_string(s.reference.kind()),
               reference_targets(scenario.reference, timing));

@@ -23,12 +23,35 @@ const char* run_ended(const sim::EnvelopeOutcome& envelope) {
 }
 
 std::string violation_line(const sim::EnvelopeViolation& v) {
-  std::string out = v.what + (v.below ? " below " : " above ") + v.key + " = " + g(v.limit) + " " +
-                    v.unit + " from t = " + g(v.first_time) + " s";
+  const std::string unit = v.unit.empty() ? "" : " " + v.unit;
+  std::string out = v.what + (v.below ? " below " : " above ") + v.key + " = " + g(v.limit) + unit +
+                    " from t = " + g(v.first_time) + " s";
   if (!v.first_where.empty()) out += " (" + v.first_where + ")";
-  out += "; worst " + g(v.worst_value) + " " + v.unit + " at t = " + g(v.worst_time) + " s; " +
+  out += "; worst " + g(v.worst_value) + unit + " at t = " + g(v.worst_time) + " s; " +
          g(v.time_outside) + " s outside";
   return out;
+}
+
+json stability_json(const sim::Scenario& scenario, const sim::Trajectory& trajectory) {
+  if (!scenario.chassis.given() || trajectory.samples.empty())
+    return {{"applies", false}, {"why", "no [vehicle.chassis] (its mass is 0)"}};
+  const sim::Sample* worst = &trajectory.samples.front();
+  double rear = INFINITY, front = INFINITY;
+  for (const sim::Sample& s : trajectory.samples) {
+    if (s.stability_margin < worst->stability_margin) worst = &s;
+    rear = std::min(rear, s.supports[0]);
+    front = std::min(front, s.supports[1]);
+  }
+  const bool rear_lighter = worst->supports[0] < worst->supports[1];
+  return {{"applies", true},
+          {"min_margin", worst->stability_margin},
+          {"t", worst->t},
+          {"lighter_pad", rear_lighter ? "rear" : "front"},
+          {"tipping_line", rear_lighter ? "front" : "rear"},
+          {"min_R_rear", rear},
+          {"min_R_front", front},
+          {"units", {{"min_margin", "of the total weight"}, {"min_R_rear, min_R_front", "N"}}},
+          {"checked_at", "every output sample"}};
 }
 
 std::string what_stopped(const json& manifest) {
@@ -45,6 +68,8 @@ json envelope_json(const sim::Scenario& scenario, const sim::Trajectory& traject
   json checked = {{"ground", e.ground}};
   checked["platform_speed"] = e.platform_speed > 0 ? json(e.platform_speed) : json("none");
   checked["platform_accel"] = e.platform_accel > 0 ? json(e.platform_accel) : json("none");
+  checked["min_stability_margin"] =
+      scenario.chassis.given() ? json(e.min_stability_margin) : json("no [vehicle.chassis]");
   auto range = [&](const char* name, const auto& r) {
     checked[name] = r ? json::array({(*r)[0], (*r)[1]}) : json("none");
   };

@@ -17,6 +17,10 @@ const char* run_ended(const sim::EnvelopeOutcome& envelope);
 //  "peak_platform_speed", "peak_platform_accel", "lowest_point"}.
 nlohmann::json envelope_json(const sim::Scenario& scenario, const sim::Trajectory& trajectory);
 
+// The chassis's stability over the run: the smallest margin, when, and which pad it leaves the
+// least on; "applies": false without [vehicle.chassis].
+nlohmann::json stability_json(const sim::Scenario& scenario, const sim::Trajectory& trajectory);
+
 // What stopped a run, from its manifest.json: its first violation's line.
 std::string what_stopped(const nlohmann::json& manifest);
 

@@ -575,6 +575,7 @@ json compute_metrics(const Job& job, const sim::Trajectory& traj) {
   out["platform_sway"] = platform_sway_metrics(job, traj);
   out["ended"] = run_ended(traj.envelope);
   out["envelope"] = envelope_json(job.scenario, traj);
+  out["stability"] = stability_json(job.scenario, traj);
   if (job.scenario.disturbance.windy()) {
     double peak = 0;
     for (const Sample& x : traj.samples) peak = std::max(peak, x.wind_force.norm());

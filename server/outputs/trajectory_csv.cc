@@ -27,6 +27,7 @@ unsigned csv_extras(const sim::Scenario& scenario) {
   if (scenario.disturbance.windy()) extras |= kWindColumns;
   if (!scenario.disturbance.payload_steps.empty()) extras |= kLoadColumn;
   if (scenario.vehicle.modes == sim::ModeFamily::clamped_free) extras |= kSwayColumns;
+  if (scenario.chassis.given()) extras |= kSupportColumns;
   return extras;
 }
 
@@ -103,11 +104,18 @@ std::vector<CsvColumn> columns_with(unsigned extras) {
                      [i](Sample& s, double v) { s.tip[i] = v; }});
       }
     }
+    if (extras & kSupportColumns) {
+      for (int i = 0; i < 2; ++i) {
+        c.push_back({i ? "R_front" : "R_rear", [i](const Sample& s) { return s.supports[i]; },
+                     [i](Sample& s, double v) { s.supports[i] = v; }});
+      }
+    }
     return c;
   }
 }
 
-constexpr unsigned kAllExtras = kCommandColumns | kWindColumns | kLoadColumn | kSwayColumns;
+constexpr unsigned kAllExtras =
+    kCommandColumns | kWindColumns | kLoadColumn | kSwayColumns | kSupportColumns;
 
 }  // namespace
 

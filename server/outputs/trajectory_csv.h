@@ -25,12 +25,14 @@ struct CsvColumn {
 // Q1_cmd,Q2_cmd ([actuators]: the command before the drives), wind_Fx,wind_Fy (wind: its force
 // on the basket, N), load (payload steps: the plant's load, kg) and sway_x,sway_y,tip1,tip2
 // (clamped-free modes: the platform's displacement from the rigid kinematics and each boom's tip
-// deflection, m; x, y are then the platform's true position).
+// deflection, m; x, y are then the platform's true position) and R_rear,R_front
+// ([vehicle.chassis]: the support reactions, N).
 enum CsvExtra : unsigned {
   kCommandColumns = 1,
   kWindColumns = 2,
   kLoadColumn = 4,
-  kSwayColumns = 8
+  kSwayColumns = 8,
+  kSupportColumns = 16
 };
 unsigned csv_extras(const sim::Scenario& scenario);
 

@@ -454,6 +454,37 @@ TEST_F(Cli, AFallingJobStopsAtTheGroundWithExitFiveAndEveryOutputOrWarnsAndRunsO
   EXPECT_EQ(warned["envelope"]["violations"][0]["first_time"].get<double>(), stopped_at);
 }
 
+// The shipped tipping example: a light chassis reaching out. The run stops (exit 5) at the first
+// sample where the rear pad's reaction is below zero (R_rear, written beside the other columns),
+// and metrics.json's stability names the front tipping line.
+TEST_F(Cli, TheTippingExampleStopsWhenTheRearPadLifts) {
+  const Result r = boomsim(
+      {"run", BOOMSIM_SOURCE_DIR "/assets/jobs/tipping.toml", "--only", "csv", "--out", "tip"});
+  ASSERT_EQ(r.exit_code, 5) << r.err;
+  EXPECT_NE(r.err.find("envelope.min_stability_margin: stability margin below "
+                       "envelope.min_stability_margin = 0 from t = "),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("the rear pad lifts: tipping over the front"), std::string::npos);
+  std::istringstream csv(read(dir / "tip" / "trajectory.csv"));
+  std::string header, line, last, before;
+  std::getline(csv, header);
+  EXPECT_EQ(header.substr(header.size() - 15), ",R_rear,R_front");
+  while (std::getline(csv, line)) {
+    before = last;
+    last = line;
+  }
+  auto rear = [](const std::string& row) {  // the one before the last column
+    const std::size_t end = row.rfind(','), start = row.rfind(',', end - 1);
+    return std::stod(row.substr(start + 1, end - start - 1));
+  };
+  EXPECT_LT(rear(last), 0.0);
+  EXPECT_GE(rear(before), 0.0);
+  const auto metrics = nlohmann::json::parse(read(dir / "tip" / "metrics.json"));
+  EXPECT_EQ(metrics["stability"]["tipping_line"], "front");
+  EXPECT_LT(metrics["stability"]["min_margin"].get<double>(), 0.0);
+}
+
 // speed = "auto": the manifest records the time of every frame, monotone from 0 to the end, and
 // the clock's range; a fixed speed records neither.
 TEST_F(Cli, AnAutoSpeedVideoRecordsItsFrameTimes) {

@@ -99,6 +99,8 @@ std::vector<Place> places(const JobKey& key, std::string_view kind) {
   } else if (!key.section.empty() && key.section.find('.') == std::string_view::npos) {
     head = "[" + std::string(key.section) + "]\n";
   }
+  if (key.section == "vehicle.chassis")
+    return {{"[vehicle.chassis]\n" + name + " = VALUE\n", "vehicle.chassis." + name}};
   if (key.section == "sensors.sigma")
     return {{"[sensors]\nsigma = { " + name + " = VALUE }\n", "sensors.sigma." + name}};
   if (key.section == "disturbance.payload_steps") {
