@@ -361,6 +361,52 @@ void check_shaper_damping(const Draft& draft, const Scenario& sc, Problems& out)
       draft.shaper_damping_given ? "shaper_damping" : "shaper");
 }
 
+// When the shaped move starts: a quintic's start_time, a platform path's.
+double move_start(const Reference& reference) {
+  if (const auto* q = std::get_if<Quintic>(&reference.form)) return q->start_time;
+  if (const PlatformPath* path = reference.path()) return path->start_time;
+  return 0;
+}
+
+// The time scales a job sets against the run's duration and sample interval: the move starts
+// within the run, and a shaper's last impulse (its delay, 1 / (2 f_d) for ZV, twice that for ZVD
+// and EI) lies within it too, or the move stops short of its end; a gust's period spans at least
+// kMinGustSamples sample intervals, or its sine is seen only at the integrator's steps.
+void check_time_scales(const Scenario& sc, bool frequency_known, Problems& out) {
+  const double duration = sc.solver.duration;
+  const Shaping* shaping = sc.reference.shaping();
+  const double start = move_start(sc.reference);
+  if (shaping && start >= duration) {
+    add(out, "reference", "start_time",
+        "got " + number_text(start) + ", at or after the run's end: the move would never happen",
+        "a time before simulation.duration (" + number_text(duration) + ")");
+  } else if (shaping && frequency_known && shaping->shaper != Shaper::none &&
+             shaping->frequency > 0 && std::isfinite(shaping->frequency)) {
+    const double last =
+        shaper_impulses(shaping->shaper, shaping->frequency, shaping->damping).back().t;
+    if (start + last >= duration) {
+      // The delay goes as 1 / f: the lowest frequency whose last impulse is within the run.
+      const double lowest = shaping->frequency * last / (duration - start);
+      add(out, "reference", "shaper_frequency",
+          "puts the " + std::string(to_string(shaping->shaper)) + " shaper's last impulse at " +
+              number_text(start + last) + " s, at or after the run's end (simulation.duration = " +
+              number_text(duration) + "): the move would stop short",
+          "a frequency above " + number_text(lowest) +
+              " Hz, so that every impulse lies within the run (or a longer run)");
+    }
+  }
+  const DisturbanceSettings& d = sc.disturbance;
+  const double interval = sc.solver.sample_interval;
+  if (d.gust_amplitude != 0 && d.gust_period > 0 && d.gust_period < kMinGustSamples * interval) {
+    add(out, "disturbance", "gust_period",
+        "got " + number_text(d.gust_period) + " s, shorter than " + number_text(kMinGustSamples) +
+            " sample intervals (simulation.sample_interval = " + number_text(interval) +
+            "): the gust would be seen only at the integrator's steps",
+        "a period of at least " + number_text(kMinGustSamples * interval) +
+            " s, or a shorter simulation.sample_interval");
+  }
+}
+
 // shaper_frequency = "auto": the lowest lightly damped mode of the loop (plant and controller)
 // linearised at the initial state, at the start of the move; its damping ratio unless the job
 // gives shaper_damping.
@@ -438,6 +484,9 @@ Compiled compile(const Draft& draft, const CompileOptions& options) {
   Shaping* shaping = sc.reference.shaping();
   if (shaping && draft.shaper_frequency_auto && options.resolve_auto && out.ok())
     resolve_shaper(draft, sc, *shaping, problems);
+  // An "auto" shaper's impulses are checked once it has its frequency (unresolved, it has none).
+  const bool frequency_known = !draft.shaper_frequency_auto || (options.resolve_auto && out.ok());
+  check_time_scales(sc, frequency_known, problems);
   return out;
 }
 

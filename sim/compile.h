@@ -64,6 +64,10 @@ struct CompileOptions {
 // What [initial] platform must be, as problems say it (the reader's too).
 inline constexpr std::string_view kPlatformAccepted = "a point [x, y] in m within the booms' reach";
 
+// A gust's period spans at least this many sample intervals (a sine seen at 4 points a period is
+// drawn and checked; below, only the integrator's steps would see it).
+inline constexpr double kMinGustSamples = 4;
+
 // Commands computed and not yet applied (delay / sample_period): each is held until it applies.
 inline constexpr double kMaxCommandsInFlight = 1e5;
 

@@ -3,43 +3,13 @@
 
 #include <algorithm>
 
+#include "server/job/key_slots.h"
+
 namespace boomsim::server {
 namespace {
 
-template <class S, class T>
-S struct_of(T S::*);
-
-// The member M of its struct among the targets.
-template <auto M>
-Slot field(const KeyTargets& t) {
-  return &(t.get<decltype(struct_of(M))>().*M);
-}
-// Item I of the array member M ([initial]'s coordinates).
-template <auto M, int I>
-Slot item(const KeyTargets& t) {
-  return &(t.get<decltype(struct_of(M))>().*M)[I];
-}
-// Member N of the struct member M ([figures]' canvas).
-template <auto M, auto N>
-Slot nested(const KeyTargets& t) {
-  return &((t.get<decltype(struct_of(M))>().*M).*N);
-}
-// The number M with the "auto" flag F beside it ([video] speed).
-template <auto M, auto F>
-Slot flagged(const KeyTargets& t) {
-  auto& s = t.get<decltype(struct_of(M))>();
-  return FlaggedNumber{&(s.*M), &(s.*F)};
-}
-
-// [reference]'s kind: the reference itself, whose form is the kind.
-Slot reference_kind(const KeyTargets& t) {
-  return &t.get<sim::Reference>();
-}
-// The shaper's frequency, "auto" flagged in the draft.
-Slot shaper_frequency(const KeyTargets& t) {
-  return FlaggedNumber{&t.get<sim::Shaping>().frequency,
-                       &t.get<sim::Draft>().shaper_frequency_auto};
-}
+using key_slots::field, key_slots::item, key_slots::nested, key_slots::flagged;
+using key_slots::reference_kind, key_slots::shaper_frequency;
 
 using Vehicle = sim::VehicleParameters;
 using Initial = sim::InitialState;
@@ -253,7 +223,8 @@ constexpr JobKey kJobKeys[] = {
         .kinds("quintic"),
     number("reference", "start_time", field<&sim::Quintic::start_time>, kTime, "s", "`0`",
            "`quintic`: when the move happens")
-        .kinds("quintic"),
+        .kinds("quintic")
+        .rule("before `duration`"),
     number("reference", "end_time", field<&sim::Quintic::end_time>, kTime, "s", "`10`",
            "`quintic`: when the move happens")
         .kinds("quintic")
@@ -291,7 +262,8 @@ constexpr JobKey kJobKeys[] = {
         .kinds("platform-path"),
     number("reference", "start_time", field<&sim::PlatformPath::start_time>, kTime, "s", "`0`",
            "`platform-path`: when the first segment starts")
-        .kinds("platform-path"),
+        .kinds("platform-path")
+        .rule("before `duration`"),
     custom("reference", "elbow", field<&sim::PlatformPath::elbow>, "the initial pose's",
            "`platform-path`: the knuckle above (θ1 > θ2) or below the line from the foot to "
            "the platform")
@@ -310,6 +282,7 @@ constexpr JobKey kJobKeys[] = {
                    "linearised at the initial state (the resolved job holds the number)")
         .kinds("quintic platform-path")
         .with<&JobKey::what>("a frequency in Hz")
+        .rule("with a shaper, its last impulse within `duration`")
         .comment("Hz")
         .read_rank(3),
     number("reference", "shaper_damping", field<&sim::Shaping::damping>, kDampingRatio, "",
@@ -433,7 +406,7 @@ constexpr JobKey kJobKeys[] = {
            "m/s", "`0`", "a sinusoidal gust on the wind"),
     number("disturbance", "gust_period", field<&Disturbance::gust_period>, kTime, "s", "`0`",
            "the gust's period")
-        .rule("> 0 with an amplitude"),
+        .rule("> 0 with an amplitude, and at least 4 `sample_interval`s"),
     number("disturbance", "basket_area", field<&Disturbance::basket_area>, Bound{0, 100}, "m^2",
            "`2`", kDrag),
     number("disturbance", "drag_coefficient", field<&Disturbance::drag_coefficient>, Bound{0, 10},

@@ -187,6 +187,44 @@ TEST(Compile, AnAutoShaperTakesTheLoopsLowestLightlyDampedMode) {
   EXPECT_EQ(d.scenario_problems[0].at, "shaper");
 }
 
+TEST(Compile, TimeScalesTheRunCannotHonourAreRefused) {
+  // A ZV shaper at 1e-9 Hz puts its second impulse 5e8 s out: the move would stop short.
+  Draft slow;
+  slow.scenario.reference.set_kind(ReferenceKind::quintic);
+  slow.scenario.reference.shaping()->shaper = Shaper::zv;
+  slow.scenario.reference.shaping()->frequency = 1e-9;
+  const Compiled s = compile(slow);
+  ASSERT_EQ(s.scenario_problems.size(), 1u);
+  EXPECT_EQ(s.scenario_problems[0].key, "shaper_frequency");
+  EXPECT_NE(s.scenario_problems[0].message.find("last impulse at 5e+08 s"), std::string::npos)
+      << s.scenario_problems[0].message;
+  // Within a 20 s run from t = 0 the undamped ZV delay 1 / (2 f) is below 20 s: above 0.025 Hz.
+  EXPECT_NE(s.scenario_problems[0].accepted.find("above 0.025 Hz"), std::string::npos)
+      << s.scenario_problems[0].accepted;
+  slow.scenario.reference.shaping()->frequency = 0.03;
+  EXPECT_TRUE(compile(slow).ok());
+  // ZVD's last impulse is a whole damped period out, after the move's start.
+  slow.scenario.reference.shaping()->shaper = Shaper::zvd;
+  EXPECT_TRUE(has_problem(compile(slow).scenario_problems, "reference", "shaper_frequency",
+                          "last impulse at 33.3"));
+  // A move that starts after the run.
+  Draft late = path_draft();
+  late.scenario.reference.path()->start_time = 25;
+  EXPECT_TRUE(has_problem(compile(late).scenario_problems, "reference", "start_time",
+                          "at or after the run's end"));
+  // A gust faster than 4 sample intervals (0.04 s at 0.01 s) is seen only at the steps.
+  Draft gusty;
+  gusty.scenario.disturbance.gust_amplitude = 3;
+  gusty.scenario.disturbance.gust_period = 1e-300;
+  const Compiled g = compile(gusty);
+  ASSERT_EQ(g.scenario_problems.size(), 1u);
+  EXPECT_EQ(g.scenario_problems[0].key, "gust_period");
+  EXPECT_NE(g.scenario_problems[0].accepted.find("at least 0.04 s"), std::string::npos)
+      << g.scenario_problems[0].accepted;
+  gusty.scenario.disturbance.gust_period = 0.04;
+  EXPECT_TRUE(compile(gusty).ok());
+}
+
 TEST(Compile, NumbersAreWrittenShortestRoundTrip) {
   EXPECT_EQ(number_text(0.1), "0.1");
   EXPECT_EQ(number_text(1e-6), "1e-06");

@@ -405,6 +405,15 @@ TEST(JobValidation, ImpossibleCombinationsNameBothKeys) {
       "2:53", "disturbance.payload_steps[1].time", "after the step before (5)");
   expect_problem("[disturbance]\npayload_steps = [{ time = 0, load = 200 }]\n", "2:27",
                  "disturbance.payload_steps[0].time", "a time after 0");
+  // Time scales the run cannot honour: a shaper whose last impulse is after the run's end, a
+  // gust period shorter than 4 sample intervals, a move that starts after the end.
+  expect_problem("[reference]\nkind = \"quintic\"\nshaper = \"zv\"\nshaper_frequency = 1e-9\n",
+                 "4:20", "reference.shaper_frequency", "accepted: a frequency above 0.025 Hz");
+  expect_problem("[disturbance]\ngust_amplitude = 3\ngust_period = 1e-300\n", "3:15",
+                 "disturbance.gust_period", "accepted: a period of at least 0.04 s");
+  expect_problem(
+      "[reference]\nkind = \"quintic\"\nstart_time = 30\nend_time = 40\nshaper = \"zv\"\n", "3:14",
+      "reference.start_time", "the move would never happen");
   // A start past the divergence limit (10 % of l2 = 8.5 m is 0.85 m), unless the check is off.
   expect_problem("[initial]\nq21 = 0.9\n", "2:7", "initial.q21",
                  "a larger simulation.divergence_deflection");
