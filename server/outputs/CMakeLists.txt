@@ -7,6 +7,7 @@ add_library(boomsim_outputs
   envelope.cc
   linear_model.cc
   report.cc
+  report_cards.cc
   check.cc
 )
 target_link_libraries(boomsim_outputs

@@ -267,13 +267,18 @@ json disturbance_metrics(const Job& job, const sim::Trajectory& traj, double noi
 json platform_path_metrics(const Job& job, const sim::PlatformPath& path,
                            const sim::Trajectory& traj) {
   double cross_max = 0, cross_sum2 = 0, along_max = 0, along_sum2 = 0, speed_max = 0, accel_max = 0,
-         cross_after = 0;
+         cross_after = 0, along_after = 0;
+  bool after_seen = false;  // a sample at or after the path's first second
   for (const Sample& s : traj.samples) {
     const double reference = sim::reference_arc(path.plan, s.t);
     const sim::PathProjection proj = sim::project_on_path(path, s.platform, reference);
     const double along = proj.arc - reference;
     cross_max = std::max(cross_max, proj.distance);
-    if (s.t >= path.start_time + 1.0) cross_after = std::max(cross_after, proj.distance);
+    if (s.t >= path.start_time + 1.0) {
+      after_seen = true;
+      cross_after = std::max(cross_after, proj.distance);
+      along_after = std::max(along_after, std::abs(along));
+    }
     cross_sum2 += proj.distance * proj.distance;
     along_max = std::max(along_max, std::abs(along));
     along_sum2 += along * along;
@@ -298,11 +303,17 @@ json platform_path_metrics(const Job& job, const sim::PlatformPath& path,
     }
     waypoints.push_back(item);
   }
+  // After the first second: null where the run ends within it (nothing measured there).
+  const json after_cross = after_seen ? json(cross_after) : json(nullptr);
+  const json after_along = after_seen ? json(along_after) : json(nullptr);
   return {{"cross_track",
            {{"max_abs", cross_max},
             {"rms", std::sqrt(cross_sum2 / n)},
-            {"max_abs_after_first_second", cross_after}}},
-          {"along_track", {{"max_abs", along_max}, {"rms", std::sqrt(along_sum2 / n)}}},
+            {"max_abs_after_first_second", after_cross}}},
+          {"along_track",
+           {{"max_abs", along_max},
+            {"rms", std::sqrt(along_sum2 / n)},
+            {"max_abs_after_first_second", after_along}}},
           {"peak_speed", speed_max},
           {"max_speed", path.max_speed},
           {"peak_accel", accel_max},

@@ -18,6 +18,7 @@
 #include "server/base/atomic_file.h"
 #include "server/outputs/frequencies.h"
 #include "server/outputs/metrics.h"
+#include "server/outputs/report_cards.h"
 
 namespace boomsim::server {
 namespace {
@@ -78,23 +79,6 @@ const std::vector<std::pair<std::string, std::string>>& tracked_columns() {
   return cols;
 }
 
-// "0.31 s", or "not settled within the run" where the metric is null.
-std::string settling_text(const json& v) {
-  return v.is_number() ? format_metric(v.get<double>()) + " s" : "not settled within the run";
-}
-
-// "holds", "violated" or "not applicable" (older metrics: from `passed`).
-std::string lyapunov_outcome(const json& ly) {
-  if (ly.contains("outcome") && ly["outcome"].is_string()) return ly["outcome"].get<std::string>();
-  if (ly["passed"].is_boolean()) return ly["passed"].get<bool>() ? "holds" : "violated";
-  return "not applicable";
-}
-
-std::string card(const std::string& key, const std::string& value, const std::string& cls = "") {
-  return "<div class=\"card " + cls + "\"><div class=k>" + html_escape(key) +
-         "</div><div class=v>" + value + "</div></div>";
-}
-
 // "erk (fehlberg-13-7-8), chosen by auto", "bdf (orders up to 5)": what integrated the run.
 std::string integration_method(const json& solver) {
   const std::string used = solver.value("method_used", solver.value("method", std::string("?")));
@@ -133,11 +117,12 @@ std::string vehicle_sections(const json& m, const json& provenance) {
     h << "<h2>Platform path</h2><table><tr><th>quantity</th><th>value</th><th>note</th></tr>"
       << "<tr><td>cross-track error, max / after the first second / RMS [m]</td><td>"
       << format_metric(pp["cross_track"]["max_abs"].get<double>()) << " / "
-      << format_metric(pp["cross_track"]["max_abs_after_first_second"].get<double>()) << " / "
+      << number_or(pp["cross_track"]["max_abs_after_first_second"], "—") << " / "
       << format_metric(pp["cross_track"]["rms"].get<double>())
       << "</td><td>distance from the platform to the path</td></tr>"
-      << "<tr><td>along-track error, max / RMS [m]</td><td>"
+      << "<tr><td>along-track error, max / after the first second / RMS [m]</td><td>"
       << format_metric(pp["along_track"]["max_abs"].get<double>()) << " / "
+      << number_or(pp["along_track"]["max_abs_after_first_second"], "—") << " / "
       << format_metric(pp["along_track"]["rms"].get<double>())
       << "</td><td>arc of the closest point less the reference's</td></tr>"
       << "<tr><td>peak platform speed [m/s]</td>" << cell(pp["peak_speed"]) << "<td>limit "
@@ -218,74 +203,13 @@ std::string vehicle_sections(const json& m, const json& provenance) {
   return h.str();
 }
 
-// Clamped-free booms: the platform's peak sway and what still rings after the last move (from
-// metrics.json's platform_sway); nothing for pinned-pinned booms, whose platform does not sway.
-std::string sway_cards(const json& m) {
-  if (!m.contains("platform_sway") || !m["platform_sway"].value("applies", false)) return "";
-  const json& sway = m["platform_sway"];
-  std::string out =
-      card("peak platform sway (displacement from the rigid kinematics, static sag included)",
-           format_metric(sway["peak"].get<double>()) + " m");
-  const json* last_move = nullptr;
-  for (const json& a : sway["after"]) {
-    const std::string event = a["event"].get<std::string>();
-    if (event == "the move ends" || (event.starts_with("segment ") && event.ends_with(" ends")))
-      last_move = &a;
-  }
-  if (!last_move) {
-    return out + card("platform sway after the last move",
-                      "not measured: no move ends within the run", "na");
-  }
-  const json& a = *last_move;
-  return out +
-         card("platform sway after the last move (" + a["event"].get<std::string>() + ", " +
-                  format_metric(a["from"].get<double>()) + " to " +
-                  format_metric(a["until"].get<double>()) + " s): largest distance from its mean",
-              format_metric(a["residual"].get<double>()) + " m");
-}
-
-// The envelope: what stopped the run, or the limits it crossed (warned), or that it stayed in.
-std::string envelope_card(const json& m) {
-  if (!m.contains("envelope") || !m["envelope"].is_object()) return "";
-  const json& e = m["envelope"];
-  std::string lines;
-  for (const json& v : e["violations"])
-    lines += "<div class=why>" + html_escape(v["text"].get<std::string>()) + "</div>";
-  if (e["stopped"].get<bool>())
-    return card(
-        "left its envelope: stopped at t = " + format_metric(e["stopped_at"].get<double>()) + " s",
-        "ENVELOPE" + lines, "bad");
-  if (!e["violations"].empty())
-    return card("envelope crossed (on_violation = \"warn\": the run went on)",
-                std::to_string(e["violations"].size()) + " limits" + lines, "bad");
-  return card("envelope (ground, joint ranges, platform speed and acceleration)",
-              "within it at every output sample", "ok");
-}
-
 std::string single_run(const ReportRun& run) {
   const json& m = run.metrics;
-  std::ostringstream h;
   const json& ly = m["lyapunov_check"];
   const std::string outcome = lyapunov_outcome(ly);
   const json& solver = run.provenance["solver"];
-  h << "<div class=cards>" << envelope_card(m)
-    << card("θ₂ settling time (2 % band)", settling_text(m["settling_time"]["theta2"]))
-    << card("platform settling time / final error",
-            settling_text(m["settling_time"]["platform"]) + " / " +
-                format_metric(m["final"]["platform"].get<double>()) + " m")
-    << card("Lyapunov decay at rate " + format_metric(ly["rate"].get<double>()) + " 1/s",
-            html_escape(outcome) +
-                (outcome == "not applicable"
-                     ? "<div class=why>" + html_escape(ly["why"].get<std::string>()) + "</div>"
-                     : ""),
-            outcome == "holds"      ? "ok"
-            : outcome == "violated" ? "bad"
-                                    : "na")
-    << card("peak joint torque |Q₂|",
-            format_metric(m["peak_joint_torque"]["Q2"].get<double>()) + " N m")
-    << card("solver", std::to_string(solver["steps"].get<long>()) + " steps (" +
-                          std::to_string(solver["error_test_fails"].get<long>()) + " retried)")
-    << sway_cards(m) << "</div>";
+  std::ostringstream h;
+  h << headline_cards(run);
 
   h << "<h2>Tracking</h2><p class=note>Errors are state − reference. Settled: within "
     << format_metric(100 * m["settling_band"].get<double>()) << " % of the error's peak (or "

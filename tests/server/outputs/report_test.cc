@@ -181,5 +181,61 @@ TEST(Report, AClampedFreeRunHasTheSwayAmongItsCardsAndAPinnedPinnedOneNone) {
   EXPECT_EQ(pinned.find("f₁ [Hz]"), std::string::npos);
 }
 
+// A platform path that starts on its path: the headline is the tracking of the path (no
+// "not settled" cards), each waypoint's distance when due; a waypoint due after the run's end and
+// a run shorter than the path's first second say that they were not measured.
+TEST(Report, APathJobLeadsWithTheTrackingOfItsPath) {
+  Folder dir;
+  auto path_run = [](const std::string& duration) {
+    const std::string text =
+        "[reference]\nkind = \"platform-path\"\nwaypoints = [[4, 10], [4.5, 10.2], [5, 10.4]]\n"
+        "[initial]\nplatform = [4, 10]\n[simulation]\nduration = " +
+        duration + "\n";
+    const Job job = parse_job(text, "job.toml").value();
+    const sim::Trajectory traj = *sim::simulate(job.scenario);
+    RunRecord record{"job.toml", text,        job, {}, {}, {{"simulate", 0.001}},
+                     traj.stats, traj.method, {}};
+    return ReportRun{"path", job, compute_metrics(job, traj), manifest_header(record)};
+  };
+  const ReportRun run = path_run("4");
+  const nlohmann::json& pp = run.metrics["platform_path"];
+  ASSERT_TRUE(pp["along_track"]["max_abs_after_first_second"].is_number());
+  const std::string html = render_report({run}, dir.path, {}).value();
+  const std::string cards = html.substr(0, html.find("<h2>Tracking</h2>"));
+  EXPECT_EQ(cards.find("settling"), std::string::npos) << cards;
+  EXPECT_EQ(cards.find("not settled"), std::string::npos) << cards;
+  EXPECT_NE(
+      cards.find("cross-track error (distance to the path), peak after the first "
+                 "second</div><div class=v>" +
+                 format_metric(pp["cross_track"]["max_abs_after_first_second"].get<double>()) +
+                 " m"),
+      std::string::npos)
+      << cards;
+  EXPECT_NE(
+      cards.find(format_metric(pp["along_track"]["max_abs_after_first_second"].get<double>()) +
+                 " m"),
+      std::string::npos);
+  ASSERT_EQ(pp["waypoints"].size(), 2u);
+  ASSERT_TRUE(pp["waypoints"][0]["distance"].is_number());
+  ASSERT_TRUE(pp["waypoints"][1]["distance"].is_null());  // due after 4 s
+  EXPECT_NE(cards.find("(1 of 2 measured)"), std::string::npos) << cards;
+  EXPECT_NE(
+      cards.find("waypoint 2, due at " + format_metric(pp["waypoints"][1]["due_at"].get<double>()) +
+                 " s: not measured"),
+      std::string::npos)
+      << cards;
+  // Within the path's first second nothing after it is measured, and no waypoint is due.
+  const ReportRun brief = path_run("0.5");
+  EXPECT_TRUE(
+      brief.metrics["platform_path"]["cross_track"]["max_abs_after_first_second"].is_null());
+  const std::string short_cards = render_report({brief}, dir.path, {}).value();
+  EXPECT_NE(short_cards.find("not measured: the run ends within the path's first second"),
+            std::string::npos);
+  EXPECT_NE(short_cards.find("not measured: the run ends before any is due"), std::string::npos);
+  // A job without a path keeps its settling cards.
+  const std::string paper = render_report({paper_run("paper")}, dir.path, {}).value();
+  EXPECT_NE(paper.find("θ₂ settling time (2 % band)"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace boomsim::server
