@@ -146,10 +146,10 @@ tl::expected<void, std::string> write_measured_csv(const sim::Trajectory& trajec
   char buf[32];
   for (const sim::MeasuredSample& m : trajectory.measured) {
     row.clear();
-    row.append(buf, write_number(buf, m.t));
+    row.append(buf, write_csv_number(buf, m.t));
     for (int i = 0; i < 12; ++i) {
       row.push_back(',');
-      row.append(buf, write_number(buf, i < 6 ? m.x1[i] : m.x2[i - 6]));
+      row.append(buf, write_csv_number(buf, i < 6 ? m.x1[i] : m.x2[i - 6]));
     }
     row.push_back('\n');
     file.write(row);
@@ -170,7 +170,7 @@ tl::expected<void, std::string> write_trajectory_csv(const sim::Trajectory& traj
   for (const sim::Sample& s : trajectory.samples) {
     row.clear();
     for (const CsvColumn& c : columns) {
-      row.append(buf, write_number(buf, c.get(s)));
+      row.append(buf, write_csv_number(buf, c.get(s)));
       row.push_back(',');
     }
     row.back() = '\n';
@@ -191,9 +191,9 @@ tl::expected<void, std::string> write_steps_csv(const sim::Trajectory& trajector
   char buf[32];
   for (const sim::StepRecord& s : trajectory.steps) {
     row.clear();
-    row.append(buf, write_number(buf, s.t));
+    row.append(buf, write_csv_number(buf, s.t));
     row.push_back(',');
-    row.append(buf, write_number(buf, s.h));
+    row.append(buf, write_csv_number(buf, s.h));
     row.push_back(',');
     row += std::to_string(s.order);
     row.push_back('\n');

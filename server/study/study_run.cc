@@ -68,7 +68,7 @@ std::string csv_field(const std::string& s) {
 }
 
 std::string csv_value(const json& v) {
-  if (v.is_number()) return format_number(v.get<double>());
+  if (v.is_number()) return csv_number(v.get<double>());
   if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
   if (v.is_string()) return csv_field(v.get<std::string>());
   return "";  // null, or not a single value
@@ -86,7 +86,7 @@ tl::expected<void, std::string> write_variants_csv(const Study& study, const fs:
     line = std::to_string(i);
     for (const auto& [key, value] : study.values(i)) {
       line += ',';
-      line.append(buf, write_number(buf, value));
+      line.append(buf, write_csv_number(buf, value));
     }
     out.write(line + "\n");
   }
@@ -651,7 +651,7 @@ tl::expected<VariantCounts, std::string> write_summary(const StudyFolder& folder
     line = std::to_string(i) + "," + status;
     for (const auto& [key, value] : study.values(i)) {
       line += ',';
-      line.append(buf, write_number(buf, value));
+      line.append(buf, write_csv_number(buf, value));
     }
     json metrics_row = json::object();
     for (const std::string& m : study.metrics) {

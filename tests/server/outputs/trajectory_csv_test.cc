@@ -67,6 +67,34 @@ TEST(TrajectoryCsv, RoundTripsEveryNumberExactly) {
   fs::remove(path);
 }
 
+// A value that is -0 (a product with a zero, a negated zero reference) is written 0 in every CSV
+// file of a run: trajectory.csv, steps.csv, measured.csv.
+TEST(TrajectoryCsv, NegativeZeroIsWrittenAsZero) {
+  boomsim::testing::TempFolder dir;
+  sim::Trajectory traj;
+  sim::Sample sample;
+  sample.t = -0.0;
+  sample.x1.setConstant(-0.0);
+  sample.x2.setConstant(-0.0);
+  sample.r.setConstant(-0.0);
+  sample.platform << -0.0, -0.0;
+  sample.energy = -0.0;
+  traj.samples.push_back(sample);
+  traj.steps.push_back({-0.0, -0.0, 1});
+  traj.measured.push_back({-0.0, sample.x1, sample.x2});
+  ASSERT_TRUE(write_trajectory_csv(traj, dir.path / "trajectory.csv"));
+  ASSERT_TRUE(write_steps_csv(traj, dir.path / "steps.csv"));
+  ASSERT_TRUE(write_measured_csv(traj, dir.path / "measured.csv"));
+  for (const char* name : {"trajectory.csv", "steps.csv", "measured.csv"}) {
+    std::ifstream in(dir.path / name);
+    std::string header, row;
+    std::getline(in, header);
+    ASSERT_TRUE(std::getline(in, row)) << name;
+    EXPECT_EQ(("," + row + ",").find(",-0,"), std::string::npos) << name << ": " << row;
+    EXPECT_EQ(row.rfind("0,", 0), 0u) << name << ": " << row;
+  }
+}
+
 // A 0.2 s paper run written into `dir` as a run writes it: trajectory.csv and steps.csv.
 sim::Trajectory written_run(const fs::path& dir, sim::Scenario& s) {
   s.solver.duration = 0.2;

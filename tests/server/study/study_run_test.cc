@@ -129,6 +129,23 @@ TEST(StudyRun, TheSummaryIsTheSameForOneWorkerAndForFour) {
             read_text(tmp.path / "four" / "variants.csv"));
 }
 
+// A value -0 (here a grid's) is written 0 in variants.csv and summary.csv.
+TEST(StudyRun, NoCsvFileWritesNegativeZero) {
+  testing::TempFolder tmp;
+  auto folder = open_folder(
+      "name = \"signs\"\nmetrics = [\"peak_joint_torque.Q2\"]\n"
+      "[[grid]]\nkey = \"initial.theta1_dot\"\nvalues = [-0.0, 0.001]\n",
+      tmp.path / "signs");
+  ASSERT_TRUE(folder) << folder.error();
+  EXPECT_EQ(run_all(*folder, 2).completed, 2u);
+  for (const char* name : {"summary.csv", "variants.csv"}) {
+    const std::string text = read_text(tmp.path / "signs" / name);
+    EXPECT_EQ(text.find(",-0\n"), std::string::npos) << name << ":\n" << text;
+    EXPECT_EQ(text.find(",-0,"), std::string::npos) << name << ":\n" << text;
+  }
+  EXPECT_NE(read_text(tmp.path / "signs" / "variants.csv").find("\n0,0\n"), std::string::npos);
+}
+
 TEST(StudyRun, TheResolvedStudyBesideItsBaseGivesTheSameStudyAndVariants) {
   testing::TempFolder tmp;
   const std::string text =
