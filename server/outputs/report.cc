@@ -16,6 +16,7 @@
 
 #include "render/markup.h"
 #include "server/base/atomic_file.h"
+#include "server/base/number_format.h"
 #include "server/outputs/frequencies.h"
 #include "server/outputs/metrics.h"
 #include "server/outputs/report_cards.h"
@@ -275,7 +276,27 @@ std::string single_run(const ReportRun& run) {
   return h.str();
 }
 
-// Every value of a resolved job by its dotted key ("controller.c1" -> "20"), as TOML prints it.
+// A job's value as the job writes it: numbers shortest round trip (0.35, not toml++'s
+// 0.34999999999999998), arrays and inline tables item by item, the rest as TOML prints it.
+std::string value_text(const toml::node& node) {
+  if (const auto* f = node.as_floating_point()) return format_number(f->get());
+  if (const auto* a = node.as_array()) {
+    std::string text = "[";
+    for (std::size_t i = 0; i < a->size(); ++i) text += (i ? ", " : "") + value_text((*a)[i]);
+    return text + "]";
+  }
+  if (const auto* t = node.as_table()) {
+    std::string text = "{";
+    for (const auto& [key, item] : *t)
+      text += (text.size() > 1 ? ", " : " ") + std::string(key.str()) + " = " + value_text(item);
+    return text + " }";
+  }
+  std::ostringstream text;
+  node.visit([&](const auto& value) { text << value; });
+  return text.str();
+}
+
+// Every value of a resolved job by its dotted key ("controller.c1" -> "20"), as the job writes it.
 std::map<std::string, std::string> job_values(const Job& job) {
   std::map<std::string, std::string> out;
   toml::table parsed;
@@ -295,9 +316,7 @@ std::map<std::string, std::string> job_values(const Job& job) {
           if (const toml::table* sub = node.as_table()) {
             walk(*sub, path);
           } else {
-            std::ostringstream text;
-            node.visit([&](const auto& value) { text << value; });
-            out[path] = text.str();
+            out[path] = value_text(node);
           }
         }
       };
@@ -325,12 +344,15 @@ constexpr KeyMetric kKeyMetrics[] = {
     {"peak joint torque |Q₂|", "peak_joint_torque.Q2", "N m"},
 };
 
-// "+0.012 (+4.1 %) worse": a run's value against the first run's, where lower is better.
-std::string change_cell(const json& base, const json& v) {
+// "+0.012 (+4.1 %) worse": a run's value against the first run's, where lower is better. A base
+// within `floor` of 0 (the solver's resolution) has no relative change to speak of: "from ~0".
+std::string change_cell(const json& base, const json& v, double floor) {
   if (!base.is_number() || !v.is_number()) return "<td class=na>—</td>";
   const double b = base.get<double>(), x = v.get<double>(), d = x - b;
   std::string text = (d > 0 ? "+" : "") + format_metric(d);
-  if (b != 0) {
+  if (std::abs(b) <= floor) {
+    if (d != 0) text += " (from ~0)";
+  } else {
     char rel[48];
     std::snprintf(rel, sizeof rel, " (%+.3g %%)", 100 * d / std::abs(b));
     text += rel;
@@ -402,11 +424,17 @@ std::string comparison(const std::vector<ReportRun>& runs) {
     if (i > 0) h << "<th>change</th>";
   }
   h << "</tr>";
+  // The first run's resolution: a value within it is zero as far as the run can tell.
+  const json& base = runs.front().metrics;
+  const double floor =
+      base.contains("settling_noise_floor") && base["settling_noise_floor"].is_number()
+          ? base["settling_noise_floor"].get<double>()
+          : 0.0;
   for (const KeyMetric& k : kKeyMetrics) {
     h << "<tr><td>" << k.label << "</td><td>" << k.unit << "</td>";
     for (std::size_t i = 0; i < runs.size(); ++i) {
       h << value_cell(runs[i].metrics, k.path, get(i, k.path));
-      if (i > 0) h << change_cell(get(0, k.path), get(i, k.path));
+      if (i > 0) h << change_cell(get(0, k.path), get(i, k.path), floor);
     }
     h << "</tr>";
   }

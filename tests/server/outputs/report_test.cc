@@ -131,6 +131,29 @@ TEST(Report, AFigureNotDrawnIsLeftOut) {
   EXPECT_NE(html->find("No figures were drawn"), std::string::npos);
 }
 
+// A job's values as written (0.35, not toml++'s 0.34999999999999998), and a base that is zero to
+// the solver's resolution gets no relative change (it read "+1.1e+11 %"): "from ~0".
+TEST(Report, AComparisonShowsValuesAsWrittenAndNoPercentOfAZeroBase) {
+  Folder dir;
+  ReportRun base = paper_run("base");
+  ReportRun other = paper_run("other", [](Job& j) {
+    j.scenario.vehicle.load = 0.35;
+    j.scenario.controller.c1 = 0.1;
+  });
+  base.metrics["max_abs"]["theta2"] = 1e-13;  // below the noise floor (100 atol = 1e-8)
+  other.metrics["max_abs"]["theta2"] = 0.011;
+  const std::string html = render_report({base, other}, dir.path, {}).value();
+  EXPECT_NE(html.find("<td>vehicle.load</td><td>"), std::string::npos);
+  EXPECT_NE(html.find("<td>0.35</td>"), std::string::npos) << html;
+  EXPECT_NE(html.find("<td>0.1</td>"), std::string::npos);
+  EXPECT_EQ(html.find("0.34999"), std::string::npos);
+  const std::size_t row = html.find("<td>θ₂ max |error|</td>");
+  ASSERT_NE(row, std::string::npos);
+  const std::string cells = html.substr(row, html.find("</tr>", row) - row);
+  EXPECT_NE(cells.find("+0.011 (from ~0) worse"), std::string::npos) << cells;
+  EXPECT_EQ(cells.find('%'), std::string::npos) << cells;
+}
+
 TEST(Report, NumbersArePrintedToFourSignificantDigits) {
   EXPECT_EQ(format_metric(0.290585), "0.2906");
   EXPECT_EQ(format_metric(4974320.36), "4.974e+06");
