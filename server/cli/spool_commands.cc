@@ -132,6 +132,24 @@ int exit_code_of(JobState state) {
   }
 }
 
+// `fetch ID PART` of a job whose results hold no PART: says so and lists what they hold, and
+// makes no folder.
+int nothing_to_fetch(const std::string& id, const std::string& what,
+                     std::vector<std::string> present) {
+  std::sort(present.begin(), present.end());
+  std::cerr << "boomsim: " << id << " has no " << (what == "all" ? "result files" : what)
+            << (what == "video" ? " (its job asked for none, or it was not written)" : "")
+            << ": nothing fetched";
+  if (present.empty()) {
+    std::cerr << "; its results folder is empty\n";
+    return kExitOther;
+  }
+  std::cerr << "; its results hold:";
+  for (const std::string& name : present) std::cerr << " " << printable(name);
+  std::cerr << " (fetch " << id << " all, or one of video, figures, report, csv)\n";
+  return kExitOther;
+}
+
 }  // namespace
 
 int command_submit(const std::vector<std::string>& args) {
@@ -348,11 +366,14 @@ int command_fetch(const std::vector<std::string>& args) {
   // followed in neither direction: one in results/ is skipped (and refused when it appears
   // between the listing and the copy), one planted in DIR is replaced by the file.
   std::vector<fs::path> files;
+  std::vector<std::string> present, skipped;  // every result file; the links, not followed
   std::error_code ec;
   for (fs::directory_iterator e(results, ec), end; !ec && e != end; e.increment(ec)) {
     const std::string name = e->path().filename().string();
-    if (e->symlink_status().type() == fs::file_type::regular && wanted(name))
-      files.push_back(e->path());
+    const bool regular = e->symlink_status().type() == fs::file_type::regular;
+    if (regular) present.push_back(name);
+    if (!regular && wanted(name)) skipped.push_back(name);
+    if (regular && wanted(name)) files.push_back(e->path());
   }
   if (ec) {
     std::cerr << "boomsim: cannot fetch " << id << ": cannot read " << results.string() << ": "
@@ -364,6 +385,11 @@ int command_fetch(const std::vector<std::string>& args) {
     std::cerr << "\n";
     return kExitOther;
   }
+  for (const std::string& name : skipped) {
+    std::cerr << "boomsim: skipped " << printable(name)
+              << ": not a regular file in the results (a link is not followed)\n";
+  }
+  if (files.empty()) return nothing_to_fetch(id, what, present);
   const fs::path out = cl.get("--out") ? fs::path(*cl.get("--out")) : fs::path(id);
   // DIR (or the default ./ID) a link someone planted: refused, or with --force replaced.
   if (auto made = make_output_folder(out, cl.has("--force")); !made) {

@@ -1157,6 +1157,32 @@ TEST_F(Daemon, FetchAndLogsFollowNoLinkAndNothingPrintsControlCharacters) {
   EXPECT_NE(client("wait " + id).second.find("m\\x1b]0;owned\\x07"), std::string::npos);
 }
 
+// fetch ID video of a job without a video printed "fetched 0 files" and left an empty folder; a
+// linked result file was skipped without a word.
+TEST_F(Daemon, FetchOfAPartAJobHasNotSaysSoAndListsWhatItHas) {
+  run_daemon();
+  const std::string id =
+      submit("name = \"csv-only\"\noutputs = [\"csv\"]\n[simulation]\nduration = 0.3\n");
+  ASSERT_EQ(wait_final(id).state, JobState::completed);
+  const fs::path out = folder.path / "video-out";
+  auto [rc, text] = client("fetch " + id + " video --out " + out.string());
+  const std::string err = read(folder.path / "err");
+  EXPECT_EQ(rc, 1) << text << err;
+  EXPECT_EQ(text.find("fetched 0 files"), std::string::npos) << text;
+  EXPECT_NE(err.find(id + " has no video"), std::string::npos) << err;
+  EXPECT_NE(err.find("its results hold:"), std::string::npos) << err;
+  EXPECT_NE(err.find(" trajectory.csv"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(out)) << "a fetch of nothing made its folder";
+  // A linked result file is skipped, by name.
+  std::ofstream(folder.path / "secret") << "the secret\n";
+  fs::create_symlink(folder.path / "secret", spool().job_folder(id) / "results" / "secret.csv");
+  auto [csv_rc, csv_text] = client("fetch " + id + " csv --out " + out.string());
+  EXPECT_EQ(csv_rc, 0) << csv_text;
+  EXPECT_NE(read(folder.path / "err").find("skipped secret.csv"), std::string::npos)
+      << read(folder.path / "err");
+  EXPECT_FALSE(fs::exists(out / "secret.csv"));
+}
+
 TEST_F(Daemon, AJobOverItsWallTimeEndsTimeoutAndSighupReloadsTheLimits) {
   run_daemon("wall_time = 600\n");
   config("wall_time = 1\n");  // rewritten in place; the daemon reads it on SIGHUP
