@@ -1,6 +1,6 @@
-// The makers of the job keys' rows (server/job/job_keys.cc's table): where a row's value lives
-// (the member of one of the targets), and a maker per row type with what every row of the type
-// has, then what a row adds (`.kinds("ramp").rule("...")`). Included by job_keys.cc only.
+// The makers of the job keys' rows (server/job/job_keys.cc's table): a maker per row type with
+// what every row of the type has, then what a row adds (`.kinds("ramp").rule("...")`); where a
+// row's value lives is key_slots.h's. Included by job_keys.cc only.
 #pragma once
 
 #include <string_view>
@@ -8,31 +8,6 @@
 #include "server/job/job_keys.h"
 
 namespace boomsim::server::key_makers {
-
-template <class S, class T>
-S struct_of(T S::*);
-
-// The member M of its struct among the targets.
-template <auto M>
-Slot field(const KeyTargets& t) {
-  return &(t.get<decltype(struct_of(M))>().*M);
-}
-// Item I of the array member M ([initial]'s coordinates).
-template <auto M, int I>
-Slot item(const KeyTargets& t) {
-  return &(t.get<decltype(struct_of(M))>().*M)[I];
-}
-// Member N of the struct member M ([figures]' canvas).
-template <auto M, auto N>
-Slot nested(const KeyTargets& t) {
-  return &((t.get<decltype(struct_of(M))>().*M).*N);
-}
-// The number M with the "auto" flag F beside it ([video] speed).
-template <auto M, auto F>
-Slot flagged(const KeyTargets& t) {
-  auto& s = t.get<decltype(struct_of(M))>();
-  return FlaggedNumber{&(s.*M), &(s.*F)};
-}
 
 // A row as the table writes it: the maker of its type with what every row of the type has, then
 // what it adds (`.kinds("ramp").rule("...")`).

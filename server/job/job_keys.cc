@@ -4,21 +4,14 @@
 #include <algorithm>
 
 #include "server/job/job_key_makers.h"
+#include "server/job/key_slots.h"
 
 namespace boomsim::server {
 namespace {
 
 using namespace key_makers;  // NOLINT(google-build-using-namespace): the table's vocabulary
-
-// [reference]'s kind: the reference itself, whose form is the kind.
-Slot reference_kind(const KeyTargets& t) {
-  return &t.get<sim::Reference>();
-}
-// The shaper's frequency, "auto" flagged in the draft.
-Slot shaper_frequency(const KeyTargets& t) {
-  return FlaggedNumber{&t.get<sim::Shaping>().frequency,
-                       &t.get<sim::Draft>().shaper_frequency_auto};
-}
+using key_slots::field, key_slots::item, key_slots::nested, key_slots::flagged;
+using key_slots::reference_kind, key_slots::shaper_frequency;
 
 using Vehicle = sim::VehicleParameters;
 using Initial = sim::InitialState;
@@ -168,7 +161,8 @@ constexpr JobKey kJobKeys[] = {
         .kinds("quintic"),
     number("reference", "start_time", field<&sim::Quintic::start_time>, kTime, "s", "`0`",
            "`quintic`: when the move happens")
-        .kinds("quintic"),
+        .kinds("quintic")
+        .rule("before `duration`"),
     number("reference", "end_time", field<&sim::Quintic::end_time>, kTime, "s", "`10`",
            "`quintic`: when the move happens")
         .kinds("quintic")
@@ -206,7 +200,8 @@ constexpr JobKey kJobKeys[] = {
         .kinds("platform-path"),
     number("reference", "start_time", field<&sim::PlatformPath::start_time>, kTime, "s", "`0`",
            "`platform-path`: when the first segment starts")
-        .kinds("platform-path"),
+        .kinds("platform-path")
+        .rule("before `duration`"),
     custom("reference", "elbow", field<&sim::PlatformPath::elbow>, "the initial pose's",
            "`platform-path`: the knuckle above (θ1 > θ2) or below the line from the foot to "
            "the platform")
@@ -225,6 +220,7 @@ constexpr JobKey kJobKeys[] = {
                    "linearised at the initial state (the resolved job holds the number)")
         .kinds("quintic platform-path")
         .with<&JobKey::what>("a frequency in Hz")
+        .rule("with a shaper, its last impulse within `duration`")
         .comment("Hz")
         .read_rank(3),
     number("reference", "shaper_damping", field<&sim::Shaping::damping>, kDampingRatio, "",
@@ -348,7 +344,7 @@ constexpr JobKey kJobKeys[] = {
            "m/s", "`0`", "a sinusoidal gust on the wind"),
     number("disturbance", "gust_period", field<&Disturbance::gust_period>, kTime, "s", "`0`",
            "the gust's period")
-        .rule("> 0 with an amplitude"),
+        .rule("> 0 with an amplitude, and at least 4 `sample_interval`s"),
     number("disturbance", "basket_area", field<&Disturbance::basket_area>, Bound{0, 100}, "m^2",
            "`2`", kDrag),
     number("disturbance", "drag_coefficient", field<&Disturbance::drag_coefficient>, Bound{0, 10},

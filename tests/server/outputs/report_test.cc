@@ -131,6 +131,29 @@ TEST(Report, AFigureNotDrawnIsLeftOut) {
   EXPECT_NE(html->find("No figures were drawn"), std::string::npos);
 }
 
+// A job's values as written (0.35, not toml++'s 0.34999999999999998), and a base that is zero to
+// the solver's resolution gets no relative change (it read "+1.1e+11 %"): "from ~0".
+TEST(Report, AComparisonShowsValuesAsWrittenAndNoPercentOfAZeroBase) {
+  Folder dir;
+  ReportRun base = paper_run("base");
+  ReportRun other = paper_run("other", [](Job& j) {
+    j.scenario.vehicle.load = 0.35;
+    j.scenario.controller.c1 = 0.1;
+  });
+  base.metrics["max_abs"]["theta2"] = 1e-13;  // below the noise floor (100 atol = 1e-8)
+  other.metrics["max_abs"]["theta2"] = 0.011;
+  const std::string html = render_report({base, other}, dir.path, {}).value();
+  EXPECT_NE(html.find("<td>vehicle.load</td><td>"), std::string::npos);
+  EXPECT_NE(html.find("<td>0.35</td>"), std::string::npos) << html;
+  EXPECT_NE(html.find("<td>0.1</td>"), std::string::npos);
+  EXPECT_EQ(html.find("0.34999"), std::string::npos);
+  const std::size_t row = html.find("<td>θ₂ max |error|</td>");
+  ASSERT_NE(row, std::string::npos);
+  const std::string cells = html.substr(row, html.find("</tr>", row) - row);
+  EXPECT_NE(cells.find("+0.011 (from ~0) worse"), std::string::npos) << cells;
+  EXPECT_EQ(cells.find('%'), std::string::npos) << cells;
+}
+
 TEST(Report, NumbersArePrintedToFourSignificantDigits) {
   EXPECT_EQ(format_metric(0.290585), "0.2906");
   EXPECT_EQ(format_metric(4974320.36), "4.974e+06");
@@ -179,6 +202,62 @@ TEST(Report, AClampedFreeRunHasTheSwayAmongItsCardsAndAPinnedPinnedOneNone) {
   EXPECT_EQ(pinned.find("platform sway"), std::string::npos);
   EXPECT_NE(pinned.find("<h2>Frequencies</h2>"), std::string::npos);
   EXPECT_EQ(pinned.find("f₁ [Hz]"), std::string::npos);
+}
+
+// A platform path that starts on its path: the headline is the tracking of the path (no
+// "not settled" cards), each waypoint's distance when due; a waypoint due after the run's end and
+// a run shorter than the path's first second say that they were not measured.
+TEST(Report, APathJobLeadsWithTheTrackingOfItsPath) {
+  Folder dir;
+  auto path_run = [](const std::string& duration) {
+    const std::string text =
+        "[reference]\nkind = \"platform-path\"\nwaypoints = [[4, 10], [4.5, 10.2], [5, 10.4]]\n"
+        "[initial]\nplatform = [4, 10]\n[simulation]\nduration = " +
+        duration + "\n";
+    const Job job = parse_job(text, "job.toml").value();
+    const sim::Trajectory traj = *sim::simulate(job.scenario);
+    RunRecord record{"job.toml", text,        job, {}, {}, {{"simulate", 0.001}},
+                     traj.stats, traj.method, {}};
+    return ReportRun{"path", job, compute_metrics(job, traj), manifest_header(record)};
+  };
+  const ReportRun run = path_run("4");
+  const nlohmann::json& pp = run.metrics["platform_path"];
+  ASSERT_TRUE(pp["along_track"]["max_abs_after_first_second"].is_number());
+  const std::string html = render_report({run}, dir.path, {}).value();
+  const std::string cards = html.substr(0, html.find("<h2>Tracking</h2>"));
+  EXPECT_EQ(cards.find("settling"), std::string::npos) << cards;
+  EXPECT_EQ(cards.find("not settled"), std::string::npos) << cards;
+  EXPECT_NE(
+      cards.find("cross-track error (distance to the path), peak after the first "
+                 "second</div><div class=v>" +
+                 format_metric(pp["cross_track"]["max_abs_after_first_second"].get<double>()) +
+                 " m"),
+      std::string::npos)
+      << cards;
+  EXPECT_NE(
+      cards.find(format_metric(pp["along_track"]["max_abs_after_first_second"].get<double>()) +
+                 " m"),
+      std::string::npos);
+  ASSERT_EQ(pp["waypoints"].size(), 2u);
+  ASSERT_TRUE(pp["waypoints"][0]["distance"].is_number());
+  ASSERT_TRUE(pp["waypoints"][1]["distance"].is_null());  // due after 4 s
+  EXPECT_NE(cards.find("(1 of 2 measured)"), std::string::npos) << cards;
+  EXPECT_NE(
+      cards.find("waypoint 2, due at " + format_metric(pp["waypoints"][1]["due_at"].get<double>()) +
+                 " s: not measured"),
+      std::string::npos)
+      << cards;
+  // Within the path's first second nothing after it is measured, and no waypoint is due.
+  const ReportRun brief = path_run("0.5");
+  EXPECT_TRUE(
+      brief.metrics["platform_path"]["cross_track"]["max_abs_after_first_second"].is_null());
+  const std::string short_cards = render_report({brief}, dir.path, {}).value();
+  EXPECT_NE(short_cards.find("not measured: the run ends within the path's first second"),
+            std::string::npos);
+  EXPECT_NE(short_cards.find("not measured: the run ends before any is due"), std::string::npos);
+  // A job without a path keeps its settling cards.
+  const std::string paper = render_report({paper_run("paper")}, dir.path, {}).value();
+  EXPECT_NE(paper.find("θ₂ settling time (2 % band)"), std::string::npos);
 }
 
 }  // namespace
