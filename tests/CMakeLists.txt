@@ -100,6 +100,7 @@ foreach(t png_test figures_test meshes_test scene_test scene_geometry_test scene
 endforeach()
 boomsim_test(job_test server/job/job_test.cc LINK boomsim_job)
 boomsim_test(job_keys_test server/job/job_keys_test.cc LINK boomsim_job)
+boomsim_test(warnings_test server/job/warnings_test.cc LINK boomsim_job)
 boomsim_test(key_rows_test server/job/key_rows_test.cc LINK boomsim_job)
 boomsim_test(study_test server/study/study_test.cc LINK boomsim_study)
 boomsim_test(study_run_test server/study/study_run_test.cc LINK boomsim_study)

@@ -8,6 +8,7 @@ add_library(boomsim_job
   job_keys_markdown.cc
   key_rows.cc
   job_file.cc
+  warnings.cc
 )
 target_link_libraries(boomsim_job
   PUBLIC boomsim_base boomsim_sim boomsim_render_spec tomlplusplus::tomlplusplus tl::expected)

@@ -37,7 +37,8 @@ tl::expected<LoadedJob, std::string> load_job(const std::optional<std::string>& 
     return tl::unexpected(job.error().message() + "boomsim: " + source + ": invalid job (" +
                           std::to_string(n) + (n == 1 ? " problem)\n" : " problems)\n"));
   }
-  return LoadedJob{*job, text, source};
+  std::vector<JobWarning> warnings = job_warnings(text, source, *job);
+  return LoadedJob{std::move(*job), std::move(text), source, std::move(warnings)};
 }
 
 }  // namespace boomsim::server

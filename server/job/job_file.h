@@ -8,13 +8,15 @@
 #include <tl/expected.hpp>
 
 #include "server/job/job.h"
+#include "server/job/warnings.h"
 
 namespace boomsim::server {
 
 struct LoadedJob {
   Job job;
-  std::string text;    // the file's bytes, for the manifest's hash
-  std::string source;  // its path, or "(embedded paper job)"
+  std::string text;                  // the file's bytes, for the manifest's hash
+  std::string source;                // its path, or "(embedded paper job)"
+  std::vector<JobWarning> warnings;  // what is probably a mistake (server/job/warnings.h)
 };
 
 // Reads and validates `path` (none: the embedded paper job). The error is the whole text to

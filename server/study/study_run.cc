@@ -409,8 +409,9 @@ tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder,
         const OutputSet outputs = variant_outputs(study, how.extra);
         ProgressLine quiet{ProgressLine::Quiet{}};
         RunSettings settings{Durability::none, {{"variant", variant}}};
-        if (auto r = write_run(LoadedJob{std::move(*job), text, source}, out, outputs, module,
-                               quiet, settings);
+        std::vector<JobWarning> warnings = job_warnings(text, source, *job);
+        if (auto r = write_run(LoadedJob{std::move(*job), text, source, std::move(warnings)}, out,
+                               outputs, module, quiet, settings);
             !r) {
           failure = r.error();
         }
