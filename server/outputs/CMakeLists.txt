@@ -8,6 +8,7 @@ add_library(boomsim_outputs
   linear_model.cc
   report.cc
   check.cc
+  warnings_report.cc
 )
 target_link_libraries(boomsim_outputs
   PUBLIC boomsim_job boomsim_base boomsim_sim boomsim_render_spec nlohmann_json::nlohmann_json

@@ -16,6 +16,7 @@
 
 #include "server/outputs/envelope.h"
 #include "server/outputs/frequencies.h"
+#include "server/outputs/warnings_report.h"
 #include "sim/version.h"
 
 namespace boomsim::server {
@@ -143,6 +144,7 @@ json manifest_header(const RunRecord& run) {
       {"frequencies", frequencies_json(run.job.scenario)},
       {"ended", run_ended(run.envelope)},
       {"envelope", envelope_record(run.envelope)},
+      {"warnings", warnings_json(run.warnings)},
       {"host", host},
       {"started", iso_utc(run.started)},
       {"finished", iso_utc(run.finished)},

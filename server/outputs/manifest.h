@@ -13,6 +13,7 @@
 #include <tl/expected.hpp>
 
 #include "server/job/job.h"
+#include "server/job/warnings.h"
 
 namespace boomsim::server {
 
@@ -47,9 +48,10 @@ struct RunRecord {
   std::chrono::system_clock::time_point finished;
   std::vector<StageTiming> stages;
   sim::SolverStatistics solver;
-  sim::MethodUsed method;  // what integrated the run (the job's method, or auto's pick)
+  sim::MethodUsed method;         // what integrated the run (the job's method, or auto's pick)
   sim::EnvelopeOutcome envelope;  // the limits crossed, and whether they ended the run
   std::optional<VideoRecord> video;
+  std::vector<JobWarning> warnings;  // the job's (server/job/warnings.h)
 };
 
 // Everything but the file list (what the report shows as provenance).

@@ -18,6 +18,7 @@
 #include "server/base/atomic_file.h"
 #include "server/outputs/frequencies.h"
 #include "server/outputs/metrics.h"
+#include "server/outputs/warnings_report.h"
 
 namespace boomsim::server {
 namespace {
@@ -610,7 +611,7 @@ tl::expected<std::string, std::string> render_report(const std::vector<ReportRun
       h << (i ? ", " : "Runs: ") << "<b>" << html_escape(runs[i].label) << "</b>";
     }
   }
-  h << "</p>";
+  h << "</p>" << warnings_html(runs);
   h << (runs.size() == 1 ? single_run(first) : comparison(runs));
 
   h << "<h2>Figures</h2><div class=figs>";

@@ -315,7 +315,8 @@ tl::expected<RunEnd, RunFailure> write_run(const LoadedJob& loaded, const fs::pa
     return tl::unexpected(other("the render module was not loaded"));
   }
   RunRecord record{
-      loaded.source, loaded.text, job, std::chrono::system_clock::now(), {}, {}, {}, {}, {}};
+      loaded.source,  loaded.text, job, std::chrono::system_clock::now(), {}, {}, {}, {}, {}, {},
+      loaded.warnings};
   RunContext run{loaded, out_dir, settings.durability, progress, record};
   if (auto w = write_file_atomically(out_dir / "job.resolved.toml", resolved_job_toml(job),
                                      settings.durability);
