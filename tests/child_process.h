@@ -54,4 +54,31 @@ inline int wait_child(pid_t pid, rusage* usage = nullptr) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+// What a finished command said: its exit (as wait_child gives it), standard output and error.
+struct CommandResult {
+  int exit_code;
+  std::string out;
+  std::string err;
+};
+
+// Runs `binary ARGS` in `dir` to its end, its output caught in two files there (removed after).
+inline CommandResult run_command(const char* binary, const std::filesystem::path& dir,
+                                 std::vector<std::string> args) {
+  const std::filesystem::path out = dir / ".stdout", err = dir / ".stderr";
+  const int code = wait_child(start_child(binary, std::move(args), {dir, out, err, {}}));
+  auto text = [](const std::filesystem::path& p) {
+    std::FILE* f = std::fopen(p.c_str(), "rb");
+    std::string s;
+    if (!f) return s;
+    char buffer[4096];
+    for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, f)) > 0;) s.append(buffer, n);
+    std::fclose(f);
+    return s;
+  };
+  CommandResult r{code, text(out), text(err)};
+  std::filesystem::remove(out);
+  std::filesystem::remove(err);
+  return r;
+}
+
 }  // namespace boomsim::testing

@@ -20,12 +20,14 @@
 #include "server/base/atomic_file.h"
 #include "server/base/command_line.h"
 #include "server/base/number_format.h"
+#include "server/base/text.h"
 #include "server/cli/linear_cli.h"
 #include "server/cli/spool_commands.h"
 #include "server/cli/study_cli.h"
 #include "server/job/job.h"
 #include "server/job/job_file.h"
 #include "server/job/job_keys.h"
+#include "server/job/warnings.h"
 #include "server/outputs/check.h"
 #include "server/outputs/envelope.h"
 #include "server/outputs/report.h"
@@ -40,13 +42,13 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kUsage =
-    "usage: boomsim run [JOB] [--out DIR] [--only LIST] [--force]\n"
+    "usage: boomsim run [JOB] [--out DIR] [--only LIST] [--force] [--strict]\n"
     "       boomsim submit JOB [--spool DIR] [--parsable] [--test-only]\n"
     "       boomsim status [ID] [--json] | list [--state S] [--json] | wait ID [--timeout S]\n"
     "       boomsim cancel ID | fetch ID [--out DIR] [--force] [video|figures|report|csv|all]\n"
     "       boomsim logs ID\n"
     "       boomsim validate JOB [--max-duration S] [--max-pixels N] [--max-fps N]\n"
-    "                        [--max-frames N] [--max-steps N] [--print-name]\n"
+    "                        [--max-frames N] [--max-steps N] [--print-name] [--strict]\n"
     "       boomsim figures RUN_DIR [RUN_DIR ...] --out DIR [--sets LIST] [--formats LIST] "
     "[--force]\n"
     "       boomsim check RUN_DIR --expect EXPECT.toml\n"
@@ -66,6 +68,8 @@ constexpr const char* kUsage =
     "validate  check JOB and print its problems (file:line:column: key: what is wrong;\n"
     "          accepted: what is accepted). The --max options check a server's limits, as\n"
     "          boomsimd does; --print-name prints only the job's name.\n"
+    "          run and validate print a job's warnings (file:line:column: key: warning: what\n"
+    "          is probably a mistake); --strict makes them errors (exit 2, nothing written).\n"
     "figures   redraw figures from finished runs, overlaid with a legend naming each run.\n"
     "          --sets: paper, modes, forces, energy, solver, vehicle, sway; --formats: png,\n"
     "          svg (defaults: the first run's [figures]).\n"
@@ -92,21 +96,25 @@ constexpr const char* kUsage =
 const std::map<std::string, std::string>& command_help() {
   static const std::map<std::string, std::string> help = {
       {"run",
-       "usage: boomsim run [JOB] [--out DIR] [--only LIST] [--force]\n"
+       "usage: boomsim run [JOB] [--out DIR] [--only LIST] [--force] [--strict]\n"
        "simulate JOB (default: the paper's Section IV job, embedded) and write its outputs into\n"
        "DIR (default ./boomsim-out/<name>/). --only takes a comma list of outputs: csv\n"
        "(trajectory.csv, steps.csv), figures, video (video.mp4 and still_<t>.png), report\n"
        "(report.html); job.resolved.toml, metrics.json and manifest.json are always written.\n"
        "DIR holds exactly this run: it appears whole when the run succeeds, replacing an earlier\n"
-       "run; a folder that is not a run is replaced only with --force.\n"},
+       "run; a folder that is not a run is replaced only with --force. The job's warnings\n"
+       "(file:line:column: key: warning: ...) are printed and listed in manifest.json and the\n"
+       "report; --strict makes them errors (exit 2, nothing written).\n"},
       {"study", std::string(kStudyHelp)},
       {"linearize", std::string(kLinearizeHelp)},
       {"validate",
        "usage: boomsim validate JOB [--max-duration S] [--max-pixels N] [--max-fps N]\n"
-       "                        [--max-frames N] [--max-steps N] [--print-name]\n"
+       "                        [--max-frames N] [--max-steps N] [--print-name] [--strict]\n"
        "check JOB and print its problems (file:line:column: key: what is wrong; accepted: what\n"
        "is accepted). The --max options check a server's limits, as boomsimd does;\n"
-       "--print-name prints only the job's name.\n"},
+       "--print-name prints only the job's name. Warnings (file:line:column: key: warning:\n"
+       "what is probably a mistake) are printed, but not with --print-name; --strict makes\n"
+       "them errors (exit 2).\n"},
       {"figures",
        "usage: boomsim figures RUN_DIR [RUN_DIR ...] --out DIR [--sets LIST] [--formats LIST]\n"
        "                       [--force]\n"
@@ -150,6 +158,7 @@ struct RunOptions {
   std::optional<std::string> out_dir;
   std::optional<OutputSet> outputs;  // --only; else the job's `outputs`
   bool force = false;                // replace what --out holds, even if not a run
+  bool strict = false;               // the job's warnings are errors
 };
 
 // A comma list whose every item is one of `accepted`, in the order given.
@@ -180,7 +189,7 @@ OutputSet parse_only(const std::string& list) {
 }
 
 RunOptions parse_run_options(const std::vector<std::string>& args) {
-  const CommandLine cl = parse_command_line(args, {"--out", "--only"}, {"--force"});
+  const CommandLine cl = parse_command_line(args, {"--out", "--only"}, {"--force", "--strict"});
   if (cl.positional.size() > 1) {
     throw UsageError{"only one job file may be given, got '" + cl.positional[0] + "' and '" +
                      cl.positional[1] + "'"};
@@ -190,6 +199,7 @@ RunOptions parse_run_options(const std::vector<std::string>& args) {
   opts.out_dir = cl.get("--out");
   if (auto only = cl.get("--only")) opts.outputs = parse_only(*only);
   opts.force = cl.has("--force");
+  opts.strict = cl.has("--strict");
   return opts;
 }
 
@@ -201,6 +211,17 @@ std::optional<LoadedJob> load_job_or_print(const std::optional<std::string>& pat
     return std::nullopt;
   }
   return std::move(*loaded);
+}
+
+// Prints the job's warnings (unless `quiet`); with --strict they are errors, said after them:
+// false when the job may not be used.
+bool warnings_allow(const LoadedJob& loaded, bool strict, bool quiet = false) {
+  if (!quiet || strict) std::cerr << warnings_text(loaded.warnings);
+  if (!strict || loaded.warnings.empty()) return true;
+  const std::size_t n = loaded.warnings.size();
+  std::cerr << "boomsim: " << printable(loaded.source) << ": invalid job under --strict (" << n
+            << (n == 1 ? " warning)\n" : " warnings)\n");
+  return false;
 }
 
 // A JSON file of a finished run's folder; such folders may be shared, so links are not followed.
@@ -294,7 +315,7 @@ void print_envelope(const std::string& source, const sim::EnvelopeOutcome& envel
 int command_run(const std::vector<std::string>& args) {
   const RunOptions opts = parse_run_options(args);
   const std::optional<LoadedJob> loaded = load_job_or_print(opts.job_path);
-  if (!loaded) return kExitInvalidJob;
+  if (!loaded || !warnings_allow(*loaded, opts.strict)) return kExitInvalidJob;
   const Job& job = loaded->job;
   const OutputSet outputs = opts.outputs ? *opts.outputs : OutputSet::of(job.outputs);
   auto progress = ProgressLine::open();
@@ -461,7 +482,7 @@ int command_figures(const std::vector<std::string>& args) {
 int command_validate(const std::vector<std::string>& args) {
   const CommandLine cl = parse_command_line(
       args, {"--max-duration", "--max-pixels", "--max-fps", "--max-frames", "--max-steps"},
-      {"--print-name"});
+      {"--print-name", "--strict"});
   if (cl.positional.size() != 1) throw UsageError{"validate takes exactly one job file"};
   JobLimits limits;
   const bool limited = !cl.options.empty();
@@ -478,7 +499,9 @@ int command_validate(const std::vector<std::string>& args) {
   limits.max_steps = integer("--max-steps", b.max_steps);
   const std::string& path = cl.positional[0];
   const std::optional<LoadedJob> loaded = load_job_or_print(path);
-  if (!loaded) return kExitInvalidJob;
+  // boomsimd's child (--print-name) prints one line, the name, unless the warnings are errors.
+  if (!loaded || !warnings_allow(*loaded, cl.has("--strict"), cl.has("--print-name")))
+    return kExitInvalidJob;
   if (auto over = limited ? over_limits(loaded->job, limits) : std::nullopt) {
     std::cerr << path << ": " << *over << "\n";
     return kExitInvalidJob;

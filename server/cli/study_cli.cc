@@ -25,11 +25,12 @@
 #include "server/study/study.h"
 #include "server/study/study_report.h"
 #include "server/study/study_run.h"
+#include "server/study/study_warnings.h"
 
 namespace boomsim::server {
 
 const char* const kStudyHelp =
-    "usage: boomsim study validate STUDY        check it, print the variant count\n"
+    "usage: boomsim study validate STUDY [--strict]  check it, print the variant count\n"
     "       boomsim study list STUDY            index and values of every variant (CSV)\n"
     "       boomsim study run STUDY [--out DIR] [--jobs N]\n"
     "       boomsim study resume DIR [--jobs N]\n"
@@ -52,7 +53,9 @@ const char* const kStudyHelp =
     "resume --slurm submits the missing and failed variants again; while the last submission\n"
     "is queued it is refused, and so it is when squeue does not answer, unless --force.\n"
     "status counts completed, failed, running, pending and missing variants (from the folders\n"
-    "and squeue).\n";
+    "and squeue).\n"
+    "validate prints a warning for an axis whose every value gives its own key a warning (e.g.\n"
+    "a sample_period of [1, 2, 5]: ms? the unit is s); --strict makes them errors (exit 2).\n";
 
 namespace {
 
@@ -219,12 +222,19 @@ using Args = std::vector<std::string>;
 
 // `study validate STUDY`: the variant count, the grid's shape and the samples.
 int verb_validate(const Args& args, const Args&) {
-  const CommandLine cl = parse_command_line(args, {});
+  const CommandLine cl = parse_command_line(args, {}, {"--strict"});
   if (cl.positional.size() != 1) throw UsageError{"study validate takes one study file"};
   const fs::path path = cl.positional[0];
   std::string text;
   const std::optional<Study> study = load_study_or_print(path, text);
   if (!study) return kExitInvalidJob;
+  const std::vector<JobWarning> warnings = study_warnings(*study);
+  std::cerr << warnings_text(warnings);
+  if (cl.has("--strict") && !warnings.empty()) {
+    std::cerr << path.string() << ": " << warnings.size()
+              << " warning(s), errors under --strict; nothing was run\n";
+    return kExitInvalidJob;
+  }
   std::cout << path.string() << ": valid study '" << study->name << "': " << study->variant_count()
             << " variants";
   std::string axes;

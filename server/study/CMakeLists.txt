@@ -7,6 +7,7 @@ add_library(boomsim_study
   slurm.cc
   study_check.cc
   study_report.cc
+  study_warnings.cc
 )
 target_link_libraries(boomsim_study
   PUBLIC boomsim_run boomsim_outputs boomsim_job boomsim_base boomsim_sim boomsim_render_spec)

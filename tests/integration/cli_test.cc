@@ -23,11 +23,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int exit_code;
-  std::string out;
-  std::string err;
-};
+using Result = boomsim::testing::CommandResult;
 
 std::string read(const fs::path& p) {
   std::ifstream in(p);
@@ -46,13 +42,7 @@ class Cli : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir); }
 
   Result boomsim(std::vector<std::string> args) {
-    const fs::path out = dir / ".stdout", err = dir / ".stderr";
-    const int code = boomsim::testing::wait_child(
-        boomsim::testing::start_child(BOOMSIM_BINARY, std::move(args), {dir, out, err, {}}));
-    Result r{code, read(out), read(err)};
-    fs::remove(out);
-    fs::remove(err);
-    return r;
+    return boomsim::testing::run_command(BOOMSIM_BINARY, dir, std::move(args));
   }
   void write_job(const std::string& name, const std::string& text) {
     std::ofstream(dir / name) << text;
