@@ -24,11 +24,12 @@ tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& t
   if (!parsed) return tl::unexpected(v.message());
   const toml::table& t = *parsed;
   v.reject_unknown_keys(
-      t, "", {"workers",     "max_attempts", "max_lost",     "requeue_on_signal", "wall_time",
-              "cpu_time",    "memory_mib",   "output_mib",   "llvmpipe_threads",  "rescan_interval",
-              "settle_time", "grace_period", "cancel_grace", "validate_time",     "max_duration",
-              "max_pixels",  "max_fps",      "max_frames",   "max_steps",         "worker",
-              "group",       "share_results"});
+      t, "",
+      {"workers",     "max_attempts",  "max_lost",     "requeue_on_signal", "wall_time",
+       "cpu_time",    "memory_mib",    "output_mib",   "llvmpipe_threads",  "rescan_interval",
+       "settle_time", "grace_period",  "cancel_grace", "validate_time",     "max_duration",
+       "max_pixels",  "max_fps",       "max_frames",   "max_steps",         "worker",
+       "group",       "share_results", "strict"});
   DaemonConfig c;
   // Counts are integers (2.5 workers is a mistake, not 2); times and sizes are numbers.
   for (auto [key, out, lo, hi] : {std::tuple{"workers", &c.workers, 0L, 256L},
@@ -61,6 +62,7 @@ tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& t
   }
   v.boolean(t, "", "requeue_on_signal", c.requeue_on_signal);
   v.boolean(t, "", "share_results", c.access.share_results);
+  v.boolean(t, "", "strict", c.strict);
   if (const toml::node* group = t.get("group")) {
     const char* accepted = "a group name or a gid (an integer from 0 to 4294967294)";
     if (auto gid = group->as_integer()) {

@@ -29,6 +29,7 @@ struct DaemonConfig {
   double cancel_grace = 5;       // s between TERM and KILL of a cancelled or timed-out worker
   double validate_time = 10;     // s a job file's validation (in a child process) may take
   JobLimits limits;              // checked by that validation: REJECTED beyond them
+  bool strict = false;           // a job's warnings REJECT it too (validate --strict)
   SpoolAccess access;            // `group`, `share_results`: a spool several users share
   std::filesystem::path worker;  // the boomsim binary; default: beside boomsimd
 

@@ -51,6 +51,7 @@ ChildSpec validator_spec(const DaemonConfig& config, const fs::path& folder, int
                std::to_string(l.max_frames),
                "--max-steps",
                std::to_string(l.max_steps)};
+  if (config.strict) spec.argv.push_back("--strict");
   for (char** e = environ; *e; ++e) spec.env.emplace_back(*e);
   spec.folder = folder.string();
   spec.limits = worker_limits(config, config.validate_time);

@@ -26,7 +26,8 @@ TEST(DaemonConfig, EveryKeyLandsInItsOwnSetting) {
       "max_pixels = 10000\nmax_frames = 11\nmax_steps = 12\nwall_time = 13\ncpu_time = 14\n"
       "memory_mib = 15\noutput_mib = 16\nrescan_interval = 17\nsettle_time = 18\n"
       "grace_period = 19\ncancel_grace = 20\nvalidate_time = 21\nmax_duration = 22\n"
-      "requeue_on_signal = false\nshare_results = true\nworker = \"/opt/boomsim\"\n",
+      "requeue_on_signal = false\nshare_results = true\nworker = \"/opt/boomsim\"\n"
+      "strict = true\n",
       "c.toml");
   ASSERT_TRUE(c) << c.error();
   EXPECT_EQ(c->workers, 5);
@@ -50,6 +51,7 @@ TEST(DaemonConfig, EveryKeyLandsInItsOwnSetting) {
   EXPECT_FALSE(c->requeue_on_signal);
   EXPECT_TRUE(c->access.share_results);
   EXPECT_EQ(c->worker, "/opt/boomsim");
+  EXPECT_TRUE(c->strict);
 }
 
 // The limits on a job's keys end where the keys' own bounds do (server/job/job_keys.h).

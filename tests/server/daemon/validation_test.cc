@@ -93,5 +93,23 @@ TEST(Validation, TheValidatorGetsThisServersLimits) {
   EXPECT_EQ(cpu->soft, 4u);  // validate_time, as CPU seconds too
 }
 
+// strict = true: the validator child is `boomsim validate --strict`, so a job's warnings reject it.
+TEST(Validation, AStrictServerValidatesWithStrict) {
+  DaemonConfig config;
+  config.worker = "/opt/boomsim";
+  EXPECT_NE(validator_spec(config, "/spool/jobs/x", 9).argv.back(), "--strict");
+  config.strict = true;
+  EXPECT_EQ(validator_spec(config, "/spool/jobs/x", 9).argv.back(), "--strict");
+  // What it prints then is the job's warnings: the REJECTED message, without the summary line.
+  const auto rejected = validation_result(
+      "job.toml:2:10: initial.theta1: warning: 60 rad is beyond ±2π: degrees? the unit is rad\n"
+      "boomsim: job.toml: invalid job under --strict (1 warning)\n",
+      2 << 8, false, 10);
+  ASSERT_FALSE(rejected);
+  EXPECT_EQ(
+      rejected.error(),
+      "job.toml:2:10: initial.theta1: warning: 60 rad is beyond ±2π: degrees? the unit is rad");
+}
+
 }  // namespace
 }  // namespace boomsim::server::boomsimd
