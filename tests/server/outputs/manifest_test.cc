@@ -47,7 +47,7 @@ TEST(Manifest, TheHeaderRecordsTheJobsFrequencies) {
   job.scenario.vehicle.model = sim::ModelVariant::full;
   job.scenario.vehicle.modes = sim::ModeFamily::clamped_free;
   job.scenario.controller.model = job.scenario.vehicle;
-  const RunRecord record{"(test)", "", job, {}, {}, {}, {}, {}, {}};
+  const RunRecord record{"(test)", "", job, {}, {}, {}, {}, {}, {}, {}, {}};
   const nlohmann::json header = manifest_header(record);
   std::vector<std::string> keys;
   for (auto it = header.begin(); it != header.end(); ++it) keys.push_back(it.key());

@@ -27,8 +27,17 @@ ReportRun paper_run(const std::string& label, const std::function<void(Job&)>& c
   job.scenario.solver.duration = 1;
   if (change) change(job);
   const sim::Trajectory traj = *sim::simulate(job.scenario);
-  RunRecord record{"(embedded paper job)", "name = \"paper\"\n", job,         {}, {},
-                   {{"simulate", 0.001}},  traj.stats,           traj.method, {}};
+  RunRecord record{"(embedded paper job)",
+                   "name = \"paper\"\n",
+                   job,
+                   {},
+                   {},
+                   {{"simulate", 0.001}},
+                   traj.stats,
+                   traj.method,
+                   {},
+                   {},
+                   {}};
   return {label, job, compute_metrics(job, traj), manifest_header(record)};
 }
 
