@@ -232,6 +232,29 @@ TEST_F(Daemon, ADeeplyNestedJobIsRejectedAndTheDaemonAndItsWorkersLive) {
   stop(SIGKILL);
 }
 
+// A job with a warning (a run shorter than its move): a daemon with strict = true REJECTS it with
+// the warning as its message; without it the job runs (the validator child prints only the name).
+const std::string kShortMove =
+    "name = \"short\"\noutputs = [\"csv\"]\n[reference]\nkind = \"quintic\"\n"
+    "[simulation]\nduration = 0.2\n";
+
+TEST_F(Daemon, AStrictDaemonRejectsAJobWithWarningsWithThem) {
+  run_daemon("strict = true\n");
+  const JobStatus s = wait_final(submit(kShortMove), 30s);
+  EXPECT_EQ(s.state, JobState::rejected) << s.message;
+  EXPECT_EQ(
+      s.message.rfind("job.toml:6:12: simulation.duration: warning: the run ends at 0.2 s", 0), 0u)
+      << s.message;
+  stop(SIGKILL);
+}
+
+TEST_F(Daemon, ALenientDaemonRunsAJobWithWarnings) {
+  run_daemon();
+  const JobStatus s = wait_final(submit(kShortMove), 30s);
+  EXPECT_EQ(s.state, JobState::completed) << s.message;
+  stop(SIGKILL);
+}
+
 // A validator that hangs or crashes (a parser bug) costs its job only: killed after validate_time,
 // or seen killed by its signal; either way the job is REJECTED saying so, and other jobs run on
 // meanwhile.
