@@ -9,6 +9,7 @@ add_library(boomsim_outputs
   report.cc
   report_cards.cc
   check.cc
+  warnings_report.cc
 )
 target_link_libraries(boomsim_outputs
   PUBLIC boomsim_job boomsim_base boomsim_sim boomsim_render_spec nlohmann_json::nlohmann_json

@@ -20,6 +20,7 @@
 #include "server/outputs/frequencies.h"
 #include "server/outputs/metrics.h"
 #include "server/outputs/report_cards.h"
+#include "server/outputs/warnings_report.h"
 
 namespace boomsim::server {
 namespace {
@@ -562,7 +563,7 @@ tl::expected<std::string, std::string> render_report(const std::vector<ReportRun
       h << (i ? ", " : "Runs: ") << "<b>" << html_escape(runs[i].label) << "</b>";
     }
   }
-  h << "</p>";
+  h << "</p>" << warnings_html(runs);
   h << (runs.size() == 1 ? single_run(first) : comparison(runs));
 
   h << "<h2>Figures</h2><div class=figs>";
