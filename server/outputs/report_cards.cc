@@ -61,6 +61,21 @@ std::string envelope_card(const json& m) {
               "within it at every output sample", "ok");
 }
 
+// The chassis on its outriggers: the smallest stability margin, when and over which line; none
+// without [vehicle.chassis] (nothing was computed).
+std::string stability_card(const json& m) {
+  if (!m.contains("stability") || !m["stability"].value("applies", false)) return "";
+  const json& s = m["stability"];
+  const double margin = s["min_margin"].get<double>();
+  return card("stability on the outriggers: smallest margin (of the total weight)",
+              format_metric(100 * margin) + " % at t = " + format_metric(s["t"].get<double>()) +
+                  " s" +
+                  why("the " + s["lighter_pad"].get<std::string>() +
+                      " pad lightest: tipping over the " + s["tipping_line"].get<std::string>() +
+                      " line" + (margin < 0 ? "; below 0 the vehicle tips" : "")),
+              margin < 0 ? "bad" : "ok");
+}
+
 // A move's settling: θ₂'s and the platform's, with its final error.
 std::string settling_cards(const json& m) {
   return card("θ₂ settling time (2 % band)", settling_text(m["settling_time"]["theta2"])) +
@@ -144,7 +159,7 @@ std::string headline_cards(const ReportRun& run) {
             format_metric(m["peak_joint_torque"]["Q2"].get<double>()) + " N m")
     << card("solver", std::to_string(solver["steps"].get<long>()) + " steps (" +
                           std::to_string(solver["error_test_fails"].get<long>()) + " retried)")
-    << sway_cards(m) << "</div>";
+    << sway_cards(m) << stability_card(m) << "</div>";
   return h.str();
 }
 

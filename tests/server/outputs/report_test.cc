@@ -169,6 +169,32 @@ TEST(Report, NumbersArePrintedToFourSignificantDigits) {
   EXPECT_EQ(format_metric(0), "0");
 }
 
+// With [vehicle.chassis] the cards show the smallest stability margin as metrics.json has it (in
+// per cent of the total weight, when, over which line); without it there is no such card.
+TEST(Report, AChassisRunShowsItsStabilityMarginAndARunWithoutOneNone) {
+  Folder dir;
+  const ReportRun run = paper_run("truck", [](Job& j) {
+    j.scenario.chassis.mass = 6000;
+    j.scenario.chassis.cog = {-0.8, -1.0};
+    j.scenario.chassis.supports = {-2.2, 2.4};
+  });
+  const nlohmann::json& s = run.metrics["stability"];
+  ASSERT_TRUE(s["applies"].get<bool>());
+  const std::string html = render_report({run}, dir.path, {}).value();
+  const std::string cards = html.substr(0, html.find("<h2>Tracking</h2>"));
+  const std::string margin =
+      "stability on the outriggers: smallest margin (of the total weight)</div><div class=v>" +
+      format_metric(100 * s["min_margin"].get<double>()) +
+      " % at t = " + format_metric(s["t"].get<double>()) + " s";
+  EXPECT_NE(cards.find(margin), std::string::npos) << cards;
+  EXPECT_NE(cards.find("tipping over the " + s["tipping_line"].get<std::string>() + " line"),
+            std::string::npos);
+  const ReportRun plain = paper_run("paper");
+  EXPECT_FALSE(plain.metrics["stability"]["applies"].get<bool>());
+  const std::string none = render_report({plain}, dir.path, {}).value();
+  EXPECT_EQ(none.find("stability on the outriggers"), std::string::npos);
+}
+
 // Clamped-free booms under the paper's law, a quintic move ending at 2 s of 3: the platform
 // sways. The headline cards give its peak and the residual after the move as metrics.json has
 // them; pinned-pinned booms get no sway card. The frequencies section follows the manifest.
