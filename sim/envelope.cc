@@ -72,6 +72,10 @@ void EnvelopeMonitor::check(const Sample& s, double interval, const char* key, c
 bool EnvelopeMonitor::observe(const Sample& s, double interval) {
   outside_now_ = false;
   const LowestPoint low = lowest_point(vehicle_, s.x1);
+  if (outcome_.lowest.boom == 0 || low.y < outcome_.lowest.y) {
+    outcome_.lowest = low;
+    outcome_.lowest_t = s.t;
+  }
   check(s, interval, "envelope.ground", "lowest point", "m", low.y, envelope_.ground, std::nullopt,
         where_on(low, vehicle_));
   auto range = [&](const char* key, const char* what, double value,

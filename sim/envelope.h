@@ -34,12 +34,7 @@ struct EnvelopeSettings {
   bool operator==(const EnvelopeSettings&) const = default;
 };
 
-// The lowest point of the bent booms and the platform at x1: its height and where it is.
-struct LowestPoint {
-  double y = 0;
-  int boom = 0;  // 1 or 2
-  double s = 0;  // [m] from that boom's root (l2 on boom 2: the platform)
-};
+// The lowest point of the bent booms and the platform at x1 (LowestPoint, sim/trajectory.h).
 // Each boom at its ends and 64 points between (the deflection is two smooth modes: the lowest
 // point between two of them lies within 1e-4 of the modes' amplitude of the one found).
 LowestPoint lowest_point(const VehicleParameters& p, const Vector6& x1);

@@ -109,10 +109,20 @@ struct EnvelopeViolation {
   double time_outside = 0;  // [s], counted at the sample interval
 };
 
+// The lowest point of the bent booms and the platform at a state: its height and where it is.
+struct LowestPoint {
+  double y = 0;
+  int boom = 0;  // 1 or 2
+  double s = 0;  // [m] from that boom's root (l2 on boom 2: the platform)
+};
+
 struct EnvelopeOutcome {
   std::vector<EnvelopeViolation> violations;  // in the order they were first crossed
   bool stopped = false;                       // on_violation = "stop" ended the run at `stopped_at`
   double stopped_at = 0;
+  // The lowest point over the samples checked (what envelope.ground is checked against), and when.
+  LowestPoint lowest;
+  double lowest_t = 0;
 };
 
 struct Trajectory {

@@ -1,20 +1,13 @@
 // The envelope's outcome in the run's files and messages.
 #include "server/outputs/envelope.h"
 
-#include <cstdio>
-
+#include "server/outputs/report.h"
 #include "sim/envelope.h"
 
 namespace boomsim::server {
 namespace {
 
 using nlohmann::json;
-
-std::string g(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.4g", v);
-  return text;
-}
 
 }  // namespace
 
@@ -24,11 +17,13 @@ const char* run_ended(const sim::EnvelopeOutcome& envelope) {
 
 std::string violation_line(const sim::EnvelopeViolation& v) {
   const std::string unit = v.unit.empty() ? "" : " " + v.unit;
-  std::string out = v.what + (v.below ? " below " : " above ") + v.key + " = " + g(v.limit) + unit +
-                    " from t = " + g(v.first_time) + " s";
+  std::string out = v.what + (v.below ? " below " : " above ") + v.key + " = " +
+                    format_metric(v.limit) + unit + " from t = " + format_metric(v.first_time) +
+                    " s";
   if (!v.first_where.empty()) out += " (" + v.first_where + ")";
-  out += "; worst " + g(v.worst_value) + unit + " at t = " + g(v.worst_time) + " s; " +
-         g(v.time_outside) + " s outside";
+  out += "; worst " + format_metric(v.worst_value) + unit +
+         " at t = " + format_metric(v.worst_time) + " s; " + format_metric(v.time_outside) +
+         " s outside";
   return out;
 }
 
@@ -91,26 +86,20 @@ json envelope_json(const sim::Scenario& scenario, const sim::Trajectory& traject
                           {"text", violation_line(v)}});
   }
   double speed = 0, accel = 0;
-  sim::LowestPoint lowest{INFINITY, 0, 0};
-  double lowest_t = 0;
   for (const sim::Sample& s : trajectory.samples) {
     speed = std::max(speed, s.platform_velocity.norm());
     accel = std::max(accel, s.platform_acceleration.norm());
-    const sim::LowestPoint low = sim::lowest_point(trajectory.vehicle, s.x1);
-    if (low.y < lowest.y) {
-      lowest = low;
-      lowest_t = s.t;
-    }
   }
-  json out = {
-      {"on_violation", sim::to_string(e.on_violation)},
-      {"stopped", outcome.stopped},
-      {"checked", checked},
-      {"checked_at", "every output sample"},
-      {"violations", violations},
-      {"peak_platform_speed", speed},
-      {"peak_platform_accel", accel},
-      {"lowest_point", {{"y", lowest.y}, {"t", lowest_t}, {"boom", lowest.boom}, {"s", lowest.s}}}};
+  const sim::LowestPoint& lowest = outcome.lowest;
+  json out = {{"on_violation", sim::to_string(e.on_violation)},
+              {"stopped", outcome.stopped},
+              {"checked", checked},
+              {"checked_at", "every output sample"},
+              {"violations", violations},
+              {"peak_platform_speed", speed},
+              {"peak_platform_accel", accel},
+              {"lowest_point",
+               {{"y", lowest.y}, {"t", outcome.lowest_t}, {"boom", lowest.boom}, {"s", lowest.s}}}};
   out["stopped_at"] = outcome.stopped ? json(outcome.stopped_at) : json(nullptr);
   return out;
 }
