@@ -19,6 +19,7 @@ add_library(boomsim_render
   figures.cc
   study_figures.cc
   bode_figures.cc
+  stability_figures.cc
   offscreen_gl.cc
   meshes.cc
   scene.cc

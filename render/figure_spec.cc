@@ -29,6 +29,7 @@ const std::vector<FigureEntry>& figure_catalogue() {
     e.push_back({"vehicle", "vehicle_feedback_error"});
     e.push_back({"sway", "sway_platform"});
     e.push_back({"sway", "sway_tip_deflection"});
+    e.push_back({"stability", "stability_reactions"});
     return e;
   }();
   return entries;
@@ -36,7 +37,7 @@ const std::vector<FigureEntry>& figure_catalogue() {
 
 const std::vector<std::string>& figure_set_names() {
   static const std::vector<std::string> names = {"paper",  "modes",   "forces", "energy",
-                                                 "solver", "vehicle", "sway"};
+                                                 "solver", "vehicle", "sway",   "stability"};
   return names;
 }
 

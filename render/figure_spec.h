@@ -45,11 +45,11 @@ struct FigureEntry {
 };
 
 // Every figure, in drawing order: the paper's six, then modes, forces, energy, solver, vehicle,
-// sway.
+// sway, stability.
 const std::vector<FigureEntry>& figure_catalogue();
 
 // The sets a job can ask for, in catalogue order: paper, modes, forces, energy, solver, vehicle,
-// sway.
+// sway, stability.
 const std::vector<std::string>& figure_set_names();
 
 struct FigureSpec {
@@ -74,6 +74,8 @@ struct FigureRun {
   const sim::DisturbanceSettings* disturbance = nullptr;
   // Deflections below this are solver noise (max(1 µm, 100 atol)): said, not drawn as a signal.
   double deflection_floor = 1e-6;
+  // The chassis on its outriggers ([vehicle.chassis]); none where absent or not given.
+  const sim::ChassisParameters* chassis = nullptr;
 };
 
 struct DrawnFigure {

@@ -420,6 +420,36 @@ std::optional<std::pair<double, double>> transient_window(const Runs& runs) {
   return std::pair{start, start + 2.5 * (last - start)};
 }
 
+// The chassis's support reactions against time, zero (a pad lifting: the vehicle tips) marked.
+PlotSpec reactions(const Runs& runs) {
+  PlotSpec s = time_plot("Support reactions of the outrigger pads (below 0: the vehicle tips)",
+                         "reaction R [N]");
+  const auto& samples = runs.front().trajectory->samples;
+  Curve zero;  // also spans the run's time axis where nothing else is drawn
+  zero.x = {samples.front().t, samples.back().t};
+  zero.y = {0, 0};
+  zero.label = "0: a pad lifts";
+  zero.color = kReferenceColor;
+  zero.dashed = true;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    if (!runs[i].chassis || !runs[i].chassis->given()) continue;
+    Curve rear = time_curve(*runs[i].trajectory, [](const Sample& x) { return x.supports[0]; });
+    rear.label = label(runs, i, "R_{rear}");
+    rear.color = palette()[(2 * i) % palette().size()];
+    Curve front = time_curve(*runs[i].trajectory, [](const Sample& x) { return x.supports[1]; });
+    front.label = label(runs, i, "R_{front}");
+    front.color = palette()[(2 * i + 1) % palette().size()];
+    s.curves.push_back(std::move(rear));
+    s.curves.push_back(std::move(front));
+  }
+  if (s.curves.empty()) {
+    s.title = "Support reactions: no [vehicle.chassis] in the job";
+    zero.label.clear();
+  }
+  s.curves.push_back(std::move(zero));
+  return s;
+}
+
 using FigureBuilder = std::function<PlotSpec(const Runs&)>;
 
 // How each figure of the catalogue (figure_spec.cc names them) is built.
@@ -442,6 +472,7 @@ const std::map<std::string, FigureBuilder>& builders() {
         {"vehicle_feedback_error", feedback_error},
         {"sway_platform", platform_sway},
         {"sway_tip_deflection", tip_deflection},
+        {"stability_reactions", reactions},
     };
     for (int i = 0; i < 4; ++i) {
       m[std::string("modes_") + kModalStems[i]] = [i](const Runs& r) {

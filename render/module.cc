@@ -3,6 +3,7 @@
 #include "render/bode_figures.h"
 #include "render/figures.h"
 #include "render/offscreen_gl.h"
+#include "render/stability_figures.h"
 #include "render/study_figures.h"
 #include "render/video.h"
 
@@ -27,6 +28,11 @@ tl::expected<std::vector<DrawnFigure>, std::string> bode(const BodeFigureData& d
   return draw_bode_figures(data, sink);
 }
 
+tl::expected<std::vector<DrawnFigure>, std::string> stability(const StabilityFigureData& data,
+                                                              const FigureSink& sink) {
+  return draw_stability_figures(data, sink);
+}
+
 tl::expected<VideoResult, std::string> video(const boomsim::sim::Trajectory& trajectory,
                                              const VideoSpec& spec, const std::string& title,
                                              const std::filesystem::path& mp4,
@@ -42,6 +48,6 @@ extern "C" __attribute__((visibility("default"))) const RenderModule* boomsim_re
   // thread-safe), and before the first GL context reads LP_NUM_THREADS.
   default_llvmpipe_threads();
   static const RenderModule module{
-      kRenderModuleAbi, render_module_build(), draw, study, bode, video};
+      kRenderModuleAbi, render_module_build(), draw, study, bode, stability, video};
   return &module;
 }

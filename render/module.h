@@ -12,6 +12,7 @@
 
 #include "render/bode_figure_spec.h"
 #include "render/figure_spec.h"
+#include "render/stability_figure_spec.h"
 #include "render/study_figure_spec.h"
 #include "render/video_spec.h"
 #include "sim/trajectory.h"
@@ -19,7 +20,7 @@
 namespace boomsim::render {
 
 // Bumped whenever RenderModule or a type it passes changes: a module of another build is refused.
-inline constexpr int kRenderModuleAbi = 3;
+inline constexpr int kRenderModuleAbi = 4;
 
 // What the module offers, as plain function pointers (one table, looked up by one symbol).
 struct RenderModule {
@@ -37,6 +38,10 @@ struct RenderModule {
   // A linear model's Bode figures (see render/bode_figures.h).
   tl::expected<std::vector<DrawnFigure>, std::string> (*draw_bode_figures)(
       const BodeFigureData& data, const FigureSink& sink);
+
+  // `boomsim stability`'s margin figure (see render/stability_figures.h).
+  tl::expected<std::vector<DrawnFigure>, std::string> (*draw_stability_figures)(
+      const StabilityFigureData& data, const FigureSink& sink);
 
   // Renders and encodes the video of `trajectory` into `mp4` (see render/video.h).
   tl::expected<VideoResult, std::string> (*write_video)(

@@ -12,6 +12,7 @@ add_library(boomsim_sim
   disturbance.cc
   envelope.cc
   chassis.cc
+  stability_cases.cc
   second_order_solver.cc
   integrators.cc
   method_choice.cc

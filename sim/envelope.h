@@ -30,6 +30,13 @@ struct EnvelopeSettings {
   // The chassis's stability margin at least this, where [vehicle.chassis] is given.
   double min_stability_margin = 0;
   OnViolation on_violation = OnViolation::stop;
+  // The static load cases of `boomsim stability` (sim/stability_cases.h), in the style of EN 280:
+  // the rated load's factor, the manual force at the platform [N], the wind [m/s] and the step
+  // along the reference [s]. The standard that applies to a vehicle sets its own figures.
+  double overload_factor = 1.25;
+  double manual_force = 200;
+  double case_wind_speed = 12.5;
+  double stability_step = 0.1;
 
   bool operator==(const EnvelopeSettings&) const = default;
 };

@@ -3,7 +3,9 @@
 add_library(boomsim_cli
   cli.cc
   study_cli.cc
+  job_argument.cc
   linear_cli.cc
+  stability_cli.cc
   spool_commands.cc
 )
 target_link_libraries(boomsim_cli

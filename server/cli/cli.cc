@@ -23,6 +23,7 @@
 #include "server/base/text.h"
 #include "server/cli/linear_cli.h"
 #include "server/cli/spool_commands.h"
+#include "server/cli/stability_cli.h"
 #include "server/cli/study_cli.h"
 #include "server/job/job.h"
 #include "server/job/job_file.h"
@@ -54,6 +55,7 @@ constexpr const char* kUsage =
     "       boomsim check RUN_DIR --expect EXPECT.toml\n"
     "       boomsim report RUN_DIR [RUN_DIR ...] --out DIR [--force]\n"
     "       boomsim linearize [JOB] [--at T] [--out DIR] [--force]\n"
+    "       boomsim stability [JOB] [--out DIR] [--force]\n"
     "       boomsim study validate|list STUDY | study run STUDY [--out DIR] [--jobs N]\n"
     "       boomsim study resume DIR [--jobs N] | study status DIR | study collect DIR\n"
     "       boomsim --version\n"
@@ -71,14 +73,16 @@ constexpr const char* kUsage =
     "          run and validate print a job's warnings (file:line:column: key: warning: what\n"
     "          is probably a mistake); --strict makes them errors (exit 2, nothing written).\n"
     "figures   redraw figures from finished runs, overlaid with a legend naming each run.\n"
-    "          --sets: paper, modes, forces, energy, solver, vehicle, sway; --formats: png,\n"
-    "          svg (defaults: the first run's [figures]).\n"
+    "          --sets: paper, modes, forces, energy, solver, vehicle, sway, stability;\n"
+    "          --formats: png, svg (defaults: the first run's [figures]).\n"
     "\n"
     "check     compare a run's metrics.json with thresholds, e.g.\n"
     "          \"settling_time.theta2\" = { below = 0.5 }\n"
     "report    a report of several runs side by side, with overlaid figures.\n"
     "linearize the plant and the closed loop of JOB linearised at T s of its run:\n"
     "          linear.json (A, B, C, D, poles, modes) and Bode figures into DIR.\n"
+    "stability the chassis on its outriggers in static load cases along JOB's reference\n"
+    "          (EN 280's style): stability.json, stability.csv and a figure into DIR.\n"
     "study     many variants of a job (grid axes times random samples of job keys):\n"
     "          validate prints their count, list their values; run runs them all on N\n"
     "          threads into DIR (default ./boomsim-out/<name>/) with summary.csv;\n"
@@ -89,8 +93,10 @@ constexpr const char* kUsage =
     "          ~/.local/state/boomsim/spool.\n"
     "\n"
     "exit codes: 0 success, 1 other error, 2 invalid job (or expectations file),\n"
-    "            3 simulation failed, 4 expectations not met; wait: 0 COMPLETED, 5 FAILED,\n"
-    "            6 REJECTED, 7 CANCELLED, 8 TIMEOUT, 9 the wait itself timed out\n";
+    "            3 simulation failed, 4 expectations not met, 5 left its envelope (run; "
+    "stability:\n"
+    "            the vehicle tips); wait: 0 COMPLETED, 5 ENVELOPE, 6 REJECTED, 7 CANCELLED,\n"
+    "            8 TIMEOUT, 9 the wait itself timed out, 10 FAILED\n";
 
 // `boomsim COMMAND --help`: the command's usage and what it does.
 const std::map<std::string, std::string>& command_help() {
@@ -107,6 +113,7 @@ const std::map<std::string, std::string>& command_help() {
        "report; --strict makes them errors (exit 2, nothing written).\n"},
       {"study", std::string(kStudyHelp)},
       {"linearize", std::string(kLinearizeHelp)},
+      {"stability", std::string(kStabilityHelp)},
       {"validate",
        "usage: boomsim validate JOB [--max-duration S] [--max-pixels N] [--max-fps N]\n"
        "                        [--max-frames N] [--max-steps N] [--print-name] [--strict]\n"
@@ -119,8 +126,9 @@ const std::map<std::string, std::string>& command_help() {
        "usage: boomsim figures RUN_DIR [RUN_DIR ...] --out DIR [--sets LIST] [--formats LIST]\n"
        "                       [--force]\n"
        "redraw figures from finished runs, overlaid with a legend naming each run. --sets:\n"
-       "paper, modes, forces, energy, solver, vehicle, sway; --formats: png, svg (defaults:\n"
-       "the first run's [figures]). A link at DIR is not followed: refused, or with --force\n"
+       "paper, modes, forces, energy, solver, vehicle, sway, stability; --formats: png, svg\n"
+       "(defaults: the first run's [figures]). A link at DIR is not followed: refused, or with "
+       "--force\n"
        "replaced by a folder.\n"},
       {"check",
        "usage: boomsim check RUN_DIR --expect EXPECT.toml\n"
@@ -287,7 +295,8 @@ std::vector<render::FigureRun> figure_runs(const std::vector<FinishedRun>& runs)
   for (const FinishedRun& r : runs) {
     const sim::ControllerSettings& c = r.job.job.scenario.controller;
     out.push_back({r.label, &r.trajectory, c.c1, c.c2, &r.job.job.scenario.actuators,
-                   &r.job.job.scenario.disturbance, r.job.job.video.deflection_floor});
+                   &r.job.job.scenario.disturbance, r.job.job.video.deflection_floor,
+                   &r.job.job.scenario.chassis});
   }
   return out;
 }
@@ -547,6 +556,7 @@ int run_cli(int argc, char** argv) {
     if (command == "check") return command_check(args);
     if (command == "report") return command_report(args);
     if (command == "linearize") return command_linearize(args);
+    if (command == "stability") return command_stability(args);
     if (command == "submit") return command_submit(args);
     if (command == "status") return command_status(args);
     if (command == "list") return command_list(args);

@@ -10,6 +10,7 @@
 #include "server/base/atomic_file.h"
 #include "server/base/command_line.h"
 #include "server/base/exit_codes.h"
+#include "server/cli/job_argument.h"
 #include "server/job/job_file.h"
 #include "server/outputs/linear_model.h"
 #include "server/run/run.h"
@@ -47,16 +48,8 @@ double time_option(const CommandLine& cl, double duration) {
 
 int command_linearize(const std::vector<std::string>& args) {
   const CommandLine cl = parse_command_line(args, {"--at", "--out"}, {"--force"});
-  if (cl.positional.size() > 1) {
-    throw UsageError{"only one job file may be given, got '" + cl.positional[0] + "' and '" +
-                     cl.positional[1] + "'"};
-  }
-  auto loaded =
-      load_job(cl.positional.empty() ? std::nullopt : std::optional<std::string>(cl.positional[0]));
-  if (!loaded) {
-    std::cerr << loaded.error();
-    return kExitInvalidJob;
-  }
+  const std::optional<LoadedJob> loaded = load_job_argument(cl);
+  if (!loaded) return kExitInvalidJob;
   const Job& job = loaded->job;
   const double at = time_option(cl, job.scenario.solver.duration);
   const fs::path out_dir =

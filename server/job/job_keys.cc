@@ -383,6 +383,20 @@ constexpr JobKey kJobKeys[] = {
            "end the run at the first sample outside the envelope (exit 5, every output written up "
            "to then); or run on and list every limit crossed")
         .comment("stop or warn"),
+    number("envelope", "overload_factor", field<&Envelope::overload_factor>, Bound{1, 10}, "",
+           "`1.25`",
+           "`boomsim stability`: the rated load (`vehicle.load`) times this in its load cases "
+           "(EN 280's style; check the standard that applies)"),
+    number("envelope", "manual_force", field<&Envelope::manual_force>, Bound{0, 1e5}, "N", "`200`",
+           "`boomsim stability`: a horizontal force at the platform in its load cases, toward "
+           "each pad (0: none)"),
+    number("envelope", "wind_speed", field<&Envelope::case_wind_speed>, Bound{0, 100}, "m/s",
+           "`12.5`",
+           "`boomsim stability`: wind on the basket and the booms in its load cases, toward each "
+           "pad, with `[disturbance]`'s areas and drag (0: none)"),
+    number("envelope", "stability_step", field<&Envelope::stability_step>, Bound{1e-4, 1e6}, "s",
+           "`0.1`", "`boomsim stability`: the spacing of the poses along the reference")
+        .rule("at most 100,000 poses over the duration"),
     number("simulation", "duration", field<&Solver::duration>, Bound{1e-6, 1e6}, "s", "`20`",
            "simulated time")
         .read_rank(-1),

@@ -6,6 +6,7 @@ add_library(boomsim_outputs
   frequencies.cc
   envelope.cc
   linear_model.cc
+  stability_cases.cc
   report.cc
   report_cards.cc
   check.cc

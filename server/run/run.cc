@@ -158,7 +158,8 @@ class FiguresThread {
                                        job.scenario.controller.c2,
                                        &job.scenario.actuators,
                                        &job.scenario.disturbance,
-                                       job.video.deflection_floor};
+                                       job.video.deflection_floor,
+                                       &job.scenario.chassis};
     render::FigureProgress figure_progress;
     if (!video_asked) figure_progress = [this](double f) { run_.progress.update("figures", f); };
     tl::expected<std::vector<render::DrawnFigure>, std::string> drawn;

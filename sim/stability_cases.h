@@ -1,0 +1,61 @@
+// Static load cases of the chassis on its outriggers, in the style of EN 280: along the job's
+// reference, the booms held at their joints with their modes at rest under the case's loads,
+// the rated load times an overload factor, a horizontal manual force at the platform and wind on
+// basket and booms, in each direction that can reduce stability. Each case gives the support
+// reactions and the stability margin at every step; the smallest over all cases is the worst.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <tl/expected.hpp>
+
+#include "sim/chassis.h"
+#include "sim/simulate.h"
+
+namespace boomsim::sim {
+
+// One load case: the load at the platform (the job's rated load times `load_factor`), and the
+// horizontal manual force [N] and wind speed [m/s] at the platform and on the booms, signed
+// along x (+: toward the front pad).
+struct StabilityCase {
+  std::string name;  // e.g. "overload+front"
+  std::string description;
+  double load_factor = 1;
+  double manual_force = 0;
+  double wind_speed = 0;
+};
+
+// The cases of a scenario: the rated load alone; the load times [envelope] overload_factor; and
+// with that, the manual force and the wind both toward the front, and both toward the rear (each
+// leaves out what is 0).
+std::vector<StabilityCase> stability_cases(const Scenario& s);
+
+struct StabilityPoint {
+  double t = 0;                                        // on the reference [s]
+  Vector6 pose = Vector6::Zero();                      // θ1, θ2 and the modes' static deflection
+  Eigen::Vector2d platform = Eigen::Vector2d::Zero();  // true, with the static deflection [m]
+  SupportReactions reactions;
+};
+
+struct StabilityCaseResult {
+  StabilityCase load_case;
+  std::vector<StabilityPoint> points;
+  std::size_t worst = 0;  // the point of the smallest margin
+};
+
+struct StabilityStudy {
+  std::vector<StabilityCaseResult> cases;
+  std::size_t worst_case = 0;     // the case of the smallest margin
+  double step = 0;                // [s]
+  bool booms_catch_wind = false;  // [disturbance] boom_area_per_length > 0
+};
+
+// The margin of one case at the reference's pose at t: the modes' static deflection solved by
+// Newton's method on the modal equations (to 1e-12 of the modes' scale).
+StabilityPoint static_point(const Scenario& s, const StabilityCase& c, double t);
+
+// Every case at t = 0, step, 2 step, … and the duration. Needs [vehicle.chassis].
+StabilityStudy evaluate_stability_cases(const Scenario& s);
+
+}  // namespace boomsim::sim
