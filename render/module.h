@@ -51,8 +51,14 @@ inline constexpr const char* kRenderModuleFile = "boomsim-render.so";
 // The build a module must come from: project version, commit and compiler.
 const char* render_module_build();
 
-// The places the module is looked for, in order.
+// The places the module is looked for, in order: the folders given to add_render_module_folder,
+// then beside the executable and in its installed folder relative to it.
 std::vector<std::filesystem::path> render_module_candidates();
+
+// Looks for the module in `folder` first: for code that is not loaded by boomsim's executables
+// (the Python package's extension finds the module relative to itself). Call it before the
+// first load_render_module.
+void add_render_module_folder(const std::filesystem::path& folder);
 
 // Loads the module once (later calls return the same table). `needed_by` says what asked for it
 // ("figures", "the video"): a missing or broken module is an error naming the path and that.

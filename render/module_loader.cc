@@ -12,13 +12,35 @@
 namespace boomsim::render {
 namespace fs = std::filesystem;
 
+namespace {
+
+std::mutex folders_mutex;
+std::vector<fs::path>& extra_folders() {
+  static std::vector<fs::path> folders;
+  return folders;
+}
+
+}  // namespace
+
+void add_render_module_folder(const fs::path& folder) {
+  std::lock_guard lock(folders_mutex);
+  extra_folders().push_back(folder);
+}
+
 std::vector<fs::path> render_module_candidates() {
+  std::vector<fs::path> candidates;
+  {
+    std::lock_guard lock(folders_mutex);
+    for (const fs::path& folder : extra_folders())
+      candidates.push_back((folder / kRenderModuleFile).lexically_normal());
+  }
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   const fs::path dir = ec ? fs::path(".") : exe.parent_path();
   // BOOMSIM_MODULE_RELATIVE: the installed module folder relative to the installed binaries.
-  return {dir / kRenderModuleFile,
-          (dir / BOOMSIM_MODULE_RELATIVE / kRenderModuleFile).lexically_normal()};
+  candidates.push_back(dir / kRenderModuleFile);
+  candidates.push_back((dir / BOOMSIM_MODULE_RELATIVE / kRenderModuleFile).lexically_normal());
+  return candidates;
 }
 
 namespace {

@@ -31,14 +31,20 @@ tl::expected<LoadedJob, std::string> load_job(const std::optional<std::string>& 
     if (!bytes) return tl::unexpected("boomsim: cannot read job file: " + bytes.error() + "\n");
     text = std::move(*bytes);
   }
-  auto job = parse_job(text, source);
+  auto job = load_job_text(std::move(text), source);
   if (!job) {
     const std::size_t n = job.error().problems.size();
     return tl::unexpected(job.error().message() + "boomsim: " + source + ": invalid job (" +
                           std::to_string(n) + (n == 1 ? " problem)\n" : " problems)\n"));
   }
+  return std::move(*job);
+}
+
+tl::expected<LoadedJob, JobError> load_job_text(std::string text, std::string source) {
+  auto job = parse_job(text, source);
+  if (!job) return tl::unexpected(std::move(job.error()));
   std::vector<JobWarning> warnings = job_warnings(text, source, *job);
-  return LoadedJob{std::move(*job), std::move(text), source, std::move(warnings)};
+  return LoadedJob{std::move(*job), std::move(text), std::move(source), std::move(warnings)};
 }
 
 }  // namespace boomsim::server

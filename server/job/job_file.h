@@ -23,4 +23,8 @@ struct LoadedJob {
 // print: every problem on its own line, then a summary line.
 tl::expected<LoadedJob, std::string> load_job(const std::optional<std::string>& path);
 
+// Validates a job's text as load_job does a file's; `source` names it in the problems (its path,
+// or what the text came from: the Python package's "<job string>").
+tl::expected<LoadedJob, JobError> load_job_text(std::string text, std::string source);
+
 }  // namespace boomsim::server

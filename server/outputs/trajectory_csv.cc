@@ -2,6 +2,7 @@
 #include "server/outputs/trajectory_csv.h"
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <string_view>
 
@@ -33,80 +34,89 @@ unsigned csv_extras(const sim::Scenario& scenario) {
 
 namespace {
 
+// The units of x1's coordinates, of their rates and of the generalized forces on them.
+constexpr std::array<const char*, 6> kCoordinateUnits = {"rad", "rad", "m", "m", "m", "m"};
+constexpr std::array<const char*, 6> kRateUnits = {"rad/s", "rad/s", "m/s", "m/s", "m/s", "m/s"};
+constexpr std::array<const char*, 6> kForceUnits = {"N m", "N m", "N", "N", "N", "N"};
+
 std::vector<CsvColumn> columns_with(unsigned extras) {
   {
     using sim::Sample;
     std::vector<CsvColumn> c;
-    c.push_back({"t", [](const Sample& s) { return s.t; }, [](Sample& s, double v) { s.t = v; }});
+    c.push_back(
+        {"t", "s", [](const Sample& s) { return s.t; }, [](Sample& s, double v) { s.t = v; }});
     for (int i = 0; i < 6; ++i) {
-      c.push_back({sim::kCoordinateNames[i], [i](const Sample& s) { return s.x1[i]; },
+      c.push_back({sim::kCoordinateNames[i], kCoordinateUnits[i],
+                   [i](const Sample& s) { return s.x1[i]; },
                    [i](Sample& s, double v) { s.x1[i] = v; }});
     }
     for (int i = 0; i < 6; ++i) {
-      c.push_back({joined(sim::kCoordinateNames[i], "_dot"),
+      c.push_back({joined(sim::kCoordinateNames[i], "_dot"), kRateUnits[i],
                    [i](const Sample& s) { return s.x2[i]; },
                    [i](Sample& s, double v) { s.x2[i] = v; }});
     }
     for (int i = 0; i < 6; ++i) {
-      c.push_back({joined("Q", std::to_string(i + 1)), [i](const Sample& s) { return s.Q[i]; },
+      c.push_back({joined("Q", std::to_string(i + 1)), kForceUnits[i],
+                   [i](const Sample& s) { return s.Q[i]; },
                    [i](Sample& s, double v) { s.Q[i] = v; }});
     }
     for (int i = 0; i < 6; ++i) {
-      c.push_back({joined("r", std::to_string(i + 1)), [i](const Sample& s) { return s.r[i]; },
+      c.push_back({joined("r", std::to_string(i + 1)), kCoordinateUnits[i],
+                   [i](const Sample& s) { return s.r[i]; },
                    [i](Sample& s, double v) { s.r[i] = v; }});
     }
     // Derived columns: written for the reader's convenience, recomputed rather than read back.
     for (int i = 0; i < 2; ++i) {
-      c.push_back({joined("e_", sim::kCoordinateNames[i]),
+      c.push_back({joined("e_", sim::kCoordinateNames[i]), kCoordinateUnits[i],
                    [i](const Sample& s) { return s.x1[i] - s.r[i]; }, nullptr});
     }
-    c.push_back({"x", [](const Sample& s) { return s.platform.x(); },
+    c.push_back({"x", "m", [](const Sample& s) { return s.platform.x(); },
                  [](Sample& s, double v) { s.platform.x() = v; }});
-    c.push_back({"y", [](const Sample& s) { return s.platform.y(); },
+    c.push_back({"y", "m", [](const Sample& s) { return s.platform.y(); },
                  [](Sample& s, double v) { s.platform.y() = v; }});
-    c.push_back({"x_ref", [](const Sample& s) { return s.platform_ref.x(); },
+    c.push_back({"x_ref", "m", [](const Sample& s) { return s.platform_ref.x(); },
                  [](Sample& s, double v) { s.platform_ref.x() = v; }});
-    c.push_back({"y_ref", [](const Sample& s) { return s.platform_ref.y(); },
+    c.push_back({"y_ref", "m", [](const Sample& s) { return s.platform_ref.y(); },
                  [](Sample& s, double v) { s.platform_ref.y() = v; }});
     c.push_back(
-        {"e_x", [](const Sample& s) { return s.platform.x() - s.platform_ref.x(); }, nullptr});
+        {"e_x", "m", [](const Sample& s) { return s.platform.x() - s.platform_ref.x(); }, nullptr});
     c.push_back(
-        {"e_y", [](const Sample& s) { return s.platform.y() - s.platform_ref.y(); }, nullptr});
-    c.push_back({"energy", [](const Sample& s) { return s.energy; },
+        {"e_y", "m", [](const Sample& s) { return s.platform.y() - s.platform_ref.y(); }, nullptr});
+    c.push_back({"energy", "J", [](const Sample& s) { return s.energy; },
                  [](Sample& s, double v) { s.energy = v; }});
-    c.push_back({"lyapunov", [](const Sample& s) { return s.lyapunov; },
+    c.push_back({"lyapunov", "", [](const Sample& s) { return s.lyapunov; },
                  [](Sample& s, double v) { s.lyapunov = v; }});
     if (extras & kCommandColumns) {
       for (int i = 0; i < 2; ++i) {
-        c.push_back({joined("Q", std::to_string(i + 1)) + "_cmd",
+        c.push_back({joined("Q", std::to_string(i + 1)) + "_cmd", "N m",
                      [i](const Sample& s) { return s.Q_cmd[i]; },
                      [i](Sample& s, double v) { s.Q_cmd[i] = v; }});
       }
     }
     if (extras & kWindColumns) {
-      c.push_back({"wind_Fx", [](const Sample& s) { return s.wind_force.x(); },
+      c.push_back({"wind_Fx", "N", [](const Sample& s) { return s.wind_force.x(); },
                    [](Sample& s, double v) { s.wind_force.x() = v; }});
-      c.push_back({"wind_Fy", [](const Sample& s) { return s.wind_force.y(); },
+      c.push_back({"wind_Fy", "N", [](const Sample& s) { return s.wind_force.y(); },
                    [](Sample& s, double v) { s.wind_force.y() = v; }});
     }
     if (extras & kLoadColumn) {
-      c.push_back({"load", [](const Sample& s) { return s.load; },
+      c.push_back({"load", "kg", [](const Sample& s) { return s.load; },
                    [](Sample& s, double v) { s.load = v; }});
     }
     if (extras & kSwayColumns) {
       for (int i = 0; i < 2; ++i) {
-        c.push_back({i ? "sway_y" : "sway_x", [i](const Sample& s) { return s.sway[i]; },
+        c.push_back({i ? "sway_y" : "sway_x", "m", [i](const Sample& s) { return s.sway[i]; },
                      [i](Sample& s, double v) { s.sway[i] = v; }});
       }
       for (int i = 0; i < 2; ++i) {
-        c.push_back({joined("tip", std::to_string(i + 1)),
+        c.push_back({joined("tip", std::to_string(i + 1)), "m",
                      [i](const Sample& s) { return s.tip[i]; },
                      [i](Sample& s, double v) { s.tip[i] = v; }});
       }
     }
     if (extras & kSupportColumns) {
       for (int i = 0; i < 2; ++i) {
-        c.push_back({i ? "R_front" : "R_rear", [i](const Sample& s) { return s.supports[i]; },
+        c.push_back({i ? "R_front" : "R_rear", "N", [i](const Sample& s) { return s.supports[i]; },
                      [i](Sample& s, double v) { s.supports[i] = v; }});
       }
     }

@@ -15,9 +15,11 @@
 namespace boomsim::server {
 
 // One column of trajectory.csv, defined once: the writer, the reader and the header use it.
-// Derived columns (errors) have no `set`: they are recomputed, not read back.
+// Derived columns (errors) have no `set`: they are recomputed, not read back. `unit` is SI ("N m",
+// "rad/s"), empty for lyapunov (½ z1ᵀz1 + ½ z2ᵀz2 mixes rad and m).
 struct CsvColumn {
   std::string name;
+  std::string unit;
   std::function<double(const sim::Sample&)> get;
   std::function<void(sim::Sample&, double)> set;
 };

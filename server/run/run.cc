@@ -63,8 +63,8 @@ render::FigureSink folder_sink(const fs::path& folder, Durability durability) {
 }
 
 tl::expected<RunEnd, RunFailure> run_job(const LoadedJob& loaded, const fs::path& target,
-                                         OutputSet outputs, ProgressLine& progress,
-                                         Replace replace) {
+                                         OutputSet outputs, ProgressLine& progress, Replace replace,
+                                         const RunSettings& settings) {
   const Job& job = loaded.job;
   if (auto too_long = video_too_long(job); too_long && outputs.has(Output::video)) {
     return tl::unexpected(RunFailure{FailureKind::invalid_job, loaded.source + ": " + *too_long});
@@ -80,7 +80,7 @@ tl::expected<RunEnd, RunFailure> run_job(const LoadedJob& loaded, const fs::path
   }
   auto run_folder = RunFolder::open(target, replace);
   if (!run_folder) return tl::unexpected(other(run_folder.error()));
-  auto written = write_run(loaded, run_folder->building(), outputs, module, progress);
+  auto written = write_run(loaded, run_folder->building(), outputs, module, progress, settings);
   if (!written) return tl::unexpected(written.error());
   // The whole run appears in the target at once, replacing the earlier one.
   if (auto published = run_folder->publish(); !published) {
@@ -107,6 +107,16 @@ struct RunContext {
 };
 
 using Stage = tl::expected<void, RunFailure>;
+
+RunRecord start_record(const LoadedJob& loaded) {
+  RunRecord record;
+  record.job_source = loaded.source;
+  record.job_text = loaded.text;
+  record.job = loaded.job;
+  record.started = std::chrono::system_clock::now();
+  record.warnings = loaded.warnings;
+  return record;
+}
 
 Stage write_csv_stage(RunContext& run, const sim::Trajectory& trajectory) {
   const auto start = std::chrono::steady_clock::now();
@@ -265,7 +275,8 @@ Stage write_report_stage(RunContext& run, const nlohmann::json& metrics) {
   return {};
 }
 
-Stage write_manifest_stage(RunContext& run, const nlohmann::json& extra) {
+tl::expected<nlohmann::json, RunFailure> write_manifest_stage(RunContext& run,
+                                                              const nlohmann::json& extra) {
   run.record.finished = std::chrono::system_clock::now();
   nlohmann::json manifest = manifest_header(run.record);
   manifest.update(extra);
@@ -280,7 +291,7 @@ Stage write_manifest_stage(RunContext& run, const nlohmann::json& extra) {
       !w) {
     return tl::unexpected(other(w.error()));
   }
-  return {};
+  return manifest;
 }
 
 tl::expected<sim::Trajectory, RunFailure> simulate_stage(RunContext& run) {
@@ -314,9 +325,7 @@ tl::expected<RunEnd, RunFailure> write_run(const LoadedJob& loaded, const fs::pa
   if (outputs.draws() && !module) {
     return tl::unexpected(other("the render module was not loaded"));
   }
-  RunRecord record{
-      loaded.source,  loaded.text, job, std::chrono::system_clock::now(), {}, {}, {}, {}, {}, {},
-      loaded.warnings};
+  RunRecord record = start_record(loaded);
   RunContext run{loaded, out_dir, settings.durability, progress, record};
   if (auto w = write_file_atomically(out_dir / "job.resolved.toml", resolved_job_toml(job),
                                      settings.durability);
@@ -336,9 +345,26 @@ tl::expected<RunEnd, RunFailure> write_run(const LoadedJob& loaded, const fs::pa
     if (auto report = write_report_stage(run, *metrics); !report)
       return tl::unexpected(report.error());
   }
-  if (auto manifest = write_manifest_stage(run, settings.manifest_extra); !manifest)
-    return tl::unexpected(manifest.error());
-  return RunEnd{trajectory->envelope};
+  auto manifest = write_manifest_stage(run, settings.manifest_extra);
+  if (!manifest) return tl::unexpected(manifest.error());
+  const RunEnd end{trajectory->envelope};
+  if (settings.keep)
+    *settings.keep = RunResult{std::move(*trajectory), std::move(*metrics), std::move(*manifest)};
+  return end;
+}
+
+tl::expected<RunResult, RunFailure> run_in_memory(const LoadedJob& loaded, ProgressLine& progress) {
+  RunRecord record = start_record(loaded);
+  const fs::path nowhere;
+  RunContext run{loaded, nowhere, Durability::none, progress, record};
+  auto trajectory = simulate_stage(run);
+  if (!trajectory) return tl::unexpected(trajectory.error());
+  const auto start = std::chrono::steady_clock::now();
+  nlohmann::json metrics = compute_metrics(loaded.job, *trajectory);
+  run.stage_done("metrics", start);
+  record.finished = std::chrono::system_clock::now();
+  nlohmann::json manifest = manifest_header(record);
+  return RunResult{std::move(*trajectory), std::move(metrics), std::move(manifest)};
 }
 
 }  // namespace boomsim::server

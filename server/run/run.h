@@ -40,12 +40,22 @@ struct RunEnd {
 render::FigureSink folder_sink(const std::filesystem::path& folder,
                                Durability durability = Durability::data);
 
+// A run as the caller keeps it in memory (the Python package's boomsim.run): the trajectory,
+// metrics.json's object and manifest.json's (without "files" for a run that wrote none).
+struct RunResult {
+  sim::Trajectory trajectory;
+  nlohmann::json metrics;
+  nlohmann::json manifest;
+  bool left_envelope() const { return trajectory.envelope.stopped; }
+};
+
 // How one run's files are written.
 struct RunSettings {
   // Durability::data (what `boomsim run` does): each file's bytes are synced, the folder once with
   // manifest.json. Durability::none: nothing is synced (a study syncs many variants at once).
   Durability durability = Durability::data;
   nlohmann::json manifest_extra = nlohmann::json::object();  // merged into manifest.json
+  RunResult* keep = nullptr;  // where given, the run is also moved here once it is written
 };
 
 // Writes the run of `job` into `out_dir`, a private folder nobody else writes (a RunFolder's
@@ -64,6 +74,11 @@ tl::expected<RunEnd, RunFailure> write_run(const LoadedJob& job,
 // so a missing module fails before the simulation runs.
 tl::expected<RunEnd, RunFailure> run_job(const LoadedJob& job, const std::filesystem::path& target,
                                          OutputSet outputs, ProgressLine& progress,
-                                         Replace replace = Replace::earlier_run);
+                                         Replace replace = Replace::earlier_run,
+                                         const RunSettings& settings = {});
+
+// The run of `job` in memory only, through the same stages as write_run but writing nothing:
+// simulate, metrics, the manifest's header (its stages, solver, method, envelope, warnings).
+tl::expected<RunResult, RunFailure> run_in_memory(const LoadedJob& job, ProgressLine& progress);
 
 }  // namespace boomsim::server

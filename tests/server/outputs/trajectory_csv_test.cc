@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <sstream>
 
@@ -26,6 +27,23 @@ std::vector<double> parse_row(const std::string& line) {
   std::string cell;
   while (std::getline(in, cell, ',')) out.push_back(std::stod(cell));
   return out;
+}
+
+TEST(TrajectoryCsv, EveryColumnHasItsSiUnit) {
+  const std::map<std::string, std::string> expected = {
+      {"t", "s"},         {"theta1", "rad"},   {"q22", "m"},      {"theta2_dot", "rad/s"},
+      {"q11_dot", "m/s"}, {"Q2", "N m"},       {"Q3", "N"},       {"r1", "rad"},
+      {"r6", "m"},        {"e_theta2", "rad"}, {"x_ref", "m"},    {"e_y", "m"},
+      {"energy", "J"},    {"lyapunov", ""},    {"Q1_cmd", "N m"}, {"wind_Fy", "N"},
+      {"load", "kg"},     {"sway_x", "m"},     {"tip2", "m"},     {"R_front", "N"}};
+  std::map<std::string, std::string> units;
+  for (const CsvColumn& c : trajectory_columns(~0u)) units[c.name] = c.unit;
+  for (const auto& [name, unit] : expected) EXPECT_EQ(units.at(name), unit) << name;
+  for (const auto& [name, unit] : units) {
+    if (name != "lyapunov") {
+      EXPECT_FALSE(unit.empty()) << name;
+    }
+  }
 }
 
 TEST(TrajectoryCsv, RoundTripsEveryNumberExactly) {
