@@ -13,6 +13,8 @@ endif()
 option(BOOMSIM_TESTS "Build the test suite" ON)
 option(BOOMSIM_BENCH "Build the benchmarks in tests/bench" ON)
 option(BOOMSIM_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+# The Python package (python/): not under sanitizers (Python would need their runtime preloaded).
+option(BOOMSIM_PYTHON "Build the Python package boomsim (pybind11)" ON)
 option(BOOMSIM_PCH "Precompile the third-party headers (g++ only: clang refuses a shared one)" ON)
 set(BOOMSIM_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
 
@@ -69,6 +71,9 @@ file(RELATIVE_PATH BOOMSIM_ASSETS_RELATIVE /${BOOMSIM_MODULE_DIR} /${BOOMSIM_ASS
 add_subdirectory(sim)
 add_subdirectory(render)
 add_subdirectory(server)
+if(BOOMSIM_PYTHON AND NOT BOOMSIM_SANITIZE)
+  add_subdirectory(python)
+endif()
 # Half of a typical translation unit's time is Eigen, toml++, nlohmann/json and the standard
 # library's headers: each room parses them once. g++ only: clang's check of a precompiled header
 # against each command line is stricter than the tests' shared one allows (tests/CMakeLists.txt).

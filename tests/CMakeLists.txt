@@ -24,6 +24,22 @@ add_test(NAME structure.checker
                  ${CMAKE_CURRENT_SOURCE_DIR}/structure/check_structure_test.py)
 set_tests_properties(structure.checker PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
 
+# The Python package (python/): pytest against the boomsim binary, and the notebook example.
+if(TARGET boomsim_python)
+  set(python_environment PYTHONPATH=${PROJECT_BINARY_DIR}/python
+      BOOMSIM_BINARY=$<TARGET_FILE:boomsim> PYTHONDONTWRITEBYTECODE=1 MPLBACKEND=Agg)
+  foreach(part run linear study)
+    add_test(NAME python.${part}
+             COMMAND ${BOOMSIM_PYTHON3} -m pytest -q -p no:cacheprovider
+                     ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${part}.py)
+    set_tests_properties(python.${part} PROPERTIES ENVIRONMENT "${python_environment}")
+  endforeach()
+  add_test(NAME python.notebook
+           COMMAND ${BOOMSIM_PYTHON3} ${PROJECT_SOURCE_DIR}/examples/notebook.py
+                   ${CMAKE_CURRENT_BINARY_DIR}/notebook-out)
+  set_tests_properties(python.notebook PROPERTIES ENVIRONMENT "${python_environment}")
+endif()
+
 include(GoogleTest)
 
 # The tests' precompiled headers, one for the tests of sim/ and render/ and one for those of

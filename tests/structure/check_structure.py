@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """The house's walls, checked from the source text (run by ctest, so by the README's test command).
 
-  check_structure.py rooms   [ROOT]  every #include of sim/, render/, server/ against the room
-                                     table in ARCHITECTURE.md (a forbidden include fails)
+  check_structure.py rooms   [ROOT]  every #include of sim/, render/, server/, python/ against the
+                                     room table in ARCHITECTURE.md (a forbidden include fails)
   check_structure.py lengths [ROOT]  no source file over 700 lines, no function over 120 lines;
                                      --list N prints every function longer than N lines
   check_structure.py tests   [ROOT]  the sources without a same-name test, and what covers them
@@ -13,7 +13,7 @@ import pathlib
 import re
 import sys
 
-SOURCE_ROOTS = ("sim", "render", "server")
+SOURCE_ROOTS = ("sim", "render", "server", "python")
 MAX_FILE_LINES = 700
 MAX_FUNCTION_LINES = 120
 
