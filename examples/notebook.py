@@ -45,15 +45,17 @@ print(f"within 5 mm of the path for every payload: {len(keep)} of {len(worst)} g
 print(keep.round(3).to_string())
 assert 0 < len(keep) < len(worst)  # the sweep has an answer, and it is not "any gains"
 
-# 3. A Bode plot of the plant at the start pose: from the joint commands to the platform.
-plant = boomsim.linearize().plant
-hz = numpy.logspace(-2, 2, 400)
+# 3. A Bode plot of the plant at the path's start: from the joint commands (joints only) to the
+#    platform, the booms with 2 % modal damping.
+plant = boomsim.linearize(dict(path_job, vehicle={"damping": 0.02},
+                               controller={"actuation": "joints"})).plant
+hz = numpy.logspace(-2, 3, 600)
 response = plant.frequency_response(hz)
 figure, (magnitude, phase) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
 for i, name in enumerate(plant.inputs):
     for o in ("platform_x", "platform_y"):
         h = response[:, plant.outputs.index(o), i]
-        label = f"{o} / {name} [{plant.units[o]}/{plant.units[name]}]"
+        label = f"{o} / {name} [{plant.units[o]}/({plant.units[name]})]"
         magnitude.loglog(hz, numpy.abs(h), label=label)
         phase.semilogx(hz, numpy.degrees(numpy.unwrap(numpy.angle(h))), label=label)
 magnitude.set_ylabel("magnitude")

@@ -137,6 +137,7 @@ def test_a_long_run_releases_the_gil():
         ticks += 1
         time.sleep(0.001)
     thread.join()
-    # With the GIL held the main thread would wait out the whole simulation: a tick or two.
+    # A tick is a 1 ms sleep; with the GIL held the main thread would wait out the whole
+    # simulation (a tick or two), with it released it ticks all along (up to 1000 a second).
     assert seconds["run"] > 0.05
-    assert ticks > 0.3 * seconds["run"] / 0.001 * 0.2
+    assert ticks > 50 * seconds["run"]

@@ -31,10 +31,11 @@ def test_the_summary_equals_the_cli_study(tmp_path, cli):
     summary = boomsim.study(path, out=tmp_path / "py", jobs=2)
     expected = pandas.read_csv(tmp_path / "cli" / "summary.csv", float_precision="round_trip")
     pandas.testing.assert_frame_equal(summary.drop(columns="message"), expected, check_exact=True)
-    assert list(summary["status"]) == ["FAILED", "ok", "FAILED", "ok"] or \
-        sorted(set(summary["status"])) == ["FAILED", "ok"]
+    # The last axis fastest: max_steps = 5 fails, for either c1.
+    assert list(summary["status"]) == ["FAILED", "ok", "FAILED", "ok"]
     failed = summary[summary["status"] == "FAILED"]
-    assert len(failed) == 2 and all(failed["message"].str.len() > 0)
+    assert all(failed["message"].str.contains("simulation.max_steps = 5"))
+    assert all(summary[summary["status"] == "ok"]["message"] == "")
     assert set(summary["controller.c1"]) == {10, 20}
     assert (tmp_path / "py" / "report.html").exists()
     again = boomsim.read_study(tmp_path / "py")
