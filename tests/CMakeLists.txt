@@ -27,8 +27,9 @@ set_tests_properties(structure.checker PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYT
 # The Python package (python/): pytest against the boomsim binary, and the notebook example.
 if(TARGET boomsim_python)
   set(python_environment PYTHONPATH=${PROJECT_BINARY_DIR}/python
-      BOOMSIM_BINARY=$<TARGET_FILE:boomsim> PYTHONDONTWRITEBYTECODE=1 MPLBACKEND=Agg)
-  foreach(part run linear study)
+      BOOMSIM_BINARY=$<TARGET_FILE:boomsim> BOOMSIM_BUILD_DIR=${PROJECT_BINARY_DIR}
+      PYTHONDONTWRITEBYTECODE=1 MPLBACKEND=Agg)
+  foreach(part run linear study install)
     add_test(NAME python.${part}
              COMMAND ${BOOMSIM_PYTHON3} -m pytest -q -p no:cacheprovider
                      ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${part}.py)
