@@ -2,6 +2,7 @@
 run by ctest as python.notebook): a gain sweep, the gains that keep the platform within 5 mm of
 its path for every payload, and a Bode plot. Nothing here starts a process: boomsim runs in this
 one. PYTHONPATH=build/release/python in the build tree; nothing once installed."""
+import concurrent.futures
 import itertools
 import os
 import sys
@@ -27,14 +28,21 @@ path_job = {
                   "profile": "quintic", "max_speed": 0.4, "max_accel": 0.5, "start_time": 0.5},
     "simulation": {"duration": 16.0},
 }
-rows = []
-for c1, c2, load in itertools.product([5, 10, 20, 40], [5, 10, 20, 40], [50, 150, 300]):
+
+
+def tracking(c1, c2, load):
     job = dict(path_job, vehicle={"load": load},
                controller={"actuation": "joints", "c1": c1, "c2": c2, "model": {"load": 150}})
-    tracking = boomsim.run(job).metrics["platform_path"]
-    rows.append({"c1": c1, "c2": c2, "load": load,
-                 "off_path_mm": 1e3 * tracking["cross_track"]["max_abs_after_first_second"],
-                 "along_mm": 1e3 * tracking["along_track"]["max_abs_after_first_second"]})
+    path = boomsim.run(job).metrics["platform_path"]
+    return {"c1": c1, "c2": c2, "load": load,
+            "off_path_mm": 1e3 * path["cross_track"]["max_abs_after_first_second"],
+            "along_mm": 1e3 * path["along_track"]["max_abs_after_first_second"]}
+
+
+# boomsim.run releases the GIL while it simulates: threads run the variants on every core.
+grid = itertools.product([5, 10, 20, 40], [5, 10, 20, 40], [50, 150, 300])
+with concurrent.futures.ThreadPoolExecutor(len(os.sched_getaffinity(0))) as pool:
+    rows = list(pool.map(lambda point: tracking(*point), grid))
 sweep = pandas.DataFrame(rows)
 print(sweep.pivot_table(index=["c1", "c2"], columns="load", values="off_path_mm").round(2))
 

@@ -7,10 +7,13 @@ nothing). Each figure is the median wall time of N runs on this machine:
   run(out=DIR)     the same outputs into the same kind of folder, in this process
   run()            in memory: simulate, metrics, the manifest's header; nothing written
   import boomsim   once, in a fresh interpreter
+  threads          4·CPUs runs of run() one after another, then on a thread per CPU (the GIL is
+                   released while a run computes): the wall times of both
 
   PYTHONPATH=build/release/python python3 tests/bench/python_run_bench.py [N] [BOOMSIM]
 """
 import os
+import concurrent.futures
 import statistics
 import subprocess
 import sys
@@ -55,6 +58,18 @@ def main():
     print(f"paper job (20 s simulated, 2001 samples), median of {n} runs:")
     for name, ms in figures.items():
         print(f"  {name:32s} {ms:8.1f} ms")
+    cpus = len(os.sched_getaffinity(0))
+    runs = 4 * cpus
+    start = time.perf_counter()
+    for _ in range(runs):
+        boomsim.run()
+    serial = time.perf_counter() - start
+    start = time.perf_counter()
+    with concurrent.futures.ThreadPoolExecutor(cpus) as pool:
+        list(pool.map(lambda _: boomsim.run(), range(runs)))
+    threaded = time.perf_counter() - start
+    print(f"{runs} runs of run(): {1e3 * serial:.0f} ms one after another, "
+          f"{1e3 * threaded:.0f} ms on {cpus} threads ({serial / threaded:.2f}x)")
 
 
 if __name__ == "__main__":
