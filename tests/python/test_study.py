@@ -50,3 +50,10 @@ def test_a_study_string_and_a_bad_one(tmp_path):
     assert any(key.startswith("grid") or "c9" in message or "c9" in key
                for _, _, _, key, message in error.value.problems)
     assert not (tmp_path / "bad").exists()
+
+
+def test_a_folder_holding_another_study_is_refused(tmp_path):
+    boomsim.study(STUDY.replace("[5, 100000]", "[100000]"), out=tmp_path / "s", jobs=1)
+    with pytest.raises(RuntimeError, match="small"):
+        boomsim.study(STUDY.replace("[10, 20]", "[30]"), out=tmp_path / "s", jobs=1)
+    assert len(boomsim.read_study(tmp_path / "s")) == 2  # left as it was
