@@ -141,3 +141,16 @@ def test_a_long_run_releases_the_gil():
     # simulation (a tick or two), with it released it ticks all along (up to 1000 a second).
     assert seconds["run"] > 0.05
     assert ticks > 50 * seconds["run"]
+
+
+def test_a_dict_with_a_list_of_tables_is_the_file_it_mirrors():
+    """payload-step.toml as a dict: its payload_steps, a list of dicts, written as TOML tables."""
+    as_dict = {"name": "payload-step", "outputs": ["csv", "figures", "report"],
+               "disturbance": {"payload_steps": [{"time": 8.0, "load": 230.0},
+                                                 {"time": 14.0, "load": 210.0}]},
+               "figures": {"sets": ["paper", "vehicle"]}}
+    from_dict = boomsim.run(as_dict)
+    from_file = boomsim.run(ROOT / "assets" / "jobs" / "payload-step.toml")
+    pandas.testing.assert_frame_equal(from_dict.trajectory, from_file.trajectory, check_exact=True)
+    assert from_dict.trajectory.attrs["units"]["load"] == "kg"
+    assert from_dict.manifest["job"]["resolved"] == from_file.manifest["job"]["resolved"]
