@@ -51,5 +51,8 @@ endforeach()
 add_custom_target(boomsim_python_sources ALL DEPENDS ${copied})
 add_dependencies(boomsim_python boomsim_python_sources)
 
-install(TARGETS boomsim_python LIBRARY DESTINATION ${BOOMSIM_PYTHON_INSTALL_DIR}/boomsim)
-install(FILES ${copied} DESTINATION ${BOOMSIM_PYTHON_INSTALL_DIR}/boomsim)
+# Component python: `cmake --install` puts it in; the Debian package (packaging/, components
+# Unspecified and deb) leaves it out, since it is not built for Debian's python3 policy.
+install(TARGETS boomsim_python LIBRARY DESTINATION ${BOOMSIM_PYTHON_INSTALL_DIR}/boomsim
+        COMPONENT python)
+install(FILES ${copied} DESTINATION ${BOOMSIM_PYTHON_INSTALL_DIR}/boomsim COMPONENT python)
