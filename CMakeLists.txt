@@ -1,6 +1,6 @@
 # boomsim: simulation (sim/), rendering (render/), job files, CLI and daemon (server/).
 cmake_minimum_required(VERSION 3.25)
-project(boomsim VERSION 0.1.0 LANGUAGES CXX)
+project(boomsim VERSION 0.1.0 LANGUAGES CXX C)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -69,6 +69,7 @@ file(RELATIVE_PATH BOOMSIM_ASSETS_RELATIVE /${BOOMSIM_MODULE_DIR} /${BOOMSIM_ASS
 add_subdirectory(sim)
 add_subdirectory(render)
 add_subdirectory(server)
+add_subdirectory(examples/controllers)
 # Half of a typical translation unit's time is Eigen, toml++, nlohmann/json and the standard
 # library's headers: each room parses them once. g++ only: clang's check of a precompiled header
 # against each command line is stricter than the tests' shared one allows (tests/CMakeLists.txt).
@@ -93,6 +94,9 @@ endif()
 
 install(DIRECTORY assets/meshes assets/jobs DESTINATION ${BOOMSIM_ASSET_INSTALL_DIR}
         PATTERN "*.py" EXCLUDE)
+# What a controller plug-in compiles against (docs/PLUGINS.md).
+install(FILES include/boomsim/controller_plugin.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/boomsim)
 
 if(BOOMSIM_TESTS OR BOOMSIM_FUZZ)
   enable_testing()

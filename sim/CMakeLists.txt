@@ -7,6 +7,7 @@ add_library(boomsim_sim
   reference.cc
   path.cc
   controller.cc
+  plugin_law.cc
   actuators.cc
   sensors.cc
   disturbance.cc
@@ -27,7 +28,9 @@ add_custom_target(boomsim_version
   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/version.cc
   COMMENT "" VERBATIM)
 add_dependencies(boomsim_sim boomsim_version)
-target_include_directories(boomsim_sim PUBLIC ${PROJECT_SOURCE_DIR})
+# include/: boomsim/controller_plugin.h, the C interface of controller plug-ins.
+target_include_directories(boomsim_sim PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(boomsim_sim
   PUBLIC Eigen3::Eigen tl::expected
-  PRIVATE SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense)
+  PRIVATE SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
+          OpenSSL::Crypto ${CMAKE_DL_LIBS})

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace boomsim::sim {
 
@@ -59,7 +60,44 @@ void pd_gains(ControllerSettings& c, const VehicleParameters& p, const Eigen::Ve
 }
 
 Controller::Controller(const ControllerSettings& settings)
-    : settings_(settings), model_(settings.model), rigid_(settings.model) {}
+    : settings_(settings), model_(settings.model), rigid_(settings.model) {
+  if (settings.kind != ControllerKind::plugin) return;
+  if (!settings.plugin.opened) {
+    plugin_fault_ = "controller plug-in " + settings.plugin.library + ": not opened";
+    return;
+  }
+  auto made = PluginInstance::create(settings.plugin);
+  if (made) {
+    plugin_ = std::move(*made);
+  } else {
+    plugin_fault_ = made.error();
+  }
+}
+
+Controller::Controller(const Controller& other) : Controller(other.settings_) {
+  integral_ = other.integral_;
+}
+
+Controller& Controller::operator=(const Controller& other) {
+  if (this != &other) {
+    Controller copy(other);
+    settings_ = copy.settings_;
+    model_ = copy.model_;
+    rigid_ = copy.rigid_;
+    integral_ = copy.integral_;
+    plugin_ = std::move(copy.plugin_);
+    plugin_fault_ = copy.plugin_fault_;
+    evaluations_ = 0;
+  }
+  return *this;
+}
+
+Controller::~Controller() = default;
+
+std::string Controller::fault() const {
+  if (!plugin_fault_.empty()) return plugin_fault_;
+  return plugin_ ? plugin_->fault() : std::string();
+}
 
 void Controller::integrate(double period, const Vector6& x1, const ReferenceSample& ref) {
   const ControllerSettings& c = settings_;
@@ -74,9 +112,23 @@ void Controller::integrate(double period, const Vector6& x1, const ReferenceSamp
   }
 }
 
-Vector6 Controller::forces(const Vector6& x1, const Vector6& x2, const ReferenceSample& ref) const {
+Vector6 Controller::forces(const Vector6& x1, const Vector6& x2, const ReferenceSample& ref,
+                           double t) const {
   const ControllerSettings& c = settings_;
   if (c.kind == ControllerKind::none) return Vector6::Zero();
+  if (c.kind == ControllerKind::plugin) {
+    const Vector6 failed = Vector6::Constant(std::numeric_limits<double>::quiet_NaN());
+    if (!plugin_) return failed;
+    Vector6 Q;
+    // A continuous law is called again with the same inputs now and then: the first evaluations,
+    // then one in 256 (a sampled law is called once a tick and may keep state).
+    const bool continuous = std::holds_alternative<ContinuousTiming>(c.timing);
+    const long n = evaluations_++;
+    const bool check_pure = continuous && (n < 16 || n % 256 == 0);
+    if (!plugin_->step(t, x1, x2, ref, check_pure, Q)) return failed;
+    if (c.actuation == Actuation::joints) Q.tail<4>().setZero();
+    return Q;
+  }
   if (c.kind == ControllerKind::pd || c.kind == ControllerKind::computed_torque) {
     const Eigen::Vector2d theta = x1.head<2>(), rate = x2.head<2>();
     const Eigen::Vector2d e = ref.r.head<2>() - theta, e_dot = ref.r_dot.head<2>() - rate;

@@ -3,18 +3,21 @@
 // an optional integral) and computed torque on the rigid two-link model.
 #pragma once
 
+#include <memory>
+#include <string>
 #include <variant>
 
 #include "sim/enum_names.h"
 #include "sim/model.h"
 #include "sim/parameters.h"
+#include "sim/plugin_law.h"
 #include "sim/reference.h"
 
 namespace boomsim::sim {
 
 using boomsim::to_string;
 
-enum class ControllerKind { backstepping, pd, computed_torque, none };
+enum class ControllerKind { backstepping, pd, computed_torque, none, plugin };
 // Which generalized forces reach the plant: all six (the paper) or the joint torques Q1, Q2 only.
 enum class Actuation { full, joints };
 // How joints-only commands U1, U2 (meant for θ1, θ2) reach the plant: as motor torques at the
@@ -50,7 +53,8 @@ struct ControllerSettings {
   TorqueMap torque_map = TorqueMap::chord;  // joints only; a job's default is pins (compile)
   ControllerTiming timing;                  // continuous unless sampled
   VehicleParameters
-      model;  // the controller's model; the plant's values unless a job says otherwise
+      model;              // the controller's model; the plant's values unless a job says otherwise
+  PluginSettings plugin;  // kind plugin: the library, its parameters and step timeout
 
   bool operator==(const ControllerSettings&) const = default;
 };
@@ -87,13 +91,21 @@ void pd_gains(ControllerSettings& c, const VehicleParameters& p, const Eigen::Ve
 
 // The law the settings name, computed with the controller's own model (kind "none" applies
 // nothing). The PD integral is a discrete integrator of a sampled controller: `tick` advances it.
+// A plug-in law has its own state in the plug-in, made anew for each copy of the controller.
 class Controller {
  public:
   explicit Controller(const ControllerSettings& settings);
+  Controller(const Controller& other);
+  Controller& operator=(const Controller& other);
+  ~Controller();
 
   const ControllerSettings& settings() const { return settings_; }
-  // The generalized forces the law commands (zeros where the actuation has no actuator).
-  Vector6 forces(const Vector6& x1, const Vector6& x2, const ReferenceSample& ref) const;
+  // The generalized forces the law commands (zeros where the actuation has no actuator) at t.
+  // A plug-in that fails gives NaN, and fault() says why.
+  Vector6 forces(const Vector6& x1, const Vector6& x2, const ReferenceSample& ref,
+                 double t = 0) const;
+  // Why a plug-in law failed (its create, or a step), for good; empty for the built-in laws.
+  std::string fault() const;
   // A sampled PD controller's integral over one period: ∫e += period · e, clamped so that
   // |ki ∫e| stays within integral_limit (anti-windup).
   void integrate(double period, const Vector6& x1, const ReferenceSample& ref);
@@ -103,6 +115,9 @@ class Controller {
   BoomModel model_;
   RigidTwoLink rigid_;
   Eigen::Vector2d integral_ = Eigen::Vector2d::Zero();
+  std::unique_ptr<PluginInstance> plugin_;
+  std::string plugin_fault_;  // its create's refusal
+  mutable long evaluations_ = 0;
 };
 
 }  // namespace boomsim::sim
@@ -111,11 +126,12 @@ namespace boomsim {
 
 template <>
 struct EnumNames<sim::ControllerKind> {
-  static constexpr std::array<std::pair<sim::ControllerKind, const char*>, 4> names = {{
+  static constexpr std::array<std::pair<sim::ControllerKind, const char*>, 5> names = {{
       {sim::ControllerKind::backstepping, "backstepping"},
       {sim::ControllerKind::pd, "pd"},
       {sim::ControllerKind::computed_torque, "computed-torque"},
       {sim::ControllerKind::none, "none"},
+      {sim::ControllerKind::plugin, "plugin"},
   }};
 };
 

@@ -29,19 +29,19 @@ ClosedLoop::ClosedLoop(const Scenario& s) : scenario(&s), controller(s.controlle
     drives[j] = Drive(s.actuators.bandwidth[j], s.actuators.rate_limit[j]);
 }
 
-Vector6 ClosedLoop::commanded(const Vector6& x1, const Vector6& x2,
-                              const ReferenceSample& ref) const {
+Vector6 ClosedLoop::commanded(const Vector6& x1, const Vector6& x2, const ReferenceSample& ref,
+                              double t) const {
   if (scenario->sensors.joint_angle == JointAngle::root_tangent) {
     Vector6 m1 = x1, m2 = x2;
     root_tangent(scenario->vehicle, m1, m2);
-    return controller.forces(m1, m2, ref);
+    return controller.forces(m1, m2, ref, t);
   }
-  return controller.forces(x1, x2, ref);
+  return controller.forces(x1, x2, ref, t);
 }
 
 Vector6 ClosedLoop::applied(double t, const Vector6& x1, const Vector6& x2,
                             const ReferenceSample& ref) const {
-  if (!scenario->sampled()) return delivered(x1, commanded(x1, x2, ref));
+  if (!scenario->sampled()) return delivered(x1, commanded(x1, x2, ref, t));
   Vector6 Q = command;
   for (int j = 0; j < 2; ++j) Q[j] = drives[j].value(t);
   return to_pins(x1, Q);
@@ -102,6 +102,10 @@ bool ClosedLoop::rate(double t, const double* y, double* ydot) {
       scenario->sampled() ? ReferenceSample{} : evaluate(scenario->reference, t);
   out.tail<6>() = acceleration(t, state.head<6>(), state.tail<6>(), ref);
   if (out.allFinite()) return true;
+  if (std::string fault = controller.fault(); !fault.empty()) {
+    rhs_error = std::move(fault);
+    return false;
+  }
   rhs_error = "the right-hand side is not finite at t = " + std::to_string(t) +
               " s (the state or the forces overflow)";
   return false;
@@ -167,7 +171,9 @@ void record_error(int, const char* module, const char* function, char* msg, void
 
 int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) noexcept {
   auto* data = static_cast<Callbacks*>(user_data);
-  return data->loop->rate(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)) ? 0 : 1;
+  if (data->loop->rate(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot))) return 0;
+  // A plug-in's fault is for good: no smaller step will help.
+  return data->loop->controller.fault().empty() ? 1 : -1;
 }
 
 std::string with_cause(std::string message, const Callbacks& data) {
@@ -195,7 +201,7 @@ int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix jacobian, v
   data->jacobian_rhs_evals += 12;
   if (!J.allFinite()) {
     data->loop->rhs_error = "the Jacobian is not finite at t = " + std::to_string(t) + " s";
-    return 1;
+    return data->loop->controller.fault().empty() ? 1 : -1;
   }
   return 0;
 }

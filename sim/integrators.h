@@ -32,14 +32,15 @@ struct ClosedLoop {
   // following its Q1, Q2 (Q3..Q6 have no drive: the command itself).
   Vector6 command = Vector6::Zero();
   std::array<Drive, 2> drives;
-  std::string rhs_error;  // why the right-hand side refused, where it did
+  std::string rhs_error;  // why the right-hand side refused, where it did (a plug-in's fault)
   mutable std::array<double, 2> peak_applied = {0, 0};
 
   explicit ClosedLoop(const Scenario& s);
   const BoomModel& plant() const { return plants[plant_index]; }
   // The law's command from what it sees of the state (continuous control: the chord angles or
   // the root tangents, never noise: a sampled controller measures through Sensors).
-  Vector6 commanded(const Vector6& x1, const Vector6& x2, const ReferenceSample& ref) const;
+  Vector6 commanded(const Vector6& x1, const Vector6& x2, const ReferenceSample& ref,
+                    double t = 0) const;
   // The controller's generalized forces as the plant receives them at t.
   Vector6 applied(double t, const Vector6& x1, const Vector6& x2, const ReferenceSample& ref) const;
   // What a continuous law's command (U1, U2 or Q1..Q6) becomes at the plant: saturated, then

@@ -29,7 +29,7 @@ Sample make_sample(const ClosedLoop& loop, double t, const Vector12& state) {
   const ReferenceSample ref = evaluate(s.reference, t);
   out.r = ref.r;
   out.Q = loop.applied(t, out.x1, out.x2, ref);
-  out.Q_cmd = (s.sampled() ? loop.command : loop.commanded(out.x1, out.x2, ref)).head<2>();
+  out.Q_cmd = (s.sampled() ? loop.command : loop.commanded(out.x1, out.x2, ref, t)).head<2>();
   out.limits = loop.limits(t, out.Q_cmd);
   if (s.disturbance.windy())
     out.Q_disturbance = wind_forces(s.disturbance, s.vehicle, t, out.x1, out.x2, &out.wind_force);
@@ -144,7 +144,7 @@ class Events {
     if (s_.sensors.any()) out_.measured.push_back({t, x1, x2});
     ++out_.stats.controller_ticks;
     const ReferenceSample ref = evaluate(s_.reference, t);
-    const Vector6 command = loop_.controller.forces(x1, x2, ref);
+    const Vector6 command = loop_.controller.forces(x1, x2, ref, t);
     loop_.controller.integrate(s_.sampled()->period, x1, ref);
     return command;
   }
@@ -181,6 +181,14 @@ std::string divergence(const VehicleParameters& p, double limit, const Vector6& 
   return {};
 }
 
+// A plug-in's fault is the cause of whatever failed after it.
+tl::unexpected<SimulationError> failure(const ClosedLoop* loop, std::string message, double t) {
+  if (loop) {
+    if (std::string fault = loop->controller.fault(); !fault.empty()) message = std::move(fault);
+  }
+  return tl::unexpected(SimulationError{std::move(message), t});
+}
+
 }  // namespace
 
 std::size_t sample_count(const SolverSettings& solver) {
@@ -194,26 +202,25 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
                                                    const ProgressFn& progress) {
   const auto started = std::chrono::steady_clock::now();
   const SolverSettings& cfg = scenario.solver;
-  auto fail = [](std::string message, double t) {
-    return tl::unexpected(SimulationError{std::move(message), t});
-  };
-  if (std::string why = check_parameters(scenario.vehicle); !why.empty()) {
+  const ClosedLoop* running = nullptr;
+  auto fail = [&running](std::string why, double t) { return failure(running, std::move(why), t); };
+  if (std::string why = check_parameters(scenario.vehicle); !why.empty())
     return fail("vehicle: " + why, 0);
-  }
-  if (std::string why = check_parameters(scenario.controller.model); !why.empty()) {
+  if (std::string why = check_parameters(scenario.controller.model); !why.empty())
     return fail("controller.model: " + why, 0);
-  }
   if (!(cfg.duration > 0) || !(cfg.sample_interval > 0) || !(cfg.rtol > 0) || !(cfg.atol > 0)) {
     return fail("solver settings must be positive", 0);
   }
 
   ClosedLoop loop(scenario);
+  running = &loop;
   const Vector12 y0 = (Vector12() << scenario.initial.x1, scenario.initial.x2).finished();
   Trajectory out;
   out.vehicle = scenario.vehicle;
   if (const PlatformPath* path = scenario.reference.path()) out.waypoints = path->waypoints;
   Events events(scenario, loop, out);
   events.start(y0);
+  if (std::string fault = loop.controller.fault(); !fault.empty()) return fail(fault, 0);
   const MethodUsed method = resolve_method(scenario, loop);
   double stop = events.next_after(0.0);
   auto made = make_integrator(method, cfg, loop, y0, stop);
@@ -291,6 +298,7 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
       Vector12 y;
       if (auto d = integrator.dense(t, y); !d) return fail(d.error(), t);
       events.handle(t, y);
+      if (std::string fault = loop.controller.fault(); !fault.empty()) return fail(fault, t);
       while (next < n && sample_time(next) <= t) record(sample_time(next++), y);
       stop = events.next_after(t);
       ++out.stats.restarts;
