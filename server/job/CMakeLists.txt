@@ -3,6 +3,7 @@ add_library(boomsim_job
   validator.cc
   job.cc
   job_sections.cc
+  job_plugin.cc
   job_writer.cc
   job_keys.cc
   job_keys_markdown.cc

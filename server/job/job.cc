@@ -302,7 +302,8 @@ std::string_view default_job_text() {
   return "# The paper's Section IV job: every value is a default.\nname = \"paper\"\n";
 }
 
-tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view source_name) {
+tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view source_name,
+                                      const JobContext& context) {
   Validator v(source_name);
   const std::optional<toml::table> parsed = v.parse(text, kMaxJobFileBytes);
   if (!parsed) return tl::unexpected(JobError{std::move(v.problems())});
@@ -312,7 +313,7 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
   v.reject_unknown_keys(root, "", accepted_keys(""));
   read_outputs_and_name(v, root, job);
   ValueSlots slots;
-  const sim::Draft draft = read_scenario(v, root, slots);
+  const sim::Draft draft = read_scenario(v, root, context, slots);
   job.scenario = compile_scenario(v, source_name, root, draft, slots);
   const sim::Scenario& sc = job.scenario;
   if (const toml::table* t = v.table(root, "", "figures")) read_figures(v, *t, job.figures);

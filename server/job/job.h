@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -65,10 +66,22 @@ struct JobLimits {
 // limits bind only a job that makes the video.
 std::optional<std::string> over_limits(const Job& job, const JobLimits& limits);
 
-tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view source_name);
+// Where a job's relative paths start (its file's folder: controller.library) and, under a
+// server, the only folders a controller plug-in may come from (boomsimd's plugin_dirs).
+struct JobContext {
+  std::filesystem::path folder;                                   // empty: the current folder
+  std::optional<std::vector<std::filesystem::path>> plugin_dirs;  // none: any library
+};
+
+tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view source_name,
+                                      const JobContext& context = {});
 
 // The embedded default job: the paper's Section IV, every value a default.
 std::string_view default_job_text();
+// What names it where a file's path would be.
+inline constexpr std::string_view default_job_source() {
+  return "(embedded paper job)";
+}
 
 // The job as TOML with every field present (defaults filled in); parse_job of it gives `job` back.
 std::string resolved_job_toml(const Job& job);

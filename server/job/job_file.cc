@@ -9,9 +9,11 @@
 
 namespace boomsim::server {
 
-tl::expected<LoadedJob, std::string> load_job(const std::optional<std::string>& path) {
+tl::expected<LoadedJob, std::string> load_job(
+    const std::optional<std::string>& path,
+    const std::optional<std::vector<std::filesystem::path>>& plugin_dirs) {
   std::string text(default_job_text());
-  std::string source = "(embedded paper job)";
+  std::string source(default_job_source());
   if (path) {
     source = *path;
     std::error_code ec;
@@ -31,7 +33,9 @@ tl::expected<LoadedJob, std::string> load_job(const std::optional<std::string>& 
     if (!bytes) return tl::unexpected("boomsim: cannot read job file: " + bytes.error() + "\n");
     text = std::move(*bytes);
   }
-  auto job = parse_job(text, source);
+  JobContext context{{}, plugin_dirs};
+  if (path) context.folder = std::filesystem::absolute(*path).parent_path();
+  auto job = parse_job(text, source, context);
   if (!job) {
     const std::size_t n = job.error().problems.size();
     return tl::unexpected(job.error().message() + "boomsim: " + source + ": invalid job (" +

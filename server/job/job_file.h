@@ -2,8 +2,10 @@
 // takes a job starts from.
 #pragma once
 
+#include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <tl/expected.hpp>
 
@@ -19,8 +21,11 @@ struct LoadedJob {
   std::vector<JobWarning> warnings;  // what is probably a mistake (server/job/warnings.h)
 };
 
-// Reads and validates `path` (none: the embedded paper job). The error is the whole text to
-// print: every problem on its own line, then a summary line.
-tl::expected<LoadedJob, std::string> load_job(const std::optional<std::string>& path);
+// Reads and validates `path` (none: the embedded paper job); its relative paths are relative to
+// its folder. `plugin_dirs` (boomsimd's): the only folders a controller plug-in may come from.
+// The error is the whole text to print: every problem on its own line, then a summary line.
+tl::expected<LoadedJob, std::string> load_job(
+    const std::optional<std::string>& path,
+    const std::optional<std::vector<std::filesystem::path>>& plugin_dirs = std::nullopt);
 
 }  // namespace boomsim::server

@@ -295,6 +295,26 @@ constexpr JobKey kJobKeys[] = {
     boolean("controller", "gravity_compensation", field<&Controller::gravity_compensation>,
             "`true`", "add the rigid booms' gravity torques")
         .kinds("pd"),
+    custom("controller", "library", nested<&Controller::plugin, &sim::PluginSettings::library>,
+           "none",
+           "the plug-in's shared object (include/boomsim/controller_plugin.h, "
+           "[docs/PLUGINS.md](docs/PLUGINS.md)); the resolved job gives its absolute path")
+        .kinds("plugin")
+        .accepted("a path, relative to the job file, of a library of ABI 1"),
+    custom("controller", "sha256", nested<&Controller::plugin, &sim::PluginSettings::sha256>,
+           "the library's",
+           "the library's SHA-256, recorded by the resolved job: a run refuses a library that "
+           "changed since")
+        .kinds("plugin")
+        .accepted("64 lower-case hex digits"),
+    number("controller", "step_timeout",
+           nested<&Controller::plugin, &sim::PluginSettings::step_timeout>, Bound{0, 3600, true},
+           "s", "`1`", "a step that takes longer fails the run (exit 3)")
+        .kinds("plugin"),
+    custom("controller", "parameters", nullptr, "none",
+           "numbers handed to the plug-in's create, in key order (by name)")
+        .kinds("plugin")
+        .accepted("a table of names to finite numbers"),
     number_pair("actuators", "torque_limit", field<&sim::ActuatorSettings::torque_limit>, kTorque,
                 "N m", "`[0, 0]`", "saturation of the commanded Q1, Q2 (0: none)",
                 "a joint torque limit in N m, 0 for none", "[Q1max, Q2max]"),

@@ -14,6 +14,7 @@
 #include "server/base/number_format.h"
 #include "server/job/job.h"
 #include "server/job/job_keys.h"
+#include "server/job/job_plugin.h"
 #include "server/job/key_rows.h"
 #include "sim/path.h"
 
@@ -153,7 +154,8 @@ void read_reference(Validator& v, const toml::table& t, const sim::VehicleParame
 }
 
 // The controller as written; a baseline's gains left out are compile's defaults.
-void read_controller(Validator& v, const toml::table& t, sim::Draft& draft) {
+void read_controller(Validator& v, const toml::table& t, const JobContext& context,
+                     sim::Draft& draft) {
   sim::ControllerSettings& c = draft.scenario.controller;
   using sim::ControllerKind;
   const KeyTargets targets(c, draft);
@@ -164,10 +166,13 @@ void read_controller(Validator& v, const toml::table& t, sim::Draft& draft) {
   read_table(v, t, "controller", "controller", sim::to_string(c.kind), targets,
              [&](const JobKey& key) {
                if (key.name == "actuation") read_actuation(v, t, c, baseline);
+               if (key.name == "library") read_plugin_library(v, t, context, c.plugin);
+               if (key.name == "parameters") read_plugin_parameters(v, t, c.plugin);
                if (key.name != "model") return;
                if (const toml::table* model = v.table(t, "controller", "model"))
                  read_vehicle(v, *model, "controller.model", c.model);
              });
+  if (c.kind == ControllerKind::plugin) try_plugin_create(v, t, c.plugin);
   draft.torque_map_given = t.get("torque_map") != nullptr;
   draft.kp_given = baseline && t.get("kp") != nullptr;
   draft.kd_given = baseline && t.get("kd") != nullptr;
@@ -290,7 +295,8 @@ void read_initial_platform(Validator& v, const toml::table& root, sim::Draft& dr
 
 }  // namespace
 
-sim::Draft read_scenario(Validator& v, const toml::table& root, ValueSlots& slots) {
+sim::Draft read_scenario(Validator& v, const toml::table& root, const JobContext& context,
+                         ValueSlots& slots) {
   sim::Draft draft;
   sim::Scenario& sc = draft.scenario;
   if (const toml::table* t = v.table(root, "", "vehicle"))
@@ -300,7 +306,8 @@ sim::Draft read_scenario(Validator& v, const toml::table& root, ValueSlots& slot
   if (const toml::table* t = v.table(root, "", "reference"))
     read_reference(v, *t, sc.vehicle, draft, slots);
   read_initial_platform(v, root, draft, slots);
-  if (const toml::table* t = v.table(root, "", "controller")) read_controller(v, *t, draft);
+  if (const toml::table* t = v.table(root, "", "controller"))
+    read_controller(v, *t, context, draft);
   if (const toml::table* t = v.table(root, "", "actuators")) read_actuators(v, *t, sc.actuators);
   if (const toml::table* t = v.table(root, "", "sensors")) {
     read_sensors(v, *t, sc.sensors);

@@ -8,6 +8,7 @@
 
 #include <toml++/toml.h>
 
+#include "server/job/job.h"
 #include "server/job/validator.h"
 #include "sim/compile.h"
 
@@ -20,6 +21,7 @@ using ValueSlots = std::map<std::string, std::size_t>;
 
 // [vehicle], [initial], [reference], [controller], [actuators], [sensors], [disturbance] and
 // [simulation], each problem reported through `v`.
-sim::Draft read_scenario(Validator& v, const toml::table& root, ValueSlots& slots);
+sim::Draft read_scenario(Validator& v, const toml::table& root, const JobContext& context,
+                         ValueSlots& slots);
 
 }  // namespace boomsim::server

@@ -39,7 +39,10 @@ std::string pair_text(const std::array<double, 2>& x) {
 // positive).
 std::string toml_string(std::string_view text) {
   std::string out = "\"";
-  out += text;
+  for (char c : text) {
+    if (c == '"' || c == '\\') out += '\\';  // a path may hold either
+    out += c;
+  }
   out += '"';
   return out;
 }
@@ -188,6 +191,11 @@ std::string resolved_job_toml(const Job& resolved) {
               KeyTargets(scenario.controller, timing));
   out << "\n[controller.model]\n";
   write_vehicle(out, scenario.controller.model);
+  if (s.controller.kind == sim::ControllerKind::plugin) {
+    out << "\n[controller.parameters]  # handed to the plug-in's create, in this order\n";
+    for (const auto& [name, value] : s.controller.plugin.parameters)
+      out << name << " = " << format_number(value) << "\n";
+  }
   write_table(out, "actuators", "", KeyTargets(scenario.actuators));
   write_table(out, "sensors", "", KeyTargets(scenario.sensors));
   write_table(out, "disturbance", "", KeyTargets(scenario.disturbance));

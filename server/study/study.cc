@@ -361,7 +361,7 @@ void read_base(Validator& v, const toml::table& root, const std::filesystem::pat
     s.base_source = file.string();
     s.base_text = *bytes;
   } else {
-    s.base_source = "(embedded paper job)";
+    s.base_source = default_job_source();
     s.base_text = std::string(default_job_text());
   }
 }
@@ -598,6 +598,29 @@ std::string resolved_study_toml(const Study& study) {
   return out.str();
 }
 
+// A controller plug-in's library, relative to the base job that names it (or to it, in the
+// overrides), made absolute in the overrides: the resolved study's copy of the base lies in the
+// study folder, and a Slurm task runs wherever it is started.
+namespace {
+void pin_plugin_library(Study& s) {
+  if (s.base_source == default_job_source()) return;
+  toml::table base;
+  try {
+    base = toml::parse(s.base_text);
+  } catch (const toml::parse_error&) {
+    return;  // read_base reported it
+  }
+  const toml::node* library = s.overrides.at_path("controller.library").node();
+  if (!library) library = base.at_path("controller.library").node();
+  const auto* text = library ? library->as_string() : nullptr;
+  if (!text || std::filesystem::path(text->get()).is_absolute()) return;
+  const std::filesystem::path folder = std::filesystem::absolute(s.base_source).parent_path();
+  if (!s.overrides.contains("controller")) s.overrides.insert("controller", toml::table{});
+  if (toml::table* controller = s.overrides["controller"].as_table())
+    controller->insert_or_assign("library", (folder / text->get()).lexically_normal().string());
+}
+}  // namespace
+
 tl::expected<Study, JobError> parse_study(std::string_view text,
                                           const std::filesystem::path& path) {
   Validator v(path.string());
@@ -613,6 +636,7 @@ tl::expected<Study, JobError> parse_study(std::string_view text,
   read_outputs(v, root, s);
   read_metrics(v, root, s);
   if (const toml::table* job = v.table(root, "", "job")) s.overrides = *job;
+  pin_plugin_library(s);
   read_grid(v, root, s);
   read_random(v, root, s);
   read_video_for(v, root, s);

@@ -87,6 +87,10 @@ const std::vector<std::string>& default_study_metrics();
 // job is relative to it). Every problem at once, each "FILE:LINE:COL: KEY: ...".
 tl::expected<Study, JobError> parse_study(std::string_view text, const std::filesystem::path& path);
 
+// Where the variants' relative paths start: the base job's folder (the current one for the
+// embedded paper job).
+JobContext study_job_context(const Study& study);
+
 // Variant i as a validated job, or the job validator's problems.
 tl::expected<Job, JobError> variant_job(const Study& study, std::size_t i);
 

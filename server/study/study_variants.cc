@@ -70,8 +70,15 @@ std::string Study::variant_text(std::size_t i) const {
   return out.str();
 }
 
+JobContext study_job_context(const Study& study) {
+  JobContext context;
+  if (study.base_source != default_job_source())
+    context.folder = std::filesystem::absolute(study.base_source).parent_path();
+  return context;
+}
+
 tl::expected<Job, JobError> variant_job(const Study& study, std::size_t i) {
-  return parse_job(study.variant_text(i), "variant " + std::to_string(i));
+  return parse_job(study.variant_text(i), "variant " + std::to_string(i), study_job_context(study));
 }
 
 }  // namespace boomsim::server

@@ -16,7 +16,7 @@ constexpr std::size_t kMaxWarnedValues = 100;
 std::optional<JobWarning> warning_on(const Study& s, std::size_t i, const std::string& key) {
   const std::string text = s.variant_text(i);
   const std::string source = "variant " + std::to_string(i);
-  auto job = parse_job(text, source);
+  auto job = parse_job(text, source, study_job_context(s));
   if (!job) return std::nullopt;  // the study validator reports it
   for (const JobWarning& w : job_warnings(text, source, *job)) {
     if (w.key == key || w.key.starts_with(key + "[")) return w;

@@ -111,6 +111,8 @@ void collect(const toml::table& table, const std::string& section, const std::st
     const std::string inner = section.empty() ? name : section + "." + name;
     if (section == "controller" && name == "model") {
       collect(*node.as_table(), "vehicle", "model", written);
+    } else if (section == "controller" && name == "parameters") {
+      // A plug-in's own names: no rows.
     } else if (const toml::table* t = node.as_table()) {
       collect(*t, inner, section.empty() ? kind_of(name, *t) : "", written);
     } else if (const toml::array* a = node.as_array(); a && name == "payload_steps") {
@@ -125,9 +127,12 @@ TEST(JobKeys, TheResolvedJobWritesRowsAndEveryRowIsWrittenBySomeJob) {
       "[reference]\nkind = \"ramp\"\n",
       "[controller]\nkind = \"none\"\n[reference]\nkind = \"quintic\"\n",
       "[controller]\nkind = \"pd\"\nsample_period = 0.001\nki = [1, 1]\n[controller.model]\n"
-      "load = 100\n[vehicle]\ntheta1_range = [0, 3]\ntheta2_range = [-1, 2]\njoint2_range = [-3, 3]\n"
+      "load = 100\n[vehicle]\ntheta1_range = [0, 3]\ntheta2_range = [-1, 2]\njoint2_range = [-3, "
+      "3]\n"
       "[sensors]\nsigma = { theta = 1e-4 }\n"
       "[disturbance]\npayload_steps = [{ time = 1, load = 200 }]\n",
+      "[controller]\nkind = \"plugin\"\nlibrary = \"" BOOMSIM_PAPER_PD
+      "\"\n[controller.parameters]\nkp1 = 1\nkp2 = 1\nkd1 = 1\nkd2 = 1\n",
   };
   for (const auto& entry :
        fs::recursive_directory_iterator(fs::path(BOOMSIM_SOURCE_DIR) / "assets" / "jobs")) {

@@ -62,7 +62,8 @@ TEST(KeyRows, EachRowsTypeFitsItsMemberAndItsBound) {
   for (const JobKey& key : job_keys()) {
     const std::string name = full_name(key);
     EXPECT_EQ(key.member != nullptr, key.type != KeyType::table && name != "initial.platform" &&
-                                         name != "controller.model")
+                                         name != "controller.model" &&
+                                         name != "controller.parameters")
         << name;
     if (key.member) {
       EXPECT_TRUE(fits(key.type, key.member(structs.targets))) << name;
