@@ -34,6 +34,7 @@
 #include "server/outputs/trajectory_csv.h"
 #include "server/run/run.h"
 #include "server/study/study_check.h"
+#include "sim/plugin_law.h"
 #include "sim/version.h"
 
 namespace boomsim::server {
@@ -43,12 +44,14 @@ namespace fs = std::filesystem;
 
 constexpr const char* kUsage =
     "usage: boomsim run [JOB] [--out DIR] [--only LIST] [--force] [--strict]\n"
+    "                   [--plugin-dirs DIRS]\n"
     "       boomsim submit JOB [--spool DIR] [--parsable] [--test-only]\n"
     "       boomsim status [ID] [--json] | list [--state S] [--json] | wait ID [--timeout S]\n"
     "       boomsim cancel ID | fetch ID [--out DIR] [--force] [video|figures|report|csv|all]\n"
     "       boomsim logs ID\n"
     "       boomsim validate JOB [--max-duration S] [--max-pixels N] [--max-fps N]\n"
     "                        [--max-frames N] [--max-steps N] [--print-name] [--strict]\n"
+    "                        [--plugin-dirs DIRS]\n"
     "       boomsim figures RUN_DIR [RUN_DIR ...] --out DIR [--sets LIST] [--formats LIST] "
     "[--force]\n"
     "       boomsim check RUN_DIR --expect EXPECT.toml\n"
@@ -70,6 +73,8 @@ constexpr const char* kUsage =
     "          boomsimd does; --print-name prints only the job's name.\n"
     "          run and validate print a job's warnings (file:line:column: key: warning: what\n"
     "          is probably a mistake); --strict makes them errors (exit 2, nothing written).\n"
+    "          --plugin-dirs (boomsimd's): controller plug-ins only from these folders\n"
+    "          (':'-separated; \"\" for none), owned by root or the user, not writable by others.\n"
     "figures   redraw figures from finished runs, overlaid with a legend naming each run.\n"
     "          --sets: paper, modes, forces, energy, solver, vehicle, sway; --formats: png,\n"
     "          svg (defaults: the first run's [figures]).\n"
@@ -104,7 +109,8 @@ const std::map<std::string, std::string>& command_help() {
        "DIR holds exactly this run: it appears whole when the run succeeds, replacing an earlier\n"
        "run; a folder that is not a run is replaced only with --force. The job's warnings\n"
        "(file:line:column: key: warning: ...) are printed and listed in manifest.json and the\n"
-       "report; --strict makes them errors (exit 2, nothing written).\n"},
+       "report; --strict makes them errors (exit 2, nothing written). --plugin-dirs DIRS\n"
+       "(boomsimd's): controller plug-ins only from these ':'-separated folders (\"\": none).\n"},
       {"study", std::string(kStudyHelp)},
       {"linearize", std::string(kLinearizeHelp)},
       {"validate",
@@ -114,7 +120,9 @@ const std::map<std::string, std::string>& command_help() {
        "is accepted). The --max options check a server's limits, as boomsimd does;\n"
        "--print-name prints only the job's name. Warnings (file:line:column: key: warning:\n"
        "what is probably a mistake) are printed, but not with --print-name; --strict makes\n"
-       "them errors (exit 2).\n"},
+       "them errors (exit 2). --plugin-dirs DIRS (boomsimd's): controller plug-ins only from\n"
+       "these ':'-separated folders (\"\": none), owned by root or the user, not writable by\n"
+       "others.\n"},
       {"figures",
        "usage: boomsim figures RUN_DIR [RUN_DIR ...] --out DIR [--sets LIST] [--formats LIST]\n"
        "                       [--force]\n"
@@ -156,10 +164,22 @@ const std::map<std::string, std::string>& command_help() {
 struct RunOptions {
   std::optional<std::string> job_path;
   std::optional<std::string> out_dir;
-  std::optional<OutputSet> outputs;  // --only; else the job's `outputs`
-  bool force = false;                // replace what --out holds, even if not a run
-  bool strict = false;               // the job's warnings are errors
+  std::optional<OutputSet> outputs;                  // --only; else the job's `outputs`
+  bool force = false;                                // replace what --out holds, even if not a run
+  bool strict = false;                               // the job's warnings are errors
+  std::optional<std::vector<fs::path>> plugin_dirs;  // --plugin-dirs (boomsimd's)
 };
+
+// --plugin-dirs A:B (boomsimd's plugin_dirs; "": none), when given.
+std::optional<std::vector<fs::path>> plugin_dirs_option(const CommandLine& cl) {
+  const std::optional<std::string> given = cl.get("--plugin-dirs");
+  if (!given) return std::nullopt;
+  std::vector<fs::path> dirs;
+  std::stringstream in(*given);
+  for (std::string dir; std::getline(in, dir, ':');)
+    if (!dir.empty()) dirs.emplace_back(dir);
+  return dirs;
+}
 
 // A comma list whose every item is one of `accepted`, in the order given.
 std::vector<std::string> parse_list(const std::string& option, const std::string& list,
@@ -189,7 +209,8 @@ OutputSet parse_only(const std::string& list) {
 }
 
 RunOptions parse_run_options(const std::vector<std::string>& args) {
-  const CommandLine cl = parse_command_line(args, {"--out", "--only"}, {"--force", "--strict"});
+  const CommandLine cl =
+      parse_command_line(args, {"--out", "--only", "--plugin-dirs"}, {"--force", "--strict"});
   if (cl.positional.size() > 1) {
     throw UsageError{"only one job file may be given, got '" + cl.positional[0] + "' and '" +
                      cl.positional[1] + "'"};
@@ -200,12 +221,15 @@ RunOptions parse_run_options(const std::vector<std::string>& args) {
   if (auto only = cl.get("--only")) opts.outputs = parse_only(*only);
   opts.force = cl.has("--force");
   opts.strict = cl.has("--strict");
+  opts.plugin_dirs = plugin_dirs_option(cl);
   return opts;
 }
 
 // Prints a job's problems; nullopt when it cannot be used.
-std::optional<LoadedJob> load_job_or_print(const std::optional<std::string>& path) {
-  auto loaded = load_job(path);
+std::optional<LoadedJob> load_job_or_print(
+    const std::optional<std::string>& path,
+    const std::optional<std::vector<fs::path>>& plugin_dirs = std::nullopt) {
+  auto loaded = load_job(path, plugin_dirs);
   if (!loaded) {
     std::cerr << loaded.error();
     return std::nullopt;
@@ -314,9 +338,11 @@ void print_envelope(const std::string& source, const sim::EnvelopeOutcome& envel
 
 int command_run(const std::vector<std::string>& args) {
   const RunOptions opts = parse_run_options(args);
-  const std::optional<LoadedJob> loaded = load_job_or_print(opts.job_path);
+  const std::optional<LoadedJob> loaded = load_job_or_print(opts.job_path, opts.plugin_dirs);
   if (!loaded || !warnings_allow(*loaded, opts.strict)) return kExitInvalidJob;
   const Job& job = loaded->job;
+  // A plug-in that crashes takes the run with it: it says which, and with what signal.
+  if (job.scenario.controller.kind == sim::ControllerKind::plugin) sim::report_plugin_crashes();
   const OutputSet outputs = opts.outputs ? *opts.outputs : OutputSet::of(job.outputs);
   auto progress = ProgressLine::open();
   if (!progress) {
@@ -480,9 +506,10 @@ int command_figures(const std::vector<std::string>& args) {
 // `validate JOB`, and the server's limits when given (boomsimd validates each job file this way,
 // in a child process of its own, with --print-name).
 int command_validate(const std::vector<std::string>& args) {
-  const CommandLine cl = parse_command_line(
-      args, {"--max-duration", "--max-pixels", "--max-fps", "--max-frames", "--max-steps"},
-      {"--print-name", "--strict"});
+  const CommandLine cl = parse_command_line(args,
+                                            {"--max-duration", "--max-pixels", "--max-fps",
+                                             "--max-frames", "--max-steps", "--plugin-dirs"},
+                                            {"--print-name", "--strict"});
   if (cl.positional.size() != 1) throw UsageError{"validate takes exactly one job file"};
   JobLimits limits;
   const bool limited = !cl.options.empty();
@@ -498,7 +525,7 @@ int command_validate(const std::vector<std::string>& args) {
   limits.max_frames = integer("--max-frames", b.max_frames);
   limits.max_steps = integer("--max-steps", b.max_steps);
   const std::string& path = cl.positional[0];
-  const std::optional<LoadedJob> loaded = load_job_or_print(path);
+  const std::optional<LoadedJob> loaded = load_job_or_print(path, plugin_dirs_option(cl));
   // boomsimd's child (--print-name) prints one line, the name, unless the warnings are errors.
   if (!loaded || !warnings_allow(*loaded, cl.has("--strict"), cl.has("--print-name")))
     return kExitInvalidJob;

@@ -108,6 +108,18 @@ static json envelope_record(const sim::EnvelopeOutcome& e) {
           {"violations", violations}};
 }
 
+// A plug-in controller: its library, the library's SHA-256 and its parameters; null for a
+// built-in law.
+static json plugin_json(const sim::ControllerSettings& c) {
+  if (c.kind != sim::ControllerKind::plugin) return nullptr;
+  json parameters = json::object();
+  for (const auto& [name, value] : c.plugin.parameters) parameters[name] = value;
+  return {{"library", c.plugin.library},
+          {"sha256", c.plugin.sha256},
+          {"parameters", parameters},
+          {"step_timeout", c.plugin.step_timeout}};
+}
+
 json manifest_header(const RunRecord& run) {
   char host[256] = {};
   gethostname(host, sizeof host - 1);
@@ -141,6 +153,7 @@ json manifest_header(const RunRecord& run) {
         {"gl_renderer", run.video ? nlohmann::json(run.video->gl_renderer) : nullptr}}},
       {"video", run.video ? video_json(*run.video) : nlohmann::json(nullptr)},
       {"shaper", shaper_json(run.job.scenario.reference)},
+      {"controller_plugin", plugin_json(run.job.scenario.controller)},
       {"frequencies", frequencies_json(run.job.scenario)},
       {"ended", run_ended(run.envelope)},
       {"envelope", envelope_record(run.envelope)},

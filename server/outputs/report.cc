@@ -558,6 +558,16 @@ tl::expected<std::string, std::string> render_report(const std::vector<ReportRun
       << sim::to_string(s.controller.actuation) << "), reference <b>"
       << sim::to_string(s.reference.kind()) << "</b>, " << format_metric(s.solver.duration)
       << " s simulated.";
+    if (s.controller.kind == sim::ControllerKind::plugin) {
+      const sim::PluginSettings& plugin = s.controller.plugin;
+      h << " The law is the plug-in <b>" << html_escape(plugin.library) << "</b> (SHA-256 "
+        << html_escape(plugin.sha256) << "), parameters ";
+      for (std::size_t i = 0; i < plugin.parameters.size(); ++i) {
+        h << (i ? ", " : "") << html_escape(plugin.parameters[i].first) << " = "
+          << format_number(plugin.parameters[i].second);
+      }
+      h << (plugin.parameters.empty() ? "none." : ".");
+    }
   } else {
     for (std::size_t i = 0; i < runs.size(); ++i) {
       h << (i ? ", " : "Runs: ") << "<b>" << html_escape(runs[i].label) << "</b>";

@@ -4,6 +4,7 @@ add_library(boomsim_study
   study_sampling.cc
   study_variants.cc
   study_run.cc
+  study_child.cc
   slurm.cc
   study_check.cc
   study_report.cc

@@ -26,6 +26,7 @@
 #include "server/run/progress.h"
 #include "server/run/run.h"
 #include "server/run/run_folder.h"
+#include "server/study/study_child.h"
 #include "sim/guarded.h"
 
 namespace boomsim::server {
@@ -401,20 +402,25 @@ tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder,
   std::optional<RunFailure> failure;
   if (auto e = exception_from([&] {
         text = study.variant_text(i);
-        auto job = parse_job(text, source);
+        auto job = parse_job(text, source, study_job_context(study));
         if (!job) {
           failure = RunFailure{FailureKind::invalid_job, job.error().message()};
           return;
         }
         const OutputSet outputs = variant_outputs(study, how.extra);
-        ProgressLine quiet{ProgressLine::Quiet{}};
-        RunSettings settings{Durability::none, {{"variant", variant}}};
-        std::vector<JobWarning> warnings = job_warnings(text, source, *job);
-        if (auto r = write_run(LoadedJob{std::move(*job), text, source, std::move(warnings)}, out,
-                               outputs, module, quiet, settings);
-            !r) {
-          failure = r.error();
-        }
+        const sim::ControllerSettings controller = job->scenario.controller;
+        auto run = [&]() -> std::optional<RunFailure> {
+          ProgressLine quiet{ProgressLine::Quiet{}};
+          RunSettings settings{Durability::none, {{"variant", variant}}};
+          std::vector<JobWarning> warnings = job_warnings(text, source, *job);
+          auto r = write_run(LoadedJob{std::move(*job), text, source, std::move(warnings)}, out,
+                             outputs, module, quiet, settings);
+          return r ? std::nullopt : std::optional<RunFailure>(r.error());
+        };
+        // A plug-in's crash must cost its variant only.
+        failure = controller.kind == sim::ControllerKind::plugin
+                      ? run_in_child(run, "the controller plug-in " + controller.plugin.library)
+                      : run();
       })) {
     failure = RunFailure{FailureKind::other, "an exception: " + *e};
   }
