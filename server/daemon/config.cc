@@ -5,6 +5,7 @@
 #include <grp.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <string>
 #include <thread>
 #include <tuple>
@@ -13,9 +14,38 @@
 
 #include "server/job/job.h"
 #include "server/job/job_keys.h"
+#include "server/job/key_rows.h"
 #include "server/job/validator.h"
 
 namespace boomsim::server {
+namespace {
+
+// plugin_dirs: the folders controller plug-ins may come from (absolute paths; none by default:
+// a job with a plug-in is REJECTED). Their owners and modes are checked at each job.
+void read_plugin_dirs(Validator& v, const toml::table& t, std::vector<std::filesystem::path>& out) {
+  const toml::node* node = t.get("plugin_dirs");
+  if (!node) return;
+  const char* accepted = "an array of absolute folder paths without ':'";
+  const toml::array* dirs = node->as_array();
+  if (!dirs) {
+    v.problem(node->source(), "plugin_dirs", std::string("got ") + type_name(node->type()),
+              accepted);
+    return;
+  }
+  for (std::size_t i = 0; i < dirs->size(); ++i) {
+    const auto* dir = dirs->get(i)->as_string();
+    if (!dir || !std::filesystem::path(dir->get()).is_absolute() ||
+        dir->get().find(':') != std::string::npos) {
+      v.problem(dirs->get(i)->source(), "plugin_dirs[" + std::to_string(i) + "]",
+                dir ? "got \"" + dir->get() + "\"" : "got " + describe_node(*dirs->get(i)),
+                accepted);
+      continue;
+    }
+    out.emplace_back(dir->get());
+  }
+}
+
+}  // namespace
 
 tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& text,
                                                             const std::string& source) {
@@ -29,7 +59,7 @@ tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& t
        "cpu_time",    "memory_mib",    "output_mib",   "llvmpipe_threads",  "rescan_interval",
        "settle_time", "grace_period",  "cancel_grace", "validate_time",     "max_duration",
        "max_pixels",  "max_fps",       "max_frames",   "max_steps",         "worker",
-       "group",       "share_results", "strict"});
+       "group",       "share_results", "strict",       "plugin_dirs"});
   DaemonConfig c;
   // Counts are integers (2.5 workers is a mistake, not 2); times and sizes are numbers.
   for (auto [key, out, lo, hi] : {std::tuple{"workers", &c.workers, 0L, 256L},
@@ -84,11 +114,19 @@ tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& t
       v.problem(group->source(), "group", std::string("got ") + type_name(group->type()), accepted);
     }
   }
+  read_plugin_dirs(v, t, c.plugin_dirs);
   std::string worker;
   v.string(t, "", "worker", worker, "the path of the boomsim binary");
   if (!worker.empty()) c.worker = worker;
   if (!v.ok()) return tl::unexpected(v.message());
   return c;
+}
+
+std::string plugin_dirs_argument(const DaemonConfig& config) {
+  std::string out;
+  for (const std::filesystem::path& dir : config.plugin_dirs)
+    out += (out.empty() ? "" : ":") + dir.string();
+  return out;
 }
 
 namespace boomsimd {

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <tl/expected.hpp>
 
@@ -32,6 +33,9 @@ struct DaemonConfig {
   bool strict = false;           // a job's warnings REJECT it too (validate --strict)
   SpoolAccess access;            // `group`, `share_results`: a spool several users share
   std::filesystem::path worker;  // the boomsim binary; default: beside boomsimd
+  // The only folders controller plug-ins may come from (each owned by root or the daemon's user
+  // and not writable by others, checked at each job); none: a job with a plug-in is REJECTED.
+  std::vector<std::filesystem::path> plugin_dirs;
 
   bool operator==(const DaemonConfig&) const = default;
 };
@@ -39,6 +43,10 @@ struct DaemonConfig {
 // Reads a daemon config (TOML); every problem names the file, line and key.
 tl::expected<DaemonConfig, std::string> parse_daemon_config(const std::string& text,
                                                             const std::string& source);
+
+// What boomsimd hands `boomsim validate` and `boomsim run` as --plugin-dirs: the folders joined
+// by ':' ("" for none: no plug-in loads).
+std::string plugin_dirs_argument(const DaemonConfig& config);
 
 int run_daemon(int argc, char** argv);
 

@@ -50,7 +50,9 @@ ChildSpec validator_spec(const DaemonConfig& config, const fs::path& folder, int
                "--max-frames",
                std::to_string(l.max_frames),
                "--max-steps",
-               std::to_string(l.max_steps)};
+               std::to_string(l.max_steps),
+               "--plugin-dirs",
+               plugin_dirs_argument(config)};
   if (config.strict) spec.argv.push_back("--strict");
   for (char** e = environ; *e; ++e) spec.env.emplace_back(*e);
   spec.folder = folder.string();

@@ -59,7 +59,10 @@ WorkerOutcome outcome_of(WorkerState state, int wait_status) {
     return WorkerOutcome::left_envelope;
   if (WIFSIGNALED(wait_status)) {
     const int sig = WTERMSIG(wait_status);
-    return sig == SIGXCPU || sig == SIGXFSZ ? WorkerOutcome::over_limit : WorkerOutcome::killed;
+    if (sig == SIGXCPU || sig == SIGXFSZ) return WorkerOutcome::over_limit;
+    for (int crash : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT})
+      if (sig == crash) return WorkerOutcome::crashed;
+    return WorkerOutcome::killed;
   }
   return WorkerOutcome::failed;
 }
@@ -117,7 +120,8 @@ std::vector<ChildSpec::Limit> worker_limits(const DaemonConfig& config, double c
 ChildSpec worker_spec(const DaemonConfig& config, const fs::path& folder,
                       const std::string& partial, int progress_fd) {
   ChildSpec spec;
-  spec.argv = {config.worker.string(), "run", "job.toml", "--out", partial};
+  spec.argv = {config.worker.string(),      "run", "job.toml", "--out", partial, "--plugin-dirs",
+               plugin_dirs_argument(config)};
   spec.env = {std::string(kProgressFdVariable) + "=3",
               "LP_NUM_THREADS=" + std::to_string(config.llvmpipe_threads)};
   for (char** e = environ; *e; ++e) {
@@ -464,6 +468,15 @@ void Workers::settle(Worker& w, int wait_status) {
                               : ": it wrote a file over this server's limit of " +
                                     format_number(d_.config.output_mib) + " MiB (output_mib)"));
       return;
+    case WorkerOutcome::crashed: {
+      // The same job would crash again: what it printed last says where (boomsim names a
+      // controller plug-in that crashed).
+      const std::string said = last_line(w.folder / "worker.log");
+      d_.finish(w.folder, s, JobState::failed,
+                "worker crashed with signal " + std::to_string(sig) + " (" + signal_name(sig) +
+                    ")" + (said.empty() ? "" : ": " + said));
+      return;
+    }
     case WorkerOutcome::killed: {
       const std::string why =
           "worker killed by signal " + std::to_string(sig) + " (" + signal_name(sig) + ")";

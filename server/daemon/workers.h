@@ -46,14 +46,16 @@ bool is_validation(WorkerState state);
 
 // What a worker's exit makes of its job.
 enum class WorkerOutcome {
-  cancelled,   // CANCELLED, whatever the worker did
-  timed_out,   // TIMEOUT
-  stopped,     // PENDING again: the daemon stopped it (the attempt does not count)
-  succeeded,   // exit 0: its results are published, then COMPLETED
+  cancelled,      // CANCELLED, whatever the worker did
+  timed_out,      // TIMEOUT
+  stopped,        // PENDING again: the daemon stopped it (the attempt does not count)
+  succeeded,      // exit 0: its results are published, then COMPLETED
   left_envelope,  // exit 5: the run stopped at its envelope; results published, then ENVELOPE
-  over_limit,  // SIGXCPU or SIGXFSZ, a resource limit: FAILED at once, naming the limit
-  killed,      // another signal: requeued or FAILED (requeue_on_signal)
-  failed,      // a non-zero exit: FAILED with the worker's last stderr line
+  over_limit,     // SIGXCPU or SIGXFSZ, a resource limit: FAILED at once, naming the limit
+  crashed,        // SIGSEGV, SIGBUS, SIGFPE, SIGILL or SIGABRT (a controller plug-in's crash, say):
+                  // FAILED at once with the signal and the worker's last stderr line
+  killed,         // another signal: requeued or FAILED (requeue_on_signal)
+  failed,         // a non-zero exit: FAILED with the worker's last stderr line
 };
 WorkerOutcome outcome_of(WorkerState state, int wait_status);
 

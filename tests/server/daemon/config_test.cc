@@ -27,7 +27,7 @@ TEST(DaemonConfig, EveryKeyLandsInItsOwnSetting) {
       "memory_mib = 15\noutput_mib = 16\nrescan_interval = 17\nsettle_time = 18\n"
       "grace_period = 19\ncancel_grace = 20\nvalidate_time = 21\nmax_duration = 22\n"
       "requeue_on_signal = false\nshare_results = true\nworker = \"/opt/boomsim\"\n"
-      "strict = true\n",
+      "strict = true\nplugin_dirs = [\"/opt/laws\", \"/srv/laws\"]\n",
       "c.toml");
   ASSERT_TRUE(c) << c.error();
   EXPECT_EQ(c->workers, 5);
@@ -52,6 +52,20 @@ TEST(DaemonConfig, EveryKeyLandsInItsOwnSetting) {
   EXPECT_TRUE(c->access.share_results);
   EXPECT_EQ(c->worker, "/opt/boomsim");
   EXPECT_TRUE(c->strict);
+  EXPECT_EQ(c->plugin_dirs, (std::vector<std::filesystem::path>{"/opt/laws", "/srv/laws"}));
+  EXPECT_EQ(plugin_dirs_argument(*c), "/opt/laws:/srv/laws");
+}
+
+// plugin_dirs: absolute folders; none by default, and then the workers load no plug-in.
+TEST(DaemonConfig, PluginDirsAreAbsoluteFoldersAndNoneByDefault) {
+  EXPECT_EQ(plugin_dirs_argument(DaemonConfig{}), "");
+  auto relative = parse_daemon_config("plugin_dirs = [\"/opt/laws\", \"laws\"]\n", "c.toml");
+  ASSERT_FALSE(relative);
+  EXPECT_NE(relative.error().find("c.toml:1:29: plugin_dirs[1]: got \"laws\"; accepted: an array "
+                                  "of absolute folder paths"),
+            std::string::npos)
+      << relative.error();
+  EXPECT_FALSE(parse_daemon_config("plugin_dirs = \"/opt/laws\"\n", "c.toml"));
 }
 
 // The limits on a job's keys end where the keys' own bounds do (server/job/job_keys.h).

@@ -78,11 +78,12 @@ TEST(Validation, TheValidatorGetsThisServersLimits) {
   config.limits.max_frames = 5000;
   config.limits.max_steps = 1000;
   config.validate_time = 4;
+  config.plugin_dirs = {"/srv/laws", "/opt/laws"};
   const ChildSpec spec = validator_spec(config, "/spool/jobs/x", 9);
-  EXPECT_EQ(spec.argv, (std::vector<std::string>{"/opt/boomsim", "validate", "job.toml",
-                                                 "--print-name", "--max-duration", "120",
-                                                 "--max-pixels", "921600", "--max-fps", "30",
-                                                 "--max-frames", "5000", "--max-steps", "1000"}));
+  EXPECT_EQ(spec.argv, (std::vector<std::string>{
+                           "/opt/boomsim", "validate", "job.toml", "--print-name", "--max-duration",
+                           "120", "--max-pixels", "921600", "--max-fps", "30", "--max-frames",
+                           "5000", "--max-steps", "1000", "--plugin-dirs", "/srv/laws:/opt/laws"}));
   EXPECT_EQ(spec.folder, "/spool/jobs/x");
   EXPECT_EQ(spec.output_fd, 9);
   EXPECT_FALSE(spec.discard_stdout);  // the name comes on stdout

@@ -78,7 +78,9 @@ TEST(WorkerOutcome, ARunningWorkersExitDecides) {
   EXPECT_EQ(outcome_of(S::running, killed_by(SIGXCPU)), WorkerOutcome::over_limit);
   EXPECT_EQ(outcome_of(S::running, killed_by(SIGXFSZ)), WorkerOutcome::over_limit);
   EXPECT_EQ(outcome_of(S::running, killed_by(SIGKILL)), WorkerOutcome::killed);
-  EXPECT_EQ(outcome_of(S::running, killed_by(SIGSEGV)), WorkerOutcome::killed);
+  EXPECT_EQ(outcome_of(S::running, killed_by(SIGSEGV)), WorkerOutcome::crashed);
+  EXPECT_EQ(outcome_of(S::running, killed_by(SIGABRT)), WorkerOutcome::crashed);
+  EXPECT_EQ(outcome_of(S::running, killed_by(SIGTERM)), WorkerOutcome::killed);
 }
 
 TEST(WorkerLimits, TheCpuLimitIsSignalledBeforeTheKillAndMemoryZeroIsNone) {
@@ -111,8 +113,9 @@ TEST(WorkerSpec, SetsItsOwnProgressDescriptorAndThreadsOverTheDaemons) {
   const ChildSpec spec = worker_spec(config, "/spool/jobs/x", ".partial-2", 11);
   unsetenv(kProgressFdVariable);
   unsetenv("LP_NUM_THREADS");
-  EXPECT_EQ(spec.argv,
-            (std::vector<std::string>{"/opt/boomsim", "run", "job.toml", "--out", ".partial-2"}));
+  // No plugin_dirs: the worker loads no controller plug-in.
+  EXPECT_EQ(spec.argv, (std::vector<std::string>{"/opt/boomsim", "run", "job.toml", "--out",
+                                                 ".partial-2", "--plugin-dirs", ""}));
   const auto count = [&](const std::string& prefix) {
     return std::count_if(spec.env.begin(), spec.env.end(),
                          [&](const std::string& e) { return e.starts_with(prefix); });
