@@ -158,6 +158,33 @@ if(NOT BOOMSIM_SANITIZE)
     BOOMSIM_BUILD_DIR="${PROJECT_BINARY_DIR}" BOOMSIM_PACKAGE_VERSION="${PROJECT_VERSION}")
 endif()
 
+# The controller plug-ins of the tests: sim/plugins/test_law.c built once per fault
+# (BOOMSIM_TEST_FAULT, its numbers as the file defines them), and the examples' paper PD.
+set(BOOMSIM_TEST_FAULTS error nan slow abi no_destroy impure crash refuse)
+set(fault_number 1)
+foreach(fault ${BOOMSIM_TEST_FAULTS})
+  add_library(test_law_${fault} MODULE sim/plugins/test_law.c)
+  target_include_directories(test_law_${fault} PRIVATE ${PROJECT_SOURCE_DIR}/include)
+  target_compile_definitions(test_law_${fault} PRIVATE BOOMSIM_TEST_FAULT=${fault_number})
+  set_target_properties(test_law_${fault} PROPERTIES PREFIX "" C_STANDARD 11
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/plugins)
+  math(EXPR fault_number "${fault_number} + 1")
+  list(APPEND test_laws test_law_${fault})
+endforeach()
+boomsim_test(plugin_law_test sim/plugin_law_test.cc LINK boomsim_sim)
+boomsim_test(job_plugin_test server/job/job_plugin_test.cc LINK boomsim_job)
+boomsim_test(plugin_cli_test integration/plugin_cli_test.cc LINK boomsim_base)
+add_dependencies(plugin_cli_test boomsim)
+boomsim_test(daemon_plugin_test integration/daemon_plugin_test.cc LINK boomsim_spool)
+add_dependencies(daemon_plugin_test boomsim boomsimd)
+target_compile_definitions(daemon_plugin_test PRIVATE BOOMSIMD_BINARY="$<TARGET_FILE:boomsimd>")
+foreach(t plugin_law_test job_plugin_test plugin_cli_test daemon_plugin_test job_keys_test)
+  add_dependencies(${t} ${test_laws} paper_pd scheduled_pd)
+  target_compile_definitions(${t} PRIVATE
+    BOOMSIM_TEST_PLUGINS="${CMAKE_CURRENT_BINARY_DIR}/plugins"
+    BOOMSIM_PAPER_PD="$<TARGET_FILE:paper_pd>" BOOMSIM_SCHEDULED_PD="$<TARGET_FILE:scheduled_pd>")
+endforeach()
+
 if(BOOMSIM_BENCH)
   add_subdirectory(bench)
 endif()

@@ -37,3 +37,8 @@ target_compile_definitions(study_bench PRIVATE BOOMSIM_BINARY="$<TARGET_FILE:boo
 
 add_executable(exponential_trial exponential_trial.cc)
 target_link_libraries(exponential_trial PRIVATE boomsim_sim)
+
+add_executable(plugin_bench plugin_bench.cc)
+target_link_libraries(plugin_bench PRIVATE boomsim_sim)
+add_dependencies(plugin_bench paper_pd)
+target_compile_definitions(plugin_bench PRIVATE BOOMSIM_PAPER_PD="$<TARGET_FILE:paper_pd>")
