@@ -59,35 +59,51 @@ void pd_gains(ControllerSettings& c, const VehicleParameters& p, const Eigen::Ve
   }
 }
 
-Controller::Controller(const ControllerSettings& settings)
-    : settings_(settings), model_(settings.model), rigid_(settings.model) {
+namespace {
+
+// A plug-in law's own state in `plugin`, or why there is none in `fault`.
+void start_plugin(const ControllerSettings& settings, std::unique_ptr<PluginInstance>& plugin,
+                  std::string& fault) {
   if (settings.kind != ControllerKind::plugin) return;
   if (!settings.plugin.opened) {
-    plugin_fault_ = "controller plug-in " + settings.plugin.library + ": not opened";
+    fault = "controller plug-in " + settings.plugin.library + ": not opened";
     return;
   }
   auto made = PluginInstance::create(settings.plugin);
   if (made) {
-    plugin_ = std::move(*made);
+    plugin = std::move(*made);
   } else {
-    plugin_fault_ = made.error();
+    fault = made.error();
   }
 }
 
-Controller::Controller(const Controller& other) : Controller(other.settings_) {
-  integral_ = other.integral_;
+}  // namespace
+
+Controller::Controller(const ControllerSettings& settings)
+    : settings_(settings), model_(settings.model), rigid_(settings.model) {
+  start_plugin(settings_, plugin_, plugin_fault_);
+}
+
+// A copy shares the models (their construction is not free: a clamped-free model solves for its
+// modes) but not a plug-in's state.
+Controller::Controller(const Controller& other)
+    : settings_(other.settings_),
+      model_(other.model_),
+      rigid_(other.rigid_),
+      integral_(other.integral_) {
+  start_plugin(settings_, plugin_, plugin_fault_);
 }
 
 Controller& Controller::operator=(const Controller& other) {
   if (this != &other) {
-    Controller copy(other);
-    settings_ = copy.settings_;
-    model_ = copy.model_;
-    rigid_ = copy.rigid_;
-    integral_ = copy.integral_;
-    plugin_ = std::move(copy.plugin_);
-    plugin_fault_ = copy.plugin_fault_;
+    settings_ = other.settings_;
+    model_ = other.model_;
+    rigid_ = other.rigid_;
+    integral_ = other.integral_;
+    plugin_.reset();
+    plugin_fault_.clear();
     evaluations_ = 0;
+    start_plugin(settings_, plugin_, plugin_fault_);
   }
   return *this;
 }
