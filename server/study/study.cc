@@ -621,14 +621,16 @@ void pin_plugin_library(Study& s) {
 }
 }  // namespace
 
-tl::expected<Study, JobError> parse_study(std::string_view text,
-                                          const std::filesystem::path& path) {
+tl::expected<Study, JobError> parse_study(
+    std::string_view text, const std::filesystem::path& path,
+    const std::optional<std::vector<std::filesystem::path>>& plugin_dirs) {
   Validator v(path.string());
   const std::optional<toml::table> parsed = v.parse(text, kMaxJobFileBytes);
   if (!parsed) return tl::unexpected(JobError{std::move(v.problems())});
   const toml::table& root = *parsed;
   Study s;
   s.source = path.string();
+  s.plugin_dirs = plugin_dirs;
   v.reject_unknown_keys(
       root, "", {"name", "base", "outputs", "metrics", "video_for", "job", "grid", "random"});
   read_study_name(v, root, s);

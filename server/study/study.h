@@ -57,6 +57,8 @@ struct Study {
   std::string source;       // the study file
   std::string base_source;  // the base job file, or "(embedded paper job)"
   std::string base_text;
+  // The only folders its variants' controller plug-ins may come from (none: any).
+  std::optional<std::vector<std::filesystem::path>> plugin_dirs;
   std::vector<std::string> outputs = {};  // per variant, besides metrics.json and manifest.json
   std::vector<std::string> metrics;       // the summary's columns
   std::vector<VideoPick> video_for;
@@ -85,7 +87,10 @@ const std::vector<std::string>& default_study_metrics();
 
 // Parses and validates a study file; `text` is the file's bytes, `path` where it is (the base
 // job is relative to it). Every problem at once, each "FILE:LINE:COL: KEY: ...".
-tl::expected<Study, JobError> parse_study(std::string_view text, const std::filesystem::path& path);
+// `plugin_dirs`: as a job's (JobContext), for every variant.
+tl::expected<Study, JobError> parse_study(
+    std::string_view text, const std::filesystem::path& path,
+    const std::optional<std::vector<std::filesystem::path>>& plugin_dirs = std::nullopt);
 
 // Where the variants' relative paths start: the base job's folder (the current one for the
 // embedded paper job).

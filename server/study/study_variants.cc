@@ -71,7 +71,7 @@ std::string Study::variant_text(std::size_t i) const {
 }
 
 JobContext study_job_context(const Study& study) {
-  JobContext context;
+  JobContext context{{}, study.plugin_dirs};
   if (study.base_source != default_job_source())
     context.folder = std::filesystem::absolute(study.base_source).parent_path();
   return context;

@@ -47,7 +47,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     text = text.substr(0, at);
     path = base_folder() / "fuzz.toml";
   }
-  auto study = parse_study(text, path);
+  // No controller plug-in is loaded: the fuzzer must not dlopen what its inputs name.
+  auto study = parse_study(text, path, std::vector<std::filesystem::path>{});
   if (!study) {
     if (study.error().problems.empty()) std::abort();  // an error must say what is wrong
     return 0;

@@ -181,7 +181,7 @@ class Package : public ::testing::Test {
           "./usr/share/boomsim/assets/jobs/paper.toml", "./usr/share/man/man1/boomsim.1.gz",
           "./usr/share/man/man8/boomsimd.8.gz", "./usr/share/doc/boomsim/copyright",
           "./usr/share/doc/boomsim/changelog.gz", "./lib/systemd/system/boomsimd.service",
-          "./etc/boomsim/boomsimd.toml"}) {
+          "./etc/boomsim/boomsimd.toml", "./usr/include/boomsim/controller_plugin.h"}) {
       EXPECT_NE(files.out.find(std::string(path) + "\n"), std::string::npos) << path;
     }
     const Shell conffiles = sh("dpkg-deb --info " + deb.string() + " conffiles");
