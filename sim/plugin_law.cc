@@ -283,9 +283,15 @@ void on_fatal_signal(int signal) {
 void report_plugin_crashes() {
   static std::atomic<bool> installed = false;
   if (installed.exchange(true)) return;
+  // On a stack of its own, so that a plug-in that overflows the calling thread's is named too.
+  static std::array<char, 1 << 16> alternate_stack;
+  stack_t stack{};
+  stack.ss_sp = alternate_stack.data();
+  stack.ss_size = alternate_stack.size();
+  sigaltstack(&stack, nullptr);
   struct sigaction action {};
   action.sa_handler = on_fatal_signal;
-  action.sa_flags = SA_RESETHAND | SA_NODEFER;
+  action.sa_flags = SA_RESETHAND | SA_NODEFER | SA_ONSTACK;
   sigemptyset(&action.sa_mask);
   for (int signal : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) sigaction(signal, &action, nullptr);
 }

@@ -160,7 +160,7 @@ endif()
 
 # The controller plug-ins of the tests: sim/plugins/test_law.c built once per fault
 # (BOOMSIM_TEST_FAULT, its numbers as the file defines them), and the examples' paper PD.
-set(BOOMSIM_TEST_FAULTS error nan slow abi no_destroy impure crash refuse)
+set(BOOMSIM_TEST_FAULTS error nan slow abi no_destroy impure crash refuse overflow)
 set(fault_number 1)
 foreach(fault ${BOOMSIM_TEST_FAULTS})
   add_library(test_law_${fault} MODULE sim/plugins/test_law.c)

@@ -76,14 +76,19 @@ TEST_F(PluginCli, AWrongAbiOrAMissingSymbolIsAnInvalidJobNamingTheLibrary) {
 }
 
 TEST_F(PluginCli, ACrashKillsTheRunWithItsSignalAndSaysWhichPlugInCrashed) {
-  write_job(test_law("crash"));
-  const Result r = boomsim({"run", "job.toml", "--out", "out"});
-  EXPECT_EQ(r.exit_code, 128 + SIGSEGV) << r.err;
-  EXPECT_NE(r.err.find("boomsim: the controller plug-in " + (dir / "test_law_crash.so").string() +
-                       " crashed in boomsim_controller_step with SIGSEGV"),
-            std::string::npos)
-      << r.err;
-  EXPECT_FALSE(fs::exists(dir / "out"));
+  // A bad pointer, and a stack overflow (the note is printed from a stack of its own).
+  for (const std::string fault : {"crash", "overflow"}) {
+    write_job(test_law(fault));
+    const Result r = boomsim({"run", "job.toml", "--out", "out"});
+    EXPECT_EQ(r.exit_code, 128 + SIGSEGV) << fault << "\n" << r.err;
+    EXPECT_NE(r.err.find("boomsim: the controller plug-in " +
+                         (dir / ("test_law_" + fault + ".so")).string() +
+                         " crashed in boomsim_controller_step with SIGSEGV"),
+              std::string::npos)
+        << fault << "\n"
+        << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out"));
+  }
 }
 
 TEST_F(PluginCli, TheRunRecordsTheLibraryItsHashAndParametersAndRefusesItChanged) {
@@ -101,8 +106,7 @@ TEST_F(PluginCli, TheRunRecordsTheLibraryItsHashAndParametersAndRefusesItChanged
   const std::string report = read_text(dir / "out" / "report.html");
   EXPECT_NE(report.find("The law is the plug-in <b>" + library.string() + "</b> (SHA-256 " + sha),
             std::string::npos);
-  EXPECT_NE(report.find("kd1 = 2e+06, kd2 = 1e+06, kp1 = 2e+07, kp2 = 1e+07"),
-            std::string::npos)
+  EXPECT_NE(report.find("kd1 = 2e+06, kd2 = 1e+06, kp1 = 2e+07, kp2 = 1e+07"), std::string::npos)
       << report.substr(report.find("The law is"), 300);
   // The resolved job runs again from elsewhere; once the library changes it is refused.
   fs::copy_file(dir / "out" / "job.resolved.toml", dir / "again.toml");

@@ -1,7 +1,7 @@
 /* The test suite's faulty controller plug-ins, one shared object per fault (tests/CMakeLists.txt
  * builds this file once for each BOOMSIM_TEST_FAULT): a law that returns an error, writes NaN,
- * sleeps past step_timeout, reports another ABI, lacks a symbol, keeps state while continuous, or
- * crashes (unless its parameter crash = 0). Each applies Q = 0 until its fault, at t >= 0.1 s
+ * sleeps past step_timeout, reports another ABI, lacks a symbol, keeps state while continuous,
+ * crashes (unless its parameter crash = 0) or overflows its stack. Each applies Q = 0 until its fault, at t >= 0.1 s
  * (or at once for the ABI). */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -20,6 +20,17 @@
 #define FAULT_IMPURE 6
 #define FAULT_CRASH 7
 #define FAULT_REFUSE 8
+#define FAULT_OVERFLOW 9
+
+#if BOOMSIM_TEST_FAULT == FAULT_OVERFLOW
+/* Recursion 4 KiB a level, far deeper than any thread's stack (SIGSEGV). */
+static int recurse(int depth) {
+  if (depth > (1 << 30)) return 0;
+  volatile char pad[4096];
+  pad[depth % 4096] = (char)depth;
+  return recurse(depth + 1) + pad[0];
+}
+#endif
 
 typedef struct {
   long calls;
@@ -69,6 +80,8 @@ int boomsim_controller_step(void *state, boomsim_controller_io *io, char *error,
 #elif BOOMSIM_TEST_FAULT == FAULT_SLOW
   struct timespec nap = {0, 50 * 1000 * 1000}; /* 50 ms */
   nanosleep(&nap, NULL);
+#elif BOOMSIM_TEST_FAULT == FAULT_OVERFLOW
+  io->Q[0] = recurse(0);
 #elif BOOMSIM_TEST_FAULT == FAULT_CRASH
   if (s->crash != 0) {
     volatile int *nowhere = NULL;
