@@ -198,7 +198,8 @@ add_dependencies(plugin_cli_test boomsim)
 boomsim_test(daemon_plugin_test integration/daemon_plugin_test.cc LINK boomsim_spool)
 add_dependencies(daemon_plugin_test boomsim boomsimd)
 target_compile_definitions(daemon_plugin_test PRIVATE BOOMSIMD_BINARY="$<TARGET_FILE:boomsimd>")
-foreach(t plugin_law_test job_plugin_test plugin_cli_test daemon_plugin_test job_keys_test)
+foreach(t plugin_law_test job_plugin_test plugin_cli_test daemon_plugin_test job_keys_test
+        slurm_test)
   add_dependencies(${t} ${test_laws} paper_pd scheduled_pd)
   target_compile_definitions(${t} PRIVATE
     BOOMSIM_TEST_PLUGINS="${CMAKE_CURRENT_BINARY_DIR}/plugins"

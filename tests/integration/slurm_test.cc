@@ -106,6 +106,30 @@ TEST_F(Slurm, AGridAsFourArrayTasksGivesTheSummaryOfALocalRun) {
   }
 }
 
+// A controller of the user's own, compiled as a C plug-in (examples/controllers/paper_pd.c), in a
+// study on Slurm: each array task loads it, and every variant's metrics equal a local run's.
+TEST_F(Slurm, APluginControllerRunsInAStudyOnSlurmAsItDoesLocally) {
+  std::ofstream(tmp.path / "plugin.toml")
+      << "name = \"plugin\"\n[job.controller]\nkind = \"plugin\"\nlibrary = \"" BOOMSIM_PAPER_PD
+         "\"\nactuation = \"joints\"\n[job.controller.parameters]\nkp1 = 20676562.5\n"
+         "kp2 = 9657416.666666666\nkd1 = 2062500\nkd2 = 963333.3333333333\n"
+         "[job.simulation]\nduration = 1.0\n"
+         "[[grid]]\nkey = \"controller.parameters.kd1\"\nvalues = [1.5e6, 2062500, 3e6]\n";
+  ASSERT_EQ(boomsim(tmp.path, {"study", "run", "plugin.toml", "--out", "local"}).exit_code, 0);
+  const auto sub = boomsim(tmp.path, {"study", "submit", "plugin.toml", "--slurm", "--out", "s",
+                                      "--tasks", "3", "--allow-local", "--parsable"});
+  ASSERT_EQ(sub.exit_code, 0) << sub.err << sub.out;
+  const auto [array, collect] = ids(sub.out);
+  ASSERT_TRUE(cluster->wait_gone({array, collect}, 90));
+  const auto status = boomsim(tmp.path, {"study", "status", "s"});
+  EXPECT_EQ(status.out,
+            "plugin: 3 variants: 3 completed, 0 failed, 0 running, 0 pending, 0 missing (Slurm "
+            "submission 1)\n")
+      << read_text(tmp.path / "s" / "slurm" / "1" / "logs" / ("task-" + array + "_0.log"));
+  EXPECT_EQ(read_text(tmp.path / "s" / "summary.csv"),
+            read_text(tmp.path / "local" / "summary.csv"));
+}
+
 TEST_F(Slurm, ACancelledTaskLeavesItsVariantsMissingAndResumeRunsExactlyThose) {
   std::ofstream(tmp.path / "grid.toml") << kGrid;
   // Held at submission (sbatch --hold after --), so that task 3 is cancelled before it can run.
