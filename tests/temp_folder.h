@@ -43,6 +43,11 @@ struct SmallDisk {
     const std::string options = std::string("size=") + size;
     if (mount("tmpfs", at.c_str(), "tmpfs", 0, options.c_str()) != 0) error = std::strerror(errno);
   }
+  // Gives the mounted tmpfs a new size (a disk made room on); false when it cannot.
+  bool resize(const char* size) const {
+    const std::string options = std::string("size=") + size;
+    return mount("tmpfs", at.c_str(), "tmpfs", MS_REMOUNT, options.c_str()) == 0;
+  }
   ~SmallDisk() {
     if (error.empty()) umount2(at.c_str(), MNT_DETACH);
   }

@@ -23,7 +23,8 @@ enum ExitCode {
 
 // What made a run fail; the run pipeline and the study runner say this, never a number.
 enum class FailureKind {
-  other,              // I/O, a missing render module, an exception
+  other,              // a missing render module, an exception, an encoder's refusal
+  output,             // the run's own files could not be written (a full disk): the machine's
   invalid_job,        // the job (or what a command asked of it) is refused
   simulation_failed,  // the solver failed or the loop diverged
 };
@@ -35,6 +36,7 @@ constexpr int exit_code_of(FailureKind kind) {
     case FailureKind::simulation_failed:
       return kExitSimulationFailed;
     case FailureKind::other:
+    case FailureKind::output:
       break;
   }
   return kExitOther;

@@ -3,6 +3,7 @@
 // comes last; then the folder is published in one rename.
 #include "server/run/run.h"
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -52,6 +53,11 @@ RunFailure other(const std::string& message) {
   return {FailureKind::other, message};
 }
 
+// A file of the run that could not be written: the machine's failure, not the job's.
+RunFailure unwritten(const std::string& message) {
+  return {FailureKind::output, message};
+}
+
 }  // namespace
 
 render::FigureSink folder_sink(const fs::path& folder, Durability durability) {
@@ -84,7 +90,7 @@ tl::expected<RunEnd, RunFailure> run_job(const LoadedJob& loaded, const fs::path
   if (!written) return tl::unexpected(written.error());
   // The whole run appears in the target at once, replacing the earlier one.
   if (auto published = run_folder->publish(); !published) {
-    return tl::unexpected(other(published.error()));
+    return tl::unexpected(unwritten(published.error()));
   }
   return written;
 }
@@ -100,7 +106,23 @@ struct RunContext {
   ProgressLine& progress;
   RunRecord& record;
 
+  // Set when a file the figures or the video hand to sink() could not be written.
+  std::atomic<bool> unwritable = false;
+
   const Job& job() const { return loaded.job; }
+  // Writes the pictures' files into out_dir, noting a failure (the machine's, not the job's).
+  render::FigureSink sink() {
+    return [this, write = folder_sink(out_dir, durability)](const std::string& name,
+                                                            std::span<const std::uint8_t> bytes) {
+      auto written = write(name, bytes);
+      if (!written) unwritable = true;
+      return written;
+    };
+  }
+  // A picture stage's failure: the machine's when one of its files could not be written.
+  RunFailure picture_failure(const std::string& message) const {
+    return unwritable ? unwritten(message) : other(message);
+  }
   void stage_done(const char* name, std::chrono::steady_clock::time_point start) {
     record.stages.push_back({name, seconds_since(start)});
   }
@@ -114,15 +136,15 @@ Stage write_csv_stage(RunContext& run, const sim::Trajectory& trajectory) {
   if (auto w = write_trajectory_csv(trajectory, run.out_dir / "trajectory.csv",
                                     csv_extras(run.job().scenario), run.durability);
       !w) {
-    return tl::unexpected(other(w.error()));
+    return tl::unexpected(unwritten(w.error()));
   }
   if (!trajectory.measured.empty()) {
     if (auto w = write_measured_csv(trajectory, run.out_dir / "measured.csv", run.durability); !w) {
-      return tl::unexpected(other(w.error()));
+      return tl::unexpected(unwritten(w.error()));
     }
   }
   if (auto w = write_steps_csv(trajectory, run.out_dir / "steps.csv", run.durability); !w) {
-    return tl::unexpected(other(w.error()));
+    return tl::unexpected(unwritten(w.error()));
   }
   run.stage_done("csv", start);
   return {};
@@ -164,8 +186,7 @@ class FiguresThread {
     tl::expected<std::vector<render::DrawnFigure>, std::string> drawn;
     // An exception must not leave this thread (it would end the process).
     if (auto e = exception_from([&] {
-          drawn = module->draw_figures({figure_run}, job.figures,
-                                       folder_sink(run_.out_dir, run_.durability), figure_progress);
+          drawn = module->draw_figures({figure_run}, job.figures, run_.sink(), figure_progress);
         })) {
       drawn = tl::unexpected(*e);
     }
@@ -192,21 +213,22 @@ Stage write_video_stage(RunContext& run, const sim::Trajectory& trajectory,
   const fs::path partial = run.out_dir / ".video.partial.mp4";
   tl::expected<render::VideoResult, std::string> video;
   if (auto e = exception_from([&] {
-        video = module->write_video(trajectory, job.video, job.name, partial,
-                                    folder_sink(run.out_dir, run.durability),
+        video = module->write_video(trajectory, job.video, job.name, partial, run.sink(),
                                     [&](double f) { run.progress.update("video", f); });
       })) {
     video = tl::unexpected(*e);
   }
   if (video) {
-    if (auto p = publish_file(partial, run.out_dir / "video.mp4", run.durability); !p)
+    if (auto p = publish_file(partial, run.out_dir / "video.mp4", run.durability); !p) {
+      run.unwritable = true;
       video = tl::unexpected(p.error());
+    }
   }
   if (!video) {
     std::error_code ec;
     fs::remove(partial, ec);
     run.progress.done("video", "failed");
-    return tl::unexpected(other("video: " + video.error()));
+    return tl::unexpected(run.picture_failure("video: " + video.error()));
   }
   run.stage_done("video", start);
   run.record.video =
@@ -234,7 +256,8 @@ Stage draw_pictures(RunContext& run, const sim::Trajectory& trajectory, OutputSe
       return video;
     }
   }
-  if (figures && !figures->finish()) return tl::unexpected(other("figures: " + figures->error()));
+  if (figures && !figures->finish())
+    return tl::unexpected(run.picture_failure("figures: " + figures->error()));
   return {};
 }
 
@@ -245,7 +268,7 @@ tl::expected<nlohmann::json, RunFailure> write_metrics_stage(RunContext& run,
   if (auto w = write_file_atomically(run.out_dir / "metrics.json", metrics.dump(2) + "\n",
                                      run.durability);
       !w) {
-    return tl::unexpected(other(w.error()));
+    return tl::unexpected(unwritten(w.error()));
   }
   run.stage_done("metrics", start);
   return metrics;
@@ -259,7 +282,7 @@ Stage write_report_stage(RunContext& run, const nlohmann::json& metrics) {
                             render::figure_names(job.figures));
   if (!html) return tl::unexpected(other(html.error()));
   if (auto w = write_file_atomically(run.out_dir / "report.html", *html, run.durability); !w) {
-    return tl::unexpected(other(w.error()));
+    return tl::unexpected(unwritten(w.error()));
   }
   run.stage_done("report", start);
   return {};
@@ -270,7 +293,7 @@ Stage write_manifest_stage(RunContext& run, const nlohmann::json& extra) {
   nlohmann::json manifest = manifest_header(run.record);
   manifest.update(extra);
   if (auto files = add_output_files(manifest, run.out_dir); !files) {
-    return tl::unexpected(other(files.error()));
+    return tl::unexpected(unwritten(files.error()));
   }
   // Every file's bytes were synced before its rename; one fsync of the folder makes all the names
   // durable, manifest.json's last of all.
@@ -278,7 +301,7 @@ Stage write_manifest_stage(RunContext& run, const nlohmann::json& extra) {
           run.out_dir / "manifest.json", manifest.dump(2) + "\n",
           run.durability == Durability::none ? Durability::none : Durability::full);
       !w) {
-    return tl::unexpected(other(w.error()));
+    return tl::unexpected(unwritten(w.error()));
   }
   return {};
 }
@@ -321,7 +344,7 @@ tl::expected<RunEnd, RunFailure> write_run(const LoadedJob& loaded, const fs::pa
   if (auto w = write_file_atomically(out_dir / "job.resolved.toml", resolved_job_toml(job),
                                      settings.durability);
       !w) {
-    return tl::unexpected(other(w.error()));
+    return tl::unexpected(unwritten(w.error()));
   }
   auto trajectory = simulate_stage(run);
   if (!trajectory) return tl::unexpected(trajectory.error());

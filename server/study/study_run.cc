@@ -26,6 +26,7 @@
 #include "server/run/progress.h"
 #include "server/run/run.h"
 #include "server/run/run_folder.h"
+#include "server/study/slurm.h"
 #include "sim/guarded.h"
 
 namespace boomsim::server {
@@ -371,6 +372,13 @@ struct VariantRun {
   OutputSet extra = {};
 };
 
+// Why the study stops when variant i's files cannot be written.
+std::string unwritable(const StudyFolder& folder, std::size_t i, const std::string& why) {
+  return "the files of variant " + std::to_string(i) + " could not be written (" + why +
+         "); it is left missing, not counted as failed: make room and run `boomsim study resume " +
+         shell_quote(folder.dir.string()) + "`";
+}
+
 // One variant into DIR/runs/<i>: the run, or its failure, published whole.
 tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder, std::size_t i,
                                                       const render::RenderModule* module,
@@ -418,13 +426,17 @@ tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder,
       })) {
     failure = RunFailure{FailureKind::other, "an exception: " + *e};
   }
+  // A file of the study's own that cannot be written (a full disk) is the machine's failure,
+  // not the variant's: it stays missing, and the study stops with the cause.
+  if (failure && failure->kind == FailureKind::output)
+    return tl::unexpected(unwritable(folder, i, failure->message));
   if (failure) {
     // Only the record of the failure, and the job that failed.
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(out, ec)) fs::remove_all(e.path(), ec);
     if (!text.empty()) {
       if (auto w = write_file_atomically(out / "job.toml", text, Durability::none); !w)
-        return tl::unexpected(w.error());
+        return tl::unexpected(unwritable(folder, i, w.error()));
     }
     json record = {{"variant", variant},
                    {"status", "failed"},
@@ -435,9 +447,10 @@ tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder,
     if (auto w =
             write_file_atomically(out / "failure.json", record.dump(2) + "\n", Durability::none);
         !w)
-      return tl::unexpected(w.error());
+      return tl::unexpected(unwritable(folder, i, w.error()));
   }
-  if (auto p = run_folder->publish(ParentSync::later); !p) return tl::unexpected(p.error());
+  if (auto p = run_folder->publish(ParentSync::later); !p)
+    return tl::unexpected(unwritable(folder, i, p.error()));
   return failure ? VariantOutcome::failed : VariantOutcome::completed;
 }
 

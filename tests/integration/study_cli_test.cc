@@ -169,6 +169,40 @@ TEST(StudyCli, AVariantThatLeavesItsEnvelopeIsCountedAsSuch) {
       << out;
 }
 
+// On a 2 MB disk, variants were recorded FAILED ("No space left on device"): the machine's
+// failure counted as the model's. A variant whose files cannot be written stays missing, the run
+// stops with the cause, and `resume` completes the study once there is room.
+TEST(StudyCli, AFullDiskStopsTheStudyAndLeavesTheVariantMissingForResume) {
+  if (geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root";
+  boomsim::testing::TempFolder tmp;
+  const boomsim::testing::SmallDisk disk(tmp.path / "disk", "2m");
+  ASSERT_EQ(disk.error, "");
+  // About 0.6 MB of trajectory.csv per variant: the disk is full within the first few.
+  std::ofstream(tmp.path / "full.toml")
+      << "name = \"full\"\noutputs = [\"csv\"]\n[job.simulation]\nduration = 10\n"
+         "[[grid]]\nkey = \"controller.c1\"\nrange = { from = 8, to = 12, count = 12 }\n";
+  const std::string out = (disk.at / "s").string();
+  EXPECT_EQ(finish(start(tmp.path, {"study", "run", "full.toml", "--out", out, "--jobs", "2"})), 1);
+  const std::string err = read_text(tmp.path / ".err");
+  EXPECT_NE(err.find("boomsim: study full stopped: the files of variant "), std::string::npos)
+      << err;
+  EXPECT_NE(err.find("No space left on device"), std::string::npos) << err;
+  EXPECT_NE(err.find("it is left missing, not counted as failed"), std::string::npos) << err;
+  std::size_t failures = 0;
+  for (const auto& e : fs::directory_iterator(disk.at / "s" / "runs"))
+    failures += fs::exists(e.path() / "failure.json");
+  EXPECT_EQ(failures, 0u);
+  ASSERT_EQ(finish(start(tmp.path, {"study", "status", out, "--json"})), 0);
+  const json status = json::parse(read_text(tmp.path / ".out"));
+  EXPECT_EQ(status["failed"], 0) << status.dump();
+  EXPECT_GT(status["missing"], 0) << status.dump();
+  ASSERT_TRUE(disk.resize("64m"));
+  ASSERT_EQ(finish(start(tmp.path, {"study", "resume", out})), 0) << read_text(tmp.path / ".err");
+  EXPECT_NE(read_text(tmp.path / ".err").find("12 variants: 12 completed, 0 failed, 0 missing"),
+            std::string::npos)
+      << read_text(tmp.path / ".err");
+}
+
 }  // namespace
 
 namespace {
