@@ -42,8 +42,20 @@ std::string one_id(const CommandLine& cl, const char* usage) {
   return cl.positional[0];
 }
 
+// Whether the job is where a worker has it (its stage and progress mean something): a PENDING
+// job is in no stage, whatever a stopped worker left in status.json.
+bool in_a_stage(const JobStatus& s) {
+  return (s.state == JobState::running || s.state == JobState::completing) && !s.stage.empty();
+}
+
+// The STAGE column: a finished job's final state, a running job's stage, nothing otherwise.
+std::string stage_shown(const JobStatus& s) {
+  if (is_final(s.state)) return to_string(s.state);
+  return in_a_stage(s) ? printable(s.stage) : "";
+}
+
 std::string percent(const JobStatus& s) {
-  if (is_final(s.state) || s.stage.empty()) return "";
+  if (!in_a_stage(s)) return "";
   char text[32];
   std::snprintf(text, sizeof text, "%.0f%%", 100 * s.progress);
   return text;
@@ -57,8 +69,8 @@ void print_table(const std::vector<JobStatus>& jobs) {
   std::vector<Row> rows = {{"ID", "NAME", "OWNER", "STATE", "STAGE", "DONE", "TRY", "MESSAGE"}};
   for (const JobStatus& s : jobs) {
     // Whatever status.json says is escaped: it may carry text from a job file.
-    rows.push_back({s.id, printable(s.name), user_name(s.owner), to_string(s.state),
-                    printable(s.stage), percent(s), std::to_string(s.attempts),
+    rows.push_back({s.id, printable(s.name), user_name(s.owner), to_string(s.state), stage_shown(s),
+                    percent(s), std::to_string(s.attempts),
                     printable(s.message.substr(0, s.message.find('\n')))});
   }
   std::array<std::size_t, 7> width{};
@@ -243,6 +255,24 @@ int command_list(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
+// Off a terminal (a log): every change of state, or of whether a daemon serves the spool, at
+// once; the stage and its progress at most once a minute.
+class WaitLog {
+ public:
+  void show(const std::string& state, const std::string& line) {
+    const auto now = std::chrono::steady_clock::now();
+    if (state == state_ && (line == line_ || now - printed_ < std::chrono::minutes(1))) return;
+    std::fprintf(stderr, "%s %s\n", now_iso().c_str(), line.c_str());
+    state_ = state;
+    line_ = line;
+    printed_ = now;
+  }
+
+ private:
+  std::string state_, line_;
+  std::chrono::steady_clock::time_point printed_;
+};
+
 int command_wait(const std::vector<std::string>& args) {
   const CommandLine cl = parse_command_line(args, {"--spool", "--timeout"});
   const std::string id = one_id(cl, "usage: boomsim wait ID [--timeout S] [--spool DIR]");
@@ -252,31 +282,28 @@ int command_wait(const std::vector<std::string>& args) {
   const auto start = std::chrono::steady_clock::now();
   auto next_daemon_check = start;
   bool served = true;
-  std::string last;
+  WaitLog log;
   while (true) {
     auto s = spool.status(id);
     if (!s) return no_job(spool, id);
-    std::string line = std::string(to_string(s->state));
-    if (!s->stage.empty() && !is_final(s->state)) {
-      line += "  " + printable(s->stage) + " " + percent(*s);
-    }
+    const std::string where = in_a_stage(*s) ? printable(s->stage) + " " + percent(*s) : "";
     // Checked each second while the job is not finished: a daemon may start or stop meanwhile.
     if (!is_final(s->state) && std::chrono::steady_clock::now() >= next_daemon_check) {
       served = spool.daemon_pid().has_value();
       next_daemon_check = std::chrono::steady_clock::now() + std::chrono::seconds(1);
     }
-    if (!served && !is_final(s->state)) line += "  (no boomsimd holds this spool)";
+    const char* unserved = !served && !is_final(s->state) ? "  (no boomsimd holds this spool)" : "";
     if (tty) {
       const int width = 30, filled = static_cast<int>(width * s->progress);
       std::fprintf(stderr, "\r%-12s [%s%s] %s%s          ", to_string(s->state),
                    std::string(is_final(s->state) ? width : filled, '#').c_str(),
-                   std::string(is_final(s->state) ? 0 : width - filled, '.').c_str(),
-                   (printable(s->stage) + " " + percent(*s)).c_str(),
-                   !served && !is_final(s->state) ? "  (no boomsimd holds this spool)" : "");
-    } else if (line != last) {
-      std::fprintf(stderr, "%s %s\n", now_iso().c_str(), line.c_str());
+                   std::string(is_final(s->state) ? 0 : width - filled, '.').c_str(), where.c_str(),
+                   unserved);
+    } else {
+      const std::string state = std::string(to_string(s->state)) + unserved;
+      log.show(state,
+               std::string(to_string(s->state)) + (where.empty() ? "" : "  " + where) + unserved);
     }
-    last = line;
     if (is_final(s->state)) {
       if (tty) std::fprintf(stderr, "\n");
       std::cout << id << " " << to_string(s->state)

@@ -131,6 +131,9 @@ void mark_stopped(JobStatus& s) {
   s.message = kStoppedMessage;
   s.worker_pid = 0;
   s.worker_start = 0;
+  // Its next worker starts from the beginning: no stage of the stopped one stays shown.
+  s.stage.clear();
+  s.progress = 0;
 }
 
 Daemon::Daemon(Spool served, DaemonConfig initial, std::string config_path, int workers_option)
@@ -163,6 +166,7 @@ void Daemon::finish(const fs::path& folder, JobStatus& s, JobState state,
   s.state = state;
   s.message = message;
   s.finished = now_iso();
+  s.stage.clear();  // a finished job is in no stage (the client shows its final state)
   s.worker_pid = 0;
   s.worker_start = 0;
   // The event log is written ahead of the status: whoever sees a state sees its event.

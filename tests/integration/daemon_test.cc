@@ -1318,5 +1318,72 @@ TEST_F(Daemon, AFullDiskFailsTheJobWithAClearMessageAndTheDaemonLives) {
   stop(SIGTERM);
 }
 
+// The whitespace-separated cells of `boomsim list`'s row for job `id` (empty when none).
+std::vector<std::string> list_row(const std::string& table, const std::string& id) {
+  std::istringstream lines(table);
+  for (std::string line; std::getline(lines, line);) {
+    if (!line.starts_with(id)) continue;
+    std::istringstream words(line);
+    std::vector<std::string> cells;
+    for (std::string w; words >> w;) cells.push_back(w);
+    return cells;
+  }
+  return {};
+}
+
+// Off a terminal `wait` printed a line per percent of progress (about 100 for a video job): it
+// prints each state change and at most one progress line a minute. The finished job's STAGE
+// column read "publish": it shows its final state.
+TEST_F(Daemon, WaitOffATerminalLogsStateChangesAndAFinishedJobsStageIsItsState) {
+  run_daemon();
+  std::ofstream(folder.path / "long.toml") << kLongJob;
+  auto [rc, id] = client("submit " + (folder.path / "long.toml").string() + " --parsable");
+  ASSERT_EQ(rc, 0);
+  while (!id.empty() && id.back() == '\n') id.pop_back();
+  const auto started = std::chrono::steady_clock::now();
+  auto [wait_rc, wait_out] = client("wait " + id + " --timeout 120");
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  EXPECT_EQ(wait_rc, 0) << wait_out << read(folder.path / "err");
+  const std::string log = read(folder.path / "err");
+  const auto lines = std::count(log.begin(), log.end(), '\n');
+  // PENDING, RUNNING, COMPLETING, COMPLETED, and a progress line for each minute waited.
+  EXPECT_LE(lines, 4 + static_cast<long>(seconds / 60)) << seconds << " s:\n" << log;
+  EXPECT_NE(log.find("RUNNING"), std::string::npos) << log;
+  EXPECT_NE(log.find("COMPLETED"), std::string::npos) << log;
+  std::cout << "wait printed " << lines << " lines in " << seconds << " s\n";
+  const std::vector<std::string> row = list_row(client("list").second, id);
+  ASSERT_GE(row.size(), 5u) << client("list").second;
+  EXPECT_EQ(row[3], "COMPLETED");
+  EXPECT_EQ(row[4], "COMPLETED") << "STAGE";
+  EXPECT_EQ(spool().status(id)->stage, "");
+}
+
+// A job a daemon stopped (SIGTERM, grace over) went back to PENDING still showing "video 43%".
+TEST_F(Daemon, APendingJobAfterADaemonStopShowsNoStaleStage) {
+  run_daemon("grace_period = 0.3\n");
+  const std::string id = submit(kLongJob);
+  const auto until = std::chrono::steady_clock::now() + 60s;
+  while (std::chrono::steady_clock::now() < until) {
+    const auto s = spool().status(id);
+    if (s && s->stage == "video" && s->progress > 0) break;
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_EQ(spool().status(id)->stage, "video");
+  const int status = stop(SIGTERM);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  const JobStatus s = *spool().status(id);
+  EXPECT_EQ(s.state, JobState::pending) << s.message;
+  EXPECT_EQ(s.stage, "");
+  EXPECT_EQ(s.progress, 0);
+  const std::string table = client("list").second;
+  const std::vector<std::string> row = list_row(table, id);
+  ASSERT_GE(row.size(), 4u) << table;
+  EXPECT_EQ(row[3], "PENDING");
+  const std::string line = table.substr(table.find(id));
+  EXPECT_EQ(line.substr(0, line.find('\n')).find('%'), std::string::npos) << table;
+  EXPECT_EQ(line.substr(0, line.find('\n')).find("video"), std::string::npos) << table;
+}
+
 }  // namespace
 }  // namespace boomsim::server

@@ -39,13 +39,17 @@ TEST(JobRecords, ARequeueClearsTheWorkerAndCountsTheRequeue) {
   EXPECT_EQ(s.progress, 0);
 }
 
-TEST(JobRecords, AStoppedJobsAttemptDoesNotCount) {
+TEST(JobRecords, AStoppedJobsAttemptDoesNotCountAndItsStageIsCleared) {
   JobStatus s;
   s.state = JobState::running;
   s.attempts = 1;
   s.worker_pid = 42;
+  s.stage = "video";  // a PENDING job after a daemon stop showed "video 43%"
+  s.progress = 0.43;
   mark_stopped(s);
   EXPECT_EQ(s.state, JobState::pending);
+  EXPECT_EQ(s.stage, "");
+  EXPECT_EQ(s.progress, 0);
   EXPECT_EQ(s.attempts, 0);
   EXPECT_EQ(s.requeues, 0);
   EXPECT_EQ(s.message, kStoppedMessage);
