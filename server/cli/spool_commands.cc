@@ -286,6 +286,10 @@ int command_wait(const std::vector<std::string>& args) {
   while (true) {
     auto s = spool.status(id);
     if (!s) return no_job(spool, id);
+    if (s->state == JobState::foreign) {
+      std::cerr << "boomsim: " << printable(s->message) << "\n";
+      return kExitOther;
+    }
     const std::string where = in_a_stage(*s) ? printable(s->stage) + " " + percent(*s) : "";
     // Checked each second while the job is not finished: a daemon may start or stop meanwhile.
     if (!is_final(s->state) && std::chrono::steady_clock::now() >= next_daemon_check) {
@@ -331,6 +335,10 @@ int command_cancel(const std::vector<std::string>& args) {
   if (is_final(s->state)) {
     std::cout << id << " is already " << to_string(s->state) << "; nothing to cancel\n";
     return kExitOk;
+  }
+  if (s->state == JobState::foreign) {
+    std::cerr << "boomsim: cannot cancel " << id << ": " << printable(s->message) << "\n";
+    return kExitOther;
   }
   // The daemon refuses a request from anyone else than those who may (its user owns the spool):
   // said here, not left to its log.

@@ -73,11 +73,42 @@ std::string job_name_in(const fs::path& file) {
   return "paper";
 }
 
+// A jobs/ID that boomsimd would not adopt (it is not a folder of the user the spool's jobs/
+// belongs to, the daemon's): FOREIGN, saying what it is, never PENDING for ever.
+std::optional<JobStatus> foreign_job_folder(const Spool& spool, const std::string& id) {
+  struct stat jobs {
+  }, folder{};
+  if (lstat(spool.jobs().c_str(), &jobs) != 0 || lstat(spool.job_folder(id).c_str(), &folder) != 0)
+    return std::nullopt;
+  std::string what;
+  if (S_ISLNK(folder.st_mode)) {
+    what = "a symbolic link";
+  } else if (!S_ISDIR(folder.st_mode)) {
+    what = "not a folder";
+  } else if (folder.st_uid != jobs.st_uid) {
+    what = "a folder of uid " + std::to_string(folder.st_uid) + " (" + user_name(folder.st_uid) +
+           "), not of jobs/'s owner and boomsimd's (uid " + std::to_string(jobs.st_uid) + ", " +
+           user_name(jobs.st_uid) + ")";
+  } else {
+    return std::nullopt;
+  }
+  JobStatus s;
+  s.id = id;
+  s.name = "-";
+  s.owner = folder.st_uid;
+  s.state = JobState::foreign;
+  s.message =
+      "jobs/" + id + " is " + what +
+      ": not a job folder boomsimd made, so it never runs (remove it; submit the job again)";
+  s.submitted = submitted_time(id);
+  return s;
+}
+
 }  // namespace
 
 bool is_final(JobState s) {
-  return s == JobState::completed || s == JobState::envelope || s == JobState::failed || s == JobState::cancelled ||
-         s == JobState::timeout || s == JobState::rejected;
+  return s == JobState::completed || s == JobState::envelope || s == JobState::failed ||
+         s == JobState::cancelled || s == JobState::timeout || s == JobState::rejected;
 }
 
 nlohmann::json JobStatus::to_json() const {
@@ -133,7 +164,8 @@ tl::expected<JobStatus, std::string> JobStatus::from_json(const nlohmann::json& 
   s.name = str("name");
   const std::string state =
       j.contains("state") && j["state"].is_string() ? j["state"].get<std::string>() : "";
-  if (auto known = enum_from_name<JobState>(state); known && *known != JobState::unreadable) {
+  if (auto known = enum_from_name<JobState>(state);
+      known && *known != JobState::unreadable && *known != JobState::foreign) {
     s.state = *known;
   } else {
     wrong("state",
@@ -237,6 +269,7 @@ tl::expected<std::string, std::string> Spool::submit(const std::string& text) co
 
 std::optional<JobStatus> Spool::status(const std::string& id) const {
   if (!valid_job_id(id)) return std::nullopt;
+  if (auto foreign = foreign_job_folder(*this, id)) return foreign;
   const fs::path file = job_folder(id) / "status.json";
   std::error_code ec;
   if (fs::symlink_status(file, ec).type() != fs::file_type::not_found) {

@@ -35,6 +35,8 @@ enum class JobState {
   rejected,
   unreadable,  // status.json is there but cannot be read or is not a status: not a state of the
                // job's life, shown so that a broken file is never taken for PENDING
+  foreign,     // jobs/ID is not a folder the spool's daemon made (another uid's, a link): boomsimd
+               // never runs it; not a state of the job's life either
 };
 bool is_final(JobState state);
 
@@ -100,7 +102,8 @@ class Spool {
   tl::expected<std::string, std::string> submit(const std::string& text) const;
 
   // The job's status: status.json of a claimed job, PENDING for one still in new/ (or claimed and
-  // not yet started); UNREADABLE, with the reason as message, when status.json is broken.
+  // not yet started); UNREADABLE, with the reason as message, when status.json is broken;
+  // FOREIGN, saying whose it is, when jobs/ID is not a folder of jobs/'s owner (the daemon's).
   std::optional<JobStatus> status(const std::string& id) const;
   // Every job, oldest first; an error when the spool cannot be read (no access).
   tl::expected<std::vector<JobStatus>, std::string> list() const;
@@ -166,7 +169,7 @@ namespace boomsim {
 
 template <>
 struct EnumNames<server::JobState> {
-  static constexpr std::array<std::pair<server::JobState, const char*>, 10> names = {{
+  static constexpr std::array<std::pair<server::JobState, const char*>, 11> names = {{
       {server::JobState::pending, "PENDING"},
       {server::JobState::running, "RUNNING"},
       {server::JobState::completing, "COMPLETING"},
@@ -177,6 +180,7 @@ struct EnumNames<server::JobState> {
       {server::JobState::timeout, "TIMEOUT"},
       {server::JobState::rejected, "REJECTED"},
       {server::JobState::unreadable, "UNREADABLE"},
+      {server::JobState::foreign, "FOREIGN"},
   }};
 };
 

@@ -1385,5 +1385,34 @@ TEST_F(Daemon, APendingJobAfterADaemonStopShowsNoStaleStage) {
   EXPECT_EQ(line.substr(0, line.find('\n')).find("video"), std::string::npos) << table;
 }
 
+// A folder in jobs/ of another uid (the daemon leaves it alone) was listed PENDING for ever and
+// `wait` waited for ever: it shows as FOREIGN, saying whose it is, and `wait` and `cancel` end.
+TEST_F(Daemon, AJobsFolderOfAnotherUidShowsAsForeign) {
+  if (geteuid() != 0) GTEST_SKIP() << "another user's folder needs root to make";
+  ASSERT_TRUE(spool().create());
+  const std::string foreign = new_job_id();
+  fs::create_directory(spool().job_folder(foreign));
+  std::ofstream(spool().job_folder(foreign) / "job.toml") << "name = \"left\"\n";
+  ASSERT_EQ(chown(spool().job_folder(foreign).c_str(), kAlice, kAlice), 0);
+  run_daemon();
+  std::this_thread::sleep_for(1s);  // rescans
+  const std::string table = client("list").second;
+  const std::vector<std::string> row = list_row(table, foreign);
+  ASSERT_GE(row.size(), 4u) << table;
+  EXPECT_EQ(row[3], "FOREIGN") << table;
+  EXPECT_NE(table.find("is a folder of uid 12345"), std::string::npos) << table;
+  EXPECT_NE(table.find("never runs"), std::string::npos) << table;
+  const auto started = std::chrono::steady_clock::now();
+  EXPECT_EQ(client("wait " + foreign + " --timeout 30").first, 1);
+  EXPECT_LT(std::chrono::steady_clock::now() - started, 10s);
+  EXPECT_NE(read(folder.path / "err").find("not a job folder boomsimd made"), std::string::npos)
+      << read(folder.path / "err");
+  EXPECT_EQ(client("cancel " + foreign).first, 1);
+  auto [status_rc, status_json] = client("status " + foreign + " --json");
+  EXPECT_EQ(status_rc, 0) << read(folder.path / "err");
+  EXPECT_EQ(nlohmann::json::parse(status_json)["state"], "FOREIGN") << status_json;
+  EXPECT_TRUE(alive());
+}
+
 }  // namespace
 }  // namespace boomsim::server

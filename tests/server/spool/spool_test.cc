@@ -2,7 +2,14 @@
 // type, an unknown state or no object is an error naming the field; ids sort by time.
 #include "server/spool/spool.h"
 
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
 #include <gtest/gtest.h>
+
+#include "tests/temp_folder.h"
 
 namespace boomsim::server {
 namespace {
@@ -35,6 +42,7 @@ TEST(JobStatus, AWrongFieldIsAnErrorNamingIt) {
       {{{"state", "RUNNING"}, {"worker_start", -4}}, "worker_start: expected an integer"},
       {{{"state", "RUNNING"}, {"exit_code", "0"}}, "exit_code: expected an integer"},
       {{{"state", "UNREADABLE"}}, "state: expected one of PENDING"},
+      {{{"state", "FOREIGN"}}, "state: expected one of PENDING"},  // shown, never stored
       {{{"state", "RUNNING"}, {"message", 3}}, "message: expected a string"},
   };
   for (const auto& [json, why] : cases) {
@@ -51,6 +59,31 @@ TEST(JobIds, AreValidAndSortByTime) {
   EXPECT_FALSE(valid_job_id("../etc"));
   EXPECT_EQ(to_string(JobState::completing), std::string("COMPLETING"));
   EXPECT_EQ(enum_from_name<JobState>("TIMEOUT"), JobState::timeout);
+}
+
+// A folder in jobs/ that is not of jobs/'s owner (the daemon's), or a link there, was PENDING
+// for ever: it is FOREIGN, saying whose it is.
+TEST(Spool, AJobsFolderOfAnotherUidOrALinkIsForeign) {
+  if (geteuid() != 0) GTEST_SKIP() << "another user's folder needs root to make";
+  testing::TempFolder dir;
+  const Spool spool(dir.path / "spool");
+  ASSERT_TRUE(spool.create());
+  const std::string other = new_job_id(), linked = new_job_id(), own = new_job_id();
+  for (const std::string& id : {other, own}) {
+    std::filesystem::create_directory(spool.job_folder(id));
+    std::ofstream(spool.job_folder(id) / "job.toml") << "name = \"x\"\n";
+  }
+  ASSERT_EQ(chown(spool.job_folder(other).c_str(), 12345, 12345), 0);
+  std::filesystem::create_directory_symlink(dir.path, spool.job_folder(linked));
+  const auto a = spool.status(other), b = spool.status(linked), c = spool.status(own);
+  ASSERT_TRUE(a && b && c);
+  EXPECT_EQ(a->state, JobState::foreign);
+  EXPECT_EQ(a->owner, 12345);
+  EXPECT_NE(a->message.find("is a folder of uid 12345"), std::string::npos) << a->message;
+  EXPECT_EQ(b->state, JobState::foreign);
+  EXPECT_NE(b->message.find("is a symbolic link"), std::string::npos) << b->message;
+  EXPECT_EQ(c->state, JobState::pending);  // claimed, not yet started
+  EXPECT_EQ(spool.list()->size(), 3u);
 }
 
 }  // namespace
