@@ -9,8 +9,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <limits>
 #include <map>
+#include <optional>
 #include <string_view>
+#include <utility>
 
 namespace boomsim::render {
 namespace {
@@ -173,6 +176,18 @@ PlotSpec modal(const Runs& runs, int i, const std::string& title) {
   return s;
 }
 
+// The first and last sample time over all runs (nothing when no run has two distinct times).
+std::optional<std::pair<double, double>> run_time_span(const Runs& runs) {
+  double first = std::numeric_limits<double>::infinity(), last = -first;
+  for (const FigureRun& run : runs) {
+    if (run.trajectory->samples.empty()) continue;
+    first = std::min(first, run.trajectory->samples.front().t);
+    last = std::max(last, run.trajectory->samples.back().t);
+  }
+  if (!(first < last)) return std::nullopt;
+  return std::pair{first, last};
+}
+
 PlotSpec force(const Runs& runs, int i, const std::string& title) {
   const std::string name = "Q_" + std::to_string(i + 1);
   PlotSpec s = time_plot(title, name + (i < 2 ? " [N m]" : " [N]"));
@@ -180,8 +195,9 @@ PlotSpec force(const Runs& runs, int i, const std::string& title) {
   for (const FigureRun& run : runs) {
     for (const Sample& x : run.trajectory->samples) applied = applied || x.Q[i] != 0;
   }
-  if (!applied) {  // not flat zeros: say that nothing applies it
+  if (!applied) {  // not flat zeros: say that nothing applies it, over the run's time axis
     s.title = title + ": not applied (actuation = \"joints\" or no controller)";
+    s.x.span_without_data = run_time_span(runs);
     return s;
   }
   add_runs(s, runs, name, [i](const Sample& x) { return x.Q[i]; });

@@ -466,6 +466,8 @@ PlotArea Plotter::draw(const PlotSpec& spec) {
   const bool x_is_time = !spec.equal_scale;
   Range xr = spec.x.log ? decades(data_range(spec, true, true))
                         : padded(data_range(spec, true, false), !x_is_time);
+  if (const auto& span = spec.x.span_without_data; span && data_range(spec, true, false).empty())
+    xr = {span->first, span->second};
   Range yr = spec.y.log ? decades(data_range(spec, false, true))
                         : padded(data_range(spec, false, false), true);
   if (spec.equal_scale) {

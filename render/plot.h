@@ -32,6 +32,8 @@ struct Curve {
 struct Axis {
   std::string label;  // with units, MathGL TeX
   bool log = false;   // decades, from the positive data only
+  // The limits when the curves give none (a figure with nothing to draw still spans the run).
+  std::optional<std::pair<double, double>> span_without_data;
 };
 
 // automatic (the default): the first corner whose legend covers none of the drawn curves; else

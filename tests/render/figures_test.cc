@@ -384,6 +384,25 @@ TEST(Figures, Fig5SaysWhenTheDeflectionIsBelowTheSolversResolution) {
   EXPECT_EQ(std::string(svg2.begin(), svg2.end()).find("below 1e-06"), std::string::npos);
 }
 
+// A force nothing applies was drawn as an empty figure over 0..1 s whatever the run's length: it
+// spans the run's time axis, as the others do.
+TEST(Figures, AnEmptyNotAppliedForceFigureSpansTheRunsTimeAxis) {
+  sim::Trajectory unforced = paper_trajectory();
+  for (sim::Sample& s : unforced.samples) s.Q.setZero();
+  FigureSpec spec;
+  spec.sets = {"forces"};
+  spec.formats = {FigureFormat::svg};
+  const Drawn d = draw({{"unforced", &unforced, 20, 20}}, spec);
+  ASSERT_EQ(d.figures.size(), 6u);
+  for (const DrawnFigure& f : d.figures) {
+    const auto& svg = d.files.at(f.name + ".svg");
+    EXPECT_NE(std::string(svg.begin(), svg.end()).find("not applied"), std::string::npos) << f.name;
+    EXPECT_NEAR(f.area.x_min, unforced.samples.front().t, 1e-9) << f.name;
+    EXPECT_NEAR(f.area.x_max, unforced.samples.back().t, 1e-9) << f.name;
+  }
+  EXPECT_GT(unforced.samples.back().t, 10);  // the paper's run: 20 s, not 1
+}
+
 }  // namespace
 }  // namespace boomsim::render
 
