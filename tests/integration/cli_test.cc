@@ -347,6 +347,28 @@ TEST_F(Cli, DeeplyNestedInputIsAnErrorWithLineAndKeyNeverACrash) {
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
+// A run folder's job.resolved.toml is read back by `figures` and `report` through the same depth
+// guard: a deeply nested one is an error at its line and key (exit 2), never a crash.
+TEST_F(Cli, ADeeplyNestedResolvedJobReadBackIsAnErrorWithLineAndKey) {
+  ASSERT_EQ(boomsim({"run", "--only", "csv", "--out", "good"}).exit_code, 0);
+  std::string dotted = "x";
+  for (int i = 0; i < 35000; ++i) dotted += ".a";
+  {
+    std::ofstream(dir / "good" / "job.resolved.toml") << "name = \"deep\"\n" << dotted << " = 1\n";
+  }
+  for (const std::vector<std::string>& command :
+       {std::vector<std::string>{"figures", "good", "--out", "f"},
+        {"report", "good", "--out", "r"}}) {
+    const Result r = boomsim(command);
+    EXPECT_EQ(r.exit_code, 2) << command[0] << ": " << r.err.substr(0, 300);
+    EXPECT_NE(r.err.find("job.resolved.toml:2:1: x.a.a.a"), std::string::npos)
+        << command[0] << ": " << r.err.substr(0, 300);
+    EXPECT_NE(r.err.find("levels deep; accepted: at most 32"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "f"));
+  EXPECT_FALSE(fs::exists(dir / "r"));
+}
+
 // A 3 GB job file took 39 s and 6.4 GB of memory to refuse: its size is checked before it is read
 // (the message gives the size fstat saw; reading it would have hit the read's bound instead).
 TEST_F(Cli, AnOversizedJobFileIsRefusedBeforeItIsRead) {

@@ -1302,6 +1302,33 @@ TEST(DaemonArguments, AreCheckedWithAClearError) {
   }
 }
 
+// A daemon config goes through the job files' depth guard: 35,000 dotted keys are refused at
+// their line and key, at the start (exit 2) and on SIGHUP (the running config is kept).
+TEST_F(Daemon, ADeeplyNestedConfigIsRefusedWithLineAndKeyAtStartAndOnReload) {
+  std::string deep = "x";
+  for (int i = 0; i < 35000; ++i) deep += ".a";
+  deep += " = 1\n";
+  const fs::path deep_config = folder.path / "deep.toml";
+  std::ofstream(deep_config) << "workers = 1\n" << deep;
+  const pid_t refused = start(deep_config);
+  int status = 0;
+  ASSERT_EQ(waitpid(refused, &status, 0), refused);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << status;
+  const std::string first_log = read(folder.path / "boomsimd-1.log");
+  EXPECT_NE(first_log.find("deep.toml:2:1: x.a.a.a"), std::string::npos)
+      << first_log.substr(0, 300);
+  EXPECT_NE(first_log.find("levels deep; accepted: at most 32"), std::string::npos) << first_log;
+  run_daemon();
+  ASSERT_TRUE(alive());
+  std::ofstream(folder.path / "boomsimd.toml", std::ios::trunc) << deep;
+  kill(daemon, SIGHUP);
+  const std::string id = submit(kTinyJob);
+  EXPECT_EQ(wait_final(id).state, JobState::completed);
+  EXPECT_TRUE(alive());
+  const std::string log = read(folder.path / "boomsimd-2.log");
+  EXPECT_NE(log.find("boomsimd.toml:1:1: x.a.a.a"), std::string::npos) << log.substr(0, 600);
+}
+
 TEST_F(Daemon, AFullDiskFailsTheJobWithAClearMessageAndTheDaemonLives) {
   if (geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root";
   const testing::SmallDisk disk(spool_dir, "1m");

@@ -169,6 +169,61 @@ TEST(StudyCli, AVariantThatLeavesItsEnvelopeIsCountedAsSuch) {
       << out;
 }
 
+// 35,000 levels of dotted keys, where `x.a.a.a` stands (its first parts).
+std::string deeply_nested_key() {
+  std::string key = "x";
+  for (int i = 0; i < 35000; ++i) key += ".a";
+  return key;
+}
+
+// Every text a study command parses goes through the one depth guard: the study file (its
+// [job] overrides too), its base job, and what resume, status and check read back from a study
+// folder (study.resolved.toml, base.toml, an expectations file). Each is an error at its
+// FILE:LINE:COL and key, never a crash (a base of 35,000 dotted keys segfaulted `study
+// validate`, `list` and `run`).
+TEST(StudyCli, DeeplyNestedStudyTextsAreErrorsWithLineAndKeyNeverACrash) {
+  boomsim::testing::TempFolder tmp;
+  const std::string deep = deeply_nested_key() + " = 1\n";
+  std::ofstream(tmp.path / "overrides.toml") << "name = \"o\"\n[job.simulation]\n" << deep;
+  std::ofstream(tmp.path / "deep-base.toml") << "name = \"b\"\n" << deep;
+  std::ofstream(tmp.path / "with-base.toml") << "name = \"w\"\nbase = \"deep-base.toml\"\n";
+  for (const auto& [file, where] : {std::pair{"overrides.toml", "overrides.toml:3:1: x.a.a.a"},
+                                    {"with-base.toml", "deep-base.toml:2:1: x.a.a.a"}}) {
+    for (const std::vector<std::string>& command :
+         {std::vector<std::string>{"study", "validate", file},
+          {"study", "list", file},
+          {"study", "run", file, "--out", "never"}}) {
+      EXPECT_EQ(finish(start(tmp.path, command)), 2) << command[1] << " " << file;
+      const std::string err = read_text(tmp.path / ".err");
+      EXPECT_NE(err.find(where), std::string::npos) << command[1] << ": " << err.substr(0, 300);
+      EXPECT_NE(err.find("levels deep; accepted: at most 32"), std::string::npos) << err;
+    }
+  }
+  EXPECT_FALSE(fs::exists(tmp.path / "never"));
+  // A study folder's files read back.
+  std::ofstream(tmp.path / "small.toml") << "name = \"small\"\n[job.simulation]\nduration = 0.5\n"
+                                            "[[grid]]\nkey = \"controller.c1\"\nvalues = [5]\n";
+  ASSERT_EQ(finish(start(tmp.path, {"study", "run", "small.toml", "--out", "s"})), 0)
+      << read_text(tmp.path / ".err");
+  std::ofstream(tmp.path / "expect.toml") << deep;
+  EXPECT_EQ(finish(start(tmp.path, {"check", "s", "--expect", "expect.toml"})), 2);
+  EXPECT_NE(read_text(tmp.path / ".err").find("expect.toml:1:1: x.a.a.a"), std::string::npos)
+      << read_text(tmp.path / ".err").substr(0, 300);
+  for (const char* file : {"study.resolved.toml", "base.toml"}) {
+    const std::string copy = std::string("s-") + file;
+    fs::copy(tmp.path / "s", tmp.path / copy, fs::copy_options::recursive);
+    std::ofstream(tmp.path / copy / file, std::ios::trunc) << deep;
+    for (const char* verb : {"resume", "status", "collect"}) {
+      const int code = finish(start(tmp.path, {"study", verb, copy}));
+      EXPECT_TRUE(code == 1 || code == 2) << verb << " " << copy << ": exit " << code;
+      const std::string err = read_text(tmp.path / ".err");
+      EXPECT_NE(err.find(copy + "/" + file + ":1:1: x.a.a.a"), std::string::npos)
+          << verb << ": " << err.substr(0, 300);
+      EXPECT_NE(err.find("levels deep; accepted: at most 32"), std::string::npos) << err;
+    }
+  }
+}
+
 // On a 2 MB disk, variants were recorded FAILED ("No space left on device"): the machine's
 // failure counted as the model's. A variant whose files cannot be written stays missing, the run
 // stops with the cause, and `resume` completes the study once there is room.
