@@ -2,10 +2,14 @@
 // encoder on the calling thread.
 #include "render/video.h"
 
+#include <sys/statvfs.h>
+
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <cstring>
 #include <deque>
 #include <mutex>
 #include <optional>
@@ -172,6 +176,25 @@ FrameTimes frame_times(const sim::Trajectory& trajectory, const VideoSpec& spec,
   return out;
 }
 
+namespace {
+
+// OpenCV's writer does not report a write that failed: a video that fails while the file system
+// of its file has less than this free is said to have failed for want of space (the machine's
+// failure, not the job's), in strerror(ENOSPC)'s words.
+constexpr unsigned long long kRoomForAVideo = 1ull << 20;
+
+std::string with_full_disk(const std::filesystem::path& file, std::string error) {
+  struct statvfs st {};
+  if (statvfs(file.parent_path().empty() ? "." : file.parent_path().c_str(), &st) != 0)
+    return error;
+  const unsigned long long free = static_cast<unsigned long long>(st.f_bavail) * st.f_frsize;
+  if (free >= kRoomForAVideo) return error;
+  return "cannot write " + file.string() + ": " + std::strerror(ENOSPC) + " (" +
+         std::to_string(free) + " bytes free; " + error + ")";
+}
+
+}  // namespace
+
 tl::expected<VideoResult, std::string> write_video(const sim::Trajectory& trajectory,
                                                    const VideoSpec& spec, const std::string& title,
                                                    const std::filesystem::path& mp4,
@@ -271,18 +294,21 @@ tl::expected<VideoResult, std::string> write_video(const sim::Trajectory& trajec
     std::error_code ec;
     std::filesystem::remove(encoding, ec);
   };
-  if (!render_error.empty() || !encode_error.empty()) {
+  // Said before the encoded file is removed: its bytes may be what filled the disk.
+  auto fail = [&](const std::filesystem::path& file, const std::string& error) {
+    std::string said = with_full_disk(file, error);
     cleanup();
-    return tl::unexpected(render_error.empty() ? encode_error : render_error);
-  }
+    return tl::unexpected(said);
+  };
+  if (!render_error.empty() || !encode_error.empty())
+    return fail(encoding, render_error.empty() ? encode_error : render_error);
   if (written != frames) {
-    cleanup();
-    return tl::unexpected("only " + std::to_string(written) + " of " + std::to_string(frames) +
-                          " frames were encoded");
+    return fail(encoding, "only " + std::to_string(written) + " of " + std::to_string(frames) +
+                              " frames were encoded");
   }
   auto remuxed = remux_faststart(encoding, mp4);
+  if (!remuxed) return fail(mp4, remuxed.error());
   cleanup();
-  if (!remuxed) return tl::unexpected(remuxed.error());
   for (auto& [name, bytes] : stills) {
     if (auto w = sink(name, bytes); !w) return tl::unexpected(w.error());
     result.stills.push_back(name);

@@ -4,8 +4,10 @@
 #include "server/run/run.h"
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <optional>
 #include <thread>
@@ -225,6 +227,9 @@ Stage write_video_stage(RunContext& run, const sim::Trajectory& trajectory,
     }
   }
   if (!video) {
+    // The render module says a full disk in strerror(ENOSPC)'s words (its encoder reports no
+    // failed write): the machine's failure, as a file the sink could not write is.
+    if (video.error().find(std::strerror(ENOSPC)) != std::string::npos) run.unwritable = true;
     std::error_code ec;
     fs::remove(partial, ec);
     run.progress.done("video", "failed");

@@ -224,6 +224,19 @@ TEST(StudyCli, DeeplyNestedStudyTextsAreErrorsWithLineAndKeyNeverACrash) {
   }
 }
 
+// After a study stopped on a full disk: none of its variants FAILED, some are missing, and once
+// the disk has room `resume` completes it (its last line says `counts`).
+void expect_missing_then_resumed(const fs::path& dir, const boomsim::testing::SmallDisk& disk,
+                                 const std::string& out, const std::string& counts) {
+  ASSERT_EQ(finish(start(dir, {"study", "status", out, "--json"})), 0);
+  const json status = json::parse(read_text(dir / ".out"));
+  EXPECT_EQ(status["failed"], 0) << status.dump();
+  EXPECT_GT(status["missing"], 0) << status.dump();
+  ASSERT_TRUE(disk.resize("64m"));
+  ASSERT_EQ(finish(start(dir, {"study", "resume", out})), 0) << read_text(dir / ".err");
+  EXPECT_NE(read_text(dir / ".err").find(counts), std::string::npos) << read_text(dir / ".err");
+}
+
 // On a 2 MB disk, variants were recorded FAILED ("No space left on device"): the machine's
 // failure counted as the model's. A variant whose files cannot be written stays missing, the run
 // stops with the cause, and `resume` completes the study once there is room.
@@ -247,15 +260,29 @@ TEST(StudyCli, AFullDiskStopsTheStudyAndLeavesTheVariantMissingForResume) {
   for (const auto& e : fs::directory_iterator(disk.at / "s" / "runs"))
     failures += fs::exists(e.path() / "failure.json");
   EXPECT_EQ(failures, 0u);
-  ASSERT_EQ(finish(start(tmp.path, {"study", "status", out, "--json"})), 0);
-  const json status = json::parse(read_text(tmp.path / ".out"));
-  EXPECT_EQ(status["failed"], 0) << status.dump();
-  EXPECT_GT(status["missing"], 0) << status.dump();
-  ASSERT_TRUE(disk.resize("64m"));
-  ASSERT_EQ(finish(start(tmp.path, {"study", "resume", out})), 0) << read_text(tmp.path / ".err");
-  EXPECT_NE(read_text(tmp.path / ".err").find("12 variants: 12 completed, 0 failed, 0 missing"),
-            std::string::npos)
-      << read_text(tmp.path / ".err");
+  expect_missing_then_resumed(tmp.path, disk, out,
+                              "12 variants: 12 completed, 0 failed, 0 missing");
+}
+
+// The video encoder reports no failed write: a video that filled the disk was a FAILED variant
+// ("Invalid data found when processing input"). It is the machine's failure too.
+TEST(StudyCli, AFullDiskWhileAVideoIsEncodedLeavesTheVariantMissing) {
+  if (geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root";
+  boomsim::testing::TempFolder tmp;
+  const boomsim::testing::SmallDisk disk(tmp.path / "disk", "200k");
+  ASSERT_EQ(disk.error, "");
+  // About 90 kB of video per variant.
+  std::ofstream(tmp.path / "video.toml")
+      << "name = \"video\"\noutputs = [\"video\"]\n[job.simulation]\nduration = 5\n"
+         "[job.video]\nwidth = 640\nheight = 480\nfps = 30\nstills = []\n"
+         "[[grid]]\nkey = \"controller.c1\"\nvalues = [5, 6, 7]\n";
+  const std::string out = (disk.at / "s").string();
+  EXPECT_EQ(finish(start(tmp.path, {"study", "run", "video.toml", "--out", out, "--jobs", "1"})),
+            1);
+  const std::string err = read_text(tmp.path / ".err");
+  EXPECT_NE(err.find("No space left on device"), std::string::npos) << err;
+  EXPECT_NE(err.find("it is left missing, not counted as failed"), std::string::npos) << err;
+  expect_missing_then_resumed(tmp.path, disk, out, "3 variants: 3 completed, 0 failed, 0 missing");
 }
 
 }  // namespace
