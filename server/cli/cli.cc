@@ -224,19 +224,26 @@ bool warnings_allow(const LoadedJob& loaded, bool strict, bool quiet = false) {
   return false;
 }
 
-// A JSON file of a finished run's folder; such folders may be shared, so links are not followed.
+// A JSON file of a finished run's folder (metrics.json, manifest.json: an object); such folders
+// may be shared, so links are not followed.
 std::optional<nlohmann::json> read_json(const fs::path& path) {
   auto text = read_whole_file(path, /*follow_links=*/false);
   if (!text) {
     std::cerr << "boomsim: " << text.error() << "\n";
     return std::nullopt;
   }
+  nlohmann::json j;
   try {
-    return nlohmann::json::parse(*text);
+    j = nlohmann::json::parse(*text);
   } catch (const nlohmann::json::exception& e) {
     std::cerr << "boomsim: " << path.string() << ": not valid JSON: " << e.what() << "\n";
     return std::nullopt;
   }
+  if (!j.is_object()) {
+    std::cerr << "boomsim: " << path.string() << ": not a JSON object, as boomsim run writes it\n";
+    return std::nullopt;
+  }
+  return j;
 }
 
 // A finished run's folder read back: its resolved job and trajectory, and the name its curves and

@@ -266,7 +266,7 @@ tl::expected<StudyFolder, std::string> load_study_folder(const fs::path& dir) {
   if (!description) {
     return tl::unexpected(dir.string() + " is not a study folder (" + why + ")");
   }
-  if (description->value("format", 0) != kStudyFolderFormat ||
+  if (!description->is_object() || description->value("format", 0) != kStudyFolderFormat ||
       !(*description)["identity"].is_string())
     return tl::unexpected((dir / "study.json").string() + ": not a study folder of this boomsim");
   const fs::path resolved_path = dir / "study.resolved.toml";

@@ -369,6 +369,29 @@ TEST_F(Cli, ADeeplyNestedResolvedJobReadBackIsAnErrorWithLineAndKey) {
   EXPECT_FALSE(fs::exists(dir / "r"));
 }
 
+// A run folder's metrics.json or manifest.json that is JSON but not an object was a raw
+// "[json.exception.type_error.307] cannot use erase() with array": it is named, as not an object.
+TEST_F(Cli, ARunFoldersJsonThatIsNotAnObjectIsNamed) {
+  ASSERT_EQ(boomsim({"run", "--only", "csv", "--out", "good"}).exit_code, 0);
+  write_job("expect.toml", "\"settling_time.theta2\" = { below = 100 }\n");
+  for (const char* file : {"metrics.json", "manifest.json"}) {
+    fs::copy(dir / "good", dir / file, fs::copy_options::recursive);
+    { std::ofstream(dir / file / file, std::ios::trunc) << "[[[1]]]\n"; }
+    std::vector<std::vector<std::string>> commands = {{"report", file, "--out", "r"}};
+    if (std::string(file) == "metrics.json")
+      commands.push_back({"check", file, "--expect", "expect.toml"});
+    for (const std::vector<std::string>& command : commands) {
+      const Result r = boomsim(command);
+      EXPECT_EQ(r.exit_code, 1) << command[0] << " " << file << ": " << r.err;
+      EXPECT_NE(r.err.find(std::string(file) + "/" + file + ": not a JSON object"),
+                std::string::npos)
+          << command[0] << ": " << r.err;
+      EXPECT_EQ(r.err.find("json.exception"), std::string::npos) << r.err;
+    }
+  }
+  EXPECT_FALSE(fs::exists(dir / "r"));
+}
+
 // A 3 GB job file took 39 s and 6.4 GB of memory to refuse: its size is checked before it is read
 // (the message gives the size fstat saw; reading it would have hit the read's bound instead).
 TEST_F(Cli, AnOversizedJobFileIsRefusedBeforeItIsRead) {

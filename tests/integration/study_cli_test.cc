@@ -141,6 +141,13 @@ TEST(StudyCli, RunIntoAFolderOfAnotherStudyIsRefusedAndStatusCounts) {
   // A file that is not a study folder.
   EXPECT_EQ(finish(start(tmp.path, {"study", "resume", "a.toml"})), 1);
   EXPECT_NE(read_text(tmp.path / ".err").find("a.toml is not a study folder"), std::string::npos);
+  // A study.json that is JSON but not an object was a raw "[json.exception.type_error.306]".
+  fs::copy(tmp.path / "s", tmp.path / "array", fs::copy_options::recursive);
+  std::ofstream(tmp.path / "array" / "study.json", std::ios::trunc) << "[[1]]\n";
+  EXPECT_EQ(finish(start(tmp.path, {"study", "status", "array"})), 1);
+  EXPECT_NE(read_text(tmp.path / ".err").find("array/study.json: not a study folder"),
+            std::string::npos)
+      << read_text(tmp.path / ".err");
 }
 
 // A variant whose booms fall through the ground is neither ok nor FAILED: the study counts it
