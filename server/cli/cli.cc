@@ -89,8 +89,9 @@ constexpr const char* kUsage =
     "          ~/.local/state/boomsim/spool.\n"
     "\n"
     "exit codes: 0 success, 1 other error, 2 invalid job (or expectations file),\n"
-    "            3 simulation failed, 4 expectations not met; wait: 0 COMPLETED, 5 FAILED,\n"
-    "            6 REJECTED, 7 CANCELLED, 8 TIMEOUT, 9 the wait itself timed out\n";
+    "            3 simulation failed, 4 expectations not met, 5 left the envelope; wait:\n"
+    "            0 COMPLETED, 5 ENVELOPE, 6 REJECTED, 7 CANCELLED, 8 TIMEOUT, 9 the wait\n"
+    "            itself timed out, 10 FAILED\n";
 
 // `boomsim COMMAND --help`: the command's usage and what it does.
 const std::map<std::string, std::string>& command_help() {
@@ -140,8 +141,10 @@ const std::map<std::string, std::string>& command_help() {
        "the spool's jobs; --state (in any case): only those in state S.\n"},
       {"wait",
        "usage: boomsim wait ID [--timeout S] [--spool DIR]\n"
-       "wait for a job to end; exit 0 COMPLETED, 5 FAILED, 6 REJECTED, 7 CANCELLED, 8 TIMEOUT,\n"
-       "9 when the wait itself timed out.\n"},
+       "wait for a job to end: a progress bar on a terminal, else a line at each change of state\n"
+       "and at most one progress line a minute. Exit 0 COMPLETED, 5 ENVELOPE, 6 REJECTED,\n"
+       "7 CANCELLED, 8 TIMEOUT, 10 FAILED, 9 when the wait itself timed out, 1 when the job's\n"
+       "folder is not one boomsimd made (FOREIGN).\n"},
       {"cancel", "usage: boomsim cancel ID [--spool DIR]\nask boomsimd to cancel a job.\n"},
       {"fetch",
        "usage: boomsim fetch ID [--out DIR] [--force] [video|figures|report|csv|all] [--spool "

@@ -1379,6 +1379,10 @@ TEST_F(Daemon, WaitOffATerminalLogsStateChangesAndAFinishedJobsStageIsItsState) 
   EXPECT_NE(log.find("RUNNING"), std::string::npos) << log;
   EXPECT_NE(log.find("COMPLETED"), std::string::npos) << log;
   std::cout << "wait printed " << lines << " lines in " << seconds << " s\n";
+  const std::string help = client("wait --help").second;  // it said "5 FAILED"
+  EXPECT_NE(help.find("at most one progress line a minute"), std::string::npos) << help;
+  EXPECT_NE(help.find("5 ENVELOPE"), std::string::npos) << help;
+  EXPECT_NE(help.find("10 FAILED"), std::string::npos) << help;
   const std::vector<std::string> row = list_row(client("list").second, id);
   ASSERT_GE(row.size(), 5u) << client("list").second;
   EXPECT_EQ(row[3], "COMPLETED");
