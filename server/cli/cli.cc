@@ -89,9 +89,8 @@ constexpr const char* kUsage =
     "          ~/.local/state/boomsim/spool.\n"
     "\n"
     "exit codes: 0 success, 1 other error, 2 invalid job (or expectations file),\n"
-    "            3 simulation failed, 4 expectations not met, 5 left the envelope; wait:\n"
-    "            0 COMPLETED, 5 ENVELOPE, 6 REJECTED, 7 CANCELLED, 8 TIMEOUT, 9 the wait\n"
-    "            itself timed out, 10 FAILED\n";
+    "            3 simulation failed, 4 expectations not met; wait: 0 COMPLETED, 5 FAILED,\n"
+    "            6 REJECTED, 7 CANCELLED, 8 TIMEOUT, 9 the wait itself timed out\n";
 
 // `boomsim COMMAND --help`: the command's usage and what it does.
 const std::map<std::string, std::string>& command_help() {
