@@ -156,8 +156,10 @@ const std::map<std::string, std::string>& command_help() {
        "the spool's jobs; --state (in any case): only those in state S.\n"},
       {"wait",
        "usage: boomsim wait ID [--timeout S] [--spool DIR]\n"
-       "wait for a job to end; exit 0 COMPLETED, 5 FAILED, 6 REJECTED, 7 CANCELLED, 8 TIMEOUT,\n"
-       "9 when the wait itself timed out.\n"},
+       "wait for a job to end: a progress bar on a terminal, else a line at each change of state\n"
+       "and at most one progress line a minute. Exit 0 COMPLETED, 5 ENVELOPE, 6 REJECTED,\n"
+       "7 CANCELLED, 8 TIMEOUT, 10 FAILED, 9 when the wait itself timed out, 1 when the job's\n"
+       "folder is not one boomsimd made (FOREIGN).\n"},
       {"cancel", "usage: boomsim cancel ID [--spool DIR]\nask boomsimd to cancel a job.\n"},
       {"fetch",
        "usage: boomsim fetch ID [--out DIR] [--force] [video|figures|report|csv|all] [--spool "
@@ -256,19 +258,26 @@ bool warnings_allow(const LoadedJob& loaded, bool strict, bool quiet = false) {
   return false;
 }
 
-// A JSON file of a finished run's folder; such folders may be shared, so links are not followed.
+// A JSON file of a finished run's folder (metrics.json, manifest.json: an object); such folders
+// may be shared, so links are not followed.
 std::optional<nlohmann::json> read_json(const fs::path& path) {
   auto text = read_whole_file(path, /*follow_links=*/false);
   if (!text) {
     std::cerr << "boomsim: " << text.error() << "\n";
     return std::nullopt;
   }
+  nlohmann::json j;
   try {
-    return nlohmann::json::parse(*text);
+    j = nlohmann::json::parse(*text);
   } catch (const nlohmann::json::exception& e) {
     std::cerr << "boomsim: " << path.string() << ": not valid JSON: " << e.what() << "\n";
     return std::nullopt;
   }
+  if (!j.is_object()) {
+    std::cerr << "boomsim: " << path.string() << ": not a JSON object, as boomsim run writes it\n";
+    return std::nullopt;
+  }
+  return j;
 }
 
 // A finished run's folder read back: its resolved job and trajectory, and the name its curves and

@@ -26,7 +26,9 @@
 #include "server/run/progress.h"
 #include "server/run/run.h"
 #include "server/run/run_folder.h"
+#include "server/study/slurm.h"
 #include "server/study/study_child.h"
+#include "server/study/study_progress.h"
 #include "sim/guarded.h"
 
 namespace boomsim::server {
@@ -93,54 +95,6 @@ tl::expected<void, std::string> write_variants_csv(const Study& study, const fs:
   }
   return out.commit();
 }
-
-// Progress on stderr: a bar rewritten in place on a terminal, a line every 10 % otherwise.
-class StudyProgress {
- public:
-  StudyProgress(std::string name, std::size_t total, bool enabled)
-      : name_(std::move(name)),
-        total_(total),
-        enabled_(enabled),
-        tty_(isatty(STDERR_FILENO) == 1),
-        start_(std::chrono::steady_clock::now()) {}
-
-  void show(std::size_t done, std::size_t failed, std::size_t running, bool last) {
-    if (!enabled_) return;
-    const std::size_t finished = done + failed;
-    const int decile = total_ ? static_cast<int>(10 * finished / total_) : 10;
-    if (!tty_ && !last && (decile == last_decile_ || finished == total_)) return;
-    last_decile_ = decile;
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    std::string eta = "ETA --";
-    if (last) {
-      char b[48];
-      std::snprintf(b, sizeof b, "in %.1f s", elapsed);
-      eta = b;
-    } else if (finished > 0) {
-      char b[48];
-      std::snprintf(
-          b, sizeof b, "ETA %.0f s",
-          elapsed / static_cast<double>(finished) * static_cast<double>(total_ - finished));
-      eta = b;
-    }
-    constexpr int kWidth = 24;
-    const int filled = total_ ? static_cast<int>(kWidth * finished / total_) : kWidth;
-    std::string bar(static_cast<std::size_t>(filled), '#');
-    bar.resize(kWidth, '.');
-    std::fprintf(stderr, "%sstudy %s [%s] %zu/%zu done, %zu failed, %zu running, %s%s",
-                 tty_ ? "\r" : "", name_.c_str(), bar.c_str(), finished, total_, failed, running,
-                 eta.c_str(), tty_ && !last ? "   " : "\n");
-    std::fflush(stderr);
-  }
-
- private:
-  std::string name_;
-  std::size_t total_;
-  bool enabled_, tty_;
-  int last_decile_ = -1;
-  std::chrono::steady_clock::time_point start_;
-};
 
 }  // namespace
 
@@ -266,7 +220,7 @@ tl::expected<StudyFolder, std::string> load_study_folder(const fs::path& dir) {
   if (!description) {
     return tl::unexpected(dir.string() + " is not a study folder (" + why + ")");
   }
-  if (description->value("format", 0) != kStudyFolderFormat ||
+  if (!description->is_object() || description->value("format", 0) != kStudyFolderFormat ||
       !(*description)["identity"].is_string())
     return tl::unexpected((dir / "study.json").string() + ": not a study folder of this boomsim");
   const fs::path resolved_path = dir / "study.resolved.toml";
@@ -372,6 +326,13 @@ struct VariantRun {
   OutputSet extra = {};
 };
 
+// Why the study stops when variant i's files cannot be written.
+std::string unwritable(const StudyFolder& folder, std::size_t i, const std::string& why) {
+  return "the files of variant " + std::to_string(i) + " could not be written (" + why +
+         "); it is left missing, not counted as failed: make room and run `boomsim study resume " +
+         shell_quote(folder.dir.string()) + "`";
+}
+
 // One variant into DIR/runs/<i>: the run, or its failure, published whole.
 tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder, std::size_t i,
                                                       const render::RenderModule* module,
@@ -424,13 +385,17 @@ tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder,
       })) {
     failure = RunFailure{FailureKind::other, "an exception: " + *e};
   }
+  // A file of the study's own that cannot be written (a full disk) is the machine's failure,
+  // not the variant's: it stays missing, and the study stops with the cause.
+  if (failure && failure->kind == FailureKind::output)
+    return tl::unexpected(unwritable(folder, i, failure->message));
   if (failure) {
     // Only the record of the failure, and the job that failed.
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(out, ec)) fs::remove_all(e.path(), ec);
     if (!text.empty()) {
       if (auto w = write_file_atomically(out / "job.toml", text, Durability::none); !w)
-        return tl::unexpected(w.error());
+        return tl::unexpected(unwritable(folder, i, w.error()));
     }
     json record = {{"variant", variant},
                    {"status", "failed"},
@@ -441,9 +406,10 @@ tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder,
     if (auto w =
             write_file_atomically(out / "failure.json", record.dump(2) + "\n", Durability::none);
         !w)
-      return tl::unexpected(w.error());
+      return tl::unexpected(unwritable(folder, i, w.error()));
   }
-  if (auto p = run_folder->publish(ParentSync::later); !p) return tl::unexpected(p.error());
+  if (auto p = run_folder->publish(ParentSync::later); !p)
+    return tl::unexpected(unwritable(folder, i, p.error()));
   return failure ? VariantOutcome::failed : VariantOutcome::completed;
 }
 

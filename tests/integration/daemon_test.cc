@@ -1302,6 +1302,33 @@ TEST(DaemonArguments, AreCheckedWithAClearError) {
   }
 }
 
+// A daemon config goes through the job files' depth guard: 35,000 dotted keys are refused at
+// their line and key, at the start (exit 2) and on SIGHUP (the running config is kept).
+TEST_F(Daemon, ADeeplyNestedConfigIsRefusedWithLineAndKeyAtStartAndOnReload) {
+  std::string deep = "x";
+  for (int i = 0; i < 35000; ++i) deep += ".a";
+  deep += " = 1\n";
+  const fs::path deep_config = folder.path / "deep.toml";
+  std::ofstream(deep_config) << "workers = 1\n" << deep;
+  const pid_t refused = start(deep_config);
+  int status = 0;
+  ASSERT_EQ(waitpid(refused, &status, 0), refused);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << status;
+  const std::string first_log = read(folder.path / "boomsimd-1.log");
+  EXPECT_NE(first_log.find("deep.toml:2:1: x.a.a.a"), std::string::npos)
+      << first_log.substr(0, 300);
+  EXPECT_NE(first_log.find("levels deep; accepted: at most 32"), std::string::npos) << first_log;
+  run_daemon();
+  ASSERT_TRUE(alive());
+  std::ofstream(folder.path / "boomsimd.toml", std::ios::trunc) << deep;
+  kill(daemon, SIGHUP);
+  const std::string id = submit(kTinyJob);
+  EXPECT_EQ(wait_final(id).state, JobState::completed);
+  EXPECT_TRUE(alive());
+  const std::string log = read(folder.path / "boomsimd-2.log");
+  EXPECT_NE(log.find("boomsimd.toml:1:1: x.a.a.a"), std::string::npos) << log.substr(0, 600);
+}
+
 TEST_F(Daemon, AFullDiskFailsTheJobWithAClearMessageAndTheDaemonLives) {
   if (geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root";
   const testing::SmallDisk disk(spool_dir, "1m");
@@ -1316,6 +1343,106 @@ TEST_F(Daemon, AFullDiskFailsTheJobWithAClearMessageAndTheDaemonLives) {
   EXPECT_TRUE(alive());
   EXPECT_EQ(wait_final(submit(kTinyJob)).state, JobState::completed);
   stop(SIGTERM);
+}
+
+// The whitespace-separated cells of `boomsim list`'s row for job `id` (empty when none).
+std::vector<std::string> list_row(const std::string& table, const std::string& id) {
+  std::istringstream lines(table);
+  for (std::string line; std::getline(lines, line);) {
+    if (!line.starts_with(id)) continue;
+    std::istringstream words(line);
+    std::vector<std::string> cells;
+    for (std::string w; words >> w;) cells.push_back(w);
+    return cells;
+  }
+  return {};
+}
+
+// Off a terminal `wait` printed a line per percent of progress (about 100 for a video job): it
+// prints each state change and at most one progress line a minute. The finished job's STAGE
+// column read "publish": it shows its final state.
+TEST_F(Daemon, WaitOffATerminalLogsStateChangesAndAFinishedJobsStageIsItsState) {
+  run_daemon();
+  std::ofstream(folder.path / "long.toml") << kLongJob;
+  auto [rc, id] = client("submit " + (folder.path / "long.toml").string() + " --parsable");
+  ASSERT_EQ(rc, 0);
+  while (!id.empty() && id.back() == '\n') id.pop_back();
+  const auto started = std::chrono::steady_clock::now();
+  auto [wait_rc, wait_out] = client("wait " + id + " --timeout 120");
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  EXPECT_EQ(wait_rc, 0) << wait_out << read(folder.path / "err");
+  const std::string log = read(folder.path / "err");
+  const auto lines = std::count(log.begin(), log.end(), '\n');
+  // PENDING, RUNNING, COMPLETING, COMPLETED, and a progress line for each minute waited.
+  EXPECT_LE(lines, 4 + static_cast<long>(seconds / 60)) << seconds << " s:\n" << log;
+  EXPECT_NE(log.find("RUNNING"), std::string::npos) << log;
+  EXPECT_NE(log.find("COMPLETED"), std::string::npos) << log;
+  std::cout << "wait printed " << lines << " lines in " << seconds << " s\n";
+  const std::string help = client("wait --help").second;  // it said "5 FAILED"
+  EXPECT_NE(help.find("at most one progress line a minute"), std::string::npos) << help;
+  EXPECT_NE(help.find("5 ENVELOPE"), std::string::npos) << help;
+  EXPECT_NE(help.find("10 FAILED"), std::string::npos) << help;
+  const std::vector<std::string> row = list_row(client("list").second, id);
+  ASSERT_GE(row.size(), 5u) << client("list").second;
+  EXPECT_EQ(row[3], "COMPLETED");
+  EXPECT_EQ(row[4], "COMPLETED") << "STAGE";
+  EXPECT_EQ(spool().status(id)->stage, "");
+}
+
+// A job a daemon stopped (SIGTERM, grace over) went back to PENDING still showing "video 43%".
+TEST_F(Daemon, APendingJobAfterADaemonStopShowsNoStaleStage) {
+  run_daemon("grace_period = 0.3\n");
+  const std::string id = submit(kLongJob);
+  const auto until = std::chrono::steady_clock::now() + 60s;
+  while (std::chrono::steady_clock::now() < until) {
+    const auto s = spool().status(id);
+    if (s && s->stage == "video" && s->progress > 0) break;
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_EQ(spool().status(id)->stage, "video");
+  const int status = stop(SIGTERM);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  const JobStatus s = *spool().status(id);
+  EXPECT_EQ(s.state, JobState::pending) << s.message;
+  EXPECT_EQ(s.stage, "");
+  EXPECT_EQ(s.progress, 0);
+  const std::string table = client("list").second;
+  const std::vector<std::string> row = list_row(table, id);
+  ASSERT_GE(row.size(), 4u) << table;
+  EXPECT_EQ(row[3], "PENDING");
+  const std::string line = table.substr(table.find(id));
+  EXPECT_EQ(line.substr(0, line.find('\n')).find('%'), std::string::npos) << table;
+  EXPECT_EQ(line.substr(0, line.find('\n')).find("video"), std::string::npos) << table;
+}
+
+// A folder in jobs/ of another uid (the daemon leaves it alone) was listed PENDING for ever and
+// `wait` waited for ever: it shows as FOREIGN, saying whose it is, and `wait` and `cancel` end.
+TEST_F(Daemon, AJobsFolderOfAnotherUidShowsAsForeign) {
+  if (geteuid() != 0) GTEST_SKIP() << "another user's folder needs root to make";
+  ASSERT_TRUE(spool().create());
+  const std::string foreign = new_job_id();
+  fs::create_directory(spool().job_folder(foreign));
+  std::ofstream(spool().job_folder(foreign) / "job.toml") << "name = \"left\"\n";
+  ASSERT_EQ(chown(spool().job_folder(foreign).c_str(), kAlice, kAlice), 0);
+  run_daemon();
+  std::this_thread::sleep_for(1s);  // rescans
+  const std::string table = client("list").second;
+  const std::vector<std::string> row = list_row(table, foreign);
+  ASSERT_GE(row.size(), 4u) << table;
+  EXPECT_EQ(row[3], "FOREIGN") << table;
+  EXPECT_NE(table.find("is a folder of uid 12345"), std::string::npos) << table;
+  EXPECT_NE(table.find("never runs"), std::string::npos) << table;
+  const auto started = std::chrono::steady_clock::now();
+  EXPECT_EQ(client("wait " + foreign + " --timeout 30").first, 1);
+  EXPECT_LT(std::chrono::steady_clock::now() - started, 10s);
+  EXPECT_NE(read(folder.path / "err").find("not a job folder boomsimd made"), std::string::npos)
+      << read(folder.path / "err");
+  EXPECT_EQ(client("cancel " + foreign).first, 1);
+  auto [status_rc, status_json] = client("status " + foreign + " --json");
+  EXPECT_EQ(status_rc, 0) << read(folder.path / "err");
+  EXPECT_EQ(nlohmann::json::parse(status_json)["state"], "FOREIGN") << status_json;
+  EXPECT_TRUE(alive());
 }
 
 }  // namespace

@@ -141,6 +141,13 @@ TEST(StudyCli, RunIntoAFolderOfAnotherStudyIsRefusedAndStatusCounts) {
   // A file that is not a study folder.
   EXPECT_EQ(finish(start(tmp.path, {"study", "resume", "a.toml"})), 1);
   EXPECT_NE(read_text(tmp.path / ".err").find("a.toml is not a study folder"), std::string::npos);
+  // A study.json that is JSON but not an object was a raw "[json.exception.type_error.306]".
+  fs::copy(tmp.path / "s", tmp.path / "array", fs::copy_options::recursive);
+  std::ofstream(tmp.path / "array" / "study.json", std::ios::trunc) << "[[1]]\n";
+  EXPECT_EQ(finish(start(tmp.path, {"study", "status", "array"})), 1);
+  EXPECT_NE(read_text(tmp.path / ".err").find("array/study.json: not a study folder"),
+            std::string::npos)
+      << read_text(tmp.path / ".err");
 }
 
 // A variant whose booms fall through the ground is neither ok nor FAILED: the study counts it
@@ -167,6 +174,122 @@ TEST(StudyCli, AVariantThatLeavesItsEnvelopeIsCountedAsSuch) {
   const std::string out = read_text(tmp.path / ".out") + read_text(tmp.path / ".err");
   EXPECT_NE(out.find("FAIL  variants: 1 envelope of 2, expected at most 0 (1)"), std::string::npos)
       << out;
+}
+
+// 35,000 levels of dotted keys, where `x.a.a.a` stands (its first parts).
+std::string deeply_nested_key() {
+  std::string key = "x";
+  for (int i = 0; i < 35000; ++i) key += ".a";
+  return key;
+}
+
+// Every text a study command parses goes through the one depth guard: the study file (its
+// [job] overrides too), its base job, and what resume, status and check read back from a study
+// folder (study.resolved.toml, base.toml, an expectations file). Each is an error at its
+// FILE:LINE:COL and key, never a crash (a base of 35,000 dotted keys segfaulted `study
+// validate`, `list` and `run`).
+TEST(StudyCli, DeeplyNestedStudyTextsAreErrorsWithLineAndKeyNeverACrash) {
+  boomsim::testing::TempFolder tmp;
+  const std::string deep = deeply_nested_key() + " = 1\n";
+  std::ofstream(tmp.path / "overrides.toml") << "name = \"o\"\n[job.simulation]\n" << deep;
+  std::ofstream(tmp.path / "deep-base.toml") << "name = \"b\"\n" << deep;
+  std::ofstream(tmp.path / "with-base.toml") << "name = \"w\"\nbase = \"deep-base.toml\"\n";
+  for (const auto& [file, where] : {std::pair{"overrides.toml", "overrides.toml:3:1: x.a.a.a"},
+                                    {"with-base.toml", "deep-base.toml:2:1: x.a.a.a"}}) {
+    for (const std::vector<std::string>& command :
+         {std::vector<std::string>{"study", "validate", file},
+          {"study", "list", file},
+          {"study", "run", file, "--out", "never"}}) {
+      EXPECT_EQ(finish(start(tmp.path, command)), 2) << command[1] << " " << file;
+      const std::string err = read_text(tmp.path / ".err");
+      EXPECT_NE(err.find(where), std::string::npos) << command[1] << ": " << err.substr(0, 300);
+      EXPECT_NE(err.find("levels deep; accepted: at most 32"), std::string::npos) << err;
+    }
+  }
+  EXPECT_FALSE(fs::exists(tmp.path / "never"));
+  // A study folder's files read back.
+  std::ofstream(tmp.path / "small.toml") << "name = \"small\"\n[job.simulation]\nduration = 0.5\n"
+                                            "[[grid]]\nkey = \"controller.c1\"\nvalues = [5]\n";
+  ASSERT_EQ(finish(start(tmp.path, {"study", "run", "small.toml", "--out", "s"})), 0)
+      << read_text(tmp.path / ".err");
+  std::ofstream(tmp.path / "expect.toml") << deep;
+  EXPECT_EQ(finish(start(tmp.path, {"check", "s", "--expect", "expect.toml"})), 2);
+  EXPECT_NE(read_text(tmp.path / ".err").find("expect.toml:1:1: x.a.a.a"), std::string::npos)
+      << read_text(tmp.path / ".err").substr(0, 300);
+  for (const char* file : {"study.resolved.toml", "base.toml"}) {
+    const std::string copy = std::string("s-") + file;
+    fs::copy(tmp.path / "s", tmp.path / copy, fs::copy_options::recursive);
+    std::ofstream(tmp.path / copy / file, std::ios::trunc) << deep;
+    for (const char* verb : {"resume", "status", "collect"}) {
+      const int code = finish(start(tmp.path, {"study", verb, copy}));
+      EXPECT_TRUE(code == 1 || code == 2) << verb << " " << copy << ": exit " << code;
+      const std::string err = read_text(tmp.path / ".err");
+      EXPECT_NE(err.find(copy + "/" + file + ":1:1: x.a.a.a"), std::string::npos)
+          << verb << ": " << err.substr(0, 300);
+      EXPECT_NE(err.find("levels deep; accepted: at most 32"), std::string::npos) << err;
+    }
+  }
+}
+
+// After a study stopped on a full disk: none of its variants FAILED, some are missing, and once
+// the disk has room `resume` completes it (its last line says `counts`).
+void expect_missing_then_resumed(const fs::path& dir, const boomsim::testing::SmallDisk& disk,
+                                 const std::string& out, const std::string& counts) {
+  ASSERT_EQ(finish(start(dir, {"study", "status", out, "--json"})), 0);
+  const json status = json::parse(read_text(dir / ".out"));
+  EXPECT_EQ(status["failed"], 0) << status.dump();
+  EXPECT_GT(status["missing"], 0) << status.dump();
+  ASSERT_TRUE(disk.resize("64m"));
+  ASSERT_EQ(finish(start(dir, {"study", "resume", out})), 0) << read_text(dir / ".err");
+  EXPECT_NE(read_text(dir / ".err").find(counts), std::string::npos) << read_text(dir / ".err");
+}
+
+// On a 2 MB disk, variants were recorded FAILED ("No space left on device"): the machine's
+// failure counted as the model's. A variant whose files cannot be written stays missing, the run
+// stops with the cause, and `resume` completes the study once there is room.
+TEST(StudyCli, AFullDiskStopsTheStudyAndLeavesTheVariantMissingForResume) {
+  if (geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root";
+  boomsim::testing::TempFolder tmp;
+  const boomsim::testing::SmallDisk disk(tmp.path / "disk", "2m");
+  ASSERT_EQ(disk.error, "");
+  // About 0.6 MB of trajectory.csv per variant: the disk is full within the first few.
+  std::ofstream(tmp.path / "full.toml")
+      << "name = \"full\"\noutputs = [\"csv\"]\n[job.simulation]\nduration = 10\n"
+         "[[grid]]\nkey = \"controller.c1\"\nrange = { from = 8, to = 12, count = 12 }\n";
+  const std::string out = (disk.at / "s").string();
+  EXPECT_EQ(finish(start(tmp.path, {"study", "run", "full.toml", "--out", out, "--jobs", "2"})), 1);
+  const std::string err = read_text(tmp.path / ".err");
+  EXPECT_NE(err.find("boomsim: study full stopped: the files of variant "), std::string::npos)
+      << err;
+  EXPECT_NE(err.find("No space left on device"), std::string::npos) << err;
+  EXPECT_NE(err.find("it is left missing, not counted as failed"), std::string::npos) << err;
+  std::size_t failures = 0;
+  for (const auto& e : fs::directory_iterator(disk.at / "s" / "runs"))
+    failures += fs::exists(e.path() / "failure.json");
+  EXPECT_EQ(failures, 0u);
+  expect_missing_then_resumed(tmp.path, disk, out,
+                              "12 variants: 12 completed, 0 failed, 0 missing");
+}
+
+// The video encoder reports no failed write: a video that filled the disk was a FAILED variant
+// ("Invalid data found when processing input"). It is the machine's failure too.
+TEST(StudyCli, AFullDiskWhileAVideoIsEncodedLeavesTheVariantMissing) {
+  if (geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root";
+  boomsim::testing::TempFolder tmp;
+  const boomsim::testing::SmallDisk disk(tmp.path / "disk", "200k");
+  ASSERT_EQ(disk.error, "");
+  // About 90 kB of video per variant.
+  std::ofstream(tmp.path / "video.toml")
+      << "name = \"video\"\noutputs = [\"video\"]\n[job.simulation]\nduration = 5\n"
+         "[job.video]\nwidth = 640\nheight = 480\nfps = 30\nstills = []\n"
+         "[[grid]]\nkey = \"controller.c1\"\nvalues = [5, 6, 7]\n";
+  const std::string out = (disk.at / "s").string();
+  EXPECT_EQ(finish(start(tmp.path, {"study", "run", "video.toml", "--out", out, "--jobs", "1"})),
+            1);
+  const std::string err = read_text(tmp.path / ".err");
+  EXPECT_NE(err.find("No space left on device"), std::string::npos) << err;
+  EXPECT_NE(err.find("it is left missing, not counted as failed"), std::string::npos) << err;
+  expect_missing_then_resumed(tmp.path, disk, out, "3 variants: 3 completed, 0 failed, 0 missing");
 }
 
 }  // namespace
