@@ -347,18 +347,8 @@ void check_joint_ranges(const Scenario& sc, const PlatformPath& path, Problems& 
   }
 }
 
-// The chassis's pads in order: rear behind front; the load cases' poses bounded.
+// The chassis's pads in order: rear behind front.
 void check_chassis(const Scenario& sc, Problems& out) {
-  const double poses = sc.solver.duration / sc.envelope.stability_step;
-  if (poses > kMaxStabilityPoses) {
-    add(out, "envelope", "stability_step",
-        "got " + number_text(sc.envelope.stability_step) +
-            " s: " + std::to_string(static_cast<long long>(std::floor(poses))) +
-            " poses over simulation.duration = " + number_text(sc.solver.duration) + " s",
-        "a step of at least " + number_text(sc.solver.duration / kMaxStabilityPoses) +
-            " s (at most " + std::to_string(static_cast<long long>(kMaxStabilityPoses)) +
-            " poses)");
-  }
   const auto& x = sc.chassis.supports;
   if (!sc.chassis.given() || x[0] < x[1]) return;
   add(out, "vehicle.chassis", "supports",

@@ -68,9 +68,6 @@ inline constexpr std::string_view kPlatformAccepted = "a point [x, y] in m withi
 // drawn and checked; below, only the integrator's steps would see it).
 inline constexpr double kMinGustSamples = 4;
 
-// `boomsim stability`'s poses along the reference (duration / envelope.stability_step).
-inline constexpr double kMaxStabilityPoses = 1e5;
-
 // Commands computed and not yet applied (delay / sample_period): each is held until it applies.
 inline constexpr double kMaxCommandsInFlight = 1e5;
 

@@ -123,6 +123,24 @@ std::vector<StabilityCase> stability_cases(const Scenario& s) {
   return out;
 }
 
+std::optional<StabilityRefusal> stability_refusal(const Scenario& s) {
+  if (!s.chassis.given()) {
+    return StabilityRefusal{"vehicle.chassis",
+                            "the stability cases need the chassis on its outriggers",
+                            "a [vehicle.chassis] table with mass (> 0, kg), cog = [x, y] and "
+                            "supports = [x_rear, x_front] (m, from the boom foot)"};
+  }
+  const double poses = s.solver.duration / s.envelope.stability_step;
+  if (poses <= kMaxStabilityPoses) return std::nullopt;
+  return StabilityRefusal{
+      "envelope.stability_step",
+      "got " + number(s.envelope.stability_step) +
+          " s: " + std::to_string(static_cast<long long>(std::floor(poses))) +
+          " poses over simulation.duration = " + number(s.solver.duration) + " s",
+      "a step of at least " + number(s.solver.duration / kMaxStabilityPoses) + " s (at most " +
+          std::to_string(static_cast<long long>(kMaxStabilityPoses)) + " poses)"};
+}
+
 StabilityPoint static_point(const Scenario& s, const StabilityCase& c, double t) {
   return point_of(s, BoomModel(with_load(s, c)), c, t);
 }

@@ -5,6 +5,7 @@
 // reactions and the stability margin at every step; the smallest over all cases is the worst.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,16 @@ struct StabilityStudy {
 // The margin of one case at the reference's pose at t: the modes' static deflection solved by
 // Newton's method on the modal equations (to 1e-12 of the modes' scale).
 StabilityPoint static_point(const Scenario& s, const StabilityCase& c, double t);
+
+// `boomsim stability`'s poses along the reference (duration / envelope.stability_step) at most.
+inline constexpr double kMaxStabilityPoses = 1e5;
+
+// What makes the cases impossible to evaluate: no chassis, or a step giving more than
+// kMaxStabilityPoses poses; {key, what, accepted}, none where they can be.
+struct StabilityRefusal {
+  std::string key, what, accepted;
+};
+std::optional<StabilityRefusal> stability_refusal(const Scenario& s);
 
 // Every case at t = 0, step, 2 step, … and the duration. Needs [vehicle.chassis].
 StabilityStudy evaluate_stability_cases(const Scenario& s);

@@ -47,11 +47,9 @@ int command_stability(const std::vector<std::string>& args) {
   const std::optional<LoadedJob> loaded = load_job_argument(cl);
   if (!loaded) return kExitInvalidJob;
   const Job& job = loaded->job;
-  if (!job.scenario.chassis.given()) {
-    std::cerr << loaded->source
-              << ": vehicle.chassis: the stability cases need the chassis on its outriggers\n"
-                 "  accepted: a [vehicle.chassis] table with mass (> 0, kg), cog = [x, y] and "
-                 "supports = [x_rear, x_front] (m, from the boom foot)\n";
+  if (const auto refused = sim::stability_refusal(job.scenario)) {
+    std::cerr << loaded->source << ": " << refused->key << ": " << refused->what
+              << "; accepted: " << refused->accepted << "\n";
     return kExitInvalidJob;
   }
   const fs::path out_dir =

@@ -416,7 +416,7 @@ constexpr JobKey kJobKeys[] = {
            "pad, with `[disturbance]`'s areas and drag (0: none)"),
     number("envelope", "stability_step", field<&Envelope::stability_step>, Bound{1e-4, 1e6}, "s",
            "`0.1`", "`boomsim stability`: the spacing of the poses along the reference")
-        .rule("at most 100,000 poses over the duration"),
+        .rule("at most 100,000 poses over the duration (`boomsim stability` refuses more)"),
     number("simulation", "duration", field<&Solver::duration>, Bound{1e-6, 1e6}, "s", "`20`",
            "simulated time")
         .read_rank(-1),

@@ -107,7 +107,8 @@ TEST_F(StabilityCli, WhatCannotBeEvaluatedIsRefused) {
   std::ofstream(dir / "fine.toml") << text;
   const Result fine = boomsim({"stability", "fine.toml", "--out", "st"});
   EXPECT_EQ(fine.exit_code, 2) << fine.err;
-  EXPECT_NE(fine.err.find("envelope.stability_step: got 1e-04 s: 400000 poses"), std::string::npos)
+  EXPECT_NE(fine.err.find("fine.toml: envelope.stability_step: got 0.0001 s: 400000 poses"),
+            std::string::npos)
       << fine.err;
   EXPECT_FALSE(fs::exists(dir / "st"));
 
