@@ -440,28 +440,33 @@ std::optional<std::pair<double, double>> transient_window(const Runs& runs) {
 PlotSpec reactions(const Runs& runs) {
   PlotSpec s = time_plot("Support reactions of the outrigger pads (below 0: the vehicle tips)",
                          "reaction R [N]");
-  const auto& samples = runs.front().trajectory->samples;
-  Curve zero;  // also spans the run's time axis where nothing else is drawn
-  zero.x = {samples.front().t, samples.back().t};
+  std::string without;  // the runs without a chassis, named in the title
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    if (!runs[i].chassis || !runs[i].chassis->given()) {
+      without += (without.empty() ? "" : ", ") + runs[i].label;
+      continue;
+    }
+    for (int pad = 0; pad < 2; ++pad) {
+      Curve c = time_curve(*runs[i].trajectory, [pad](const Sample& x) { return x.supports[pad]; });
+      c.label = label(runs, i, pad == 0 ? "R_{rear}" : "R_{front}");
+      c.color = palette()[pad];
+      c.style = run_style(i);
+      s.curves.push_back(std::move(c));
+    }
+  }
+  if (s.curves.empty()) {
+    s.title = "Support reactions: no [vehicle.chassis] in the job";
+    s.x.span_without_data = run_time_span(runs);
+    return s;
+  }
+  if (!without.empty()) s.title += " (no chassis: " + without + ")";
+  const auto span = run_time_span(runs);
+  Curve zero;
+  zero.x = {span ? span->first : 0.0, span ? span->second : 1.0};
   zero.y = {0, 0};
   zero.label = "0: a pad lifts";
   zero.color = kReferenceColor;
   zero.dashed = true;
-  for (std::size_t i = 0; i < runs.size(); ++i) {
-    if (!runs[i].chassis || !runs[i].chassis->given()) continue;
-    Curve rear = time_curve(*runs[i].trajectory, [](const Sample& x) { return x.supports[0]; });
-    rear.label = label(runs, i, "R_{rear}");
-    rear.color = palette()[(2 * i) % palette().size()];
-    Curve front = time_curve(*runs[i].trajectory, [](const Sample& x) { return x.supports[1]; });
-    front.label = label(runs, i, "R_{front}");
-    front.color = palette()[(2 * i + 1) % palette().size()];
-    s.curves.push_back(std::move(rear));
-    s.curves.push_back(std::move(front));
-  }
-  if (s.curves.empty()) {
-    s.title = "Support reactions: no [vehicle.chassis] in the job";
-    zero.label.clear();
-  }
   s.curves.push_back(std::move(zero));
   return s;
 }

@@ -5,16 +5,16 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "sim/model.h"
+#include "sim/number_text.h"
 
 namespace boomsim::sim {
 namespace {
 
 std::string number(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", v);
-  return text;
+  return number_text(v);
 }
 
 // The case's loads apart from gravity at the pose x1 (at rest): the wind, from t = 0 on and
@@ -46,7 +46,11 @@ Vector6 external_forces(const VehicleParameters& p, const CaseLoads& loads, cons
 // The modes at rest under the loads with the joints held at θ1, θ2: h(x1, 0) = Q on the four
 // modal rows, by Newton's method with a central-difference Jacobian (the equations are linear in
 // the q's for pinned-pinned modes and nearly so for clamped-free ones: two or three steps).
-Vector6 static_pose(const BoomModel& model, const CaseLoads& loads, double theta1, double theta2) {
+// `converged` is false where 20 steps do not settle the q's to 1e-12 of the differences' step,
+// or where anything is not finite.
+Vector6 static_pose(const BoomModel& model, const CaseLoads& loads, double theta1, double theta2,
+                    bool& converged) {
+  converged = false;
   Vector6 x1 = Vector6::Zero();
   x1[kTheta1] = theta1;
   x1[kTheta2] = theta2;
@@ -55,7 +59,7 @@ Vector6 static_pose(const BoomModel& model, const CaseLoads& loads, double theta
   auto residual = [&](const Vector6& x) -> Eigen::Vector4d {
     return (model.bias_forces(x, rest) - external_forces(p, loads, x)).tail<4>();
   };
-  const double scale = 1e-3 * std::max(p.l1, p.l2);  // the modes' amplitudes are well below this
+  const double scale = 1e-3 * std::max(p.l1, p.l2);  // the differences' step [m]
   for (int iteration = 0; iteration < 20; ++iteration) {
     const Eigen::Vector4d r = residual(x1);
     Eigen::Matrix4d J;
@@ -67,7 +71,11 @@ Vector6 static_pose(const BoomModel& model, const CaseLoads& loads, double theta
     }
     const Eigen::Vector4d dq = J.partialPivLu().solve(-r);
     x1.tail<4>() += dq;
-    if (dq.cwiseAbs().maxCoeff() <= 1e-12 * scale) break;
+    if (!x1.allFinite()) return x1;
+    if (dq.cwiseAbs().maxCoeff() <= 1e-12 * scale) {
+      converged = true;
+      break;
+    }
   }
   return x1;
 }
@@ -77,7 +85,8 @@ StabilityPoint point_of(const Scenario& s, const BoomModel& model, const Stabili
   const VehicleParameters& p = model.parameters();
   const CaseLoads loads = case_loads(s, c);
   const ReferenceSample ref = evaluate(s.reference, t);
-  const Vector6 x1 = static_pose(model, loads, ref.r[kTheta1], ref.r[kTheta2]);
+  bool converged = false;
+  const Vector6 x1 = static_pose(model, loads, ref.r[kTheta1], ref.r[kTheta2], converged);
   const Vector6 rest = Vector6::Zero();
   WindResultant external = wind_resultant(loads.wind, p, 0, x1, rest);
   StabilityPoint out;
@@ -88,6 +97,7 @@ StabilityPoint point_of(const Scenario& s, const BoomModel& model, const Stabili
   external.moment += out.platform.x() * loads.manual.y() - out.platform.y() * loads.manual.x();
   out.reactions = support_reactions(s.chassis, p.g, s.envelope.ground, p.m1 + p.m2 + p.load,
                                     boom_loads(p, x1, rest, rest, external));
+  out.solved = converged && std::isfinite(out.reactions.margin) && out.platform.allFinite();
   return out;
 }
 
@@ -113,12 +123,15 @@ std::vector<StabilityCase> stability_cases(const Scenario& s) {
   std::string extra;
   if (e.manual_force != 0) extra += ", a manual force of " + number(e.manual_force) + " N";
   if (e.case_wind_speed != 0) extra += ", wind at " + number(e.case_wind_speed) + " m/s";
-  const std::string base = factor != 1 ? "overload" : "rated";
-  for (const double sign : {1.0, -1.0}) {
-    const char* toward = sign > 0 ? "front" : "rear";
-    out.push_back({base + "+" + toward,
-                   out[factor != 1 ? 1 : 0].description + extra + ", toward the " + toward, factor,
-                   sign * e.manual_force, sign * e.case_wind_speed});
+  // With the rated load and with the overload: toward the rear pad a load at the platform can
+  // steady the vehicle, so the larger load is not always the worse.
+  const std::vector<StabilityCase> loads = out;
+  for (const StabilityCase& load : loads) {
+    for (const double sign : {1.0, -1.0}) {
+      const char* toward = sign > 0 ? "front" : "rear";
+      out.push_back({load.name + "+" + toward, load.description + extra + ", toward the " + toward,
+                     load.load_factor, sign * e.manual_force, sign * e.case_wind_speed});
+    }
   }
   return out;
 }
@@ -130,34 +143,55 @@ std::optional<StabilityRefusal> stability_refusal(const Scenario& s) {
                             "a [vehicle.chassis] table with mass (> 0, kg), cog = [x, y] and "
                             "supports = [x_rear, x_front] (m, from the boom foot)"};
   }
-  const double poses = s.solver.duration / s.envelope.stability_step;
+  const double poses = stability_pose_count(s.solver.duration, s.envelope.stability_step);
   if (poses <= kMaxStabilityPoses) return std::nullopt;
+  // The smallest step giving at most kMaxStabilityPoses poses, rounded up so that it is accepted.
+  const double least = std::nextafter(s.solver.duration / (kMaxStabilityPoses - 2),
+                                      std::numeric_limits<double>::max());
   return StabilityRefusal{
       "envelope.stability_step",
       "got " + number(s.envelope.stability_step) +
-          " s: " + std::to_string(static_cast<long long>(std::floor(poses))) +
+          " s: " + std::to_string(static_cast<long long>(poses)) +
           " poses over simulation.duration = " + number(s.solver.duration) + " s",
-      "a step of at least " + number(s.solver.duration / kMaxStabilityPoses) + " s (at most " +
+      "a step of at least " + number(least) + " s (at most " +
           std::to_string(static_cast<long long>(kMaxStabilityPoses)) + " poses)"};
+}
+
+double stability_pose_count(double duration, double step) {
+  const double n = std::floor(duration / step + 1e-9);
+  return n + 1 + (n * step < duration - 1e-9 * step ? 1 : 0);
+}
+
+std::vector<double> stability_times(double duration, double step) {
+  const auto n = static_cast<std::size_t>(std::floor(duration / step + 1e-9));
+  std::vector<double> out;
+  for (std::size_t i = 0; i <= n; ++i) {
+    const double t = static_cast<double>(i) * step;
+    out.push_back(std::abs(t - duration) <= 1e-9 * step ? duration : std::min(t, duration));
+  }
+  if (out.back() < duration) out.push_back(duration);
+  return out;
 }
 
 StabilityPoint static_point(const Scenario& s, const StabilityCase& c, double t) {
   return point_of(s, BoomModel(with_load(s, c)), c, t);
 }
 
-StabilityStudy evaluate_stability_cases(const Scenario& s) {
+tl::expected<StabilityStudy, std::string> evaluate_stability_cases(const Scenario& s) {
   StabilityStudy out;
   out.step = s.envelope.stability_step;
   out.booms_catch_wind = s.disturbance.boom_area_per_length > 0;
-  const double end = s.solver.duration;
-  const auto steps = static_cast<std::size_t>(std::floor(end / out.step + 1e-9));
+  const std::vector<double> times = stability_times(s.solver.duration, out.step);
   for (const StabilityCase& c : stability_cases(s)) {
     const BoomModel model(with_load(s, c));
     StabilityCaseResult result{c, {}, 0};
-    for (std::size_t i = 0; i <= steps + 1; ++i) {
-      const double t = i <= steps ? std::min(end, static_cast<double>(i) * out.step) : end;
-      if (i == steps + 1 && result.points.back().t >= end) break;  // the end is a step already
+    for (const double t : times) {
       result.points.push_back(point_of(s, model, c, t));
+      if (!result.points.back().solved) {
+        return tl::unexpected("case " + c.name + " at t = " + number(t) +
+                              " s: the booms' static sag did not settle (Newton's method on the "
+                              "modal equations, 20 steps) or is not finite");
+      }
       if (result.points.back().reactions.margin < result.points[result.worst].reactions.margin)
         result.worst = result.points.size() - 1;
     }

@@ -28,8 +28,8 @@ struct StabilityCase {
 };
 
 // The cases of a scenario: the rated load alone; the load times [envelope] overload_factor; and
-// with that, the manual force and the wind both toward the front, and both toward the rear (each
-// leaves out what is 0).
+// with each of those loads, the manual force and the wind both toward the front, and both toward
+// the rear (each leaves out what is 0 or 1).
 std::vector<StabilityCase> stability_cases(const Scenario& s);
 
 struct StabilityPoint {
@@ -37,6 +37,7 @@ struct StabilityPoint {
   Vector6 pose = Vector6::Zero();                      // θ1, θ2 and the modes' static deflection
   Eigen::Vector2d platform = Eigen::Vector2d::Zero();  // true, with the static deflection [m]
   SupportReactions reactions;
+  bool solved = true;  // the static sag settled and everything is finite
 };
 
 struct StabilityCaseResult {
@@ -66,7 +67,13 @@ struct StabilityRefusal {
 };
 std::optional<StabilityRefusal> stability_refusal(const Scenario& s);
 
-// Every case at t = 0, step, 2 step, … and the duration. Needs [vehicle.chassis].
-StabilityStudy evaluate_stability_cases(const Scenario& s);
+// The poses' times: 0, step, 2 step, …, and the duration (once: a multiple of the step that
+// rounds just below it is the duration); their count, without making them.
+std::vector<double> stability_times(double duration, double step);
+double stability_pose_count(double duration, double step);
+
+// Every case at every one of stability_times. Needs [vehicle.chassis]. An error names the case
+// and the time where the static sag did not settle.
+tl::expected<StabilityStudy, std::string> evaluate_stability_cases(const Scenario& s);
 
 }  // namespace boomsim::sim

@@ -98,9 +98,9 @@ constexpr const char* kUsage =
     "          ~/.local/state/boomsim/spool.\n"
     "\n"
     "exit codes: 0 success, 1 other error, 2 invalid job (or expectations file),\n"
-    "            3 simulation failed, 4 expectations not met, 5 left its envelope (run; "
-    "stability:\n"
-    "            the vehicle tips); wait: 0 COMPLETED, 5 ENVELOPE, 6 REJECTED, 7 CANCELLED,\n"
+    "            3 simulation failed, 4 expectations not met, 5 left its envelope (run;\n"
+    "            stability: the worst case below envelope.min_stability_margin); wait:\n"
+    "            0 COMPLETED, 5 ENVELOPE, 6 REJECTED, 7 CANCELLED,\n"
     "            8 TIMEOUT, 9 the wait itself timed out, 10 FAILED\n";
 
 // `boomsim COMMAND --help`: the command's usage and what it does.

@@ -26,12 +26,14 @@ const char* const kStabilityHelp =
     "seconds of the job's reference: the rated load (vehicle.load); times\n"
     "envelope.overload_factor; and with that, envelope.manual_force at the platform and wind at\n"
     "envelope.wind_speed on basket and booms, both toward the front pad, then both toward the\n"
-    "rear. Prints each case's smallest margin (the smaller support reaction over the total\n"
+    "rear, with each of the two loads. Prints each case's smallest margin (the smaller support "
+    "reaction over the total\n"
     "weight), when, where and over which line, and the worst case; writes stability.json,\n"
     "stability.csv and the figure stability_margin (the job's [figures] formats and size) into\n"
     "DIR (default ./stability-<name>/). A link at DIR is not followed: refused, or with --force\n"
     "replaced by a folder. Exit 5 where the worst margin is below\n"
-    "envelope.min_stability_margin (the vehicle tips). docs/VEHICLE.md.\n";
+    "envelope.min_stability_margin (below 0: the vehicle tips), 3 where a pose's static sag does\n"
+    "not settle. docs/VEHICLE.md.\n";
 
 namespace {
 
@@ -56,7 +58,9 @@ int command_stability(const std::vector<std::string>& args) {
       cl.get("--out") ? fs::path(*cl.get("--out")) : fs::path("stability-" + job.name);
   auto module = render::load_render_module("the stability figure");
   if (!module) return fail(module.error());
-  const sim::StabilityStudy study = sim::evaluate_stability_cases(job.scenario);
+  const auto evaluated = sim::evaluate_stability_cases(job.scenario);
+  if (!evaluated) return fail("stability: " + evaluated.error(), kExitSimulationFailed);
+  const sim::StabilityStudy& study = *evaluated;
   if (auto made = make_output_folder(out_dir, cl.has("--force")); !made) return fail(made.error());
   const std::string json = stability_cases_json(job.scenario, study, job.name).dump(1) + "\n";
   for (const auto& [name, text] : {std::pair{"stability.json", json},

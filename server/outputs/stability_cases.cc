@@ -29,7 +29,14 @@ std::vector<std::string> notes(const sim::Scenario& s, const sim::StabilityStudy
       "modes deflected under the case's loads",
       "the cases imitate EN 280's (overload factor, manual force, wind); their figures are "
       "[envelope] keys to check against the standard that applies",
-      "the manual force acts at the platform point (the model has no basket height)"};
+      "the manual force acts at the platform point (the model has no basket height)",
+      "vehicle.load is all that is at the platform (the basket too): the overload factor scales "
+      "it whole; an empty platform is the same job with vehicle.load set to the basket's mass"};
+  if (s.vehicle.model != sim::ModelVariant::full) {
+    out.push_back(std::string("vehicle.model = \"") + to_string(s.vehicle.model) +
+                  "\": gravity does not bend the modes in its equations, so the poses are those "
+                  "of rigid booms (but for the booms' wind)");
+  }
   if (s.envelope.case_wind_speed != 0 && !study.booms_catch_wind) {
     out.push_back(
         "the booms catch no wind: [disturbance] boom_area_per_length = 0 (the basket's area "
@@ -119,8 +126,10 @@ std::string stability_summary(const sim::Scenario& scenario, const sim::Stabilit
   out << "worst: " << worst.load_case.name << ", margin " << format_metric(margin)
       << (stability_holds(scenario, study) ? " >= " : " < ")
       << "envelope.min_stability_margin = " << format_metric(scenario.envelope.min_stability_margin)
-      << (stability_holds(scenario, study) ? ": the vehicle stays on its outriggers in every case\n"
-                                           : ": the vehicle tips in this case\n");
+      << (stability_holds(scenario, study) ? ": the vehicle stays on its outriggers in every case"
+          : margin < 0                     ? ": the vehicle tips in this case (a pad lifts)"
+                                           : ": it stands, but with less margin than the limit")
+      << "\n";
   for (const std::string& note : notes(scenario, study)) out << "note: " << note << "\n";
   return out.str();
 }

@@ -47,14 +47,14 @@ TEST_F(StabilityCli, TheTippingExampleTipsInItsWorstCaseAndSaysWhereAndWhen) {
   const Result r = boomsim({"stability", job("tipping.toml"), "--out", "st"});
   ASSERT_EQ(r.exit_code, 5) << r.out << r.err;
   EXPECT_NE(r.out.find("worst: overload+front, margin -"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("the vehicle tips in this case"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("the vehicle tips in this case (a pad lifts)"), std::string::npos) << r.out;
   for (const char* file :
        {"stability.json", "stability.csv", "stability_margin.png", "stability_margin.svg"})
     EXPECT_GT(fs::file_size(dir / "st" / file), 100u) << file;
   const auto json = nlohmann::json::parse(read_text(dir / "st" / "stability.json"));
   EXPECT_EQ(json["worst"], "overload+front");
   EXPECT_FALSE(json["holds"].get<bool>());
-  ASSERT_EQ(json["cases"].size(), 4u);
+  ASSERT_EQ(json["cases"].size(), 6u);
   EXPECT_EQ(json["poses"], 401);  // 40 s every 0.1 s
 
   // The job: 1200 kg chassis, 650 + 550 kg booms, 200 kg rated load; g = 9.8.
@@ -62,13 +62,13 @@ TEST_F(StabilityCli, TheTippingExampleTipsInItsWorstCaseAndSaysWhereAndWhen) {
   std::string line;
   std::getline(csv, line);
   const std::vector<std::string> header = split(line);
-  ASSERT_EQ(header.size(), 1u + 4 * 5);
-  std::vector<double> smallest(4, INFINITY);
+  ASSERT_EQ(header.size(), 1u + 6 * 5);
+  std::vector<double> smallest(6, INFINITY);
   std::size_t rows = 0;
   while (std::getline(csv, line)) {
     const std::vector<std::string> row = split(line);
     ASSERT_EQ(row.size(), header.size());
-    for (std::size_t k = 0; k < 4; ++k) {
+    for (std::size_t k = 0; k < 6; ++k) {
       const double load = json["cases"][k]["load"].get<double>();
       const double weight = (1200 + 650 + 550 + load) * 9.8;
       const double rear = std::stod(row[1 + 5 * k + 2]), front = std::stod(row[1 + 5 * k + 3]);
@@ -79,7 +79,7 @@ TEST_F(StabilityCli, TheTippingExampleTipsInItsWorstCaseAndSaysWhereAndWhen) {
     ++rows;
   }
   EXPECT_EQ(rows, 401u);
-  for (std::size_t k = 0; k < 4; ++k) {
+  for (std::size_t k = 0; k < 6; ++k) {
     EXPECT_EQ(header[1 + 5 * k + 4], json["cases"][k]["name"].get<std::string>() + ".margin");
     EXPECT_NEAR(json["cases"][k]["min_margin"].get<double>(), smallest[k], 1e-9);
   }
@@ -107,7 +107,7 @@ TEST_F(StabilityCli, WhatCannotBeEvaluatedIsRefused) {
   std::ofstream(dir / "fine.toml") << text;
   const Result fine = boomsim({"stability", "fine.toml", "--out", "st"});
   EXPECT_EQ(fine.exit_code, 2) << fine.err;
-  EXPECT_NE(fine.err.find("fine.toml: envelope.stability_step: got 0.0001 s: 400000 poses"),
+  EXPECT_NE(fine.err.find("fine.toml: envelope.stability_step: got 1e-04 s: 400001 poses"),
             std::string::npos)
       << fine.err;
   EXPECT_FALSE(fs::exists(dir / "st"));

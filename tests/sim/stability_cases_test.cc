@@ -1,10 +1,11 @@
 // Tests sim/stability_cases.cc: each load case's reactions against the closed-form statics of the
 // whole vehicle about its rear pad (weights, the manual force and the basket's drag at the
-// platform's height) on stiff booms; the static deflection of soft clamped-free booms against
-// the pose a damped run settles into; the cases a job's keys give.
+// platform's height) on stiff booms; the static sag of soft booms where their potential energy
+// is least; the cases a job's keys give; the poses' times.
 #include "sim/stability_cases.h"
 
 #include <cmath>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -51,7 +52,7 @@ SupportReactions by_hand(const Scenario& s, const StabilityCase& c, double t) {
 TEST(StabilityCases, EachCaseHasTheClosedFormStaticsOfTheWholeVehicle) {
   const Scenario s = stiff_vehicle();
   const std::vector<StabilityCase> cases = stability_cases(s);
-  ASSERT_EQ(cases.size(), 4u);
+  ASSERT_EQ(cases.size(), 6u);
   for (const StabilityCase& c : cases) {
     for (double t : {0.0, 0.7, 1.5, 4.0}) {
       const StabilityPoint point = static_point(s, c, t);
@@ -72,12 +73,17 @@ TEST(StabilityCases, TheCasesFollowTheEnvelopesKeysAndTheWorstIsTheSmallestMargi
   EXPECT_EQ(cases[0].name, "rated");
   EXPECT_EQ(cases[1].name, "overload");
   EXPECT_DOUBLE_EQ(cases[1].load_factor, 1.25);
-  EXPECT_EQ(cases[2].name, "overload+front");
-  EXPECT_DOUBLE_EQ(cases[2].manual_force, 200);
-  EXPECT_DOUBLE_EQ(cases[2].wind_speed, 12.5);
-  EXPECT_EQ(cases[3].name, "overload+rear");
-  EXPECT_DOUBLE_EQ(cases[3].manual_force, -200);
-  EXPECT_DOUBLE_EQ(cases[3].wind_speed, -12.5);
+  ASSERT_EQ(cases.size(), 6u);
+  EXPECT_EQ(cases[2].name, "rated+front");
+  EXPECT_DOUBLE_EQ(cases[2].load_factor, 1);
+  EXPECT_EQ(cases[3].name, "rated+rear");
+  EXPECT_EQ(cases[4].name, "overload+front");
+  EXPECT_DOUBLE_EQ(cases[4].load_factor, 1.25);
+  EXPECT_DOUBLE_EQ(cases[4].manual_force, 200);
+  EXPECT_DOUBLE_EQ(cases[4].wind_speed, 12.5);
+  EXPECT_EQ(cases[5].name, "overload+rear");
+  EXPECT_DOUBLE_EQ(cases[5].manual_force, -200);
+  EXPECT_DOUBLE_EQ(cases[5].wind_speed, -12.5);
   s.envelope.overload_factor = 1;
   s.envelope.manual_force = 0;
   cases = stability_cases(s);
@@ -88,8 +94,8 @@ TEST(StabilityCases, TheCasesFollowTheEnvelopesKeysAndTheWorstIsTheSmallestMargi
   EXPECT_EQ(stability_cases(s).size(), 1u);
 
   s = stiff_vehicle();
-  const StabilityStudy study = evaluate_stability_cases(s);
-  ASSERT_EQ(study.cases.size(), 4u);
+  const StabilityStudy study = evaluate_stability_cases(s).value();
+  ASSERT_EQ(study.cases.size(), 6u);
   double smallest = INFINITY;
   for (const StabilityCaseResult& c : study.cases) {
     ASSERT_EQ(c.points.size(), 9u);  // 0, 0.5, …, 4
@@ -103,15 +109,27 @@ TEST(StabilityCases, TheCasesFollowTheEnvelopesKeysAndTheWorstIsTheSmallestMargi
   EXPECT_EQ(worst.points[worst.worst].reactions.margin, smallest);
 }
 
-// A step that does not divide the duration still ends at the duration.
-TEST(StabilityCases, TheLastPoseIsTheEndOfTheRun) {
+// A step that does not divide the duration still ends at the duration; one that does, even where
+// its multiple rounds just below the duration (3 × 0.3 = 0.8999999999999999), ends there once.
+TEST(StabilityCases, TheLastPoseIsTheEndOfTheRunOnce) {
   Scenario s = stiff_vehicle();
   s.envelope.stability_step = 0.3;
-  const StabilityStudy study = evaluate_stability_cases(s);
+  const StabilityStudy study = evaluate_stability_cases(s).value();
   const auto& points = study.cases.front().points;
   ASSERT_EQ(points.size(), 15u);  // 0, 0.3, …, 3.9, 4
   EXPECT_NEAR(points[13].t, 3.9, 1e-12);
   EXPECT_DOUBLE_EQ(points.back().t, 4.0);
+  for (const auto& [duration, step, count] : {std::tuple{0.9, 0.3, 4u},
+                                              {2.1, 0.7, 4u},
+                                              {0.33, 0.03, 12u},
+                                              {4.0, 0.3, 15u},
+                                              {1.0, 1.0, 2u}}) {
+    const std::vector<double> times = stability_times(duration, step);
+    EXPECT_EQ(times.size(), count) << duration << " / " << step;
+    EXPECT_EQ(times.back(), duration);
+    EXPECT_EQ(stability_pose_count(duration, step), static_cast<double>(times.size()));
+    for (std::size_t i = 1; i < times.size(); ++i) EXPECT_GT(times[i] - times[i - 1], 1e-6 * step);
+  }
 }
 
 // Soft booms held at a pose sag where their potential energy (gravity and bending) is least:
