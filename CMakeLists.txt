@@ -20,8 +20,13 @@ set(BOOMSIM_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(BOOMSIM_SANITIZE)
-  add_compile_options(-fsanitize=${BOOMSIM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
-  add_link_options(-fsanitize=${BOOMSIM_SANITIZE})
+  # The C++ targets only: the C plug-ins (examples/, tests' laws) are built by the C compiler,
+  # g++'s cc, whose ASan runtime cannot share a process with clang's; uninstrumented, they load
+  # into the sanitized binaries as a user's plug-in would.
+  add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fsanitize=${BOOMSIM_SANITIZE}>
+                      $<$<COMPILE_LANGUAGE:CXX>:-fno-omit-frame-pointer>
+                      $<$<COMPILE_LANGUAGE:CXX>:-fno-sanitize-recover=all>)
+  add_link_options($<$<LINK_LANGUAGE:CXX>:-fsanitize=${BOOMSIM_SANITIZE}>)
 endif()
 # The fuzz targets build in the sanitizer tree (clang): the rooms with parsers get libFuzzer's
 # coverage instrumentation (below), the numerical code does not, so the tests stay fast.
