@@ -131,6 +131,19 @@ TEST_F(PluginCli, AStudyRunsPlugInVariantsInProcessesOfTheirOwnSoACrashFailsOnly
   EXPECT_TRUE(fs::exists(dir / "study" / "runs" / "0" / "manifest.json")) << r.err;
   EXPECT_TRUE(fs::exists(dir / "study" / "runs" / "2" / "manifest.json")) << r.err;
   const std::string failure = read_text(dir / "study" / "runs" / "1" / "failure.json");
+  // Under AddressSanitizer the SEGV is caught by its own handler, which reports it and then
+  // exits or aborts: the variant still fails alone, but not with the signal's name.
+  bool sanitized = false;
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+  sanitized = true;
+#endif
+#endif
+  if (sanitized) {
+    EXPECT_NE(failure.find("\"status\": \"failed\""), std::string::npos) << failure;
+    EXPECT_NE(failure.find("its process"), std::string::npos) << failure;
+    return;
+  }
   EXPECT_NE(failure.find("its process died of signal 11 (SIGSEGV) while the controller plug-in " +
                          (dir / "test_law_crash.so").string()),
             std::string::npos)
