@@ -23,6 +23,7 @@ set(BOOMSIM_PYTHON_INSTALL_DIR ${default_dir} CACHE STRING
 pybind11_add_module(boomsim_python MODULE NO_EXTRAS
   module.cc
   run_binding.cc
+  controller_binding.cc
   linear_binding.cc
   study_binding.cc
 )

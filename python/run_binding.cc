@@ -106,9 +106,14 @@ py::dict steps_table(const sim::Trajectory& trajectory) {
 
 // {"trajectory", "measured", "steps": tables, "metrics", "manifest": JSON text, "left_envelope"},
 // or {"exit_code": what `boomsim run` would exit with, "message"}.
-py::dict run(const std::shared_ptr<LoadedJob>& job, const std::vector<std::string>& outputs,
-             std::optional<std::string> out, bool force) {
+py::dict run(std::shared_ptr<LoadedJob> job, const std::vector<std::string>& outputs,
+             std::optional<std::string> out, bool force, const py::object& controller) {
   const server::OutputSet set = output_set(outputs);
+  std::optional<PythonLaw> law;
+  if (!controller.is_none()) {
+    law.emplace(*job, controller);
+    job = law->job();
+  }
   if (!out && !(set == server::OutputSet{} || set == server::OutputSet{server::Output::csv}))
     throw py::value_error("outputs other than csv are files: give out= a folder to write them");
   tl::expected<server::RunResult, server::RunFailure> result;
@@ -134,6 +139,7 @@ py::dict run(const std::shared_ptr<LoadedJob>& job, const std::vector<std::strin
   if (!result) {
     d["exit_code"] = server::exit_code_of(result.error().kind);
     d["message"] = result.error().message;
+    if (law) d["raised"] = law->raised();
     return d;
   }
   d["trajectory"] = trajectory_table(*job, result->trajectory);
@@ -159,7 +165,8 @@ void bind_run(py::module_& m) {
                              [](const LoadedJob& j) { return server::resolved_job_toml(j.job); });
   m.def("load_job", &load_job, py::arg("text"), py::arg("source"),
         "(Job, []) for a valid job's text, (None, problems) for an invalid one");
-  m.def("run", &run, py::arg("job"), py::arg("outputs"), py::arg("out"), py::arg("force"));
+  m.def("run", &run, py::arg("job"), py::arg("outputs"), py::arg("out"), py::arg("force"),
+        py::arg("controller"));
   m.def("default_job_text", [] { return std::string(server::default_job_text()); });
   m.def("column_units", [] {
     std::map<std::string, std::string> units;

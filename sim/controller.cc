@@ -65,7 +65,7 @@ namespace {
 void start_plugin(const ControllerSettings& settings, std::unique_ptr<PluginInstance>& plugin,
                   std::string& fault) {
   if (settings.kind != ControllerKind::plugin) return;
-  if (!settings.plugin.opened) {
+  if (!settings.plugin.opened && !settings.plugin.host) {
     fault = "controller plug-in " + settings.plugin.library + ": not opened";
     return;
   }

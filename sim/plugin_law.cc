@@ -148,15 +148,24 @@ tl::expected<std::shared_ptr<const PluginLibrary>, std::string> open_plugin(
   return library;
 }
 
+std::string PluginSettings::law_name() const {
+  return host ? host->name : "controller plug-in " + library;
+}
+
 PluginInstance::PluginInstance(const PluginSettings& settings, void* state)
-    : library_(settings.opened), step_timeout_(settings.step_timeout), state_(state) {}
+    : library_(settings.host ? nullptr : settings.opened),
+      host_(settings.host),
+      name_(settings.law_name()),
+      step_timeout_(settings.step_timeout),
+      state_(state) {}
 
 PluginInstance::~PluginInstance() {
-  if (state_) library_->entry().destroy(state_);
+  if (state_ && library_) library_->entry().destroy(state_);
 }
 
 tl::expected<std::unique_ptr<PluginInstance>, std::string> PluginInstance::create(
     const PluginSettings& settings) {
+  if (settings.host) return std::unique_ptr<PluginInstance>(new PluginInstance(settings, nullptr));
   const PluginLibrary& library = *settings.opened;
   std::vector<const char*> keys;
   std::vector<double> values;
@@ -176,23 +185,32 @@ tl::expected<std::unique_ptr<PluginInstance>, std::string> PluginInstance::creat
 }
 
 bool PluginInstance::refuse(std::string why) {
-  if (fault_.empty()) fault_ = "controller plug-in " + library_->path() + ": " + std::move(why);
+  if (fault_.empty()) fault_ = name_ + ": " + std::move(why);
   return false;
 }
 
 bool PluginInstance::call(double t, const double* measured, const double* reference, double* Q) {
   std::array<char, kErrorSize> error;  // not cleared: a step's cost is a few nanoseconds
   error[0] = '\0';
+  std::string host_error;
   boomsim_controller_io io{t, measured, reference, Q};
   const auto started = std::chrono::steady_clock::now();
-  current_crash_note = &library_->crash_note();
-  const int status = library_->entry().step(state_, &io, error.data(), kErrorSize);
-  current_crash_note = nullptr;
+  int status;
+  if (host_) {
+    status = host_->step(t, measured, reference, Q, host_error);
+  } else {
+    current_crash_note = &library_->crash_note();
+    status = library_->entry().step(state_, &io, error.data(), kErrorSize);
+    current_crash_note = nullptr;
+  }
   const double took =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   ++steps_;
   error.back() = '\0';
   auto at = [t] { return " at t = " + std::to_string(t) + " s"; };  // only for a fault
+  if (status != 0 && host_) {
+    return refuse(host_error.empty() ? "it failed" : host_error);  // the run names the time
+  }
   if (status != 0) {
     return refuse("its step returned " + std::to_string(status) + at() + ": " +
                   (error[0] ? error.data() : "(it gave no message)"));

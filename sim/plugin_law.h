@@ -4,6 +4,7 @@
 // a continuous law's purity).
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
@@ -45,7 +46,20 @@ class PluginLibrary {
 tl::expected<std::shared_ptr<const PluginLibrary>, std::string> open_plugin(
     const std::string& path, const std::string& expected_sha256 = {});
 
-// [controller] kind = "plugin": the library and what is handed to its create.
+// A law the program that runs boomsim hands in, in its own process (the Python package's
+// run(controller=f)): stepped where a plug-in is, with the same io and the same checks (its
+// error, NaN or inf, step_timeout). A sampled controller calls it once a tick.
+struct HostLaw {
+  std::string name;  // what the report and the manifest call it, e.g. "the Python callable f"
+  // Writes Q[6] for (t, measured[12], reference[18]) and returns 0, or returns non-zero with
+  // `error` saying why. May be called from any thread, one call at a time per controller.
+  std::function<int(double t, const double* measured, const double* reference, double* Q,
+                    std::string& error)>
+      step;
+};
+
+// [controller] kind = "plugin": the library and what is handed to its create (or, instead of
+// a library, a host law).
 struct PluginSettings {
   std::string library;  // absolute
   std::string sha256;   // of the library's bytes, hex
@@ -53,18 +67,22 @@ struct PluginSettings {
   std::vector<std::pair<std::string, double>> parameters;
   double step_timeout = 1;  // [s]: a step taking longer fails the run
   std::shared_ptr<const PluginLibrary> opened;
+  std::shared_ptr<const HostLaw> host;  // set instead of a library: no library is opened
 
   // What the job says; the opened library is where it came from, not what it is.
   bool operator==(const PluginSettings& o) const {
     return library == o.library && sha256 == o.sha256 && parameters == o.parameters &&
-           step_timeout == o.step_timeout;
+           step_timeout == o.step_timeout && host == o.host;
   }
+  // "controller plug-in PATH", or the host law's name: how faults begin.
+  std::string law_name() const;
 };
 
 // One controller's state in a plug-in: created with the parameters, destroyed with it.
 class PluginInstance {
  public:
-  // The plug-in's create; its message (or that it gave none) where it refused.
+  // The plug-in's create; its message (or that it gave none) where it refused. A host law has
+  // no create: its instance is the law itself.
   static tl::expected<std::unique_ptr<PluginInstance>, std::string> create(
       const PluginSettings& settings);
   ~PluginInstance();
@@ -76,7 +94,7 @@ class PluginInstance {
   // step_timeout, or (`check_pure`) gave another Q when called again with the same inputs.
   bool step(double t, const Vector6& x1, const Vector6& x2, const ReferenceSample& ref,
             bool check_pure, Vector6& Q);
-  // The first fault, as "controller plug-in PATH: ...", or empty.
+  // The first fault, as "controller plug-in PATH: ..." (a host law: its name), or empty.
   const std::string& fault() const { return fault_; }
   long steps() const { return steps_; }
 
@@ -85,7 +103,9 @@ class PluginInstance {
   bool call(double t, const double* measured, const double* reference, double* Q);
   bool refuse(std::string why);
 
-  std::shared_ptr<const PluginLibrary> library_;
+  std::shared_ptr<const PluginLibrary> library_;  // null for a host law
+  std::shared_ptr<const HostLaw> host_;
+  std::string name_;  // law_name()
   double step_timeout_;
   void* state_;
   std::string fault_;

@@ -29,7 +29,7 @@ if(TARGET boomsim_python)
   set(python_environment PYTHONPATH=${PROJECT_BINARY_DIR}/python
       BOOMSIM_BINARY=$<TARGET_FILE:boomsim> BOOMSIM_BUILD_DIR=${PROJECT_BINARY_DIR}
       PYTHONDONTWRITEBYTECODE=1 MPLBACKEND=Agg)
-  foreach(part run linear study install)
+  foreach(part run controller linear study install)
     add_test(NAME python.${part}
              COMMAND ${BOOMSIM_PYTHON3} -m pytest -q -p no:cacheprovider
                      ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${part}.py)

@@ -104,11 +104,14 @@ def job_text(job):
 
 def load(job, strict=False):
     """The validated job (boomsim._boomsim.Job); JobError with every problem otherwise, and with
-    strict=True for its warnings too."""
-    text, source = job_text(job)
-    loaded, problems = _boomsim.load_job(text, source)
-    if loaded is None:
-        raise JobError(problems, source)
+    strict=True for its warnings too. A job load_job already gave is taken as it is."""
+    if isinstance(job, _boomsim.Job):
+        loaded, source = job, job.source
+    else:
+        text, source = job_text(job)
+        loaded, problems = _boomsim.load_job(text, source)
+        if loaded is None:
+            raise JobError(problems, source)
     if strict and loaded.warnings:
         raise JobError([f"{f}:{l}:{c}: {k}: warning: {m}" for f, l, c, k, m in loaded.warnings],
                        source)

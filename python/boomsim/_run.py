@@ -57,21 +57,31 @@ class Run:
                 f"{len(self.trajectory)} samples, {where}>")
 
 
-def run(job=None, *, outputs=("csv",), out=None, force=False, strict=False):
+def run(job=None, *, outputs=("csv",), out=None, force=False, strict=False, controller=None):
     """Runs `job` (a path, a TOML string, a dict of sections; None: the paper's job) in this
     process, with the GIL released while it simulates. Without `out` nothing is written (outputs
     may then only be csv); with it the folder gets what `boomsim run --out OUT --only OUTPUTS`
     writes (an earlier run there is replaced; anything else only with force=True).
+
+    controller: a callable f(t, measured, reference) -> Q that replaces the job's law, called
+    once a tick of [controller] sample_period (the job must have one): measured is a numpy array
+    of 12 (theta1, theta2, q11, q12, q21, q22, then their rates, as the sensors give them),
+    reference one of 18 (r, r_dot, r_ddot, 6 each), Q 6 generalized forces (or 2, Q1 and Q2,
+    with actuation = "joints", which applies only those). It may keep state between ticks. The
+    job's actuators, sensors, delay and envelope apply as to a built-in law.
+
     A bad job raises JobError (strict=True: its warnings too), a failed run RunError
-    (SimulationError when the solver failed)."""
+    (SimulationError when the solver failed or the controller raised, returned something other
+    than Q, NaN or inf, or took longer than [controller] step_timeout; what it raised is the
+    error's __cause__)."""
     loaded = load(job, strict)
     if isinstance(outputs, str):
         outputs = (outputs,)
     folder = os.fspath(out) if out is not None else None
-    result = _boomsim.run(loaded, list(outputs), folder, force)
+    result = _boomsim.run(loaded, list(outputs), folder, force, controller)
     if "exit_code" in result:
         error = SimulationError if result["exit_code"] == 3 else RunError
-        raise error(result["message"], result["exit_code"])
+        raise error(result["message"], result["exit_code"]) from result.get("raised")
     measured = result["measured"]
     return Run(_frame(result["trajectory"]), _frame(measured) if measured else None,
                _steps(result["steps"]), json.loads(result["metrics"]),

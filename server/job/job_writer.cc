@@ -181,6 +181,11 @@ std::string resolved_job_toml(const Job& resolved) {
   }
   std::ostringstream out;
   out << "# boomsim resolved job: every field, defaults filled in.\n";
+  if (s.controller.plugin.host) {
+    out << "# The run's law was " << s.controller.plugin.host->name
+        << ", handed to it in-process; [controller] names no library, so this file alone cannot "
+           "run that law again.\n";
+  }
   write_keys(out, "", "", KeyTargets(job));
   out << "\n[vehicle]\n";
   write_vehicle(out, scenario.vehicle, &scenario.joint_ranges, &scenario.chassis);

@@ -108,10 +108,12 @@ static json envelope_record(const sim::EnvelopeOutcome& e) {
           {"violations", violations}};
 }
 
-// A plug-in controller: its library, the library's SHA-256 and its parameters; null for a
-// built-in law.
+// A plug-in controller: its library, the library's SHA-256 and its parameters (a host law: its
+// name); null for a built-in law.
 static json plugin_json(const sim::ControllerSettings& c) {
   if (c.kind != sim::ControllerKind::plugin) return nullptr;
+  if (c.plugin.host)
+    return {{"host_law", c.plugin.host->name}, {"step_timeout", c.plugin.step_timeout}};
   json parameters = json::object();
   for (const auto& [name, value] : c.plugin.parameters) parameters[name] = value;
   return {{"library", c.plugin.library},

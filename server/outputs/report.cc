@@ -558,7 +558,10 @@ tl::expected<std::string, std::string> render_report(const std::vector<ReportRun
       << sim::to_string(s.controller.actuation) << "), reference <b>"
       << sim::to_string(s.reference.kind()) << "</b>, " << format_metric(s.solver.duration)
       << " s simulated.";
-    if (s.controller.kind == sim::ControllerKind::plugin) {
+    if (s.controller.kind == sim::ControllerKind::plugin && s.controller.plugin.host) {
+      h << " The law is <b>" << html_escape(s.controller.plugin.host->name)
+        << "</b>, handed to the run in its own process and called once a tick.";
+    } else if (s.controller.kind == sim::ControllerKind::plugin) {
       const sim::PluginSettings& plugin = s.controller.plugin;
       h << " The law is the plug-in <b>" << html_escape(plugin.library) << "</b> (SHA-256 "
         << html_escape(plugin.sha256) << "), parameters ";

@@ -9,6 +9,11 @@ nothing). Each figure is the median wall time of N runs on this machine:
   import boomsim   once, in a fresh interpreter
   threads          4·CPUs runs of run() one after another, then on a thread per CPU (the GIL is
                    released while a run computes): the wall times of both
+  controller=      a 10 s run of the paper's vehicle with a joint PD sampled at 1 kHz (10 000
+                   ticks): the built-in kind = "pd" and the same PD as a Python callable
+                   (numpy), the same trajectory to the bit; the cost per tick is the difference
+                   over the ticks, split into the Python PD's own time (called from Python)
+                   and the crossing (the GIL taken, the arrays in and Q out)
 
   PYTHONPATH=build/release/python python3 tests/bench/python_run_bench.py [N] [BOOMSIM]
 """
@@ -70,6 +75,50 @@ def main():
     threaded = time.perf_counter() - start
     print(f"{runs} runs of run(): {1e3 * serial:.0f} ms one after another, "
           f"{1e3 * threaded:.0f} ms on {cpus} threads ({serial / threaded:.2f}x)")
+
+    controller_costs(n)
+
+
+PD_JOB = """
+[controller]
+kind = "pd"
+actuation = "joints"
+torque_map = "chord"
+gravity_compensation = false
+kp = [2e7, 1e7]
+kd = [2e6, 1e6]
+sample_period = 0.001
+[simulation]
+duration = 10
+"""
+TICKS = 10000
+
+
+def controller_costs(n):
+    import numpy
+    kp, kd = numpy.array([2e7, 1e7]), numpy.array([2e6, 1e6])
+
+    def pd(t, measured, reference):
+        return kp * (reference[:2] - measured[:2]) + kd * (reference[6:8] - measured[6:8])
+
+    job = boomsim.load_job(PD_JOB)
+    rounds = max(3, n // 4)
+    builtin = median_ms(lambda i: boomsim.run(job), rounds)
+    python = median_ms(lambda i: boomsim.run(job, controller=pd), rounds)
+    m, r = numpy.zeros(12), numpy.zeros(18)
+    direct = 1e6 * min(timeit_once(lambda: pd(0.0, m, r), TICKS) for _ in range(5))
+    tick = 1e3 * (python - builtin) / TICKS
+    print(f"controller= (10 s at 1 kHz, {TICKS} ticks), median of {rounds} runs:")
+    print(f"  built-in kind = \"pd\"             {builtin:8.1f} ms")
+    print(f"  controller=pd (numpy)            {python:8.1f} ms  (+{tick:.1f} us a tick: the law "
+          f"{direct:.1f} us, the crossing {tick - direct:.1f} us)")
+
+
+def timeit_once(action, calls):
+    start = time.perf_counter()
+    for _ in range(calls):
+        action()
+    return (time.perf_counter() - start) / calls
 
 
 if __name__ == "__main__":

@@ -47,7 +47,7 @@ def test_a_dict_a_string_and_a_path_are_the_same_job(tmp_path):
     (tmp_path / "soft.toml").write_text(text)
     as_dict = {"name": "soft", "controller": {"c1": 10, "c2": 10}, "simulation": {"duration": 2}}
     runs = [boomsim.run(j) for j in (text, tmp_path / "soft.toml", str(tmp_path / "soft.toml"),
-                                     as_dict)]
+                                     as_dict, boomsim.load_job(text))]
     for other in runs[1:]:
         pandas.testing.assert_frame_equal(runs[0].trajectory, other.trajectory, check_exact=True)
     assert runs[0].trajectory["t"].iloc[-1] == 2

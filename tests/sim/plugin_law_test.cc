@@ -3,9 +3,13 @@
 // its timeout, a continuous law that keeps state; a wrong ABI or a missing symbol refused by name.
 #include "sim/plugin_law.h"
 
+#include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -121,6 +125,57 @@ TEST(PluginLaw, EachCopyOfTheControllerHasItsOwnState) {
   const Controller copy(first);
   EXPECT_EQ(copy.forces(zero, zero, ref)[0], 1);
   EXPECT_EQ(first.forces(zero, zero, ref)[0], 3);
+}
+
+// A host law (what the Python package's controller= hands in) in the plug-in's place: its Q
+// applied as a C plug-in's (the same run as the examples' PD plug-in, to the bit), its error, a
+// NaN and a step past the timeout failing the run in its own name.
+TEST(PluginLaw, AHostLawStepsWhereAPlugInDoesWithTheSameChecks) {
+  Scenario by_plugin = plugin_scenario(BOOMSIM_PAPER_PD, true);
+  by_plugin.controller.plugin.parameters = {{"kd1", 2e6}, {"kd2", 1e6}, {"kp1", 2e7}, {"kp2", 1e7}};
+  // paper_pd.c's law: PD on θ1, θ2 with its default vehicle's gravity torques.
+  const double g1 = (650.0 / 2 + 550 + 150) * 9.8 * 7.5, g2 = (550.0 / 2 + 150) * 9.8 * 8.5;
+  auto law = std::make_shared<HostLaw>();
+  law->name = "the test's law";
+  std::string fault;  // what the law says, from `fail_at` on
+  double fail_at = 1e9;
+  law->step = [&](double t, const double* m, const double* r, double* Q, std::string& error) {
+    const double kp[2] = {2e7, 1e7}, kd[2] = {2e6, 1e6};
+    for (int j = 0; j < 2; ++j) Q[j] = kp[j] * (r[j] - m[j]) + kd[j] * (r[6 + j] - m[6 + j]);
+    Q[0] += g1 * std::cos(m[0]);
+    Q[1] += g2 * std::cos(m[1]);
+    for (int k = 2; k < 6; ++k) Q[k] = 0;
+    if (t < fail_at) return 0;
+    if (fault == "nan") Q[1] = std::nan("");
+    if (fault == "slow") std::this_thread::sleep_for(std::chrono::milliseconds(40));
+    if (fault == "error") error = "it raised KeyError: 'gain'";
+    return fault == "error" ? 1 : 0;
+  };
+  Scenario by_host = by_plugin;
+  by_host.controller.plugin = PluginSettings{};
+  by_host.controller.plugin.host = law;
+  by_host.controller.plugin.step_timeout = 0.02;
+  auto expected = simulate(by_plugin), got = simulate(by_host);
+  ASSERT_TRUE(expected.has_value()) << expected.error().message;
+  ASSERT_TRUE(got.has_value()) << got.error().message;
+  ASSERT_EQ(got->samples.size(), expected->samples.size());
+  for (std::size_t i = 0; i < got->samples.size(); ++i)
+    ASSERT_EQ(got->samples[i].x1, expected->samples[i].x1) << "sample " << i;
+  fail_at = 0.1;
+  for (const char* kind : {"error", "nan", "slow"}) {
+    SCOPED_TRACE(kind);
+    fault = kind;
+    auto run = simulate(by_host);
+    ASSERT_FALSE(run.has_value());
+    const std::string& message = run.error().message;
+    EXPECT_NE(message.find("the test's law: "), std::string::npos) << message;
+    EXPECT_EQ(message.find("controller plug-in"), std::string::npos) << message;
+    const std::string words = fault == "error" ? "it raised KeyError: 'gain'"
+                              : fault == "nan" ? "wrote Q[1] = nan"
+                                               : "longer than controller.step_timeout = 0.02";
+    EXPECT_NE(message.find(words), std::string::npos) << message;
+    EXPECT_NEAR(run.error().time_reached, 0.1, 1e-9);
+  }
 }
 
 }  // namespace
