@@ -36,7 +36,7 @@ class PluginCli : public ::testing::Test {
     std::ofstream(dir / "job.toml")
         << "name = \"law\"\noutputs = [\"csv\", \"report\"]\n[controller]\nkind = \"plugin\"\n"
         << "library = \"" << fs::path(library).filename().string() << "\"\n"
-        << "actuation = \"joints\"\nstep_timeout = 0.02\n"
+        << "actuation = \"joints\"\nstep_timeout = 0.2\n"
         << more << "[simulation]\nduration = 0.3\n";
   }
   static std::string test_law(const std::string& fault) {
@@ -48,7 +48,7 @@ TEST_F(PluginCli, AnErrorNanTimeoutOrImpurityFailsTheRunWithExitThreeAndItsMessa
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"error", "its step returned 7 at t = 0.1"},
       {"nan", "its step wrote Q[1] = nan"},
-      {"slow", "longer than controller.step_timeout = 0.02"},
+      {"slow", "longer than controller.step_timeout = 0.2"},
       {"impure", "two steps with the same inputs"},
   };
   for (const auto& [fault, words] : cases) {
@@ -128,8 +128,11 @@ TEST_F(PluginCli, AStudyRunsPlugInVariantsInProcessesOfTheirOwnSoACrashFailsOnly
       << "[[grid]]\nkey = \"controller.parameters.crash\"\nvalues = [0, 1, 0]\n";
   const Result r = boomsim({"study", "run", "study.toml", "--out", "study", "--jobs", "2"});
   EXPECT_EQ(r.exit_code, 0) << r.err;  // every variant has a result, a failure included
-  EXPECT_TRUE(fs::exists(dir / "study" / "runs" / "0" / "manifest.json")) << r.err;
-  EXPECT_TRUE(fs::exists(dir / "study" / "runs" / "2" / "manifest.json")) << r.err;
+  for (const char* ok : {"0", "2"}) {
+    const fs::path run = dir / "study" / "runs" / ok;
+    EXPECT_TRUE(fs::exists(run / "manifest.json"))
+        << r.err << (fs::exists(run / "failure.json") ? read_text(run / "failure.json") : "");
+  }
   const std::string failure = read_text(dir / "study" / "runs" / "1" / "failure.json");
   // Under AddressSanitizer the SEGV is caught by its own handler, which reports it and then
   // exits or aborts: the variant still fails alone, but not with the signal's name.

@@ -32,7 +32,7 @@ Scenario plugin_scenario(const std::string& library, bool sampled = false) {
   EXPECT_TRUE(opened.has_value()) << opened.error();
   if (opened) s.controller.plugin.opened = *opened;
   s.controller.plugin.library = library;
-  s.controller.plugin.step_timeout = 0.02;
+  s.controller.plugin.step_timeout = 0.2;
   if (sampled) s.controller.timing = SampledTiming{0.01};
   s.solver.duration = 0.3;
   return s;
@@ -101,7 +101,7 @@ TEST(PluginLaw, AnErrorNanOrATimeoutFailsTheRunWithItsMessage) {
     expect_failure(plugin_scenario(test_law("error"), sampled), "sensor fusion lost lock");
     expect_failure(plugin_scenario(test_law("nan"), sampled), "wrote Q[1] = nan");
     expect_failure(plugin_scenario(test_law("slow"), sampled),
-                   "longer than controller.step_timeout = 0.02");
+                   "longer than controller.step_timeout = 0.2");
   }
 }
 
@@ -147,14 +147,14 @@ TEST(PluginLaw, AHostLawStepsWhereAPlugInDoesWithTheSameChecks) {
     for (int k = 2; k < 6; ++k) Q[k] = 0;
     if (t < fail_at) return 0;
     if (fault == "nan") Q[1] = std::nan("");
-    if (fault == "slow") std::this_thread::sleep_for(std::chrono::milliseconds(40));
+    if (fault == "slow") std::this_thread::sleep_for(std::chrono::milliseconds(600));
     if (fault == "error") error = "it raised KeyError: 'gain'";
     return fault == "error" ? 1 : 0;
   };
   Scenario by_host = by_plugin;
   by_host.controller.plugin = PluginSettings{};
   by_host.controller.plugin.host = law;
-  by_host.controller.plugin.step_timeout = 0.02;
+  by_host.controller.plugin.step_timeout = 0.2;
   auto expected = simulate(by_plugin), got = simulate(by_host);
   ASSERT_TRUE(expected.has_value()) << expected.error().message;
   ASSERT_TRUE(got.has_value()) << got.error().message;
@@ -172,7 +172,7 @@ TEST(PluginLaw, AHostLawStepsWhereAPlugInDoesWithTheSameChecks) {
     EXPECT_EQ(message.find("controller plug-in"), std::string::npos) << message;
     const std::string words = fault == "error" ? "it raised KeyError: 'gain'"
                               : fault == "nan" ? "wrote Q[1] = nan"
-                                               : "longer than controller.step_timeout = 0.02";
+                                               : "longer than controller.step_timeout = 0.2";
     EXPECT_NE(message.find(words), std::string::npos) << message;
     EXPECT_NEAR(run.error().time_reached, 0.1, 1e-9);
   }

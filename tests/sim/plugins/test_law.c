@@ -78,7 +78,7 @@ int boomsim_controller_step(void *state, boomsim_controller_io *io, char *error,
 #elif BOOMSIM_TEST_FAULT == FAULT_NAN
   io->Q[1] = NAN;
 #elif BOOMSIM_TEST_FAULT == FAULT_SLOW
-  struct timespec nap = {0, 50 * 1000 * 1000}; /* 50 ms */
+  struct timespec nap = {0, 600 * 1000 * 1000}; /* 600 ms: 3 x the tests' step_timeout (0.2 s) */
   nanosleep(&nap, NULL);
 #elif BOOMSIM_TEST_FAULT == FAULT_OVERFLOW
   io->Q[0] = recurse(0);
