@@ -39,7 +39,7 @@ target_compile_definitions(boomsim_render PRIVATE
 target_link_libraries(boomsim_render
   PUBLIC boomsim_render_spec tl::expected ${OPENCV_LIBRARIES}
   PRIVATE ${MATHGL_LIBRARY} PkgConfig::OSMESA PkgConfig::LIBAV assimp::assimp Threads::Threads
-          ${CMAKE_DL_LIBS})
+          ${CMAKE_DL_LIBS} gomp)  # gomp: MathGL's OpenMP, held to one thread (plot.cc)
 
 # The render module, loaded by boomsim only when a run draws (render/module.h). It sits beside
 # the binaries in the build tree and in lib/boomsim/ when installed; it exports one symbol.

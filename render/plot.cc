@@ -18,6 +18,10 @@
 #include "render/markup.h"
 #include "render/png.h"
 
+// libgomp's, which MathGL links (declared here: clang, which builds the sanitizer tree, has no
+// omp.h without its own OpenMP runtime).
+extern "C" void omp_set_num_threads(int threads);
+
 namespace boomsim::render {
 namespace {
 
@@ -354,6 +358,12 @@ const std::vector<std::string>& palette() {
 
 Plotter::Plotter(const Canvas& canvas)
     : canvas_(canvas), graph_(std::make_unique<mglGraph>(0, canvas.width, canvas.height)) {
+  // MathGL rasterises with OpenMP, whose idle threads spin (GOMP's default wait policy): half
+  // the CPU time of drawing the six paper figures went to that, for no gain in wall time on 2
+  // cores (figures_bench). One thread per drawing thread (an OpenMP setting is the calling
+  // thread's; studies draw on several); MathGL's own thread count too.
+  omp_set_num_threads(1);
+  mgl_set_num_thr(1);
   graph_->LoadFont("heros");
 }
 
