@@ -34,6 +34,7 @@
 #include "server/outputs/report.h"
 #include "server/outputs/trajectory_csv.h"
 #include "server/run/run.h"
+#include "server/study/study_answers.h"
 #include "server/study/study_check.h"
 #include "sim/plugin_law.h"
 #include "sim/version.h"
@@ -55,11 +56,12 @@ constexpr const char* kUsage =
     "                        [--plugin-dirs DIRS]\n"
     "       boomsim figures RUN_DIR [RUN_DIR ...] --out DIR [--sets LIST] [--formats LIST] "
     "[--force]\n"
-    "       boomsim check RUN_DIR --expect EXPECT.toml\n"
+    "       boomsim check RUN_DIR|STUDY_DIR --expect EXPECT.toml [--json]\n"
     "       boomsim report RUN_DIR [RUN_DIR ...] --out DIR [--force]\n"
     "       boomsim linearize [JOB] [--at T] [--out DIR] [--force]\n"
     "       boomsim stability [JOB] [--out DIR] [--force]\n"
     "       boomsim study validate|list STUDY | study run STUDY [--out DIR] [--jobs N]\n"
+    "                        [--expect E.toml] | study report DIR [--expect E.toml]\n"
     "       boomsim study resume DIR [--jobs N] | study status DIR | study collect DIR\n"
     "       boomsim --version\n"
     "\n"
@@ -139,9 +141,13 @@ const std::map<std::string, std::string>& command_help() {
        "--force\n"
        "replaced by a folder.\n"},
       {"check",
-       "usage: boomsim check RUN_DIR --expect EXPECT.toml\n"
+       "usage: boomsim check RUN_DIR|STUDY_DIR --expect EXPECT.toml [--json]\n"
        "compare a run's metrics.json with thresholds, e.g.\n"
        "  \"settling_time.theta2\" = { below = 0.5 }\n"
+       "or every variant of a study, e.g. { all_below = 0.005 }: it says who passes (the\n"
+       "first 20 passing and failing variants with their values; --json lists all), the\n"
+       "values of each grid axis for which it holds whatever the other axes are, and the\n"
+       "cells of each pair of grid axes for which it holds for every value of the others.\n"
        "exit 0 when every expectation holds, 4 when one does not, 2 for a bad file.\n"},
       {"report",
        "usage: boomsim report RUN_DIR [RUN_DIR ...] --out DIR [--force]\n"
@@ -391,50 +397,73 @@ const render::RenderModule* render_module_or_print(const char* needed_by) {
   return *module;
 }
 
+// `check RUN_DIR --expect E.toml [--json]`: a run's metrics against thresholds.
+int check_run(const std::string& dir, const std::string& text, const std::string& source,
+              bool as_json) {
+  const std::optional<nlohmann::json> metrics = read_json(fs::path(dir) / "metrics.json");
+  if (!metrics) return kExitOther;
+  const auto outcome = check_metrics(*metrics, text, source);
+  if (!outcome) {
+    std::cerr << outcome.error().message();
+    return kExitInvalidJob;
+  }
+  if (as_json) {
+    std::cout << nlohmann::json{{"dir", dir},
+                                {"met", outcome->passed.size()},
+                                {"not_met", outcome->failed.size()},
+                                {"passed", outcome->passed},
+                                {"failed", outcome->failed}}
+                     .dump()
+              << "\n";
+  } else {
+    for (const std::string& line : outcome->passed) std::cout << "pass  " << line << "\n";
+    for (const std::string& line : outcome->failed) std::cout << "FAIL  " << line << "\n";
+    std::cout << dir << ": " << outcome->passed.size() << " expectations met, "
+              << outcome->failed.size() << " not met\n";
+  }
+  return outcome->failed.empty() ? kExitOk : kExitChecksFailed;
+}
+
+// The same over a study's variants, saying who passes.
+int check_study_dir(const std::string& dir, const std::string& text, const std::string& source,
+                    bool as_json) {
+  auto folder = load_study_folder(dir);
+  if (!folder) {
+    std::cerr << "boomsim: " << folder.error() << "\n";
+    return kExitOther;
+  }
+  auto checked = check_study_verdicts(*folder, text, source);
+  if (!checked && checked.error().of_the_folder) {
+    std::cerr << "boomsim: " << checked.error().problems.front() << "\n";
+    return kExitOther;
+  }
+  if (!checked) {
+    std::cerr << checked.error().message();
+    return kExitInvalidJob;
+  }
+  if (as_json)
+    std::cout << study_check_json(*folder, *checked).dump() << "\n";
+  else
+    std::cout << study_check_text(*folder, *checked);
+  return checked->outcome.failed.empty() ? kExitOk : kExitChecksFailed;
+}
+
 int command_check(const std::vector<std::string>& args) {
-  const CommandLine cl = parse_command_line(args, {"--expect"});
+  const CommandLine cl = parse_command_line(args, {"--expect"}, {"--json"});
   const std::optional<std::string> expect = cl.get("--expect");
   if (cl.positional.size() != 1 || !expect) {
-    throw UsageError{"usage: boomsim check RUN_DIR|STUDY_DIR --expect EXPECT.toml"};
+    throw UsageError{"usage: boomsim check RUN_DIR|STUDY_DIR --expect EXPECT.toml [--json]"};
   }
-  const std::optional<std::string> run_dir = cl.positional[0];
+  const std::string dir = cl.positional[0];
   auto text = read_whole_file(*expect, /*follow_links=*/true, kMaxJobFileBytes);
   if (!text) {
     std::cerr << "boomsim: expectations: " << text.error() << "\n";
     return kExitInvalidJob;
   }
-  tl::expected<CheckOutcome, JobError> outcome;
-  if (fs::exists(fs::path(*run_dir) / "study.json")) {
-    // A study's folder: expectations over its variants.
-    auto folder = load_study_folder(*run_dir);
-    if (!folder) {
-      std::cerr << "boomsim: " << folder.error() << "\n";
-      return kExitOther;
-    }
-    auto checked = check_study(*folder, *text, *expect);
-    if (!checked && checked.error().of_the_folder) {
-      std::cerr << "boomsim: " << checked.error().problems.front() << "\n";
-      return kExitOther;
-    }
-    if (checked) {
-      outcome = std::move(*checked);
-    } else {
-      outcome = tl::unexpected(JobError(checked.error()));
-    }
-  } else {
-    const std::optional<nlohmann::json> metrics = read_json(fs::path(*run_dir) / "metrics.json");
-    if (!metrics) return kExitOther;
-    outcome = check_metrics(*metrics, *text, *expect);
-  }
-  if (!outcome) {
-    std::cerr << outcome.error().message();
-    return kExitInvalidJob;
-  }
-  for (const std::string& line : outcome->passed) std::cout << "pass  " << line << "\n";
-  for (const std::string& line : outcome->failed) std::cout << "FAIL  " << line << "\n";
-  std::cout << *run_dir << ": " << outcome->passed.size() << " expectations met, "
-            << outcome->failed.size() << " not met\n";
-  return outcome->failed.empty() ? kExitOk : kExitChecksFailed;
+  // A study's folder: expectations over its variants.
+  if (fs::exists(fs::path(dir) / "study.json"))
+    return check_study_dir(dir, *text, *expect, cl.has("--json"));
+  return check_run(dir, *text, *expect, cl.has("--json"));
 }
 
 int command_report(const std::vector<std::string>& args) {

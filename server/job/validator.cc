@@ -240,19 +240,24 @@ std::optional<toml::table> Validator::parse(std::string_view text) {
   }
 }
 
+std::string_view closest_name(std::string_view name,
+                              const std::vector<std::string_view>& accepted) {
+  std::string_view closest;
+  std::size_t best = 3;
+  for (std::string_view a : accepted)
+    if (std::size_t d = edit_distance(name, a); d < best) best = d, closest = a;
+  return closest;
+}
+
 void Validator::reject_unknown_keys(const toml::table& table, std::string_view path,
                                     const std::vector<std::string_view>& accepted) {
   for (const auto& [key, node] : table) {
     const std::string_view name = key.str();
     if (std::find(accepted.begin(), accepted.end(), name) != accepted.end()) continue;
     std::string wrong = "unknown key";
-    std::string_view closest;
-    std::size_t best = 3;
+    const std::string_view closest = closest_name(name, accepted);
     std::string list;
-    for (std::string_view a : accepted) {
-      list += (list.empty() ? "" : ", ") + std::string(a);
-      if (std::size_t d = edit_distance(name, a); d < best) best = d, closest = a;
-    }
+    for (std::string_view a : accepted) list += (list.empty() ? "" : ", ") + std::string(a);
     if (!closest.empty()) wrong += " (did you mean '" + std::string(closest) + "'?)";
     problem(key.source(), join(path, name), wrong, "one of the keys " + list);
   }

@@ -53,6 +53,10 @@ struct IntegerBound {
 // every schema needs fewer than 8 levels; the parser recurses once a level.
 inline constexpr std::size_t kMaxTomlNesting = 32;
 
+// The name of `accepted` closest to `name`, fewer than 3 edits away (the first of equals), or
+// empty: what an unknown key's problem suggests ("did you mean ...?").
+std::string_view closest_name(std::string_view name, const std::vector<std::string_view>& accepted);
+
 class Validator {
  public:
   explicit Validator(std::string_view file) : file_(file) {}

@@ -7,6 +7,8 @@ add_library(boomsim_study
   study_child.cc
   slurm.cc
   study_check.cc
+  study_regions.cc
+  study_answers.cc
   study_report.cc
   study_warnings.cc
 )

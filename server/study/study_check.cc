@@ -73,6 +73,8 @@ std::vector<Expectation> read_expectations(Validator& v, const toml::table& root
 struct Collected {
   std::map<std::string, MetricValues> values;
   std::vector<std::size_t> failed, missing, envelope;
+  std::vector<VariantState> states;  // [variant]
+  std::vector<std::string> paths;    // the first completed variant's metric paths
   std::size_t completed = 0;
 };
 
@@ -81,6 +83,7 @@ tl::expected<Collected, std::string> collect(const StudyFolder& folder,
   Collected c;
   for (std::size_t i = 0; i < folder.study.variant_count(); ++i) {
     const VariantState s = variant_state(folder, i);
+    c.states.push_back(s);
     if (s == VariantState::failed) c.failed.push_back(i);
     if (s == VariantState::missing) c.missing.push_back(i);
     if (s == VariantState::envelope) c.envelope.push_back(i);
@@ -88,6 +91,8 @@ tl::expected<Collected, std::string> collect(const StudyFolder& folder,
     ++c.completed;
     const auto flat = variant_metrics(folder, i);
     if (!flat) return tl::unexpected(flat.error());
+    if (c.paths.empty())
+      for (const auto& [path, value] : *flat) c.paths.push_back(path);
     for (const Expectation& e : wanted) {
       const auto it = flat->find(e.metric);
       if (it != flat->end()) c.values[e.metric].push_back({i, it->second});
@@ -117,13 +122,15 @@ void check_counts(Validator& v, const toml::table& counts, const Collected& c, s
 class MetricCheck {
  public:
   MetricCheck(Validator& v, const StudyFolder& folder, const Expectation& e,
-              const MetricValues& got, std::size_t completed, CheckOutcome& outcome)
+              const MetricValues& got, std::size_t completed, CheckOutcome& outcome,
+              std::vector<ConditionVerdict>& verdicts)
       : v_(v),
         folder_(folder),
         e_(e),
         got_(got),
         over_(" over " + std::to_string(completed) + " completed variants"),
-        outcome_(outcome) {
+        outcome_(outcome),
+        verdicts_(verdicts) {
     // Nulls and non-numbers fail every numeric bound.
     for (const auto& [i, value] : got_)
       if (!value.is_number()) null_at_.push_back(i);
@@ -144,7 +151,8 @@ class MetricCheck {
     std::string line = e_.metric + ": " + std::to_string(got_.size() - differ.size()) + " of " +
                        std::to_string(got_.size()) + " equal " + want.dump() + over_;
     if (!differ.empty()) line += "; not in variants " + variant_list(differ);
-    (differ.empty() ? outcome_.passed : outcome_.failed).push_back(line);
+    MetricCondition c{MetricCondition::Kind::all_equal, 0, 0, want};
+    record(c, differ.empty(), line);
   }
 
   // all_below = X (`name`; anything else as all_above = X): every value a number beyond X.
@@ -152,6 +160,8 @@ class MetricCheck {
     const std::optional<double> limit = check_threshold(v_, bound, e_.metric + "." + name);
     if (!limit) return;
     const bool below = name == "all_below";
+    using Kind = MetricCondition::Kind;
+    const MetricCondition c{below ? Kind::all_below : Kind::all_above, *limit, 0, {}};
     double worst = below ? -INFINITY : INFINITY;
     std::size_t worst_at = 0;
     std::vector<std::size_t> beyond;
@@ -174,7 +184,7 @@ class MetricCheck {
     if (!null_at_.empty())
       line += "; no number (null: " + why_null_reason(folder_, null_at_.front(), e_.metric) +
               ") in variants " + variant_list(null_at_);
-    (ok ? outcome_.passed : outcome_.failed).push_back(line);
+    record(c, ok, line);
   }
 
   // quantile = P with below = X and/or above = X.
@@ -204,11 +214,17 @@ class MetricCheck {
                          ", expected " + side + " " + format_number(*limit);
       if (!null_at_.empty())
         line += " (" + std::to_string(null_at_.size()) + " without a number count as the worst)";
-      (ok ? outcome_.passed : outcome_.failed).push_back(line);
+      using Kind = MetricCondition::Kind;
+      record({below ? Kind::quantile_below : Kind::quantile_above, *limit, *p, {}}, ok, line);
     }
   }
 
  private:
+  void record(const MetricCondition& c, bool ok, const std::string& line) {
+    (ok ? outcome_.passed : outcome_.failed).push_back(line);
+    verdicts_.push_back({e_.metric, c, ok, line, {}, {}, {}});
+  }
+
   Validator& v_;
   const StudyFolder& folder_;
   const Expectation& e_;
@@ -216,16 +232,23 @@ class MetricCheck {
   std::vector<std::size_t> null_at_;
   std::string over_;
   CheckOutcome& outcome_;
+  std::vector<ConditionVerdict>& verdicts_;
 };
 
 // One metric's expectation: its conditions checked, or the problems of how they are written.
 void check_expectation(Validator& v, const StudyFolder& folder, const Expectation& e,
-                       const Collected& c, CheckOutcome& outcome) {
+                       const Collected& c, CheckOutcome& outcome,
+                       std::vector<ConditionVerdict>& verdicts) {
   static const MetricValues kNone;
   const auto found = c.values.find(e.metric);
   const MetricValues& got = found == c.values.end() ? kNone : found->second;
   if (got.empty() && c.completed > 0) {
-    v.problem(e.where, e.metric, "is in no completed variant's metrics.json",
+    // The closest path of a completed variant's metrics.json, as an unknown job key gets.
+    const std::vector<std::string_view> paths(c.paths.begin(), c.paths.end());
+    const std::string_view near = closest_name(e.metric, paths);
+    v.problem(e.where, e.metric,
+              "is in no completed variant's metrics.json" +
+                  (near.empty() ? std::string() : " (did you mean '" + std::string(near) + "'?)"),
               "a dotted metric path such as settling_time.theta2 or lyapunov_check.passed");
     return;
   }
@@ -244,12 +267,12 @@ void check_expectation(Validator& v, const StudyFolder& folder, const Expectatio
   for (const auto& [lo_key, hi_key] : {std::pair{"all_above", "all_below"}, {"above", "below"}}) {
     const toml::node* above = e.conditions->get(lo_key);
     const toml::node* below = e.conditions->get(hi_key);
-    const auto lo = above ? above->value<double>() : std::nullopt;
-    const auto hi = below ? below->value<double>() : std::nullopt;
-    if (lo && hi && above->is_number() && below->is_number() && *lo >= *hi) {
+    if (!above || !below || !above->is_number() || !below->is_number()) continue;
+    const double lo = above->value<double>().value_or(0), hi = below->value<double>().value_or(0);
+    if (lo >= hi) {
       v.problem(below->source(), e.metric,
-                std::string(lo_key) + " = " + format_number(*lo) + " and " + hi_key + " = " +
-                    format_number(*hi) + " can never both hold",
+                std::string(lo_key) + " = " + format_number(lo) + " and " + hi_key + " = " +
+                    format_number(hi) + " can never both hold",
                 std::string(lo_key) + " < " + hi_key);
       return;
     }
@@ -258,7 +281,7 @@ void check_expectation(Validator& v, const StudyFolder& folder, const Expectatio
     outcome.failed.push_back(e.metric + ": no variant completed");
     return;
   }
-  MetricCheck check(v, folder, e, got, c.completed, outcome);
+  MetricCheck check(v, folder, e, got, c.completed, outcome, verdicts);
   for (const auto& [op, bound] : *e.conditions) {
     const std::string name(op.str());
     if (name == "quantile" || name == "below" || name == "above") continue;
@@ -283,6 +306,14 @@ double quantile(const std::vector<double>& sorted, double q) {
 tl::expected<CheckOutcome, StudyCheckError> check_study(const StudyFolder& folder,
                                                         std::string_view text,
                                                         std::string_view source) {
+  auto checked = check_study_verdicts(folder, text, source);
+  if (!checked) return tl::unexpected(std::move(checked.error()));
+  return std::move(checked->outcome);
+}
+
+tl::expected<StudyCheck, StudyCheckError> check_study_verdicts(const StudyFolder& folder,
+                                                               std::string_view text,
+                                                               std::string_view source) {
   auto problems = [](std::vector<std::string> p) {
     return tl::unexpected(StudyCheckError{{std::move(p)}, false});
   };
@@ -296,11 +327,21 @@ tl::expected<CheckOutcome, StudyCheckError> check_study(const StudyFolder& folde
   // be read is the study folder's problem, named as such.
   auto collected = collect(folder, wanted);
   if (!collected) return tl::unexpected(StudyCheckError{{{collected.error()}}, true});
-  CheckOutcome outcome;
-  if (counts) check_counts(v, *counts, *collected, folder.study.variant_count(), outcome);
-  for (const Expectation& e : wanted) check_expectation(v, folder, e, *collected, outcome);
+  StudyCheck out;
+  if (counts) check_counts(v, *counts, *collected, folder.study.variant_count(), out.outcome);
+  for (const Expectation& e : wanted)
+    check_expectation(v, folder, e, *collected, out.outcome, out.verdicts);
   if (!v.ok()) return problems(std::move(v.problems()));
-  return outcome;
+  // Variant by variant: a variant without a result has no value, and fails.
+  out.states = collected->states;
+  for (ConditionVerdict& verdict : out.verdicts) {
+    verdict.values.assign(folder.study.variant_count(), json(nullptr));
+    for (const auto& [i, value] : collected->values[verdict.metric]) verdict.values[i] = value;
+    for (std::size_t i = 0; i < verdict.values.size(); ++i)
+      (variant_passes(verdict.condition, verdict.values[i]) ? verdict.passing : verdict.failing)
+          .push_back(i);
+  }
+  return out;
 }
 
 }  // namespace boomsim::server

@@ -8,10 +8,13 @@
 #pragma once
 
 #include <string_view>
+#include <vector>
 
+#include <nlohmann/json.hpp>
 #include <tl/expected.hpp>
 
 #include "server/outputs/check.h"
+#include "server/study/study_regions.h"
 #include "server/study/study_run.h"
 
 namespace boomsim::server {
@@ -25,6 +28,30 @@ struct StudyCheckError : JobError {
 tl::expected<CheckOutcome, StudyCheckError> check_study(const StudyFolder& folder,
                                                         std::string_view expect_text,
                                                         std::string_view source_name);
+
+// One condition of the file ("all_below = 0.005" of a metric), judged over the study (`holds`,
+// `line`: as the outcome says it, over the completed variants) and variant by variant.
+struct ConditionVerdict {
+  std::string metric;
+  MetricCondition condition;
+  bool holds = false;
+  std::string line;
+  // [variant]: its value; null where it has none (no number, or no result: failed, missing,
+  // left the envelope), which fails the condition.
+  std::vector<nlohmann::json> values;
+  std::vector<std::size_t> passing, failing;  // variant indices, ascending
+};
+
+// The outcome, and every metric condition's verdict in the file's order.
+struct StudyCheck {
+  CheckOutcome outcome;
+  std::vector<ConditionVerdict> verdicts;
+  std::vector<VariantState> states;  // [variant]
+};
+
+tl::expected<StudyCheck, StudyCheckError> check_study_verdicts(const StudyFolder& folder,
+                                                               std::string_view expect_text,
+                                                               std::string_view source_name);
 
 // The q-quantile of `sorted` (ascending, not empty), linear between order statistics (as numpy's
 // default): q = 0 the smallest, q = 1 the largest.

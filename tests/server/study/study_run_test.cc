@@ -17,6 +17,7 @@
 
 #include "server/base/atomic_file.h"
 #include "server/base/number_format.h"
+#include "server/study/study_answers.h"
 #include "server/study/study_check.h"
 #include "server/study/study_report.h"
 #include "sim/reference.h"
@@ -352,6 +353,66 @@ TEST(StudyCheck, BoundsOverAllVariantsNameTheWorstVariantAndCountFailures) {
   auto counted = check("variants = { missing = 0 }\n");
   ASSERT_EQ(counted.failed.size(), 1u);
   EXPECT_EQ(counted.failed[0], "variants: 1 missing of 9, expected at most 0 (4)");
+}
+
+TEST(StudyCheck, WhoPassesIsEachVariantBelowTheBoundAndTheAxisValuesWhereAllOfThemAre) {
+  testing::TempFolder tmp;
+  const StudyFolder folder = completed_grid(tmp.path / "g");
+  // From summary.csv (index, status, c1, c2, settling_time.theta2, ...): the pass set and, per
+  // axis value, whether every variant with it passes, with the median as the bound.
+  const auto rows = csv_rows(tmp.path / "g" / "summary.csv");
+  std::vector<double> all;
+  for (std::size_t r = 1; r < rows.size(); ++r) all.push_back(std::stod(rows[r][4]));
+  std::vector<double> sorted = all;
+  std::sort(sorted.begin(), sorted.end());
+  const double bound = sorted[4] * 1.0001;
+  std::vector<std::size_t> passing;
+  std::map<std::string, bool> c1_holds, c2_holds;
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    const bool ok = all[r - 1] < bound;
+    if (ok) passing.push_back(r - 1);
+    c1_holds.try_emplace(rows[r][2], true).first->second &= ok;
+    c2_holds.try_emplace(rows[r][3], true).first->second &= ok;
+  }
+  const std::string text =
+      "\"settling_time.theta2\" = { all_below = " + format_number(bound) + " }\n";
+  auto checked = check_study_verdicts(folder, text, "e.toml");
+  ASSERT_TRUE(checked) << checked.error().message();
+  ASSERT_EQ(checked->verdicts.size(), 1u);
+  const ConditionVerdict& v = checked->verdicts[0];
+  EXPECT_EQ(v.passing, passing);
+  EXPECT_EQ(v.passing.size() + v.failing.size(), 9u);
+  const json j = study_check_json(folder, *checked);
+  const json& e = j["expectations"][0];
+  EXPECT_EQ(e["pass_count"], passing.size());
+  ASSERT_EQ(e["passing"].size(), passing.size());
+  EXPECT_EQ(e["passing"][0]["values"]["controller.c1"], std::stod(rows[passing[0] + 1][2]));
+  for (const auto& [key, holds] :
+       {std::pair{"controller.c1", &c1_holds}, {"controller.c2", &c2_holds}}) {
+    std::vector<double> want;
+    for (const auto& [value, all_pass] : *holds)
+      if (all_pass) want.push_back(std::stod(value));
+    std::sort(want.begin(), want.end());
+    const std::size_t k = std::string(key) == "controller.c1" ? 0 : 1;
+    EXPECT_EQ(e["axes"][k]["key"], key);
+    EXPECT_EQ(e["axes"][k]["holds_at"].get<std::vector<double>>(), want) << key;
+  }
+  // Two grid axes and no samples: a cell is one variant, no pair is listed.
+  EXPECT_TRUE(e["pairs"].empty());
+  // The text lists the first `shown` of each, and says how many more.
+  const std::string shown = study_check_text(folder, *checked, 2);
+  EXPECT_NE(shown.find("pass variant " + std::to_string(passing[0]) + " (controller.c1 = "),
+            std::string::npos)
+      << shown;
+  EXPECT_NE(shown.find("... and " + std::to_string(v.failing.size() - 2) + " more FAIL"),
+            std::string::npos)
+      << shown;
+  // A metric path that no variant has gets the closest one, as an unknown job key does.
+  auto typo = check_study(folder, "\"setling_time.theta2\" = { all_below = 1 }\n", "e.toml");
+  ASSERT_FALSE(typo);
+  EXPECT_NE(typo.error().message().find("(did you mean 'settling_time.theta2'?)"),
+            std::string::npos)
+      << typo.error().message();
 }
 
 TEST(StudyCheck, AVariantWithoutANumberFailsEveryBound) {
