@@ -390,12 +390,75 @@ std::string tick_text(const std::vector<std::string>& ticks) {
   return out;
 }
 
+// The heatmap's colour bar at [left, right] x [kBottom, kTop] of the picture: `lo` to `hi` in
+// viridis (its numbers divided by 10^exponent), ticks on its right. The text of a narrow
+// sub-plot shrinks with it more than the square root of its area says (measured on the picture).
+constexpr double kColorbarFont = 2.8;
+void draw_colorbar(mglGraph& gr, const Canvas& canvas, double left, double right, double lo,
+                   double hi, int exponent) {
+  if (!(lo < hi)) lo -= 0.5, hi += 0.5;
+  const double scale = std::pow(10.0, -exponent);
+  gr.InPlot(left, right, kBottom, kTop, false);
+  gr.SetPlotFactor(1);
+  // MathGL scales text with the sub-plot: this keeps the main font's size.
+  gr.SetFontSizePT(kFontPt * kColorbarFont / std::sqrt((right - left) * (kTop - kBottom)),
+                   canvas.dpi);
+  gr.SetRanges(0, 1, lo * scale, hi * scale);
+  gr.SetOrigin(1, lo * scale);
+  gr.SetTicks('y');  // automatic again after the cells' tick labels
+  constexpr int kSteps = 64;
+  for (int k = 0; k < kSteps; ++k) {
+    const double y0 = (lo + (hi - lo) * k / kSteps) * scale;
+    const double y1 = (lo + (hi - lo) * (k + 1) / kSteps) * scale;
+    gr.Face(mglPoint(0, y0), mglPoint(1, y0), mglPoint(0, y1), mglPoint(1, y1),
+            ("{x" + hex_rgb(viridis((k + 0.5) / kSteps)) + "}").c_str());
+  }
+  gr.Box("k", false);
+  gr.Axis("y", "k");
+  gr.SetFontSizePT(kFontPt, canvas.dpi);
+}
+
+// The outline of the marked cells: each border between a marked cell and an unmarked one or the
+// edge, white under a dark line so that it shows on every colour.
+void draw_outline(mglGraph& gr, const std::vector<std::vector<bool>>& marked) {
+  const int ny = static_cast<int>(marked.size());
+  auto on = [&](int i, int j) {
+    return j >= 0 && j < ny && i >= 0 && i < static_cast<int>(marked[j].size()) && marked[j][i];
+  };
+  for (const char* pen : {"{xffffff}-9", "{xd62728}-5"}) {
+    for (int j = 0; j < ny; ++j) {
+      for (int i = 0; i < static_cast<int>(marked[j].size()); ++i) {
+        if (!on(i, j)) continue;
+        const double l = i - 0.5, r = i + 0.5, b = j - 0.5, t = j + 0.5;
+        if (!on(i - 1, j)) gr.Line(mglPoint(l, b), mglPoint(l, t), pen);
+        if (!on(i + 1, j)) gr.Line(mglPoint(r, b), mglPoint(r, t), pen);
+        if (!on(i, j - 1)) gr.Line(mglPoint(l, b), mglPoint(r, b), pen);
+        if (!on(i, j + 1)) gr.Line(mglPoint(l, t), mglPoint(r, t), pen);
+      }
+    }
+  }
+}
+
+// The subtitle in small type under the title, centred on the picture, from inside the plot area
+// [kLeft, right] x [kBottom, kTop] whose linear ranges are [x_lo, x_hi] x [y_lo, y_hi].
+void draw_subtitle(mglGraph& gr, const std::string& subtitle, double right, double x_lo,
+                   double x_hi, double y_lo, double y_hi) {
+  if (subtitle.empty()) return;
+  const double x = x_lo + (0.5 - kLeft) / (right - kLeft) * (x_hi - x_lo);
+  const double y = y_lo + (0.932 - kBottom) / (kTop - kBottom) * (y_hi - y_lo);
+  gr.SetCut(false);
+  gr.Puts(mglPoint(x, y), subtitle.c_str(), "{x555555}:C", -0.7);
+  gr.SetCut(true);
+}
+
 }  // namespace
 
 PlotArea Plotter::draw_heatmap(const PlotSpec& spec) {
   mglGraph& gr = *graph_;
   const Heatmap& h = *spec.heatmap;
   const int nx = static_cast<int>(h.x_ticks.size()), ny = static_cast<int>(h.y_ticks.size());
+  // Room on the right for the colour bar, its ticks and its label.
+  const double right = h.value_label.empty() ? kRight : 0.80;
   gr.Clf("w");
   gr.InPlot(0, 1, 0, 1, false);
   gr.SetPlotFactor(1);
@@ -403,10 +466,11 @@ PlotArea Plotter::draw_heatmap(const PlotSpec& spec) {
   gr.SetFontSizePT(kFontPt, canvas_.dpi);
   gr.SetTickRotate(false);
   if (!spec.title.empty()) gr.Title(spec.title.c_str(), "", -1.5);
-  gr.InPlot(kLeft, kRight, kBottom, kTop, false);
+  gr.InPlot(kLeft, right, kBottom, kTop, false);
   gr.SetPlotFactor(1);
   gr.SetFunc("", "");
   gr.SetRanges(-0.5, nx - 0.5, -0.5, ny - 0.5);
+  draw_subtitle(gr, spec.subtitle, right, -0.5, nx - 0.5, -0.5, ny - 0.5);
   gr.SetOrigin(-0.5, -0.5);
   std::vector<double> xs(static_cast<std::size_t>(nx)), ys(static_cast<std::size_t>(ny));
   for (int i = 0; i < nx; ++i) xs[static_cast<std::size_t>(i)] = i;
@@ -418,7 +482,7 @@ PlotArea Plotter::draw_heatmap(const PlotSpec& spec) {
     for (double v : row)
       if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
   // The text shrinks with the cells, and is left out where it cannot fit.
-  const double cell_px = std::min((kRight - kLeft) * canvas_.width / std::max(nx, 1),
+  const double cell_px = std::min((right - kLeft) * canvas_.width / std::max(nx, 1),
                                   (kTop - kBottom) * canvas_.height / std::max(ny, 1));
   const bool text = cell_px > 60;
   const double size = cell_px > 160 ? -1.0 : cell_px > 100 ? -0.85 : -0.7;
@@ -439,12 +503,23 @@ PlotArea Plotter::draw_heatmap(const PlotSpec& spec) {
       gr.Puts(mglPoint(i, j), has ? value : h.missing.c_str(), font.c_str(), size);
     }
   }
+  draw_outline(gr, h.outline);
   gr.Box("k", false);
   gr.Axis("xy", "k");
   gr.Label('x', spec.x.label.c_str(), 0, "value 0.12");
   gr.Label('y', spec.y.label.c_str(), 0, "value 0.45");
   const mglPoint a = gr.CalcScr(mglPoint(-0.5, -0.5));
   const mglPoint b = gr.CalcScr(mglPoint(nx - 0.5, ny - 0.5));
+  if (!h.value_label.empty() && lo <= hi) {
+    // The bar's label, read upwards, right of its ticks (in the cells' coordinates).
+    const int exponent = axis_exponent(lo, hi);
+    const double x = -0.5 + (0.955 - kLeft) / (right - kLeft) * nx, y = 0.5 * (ny - 1);
+    gr.SetCut(false);
+    gr.Puts(mglPoint(x, y), mglPoint(x, y + 1), scaled_label(h.value_label, exponent).c_str(), ":C",
+            -1.0);
+    gr.SetCut(true);
+    draw_colorbar(gr, canvas_, 0.835, 0.86, lo, hi, exponent);
+  }
   return PlotArea{a.x,  b.x,     canvas_.height - b.y, canvas_.height - a.y, -0.5, nx - 0.5,
                   -0.5, ny - 0.5};
 }
@@ -486,6 +561,8 @@ PlotArea Plotter::draw(const PlotSpec& spec) {
   // Linear while the ranges change: MathGL refuses a log axis whose old range reaches 0.
   gr.SetFunc("", "");
   gr.SetRanges(xr.lo * x_scale, xr.hi * x_scale, yr.lo * y_scale, yr.hi * y_scale);
+  draw_subtitle(gr, spec.subtitle, kRight, xr.lo * x_scale, xr.hi * x_scale, yr.lo * y_scale,
+                yr.hi * y_scale);
   gr.SetFunc(spec.x.log ? "lg(x)" : "", spec.y.log ? "lg(y)" : "");
   gr.SetOrigin(xr.lo * x_scale, yr.lo * y_scale);
 

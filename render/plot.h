@@ -46,10 +46,15 @@ struct Heatmap {
   std::vector<std::string> x_ticks, y_ticks;  // the axes' values, one per column and per row
   std::vector<std::vector<double>> z;         // [row][column]; NaN: no number
   std::string missing = "none";               // written in a cell without a number
+  std::string value_label;  // the colour bar's label (MathGL TeX); empty: no colour bar
+  // [row][column]: the cells outlined together (the borders between a marked cell and an
+  // unmarked one or the edge); empty: none.
+  std::vector<std::vector<bool>> outline;
 };
 
 struct PlotSpec {
   std::string title;
+  std::string subtitle;  // a line in small type under the title (MathGL TeX); empty: none
   Axis x, y;
   std::vector<Curve> curves;
   bool equal_scale = false;  // one metre is as long across as up (paths, geometry)

@@ -17,6 +17,30 @@ std::string shown(const std::string& name) {
   return out;
 }
 
+// A title short enough for an axis: a long one (the figure's title says it whole) as its unit.
+std::string axis_title(const std::string& title) {
+  constexpr std::size_t kLongest = 44;
+  if (title.size() <= kLongest) return title;
+  const std::size_t open = title.rfind(" [");
+  return open != std::string::npos && title.back() == ']' ? "value" + title.substr(open)
+                                                          : title.substr(0, kLongest) + "...";
+}
+
+// A dotted path as it is written, in MathGL's TeX ('_' escaped).
+std::string literal(const std::string& path) {
+  std::string out;
+  for (char c : path) out += c == '_' ? std::string("\\_") : std::string(1, c);
+  return out;
+}
+
+// A key's and a metric's title on the figures: the readable one the data give, else the name.
+std::string key_shown(const StudyFigureData& d, std::size_t k) {
+  return shown(k < d.key_titles.size() ? d.key_titles[k] : d.keys[k]);
+}
+std::string metric_shown(const StudyFigureData& d, std::size_t m) {
+  return shown(m < d.metric_titles.size() ? d.metric_titles[m] : d.metrics[m]);
+}
+
 std::string number_text(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.4g", v);
@@ -40,10 +64,32 @@ std::string without_text(std::size_t without) {
   return without ? " (" + std::to_string(without) + " without a number)" : std::string();
 }
 
+// Where the points of many variants share an x (a grid axis among others, or ties), each is
+// moved by up to a quarter of the smallest gap between distinct x, by its index (the same
+// picture every time): a strip of dots instead of one.
+std::vector<double> jittered(const std::vector<std::pair<double, double>>& points) {
+  std::vector<double> xs;
+  for (const auto& [x, y] : points) xs.push_back(x);
+  std::vector<double> distinct = xs;
+  std::sort(distinct.begin(), distinct.end());
+  distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+  if (distinct.size() == xs.size()) return xs;  // no x is shared
+  double gap = distinct.size() > 1 ? INFINITY : 1.0;
+  for (std::size_t k = 1; k < distinct.size(); ++k)
+    gap = std::min(gap, distinct[k] - distinct[k - 1]);
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    // A low-discrepancy spread in [-1, 1): the golden ratio's multiples modulo 1.
+    const double u = std::fmod(0.6180339887498949 * static_cast<double>(i + 1), 1.0);
+    xs[i] += 0.25 * gap * (2 * u - 1);
+  }
+  return xs;
+}
+
 PlotSpec against(const StudyFigureData& d, std::size_t m, std::size_t k, bool line) {
   PlotSpec p;
-  p.x.label = shown(d.keys[k]);
-  p.y.label = shown(d.metrics[m]);
+  p.x.label = key_shown(d, k);
+  p.y.label = axis_title(metric_shown(d, m));
+  p.subtitle = literal(d.metrics[m] + " against " + d.keys[k]);
   Curve c;
   c.color = palette()[0];
   c.marker = 'o';
@@ -57,29 +103,44 @@ PlotSpec against(const StudyFigureData& d, std::size_t m, std::size_t k, bool li
       ++without;
   }
   std::sort(points.begin(), points.end());
+  c.x = line ? std::vector<double>() : jittered(points);
   for (const auto& [x, y] : points) {
-    c.x.push_back(x);
+    if (line) c.x.push_back(x);
     c.y.push_back(y);
   }
-  p.curves.push_back(c);
-  p.title = shown(d.metrics[m]) + " against " + shown(d.keys[k]) + without_text(without);
+  // An expectation's bound: a dashed line across, named in the legend.
+  if (m < d.thresholds.size() && !d.thresholds[m].empty()) {
+    c.label = "variants";
+    const auto [lo, hi] = std::minmax_element(c.x.begin(), c.x.end());
+    for (double t : d.thresholds[m]) {
+      Curve bound;
+      bound.color = palette()[1];
+      bound.dashed = true;
+      bound.x = {c.x.empty() ? 0 : *lo, c.x.empty() ? 1 : *hi};
+      bound.y = {t, t};
+      bound.label = "expected bound " + number_text(t);
+      p.curves.push_back(bound);
+    }
+  }
+  p.curves.insert(p.curves.begin(), c);
+  p.title = metric_shown(d, m) + without_text(without);
   return p;
 }
 
-PlotSpec heatmap(const StudyFigureData& d, std::size_t m) {
+PlotSpec heatmap(const StudyHeatmap& s) {
   PlotSpec p;
   Heatmap h;
-  // Rows: the first grid axis; columns: the second (the faster one in variant order).
-  for (double v : d.grid_values[1]) h.x_ticks.push_back(number_text(v));
-  for (double v : d.grid_values[0]) h.y_ticks.push_back(number_text(v));
-  const std::size_t cols = d.grid_values[1].size();
-  h.z.assign(d.grid_values[0].size(), std::vector<double>(cols, NAN));
-  for (std::size_t i = 0; i < d.results.size(); ++i) h.z[i / cols][i % cols] = d.results[i][m];
+  h.x_ticks = s.x_ticks;
+  h.y_ticks = s.y_ticks;
+  h.z = s.z;
   h.missing = "none";
+  h.value_label = shown(s.value_label);  // the bar spans the plot's height: room for it whole
+  h.outline = s.outline;
   p.heatmap = h;
-  p.x.label = shown(d.keys[1]);
-  p.y.label = shown(d.keys[0]);
-  p.title = shown(d.metrics[m]);
+  p.x.label = shown(s.x_label);
+  p.y.label = shown(s.y_label);
+  p.title = shown(s.title);
+  p.subtitle = literal(s.subtitle);
   return p;
 }
 
@@ -87,10 +148,11 @@ PlotSpec histogram(const StudyFigureData& d, std::size_t m) {
   std::size_t without = 0;
   const std::vector<double> x = finite_column(d, m, without);
   PlotSpec p;
-  p.x.label = shown(d.metrics[m]);
+  p.x.label = axis_title(metric_shown(d, m));
   p.y.label = "variants";
+  p.subtitle = literal(d.metrics[m]);
   p.title =
-      shown(d.metrics[m]) + ": " + std::to_string(x.size()) + " variants" + without_text(without);
+      metric_shown(d, m) + ": " + std::to_string(x.size()) + " variants" + without_text(without);
   const auto [lo_it, hi_it] = std::minmax_element(x.begin(), x.end());
   const double lo = *lo_it, hi = *hi_it;
   const std::size_t bins = std::clamp<std::size_t>(
@@ -120,9 +182,10 @@ PlotSpec cdf(const StudyFigureData& d, std::size_t m) {
   std::vector<double> x = finite_column(d, m, without);
   std::sort(x.begin(), x.end());
   PlotSpec p;
-  p.x.label = shown(d.metrics[m]);
+  p.x.label = axis_title(metric_shown(d, m));
   p.y.label = "fraction of variants at or below";
-  p.title = "empirical CDF of " + shown(d.metrics[m]) + without_text(without);
+  p.subtitle = literal(d.metrics[m]);
+  p.title = "empirical CDF of " + metric_shown(d, m) + without_text(without);
   Curve c;
   c.color = palette()[0];
   // Over all variants: those without a number never arrive, the curve ends below 1.
@@ -144,6 +207,7 @@ PlotSpec cdf(const StudyFigureData& d, std::size_t m) {
 tl::expected<std::vector<DrawnFigure>, std::string> draw_study_figures(const StudyFigureData& d,
                                                                        const FigureSink& sink) {
   std::vector<std::pair<std::string, PlotSpec>> plots;
+  for (const StudyHeatmap& h : d.heatmaps) plots.push_back({h.name, heatmap(h)});
   for (std::size_t m = 0; m < d.metrics.size(); ++m) {
     std::size_t without = 0;
     if (finite_column(d, m, without).empty()) continue;  // nothing to draw
@@ -151,7 +215,7 @@ tl::expected<std::vector<DrawnFigure>, std::string> draw_study_figures(const Stu
     if (!d.random && d.grid_axes == 1) {
       plots.push_back({study_figure_slug(metric + "_vs_" + d.keys[0]), against(d, m, 0, true)});
     } else if (!d.random && d.grid_axes == 2) {
-      plots.push_back({study_figure_slug(metric + "_heatmap"), heatmap(d, m)});
+      continue;  // the heatmaps the data give
     } else {
       if (d.random) {
         plots.push_back({study_figure_slug(metric + "_histogram"), histogram(d, m)});

@@ -1,7 +1,10 @@
-// A study's figures, drawn like the paper's: one grid axis, each metric against the value; two
-// grid axes, a heatmap per metric with the values in the cells; random axes, a histogram and
-// an empirical CDF per metric and each metric against each varied key (also for more than two
-// grid axes). Files go to the sink as study_<...>.png / .svg.
+// A study's figures, drawn like the paper's: the heatmaps the data give (a metric over two grid
+// axes, reduced over the others, with a colour bar and the cells where an expectation holds
+// outlined: heatmap_<...>); one grid axis, each metric against the value; random axes, a
+// histogram and an empirical CDF per metric and each metric against each varied key (also for
+// more than two grid axes: the points jittered along x, an expectation's bounds dashed across).
+// Axis titles are the keys' and metrics' readable titles, the dotted paths in small type under
+// the title. Files go to the sink as NAME.png / .svg.
 #pragma once
 
 #include <vector>

@@ -32,7 +32,8 @@ namespace boomsim::server {
 const char* const kStudyHelp =
     "usage: boomsim study validate STUDY [--strict]  check it, print the variant count\n"
     "       boomsim study list STUDY            index and values of every variant (CSV)\n"
-    "       boomsim study run STUDY [--out DIR] [--jobs N]\n"
+    "       boomsim study run STUDY [--out DIR] [--jobs N] [--expect E.toml]\n"
+    "       boomsim study report DIR [--expect E.toml]   the figures and report.html again\n"
     "       boomsim study resume DIR [--jobs N]\n"
     "       boomsim study status DIR [--json]\n"
     "       boomsim study collect DIR           write DIR/summary.csv and summary.json again\n"
@@ -45,6 +46,9 @@ const char* const kStudyHelp =
     "holds the same study it runs only what is missing or failed (as resume does); a DIR\n"
     "holding another study is refused. Exit 0 when every variant has a result (failed ones\n"
     "included: `boomsim check DIR --expect` decides what passes), 1 when the study stopped.\n"
+    "--expect (run, report): the report says who passes E.toml's expectations, outlines on\n"
+    "each heatmap the cells where one holds for every value of the other axes, and draws its\n"
+    "bounds across the scatter plots; a bad E.toml is exit 2 after the variants ran.\n"
     "submit: the variants as Slurm array tasks (--tasks M, default one per 64 variants;\n"
     "--throttle K: at most K at once; --time T and --partition P for each task;\n"
     "--cpus-per-task C, default 1) and a collect job (afterany) that writes the summary.\n"
@@ -81,13 +85,47 @@ int jobs_option(const CommandLine& cl) {
   return static_cast<int>(integer_option(cl, "--jobs", 1, 4096).value_or(available_cpus()));
 }
 
-// After the summary: the videos video_for asks for, then the figures and report.html.
-bool videos_and_report(const StudyFolder& folder) {
+// The expectations file of --expect, read (its checks come after the variants), or why not.
+struct ExpectFile {
+  std::string path, text;
+};
+std::optional<ExpectFile> expect_option(const CommandLine& cl, bool& unreadable) {
+  const std::optional<std::string> path = cl.get("--expect");
+  if (!path) return std::nullopt;
+  auto text = read_whole_file(*path, /*follow_links=*/true, kMaxJobFileBytes);
+  if (!text) {
+    std::cerr << "boomsim: expectations: " << text.error() << "\n";
+    unreadable = true;
+    return std::nullopt;
+  }
+  return ExpectFile{*path, *text};
+}
+
+// After the summary: the videos video_for asks for, then the figures and report.html, with
+// who passes the expectations of `expect` where given (its problems printed, exit 2).
+bool videos_and_report(const StudyFolder& folder, const std::optional<ExpectFile>& expect = {},
+                       int* exit_code = nullptr) {
   if (auto v = render_study_videos(folder); !v) {
     std::cerr << "boomsim: video_for: " << v.error() << "\n";
     return false;
   }
-  if (auto r = write_study_report(folder); !r) {
+  std::optional<ReportExpectations> shown;
+  if (expect) {
+    auto checked = check_study_verdicts(folder, expect->text, expect->path);
+    if (!checked) {
+      std::cerr << (checked.error().of_the_folder
+                        ? "boomsim: " + checked.error().problems.front() + "\n"
+                        : checked.error().message());
+      if (exit_code) *exit_code = checked.error().of_the_folder ? kExitOther : kExitInvalidJob;
+      return false;
+    }
+    std::cerr << "study " << folder.study.name << ": " << expect->path << ": "
+              << checked->outcome.passed.size() << " expectations met, "
+              << checked->outcome.failed.size() << " not met (boomsim check " << folder.dir.string()
+              << " --expect " << expect->path << " says who passes)\n";
+    shown = ReportExpectations{expect->path, std::move(*checked)};
+  }
+  if (auto r = write_study_report(folder, shown ? &*shown : nullptr); !r) {
     std::cerr << "boomsim: the study report: " << r.error() << "\n";
     return false;
   }
@@ -95,7 +133,8 @@ bool videos_and_report(const StudyFolder& folder) {
 }
 
 // Runs what `folder` lacks, then the summary, the videos and the report; prints the folder.
-int run_and_collect(const StudyFolder& folder, int jobs) {
+int run_and_collect(const StudyFolder& folder, int jobs,
+                    const std::optional<ExpectFile>& expect = {}) {
   const auto start = std::chrono::steady_clock::now();
   const std::vector<std::size_t> todo = variants_to_run(folder, /*include_failed=*/true);
   const std::size_t n = folder.study.variant_count();
@@ -112,7 +151,8 @@ int run_and_collect(const StudyFolder& folder, int jobs) {
     std::cerr << "boomsim: " << counts.error() << "\n";
     return kExitOther;
   }
-  if (!videos_and_report(folder)) return kExitOther;
+  int report_exit = kExitOther;
+  if (!videos_and_report(folder, expect, &report_exit)) return report_exit;
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::cerr << "study " << folder.study.name << ": " << n << " variants: " << counts->completed
@@ -269,9 +309,12 @@ int verb_list(const Args& args, const Args&) {
 
 // `study run STUDY [--out DIR] [--jobs N]`: every variant in this process.
 int verb_run(const Args& args, const Args&) {
-  const CommandLine cl = parse_command_line(args, {"--out", "--jobs"});
+  const CommandLine cl = parse_command_line(args, {"--out", "--jobs", "--expect"});
   if (cl.positional.size() != 1) throw UsageError{"study run takes one study file"};
   const int jobs = jobs_option(cl);
+  bool unreadable = false;
+  const std::optional<ExpectFile> expect = expect_option(cl, unreadable);
+  if (unreadable) return kExitInvalidJob;
   std::string text;
   const std::optional<Study> study = load_study_or_print(cl.positional[0], text);
   if (!study) return kExitInvalidJob;
@@ -280,7 +323,22 @@ int verb_run(const Args& args, const Args&) {
     std::cerr << "boomsim: " << folder.error() << "\n";
     return kExitOther;
   }
-  return run_and_collect(*folder, jobs);
+  return run_and_collect(*folder, jobs, expect);
+}
+
+// `study report DIR [--expect E.toml]`: the figures and report.html again, from the summary.
+int verb_report(const Args& args, const Args&) {
+  const CommandLine cl = parse_command_line(args, {"--expect"});
+  if (cl.positional.size() != 1) throw UsageError{"study report takes one study folder"};
+  bool unreadable = false;
+  const std::optional<ExpectFile> expect = expect_option(cl, unreadable);
+  if (unreadable) return kExitInvalidJob;
+  const std::optional<StudyFolder> folder = load_folder_or_print(cl.positional[0]);
+  if (!folder) return kExitOther;
+  int exit_code = kExitOther;
+  if (!videos_and_report(*folder, expect, &exit_code)) return exit_code;
+  std::cout << (folder->dir / "report.html").string() << "\n";
+  return kExitOk;
 }
 
 // `study submit STUDY --slurm [--out DIR] [SLURM OPTIONS] [-- SBATCH ARGS]`.
@@ -441,7 +499,7 @@ struct StudyVerb {
   int (*run)(const Args& args, const Args& extra);
 };
 
-constexpr std::array<StudyVerb, 8> kStudyVerbs = {{
+constexpr std::array<StudyVerb, 9> kStudyVerbs = {{
     {"validate", verb_validate},
     {"list", verb_list},
     {"run", verb_run},
@@ -450,12 +508,14 @@ constexpr std::array<StudyVerb, 8> kStudyVerbs = {{
     {"resume", verb_resume},
     {"status", verb_status},
     {"collect", verb_collect},
+    {"report", verb_report},
 }};
 
 }  // namespace
 
 int command_study(const std::vector<std::string>& all) {
-  if (all.empty()) throw UsageError{"study takes validate, list, run, resume, status or collect"};
+  if (all.empty())
+    throw UsageError{"study takes validate, list, run, resume, status, collect or report"};
   const std::string verb = all[0];
   // After "--": sbatch's arguments (submit and resume --slurm).
   const auto dashes = std::find(all.begin() + 1, all.end(), "--");
@@ -466,7 +526,7 @@ int command_study(const std::vector<std::string>& all) {
   for (const StudyVerb& v : kStudyVerbs)
     if (v.name == verb) return v.run(args, extra);
   throw UsageError{"unknown study command '" + verb +
-                   "'; accepted: validate, list, run, resume, status, collect"};
+                   "'; accepted: validate, list, run, resume, status, collect, report"};
 }
 
 }  // namespace boomsim::server

@@ -9,6 +9,7 @@ add_library(boomsim_study
   study_check.cc
   study_regions.cc
   study_answers.cc
+  study_labels.cc
   study_report.cc
   study_warnings.cc
 )

@@ -37,22 +37,6 @@ std::string value_text(const ConditionVerdict& v, const std::vector<VariantState
   return x.is_null() ? "no number (null)" : x.dump();
 }
 
-std::string axis_values_text(const GridAxis& axis, const std::vector<bool>& holds) {
-  std::string out;
-  for (std::size_t k = 0; k < holds.size(); ++k)
-    if (holds[k]) out += (out.empty() ? "" : ", ") + format_number(axis.values[k]);
-  return out.empty() ? "none" : out;
-}
-
-// The grid axes other than a and b, and the random ones: what a cell of (a, b) holds for.
-std::string others_text(const Study& study, std::size_t a, std::size_t b) {
-  std::string out;
-  for (std::size_t k = 0; k < study.grid.size(); ++k)
-    if (k != a && k != b) out += (out.empty() ? "" : ", ") + study.grid[k].key;
-  if (!study.random.empty()) out += (out.empty() ? "" : " and ") + std::string("every sample");
-  return out;
-}
-
 void list_variants(std::ostringstream& o, const char* what, const Study& study,
                    const ConditionVerdict& v, const std::vector<VariantState>& states,
                    const std::vector<std::size_t>& which, std::size_t shown) {
@@ -74,27 +58,20 @@ void answer_text(std::ostringstream& o, const StudyFolder& folder, const StudyCh
     << v.values.size() << " variants pass, " << v.failing.size() << " fail\n";
   list_variants(o, "pass", study, v, check.states, v.passing, shown);
   list_variants(o, "FAIL", study, v, check.states, v.failing, shown);
+  const ConditionAnswer answer = condition_answer(study, v);
   if (study.grid.empty()) return;
-  const GridShape grid = grid_shape(study);
-  const auto axes = axis_holds(grid, v.condition, v.values);
   o << "    holds for every value of the other axes at:\n";
   for (std::size_t k = 0; k < study.grid.size(); ++k)
-    o << "      " << study.grid[k].key << " = " << axis_values_text(study.grid[k], axes[k]) << "\n";
-  for (const auto& [a, b] : reduced_pairs(study)) {
-    const auto cells = pair_holds(grid, v.condition, v.values, a, b);
+    o << "      " << study.grid[k].key << " = " << values_text(answer.axis_values[k]) << "\n";
+  for (const ConditionAnswer::Pair& pair : answer.pairs) {
     std::string list;
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < cells.size(); ++i)
-      for (std::size_t j = 0; j < cells[i].size(); ++j) {
-        if (!cells[i][j]) continue;
-        if (n++ < shown)
-          list += (list.empty() ? "" : ", ") + std::string("(") +
-                  format_number(study.grid[a].values[i]) + ", " +
-                  format_number(study.grid[b].values[j]) + ")";
-      }
-    if (n > shown) list += ", ... (" + std::to_string(n) + " in all)";
-    o << "    (" << study.grid[a].key << ", " << study.grid[b].key << ") for every "
-      << others_text(study, a, b) << ": " << (n ? list : std::string("none")) << "\n";
+    for (std::size_t k = 0; k < pair.cells.size() && k < shown; ++k)
+      list += (k ? ", (" : "(") + format_number(pair.cells[k].first) + ", " +
+              format_number(pair.cells[k].second) + ")";
+    if (pair.cells.size() > shown)
+      list += ", ... (" + std::to_string(pair.cells.size()) + " in all)";
+    o << "    (" << study.grid[pair.a].key << ", " << study.grid[pair.b].key << ") for every "
+      << pair.for_every << ": " << (pair.cells.empty() ? std::string("none") : list) << "\n";
   }
 }
 
@@ -109,6 +86,41 @@ json variant_json(const Study& study, const ConditionVerdict& v,
 }
 
 }  // namespace
+
+ConditionAnswer condition_answer(const Study& study, const ConditionVerdict& v) {
+  ConditionAnswer out;
+  if (study.grid.empty()) return out;
+  const GridShape grid = grid_shape(study);
+  const auto axes = axis_holds(grid, v.condition, v.values);
+  for (std::size_t k = 0; k < study.grid.size(); ++k) {
+    out.axis_values.emplace_back();
+    for (std::size_t j = 0; j < axes[k].size(); ++j)
+      if (axes[k][j]) out.axis_values.back().push_back(study.grid[k].values[j]);
+  }
+  for (const auto& [a, b] : reduced_pairs(study)) {
+    ConditionAnswer::Pair pair{a, b, others_text(study, a, b), {}};
+    const auto cells = pair_holds(grid, v.condition, v.values, a, b);
+    for (std::size_t i = 0; i < cells.size(); ++i)
+      for (std::size_t j = 0; j < cells[i].size(); ++j)
+        if (cells[i][j]) pair.cells.push_back({study.grid[a].values[i], study.grid[b].values[j]});
+    out.pairs.push_back(std::move(pair));
+  }
+  return out;
+}
+
+std::string values_text(const std::vector<double>& values) {
+  std::string out;
+  for (double x : values) out += (out.empty() ? "" : ", ") + format_number(x);
+  return out.empty() ? "none" : out;
+}
+
+std::string others_text(const Study& study, std::size_t a, std::size_t b) {
+  std::string out;
+  for (std::size_t k = 0; k < study.grid.size(); ++k)
+    if (k != a && k != b) out += (out.empty() ? "" : ", ") + study.grid[k].key;
+  if (!study.random.empty()) out += (out.empty() ? "" : " and ") + std::string("every sample");
+  return out;
+}
 
 GridShape grid_shape(const Study& study) {
   GridShape g;
@@ -152,7 +164,6 @@ json study_check_json(const StudyFolder& folder, const StudyCheck& check) {
               {"passed", check.outcome.passed},
               {"failed", check.outcome.failed},
               {"expectations", json::array()}};
-  const GridShape grid = grid_shape(study);
   for (const ConditionVerdict& v : check.verdicts) {
     json e = {{"metric", v.metric},
               {"condition", v.condition.text()},
@@ -166,23 +177,14 @@ json study_check_json(const StudyFolder& folder, const StudyCheck& check) {
               {"pairs", json::array()}};
     for (std::size_t i : v.passing) e["passing"].push_back(variant_json(study, v, check.states, i));
     for (std::size_t i : v.failing) e["failing"].push_back(variant_json(study, v, check.states, i));
-    if (!study.grid.empty()) {
-      const auto axes = axis_holds(grid, v.condition, v.values);
-      for (std::size_t k = 0; k < study.grid.size(); ++k) {
-        json at = json::array();
-        for (std::size_t j = 0; j < axes[k].size(); ++j)
-          if (axes[k][j]) at.push_back(study.grid[k].values[j]);
-        e["axes"].push_back({{"key", study.grid[k].key}, {"holds_at", at}});
-      }
-    }
-    for (const auto& [a, b] : reduced_pairs(study)) {
-      const auto cells = pair_holds(grid, v.condition, v.values, a, b);
+    const ConditionAnswer answer = condition_answer(study, v);
+    for (std::size_t k = 0; k < answer.axis_values.size(); ++k)
+      e["axes"].push_back({{"key", study.grid[k].key}, {"holds_at", answer.axis_values[k]}});
+    for (const ConditionAnswer::Pair& pair : answer.pairs) {
       json at = json::array();
-      for (std::size_t i = 0; i < cells.size(); ++i)
-        for (std::size_t j = 0; j < cells[i].size(); ++j)
-          if (cells[i][j]) at.push_back({study.grid[a].values[i], study.grid[b].values[j]});
-      e["pairs"].push_back({{"keys", {study.grid[a].key, study.grid[b].key}},
-                            {"for_every", others_text(study, a, b)},
+      for (const auto& [x, y] : pair.cells) at.push_back({x, y});
+      e["pairs"].push_back({{"keys", {study.grid[pair.a].key, study.grid[pair.b].key}},
+                            {"for_every", pair.for_every},
                             {"holds_at", at}});
     }
     out["expectations"].push_back(std::move(e));

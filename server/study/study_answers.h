@@ -21,6 +21,27 @@ GridShape grid_shape(const Study& study);
 // over the other axes (or the samples) says something about.
 std::vector<std::pair<std::size_t, std::size_t>> reduced_pairs(const Study& study);
 
+// Where a condition holds across the axes: per grid axis its values for which the condition
+// holds whatever the other axes are, and per pair of reduced_pairs the cells (value of a, value
+// of b) for which it holds for every value of the others.
+struct ConditionAnswer {
+  std::vector<std::vector<double>> axis_values;  // [grid axis]
+  struct Pair {
+    std::size_t a = 0, b = 0;
+    std::string for_every;  // "vehicle.load", "controller.c2 and every sample"
+    std::vector<std::pair<double, double>> cells;
+  };
+  std::vector<Pair> pairs;
+};
+ConditionAnswer condition_answer(const Study& study, const ConditionVerdict& verdict);
+
+// What a cell of grid axes a and b holds for: the other grid axes, and every sample where the
+// study has random axes ("vehicle.load", "controller.c2 and every sample").
+std::string others_text(const Study& study, std::size_t a, std::size_t b);
+
+// "20, 40" (the values as numbers are written), or "none".
+std::string values_text(const std::vector<double>& values);
+
 // "controller.c1 = 10, vehicle.load = 300": variant i's varied keys.
 std::string variant_values_text(const Study& study, std::size_t i);
 

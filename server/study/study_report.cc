@@ -19,6 +19,8 @@
 #include "server/base/number_format.h"
 #include "server/outputs/report.h"
 #include "server/run/run.h"
+#include "server/study/study_answers.h"
+#include "server/study/study_labels.h"
 
 namespace boomsim::server {
 namespace {
@@ -204,8 +206,90 @@ struct Figures {
   std::string note;  // "No figures: ..." without the render module
 };
 
-tl::expected<Figures, std::string> draw_figures(const StudyFolder& folder, const Table& t) {
+// The metrics the figures show: the summary's columns, then any an expectation names that the
+// summary lacks (its values from the check, which read every variant's metrics.json).
+Table with_expected_metrics(const Table& t, const ReportExpectations* expect) {
+  Table out = t;
+  if (!expect) return out;
+  for (const ConditionVerdict& v : expect->check.verdicts) {
+    if (std::find(out.metrics.begin(), out.metrics.end(), v.metric) != out.metrics.end()) continue;
+    out.metrics.push_back(v.metric);
+    for (std::size_t i = 0; i < out.results.size(); ++i)
+      out.results[i].push_back(
+          i < v.values.size() && v.values[i].is_number() ? v.values[i].get<double>() : NAN);
+  }
+  return out;
+}
+
+// The conditions on metric m, and the cells of axes a and b where all of them hold for every
+// value of the other axes (empty: no condition).
+std::vector<std::vector<bool>> outline_of(const Study& study, const ReportExpectations* expect,
+                                          const std::string& metric, std::size_t a, std::size_t b,
+                                          std::string& conditions) {
+  std::vector<std::vector<bool>> cells;
+  if (!expect) return cells;
+  for (const ConditionVerdict& v : expect->check.verdicts) {
+    if (v.metric != metric || v.condition.kind == MetricCondition::Kind::all_equal) continue;
+    const auto holds = pair_holds(grid_shape(study), v.condition, v.values, a, b);
+    if (cells.empty()) cells = holds;
+    for (std::size_t i = 0; i < cells.size(); ++i)
+      for (std::size_t j = 0; j < cells[i].size(); ++j) cells[i][j] = cells[i][j] && holds[i][j];
+    conditions += (conditions.empty() ? "" : " and ") + v.condition.text();
+  }
+  return cells;
+}
+
+// Per metric and pair of grid axes, its largest and smallest value over the other axes; with
+// two grid axes and one variant a cell, the metric itself.
+std::vector<render::StudyHeatmap> study_heatmaps(const Study& study, const Table& t,
+                                                 const ReportExpectations* expect) {
+  std::vector<render::StudyHeatmap> out;
+  if (study.grid.size() < 2) return out;
+  const GridShape grid = grid_shape(study);
+  auto pairs = reduced_pairs(study);
+  const bool identity = pairs.empty();
+  if (identity) pairs.push_back({0, 1});
+  for (std::size_t m = 0; m < t.metrics.size(); ++m) {
+    std::vector<double> column(t.results.size());
+    for (std::size_t i = 0; i < column.size(); ++i) column[i] = t.results[i][m];
+    const MetricLabel label = metric_label(t.metrics[m]);
+    for (const auto& [a, b] : pairs) {
+      const PairReduction r = reduce_pair(grid, column, a, b);
+      std::string conditions;
+      const auto outline = outline_of(study, expect, t.metrics[m], a, b, conditions);
+      const std::string others = others_text(study, a, b);
+      for (const bool largest : {true, false}) {
+        if (identity && !largest) break;
+        render::StudyHeatmap h;
+        const std::string slug = t.metrics[m] + "_" + study.grid[a].key + "_" + study.grid[b].key;
+        h.name = identity ? render::study_figure_slug(t.metrics[m] + "_heatmap")
+                          : "heatmap_" + slug + (largest ? "_max" : "_min");
+        std::replace(h.name.begin(), h.name.end(), '.', '-');
+        h.title = label.name + (identity ? ""
+                                         : (largest ? ": worst (largest)" : ": best (smallest)") +
+                                               std::string(" over ") + others);
+        h.subtitle = t.metrics[m] +
+                     (conditions.empty()
+                          ? ""
+                          : "; outlined: " + conditions + (identity ? "" : " for every " + others));
+        h.value_label = label.with_unit();
+        h.x_label = key_title(study.grid[b].key);
+        h.y_label = key_title(study.grid[a].key);
+        for (double v : study.grid[b].values) h.x_ticks.push_back(format_number(v));
+        for (double v : study.grid[a].values) h.y_ticks.push_back(format_number(v));
+        h.z = largest ? r.max : r.min;
+        h.outline = outline;
+        out.push_back(std::move(h));
+      }
+    }
+  }
+  return out;
+}
+
+tl::expected<Figures, std::string> draw_figures(const StudyFolder& folder, const Table& shown,
+                                                const ReportExpectations* expect) {
   const Study& study = folder.study;
+  const Table t = with_expected_metrics(shown, expect);
   Figures figures;
   const fs::path dir = folder.dir / "figures";
   struct stat st {};
@@ -225,6 +309,16 @@ tl::expected<Figures, std::string> draw_figures(const StudyFolder& folder, const
   data.random = !study.random.empty();
   for (const GridAxis& a : study.grid) data.grid_values.push_back(a.values);
   data.metrics = t.metrics;
+  for (const std::string& k : t.keys) data.key_titles.push_back(key_title(k));
+  for (const std::string& m : t.metrics) {
+    data.metric_titles.push_back(metric_label(m).with_unit());
+    data.thresholds.emplace_back();
+    if (!expect) continue;
+    for (const ConditionVerdict& v : expect->check.verdicts)
+      if (v.metric == m && v.condition.kind != MetricCondition::Kind::all_equal)
+        data.thresholds.back().push_back(v.condition.limit);
+  }
+  data.heatmaps = study_heatmaps(study, t, expect);
   data.values = t.values;
   data.results = t.results;
   data.spec.canvas = {1600, 1000, 200};
@@ -276,6 +370,58 @@ void write_axes(std::ostringstream& h, const Study& study) {
     h << "</td></tr>";
   }
   h << "</table>";
+}
+
+// Who passes: per condition of the expectations file, the counts, the axis values and the cells
+// of each pair of grid axes for which it holds for every value of the others, and the passing
+// variants (the first 100).
+void write_expectations(std::ostringstream& h, const StudyFolder& folder,
+                        const ReportExpectations& expect) {
+  const Study& study = folder.study;
+  h << "<h2>Expectations: who passes</h2><p class=note>From " << html_escape(expect.source)
+    << ", as <code>boomsim check " << html_escape(folder.dir.string()) << " --expect "
+    << html_escape(expect.source)
+    << "</code> says it. A variant without a result or a number fails. For every value of the "
+       "other axes: the condition holds over all the variants with that value (or cell), whatever "
+       "the other axes are; those cells are outlined on the heatmaps.</p>";
+  for (const std::string& line : expect.check.outcome.failed)
+    if (line.starts_with("variants:")) h << "<p class=bad>FAIL " << html_escape(line) << "</p>";
+  for (const ConditionVerdict& v : expect.check.verdicts) {
+    const MetricLabel label = metric_label(v.metric);
+    h << "<h3>" << html_escape(label.with_unit()) << ": " << html_escape(v.condition.text())
+      << "</h3><p class=note>" << html_escape(v.metric)
+      << "</p><p class=" << (v.holds ? "ok" : "bad") << ">" << (v.holds ? "pass " : "FAIL ")
+      << html_escape(v.line) << "</p><p>" << v.passing.size() << " of " << v.values.size()
+      << " variants pass, " << v.failing.size() << " fail.</p>";
+    const ConditionAnswer answer = condition_answer(study, v);
+    if (!answer.axis_values.empty()) {
+      h << "<table><tr><th>grid axis</th><th>values for which it holds for every value of the "
+           "other axes</th></tr>";
+      for (std::size_t k = 0; k < answer.axis_values.size(); ++k)
+        h << "<tr><td>" << html_escape(study.grid[k].key) << "</td><td>"
+          << values_text(answer.axis_values[k]) << "</td></tr>";
+      h << "</table>";
+    }
+    for (const ConditionAnswer::Pair& pair : answer.pairs) {
+      h << "<p><b>(" << html_escape(study.grid[pair.a].key) << ", "
+        << html_escape(study.grid[pair.b].key) << ") for every " << html_escape(pair.for_every)
+        << "</b>: ";
+      if (pair.cells.empty()) h << "no cell";
+      for (std::size_t k = 0; k < pair.cells.size(); ++k)
+        h << (k ? ", " : "") << "(" << format_number(pair.cells[k].first) << ", "
+          << format_number(pair.cells[k].second) << ")";
+      h << "</p>";
+    }
+    h << "<p class=note>Passing variants" << (v.passing.size() > 100 ? " (the first 100)" : "")
+      << ": ";
+    if (v.passing.empty()) h << "none";
+    for (std::size_t k = 0; k < v.passing.size() && k < 100; ++k) {
+      const std::string idx = std::to_string(v.passing[k]);
+      h << (k ? "; " : "") << "<a href=\"runs/" << idx << "/\">" << idx << "</a> ("
+        << html_escape(variant_values_text(study, v.passing[k])) << ")";
+    }
+    h << "</p>";
+  }
 }
 
 // Best and worst: the smallest and largest number of each metric.
@@ -393,16 +539,18 @@ void write_summary_table(std::ostringstream& h, const Table& t) {
 
 }  // namespace
 
-tl::expected<void, std::string> write_study_report(const StudyFolder& folder) {
+tl::expected<void, std::string> write_study_report(const StudyFolder& folder,
+                                                   const ReportExpectations* expect) {
   auto table = read_table(folder);
   if (!table) return tl::unexpected(table.error());
   const Table& t = *table;
   const StatusCounts counts = count_statuses(t);
-  auto figures = draw_figures(folder, t);
+  auto figures = draw_figures(folder, t, expect);
   if (!figures) return tl::unexpected(figures.error());
   std::ostringstream h;
   write_heading(h, folder, t.status.size(), counts);
   write_axes(h, folder.study);
+  if (expect) write_expectations(h, folder, *expect);
   write_best_and_worst(h, t);
   if (!t.keys.empty() && counts.completed >= 3) write_correlations(h, t);
   if (!folder.study.video_for.empty()) {

@@ -11,6 +11,7 @@
 
 #include <tl/expected.hpp>
 
+#include "server/study/study_check.h"
 #include "server/study/study_run.h"
 
 namespace boomsim::server {
@@ -30,8 +31,19 @@ tl::expected<std::optional<std::size_t>, std::string> resolve_pick(const StudyFo
 // with its outputs and the video, and published whole. A variant that has its video is left.
 tl::expected<void, std::string> render_study_videos(const StudyFolder& folder);
 
+// The expectations a report shows: the file's name and the check of the study against it.
+struct ReportExpectations {
+  std::string source;
+  StudyCheck check;
+};
+
 // DIR/figures/ and DIR/report.html. Without the render module the report has no figures and
-// says why.
-tl::expected<void, std::string> write_study_report(const StudyFolder& folder);
+// says why. With two grid axes or more, per metric and pair of grid axes a heatmap of its
+// largest and smallest value over the other axes (heatmap_<metric>_<a>_<b>_{max,min}; with two
+// axes and one variant a cell, the one heatmap study_<metric>_heatmap); with `expect`, the cells
+// where each condition on the metric holds for every value of the other axes outlined, its
+// bounds drawn across the scatter plots, and who passes listed.
+tl::expected<void, std::string> write_study_report(const StudyFolder& folder,
+                                                   const ReportExpectations* expect = nullptr);
 
 }  // namespace boomsim::server

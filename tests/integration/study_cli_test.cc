@@ -352,4 +352,96 @@ TEST(StudyCli, TheReportShowsHeatmapsBestAndWorstAndTheWorstVariantsVideo) {
   EXPECT_EQ(read_text(s / "summary.csv"), summary);
 }
 
+// A three-axis grid on a path job in wind: 2 x 2 x 2 variants, short.
+const char* kThreeAxes =
+    "name = \"three\"\n"
+    "metrics = [\"platform_path.cross_track.max_abs_after_first_second\"]\n"
+    "[job.initial]\nplatform = [4.0, 10.0]\n"
+    "[job.reference]\nkind = \"platform-path\"\nwaypoints = [[4.0, 10.0], [4.3, 10.15]]\n"
+    "profile = \"quintic\"\nstart_time = 0.2\n"
+    "[job.disturbance]\nwind_speed = 12.5\nbasket_area = 2.0\n"
+    "[job.simulation]\nduration = 2.5\n"
+    "[[grid]]\nkey = \"controller.c1\"\nvalues = [5, 20]\n"
+    "[[grid]]\nkey = \"controller.c2\"\nvalues = [5, 40]\n"
+    "[[grid]]\nkey = \"vehicle.load\"\nvalues = [0, 300]\n";
+
+TEST(StudyCli, ThreeAxesGiveWorstAndBestHeatmapsAndCheckAndTheReportNameTheCellsThatPass) {
+  boomsim::testing::TempFolder tmp;
+  std::ofstream(tmp.path / "t.toml") << kThreeAxes;
+  ASSERT_EQ(finish(start(tmp.path, {"study", "run", "t.toml", "--out", "s"})), 0)
+      << read_text(tmp.path / ".err");
+  const fs::path s = tmp.path / "s";
+  const std::string metric = "platform_path.cross_track.max_abs_after_first_second";
+  for (const char* pair :
+       {"controller-c1_controller-c2", "controller-c1_vehicle-load", "controller-c2_vehicle-load"})
+    for (const char* end : {"_max.png", "_max.svg", "_min.png", "_min.svg"})
+      EXPECT_TRUE(fs::exists(s / "figures" /
+                             ("heatmap_platform_path-cross_track-max_abs_after_first_second_" +
+                              std::string(pair) + end)))
+          << pair << end;
+  // From summary.csv: per (c1, c2) the worst over the loads; the bound between the median
+  // and the next of those maxima, so that some cells pass and some do not.
+  std::istringstream csv(read_text(s / "summary.csv"));
+  std::string line;
+  std::getline(csv, line);
+  std::map<std::pair<double, double>, double> worst;  // by (c1, c2), in numeric order
+  std::map<std::pair<double, double>, std::string> written;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    const std::pair<double, double> cell{std::stod(f[2]), std::stod(f[3])};
+    double& w = worst.try_emplace(cell, 0.0).first->second;
+    w = std::max(w, std::stod(f[5]));
+    written[cell] = "(" + f[2] + ", " + f[3] + ")";
+  }
+  ASSERT_EQ(worst.size(), 4u);
+  std::vector<double> maxima;
+  for (const auto& [cell, w] : worst) maxima.push_back(w);
+  std::sort(maxima.begin(), maxima.end());
+  const double bound = 0.5 * (maxima[1] + maxima[2]);
+  std::vector<std::pair<double, double>> cells;  // in the order the check lists them
+  std::string listed;
+  for (const auto& [cell, w] : worst) {
+    if (w >= bound) continue;
+    cells.push_back(cell);
+    listed += (listed.empty() ? "" : ", ") + written[cell];
+  }
+  std::ostringstream expect;
+  expect.precision(17);
+  expect << "\"" << metric << "\" = { all_below = " << bound << " }\n";
+  std::ofstream(tmp.path / "e.toml") << expect.str();
+  EXPECT_EQ(finish(start(tmp.path, {"check", "s", "--expect", "e.toml", "--json"})), 4);
+  const json j = json::parse(read_text(tmp.path / ".out"));
+  const json& pairs = j["expectations"][0]["pairs"];
+  ASSERT_EQ(pairs.size(), 3u);
+  EXPECT_EQ(pairs[0]["keys"], json({"controller.c1", "controller.c2"}));
+  EXPECT_EQ(pairs[0]["for_every"], "vehicle.load");
+  using Cells = std::vector<std::pair<double, double>>;
+  EXPECT_EQ(pairs[0]["holds_at"].get<Cells>(), cells);
+  EXPECT_EQ(j["expectations"][0]["pass_count"].get<std::size_t>() +
+                j["expectations"][0]["fail_count"].get<std::size_t>(),
+            8u);
+  // The text says the same, and the report made afterwards lists those cells.
+  EXPECT_EQ(finish(start(tmp.path, {"check", "s", "--expect", "e.toml"})), 4);
+  EXPECT_NE(read_text(tmp.path / ".out")
+                .find("(controller.c1, controller.c2) for every vehicle.load: " + listed + "\n"),
+            std::string::npos)
+      << read_text(tmp.path / ".out");
+  ASSERT_EQ(finish(start(tmp.path, {"study", "report", "s", "--expect", "e.toml"})), 0)
+      << read_text(tmp.path / ".err");
+  const std::string report = read_text(s / "report.html");
+  EXPECT_NE(report.find("<b>(controller.c1, controller.c2) for every vehicle.load</b>: " + listed +
+                        "</p>"),
+            std::string::npos);
+  EXPECT_NE(report.find("Expectations: who passes"), std::string::npos);
+  // A metric path with a typo gets the path it probably meant.
+  std::ofstream(tmp.path / "typo.toml")
+      << "\"platform_path.cross_track.max_abs_after_first_secnd\" = { all_below = 1 }\n";
+  EXPECT_EQ(finish(start(tmp.path, {"check", "s", "--expect", "typo.toml"})), 2);
+  EXPECT_NE(read_text(tmp.path / ".err").find("(did you mean '" + metric + "'?)"),
+            std::string::npos)
+      << read_text(tmp.path / ".err");
+}
+
 }  // namespace

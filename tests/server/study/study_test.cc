@@ -309,6 +309,8 @@ namespace {
 TEST(Study, TheExampleStudiesAreValid) {
   int studies = 0;
   for (const auto& e : std::filesystem::directory_iterator(BOOMSIM_SOURCE_DIR "/assets/studies")) {
+    // A study's expectations file lies beside it, as a job's does (paper.expect.toml).
+    if (e.path().filename().string().ends_with(".expect.toml")) continue;
     std::ifstream in(e.path());
     std::stringstream text;
     text << in.rdbuf();
