@@ -500,7 +500,16 @@ PlotArea Plotter::draw_heatmap(const PlotSpec& spec) {
       // Dark cells get white text (relative luminance below about 0.45).
       const double luminance = (0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]) / 255;
       const std::string font = std::string(luminance < 0.45 ? "{xffffff}" : "{x000000}") + ":C";
-      gr.Puts(mglPoint(i, j), has ? value : h.missing.c_str(), font.c_str(), size);
+      const bool counted = j < static_cast<int>(h.counts.size()) &&
+                           i < static_cast<int>(h.counts[static_cast<std::size_t>(j)].size());
+      gr.Puts(mglPoint(i, counted ? j + 0.12 : j), has ? value : h.missing.c_str(), font.c_str(),
+              size);
+      if (counted) {
+        const std::string n =
+            "n = " +
+            std::to_string(h.counts[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)]);
+        gr.Puts(mglPoint(i, j - 0.2), n.c_str(), font.c_str(), 0.75 * size);
+      }
     }
   }
   draw_outline(gr, h.outline);

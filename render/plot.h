@@ -50,6 +50,8 @@ struct Heatmap {
   // [row][column]: the cells outlined together (the borders between a marked cell and an
   // unmarked one or the edge); empty: none.
   std::vector<std::vector<bool>> outline;
+  // [row][column]: how many variants a cell holds, written under its value; empty: none.
+  std::vector<std::vector<std::size_t>> counts;
 };
 
 struct PlotSpec {

@@ -21,6 +21,7 @@ struct StudyHeatmap {
   std::vector<std::string> x_ticks, y_ticks;  // the axes' values (columns: axis b, rows: a)
   std::vector<std::vector<double>> z;         // [row][column]; NaN: no number
   std::vector<std::vector<bool>> outline;     // [row][column]; empty: nothing outlined
+  std::vector<std::vector<std::size_t>> counts;  // variants per cell, shown; empty: not shown
 };
 
 struct StudyFigureData {

@@ -136,6 +136,7 @@ PlotSpec heatmap(const StudyHeatmap& s) {
   h.missing = "none";
   h.value_label = shown(s.value_label);  // the bar spans the plot's height: room for it whole
   h.outline = s.outline;
+  h.counts = s.counts;
   p.heatmap = h;
   p.x.label = shown(s.x_label);
   p.y.label = shown(s.y_label);

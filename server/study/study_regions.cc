@@ -98,27 +98,57 @@ std::vector<std::vector<bool>> axis_holds(const GridShape& grid, const MetricCon
 std::vector<std::vector<bool>> pair_holds(const GridShape& grid, const MetricCondition& c,
                                           const std::vector<json>& values, std::size_t a,
                                           std::size_t b) {
-  const std::size_t nb = grid.sizes[b];
-  const std::vector<bool> flat = holds_by_group(c, values, grid.sizes[a] * nb, [&](std::size_t i) {
-    const std::vector<std::size_t> p = grid.point(i);
-    return p[a] * nb + p[b];
-  });
-  std::vector<std::vector<bool>> out(grid.sizes[a], std::vector<bool>(nb));
-  for (std::size_t g = 0; g < flat.size(); ++g) out[g / nb][g % nb] = flat[g];
-  return out;
+  return cells_hold(grid_cells(grid, a), grid_cells(grid, b), c, values);
 }
 
 PairReduction reduce_pair(const GridShape& grid, const std::vector<double>& metric, std::size_t a,
                           std::size_t b) {
-  const std::size_t na = grid.sizes[a], nb = grid.sizes[b];
+  return reduce_cells(grid_cells(grid, a), grid_cells(grid, b), metric);
+}
+
+AxisCells grid_cells(const GridShape& grid, std::size_t axis) {
+  AxisCells out;
+  out.count = grid.sizes[axis];
+  for (std::size_t i = 0; i < grid.variant_count(); ++i) out.of.push_back(grid.point(i)[axis]);
+  return out;
+}
+
+AxisCells binned_cells(const std::vector<double>& values, std::size_t bins) {
+  AxisCells out;
+  const auto [lo_it, hi_it] = std::minmax_element(values.begin(), values.end());
+  const double lo = values.empty() ? 0 : *lo_it, hi = values.empty() ? 0 : *hi_it;
+  out.count = hi > lo ? std::max<std::size_t>(bins, 1) : 1;
+  const double width = (hi - lo) / static_cast<double>(out.count);
+  for (std::size_t k = 0; k < out.count; ++k) {
+    out.lo.push_back(lo + width * static_cast<double>(k));
+    out.hi.push_back(k + 1 == out.count ? hi : lo + width * static_cast<double>(k + 1));
+  }
+  for (double v : values) {
+    const double f = hi > lo ? (v - lo) / width : 0;
+    out.of.push_back(std::min(out.count - 1, static_cast<std::size_t>(std::max(0.0, f))));
+  }
+  return out;
+}
+
+std::vector<std::vector<bool>> cells_hold(const AxisCells& a, const AxisCells& b,
+                                          const MetricCondition& c,
+                                          const std::vector<json>& values) {
+  const std::vector<bool> flat = holds_by_group(
+      c, values, a.count * b.count, [&](std::size_t i) { return a.of[i] * b.count + b.of[i]; });
+  std::vector<std::vector<bool>> out(a.count, std::vector<bool>(b.count));
+  for (std::size_t g = 0; g < flat.size(); ++g) out[g / b.count][g % b.count] = flat[g];
+  return out;
+}
+
+PairReduction reduce_cells(const AxisCells& a, const AxisCells& b,
+                           const std::vector<double>& metric) {
   PairReduction r;
-  r.max.assign(na, std::vector<double>(nb, NAN));
+  r.max.assign(a.count, std::vector<double>(b.count, NAN));
   r.min = r.max;
-  r.count.assign(na, std::vector<std::size_t>(nb, 0));
+  r.count.assign(a.count, std::vector<std::size_t>(b.count, 0));
   r.without = r.count;
   for (std::size_t i = 0; i < metric.size(); ++i) {
-    const std::vector<std::size_t> p = grid.point(i);
-    const std::size_t ra = p[a], cb = p[b];
+    const std::size_t ra = a.of[i], cb = b.of[i];
     ++r.count[ra][cb];
     const double x = metric[i];
     if (!std::isfinite(x)) {

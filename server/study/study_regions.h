@@ -67,4 +67,23 @@ struct PairReduction {
 PairReduction reduce_pair(const GridShape& grid, const std::vector<double>& metric, std::size_t a,
                           std::size_t b);
 
+// Where each variant lies along one axis of a heatmap: a grid axis's value index, or the bin of
+// a random axis's drawn value.
+struct AxisCells {
+  std::size_t count = 0;        // values or bins
+  std::vector<std::size_t> of;  // [variant]
+  std::vector<double> lo, hi;   // a random axis's bins: [lo, hi), the last one closed
+};
+AxisCells grid_cells(const GridShape& grid, std::size_t axis);
+// `bins` equal bins from the smallest to the largest of `values` (one variant each); all equal:
+// one bin.
+AxisCells binned_cells(const std::vector<double>& values, std::size_t bins);
+
+// reduce_pair and pair_holds over any two axes' cells: rows a's, columns b's.
+PairReduction reduce_cells(const AxisCells& a, const AxisCells& b,
+                           const std::vector<double>& metric);
+std::vector<std::vector<bool>> cells_hold(const AxisCells& a, const AxisCells& b,
+                                          const MetricCondition& c,
+                                          const std::vector<nlohmann::json>& values);
+
 }  // namespace boomsim::server

@@ -20,6 +20,7 @@
 #include "server/outputs/report.h"
 #include "server/run/run.h"
 #include "server/study/study_answers.h"
+#include "server/study/study_heatmaps.h"
 #include "server/study/study_labels.h"
 
 namespace boomsim::server {
@@ -221,71 +222,6 @@ Table with_expected_metrics(const Table& t, const ReportExpectations* expect) {
   return out;
 }
 
-// The conditions on metric m, and the cells of axes a and b where all of them hold for every
-// value of the other axes (empty: no condition).
-std::vector<std::vector<bool>> outline_of(const Study& study, const ReportExpectations* expect,
-                                          const std::string& metric, std::size_t a, std::size_t b,
-                                          std::string& conditions) {
-  std::vector<std::vector<bool>> cells;
-  if (!expect) return cells;
-  for (const ConditionVerdict& v : expect->check.verdicts) {
-    if (v.metric != metric || v.condition.kind == MetricCondition::Kind::all_equal) continue;
-    const auto holds = pair_holds(grid_shape(study), v.condition, v.values, a, b);
-    if (cells.empty()) cells = holds;
-    for (std::size_t i = 0; i < cells.size(); ++i)
-      for (std::size_t j = 0; j < cells[i].size(); ++j) cells[i][j] = cells[i][j] && holds[i][j];
-    conditions += (conditions.empty() ? "" : " and ") + v.condition.text();
-  }
-  return cells;
-}
-
-// Per metric and pair of grid axes, its largest and smallest value over the other axes; with
-// two grid axes and one variant a cell, the metric itself.
-std::vector<render::StudyHeatmap> study_heatmaps(const Study& study, const Table& t,
-                                                 const ReportExpectations* expect) {
-  std::vector<render::StudyHeatmap> out;
-  if (study.grid.size() < 2) return out;
-  const GridShape grid = grid_shape(study);
-  auto pairs = reduced_pairs(study);
-  const bool identity = pairs.empty();
-  if (identity) pairs.push_back({0, 1});
-  for (std::size_t m = 0; m < t.metrics.size(); ++m) {
-    std::vector<double> column(t.results.size());
-    for (std::size_t i = 0; i < column.size(); ++i) column[i] = t.results[i][m];
-    const MetricLabel label = metric_label(t.metrics[m]);
-    for (const auto& [a, b] : pairs) {
-      const PairReduction r = reduce_pair(grid, column, a, b);
-      std::string conditions;
-      const auto outline = outline_of(study, expect, t.metrics[m], a, b, conditions);
-      const std::string others = others_text(study, a, b);
-      for (const bool largest : {true, false}) {
-        if (identity && !largest) break;
-        render::StudyHeatmap h;
-        const std::string slug = t.metrics[m] + "_" + study.grid[a].key + "_" + study.grid[b].key;
-        h.name = identity ? render::study_figure_slug(t.metrics[m] + "_heatmap")
-                          : "heatmap_" + slug + (largest ? "_max" : "_min");
-        std::replace(h.name.begin(), h.name.end(), '.', '-');
-        h.title = label.name + (identity ? ""
-                                         : (largest ? ": worst (largest)" : ": best (smallest)") +
-                                               std::string(" over ") + others);
-        h.subtitle = t.metrics[m] +
-                     (conditions.empty()
-                          ? ""
-                          : "; outlined: " + conditions + (identity ? "" : " for every " + others));
-        h.value_label = label.with_unit();
-        h.x_label = key_title(study.grid[b].key);
-        h.y_label = key_title(study.grid[a].key);
-        for (double v : study.grid[b].values) h.x_ticks.push_back(format_number(v));
-        for (double v : study.grid[a].values) h.y_ticks.push_back(format_number(v));
-        h.z = largest ? r.max : r.min;
-        h.outline = outline;
-        out.push_back(std::move(h));
-      }
-    }
-  }
-  return out;
-}
-
 tl::expected<Figures, std::string> draw_figures(const StudyFolder& folder, const Table& shown,
                                                 const ReportExpectations* expect) {
   const Study& study = folder.study;
@@ -318,7 +254,7 @@ tl::expected<Figures, std::string> draw_figures(const StudyFolder& folder, const
       if (v.metric == m && v.condition.kind != MetricCondition::Kind::all_equal)
         data.thresholds.back().push_back(v.condition.limit);
   }
-  data.heatmaps = study_heatmaps(study, t, expect);
+  data.heatmaps = study_heatmaps(study, t.metrics, t.results, expect ? &expect->check : nullptr);
   data.values = t.values;
   data.results = t.results;
   data.spec.canvas = {1600, 1000, 200};

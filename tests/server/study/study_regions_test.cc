@@ -54,6 +54,28 @@ TEST(StudyRegions, AThirdAxisIsReducedOverAndEitherPairOfAxesCanBeShown) {
   EXPECT_EQ(r.min, (std::vector<std::vector<double>>{{0, 1}, {4, 5}}));
 }
 
+TEST(StudyRegions, ARandomAxisIsBinnedIntoEqualBinsOverItsDrawnRangeTheLastOneClosed) {
+  // 0 to 4 in 2 bins: [0, 2) and [2, 4].
+  const AxisCells bins = binned_cells({0, 1, 2, 3, 4, 1.999}, 2);
+  EXPECT_EQ(bins.count, 2u);
+  EXPECT_EQ(bins.of, (std::vector<std::size_t>{0, 0, 1, 1, 1, 0}));
+  EXPECT_EQ(bins.lo, (std::vector<double>{0, 2}));
+  EXPECT_EQ(bins.hi, (std::vector<double>{2, 4}));
+  // All equal: one bin.
+  EXPECT_EQ(binned_cells({5, 5, 5}, 4).count, 1u);
+  // Against a grid axis (2 values, 3 samples each: variant i has value i / 3).
+  const AxisCells grid = grid_cells(GridShape{{2}, 3}, 0);
+  EXPECT_EQ(grid.of, (std::vector<std::size_t>{0, 0, 0, 1, 1, 1}));
+  const PairReduction r = reduce_cells(grid, bins, {10, 11, 12, 13, 14, 15});
+  // Cells (0, 0) = {0, 1}, (0, 1) = {2}, (1, 0) = {5}, (1, 1) = {3, 4}.
+  EXPECT_EQ(r.count, (std::vector<std::vector<std::size_t>>{{2, 1}, {1, 2}}));
+  EXPECT_EQ(r.max, (std::vector<std::vector<double>>{{11, 12}, {15, 14}}));
+  EXPECT_EQ(r.min, (std::vector<std::vector<double>>{{10, 12}, {15, 13}}));
+  const MetricCondition below{Kind::all_below, 13.5, 0, {}};
+  EXPECT_EQ(cells_hold(grid, bins, below, {10, 11, 12, 13, 14, 15}),
+            (std::vector<std::vector<bool>>{{true, true}, {false, false}}));
+}
+
 TEST(StudyRegions, AConditionHoldsForAValueOrCellOnlyWhenEveryVariantOfItPasses) {
   // Three axes of 2 values (i = 4 a + 2 b + c); all_below 1: the variants below 1 are 0, 2, 3, 6
   // and 7 (variant 5 has no number).
