@@ -435,6 +435,21 @@ TEST(StudyCli, ThreeAxesGiveWorstAndBestHeatmapsAndCheckAndTheReportNameTheCells
                         "</p>"),
             std::string::npos);
   EXPECT_NE(report.find("Expectations: who passes"), std::string::npos);
+  // The figures name the keys by their rows and draw the bound: the SVGs' descriptions.
+  const std::string strip =
+      read_text(s / "figures" /
+                ("study_" + std::string("platform_path-cross_track-max_abs_after_first_second") +
+                 "_vs_vehicle-load.svg"));
+  EXPECT_NE(strip.find("x: vehicle.load: platform and load at the tip [kg]"), std::string::npos)
+      << strip.substr(0, 400);
+  EXPECT_NE(strip.find("curve: expected bound"), std::string::npos) << strip.substr(0, 400);
+  const std::string map = read_text(s / "figures" /
+                                    "heatmap_platform_path-cross_track-max_abs_after_first_second_"
+                                    "controller-c1_controller-c2_max.svg");
+  EXPECT_NE(map.find("<title>platform path cross-track, max |·| after the first second: worst "
+                     "(largest) over vehicle.load</title>"),
+            std::string::npos)
+      << map.substr(0, 400);
   // A metric path with a typo gets the path it probably meant.
   std::ofstream(tmp.path / "typo.toml")
       << "\"platform_path.cross_track.max_abs_after_first_secnd\" = { all_below = 1 }\n";
