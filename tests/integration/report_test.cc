@@ -96,6 +96,18 @@ TEST_F(Report, CheckPassesThePaperJobAndFailsAWorseOneByName) {
   const auto [rc, out] = shell(dir, bin + " check slow --expect " + expect);
   EXPECT_EQ(rc, 4);
   EXPECT_NE(out.find("FAIL  settling_time.theta2"), std::string::npos) << out;
+  // --json: the same lines, for scripts.
+  const auto [json_rc, json_out] = shell(dir, bin + " check slow --expect " + expect + " --json");
+  EXPECT_EQ(json_rc, 4);
+  const auto j = nlohmann::json::parse(json_out, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << json_out;
+  EXPECT_EQ(j["dir"], "slow");
+  EXPECT_EQ(j["not_met"].get<std::size_t>(), j["failed"].size());
+  ASSERT_FALSE(j["failed"].empty());
+  bool named = false;
+  for (const auto& line : j["failed"])
+    named |= line.get<std::string>().starts_with("settling_time.theta2");
+  EXPECT_TRUE(named) << json_out;
 }
 
 TEST_F(Report, ChromiumShowsTheReportWithTheMetrics) {
