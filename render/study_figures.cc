@@ -85,6 +85,23 @@ std::vector<double> jittered(const std::vector<std::pair<double, double>>& point
   return xs;
 }
 
+// An expectation's bounds on metric m: dashed lines from `from` to `to` across the plot (along
+// x, or along y where the metric is on the x axis), named in the legend beside the data's.
+void add_bounds(PlotSpec& p, const StudyFigureData& d, std::size_t m, double from, double to,
+                bool metric_on_x) {
+  if (m >= d.thresholds.size() || d.thresholds[m].empty() || p.curves.empty()) return;
+  p.curves.front().label = "variants";
+  for (double t : d.thresholds[m]) {
+    Curve bound;
+    bound.color = palette()[1];
+    bound.dashed = true;
+    bound.x = metric_on_x ? std::vector<double>{t, t} : std::vector<double>{from, to};
+    bound.y = metric_on_x ? std::vector<double>{from, to} : std::vector<double>{t, t};
+    bound.label = "expected bound " + number_text(t);
+    p.curves.push_back(bound);
+  }
+}
+
 PlotSpec against(const StudyFigureData& d, std::size_t m, std::size_t k, bool line) {
   PlotSpec p;
   p.x.label = key_shown(d, k);
@@ -108,21 +125,11 @@ PlotSpec against(const StudyFigureData& d, std::size_t m, std::size_t k, bool li
     if (line) c.x.push_back(x);
     c.y.push_back(y);
   }
-  // An expectation's bound: a dashed line across, named in the legend.
-  if (m < d.thresholds.size() && !d.thresholds[m].empty()) {
-    c.label = "variants";
+  p.curves.push_back(c);
+  if (!c.x.empty()) {
     const auto [lo, hi] = std::minmax_element(c.x.begin(), c.x.end());
-    for (double t : d.thresholds[m]) {
-      Curve bound;
-      bound.color = palette()[1];
-      bound.dashed = true;
-      bound.x = {c.x.empty() ? 0 : *lo, c.x.empty() ? 1 : *hi};
-      bound.y = {t, t};
-      bound.label = "expected bound " + number_text(t);
-      p.curves.push_back(bound);
-    }
+    add_bounds(p, d, m, *lo, *hi, false);
   }
-  p.curves.insert(p.curves.begin(), c);
   p.title = metric_shown(d, m) + without_text(without);
   return p;
 }
@@ -175,6 +182,7 @@ PlotSpec histogram(const StudyFigureData& d, std::size_t m) {
   c.x.push_back(start + bins * width);
   c.y.push_back(0);
   p.curves.push_back(c);
+  add_bounds(p, d, m, 0, *std::max_element(count.begin(), count.end()), true);
   return p;
 }
 
@@ -200,6 +208,7 @@ PlotSpec cdf(const StudyFigureData& d, std::size_t m) {
     c.y.push_back(f);
   }
   p.curves.push_back(c);
+  add_bounds(p, d, m, 0, 1, true);
   return p;
 }
 
