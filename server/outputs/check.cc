@@ -57,7 +57,13 @@ tl::expected<CheckOutcome, JobError> check_metrics(const nlohmann::json& metrics
     const std::string path(key.str());
     const auto metric = flat.find(path);
     if (metric == flat.end()) {
-      v.problem(key.source(), path, "no such metric in metrics.json",
+      // The closest path there is, as an unknown job key gets.
+      std::vector<std::string_view> paths;
+      for (const auto& [p, value] : flat) paths.push_back(p);
+      const std::string_view near = closest_name(path, paths);
+      v.problem(key.source(), path,
+                "no such metric in metrics.json" +
+                    (near.empty() ? std::string() : " (did you mean '" + std::string(near) + "'?)"),
                 "a dotted metric path such as settling_time.theta2, max_abs_after_settle.x, "
                 "lyapunov_check.passed");
       continue;

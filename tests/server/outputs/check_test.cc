@@ -54,6 +54,12 @@ TEST(Check, AnUnknownMetricNamesTheLine) {
   ASSERT_FALSE(out);
   EXPECT_EQ(out.error().problems.at(0).rfind("e.toml:2:1: setling.x: no such metric", 0), 0u)
       << out.error().message();
+  // One edit from a path there is: that path is suggested.
+  auto typo = check_metrics(kMetrics, "\"settling_time.theta22\" = { below = 1 }\n", "e.toml");
+  ASSERT_FALSE(typo);
+  EXPECT_NE(typo.error().message().find("(did you mean 'settling_time.theta2'?)"),
+            std::string::npos)
+      << typo.error().message();
 }
 
 TEST(Check, AnUnknownConditionSaysWhatIsAccepted) {
