@@ -481,6 +481,9 @@ PlotArea Plotter::draw_heatmap(const PlotSpec& spec) {
   for (const auto& row : h.z)
     for (double v : row)
       if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  // With a colour bar the cells' numbers are in its units (its label names the power of ten).
+  const double cell_scale =
+      h.value_label.empty() || !(lo <= hi) ? 1.0 : std::pow(10.0, -axis_exponent(lo, hi));
   // The text shrinks with the cells, and is left out where it cannot fit.
   const double cell_px = std::min((right - kLeft) * canvas_.width / std::max(nx, 1),
                                   (kTop - kBottom) * canvas_.height / std::max(ny, 1));
@@ -496,7 +499,7 @@ PlotArea Plotter::draw_heatmap(const PlotSpec& spec) {
               mglPoint(i + 0.5, j + 0.5), ("{x" + hex_rgb(c) + "}").c_str());
       if (!text) continue;
       char value[32];
-      std::snprintf(value, sizeof value, "%.4g", v);
+      std::snprintf(value, sizeof value, "%.4g", v * cell_scale);
       // Dark cells get white text (relative luminance below about 0.45).
       const double luminance = (0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]) / 255;
       const std::string font = std::string(luminance < 0.45 ? "{xffffff}" : "{x000000}") + ":C";
