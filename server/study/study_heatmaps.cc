@@ -93,6 +93,9 @@ std::vector<render::StudyHeatmap> study_heatmaps(const Study& study,
   for (std::size_t m = 0; m < metrics.size(); ++m) {
     std::vector<double> column(results.size());
     for (std::size_t i = 0; i < column.size(); ++i) column[i] = results[i][m];
+    // Nothing to draw, as the figures per metric leave such a metric out.
+    if (std::none_of(column.begin(), column.end(), [](double x) { return std::isfinite(x); }))
+      continue;
     const MetricLabel label = metric_label(metrics[m]);
     for (std::size_t a = 0; a < axes.size(); ++a) {
       for (std::size_t b = a + 1; b < axes.size(); ++b) {

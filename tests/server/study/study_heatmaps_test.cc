@@ -51,6 +51,9 @@ TEST(StudyHeatmaps, TwoGridAxesGiveOneHeatmapAMetricAndThreeGiveTheWorstAndBestO
   EXPECT_EQ(six[0].z, (std::vector<std::vector<double>>{{2, 5}, {8, 11}}));
   EXPECT_EQ(six[1].z, (std::vector<std::vector<double>>{{0, 3}, {6, 9}}));
   EXPECT_NE(six[0].title.find("worst (largest) over vehicle.load"), std::string::npos);
+  // A metric no variant has a number for gets none.
+  const std::vector<std::vector<double>> none(12, std::vector<double>{NAN});
+  EXPECT_TRUE(study_heatmaps(three, {"settling_time.theta2"}, none, nullptr).empty());
 }
 
 TEST(StudyHeatmaps, ARandomAxisIsShownInBinsWithTheVariantsEachHolds) {
