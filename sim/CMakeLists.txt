@@ -9,6 +9,8 @@ add_library(boomsim_sim
   controller.cc
   plugin_law.cc
   actuators.cc
+  hydraulics.cc
+  hydraulic_checks.cc
   sensors.cc
   disturbance.cc
   envelope.cc
@@ -34,4 +36,4 @@ target_include_directories(boomsim_sim PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SO
 target_link_libraries(boomsim_sim
   PUBLIC Eigen3::Eigen tl::expected
   PRIVATE SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
-          OpenSSL::Crypto ${CMAKE_DL_LIBS})
+          SUNDIALS::sunlinsoldense OpenSSL::Crypto ${CMAKE_DL_LIBS})

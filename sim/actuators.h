@@ -1,18 +1,26 @@
-// The joint drives between the controller and the plant: torque saturation, and (fed by a sampled
+// The joint drives between the controller and the plant (torque drives here; cylinders in
+// sim/hydraulics.h): torque saturation, and (fed by a sampled
 // controller) a first-order lag with a slew-rate limit, solved in closed form between the
 // controller's ticks, so the plant keeps its 12 states and no step crosses a kink.
 #pragma once
 
 #include <array>
 
+#include "sim/hydraulics.h"
+
 namespace boomsim::sim {
 
-// 0 (the default) means "none" for every field.
+// 0 (the default) means "none" for every torque field; `kind = hydraulic` drives the joints by
+// cylinders instead (sim/hydraulics.h), and the torque fields are then unused.
 struct ActuatorSettings {
+  ActuatorKind kind = ActuatorKind::torque;
+  HydraulicSettings hydraulic;                  // kind hydraulic only
   std::array<double, 2> torque_limit = {0, 0};  // |Q_j| at most this [N m]
   std::array<double, 2> rate_limit = {0, 0};    // |dQ_j/dt| at most this [N m/s]; needs bandwidth
   std::array<double, 2> bandwidth = {0, 0};     // 1 / time constant of the drive's lag [rad/s]
 
+  bool hydraulic_drive() const { return kind == ActuatorKind::hydraulic; }
+  // Torque drives with a limit, a lag or a slew.
   bool any() const {
     for (int j = 0; j < 2; ++j) {
       if (torque_limit[j] > 0 || rate_limit[j] > 0 || bandwidth[j] > 0) return true;

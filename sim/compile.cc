@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "sim/controller.h"
+#include "sim/hydraulic_checks.h"
 #include "sim/integrators.h"
 #include "sim/method_choice.h"
 #include "sim/model.h"
@@ -487,6 +488,7 @@ Compiled compile(const Draft& draft, const CompileOptions& options) {
   check_sampling(sc, options, problems);
   check_controller(sc, draft.delay, problems);
   check_drives(sc, problems);
+  check_hydraulics(sc, problems);
   check_sensors(sc, problems);
   check_disturbance(sc, problems);
   check_chassis(sc, problems);

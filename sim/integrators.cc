@@ -7,11 +7,13 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <numbers>
 
 #include <arkode/arkode_butcher_erk.h>
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include "sim/second_order_solver.h"
@@ -93,15 +95,67 @@ Vector6 ClosedLoop::plant_acceleration(double t, const Vector6& x1, const Vector
   return plant().accelerations(x1, x2, Q);
 }
 
+State ClosedLoop::initial_state() {
+  State y(size());
+  y.head<6>() = scenario->initial.x1;
+  y.segment<6>(6) = scenario->initial.x2;
+  if (!hydraulic()) return y;
+  const HydraulicSettings& h = scenario->actuators.hydraulic;
+  y.segment<4>(12) = holding_pressures(plant().parameters(), h, scenario->initial.x1);
+  y.tail<2>().setZero();
+  // The spools start at their first command, as if the loop had been running before t = 0.
+  y.tail<2>() = hydraulics(0.0, y.data()).spool_command;
+  return y;
+}
+
+HydraulicsNow ClosedLoop::hydraulics(double t, const double* y) const {
+  const Eigen::Map<const Eigen::Matrix<double, 12 + kHydraulicStates, 1>> state(y);
+  const Vector6 x1 = state.head<6>(), x2 = state.segment<6>(6);
+  const HydraulicSettings& h = scenario->actuators.hydraulic;
+  HydraulicsNow now;
+  now.state.pressures = state.segment<4>(12);
+  now.state.spool = state.tail<2>();
+  if (scenario->sampled()) {
+    now.spool_command = spool_command;
+    now.joint_command = command.head<2>();
+  } else {
+    const ReferenceSample ref = evaluate(scenario->reference, t);
+    now.joint_command = commanded(x1, x2, ref, t).head<2>();
+    now.spool_command =
+        spool_commands(plant().parameters(), h, x1, now.joint_command, now.state.pressures, ref);
+  }
+  now.forces = hydraulic_forces(plant().parameters(), h, x1, x2, now.state);
+  return now;
+}
+
+void ClosedLoop::update_spools(double t, const State& y) {
+  const ReferenceSample ref = evaluate(scenario->reference, t);
+  spool_command = spool_commands(plant().parameters(), scenario->actuators.hydraulic, y.head<6>(),
+                                 command.head<2>(), y.segment<4>(12), ref);
+}
+
 bool ClosedLoop::rate(double t, const double* y, double* ydot) {
   const Eigen::Map<const Vector12> state(y);
   Eigen::Map<Vector12> out(ydot);
   out.head<6>() = state.tail<6>();
-  // A sampled law is evaluated at its ticks only: between them nothing needs the reference.
-  const ReferenceSample ref =
-      scenario->sampled() ? ReferenceSample{} : evaluate(scenario->reference, t);
-  out.tail<6>() = acceleration(t, state.head<6>(), state.tail<6>(), ref);
-  if (out.allFinite()) return true;
+  if (hydraulic()) {
+    const HydraulicsNow now = hydraulics(t, y);
+    for (int j = 0; j < 2; ++j)
+      peak_applied[j] = std::max(peak_applied[j], std::abs(now.forces.Q[j]));
+    out.tail<6>() = plant_acceleration(t, state.head<6>(), state.tail<6>(), now.forces.Q);
+    Eigen::Map<Eigen::Matrix<double, kHydraulicStates, 1>> rest(ydot + 12);
+    const double spool_rate =
+        2 * std::numbers::pi * scenario->actuators.hydraulic.supply.valve_bandwidth;
+    rest.head<4>() = now.forces.pressure_rate;
+    rest.tail<2>() = spool_rate * (now.spool_command - now.state.spool);
+    if (out.allFinite() && rest.allFinite()) return true;
+  } else {
+    // A sampled law is evaluated at its ticks only: between them nothing needs the reference.
+    const ReferenceSample ref =
+        scenario->sampled() ? ReferenceSample{} : evaluate(scenario->reference, t);
+    out.tail<6>() = acceleration(t, state.head<6>(), state.tail<6>(), ref);
+    if (out.allFinite()) return true;
+  }
   if (std::string fault = controller.fault(); !fault.empty()) {
     rhs_error = std::move(fault);
     return false;
@@ -211,20 +265,28 @@ class Cvode final : public Integrator {
   static tl::expected<std::unique_ptr<Integrator>, std::string> create(const MethodUsed& method,
                                                                        const SolverSettings& cfg,
                                                                        ClosedLoop& loop,
-                                                                       const Vector12& y0,
+                                                                       const State& y0,
                                                                        double first_stop) {
     std::unique_ptr<Cvode> c(new Cvode(loop));
     if (!c->context_.ctx) return tl::unexpected(std::string("SUNContext_Create failed"));
-    c->y_.reset(N_VNew_Serial(12, c->context_.ctx));
-    c->dense_.reset(N_VNew_Serial(12, c->context_.ctx));
-    c->J_.reset(SUNDenseMatrix(12, 12, c->context_.ctx));
-    c->solver_.reset(make_second_order_solver(c->context_.ctx));
+    // The 12 states of the booms alone: the Newton systems as 6x6 ones (second_order_solver.h);
+    // with the hydraulics' states, CVODE's dense solver on its own difference-quotient Jacobian.
+    const auto n = static_cast<sunindextype>(y0.size());
+    const bool second_order = n == 12;
+    c->y_.reset(N_VNew_Serial(n, c->context_.ctx));
+    c->dense_.reset(N_VNew_Serial(n, c->context_.ctx));
+    c->J_.reset(SUNDenseMatrix(n, n, c->context_.ctx));
+    if (second_order) {
+      c->solver_.reset(make_second_order_solver(c->context_.ctx));
+    } else if (c->y_ && c->J_) {
+      c->solver_.reset(SUNLinSol_Dense(c->y_.get(), c->J_.get(), c->context_.ctx));
+    }
     c->mem_ =
         CVodeCreate(method.method == IntegrationMethod::bdf ? CV_BDF : CV_ADAMS, c->context_.ctx);
     if (!c->y_ || !c->dense_ || !c->J_ || !c->solver_ || !c->mem_)
       return tl::unexpected(std::string("could not create the CVODE solver"));
     c->data_.mem = c->mem_;
-    Eigen::Map<Vector12>(N_VGetArrayPointer(c->y_.get())) = y0;
+    Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(c->y_.get()), n) = y0;
     void* mem = c->mem_;
     int flag = CVodeInit(mem, rhs, 0.0, c->y_.get());
     if (flag == CV_SUCCESS) flag = CVodeSetUserData(mem, &c->data_);
@@ -232,7 +294,7 @@ class Cvode final : public Integrator {
     if (flag == CV_SUCCESS) flag = CVodeSStolerances(mem, cfg.rtol, cfg.atol);
     if (flag == CV_SUCCESS) flag = CVodeSetMaxOrd(mem, method.max_order);
     if (flag == CV_SUCCESS) flag = CVodeSetLinearSolver(mem, c->solver_.get(), c->J_.get());
-    if (flag == CV_SUCCESS) flag = CVodeSetJacFn(mem, cvode_jacobian);
+    if (flag == CV_SUCCESS && second_order) flag = CVodeSetJacFn(mem, cvode_jacobian);
     if (flag == CV_SUCCESS) flag = CVodeSetStopTime(mem, first_stop);
     if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(mem, cfg.max_steps);
     if (flag == CV_SUCCESS && cfg.max_step > 0) flag = CVodeSetMaxStep(mem, cfg.max_step);
@@ -269,10 +331,11 @@ class Cvode final : public Integrator {
     return {};
   }
 
-  tl::expected<void, std::string> dense(double t, Vector12& y) override {
+  tl::expected<void, std::string> dense(double t, State& y) override {
     const int flag = CVodeGetDky(mem_, t, 0, dense_.get());
     if (flag != CV_SUCCESS) return tl::unexpected("CVodeGetDky: " + name(flag));
-    y = Eigen::Map<const Vector12>(N_VGetArrayPointer(dense_.get()));
+    y = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(dense_.get()),
+                                          N_VGetLength(dense_.get()));
     return {};
   }
 
@@ -333,14 +396,17 @@ struct TableDeleter {
   void operator()(ARKodeButcherTableMem* t) const { ARKodeButcherTable_Free(t); }
 };
 
+template <int N>
 class ExplicitRungeKutta final : public Integrator {
+  using Vec = Eigen::Matrix<double, N, 1>;
+
  public:
   static constexpr int kMaxStages = 13;
 
   static tl::expected<std::unique_ptr<Integrator>, std::string> create(const MethodUsed& method,
                                                                        const SolverSettings& cfg,
                                                                        ClosedLoop& loop,
-                                                                       const Vector12& y0,
+                                                                       const State& y0,
                                                                        double first_stop) {
     std::unique_ptr<ARKodeButcherTableMem, TableDeleter> table(
         ARKodeButcherTable_LoadERK(table_id(method.erk_table)));
@@ -366,7 +432,7 @@ class ExplicitRungeKutta final : public Integrator {
       // Less than a few ulps of t: no step can be taken any more.
       if (h < 16 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t_)))
         return tl::unexpected(fail_message("the step size fell below the resolution of t"));
-      Vector12 y_new, error;
+      Vec y_new, error;
       if (!attempt(t_, y_, f_, h, y_new, &error)) {
         // A right-hand side that is not finite: retry with a quarter of the step, a few times.
         ++error_test_fails_;
@@ -382,7 +448,7 @@ class ExplicitRungeKutta final : public Integrator {
         h_ = h * std::max(0.2, kSafety * std::pow(std::isfinite(e) ? e : 1e10, -1.0 / (p_ + 1)));
         continue;
       }
-      Vector12 f_new;
+      Vec f_new;
       if (fsal_) {
         f_new = k_[stages_ - 1];
       } else {
@@ -427,7 +493,8 @@ class ExplicitRungeKutta final : public Integrator {
 
   // The state at t inside the last step: a step of the same method from the step's start, so the
   // samples are as accurate as the steps and never change them.
-  tl::expected<void, std::string> dense(double t, Vector12& y) override {
+  tl::expected<void, std::string> dense(double t, State& y) override {
+    y.resize(N);
     if (t == t_) {
       y = y_;
       return {};
@@ -437,8 +504,10 @@ class ExplicitRungeKutta final : public Integrator {
       y = y_previous_;
       return {};
     }
-    if (!attempt(t_previous_, y_previous_, f_previous_, t - t_previous_, y, nullptr))
+    Vec at;
+    if (!attempt(t_previous_, y_previous_, f_previous_, t - t_previous_, at, nullptr))
       return tl::unexpected(fail_message("the right-hand side refused at a sample"));
+    y = at;
     return {};
   }
 
@@ -472,11 +541,10 @@ class ExplicitRungeKutta final : public Integrator {
   }
 
   // One step of size h from (t, y) with f = ẏ there; `error` (if asked) the embedded difference.
-  bool attempt(double t, const Vector12& y, const Vector12& f, double h, Vector12& y_new,
-               Vector12* error) {
+  bool attempt(double t, const Vec& y, const Vec& f, double h, Vec& y_new, Vec* error) {
     k_[0] = f;
     for (int i = 1; i < stages_; ++i) {
-      Vector12 yi = y;
+      Vec yi = y;
       for (int j = 0; j < i; ++j) {
         if (a_[i][j] != 0) yi.noalias() += (h * a_[i][j]) * k_[j];
       }
@@ -497,23 +565,23 @@ class ExplicitRungeKutta final : public Integrator {
   }
 
   // The weighted RMS norm of CVODE and ARKODE, weights 1 / (rtol max(|y|, |y_new|) + atol).
-  double error_norm(const Vector12& error, const Vector12& y, const Vector12& y_new) const {
-    const Vector12 scale = (rtol_ * y.cwiseAbs().cwiseMax(y_new.cwiseAbs()).array() + atol_);
-    return std::sqrt(error.cwiseQuotient(scale).squaredNorm() / 12.0);
+  double error_norm(const Vec& error, const Vec& y, const Vec& y_new) const {
+    const Vec scale = (rtol_ * y.cwiseAbs().cwiseMax(y_new.cwiseAbs()).array() + atol_);
+    return std::sqrt(error.cwiseQuotient(scale).squaredNorm() / N);
   }
 
   // The usual starting step: h0 from |y| and |ẏ|, then checked against the second derivative.
   double initial_step() {
-    const Vector12 scale = rtol_ * y_.cwiseAbs().array() + atol_;
-    const double d0 = std::sqrt(y_.cwiseQuotient(scale).squaredNorm() / 12.0);
-    const double d1 = std::sqrt(f_.cwiseQuotient(scale).squaredNorm() / 12.0);
+    const Vec scale = rtol_ * y_.cwiseAbs().array() + atol_;
+    const double d0 = std::sqrt(y_.cwiseQuotient(scale).squaredNorm() / N);
+    const double d1 = std::sqrt(f_.cwiseQuotient(scale).squaredNorm() / N);
     double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
     h0 = std::min(h0, end_);
-    const Vector12 y1 = y_ + h0 * f_;
-    Vector12 f1;
+    const Vec y1 = y_ + h0 * f_;
+    Vec f1;
     ++rhs_evals_;
     if (!loop_->rate(h0, y1.data(), f1.data())) return h0 * 1e-3;
-    const double d2 = std::sqrt((f1 - f_).cwiseQuotient(scale).squaredNorm() / 12.0) / h0;
+    const double d2 = std::sqrt((f1 - f_).cwiseQuotient(scale).squaredNorm() / N) / h0;
     const double h1 = std::max(d1, d2) <= 1e-15 ? std::max(1e-6, h0 * 1e-3)
                                                 : std::pow(0.01 / std::max(d1, d2), 1.0 / (q_ + 1));
     return std::min({100 * h0, h1, end_});
@@ -531,21 +599,26 @@ class ExplicitRungeKutta final : public Integrator {
   double a_[kMaxStages][kMaxStages] = {}, b_[kMaxStages] = {}, c_[kMaxStages] = {},
          e_[kMaxStages] = {};
   bool fsal_ = false;
-  Vector12 k_[kMaxStages];
+  Vec k_[kMaxStages];
   double t_ = 0, h_ = 0, last_h_ = 0, previous_error_ = 1e-4;
-  Vector12 y_ = Vector12::Zero(), f_ = Vector12::Zero();
+  Vec y_ = Vec::Zero(), f_ = Vec::Zero();
   double t_previous_ = 0;
-  Vector12 y_previous_ = Vector12::Zero(), f_previous_ = Vector12::Zero();
+  Vec y_previous_ = Vec::Zero(), f_previous_ = Vec::Zero();
   long steps_ = 0, rhs_evals_ = 0, error_test_fails_ = 0;
 };
 
 }  // namespace
 
 tl::expected<std::unique_ptr<Integrator>, std::string> make_integrator(
-    const MethodUsed& method, const SolverSettings& settings, ClosedLoop& loop, const Vector12& y0,
+    const MethodUsed& method, const SolverSettings& settings, ClosedLoop& loop, const State& y0,
     double first_stop) {
-  if (method.method == IntegrationMethod::erk)
-    return ExplicitRungeKutta::create(method, settings, loop, y0, first_stop);
+  if (y0.size() != loop.size())
+    return tl::unexpected(std::string("the initial state does not have the loop's size"));
+  if (method.method == IntegrationMethod::erk) {
+    if (y0.size() == 12)
+      return ExplicitRungeKutta<12>::create(method, settings, loop, y0, first_stop);
+    return ExplicitRungeKutta<kMaxStates>::create(method, settings, loop, y0, first_stop);
+  }
   return Cvode::create(method, settings, loop, y0, first_stop);
 }
 

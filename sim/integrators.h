@@ -13,6 +13,7 @@
 
 #include "sim/actuators.h"
 #include "sim/controller.h"
+#include "sim/hydraulics.h"
 #include "sim/model.h"
 #include "sim/simulate.h"
 
@@ -20,9 +21,22 @@ namespace boomsim::sim {
 
 using Vector12 = Eigen::Matrix<double, 12, 1>;
 using Matrix12 = Eigen::Matrix<double, 12, 12>;
+// The integrated state: x1, x2 and, with hydraulic drives, the chamber pressures and spools
+// (sim/hydraulics.h), on the stack whatever its size.
+inline constexpr int kMaxStates = 12 + kHydraulicStates;
+using State = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxStates, 1>;
+
+// What the hydraulics do at one state (ClosedLoop::hydraulics).
+struct HydraulicsNow {
+  HydraulicState state;
+  HydraulicForces forces;
+  Eigen::Vector2d spool_command = Eigen::Vector2d::Zero();
+  Eigen::Vector2d joint_command = Eigen::Vector2d::Zero();  // the law's U1, U2
+};
 
 // y = [x1; x2], ẏ = [x2; a(t, x1, x2)] with a the plant's accelerations under the controller's
-// forces as the drives deliver them, and the wind's.
+// forces as the drives deliver them, and the wind's. With hydraulic drives y continues with
+// p1A, p1B, p2A, p2B and the spools u1, u2: the cylinders' forces are the plant's Q.
 struct ClosedLoop {
   const Scenario* scenario;
   std::vector<BoomModel> plants;  // [0] the vehicle, then its load after each payload step
@@ -34,9 +48,21 @@ struct ClosedLoop {
   std::array<Drive, 2> drives;
   std::string rhs_error;  // why the right-hand side refused, where it did (a plug-in's fault)
   mutable std::array<double, 2> peak_applied = {0, 0};
+  // Hydraulic drives under a sampled controller: the inner loop's spool commands, held.
+  Eigen::Vector2d spool_command = Eigen::Vector2d::Zero();
 
   explicit ClosedLoop(const Scenario& s);
   const BoomModel& plant() const { return plants[plant_index]; }
+  bool hydraulic() const { return scenario->actuators.hydraulic_drive(); }
+  // The size of the integrated state: 12, or 18 with hydraulic drives.
+  int size() const { return hydraulic() ? 12 + kHydraulicStates : 12; }
+  // The state at t = 0: the scenario's x1, x2 and, with cylinders, the pressures that hold the
+  // initial pose at rest with the spools at their first command.
+  State initial_state();
+  // The cylinders at t with state y (hydraulic drives only).
+  HydraulicsNow hydraulics(double t, const double* y) const;
+  // A sampled controller's inner loop at t: the spool commands from the command in force.
+  void update_spools(double t, const State& y);
   // The law's command from what it sees of the state (continuous control: the chord angles or
   // the root tangents, never noise: a sampled controller measures through Sensors).
   Vector6 commanded(const Vector6& x1, const Vector6& x2, const ReferenceSample& ref,
@@ -82,14 +108,14 @@ class Integrator {
   // method only keeps its step size).
   virtual tl::expected<void, std::string> restart(double next_stop) = 0;
   // The state at t within the last step, from the method's own interpolant.
-  virtual tl::expected<void, std::string> dense(double t, Vector12& y) = 0;
+  virtual tl::expected<void, std::string> dense(double t, State& y) = 0;
   virtual void statistics(SolverStatistics& st) const = 0;
 };
 
 // `method` is resolved (never automatic); the first stop time is `first_stop`. `loop` must
 // outlive the integrator.
 tl::expected<std::unique_ptr<Integrator>, std::string> make_integrator(
-    const MethodUsed& method, const SolverSettings& settings, ClosedLoop& loop, const Vector12& y0,
+    const MethodUsed& method, const SolverSettings& settings, ClosedLoop& loop, const State& y0,
     double first_stop);
 
 }  // namespace boomsim::sim

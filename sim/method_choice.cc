@@ -50,6 +50,7 @@ LoopSpectrum loop_spectrum(const Scenario& scenario, const ClosedLoop& loop) {
   Vector12 ydot;
   ClosedLoop probe = loop;  // rate() may record an error; the caller's loop stays clean
   LoopSpectrum out;
+  if (loop.hydraulic()) return out;  // the 12 states of the booms only: not built for cylinders
   if (!probe.rate(0.0, y.data(), ydot.data())) return out;
   // The loop's Jacobian by central differences (sim/linearize.h, with its accuracy): the
   // solver's forward ones (√ε / w_j, w_j up to 1/atol) are far too small for a spectrum. That
@@ -93,6 +94,12 @@ MethodUsed resolve_method(const Scenario& scenario, const ClosedLoop& loop) {
     m.method = cfg.method;
     m.max_order = highest(cfg.method);
     m.reason = "named by the job";
+    return m;
+  }
+  if (scenario.actuators.hydraulic_drive()) {
+    m.method = IntegrationMethod::bdf;
+    m.max_order = highest(m.method);
+    m.reason = "bdf: hydraulic drives (the oil columns, orifices, relief and end stops are stiff)";
     return m;
   }
   if (scenario.sampled()) {

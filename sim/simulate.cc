@@ -20,17 +20,39 @@
 namespace boomsim::sim {
 namespace {
 
-Sample make_sample(const ClosedLoop& loop, double t, const Vector12& state) {
+// The cylinders at a sample, and their generalized forces.
+HydraulicSample hydraulic_sample(const HydraulicsNow& now) {
+  HydraulicSample h;
+  h.length = now.forces.length;
+  h.speed = now.forces.speed;
+  h.pressures = now.state.pressures;
+  h.spool = now.state.spool;
+  h.spool_command = now.spool_command;
+  h.force = now.forces.force;
+  h.supply_power = now.forces.supply_power;
+  for (int j = 0; j < 2; ++j)
+    h.relief_flow[j] = now.forces.relief_flow[2 * j] + now.forces.relief_flow[2 * j + 1];
+  return h;
+}
+
+Sample make_sample(const ClosedLoop& loop, double t, const State& state) {
   const Scenario& s = *loop.scenario;
   Sample out;
   out.t = t;
   out.x1 = state.head<6>();
-  out.x2 = state.tail<6>();
+  out.x2 = state.segment<6>(6);
   const ReferenceSample ref = evaluate(s.reference, t);
   out.r = ref.r;
-  out.Q = loop.applied(t, out.x1, out.x2, ref);
-  out.Q_cmd = (s.sampled() ? loop.command : loop.commanded(out.x1, out.x2, ref, t)).head<2>();
-  out.limits = loop.limits(t, out.Q_cmd);
+  if (loop.hydraulic()) {
+    const HydraulicsNow now = loop.hydraulics(t, state.data());
+    out.Q = now.forces.Q;
+    out.Q_cmd = now.joint_command;
+    out.hydraulic = hydraulic_sample(now);
+  } else {
+    out.Q = loop.applied(t, out.x1, out.x2, ref);
+    out.Q_cmd = (s.sampled() ? loop.command : loop.commanded(out.x1, out.x2, ref, t)).head<2>();
+    out.limits = loop.limits(t, out.Q_cmd);
+  }
   if (s.disturbance.windy())
     out.Q_disturbance = wind_forces(s.disturbance, s.vehicle, t, out.x1, out.x2, &out.wind_force);
   out.load = loop.plant().parameters().load;
@@ -76,10 +98,14 @@ class Events {
 
   // The state at t = 0: a sampled controller's first command is in force from the start, the
   // drives holding it already (as if the loop had been running before t = 0).
-  void start(const Vector12& y0) {
+  void start(State& y0) {
     if (!s_.sampled()) return;
     const Vector6 first = tick(0.0, y0);
     loop_.apply(0.0, first);
+    if (loop_.hydraulic()) {
+      loop_.update_spools(0.0, y0);
+      y0.tail<2>() = loop_.spool_command;
+    }
     for (int j = 0; j < 2; ++j) {
       const double held = saturate(first[j], s_.actuators.torque_limit[j]);
       loop_.drives[j].start(0.0, held, held);
@@ -89,7 +115,7 @@ class Events {
 
   // What happens at t (a stop time reached, the state y there): payload steps, then a tick, then
   // the commands that arrive.
-  void handle(double t, const Vector12& y) {
+  void handle(double t, const State& y) {
     while (next_payload_ < s_.disturbance.payload_steps.size() &&
            s_.disturbance.payload_steps[next_payload_].time <= t + tolerance_) {
       PayloadChange change;
@@ -103,14 +129,18 @@ class Events {
       out_.payload_changes.push_back(change);
     }
     if (s_.sampled()) {
+      bool inner = false;  // the inner loop runs at each tick and at each command's arrival
       while (tick_time(next_tick_) <= t + tolerance_) {
         pending_.push_back({tick_time(next_tick_) + s_.sampled()->delay, tick(t, y)});
         ++next_tick_;
+        inner = true;
       }
       while (!pending_.empty() && pending_.front().first <= t + tolerance_) {
         loop_.apply(t, pending_.front().second);
         pending_.pop_front();
+        inner = true;
       }
+      if (inner && loop_.hydraulic()) loop_.update_spools(t, y);
     }
   }
 
@@ -132,14 +162,14 @@ class Events {
  private:
   double tick_time(long k) const { return static_cast<double>(k) * s_.sampled()->period; }
 
-  double energy(const Vector12& y) const {
-    return loop_.plant().kinetic_energy(y.head<6>(), y.tail<6>()) +
+  double energy(const State& y) const {
+    return loop_.plant().kinetic_energy(y.head<6>(), y.segment<6>(6)) +
            loop_.plant().potential_energy(y.head<6>());
   }
 
   // The controller samples the state at t: what it sees (recorded), and what it commands.
-  Vector6 tick(double t, const Vector12& y) {
-    Vector6 x1 = y.head<6>(), x2 = y.tail<6>();
+  Vector6 tick(double t, const State& y) {
+    Vector6 x1 = y.head<6>(), x2 = y.segment<6>(6);
     sensors_.measure(x1, x2);
     if (s_.sensors.any()) out_.measured.push_back({t, x1, x2});
     ++out_.stats.controller_ticks;
@@ -189,6 +219,15 @@ tl::unexpected<SimulationError> failure(const ClosedLoop* loop, std::string mess
   return tl::unexpected(SimulationError{std::move(message), t});
 }
 
+// Each cylinder's hydraulic mode at the initial pose, and the force gain in use.
+void record_hydraulic_modes(const Scenario& s, Trajectory& out) {
+  out.hydraulic = true;
+  const HydraulicSettings& h = s.actuators.hydraulic;
+  const auto modes = hydraulic_modes(s.vehicle, h, s.initial.x1[kTheta1], s.initial.x1[kTheta2]);
+  for (int j = 0; j < 2; ++j)
+    out.hydraulic_modes[j] = {modes[j].stiffness, modes[j].mass, modes[j].omega, h.force_gain[j]};
+}
+
 }  // namespace
 
 std::size_t sample_count(const SolverSettings& solver) {
@@ -214,8 +253,9 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
 
   ClosedLoop loop(scenario);
   running = &loop;
-  const Vector12 y0 = (Vector12() << scenario.initial.x1, scenario.initial.x2).finished();
+  State y0 = loop.initial_state();
   Trajectory out;
+  if (loop.hydraulic()) record_hydraulic_modes(scenario, out);
   out.vehicle = scenario.vehicle;
   if (const PlatformPath* path = scenario.reference.path()) out.waypoints = path->waypoints;
   Events events(scenario, loop, out);
@@ -246,20 +286,20 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
   EnvelopeMonitor envelope(scenario.envelope, scenario.joint_ranges, scenario.vehicle,
                            scenario.chassis.given());
   bool outside = false;  // on_violation = "stop": the envelope ends the run at this sample
-  auto record = [&](double ts, const Vector12& state) {
+  auto record = [&](double ts, const State& state) {
     if (outside) return;
     const double interval = out.samples.empty() ? 0.0 : ts - out.samples.back().t;
     out.samples.push_back(make_sample(loop, ts, state));
     outside = envelope.observe(out.samples.back(), interval);
     if (!scenario.sampled() && scenario.sensors.any()) {
-      MeasuredSample m{ts, state.head<6>(), state.tail<6>()};
+      MeasuredSample m{ts, state.head<6>(), state.segment<6>(6)};
       root_tangent(scenario.vehicle, m.x1, m.x2);
       out.measured.push_back(m);
     }
   };
   record(0.0, y0);
 
-  Vector12 dense_state;
+  State dense_state;
   std::size_t next = 1;
   int reported_percent = -1;
   double t = 0;
@@ -295,7 +335,7 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
       ++next;
     }
     if (at_stop) {
-      Vector12 y;
+      State y;
       if (auto d = integrator.dense(t, y); !d) return fail(d.error(), t);
       events.handle(t, y);
       if (std::string fault = loop.controller.fault(); !fault.empty()) return fail(fault, t);

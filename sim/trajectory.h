@@ -13,6 +13,18 @@
 
 namespace boomsim::sim {
 
+// The cylinders at a sample (hydraulic drives only).
+struct HydraulicSample {
+  Eigen::Vector2d length = Eigen::Vector2d::Zero();         // L1, L2 pin to pin [m]
+  Eigen::Vector2d speed = Eigen::Vector2d::Zero();          // L̇1, L̇2 [m/s]
+  Eigen::Vector4d pressures = Eigen::Vector4d::Zero();      // p1A, p1B, p2A, p2B [Pa]
+  Eigen::Vector2d spool = Eigen::Vector2d::Zero();          // u1, u2 in [−1, 1]
+  Eigen::Vector2d spool_command = Eigen::Vector2d::Zero();  // the inner loop's
+  Eigen::Vector2d force = Eigen::Vector2d::Zero();          // F1, F2 along the cylinders [N]
+  Eigen::Vector2d supply_power = Eigen::Vector2d::Zero();   // from the pump, less to tank [W]
+  Eigen::Vector2d relief_flow = Eigen::Vector2d::Zero();    // both chambers' [m³/s]
+};
+
 struct Sample {
   double t = 0;
   Vector6 x1 = Vector6::Zero();  // θ1 θ2 q11 q12 q21 q22
@@ -40,6 +52,15 @@ struct Sample {
   Eigen::Vector2d platform_ref = Eigen::Vector2d::Zero();  // platform position of the reference
   double energy = 0;                                       // plant's kinetic + potential energy [J]
   double lyapunov = 0;                                     // V2 = ½ z1ᵀz1 + ½ z2ᵀz2
+  HydraulicSample hydraulic;                               // zeros without cylinders
+};
+
+// A cylinder's hydraulic mode at the initial pose (sim/hydraulics.h HydraulicMode).
+struct HydraulicModeAtStart {
+  double stiffness = 0;   // [N/m]
+  double mass = 0;        // [kg]
+  double omega = 0;       // [rad/s]
+  double force_gain = 0;  // the inner loop's gain in use [1/N]
 };
 
 // Sample::limits: which drive limit binds at the sample.
@@ -135,6 +156,8 @@ struct Trajectory {
   SolverStatistics stats;
   MethodUsed method;
   EnvelopeOutcome envelope;  // the limits crossed; stopped: the run ended at the first
+  bool hydraulic = false;    // the joints are driven by cylinders: Sample::hydraulic is set
+  HydraulicModeAtStart hydraulic_modes[2];
 };
 
 }  // namespace boomsim::sim

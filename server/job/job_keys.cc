@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "server/job/job_key_makers.h"
+#include "server/job/job_keys_actuators.h"
 #include "server/job/key_slots.h"
 
 namespace boomsim::server {
@@ -47,7 +48,7 @@ constexpr std::string_view kSampled = "needs `sample_period` > 0";
 
 // In the order the parser lists a table's keys; a key whose meaning, unit or message differs by
 // kind has a row for each (reference.start_time, controller.kp).
-constexpr JobKey kJobKeys[] = {
+constexpr JobKey kKeysBeforeActuators[] = {
     custom("", "name", field<&Job::name>, "`\"paper\"`", "names the output folder")
         .accepted(kNameRule),
     custom("", "outputs", field<&Job::outputs>, "`[\"csv\", \"figures\", \"video\", \"report\"]`",
@@ -315,17 +316,10 @@ constexpr JobKey kJobKeys[] = {
            "numbers handed to the plug-in's create, in key order (by name)")
         .kinds("plugin")
         .accepted("a table of names to finite numbers"),
-    number_pair("actuators", "torque_limit", field<&sim::ActuatorSettings::torque_limit>, kTorque,
-                "N m", "`[0, 0]`", "saturation of the commanded Q1, Q2 (0: none)",
-                "a joint torque limit in N m, 0 for none", "[Q1max, Q2max]"),
-    number_pair("actuators", "rate_limit", field<&sim::ActuatorSettings::rate_limit>, kTorqueRate,
-                "N m/s", "`[0, 0]`", "slew-rate limit of the drive (0: none)",
-                "a slew-rate limit in N m/s, 0 for none", "[joint1, joint2]")
-        .rule("needs the joint's `bandwidth`"),
-    number_pair("actuators", "bandwidth", field<&sim::ActuatorSettings::bandwidth>, kBandwidth,
-                "rad/s", "`[0, 0]`", "a first-order lag of the drive (0: none)",
-                "the drive's lag bandwidth in rad/s, 0 for none", "[joint1, joint2]")
-        .rule(kSampled),
+};
+
+// [sensors] on, then the rest of the sections.
+constexpr JobKey kKeysAfterActuators[] = {
     inline_table("sensors", "sigma", "`{ theta = 0, theta_dot = 0, q = 0, q_dot = 0 }`",
                  "white Gaussian noise on angles, their rates, modal coordinates (strain gauges) "
                  "and theirs, one draw per controller sample")
@@ -559,6 +553,16 @@ constexpr JobKey kJobKeys[] = {
         .comment("below 1 the paths show through the basket")
         .read_rank(2),
 };
+
+template <std::size_t... N>
+constexpr auto concatenated(const JobKey (&... parts)[N]) {
+  std::array<JobKey, (N + ...)> out{};
+  std::size_t at = 0;
+  ((std::copy(std::begin(parts), std::end(parts), out.begin() + at), at += N), ...);
+  return out;
+}
+
+constexpr auto kJobKeys = concatenated(kKeysBeforeActuators, kActuatorKeys, kKeysAfterActuators);
 
 constexpr JobSection kJobSections[] = {
     {"vehicle", "", "the plant"},

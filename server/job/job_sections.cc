@@ -178,8 +178,31 @@ void read_controller(Validator& v, const toml::table& t, const JobContext& conte
   draft.kd_given = baseline && t.get("kd") != nullptr;
 }
 
+// Hydraulic drives: both cylinders with every key (no geometry has a sensible default).
+void require_cylinders(Validator& v, const toml::table& t) {
+  for (const char* name : {"cylinder1", "cylinder2"}) {
+    const std::string section = std::string("actuators.") + name;
+    const toml::node* node = t.get(name);
+    if (!node) {
+      v.problem(t.source(), section, "missing: actuators.kind = \"hydraulic\" needs both cylinders",
+                "a table [" + section + "] with base, rod_end, bore, rod and stroke");
+      continue;
+    }
+    const toml::table* cylinder = node->as_table();
+    if (!cylinder) continue;  // the rows' reader said what it is
+    for (std::string_view key : accepted_keys(section, "")) {
+      if (cylinder->get(key)) continue;
+      v.problem(cylinder->source(), Validator::join(section, key), "missing",
+                "every key of the cylinder: base, rod_end, bore, rod and stroke");
+    }
+  }
+}
+
 void read_actuators(Validator& v, const toml::table& t, sim::ActuatorSettings& a) {
-  read_table(v, t, "actuators", "actuators", "", KeyTargets(a));
+  const KeyTargets targets(a);
+  read_kind(v, t, "actuators", targets);
+  read_table(v, t, "actuators", "actuators", sim::to_string(a.kind), targets);
+  if (a.hydraulic_drive()) require_cylinders(v, t);
 }
 
 void read_sensors(Validator& v, const toml::table& t, sim::SensorSettings& s) {

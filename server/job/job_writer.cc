@@ -109,7 +109,8 @@ std::string inline_table(std::string_view section, const KeyTargets& targets) {
     text += text.empty() ? "{ " : ", ";
     text += key->name;
     text += " = ";
-    text += value_text(*key, targets);
+    text += key->type == KeyType::table ? inline_table(Validator::join(section, key->name), targets)
+                                        : value_text(*key, targets);
   }
   return text + " }";
 }
@@ -196,7 +197,7 @@ std::string resolved_job_toml(const Job& resolved) {
     for (const auto& [name, value] : s.controller.plugin.parameters)
       out << name << " = " << format_number(value) << "\n";
   }
-  write_table(out, "actuators", "", KeyTargets(scenario.actuators));
+  write_table(out, "actuators", sim::to_string(s.actuators.kind), KeyTargets(scenario.actuators));
   write_table(out, "sensors", "", KeyTargets(scenario.sensors));
   write_table(out, "disturbance", "", KeyTargets(scenario.disturbance));
   write_table(out, "envelope", "", KeyTargets(scenario.envelope));

@@ -32,6 +32,20 @@ Slot flagged(const KeyTargets& t) {
   return FlaggedNumber{&(s.*M), &(s.*F)};
 }
 
+// Member N of cylinder J's settings, of the supply's, of its friction's ([actuators.cylinder1]).
+template <int J, auto N>
+Slot cylinder(const KeyTargets& t) {
+  return &(t.get<sim::ActuatorSettings>().hydraulic.cylinders[J].*N);
+}
+template <auto N>
+Slot supply(const KeyTargets& t) {
+  return &(t.get<sim::ActuatorSettings>().hydraulic.supply.*N);
+}
+template <auto N>
+Slot friction(const KeyTargets& t) {
+  return &(t.get<sim::ActuatorSettings>().hydraulic.supply.friction.*N);
+}
+
 // [reference]'s kind: the reference itself, whose form is the kind.
 inline Slot reference_kind(const KeyTargets& t) {
   return &t.get<sim::Reference>();

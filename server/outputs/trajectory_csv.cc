@@ -24,11 +24,12 @@ std::string joined(std::string_view a, std::string_view b) {
 
 unsigned csv_extras(const sim::Scenario& scenario) {
   unsigned extras = 0;
-  if (scenario.actuators.any()) extras |= kCommandColumns;
+  if (scenario.actuators.any() || scenario.actuators.hydraulic_drive()) extras |= kCommandColumns;
   if (scenario.disturbance.windy()) extras |= kWindColumns;
   if (!scenario.disturbance.payload_steps.empty()) extras |= kLoadColumn;
   if (scenario.vehicle.modes == sim::ModeFamily::clamped_free) extras |= kSwayColumns;
   if (scenario.chassis.given()) extras |= kSupportColumns;
+  if (scenario.actuators.hydraulic_drive()) extras |= kHydraulicColumns;
   return extras;
 }
 
@@ -38,6 +39,28 @@ namespace {
 constexpr std::array<const char*, 6> kCoordinateUnits = {"rad", "rad", "m", "m", "m", "m"};
 constexpr std::array<const char*, 6> kRateUnits = {"rad/s", "rad/s", "m/s", "m/s", "m/s", "m/s"};
 constexpr std::array<const char*, 6> kForceUnits = {"N m", "N m", "N", "N", "N", "N"};
+
+// The cylinders: L1, L2, L1_dot, L2_dot, p1A, p1B, p2A, p2B, u1, u2, F1, F2.
+void add_hydraulic_columns(std::vector<CsvColumn>& c) {
+  using sim::Sample;
+  using Pair = Eigen::Vector2d sim::HydraulicSample::*;
+  auto pair = [&](const char* name, const char* suffix, const char* unit, Pair member) {
+    for (int i = 0; i < 2; ++i) {
+      c.push_back({joined(name, std::to_string(i + 1)) + suffix, unit,
+                   [i, member](const Sample& s) { return (s.hydraulic.*member)[i]; },
+                   [i, member](Sample& s, double v) { (s.hydraulic.*member)[i] = v; }});
+    }
+  };
+  pair("L", "", "m", &sim::HydraulicSample::length);
+  pair("L", "_dot", "m/s", &sim::HydraulicSample::speed);
+  constexpr std::array<const char*, 4> kChambers = {"p1A", "p1B", "p2A", "p2B"};
+  for (int i = 0; i < 4; ++i) {
+    c.push_back({kChambers[i], "Pa", [i](const Sample& s) { return s.hydraulic.pressures[i]; },
+                 [i](Sample& s, double v) { s.hydraulic.pressures[i] = v; }});
+  }
+  pair("u", "", "", &sim::HydraulicSample::spool);
+  pair("F", "", "N", &sim::HydraulicSample::force);
+}
 
 std::vector<CsvColumn> columns_with(unsigned extras) {
   {
@@ -120,12 +143,13 @@ std::vector<CsvColumn> columns_with(unsigned extras) {
                      [i](Sample& s, double v) { s.supports[i] = v; }});
       }
     }
+    if (extras & kHydraulicColumns) add_hydraulic_columns(c);
     return c;
   }
 }
 
-constexpr unsigned kAllExtras =
-    kCommandColumns | kWindColumns | kLoadColumn | kSwayColumns | kSupportColumns;
+constexpr unsigned kAllExtras = kCommandColumns | kWindColumns | kLoadColumn | kSwayColumns |
+                                kSupportColumns | kHydraulicColumns;
 
 }  // namespace
 

@@ -34,7 +34,8 @@ enum CsvExtra : unsigned {
   kWindColumns = 2,
   kLoadColumn = 4,
   kSwayColumns = 8,
-  kSupportColumns = 16
+  kSupportColumns = 16,
+  kHydraulicColumns = 32
 };
 unsigned csv_extras(const sim::Scenario& scenario);
 
