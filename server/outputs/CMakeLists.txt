@@ -2,6 +2,7 @@
 add_library(boomsim_outputs
   trajectory_csv.cc
   metrics.cc
+  hydraulic_metrics.cc
   manifest.cc
   frequencies.cc
   envelope.cc

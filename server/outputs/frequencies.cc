@@ -12,6 +12,7 @@
 #include "server/outputs/linear_model.h"
 #include "server/outputs/report.h"
 #include "sim/cantilever_modes.h"
+#include "sim/hydraulics.h"
 #include "sim/integrators.h"
 #include "sim/method_choice.h"
 
@@ -43,9 +44,36 @@ json cantilever_json(const sim::VehicleParameters& p) {
   return out;
 }
 
+// Each cylinder's hydraulic natural frequency at the initial pose (sim::hydraulic_modes).
+json hydraulic_json(const sim::Scenario& scenario) {
+  if (!scenario.actuators.hydraulic_drive())
+    return {{"applies", false}, {"why", "no hydraulic drives (actuators.kind = \"torque\")"}};
+  const sim::HydraulicSettings& h = scenario.actuators.hydraulic;
+  const auto modes = sim::hydraulic_modes(scenario.vehicle, h, scenario.initial.x1[sim::kTheta1],
+                                          scenario.initial.x1[sim::kTheta2]);
+  json out = {{"applies", true},
+              {"at",
+               "the initial pose, rigid booms; cylinder 1 with joint 2 held, cylinder 2 with "
+               "theta1 held"}};
+  for (int j = 0; j < 2; ++j) {
+    out["cylinder" + std::to_string(j + 1)] = {{"stiffness", modes[j].stiffness},
+                                               {"equivalent_mass", modes[j].mass},
+                                               {"omega", modes[j].omega},
+                                               {"f_hz", modes[j].omega / kTwoPi},
+                                               {"force_gain", h.force_gain[j]}};
+  }
+  return out;
+}
+
 json loop_modes_json(const sim::Scenario& scenario) {
   json out = {{"at", "the closed loop linearised at t = 0 (the initial pose)"},
               {"damping_below", sim::kLightDamping}};
+  if (scenario.actuators.hydraulic_drive()) {
+    out["valid"] = false;
+    out["why"] =
+        "not built for hydraulic drives (the loop's linearisation has the booms' 12 states)";
+    return out;
+  }
   const sim::ClosedLoop loop(scenario);
   const sim::LoopSpectrum spectrum = sim::loop_spectrum(scenario, loop);
   out["valid"] = spectrum.valid;
@@ -69,6 +97,7 @@ json loop_modes_json(const sim::Scenario& scenario) {
 
 json frequencies_json(const sim::Scenario& scenario) {
   return {{"cantilever", cantilever_json(scenario.vehicle)},
+          {"hydraulic", hydraulic_json(scenario)},
           {"loop_modes", loop_modes_json(scenario)}};
 }
 
@@ -95,10 +124,29 @@ std::string frequencies_html(const json& provenance) {
     }
     h << "</table>";
   }
+  const json& hyd = f.contains("hydraulic") ? f["hydraulic"] : json::object();
+  if (hyd.value("applies", false)) {
+    h << "<p class=note>Each cylinder's hydraulic natural frequency ω<sub>h</sub> = √(β (A_A²/V_A "
+         "+ A_B²/V_B) / m_eq) at the initial pose ("
+      << html_escape(hyd.value("at", std::string()))
+      << ").</p><table><tr><th>cylinder</th><th>oil stiffness [N/m]</th><th>m_eq [kg]</th>"
+         "<th>f<sub>h</sub> [Hz]</th><th>force gain [1/N]</th></tr>";
+    for (const char* c : {"cylinder1", "cylinder2"}) {
+      const json& m = hyd[c];
+      h << "<tr><td>" << c[8] << "</td><td class=num>"
+        << format_metric(m["stiffness"].get<double>()) << "</td><td class=num>"
+        << format_metric(m["equivalent_mass"].get<double>()) << "</td><td class=num>"
+        << format_metric(m["f_hz"].get<double>()) << "</td><td class=num>"
+        << format_metric(m["force_gain"].get<double>()) << "</td></tr>";
+    }
+    h << "</table>";
+  }
   const json& loop = f["loop_modes"];
   if (!loop.value("valid", false)) {
-    h << "<p class=note>The closed loop could not be linearised at t = 0 (a non-finite "
-         "Jacobian): no loop modes to list.</p>";
+    h << "<p class=note>"
+      << html_escape(loop.value("why", std::string("The closed loop could not be linearised at "
+                                                   "t = 0 (a non-finite Jacobian)")))
+      << ": no loop modes to list.</p>";
     return h.str();
   }
   const json& modes = loop["modes"];

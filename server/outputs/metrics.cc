@@ -16,6 +16,7 @@
 
 #include "server/base/number_format.h"
 #include "server/outputs/envelope.h"
+#include "server/outputs/hydraulic_metrics.h"
 #include "sim/disturbance.h"
 #include "sim/model.h"
 #include "sim/path.h"
@@ -461,6 +462,8 @@ std::vector<std::string> broken_assumptions(const Job& job, const sim::Trajector
   }
   if (sc.actuators.bandwidth[0] > 0 || sc.actuators.bandwidth[1] > 0)
     out.push_back("the drives lag the command");
+  if (sc.actuators.hydraulic_drive())
+    out.push_back("hydraulic cylinders deliver the joint commands through an inner force loop");
   if (sc.sensors.noisy()) out.push_back("the controller sees noisy measurements");
   if (sc.sensors.counts_per_rev > 0) out.push_back("the controller sees quantised angles");
   if (sc.sensors.joint_angle == sim::JointAngle::root_tangent)
@@ -580,6 +583,7 @@ json compute_metrics(const Job& job, const sim::Trajectory& traj) {
   out["energy_drift"] = energy_drift(job, traj);
   out["lyapunov_check"] = lyapunov_check(job, traj);
   out["actuators"] = actuator_metrics(job, traj);
+  if (job.scenario.actuators.hydraulic_drive()) out["hydraulics"] = hydraulic_metrics(job, traj);
   if (const sim::PlatformPath* path = job.scenario.reference.path())
     out["platform_path"] = platform_path_metrics(job, *path, traj);
   out["disturbance_response"] = disturbance_metrics(job, traj, noise_floor);

@@ -58,7 +58,7 @@ void add_hydraulic_columns(std::vector<CsvColumn>& c) {
     c.push_back({kChambers[i], "Pa", [i](const Sample& s) { return s.hydraulic.pressures[i]; },
                  [i](Sample& s, double v) { s.hydraulic.pressures[i] = v; }});
   }
-  pair("u", "", "", &sim::HydraulicSample::spool);
+  pair("u", "", "1", &sim::HydraulicSample::spool);  // a fraction of full opening, −1 to 1
   pair("F", "", "N", &sim::HydraulicSample::force);
 }
 

@@ -68,7 +68,8 @@ TEST(JobKeys, TheParserAcceptsExactlyTheRowsKeys) {
       {"[controller]\nkind = \"pd\"\nnonsense = 1\n", "controller", "pd"},
       {"[controller]\nkind = \"computed-torque\"\nnonsense = 1\n", "controller", "computed-torque"},
       {"[controller]\nkind = \"none\"\nnonsense = 1\n", "controller", "none"},
-      {"[actuators]\nnonsense = 1\n", "actuators", ""},
+      {"[actuators]\nnonsense = 1\n", "actuators", "torque"},
+      {"[actuators]\nkind = \"hydraulic\"\nnonsense = 1\n", "actuators", "hydraulic"},
       {"[sensors]\nnonsense = 1\n", "sensors", ""},
       {"[sensors]\nsigma = { nonsense = 1 }\n", "sensors.sigma", ""},
       {"[disturbance]\nnonsense = 1\n", "disturbance", ""},
@@ -94,6 +95,7 @@ TEST(JobKeys, TheParserAcceptsExactlyTheRowsKeys) {
 // The kind a table of the resolved job has, as the rows name kinds.
 std::string kind_of(std::string_view section, const toml::table& table) {
   if (section == "vehicle") return "top-level";
+  if (section == "actuators") return table["kind"].value_or(std::string("torque"));
   if (section == "reference" || section == "controller")
     return table["kind"].value_or(std::string(section == "reference" ? "paper-ramp" : ""));
   return "";

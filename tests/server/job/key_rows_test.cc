@@ -95,10 +95,20 @@ std::vector<Place> places(const JobKey& key, std::string_view kind) {
     head = "[reference]\nkind = \"" + std::string(kind) + "\"\n";
     if (kind == "platform-path" && name != "waypoints")
       head += "waypoints = [[-7.5, 4], [-6, 5]]\n";
-  } else if (key.section == "controller" && !kind.empty()) {
-    head = "[controller]\nkind = \"" + std::string(kind) + "\"\n";
+  } else if ((key.section == "controller" || key.section == "actuators") && !kind.empty()) {
+    head = "[" + std::string(key.section) + "]\nkind = \"" + std::string(kind) + "\"\n";
   } else if (!key.section.empty() && key.section.find('.') == std::string_view::npos) {
     head = "[" + std::string(key.section) + "]\n";
+  }
+  // The cylinders' and the supply's tables are [actuators]' of kind "hydraulic".
+  if (key.section.starts_with("actuators.")) {
+    const std::string table(key.section.substr(std::string_view("actuators.").size()));
+    if (table == "hydraulics.friction")
+      return {{"[actuators]\nkind = \"hydraulic\"\n[actuators.hydraulics]\nfriction = { " + name +
+                   " = VALUE }\n",
+               "actuators.hydraulics.friction." + name}};
+    return {{"[actuators]\nkind = \"hydraulic\"\n[actuators." + table + "]\n" + name + " = VALUE\n",
+             "actuators." + table + "." + name}};
   }
   if (key.section == "vehicle.chassis")
     return {{"[vehicle.chassis]\n" + name + " = VALUE\n", "vehicle.chassis." + name}};
