@@ -595,3 +595,55 @@ TEST(JobValidation, AShapersDampingReadsBackAndMustBeBelowOneToShape) {
 
 }  // namespace
 }  // namespace boomsim::server
+
+namespace boomsim::server {
+namespace {
+
+// A pose held by cylinders (the geometry of assets/jobs/hydraulic.toml); `cylinder2` replaces
+// the second cylinder's table.
+std::string hydraulic_job(const std::string& cylinder2 =
+                              "base = [-1.2, 0.4]\nrod_end = [1.0, 0.35]\nbore = 0.125\n"
+                              "rod = 0.07\nstroke = [1.4, 2.6]\n") {
+  return "[vehicle]\nmodel = \"full\"\n"
+         "[initial]\ntheta1 = 2.0936372497166453\ntheta2 = 0.42464397030290923\n"
+         "[reference]\nkind = \"ramp\"\ntheta1 = 2.0936372497166453\n"
+         "theta2 = 0.42464397030290923\ntheta2_rate = 0\n"
+         "[controller]\nkind = \"pd\"\n"
+         "[actuators]\nkind = \"hydraulic\"\n"
+         "[actuators.cylinder1]\nbase = [0.8, -0.6]\nrod_end = [2.5, -0.35]\nbore = 0.16\n"
+         "rod = 0.09\nstroke = [2.4, 4.0]\n"
+         "[actuators.cylinder2]\n" +
+         cylinder2 + "[actuators.hydraulics]\nfriction = { viscous = 2e4 }\n";
+}
+
+TEST(JobValidation, AHydraulicJobReadsBackFromItsResolvedJob) {
+  auto job = parse_job(hydraulic_job(), "job.toml");
+  ASSERT_TRUE(job) << job.error().message();
+  EXPECT_EQ(job->scenario.actuators.kind, sim::ActuatorKind::hydraulic);
+  EXPECT_EQ(job->scenario.actuators.hydraulic.supply.friction.viscous, 2e4);
+  EXPECT_GT(job->scenario.actuators.hydraulic.force_gain[1], 0);  // the default, resolved
+  auto again = parse_job(resolved_job_toml(*job), "resolved.toml");
+  ASSERT_TRUE(again) << again.error().message();
+  EXPECT_TRUE(again->scenario == job->scenario);
+}
+
+TEST(JobValidation, ACylinderNeedsEveryKeyAndItsStrokeMustHoldThePose) {
+  // Line 21 is [actuators.cylinder2]; its table is where the missing key is named.
+  expect_problem(hydraulic_job("base = [-1.2, 0.4]\nrod_end = [1.0, 0.35]\nbore = 0.125\n"
+                               "stroke = [1.4, 2.6]\n"),
+                 "21:1", "actuators.cylinder2.rod: missing", "base, rod_end, bore, rod and stroke");
+  // L2 is 2.036 m at this pose: the stroke's own line.
+  expect_problem(hydraulic_job("base = [-1.2, 0.4]\nrod_end = [1.0, 0.35]\nbore = 0.125\n"
+                               "rod = 0.07\nstroke = [1.4, 2.0]\n"),
+                 "26:10", "actuators.cylinder2.stroke: the pin-to-pin length is 2.03",
+                 "stroke limits that hold the initial pose");
+  // A torque drive's key is no hydraulic drive's.
+  std::string torque = hydraulic_job();
+  torque.replace(torque.find("kind = \"hydraulic\"\n"), 19,
+                 "kind = \"hydraulic\"\ntorque_limit = 1\n");
+  expect_problem(torque, "15:1", "actuators.torque_limit: unknown key",
+                 "kind, cylinder1, cylinder2, hydraulics");
+}
+
+}  // namespace
+}  // namespace boomsim::server
