@@ -2,7 +2,8 @@
 // here: the cylinders' length gradient against central differences of pivots placed on the bent
 // booms by boom_point and boom_slope; a held pose against the closed-form statics with moment arms
 // from cross products; the shut valve's chambers against p − p0 = −β ln(V/V0) and its
-// oscillation against ω_h = √(β (A_A²/V_A + A_B²/V_B) / m_eq); a saturated spool's speed against
+// oscillation against ω_h = √(β (A_A²/V_A + A_B²/V_B) / m_eq), the energy of booms and oil
+// together against its start; a saturated spool's speed against
 // K √(p_S − p_T) / A; the relief and the end stops.
 #include "sim/hydraulics.h"
 
@@ -234,6 +235,46 @@ TEST(Hydraulics, AShutCylinderRingsAtItsHydraulicNaturalFrequency) {
   // a few tenths of a percent of β A²/V · arm² here.
   EXPECT_NEAR(measured, omega, 0.02 * omega);
   EXPECT_NEAR(modes[1].omega, omega, 1e-9 * omega);
+}
+
+TEST(Hydraulics, ShutChambersAndTheBoomsKeepTheirEnergy) {
+  // No damping, friction or leakage: the plant's T + V and the oil's energy, in closed form for a
+  // closed chamber (p = p0 − β ln(V/V0), so the oil has given up ∫ p dV = p0 (V − V0) −
+  // β (V ln(V/V0) − V + V0) as work on the piston), sum to a constant.
+  Scenario s = shut_valves(0.16);
+  s.vehicle.damping = {0, 0};
+  s.controller.model = s.vehicle;
+  s.initial.x2[1] = 0.02;
+  s.solver.duration = 1;
+  const auto run = simulate(s);
+  ASSERT_TRUE(run) << run.error().message;
+  const HydraulicSupply& o = s.actuators.hydraulic.supply;
+  const Sample& first = run->samples.front();
+  auto oil = [&](const Sample& x) {
+    double work = 0;
+    for (int j = 0; j < 2; ++j) {
+      const Cylinder& c = s.actuators.hydraulic.cylinders[j];
+      const double V[2] = {c.piston_area() * (x.hydraulic.length[j] - c.stroke[0]),
+                           c.annulus_area() * (c.stroke[1] - x.hydraulic.length[j])};
+      const double V0[2] = {c.piston_area() * (first.hydraulic.length[j] - c.stroke[0]),
+                            c.annulus_area() * (c.stroke[1] - first.hydraulic.length[j])};
+      for (int side = 0; side < 2; ++side) {
+        const double v = o.dead_volume + V[side], v0 = o.dead_volume + V0[side];
+        const double p0 = first.hydraulic.pressures[2 * j + side];
+        work += p0 * (v - v0) - o.bulk_modulus * (v * std::log(v / v0) - v + v0);
+      }
+    }
+    return -work;  // what the oil still holds, from its energy at t = 0
+  };
+  double worst = 0, exchanged = 0;
+  for (const Sample& x : run->samples) {
+    worst = std::max(worst, std::abs(x.energy + oil(x) - first.energy));
+    exchanged = std::max(exchanged, std::abs(oil(x)));
+  }
+  std::printf("energy: worst |ΔE_booms + ΔE_oil| %.3g J, oil's energy exchanged up to %.3g J\n",
+              worst, exchanged);
+  EXPECT_GT(exchanged, 10.0);
+  EXPECT_LT(worst, 1e-5 * exchanged);
 }
 
 TEST(Hydraulics, ASaturatedSpoolBoundsTheSpeedAndTheReliefAndEndStopsHold) {
