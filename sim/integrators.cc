@@ -273,6 +273,7 @@ class Cvode final : public Integrator {
     // with the hydraulics' states, CVODE's dense solver on its own difference-quotient Jacobian.
     const auto n = static_cast<sunindextype>(y0.size());
     const bool second_order = n == 12;
+    c->second_order_ = second_order;
     c->y_.reset(N_VNew_Serial(n, c->context_.ctx));
     c->dense_.reset(N_VNew_Serial(n, c->context_.ctx));
     c->J_.reset(SUNDenseMatrix(n, n, c->context_.ctx));
@@ -356,6 +357,11 @@ class Cvode final : public Integrator {
     st.nonlinear_iters = carried_.nonlinear_iters + iters;
     st.nonlinear_conv_fails = carried_.nonlinear_conv_fails + conv_fails;
     st.jacobian_rhs_evals = data_.jacobian_rhs_evals;
+    if (!second_order_) {  // CVODE's own difference quotients
+      long dq = 0;
+      CVodeGetNumLinRhsEvals(mem_, &dq);
+      st.jacobian_rhs_evals = carried_.jacobian_rhs_evals + dq;
+    }
     double last = 0;
     st.last_step =
         CVodeGetLastStep(mem_, &last) == CV_SUCCESS && last != 0 ? last : carried_.last_step;
@@ -372,6 +378,7 @@ class Cvode final : public Integrator {
   void* mem_ = nullptr;
   Callbacks data_;
   double end_ = 0;
+  bool second_order_ = true;  // the 6x6 Newton solve and our Jacobian (12 states)
   SolverStatistics carried_;  // the counters of the segments before the last restart
 };
 
