@@ -96,18 +96,21 @@ MethodUsed resolve_method(const Scenario& scenario, const ClosedLoop& loop) {
     m.reason = "named by the job";
     return m;
   }
-  if (scenario.actuators.hydraulic_drive()) {
-    m.method = IntegrationMethod::bdf;
-    m.max_order = highest(m.method);
-    m.reason = "bdf: hydraulic drives (the oil columns, orifices, relief and end stops are stiff)";
-    return m;
-  }
   if (scenario.sampled()) {
     m.method = IntegrationMethod::erk;
     m.max_order = highest(IntegrationMethod::bdf);
     m.reason =
         "erk: a sampled controller restarts the integration at every tick, which a one-step "
         "method does at no cost (a multistep method starts again at order 1 each time)";
+    return m;
+  }
+  if (scenario.actuators.hydraulic_drive()) {
+    m.method = IntegrationMethod::bdf;
+    m.max_order = highest(m.method);
+    m.reason =
+        "bdf: hydraulic drives (the oil columns, orifices, relief and end stops are stiff; the "
+        "loop's "
+        "spectrum with them is not built)";
     return m;
   }
   const LoopSpectrum s = loop_spectrum(scenario, loop);
