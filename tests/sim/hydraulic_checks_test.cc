@@ -108,5 +108,14 @@ TEST(HydraulicChecks, CylindersNeedJointsOnlyActuationAndSensibleValues) {
             "controller.actuation");
 }
 
+TEST(HydraulicChecks, AnAutoShaperIsRefusedForItNeedsTheLoopsSpectrum) {
+  Draft d = hydraulic_draft();
+  std::get<Quintic>(d.scenario.reference.form).shaping.shaper = Shaper::zv;
+  d.shaper_frequency_auto = true;
+  const Compiled c = compile(d);
+  ASSERT_EQ(c.scenario_problems.size(), 1u) << problem(c);
+  EXPECT_EQ(c.scenario_problems[0].key, "shaper_frequency");
+}
+
 }  // namespace
 }  // namespace boomsim::sim

@@ -149,6 +149,27 @@ TEST(Hydraulics, AHeldPoseMatchesTheStaticsOfGravityAboutEachJoint) {
   EXPECT_NEAR(std::abs(measured[0]), std::abs(F1), 1e-3 * std::abs(F1));
 }
 
+TEST(Hydraulics, ASampledInnerLoopHoldsThePoseAsTheContinuousOneDoes) {
+  Scenario s = held_pose(6e8);
+  s.initial.x1[1] += 0.01;
+  s.solver.duration = 12;
+  const auto continuous = simulate(s);
+  s.controller.timing = SampledTiming{0.002, 0.001};
+  s.solver.method = IntegrationMethod::erk;
+  const auto sampled = simulate(s);
+  ASSERT_TRUE(continuous && sampled);
+  const Eigen::Vector2d a =
+      pressure_forces(s.actuators.hydraulic, continuous->samples.back().hydraulic.pressures);
+  const Eigen::Vector2d b =
+      pressure_forces(s.actuators.hydraulic, sampled->samples.back().hydraulic.pressures);
+  std::printf("held, sampled at 2 ms with 1 ms delay: F %.6g, %.6g N (continuous %.6g, %.6g)\n",
+              b[0], b[1], a[0], a[1]);
+  EXPECT_LT(sampled->samples.back().x2.head<2>().cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_NEAR(b[1], a[1], 1e-3 * std::abs(a[1]));
+  EXPECT_NEAR(b[0], a[0], 1e-3 * std::abs(a[0]));
+  EXPECT_GT(sampled->stats.controller_ticks, 5000);
+}
+
 // Both spools shut and held there (no force loop, a reference at rest), no leakage or friction:
 // the chambers are closed volumes of oil.
 Scenario shut_valves(double bore1) {
