@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "sim/controller.h"
+#include "sim/hydraulic_checks.h"
 #include "sim/integrators.h"
 #include "sim/method_choice.h"
 #include "sim/model.h"
@@ -487,14 +488,21 @@ Compiled compile(const Draft& draft, const CompileOptions& options) {
   check_sampling(sc, options, problems);
   check_controller(sc, draft.delay, problems);
   check_drives(sc, problems);
+  check_hydraulics(sc, problems);
   check_sensors(sc, problems);
   check_disturbance(sc, problems);
   check_chassis(sc, problems);
   if (path && path->waypoints.size() == written_waypoints) check_joint_ranges(sc, *path, problems);
   check_shaper_damping(draft, sc, problems);
   Shaping* shaping = sc.reference.shaping();
-  if (shaping && draft.shaper_frequency_auto && options.resolve_auto && out.ok())
+  if (shaping && draft.shaper_frequency_auto && sc.actuators.hydraulic_drive()) {
+    add(problems, "reference", "shaper_frequency",
+        "\"auto\" reads the loop linearised at the start, which is not built with hydraulic "
+        "drives (actuators.kind = \"hydraulic\")",
+        "a frequency in Hz (the manifest lists the hydraulic modes)");
+  } else if (shaping && draft.shaper_frequency_auto && options.resolve_auto && out.ok()) {
     resolve_shaper(draft, sc, *shaping, problems);
+  }
   // An "auto" shaper's impulses are checked once it has its frequency (unresolved, it has none).
   const bool frequency_known = !draft.shaper_frequency_auto || (options.resolve_auto && out.ok());
   check_time_scales(sc, frequency_known, problems);
