@@ -25,6 +25,10 @@ struct Canvas {
   int width = 1600;
   int height = 1000;
   int dpi = 200;
+  // zlib's level for the PNGs (0: stored, 9: smallest); 1 by measurement (figures_bench): the
+  // six paper figures' PNGs encode in about 10-25 ms, against about 200 ms at level 6, for 35 %
+  // more bytes (536 against 399 kB).
+  int png_compression = 1;
   bool operator==(const Canvas&) const = default;
 };
 

@@ -552,7 +552,9 @@ PlotArea Plotter::draw(const PlotSpec& spec) {
   gr.Clf("w");
   gr.InPlot(0, 1, 0, 1, false);  // forget the previous figure's layout before the title
   gr.SetPlotFactor(1);
-  gr.SetQuality(MGL_DRAW_NORM);
+  // Lines, marks and text: no faces whose colours MathGL would interpolate, so its fast mode
+  // draws the same curves in 85 % of the normal mode's time (figures_bench, PNG only).
+  gr.SetQuality(MGL_DRAW_FAST);
   gr.SetFontSizePT(kFontPt, canvas_.dpi);
   gr.SetTickRotate(false);
   gr.SetMarkSize(1.4);
@@ -631,7 +633,8 @@ tl::expected<std::vector<std::uint8_t>, std::string> Plotter::png() const {
   if (!graph_->GetRGB(reinterpret_cast<char*>(rgb.data()), static_cast<int>(rgb.size()))) {
     return tl::unexpected(std::string("MathGL gave no picture"));
   }
-  return encode_png(rgb.data(), canvas_.width, canvas_.height, canvas_.dpi);
+  return encode_png(rgb.data(), canvas_.width, canvas_.height, canvas_.dpi,
+                    canvas_.png_compression);
 }
 
 tl::expected<void, std::string> Plotter::store(const PlotSpec& spec, const std::string& name,

@@ -35,12 +35,13 @@ constexpr std::size_t kSignature = 8, kIhdrEnd = 8 + 4 + 4 + 13 + 4;
 }  // namespace
 
 tl::expected<std::vector<std::uint8_t>, std::string> encode_png(const std::uint8_t* rgb, int width,
-                                                                int height, int dpi) {
+                                                                int height, int dpi,
+                                                                int compression) {
   const cv::Mat view(height, width, CV_8UC3, const_cast<std::uint8_t*>(rgb));
   cv::Mat bgr;
   cv::cvtColor(view, bgr, cv::COLOR_RGB2BGR);
   std::vector<std::uint8_t> encoded;
-  if (!cv::imencode(".png", bgr, encoded, {cv::IMWRITE_PNG_COMPRESSION, 6}) ||
+  if (!cv::imencode(".png", bgr, encoded, {cv::IMWRITE_PNG_COMPRESSION, compression}) ||
       encoded.size() < kIhdrEnd || std::memcmp(encoded.data() + 12, "IHDR", 4) != 0) {
     return tl::unexpected(std::string("OpenCV could not encode the PNG"));
   }

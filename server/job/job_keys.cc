@@ -479,6 +479,11 @@ constexpr JobKey kKeysAfterActuators[] = {
     integer("figures", "dpi", nested<&render::FigureSpec::canvas, &render::Canvas::dpi>,
             IntegerBound{50, 1200}, "", "`200`",
             "sets the text size in points and the PNG's recorded resolution"),
+    integer("figures", "png_compression",
+            nested<&render::FigureSpec::canvas, &render::Canvas::png_compression>,
+            IntegerBound{0, 9}, "", "`1`",
+            "zlib's level for the PNGs: at 1 the six paper figures' PNGs encode in about 20 ms "
+            "against 200 ms at 6, for 35 % more bytes; 9 is the smallest and slowest"),
     // [video]: H.264 yuv420p halves the colour planes, so its frame needs even sizes.
     custom("video", "width", field<&Video::width>, "`1280`",
            "frame size (H.264 yuv420p needs even sizes)")

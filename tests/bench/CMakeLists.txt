@@ -2,8 +2,15 @@
 add_executable(simulate_bench simulate_bench.cc)
 target_link_libraries(simulate_bench PRIVATE boomsim_sim boomsim_render)
 
+# Through the module, as boomsim draws (not linked with the drawing libraries: it measures their
+# load).
 add_executable(figures_bench figures_bench.cc)
-target_link_libraries(figures_bench PRIVATE boomsim_render)
+target_include_directories(figures_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(figures_bench PRIVATE boomsim_render_spec boomsim_sim)
+add_dependencies(figures_bench boomsim boomsim_render_module)
+target_compile_definitions(figures_bench PRIVATE BOOMSIM_BINARY="$<TARGET_FILE:boomsim>"
+                           BOOMSIM_MODULE_DIR="$<TARGET_FILE_DIR:boomsim_render_module>"
+                           BOOMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(video_bench video_bench.cc)
 target_link_libraries(video_bench PRIVATE boomsim_render)

@@ -1,43 +1,181 @@
-// Prints the time to draw and encode the six paper figures in both formats (PNG and SVG) from
-// the paper job's trajectory, the way `boomsim run` does; target under 1 s.
+// The six paper figures (PNG and SVG, 1600x1000 at 200 dpi) as `boomsim run` and `boomsim
+// figures` draw them, whole and by part:
+//   load     the render module's first load in a fresh process (this program as its own child
+//            with --load: dlopen of the module and its libraries' closure, their relocations)
+//   draw     draw_figures through the module: PNG and SVG, PNG only, SVG only
+//   png      PNG only at each zlib level: the time (the drawing is the same at every level, so
+//            the differences are the encoding's) and the bytes
+//   process  `boomsim figures RUN --sets paper --formats png,svg` whole: wall and CPU time,
+//            and the same six drawn by tests/bench/paper_figures_matplotlib.py (pandas and
+//            matplotlib, the peer a user would write) from the same trajectory.csv
+// Usage: figures_bench [ROUNDS]   (medians of ROUNDS, default 7)
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <string>
 #include <vector>
 
-#include "render/figures.h"
+#include "render/module.h"
 #include "sim/simulate.h"
+#include "tests/child_process.h"
 
-int main() {
-  using namespace boomsim;
-  using Clock = std::chrono::steady_clock;
-  const sim::Trajectory traj = *sim::simulate(sim::Scenario{});
-  const std::vector<render::FigureRun> runs = {{"paper", &traj, 20, 20}};
+namespace {
+
+using namespace boomsim;  // NOLINT(google-build-using-namespace): a benchmark's vocabulary
+using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+const render::RenderModule& module_or_exit() {
+  render::add_render_module_folder(BOOMSIM_MODULE_DIR);
+  auto module = render::load_render_module("figures_bench");
+  if (!module) {
+    std::fprintf(stderr, "%s\n", module.error().c_str());
+    std::exit(1);
+  }
+  return **module;
+}
+
+// Draws the paper figures `rounds` times: the median time [ms] and the bytes of one drawing.
+std::pair<double, std::size_t> draw(const render::RenderModule& module,
+                                    const sim::Trajectory& trajectory,
+                                    const render::FigureSpec& spec, int rounds) {
+  const std::vector<render::FigureRun> runs = {{"paper", &trajectory, 20, 20}};
   std::size_t bytes = 0;
-  auto sink = [&](const std::string&,
-                  std::span<const std::uint8_t> data) -> tl::expected<void, std::string> {
+  const render::FigureSink sink =
+      [&](const std::string&,
+          std::span<const std::uint8_t> data) -> tl::expected<void, std::string> {
     bytes += data.size();
     return {};
   };
-  for (const auto& [name, formats] :
-       std::vector<std::pair<const char*, std::vector<render::FigureFormat>>>{
-           {"png + svg", {render::FigureFormat::png, render::FigureFormat::svg}},
-           {"png only", {render::FigureFormat::png}},
-           {"svg only", {render::FigureFormat::svg}}}) {
+  std::vector<double> ms;
+  for (int i = 0; i < rounds; ++i) {
+    bytes = 0;
+    const auto t0 = Clock::now();
+    if (!module.draw_figures(runs, spec, sink, {})) std::exit(1);
+    ms.push_back(ms_since(t0));
+  }
+  return {median(ms), bytes};
+}
+
+double cpu_ms(const rusage& u) {
+  return 1e3 * (static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+                1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec));
+}
+
+// `boomsim ARGS` to its end: (wall, CPU) [ms]; exits where it fails.
+std::pair<double, double> run_boomsim(std::vector<std::string> args) {
+  const auto t0 = Clock::now();
+  rusage usage{};
+  const int code =
+      testing::wait_child(testing::start_child(BOOMSIM_BINARY, std::move(args)), &usage);
+  if (code != 0) {
+    std::fprintf(stderr, "boomsim exited %d\n", code);
+    std::exit(1);
+  }
+  return {ms_since(t0), cpu_ms(usage)};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc > 1 && std::strcmp(argv[1], "--load") == 0) {
+    const auto t0 = Clock::now();
+    module_or_exit();
+    std::printf("%.3f\n", ms_since(t0));
+    return 0;
+  }
+  const int rounds = argc > 1 ? std::max(1, std::atoi(argv[1])) : 7;
+
+  // load: this program again, for a process that has loaded nothing of the module.
+  std::vector<double> loads;
+  const fs::path folder = fs::temp_directory_path() / ("figures_bench." + std::to_string(getpid()));
+  fs::create_directories(folder);
+  for (int i = 0; i < rounds; ++i) {
+    testing::wait_child(testing::start_child("/proc/self/exe", {"--load"}, {{}, folder / "load"}));
+    std::FILE* f = std::fopen((folder / "load").c_str(), "r");
+    double ms = 0;
+    if (!f || std::fscanf(f, "%lf", &ms) != 1) return 1;
+    std::fclose(f);
+    loads.push_back(ms);
+  }
+  std::printf("the six paper figures, 1600x1000 at 200 dpi, medians of %d:\n", rounds);
+  std::printf("  load the render module (fresh process)   %7.1f ms\n", median(loads));
+
+  const render::RenderModule& module = module_or_exit();
+  const sim::Trajectory trajectory = *sim::simulate(sim::Scenario{});
+  using F = render::FigureFormat;
+  for (const auto& [name, formats] : std::vector<std::pair<const char*, std::vector<F>>>{
+           {"png + svg", {F::png, F::svg}}, {"png only", {F::png}}, {"svg only", {F::svg}}}) {
     render::FigureSpec spec;
     spec.formats = formats;
-    std::vector<double> ms;
-    for (int i = 0; i < 5; ++i) {
-      bytes = 0;
-      const auto t0 = Clock::now();
-      if (!render::draw_figures(runs, spec, sink)) return 1;
-      ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-    }
-    std::sort(ms.begin(), ms.end());
-    std::printf(
-        "six paper figures, 1600x1000 at 200 dpi, %-9s: median %6.0f ms, best %6.0f ms "
-        "(%zu kB written)\n",
-        name, ms[2], ms[0], bytes / 1024);
+    const auto [ms, bytes] = draw(module, trajectory, spec, rounds);
+    std::printf("  draw, %-9s (default level %d)        %7.1f ms  %6zu kB\n", name,
+                spec.canvas.png_compression, ms, bytes / 1024);
   }
+  std::printf("  png only by zlib level:\n");
+  for (int level : {0, 1, 2, 3, 6, 9}) {
+    render::FigureSpec spec;
+    spec.formats = {F::png};
+    spec.canvas.png_compression = level;
+    const auto [ms, bytes] = draw(module, trajectory, spec, rounds);
+    std::printf("    level %d                                %7.1f ms  %6zu kB\n", level, ms,
+                bytes / 1024);
+  }
+
+  run_boomsim({"run", "--out", (folder / "run").string(), "--only", "csv", "--force"});
+  std::vector<double> wall, cpu;
+  for (int i = 0; i < rounds; ++i) {
+    const auto [w, c] =
+        run_boomsim({"figures", (folder / "run").string(), "--out", (folder / "figures").string(),
+                     "--sets", "paper", "--formats", "png,svg", "--force"});
+    wall.push_back(w);
+    cpu.push_back(c);
+  }
+  std::printf(
+      "  boomsim figures RUN --sets paper --formats png,svg (whole process): %.0f ms wall, "
+      "%.0f ms CPU\n",
+      median(wall), median(cpu));
+  // The same six from the same trajectory.csv by the script a user would write.
+  const std::string script =
+      std::string(BOOMSIM_SOURCE_DIR) + "/tests/bench/paper_figures_matplotlib.py";
+  std::vector<double> peer_wall, peer_cpu;
+  for (int i = 0; i < rounds; ++i) {
+    const auto t0 = Clock::now();
+    rusage usage{};
+    const int code = testing::wait_child(
+        testing::start_child("/usr/bin/python3",
+                             {script, (folder / "run").string(), (folder / "matplotlib").string()},
+                             {{}, "/dev/null", "/dev/null", "MPLBACKEND=Agg"}),
+        &usage);
+    if (code != 0) {
+      std::printf("  (the matplotlib script exited %d: is python3-matplotlib installed?)\n", code);
+      break;
+    }
+    peer_wall.push_back(ms_since(t0));
+    peer_cpu.push_back(cpu_ms(usage));
+  }
+  if (!peer_wall.empty()) {
+    std::printf(
+        "  python3 paper_figures_matplotlib.py (whole process): %.0f ms wall, %.0f ms CPU"
+        "\n  boomsim: %.1fx faster in wall time, %.1fx in CPU time\n",
+        median(peer_wall), median(peer_cpu), median(peer_wall) / median(wall),
+        median(peer_cpu) / median(cpu));
+  }
+  fs::remove_all(folder);
   return 0;
 }

@@ -1,5 +1,9 @@
-// Tests render/png.cc: OpenCV decodes what we encode, pixel for pixel, and the dpi is recorded.
+// Tests render/png.cc: OpenCV decodes what we encode, pixel for pixel at every compression
+// level, and the dpi is recorded.
 #include "render/png.h"
+
+#include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -27,6 +31,33 @@ TEST(Png, RoundTripsPixelsAndRecordsTheDpi) {
       ASSERT_EQ(p[0], q[2]);
     }
   }
+}
+
+// [figures] png_compression: every level gives the same pixels; a plot-like image (white, with
+// a few lines) shrinks as the level rises, and level 0 stores it whole.
+TEST(Png, EveryCompressionLevelGivesTheSamePixelsAndHigherLevelsFewerBytes) {
+  const int w = 400, h = 250;
+  std::vector<std::uint8_t> rgb(w * h * 3, 255);
+  for (int c = 0; c < w; ++c) {
+    const int r = static_cast<int>(125 + 100 * std::sin(c * 0.05));
+    for (int k = 0; k < 3; ++k) rgb[(r * w + c) * 3 + k] = static_cast<std::uint8_t>(40 * k);
+  }
+  std::vector<std::size_t> sizes;
+  for (int level : {0, 1, 6, 9}) {
+    auto png = encode_png(rgb.data(), w, h, 200, level);
+    ASSERT_TRUE(png) << png.error();
+    EXPECT_EQ(png_dpi(*png), 200);
+    const cv::Mat img = cv::imdecode(*png, cv::IMREAD_COLOR);
+    ASSERT_EQ(img.cols, w);
+    for (int r = 0; r < h; ++r)
+      for (int c = 0; c < w; ++c)
+        ASSERT_EQ(img.at<cv::Vec3b>(r, c)[2], rgb[(r * w + c) * 3]) << "level " << level;
+    sizes.push_back(png->size());
+  }
+  EXPECT_GT(sizes[0], static_cast<std::size_t>(w * h * 3));  // stored: every byte, and filters
+  EXPECT_GT(sizes[0], sizes[1]);
+  EXPECT_GE(sizes[1], sizes[2]);
+  EXPECT_GE(sizes[2], sizes[3]);
 }
 
 TEST(Png, APngWithoutPhysIsZeroDpi) {
