@@ -15,6 +15,7 @@
 #include "server/job/job_file.h"
 #include "server/job/outputs.h"
 #include "server/outputs/trajectory_csv.h"
+#include "server/outputs/trajectory_csv_derived.h"
 #include "server/run/run.h"
 #include "sim/enum_names.h"
 
@@ -55,7 +56,7 @@ server::OutputSet output_set(const std::vector<std::string>& names) {
 }
 
 py::dict trajectory_table(const LoadedJob& job, const sim::Trajectory& trajectory) {
-  const auto& columns = server::trajectory_columns(server::csv_extras(job.job.scenario));
+  const auto columns = server::trajectory_csv_columns(job.job.scenario, job.job.csv_columns);
   std::vector<std::string> names, units;
   for (const server::CsvColumn& c : columns) {
     names.push_back(c.name);

@@ -394,7 +394,7 @@ int command_fetch(const std::vector<std::string>& args) {
     if (what == "all") return true;
     if (what == "video") return video;
     if (what == "figures") return figure;
-    if (what == "csv") return name.ends_with(".csv");
+    if (what == "csv") return name.ends_with(".csv") || name.ends_with(".csv-metadata.json");
     return name == "report.html" || video;  // the report links the video and its poster
   };
   // Listed before DIR is made: results that cannot be read leave nothing behind. Links are

@@ -23,18 +23,21 @@
 namespace boomsim::server {
 namespace {
 
-// An array of distinct choices, e.g. sets = ["paper", "modes"]; empty arrays are refused.
+// An array of distinct choices, e.g. sets = ["paper", "modes"]; an empty array is refused unless
+// `may_be_empty` ([csv] columns = []: none).
 template <class E>
-void choice_list(Validator& v, const toml::table& t, std::string_view key, std::vector<E>& out,
-                 const std::vector<std::pair<std::string, E>>& options) {
+void choice_list(Validator& v, const toml::table& t, std::string_view section, std::string_view key,
+                 std::vector<E>& out, const std::vector<std::pair<std::string, E>>& options,
+                 bool may_be_empty = false) {
   const toml::node* node = t.get(key);
   if (!node) return;
-  const std::string path = Validator::join("figures", key);
+  const std::string path = Validator::join(section, key);
   std::string list;
   for (const auto& [name, value] : options) list += (list.empty() ? "\"" : ", \"") + name + "\"";
-  const std::string accepted = "a non-empty array of distinct values from " + list;
+  const std::string accepted = std::string(may_be_empty ? "an array" : "a non-empty array") +
+                               " of distinct values from " + list;
   const toml::array* arr = node->as_array();
-  if (!arr || arr->empty()) {
+  if (!arr || (arr->empty() && !may_be_empty)) {
     v.problem(node->source(), path,
               "got " + (arr ? std::string("an empty array") : type_name(node->type())), accepted);
     return;
@@ -69,13 +72,35 @@ void read_figures(Validator& v, const toml::table& t, render::FigureSpec& f) {
     if (key.name == "sets") {
       std::vector<std::pair<std::string, std::string>> sets;
       for (const std::string& name : render::figure_set_names()) sets.emplace_back(name, name);
-      choice_list(v, t, "sets", f.sets, sets);
+      choice_list(v, t, "figures", "sets", f.sets, sets);
     } else if (key.name == "formats") {
       std::vector<std::pair<std::string, render::FigureFormat>> formats;
       for (const auto& [value, name] : EnumNames<render::FigureFormat>::names) {
         formats.emplace_back(name, value);
       }
-      choice_list(v, t, "formats", f.formats, formats);
+      choice_list(v, t, "figures", "formats", f.formats, formats);
+    }
+  });
+}
+
+// [csv] columns; the path's columns need a path to measure from.
+void read_csv(Validator& v, const toml::table& t, const sim::Scenario& scenario, Job& job) {
+  read_table(v, t, "csv", "csv", "", KeyTargets(job), [&](const JobKey& key) {
+    if (key.name != "columns") return;
+    std::vector<std::pair<std::string, DerivedColumn>> columns;
+    for (const auto& [value, name] : EnumNames<DerivedColumn>::names)
+      columns.emplace_back(name, value);
+    choice_list(v, t, "csv", "columns", job.csv_columns, columns, /*may_be_empty=*/true);
+    const toml::node* node = t.get("columns");
+    if (scenario.reference.path() || !node) return;
+    const toml::array* arr = node->as_array();
+    for (std::size_t i = 0; arr && i < arr->size(); ++i) {
+      const auto name = arr->get(i)->value<std::string>();
+      if (name != "cross_track" && name != "along_track") continue;
+      v.problem(arr->get(i)->source(), "csv.columns[" + std::to_string(i) + "]",
+                "\"" + *name + "\" is measured along a platform path; reference.kind is \"" +
+                    sim::to_string(scenario.reference.kind()) + "\"",
+                "reference.kind = \"platform-path\" for it, or the other columns");
     }
   });
 }
@@ -316,6 +341,7 @@ tl::expected<Job, JobError> parse_job(std::string_view text, std::string_view so
   const sim::Draft draft = read_scenario(v, root, context, slots);
   job.scenario = compile_scenario(v, source_name, root, draft, slots);
   const sim::Scenario& sc = job.scenario;
+  if (const toml::table* t = v.table(root, "", "csv")) read_csv(v, *t, sc, job);
   if (const toml::table* t = v.table(root, "", "figures")) read_figures(v, *t, job.figures);
   job.video.stills = default_stills(sc.solver.duration);
   job.video.deflection_floor = std::max(1e-6, 100 * sc.solver.atol);

@@ -26,6 +26,8 @@ struct Job {
   render::VideoSpec video;
   // What `run` writes, in the order the job lists them.
   std::vector<Output> outputs{kEveryOutput.begin(), kEveryOutput.end()};
+  // [csv] columns: what trajectory.csv adds after its own columns, in this order.
+  std::vector<DerivedColumn> csv_columns;
 
   bool makes(Output output) const {
     return std::find(outputs.begin(), outputs.end(), output) != outputs.end();

@@ -462,6 +462,21 @@ constexpr JobKey kKeysAfterActuators[] = {
            "within a fraction of a second instead of grinding on to `max_steps`. An "
            "`[initial]` deflection already past it is a validation error (0: never)")
         .comment("of a boom's length: more ends the run as diverged; 0 = never"),
+    custom("csv", "columns", field<&Job::csv_columns>, "`[]`",
+           "columns `trajectory.csv` adds after its own, each from the model at the sample "
+           "(never by differences of samples): `cross_track` (the platform's distance from its "
+           "path, m) and `along_track` (its closest point's arc less the reference's, m), for "
+           "a `platform-path` reference; `platform_speed`, `platform_accel` (the norms of the "
+           "platform's true velocity J(x1) x1' and acceleration J x1'' + J' x1', m/s, m/s^2) "
+           "and their components `platform_vx`, `platform_vy`, `platform_ax`, `platform_ay`; "
+           "`platform_error` (its distance from the reference position, m); `joint2` (θ2 − θ1, "
+           "rad); `sway_x`, `sway_y` (its displacement from the rigid kinematics, m: written "
+           "anyway with clamped-free booms, zero with pinned-pinned ones)")
+        .accepted("distinct values of `\"cross_track\"`, `\"along_track\"`, `\"platform_speed\"`, "
+                  "`\"platform_accel\"`, `\"platform_vx\"`, `\"platform_vy\"`, "
+                  "`\"platform_ax\"`, `\"platform_ay\"`, `\"platform_error\"`, `\"joint2\"`, "
+                  "`\"sway_x\"`, `\"sway_y\"`")
+        .rule("`cross_track`, `along_track` need `reference.kind = \"platform-path\"`"),
     custom("figures", "sets", field<&render::FigureSpec::sets>, "`[\"paper\"]`",
            "which figures a run draws (`vehicle`: the joint torques applied and commanded "
            "with the limits, the wind force, the feedback error; `sway`: the platform's sway "
@@ -576,6 +591,7 @@ constexpr JobSection kJobSections[] = {
     {"disturbance", "none", "the environment"},
     {"envelope", "", "the vehicle's limits during the run ([docs/VEHICLE.md](docs/VEHICLE.md))"},
     {"simulation", "", ""},
+    {"csv", "", "what `trajectory.csv` adds to its own columns"},
     {"figures", "", ""},
     {"video", "", ""},
 };

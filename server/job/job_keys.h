@@ -52,12 +52,12 @@ using Slot =
     std::variant<double*, std::array<double, 2>*, std::optional<std::array<double, 2>>*, int*,
                  long*, std::uint64_t*, bool*, std::string*, std::optional<double>*, FlaggedNumber,
                  std::vector<double>*, std::vector<std::string>*, std::vector<sim::PayloadStep>*,
-                 std::vector<Output>*, std::vector<render::FigureFormat>*,
-                 std::vector<Eigen::Vector2d>*, sim::ModelVariant*, sim::ModeFamily*,
-                 sim::ActuatorKind*, sim::ControllerKind*, sim::TorqueMap*, sim::Actuation*,
-                 sim::JointAngle*, sim::IntegrationMethod*, sim::ErkTable*, sim::PathProfile*,
-                 sim::Elbow*, sim::Shaper*, sim::OnViolation*, sim::Reference*, render::CameraKind*,
-                 render::Antialias*>;
+                 std::vector<Output>*, std::vector<DerivedColumn>*,
+                 std::vector<render::FigureFormat>*, std::vector<Eigen::Vector2d>*,
+                 sim::ModelVariant*, sim::ModeFamily*, sim::ActuatorKind*, sim::ControllerKind*,
+                 sim::TorqueMap*, sim::Actuation*, sim::JointAngle*, sim::IntegrationMethod*,
+                 sim::ErkTable*, sim::PathProfile*, sim::Elbow*, sim::Shaper*, sim::OnViolation*,
+                 sim::Reference*, render::CameraKind*, render::Antialias*>;
 
 // The structs a table's values are read into (and written from): a row's member takes its own
 // of them. A reader gives those of the table it reads (a [controller.model] the controller's

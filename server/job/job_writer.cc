@@ -207,6 +207,7 @@ std::string resolved_job_toml(const Job& resolved) {
   write_table(out, "disturbance", "", KeyTargets(scenario.disturbance));
   write_table(out, "envelope", "", KeyTargets(scenario.envelope));
   write_table(out, "simulation", "", KeyTargets(scenario.solver));
+  write_table(out, "csv", "", KeyTargets(job));
   write_table(out, "figures", "", KeyTargets(job.figures));
   write_table(out, "video", "", KeyTargets(job.video));
   return out.str();

@@ -43,6 +43,23 @@ class OutputSet {
   std::uint8_t bits_ = 0;
 };
 
+// The columns a job may add to trajectory.csv (`[csv] columns`), each computed from the model's
+// values at the sample (server/outputs/trajectory_csv_derived.h), never by differences of samples.
+enum class DerivedColumn {
+  cross_track,     // the platform's distance from its path (platform-path references)
+  along_track,     // its closest point's arc on the path less the reference's
+  platform_speed,  // |J(x1) x1'|
+  platform_accel,  // |J x1'' + J' x1'|
+  platform_vx,
+  platform_vy,
+  platform_ax,
+  platform_ay,
+  platform_error,  // |platform - its reference|
+  joint2,          // theta2 - theta1
+  sway_x,          // already there with clamped-free booms; zero for pinned-pinned ones
+  sway_y,
+};
+
 }  // namespace boomsim::server
 
 namespace boomsim {
@@ -53,6 +70,24 @@ struct EnumNames<server::Output> {
       {server::Output::figures, "figures"},
       {server::Output::video, "video"},
       {server::Output::report, "report"},
+  }};
+};
+template <>
+struct EnumNames<server::DerivedColumn> {
+  using C = server::DerivedColumn;
+  static constexpr std::array<std::pair<C, const char*>, 12> names = {{
+      {C::cross_track, "cross_track"},
+      {C::along_track, "along_track"},
+      {C::platform_speed, "platform_speed"},
+      {C::platform_accel, "platform_accel"},
+      {C::platform_vx, "platform_vx"},
+      {C::platform_vy, "platform_vy"},
+      {C::platform_ax, "platform_ax"},
+      {C::platform_ay, "platform_ay"},
+      {C::platform_error, "platform_error"},
+      {C::joint2, "joint2"},
+      {C::sway_x, "sway_x"},
+      {C::sway_y, "sway_y"},
   }};
 };
 }  // namespace boomsim

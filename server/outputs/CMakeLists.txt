@@ -1,6 +1,8 @@
 # boomsim_outputs: the files of a run besides the pictures: CSV, metrics, checks, report, manifest.
 add_library(boomsim_outputs
   trajectory_csv.cc
+  trajectory_csv_derived.cc
+  csv_metadata.cc
   metrics.cc
   hydraulic_metrics.cc
   manifest.cc

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <charconv>
+#include <optional>
 #include <string_view>
 
 #include "server/base/atomic_file.h"
@@ -39,108 +40,133 @@ namespace {
 constexpr std::array<const char*, 6> kCoordinateUnits = {"rad", "rad", "m", "m", "m", "m"};
 constexpr std::array<const char*, 6> kRateUnits = {"rad/s", "rad/s", "m/s", "m/s", "m/s", "m/s"};
 constexpr std::array<const char*, 6> kForceUnits = {"N m", "N m", "N", "N", "N", "N"};
+constexpr std::array<const char*, 6> kCoordinateMeanings = {"boom 1's angle from the horizontal",
+                                                            "boom 2's angle from the horizontal",
+                                                            "modal coordinate q11",
+                                                            "modal coordinate q12",
+                                                            "modal coordinate q21",
+                                                            "modal coordinate q22"};
 
 // The cylinders: L1, L2, L1_dot, L2_dot, p1A, p1B, p2A, p2B, u1, u2, F1, F2.
 void add_hydraulic_columns(std::vector<CsvColumn>& c) {
   using sim::Sample;
   using Pair = Eigen::Vector2d sim::HydraulicSample::*;
-  auto pair = [&](const char* name, const char* suffix, const char* unit, Pair member) {
+  auto pair = [&](const char* name, const char* suffix, const char* unit, Pair member,
+                  const char* meaning) {
     for (int i = 0; i < 2; ++i) {
       c.push_back({joined(name, std::to_string(i + 1)) + suffix, unit,
                    [i, member](const Sample& s) { return (s.hydraulic.*member)[i]; },
-                   [i, member](Sample& s, double v) { (s.hydraulic.*member)[i] = v; }});
+                   [i, member](Sample& s, double v) { (s.hydraulic.*member)[i] = v; },
+                   std::string(meaning) + ", cylinder " + std::to_string(i + 1)});
     }
   };
-  pair("L", "", "m", &sim::HydraulicSample::length);
-  pair("L", "_dot", "m/s", &sim::HydraulicSample::speed);
+  pair("L", "", "m", &sim::HydraulicSample::length, "length pin to pin");
+  pair("L", "_dot", "m/s", &sim::HydraulicSample::speed, "rate of length");
   constexpr std::array<const char*, 4> kChambers = {"p1A", "p1B", "p2A", "p2B"};
   for (int i = 0; i < 4; ++i) {
     c.push_back({kChambers[i], "Pa", [i](const Sample& s) { return s.hydraulic.pressures[i]; },
-                 [i](Sample& s, double v) { s.hydraulic.pressures[i] = v; }});
+                 [i](Sample& s, double v) { s.hydraulic.pressures[i] = v; },
+                 joined("chamber pressure ", kChambers[i] + 1)});
   }
-  pair("u", "", "1", &sim::HydraulicSample::spool);  // a fraction of full opening, −1 to 1
-  pair("F", "", "N", &sim::HydraulicSample::force);
+  pair("u", "", "1", &sim::HydraulicSample::spool,
+       "valve spool, a fraction of full opening, -1 to 1");
+  pair("F", "", "N", &sim::HydraulicSample::force, "force along the cylinder");
 }
 
 std::vector<CsvColumn> columns_with(unsigned extras) {
   {
     using sim::Sample;
     std::vector<CsvColumn> c;
-    c.push_back(
-        {"t", "s", [](const Sample& s) { return s.t; }, [](Sample& s, double v) { s.t = v; }});
+    c.push_back({"t", "s", [](const Sample& s) { return s.t; },
+                 [](Sample& s, double v) { s.t = v; }, "time"});
     for (int i = 0; i < 6; ++i) {
       c.push_back({sim::kCoordinateNames[i], kCoordinateUnits[i],
                    [i](const Sample& s) { return s.x1[i]; },
-                   [i](Sample& s, double v) { s.x1[i] = v; }});
+                   [i](Sample& s, double v) { s.x1[i] = v; }, kCoordinateMeanings[i]});
     }
     for (int i = 0; i < 6; ++i) {
       c.push_back({joined(sim::kCoordinateNames[i], "_dot"), kRateUnits[i],
                    [i](const Sample& s) { return s.x2[i]; },
-                   [i](Sample& s, double v) { s.x2[i] = v; }});
+                   [i](Sample& s, double v) { s.x2[i] = v; },
+                   joined("rate of ", kCoordinateMeanings[i])});
     }
     for (int i = 0; i < 6; ++i) {
       c.push_back({joined("Q", std::to_string(i + 1)), kForceUnits[i],
                    [i](const Sample& s) { return s.Q[i]; },
-                   [i](Sample& s, double v) { s.Q[i] = v; }});
+                   [i](Sample& s, double v) { s.Q[i] = v; },
+                   joined("generalized force applied on ", sim::kCoordinateNames[i])});
     }
     for (int i = 0; i < 6; ++i) {
       c.push_back({joined("r", std::to_string(i + 1)), kCoordinateUnits[i],
                    [i](const Sample& s) { return s.r[i]; },
-                   [i](Sample& s, double v) { s.r[i] = v; }});
+                   [i](Sample& s, double v) { s.r[i] = v; },
+                   joined("reference of ", sim::kCoordinateNames[i])});
     }
     // Derived columns: written for the reader's convenience, recomputed rather than read back.
     for (int i = 0; i < 2; ++i) {
       c.push_back({joined("e_", sim::kCoordinateNames[i]), kCoordinateUnits[i],
-                   [i](const Sample& s) { return s.x1[i] - s.r[i]; }, nullptr});
+                   [i](const Sample& s) { return s.x1[i] - s.r[i]; }, nullptr,
+                   joined(sim::kCoordinateNames[i], " less its reference")});
     }
     c.push_back({"x", "m", [](const Sample& s) { return s.platform.x(); },
-                 [](Sample& s, double v) { s.platform.x() = v; }});
+                 [](Sample& s, double v) { s.platform.x() = v; }, "work platform x, with bending"});
     c.push_back({"y", "m", [](const Sample& s) { return s.platform.y(); },
-                 [](Sample& s, double v) { s.platform.y() = v; }});
+                 [](Sample& s, double v) { s.platform.y() = v; }, "work platform y, with bending"});
     c.push_back({"x_ref", "m", [](const Sample& s) { return s.platform_ref.x(); },
-                 [](Sample& s, double v) { s.platform_ref.x() = v; }});
+                 [](Sample& s, double v) { s.platform_ref.x() = v; },
+                 "platform x of the reference"});
     c.push_back({"y_ref", "m", [](const Sample& s) { return s.platform_ref.y(); },
-                 [](Sample& s, double v) { s.platform_ref.y() = v; }});
-    c.push_back(
-        {"e_x", "m", [](const Sample& s) { return s.platform.x() - s.platform_ref.x(); }, nullptr});
-    c.push_back(
-        {"e_y", "m", [](const Sample& s) { return s.platform.y() - s.platform_ref.y(); }, nullptr});
+                 [](Sample& s, double v) { s.platform_ref.y() = v; },
+                 "platform y of the reference"});
+    c.push_back({"e_x", "m", [](const Sample& s) { return s.platform.x() - s.platform_ref.x(); },
+                 nullptr, "x less x_ref"});
+    c.push_back({"e_y", "m", [](const Sample& s) { return s.platform.y() - s.platform_ref.y(); },
+                 nullptr, "y less y_ref"});
     c.push_back({"energy", "J", [](const Sample& s) { return s.energy; },
-                 [](Sample& s, double v) { s.energy = v; }});
+                 [](Sample& s, double v) { s.energy = v; },
+                 "the plant's kinetic + potential energy"});
     c.push_back({"lyapunov", "", [](const Sample& s) { return s.lyapunov; },
-                 [](Sample& s, double v) { s.lyapunov = v; }});
+                 [](Sample& s, double v) { s.lyapunov = v; },
+                 "V2 = 1/2 z1'z1 + 1/2 z2'z2 (mixes rad and m: no single unit)"});
     if (extras & kCommandColumns) {
       for (int i = 0; i < 2; ++i) {
         c.push_back({joined("Q", std::to_string(i + 1)) + "_cmd", "N m",
                      [i](const Sample& s) { return s.Q_cmd[i]; },
-                     [i](Sample& s, double v) { s.Q_cmd[i] = v; }});
+                     [i](Sample& s, double v) { s.Q_cmd[i] = v; },
+                     joined(i ? "Q2" : "Q1", " as commanded, before the drives")});
       }
     }
     if (extras & kWindColumns) {
       c.push_back({"wind_Fx", "N", [](const Sample& s) { return s.wind_force.x(); },
-                   [](Sample& s, double v) { s.wind_force.x() = v; }});
+                   [](Sample& s, double v) { s.wind_force.x() = v; },
+                   "the wind's force on the basket, x"});
       c.push_back({"wind_Fy", "N", [](const Sample& s) { return s.wind_force.y(); },
-                   [](Sample& s, double v) { s.wind_force.y() = v; }});
+                   [](Sample& s, double v) { s.wind_force.y() = v; },
+                   "the wind's force on the basket, y"});
     }
     if (extras & kLoadColumn) {
       c.push_back({"load", "kg", [](const Sample& s) { return s.load; },
-                   [](Sample& s, double v) { s.load = v; }});
+                   [](Sample& s, double v) { s.load = v; }, "the plant's load"});
     }
     if (extras & kSwayColumns) {
       for (int i = 0; i < 2; ++i) {
-        c.push_back({i ? "sway_y" : "sway_x", "m", [i](const Sample& s) { return s.sway[i]; },
-                     [i](Sample& s, double v) { s.sway[i] = v; }});
+        c.push_back(
+            {i ? "sway_y" : "sway_x", "m", [i](const Sample& s) { return s.sway[i]; },
+             [i](Sample& s, double v) { s.sway[i] = v; },
+             joined("the platform's displacement from the rigid kinematics, ", i ? "y" : "x")});
       }
       for (int i = 0; i < 2; ++i) {
         c.push_back({joined("tip", std::to_string(i + 1)), "m",
                      [i](const Sample& s) { return s.tip[i]; },
-                     [i](Sample& s, double v) { s.tip[i] = v; }});
+                     [i](Sample& s, double v) { s.tip[i] = v; },
+                     joined("tip deflection of boom ", std::to_string(i + 1))});
       }
     }
     if (extras & kSupportColumns) {
       for (int i = 0; i < 2; ++i) {
         c.push_back({i ? "R_front" : "R_rear", "N", [i](const Sample& s) { return s.supports[i]; },
-                     [i](Sample& s, double v) { s.supports[i] = v; }});
+                     [i](Sample& s, double v) { s.supports[i] = v; },
+                     joined(i ? "front" : "rear", " support reaction, upward")});
       }
     }
     if (extras & kHydraulicColumns) add_hydraulic_columns(c);
@@ -202,10 +228,18 @@ tl::expected<void, std::string> write_measured_csv(const sim::Trajectory& trajec
 tl::expected<void, std::string> write_trajectory_csv(const sim::Trajectory& trajectory,
                                                      const std::filesystem::path& path,
                                                      unsigned extras, Durability durability) {
+  return write_trajectory_csv(trajectory, path, trajectory_columns(extras), durability);
+}
+
+tl::expected<void, std::string> write_trajectory_csv(const sim::Trajectory& trajectory,
+                                                     const std::filesystem::path& path,
+                                                     const std::vector<CsvColumn>& columns,
+                                                     Durability durability) {
   AtomicFile file(path, durability);
-  file.write(trajectory_csv_header(extras));
+  std::string header;
+  for (const CsvColumn& c : columns) header += (header.empty() ? "" : ",") + c.name;
+  file.write(header);
   file.write("\n");
-  const std::vector<CsvColumn>& columns = trajectory_columns(extras);
   std::string row;
   row.reserve(1024);
   char buf[32];
@@ -267,6 +301,9 @@ bool parse_numbers(const std::string& line, std::vector<double>& out) {
 
 namespace {
 
+// The columns a job may add ([csv] columns), by name.
+constexpr auto& kDerivedNames = EnumNames<DerivedColumn>::names;
+
 // The longest number a field holds (the shortest round trip of a double:
 // "-2.2250738585072014e-308") and its comma.
 constexpr std::size_t kFieldBytes = 25;
@@ -289,15 +326,47 @@ class Lines {
 
 }  // namespace
 
-// The header (with every extra column) and its newline, then the rows.
+// The header (with every extra and derived column) and its newline, then the rows.
 std::size_t CsvBounds::trajectory_bytes() const {
-  return trajectory_csv_header(kAllExtras).size() + 1 +
-         samples * trajectory_columns(kAllExtras).size() * kFieldBytes;
+  std::size_t header = trajectory_csv_header(kAllExtras).size() + 1;
+  for (const auto& [column, name] : kDerivedNames) header += std::string_view(name).size() + 1;
+  return header +
+         samples * (trajectory_columns(kAllExtras).size() + kDerivedNames.size()) * kFieldBytes;
 }
 
 std::size_t CsvBounds::steps_bytes() const {
   return std::string_view(kStepsCsvHeader).size() + 1 + steps * 3 * kFieldBytes;
 }
+
+namespace {
+
+// The columns of a header boomsim writes: one of trajectory_columns' and, after it, distinct
+// derived names (their cells are not read back); nullopt for any other header.
+std::optional<std::vector<CsvColumn>> known_columns(std::string_view header) {
+  for (unsigned extras = 0; extras <= kAllExtras; ++extras) {
+    const std::string& own = trajectory_csv_header(extras);
+    if (!header.starts_with(own) || (header.size() > own.size() && header[own.size()] != ','))
+      continue;
+    std::vector<CsvColumn> columns = trajectory_columns(extras);
+    std::string_view rest = header.substr(own.size());
+    bool ours = true;
+    while (ours && !rest.empty()) {
+      rest.remove_prefix(1);  // the comma
+      const std::string_view name = rest.substr(0, rest.find(','));
+      rest.remove_prefix(name.size());
+      const bool derived = std::any_of(kDerivedNames.begin(), kDerivedNames.end(),
+                                       [&](const auto& d) { return name == d.second; });
+      const bool twice = std::any_of(columns.begin(), columns.end(),
+                                     [&](const CsvColumn& c) { return c.name == name; });
+      ours = derived && !twice;
+      columns.push_back({std::string(name), "", nullptr, nullptr, ""});
+    }
+    if (ours) return columns;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
 
 CsvBounds csv_bounds(const sim::SolverSettings& solver) {
   return {sim::sample_count(solver), static_cast<std::size_t>(std::max(solver.max_steps, 0L))};
@@ -309,26 +378,21 @@ tl::expected<sim::Trajectory, std::string> read_trajectory_csv(const std::filesy
   if (!text) return tl::unexpected(text.error());
   Lines lines(*text);
   std::string line;
-  unsigned extras = 0;
-  bool known = false;
-  if (lines.next(line)) {
-    for (; extras <= kAllExtras && !(known = line == trajectory_csv_header(extras)); ++extras) {
-    }
-  }
-  if (!known) {
+  lines.next(line);
+  auto columns = known_columns(line);
+  if (!columns) {
     return tl::unexpected(path.string() + ":1: not a boomsim trajectory.csv (header differs)");
   }
-  const std::vector<CsvColumn>& columns = trajectory_columns(extras);
   sim::Trajectory traj;
   std::vector<double> v;
   for (std::size_t number = 2; lines.next(line); ++number) {
-    if (!parse_numbers(line, v) || v.size() != columns.size()) {
+    if (!parse_numbers(line, v) || v.size() != columns->size()) {
       return tl::unexpected(path.string() + ":" + std::to_string(number) + ": expected " +
-                            std::to_string(columns.size()) + " numbers separated by commas");
+                            std::to_string(columns->size()) + " numbers separated by commas");
     }
     sim::Sample s;
-    for (std::size_t i = 0; i < columns.size(); ++i) {
-      if (columns[i].set) columns[i].set(s, v[i]);
+    for (std::size_t i = 0; i < columns->size(); ++i) {
+      if ((*columns)[i].set) (*columns)[i].set(s, v[i]);
     }
     traj.samples.push_back(s);
   }

@@ -9,6 +9,7 @@
 #include <tl/expected.hpp>
 
 #include "server/base/atomic_file.h"
+#include "server/job/outputs.h"
 #include "sim/simulate.h"
 #include "sim/trajectory.h"
 
@@ -22,6 +23,7 @@ struct CsvColumn {
   std::string unit;
   std::function<double(const sim::Sample&)> get;
   std::function<void(sim::Sample&, double)> set;
+  std::string meaning;  // in words, for the CSVW metadata (csv_metadata.h)
 };
 // The columns after the fixed ones, written only where the job has what they show, in this order:
 // Q1_cmd,Q2_cmd ([actuators]: the command before the drives), wind_Fx,wind_Fy (wind: its force
@@ -54,6 +56,11 @@ tl::expected<void, std::string> write_trajectory_csv(const sim::Trajectory& traj
                                                      const std::filesystem::path& path,
                                                      unsigned extras = 0,
                                                      Durability durability = Durability::full);
+// The same with any columns (trajectory_csv_derived.h: a job's, its derived ones included).
+tl::expected<void, std::string> write_trajectory_csv(const sim::Trajectory& trajectory,
+                                                     const std::filesystem::path& path,
+                                                     const std::vector<CsvColumn>& columns,
+                                                     Durability durability = Durability::full);
 
 // steps.csv: the integrator's internal steps (t, h, order), for the solver figures.
 extern const char* const kStepsCsvHeader;
@@ -73,9 +80,9 @@ struct CsvBounds {
 CsvBounds csv_bounds(const sim::SolverSettings& solver);
 
 // Reads a finished run's trajectory.csv (and steps.csv beside it, where there is one) back into
-// samples; errors name the file and line. Each file must be a regular file (a link is not
-// followed; a FIFO is refused, never waited on) no larger than `bounds` allow, checked before it
-// is read.
+// samples; derived columns (`[csv] columns`, after the others) are skipped; errors name the file
+// and line. Each file must be a regular file (a link is not followed; a FIFO is refused, never
+// waited on) no larger than `bounds` allow, checked before it is read.
 tl::expected<sim::Trajectory, std::string> read_trajectory_csv(const std::filesystem::path& path,
                                                                const CsvBounds& bounds);
 

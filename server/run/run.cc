@@ -17,10 +17,12 @@
 
 #include "render/module.h"
 #include "server/base/atomic_file.h"
+#include "server/outputs/csv_metadata.h"
 #include "server/outputs/manifest.h"
 #include "server/outputs/metrics.h"
 #include "server/outputs/report.h"
 #include "server/outputs/trajectory_csv.h"
+#include "server/outputs/trajectory_csv_derived.h"
 #include "server/run/run_folder.h"
 #include "sim/guarded.h"
 
@@ -144,18 +146,37 @@ RunRecord start_record(const LoadedJob& loaded) {
 
 Stage write_csv_stage(RunContext& run, const sim::Trajectory& trajectory) {
   const auto start = std::chrono::steady_clock::now();
-  // One after the other: after the first failure nothing more is written.
-  if (auto w = write_trajectory_csv(trajectory, run.out_dir / "trajectory.csv",
-                                    csv_extras(run.job().scenario), run.durability);
+  // One after the other, each with its CSVW metadata: after the first failure nothing more is
+  // written.
+  const std::vector<CsvColumn> columns =
+      trajectory_csv_columns(run.job().scenario, run.job().csv_columns);
+  const fs::path csv = run.out_dir / "trajectory.csv";
+  if (auto w = write_trajectory_csv(trajectory, csv, columns, run.durability); !w) {
+    return tl::unexpected(unwritten(w.error()));
+  }
+  if (auto w = write_csv_metadata(csv, "boomsim trajectory: one row per output sample, SI units",
+                                  describe_columns(columns), run.durability);
       !w) {
     return tl::unexpected(unwritten(w.error()));
   }
   if (!trajectory.measured.empty()) {
-    if (auto w = write_measured_csv(trajectory, run.out_dir / "measured.csv", run.durability); !w) {
+    const fs::path measured = run.out_dir / "measured.csv";
+    if (auto w = write_measured_csv(trajectory, measured, run.durability); !w) {
+      return tl::unexpected(unwritten(w.error()));
+    }
+    if (auto w = write_csv_metadata(measured, "boomsim measured: what the controller saw",
+                                    measured_csv_columns(), run.durability);
+        !w) {
       return tl::unexpected(unwritten(w.error()));
     }
   }
-  if (auto w = write_steps_csv(trajectory, run.out_dir / "steps.csv", run.durability); !w) {
+  const fs::path steps = run.out_dir / "steps.csv";
+  if (auto w = write_steps_csv(trajectory, steps, run.durability); !w) {
+    return tl::unexpected(unwritten(w.error()));
+  }
+  if (auto w = write_csv_metadata(steps, "boomsim steps: the integrator's internal steps",
+                                  steps_csv_columns(), run.durability);
+      !w) {
     return tl::unexpected(unwritten(w.error()));
   }
   run.stage_done("csv", start);

@@ -139,12 +139,14 @@ TEST_F(Cli, ARunFolderHoldsExactlyThatRun) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(names_in(dir / "out"),
             (std::vector<std::string>{"job.resolved.toml", "manifest.json", "metrics.json",
-                                      "steps.csv", "trajectory.csv"}));
+                                      "steps.csv", "steps.csv-metadata.json", "trajectory.csv",
+                                      "trajectory.csv-metadata.json"}));
   const auto manifest = nlohmann::json::parse(read(dir / "out" / "manifest.json"));
   std::vector<std::string> listed;
   for (const auto& f : manifest["outputs"]) listed.push_back(f["name"]);
   EXPECT_EQ(listed, (std::vector<std::string>{"job.resolved.toml", "metrics.json", "steps.csv",
-                                              "trajectory.csv"}));
+                                              "steps.csv-metadata.json", "trajectory.csv",
+                                              "trajectory.csv-metadata.json"}));
   // "out/" names the same folder; "." cannot be a run's folder (it cannot be replaced whole).
   ASSERT_EQ(boomsim({"run", "small.toml", "--out", "out/", "--only", "csv"}).exit_code, 0);
   const Result dot = boomsim({"run", "small.toml", "--out", ".", "--only", "csv"});

@@ -1050,6 +1050,7 @@ TEST_F(Daemon, AJobThatLeavesItsEnvelopeEndsEnvelopeWithItsResultsAndWaitExitsFi
   auto [fetch_rc, fetch_out] = client("fetch " + id + " csv --out " + out.string());
   EXPECT_EQ(fetch_rc, 0) << fetch_out;
   EXPECT_TRUE(fs::exists(out / "trajectory.csv"));
+  EXPECT_TRUE(fs::exists(out / "trajectory.csv-metadata.json")) << "csv brings the units";
 }
 
 TEST_F(Daemon, ClientSubmitsWaitsShowsFetchesAndCancels) {

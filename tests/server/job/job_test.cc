@@ -174,6 +174,22 @@ TEST(JobParsing, FigureOptionsAreRead) {
   EXPECT_EQ(job->figures.canvas.height, 1000);
 }
 
+// [csv] columns: distinct derived names, in the job's order, read back from the resolved job; the
+// path's columns only with a path to measure from.
+TEST(JobParsing, CsvColumnsAreReadInOrderAndTheTrackColumnsNeedAPath) {
+  auto job = parse_job("[csv]\ncolumns = [\"platform_speed\", \"joint2\"]\n", "j.toml");
+  ASSERT_TRUE(job) << job.error().message();
+  EXPECT_EQ(job->csv_columns,
+            (std::vector<DerivedColumn>{DerivedColumn::platform_speed, DerivedColumn::joint2}));
+  auto again = parse_job(resolved_job_toml(*job), "again.toml");
+  ASSERT_TRUE(again) << again.error().message();
+  EXPECT_EQ(again->csv_columns, job->csv_columns);
+  expect_problem("[csv]\ncolumns = [\"speed\"]\n", "2:12", "csv.columns[0]", "\"platform_speed\"");
+  expect_problem("[csv]\ncolumns = [\"joint2\", \"joint2\"]\n", "2:22", "csv.columns[1]", "twice");
+  expect_problem("[csv]\ncolumns = [\"cross_track\"]\n", "2:12", "csv.columns[0]",
+                 "reference.kind = \"platform-path\"");
+}
+
 TEST(JobParsing, ControllerModelDefaultsToThePlantAndOverridesKeys) {
   auto job = parse_job("[vehicle]\nload = 200\n[controller.model]\nload = 150\n", "j.toml");
   ASSERT_TRUE(job) << job.error().message();

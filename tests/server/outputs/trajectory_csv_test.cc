@@ -218,3 +218,35 @@ TEST(TrajectoryCsv, TheFeatureColumnsAreAppendedOnlyWhereTheJobHasThemAndReadBac
 
 }  // namespace
 }  // namespace boomsim::server
+
+namespace boomsim::server {
+namespace {
+
+// A job's derived columns ([csv] columns) follow the others; the reader skips them, and refuses a
+// header that adds anything else, or a derived column twice.
+TEST(TrajectoryCsv, DerivedColumnsAfterTheOthersAreSkippedOnReadingAnythingElseRefused) {
+  testing::TempFolder dir;
+  sim::Scenario s;
+  const sim::Trajectory traj = written_run(dir.path, s);
+  std::vector<CsvColumn> columns = trajectory_columns();
+  columns.push_back({"joint2", "rad", [](const sim::Sample& x) { return x.x1[1] - x.x1[0]; },
+                     nullptr, "theta2 - theta1"});
+  columns.push_back({"platform_speed", "m/s",
+                     [](const sim::Sample& x) { return x.platform_velocity.norm(); }, nullptr,
+                     "speed"});
+  const fs::path csv = dir.path / "trajectory.csv";
+  ASSERT_TRUE(write_trajectory_csv(traj, csv, columns));
+  auto back = read_trajectory_csv(csv, csv_bounds(s.solver));
+  ASSERT_TRUE(back) << back.error();
+  ASSERT_EQ(back->samples.size(), traj.samples.size());
+  EXPECT_EQ(back->samples.back().x1, traj.samples.back().x1);
+  for (const char* other : {"wind_speed", "joint2"}) {
+    columns.push_back({other, "", [](const sim::Sample&) { return 0.0; }, nullptr, ""});
+    ASSERT_TRUE(write_trajectory_csv(traj, csv, columns));
+    EXPECT_FALSE(read_trajectory_csv(csv, csv_bounds(s.solver))) << other;
+    columns.pop_back();
+  }
+}
+
+}  // namespace
+}  // namespace boomsim::server
