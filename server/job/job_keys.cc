@@ -259,12 +259,10 @@ constexpr JobKey kKeysBeforeActuators[] = {
            "the controller's own model, to simulate model uncertainty (e.g. plant `load = "
            "200`, controller `load = 150`)")
         .accepted("a table of any `[vehicle]` key but the ranges"),
-    number("controller", "c1", field<&Controller::c1>, kGain, "", "`20`",
-           "backstepping gains [1/s]")
+    number("controller", "c1", field<&Controller::c1>, kGain, "1/s", "`20`", "backstepping gains")
         .kinds("backstepping none")
         .read_rank(-1),
-    number("controller", "c2", field<&Controller::c2>, kGain, "", "`20`",
-           "backstepping gains [1/s]")
+    number("controller", "c2", field<&Controller::c2>, kGain, "1/s", "`20`", "backstepping gains")
         .kinds("backstepping none")
         .read_rank(-1),
     number_pair("controller", "kp", field<&Controller::kp>, kGain, "N m/rad",

@@ -10,6 +10,7 @@ add_library(boomsim_study
   study_regions.cc
   study_answers.cc
   study_labels.cc
+  summary_columns.cc
   study_heatmaps.cc
   study_report.cc
   study_warnings.cc

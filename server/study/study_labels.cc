@@ -57,19 +57,24 @@ std::string spaced(std::string s) {
 
 }  // namespace
 
-std::string key_title(const std::string& key) {
+KeyLabel key_label(const std::string& key) {
   const std::size_t dot = key.rfind('.');
-  if (dot == std::string::npos) return key;
+  if (dot == std::string::npos) return {};
   try {
     const JobKey& row = job_key(key.substr(0, dot), key.substr(dot + 1));
     std::string meaning(row.meaning);
     meaning.erase(std::remove(meaning.begin(), meaning.end(), '`'), meaning.end());
-    std::string out = key + (meaning.empty() ? "" : ": " + meaning);
-    if (!row.unit.empty()) out += " [" + std::string(row.unit) + "]";
-    return out;
+    return {meaning, std::string(row.unit)};
   } catch (const std::logic_error&) {
-    return key;
+    return {};
   }
+}
+
+std::string key_title(const std::string& key) {
+  const KeyLabel label = key_label(key);
+  std::string out = key + (label.meaning.empty() ? "" : ": " + label.meaning);
+  if (!label.unit.empty()) out += " [" + label.unit + "]";
+  return out;
 }
 
 MetricLabel metric_label(const std::string& path) {

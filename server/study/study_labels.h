@@ -8,6 +8,13 @@
 
 namespace boomsim::server {
 
+// A varied key's meaning and unit from its job key row; both empty when no row names it.
+struct KeyLabel {
+  std::string meaning;  // "backstepping gains"
+  std::string unit;     // "1/s"
+};
+KeyLabel key_label(const std::string& key);
+
 // "controller.c1: backstepping gains [1/s]"; the key alone when no row names it.
 std::string key_title(const std::string& key);
 

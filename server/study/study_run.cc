@@ -29,6 +29,7 @@
 #include "server/study/slurm.h"
 #include "server/study/study_child.h"
 #include "server/study/study_progress.h"
+#include "server/study/summary_columns.h"
 #include "sim/guarded.h"
 
 namespace boomsim::server {
@@ -60,14 +61,15 @@ json values_json(const Study& study, std::size_t i) {
   return values;
 }
 
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"') out += '"';
-    out += c;
+// What a summary column's values have been so far: "double", "boolean" or "string".
+void note_datatype(std::string& datatype, const json& v) {
+  const char* type = v.is_number() ? "double" : v.is_boolean() ? "boolean" : "string";
+  if (v.is_null()) return;
+  if (datatype.empty()) {
+    datatype = type;
+  } else if (datatype != type) {
+    datatype = "string";
   }
-  return out + "\"";
 }
 
 std::string csv_value(const json& v) {
@@ -208,6 +210,12 @@ tl::expected<StudyFolder, std::string> open_study_folder(const Study& study,
       return tl::unexpected(w.error());
   }
   if (auto w = write_variants_csv(study, out / "variants.csv"); !w)
+    return tl::unexpected(w.error());
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : study.values(0)) keys.push_back(key);
+  if (auto w = write_csv_metadata(out / "variants.csv", "boomsim study variants: what each sets",
+                                  variant_columns(keys), Durability::data);
+      !w)
     return tl::unexpected(w.error());
   if (auto p = made->publish(); !p) return tl::unexpected(p.error());
   return load_study_folder(dir);
@@ -603,6 +611,8 @@ tl::expected<VariantCounts, std::string> write_summary(const StudyFolder& folder
            ",\n \"metrics\": " + json(study.metrics).dump() + ",\n \"rows\": [");
   VariantCounts counts;
   std::set<std::string> seen_metrics;
+  // Each metric's CSVW datatype: "double" until a value says otherwise, "string" where they mix.
+  std::vector<std::string> datatypes(study.metrics.size());
   char buf[32];
   for (std::size_t i = 0; i < n; ++i) {
     std::string message;
@@ -631,6 +641,7 @@ tl::expected<VariantCounts, std::string> write_summary(const StudyFolder& folder
       const auto it = flat.find(m);
       const json v = it == flat.end() ? json(nullptr) : it->second;
       if (it != flat.end()) seen_metrics.insert(m);
+      note_datatype(datatypes[&m - study.metrics.data()], v);
       line += ',';  // piece by piece: "," + std::string trips g++ 12's -Wrestrict false positive
       line += csv_value(v);
       metrics_row[m] = v;
@@ -648,6 +659,12 @@ tl::expected<VariantCounts, std::string> write_summary(const StudyFolder& folder
            ",\n \"metrics_in_no_variant\": " + absent.dump() + "\n}\n");
   if (auto c = csv.commit(); !c) return tl::unexpected(c.error());
   if (auto c = js.commit(); !c) return tl::unexpected(c.error());
+  for (std::string& d : datatypes)
+    if (d.empty()) d = "double";
+  if (auto w = write_summary_columns(folder.dir, summary_columns(keys, study.metrics, datatypes));
+      !w) {
+    return tl::unexpected(w.error());
+  }
   for (const json& m : absent)
     std::fprintf(stderr,
                  "boomsim: warning: %s is in no variant's metrics.json; its summary column is "
