@@ -1,15 +1,27 @@
 // The descriptions of a study's CSV files, from the job key rows and the metric labels.
 #include "server/study/summary_columns.h"
 
+#include <string_view>
+
 #include "server/study/study_labels.h"
 
 namespace boomsim::server {
 namespace {
 
 // The units of boomsim's CSV files are ASCII SI symbols: a product is a space ("N m").
-std::string ascii_unit(std::string unit) {
-  for (std::size_t at; (at = unit.find("\u00b7")) != std::string::npos;) unit.replace(at, 2, " ");
-  return unit;
+std::string ascii_unit(std::string_view unit) {
+  // Built up rather than replace()d in place: g++ 12 warns (-Wstringop-overflow) on that.
+  constexpr std::string_view kDot = "\u00b7";
+  std::string out;
+  for (std::size_t i = 0; i < unit.size(); ++i) {
+    if (unit.substr(i, kDot.size()) == kDot) {
+      out += ' ';
+      i += kDot.size() - 1;
+    } else {
+      out += unit[i];
+    }
+  }
+  return out;
 }
 
 CsvColumnDescription key_column(const std::string& key) {
