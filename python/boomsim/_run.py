@@ -88,11 +88,24 @@ def run(job=None, *, outputs=("csv",), out=None, force=False, strict=False, cont
                json.loads(result["manifest"]), folder, result["left_envelope"], loaded.warnings)
 
 
+def metadata_units(csv_path):
+    """{column: unit} from the CSVW metadata boomsim writes beside a CSV file
+    (NAME.csv-metadata.json: each column's `titles` and `schema:unitText`, "" where it has no
+    unit); None where there is no such file."""
+    try:
+        with open(os.fspath(csv_path) + "-metadata.json") as f:
+            columns = json.load(f)["tableSchema"]["columns"]
+    except FileNotFoundError:
+        return None
+    return {c["titles"]: c.get("schema:unitText", "") for c in columns}
+
+
 def _csv(path):
     # Every column of trajectory.csv and measured.csv is a number in SI units (a column of zeros
-    # is read as integers otherwise).
+    # is read as integers otherwise). The units: the metadata's, or (a run written before
+    # boomsim wrote it) the column table's.
     frame = pandas.read_csv(path, float_precision="round_trip").astype(float)
-    units = _boomsim.column_units()
+    units = metadata_units(path) or _boomsim.column_units()
     frame.attrs["units"] = {c: units.get(c, "") for c in frame.columns}
     return frame
 

@@ -7,13 +7,15 @@ import pandas
 
 from . import _boomsim
 from ._job import JobError, toml_text
+from ._run import metadata_units
 
 STUDY_SOURCE = "(study string)"
 
 
 def read_study(folder):
     """summary.csv of a study folder (index, status, the varied keys, the metrics; FAILED and
-    MISSING rows with empty metrics) with a `message` column: each failure's, from summary.json."""
+    MISSING rows with empty metrics) with a `message` column: each failure's, from summary.json;
+    df.attrs["units"] each column's unit, from summary.csv-metadata.json where it is there."""
     folder = os.fspath(folder)
     path = os.path.join(folder, "summary.csv")
     if not os.path.exists(path):
@@ -28,6 +30,9 @@ def read_study(folder):
             if isinstance(row, dict) and row.get("message"):
                 messages[row.get("index")] = row["message"]
     frame["message"] = [messages.get(i, "") for i in frame["index"]]
+    units = metadata_units(path)
+    if units is not None:
+        frame.attrs["units"] = {c: units.get(c, "") for c in frame.columns}
     return frame
 
 

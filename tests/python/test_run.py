@@ -154,3 +154,25 @@ def test_a_dict_with_a_list_of_tables_is_the_file_it_mirrors():
     pandas.testing.assert_frame_equal(from_dict.trajectory, from_file.trajectory, check_exact=True)
     assert from_dict.trajectory.attrs["units"]["load"] == "kg"
     assert from_dict.manifest["job"]["resolved"] == from_file.manifest["job"]["resolved"]
+
+
+PATH_JOB = {"name": "track", "reference": {"kind": "platform-path",
+                                           "waypoints": [[-4, 13], [-2, 12]]},
+            "initial": {"platform": [-4, 13]}, "simulation": {"duration": 1},
+            "csv": {"columns": ["cross_track", "platform_speed"]}}
+
+
+def test_derived_columns_and_their_units_from_the_metadata(tmp_path, cli):
+    (tmp_path / "track.toml").write_text(boomsim.toml_text(PATH_JOB))
+    done = cli("run", tmp_path / "track.toml", "--out", tmp_path / "cli", "--only", "csv")
+    assert done.returncode == 0, done.stderr
+    expected = read_csv(tmp_path / "cli" / "trajectory.csv")
+    assert list(expected.columns[-2:]) == ["cross_track", "platform_speed"]
+    run = boomsim.run(PATH_JOB)
+    pandas.testing.assert_frame_equal(run.trajectory, expected, check_exact=True,
+                                      check_dtype=False)
+    back = boomsim.read_run(tmp_path / "cli")
+    assert back.trajectory.attrs["units"]["platform_speed"] == "m/s"
+    assert back.trajectory.attrs["units"]["cross_track"] == "m"
+    assert back.trajectory.attrs["units"] == run.trajectory.attrs["units"]
+    assert back.steps.attrs["units"] == {"t": "s", "h": "s", "order": ""}

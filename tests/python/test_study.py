@@ -40,6 +40,8 @@ def test_the_summary_equals_the_cli_study(tmp_path, cli):
     assert (tmp_path / "py" / "report.html").exists()
     again = boomsim.read_study(tmp_path / "py")
     pandas.testing.assert_frame_equal(again, summary)
+    assert again.attrs["units"]["controller.c1"] == "1/s"  # summary.csv-metadata.json's
+    assert again.attrs["units"]["message"] == ""
 
 
 def test_a_study_string_and_a_bad_one(tmp_path):
