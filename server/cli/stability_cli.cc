@@ -68,6 +68,11 @@ int command_stability(const std::vector<std::string>& args) {
     if (auto written = write_file_atomically(out_dir / name, text, Durability::data); !written)
       return fail(written.error());
   }
+  if (auto written = write_csv_metadata(
+          out_dir / "stability.csv", "boomsim stability: the static load cases along the reference",
+          stability_csv_columns(study), Durability::data);
+      !written)
+    return fail(written.error());
   const render::StabilityFigureData data{&study, job.scenario.envelope.min_stability_margin,
                                          job.figures};
   auto drawn = (*module)->draw_stability_figures(data, folder_sink(out_dir));

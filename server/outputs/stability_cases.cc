@@ -87,12 +87,28 @@ json stability_cases_json(const sim::Scenario& scenario, const sim::StabilityStu
           {"notes", notes(scenario, study)}};
 }
 
-std::string stability_cases_csv(const sim::StabilityStudy& study) {
-  std::string out = "t";
+std::vector<CsvColumnDescription> stability_csv_columns(const sim::StabilityStudy& study) {
+  std::vector<CsvColumnDescription> columns = {
+      {"t", "s", "double", "the reference's time of the pose", ""}};
   for (const sim::StabilityCaseResult& c : study.cases) {
-    for (const char* column : {".x", ".y", ".R_rear", ".R_front", ".margin"})
-      out += "," + c.load_case.name + column;
+    const std::string in = ", in case " + c.load_case.name + " (" + c.load_case.description + ")";
+    columns.push_back({c.load_case.name + ".x", "m", "double", "the platform's x" + in, ""});
+    columns.push_back({c.load_case.name + ".y", "m", "double", "the platform's y" + in, ""});
+    columns.push_back(
+        {c.load_case.name + ".R_rear", "N", "double", "the rear support's reaction" + in, ""});
+    columns.push_back(
+        {c.load_case.name + ".R_front", "N", "double", "the front support's reaction" + in, ""});
+    columns.push_back({c.load_case.name + ".margin", "1", "double",
+                       "the stability margin, the smaller reaction over the total weight" + in,
+                       ""});
   }
+  return columns;
+}
+
+std::string stability_cases_csv(const sim::StabilityStudy& study) {
+  std::string out;
+  for (const CsvColumnDescription& c : stability_csv_columns(study))
+    out += (out.empty() ? "" : ",") + c.name;
   out += "\n";
   const std::size_t rows = study.cases.front().points.size();
   for (std::size_t i = 0; i < rows; ++i) {

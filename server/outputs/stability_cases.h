@@ -4,9 +4,11 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "server/outputs/csv_metadata.h"
 #include "sim/stability_cases.h"
 
 namespace boomsim::server {
@@ -20,6 +22,8 @@ nlohmann::json stability_cases_json(const sim::Scenario& scenario, const sim::St
 // t, then per case <name>.x, <name>.y (the platform), <name>.R_rear, <name>.R_front [N] and
 // <name>.margin: one row per pose.
 std::string stability_cases_csv(const sim::StabilityStudy& study);
+// Its columns, for its header and its CSVW metadata (csv_metadata.h).
+std::vector<CsvColumnDescription> stability_csv_columns(const sim::StabilityStudy& study);
 
 // A line per case and the worst, against the limit.
 std::string stability_summary(const sim::Scenario& scenario, const sim::StabilityStudy& study,

@@ -63,6 +63,13 @@ TEST_F(StabilityCli, TheTippingExampleTipsInItsWorstCaseAndSaysWhereAndWhen) {
   std::getline(csv, line);
   const std::vector<std::string> header = split(line);
   ASSERT_EQ(header.size(), 1u + 6 * 5);
+  // Its CSVW metadata names every column in order, with its unit.
+  const auto meta = nlohmann::json::parse(read_text(dir / "st" / "stability.csv-metadata.json"));
+  ASSERT_EQ(meta["tableSchema"]["columns"].size(), header.size());
+  for (std::size_t i = 0; i < header.size(); ++i)
+    EXPECT_EQ(meta["tableSchema"]["columns"][i]["titles"], header[i]);
+  EXPECT_EQ(meta["tableSchema"]["columns"][3]["schema:unitText"], "N");
+  EXPECT_EQ(meta["tableSchema"]["columns"][5]["schema:unitText"], "1");
   std::vector<double> smallest(6, INFINITY);
   std::size_t rows = 0;
   while (std::getline(csv, line)) {
