@@ -79,8 +79,8 @@ TEST_F(Report, ManifestListsEveryOutputWithItsSha256) {
   const nlohmann::json h = nlohmann::json::parse(read(dir / "hashed" / "manifest.json"));
   EXPECT_EQ(h["job"]["sha256"].get<std::string>(),
             shell(dir, "sha256sum hashed.toml").second.substr(0, 64));
-  EXPECT_EQ(h["outputs"].size(), 4u)
-      << "--only csv: job.resolved.toml, metrics.json, steps.csv, trajectory.csv";
+  EXPECT_EQ(h["outputs"].size(), 6u) << "--only csv: job.resolved.toml, metrics.json, steps.csv, "
+                                        "trajectory.csv and their two metadata files";
   EXPECT_EQ(m["libraries"]["sundials"], "6.4.1");
   EXPECT_FALSE(m["boomsim"]["commit"].get<std::string>().empty());
   EXPECT_GT(m["solver"]["steps"].get<long>(), 0);
