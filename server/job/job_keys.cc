@@ -259,12 +259,10 @@ constexpr JobKey kKeysBeforeActuators[] = {
            "the controller's own model, to simulate model uncertainty (e.g. plant `load = "
            "200`, controller `load = 150`)")
         .accepted("a table of any `[vehicle]` key but the ranges"),
-    number("controller", "c1", field<&Controller::c1>, kGain, "", "`20`",
-           "backstepping gains [1/s]")
+    number("controller", "c1", field<&Controller::c1>, kGain, "1/s", "`20`", "backstepping gains")
         .kinds("backstepping none")
         .read_rank(-1),
-    number("controller", "c2", field<&Controller::c2>, kGain, "", "`20`",
-           "backstepping gains [1/s]")
+    number("controller", "c2", field<&Controller::c2>, kGain, "1/s", "`20`", "backstepping gains")
         .kinds("backstepping none")
         .read_rank(-1),
     number_pair("controller", "kp", field<&Controller::kp>, kGain, "N m/rad",
@@ -462,6 +460,21 @@ constexpr JobKey kKeysAfterActuators[] = {
            "within a fraction of a second instead of grinding on to `max_steps`. An "
            "`[initial]` deflection already past it is a validation error (0: never)")
         .comment("of a boom's length: more ends the run as diverged; 0 = never"),
+    custom("csv", "columns", field<&Job::csv_columns>, "`[]`",
+           "columns `trajectory.csv` adds after its own, each from the model at the sample "
+           "(never by differences of samples): `cross_track` (the platform's distance from its "
+           "path, m) and `along_track` (its closest point's arc less the reference's, m), for "
+           "a `platform-path` reference; `platform_speed`, `platform_accel` (the norms of the "
+           "platform's true velocity J(x1) x1' and acceleration J x1'' + J' x1', m/s, m/s^2) "
+           "and their components `platform_vx`, `platform_vy`, `platform_ax`, `platform_ay`; "
+           "`platform_error` (its distance from the reference position, m); `joint2` (θ2 − θ1, "
+           "rad); `sway_x`, `sway_y` (its displacement from the rigid kinematics, m: written "
+           "anyway with clamped-free booms, zero with pinned-pinned ones)")
+        .accepted("distinct values of `\"cross_track\"`, `\"along_track\"`, `\"platform_speed\"`, "
+                  "`\"platform_accel\"`, `\"platform_vx\"`, `\"platform_vy\"`, "
+                  "`\"platform_ax\"`, `\"platform_ay\"`, `\"platform_error\"`, `\"joint2\"`, "
+                  "`\"sway_x\"`, `\"sway_y\"`")
+        .rule("`cross_track`, `along_track` need `reference.kind = \"platform-path\"`"),
     custom("figures", "sets", field<&render::FigureSpec::sets>, "`[\"paper\"]`",
            "which figures a run draws (`vehicle`: the joint torques applied and commanded "
            "with the limits, the wind force, the feedback error; `sway`: the platform's sway "
@@ -581,6 +594,7 @@ constexpr JobSection kJobSections[] = {
     {"disturbance", "none", "the environment"},
     {"envelope", "", "the vehicle's limits during the run ([docs/VEHICLE.md](docs/VEHICLE.md))"},
     {"simulation", "", ""},
+    {"csv", "", "what `trajectory.csv` adds to its own columns"},
     {"figures", "", ""},
     {"video", "", ""},
 };
