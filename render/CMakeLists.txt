@@ -17,6 +17,7 @@ add_library(boomsim_render
   plot.cc
   png.cc
   figures.cc
+  hydraulic_figures.cc
   study_figures.cc
   bode_figures.cc
   stability_figures.cc

@@ -30,14 +30,16 @@ const std::vector<FigureEntry>& figure_catalogue() {
     e.push_back({"sway", "sway_platform"});
     e.push_back({"sway", "sway_tip_deflection"});
     e.push_back({"stability", "stability_reactions"});
+    for (const char* name : {"pressures", "spools", "speeds", "lengths"})
+      e.push_back({"hydraulics", std::string("hydraulics_") + name});
     return e;
   }();
   return entries;
 }
 
 const std::vector<std::string>& figure_set_names() {
-  static const std::vector<std::string> names = {"paper",  "modes",   "forces", "energy",
-                                                 "solver", "vehicle", "sway",   "stability"};
+  static const std::vector<std::string> names = {
+      "paper", "modes", "forces", "energy", "solver", "vehicle", "sway", "stability", "hydraulics"};
   return names;
 }
 

@@ -45,11 +45,11 @@ struct FigureEntry {
 };
 
 // Every figure, in drawing order: the paper's six, then modes, forces, energy, solver, vehicle,
-// sway, stability.
+// sway, stability, hydraulics.
 const std::vector<FigureEntry>& figure_catalogue();
 
 // The sets a job can ask for, in catalogue order: paper, modes, forces, energy, solver, vehicle,
-// sway, stability.
+// sway, stability, hydraulics.
 const std::vector<std::string>& figure_set_names();
 
 struct FigureSpec {

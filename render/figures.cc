@@ -2,6 +2,8 @@
 // once (from the first run), black and dashed; runs take the palette's colours in order.
 #include "render/figures.h"
 
+#include "render/figure_curves.h"
+#include "render/hydraulic_figures.h"
 #include "render/plot.h"
 
 #include <algorithm>
@@ -21,32 +23,13 @@ namespace {
 using Runs = std::vector<FigureRun>;
 using sim::Sample;
 
-constexpr const char* kTime = "time t [s]";
-constexpr const char* kReferenceColor = "000000";
-
-// A curve of one scalar of the samples against time.
-template <class F>
-Curve time_curve(const sim::Trajectory& traj, F value) {
-  Curve c;
-  c.x.reserve(traj.samples.size());
-  c.y.reserve(traj.samples.size());
-  for (const Sample& s : traj.samples) {
-    c.x.push_back(s.t);
-    c.y.push_back(value(s));
-  }
-  return c;
-}
-
-// Legend text: the quantity alone for one run, "quantity (run)" for several.
-std::string label(const Runs& runs, std::size_t i, const std::string& quantity) {
-  return runs.size() == 1 ? quantity : quantity + " (" + runs[i].label + ")";
-}
+constexpr const char* kTime = kTimeAxis;
 
 template <class F>
 void add_runs(PlotSpec& spec, const Runs& runs, const std::string& quantity, F value) {
   for (std::size_t i = 0; i < runs.size(); ++i) {
     Curve c = time_curve(*runs[i].trajectory, value);
-    c.label = label(runs, i, quantity);
+    c.label = run_label(runs, i, quantity);
     c.color = palette()[i % palette().size()];
     c.style = run_style(i);
     spec.curves.push_back(std::move(c));
@@ -122,7 +105,7 @@ PlotSpec fig3(const Runs& runs) {
       c.x.push_back(x.platform.x());
       c.y.push_back(x.platform.y());
     }
-    c.label = label(runs, i, "platform");
+    c.label = run_label(runs, i, "platform");
     c.color = palette()[i % palette().size()];
     c.style = run_style(i);
     s.curves.push_back(c);
@@ -176,18 +159,6 @@ PlotSpec modal(const Runs& runs, int i, const std::string& title) {
   return s;
 }
 
-// The first and last sample time over all runs (nothing when no run has two distinct times).
-std::optional<std::pair<double, double>> run_time_span(const Runs& runs) {
-  double first = std::numeric_limits<double>::infinity(), last = -first;
-  for (const FigureRun& run : runs) {
-    if (run.trajectory->samples.empty()) continue;
-    first = std::min(first, run.trajectory->samples.front().t);
-    last = std::max(last, run.trajectory->samples.back().t);
-  }
-  if (!(first < last)) return std::nullopt;
-  return std::pair{first, last};
-}
-
 PlotSpec force(const Runs& runs, int i, const std::string& title) {
   const std::string name = "Q_" + std::to_string(i + 1);
   PlotSpec s = time_plot(title, name + (i < 2 ? " [N m]" : " [N]"));
@@ -218,7 +189,7 @@ PlotSpec lyapunov(const Runs& runs) {
     const sim::Trajectory& traj = *runs[i].trajectory;
     const std::string color = palette()[i % palette().size()];
     Curve v = time_curve(traj, [](const Sample& x) { return x.lyapunov; });
-    v.label = label(runs, i, "V_2");
+    v.label = run_label(runs, i, "V_2");
     v.color = color;
     v.style = run_style(i);
     s.curves.push_back(std::move(v));
@@ -229,7 +200,7 @@ PlotSpec lyapunov(const Runs& runs) {
     Curve bound = time_curve(traj, [&](const Sample& x) { return v0 * std::exp(-rate * x.t); });
     char text[96];
     std::snprintf(text, sizeof text, "V_2(0) e^{-%g t} (bound)", rate);
-    bound.label = label(runs, i, text);
+    bound.label = run_label(runs, i, text);
     bound.color = color;
     bound.dashed = true;
     s.curves.push_back(std::move(bound));
@@ -254,7 +225,7 @@ PlotSpec step_size(const Runs& runs) {
       c.x.push_back(st.t);
       c.y.push_back(st.h);
     }
-    c.label = label(runs, i, "h");
+    c.label = run_label(runs, i, "h");
     c.color = palette()[i % palette().size()];
     c.style = run_style(i);
     s.curves.push_back(std::move(c));
@@ -448,7 +419,7 @@ PlotSpec reactions(const Runs& runs) {
     }
     for (int pad = 0; pad < 2; ++pad) {
       Curve c = time_curve(*runs[i].trajectory, [pad](const Sample& x) { return x.supports[pad]; });
-      c.label = label(runs, i, pad == 0 ? "R_{rear}" : "R_{front}");
+      c.label = run_label(runs, i, pad == 0 ? "R_{rear}" : "R_{front}");
       c.color = palette()[pad];
       c.style = run_style(i);
       s.curves.push_back(std::move(c));
@@ -470,8 +441,6 @@ PlotSpec reactions(const Runs& runs) {
   s.curves.push_back(std::move(zero));
   return s;
 }
-
-using FigureBuilder = std::function<PlotSpec(const Runs&)>;
 
 // How each figure of the catalogue (figure_spec.cc names them) is built.
 const std::map<std::string, FigureBuilder>& builders() {
@@ -505,6 +474,7 @@ const std::map<std::string, FigureBuilder>& builders() {
         return force(r, i, "Applied generalized force Q_" + std::to_string(i + 1));
       };
     }
+    for (auto& [name, build] : hydraulic_figure_builders()) m[name] = std::move(build);
     return m;
   }();
   return b;

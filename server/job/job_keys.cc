@@ -466,9 +466,14 @@ constexpr JobKey kKeysAfterActuators[] = {
            "which figures a run draws (`vehicle`: the joint torques applied and commanded "
            "with the limits, the wind force, the feedback error; `sway`: the platform's sway "
            "and the booms' tip deflections against time, for clamped-free booms; with "
-           "pinned-pinned ones its figures say that the platform does not sway)")
+           "pinned-pinned ones its figures say that the platform does not sway; "
+           "`stability`: the outrigger pads' reactions; `hydraulics`: the chamber pressures "
+           "with the relief, the spools, the cylinder speeds with the valves' limits and the "
+           "lengths with the strokes, for hydraulic drives; without cylinders its figures say "
+           "so)")
         .accepted("distinct values of `\"paper\"`, `\"modes\"`, `\"forces\"`, `\"energy\"`, "
-                  "`\"solver\"`, `\"vehicle\"`, `\"sway\"`"),
+                  "`\"solver\"`, `\"vehicle\"`, `\"sway\"`, `\"stability\"`, "
+                  "`\"hydraulics\"`"),
     custom("figures", "formats", field<&render::FigureSpec::formats>, "`[\"png\", \"svg\"]`",
            "the files each figure is written as: PNG (with the dpi recorded) and SVG")
         .accepted("distinct values of `\"png\"`, `\"svg\"`"),
