@@ -10,6 +10,7 @@ add_library(boomsim_outputs
   stability_cases.cc
   report.cc
   report_cards.cc
+  report_hydraulics.cc
   check.cc
   warnings_report.cc
 )

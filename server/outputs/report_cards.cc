@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <sstream>
 
+#include "server/outputs/report_hydraulics.h"
+
 namespace boomsim::server {
 namespace {
 
@@ -159,7 +161,7 @@ std::string headline_cards(const ReportRun& run) {
             format_metric(m["peak_joint_torque"]["Q2"].get<double>()) + " N m")
     << card("solver", std::to_string(solver["steps"].get<long>()) + " steps (" +
                           std::to_string(solver["error_test_fails"].get<long>()) + " retried)")
-    << sway_cards(m) << stability_card(m) << "</div>";
+    << sway_cards(m) << stability_card(m) << hydraulic_cards(m) << "</div>";
   return h.str();
 }
 

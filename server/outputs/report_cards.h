@@ -1,5 +1,6 @@
 // report.html's headline cards: what a person reads first of one run (its envelope, how it
-// tracked: a path's tracking or the settling of a move, the Lyapunov check, torque, solver, sway).
+// tracked: a path's tracking or the settling of a move, the Lyapunov check, torque, solver, sway,
+// stability, cylinders).
 #pragma once
 
 #include <string>
