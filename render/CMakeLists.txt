@@ -26,6 +26,7 @@ add_library(boomsim_render
   scene.cc
   scene_frame.cc
   scene_geometry.cc
+  scene_cylinders.cc
   scene_gl.cc
   scene_shaders.cc
   overlay.cc

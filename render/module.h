@@ -20,7 +20,7 @@
 namespace boomsim::render {
 
 // Bumped whenever RenderModule or a type it passes changes: a module of another build is refused.
-inline constexpr int kRenderModuleAbi = 5;
+inline constexpr int kRenderModuleAbi = 6;
 
 // What the module offers, as plain function pointers (one table, looked up by one symbol).
 struct RenderModule {

@@ -144,9 +144,11 @@ struct SceneRenderer::Impl {
     return scene_camera(spec, scene_bounds, scene_centre, f);
   }
 
-  // The two booms as box sections bent along w_j(s) (exaggerated), and the knuckle pin.
+  // The two booms as box sections bent along w_j(s) (exaggerated), the knuckle pin and the
+  // cylinders of a hydraulic run.
   void build_booms(const FrameState& f) {
-    boom_mesh.build(trajectory.vehicle, f.x1, exaggeration);
+    boom_mesh.build(trajectory.vehicle, f.x1, exaggeration,
+                    trajectory.hydraulic ? &trajectory.cylinders : nullptr);
     booms.update(boom_mesh.vertices);
   }
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "render/scene_cylinders.h"
 #include "sim/model.h"
 
 namespace boomsim::render {
@@ -175,11 +176,12 @@ DrawnJoints drawn_joints(const sim::VehicleParameters& p, const sim::Vector6& x1
 
 void BoomMesh::reserve() {
   // Both booms (4 quads a segment, two caps) and the pin, with room to spare.
-  vertices.reserve(2 * (4 * 6 * kBoomSegments + 12) + 6 * 4 * 16);
+  vertices.reserve(2 * (4 * 6 * kBoomSegments + 12) + 6 * 4 * 16 + 2 * kCylinderVertices);
   for (std::vector<Vector2d>& line : centre_lines) line.reserve(kBoomSegments + 1);
 }
 
-void BoomMesh::build(const sim::VehicleParameters& p, const sim::Vector6& x1, double exaggeration) {
+void BoomMesh::build(const sim::VehicleParameters& p, const sim::Vector6& x1, double exaggeration,
+                     const std::array<sim::Cylinder, 2>* cylinders) {
   vertices.clear();
   Vector2d start(0, 0);
   for (int j = 0; j < 2; ++j) {
@@ -192,6 +194,12 @@ void BoomMesh::build(const sim::VehicleParameters& p, const sim::Vector6& x1, do
                         : Vector2d(start - p.l2 * Vector2d(std::cos(x1[1]), std::sin(x1[1])));
   add_pin(vertices, to3(pin));
   part_ends[2] = vertices.size();
+  const auto pivots = cylinders ? drawn_cylinder_pivots(p, *cylinders, x1, exaggeration)
+                                : std::array<CylinderPivots, 2>{};
+  for (int j = 0; j < 2; ++j) {
+    if (cylinders) add_cylinder(vertices, pivots[j], (*cylinders)[j]);
+    part_ends[3 + j] = vertices.size();
+  }
 }
 
 }  // namespace boomsim::render

@@ -2,12 +2,14 @@
 // the booms rebuilt each frame as box sections bent along w_j(s, t) with the knuckle pin.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <vector>
 
 #include <Eigen/Dense>
 
 #include "render/meshes.h"
+#include "sim/hydraulics.h"
 #include "sim/parameters.h"
 
 namespace boomsim::render {
@@ -44,17 +46,22 @@ struct DrawnJoints {
 DrawnJoints drawn_joints(const sim::VehicleParameters& p, const sim::Vector6& x1,
                          double exaggeration);
 
-// The two booms as box sections bent along w_j(s) (exaggerated), and the knuckle pin. Clamped-free
-// booms are drawn as drawn_joints says: boom 2 from boom 1's drawn tip.
+// The two booms as box sections bent along w_j(s) (exaggerated), the knuckle pin and, for a
+// hydraulic run, the two cylinders (render/scene_cylinders.h). Clamped-free booms are drawn as
+// drawn_joints says: boom 2 from boom 1's drawn tip.
 struct BoomMesh {
   std::vector<Vertex> vertices;
-  std::size_t part_ends[3] = {};  // where boom 1's, boom 2's and the pin's vertices end
+  // Where boom 1's, boom 2's, the pin's, cylinder 1's and cylinder 2's vertices end (without
+  // cylinders their parts are empty: they end where the pin's do).
+  std::size_t part_ends[5] = {};
   // Boom j's drawn centre line in the motion plane, root to tip, and the pin's centre [m].
   std::vector<Eigen::Vector2d> centre_lines[2];
   Eigen::Vector2d pin = Eigen::Vector2d::Zero();
   // Reserves room for the mesh (the same for every state: the GL buffer is made this large).
   void reserve();
-  void build(const sim::VehicleParameters& p, const sim::Vector6& x1, double exaggeration);
+  // `cylinders`: a hydraulic run's (sim::Trajectory::cylinders); none: no cylinders drawn.
+  void build(const sim::VehicleParameters& p, const sim::Vector6& x1, double exaggeration,
+             const std::array<sim::Cylinder, 2>* cylinders = nullptr);
 };
 
 }  // namespace boomsim::render

@@ -223,6 +223,7 @@ tl::unexpected<SimulationError> failure(const ClosedLoop* loop, std::string mess
 void record_hydraulic_modes(const Scenario& s, Trajectory& out) {
   out.hydraulic = true;
   const HydraulicSettings& h = s.actuators.hydraulic;
+  out.cylinders = h.cylinders;
   const auto modes = hydraulic_modes(s.vehicle, h, s.initial.x1[kTheta1], s.initial.x1[kTheta2]);
   for (int j = 0; j < 2; ++j)
     out.hydraulic_modes[j] = {modes[j].stiffness, modes[j].mass, modes[j].omega, h.force_gain[j]};

@@ -2,12 +2,14 @@
 // report). Fixed-rate samples of the closed loop plus the integrator's statistics.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include <Eigen/Dense>
 
+#include "sim/hydraulics.h"
 #include "sim/methods.h"
 #include "sim/parameters.h"
 
@@ -158,6 +160,7 @@ struct Trajectory {
   EnvelopeOutcome envelope;  // the limits crossed; stopped: the run ended at the first
   bool hydraulic = false;    // the joints are driven by cylinders: Sample::hydraulic is set
   HydraulicModeAtStart hydraulic_modes[2];
+  std::array<Cylinder, 2> cylinders;  // their pivots, bores and strokes (hydraulic only)
 };
 
 }  // namespace boomsim::sim
