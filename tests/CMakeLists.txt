@@ -166,6 +166,8 @@ boomsim_test(warnings_cli_test integration/warnings_cli_test.cc LINK boomsim_bas
 add_dependencies(warnings_cli_test boomsim)
 boomsim_test(stability_cli_test integration/stability_cli_test.cc LINK boomsim_base)
 add_dependencies(stability_cli_test boomsim boomsim_render_module)
+boomsim_test(hydraulic_cli_test integration/hydraulic_cli_test.cc LINK boomsim_base)
+add_dependencies(hydraulic_cli_test boomsim boomsim_render_module)
 # Each test process starts its own one-node Slurm on fixed ports: never two at once.
 boomsim_test(slurm_test integration/slurm_test.cc LINK boomsim_study RESOURCE_LOCK local_slurm)
 add_dependencies(slurm_test boomsim)
