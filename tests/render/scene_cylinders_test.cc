@@ -173,7 +173,8 @@ std::uint64_t digest(const cv::Mat& m) {
 // cylinders drew it: the digest was recorded by the build that added them, whose stills and video
 // of the paper job and of a clamped-free job (vehicle-clamped.toml, 4 s) are byte for byte those
 // of the build before (3a2b6df). llvmpipe of another Mesa may round differently: the digest holds
-// for the GL it was recorded with.
+// for the GL it was recorded with. A deliberate change of the scene (meshes, shaders, overlay)
+// records a new one.
 constexpr const char* kRecordedGl = "4.5 (Core Profile) Mesa 22.3.6";
 constexpr std::uint64_t kRecordedDigest = 577655294032463120ull;
 TEST(SceneCylinders, ARunWithoutCylindersDrawsTheFramesItDrewBefore) {
