@@ -17,6 +17,7 @@ add_library(boomsim_render
   plot.cc
   png.cc
   figures.cc
+  hydraulic_figures.cc
   study_figures.cc
   bode_figures.cc
   stability_figures.cc
@@ -25,6 +26,7 @@ add_library(boomsim_render
   scene.cc
   scene_frame.cc
   scene_geometry.cc
+  scene_cylinders.cc
   scene_gl.cc
   scene_shaders.cc
   overlay.cc
