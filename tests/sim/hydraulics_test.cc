@@ -3,7 +3,8 @@
 // booms by boom_point and boom_slope; a held pose against the closed-form statics with moment arms
 // from cross products; the shut valve's chambers against p − p0 = −β ln(V/V0) and its
 // oscillation against ω_h = √(β (A_A²/V_A + A_B²/V_B) / m_eq), the energy of booms and oil
-// together against its start; a saturated spool's speed against
+// together against its start, and with the valves open the ports' power against the energy the
+// booms gain and the oil stores; a saturated spool's speed against
 // K √(p_S − p_T) / A; the relief and the end stops.
 #include "sim/hydraulics.h"
 
@@ -296,6 +297,89 @@ TEST(Hydraulics, ShutChambersAndTheBoomsKeepTheirEnergy) {
               worst, exchanged);
   EXPECT_GT(exchanged, 10.0);
   EXPECT_LT(worst, 1e-5 * exchanged);
+}
+
+// With the valves open during a move (no damping, friction or leakage): the hydraulic power in
+// at the cylinders' ports, p_A Q_A − p_B Q_B less what the reliefs pass, is the booms' energy
+// gained plus what the oil stores as it is compressed, ∫ (V/β) p dp, each integrated over
+// 0.1 ms samples by the trapezoid rule; the pistons' work ∫ F L̇ dt alone is the booms' energy;
+// and the pump gives at least the ports' power (the metering edges lose the rest).
+TEST(Hydraulics, WithTheValvesOpenThePortsPowerIsTheBoomsEnergyAndTheOilsStore) {
+  Scenario s = held_pose(6e8);
+  s.vehicle.damping = {0, 0};
+  s.controller.model = s.vehicle;
+  Quintic move;  // within both strokes, slow enough that no relief opens
+  move.theta1_start = kTheta1;
+  move.theta1_end = kTheta1 + 0.05;
+  move.theta2_start = kTheta2;
+  move.theta2_end = kTheta2 + 0.2;
+  move.start_time = 0.1;
+  move.end_time = 1.6;
+  s.reference.form = move;
+  s.solver.duration = 2;
+  s.solver.sample_interval = 1e-4;
+  s.solver.rtol = 1e-10;
+  s.solver.atol = 1e-12;
+  const auto run = simulate(s);
+  ASSERT_TRUE(run) << run.error().message;
+  const HydraulicSettings& h = s.actuators.hydraulic;
+  const HydraulicSupply& o = h.supply;
+  struct Powers {
+    double ports = 0, piston = 0, supply = 0;
+  };
+  auto powers = [&](const Sample& x) {
+    const HydraulicForces f =
+        hydraulic_forces(s.vehicle, h, x.x1, x.x2, {x.hydraulic.pressures, x.hydraulic.spool});
+    Powers out;
+    for (int j = 0; j < 2; ++j) {
+      const double pA = x.hydraulic.pressures[2 * j], pB = x.hydraulic.pressures[2 * j + 1];
+      out.ports += pA * (f.valve_flow[2 * j] - f.relief_flow[2 * j]) -
+                   pB * (f.valve_flow[2 * j + 1] + f.relief_flow[2 * j + 1]);
+      out.piston += x.hydraulic.force[j] * x.hydraulic.speed[j];
+      out.supply += x.hydraulic.supply_power[j];
+    }
+    return out;
+  };
+  auto volumes = [&](const Sample& x, int j) {
+    const Cylinder& c = h.cylinders[j];
+    return std::array<double, 2>{
+        o.dead_volume + c.piston_area() * (x.hydraulic.length[j] - c.stroke[0]),
+        o.dead_volume + c.annulus_area() * (c.stroke[1] - x.hydraulic.length[j])};
+  };
+  double ports = 0, piston = 0, supply = 0, stored = 0, flowed = 0, low_p = 1e300, relief = 0;
+  for (std::size_t k = 0; k + 1 < run->samples.size(); ++k) {
+    const Sample &a = run->samples[k], &b = run->samples[k + 1];
+    const double dt = b.t - a.t;
+    const Powers pa = powers(a), pb = powers(b);
+    ports += 0.5 * dt * (pa.ports + pb.ports);
+    piston += 0.5 * dt * (pa.piston + pb.piston);
+    supply += 0.5 * dt * (pa.supply + pb.supply);
+    flowed += 0.5 * dt * (std::abs(pa.ports) + std::abs(pb.ports));
+    for (int j = 0; j < 2; ++j) {
+      const auto va = volumes(a, j), vb = volumes(b, j);
+      for (int side = 0; side < 2; ++side) {
+        const double p0 = a.hydraulic.pressures[2 * j + side],
+                     p1 = b.hydraulic.pressures[2 * j + side];
+        stored += 0.25 * (va[side] + vb[side]) * (p0 + p1) * (p1 - p0) / o.bulk_modulus;
+        low_p = std::min(low_p, p1);
+      }
+      relief = std::max(relief, std::abs(b.hydraulic.relief_flow[j]));
+    }
+  }
+  const double gained = run->samples.back().energy - run->samples.front().energy;
+  std::printf(
+      "open valves: ports %.6g J = booms %.6g J + oil %.6g J (off by %.3g J); pistons %.6g J (off "
+      "by "
+      "%.3g J); pump %.6g J; |port power| integrated %.4g J; lowest pressure %.4g Pa\n",
+      ports, gained, stored, ports - gained - stored, piston, piston - gained, supply, flowed,
+      low_p);
+  EXPECT_GT(std::abs(gained), 1e3);  // the move lifted the load: work was done
+  EXPECT_GT(low_p, 1e5);             // no chamber near cavitation, where ṗ is scaled down
+  EXPECT_LT(relief, 1e-12);          // and no relief open
+  // The trapezoid rule on 0.1 ms samples of smooth power: measured 2e-8 and 7e-7 of `flowed`.
+  EXPECT_NEAR(ports, gained + stored, 1e-6 * flowed);
+  EXPECT_NEAR(piston, gained, 1e-5 * flowed);
+  EXPECT_GT(supply, ports);
 }
 
 TEST(Hydraulics, ASaturatedSpoolBoundsTheSpeedAndTheReliefAndEndStopsHold) {
