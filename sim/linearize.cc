@@ -248,12 +248,9 @@ std::vector<Eigen::MatrixXcd> frequency_response(const StateSpace& system,
 
 tl::expected<Linearization, SimulationError> linearize(const Scenario& scenario, double t) {
   Linearization out;
-  if (scenario.actuators.hydraulic_drive()) {
-    return tl::unexpected(SimulationError{
-        "actuators.kind = \"hydraulic\": the linearisation of the cylinders' pressures and "
-        "spools is not built (the plant and loop models have the booms' 12 states)",
-        0});
-  }
+  if (scenario.actuators.hydraulic_drive())
+    return tl::unexpected(
+        SimulationError{std::string("actuators.kind: ") + kHydraulicNotLinearised, 0});
   Scenario continuous = scenario;
   if (scenario.sampled()) {
     continuous.controller.timing = ContinuousTiming{};

@@ -90,6 +90,12 @@ struct Linearization {
   std::vector<std::string> notes;    // what was linearised where it is not the job as it runs
 };
 
+// Why a job with hydraulic drives is not linearised, after "actuators.kind: " (boomsim linearize
+// and the Python package refuse such a job before anything runs).
+inline constexpr const char* kHydraulicNotLinearised =
+    "\"hydraulic\": the linear model of the cylinders (their chamber pressures and spools, 6 "
+    "states beyond the booms' 12) is not built yet; accepted: \"torque\"";
+
 // The job's run linearised at t (0 ≤ t ≤ its duration): the run is simulated to t for the state
 // there (none for t = 0). A sampled controller is linearised as its continuous-time equivalent
 // (the law acting continuously, no hold, no delay, no drive lag or slew, no sensor noise, the PD

@@ -41,6 +41,21 @@ const char* const kFigures[] = {"hydraulics_pressures", "hydraulics_spools", "hy
                                 "hydraulics_lengths"};
 const char* const kVideo = "[video]\nwidth = 320\nheight = 192\nfps = 10\nstills = [2.0]\n";
 
+// The linear model of the cylinders is not built: linearize says so by the key, before it runs
+// anything, and writes nothing.
+TEST_F(HydraulicCli, LinearizeRefusesAHydraulicJobByItsKey) {
+  fs::copy_file(BOOMSIM_SOURCE_DIR "/assets/jobs/hydraulic.toml", dir / "hyd.toml");
+  const Result r = boomsim({"linearize", "hyd.toml", "--out", "lin"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(
+      r.err.find("hyd.toml: actuators.kind: \"hydraulic\": the linear model of the cylinders"),
+      std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("accepted: \"torque\""), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("failed at"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "lin"));
+}
+
 TEST_F(HydraulicCli, TheExampleRunsThroughEveryOutputAndItsFiguresRedrawFromTheCsv) {
   std::string job = read_text(BOOMSIM_SOURCE_DIR "/assets/jobs/hydraulic.toml");
   job = replaced(job, "duration = 30.0", "duration = 2.5");

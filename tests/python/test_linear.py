@@ -8,6 +8,7 @@ import numpy
 import pytest
 
 import boomsim
+from conftest import ROOT
 
 
 def test_the_matrices_and_poles_are_those_of_linear_json(tmp_path, cli):
@@ -70,3 +71,8 @@ def test_a_time_outside_the_run_is_refused():
         boomsim.linearize(None, t=-1)
     with pytest.raises(boomsim.JobError):
         boomsim.linearize({"controller": {"c2": -1}})
+
+
+def test_a_hydraulic_job_is_refused_by_its_key():
+    with pytest.raises(ValueError, match=r'actuators.kind: "hydraulic": the linear model'):
+        boomsim.linearize(ROOT / "assets" / "jobs" / "hydraulic.toml")
