@@ -48,8 +48,6 @@ py::dict system(const sim::StateSpace& s) {
 // {"plant", "loop": systems, "loop_E1", "loop_E2", "t", "y", "input", "notes"}; a solver failure
 // on the way to t raises RuntimeError with its message.
 py::dict linearize(const std::shared_ptr<server::LoadedJob>& job, double t) {
-  if (job->job.scenario.actuators.hydraulic_drive())
-    throw py::value_error(job->source + ": actuators.kind: " + sim::kHydraulicNotLinearised);
   tl::expected<sim::Linearization, sim::SimulationError> model;
   {
     py::gil_scoped_release unlocked;

@@ -495,12 +495,7 @@ Compiled compile(const Draft& draft, const CompileOptions& options) {
   if (path && path->waypoints.size() == written_waypoints) check_joint_ranges(sc, *path, problems);
   check_shaper_damping(draft, sc, problems);
   Shaping* shaping = sc.reference.shaping();
-  if (shaping && draft.shaper_frequency_auto && sc.actuators.hydraulic_drive()) {
-    add(problems, "reference", "shaper_frequency",
-        "\"auto\" reads the loop linearised at the start, which is not built with hydraulic "
-        "drives (actuators.kind = \"hydraulic\")",
-        "a frequency in Hz (the manifest lists the hydraulic modes)");
-  } else if (shaping && draft.shaper_frequency_auto && options.resolve_auto && out.ok()) {
+  if (shaping && draft.shaper_frequency_auto && options.resolve_auto && out.ok()) {
     resolve_shaper(draft, sc, *shaping, problems);
   }
   // An "auto" shaper's impulses are checked once it has its frequency (unresolved, it has none).

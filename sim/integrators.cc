@@ -109,20 +109,26 @@ State ClosedLoop::initial_state() {
 }
 
 HydraulicsNow ClosedLoop::hydraulics(double t, const double* y) const {
+  return hydraulics(t, y, nullptr, nullptr);
+}
+
+HydraulicsNow ClosedLoop::hydraulics(double t, const double* y, const ReferenceSample* ref,
+                                     const Vector6* command_in) const {
   const Eigen::Map<const Eigen::Matrix<double, 12 + kHydraulicStates, 1>> state(y);
   const Vector6 x1 = state.head<6>(), x2 = state.segment<6>(6);
   const HydraulicSettings& h = scenario->actuators.hydraulic;
   HydraulicsNow now;
   now.state.pressures = state.segment<4>(12);
   now.state.spool = state.tail<2>();
-  if (scenario->sampled()) {
+  if (scenario->sampled() && !ref && !command_in) {
     now.spool_command = spool_command;
     now.joint_command = command.head<2>();
   } else {
-    const ReferenceSample ref = evaluate(scenario->reference, t);
-    now.joint_command = commanded(x1, x2, ref, t).head<2>();
-    now.spool_command =
-        spool_commands(plant().parameters(), h, x1, now.joint_command, now.state.pressures, ref);
+    const ReferenceSample reference = ref ? *ref : evaluate(scenario->reference, t);
+    now.joint_command = command_in ? Eigen::Vector2d(command_in->head<2>())
+                                   : commanded(x1, x2, reference, t).head<2>();
+    now.spool_command = spool_commands(plant().parameters(), h, x1, now.joint_command,
+                                       now.state.pressures, reference);
   }
   now.forces = hydraulic_forces(plant().parameters(), h, x1, x2, now.state);
   return now;
@@ -134,12 +140,13 @@ void ClosedLoop::update_spools(double t, const State& y) {
                                  command.head<2>(), y.segment<4>(12), ref);
 }
 
-bool ClosedLoop::rate(double t, const double* y, double* ydot) {
+bool ClosedLoop::rate(double t, const double* y, const ReferenceSample* ref,
+                      const Vector6* command_in, double* ydot) {
   const Eigen::Map<const Vector12> state(y);
   Eigen::Map<Vector12> out(ydot);
   out.head<6>() = state.tail<6>();
   if (hydraulic()) {
-    const HydraulicsNow now = hydraulics(t, y);
+    const HydraulicsNow now = hydraulics(t, y, ref, command_in);
     for (int j = 0; j < 2; ++j)
       peak_applied[j] = std::max(peak_applied[j], std::abs(now.forces.Q[j]));
     out.tail<6>() = plant_acceleration(t, state.head<6>(), state.tail<6>(), now.forces.Q);
@@ -150,10 +157,16 @@ bool ClosedLoop::rate(double t, const double* y, double* ydot) {
     rest.tail<2>() = spool_rate * (now.spool_command - now.state.spool);
     if (out.allFinite() && rest.allFinite()) return true;
   } else {
-    // A sampled law is evaluated at its ticks only: between them nothing needs the reference.
-    const ReferenceSample ref =
-        scenario->sampled() ? ReferenceSample{} : evaluate(scenario->reference, t);
-    out.tail<6>() = acceleration(t, state.head<6>(), state.tail<6>(), ref);
+    const Vector6 x1 = state.head<6>(), x2 = state.tail<6>();
+    if (command_in) {
+      out.tail<6>() = plant_acceleration(t, x1, x2, delivered(x1, *command_in));
+    } else {
+      // A sampled law is evaluated at its ticks only: between them nothing needs the reference.
+      const ReferenceSample reference = ref                   ? *ref
+                                        : scenario->sampled() ? ReferenceSample{}
+                                                              : evaluate(scenario->reference, t);
+      out.tail<6>() = acceleration(t, x1, x2, reference);
+    }
     if (out.allFinite()) return true;
   }
   if (std::string fault = controller.fault(); !fault.empty()) {

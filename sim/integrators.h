@@ -61,6 +61,10 @@ struct ClosedLoop {
   State initial_state();
   // The cylinders at t with state y (hydraulic drives only).
   HydraulicsNow hydraulics(double t, const double* y) const;
+  // The same with the law reading `ref` (null: the scenario's at t) and, where `command` is
+  // given, the inner loop fed its U1, U2 in place of the law's (sim::linearize's plant).
+  HydraulicsNow hydraulics(double t, const double* y, const ReferenceSample* ref,
+                           const Vector6* command) const;
   // A sampled controller's inner loop at t: the spool commands from the command in force.
   void update_spools(double t, const State& y);
   // The law's command from what it sees of the state (continuous control: the chord angles or
@@ -81,7 +85,12 @@ struct ClosedLoop {
   // A sampled controller's new command: the drives start from where they are towards it.
   void apply(double t, const Vector6& new_command);
   // False, with rhs_error saying why, where the rate is not finite.
-  bool rate(double t, const double* y, double* ydot);
+  bool rate(double t, const double* y, double* ydot) { return rate(t, y, nullptr, nullptr, ydot); }
+  // The rate with the law reading `ref` in place of the scenario's reference at t and, where
+  // `command` is given, the drives fed it in place of the law's command (the plant's inputs):
+  // what sim::linearize differences. Null pointers: as the run integrates.
+  bool rate(double t, const double* y, const ReferenceSample* ref, const Vector6* command,
+            double* ydot);
   // ∂ẏ/∂y: the top half exactly [0 I], the bottom by forward differences with increments
   // max(√ε |y_j|, √ε / w_j) (CVODE's own rule; w the error weights).
   Matrix12 jacobian(double t, const Vector12& y, const Vector12& ydot, const Vector12& w) const;

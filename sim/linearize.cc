@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 
@@ -28,11 +29,17 @@ constexpr std::array<const char*, 6> kCoordinates = {"theta1", "theta2", "q11",
                                                      "q12",    "q21",    "q22"};
 constexpr std::array<const char*, 6> kCoordinateUnits = {"rad", "rad", "m", "m", "m", "m"};
 
-std::vector<Signal> state_signals() {
+// The loop's states: x1, x2 and, with hydraulic drives, the chamber pressures and spools (as
+// trajectory.csv names them).
+std::vector<Signal> state_signals(int size) {
   std::vector<Signal> out;
   for (int i = 0; i < 6; ++i) out.push_back({kCoordinates[i], kCoordinateUnits[i]});
   for (int i = 0; i < 6; ++i)
     out.push_back({std::string(kCoordinates[i]) + "_dot", std::string(kCoordinateUnits[i]) + "/s"});
+  if (size > 12) {
+    for (const char* name : {"p1A", "p1B", "p2A", "p2B"}) out.push_back({name, "Pa"});
+    for (const char* name : {"u1", "u2"}) out.push_back({name, "1"});
+  }
   return out;
 }
 
@@ -66,14 +73,14 @@ VectorXd output_values(const VehicleParameters& p, const Vector6& x1) {
 namespace {
 
 // C = ∂(outputs)/∂y: the outputs depend on x1 alone.
-MatrixXd output_matrix(const VehicleParameters& p, const Vector12& y) {
+MatrixXd output_matrix(const VehicleParameters& p, const VectorXd& y) {
   const Differentiable g = [&](const VectorXd& x1, VectorXd& f) {
     f = output_values(p, x1);
     return f.allFinite();
   };
   const auto C1 = central_jacobian(g, y.head<6>(), VectorXd::Constant(6, kStateScale),
                                    static_cast<int>(output_signals(p).size()));
-  MatrixXd C = MatrixXd::Zero(C1 ? C1->rows() : 0, 12);
+  MatrixXd C = MatrixXd::Zero(C1 ? C1->rows() : 0, y.size());
   if (C1) C.leftCols(6) = *C1;
   return C;
 }
@@ -87,30 +94,31 @@ SimulationError not_linearisable(double t, const std::string& what) {
   return {"the loop cannot be linearised at t = " + std::to_string(t) + " s: " + what, t};
 }
 
-// ẏ = f(y, u) with u the commands held: A and B together, from [y; u].
+// ẏ = f(y, u) with u the commands held: A and B together, from [y; u]. With hydraulic drives u
+// is what the inner force loop is given, with the reference (its feed-forward) held at the point.
 tl::expected<StateSpace, SimulationError> plant_model(const ClosedLoop& loop,
                                                       const OperatingPoint& at) {
   const int inputs = static_cast<int>(at.input.size());
+  const int n = static_cast<int>(at.y.size());
   ClosedLoop probe = loop;
   const Differentiable f = [&](const VectorXd& v, VectorXd& rate) {
-    const Vector6 x1 = v.head<6>(), x2 = v.segment<6>(6);
     Vector6 command = Vector6::Zero();
     command.head(inputs) = v.tail(inputs);
-    rate.resize(12);
-    rate << x2, probe.plant_acceleration(at.t, x1, x2, probe.delivered(x1, command));
-    return rate.allFinite();
+    const VectorXd y = v.head(n);
+    rate.resize(n);
+    return probe.rate(at.t, y.data(), &at.reference, &command, rate.data());
   };
-  VectorXd v(12 + inputs), scale(12 + inputs);
+  VectorXd v(n + inputs), scale(n + inputs);
   v << at.y, at.input;
-  scale << VectorXd::Constant(12, kStateScale), VectorXd::Constant(inputs, kInputScale);
-  const auto J = central_jacobian(f, v, scale, 12);
+  scale << state_scales(n), VectorXd::Constant(inputs, kInputScale);
+  const auto J = central_jacobian(f, v, scale, n);
   if (!J || !J->allFinite()) return tl::unexpected(not_linearisable(at.t, "the plant's rates"));
   StateSpace out;
-  out.A = J->leftCols(12);
+  out.A = J->leftCols(n);
   out.B = J->rightCols(inputs);
   out.C = output_matrix(loop.scenario->vehicle, at.y);
   out.D = MatrixXd::Zero(out.C.rows(), inputs);
-  out.states = state_signals();
+  out.states = state_signals(n);
   out.inputs = command_signals(loop.scenario->controller.actuation);
   out.outputs = output_signals(loop.scenario->vehicle);
   return out;
@@ -129,16 +137,16 @@ tl::expected<LoopModel, SimulationError> loop_model(const ClosedLoop& loop,
                                                     const OperatingPoint& at, const MatrixXd& C) {
   const auto A = loop_jacobian(loop, at.t, at.y);
   if (!A) return tl::unexpected(not_linearisable(at.t, "the closed loop's rates"));
+  const int n = static_cast<int>(at.y.size());
   ClosedLoop probe = loop;
   const Differentiable f = [&](const VectorXd& v, VectorXd& rate) {
     const ReferenceSample ref{v.head<6>(), v.segment<6>(6), v.tail<6>()};
-    rate.resize(12);
-    rate << at.y.tail<6>(), probe.acceleration(at.t, at.y.head<6>(), at.y.tail<6>(), ref);
-    return rate.allFinite();
+    rate.resize(n);
+    return probe.rate(at.t, at.y.data(), &ref, nullptr, rate.data());
   };
   VectorXd v(18);
   v << at.reference.r, at.reference.r_dot, at.reference.r_ddot;
-  const auto J = central_jacobian(f, v, VectorXd::Constant(18, kStateScale), 12);
+  const auto J = central_jacobian(f, v, VectorXd::Constant(18, kStateScale), n);
   if (!J || !J->allFinite()) return tl::unexpected(not_linearisable(at.t, "the law's reference"));
   // The components of r the law reads: those whose r, ṙ or r̈ moves the rates at all.
   std::vector<int> used;
@@ -149,7 +157,7 @@ tl::expected<LoopModel, SimulationError> loop_model(const ClosedLoop& loop,
     if (size > 0) used.push_back(j);
   }
   const int m = static_cast<int>(used.size());
-  MatrixXd B0(12, m), B1(12, m), B2(12, m);
+  MatrixXd B0(n, m), B1(n, m), B2(n, m);
   LoopModel out;
   for (int k = 0; k < m; ++k) {
     B0.col(k) = J->col(used[k]);
@@ -165,9 +173,30 @@ tl::expected<LoopModel, SimulationError> loop_model(const ClosedLoop& loop,
   out.system.B = *A * out.E1 + B0;
   out.system.C = C;
   out.system.D = C * out.E1;
-  out.system.states = state_signals();
+  out.system.states = state_signals(n);
   out.system.outputs = output_signals(loop.scenario->vehicle);
   return out;
+}
+
+// What the hydraulic models are, and where a spool sits at its centre (the valve's critical
+// centre: each metering edge's flow turns at u = 0 with its own slope).
+void hydraulic_notes(const VectorXd& y, std::vector<std::string>& notes) {
+  notes.push_back(
+      "hydraulic drives: the plant is the booms with the cylinders, the valves and the inner "
+      "force loop, from the joint commands U1, U2 it is given (its feed-forward of the "
+      "reference's piston speed held at the operating point)");
+  const double step = std::cbrt(std::numeric_limits<double>::epsilon());
+  for (int j = 0; j < 2; ++j) {
+    const double u = y[12 + 4 + j];
+    if (std::abs(u) >= step) continue;
+    char text[300];
+    std::snprintf(text, sizeof text,
+                  "spool %d is at its centre (u%d = %.3g): the valve's flow turns there from one "
+                  "metering edge to the other, and its slope is the mean of the two edges' (the "
+                  "odd part of the response to a small input)",
+                  j + 1, j + 1, u);
+    notes.push_back(text);
+  }
 }
 
 }  // namespace
@@ -189,21 +218,54 @@ std::optional<MatrixXd> central_jacobian(const Differentiable& f, const VectorXd
   return J;
 }
 
-std::optional<Matrix12> loop_jacobian(const ClosedLoop& loop, double t, const Vector12& y) {
+VectorXd state_scales(int size) {
+  VectorXd out = VectorXd::Constant(size, kStateScale);
+  if (size > 12) out.segment<4>(12).setConstant(kPressureScale);
+  return out;
+}
+
+std::optional<MatrixXd> loop_jacobian(const ClosedLoop& loop, double t, const VectorXd& y) {
+  if (y.size() != loop.size()) return std::nullopt;
   ClosedLoop probe = loop;
+  const int n = loop.size();
   const Differentiable f = [&](const VectorXd& v, VectorXd& rate) {
-    rate.resize(12);
+    rate.resize(n);
     return probe.rate(t, v.data(), rate.data());
   };
-  const auto J = central_jacobian(f, y, VectorXd::Constant(12, kStateScale), 12);
+  auto J = central_jacobian(f, y, state_scales(n), n);
   if (!J || !J->allFinite()) return std::nullopt;
-  return Matrix12(*J);
+  return J;
+}
+
+MatrixXd balanced(MatrixXd A) {
+  // Parlett and Reinsch's balancing (LAPACK's dgebal without its permutations): D⁻¹ A D with D
+  // diagonal powers of 2 (exact in floating point) that bring each state's row and column to
+  // the same size. The eigenvalues are A's; the rounding in them is ε times the balanced norm:
+  // a loop with chamber pressures (rates of 1e9 Pa/s per m/s beside rad/s per rad) has a norm
+  // of 2e9 as it stands, and its neutral pressure modes come out at ±0.08 1/s; balanced, at
+  // 1e-8.
+  const Eigen::Index n = A.rows();
+  for (int sweep = 0; sweep < 100; ++sweep) {
+    bool changed = false;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double c = A.col(i).cwiseAbs().sum() - std::abs(A(i, i));
+      const double r = A.row(i).cwiseAbs().sum() - std::abs(A(i, i));
+      if (c == 0 || r == 0) continue;
+      const double f = std::exp2(std::round(0.5 * std::log2(r / c)));
+      if (f == 1 || c * f + r / f >= 0.95 * (c + r)) continue;
+      A.col(i) *= f;
+      A.row(i) /= f;
+      changed = true;
+    }
+    if (!changed) break;
+  }
+  return A;
 }
 
 std::vector<std::complex<double>> poles(const MatrixXd& A) {
   std::vector<std::complex<double>> out;
-  if (A.size() == 0) return out;
-  const Eigen::EigenSolver<MatrixXd> eigen(A, /*computeEigenvectors=*/false);
+  if (A.size() == 0 || !A.allFinite()) return out;
+  const Eigen::EigenSolver<MatrixXd> eigen(balanced(A), /*computeEigenvectors=*/false);
   if (eigen.info() != Eigen::Success) return out;
   for (Eigen::Index i = 0; i < eigen.eigenvalues().size(); ++i)
     out.push_back(eigen.eigenvalues()[i]);
@@ -248,9 +310,6 @@ std::vector<Eigen::MatrixXcd> frequency_response(const StateSpace& system,
 
 tl::expected<Linearization, SimulationError> linearize(const Scenario& scenario, double t) {
   Linearization out;
-  if (scenario.actuators.hydraulic_drive())
-    return tl::unexpected(
-        SimulationError{std::string("actuators.kind: ") + kHydraulicNotLinearised, 0});
   Scenario continuous = scenario;
   if (scenario.sampled()) {
     continuous.controller.timing = ContinuousTiming{};
@@ -260,23 +319,26 @@ tl::expected<Linearization, SimulationError> linearize(const Scenario& scenario,
         "quantisation, or the PD integral); the operating point is the sampled run's state");
   }
   out.at.t = t;
-  out.at.y << scenario.initial.x1, scenario.initial.x2;
+  ClosedLoop loop(continuous);
+  out.at.y = loop.initial_state();
   if (t > 0) {
     Scenario run = scenario;
     run.solver.duration = t;
     auto trajectory = simulate(run);
     if (!trajectory) return tl::unexpected(trajectory.error());
     const Sample& last = trajectory->samples.back();
-    out.at.y << last.x1, last.x2;
+    out.at.y.head<12>() << last.x1, last.x2;
+    if (loop.hydraulic())
+      out.at.y.tail<kHydraulicStates>() << last.hydraulic.pressures, last.hydraulic.spool;
   }
-  ClosedLoop loop(continuous);
   for (const PayloadStep& step : scenario.disturbance.payload_steps) {
     if (step.time <= t) ++loop.plant_index;
   }
+  if (loop.hydraulic()) hydraulic_notes(out.at.y, out.notes);
   out.at.reference = evaluate(scenario.reference, t);
   const int inputs = scenario.controller.actuation == Actuation::joints ? 2 : 6;
   out.at.input =
-      loop.commanded(out.at.y.head<6>(), out.at.y.tail<6>(), out.at.reference).head(inputs);
+      loop.commanded(out.at.y.head<6>(), out.at.y.segment<6>(6), out.at.reference).head(inputs);
   auto plant = plant_model(loop, out.at);
   if (!plant) return tl::unexpected(plant.error());
   out.plant = std::move(*plant);

@@ -25,16 +25,22 @@ namespace boomsim::sim {
 // returns false where it cannot be evaluated (then so does this: nullopt).
 inline constexpr const char* kDifferenceScheme =
     "central differences of the loop's own right-hand side, step eps^(1/3) max(|v|, 1) in each "
-    "state, command and reference component (SI units): each entry to about eps^(2/3) = 4e-11 "
-    "of the rates' size where the equations are smooth";
+    "state, command and reference component (SI units; for a chamber pressure max(|p|, 1e5 Pa)): "
+    "each entry to about eps^(2/3) = 4e-11 of the rates' size where the equations are smooth";
 using Differentiable = std::function<bool(const Eigen::VectorXd& v, Eigen::VectorXd& f)>;
 std::optional<Eigen::MatrixXd> central_jacobian(const Differentiable& f, const Eigen::VectorXd& v,
                                                 const Eigen::VectorXd& scale, int rows);
 
-// The closed loop's ∂ẏ/∂y at (t, y) by central_jacobian with scales 1 (rad, m, and their
-// rates); nullopt where the loop cannot be evaluated or the result is not finite. `loop` is
-// copied: the caller's stays clean of the probes' errors and peaks.
-std::optional<Matrix12> loop_jacobian(const ClosedLoop& loop, double t, const Vector12& y);
+// The closed loop's ∂ẏ/∂y at (t, y), y of loop.size() (12, or 18 with cylinders), by
+// central_jacobian with state_scales; nullopt where the loop cannot be evaluated or the result
+// is not finite. `loop` is copied: the caller's stays clean of the probes' errors and peaks.
+std::optional<Eigen::MatrixXd> loop_jacobian(const ClosedLoop& loop, double t,
+                                             const Eigen::VectorXd& y);
+
+// The floors of the difference steps in each state: 1 for the booms' (rad, m and their rates)
+// and the spools', kPressureScale for the chamber pressures.
+inline constexpr double kPressureScale = 1e5;  // [Pa], 1 bar: a step of at least 0.6 Pa
+Eigen::VectorXd state_scales(int size);
 
 // A named signal with its SI unit.
 struct Signal {
@@ -56,7 +62,10 @@ struct Mode {
   double damping = 1;     // ζ = −Re λ / |λ| (1 for λ = 0)
 };
 Mode mode_of(std::complex<double> pole);
-std::vector<std::complex<double>> poles(const Eigen::MatrixXd& A);  // sorted by |λ|, then Im
+// A's eigenvalues, of A balanced (balanced), sorted by |λ|, then Im; none where A is not finite.
+std::vector<std::complex<double>> poles(const Eigen::MatrixXd& A);
+// D⁻¹ A D with D diagonal (powers of 2) making each state's row and column alike in size.
+Eigen::MatrixXd balanced(Eigen::MatrixXd A);
 std::vector<Mode> modes(const Eigen::MatrixXd& A);
 
 // H(i 2π f) = C (i 2π f I − A)⁻¹ B + D at each frequency [Hz]: [frequency](output, input).
@@ -71,7 +80,7 @@ Eigen::VectorXd output_values(const VehicleParameters& p, const Vector6& x1);
 // Where the run is linearised: its time, state, the plant's inputs there and the reference.
 struct OperatingPoint {
   double t = 0;
-  Vector12 y = Vector12::Zero();
+  Eigen::VectorXd y;      // the loop's state: 12, or 18 with hydraulic drives
   Eigen::VectorXd input;  // the plant's inputs (the law's commands at y)
   ReferenceSample reference;
 };
@@ -79,22 +88,18 @@ struct OperatingPoint {
 struct Linearization {
   OperatingPoint at;
   // From the joint commands (U1, U2; Q1..Q6 with full actuation) to θ1, θ2, the platform's
-  // x and y (and, with clamped-free modes, its sway and the booms' tip deflections).
+  // x and y (and, with clamped-free modes, its sway and the booms' tip deflections). With
+  // hydraulic drives the plant is the booms with the cylinders, valves and the inner force loop,
+  // from the U1, U2 the inner loop is given (its reference feed-forward held at the point).
   StateSpace plant;
   // From the reference's components that enter the law (r_j, with ṙ_j = s r_j and
   // r̈_j = s² r_j) to the same outputs. Its state is ξ = y − E1 r − E2 ṙ (docs/LINEAR.md),
   // whose A is the loop's Jacobian.
   StateSpace loop;
-  Eigen::MatrixXd loop_E1, loop_E2;  // 12 × inputs: ξ = y − E1 r − E2 ṙ
+  Eigen::MatrixXd loop_E1, loop_E2;  // states × inputs: ξ = y − E1 r − E2 ṙ
   std::vector<int> loop_reference;   // the loop's inputs: r's components (kTheta1, …)
   std::vector<std::string> notes;    // what was linearised where it is not the job as it runs
 };
-
-// Why a job with hydraulic drives is not linearised, after "actuators.kind: " (boomsim linearize
-// and the Python package refuse such a job before anything runs).
-inline constexpr const char* kHydraulicNotLinearised =
-    "\"hydraulic\": the linear model of the cylinders (their chamber pressures and spools, 6 "
-    "states beyond the booms' 12) is not built yet; accepted: \"torque\"";
 
 // The job's run linearised at t (0 ≤ t ≤ its duration): the run is simulated to t for the state
 // there (none for t = 0). A sampled controller is linearised as its continuous-time equivalent

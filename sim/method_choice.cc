@@ -46,26 +46,23 @@ constexpr double kUsPerRightHandSide = 0.13;  // each sample costs stages − 1 
 }  // namespace
 
 LoopSpectrum loop_spectrum(const Scenario& scenario, const ClosedLoop& loop) {
-  const Vector12 y = (Vector12() << scenario.initial.x1, scenario.initial.x2).finished();
-  Vector12 ydot;
   ClosedLoop probe = loop;  // rate() may record an error; the caller's loop stays clean
+  // The initial state: x1, x2 and, with cylinders, the pressures holding the pose and the spools.
+  const State y = probe.initial_state();
+  State ydot(y.size());
   LoopSpectrum out;
-  if (loop.hydraulic()) return out;  // the 12 states of the booms only: not built for cylinders
   if (!probe.rate(0.0, y.data(), ydot.data())) return out;
   // The loop's Jacobian by central differences (sim/linearize.h, with its accuracy): the
   // solver's forward ones (√ε / w_j, w_j up to 1/atol) are far too small for a spectrum. That
   // matters here: the paper loop's eigenvalue is six-fold, and a multiple eigenvalue can move
   // with the square root of an error in J.
-  const std::optional<Matrix12> jacobian = loop_jacobian(probe, 0.0, y);
+  const std::optional<Eigen::MatrixXd> jacobian = loop_jacobian(probe, 0.0, y);
   if (!jacobian) return out;
-  const Matrix12& J = *jacobian;
-  const Eigen::EigenSolver<Matrix12> eigen(J, /*computeEigenvectors=*/false);
-  if (eigen.info() != Eigen::Success) return out;
+  out.eigenvalues = poles(*jacobian);
+  if (out.eigenvalues.empty()) return out;
   const double T = scenario.solver.duration;
   const double decades = std::log(1.0 / scenario.solver.rtol);
-  for (int i = 0; i < 12; ++i) {
-    const std::complex<double> l = eigen.eigenvalues()[i];
-    out.eigenvalues.push_back(l);
+  for (const std::complex<double> l : out.eigenvalues) {
     const double size = std::abs(l);
     const double zeta = size > 0 ? -l.real() / size : 1.0;
     if (size > out.fastest) {
@@ -108,9 +105,8 @@ MethodUsed resolve_method(const Scenario& scenario, const ClosedLoop& loop) {
     m.method = IntegrationMethod::bdf;
     m.max_order = highest(m.method);
     m.reason =
-        "bdf: hydraulic drives (the oil columns, orifices, relief and end stops are stiff; the "
-        "loop's "
-        "spectrum with them is not built)";
+        "bdf: hydraulic drives (the oil columns, orifices, relief and end stops are stiff: an "
+        "explicit method's step would be bound by the fastest of them)";
     return m;
   }
   const LoopSpectrum s = loop_spectrum(scenario, loop);

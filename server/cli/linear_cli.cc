@@ -51,10 +51,6 @@ int command_linearize(const std::vector<std::string>& args) {
   const std::optional<LoadedJob> loaded = load_job_argument(cl);
   if (!loaded) return kExitInvalidJob;
   const Job& job = loaded->job;
-  if (job.scenario.actuators.hydraulic_drive()) {  // refused before anything runs
-    std::cerr << loaded->source << ": actuators.kind: " << sim::kHydraulicNotLinearised << "\n";
-    return kExitInvalidJob;
-  }
   const double at = time_option(cl, job.scenario.solver.duration);
   const fs::path out_dir =
       cl.get("--out") ? fs::path(*cl.get("--out")) : fs::path("linear-" + job.name);

@@ -68,12 +68,6 @@ json hydraulic_json(const sim::Scenario& scenario) {
 json loop_modes_json(const sim::Scenario& scenario) {
   json out = {{"at", "the closed loop linearised at t = 0 (the initial pose)"},
               {"damping_below", sim::kLightDamping}};
-  if (scenario.actuators.hydraulic_drive()) {
-    out["valid"] = false;
-    out["why"] =
-        "not built for hydraulic drives (the loop's linearisation has the booms' 12 states)";
-    return out;
-  }
   const sim::ClosedLoop loop(scenario);
   const sim::LoopSpectrum spectrum = sim::loop_spectrum(scenario, loop);
   out["valid"] = spectrum.valid;
@@ -90,7 +84,34 @@ json loop_modes_json(const sim::Scenario& scenario) {
   }
   out["modes"] = modes;
   out["lightly_damped"] = light.size();
+  // The lowest modes whatever their damping: what to set beside the cylinders' ω_h, which the
+  // inner force loop damps well above kLightDamping.
+  std::vector<std::complex<double>> oscillating;
+  for (const std::complex<double>& l : spectrum.eigenvalues) {
+    if (l.imag() > 0) oscillating.push_back(l);
+  }
+  std::sort(oscillating.begin(), oscillating.end(),
+            [](const auto& a, const auto& b) { return std::abs(a) < std::abs(b); });
+  json lowest = json::array();
+  for (std::size_t i = 0; i < oscillating.size() && i < kListedLoopModes; ++i)
+    lowest.push_back(mode_json(sim::mode_of(oscillating[i])));
+  out["lowest"] = lowest;
   return out;
+}
+
+// The loop's modes as a table: frequency, damped frequency, damping ratio.
+std::string mode_table(const json& modes) {
+  std::ostringstream h;
+  h << "<table><tr><th>loop mode</th><th>f [Hz]</th><th>damped f [Hz]</th><th>ζ</th></tr>";
+  for (std::size_t i = 0; i < modes.size(); ++i) {
+    const json& m = modes[i];
+    h << "<tr><td>" << i + 1 << "</td><td class=num>"
+      << format_metric(m["frequency_hz"].get<double>()) << "</td><td class=num>"
+      << format_metric(m["damped_frequency_hz"].get<double>()) << "</td><td class=num>"
+      << format_metric(m["damping"].get<double>()) << "</td></tr>";
+  }
+  h << "</table>";
+  return h.str();
 }
 
 }  // namespace
@@ -149,6 +170,12 @@ std::string frequencies_html(const json& provenance) {
       << ": no loop modes to list.</p>";
     return h.str();
   }
+  if (hyd.value("applies", false) && loop.contains("lowest")) {
+    h << "<p class=note>Beside them, the closed loop's lowest modes (its 18 states: the booms', "
+         "the chamber pressures and the spools, with the inner force loop) linearised at t = 0, "
+         "whatever their damping:</p>"
+      << mode_table(loop["lowest"]);
+  }
   const json& modes = loop["modes"];
   h << "<p class=note>The closed loop (plant, controller, drives) linearised at t = 0, the "
        "initial pose: its lowest modes with damping ratio ζ below "
@@ -159,15 +186,7 @@ std::string frequencies_html(const json& provenance) {
       << format_metric(loop["damping_below"].get<double>()) << ".</p>";
     return h.str();
   }
-  h << "<table><tr><th>loop mode</th><th>f [Hz]</th><th>damped f [Hz]</th><th>ζ</th></tr>";
-  for (std::size_t i = 0; i < modes.size(); ++i) {
-    const json& m = modes[i];
-    h << "<tr><td>" << i + 1 << "</td><td class=num>"
-      << format_metric(m["frequency_hz"].get<double>()) << "</td><td class=num>"
-      << format_metric(m["damped_frequency_hz"].get<double>()) << "</td><td class=num>"
-      << format_metric(m["damping"].get<double>()) << "</td></tr>";
-  }
-  h << "</table>";
+  h << mode_table(modes);
   return h.str();
 }
 

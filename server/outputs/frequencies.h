@@ -17,7 +17,8 @@ inline constexpr std::size_t kListedLoopModes = 4;
 
 // {"cantilever": {"applies", boom1/boom2: {tip_mass, mu, lambda, f_hz, omega}} or why not,
 //  "loop_modes": {"valid", "damping_below", "modes": [{frequency_hz, damped_frequency_hz,
-//  damping, eigenvalue}]}}. The loop is `scenario`'s as simulate() builds it, linearised at
+//  damping, eigenvalue}], "lowest": the same for the lowest oscillating modes whatever their
+//  damping}}. The loop is `scenario`'s as simulate() builds it, linearised at
 // t = 0 by sim::loop_spectrum; a mode is a pair λ, λ̄ with Im λ > 0 and ζ = −Re λ/|λ| below
 // sim::kLightDamping; frequency_hz = |λ|/2π (undamped), damped_frequency_hz = Im λ/2π.
 nlohmann::json frequencies_json(const sim::Scenario& scenario);

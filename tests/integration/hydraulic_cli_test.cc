@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "tests/child_process.h"
 #include "tests/temp_folder.h"
@@ -41,19 +42,32 @@ const char* const kFigures[] = {"hydraulics_pressures", "hydraulics_spools", "hy
                                 "hydraulics_lengths"};
 const char* const kVideo = "[video]\nwidth = 320\nheight = 192\nfps = 10\nstills = [2.0]\n";
 
-// The linear model of the cylinders is not built: linearize says so by the key, before it runs
-// anything, and writes nothing.
-TEST_F(HydraulicCli, LinearizeRefusesAHydraulicJobByItsKey) {
-  fs::copy_file(BOOMSIM_SOURCE_DIR "/assets/jobs/hydraulic.toml", dir / "hyd.toml");
+// linearize: both models with the cylinders' six states after the booms' twelve (the pressures in
+// Pa, the spools), the inputs the joint commands the inner force loop is given, the notes saying
+// what the plant is and where a spool sits at its centre.
+TEST_F(HydraulicCli, LinearizeGivesTheModelsWithTheCylindersStates) {
+  std::string job = read_text(BOOMSIM_SOURCE_DIR "/assets/jobs/hydraulic.toml");
+  job = replaced(job, "sets = [\"paper\", \"modes\", \"vehicle\", \"sway\", \"hydraulics\"]",
+                 "sets = [\"paper\"]\nformats = [\"png\"]\nwidth = 400\nheight = 300");
+  std::ofstream(dir / "hyd.toml") << job;
   const Result r = boomsim({"linearize", "hyd.toml", "--out", "lin"});
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(
-      r.err.find("hyd.toml: actuators.kind: \"hydraulic\": the linear model of the cylinders"),
-      std::string::npos)
-      << r.err;
-  EXPECT_NE(r.err.find("accepted: \"torque\""), std::string::npos) << r.err;
-  EXPECT_EQ(r.err.find("failed at"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(dir / "lin"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto model = nlohmann::json::parse(read_text(dir / "lin" / "linear.json"));
+  for (const char* system : {"plant", "closed_loop"}) {
+    const auto& m = model[system];
+    EXPECT_EQ(m["A"].size(), 18u) << system;
+    EXPECT_EQ(m["poles"].size(), 18u) << system;
+    EXPECT_EQ(m["states"][12]["name"], "p1A") << system;
+    EXPECT_EQ(m["states"][12]["unit"], "Pa") << system;
+    EXPECT_EQ(m["states"][17]["name"], "u2") << system;
+  }
+  EXPECT_EQ(model["plant"]["inputs"][0]["name"], "U1");
+  EXPECT_EQ(model["operating_point"]["state"].size(), 18u);
+  const std::string notes = model["notes"].dump();
+  EXPECT_NE(notes.find("the plant is the booms with the cylinders, the valves and the inner force"),
+            std::string::npos)
+      << notes;
+  EXPECT_NE(r.out.find("hydraulic linearised at t = 0 s"), std::string::npos) << r.out;
 }
 
 TEST_F(HydraulicCli, TheExampleRunsThroughEveryOutputAndItsFiguresRedrawFromTheCsv) {
@@ -72,7 +86,16 @@ TEST_F(HydraulicCli, TheExampleRunsThroughEveryOutputAndItsFiguresRedrawFromTheC
   EXPECT_NE(csv.find(",L1,L2,L1_dot,L2_dot,p1A,p1B,p2A,p2B,u1,u2,F1,F2\n"), std::string::npos);
   for (const char* file : {"video.mp4", "still_2.000.png", "report.html", "metrics.json"})
     EXPECT_GT(fs::file_size(run / file), 1000u) << file;
+  // The manifest lists the loop's lowest lightly damped modes beside each cylinder's ω_h.
+  const auto manifest = nlohmann::json::parse(read_text(run / "manifest.json"));
+  const auto& frequencies = manifest["frequencies"];
+  EXPECT_TRUE(frequencies["hydraulic"]["applies"].get<bool>());
+  EXPECT_TRUE(frequencies["loop_modes"]["valid"].get<bool>()) << frequencies["loop_modes"];
+  EXPECT_FALSE(frequencies["loop_modes"].contains("why"));
+  EXPECT_FALSE(frequencies["loop_modes"]["lowest"].empty());
   const std::string report = read_text(run / "report.html");
+  EXPECT_NE(report.find("Beside them, the closed loop's lowest modes (its 18 states"),
+            std::string::npos);
   EXPECT_NE(report.find("cylinder 1 (turntable to boom 1): chamber pressure against the relief"),
             std::string::npos);
   EXPECT_NE(report.find("cylinder 2 (boom 1 to boom 2): chamber pressure against the relief"),

@@ -73,6 +73,11 @@ def test_a_time_outside_the_run_is_refused():
         boomsim.linearize({"controller": {"c2": -1}})
 
 
-def test_a_hydraulic_job_is_refused_by_its_key():
-    with pytest.raises(ValueError, match=r'actuators.kind: "hydraulic": the linear model'):
-        boomsim.linearize(ROOT / "assets" / "jobs" / "hydraulic.toml")
+def test_a_hydraulic_job_has_the_cylinders_states():
+    lin = boomsim.linearize(ROOT / "assets" / "jobs" / "hydraulic.toml")
+    assert lin.A.shape == (18, 18) and lin.plant.A.shape == (18, 18)
+    assert lin.states[12:] == ["p1A", "p1B", "p2A", "p2B", "u1", "u2"]
+    assert lin.units["p1A"] == "Pa"
+    assert lin.plant.inputs == ["U1", "U2"]
+    assert any("inner force loop" in note for note in lin.notes)
+    assert (numpy.real(lin.poles()) < 0).all()  # the example's loop holds its start

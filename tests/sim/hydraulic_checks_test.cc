@@ -3,13 +3,17 @@
 // force gains resolved from the hydraulic modes and a job's gain kept.
 #include "sim/hydraulic_checks.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 
 #include <gtest/gtest.h>
 
 #include "sim/hydraulics.h"
+#include "sim/integrators.h"
+#include "sim/method_choice.h"
 
 namespace boomsim::sim {
 namespace {
@@ -108,13 +112,24 @@ TEST(HydraulicChecks, CylindersNeedJointsOnlyActuationAndSensibleValues) {
             "controller.actuation");
 }
 
-TEST(HydraulicChecks, AnAutoShaperIsRefusedForItNeedsTheLoopsSpectrum) {
+// shaper_frequency = "auto" reads the loop with the cylinders' states: the lowest lightly damped
+// mode of its 18 eigenvalues at the start, the shaper left out.
+TEST(HydraulicChecks, AnAutoShaperReadsTheLoopWithTheCylinders) {
   Draft d = hydraulic_draft();
   std::get<Quintic>(d.scenario.reference.form).shaping.shaper = Shaper::zv;
   d.shaper_frequency_auto = true;
   const Compiled c = compile(d);
-  ASSERT_EQ(c.scenario_problems.size(), 1u) << problem(c);
-  EXPECT_EQ(c.scenario_problems[0].key, "shaper_frequency");
+  ASSERT_TRUE(c.ok()) << problem(c);
+  Scenario unshaped = c.scenario;
+  unshaped.reference.shaping()->shaper = Shaper::none;
+  const LoopSpectrum spectrum = loop_spectrum(unshaped, ClosedLoop(unshaped));
+  ASSERT_EQ(spectrum.eigenvalues.size(), 18u);
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const auto& l : spectrum.eigenvalues)
+    if (l.imag() > 0 && -l.real() / std::abs(l) < kLightDamping)
+      lowest = std::min(lowest, std::abs(l));
+  ASSERT_TRUE(std::isfinite(lowest));
+  EXPECT_DOUBLE_EQ(c.scenario.reference.shaping()->frequency, lowest / (2 * std::numbers::pi));
 }
 
 }  // namespace

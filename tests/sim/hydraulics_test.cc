@@ -18,28 +18,12 @@
 
 #include "sim/model.h"
 #include "sim/simulate.h"
+#include "tests/sim/hydraulic_fixture.h"
 
 namespace boomsim::sim {
 namespace {
 
-constexpr double kTheta1 = 2.0936372497166453, kTheta2 = 0.42464397030290923;
-
-HydraulicSettings example_cylinders() {
-  HydraulicSettings h;
-  h.cylinders[0] = {{0.8, -0.6}, {2.5, -0.35}, 0.16, 0.09, {2.4, 4.0}};
-  h.cylinders[1] = {{-1.2, 0.4}, {1.0, 0.35}, 0.125, 0.07, {1.4, 2.6}};
-  return h;
-}
-
-VehicleParameters vehicle(ModeFamily modes, double EI) {
-  VehicleParameters p;
-  p.model = ModelVariant::full;
-  p.modes = modes;
-  p.EI1 = p.EI2 = EI;
-  p.load = 200;
-  p.damping = {0.05, 0.05};  // the modes settle rather than ring for the integrator to follow
-  return p;
-}
+using namespace testing;
 
 // A pivot at (s, d) on boom j placed from the model's own kinematics: the bent centre line's
 // point and the normal turned by the slope (first order), as docs/VEHICLE.md defines it.
@@ -65,7 +49,7 @@ TEST(CylinderGeometry, LengthAndGradientMatchPivotsOnTheBentBoomsInBothFamilies)
     const VehicleParameters p = vehicle(modes, 2e7);
     for (int trial = 0; trial < 20; ++trial) {
       Vector6 x1;
-      x1 << kTheta1 + angle(rng), kTheta2 + angle(rng), q(rng), q(rng), q(rng), q(rng);
+      x1 << kPoseTheta1 + angle(rng), kPoseTheta2 + angle(rng), q(rng), q(rng), q(rng), q(rng);
       for (int j = 0; j < 2; ++j) {
         const CylinderGeometry g = cylinder_geometry(p, h.cylinders[j], j + 1, x1);
         EXPECT_NEAR(g.length, reference_length(p, h, j, x1), 1e-12);
@@ -82,31 +66,6 @@ TEST(CylinderGeometry, LengthAndGradientMatchPivotsOnTheBentBoomsInBothFamilies)
       }
     }
   }
-}
-
-// A scenario of cylinders holding the example's pose with PD (gravity compensated), stiff booms.
-Scenario held_pose(double EI) {
-  Scenario s;
-  s.vehicle = vehicle(ModeFamily::pinned_pinned, EI);
-  s.initial.x1 << kTheta1, kTheta2, 0, 0, 0, 0;
-  Quintic hold;
-  hold.theta1_start = hold.theta1_end = kTheta1;
-  hold.theta2_start = hold.theta2_end = kTheta2;
-  s.reference.form = hold;
-  s.controller.kind = ControllerKind::pd;
-  s.controller.actuation = Actuation::joints;
-  s.controller.torque_map = TorqueMap::pins;
-  s.controller.model = s.vehicle;
-  s.controller.kp = {4.9e5, 2.5e5};
-  s.controller.kd = {3.3e5, 1.7e5};
-  s.actuators.kind = ActuatorKind::hydraulic;
-  s.actuators.hydraulic = example_cylinders();
-  const auto modes = hydraulic_modes(s.vehicle, s.actuators.hydraulic, kTheta1, kTheta2);
-  for (int j = 0; j < 2; ++j) s.actuators.hydraulic.force_gain[j] = modes[j].force_gain;
-  s.solver.method = IntegrationMethod::bdf;
-  s.solver.duration = 4;
-  s.solver.sample_interval = 0.01;
-  return s;
 }
 
 // |(pin → pivot) × û|: the distance of the cylinder's line from the joint's pin.
@@ -309,10 +268,10 @@ TEST(Hydraulics, WithTheValvesOpenThePortsPowerIsTheBoomsEnergyAndTheOilsStore) 
   s.vehicle.damping = {0, 0};
   s.controller.model = s.vehicle;
   Quintic move;  // within both strokes, slow enough that no relief opens
-  move.theta1_start = kTheta1;
-  move.theta1_end = kTheta1 + 0.05;
-  move.theta2_start = kTheta2;
-  move.theta2_end = kTheta2 + 0.2;
+  move.theta1_start = kPoseTheta1;
+  move.theta1_end = kPoseTheta1 + 0.05;
+  move.theta2_start = kPoseTheta2;
+  move.theta2_end = kPoseTheta2 + 0.2;
   move.start_time = 0.1;
   move.end_time = 1.6;
   s.reference.form = move;
@@ -385,9 +344,9 @@ TEST(Hydraulics, WithTheValvesOpenThePortsPowerIsTheBoomsEnergyAndTheOilsStore) 
 TEST(Hydraulics, ASaturatedSpoolBoundsTheSpeedAndTheReliefAndEndStopsHold) {
   Scenario s = held_pose(6e8);
   Quintic move;  // far past cylinder 2's stroke, fast: the spool saturates and the stop is hit
-  move.theta1_start = move.theta1_end = kTheta1;
-  move.theta2_start = kTheta2;
-  move.theta2_end = kTheta2 + 1.2;
+  move.theta1_start = move.theta1_end = kPoseTheta1;
+  move.theta2_start = kPoseTheta2;
+  move.theta2_end = kPoseTheta2 + 1.2;
   move.start_time = 0.2;
   move.end_time = 1.2;
   s.reference.form = move;
@@ -402,7 +361,7 @@ TEST(Hydraulics, ASaturatedSpoolBoundsTheSpeedAndTheReliefAndEndStopsHold) {
   const double flow = o.valve_coefficient() * std::sqrt(o.supply_pressure - o.tank_pressure);
   double saturated = 0, peak_p = 0, low_p = 1e300, ratio = 0;
   long checked = 0;
-  const auto modes = hydraulic_modes(s.vehicle, h, kTheta1, kTheta2);
+  const auto modes = hydraulic_modes(s.vehicle, h, kPoseTheta1, kPoseTheta2);
   for (int j = 0; j < 2; ++j) {
     const Cylinder& c = h.cylinders[j];
     const double out = flow / c.piston_area(), in = flow / c.annulus_area();

@@ -3,6 +3,7 @@
 // table of them.
 #include "server/outputs/frequencies.h"
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <functional>
@@ -123,6 +124,15 @@ TEST(Frequencies, TheLoopModesAreTheLowestLightlyDampedEigenvalues) {
     for (const auto& e : light) lower_left_out += std::abs(e) < std::abs(l);
     EXPECT_LT(lower_left_out, static_cast<int>(modes.size()));
   }
+  // "lowest": the lowest oscillating modes whatever their damping, in order, none lower left out.
+  std::vector<double> oscillating;
+  for (const auto& l : spectrum.eigenvalues)
+    if (l.imag() > 0) oscillating.push_back(std::abs(l) / (2 * std::numbers::pi));
+  std::sort(oscillating.begin(), oscillating.end());
+  const json& lowest = loop["lowest"];
+  ASSERT_EQ(lowest.size(), std::min(oscillating.size(), kListedLoopModes));
+  for (std::size_t i = 0; i < lowest.size(); ++i)
+    EXPECT_NEAR(lowest[i]["frequency_hz"].get<double>(), oscillating[i], 1e-12) << i;
 }
 
 // The paper job: pinned-pinned booms (no cantilever table, said why), and its loop is its error
