@@ -3,6 +3,7 @@
 // its timeout, a continuous law that keeps state; a wrong ABI or a missing symbol refused by name.
 #include "sim/plugin_law.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -15,6 +16,7 @@
 
 #include "sim/controller.h"
 #include "sim/simulate.h"
+#include "tests/sim/hydraulic_fixture.h"
 
 namespace boomsim::sim {
 namespace {
@@ -130,6 +132,44 @@ TEST(PluginLaw, EachCopyOfTheControllerHasItsOwnState) {
 // A host law (what the Python package's controller= hands in) in the plug-in's place: its Q
 // applied as a C plug-in's (the same run as the examples' PD plug-in, to the bit), its error, a
 // NaN and a step past the timeout failing the run in its own name.
+// A plug-in's joint commands go through the cylinders' inner force loop as a built-in law's do:
+// the examples' PD plug-in, given the held-pose scenario's gains and vehicle, against the built-in
+// PD with gravity compensation (the same expressions), θ2 brought back from 0.01 rad off. The
+// runs agree to rounding: 1e-9 rad and 1e-9 of the pressures (a gain 1 % off moves θ2 by 1e-5).
+TEST(PluginLaw, APlugInDrivesHydraulicCylindersAsTheBuiltInLawDoes) {
+  Scenario builtin = testing::held_pose(6e8);
+  builtin.initial.x1[kTheta2] += 0.01;
+  builtin.solver.duration = 2;
+  Scenario plugin = builtin;
+  plugin.controller.kind = ControllerKind::plugin;
+  auto opened = open_plugin(BOOMSIM_PAPER_PD);
+  ASSERT_TRUE(opened.has_value()) << opened.error();
+  plugin.controller.plugin.opened = *opened;
+  plugin.controller.plugin.library = BOOMSIM_PAPER_PD;
+  const VehicleParameters& v = builtin.vehicle;
+  const ControllerSettings& c = builtin.controller;
+  plugin.controller.plugin.parameters = {
+      {"g", v.g},   {"kd1", c.kd[0]}, {"kd2", c.kd[1]}, {"kp1", c.kp[0]}, {"kp2", c.kp[1]},
+      {"l1", v.l1}, {"l2", v.l2},     {"load", v.load}, {"m1", v.m1},     {"m2", v.m2}};
+  auto a = simulate(builtin), b = simulate(plugin);
+  ASSERT_TRUE(a.has_value()) << a.error().message;
+  ASSERT_TRUE(b.has_value()) << b.error().message;
+  ASSERT_EQ(a->samples.size(), b->samples.size());
+  double angle = 0, pressure = 0;
+  for (std::size_t i = 0; i < a->samples.size(); ++i) {
+    const Sample &x = a->samples[i], &y = b->samples[i];
+    angle = std::max(angle, (x.x1.head<2>() - y.x1.head<2>()).cwiseAbs().maxCoeff());
+    pressure = std::max(pressure, ((x.hydraulic.pressures - y.hydraulic.pressures).array() /
+                                   x.hydraulic.pressures.array())
+                                      .abs()
+                                      .maxCoeff());
+  }
+  EXPECT_LT(angle, 1e-9);
+  EXPECT_LT(pressure, 1e-9);
+  // The loop moved: θ2 came most of the way back.
+  EXPECT_LT(std::abs(a->samples.back().x1[kTheta2] - testing::kPoseTheta2), 0.005);
+}
+
 TEST(PluginLaw, AHostLawStepsWhereAPlugInDoesWithTheSameChecks) {
   Scenario by_plugin = plugin_scenario(BOOMSIM_PAPER_PD, true);
   by_plugin.controller.plugin.parameters = {{"kd1", 2e6}, {"kd2", 1e6}, {"kp1", 2e7}, {"kp2", 1e7}};
