@@ -36,6 +36,8 @@
 #include "server/run/run.h"
 #include "server/study/study_answers.h"
 #include "server/study/study_check.h"
+#include "server/study/study_child.h"
+#include "server/study/study_run.h"
 #include "sim/plugin_law.h"
 #include "sim/version.h"
 
@@ -614,6 +616,11 @@ int run_cli(int argc, char** argv) {
       return kExitOk;
     }
     current_command = command;
+    // A study's plug-in variants run in fresh processes of this program (study_child.h).
+    std::error_code ec;
+    if (const auto self = std::filesystem::read_symlink("/proc/self/exe", ec); !ec)
+      set_variant_program(self);
+    if (command == "__study-variant") return variant_child_main(args);  // not for users
     if (command == "run") return command_run(args);
     if (command == "validate") return command_validate(args);
     if (command == "study") return command_study(args);

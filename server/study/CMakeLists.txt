@@ -5,6 +5,7 @@ add_library(boomsim_study
   study_variants.cc
   study_run.cc
   study_child.cc
+  study_variant.cc
   slurm.cc
   study_check.cc
   study_regions.cc

@@ -3,13 +3,19 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
+#include <string>
+#include <vector>
 
+#include "sim/enum_names.h"
 #include "sim/guarded.h"
+
+extern char** environ;
 
 namespace boomsim::server {
 namespace {
@@ -37,31 +43,68 @@ std::string read_all(int fd) {
   }
 }
 
+std::string answer_text(const std::optional<RunFailure>& failure) {
+  return failure ? std::to_string(static_cast<int>(failure->kind)) + failure->message : "";
+}
+
+std::filesystem::path& variant_program() {
+  static std::filesystem::path program;
+  return program;
+}
+
 }  // namespace
 
+bool write_variant_answer(const std::optional<RunFailure>& failure) {
+  return write_all(kVariantAnswerFd, answer_text(failure));
+}
+
+void set_variant_program(std::filesystem::path program) {
+  variant_program() = std::move(program);
+}
+
 std::optional<RunFailure> run_in_child(const std::function<std::optional<RunFailure>()>& work,
-                                       const std::string& what) {
+                                       const std::string& what, const VariantChild& child) {
   int pipe_fds[2];
   if (pipe2(pipe_fds, O_CLOEXEC) != 0)
     return RunFailure{FailureKind::other, std::string("pipe: ") + std::strerror(errno)};
-  const pid_t pid = fork();
-  if (pid < 0) {
-    const int error = errno;
-    close(pipe_fds[0]);
-    close(pipe_fds[1]);
-    return RunFailure{FailureKind::other, std::string("fork: ") + std::strerror(error)};
-  }
-  if (pid == 0) {
-    close(pipe_fds[0]);
-    // The child's answer: "" for success, else the failure's kind (a digit) and message.
-    std::string answer;
-    if (auto e = exception_from([&] {
-          if (auto failure = work())
-            answer = std::to_string(static_cast<int>(failure->kind)) + failure->message;
-        })) {
-      answer = std::to_string(static_cast<int>(FailureKind::other)) + "an exception: " + *e;
+  pid_t pid = -1;
+  if (!variant_program().empty()) {
+    std::string outputs;
+    for (Output o : kEveryOutput) {
+      if (child.extra.has(o)) outputs += std::string(outputs.empty() ? "" : ",") + to_string(o);
     }
-    _exit(write_all(pipe_fds[1], answer) ? 0 : 1);
+    std::vector<std::string> words = {variant_program().string(), "__study-variant",
+                                      child.dir.string(),         std::to_string(child.index),
+                                      child.out.string(),         outputs};
+    std::vector<char*> argv;
+    for (std::string& w : words) argv.push_back(w.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], kVariantAnswerFd);
+    const int error = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (error != 0) {
+      close(pipe_fds[0]);
+      close(pipe_fds[1]);
+      return RunFailure{FailureKind::other,
+                        "posix_spawn " + words[0] + ": " + std::strerror(error)};
+    }
+  } else {
+    pid = fork();
+    if (pid < 0) {
+      const int error = errno;
+      close(pipe_fds[0]);
+      close(pipe_fds[1]);
+      return RunFailure{FailureKind::other, std::string("fork: ") + std::strerror(error)};
+    }
+    if (pid == 0) {
+      close(pipe_fds[0]);
+      std::optional<RunFailure> failure;
+      if (auto e = exception_from([&] { failure = work(); }))
+        failure = RunFailure{FailureKind::other, "an exception: " + *e};
+      _exit(write_all(pipe_fds[1], answer_text(failure)) ? 0 : 1);
+    }
   }
   close(pipe_fds[1]);
   const std::string answer = read_all(pipe_fds[0]);

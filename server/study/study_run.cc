@@ -55,12 +55,6 @@ std::string identity_of(const std::string& resolved, const std::string& base) {
   return sha256_hex(resolved + '\0' + base);
 }
 
-json values_json(const Study& study, std::size_t i) {
-  json values = json::object();
-  for (const auto& [key, value] : study.values(i)) values[key] = value;
-  return values;
-}
-
 // What a summary column's values have been so far: "double", "boolean" or "string".
 void note_datatype(std::string& datatype, const json& v) {
   const char* type = v.is_number() ? "double" : v.is_boolean() ? "boolean" : "string";
@@ -99,6 +93,22 @@ tl::expected<void, std::string> write_variants_csv(const Study& study, const fs:
 }
 
 }  // namespace
+
+json values_json(const Study& study, std::size_t i) {
+  json values = json::object();
+  for (const auto& [key, value] : study.values(i)) values[key] = value;
+  return values;
+}
+
+// What a variant's run writes: the study's outputs (its list also names "metrics", which every
+// run writes) and `extra`.
+OutputSet variant_outputs(const Study& study, OutputSet extra) {
+  OutputSet outputs = extra;
+  for (const std::string& name : study.outputs) {
+    if (auto o = enum_from_name<Output>(name)) outputs.insert(*o);
+  }
+  return outputs;
+}
 
 std::optional<json> read_json_file(const fs::path& path, std::string* why) {
   auto bytes = read_whole_file(path, /*follow_links=*/false, kMaxStateBytes);
@@ -317,16 +327,6 @@ namespace {
 
 enum class VariantOutcome { completed, failed, busy, skipped };
 
-// What a variant's run writes: the study's outputs (its list also names "metrics", which every
-// run writes) and `extra`.
-OutputSet variant_outputs(const Study& study, OutputSet extra = {}) {
-  OutputSet outputs = extra;
-  for (const std::string& name : study.outputs) {
-    if (auto o = enum_from_name<Output>(name)) outputs.insert(*o);
-  }
-  return outputs;
-}
-
 // Which variants run_variant runs, and what it adds to their outputs.
 struct VariantRun {
   bool include_failed = true;  // run a variant that failed before (else: skipped)
@@ -376,19 +376,14 @@ tl::expected<VariantOutcome, std::string> run_variant(const StudyFolder& folder,
           failure = RunFailure{FailureKind::invalid_job, job.error().message()};
           return;
         }
-        const OutputSet outputs = variant_outputs(study, how.extra);
         const sim::ControllerSettings controller = job->scenario.controller;
         auto run = [&]() -> std::optional<RunFailure> {
-          ProgressLine quiet{ProgressLine::Quiet{}};
-          RunSettings settings{Durability::none, {{"variant", variant}}};
-          std::vector<JobWarning> warnings = job_warnings(text, source, *job);
-          auto r = write_run(LoadedJob{std::move(*job), text, source, std::move(warnings)}, out,
-                             outputs, module, quiet, settings);
-          return r ? std::nullopt : std::optional<RunFailure>(r.error());
+          return write_variant(folder, i, std::move(*job), text, out, module, how.extra);
         };
         // A plug-in's crash must cost its variant only.
         failure = controller.kind == sim::ControllerKind::plugin
-                      ? run_in_child(run, "the controller plug-in " + controller.plugin.library)
+                      ? run_in_child(run, "the controller plug-in " + controller.plugin.library,
+                                     VariantChild{folder.dir, i, out, how.extra})
                       : run();
       })) {
     failure = RunFailure{FailureKind::other, "an exception: " + *e};

@@ -25,7 +25,10 @@
 #include <nlohmann/json.hpp>
 #include <tl/expected.hpp>
 
+#include "render/module.h"
+#include "server/job/job.h"
 #include "server/job/outputs.h"
+#include "server/run/run.h"
 #include "server/study/study.h"
 
 namespace boomsim::server {
@@ -45,6 +48,23 @@ tl::expected<StudyFolder, std::string> open_study_folder(const Study& study,
 
 // Opens an existing study folder as it is (resume, status, summary).
 tl::expected<StudyFolder, std::string> load_study_folder(const std::filesystem::path& dir);
+
+// Variant i's values, {key: value}, as variants.csv and the manifests give them.
+nlohmann::json values_json(const Study& study, std::size_t i);
+
+// What a variant's run writes: the study's outputs (its list also names "metrics", which every
+// run writes) and `extra`.
+OutputSet variant_outputs(const Study& study, OutputSet extra = {});
+
+// Variant i's run, `job` parsed from its `text`, into `out` (the building folder of runs/<i>)
+// with the study's outputs and `extra`: the failure, or none.
+std::optional<RunFailure> write_variant(const StudyFolder& folder, std::size_t i, Job job,
+                                        const std::string& text, const std::filesystem::path& out,
+                                        const render::RenderModule* module, const OutputSet& extra);
+
+// `boomsim __study-variant DIR INDEX OUT OUTPUTS`: a variant in a process of its own
+// (server/study/study_child.h), its answer on stdout; 0, or 1 where stdout failed.
+int variant_child_main(const std::vector<std::string>& args);
 
 // A JSON file of a study folder, read without following a link (at most 64 MiB); nullopt when it
 // is absent, unreadable or not JSON, with the reason in `why`.
