@@ -50,6 +50,9 @@ foreach(module core imgproc imgcodecs videoio)
   find_library(OPENCV_${module}_LIBRARY opencv_${module} REQUIRED)
   list(APPEND OPENCV_LIBRARIES ${OPENCV_${module}_LIBRARY})
 endforeach()
+# The figures need no videoio: its closure (libavformat and the codecs) is the video's alone.
+set(OPENCV_FIGURE_LIBRARIES ${OPENCV_core_LIBRARY} ${OPENCV_imgproc_LIBRARY}
+    ${OPENCV_imgcodecs_LIBRARY})
 
 # Off-screen GL: link libOSMesa alone (it exports the gl* functions; see docs/DEPENDENCIES.md).
 find_package(PkgConfig REQUIRED)
@@ -87,7 +90,7 @@ if(BOOMSIM_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set(BOOMSIM_PCH_STD <algorithm> <array> <cmath> <filesystem> <fstream> <functional> <map>
       <memory> <optional> <sstream> <string> <string_view> <vector> <Eigen/Dense>
       <tl/expected.hpp>)
-  foreach(target boomsim_sim boomsim_render_spec boomsim_render boomsim_base)
+  foreach(target boomsim_sim boomsim_render_spec boomsim_render boomsim_video boomsim_base)
     target_precompile_headers(${target} PRIVATE ${BOOMSIM_PCH_STD})
   endforeach()
   target_precompile_headers(boomsim_job PRIVATE ${BOOMSIM_PCH_STD} <toml++/toml.h>)

@@ -10,9 +10,8 @@ target_link_libraries(boomsim_render_spec PUBLIC boomsim_sim tl::expected PRIVAT
 target_compile_definitions(boomsim_render_spec PRIVATE
   BOOMSIM_MODULE_RELATIVE="${BOOMSIM_MODULE_RELATIVE}")
 
-# boomsim_render: trajectories into pictures: figures (MathGL), the 3D scene (OSMesa, assimp) and
-# the video (OpenCV VideoWriter, libavformat). No job files. Tests and benchmarks link it
-# directly; boomsim reaches it only through the module below.
+# boomsim_render: trajectories into figures (MathGL; PNGs encoded by OpenCV's imgcodecs). No job
+# files. Tests and benchmarks link it directly; boomsim reaches it only through the module below.
 add_library(boomsim_render
   plot.cc
   png.cc
@@ -21,6 +20,15 @@ add_library(boomsim_render
   study_figures.cc
   bode_figures.cc
   stability_figures.cc
+)
+target_include_directories(boomsim_render PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(boomsim_render SYSTEM PUBLIC ${OPENCV_INCLUDE_DIR})
+target_link_libraries(boomsim_render
+  PUBLIC boomsim_render_spec tl::expected ${OPENCV_FIGURE_LIBRARIES}
+  PRIVATE ${MATHGL_LIBRARY} Threads::Threads gomp)  # gomp: MathGL's OpenMP, held to one thread
+
+# boomsim_video: the 3D scene (OSMesa, assimp) and the video (OpenCV VideoWriter, libavformat).
+add_library(boomsim_video
   offscreen_gl.cc
   meshes.cc
   scene.cc
@@ -33,27 +41,34 @@ add_library(boomsim_render
   mp4.cc
   video.cc
 )
-target_include_directories(boomsim_render PUBLIC ${PROJECT_SOURCE_DIR})
-target_include_directories(boomsim_render SYSTEM PUBLIC ${OPENCV_INCLUDE_DIR})
-target_compile_definitions(boomsim_render PRIVATE
+target_compile_definitions(boomsim_video PRIVATE
   BOOMSIM_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets"
   BOOMSIM_ASSETS_RELATIVE="${BOOMSIM_ASSETS_RELATIVE}")
-target_link_libraries(boomsim_render
-  PUBLIC boomsim_render_spec tl::expected ${OPENCV_LIBRARIES}
-  PRIVATE ${MATHGL_LIBRARY} PkgConfig::OSMESA PkgConfig::LIBAV assimp::assimp Threads::Threads
-          ${CMAKE_DL_LIBS} gomp)  # gomp: MathGL's OpenMP, held to one thread (plot.cc)
+target_link_libraries(boomsim_video
+  PUBLIC boomsim_render ${OPENCV_videoio_LIBRARY}
+  PRIVATE PkgConfig::OSMESA PkgConfig::LIBAV assimp::assimp Threads::Threads ${CMAKE_DL_LIBS})
 
-# The render module, loaded by boomsim only when a run draws (render/module.h). It sits beside
-# the binaries in the build tree and in lib/boomsim/ when installed; it exports one symbol.
+# The render modules, loaded by boomsim only when a run draws (render/module.h): boomsim-render.so
+# the figures, boomsim-video.so the video, which boomsim-render.so loads only when a video is
+# asked for, so that figures never load the video's libraries (OSMesa and LLVM, assimp,
+# libavformat, OpenCV's videoio: half of the closure). Both sit beside the binaries in the build
+# tree and in lib/boomsim/ when installed; each exports one symbol.
 add_library(boomsim_render_module MODULE module.cc)
-target_link_libraries(boomsim_render_module PRIVATE boomsim_render)
-set_target_properties(boomsim_render_module PROPERTIES
-  OUTPUT_NAME boomsim-render PREFIX "" SUFFIX ".so"
-  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}
-  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-target_link_options(boomsim_render_module PRIVATE -Wl,--exclude-libs,ALL)
-if(NOT BOOMSIM_SANITIZE AND NOT BOOMSIM_FUZZ)
-  # Every symbol resolved at link time (under sanitizers the runtime comes from the executable).
-  target_link_options(boomsim_render_module PRIVATE -Wl,--no-undefined)
-endif()
-install(TARGETS boomsim_render_module LIBRARY DESTINATION ${BOOMSIM_MODULE_DIR})
+target_link_libraries(boomsim_render_module PRIVATE boomsim_render ${CMAKE_DL_LIBS})
+add_library(boomsim_video_module MODULE video_module.cc)
+target_link_libraries(boomsim_video_module PRIVATE boomsim_video)
+set_target_properties(boomsim_render_module PROPERTIES OUTPUT_NAME boomsim-render)
+set_target_properties(boomsim_video_module PROPERTIES OUTPUT_NAME boomsim-video)
+# Whatever needs the render module may make a video: both are built.
+add_dependencies(boomsim_render_module boomsim_video_module)
+foreach(module boomsim_render_module boomsim_video_module)
+  set_target_properties(${module} PROPERTIES
+    PREFIX "" SUFFIX ".so" LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}
+    CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  target_link_options(${module} PRIVATE -Wl,--exclude-libs,ALL)
+  if(NOT BOOMSIM_SANITIZE AND NOT BOOMSIM_FUZZ)
+    # Every symbol resolved at link time (under sanitizers the runtime comes from the executable).
+    target_link_options(${module} PRIVATE -Wl,--no-undefined)
+  endif()
+  install(TARGETS ${module} LIBRARY DESTINATION ${BOOMSIM_MODULE_DIR})
+endforeach()

@@ -43,6 +43,17 @@ std::vector<fs::path> render_module_candidates() {
   return candidates;
 }
 
+tl::expected<void*, std::string> module_entry(const fs::path& path, const char* symbol,
+                                              const std::string& what,
+                                              const std::string& needed_by) {
+  void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);  // kept for the process's life
+  if (!handle) {
+    return tl::unexpected("cannot load the " + what + " " + path.string() + " (needed for " +
+                          needed_by + "): " + dlerror());
+  }
+  return dlsym(handle, symbol);
+}
+
 namespace {
 
 tl::expected<const RenderModule*, std::string> load(const std::string& needed_by) {
@@ -50,21 +61,7 @@ tl::expected<const RenderModule*, std::string> load(const std::string& needed_by
   std::error_code ec;
   for (const fs::path& path : candidates) {
     if (!fs::exists(path, ec)) continue;
-    void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-    if (!handle) {
-      return tl::unexpected("cannot load the render module " + path.string() + " (needed for " +
-                            needed_by + "): " + dlerror());
-    }
-    using Entry = const RenderModule* (*)();
-    auto entry = reinterpret_cast<Entry>(dlsym(handle, kRenderModuleSymbol));
-    const RenderModule* module = entry ? entry() : nullptr;
-    if (!module || module->abi != kRenderModuleAbi ||
-        std::string(module->build) != render_module_build()) {
-      return tl::unexpected(path.string() + " is not the render module of this boomsim (" +
-                            render_module_build() + "; needed for " + needed_by +
-                            "): reinstall boomsim or rebuild it");
-    }
-    return module;  // kept loaded for the life of the process
+    return open_module<RenderModule>(path, kRenderModuleSymbol, "render module", needed_by);
   }
   std::string looked;
   for (const fs::path& path : candidates) looked += (looked.empty() ? "" : ", ") + path.string();

@@ -87,6 +87,10 @@ tl::expected<RunEnd, RunFailure> run_job(const LoadedJob& loaded, const fs::path
         render::load_render_module(outputs.has(Output::video) ? "the video" : "figures");
     if (!loaded_module) return tl::unexpected(other(loaded_module.error()));
     module = *loaded_module;
+    if (outputs.has(Output::video)) {
+      if (auto video = module->load_video("the video"); !video)
+        return tl::unexpected(other(video.error()));
+    }
   }
   auto run_folder = RunFolder::open(target, replace);
   if (!run_folder) return tl::unexpected(other(run_folder.error()));

@@ -501,6 +501,10 @@ tl::expected<bool, std::string> run_variant_again(const StudyFolder& folder, std
     auto loaded = render::load_render_module("a study's video");
     if (!loaded) return tl::unexpected(loaded.error());
     module = *loaded;
+    if (variant_outputs(folder.study, extra).has(Output::video)) {
+      if (auto video = module->load_video("a study's video"); !video)
+        return tl::unexpected(video.error());
+    }
   }
   auto r = run_variant(folder, i, module, {.include_failed = true, .again = true, .extra = extra});
   if (!r) return tl::unexpected(r.error());
@@ -519,6 +523,10 @@ tl::expected<StudyRunOutcome, std::string> run_variants(const StudyFolder& folde
     auto loaded = render::load_render_module("the study's figures or videos");
     if (!loaded) return tl::unexpected(loaded.error());
     module = *loaded;
+    if (variant_outputs(study).has(Output::video)) {  // before the workers start
+      if (auto video = module->load_video("the study's videos"); !video)
+        return tl::unexpected(video.error());
+    }
   }
   const bool include_failed = true;  // a runner is given only what it must run
   std::atomic<std::size_t> next{0}, completed{0}, failed{0}, busy{0}, running{0};

@@ -13,7 +13,7 @@ target_compile_definitions(figures_bench PRIVATE BOOMSIM_BINARY="$<TARGET_FILE:b
                            BOOMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(video_bench video_bench.cc)
-target_link_libraries(video_bench PRIVATE boomsim_render)
+target_link_libraries(video_bench PRIVATE boomsim_video)
 
 add_executable(null_worker null_worker.cc)
 add_executable(daemon_bench daemon_bench.cc)

@@ -1,7 +1,8 @@
 // Runs the real binaries to check the light process: commands that draw nothing never load the
-// drawing stack, a run that draws loads the render module, a missing, broken or foreign module
-// is a clear error naming its path (while CSV runs keep working), and an installed tree
-// (cmake --install into a temp prefix) runs a drawing job with its own assets.
+// drawing stack, a run that draws loads the render module (and the video module only for a
+// video), a missing, broken or foreign module is a clear error naming its path (while CSV runs
+// keep working), and an installed tree (cmake --install into a temp prefix) runs a drawing job
+// with its own assets.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -112,6 +113,24 @@ TEST(RenderModule, ARunThatDrawsLoadsTheModule) {
   EXPECT_NE(log.find("boomsim-render.so"), std::string::npos);
   EXPECT_NE(log.find("libmgl"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir.path / "out" / "fig1_theta2_tracking.png"));
+  // Figures never load the video's stack (boomsim-video.so and its closure).
+  for (const char* library : {"boomsim-video.so", "libOSMesa", "libLLVM", "libassimp",
+                              "libavformat", "libopencv_videoio"}) {
+    EXPECT_EQ(log.find(library), std::string::npos) << "figures loaded " << library;
+  }
+}
+
+TEST(RenderModule, ARunWithAVideoLoadsTheVideoModule) {
+  boomsim::testing::TempFolder dir;
+  std::ofstream(dir.path / "short.toml") << "[simulation]\nduration = 0.2\n[video]\n"
+                                            "width = 320\nheight = 240\nfps = 10\n";
+  int code = -1;
+  const std::string log = loaded_objects(
+      BOOMSIM_BINARY, {"run", "short.toml", "--only", "video", "--out", "out"}, dir.path, &code);
+  EXPECT_EQ(code, 0);
+  EXPECT_NE(log.find("boomsim-video.so"), std::string::npos);
+  EXPECT_NE(log.find("libOSMesa"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir.path / "out" / "video.mp4"));
 }
 
 // A copy of boomsim in a folder of its own: no module beside it, or the one the test puts there.
@@ -143,6 +162,23 @@ TEST_F(LoneBinary, WithoutTheModuleCsvRunsWorkAndDrawingIsAClearError) {
   const Result video = boomsim({"run", "--only", "video", "--out", "video"});
   EXPECT_EQ(video.exit_code, 1);
   EXPECT_NE(video.err.find("needed for the video"), std::string::npos) << video.err;
+}
+
+TEST_F(LoneBinary, WithoutTheVideoModuleFiguresWorkAndAVideoIsAClearError) {
+  fs::copy_file(fs::path(BOOMSIM_BINARY).parent_path() / "boomsim-render.so",
+                bin.parent_path() / "boomsim-render.so");
+  const Result figures = boomsim({"run", "--only", "figures", "--out", "figures"});
+  EXPECT_EQ(figures.exit_code, 0) << figures.err;
+  EXPECT_TRUE(fs::exists(dir.path / "figures" / "fig1_theta2_tracking.png"));
+
+  const Result video = boomsim({"run", "--only", "video", "--out", "video"});
+  EXPECT_EQ(video.exit_code, 1);
+  EXPECT_NE(video.err.find("the video module is missing (looked for " +
+                           (bin.parent_path() / "boomsim-video.so").string()),
+            std::string::npos)
+      << video.err;
+  EXPECT_NE(video.err.find("needed for the video"), std::string::npos) << video.err;
+  EXPECT_FALSE(fs::exists(dir.path / "video")) << "nothing is written before the module loads";
 }
 
 TEST_F(LoneBinary, ABrokenOrForeignModuleIsAnErrorNamingIt) {
