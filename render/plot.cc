@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <mutex>
 #include <optional>
 #include <sstream>
 
@@ -660,6 +661,10 @@ tl::expected<void, std::string> Plotter::store(const PlotSpec& spec, const std::
 tl::expected<std::string, std::string> Plotter::svg(const PlotSpec& spec) const {
   // MathGL writes SVG only to a file: a private temp file, read back and removed.
   // The name must end in ".svg": MathGL gzips when it ends in 'z'.
+  // MathGL's SVG writer is not thread-safe (it sets and restores the process's LC_NUMERIC, and
+  // wrote empty files now and then when two threads wrote at once): one SVG at a time.
+  static std::mutex one_at_a_time;
+  std::lock_guard lock(one_at_a_time);
   char path[] = "/tmp/boomsim-figure-XXXXXX.svg";
   const int fd = mkstemps(path, 4);
   if (fd < 0) return tl::unexpected(std::string("cannot create a temp file for the SVG"));

@@ -1,6 +1,9 @@
 // Tests render/figures.cc and render/plot.cc: every figure in every format, decodable, of the
-// requested size, not blank; curves where the data say; byte-identical PNGs on redraw.
+// requested size, not blank; curves where the data say; byte-identical PNGs on redraw, drawn on
+// one thread or several.
 #include "render/figures.h"
+
+#include <sched.h>
 
 #include <cmath>
 #include <functional>
@@ -263,6 +266,34 @@ TEST(Figures, RedrawingGivesIdenticalBytes) {
   const Drawn a = draw_paper(), b = draw_paper();
   ASSERT_EQ(a.files.size(), b.files.size());
   for (const auto& [name, bytes] : a.files) EXPECT_TRUE(bytes == b.files.at(name)) << name;
+}
+
+// Figures are drawn on one thread per core (at most four): the bytes are those of one thread,
+// whichever thread drew which figure after which. Pinned to one core, this thread draws alone.
+TEST(Figures, OneThreadOrSeveralDrawIdenticalBytes) {
+  FigureSpec spec;
+  spec.sets = {"paper", "energy", "modes", "vehicle", "solver"};
+  cpu_set_t all, one;
+  ASSERT_EQ(sched_getaffinity(0, sizeof all, &all), 0);
+  CPU_ZERO(&one);
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (CPU_ISSET(c, &all)) {
+      CPU_SET(c, &one);
+      break;
+    }
+  }
+  ASSERT_EQ(sched_setaffinity(0, sizeof one, &one), 0);
+  const Drawn alone = draw({{"paper", &paper_trajectory(), 20, 20}}, spec);
+  ASSERT_EQ(sched_setaffinity(0, sizeof all, &all), 0);
+  for (int round = 0; round < 3; ++round) {
+    const Drawn several = draw({{"paper", &paper_trajectory(), 20, 20}}, spec);
+    ASSERT_EQ(several.files.size(), alone.files.size());
+    for (const auto& [name, bytes] : alone.files)
+      EXPECT_TRUE(bytes == several.files.at(name)) << name << ", round " << round;
+    ASSERT_EQ(several.figures.size(), alone.figures.size());
+    for (std::size_t i = 0; i < alone.figures.size(); ++i)
+      EXPECT_EQ(several.figures[i].name, alone.figures[i].name);  // in the catalogue's order
+  }
 }
 
 TEST(Figures, SizeFormatsAndSetsFollowTheSpec) {
