@@ -486,6 +486,7 @@ PlotArea Plotter::draw_heatmap(const PlotSpec& spec) {
   std::vector<double> xs(static_cast<std::size_t>(nx)), ys(static_cast<std::size_t>(ny));
   for (int i = 0; i < nx; ++i) xs[static_cast<std::size_t>(i)] = i;
   for (int j = 0; j < ny; ++j) ys[static_cast<std::size_t>(j)] = j;
+  cell_ticks_ = true;
   gr.SetTicksVal('x', mglData(nx, xs.data()), tick_text(h.x_ticks).c_str());
   gr.SetTicksVal('y', mglData(ny, ys.data()), tick_text(h.y_ticks).c_str());
   double lo = INFINITY, hi = -INFINITY;
@@ -551,6 +552,11 @@ PlotArea Plotter::draw(const PlotSpec& spec) {
   if (spec.heatmap) return draw_heatmap(spec);
   mglGraph& gr = *graph_;
   gr.Clf("w");
+  if (cell_ticks_) {  // back to MathGL's own ticks after a heatmap's named ones
+    gr.SetTicks('x');
+    gr.SetTicks('y');
+    cell_ticks_ = false;
+  }
   gr.InPlot(0, 1, 0, 1, false);  // forget the previous figure's layout before the title
   gr.SetPlotFactor(1);
   // Lines, marks and text: no faces whose colours MathGL would interpolate, so its fast mode

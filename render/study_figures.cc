@@ -235,11 +235,9 @@ tl::expected<std::vector<DrawnFigure>, std::string> draw_study_figures(const Stu
         plots.push_back({study_figure_slug(metric + "_vs_" + d.keys[k]), against(d, m, k, false)});
     }
   }
-  Plotter curves(d.spec.canvas);
-  std::optional<Plotter> cells;  // heatmaps keep their tick labels on their own graph
+  Plotter plotter(d.spec.canvas);  // one drawing context for all of the report's figures
   std::vector<DrawnFigure> drawn;
   for (const auto& [name, plot] : plots) {
-    Plotter& plotter = plot.heatmap ? (cells ? *cells : cells.emplace(d.spec.canvas)) : curves;
     DrawnFigure figure{name, plotter.draw(plot)};
     if (auto stored = plotter.store(plot, name, d.spec.formats, sink); !stored)
       return tl::unexpected(stored.error());
