@@ -25,9 +25,9 @@ struct Canvas {
   int width = 1600;
   int height = 1000;
   int dpi = 200;
-  // zlib's level for the PNGs (0: stored, 9: smallest); 1 by measurement (figures_bench): the
-  // six paper figures' PNGs encode in about 10-25 ms, against about 200 ms at level 6, for 35 %
-  // more bytes (536 against 399 kB).
+  // zlib's level for the PNGs (0: stored, 9: smallest); 1 by measurement (figures_bench), and
+  // at 1 with the Sub filter on every row (png.cc): 672 kB for the six paper PNGs against 399 kB
+  // at level 6, in a third to a sixth of the time.
   int png_compression = 1;
   bool operator==(const Canvas&) const = default;
 };

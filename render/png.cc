@@ -40,9 +40,18 @@ tl::expected<std::vector<std::uint8_t>, std::string> encode_png(const std::uint8
   const cv::Mat view(height, width, CV_8UC3, const_cast<std::uint8_t*>(rgb));
   cv::Mat bgr;
   cv::cvtColor(view, bgr, cv::COLOR_RGB2BGR);
+  // Given a level, OpenCV lets libpng choose each row's filter by trying all five; given none,
+  // it filters every row with Sub alone and compresses at zlib's level 1. So level 1 is asked
+  // for as no level: the six paper PNGs encode 2.4 times faster than libpng's own choice at the
+  // same level (figures_bench and a side-by-side encoding of them, 2026-12-18), for 672 kB
+  // instead of 536 kB (399 kB at level 6).
+  const std::vector<int> params =
+      compression == 1
+          ? std::vector<int>{cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_DEFAULT}
+          : std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, compression};
   std::vector<std::uint8_t> encoded;
-  if (!cv::imencode(".png", bgr, encoded, {cv::IMWRITE_PNG_COMPRESSION, compression}) ||
-      encoded.size() < kIhdrEnd || std::memcmp(encoded.data() + 12, "IHDR", 4) != 0) {
+  if (!cv::imencode(".png", bgr, encoded, params) || encoded.size() < kIhdrEnd ||
+      std::memcmp(encoded.data() + 12, "IHDR", 4) != 0) {
     return tl::unexpected(std::string("OpenCV could not encode the PNG"));
   }
   const auto ppm = static_cast<std::uint32_t>(std::lround(dpi / 0.0254));

@@ -500,8 +500,9 @@ constexpr JobKey kKeysAfterActuators[] = {
     integer("figures", "png_compression",
             nested<&render::FigureSpec::canvas, &render::Canvas::png_compression>,
             IntegerBound{0, 9}, "", "`1`",
-            "zlib's level for the PNGs: at 1 the six paper figures' PNGs encode in about 20 ms "
-            "against 200 ms at 6, for 35 % more bytes; 9 is the smallest and slowest"),
+            "zlib's level for the PNGs: at 1, OpenCV's fast path (the Sub filter on every row), "
+            "the six paper figures' PNGs encode 2.4 times faster than libpng's own filter choice, "
+            "for 672 kB against 536 kB (399 kB at 6); 9 is the smallest and slowest"),
     // [video]: H.264 yuv420p halves the colour planes, so its frame needs even sizes.
     custom("video", "width", field<&Video::width>, "`1280`",
            "frame size (H.264 yuv420p needs even sizes)")
