@@ -4,6 +4,8 @@
 
 #include <dlfcn.h>
 
+#include <cstdlib>
+
 #include <mutex>
 #include <system_error>
 
@@ -61,6 +63,10 @@ tl::expected<const RenderModule*, std::string> load(const std::string& needed_by
   std::error_code ec;
   for (const fs::path& path : candidates) {
     if (!fs::exists(path, ec)) continue;
+    // libgomp (MathGL's OpenMP) reads this once, as the module's closure loads: its idle threads
+    // sleep instead of spinning (the default), from the parallel region a library of that
+    // closure opens while it loads (about 20 ms of CPU) to MathGL's own.
+    setenv("OMP_WAIT_POLICY", "PASSIVE", 0);
     return open_module<RenderModule>(path, kRenderModuleSymbol, "render module", needed_by);
   }
   std::string looked;
