@@ -486,7 +486,6 @@ PlotArea Plotter::draw_heatmap(const PlotSpec& spec) {
   std::vector<double> xs(static_cast<std::size_t>(nx)), ys(static_cast<std::size_t>(ny));
   for (int i = 0; i < nx; ++i) xs[static_cast<std::size_t>(i)] = i;
   for (int j = 0; j < ny; ++j) ys[static_cast<std::size_t>(j)] = j;
-  cell_ticks_ = true;
   gr.SetTicksVal('x', mglData(nx, xs.data()), tick_text(h.x_ticks).c_str());
   gr.SetTicksVal('y', mglData(ny, ys.data()), tick_text(h.y_ticks).c_str());
   double lo = INFINITY, hi = -INFINITY;
@@ -544,6 +543,8 @@ PlotArea Plotter::draw_heatmap(const PlotSpec& spec) {
     gr.SetCut(true);
     draw_colorbar(gr, canvas_, 0.835, 0.86, lo, hi, exponent);
   }
+  gr.SetTicks('x');  // MathGL's own ticks again for the next figure, after the cells' named ones
+  gr.SetTicks('y');
   return PlotArea{a.x,  b.x,     canvas_.height - b.y, canvas_.height - a.y, -0.5, nx - 0.5,
                   -0.5, ny - 0.5};
 }
@@ -552,11 +553,6 @@ PlotArea Plotter::draw(const PlotSpec& spec) {
   if (spec.heatmap) return draw_heatmap(spec);
   mglGraph& gr = *graph_;
   gr.Clf("w");
-  if (cell_ticks_) {  // back to MathGL's own ticks after a heatmap's named ones
-    gr.SetTicks('x');
-    gr.SetTicks('y');
-    cell_ticks_ = false;
-  }
   gr.InPlot(0, 1, 0, 1, false);  // forget the previous figure's layout before the title
   gr.SetPlotFactor(1);
   // Lines, marks and text: no faces whose colours MathGL would interpolate, so its fast mode
@@ -665,10 +661,9 @@ tl::expected<void, std::string> Plotter::store(const PlotSpec& spec, const std::
 }
 
 tl::expected<std::string, std::string> Plotter::svg(const PlotSpec& spec) const {
-  // MathGL writes SVG only to a file: a private temp file, read back and removed.
-  // The name must end in ".svg": MathGL gzips when it ends in 'z'.
-  // MathGL's SVG writer is not thread-safe (it sets and restores the process's LC_NUMERIC, and
-  // wrote empty files now and then when two threads wrote at once): one SVG at a time.
+  // MathGL writes SVG only to a file: a private temp file, read back and removed. The name must
+  // end in ".svg": MathGL gzips when it ends in 'z'. Its SVG writer is not thread-safe (it sets
+  // the process's LC_NUMERIC; two threads writing at once gave empty files): one at a time.
   static std::mutex one_at_a_time;
   std::lock_guard lock(one_at_a_time);
   char path[] = "/tmp/boomsim-figure-XXXXXX.svg";

@@ -92,7 +92,6 @@ class Plotter {
   PlotArea draw_heatmap(const PlotSpec& spec);
   Canvas canvas_;
   std::unique_ptr<mglGraph> graph_;
-  bool cell_ticks_ = false;  // the last figure was a heatmap: its named ticks are still set
 };
 
 // The six colours every figure uses, in order (runs, coordinates).
