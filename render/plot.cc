@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <mutex>
 #include <optional>
 #include <sstream>
 
@@ -542,6 +543,8 @@ PlotArea Plotter::draw_heatmap(const PlotSpec& spec) {
     gr.SetCut(true);
     draw_colorbar(gr, canvas_, 0.835, 0.86, lo, hi, exponent);
   }
+  gr.SetTicks('x');  // MathGL's own ticks again for the next figure, after the cells' named ones
+  gr.SetTicks('y');
   return PlotArea{a.x,  b.x,     canvas_.height - b.y, canvas_.height - a.y, -0.5, nx - 0.5,
                   -0.5, ny - 0.5};
 }
@@ -658,8 +661,11 @@ tl::expected<void, std::string> Plotter::store(const PlotSpec& spec, const std::
 }
 
 tl::expected<std::string, std::string> Plotter::svg(const PlotSpec& spec) const {
-  // MathGL writes SVG only to a file: a private temp file, read back and removed.
-  // The name must end in ".svg": MathGL gzips when it ends in 'z'.
+  // MathGL writes SVG only to a file: a private temp file, read back and removed. The name must
+  // end in ".svg": MathGL gzips when it ends in 'z'. Its SVG writer is not thread-safe (it sets
+  // the process's LC_NUMERIC; two threads writing at once gave empty files): one at a time.
+  static std::mutex one_at_a_time;
+  std::lock_guard lock(one_at_a_time);
   char path[] = "/tmp/boomsim-figure-XXXXXX.svg";
   const int fd = mkstemps(path, 4);
   if (fd < 0) return tl::unexpected(std::string("cannot create a temp file for the SVG"));
