@@ -12,12 +12,16 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -1443,6 +1447,106 @@ TEST_F(Daemon, AJobsFolderOfAnotherUidShowsAsForeign) {
   auto [status_rc, status_json] = client("status " + foreign + " --json");
   EXPECT_EQ(status_rc, 0) << read(folder.path / "err");
   EXPECT_EQ(nlohmann::json::parse(status_json)["state"], "FOREIGN") << status_json;
+  EXPECT_TRUE(alive());
+}
+
+// A vehicle's job through the daemon: clamped-free booms (vehicle-clamped.toml's, shortened to a
+// 4 s run with one quick move and no wind), every output. Its results show the platform swaying:
+// trajectory.csv's sway_x, sway_y are the platform's displacement from the rigid kinematics of
+// its own θ1, θ2 columns (recomputed here from the lengths), tip1, tip2 the tip deflections
+// q_j1 + q_j2 (the modes are normalised to φ(l) = 1), and with boom 2 starting straight it sags
+// towards the cantilever's static tip deflection under its weight and the load; metrics.json's
+// platform_sway.peak is the largest |sway| of the CSV, and the report and figures carry it.
+const char* kClampedJob =
+    "name = \"clamped\"\noutputs = [\"csv\", \"figures\", \"video\", \"report\"]\n"
+    "[vehicle]\nmodel = \"full\"\nmodes = \"clamped-free\"\nEI1 = 2.0e7\nEI2 = 5.0e6\n"
+    "load = 200\ndamping = 0.02\n[initial]\nplatform = [4.0, 10.0]\n"
+    "[reference]\nkind = \"platform-path\"\nwaypoints = [[4.0, 10.0], [4.6, 10.3]]\n"
+    "max_speed = 1.0\nmax_accel = 2.0\nstart_time = 0.3\n[controller]\nkind = \"pd\"\n"
+    "[simulation]\nduration = 4.0\n"
+    "[figures]\nsets = [\"sway\"]\nformats = [\"png\"]\nwidth = 300\nheight = 200\ndpi = 50\n"
+    "[video]\nwidth = 96\nheight = 64\nfps = 10\nstills = [0.0]\n";
+
+// trajectory.csv's columns by name.
+std::map<std::string, std::vector<double>> read_columns(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  for (std::stringstream header(line); std::getline(header, line, ',');) names.push_back(line);
+  std::map<std::string, std::vector<double>> out;
+  while (std::getline(in, line)) {
+    std::stringstream row(line);
+    for (std::size_t k = 0; k < names.size() && std::getline(row, line, ','); ++k)
+      out[names[k]].push_back(std::stod(line));
+  }
+  return out;
+}
+
+TEST_F(Daemon, AClampedFreeJobRunsThroughEveryOutputWithThePlatformSwaying) {
+  run_daemon();
+  const std::string id = submit(kClampedJob);
+  const JobStatus s = wait_final(id, 120s);
+  ASSERT_EQ(s.state, JobState::completed)
+      << s.message << read(spool().job_folder(id) / "worker.log");
+  ASSERT_NO_FATAL_FAILURE(expect_complete_results(id));
+  const fs::path results = spool().job_folder(id) / "results";
+  auto c = read_columns(results / "trajectory.csv");
+  for (const char* name : {"t", "theta1", "theta2", "q11", "q12", "q21", "q22", "x", "y", "sway_x",
+                           "sway_y", "tip1", "tip2"})
+    ASSERT_EQ(c[name].size(), c["t"].size()) << name;
+  const std::size_t n = c["t"].size();
+  ASSERT_GT(n, 100u);
+  // The defaults' lengths, masses, gravity (docs/JOB-KEYS.md).
+  const double l1 = 7.5, l2 = 8.5, m2 = 550, load = 200, g = 9.81, EI2 = 5.0e6;
+  double peak_sway = 0, peak_tip[2] = {0, 0};
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t1 = c["theta1"][i], t2 = c["theta2"][i];
+    const double rigid_x = l1 * std::cos(t1) + l2 * std::cos(t2);
+    const double rigid_y = l1 * std::sin(t1) + l2 * std::sin(t2);
+    // The CSV's 17 significant digits: agreement to 1e-12 m at 10 m.
+    EXPECT_NEAR(c["sway_x"][i], c["x"][i] - rigid_x, 1e-12) << c["t"][i];
+    EXPECT_NEAR(c["sway_y"][i], c["y"][i] - rigid_y, 1e-12) << c["t"][i];
+    EXPECT_NEAR(c["tip1"][i], c["q11"][i] + c["q12"][i], 1e-15) << c["t"][i];
+    EXPECT_NEAR(c["tip2"][i], c["q21"][i] + c["q22"][i], 1e-15) << c["t"][i];
+    // Each tip deflection moves the platform along its boom's normal (−sin θ, cos θ).
+    EXPECT_NEAR(c["sway_x"][i], -c["tip1"][i] * std::sin(t1) - c["tip2"][i] * std::sin(t2), 1e-9);
+    EXPECT_NEAR(c["sway_y"][i], c["tip1"][i] * std::cos(t1) + c["tip2"][i] * std::cos(t2), 1e-9);
+    peak_sway = std::max(peak_sway, std::hypot(c["sway_x"][i], c["sway_y"][i]));
+    for (int j = 0; j < 2; ++j)
+      peak_tip[j] = std::max(peak_tip[j], std::abs(c[j ? "tip2" : "tip1"][i]));
+  }
+  EXPECT_NEAR(std::hypot(c["sway_x"].front(), c["sway_y"].front()), 0, 1e-12) << "straight at 0";
+  // Boom 2 as a cantilever at θ2(0) under its weight and the load (Euler-Bernoulli): the tip
+  // sags by cos θ2 g (ρ l⁴/8 + M l³/3)/EI. Released straight with 2 % damping it swings about
+  // that value: its peak is above it, and below twice it but for what the move adds (25 %).
+  const double sag2 = std::cos(c["theta2"].front()) * g *
+                      (m2 / l2 * std::pow(l2, 4) / 8 + load * std::pow(l2, 3) / 3) / EI2;
+  EXPECT_GT(peak_tip[1], sag2);
+  EXPECT_LT(peak_tip[1], 2.5 * sag2);
+  EXPECT_GT(peak_tip[0], 0.0);
+
+  const auto m = nlohmann::json::parse(read(results / "metrics.json"));
+  ASSERT_TRUE(m.contains("platform_sway"));
+  const auto& sway = m["platform_sway"];
+  EXPECT_TRUE(sway["applies"].get<bool>()) << sway.dump();
+  EXPECT_NEAR(sway["peak"].get<double>(), peak_sway, 1e-12 * peak_sway);
+  EXPECT_NEAR(sway["peak_tip_deflection"]["boom2"].get<double>(), peak_tip[1], 1e-15);
+  EXPECT_GT(sway["rms"].get<double>(), 0.0);
+  bool after_move = false;
+  for (const auto& a : sway["after"])
+    after_move |= a["event"].get<std::string>().ends_with(" ends") && a["residual"] > 0;
+  EXPECT_TRUE(after_move) << sway.dump();
+  const auto manifest = nlohmann::json::parse(read(results / "manifest.json"));
+  EXPECT_TRUE(manifest["frequencies"]["cantilever"]["applies"].get<bool>());
+  std::set<std::string> files;
+  for (const auto& f : manifest["outputs"]) files.insert(f["name"].get<std::string>());
+  for (const char* name : {"trajectory.csv", "metrics.json", "report.html", "video.mp4",
+                           "sway_platform.png", "sway_tip_deflection.png"})
+    EXPECT_TRUE(files.count(name)) << name;
+  const std::string report = read(results / "report.html");
+  EXPECT_NE(report.find("peak platform sway"), std::string::npos);
+  EXPECT_NE(report.find("<h2>Frequencies</h2>"), std::string::npos);
   EXPECT_TRUE(alive());
 }
 
