@@ -208,4 +208,38 @@ CantileverBoom cantilever_boom(const VehicleParameters& p, int boom) {
   return e.boom;
 }
 
+Eigen::Matrix2d modal_map(const CantileverBoom& from, const CantileverBoom& to) {
+  static const GaussLegendreRule rule = gauss_legendre(32);
+  const double half = 0.5 * to.length;
+  Eigen::Matrix2d G = Eigen::Matrix2d::Zero(), C = Eigen::Matrix2d::Zero();
+  for (int n = 0; n < rule.nodes.size(); ++n) {
+    const double s = half * (rule.nodes[n] + 1), w = half * rule.weights[n];
+    const Eigen::Vector2d psi(to.modes[0].value(s), to.modes[1].value(s));
+    const Eigen::Vector2d phi(from.modes[0].value(s), from.modes[1].value(s));
+    G += w * psi * psi.transpose();
+    C += w * psi * phi.transpose();
+  }
+  // The stationary point of ½ q'ᵀG q' − q'ᵀC q + λ (1ᵀq' − 1ᵀq): [G 1; 1ᵀ 0] [q'; λ] = [C; 1ᵀ] q.
+  Eigen::Matrix3d kkt = Eigen::Matrix3d::Zero();
+  kkt.topLeftCorner<2, 2>() = G;
+  kkt.topRightCorner<2, 1>().setOnes();
+  kkt.bottomLeftCorner<1, 2>().setOnes();
+  Eigen::Matrix<double, 3, 2> rhs;
+  rhs.topRows<2>() = C;
+  rhs.bottomRows<1>().setOnes();
+  const Eigen::Matrix<double, 3, 2> solved = kkt.fullPivLu().solve(rhs);
+  return solved.topRows<2>();
+}
+
+void carry_modal_state(const VehicleParameters& from, const VehicleParameters& to, Vector6& x1,
+                       Vector6& x2) {
+  if (from.modes != ModeFamily::clamped_free || to.modes != ModeFamily::clamped_free) return;
+  for (int boom = 1; boom <= 2; ++boom) {
+    const Eigen::Matrix2d T = modal_map(cantilever_boom(from, boom), cantilever_boom(to, boom));
+    const int at = boom == 1 ? 2 : 4;  // q11, q12 or q21, q22
+    x1.segment<2>(at) = T * x1.segment<2>(at);
+    x2.segment<2>(at) = T * x2.segment<2>(at);
+  }
+}
+
 }  // namespace boomsim::sim

@@ -63,6 +63,19 @@ CantileverBoom cantilever_boom(double length, double mass, double EI, double tip
 // Remembers the last parameters of each boom (per thread), so callers may ask per sample.
 CantileverBoom cantilever_boom(const VehicleParameters& p, int boom);
 
+// The coordinates in `to`'s modes of a deflection given in `from`'s (the same boom carrying
+// another tip mass, as after a payload step): q' = T q with the tip deflection kept exactly
+// (φ(l) = 1 in both families, so q'1 + q'2 = q1 + q2) and the rest the least-squares fit along
+// the boom, min ∫ (Σ ψ_i q'_i − Σ φ_i q_i)² ds subject to that (32-point Gauss-Legendre).
+Eigen::Matrix2d modal_map(const CantileverBoom& from, const CantileverBoom& to);
+
+// A payload step's change of basis for clamped-free booms: x1's and x2's modal coordinates of
+// both booms from the modes of `from`'s tip masses to those of `to`'s (modal_map; the platform
+// and the tip deflections do not move). Nothing for pinned-pinned modes, which do not depend on
+// the load.
+void carry_modal_state(const VehicleParameters& from, const VehicleParameters& to, Vector6& x1,
+                       Vector6& x2);
+
 // Nodes and weights of n-point Gauss-Legendre quadrature on [−1, 1] (Newton on P_n).
 struct GaussLegendreRule {
   Eigen::VectorXd nodes, weights;

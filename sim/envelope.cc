@@ -71,6 +71,7 @@ void EnvelopeMonitor::check(const Sample& s, double interval, const char* key, c
 
 bool EnvelopeMonitor::observe(const Sample& s, double interval) {
   outside_now_ = false;
+  vehicle_.load = s.load;  // the modal coordinates are in the modes of the load in force
   const LowestPoint low = lowest_point(vehicle_, s.x1);
   if (outcome_.lowest.boom == 0 || low.y < outcome_.lowest.y) {
     outcome_.lowest = low;

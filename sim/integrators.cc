@@ -318,7 +318,9 @@ class Cvode final : public Integrator {
     return s;
   }
 
-  tl::expected<void, std::string> restart(double next_stop) override {
+  tl::expected<void, std::string> restart(double next_stop, const State* replaced) override {
+    if (replaced)
+      Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(y_.get()), N_VGetLength(y_.get())) = *replaced;
     realtype t = 0;
     CVodeGetCurrentTime(mem_, &t);
     // CVodeReInit zeroes the counters: keep what the segments so far did.
@@ -488,7 +490,8 @@ class ExplicitRungeKutta final : public Integrator {
     }
   }
 
-  tl::expected<void, std::string> restart(double next_stop) override {
+  tl::expected<void, std::string> restart(double next_stop, const State* replaced) override {
+    if (replaced) y_ = *replaced;
     // f at the stop is f of the new segment: the right-hand side may jump there.
     if (!loop_->rate(t_, y_.data(), f_.data()))
       return tl::unexpected(fail_message("the right-hand side refused at a breakpoint"));

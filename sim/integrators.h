@@ -105,8 +105,9 @@ class Integrator {
   virtual tl::expected<StepTaken, std::string> step() = 0;
   // At the stop time just reached: go on towards `next_stop` as from a new initial state, with
   // nothing carried across (a multistep method starts again at order 1; an explicit one-step
-  // method only keeps its step size).
-  virtual tl::expected<void, std::string> restart(double next_stop) = 0;
+  // method only keeps its step size). The state goes on as it is, or as `replaced` where an
+  // event changed it (a payload step's change of the modes' basis).
+  virtual tl::expected<void, std::string> restart(double next_stop, const State* replaced) = 0;
   // The state at t within the last step, from the method's own interpolant.
   virtual tl::expected<void, std::string> dense(double t, State& y) = 0;
   virtual void statistics(SolverStatistics& st) const = 0;

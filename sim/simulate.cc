@@ -12,6 +12,7 @@
 #include <memory>
 #include <string>
 
+#include "sim/cantilever_modes.h"
 #include "sim/envelope.h"
 #include "sim/integrators.h"
 #include "sim/method_choice.h"
@@ -114,16 +115,27 @@ class Events {
   }
 
   // What happens at t (a stop time reached, the state y there): payload steps, then a tick, then
-  // the commands that arrive.
-  void handle(double t, const State& y) {
+  // the commands that arrive. True where an event changed y: a payload step on clamped-free
+  // booms, whose modes depend on the tip masses, carries the modal coordinates into the new
+  // load's modes (carry_modal_state: the tip deflections and the platform stay where they are).
+  bool handle(double t, State& y) {
+    bool changed = false;
     while (next_payload_ < s_.disturbance.payload_steps.size() &&
            s_.disturbance.payload_steps[next_payload_].time <= t + tolerance_) {
       PayloadChange change;
       change.t = t;
       change.load_before = loop_.plant().parameters().load;
       change.energy_before = energy(y);
+      const VehicleParameters before = loop_.plant().parameters();
       ++loop_.plant_index;
       ++next_payload_;
+      if (before.modes == ModeFamily::clamped_free) {
+        Vector6 x1 = y.head<6>(), x2 = y.segment<6>(6);
+        carry_modal_state(before, loop_.plant().parameters(), x1, x2);
+        y.head<6>() = x1;
+        y.segment<6>(6) = x2;
+        changed = true;
+      }
       change.load_after = loop_.plant().parameters().load;
       change.energy_after = energy(y);
       out_.payload_changes.push_back(change);
@@ -142,6 +154,7 @@ class Events {
       }
       if (inner && loop_.hydraulic()) loop_.update_spools(t, y);
     }
+    return changed;
   }
 
   // The next stop after t (the run's end at the latest).
@@ -320,8 +333,8 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
     }
     if (cfg.divergence_deflection > 0) {
       if (auto d = integrator.dense(t, dense_state); !d) return fail(d.error(), t);
-      if (std::string why =
-              divergence(scenario.vehicle, cfg.divergence_deflection, dense_state.head<6>());
+      if (std::string why = divergence(loop.plant().parameters(), cfg.divergence_deflection,
+                                       dense_state.head<6>());
           !why.empty()) {
         integrator.statistics(out.stats);
         return fail(why, t);
@@ -338,12 +351,12 @@ tl::expected<Trajectory, SimulationError> simulate(const Scenario& scenario,
     if (at_stop) {
       State y;
       if (auto d = integrator.dense(t, y); !d) return fail(d.error(), t);
-      events.handle(t, y);
+      const bool changed = events.handle(t, y);
       if (std::string fault = loop.controller.fault(); !fault.empty()) return fail(fault, t);
       while (next < n && sample_time(next) <= t) record(sample_time(next++), y);
       stop = events.next_after(t);
       ++out.stats.restarts;
-      if (auto r = integrator.restart(stop); !r) return fail(r.error(), t);
+      if (auto r = integrator.restart(stop, changed ? &y : nullptr); !r) return fail(r.error(), t);
     }
     const int percent = static_cast<int>(100 * t / cfg.duration);
     if (progress && percent != reported_percent) {

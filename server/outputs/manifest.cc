@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <numbers>
 
 #include <mgl2/config.h>
 #include <openssl/evp.h>
@@ -17,6 +18,7 @@
 #include "server/outputs/envelope.h"
 #include "server/outputs/frequencies.h"
 #include "server/outputs/warnings_report.h"
+#include "sim/cantilever_modes.h"
 #include "sim/version.h"
 
 namespace boomsim::server {
@@ -122,6 +124,35 @@ static json plugin_json(const sim::ControllerSettings& c) {
           {"step_timeout", c.plugin.step_timeout}};
 }
 
+// frequencies_json, and for clamped-free booms with payload steps each step's cantilever modes:
+// the plant goes on in the modes of the new tip masses (its modal coordinates carried into them,
+// sim::carry_modal_state), which the initial load's table does not show.
+static json frequencies_with_payload_steps(const sim::Scenario& s) {
+  json out = frequencies_json(s);
+  if (s.vehicle.modes != sim::ModeFamily::clamped_free || s.disturbance.payload_steps.empty())
+    return out;
+  json steps = json::array();
+  sim::VehicleParameters p = s.vehicle;
+  for (const sim::PayloadStep& step : s.disturbance.payload_steps) {
+    p.load = step.load;
+    json row = {{"t", step.time}, {"load", step.load}};
+    for (int j = 1; j <= 2; ++j) {
+      const sim::CantileverBoom b = sim::cantilever_boom(p, j);
+      row["boom" + std::to_string(j)] = {{"tip_mass", b.tip_mass},
+                                         {"f1_hz", b.frequency[0] / (2 * std::numbers::pi)},
+                                         {"f2_hz", b.frequency[1] / (2 * std::numbers::pi)}};
+    }
+    steps.push_back(row);
+  }
+  out["cantilever"]["after_payload_steps"] = {
+      {"what",
+       "from each payload step on, the plant bends in the cantilever modes of the new tip masses; "
+       "the modal coordinates are carried into them with each boom's tip deflection kept and the "
+       "shape fitted by least squares"},
+      {"steps", steps}};
+  return out;
+}
+
 json manifest_header(const RunRecord& run) {
   char host[256] = {};
   gethostname(host, sizeof host - 1);
@@ -156,7 +187,7 @@ json manifest_header(const RunRecord& run) {
       {"video", run.video ? video_json(*run.video) : nlohmann::json(nullptr)},
       {"shaper", shaper_json(run.job.scenario.reference)},
       {"controller_plugin", plugin_json(run.job.scenario.controller)},
-      {"frequencies", frequencies_json(run.job.scenario)},
+      {"frequencies", frequencies_with_payload_steps(run.job.scenario)},
       {"ended", run_ended(run.envelope)},
       {"envelope", envelope_record(run.envelope)},
       {"warnings", warnings_json(run.warnings)},

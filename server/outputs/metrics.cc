@@ -126,10 +126,13 @@ json tracking(const sim::Trajectory& traj, double noise_floor) {
 
 json peaks(const sim::Trajectory& traj) {
   json out;
-  const sim::VehicleParameters& p = traj.vehicle;
+  // After a payload step the modal coordinates are those of the load in force (clamped-free
+  // modes depend on it): each sample is read in its own load's modes.
+  sim::VehicleParameters p = traj.vehicle;
   for (int boom : {1, 2}) {
     double best = -1, at_s = 0, at_t = 0;
     for (const Sample& s : traj.samples) {
+      if (!traj.payload_changes.empty()) p.load = s.load;
       const sim::DeflectionPeak peak = sim::peak_boom_deflection(p, boom, s.x1);
       if (peak.value > best) best = peak.value, at_s = peak.at_s, at_t = s.t;
     }

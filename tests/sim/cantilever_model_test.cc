@@ -3,13 +3,17 @@
 // virtual work (both mode families), the platform's position and the deflection helpers.
 #include "sim/cantilever_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <numbers>
 #include <random>
 
 #include <gtest/gtest.h>
 
+#include "sim/cantilever_modes.h"
+#include "sim/disturbance.h"
 #include "sim/model.h"
 #include "sim/simulate.h"
 
@@ -463,20 +467,16 @@ Scenario pin_driven_pd(double damping) {
   return s;
 }
 
-TEST(CantileverModel, AJointsOnlyHoldSagsTheBoomsAsBeamTheorySays) {
-  Scenario s = pin_driven_pd(0.7);
-  const VehicleParameters& p = s.vehicle;
-  s.reference.set_kind(ReferenceKind::ramp);
-  Ramp& hold = std::get<Ramp>(s.reference.form);
-  hold.theta1 = s.initial.x1[kTheta1];
-  hold.theta2 = s.initial.x1[kTheta2];
-  hold.theta1_rate = hold.theta2_rate = 0;
-  s.solver.duration = 15;
-  const auto traj = simulate(s);
-  ASSERT_TRUE(traj) << traj.error().message;
-  const Sample& end = traj->samples.back();
-  ASSERT_LT(end.x2.norm(), 1e-7);  // at rest
-  const double t1 = end.x1[kTheta1], t2 = end.x1[kTheta2], g = p.g;
+// Euler-Bernoulli's static tip deflections of the booms held at θ1, θ2 with p's load: boom 2 a
+// cantilever under its weight and the load; boom 1 under its weight, the tip force and the tip
+// moment the joint-2 motor reacts on it. The tolerances are the two-mode truncation's.
+struct BeamSag {
+  double delta1 = 0, delta2 = 0, without_moment = 0, tolerance1 = 0, tolerance2 = 0;
+  Eigen::Vector2d sway = Eigen::Vector2d::Zero();  // delta1 n1 + delta2 n2
+};
+
+BeamSag beam_sag(const VehicleParameters& p, double t1, double t2) {
+  const double g = p.g;
   const Eigen::Vector2d n1(-std::sin(t1), std::cos(t1)), n2(-std::sin(t2), std::cos(t2));
   // Boom 2: its weight and the load's, each across the boom (their components along n2).
   const double w2 = -p.m2 / p.l2 * g * std::cos(t2), f2 = -p.load * g * std::cos(t2);
@@ -491,20 +491,123 @@ TEST(CantileverModel, AJointsOnlyHoldSagsTheBoomsAsBeamTheorySays) {
   const double uniform1 = w1 * std::pow(p.l1, 4) / (8 * p.EI1);
   const double force1 = f1 * std::pow(p.l1, 3) / (3 * p.EI1);
   const double moment1 = -tau2 * p.l1 * p.l1 / (2 * p.EI1);
-  const double without_moment = uniform1 + force1, delta1 = without_moment + moment1;
-  const Eigen::Vector2d beam = delta1 * n1 + delta2 * n2;
-  std::printf("tip deflections: model %.6g, %.6g m; beam %.6g, %.6g m (without the moment %.6g)\n",
-              end.tip[0], end.tip[1], delta1, delta2, without_moment);
+  BeamSag out;
+  out.without_moment = uniform1 + force1;
+  out.delta1 = out.without_moment + moment1;
+  out.delta2 = delta2;
+  out.sway = out.delta1 * n1 + delta2 * n2;
   // Two cantilever modes carry a tip force or a uniform load to 4e-5 of the beam's tip deflection
   // and a tip moment to 2e-3 (Ritz with these modes, measured): the tolerance is 3e-3 of each
   // load's share.
-  const double tolerance1 = 3e-3 * (std::abs(uniform1) + std::abs(force1) + std::abs(moment1));
-  const double tolerance2 = 3e-3 * (std::abs(w2 * std::pow(p.l2, 4) / (8 * p.EI2)) +
-                                    std::abs(f2 * std::pow(p.l2, 3) / (3 * p.EI2)));
-  EXPECT_NEAR(end.tip[0], delta1, tolerance1);
-  EXPECT_NEAR(end.tip[1], delta2, tolerance2);
-  EXPECT_LT((end.sway - beam).norm(), std::hypot(tolerance1, tolerance2));
-  EXPECT_GT(std::abs(without_moment - delta1), 10 * tolerance1);  // the test can fail
+  out.tolerance1 = 3e-3 * (std::abs(uniform1) + std::abs(force1) + std::abs(moment1));
+  out.tolerance2 = 3e-3 * (std::abs(w2 * std::pow(p.l2, 4) / (8 * p.EI2)) +
+                           std::abs(f2 * std::pow(p.l2, 3) / (3 * p.EI2)));
+  return out;
+}
+
+// A pose held by the pin-driven PD from the initial state (the booms straight).
+Scenario held_pose(double duration) {
+  Scenario s = pin_driven_pd(0.7);
+  s.reference.set_kind(ReferenceKind::ramp);
+  Ramp& hold = std::get<Ramp>(s.reference.form);
+  hold.theta1 = s.initial.x1[kTheta1];
+  hold.theta2 = s.initial.x1[kTheta2];
+  hold.theta1_rate = hold.theta2_rate = 0;
+  s.solver.duration = duration;
+  return s;
+}
+
+void expect_beam_sag(const VehicleParameters& p, const Sample& end) {
+  const BeamSag beam = beam_sag(p, end.x1[kTheta1], end.x1[kTheta2]);
+  std::printf(
+      "load %g kg: tip deflections: model %.6g, %.6g m; beam %.6g, %.6g m (without the "
+      "moment %.6g)\n",
+      p.load, end.tip[0], end.tip[1], beam.delta1, beam.delta2, beam.without_moment);
+  EXPECT_NEAR(end.tip[0], beam.delta1, beam.tolerance1);
+  EXPECT_NEAR(end.tip[1], beam.delta2, beam.tolerance2);
+  EXPECT_LT((end.sway - beam.sway).norm(), std::hypot(beam.tolerance1, beam.tolerance2));
+  EXPECT_GT(std::abs(beam.without_moment - beam.delta1), 10 * beam.tolerance1);  // can fail
+}
+
+TEST(CantileverModel, AJointsOnlyHoldSagsTheBoomsAsBeamTheorySays) {
+  const Scenario s = held_pose(15);
+  const auto traj = simulate(s);
+  ASSERT_TRUE(traj) << traj.error().message;
+  const Sample& end = traj->samples.back();
+  ASSERT_LT(end.x2.norm(), 1e-7);  // at rest
+  expect_beam_sag(s.vehicle, end);
+}
+
+// A payload step on clamped-free booms (150 -> 650 kg at 0.5 s, while the booms sag from
+// straight): the plant goes on in the cantilever modes of the new tip masses (M1 = m2 + load,
+// M2 = load), so that held at rest the booms sag as beam theory says with the new load; at the
+// step the modal coordinates are carried into the new modes, each boom's tip deflection and
+// velocity exactly (the platform does not jump), the shape along the boom as the tip-constrained
+// least-squares fit: no farther from the deflection before the step than keeping the q's.
+TEST(CantileverModel, APayloadStepCarriesTheDeflectionIntoTheNewLoadsModes) {
+  const Scenario until = held_pose(0.5);
+  Scenario stepped = held_pose(15);
+  stepped.disturbance.payload_steps = {{0.5, 650.0}};
+  const auto a = simulate(until), b = simulate(stepped);
+  ASSERT_TRUE(a && b);
+  const Sample& pre = a->samples.back();
+  const auto at = std::find_if(b->samples.begin(), b->samples.end(),
+                               [](const Sample& x) { return x.t >= 0.5 - 1e-12; });
+  ASSERT_NE(at, b->samples.end());
+  const Sample& post = *at;
+  ASSERT_DOUBLE_EQ(pre.t, 0.5);
+  ASSERT_DOUBLE_EQ(post.t, 0.5);
+  ASSERT_EQ(post.load, 650.0);
+  // Before the step both runs are the same run.
+  const auto before = std::prev(at);
+  const auto same = std::find_if(a->samples.begin(), a->samples.end(),
+                                 [&](const Sample& x) { return x.t == before->t; });
+  ASSERT_NE(same, a->samples.end());
+  EXPECT_EQ(same->x1, before->x1);
+  VehicleParameters heavy = stepped.vehicle;
+  heavy.load = 650;
+  EXPECT_EQ(post.x1.head<2>(), pre.x1.head<2>());
+  EXPECT_EQ(post.x2.head<2>(), pre.x2.head<2>());
+  for (int boom = 1; boom <= 2; ++boom) {
+    const int k = boom == 1 ? 2 : 4;
+    const CantileverBoom old_modes = cantilever_boom(stepped.vehicle, boom);
+    const CantileverBoom new_modes = cantilever_boom(heavy, boom);
+    const Eigen::Vector2d q = pre.x1.segment<2>(k), q_new = post.x1.segment<2>(k);
+    const double tip = q.sum();
+    EXPECT_NEAR(q_new.sum(), tip, 1e-15 + 1e-14 * std::abs(tip)) << boom;
+    EXPECT_NEAR(post.x2.segment<2>(k).sum(), pre.x2.segment<2>(k).sum(), 1e-14) << boom;
+    EXPECT_LT((q_new - modal_map(old_modes, new_modes) * q).norm(), 1e-14) << boom;
+    // The misfit along the boom, ∫ (w_after − w_before)² ds (Simpson, 2000 intervals).
+    const double l = old_modes.length;
+    const auto misfit = [&](const Eigen::Vector2d& carried) {
+      double sum = 0;
+      for (int i = 0; i <= 2000; ++i) {
+        const double s = l * i / 2000.0, w = i == 0 || i == 2000 ? 1 : (i % 2 ? 4 : 2);
+        const double d = new_modes.deflection(carried, s) - old_modes.deflection(q, s);
+        sum += w * d * d;
+      }
+      return std::sqrt(sum * l / 6000.0 / l);  // RMS over the boom
+    };
+    const double mapped = misfit(q_new), kept = misfit(q);
+    std::printf(
+        "boom %d at the step: tip %.6g m; RMS change of w(s): carried %.3g m, q kept %.3g m\n",
+        boom, tip, mapped, kept);
+    EXPECT_LE(mapped, kept * (1 + 1e-9)) << boom;
+    EXPECT_LT(mapped, 0.05 * std::abs(tip)) << boom;
+  }
+  // The energy booked at the step: the load's own, ½ Δm |v_p|² + Δm g y_p, and what the change
+  // of basis adds (the shape's bending and kinetic energy in the new modes), printed.
+  ASSERT_EQ(b->payload_changes.size(), 1u);
+  const PayloadChange& change = b->payload_changes[0];
+  const double dm = 650.0 - stepped.vehicle.load;
+  const double own = 0.5 * dm * platform_velocity(stepped.vehicle, post.x1, post.x2).squaredNorm() +
+                     dm * stepped.vehicle.g * post.platform.y();
+  std::printf("energy at the step: %.8g J booked, the load's own %.8g J, the basis %.3g J\n",
+              change.energy_after - change.energy_before, own,
+              change.energy_after - change.energy_before - own);
+  const Sample& end = b->samples.back();
+  ASSERT_LT(end.x2.norm(), 1e-7);  // at rest
+  expect_beam_sag(heavy, end);
 }
 
 // The pins' work balance in a controlled move: the motors' work on their joints' angles,

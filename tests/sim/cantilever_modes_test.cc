@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -198,6 +199,40 @@ TEST(CantileverModes, PrintTheDefaultVehiclesModeTable) {
               pinned[0], pinned[1], pinned[2], pinned[3]);
   EXPECT_NEAR(cantilever_boom(p, 1).tip_mass, 700, 0);
   EXPECT_NEAR(cantilever_boom(p, 2).tip_mass, 150, 0);
+}
+
+// modal_map, against the constrained least squares solved another way: with the tip kept,
+// q' = (a, W − a) and the fit is one number, a = ∫ (ψ1 − ψ2)(w − W ψ2) / ∫ (ψ1 − ψ2)² (Simpson,
+// 4000 intervals: 1e-12 of these smooth integrands). For boom 2 from 200 kg to 650 kg and boom 1
+// from 750 kg to 1200 kg of tip mass, and the other way; the same modes give the identity.
+TEST(CantileverModes, TheMapToAnotherTipMassKeepsTheTipAndFitsTheShape) {
+  const std::pair<CantileverBoom, CantileverBoom> cases[] = {
+      {cantilever_boom(8.5, 550, 5e6, 200), cantilever_boom(8.5, 550, 5e6, 650)},
+      {cantilever_boom(7.5, 650, 2e7, 1200), cantilever_boom(7.5, 650, 2e7, 750)},
+      {cantilever_boom(7.5, 650, 2e7, 0), cantilever_boom(7.5, 650, 2e7, 1e4)}};
+  for (const auto& [from, to] : cases) {
+    const Eigen::Matrix2d T = modal_map(from, to);
+    for (const Eigen::Vector2d& q :
+         {Eigen::Vector2d(0.1, 0), Eigen::Vector2d(0, 0.1), Eigen::Vector2d(-0.15, 0.002)}) {
+      const double W = q.sum(), l = from.length;
+      double num = 0, den = 0;
+      for (int i = 0; i <= 4000; ++i) {
+        const double s = l * i / 4000.0, weight = i == 0 || i == 4000 ? 1 : (i % 2 ? 4 : 2);
+        const double d = to.modes[0].value(s) - to.modes[1].value(s);
+        num += weight * d * (from.deflection(q, s) - W * to.modes[1].value(s));
+        den += weight * d * d;
+      }
+      const Eigen::Vector2d expected(num / den, W - num / den);
+      const Eigen::Vector2d got = T * q;
+      EXPECT_NEAR(got.sum(), W, 1e-15) << from.tip_mass << " to " << to.tip_mass;
+      EXPECT_NEAR((got - expected).norm(), 0, 1e-10 * q.norm())
+          << from.tip_mass << " to " << to.tip_mass << ": " << got.transpose() << " against "
+          << expected.transpose();
+    }
+    EXPECT_LT((modal_map(from, from) - Eigen::Matrix2d::Identity()).norm(), 1e-12);
+    std::printf("tip mass %g -> %g kg: T = [%.6f %.6f; %.6f %.6f]\n", from.tip_mass, to.tip_mass,
+                T(0, 0), T(0, 1), T(1, 0), T(1, 1));
+  }
 }
 
 }  // namespace
