@@ -13,6 +13,7 @@ add_library(boomsim_outputs
   report.cc
   report_cards.cc
   report_hydraulics.cc
+  report_sway.cc
   check.cc
   warnings_report.cc
 )

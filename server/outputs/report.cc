@@ -20,6 +20,7 @@
 #include "server/outputs/frequencies.h"
 #include "server/outputs/metrics.h"
 #include "server/outputs/report_cards.h"
+#include "server/outputs/report_sway.h"
 #include "server/outputs/warnings_report.h"
 
 namespace boomsim::server {
@@ -250,7 +251,8 @@ std::string single_run(const ReportRun& run) {
       << "</td><td>t = " << format_metric(m["peak_abs_Q_at_t"][q].get<double>()) << " s</td></tr>";
   }
   h << "</table>";
-  h << vehicle_sections(m, run.provenance) << frequencies_html(run.provenance);
+  h << vehicle_sections(m, run.provenance) << frequencies_html(run.provenance)
+    << payload_modes_html(run.provenance);
 
   h << "<h2>Can the numbers be "
        "trusted?</h2><table><tr><th>check</th><th>value</th><th>note</th></tr>"
@@ -444,7 +446,7 @@ std::string comparison(const std::vector<ReportRun>& runs) {
     h << "<td>" << html_escape(lyapunov_outcome(runs[i].metrics["lyapunov_check"])) << "</td>";
     if (i > 0) h << "<td></td>";
   }
-  h << "</tr></table>";
+  h << "</tr></table>" << sway_comparison(runs);
   // 3. Every metric, folded.
   h << "<details><summary>All " << flat.front().size()
     << " metrics side by side</summary><table><tr><th>metric</th>";

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "server/outputs/report_hydraulics.h"
+#include "server/outputs/report_sway.h"
 
 namespace boomsim::server {
 namespace {
@@ -23,17 +24,12 @@ std::string why(const std::string& text) {
 // Clamped-free booms: the platform's peak sway and what still rings after the last move (from
 // metrics.json's platform_sway); nothing for pinned-pinned booms, whose platform does not sway.
 std::string sway_cards(const json& m) {
-  if (!m.contains("platform_sway") || !m["platform_sway"].value("applies", false)) return "";
+  if (!sway_applies(m)) return "";
   const json& sway = m["platform_sway"];
   std::string out =
       card("peak platform sway (displacement from the rigid kinematics, static sag included)",
            format_metric(sway["peak"].get<double>()) + " m");
-  const json* last_move = nullptr;
-  for (const json& a : sway["after"]) {
-    const std::string event = a["event"].get<std::string>();
-    if (event == "the move ends" || (event.starts_with("segment ") && event.ends_with(" ends")))
-      last_move = &a;
-  }
+  const json* last_move = last_move_window(sway);
   if (!last_move) {
     return out + card("platform sway after the last move",
                       "not measured: no move ends within the run", "na");

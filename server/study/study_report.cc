@@ -18,6 +18,7 @@
 #include "server/base/atomic_file.h"
 #include "server/base/number_format.h"
 #include "server/outputs/report.h"
+#include "server/outputs/report_sway.h"
 #include "server/run/run.h"
 #include "server/study/study_answers.h"
 #include "server/study/study_heatmaps.h"
@@ -451,6 +452,61 @@ void write_figures(std::ostringstream& h, const StudyFolder& folder, const Figur
   h << "</div>";
 }
 
+// The platform's sway and the frequencies of each variant with a result (the first 500), from
+// its metrics.json and manifest.json: the numbers for clamped-free booms, "does not apply" for
+// pinned-pinned ones (their platform does not sway), as a report of one run has them.
+void write_sway(std::ostringstream& h, const StudyFolder& folder, const Table& t) {
+  constexpr std::size_t kShown = 500;
+  std::vector<std::pair<std::size_t, std::vector<std::string>>> rows;
+  bool any = false;
+  std::string why_not;
+  for (std::size_t i = 0; i < t.status.size() && rows.size() < kShown; ++i) {
+    if (t.status[i] != "ok" && t.status[i] != "ENVELOPE") continue;
+    const fs::path run = folder.dir / "runs" / std::to_string(i);
+    const auto metrics = read_json_file(run / "metrics.json");
+    if (!metrics || !metrics->is_object()) continue;
+    const auto manifest = read_json_file(run / "manifest.json");
+    if (sway_applies(*metrics)) {
+      any = true;
+    } else if (metrics->contains("platform_sway")) {
+      why_not = (*metrics)["platform_sway"].value("why", std::string());
+    }
+    rows.emplace_back(i, sway_cells(*metrics, manifest.value_or(json())));
+  }
+  h << "<h2>Platform sway and frequencies</h2>";
+  if (rows.empty()) {
+    h << "<p class=note>No variant has a result to read them from.</p>";
+    return;
+  }
+  if (!any) {
+    h << "<p class=note>The platform's sway does not apply to these variants"
+      << (why_not.empty() ? std::string() : ": " + html_escape(why_not))
+      << ". Each variant's manifest.json lists its loop's lightly damped modes.</p>";
+    return;
+  }
+  h << "<p class=note>"
+    << (rows.size() == kShown ? "The first 500 variants with a result"
+                              : "Every variant with a result")
+    << ": the platform's displacement from the rigid kinematics of θ1, θ2 (each variant's "
+       "metrics.json, platform_sway; the residual is the largest distance of the sway from its "
+       "mean over the window after the last move) and the frequencies of its manifest.json. A "
+       "variant with pinned-pinned booms does not sway: its cells say so.</p><table "
+       "class=sway><tr><th>index</th>";
+  for (const std::string& k : t.keys) h << "<th>" << html_escape(k) << "</th>";
+  for (const SwayColumn& c : sway_columns())
+    h << "<th>" << html_escape(c.label) << (*c.unit ? std::string(" [") + c.unit + "]" : "")
+      << "</th>";
+  h << "</tr>";
+  for (const auto& [i, cells] : rows) {
+    const std::string idx = std::to_string(i);
+    h << "<tr><td><a href=\"runs/" << idx << "/\">" << idx << "</a></td>";
+    for (double v : t.values[i]) h << "<td class=num>" << format_number(v) << "</td>";
+    for (const std::string& c : cells) h << c;
+    h << "</tr>";
+  }
+  h << "</table>";
+}
+
 // The summary table, or its beginning, and the end of the page.
 void write_summary_table(std::ostringstream& h, const Table& t) {
   const std::size_t n = t.status.size();
@@ -492,6 +548,7 @@ tl::expected<void, std::string> write_study_report(const StudyFolder& folder,
   if (!folder.study.video_for.empty()) {
     if (auto v = write_videos(h, folder); !v) return tl::unexpected(v.error());
   }
+  write_sway(h, folder, t);
   write_figures(h, folder, *figures);
   write_summary_table(h, t);
   return write_file_atomically(folder.dir / "report.html", h.str());

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -457,6 +458,70 @@ TEST(StudyCli, ThreeAxesGiveWorstAndBestHeatmapsAndCheckAndTheReportNameTheCells
   EXPECT_NE(read_text(tmp.path / ".err").find("(did you mean '" + metric + "'?)"),
             std::string::npos)
       << read_text(tmp.path / ".err");
+}
+
+// The report prints numbers as "%.4g" (server/outputs/report.h, format_metric).
+std::string four_digits(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.4g", v);
+  return text;
+}
+
+// A study of clamped-free booms (two loads, a short platform path under joints-only PD, the booms
+// starting straight: the platform sags, swings and moves) and one of the paper's pinned-pinned
+// booms. The report's sway section gives each clamped-free variant's peak and RMS sway, its peak
+// tip deflection and boom 2's first cantilever frequency as that variant's metrics.json and
+// manifest.json have them (the heavier load: a lower frequency, a larger sag); of pinned-pinned
+// booms it says that the sway does not apply and why, and gives no number.
+TEST(StudyCli, TheReportShowsEachClampedFreeVariantsSwayAndNoneForPinnedPinnedBooms) {
+  boomsim::testing::TempFolder tmp;
+  std::ofstream(tmp.path / "sway.toml")
+      << "name = \"sway\"\n[job.vehicle]\nmodel = \"full\"\nmodes = \"clamped-free\"\n"
+         "EI1 = 2.0e7\nEI2 = 5.0e6\ndamping = 0.02\n[job.initial]\nplatform = [4.0, 10.0]\n"
+         "[job.reference]\nkind = \"platform-path\"\nwaypoints = [[4.0, 10.0], [4.3, 10.15]]\n"
+         "start_time = 0.2\n[job.controller]\nkind = \"pd\"\n[job.simulation]\nduration = 2.5\n"
+         "[[grid]]\nkey = \"vehicle.load\"\nvalues = [100, 300]\n";
+  ASSERT_EQ(finish(start(tmp.path, {"study", "run", "sway.toml", "--out", "s"})), 0)
+      << read_text(tmp.path / ".err");
+  const std::string report = read_text(tmp.path / "s" / "report.html");
+  const std::size_t section = report.find("<h2>Platform sway and frequencies</h2>");
+  ASSERT_NE(section, std::string::npos) << report.substr(0, 3000);
+  double f2[2] = {0, 0}, tip2[2] = {0, 0};
+  for (int i = 0; i < 2; ++i) {
+    const fs::path run = tmp.path / "s" / "runs" / std::to_string(i);
+    const json sway = json::parse(read_text(run / "metrics.json"))["platform_sway"];
+    const json boom2 =
+        json::parse(read_text(run / "manifest.json"))["frequencies"]["cantilever"]["boom2"];
+    ASSERT_TRUE(sway["applies"].get<bool>());
+    f2[i] = boom2["f1_hz"].get<double>();
+    tip2[i] = sway["peak_tip_deflection"]["boom2"].get<double>();
+    const std::string head =
+        "<tr><td><a href=\"runs/" + std::to_string(i) + "/\">" + std::to_string(i) + "</a></td>";
+    const std::size_t row = report.find(head, section);
+    ASSERT_NE(row, std::string::npos) << report.substr(section, 3000);
+    const std::string cells = report.substr(row, report.find("</tr>", row) - row);
+    for (const double v : {sway["peak"].get<double>(), sway["rms"].get<double>(), tip2[i], f2[i]})
+      EXPECT_NE(cells.find("<td class=num>" + four_digits(v) + "</td>"), std::string::npos)
+          << v << ": " << cells;
+    EXPECT_EQ(cells.find("does not apply"), std::string::npos) << cells;
+  }
+  EXPECT_GT(f2[0], f2[1]) << "the heavier load lowers boom 2's frequency";
+  EXPECT_LT(tip2[0], tip2[1]) << "and sags it further";
+
+  std::ofstream(tmp.path / "pinned.toml")
+      << "name = \"pinned\"\n[job.simulation]\nduration = 0.5\n"
+         "[[grid]]\nkey = \"controller.c1\"\nvalues = [10, 20]\n";
+  ASSERT_EQ(finish(start(tmp.path, {"study", "run", "pinned.toml", "--out", "p"})), 0)
+      << read_text(tmp.path / ".err");
+  const std::string pinned = read_text(tmp.path / "p" / "report.html");
+  const std::size_t at = pinned.find("<h2>Platform sway and frequencies</h2>");
+  ASSERT_NE(at, std::string::npos);
+  const std::string text = pinned.substr(at, pinned.find("<h2>", at + 4) - at);
+  EXPECT_NE(text.find("The platform's sway does not apply to these variants: pinned-pinned "
+                      "modes vanish at both ends of each boom"),
+            std::string::npos)
+      << text;
+  EXPECT_EQ(text.find("<td class=num>"), std::string::npos) << text;
 }
 
 }  // namespace

@@ -3,15 +3,19 @@
 // sway and frequencies.
 #include "server/outputs/report.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <numbers>
 
 #include <gtest/gtest.h>
 
 #include "render/png.h"
 #include "server/outputs/manifest.h"
 #include "server/outputs/metrics.h"
+#include "sim/cantilever_modes.h"
+#include "sim/controller.h"
 #include "sim/simulate.h"
 #include "tests/temp_folder.h"
 
@@ -26,7 +30,10 @@ ReportRun paper_run(const std::string& label, const std::function<void(Job&)>& c
   Job job;
   job.scenario.solver.duration = 1;
   if (change) change(job);
-  const sim::Trajectory traj = *sim::simulate(job.scenario);
+  const auto simulated = sim::simulate(job.scenario);
+  if (!simulated)
+    ADD_FAILURE() << simulated.error().message << " at t = " << simulated.error().time_reached;
+  const sim::Trajectory traj = simulated.value();
   RunRecord record{"(embedded paper job)",
                    "name = \"paper\"\n",
                    job,
@@ -198,19 +205,21 @@ TEST(Report, AChassisRunShowsItsStabilityMarginAndARunWithoutOneNone) {
 // Clamped-free booms under the paper's law, a quintic move ending at 2 s of 3: the platform
 // sways. The headline cards give its peak and the residual after the move as metrics.json has
 // them; pinned-pinned booms get no sway card. The frequencies section follows the manifest.
+void clamped_move(Job& j) {
+  j.scenario.vehicle.model = sim::ModelVariant::full;
+  j.scenario.vehicle.modes = sim::ModeFamily::clamped_free;
+  j.scenario.vehicle.damping = {0.01, 0.02};
+  j.scenario.controller.model = j.scenario.vehicle;
+  j.scenario.initial.x1.tail<4>() << 0.01, -0.001, 0.015, 0.0005;
+  j.scenario.reference.set_kind(sim::ReferenceKind::quintic);
+  std::get<sim::Quintic>(j.scenario.reference.form).start_time = 0.5;
+  std::get<sim::Quintic>(j.scenario.reference.form).end_time = 2;
+  j.scenario.solver.duration = 3;
+}
+
 TEST(Report, AClampedFreeRunHasTheSwayAmongItsCardsAndAPinnedPinnedOneNone) {
   Folder dir;
-  const ReportRun run = paper_run("clamped", [](Job& j) {
-    j.scenario.vehicle.model = sim::ModelVariant::full;
-    j.scenario.vehicle.modes = sim::ModeFamily::clamped_free;
-    j.scenario.vehicle.damping = {0.01, 0.02};
-    j.scenario.controller.model = j.scenario.vehicle;
-    j.scenario.initial.x1.tail<4>() << 0.01, -0.001, 0.015, 0.0005;
-    j.scenario.reference.set_kind(sim::ReferenceKind::quintic);
-    std::get<sim::Quintic>(j.scenario.reference.form).start_time = 0.5;
-    std::get<sim::Quintic>(j.scenario.reference.form).end_time = 2;
-    j.scenario.solver.duration = 3;
-  });
+  const ReportRun run = paper_run("clamped", clamped_move);
   const nlohmann::json& sway = run.metrics["platform_sway"];
   ASSERT_TRUE(sway["applies"].get<bool>());
   ASSERT_EQ(sway["after"].size(), 1u);
@@ -237,6 +246,96 @@ TEST(Report, AClampedFreeRunHasTheSwayAmongItsCardsAndAPinnedPinnedOneNone) {
   EXPECT_EQ(pinned.find("platform sway"), std::string::npos);
   EXPECT_NE(pinned.find("<h2>Frequencies</h2>"), std::string::npos);
   EXPECT_EQ(pinned.find("f₁ [Hz]"), std::string::npos);
+}
+
+// A comparison of a pinned-pinned run with a clamped-free one: its section on the sway gives the
+// clamped-free run's peak, RMS, the residual after its move, its tip deflections and each boom's
+// f1 as its metrics and manifest have them; for the pinned-pinned run "does not apply" with the
+// reason, never a number, but its loop's lowest mode (which every run has). Two pinned-pinned
+// runs get no such section.
+TEST(Report, AComparisonShowsTheSwayOfAClampedFreeRunAndSaysItDoesNotApplyToAPinnedPinnedOne) {
+  Folder dir;
+  const ReportRun clamped = paper_run("clamped", clamped_move), pinned = paper_run("paper");
+  const std::string html = render_report({pinned, clamped}, dir.path, {}).value();
+  const std::size_t at = html.find("<h2>Platform sway and frequencies</h2>");
+  ASSERT_NE(at, std::string::npos);
+  const std::string section = html.substr(at, html.find("<details>", at) - at);
+  const nlohmann::json& sway = clamped.metrics["platform_sway"];
+  const nlohmann::json& f = clamped.provenance["frequencies"];
+  const std::string na = "<td class=na title=\"" +
+                         html_escape(pinned.metrics["platform_sway"]["why"].get<std::string>()) +
+                         "\">does not apply</td>";
+  const std::string na_f =
+      "<td class=na title=\"" +
+      html_escape(pinned.provenance["frequencies"]["cantilever"]["why"].get<std::string>()) +
+      "\">does not apply</td>";
+  const auto row = [&](const std::string& label, const std::string& pinned_cell, double v) {
+    return "<tr><td>" + label + "</td><td>" +
+           (label.find("frequency") != std::string::npos ? "Hz" : "m") + "</td>" + pinned_cell +
+           "<td class=num>" + format_metric(v) + "</td></tr>";
+  };
+  for (const auto& [label, v] :
+       {std::pair<std::string, double>{"peak platform sway (from the rigid kinematics, static sag "
+                                       "included)",
+                                       sway["peak"].get<double>()},
+        {"RMS platform sway", sway["rms"].get<double>()},
+        {"peak tip deflection, boom 1", sway["peak_tip_deflection"]["boom1"].get<double>()},
+        {"peak tip deflection, boom 2", sway["peak_tip_deflection"]["boom2"].get<double>()}})
+    EXPECT_NE(section.find(row(label, na, v)), std::string::npos) << label << "\n" << section;
+  EXPECT_NE(section.find(row("boom 1's first cantilever frequency f₁ (tip mass m2 + load)", na_f,
+                             f["cantilever"]["boom1"]["f1_hz"].get<double>())),
+            std::string::npos)
+      << section;
+  const nlohmann::json& after = sway["after"][0];
+  EXPECT_NE(section.find("title=\"the move ends, " + format_metric(after["from"].get<double>()) +
+                         " to " + format_metric(after["until"].get<double>()) + " s\">" +
+                         format_metric(after["residual"].get<double>()) + "</td></tr>"),
+            std::string::npos)
+      << section;
+  const nlohmann::json& loop = pinned.provenance["frequencies"]["loop_modes"];
+  ASSERT_TRUE(loop["valid"].get<bool>());
+  EXPECT_NE(section.find(loop["modes"].empty()
+                             ? std::string(">none lightly damped</td>")
+                             : ">" + format_metric(loop["modes"][0]["frequency_hz"].get<double>()) +
+                                   "</td>"),
+            std::string::npos)
+      << section;
+
+  const std::string two = render_report({pinned, paper_run("again")}, dir.path, {}).value();
+  EXPECT_EQ(two.find("Platform sway"), std::string::npos);
+}
+
+// Clamped-free booms with a payload step (150 -> 600 kg at 1 s): the manifest and the report
+// give the cantilever frequencies from the step on, those of the new tip masses; boom 2's f1 as
+// the frequency equation's root gives it, λ²/(2π l²) √(EI/ρ) with μ = 600/550.
+TEST(Report, APayloadStepOnClampedFreeBoomsListsTheNewLoadsFrequencies) {
+  Folder dir;
+  const ReportRun run = paper_run("step", [](Job& j) {
+    clamped_move(j);
+    // Joints-only PD with torques and encoders at the pins (backstepping with all six forces and
+    // its model at 150 kg diverges on these booms with 200 kg or more at the tip, step or not).
+    sim::ControllerSettings& c = j.scenario.controller;
+    c.kind = sim::ControllerKind::pd;
+    c.actuation = sim::Actuation::joints;
+    c.torque_map = sim::TorqueMap::pins;
+    j.scenario.sensors.joint_angle = sim::JointAngle::root_tangent;
+    sim::pd_gains(c, c.model, j.scenario.initial.x1.head<2>());
+    j.scenario.disturbance.payload_steps = {{1.0, 600.0}};
+  });
+  const nlohmann::json& after =
+      run.provenance["frequencies"]["cantilever"]["after_payload_steps"]["steps"];
+  ASSERT_EQ(after.size(), 1u);
+  const sim::VehicleParameters& p = run.job.scenario.vehicle;
+  const double lambda = sim::cantilever_root(1, 600 / p.m2);
+  const double f1 =
+      lambda * lambda / (2 * std::numbers::pi * p.l2 * p.l2) * std::sqrt(p.EI2 / (p.m2 / p.l2));
+  EXPECT_NEAR(after[0]["boom2"]["f1_hz"].get<double>(), f1, 1e-9 * f1);
+  EXPECT_EQ(after[0]["boom1"]["tip_mass"].get<double>(), p.m2 + 600);
+  const std::string html = render_report({run}, dir.path, {}).value();
+  EXPECT_NE(html.find("<tr><td class=num>1</td><td class=num>600</td>"), std::string::npos);
+  EXPECT_NE(html.find("<td class=num>" + format_metric(f1) + "</td>"), std::string::npos);
+  EXPECT_EQ(render_report({paper_run("paper")}, dir.path, {}).value().find("after_payload"),
+            std::string::npos);
 }
 
 // A platform path that starts on its path: the headline is the tracking of the path (no
