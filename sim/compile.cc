@@ -481,8 +481,17 @@ Compiled compile(const Draft& draft, const CompileOptions& options) {
     place_initial_platform(sc, *draft.initial_platform, out.value_problems);
   default_gains(draft, sc);
   default_input_map(draft, sc);
-
   Problems& problems = out.scenario_problems;
+  if (draft.static_deflection && sc.controller.actuation != Actuation::joints) {
+    add(problems, "initial", "deflection",
+        "\"static\" is the sag held by the joints' torques alone, and controller.actuation is "
+        "\"full\" (the modal forces would hold the booms too)",
+        "\"zero\", or controller.actuation = \"joints\"");
+  } else if (draft.static_deflection) {
+    sc.initial.x1 =
+        static_deflection(sc.vehicle, sc.initial.x1, sc.controller.torque_map == TorqueMap::pins);
+  }
+
   check_modes(sc, problems);
   check_start(sc, problems);
   check_sampling(sc, options, problems);

@@ -36,6 +36,9 @@ struct Draft {
   // unless shaper_damping is given (the key is there; a default is boom 2's modal damping).
   bool shaper_frequency_auto = false;
   bool shaper_damping_given = false;
+  // [initial] deflection = "static": the booms start at their static sag at the initial pose
+  // (sim::static_deflection, with the job's torque map), written into the q's.
+  bool static_deflection = false;
   // [controller] sample_period and delay as written: compile makes the controller's timing of
   // them (sampled when the period is > 0), and checks that a delay has a sampled controller.
   double sample_period = 0;

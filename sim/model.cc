@@ -329,4 +329,35 @@ std::optional<DeflectionPeak> deflection_past(const VehicleParameters& p, int bo
   return peak;
 }
 
+Vector6 static_deflection(const VehicleParameters& p, const Vector6& x1, bool torques_at_pins) {
+  const BoomModel model(p);
+  // z = (U1, U2, q11, q12, q21, q22); F(z) = h(x1(q), 0) − Q(x1(q), U).
+  const auto residual = [&](const Vector6& z) {
+    Vector6 x = x1;
+    x.tail<4>() = z.tail<4>();
+    const Vector6 Q = torques_at_pins ? pin_forces(p, x, z[0] + z[1], z[1])
+                                      : (Vector6() << z[0], z[1], 0, 0, 0, 0).finished();
+    return Vector6(model.bias_forces(x, Vector6::Zero()) - Q);
+  };
+  Vector6 z = Vector6::Zero();
+  z.tail<4>() = x1.tail<4>();
+  for (int iteration = 0; iteration < 20; ++iteration) {
+    const Vector6 f = residual(z);
+    Matrix6 J;
+    for (int k = 0; k < 6; ++k) {
+      const double step = k < 2 ? 1.0 : 1e-6;  // N m on the commands, m on the modes
+      Vector6 plus = z, minus = z;
+      plus[k] += step;
+      minus[k] -= step;
+      J.col(k) = (residual(plus) - residual(minus)) / (2 * step);
+    }
+    const Vector6 dz = J.fullPivLu().solve(-f);
+    z += dz;
+    if (dz.tail<4>().norm() <= 1e-15 + 1e-13 * z.tail<4>().norm()) break;
+  }
+  Vector6 out = x1;
+  out.tail<4>() = z.tail<4>();
+  return out;
+}
+
 }  // namespace boomsim::sim

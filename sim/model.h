@@ -90,6 +90,14 @@ Eigen::Vector2d platform_acceleration(const VehicleParameters& p, const Vector6&
 // at both pins enter.
 Vector6 pin_forces(const VehicleParameters& p, const Vector6& x1, double tau1, double tau2);
 
+// The booms at rest under gravity at x1's angles (θ1, θ2 kept), held by joints-only commands
+// U1, U2: as motor torques at the pins (`torques_at_pins`: τ1 = U1 + U2, τ2 = U2 through
+// pin_forces, whose reactions reach the modes) or on θ alone (the chord map). Returns x1 with
+// the modal coordinates that solve h(x1, 0) = Q(U) (the bias forces at rest, gravity and bending,
+// against what holds them), by Newton's method on (U1, U2, q) with a Jacobian by differences (h
+// is nearly linear in q: three iterations reach rounding). `[initial] deflection = "static"`.
+Vector6 static_deflection(const VehicleParameters& p, const Vector6& x1, bool torques_at_pins);
+
 // Transverse deflection w_j(s) of boom j (1 or 2) at arc position s ∈ [0, l_j] [m]:
 // q_j1 sin(πs/l_j) + q_j2 sin(2πs/l_j), or Σ φ_ji(s) q_ji in the clamped-free modes. The one
 // implementation the metrics and the video use.

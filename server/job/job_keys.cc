@@ -130,6 +130,13 @@ constexpr JobKey kKeysBeforeActuators[] = {
            "the initial pose from the platform's position (the path's elbow, or up)")
         .accepted("`[x, y]` within reach; not with `theta1`, `theta2`")
         .unit("m"),
+    // Read with initial.platform; compile writes the sag into the q's (the resolved job has them).
+    custom("initial", "deflection", nullptr, "`\"zero\"`",
+           "`\"zero\"`: the booms start straight unless the q's are given; `\"static\"`: at "
+           "their static sag at the initial pose, held by the joints' torques as the torque map "
+           "applies them (the q's solving the equations at rest, written into the resolved job)")
+        .accepted("`\"zero\"`, `\"static\"`; `\"static\"` not with `q11` ... `q22`, and needs "
+                  "`[controller] actuation = \"joints\"`"),
     // [reference]: the kind's struct among reference_targets; problems come as the rows are
     // read (the path's keys, then the waypoints, then the shaper's), lines as written.
     kind("reference", reference_kind, "`\"paper-ramp\"`",

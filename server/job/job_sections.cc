@@ -316,6 +316,31 @@ void read_initial_platform(Validator& v, const toml::table& root, sim::Draft& dr
   slots["initial.platform"] = v.problems().size();
 }
 
+// [initial] deflection = "zero" or "static" (the booms' static sag, computed by compile).
+void read_initial_deflection(Validator& v, const toml::table& root, sim::Draft& draft) {
+  const toml::node* init = root.get("initial");
+  const toml::table* t = init ? init->as_table() : nullptr;
+  const toml::node* node = t ? t->get("deflection") : nullptr;
+  if (!node) return;
+  const auto* text = node->as_string();
+  if (!text || (text->get() != "zero" && text->get() != "static")) {
+    v.problem(node->source(), "initial.deflection",
+              text ? "got \"" + text->get() + "\"" : std::string("is not a string"),
+              "one of \"zero\", \"static\"");
+    return;
+  }
+  if (text->get() != "static") return;
+  for (const char* q : {"q11", "q12", "q21", "q22"}) {
+    if (t->get(q)) {
+      v.problem(node->source(), "initial.deflection",
+                std::string("\"static\" is given with initial.") + q,
+                "either the static sag or the modal coordinates");
+      return;
+    }
+  }
+  draft.static_deflection = true;
+}
+
 }  // namespace
 
 sim::Draft read_scenario(Validator& v, const toml::table& root, const JobContext& context,
@@ -329,6 +354,7 @@ sim::Draft read_scenario(Validator& v, const toml::table& root, const JobContext
   if (const toml::table* t = v.table(root, "", "reference"))
     read_reference(v, *t, sc.vehicle, draft, slots);
   read_initial_platform(v, root, draft, slots);
+  read_initial_deflection(v, root, draft);
   if (const toml::table* t = v.table(root, "", "controller"))
     read_controller(v, *t, context, draft);
   if (const toml::table* t = v.table(root, "", "actuators")) read_actuators(v, *t, sc.actuators);

@@ -538,6 +538,35 @@ TEST(CantileverModel, AJointsOnlyHoldSagsTheBoomsAsBeamTheorySays) {
   expect_beam_sag(s.vehicle, end);
 }
 
+// static_deflection ([initial] deflection = "static"): at the angles where the held pose's run
+// comes to rest, the q's that run ends with (the same equations at rest, to what its last
+// velocities leave: 1e-7 m/s at the booms' 2.7 rad/s or more), and so Euler-Bernoulli's sag within
+// the two-mode tolerance; with the chord map (no modal reaction at the pins) boom 1 sags as the
+// beam without the tip moment.
+TEST(CantileverModel, TheStaticDeflectionIsWhereTheHeldBoomsComeToRest) {
+  const Scenario s = held_pose(15);
+  const VehicleParameters& p = s.vehicle;
+  const auto traj = simulate(s);
+  ASSERT_TRUE(traj) << traj.error().message;
+  const Sample& end = traj->samples.back();
+  ASSERT_LT(end.x2.norm(), 1e-7);  // at rest
+  Vector6 straight = end.x1;
+  straight.tail<4>().setZero();
+  const Vector6 x = static_deflection(p, straight, true);
+  EXPECT_EQ(x.head<2>(), end.x1.head<2>());
+  std::printf("static q %.9g %.9g %.9g %.9g; the run's rest %.9g %.9g %.9g %.9g\n", x[2], x[3],
+              x[4], x[5], end.x1[2], end.x1[3], end.x1[4], end.x1[5]);
+  EXPECT_LT((x.tail<4>() - end.x1.tail<4>()).norm(), 1e-7);
+  Sample rest = end;
+  rest.x1 = x;
+  rest.tip = {x[2] + x[3], x[4] + x[5]};
+  rest.sway = platform_position(p, x) - platform_position(p, x[kTheta1], x[kTheta2]);
+  expect_beam_sag(p, rest);
+  const Vector6 chord = static_deflection(p, straight, false);
+  const BeamSag beam = beam_sag(p, x[kTheta1], x[kTheta2]);
+  EXPECT_NEAR(chord[2] + chord[3], beam.without_moment, beam.tolerance1);
+}
+
 // A payload step on clamped-free booms (150 -> 650 kg at 0.5 s, while the booms sag from
 // straight): the plant goes on in the cantilever modes of the new tip masses (M1 = m2 + load,
 // M2 = load), so that held at rest the booms sag as beam theory says with the new load; at the

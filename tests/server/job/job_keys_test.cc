@@ -149,8 +149,10 @@ TEST(JobKeys, TheResolvedJobWritesRowsAndEveryRowIsWrittenBySomeJob) {
     const toml::table resolved = toml::parse(resolved_job_toml(*job));
     collect(resolved, "", "", written);
   }
-  // Keys that are absent unless a job gives them (the writer writes what the job holds).
-  const std::set<std::string> optional = {"initial.platform", "reference.segment_times"};
+  // Keys that are absent unless a job gives them (the writer writes what the job holds), and the
+  // initial pose's and deflection's (written as the angles and the q's they give).
+  const std::set<std::string> optional = {"initial.platform", "initial.deflection",
+                                          "reference.segment_times"};
   for (const JobKey& key : job_keys()) {
     const std::string full = key.section.empty()
                                  ? std::string(key.name)

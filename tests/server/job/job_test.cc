@@ -661,5 +661,35 @@ TEST(JobValidation, ACylinderNeedsEveryKeyAndItsStrokeMustHoldThePose) {
                  "kind, cylinder1, cylinder2, hydraulics");
 }
 
+// [initial] deflection = "static": compile writes the booms' static sag at the initial pose (from
+// the platform's position here) into the q's, as sim::static_deflection gives it with the torque
+// map in force; the resolved job holds the numbers and reads back to them. "static" with a q
+// given, a value not accepted, and all six forces (whose modal forces hold the booms too) are
+// errors at the key's place.
+TEST(JobValidation, AStaticInitialDeflectionIsTheSagAtTheInitialPoseInTheResolvedJob) {
+  const std::string head =
+      "[vehicle]\nmodel = \"full\"\nmodes = \"clamped-free\"\nEI1 = 2e7\nEI2 = 5e6\n"
+      "[controller]\nkind = \"pd\"\n[initial]\nplatform = [4, 10]\n";
+  auto job = parse_job(head + "deflection = \"static\"\n", "job.toml");
+  ASSERT_TRUE(job) << job.error().message();
+  const sim::Vector6& x1 = job->scenario.initial.x1;
+  sim::Vector6 straight = x1;
+  straight.tail<4>().setZero();
+  const sim::Vector6 expected = sim::static_deflection(job->scenario.vehicle, straight, true);
+  for (int i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(x1[i], expected[i]) << i;
+  EXPECT_LT(x1[4] + x1[5], -0.05) << "boom 2 sags under its weight and the load";
+  const std::string resolved = resolved_job_toml(*job);
+  EXPECT_EQ(resolved.find("\ndeflection ="), std::string::npos) << resolved;
+  auto again = parse_job(resolved, "resolved.toml");
+  ASSERT_TRUE(again) << again.error().message();
+  EXPECT_EQ(again->scenario.initial.x1, x1);
+  expect_problem(head + "deflection = \"static\"\nq11 = 0.01\n", "10:14", "initial.deflection",
+                 "either the static sag or the modal coordinates");
+  expect_problem(head + "deflection = \"bent\"\n", "10:14", "initial.deflection",
+                 "one of \"zero\", \"static\"");
+  expect_problem("[initial]\ndeflection = \"static\"\n", "2:14", "initial.deflection",
+                 "controller.actuation = \"joints\"");
+}
+
 }  // namespace
 }  // namespace boomsim::server

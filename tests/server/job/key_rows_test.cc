@@ -62,6 +62,7 @@ TEST(KeyRows, EachRowsTypeFitsItsMemberAndItsBound) {
   for (const JobKey& key : job_keys()) {
     const std::string name = full_name(key);
     EXPECT_EQ(key.member != nullptr, key.type != KeyType::table && name != "initial.platform" &&
+                                         name != "initial.deflection" &&
                                          name != "controller.model" &&
                                          name != "controller.parameters")
         << name;
@@ -241,7 +242,8 @@ TEST(KeyRows, ATablesProblemsComeInItsRowsReadingOrder) {
     for (const JobKey* key :
          keys_of(section, section == "controller" ? "backstepping" : kind, &JobKey::read_rank)) {
       if (key->type == KeyType::kind || key->type == KeyType::table || key->name == "model" ||
-          key->name == "platform" || key->name == "stills" || key->name == "payload_steps")
+          key->name == "platform" || key->name == "deflection" || key->name == "stills" ||
+          key->name == "payload_steps")  // read on their own after the table
         continue;
       const bool takes_strings = key->name == "sets" || key->name == "formats";
       text = std::string(key->name) + " = " + (takes_strings ? "3" : "\"x\"") + "\n" + text;
