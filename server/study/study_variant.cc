@@ -62,6 +62,10 @@ int variant_child_main(const std::vector<std::string>& args) {
     auto loaded = render::load_render_module("the study's figures or videos");
     if (!loaded) return answer(RunFailure{FailureKind::other, loaded.error()});
     module = *loaded;
+    if (variant_outputs(folder->study, extra).has(Output::video)) {
+      if (auto video = module->load_video("the study's videos"); !video)
+        return answer(RunFailure{FailureKind::other, video.error()});
+    }
   }
   return answer(write_variant(*folder, i, std::move(*job), text, args[2], module, extra));
 }
