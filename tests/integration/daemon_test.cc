@@ -387,6 +387,23 @@ struct AsUser {
   int exit_code;
   std::string out, err;
 };
+// Why another user cannot run the boomsim under test, or "": a folder above it that others may
+// not enter (a checkout in root's 0700 home). Such a tree cannot show another user's view at all.
+std::string binary_unreachable_by_others() {
+  for (fs::path p = fs::path(BOOMSIM_BINARY).parent_path(); !p.empty(); p = p.parent_path()) {
+    struct stat st {};
+    if (stat(p.c_str(), &st) == 0 && (st.st_mode & S_IXOTH) == 0) {
+      std::ostringstream why;
+      why << p.string() << " is not searchable by other users (mode " << std::oct
+          << (st.st_mode & 07777) << "): another user cannot run " BOOMSIM_BINARY
+          << "; build in a tree others may enter (e.g. under /tmp or /srv) to run this test";
+      return why.str();
+    }
+    if (p == p.root_path()) break;
+  }
+  return "";
+}
+
 AsUser as_user(uid_t uid, const std::vector<gid_t>& groups, const std::vector<std::string>& words,
                const fs::path& spool, bool hide_proc_locks = false) {
   int out[2], err[2];
@@ -444,6 +461,7 @@ std::string submitted_id(const AsUser& submitted) {
 // without access so.
 TEST_F(Daemon, ASharedSpoolTakesJobsFromItsGroupAndKeepsEachJobItsOwners) {
   if (geteuid() != 0) GTEST_SKIP() << "acting as other users needs root";
+  if (const std::string why = binary_unreachable_by_others(); !why.empty()) GTEST_SKIP() << why;
   ASSERT_NO_FATAL_FAILURE(serve_shared_spool());
   const fs::path job = folder.path / "tiny.toml", long_job = folder.path / "long.toml";
 
@@ -529,6 +547,7 @@ TEST_F(Daemon, ASharedSpoolTakesJobsFromItsGroupAndKeepsEachJobItsOwners) {
 // denied and why, with exit 1.
 TEST_F(Daemon, MembersAreToldWhatIsDeniedAndWhy) {
   if (geteuid() != 0) GTEST_SKIP() << "acting as other users needs root";
+  if (const std::string why = binary_unreachable_by_others(); !why.empty()) GTEST_SKIP() << why;
   ASSERT_NO_FATAL_FAILURE(serve_shared_spool());
   const fs::path job = folder.path / "tiny.toml", long_job = folder.path / "long.toml";
   const std::string id =
@@ -589,6 +608,7 @@ TEST_F(Daemon, MembersAreToldWhatIsDeniedAndWhy) {
 // heartbeat is the member's to read; a daemon killed without stopping leaves one that says none.
 TEST_F(Daemon, AMemberSeesThatADaemonServesTheSpoolFromItsHeartbeat) {
   if (geteuid() != 0) GTEST_SKIP() << "acting as other users needs root";
+  if (const std::string why = binary_unreachable_by_others(); !why.empty()) GTEST_SKIP() << why;
   ASSERT_NO_FATAL_FAILURE(serve_shared_spool());
   const AsUser submitted =
       as_user(kAlice, {kGroup}, {"submit", (folder.path / "long.toml").string(), "--parsable"},
