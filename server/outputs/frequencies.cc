@@ -71,13 +71,17 @@ json loop_modes_json(const sim::Scenario& scenario) {
   const sim::ClosedLoop loop(scenario);
   const sim::LoopSpectrum spectrum = sim::loop_spectrum(scenario, loop);
   out["valid"] = spectrum.valid;
-  std::vector<std::complex<double>> light;
+  // The oscillating modes (of each pair, Im λ > 0), the lowest first; the lightly damped ones
+  // among them in the same order.
+  std::vector<std::complex<double>> oscillating, light;
   for (const std::complex<double>& l : spectrum.eigenvalues) {
-    const double size = std::abs(l);
-    if (l.imag() > 0 && size > 0 && -l.real() / size < sim::kLightDamping) light.push_back(l);
+    if (l.imag() > 0) oscillating.push_back(l);
   }
-  std::sort(light.begin(), light.end(),
+  std::sort(oscillating.begin(), oscillating.end(),
             [](const auto& a, const auto& b) { return std::abs(a) < std::abs(b); });
+  for (const std::complex<double>& l : oscillating) {
+    if (-l.real() / std::abs(l) < sim::kLightDamping) light.push_back(l);
+  }
   json modes = json::array();
   for (std::size_t i = 0; i < light.size() && i < kListedLoopModes; ++i) {
     modes.push_back(mode_json(sim::mode_of(light[i])));
@@ -86,12 +90,6 @@ json loop_modes_json(const sim::Scenario& scenario) {
   out["lightly_damped"] = light.size();
   // The lowest modes whatever their damping: what to set beside the cylinders' ω_h, which the
   // inner force loop damps well above kLightDamping.
-  std::vector<std::complex<double>> oscillating;
-  for (const std::complex<double>& l : spectrum.eigenvalues) {
-    if (l.imag() > 0) oscillating.push_back(l);
-  }
-  std::sort(oscillating.begin(), oscillating.end(),
-            [](const auto& a, const auto& b) { return std::abs(a) < std::abs(b); });
   json lowest = json::array();
   for (std::size_t i = 0; i < oscillating.size() && i < kListedLoopModes; ++i)
     lowest.push_back(mode_json(sim::mode_of(oscillating[i])));

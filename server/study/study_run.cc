@@ -110,6 +110,20 @@ OutputSet variant_outputs(const Study& study, OutputSet extra) {
   return outputs;
 }
 
+tl::expected<const render::RenderModule*, std::string> variant_modules(
+    const Study& study, const OutputSet& extra, const std::string& needed_by,
+    const std::string& video_needed_by) {
+  const OutputSet outputs = variant_outputs(study, extra);
+  if (!outputs.draws()) return nullptr;
+  auto loaded = render::load_render_module(needed_by);
+  if (!loaded) return tl::unexpected(loaded.error());
+  if (outputs.has(Output::video)) {
+    if (auto video = (*loaded)->load_video(video_needed_by); !video)
+      return tl::unexpected(video.error());
+  }
+  return *loaded;
+}
+
 std::optional<json> read_json_file(const fs::path& path, std::string* why) {
   auto bytes = read_whole_file(path, /*follow_links=*/false, kMaxStateBytes);
   if (!bytes) {
@@ -491,17 +505,9 @@ tl::expected<void, std::string> sync_study(const fs::path& dir) {
 
 tl::expected<bool, std::string> run_variant_again(const StudyFolder& folder, std::size_t i,
                                                   OutputSet extra) {
-  const render::RenderModule* module = nullptr;
-  if (variant_outputs(folder.study, extra).draws()) {
-    auto loaded = render::load_render_module("a study's video");
-    if (!loaded) return tl::unexpected(loaded.error());
-    module = *loaded;
-    if (variant_outputs(folder.study, extra).has(Output::video)) {
-      if (auto video = module->load_video("a study's video"); !video)
-        return tl::unexpected(video.error());
-    }
-  }
-  auto r = run_variant(folder, i, module, {.include_failed = true, .again = true, .extra = extra});
+  const auto module = variant_modules(folder.study, extra, "a study's video", "a study's video");
+  if (!module) return tl::unexpected(module.error());
+  auto r = run_variant(folder, i, *module, {.include_failed = true, .again = true, .extra = extra});
   if (!r) return tl::unexpected(r.error());
   if (*r == VariantOutcome::busy)
     return tl::unexpected("variant " + std::to_string(i) + " is being run by another runner");
@@ -513,16 +519,11 @@ tl::expected<StudyRunOutcome, std::string> run_variants(const StudyFolder& folde
                                                         const std::vector<std::size_t>& todo,
                                                         int jobs, bool progress) {
   const Study& study = folder.study;
-  const render::RenderModule* module = nullptr;
-  if (variant_outputs(study).draws()) {
-    auto loaded = render::load_render_module("the study's figures or videos");
-    if (!loaded) return tl::unexpected(loaded.error());
-    module = *loaded;
-    if (variant_outputs(study).has(Output::video)) {  // before the workers start
-      if (auto video = module->load_video("the study's videos"); !video)
-        return tl::unexpected(video.error());
-    }
-  }
+  // The video module too before the workers start.
+  const auto loaded =
+      variant_modules(study, {}, "the study's figures or videos", "the study's videos");
+  if (!loaded) return tl::unexpected(loaded.error());
+  const render::RenderModule* module = *loaded;
   const bool include_failed = true;  // a runner is given only what it must run
   std::atomic<std::size_t> next{0}, completed{0}, failed{0}, busy{0}, running{0};
   std::atomic<bool> stop{false};

@@ -56,6 +56,13 @@ nlohmann::json values_json(const Study& study, std::size_t i);
 // run writes) and `extra`.
 OutputSet variant_outputs(const Study& study, OutputSet extra = {});
 
+// The render module (and, for a video, the video module, loaded before any thread needs it) that
+// the variants' outputs with `extra` draw with; null where they draw nothing. `needed_by` and
+// `video_needed_by` say who needs them in the error of a missing one.
+tl::expected<const render::RenderModule*, std::string> variant_modules(
+    const Study& study, const OutputSet& extra, const std::string& needed_by,
+    const std::string& video_needed_by);
+
 // Variant i's run, `job` parsed from its `text`, into `out` (the building folder of runs/<i>)
 // with the study's outputs and `extra`: the failure, or none.
 std::optional<RunFailure> write_variant(const StudyFolder& folder, std::size_t i, Job job,

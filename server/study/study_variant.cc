@@ -57,17 +57,10 @@ int variant_child_main(const std::vector<std::string>& args) {
   const std::string source = "variant " + args[1] + " of " + folder->study.name;
   auto job = parse_job(text, source, study_job_context(folder->study));
   if (!job) return answer(RunFailure{FailureKind::invalid_job, job.error().message()});
-  const render::RenderModule* module = nullptr;
-  if (variant_outputs(folder->study, extra).draws()) {
-    auto loaded = render::load_render_module("the study's figures or videos");
-    if (!loaded) return answer(RunFailure{FailureKind::other, loaded.error()});
-    module = *loaded;
-    if (variant_outputs(folder->study, extra).has(Output::video)) {
-      if (auto video = module->load_video("the study's videos"); !video)
-        return answer(RunFailure{FailureKind::other, video.error()});
-    }
-  }
-  return answer(write_variant(*folder, i, std::move(*job), text, args[2], module, extra));
+  const auto module =
+      variant_modules(folder->study, extra, "the study's figures or videos", "the study's videos");
+  if (!module) return answer(RunFailure{FailureKind::other, module.error()});
+  return answer(write_variant(*folder, i, std::move(*job), text, args[2], *module, extra));
 }
 
 }  // namespace boomsim::server
