@@ -632,12 +632,10 @@ PlotArea Plotter::draw(const PlotSpec& spec) {
 }
 
 tl::expected<std::vector<std::uint8_t>, std::string> Plotter::png() const {
-  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(canvas_.width) * canvas_.height * 3);
-  if (!graph_->GetRGB(reinterpret_cast<char*>(rgb.data()), static_cast<int>(rgb.size()))) {
-    return tl::unexpected(std::string("MathGL gave no picture"));
-  }
-  return encode_png(rgb.data(), canvas_.width, canvas_.height, canvas_.dpi,
-                    canvas_.png_compression);
+  // MathGL's own picture, not a copy of it (the pointer holds until the next drawing).
+  const unsigned char* rgb = graph_->GetRGB();
+  if (!rgb) return tl::unexpected(std::string("MathGL gave no picture"));
+  return encode_png(rgb, canvas_.width, canvas_.height, canvas_.dpi, canvas_.png_compression);
 }
 
 tl::expected<void, std::string> Plotter::store(const PlotSpec& spec, const std::string& name,
