@@ -162,6 +162,8 @@ boomsim_test(trajectory_csv_test server/outputs/trajectory_csv_test.cc LINK boom
 boomsim_test(trajectory_csv_derived_test server/outputs/trajectory_csv_derived_test.cc LINK boomsim_outputs)
 boomsim_test(csv_metadata_test server/outputs/csv_metadata_test.cc LINK boomsim_outputs)
 boomsim_test(cli_test integration/cli_test.cc LINK boomsim_base)
+boomsim_test(huge_pages_test server/cli/huge_pages_test.cc LINK boomsim_cli)
+add_dependencies(huge_pages_test boomsim boomsim_render_module)
 add_dependencies(cli_test boomsim boomsim_render_module)
 target_compile_definitions(cli_test PRIVATE BOOMSIM_PROJECT_VERSION="${PROJECT_VERSION}")
 boomsim_test(study_cli_test integration/study_cli_test.cc LINK boomsim_base)
