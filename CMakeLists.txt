@@ -90,7 +90,7 @@ if(BOOMSIM_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set(BOOMSIM_PCH_STD <algorithm> <array> <cmath> <filesystem> <fstream> <functional> <map>
       <memory> <optional> <sstream> <string> <string_view> <vector> <Eigen/Dense>
       <tl/expected.hpp>)
-  foreach(target boomsim_sim boomsim_render_spec boomsim_render boomsim_video boomsim_base)
+  foreach(target boomsim_sim boomsim_render_spec boomsim_figures boomsim_video boomsim_base)
     target_precompile_headers(${target} PRIVATE ${BOOMSIM_PCH_STD})
   endforeach()
   target_precompile_headers(boomsim_job PRIVATE ${BOOMSIM_PCH_STD} <toml++/toml.h>)

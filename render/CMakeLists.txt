@@ -10,22 +10,34 @@ target_link_libraries(boomsim_render_spec PUBLIC boomsim_sim tl::expected PRIVAT
 target_compile_definitions(boomsim_render_spec PRIVATE
   BOOMSIM_MODULE_RELATIVE="${BOOMSIM_MODULE_RELATIVE}")
 
-# boomsim_render: trajectories into figures (MathGL; PNGs encoded by OpenCV's imgcodecs). No job
-# files. Tests and benchmarks link it directly; boomsim reaches it only through the module below.
-add_library(boomsim_render
+# boomsim_png: an RGB picture into PNG bytes (OpenCV's imgcodecs, whose closure is 90 shared
+# objects: GDAL, GDCM, HEIF, OpenEXR...). Its own module below, so that the figures' module never
+# waits for those libraries to load.
+add_library(boomsim_png png.cc)
+target_include_directories(boomsim_png PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(boomsim_png SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
+target_link_libraries(boomsim_png PUBLIC tl::expected PRIVATE ${OPENCV_FIGURE_LIBRARIES})
+
+# boomsim_figures: trajectories into figures (MathGL). No job files, no PNG encoder of its own
+# (render/png.h: boomsim_png where it is linked in, the PNG module in boomsim-render.so).
+add_library(boomsim_figures
   plot.cc
-  png.cc
+  plot_store.cc
   figures.cc
   hydraulic_figures.cc
   study_figures.cc
   bode_figures.cc
   stability_figures.cc
 )
-target_include_directories(boomsim_render PUBLIC ${PROJECT_SOURCE_DIR})
-target_include_directories(boomsim_render SYSTEM PUBLIC ${OPENCV_INCLUDE_DIR})
-target_link_libraries(boomsim_render
-  PUBLIC boomsim_render_spec tl::expected ${OPENCV_FIGURE_LIBRARIES}
+target_include_directories(boomsim_figures PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(boomsim_figures
+  PUBLIC boomsim_render_spec tl::expected
   PRIVATE ${MATHGL_LIBRARY} Threads::Threads gomp)  # gomp: MathGL's OpenMP, held to one thread
+
+# boomsim_render: the figures with the PNG encoder linked in. Tests and benchmarks link it
+# directly; boomsim reaches the figures only through the modules below.
+add_library(boomsim_render INTERFACE)
+target_link_libraries(boomsim_render INTERFACE boomsim_figures boomsim_png)
 
 # boomsim_video: the 3D scene (OSMesa, assimp) and the video (OpenCV VideoWriter, libavformat).
 add_library(boomsim_video
@@ -44,24 +56,29 @@ add_library(boomsim_video
 target_compile_definitions(boomsim_video PRIVATE
   BOOMSIM_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets"
   BOOMSIM_ASSETS_RELATIVE="${BOOMSIM_ASSETS_RELATIVE}")
+target_include_directories(boomsim_video SYSTEM PUBLIC ${OPENCV_INCLUDE_DIR})
 target_link_libraries(boomsim_video
   PUBLIC boomsim_render ${OPENCV_videoio_LIBRARY}
   PRIVATE PkgConfig::OSMESA PkgConfig::LIBAV assimp::assimp Threads::Threads ${CMAKE_DL_LIBS})
 
 # The render modules, loaded by boomsim only when a run draws (render/module.h): boomsim-render.so
-# the figures, boomsim-video.so the video, which boomsim-render.so loads only when a video is
-# asked for, so that figures never load the video's libraries (OSMesa and LLVM, assimp,
-# libavformat, OpenCV's videoio: half of the closure). Both sit beside the binaries in the build
-# tree and in lib/boomsim/ when installed; each exports one symbol.
+# the figures, boomsim-png.so their PNG encoder, which boomsim-render.so starts loading on a thread
+# of its own as the first figure is drawn, and boomsim-video.so the video, which it loads only
+# when a video is asked for, so that figures never load the video's libraries (OSMesa and LLVM,
+# assimp, libavformat, OpenCV's videoio: half of the closure). All three sit beside the binaries
+# in the build tree and in lib/boomsim/ when installed; each exports one symbol.
 add_library(boomsim_render_module MODULE module.cc)
-target_link_libraries(boomsim_render_module PRIVATE boomsim_render ${CMAKE_DL_LIBS})
+target_link_libraries(boomsim_render_module PRIVATE boomsim_figures ${CMAKE_DL_LIBS})
+add_library(boomsim_png_module MODULE png_module.cc)
+target_link_libraries(boomsim_png_module PRIVATE boomsim_png boomsim_render_spec)
 add_library(boomsim_video_module MODULE video_module.cc)
 target_link_libraries(boomsim_video_module PRIVATE boomsim_video)
 set_target_properties(boomsim_render_module PROPERTIES OUTPUT_NAME boomsim-render)
+set_target_properties(boomsim_png_module PROPERTIES OUTPUT_NAME boomsim-png)
 set_target_properties(boomsim_video_module PROPERTIES OUTPUT_NAME boomsim-video)
-# Whatever needs the render module may make a video: both are built.
-add_dependencies(boomsim_render_module boomsim_video_module)
-foreach(module boomsim_render_module boomsim_video_module)
+# Whatever needs the render module may make a PNG or a video: all three are built.
+add_dependencies(boomsim_render_module boomsim_png_module boomsim_video_module)
+foreach(module boomsim_render_module boomsim_png_module boomsim_video_module)
   set_target_properties(${module} PROPERTIES
     PREFIX "" SUFFIX ".so" LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}
     CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

@@ -42,7 +42,8 @@ std::vector<std::pair<std::string, PlotSpec>> input_figures(const BodeSystem& s,
   if (!(most > 0)) return {};
   PlotSpec magnitude, phase;
   for (PlotSpec* p : {&magnitude, &phase}) {
-    p->x = {"frequency [Hz]", /*log=*/true};
+    p->x.label = "frequency [Hz]";
+    p->x.log = true;
   }
   magnitude.y.label = "|H| [dB re 1 output unit per input unit]";
   phase.y.label = "phase [deg]";
@@ -68,7 +69,7 @@ std::vector<std::pair<std::string, PlotSpec>> input_figures(const BodeSystem& s,
 
 tl::expected<std::vector<DrawnFigure>, std::string> draw_bode_figures(const BodeFigureData& data,
                                                                       const FigureSink& sink) {
-  Plotter plotter(data.spec.canvas);
+  Plotter plotter(data.spec);
   std::vector<DrawnFigure> drawn;
   for (const BodeSystem& system : data.systems) {
     for (std::size_t in = 0; in < system.inputs.size(); ++in) {

@@ -535,7 +535,7 @@ tl::expected<std::vector<DrawnFigure>, std::string> draw_figures(const Runs& run
     return sink(file, data);
   };
   const auto work = [&] {
-    Plotter plotter(spec.canvas);
+    Plotter plotter(spec);
     for (std::size_t k = next++; k < names.size(); k = next++) {
       const std::string& name = names[k];
       PlotSpec plot = builder(name)(runs);

@@ -1,14 +1,19 @@
 // The render module's entry point: the only symbol boomsim-render.so exports. It draws the
-// figures itself and hands the video to boomsim-video.so, loaded beside it on first need.
+// figures itself, encodes their PNGs through boomsim-png.so (render/png.h: loaded on a thread
+// of its own as the first figure is drawn) and hands the video to boomsim-video.so, loaded on
+// first need; both sit beside it.
 #include "render/module.h"
 
 #include <dlfcn.h>
 
+#include <atomic>
+#include <future>
 #include <mutex>
 #include <system_error>
 
 #include "render/bode_figures.h"
 #include "render/figures.h"
+#include "render/png.h"
 #include "render/stability_figures.h"
 #include "render/study_figures.h"
 
@@ -39,18 +44,18 @@ tl::expected<std::vector<DrawnFigure>, std::string> stability(const StabilityFig
   return draw_stability_figures(data, sink);
 }
 
-// boomsim-video.so in this module's own folder (wherever the loader found this one).
-fs::path video_module_path() {
+// `file` in this module's own folder (wherever the loader found this one).
+fs::path beside_this_module(const char* file) {
   Dl_info info{};
-  if (dladdr(reinterpret_cast<void*>(&video_module_path), &info) == 0 || !info.dli_fname)
-    return kVideoModuleFile;
+  if (dladdr(reinterpret_cast<void*>(&beside_this_module), &info) == 0 || !info.dli_fname)
+    return file;
   std::error_code ec;
   const fs::path self = fs::canonical(info.dli_fname, ec);
-  return (ec ? fs::path(info.dli_fname) : self).parent_path() / kVideoModuleFile;
+  return (ec ? fs::path(info.dli_fname) : self).parent_path() / file;
 }
 
 tl::expected<const VideoModule*, std::string> open_video_module(const std::string& needed_by) {
-  const fs::path path = video_module_path();
+  const fs::path path = beside_this_module(kVideoModuleFile);
   std::error_code ec;
   if (!fs::exists(path, ec)) {
     return tl::unexpected("the video module is missing (looked for " + path.string() +
@@ -58,6 +63,20 @@ tl::expected<const VideoModule*, std::string> open_video_module(const std::strin
   }
   return open_module<VideoModule>(path, kVideoModuleSymbol, "video module", needed_by);
 }
+
+tl::expected<const PngModule*, std::string> open_png_module() {
+  const fs::path path = beside_this_module(kPngModuleFile);
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    return tl::unexpected("the PNG module is missing (looked for " + path.string() +
+                          "); it is needed for PNG figures, while SVG ones work without it");
+  }
+  return open_module<PngModule>(path, kPngModuleSymbol, "PNG module", "PNG figures");
+}
+
+std::once_flag png_once;
+std::shared_future<tl::expected<const PngModule*, std::string>> png_module;
+std::atomic<bool> png_started{false};  // png_module is set (a thread that never prepared may ask)
 
 std::once_flag video_once;
 tl::expected<const VideoModule*, std::string> video_module =
@@ -67,6 +86,11 @@ tl::expected<void, std::string> load_video(const std::string& needed_by) {
   std::call_once(video_once, [&] { video_module = open_video_module(needed_by); });
   if (!video_module) return tl::unexpected(video_module.error());
   return {};
+}
+
+void ready_png() {
+  prepare_png_encoder();
+  finish_png_encoder();
 }
 
 tl::expected<VideoResult, std::string> video(const boomsim::sim::Trajectory& trajectory,
@@ -79,8 +103,39 @@ tl::expected<VideoResult, std::string> video(const boomsim::sim::Trajectory& tra
 
 }  // namespace
 
+namespace boomsim::render {
+
+void prepare_png_encoder() {
+  std::call_once(png_once, [] {
+    png_module = std::async(std::launch::async, open_png_module).share();
+    png_started.store(true, std::memory_order_release);
+  });
+}
+
+void finish_png_encoder() {
+  if (png_started.load(std::memory_order_acquire)) png_module.wait();
+}
+
+tl::expected<std::vector<std::uint8_t>, std::string> encode_png(const std::uint8_t* rgb, int width,
+                                                                int height, int dpi,
+                                                                int compression) {
+  prepare_png_encoder();
+  const auto& module = png_module.get();
+  if (!module) return tl::unexpected(module.error());
+  return (*module)->encode_png(rgb, width, height, dpi, compression);
+}
+
+}  // namespace boomsim::render
+
 extern "C" __attribute__((visibility("default"))) const RenderModule* boomsim_render_module() {
-  static const RenderModule module{
-      kRenderModuleAbi, render_module_build(), draw, study, bode, stability, load_video, video};
+  static const RenderModule module{kRenderModuleAbi,
+                                   render_module_build(),
+                                   draw,
+                                   study,
+                                   bode,
+                                   stability,
+                                   load_video,
+                                   ready_png,
+                                   video};
   return &module;
 }

@@ -2,11 +2,13 @@
 // so that what draws nothing never loads it: `boomsim validate`, the spool client, boomsimd and
 // CSV-only runs stay small and start fast. The module is `boomsim-render.so`, found relative to
 // the running executable: beside it (the build tree) or in ../lib/boomsim/ (an installed tree).
-// It draws the figures (MathGL, OpenCV's core and image codecs); the video's stack (OSMesa and
-// LLVM, assimp, OpenCV's videoio, libavformat: about 100 more shared objects, 100 ms of CPU to
-// load) is a second module, `boomsim-video.so` beside it, which it loads only for a video.
+// It draws the figures (MathGL). Their PNG encoder (OpenCV's image codecs: 90 shared objects,
+// 65-85 ms to load) is `boomsim-png.so` beside it, loaded on a thread of its own while the first
+// figures draw; the video's stack (OSMesa and LLVM, assimp, OpenCV's videoio, libavformat: about
+// 100 more shared objects, 100 ms of CPU to load) is `boomsim-video.so`, loaded only for a video.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -23,7 +25,7 @@
 namespace boomsim::render {
 
 // Bumped whenever RenderModule or a type it passes changes: a module of another build is refused.
-inline constexpr int kRenderModuleAbi = 7;
+inline constexpr int kRenderModuleAbi = 8;
 
 // What the module offers, as plain function pointers (one table, looked up by one symbol).
 struct RenderModule {
@@ -51,6 +53,11 @@ struct RenderModule {
   // is an error before anything is written. `needed_by` as load_render_module's.
   tl::expected<void, std::string> (*load_video)(const std::string& needed_by);
 
+  // Loads the PNG module now and waits for it (once): figures otherwise start its load on a
+  // thread of their own and wait for it before they return. Callers that may fork while another
+  // of their threads draws (a study's plug-in variants from Python) call it before any thread.
+  void (*ready_png_encoder)();
+
   // Renders and encodes the video of `trajectory` into `mp4` (see render/video.h), through the
   // video module (loaded here if load_video was not called).
   tl::expected<VideoResult, std::string> (*write_video)(
@@ -67,11 +74,22 @@ struct VideoModule {
       const std::filesystem::path& mp4, const VideoFileSink& sink, const VideoProgress& progress);
 };
 
+// What the PNG module offers: OpenCV's encoder, whose closure the figures' module leaves out.
+struct PngModule {
+  int abi;  // kRenderModuleAbi
+  const char* build;
+  tl::expected<std::vector<std::uint8_t>, std::string> (*encode_png)(const std::uint8_t* rgb,
+                                                                     int width, int height, int dpi,
+                                                                     int compression);
+};
+
 // The one symbol the module exports.
 inline constexpr const char* kRenderModuleSymbol = "boomsim_render_module";
 inline constexpr const char* kRenderModuleFile = "boomsim-render.so";
 inline constexpr const char* kVideoModuleSymbol = "boomsim_video_module";
 inline constexpr const char* kVideoModuleFile = "boomsim-video.so";  // beside kRenderModuleFile
+inline constexpr const char* kPngModuleSymbol = "boomsim_png_module";
+inline constexpr const char* kPngModuleFile = "boomsim-png.so";  // beside kRenderModuleFile
 
 // The build a module must come from: project version, commit and compiler.
 const char* render_module_build();

@@ -7,16 +7,11 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <limits>
-#include <mutex>
 #include <optional>
-#include <sstream>
 
 #include <mgl2/mgl.h>
-#include <unistd.h>
 
-#include "render/markup.h"
 #include "render/png.h"
 
 // libgomp's, which MathGL links (declared here: clang, which builds the sanitizer tree, has no
@@ -357,8 +352,18 @@ const std::vector<std::string>& palette() {
   return colors;
 }
 
-Plotter::Plotter(const Canvas& canvas)
-    : canvas_(canvas), graph_(std::make_unique<mglGraph>(0, canvas.width, canvas.height)) {
+namespace {
+
+// The graph (MathGL touches all of its 62 MB canvas here), with the PNG encoder's load started
+// first where PNGs will be stored, so that both go on at once.
+std::unique_ptr<mglGraph> new_graph(const Canvas& canvas, bool png) {
+  if (png) prepare_png_encoder();
+  return std::make_unique<mglGraph>(0, canvas.width, canvas.height);
+}
+
+}  // namespace
+
+Plotter::Plotter(const Canvas& canvas, bool png) : canvas_(canvas), graph_(new_graph(canvas, png)) {
   // MathGL rasterises with OpenMP, whose idle threads spin (GOMP's default wait policy): half
   // the CPU time of drawing the six paper figures went to that, for no gain in wall time on 2
   // cores (figures_bench). One thread per drawing thread (an OpenMP setting is the calling
@@ -368,7 +373,13 @@ Plotter::Plotter(const Canvas& canvas)
   graph_->LoadFont("heros");
 }
 
-Plotter::~Plotter() = default;
+Plotter::Plotter(const FigureSpec& spec)
+    : Plotter(spec.canvas, std::find(spec.formats.begin(), spec.formats.end(), FigureFormat::png) !=
+                               spec.formats.end()) {}
+
+Plotter::~Plotter() {
+  finish_png_encoder();
+}
 
 namespace {
 
@@ -629,68 +640,6 @@ PlotArea Plotter::draw(const PlotSpec& spec) {
     }
   }
   return area;
-}
-
-tl::expected<std::vector<std::uint8_t>, std::string> Plotter::png() const {
-  // MathGL's own picture, not a copy of it (the pointer holds until the next drawing).
-  const unsigned char* rgb = graph_->GetRGB();
-  if (!rgb) return tl::unexpected(std::string("MathGL gave no picture"));
-  return encode_png(rgb, canvas_.width, canvas_.height, canvas_.dpi, canvas_.png_compression);
-}
-
-tl::expected<void, std::string> Plotter::store(const PlotSpec& spec, const std::string& name,
-                                               const std::vector<FigureFormat>& formats,
-                                               const FigureSink& sink) const {
-  for (FigureFormat format : formats) {
-    tl::expected<void, std::string> stored;
-    if (format == FigureFormat::png) {
-      auto bytes = png();
-      if (!bytes) return tl::unexpected(name + ".png: " + bytes.error());
-      stored = sink(name + ".png", *bytes);
-    } else {
-      auto text = svg(spec);
-      if (!text) return tl::unexpected(name + ".svg: " + text.error());
-      stored =
-          sink(name + ".svg", {reinterpret_cast<const std::uint8_t*>(text->data()), text->size()});
-    }
-    if (!stored) return tl::unexpected(stored.error());
-  }
-  return {};
-}
-
-tl::expected<std::string, std::string> Plotter::svg(const PlotSpec& spec) const {
-  // MathGL writes SVG only to a file: a private temp file, read back and removed. The name must
-  // end in ".svg": MathGL gzips when it ends in 'z'. Its SVG writer is not thread-safe (it sets
-  // the process's LC_NUMERIC; two threads writing at once gave empty files): one at a time.
-  static std::mutex one_at_a_time;
-  std::lock_guard lock(one_at_a_time);
-  char path[] = "/tmp/boomsim-figure-XXXXXX.svg";
-  const int fd = mkstemps(path, 4);
-  if (fd < 0) return tl::unexpected(std::string("cannot create a temp file for the SVG"));
-  close(fd);
-  graph_->WriteSVG(path, spec.title.c_str());
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  std::remove(path);
-  std::string svg = text.str();
-  const std::size_t open = svg.find("<svg");
-  const std::size_t open_end = open == std::string::npos ? open : svg.find('>', open);
-  if (open_end == std::string::npos) return tl::unexpected(std::string("MathGL wrote no SVG"));
-  // The creation date would make every file differ; the labels go in as <title> and <desc>,
-  // since MathGL draws text as glyph outlines.
-  if (std::size_t date = svg.find("<!--CreationDate:"); date != std::string::npos) {
-    svg.erase(date, svg.find("-->", date) + 3 - date);
-  }
-  const std::size_t insert_at = svg.find('>', svg.find("<svg")) + 1;
-  std::string meta = "\n<title>" + escape_xml(spec.title) +
-                     "</title>\n<desc>x: " + escape_xml(spec.x.label) +
-                     "; y: " + escape_xml(spec.y.label);
-  for (const Curve& c : spec.curves) {
-    if (!c.label.empty()) meta += "; curve: " + escape_xml(c.label);
-  }
-  svg.insert(insert_at, meta + "</desc>");
-  return svg;
 }
 
 }  // namespace boomsim::render

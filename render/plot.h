@@ -72,7 +72,10 @@ struct PlotSpec {
 // Draws figures one after another on one MathGL graph (the font is loaded once).
 class Plotter {
  public:
-  explicit Plotter(const Canvas& canvas);
+  // `png`: it will store PNGs (their encoder starts loading now, and has loaded when it is gone).
+  explicit Plotter(const Canvas& canvas, bool png = true);
+  // For a spec's figures: its canvas, PNGs where its formats have them.
+  explicit Plotter(const FigureSpec& spec);
   ~Plotter();
   Plotter(const Plotter&) = delete;
   Plotter& operator=(const Plotter&) = delete;

@@ -1,5 +1,5 @@
-// OpenCV encodes; a pHYs chunk (pixels per metre) is spliced in after IHDR so that a paper's
-// typesetting reads the intended size.
+// OpenCV encodes, linked in (render/png.h); a pHYs chunk (pixels per metre) is spliced in after
+// IHDR so that a paper's typesetting reads the intended size.
 #include "render/png.h"
 
 #include <cmath>
@@ -67,6 +67,10 @@ tl::expected<std::vector<std::uint8_t>, std::string> encode_png(const std::uint8
   encoded.insert(encoded.begin() + kIhdrEnd, chunk.begin(), chunk.end());
   return encoded;
 }
+
+// Linked in: the encoder is here already.
+void prepare_png_encoder() {}
+void finish_png_encoder() {}
 
 int png_dpi(const std::vector<std::uint8_t>& png) {
   std::size_t at = kSignature;

@@ -1,4 +1,8 @@
 // PNG encoding through OpenCV, with the physical resolution (pHYs chunk) that OpenCV omits.
+// Two builds of this one interface: boomsim_png (png.cc) encodes in the process that links it
+// (tests, benchmarks, the video module); the figures' module, boomsim-render.so, forwards to
+// boomsim-png.so beside it (render/module.cc), so that OpenCV's image codecs and their closure
+// (90 shared objects, 65-85 ms to load) load on a thread of their own while the figures draw.
 #pragma once
 
 #include <cstdint>
@@ -13,6 +17,13 @@ namespace boomsim::render {
 tl::expected<std::vector<std::uint8_t>, std::string> encode_png(const std::uint8_t* rgb, int width,
                                                                 int height, int dpi,
                                                                 int compression = 1);
+
+// Readies encode_png for the figures to come: where the encoder is a module, starts its load on
+// a thread of its own (once; later calls do nothing); linked in, there is nothing to do.
+void prepare_png_encoder();
+// Returns once a load that prepare_png_encoder started has ended (at once where none was): what
+// drew a PNG waits for it before it returns, so that no loader runs when a caller forks.
+void finish_png_encoder();
 
 // The dpi recorded in a PNG's pHYs chunk, or 0 where there is none.
 int png_dpi(const std::vector<std::uint8_t>& png);

@@ -41,7 +41,8 @@ void add_tube(std::vector<Vertex>& out, const Vector2d& a, const Vector2d& b, do
   const Vector2d axis = b - a;
   if (!(axis.norm() > 1e-9)) return;
   const Vector2d u = axis.normalized();
-  const Vector3f across(static_cast<float>(-u.y()), static_cast<float>(u.x()), 0), out_of_plane(0, 0, 1);
+  const Vector3f across(static_cast<float>(-u.y()), static_cast<float>(u.x()), 0),
+      out_of_plane(0, 0, 1);
   const Vector3f along = to3(u), pa = to3(a, z), pb = to3(b, z);
   const float r = static_cast<float>(radius);
   const auto radial = [&](int k) {

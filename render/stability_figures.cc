@@ -55,7 +55,7 @@ tl::expected<std::vector<DrawnFigure>, std::string> draw_stability_figures(
     const StabilityFigureData& data, const FigureSink& sink) {
   if (!data.study || data.study->cases.empty() || data.study->cases.front().points.empty())
     return tl::unexpected(std::string("no load case to draw"));
-  Plotter plotter(data.spec.canvas);
+  Plotter plotter(data.spec);
   const PlotSpec plot = margin_plot(data);
   std::vector<DrawnFigure> drawn = {{"stability_margin", plotter.draw(plot)}};
   if (auto stored = plotter.store(plot, "stability_margin", data.spec.formats, sink); !stored)

@@ -235,7 +235,7 @@ tl::expected<std::vector<DrawnFigure>, std::string> draw_study_figures(const Stu
         plots.push_back({study_figure_slug(metric + "_vs_" + d.keys[k]), against(d, m, k, false)});
     }
   }
-  Plotter plotter(d.spec.canvas);  // one drawing context for all of the report's figures
+  Plotter plotter(d.spec);  // one drawing context for all of the report's figures
   std::vector<DrawnFigure> drawn;
   for (const auto& [name, plot] : plots) {
     DrawnFigure figure{name, plotter.draw(plot)};

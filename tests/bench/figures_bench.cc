@@ -1,14 +1,17 @@
 // The six paper figures (PNG and SVG, 1600x1000 at 200 dpi) as `boomsim run` and `boomsim
 // figures` draw them, whole and by part:
 //   load     the render module's first load in a fresh process (this program as its own child
-//            with --load: dlopen of the module and its libraries' closure, their relocations)
+//            with --load: dlopen of the module and its libraries' closure, their relocations),
+//            then the PNG module's (OpenCV's image codecs), which a drawing overlaps
 //   draw     draw_figures through the module: PNG and SVG, PNG only, SVG only
 //   png      PNG only at each zlib level: the time (the drawing is the same at every level, so
 //            the differences are the encoding's) and the bytes
-//   process  `boomsim figures RUN --sets paper --formats png,svg` whole: wall and CPU time,
-//            and the same six drawn by tests/bench/paper_figures_matplotlib.py (pandas and
-//            matplotlib, the peer a user would write) from the same trajectory.csv
+//   process  `boomsim figures RUN --sets paper --formats png,svg` whole: wall and CPU time, on
+//            every core this process may use and on one, and the same six drawn by
+//            tests/bench/paper_figures_matplotlib.py (pandas and matplotlib, the peer a user
+//            would write, which draws on one core) from the same trajectory.csv
 // Usage: figures_bench [ROUNDS]   (medians of ROUNDS, default 7)
+#include <sched.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -94,27 +97,32 @@ std::pair<double, double> run_boomsim(std::vector<std::string> args) {
 
 int main(int argc, char** argv) {
   if (argc > 1 && std::strcmp(argv[1], "--load") == 0) {
-    const auto t0 = Clock::now();
-    module_or_exit();
+    auto t0 = Clock::now();
+    const render::RenderModule& module = module_or_exit();
+    std::printf("%.3f\n", ms_since(t0));
+    t0 = Clock::now();
+    module.ready_png_encoder();
     std::printf("%.3f\n", ms_since(t0));
     return 0;
   }
   const int rounds = argc > 1 ? std::max(1, std::atoi(argv[1])) : 7;
 
   // load: this program again, for a process that has loaded nothing of the module.
-  std::vector<double> loads;
+  std::vector<double> loads, png_loads;
   const fs::path folder = fs::temp_directory_path() / ("figures_bench." + std::to_string(getpid()));
   fs::create_directories(folder);
   for (int i = 0; i < rounds; ++i) {
     testing::wait_child(testing::start_child("/proc/self/exe", {"--load"}, {{}, folder / "load"}));
     std::FILE* f = std::fopen((folder / "load").c_str(), "r");
-    double ms = 0;
-    if (!f || std::fscanf(f, "%lf", &ms) != 1) return 1;
+    double ms = 0, png_ms = 0;
+    if (!f || std::fscanf(f, "%lf %lf", &ms, &png_ms) != 2) return 1;
     std::fclose(f);
     loads.push_back(ms);
+    png_loads.push_back(png_ms);
   }
   std::printf("the six paper figures, 1600x1000 at 200 dpi, medians of %d:\n", rounds);
   std::printf("  load the render module (fresh process)   %7.1f ms\n", median(loads));
+  std::printf("  then the PNG module (a drawing overlaps) %7.1f ms\n", median(png_loads));
 
   const render::RenderModule& module = module_or_exit();
   const sim::Trajectory trajectory = *sim::simulate(sim::Scenario{});
@@ -138,18 +146,39 @@ int main(int argc, char** argv) {
   }
 
   run_boomsim({"run", "--out", (folder / "run").string(), "--only", "csv", "--force"});
-  std::vector<double> wall, cpu;
+  // Every core this process may use, then one (the drawing's threads follow the affinity),
+  // alternated so that a change in the machine's speed falls on both alike.
+  std::vector<double> wall, cpu, one_wall, one_cpu;
+  cpu_set_t all_cores, one_core;
+  sched_getaffinity(0, sizeof all_cores, &all_cores);
+  CPU_ZERO(&one_core);
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (CPU_ISSET(c, &all_cores)) {
+      CPU_SET(c, &one_core);
+      break;
+    }
+  }
+  const std::vector<std::string> figures = {"figures",   (folder / "run").string(),
+                                            "--out",     (folder / "figures").string(),
+                                            "--sets",    "paper",
+                                            "--formats", "png,svg",
+                                            "--force"};
   for (int i = 0; i < rounds; ++i) {
-    const auto [w, c] =
-        run_boomsim({"figures", (folder / "run").string(), "--out", (folder / "figures").string(),
-                     "--sets", "paper", "--formats", "png,svg", "--force"});
+    const auto [w, c] = run_boomsim(figures);
     wall.push_back(w);
     cpu.push_back(c);
+    sched_setaffinity(0, sizeof one_core, &one_core);  // the child inherits it
+    const auto [w1, c1] = run_boomsim(figures);
+    sched_setaffinity(0, sizeof all_cores, &all_cores);
+    one_wall.push_back(w1);
+    one_cpu.push_back(c1);
   }
   std::printf(
       "  boomsim figures RUN --sets paper --formats png,svg (whole process): %.0f ms wall, "
+      "%.0f ms CPU\n"
+      "    the same on one core:                                          %.0f ms wall, "
       "%.0f ms CPU\n",
-      median(wall), median(cpu));
+      median(wall), median(cpu), median(one_wall), median(one_cpu));
   // The same six from the same trajectory.csv by the script a user would write.
   const std::string script =
       std::string(BOOMSIM_SOURCE_DIR) + "/tests/bench/paper_figures_matplotlib.py";
@@ -172,9 +201,11 @@ int main(int argc, char** argv) {
   if (!peer_wall.empty()) {
     std::printf(
         "  python3 paper_figures_matplotlib.py (whole process): %.0f ms wall, %.0f ms CPU"
-        "\n  boomsim: %.1fx faster in wall time, %.1fx in CPU time\n",
+        "\n  boomsim: %.1fx faster in wall time, %.1fx in CPU time; on one core %.1fx in wall "
+        "time, %.1fx in CPU time\n",
         median(peer_wall), median(peer_cpu), median(peer_wall) / median(wall),
-        median(peer_cpu) / median(cpu));
+        median(peer_cpu) / median(cpu), median(peer_wall) / median(one_wall),
+        median(peer_cpu) / median(one_cpu));
   }
   fs::remove_all(folder);
   return 0;

@@ -1,8 +1,8 @@
 // Runs the real binaries to check the light process: commands that draw nothing never load the
-// drawing stack, a run that draws loads the render module (and the video module only for a
-// video), a missing, broken or foreign module is a clear error naming its path (while CSV runs
-// keep working), and an installed tree (cmake --install into a temp prefix) runs a drawing job
-// with its own assets.
+// drawing stack, a run that draws loads the render module (the PNG module only for PNGs, the
+// video module only for a video), a missing, broken or foreign module is a clear error naming
+// its path (while CSV runs keep working), and an installed tree (cmake --install into a temp
+// prefix) runs a drawing job with its own assets.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -102,21 +102,38 @@ TEST(RenderModule, CommandsThatDrawNothingLoadNoDrawingLibrary) {
   }
 }
 
-TEST(RenderModule, ARunThatDrawsLoadsTheModule) {
-  boomsim::testing::TempFolder dir;
-  std::ofstream(dir.path / "short.toml") << "[simulation]\nduration = 0.5\n[figures]\n"
-                                            "formats = [\"png\"]\nwidth = 400\nheight = 300\n";
+// The shared objects a short run drawing its figures in `format` ("png", "svg") opened; it
+// must succeed and leave fig1 in that format.
+std::string figures_run_objects(const fs::path& dir, const std::string& format) {
+  std::ofstream(dir / "short.toml") << "[simulation]\nduration = 0.5\n[figures]\nformats = [\""
+                                    << format << "\"]\nwidth = 400\nheight = 300\n";
   int code = -1;
   const std::string log = loaded_objects(
-      BOOMSIM_BINARY, {"run", "short.toml", "--only", "figures", "--out", "out"}, dir.path, &code);
+      BOOMSIM_BINARY, {"run", "short.toml", "--only", "figures", "--out", "out"}, dir, &code);
   EXPECT_EQ(code, 0);
+  EXPECT_TRUE(fs::exists(dir / "out" / ("fig1_theta2_tracking." + format)));
   EXPECT_NE(log.find("boomsim-render.so"), std::string::npos);
   EXPECT_NE(log.find("libmgl"), std::string::npos);
-  EXPECT_TRUE(fs::exists(dir.path / "out" / "fig1_theta2_tracking.png"));
+  return log;
+}
+
+TEST(RenderModule, ARunThatDrawsLoadsTheModule) {
+  boomsim::testing::TempFolder dir;
+  const std::string log = figures_run_objects(dir.path, "png");
+  EXPECT_NE(log.find("boomsim-png.so"), std::string::npos);
+  EXPECT_NE(log.find("libopencv_imgcodecs"), std::string::npos);
   // Figures never load the video's stack (boomsim-video.so and its closure).
   for (const char* library : {"boomsim-video.so", "libOSMesa", "libLLVM", "libassimp",
                               "libavformat", "libopencv_videoio"}) {
     EXPECT_EQ(log.find(library), std::string::npos) << "figures loaded " << library;
+  }
+}
+
+TEST(RenderModule, SvgFiguresNeverLoadThePngEncoder) {
+  boomsim::testing::TempFolder dir;
+  const std::string log = figures_run_objects(dir.path, "svg");
+  for (const char* library : {"boomsim-png.so", "libopencv_", "libgdal"}) {
+    EXPECT_EQ(log.find(library), std::string::npos) << "SVG figures loaded " << library;
   }
 }
 
@@ -143,6 +160,16 @@ class LoneBinary : public ::testing::Test {
     fs::copy_file(BOOMSIM_BINARY, bin);
   }
   Result boomsim(const std::vector<std::string>& args) { return run(bin, args, dir.path); }
+  // `r` failed saying that the `what` (`module` beside the binary) is missing, and `why`.
+  void expect_missing(const Result& r, const std::string& what, const char* module,
+                      const std::string& why) {
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("the " + what + " is missing (looked for " +
+                         (bin.parent_path() / module).string()),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find(why), std::string::npos) << r.err;
+  }
 };
 
 TEST_F(LoneBinary, WithoutTheModuleCsvRunsWorkAndDrawingIsAClearError) {
@@ -164,20 +191,29 @@ TEST_F(LoneBinary, WithoutTheModuleCsvRunsWorkAndDrawingIsAClearError) {
   EXPECT_NE(video.err.find("needed for the video"), std::string::npos) << video.err;
 }
 
-TEST_F(LoneBinary, WithoutTheVideoModuleFiguresWorkAndAVideoIsAClearError) {
+TEST_F(LoneBinary, WithoutThePngModuleSvgFiguresWorkAndAPngIsAClearError) {
   fs::copy_file(fs::path(BOOMSIM_BINARY).parent_path() / "boomsim-render.so",
                 bin.parent_path() / "boomsim-render.so");
+  std::ofstream(dir.path / "svg.toml") << "[simulation]\nduration = 0.5\n[figures]\n"
+                                          "formats = [\"svg\"]\nwidth = 400\nheight = 300\n";
+  const Result svg = boomsim({"run", "svg.toml", "--only", "figures", "--out", "svg"});
+  EXPECT_EQ(svg.exit_code, 0) << svg.err;
+  EXPECT_TRUE(fs::exists(dir.path / "svg" / "fig1_theta2_tracking.svg"));
+
+  expect_missing(boomsim({"run", "--only", "figures", "--out", "png"}), "PNG module",
+                 "boomsim-png.so", "SVG ones work without it");
+  EXPECT_FALSE(fs::exists(dir.path / "png" / "fig1_theta2_tracking.png"));
+}
+
+TEST_F(LoneBinary, WithoutTheVideoModuleFiguresWorkAndAVideoIsAClearError) {
+  for (const char* module : {"boomsim-render.so", "boomsim-png.so"})
+    fs::copy_file(fs::path(BOOMSIM_BINARY).parent_path() / module, bin.parent_path() / module);
   const Result figures = boomsim({"run", "--only", "figures", "--out", "figures"});
   EXPECT_EQ(figures.exit_code, 0) << figures.err;
   EXPECT_TRUE(fs::exists(dir.path / "figures" / "fig1_theta2_tracking.png"));
 
-  const Result video = boomsim({"run", "--only", "video", "--out", "video"});
-  EXPECT_EQ(video.exit_code, 1);
-  EXPECT_NE(video.err.find("the video module is missing (looked for " +
-                           (bin.parent_path() / "boomsim-video.so").string()),
-            std::string::npos)
-      << video.err;
-  EXPECT_NE(video.err.find("needed for the video"), std::string::npos) << video.err;
+  expect_missing(boomsim({"run", "--only", "video", "--out", "video"}), "video module",
+                 "boomsim-video.so", "needed for the video");
   EXPECT_FALSE(fs::exists(dir.path / "video")) << "nothing is written before the module loads";
 }
 

@@ -177,7 +177,8 @@ class Package : public ::testing::Test {
     ASSERT_EQ(files.code, 0) << files.all();
     for (const char* path :
          {"./usr/bin/boomsim", "./usr/bin/boomsimd", "./usr/lib/boomsim/boomsim-render.so",
-          "./usr/lib/boomsim/boomsim-video.so", "./usr/share/boomsim/assets/meshes/truck.obj",
+          "./usr/lib/boomsim/boomsim-png.so", "./usr/lib/boomsim/boomsim-video.so",
+          "./usr/share/boomsim/assets/meshes/truck.obj",
           "./usr/share/boomsim/assets/jobs/paper.toml", "./usr/share/man/man1/boomsim.1.gz",
           "./usr/share/man/man8/boomsimd.8.gz", "./usr/share/doc/boomsim/copyright",
           "./usr/share/doc/boomsim/changelog.gz", "./lib/systemd/system/boomsimd.service",
