@@ -1,9 +1,9 @@
 // boomsim: the command-line entry point.
 #include "server/cli/cli.h"
-#include "server/cli/huge_pages.h"
+#include "server/cli/drawing_memory.h"
 
 int main(int argc, char** argv) {
   // Before anything else (and before any thread): a command that draws may start again here.
-  boomsim::server::restart_with_huge_pages(argc, argv);
+  boomsim::server::restart_for_drawing(argc, argv);
   return boomsim::server::run_cli(argc, argv);
 }

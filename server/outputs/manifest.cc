@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <fstream>
 #include <numbers>
@@ -192,6 +193,11 @@ json manifest_header(const RunRecord& run) {
       {"envelope", envelope_record(run.envelope)},
       {"warnings", warnings_json(run.warnings)},
       {"host", host},
+      // The malloc settings the run had (the drawing commands set them: server/cli/
+      // drawing_memory.h); null where none.
+      {"glibc_tunables", std::getenv("GLIBC_TUNABLES")
+                             ? nlohmann::json(std::getenv("GLIBC_TUNABLES"))
+                             : nlohmann::json(nullptr)},
       {"started", iso_utc(run.started)},
       {"finished", iso_utc(run.finished)},
       {"wall_seconds", {{"stages", stages}, {"total", total}}},

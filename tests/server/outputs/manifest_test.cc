@@ -52,9 +52,9 @@ TEST(Manifest, TheHeaderRecordsTheJobsFrequencies) {
   std::vector<std::string> keys;
   for (auto it = header.begin(); it != header.end(); ++it) keys.push_back(it.key());
   EXPECT_EQ(keys, (std::vector<std::string>{"boomsim", "controller_plugin", "ended", "envelope",
-                                            "finished", "frequencies", "host", "job", "libraries",
-                                            "shaper", "solver", "started", "video", "wall_seconds",
-                                            "warnings"}));
+                                            "finished", "frequencies", "glibc_tunables", "host", "job",
+                                            "libraries", "shaper", "solver", "started", "video",
+                                            "wall_seconds", "warnings"}));
   EXPECT_TRUE(header["controller_plugin"].is_null());  // a built-in law (plugin_cli_test: one)
   EXPECT_EQ(header["frequencies"], frequencies_json(job.scenario));
   EXPECT_TRUE(header["frequencies"]["cantilever"]["applies"].get<bool>());
