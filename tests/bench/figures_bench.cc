@@ -9,7 +9,8 @@
 //   process  `boomsim figures RUN --sets paper --formats png,svg` whole: wall and CPU time, on
 //            every core this process may use and on one, and the same six drawn by
 //            tests/bench/paper_figures_matplotlib.py (pandas and matplotlib, the peer a user
-//            would write, which draws on one core) from the same trajectory.csv
+//            would write, which draws on one core) from the same trajectory.csv, the three
+//            one after another in each round
 // Usage: figures_bench [ROUNDS]   (medians of ROUNDS, default 7)
 #include <sched.h>
 #include <sys/resource.h>
@@ -22,6 +23,7 @@
 #include <cstring>
 #include <filesystem>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "render/module.h"
@@ -93,6 +95,67 @@ std::pair<double, double> run_boomsim(std::vector<std::string> args) {
   return {ms_since(t0), cpu_ms(usage)};
 }
 
+// `boomsim figures` of the paper figures on every core this process may use and on one (the
+// drawing's threads follow the affinity), and the matplotlib script that draws the same six from
+// the same trajectory.csv, one after another in each round, so that a change in the machine's
+// speed falls on all three alike: their medians, and the medians of each round's ratios.
+void whole_processes(const fs::path& folder, int rounds) {
+  cpu_set_t all_cores, one_core;
+  sched_getaffinity(0, sizeof all_cores, &all_cores);
+  CPU_ZERO(&one_core);
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (CPU_ISSET(c, &all_cores)) {
+      CPU_SET(c, &one_core);
+      break;
+    }
+  }
+  const std::vector<std::string> figures = {"figures",   (folder / "run").string(),
+                                            "--out",     (folder / "figures").string(),
+                                            "--sets",    "paper",
+                                            "--formats", "png,svg",
+                                            "--force"};
+  const std::string script =
+      std::string(BOOMSIM_SOURCE_DIR) + "/tests/bench/paper_figures_matplotlib.py";
+  // [0] every core, [1] one core, [2] matplotlib; ratios: matplotlib's over each.
+  std::vector<double> wall[3], cpu[3], wall_ratio[2], cpu_ratio[2];
+  for (int i = 0; i < rounds; ++i) {
+    const auto [w, c] = run_boomsim(figures);
+    sched_setaffinity(0, sizeof one_core, &one_core);  // the child inherits it
+    const auto [w1, c1] = run_boomsim(figures);
+    sched_setaffinity(0, sizeof all_cores, &all_cores);
+    const auto t0 = Clock::now();
+    rusage usage{};
+    const int code = testing::wait_child(
+        testing::start_child("/usr/bin/python3",
+                             {script, (folder / "run").string(), (folder / "matplotlib").string()},
+                             {{}, "/dev/null", "/dev/null", "MPLBACKEND=Agg"}),
+        &usage);
+    if (code != 0) {
+      std::printf("  (the matplotlib script exited %d: is python3-matplotlib installed?)\n", code);
+      return;
+    }
+    const double pw = ms_since(t0), pc = cpu_ms(usage);
+    for (auto [k, ww, cc] : {std::tuple{0, w, c}, std::tuple{1, w1, c1}}) {
+      wall[k].push_back(ww);
+      cpu[k].push_back(cc);
+      wall_ratio[k].push_back(pw / ww);
+      cpu_ratio[k].push_back(pc / cc);
+    }
+    wall[2].push_back(pw);
+    cpu[2].push_back(pc);
+  }
+  std::printf(
+      "  whole processes, one after another in each round (medians):\n"
+      "    boomsim figures RUN --sets paper --formats png,svg  %5.0f ms wall, %5.0f ms CPU\n"
+      "    the same on one core                                %5.0f ms wall, %5.0f ms CPU\n"
+      "    python3 paper_figures_matplotlib.py (one core)      %5.0f ms wall, %5.0f ms CPU\n"
+      "  boomsim faster than matplotlib (medians of the rounds' ratios): %.1fx in wall time, "
+      "%.1fx in CPU time; on one core %.1fx in wall time, %.1fx in CPU time\n",
+      median(wall[0]), median(cpu[0]), median(wall[1]), median(cpu[1]), median(wall[2]),
+      median(cpu[2]), median(wall_ratio[0]), median(cpu_ratio[0]), median(wall_ratio[1]),
+      median(cpu_ratio[1]));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -112,7 +175,8 @@ int main(int argc, char** argv) {
   const fs::path folder = fs::temp_directory_path() / ("figures_bench." + std::to_string(getpid()));
   fs::create_directories(folder);
   for (int i = 0; i < rounds; ++i) {
-    testing::wait_child(testing::start_child("/proc/self/exe", {"--load"}, {{}, folder / "load"}));
+    testing::wait_child(
+        testing::start_child("/proc/self/exe", {"--load"}, {{}, folder / "load", "/dev/null", {}}));
     std::FILE* f = std::fopen((folder / "load").c_str(), "r");
     double ms = 0, png_ms = 0;
     if (!f || std::fscanf(f, "%lf %lf", &ms, &png_ms) != 2) return 1;
@@ -146,67 +210,7 @@ int main(int argc, char** argv) {
   }
 
   run_boomsim({"run", "--out", (folder / "run").string(), "--only", "csv", "--force"});
-  // Every core this process may use, then one (the drawing's threads follow the affinity),
-  // alternated so that a change in the machine's speed falls on both alike.
-  std::vector<double> wall, cpu, one_wall, one_cpu;
-  cpu_set_t all_cores, one_core;
-  sched_getaffinity(0, sizeof all_cores, &all_cores);
-  CPU_ZERO(&one_core);
-  for (int c = 0; c < CPU_SETSIZE; ++c) {
-    if (CPU_ISSET(c, &all_cores)) {
-      CPU_SET(c, &one_core);
-      break;
-    }
-  }
-  const std::vector<std::string> figures = {"figures",   (folder / "run").string(),
-                                            "--out",     (folder / "figures").string(),
-                                            "--sets",    "paper",
-                                            "--formats", "png,svg",
-                                            "--force"};
-  for (int i = 0; i < rounds; ++i) {
-    const auto [w, c] = run_boomsim(figures);
-    wall.push_back(w);
-    cpu.push_back(c);
-    sched_setaffinity(0, sizeof one_core, &one_core);  // the child inherits it
-    const auto [w1, c1] = run_boomsim(figures);
-    sched_setaffinity(0, sizeof all_cores, &all_cores);
-    one_wall.push_back(w1);
-    one_cpu.push_back(c1);
-  }
-  std::printf(
-      "  boomsim figures RUN --sets paper --formats png,svg (whole process): %.0f ms wall, "
-      "%.0f ms CPU\n"
-      "    the same on one core:                                          %.0f ms wall, "
-      "%.0f ms CPU\n",
-      median(wall), median(cpu), median(one_wall), median(one_cpu));
-  // The same six from the same trajectory.csv by the script a user would write.
-  const std::string script =
-      std::string(BOOMSIM_SOURCE_DIR) + "/tests/bench/paper_figures_matplotlib.py";
-  std::vector<double> peer_wall, peer_cpu;
-  for (int i = 0; i < rounds; ++i) {
-    const auto t0 = Clock::now();
-    rusage usage{};
-    const int code = testing::wait_child(
-        testing::start_child("/usr/bin/python3",
-                             {script, (folder / "run").string(), (folder / "matplotlib").string()},
-                             {{}, "/dev/null", "/dev/null", "MPLBACKEND=Agg"}),
-        &usage);
-    if (code != 0) {
-      std::printf("  (the matplotlib script exited %d: is python3-matplotlib installed?)\n", code);
-      break;
-    }
-    peer_wall.push_back(ms_since(t0));
-    peer_cpu.push_back(cpu_ms(usage));
-  }
-  if (!peer_wall.empty()) {
-    std::printf(
-        "  python3 paper_figures_matplotlib.py (whole process): %.0f ms wall, %.0f ms CPU"
-        "\n  boomsim: %.1fx faster in wall time, %.1fx in CPU time; on one core %.1fx in wall "
-        "time, %.1fx in CPU time\n",
-        median(peer_wall), median(peer_cpu), median(peer_wall) / median(wall),
-        median(peer_cpu) / median(cpu), median(peer_wall) / median(one_wall),
-        median(peer_cpu) / median(one_cpu));
-  }
+  whole_processes(folder, rounds);
   fs::remove_all(folder);
   return 0;
 }
