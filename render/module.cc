@@ -64,13 +64,15 @@ tl::expected<const VideoModule*, std::string> open_video_module(const std::strin
   return open_module<VideoModule>(path, kVideoModuleSymbol, "video module", needed_by);
 }
 
+std::string missing_png_module(const fs::path& path) {
+  return "the PNG module is missing (looked for " + path.string() +
+         "); it is needed for PNG figures, while SVG ones work without it";
+}
+
 tl::expected<const PngModule*, std::string> open_png_module() {
   const fs::path path = beside_this_module(kPngModuleFile);
   std::error_code ec;
-  if (!fs::exists(path, ec)) {
-    return tl::unexpected("the PNG module is missing (looked for " + path.string() +
-                          "); it is needed for PNG figures, while SVG ones work without it");
-  }
+  if (!fs::exists(path, ec)) return tl::unexpected(missing_png_module(path));
   return open_module<PngModule>(path, kPngModuleSymbol, "PNG module", "PNG figures");
 }
 
@@ -88,9 +90,19 @@ tl::expected<void, std::string> load_video(const std::string& needed_by) {
   return {};
 }
 
-void ready_png() {
+tl::expected<void, std::string> start_png() {
+  const fs::path path = beside_this_module(kPngModuleFile);
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return tl::unexpected(missing_png_module(path));
   prepare_png_encoder();
-  finish_png_encoder();
+  return {};
+}
+
+tl::expected<void, std::string> ready_png() {
+  prepare_png_encoder();
+  const auto& module = png_module.get();
+  if (!module) return tl::unexpected(module.error());
+  return {};
 }
 
 tl::expected<VideoResult, std::string> video(const boomsim::sim::Trajectory& trajectory,
@@ -107,7 +119,13 @@ namespace boomsim::render {
 
 void prepare_png_encoder() {
   std::call_once(png_once, [] {
-    png_module = std::async(std::launch::async, open_png_module).share();
+    try {
+      png_module = std::async(std::launch::async, open_png_module).share();
+    } catch (const std::system_error&) {  // no thread to be had: loaded here, now
+      std::promise<tl::expected<const PngModule*, std::string>> loaded;
+      loaded.set_value(open_png_module());
+      png_module = loaded.get_future().share();
+    }
     png_started.store(true, std::memory_order_release);
   });
 }
@@ -135,6 +153,7 @@ extern "C" __attribute__((visibility("default"))) const RenderModule* boomsim_re
                                    bode,
                                    stability,
                                    load_video,
+                                   start_png,
                                    ready_png,
                                    video};
   return &module;

@@ -3,7 +3,7 @@
 // CSV-only runs stay small and start fast. The module is `boomsim-render.so`, found relative to
 // the running executable: beside it (the build tree) or in ../lib/boomsim/ (an installed tree).
 // It draws the figures (MathGL). Their PNG encoder (OpenCV's image codecs: 90 shared objects,
-// 65-85 ms to load) is `boomsim-png.so` beside it, loaded on a thread of its own while the first
+// 65-130 ms to load) is `boomsim-png.so` beside it, loaded on a thread of its own while the first
 // figures draw; the video's stack (OSMesa and LLVM, assimp, OpenCV's videoio, libavformat: about
 // 100 more shared objects, 100 ms of CPU to load) is `boomsim-video.so`, loaded only for a video.
 #pragma once
@@ -53,10 +53,14 @@ struct RenderModule {
   // is an error before anything is written. `needed_by` as load_render_module's.
   tl::expected<void, std::string> (*load_video)(const std::string& needed_by);
 
-  // Loads the PNG module now and waits for it (once): figures otherwise start its load on a
-  // thread of their own and wait for it before they return. Callers that may fork while another
-  // of their threads draws (a study's plug-in variants from Python) call it before any thread.
-  void (*ready_png_encoder)();
+  // The PNG module: figures start its load on a thread of its own as their first graph is made,
+  // and wait for it before they return. start_png_encoder starts it sooner (a run, before its
+  // simulation: the load goes on beside it), an error at once where the module is missing;
+  // ready_png_encoder loads it now and waits for it, its error where it cannot be loaded
+  // (callers that may fork while another of their threads draws, a study's plug-in variants
+  // from Python, call it before any thread).
+  tl::expected<void, std::string> (*start_png_encoder)();
+  tl::expected<void, std::string> (*ready_png_encoder)();
 
   // Renders and encodes the video of `trajectory` into `mp4` (see render/video.h), through the
   // video module (loaded here if load_video was not called).

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <mutex>
 #include <sstream>
+#include <string>
 
 #include <mgl2/mgl.h>
 
@@ -19,6 +20,11 @@ tl::expected<std::vector<std::uint8_t>, std::string> Plotter::png() const {
   // MathGL's own picture, not a copy of it (the pointer holds until the next drawing).
   const unsigned char* rgb = graph_->GetRGB();
   if (!rgb) return tl::unexpected(std::string("MathGL gave no picture"));
+  if (graph_->GetWidth() != canvas_.width || graph_->GetHeight() != canvas_.height) {
+    return tl::unexpected("MathGL's picture is " + std::to_string(graph_->GetWidth()) + "x" +
+                          std::to_string(graph_->GetHeight()) + ", not the canvas's " +
+                          std::to_string(canvas_.width) + "x" + std::to_string(canvas_.height));
+  }
   return encode_png(rgb, canvas_.width, canvas_.height, canvas_.dpi, canvas_.png_compression);
 }
 

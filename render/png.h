@@ -2,7 +2,7 @@
 // Two builds of this one interface: boomsim_png (png.cc) encodes in the process that links it
 // (tests, benchmarks, the video module); the figures' module, boomsim-render.so, forwards to
 // boomsim-png.so beside it (render/module.cc), so that OpenCV's image codecs and their closure
-// (90 shared objects, 65-85 ms to load) load on a thread of their own while the figures draw.
+// (90 shared objects, 65-130 ms to load) load on a thread of their own while the figures draw.
 #pragma once
 
 #include <cstdint>

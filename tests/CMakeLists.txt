@@ -162,7 +162,7 @@ boomsim_test(trajectory_csv_test server/outputs/trajectory_csv_test.cc LINK boom
 boomsim_test(trajectory_csv_derived_test server/outputs/trajectory_csv_derived_test.cc LINK boomsim_outputs)
 boomsim_test(csv_metadata_test server/outputs/csv_metadata_test.cc LINK boomsim_outputs)
 boomsim_test(cli_test integration/cli_test.cc LINK boomsim_base)
-boomsim_test(drawing_memory_test server/cli/drawing_memory_test.cc LINK boomsim_cli)
+boomsim_test(drawing_memory_test server/base/drawing_memory_test.cc LINK boomsim_base)
 add_dependencies(drawing_memory_test boomsim boomsim_render_module)
 add_dependencies(cli_test boomsim boomsim_render_module)
 target_compile_definitions(cli_test PRIVATE BOOMSIM_PROJECT_VERSION="${PROJECT_VERSION}")

@@ -2,6 +2,8 @@
 add_library(boomsim_base
   atomic_file.cc
   command_line.cc
+  drawing_memory.cc
+  self_exec.cc
   text.cc
 )
 target_include_directories(boomsim_base PUBLIC ${PROJECT_SOURCE_DIR})

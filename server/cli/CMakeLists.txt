@@ -7,7 +7,6 @@ add_library(boomsim_cli
   linear_cli.cc
   stability_cli.cc
   spool_commands.cc
-  drawing_memory.cc
 )
 target_link_libraries(boomsim_cli
   PUBLIC boomsim_study boomsim_run boomsim_outputs boomsim_spool boomsim_job boomsim_base

@@ -1,6 +1,6 @@
 // boomsim: the command-line entry point.
+#include "server/base/drawing_memory.h"
 #include "server/cli/cli.h"
-#include "server/cli/drawing_memory.h"
 
 int main(int argc, char** argv) {
   // Before anything else (and before any thread): a command that draws may start again here.

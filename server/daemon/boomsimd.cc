@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "server/base/self_exec.h"
 #include "server/daemon/daemon.h"
 #include "sim/guarded.h"
 
@@ -19,7 +20,7 @@ int main(int argc, char** argv) {
   sigprocmask(SIG_BLOCK, nullptr, &current);
   if (!sigismember(&current, SIGCHLD) || !sigismember(&current, SIGTERM)) {
     sigprocmask(SIG_BLOCK, &daemon_signals, nullptr);
-    execv("/proc/self/exe", argv);
+    boomsim::server::exec_self(argv);
     std::fprintf(stderr, "boomsimd: cannot restart itself with signals blocked: %s\n",
                  std::strerror(errno));
     return 1;

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <ctime>
 #include <fstream>
 #include <numbers>
@@ -16,6 +15,7 @@
 #include <Eigen/Core>
 #include <opencv2/core/version.hpp>
 
+#include "server/base/drawing_memory.h"
 #include "server/outputs/envelope.h"
 #include "server/outputs/frequencies.h"
 #include "server/outputs/warnings_report.h"
@@ -193,11 +193,10 @@ json manifest_header(const RunRecord& run) {
       {"envelope", envelope_record(run.envelope)},
       {"warnings", warnings_json(run.warnings)},
       {"host", host},
-      // The malloc settings the run had (the drawing commands set them: server/cli/
+      // The malloc settings the run had (the drawing commands set them: server/base/
       // drawing_memory.h); null where none.
-      {"glibc_tunables", std::getenv("GLIBC_TUNABLES")
-                             ? nlohmann::json(std::getenv("GLIBC_TUNABLES"))
-                             : nlohmann::json(nullptr)},
+      {"glibc_tunables", glibc_tunables_in_effect() ? nlohmann::json(*glibc_tunables_in_effect())
+                                                    : nlohmann::json(nullptr)},
       {"started", iso_utc(run.started)},
       {"finished", iso_utc(run.finished)},
       {"wall_seconds", {{"stages", stages}, {"total", total}}},

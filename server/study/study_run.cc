@@ -119,7 +119,9 @@ tl::expected<const render::RenderModule*, std::string> variant_modules(
   if (!loaded) return tl::unexpected(loaded.error());
   // Before the workers start: no PNG encoder's load runs on a thread of its own while a worker
   // forks a plug-in variant (the Python package forks).
-  if (outputs.has(Output::figures)) (*loaded)->ready_png_encoder();
+  if (outputs.has(Output::figures)) {
+    if (auto png = (*loaded)->ready_png_encoder(); !png) return tl::unexpected(png.error());
+  }
   if (outputs.has(Output::video)) {
     if (auto video = (*loaded)->load_video(video_needed_by); !video)
       return tl::unexpected(video.error());

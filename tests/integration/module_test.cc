@@ -202,7 +202,8 @@ TEST_F(LoneBinary, WithoutThePngModuleSvgFiguresWorkAndAPngIsAClearError) {
 
   expect_missing(boomsim({"run", "--only", "figures", "--out", "png"}), "PNG module",
                  "boomsim-png.so", "SVG ones work without it");
-  EXPECT_FALSE(fs::exists(dir.path / "png" / "fig1_theta2_tracking.png"));
+  EXPECT_FALSE(fs::exists(dir.path / "png"))
+      << "nothing is written: the run stops before it simulates";
 }
 
 TEST_F(LoneBinary, WithoutTheVideoModuleFiguresWorkAndAVideoIsAClearError) {
