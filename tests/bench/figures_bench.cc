@@ -9,8 +9,8 @@
 //   process  `boomsim figures RUN --sets paper --formats png,svg` whole: wall and CPU time, on
 //            every core this process may use and on one, and the same six drawn by
 //            tests/bench/paper_figures_matplotlib.py (pandas and matplotlib, the peer a user
-//            would write, which draws on one core) from the same trajectory.csv, the three
-//            one after another in each round
+//            would write, which draws on one core) from the same trajectory.csv, one after
+//            another in each round, each twice in a row (cold: right after the other; warm)
 // Usage: figures_bench [ROUNDS]   (medians of ROUNDS, default 7)
 #include <sched.h>
 #include <sys/resource.h>
@@ -22,8 +22,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <string>
-#include <tuple>
 #include <vector>
 
 #include "render/module.h"
@@ -98,7 +98,11 @@ std::pair<double, double> run_boomsim(std::vector<std::string> args) {
 // `boomsim figures` of the paper figures on every core this process may use and on one (the
 // drawing's threads follow the affinity), and the matplotlib script that draws the same six from
 // the same trajectory.csv, one after another in each round, so that a change in the machine's
-// speed falls on all three alike: their medians, and the medians of each round's ratios.
+// speed falls on all alike. Each program runs twice in a row: the first run comes right after
+// the other program ("cold": this virtual machine hands freed memory back to its host, and the
+// next program to take it pays for that, about 100 ms for boomsim), the second after a run of
+// its own ("warm"). Medians, and the medians of each round's ratios, warm to warm and cold to
+// cold.
 void whole_processes(const fs::path& folder, int rounds) {
   cpu_set_t all_cores, one_core;
   sched_getaffinity(0, sizeof all_cores, &all_cores);
@@ -116,13 +120,7 @@ void whole_processes(const fs::path& folder, int rounds) {
                                             "--force"};
   const std::string script =
       std::string(BOOMSIM_SOURCE_DIR) + "/tests/bench/paper_figures_matplotlib.py";
-  // [0] every core, [1] one core, [2] matplotlib; ratios: matplotlib's over each.
-  std::vector<double> wall[3], cpu[3], wall_ratio[2], cpu_ratio[2];
-  for (int i = 0; i < rounds; ++i) {
-    const auto [w, c] = run_boomsim(figures);
-    sched_setaffinity(0, sizeof one_core, &one_core);  // the child inherits it
-    const auto [w1, c1] = run_boomsim(figures);
-    sched_setaffinity(0, sizeof all_cores, &all_cores);
+  const auto peer = [&]() -> std::optional<std::pair<double, double>> {
     const auto t0 = Clock::now();
     rusage usage{};
     const int code = testing::wait_child(
@@ -132,28 +130,49 @@ void whole_processes(const fs::path& folder, int rounds) {
         &usage);
     if (code != 0) {
       std::printf("  (the matplotlib script exited %d: is python3-matplotlib installed?)\n", code);
-      return;
+      return std::nullopt;
     }
-    const double pw = ms_since(t0), pc = cpu_ms(usage);
-    for (auto [k, ww, cc] : {std::tuple{0, w, c}, std::tuple{1, w1, c1}}) {
-      wall[k].push_back(ww);
-      cpu[k].push_back(cc);
-      wall_ratio[k].push_back(pw / ww);
-      cpu_ratio[k].push_back(pc / cc);
+    return std::pair{ms_since(t0), cpu_ms(usage)};
+  };
+  // Rows: boomsim cold, warm, warm on one core; matplotlib cold, warm.
+  enum { kCold, kWarm, kOneCore, kPeerCold, kPeerWarm, kRows };
+  std::vector<double> wall[kRows], cpu[kRows], wall_ratio[3], cpu_ratio[3];
+  for (int i = 0; i < rounds; ++i) {
+    const auto cold = run_boomsim(figures);
+    const auto warm = run_boomsim(figures);
+    sched_setaffinity(0, sizeof one_core, &one_core);  // the child inherits it
+    const auto one = run_boomsim(figures);
+    sched_setaffinity(0, sizeof all_cores, &all_cores);
+    const auto peer_cold = peer();
+    const auto peer_warm = peer_cold ? peer() : std::nullopt;
+    if (!peer_warm) return;
+    const std::pair<double, double> row[kRows] = {cold, warm, one, *peer_cold, *peer_warm};
+    for (int k = 0; k < kRows; ++k) {
+      wall[k].push_back(row[k].first);
+      cpu[k].push_back(row[k].second);
     }
-    wall[2].push_back(pw);
-    cpu[2].push_back(pc);
+    // matplotlib over boomsim: warm over warm, warm over warm on one core, cold over cold.
+    const std::pair<int, int> ratios[3] = {
+        {kPeerWarm, kWarm}, {kPeerWarm, kOneCore}, {kPeerCold, kCold}};
+    for (int r = 0; r < 3; ++r) {
+      wall_ratio[r].push_back(row[ratios[r].first].first / row[ratios[r].second].first);
+      cpu_ratio[r].push_back(row[ratios[r].first].second / row[ratios[r].second].second);
+    }
+  }
+  const char* names[kRows] = {"boomsim figures RUN --sets paper --formats png,svg, cold",
+                              "the same, warm", "the same, warm, on one core",
+                              "python3 paper_figures_matplotlib.py (one core), cold",
+                              "the same, warm"};
+  std::printf("  whole processes, one after another in each round (medians):\n");
+  for (int k = 0; k < kRows; ++k) {
+    std::printf("    %-54s %5.0f ms wall, %5.0f ms CPU\n", names[k], median(wall[k]),
+                median(cpu[k]));
   }
   std::printf(
-      "  whole processes, one after another in each round (medians):\n"
-      "    boomsim figures RUN --sets paper --formats png,svg  %5.0f ms wall, %5.0f ms CPU\n"
-      "    the same on one core                                %5.0f ms wall, %5.0f ms CPU\n"
-      "    python3 paper_figures_matplotlib.py (one core)      %5.0f ms wall, %5.0f ms CPU\n"
-      "  boomsim faster than matplotlib (medians of the rounds' ratios): %.1fx in wall time, "
-      "%.1fx in CPU time; on one core %.1fx in wall time, %.1fx in CPU time\n",
-      median(wall[0]), median(cpu[0]), median(wall[1]), median(cpu[1]), median(wall[2]),
-      median(cpu[2]), median(wall_ratio[0]), median(cpu_ratio[0]), median(wall_ratio[1]),
-      median(cpu_ratio[1]));
+      "  boomsim faster than matplotlib (medians of the rounds' ratios), warm: %.1fx in wall "
+      "time, %.1fx in CPU time; warm on one core: %.1fx, %.1fx; cold: %.1fx, %.1fx\n",
+      median(wall_ratio[0]), median(cpu_ratio[0]), median(wall_ratio[1]), median(cpu_ratio[1]),
+      median(wall_ratio[2]), median(cpu_ratio[2]));
 }
 
 }  // namespace
