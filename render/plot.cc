@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <mutex>
 #include <optional>
 
 #include <mgl2/mgl.h>
@@ -356,20 +357,23 @@ namespace {
 
 // The graph (MathGL touches all of its 62 MB canvas here), with the PNG encoder's load started
 // first where PNGs will be stored, so that both go on at once.
+// MathGL rasterises with OpenMP, whose idle threads spin (GOMP's default wait policy): half the
+// CPU time of drawing the six paper figures went to that, for no gain in wall time on 2 cores
+// (figures_bench). One thread per drawing thread (an OpenMP setting is the calling thread's;
+// studies draw on several); MathGL's own thread count too. Set before the graph is made: its
+// constructor clears the canvas with OpenMP loops already, and no thread may change MathGL's
+// thread count while another's graph runs one.
 std::unique_ptr<mglGraph> new_graph(const Canvas& canvas, bool png) {
   if (png) prepare_png_encoder();
+  omp_set_num_threads(1);
+  static std::once_flag one_mathgl_thread;
+  std::call_once(one_mathgl_thread, [] { mgl_set_num_thr(1); });
   return std::make_unique<mglGraph>(0, canvas.width, canvas.height);
 }
 
 }  // namespace
 
 Plotter::Plotter(const Canvas& canvas, bool png) : canvas_(canvas), graph_(new_graph(canvas, png)) {
-  // MathGL rasterises with OpenMP, whose idle threads spin (GOMP's default wait policy): half
-  // the CPU time of drawing the six paper figures went to that, for no gain in wall time on 2
-  // cores (figures_bench). One thread per drawing thread (an OpenMP setting is the calling
-  // thread's; studies draw on several); MathGL's own thread count too.
-  omp_set_num_threads(1);
-  mgl_set_num_thr(1);
   graph_->LoadFont("heros");
 }
 

@@ -12,7 +12,6 @@
 //            would write, which draws on one core) from the same trajectory.csv, one after
 //            another in each round, each twice in a row (cold: right after the other; warm)
 // Usage: figures_bench [ROUNDS]   (medians of ROUNDS, default 7)
-#include <sched.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -29,6 +28,7 @@
 #include "render/module.h"
 #include "sim/simulate.h"
 #include "tests/child_process.h"
+#include "tests/one_core.h"
 
 namespace {
 
@@ -104,15 +104,6 @@ std::pair<double, double> run_boomsim(std::vector<std::string> args) {
 // its own ("warm"). Medians, and the medians of each round's ratios, warm to warm and cold to
 // cold.
 void whole_processes(const fs::path& folder, int rounds) {
-  cpu_set_t all_cores, one_core;
-  sched_getaffinity(0, sizeof all_cores, &all_cores);
-  CPU_ZERO(&one_core);
-  for (int c = 0; c < CPU_SETSIZE; ++c) {
-    if (CPU_ISSET(c, &all_cores)) {
-      CPU_SET(c, &one_core);
-      break;
-    }
-  }
   const std::vector<std::string> figures = {"figures",   (folder / "run").string(),
                                             "--out",     (folder / "figures").string(),
                                             "--sets",    "paper",
@@ -140,9 +131,10 @@ void whole_processes(const fs::path& folder, int rounds) {
   for (int i = 0; i < rounds; ++i) {
     const auto cold = run_boomsim(figures);
     const auto warm = run_boomsim(figures);
-    sched_setaffinity(0, sizeof one_core, &one_core);  // the child inherits it
-    const auto one = run_boomsim(figures);
-    sched_setaffinity(0, sizeof all_cores, &all_cores);
+    const auto one = [&] {
+      const testing::OneCore one_core;  // the child inherits it
+      return run_boomsim(figures);
+    }();
     const auto peer_cold = peer();
     const auto peer_warm = peer_cold ? peer() : std::nullopt;
     if (!peer_warm) return;

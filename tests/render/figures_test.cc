@@ -3,8 +3,6 @@
 // one thread or several.
 #include "render/figures.h"
 
-#include <sched.h>
-
 #include <cmath>
 #include <functional>
 #include <map>
@@ -20,6 +18,7 @@
 #include "render/plot.h"
 #include "render/png.h"
 #include "sim/simulate.h"
+#include "tests/one_core.h"
 
 namespace boomsim::render {
 namespace {
@@ -273,18 +272,11 @@ TEST(Figures, RedrawingGivesIdenticalBytes) {
 TEST(Figures, OneThreadOrSeveralDrawIdenticalBytes) {
   FigureSpec spec;
   spec.sets = {"paper", "energy", "modes", "vehicle", "solver"};
-  cpu_set_t all, one;
-  ASSERT_EQ(sched_getaffinity(0, sizeof all, &all), 0);
-  CPU_ZERO(&one);
-  for (int c = 0; c < CPU_SETSIZE; ++c) {
-    if (CPU_ISSET(c, &all)) {
-      CPU_SET(c, &one);
-      break;
-    }
-  }
-  ASSERT_EQ(sched_setaffinity(0, sizeof one, &one), 0);
-  const Drawn alone = draw({{"paper", &paper_trajectory(), 20, 20}}, spec);
-  ASSERT_EQ(sched_setaffinity(0, sizeof all, &all), 0);
+  const Drawn alone = [&] {
+    const testing::OneCore one_core;
+    EXPECT_TRUE(one_core.pinned());
+    return draw({{"paper", &paper_trajectory(), 20, 20}}, spec);
+  }();
   for (int round = 0; round < 3; ++round) {
     const Drawn several = draw({{"paper", &paper_trajectory(), 20, 20}}, spec);
     ASSERT_EQ(several.files.size(), alone.files.size());

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <set>
 #include <string>
 
@@ -17,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/child_process.h"
+#include "tests/one_core.h"
 
 namespace boomsim::server {
 namespace {
@@ -130,6 +132,12 @@ TEST(DrawingMemoryCli, FiguresAreDrawnWithTheSettingsAndComeOutTheSame) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string thp = read_all("/sys/kernel/mm/transparent_hugepage/enabled");
+  // On one core (the children inherit it), so each run draws its figures on one thread: what is
+  // compared is the malloc settings, not two drawing threads' order. (One CI run on 2026-12-18
+  // saw fig3's PNG differ between two of these runs on two cores, from deep inside the image;
+  // 250 runs since, tuned and not, alone and under load, gave identical bytes.)
+  auto one_core = std::make_unique<testing::OneCore>();
+  ASSERT_TRUE(one_core->pinned());
   std::set<std::string> names;
   EXPECT_EQ(draw(dir, "tuned", "", names), *drawing_tunables(nullptr, nullptr, thp));
   EXPECT_TRUE(draw(dir, "plain", "BOOMSIM_TUNE_MALLOC=0", names).is_null());
@@ -138,6 +146,7 @@ TEST(DrawingMemoryCli, FiguresAreDrawnWithTheSettingsAndComeOutTheSame) {
             *drawing_tunables("glibc.malloc.top_pad=0", nullptr, thp));
   // Restarted by its own path: ps shows boomsim, never "exe" (before its exec, the child has
   // this test's name).
+  one_core.reset();
   EXPECT_EQ(names.count("exe"), 0u);
   EXPECT_EQ(names.count("boomsim"), 1u);
   for (const char* name :
