@@ -118,14 +118,13 @@ tl::expected<VideoResult, std::string> video(const boomsim::sim::Trajectory& tra
 namespace boomsim::render {
 
 void prepare_png_encoder() {
+  // Loaded here, in the calling thread, before anything is drawn: CI twice saw a figure's bytes
+  // differ between two processes while the load ran on a thread of its own beside the drawing
+  // (not reproduced here), so the load overlaps nothing.
   std::call_once(png_once, [] {
-    try {
-      png_module = std::async(std::launch::async, open_png_module).share();
-    } catch (const std::system_error&) {  // no thread to be had: loaded here, now
-      std::promise<tl::expected<const PngModule*, std::string>> loaded;
-      loaded.set_value(open_png_module());
-      png_module = loaded.get_future().share();
-    }
+    std::promise<tl::expected<const PngModule*, std::string>> loaded;
+    loaded.set_value(open_png_module());
+    png_module = loaded.get_future().share();
     png_started.store(true, std::memory_order_release);
   });
 }

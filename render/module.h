@@ -3,8 +3,7 @@
 // CSV-only runs stay small and start fast. The module is `boomsim-render.so`, found relative to
 // the running executable: beside it (the build tree) or in ../lib/boomsim/ (an installed tree).
 // It draws the figures (MathGL). Their PNG encoder (OpenCV's image codecs: 90 shared objects,
-// 65-130 ms to load) is `boomsim-png.so` beside it, loaded on a thread of its own while the first
-// figures draw; the video's stack (OSMesa and LLVM, assimp, OpenCV's videoio, libavformat: about
+// 65-130 ms to load) is `boomsim-png.so` beside it, loaded before the first PNG figure is drawn; the video's stack (OSMesa and LLVM, assimp, OpenCV's videoio, libavformat: about
 // 100 more shared objects, 100 ms of CPU to load) is `boomsim-video.so`, loaded only for a video.
 #pragma once
 
@@ -53,12 +52,10 @@ struct RenderModule {
   // is an error before anything is written. `needed_by` as load_render_module's.
   tl::expected<void, std::string> (*load_video)(const std::string& needed_by);
 
-  // The PNG module: figures start its load on a thread of its own as their first graph is made,
-  // and wait for it before they return. start_png_encoder starts it sooner (a run, before its
-  // simulation: the load goes on beside it), an error at once where the module is missing;
-  // ready_png_encoder loads it now and waits for it, its error where it cannot be loaded
-  // (callers that may fork while another of their threads draws, a study's plug-in variants
-  // from Python, call it before any thread).
+  // The PNG module, loaded in the calling thread before the first PNG figure is drawn (once).
+  // start_png_encoder loads it sooner (a run, before its simulation), an error at once where the
+  // module is missing; ready_png_encoder loads it now, its error where it cannot be loaded
+  // (a study calls it before its workers start).
   tl::expected<void, std::string> (*start_png_encoder)();
   tl::expected<void, std::string> (*ready_png_encoder)();
 

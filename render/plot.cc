@@ -355,8 +355,7 @@ const std::vector<std::string>& palette() {
 
 namespace {
 
-// The graph (MathGL touches all of its 62 MB canvas here), with the PNG encoder's load started
-// first where PNGs will be stored, so that both go on at once.
+// The graph (MathGL touches all of its 62 MB canvas here).
 // MathGL rasterises with OpenMP, whose idle threads spin (GOMP's default wait policy): half the
 // CPU time of drawing the six paper figures went to that, for no gain in wall time on 2 cores
 // (figures_bench). One thread per drawing thread (an OpenMP setting is the calling thread's;
@@ -364,7 +363,7 @@ namespace {
 // constructor clears the canvas with OpenMP loops already, and no thread may change MathGL's
 // thread count while another's graph runs one.
 std::unique_ptr<mglGraph> new_graph(const Canvas& canvas, bool png) {
-  if (png) prepare_png_encoder();
+  if (png) prepare_png_encoder();  // the PNG module, loaded before anything is drawn
   omp_set_num_threads(1);
   static std::once_flag one_mathgl_thread;
   std::call_once(one_mathgl_thread, [] { mgl_set_num_thr(1); });

@@ -17,15 +17,12 @@
 namespace boomsim::render {
 
 tl::expected<std::vector<std::uint8_t>, std::string> Plotter::png() const {
-  // MathGL's own picture, not a copy of it (the pointer holds until the next drawing).
-  const unsigned char* rgb = graph_->GetRGB();
-  if (!rgb) return tl::unexpected(std::string("MathGL gave no picture"));
-  if (graph_->GetWidth() != canvas_.width || graph_->GetHeight() != canvas_.height) {
-    return tl::unexpected("MathGL's picture is " + std::to_string(graph_->GetWidth()) + "x" +
-                          std::to_string(graph_->GetHeight()) + ", not the canvas's " +
-                          std::to_string(canvas_.width) + "x" + std::to_string(canvas_.height));
+  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(canvas_.width) * canvas_.height * 3);
+  if (!graph_->GetRGB(reinterpret_cast<char*>(rgb.data()), static_cast<int>(rgb.size()))) {
+    return tl::unexpected(std::string("MathGL gave no picture"));
   }
-  return encode_png(rgb, canvas_.width, canvas_.height, canvas_.dpi, canvas_.png_compression);
+  return encode_png(rgb.data(), canvas_.width, canvas_.height, canvas_.dpi,
+                    canvas_.png_compression);
 }
 
 tl::expected<void, std::string> Plotter::store(const PlotSpec& spec, const std::string& name,

@@ -38,8 +38,7 @@ tl::expected<std::vector<std::uint8_t>, std::string> encode_png(const std::uint8
                                                                 int height, int dpi,
                                                                 int compression) {
   const cv::Mat view(height, width, CV_8UC3, const_cast<std::uint8_t*>(rgb));
-  // One BGR buffer per thread, reused by every figure it encodes (not a fresh 5 MB each time).
-  thread_local cv::Mat bgr;
+  cv::Mat bgr;
   cv::cvtColor(view, bgr, cv::COLOR_RGB2BGR);
   // Given a level, OpenCV lets libpng choose each row's filter by trying all five; given none,
   // it filters every row with Sub alone and compresses at zlib's level 1. So level 1 is asked

@@ -2,7 +2,7 @@
 // Two builds of this one interface: boomsim_png (png.cc) encodes in the process that links it
 // (tests, benchmarks, the video module); the figures' module, boomsim-render.so, forwards to
 // boomsim-png.so beside it (render/module.cc), so that OpenCV's image codecs and their closure
-// (90 shared objects, 65-130 ms to load) load on a thread of their own while the figures draw.
+// (90 shared objects, 65-130 ms to load) load only for PNGs.
 #pragma once
 
 #include <cstdint>
@@ -18,8 +18,8 @@ tl::expected<std::vector<std::uint8_t>, std::string> encode_png(const std::uint8
                                                                 int height, int dpi,
                                                                 int compression = 1);
 
-// Readies encode_png for the figures to come: where the encoder is a module, starts its load on
-// a thread of its own (once; later calls do nothing); linked in, there is nothing to do.
+// Readies encode_png for the figures to come: where the encoder is a module, loads it (once;
+// later calls do nothing); linked in, there is nothing to do.
 void prepare_png_encoder();
 // Returns once a load that prepare_png_encoder started has ended (at once where none was): what
 // drew a PNG waits for it before it returns, so that no loader runs when a caller forks.

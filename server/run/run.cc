@@ -93,7 +93,7 @@ tl::expected<RunEnd, RunFailure> run_job(const LoadedJob& loaded, const fs::path
       if (auto video = module->load_video("the video"); !video)
         return tl::unexpected(other(video.error()));
     }
-    // PNG figures: their encoder's module loads beside the simulation.
+    // PNG figures: their encoder's module, loaded now (a missing one costs nothing but the message).
     if (outputs.has(Output::figures) &&
         std::find(job.figures.formats.begin(), job.figures.formats.end(),
                   render::FigureFormat::png) != job.figures.formats.end()) {

@@ -2,7 +2,7 @@
 // figures` draw them, whole and by part:
 //   load     the render module's first load in a fresh process (this program as its own child
 //            with --load: dlopen of the module and its libraries' closure, their relocations),
-//            then the PNG module's (OpenCV's image codecs), which a drawing overlaps
+//            then the PNG module's (OpenCV's image codecs)
 //   draw     draw_figures through the module: PNG and SVG, PNG only, SVG only
 //   png      PNG only at each zlib level: the time (the drawing is the same at every level, so
 //            the differences are the encoding's) and the bytes
@@ -197,7 +197,7 @@ int main(int argc, char** argv) {
   }
   std::printf("the six paper figures, 1600x1000 at 200 dpi, medians of %d:\n", rounds);
   std::printf("  load the render module (fresh process)   %7.1f ms\n", median(loads));
-  std::printf("  then the PNG module (a drawing overlaps) %7.1f ms\n", median(png_loads));
+  std::printf("  then the PNG module                      %7.1f ms\n", median(png_loads));
 
   const render::RenderModule& module = module_or_exit();
   const sim::Trajectory trajectory = *sim::simulate(sim::Scenario{});
