@@ -1,7 +1,7 @@
 // The render module's entry point: the only symbol boomsim-render.so exports. It draws the
-// figures itself, encodes their PNGs through boomsim-png.so (render/png.h: loaded on a thread
-// of its own as the first figure is drawn) and hands the video to boomsim-video.so, loaded on
-// first need; both sit beside it.
+// figures itself, encodes their PNGs through boomsim-png.so (render/png.h: loaded before the
+// first PNG figure is drawn) and hands the video to boomsim-video.so, loaded on first need;
+// both sit beside it.
 #include "render/module.h"
 
 #include <dlfcn.h>

@@ -117,8 +117,8 @@ tl::expected<const render::RenderModule*, std::string> variant_modules(
   if (!outputs.draws()) return nullptr;
   auto loaded = render::load_render_module(needed_by);
   if (!loaded) return tl::unexpected(loaded.error());
-  // Before the workers start: no PNG encoder's load runs on a thread of its own while a worker
-  // forks a plug-in variant (the Python package forks).
+  // Before the workers start (the Python package forks plug-in variants from them): a missing
+  // PNG module is an error before any variant runs, and no worker loads it while another forks.
   if (outputs.has(Output::figures)) {
     if (auto png = (*loaded)->ready_png_encoder(); !png) return tl::unexpected(png.error());
   }
