@@ -80,6 +80,7 @@ tl::expected<std::vector<DrawnFigure>, std::string> draw_bode_figures(const Bode
       }
     }
   }
+  if (auto stored = plotter.stored(); !stored) return tl::unexpected(stored.error());
   return drawn;
 }
 

@@ -88,6 +88,8 @@ struct DrawnFigure {
 };
 
 // Receives each encoded file (e.g. "fig1_theta2_tracking.png") to store; an error stops drawing.
+// It is called one file at a time, from a thread the drawing call starts (render/plot.h's
+// storing thread), and never after that call returns.
 using FigureSink = std::function<tl::expected<void, std::string>(
     const std::string& file_name, std::span<const std::uint8_t> bytes)>;
 using FigureProgress = std::function<void(double fraction)>;

@@ -6,20 +6,15 @@
 #include "render/hydraulic_figures.h"
 #include "render/plot.h"
 
-#include <sched.h>
-
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <limits>
 #include <map>
-#include <mutex>
 #include <optional>
 #include <string_view>
-#include <thread>
 #include <utility>
 
 namespace boomsim::render {
@@ -495,21 +490,6 @@ const FigureBuilder& builder(const std::string& name) {
   return it->second;
 }
 
-// How many threads draw one call's figures: one per core this process may run on, at most
-// kMaxDrawingThreads and one per figure, and only one where another call is already drawing (a
-// study's workers draw their variants side by side: each worker is then one drawing thread).
-constexpr int kMaxDrawingThreads = 4;
-std::atomic<int> calls_drawing{0};
-
-int drawing_threads(std::size_t figures, bool alone) {
-  if (!alone) return 1;
-  cpu_set_t allowed;
-  const int cores = sched_getaffinity(0, sizeof allowed, &allowed) == 0
-                        ? CPU_COUNT(&allowed)
-                        : static_cast<int>(std::thread::hardware_concurrency());
-  return std::clamp(std::min(cores, static_cast<int>(figures)), 1, kMaxDrawingThreads);
-}
-
 }  // namespace
 
 tl::expected<std::vector<DrawnFigure>, std::string> draw_figures(const Runs& runs,
@@ -523,47 +503,25 @@ tl::expected<std::vector<DrawnFigure>, std::string> draw_figures(const Runs& run
     }
   }
   const std::vector<std::string> names = figure_names(spec);
-  // Each thread takes the next figure, draws it once on its own graph and stores it in every
-  // format; the sink and the progress are called one at a time, as from one thread.
+  // One thread draws (MathGL is one process-wide state: render/plot.h), the Plotter's storing
+  // thread encodes and hands each figure to the sink beside the next one's drawing.
   std::vector<DrawnFigure> drawn(names.size());
-  std::atomic<std::size_t> next{0};
-  std::mutex mutex;  // guards sink, progress, done, error
-  std::size_t done = 0;
-  std::optional<std::string> error;
-  const FigureSink serial_sink = [&](const std::string& file, std::span<const std::uint8_t> data) {
-    std::lock_guard lock(mutex);
-    return sink(file, data);
-  };
-  const auto work = [&] {
-    Plotter plotter(spec);
-    for (std::size_t k = next++; k < names.size(); k = next++) {
-      const std::string& name = names[k];
-      PlotSpec plot = builder(name)(runs);
-      // Events on every time axis (the vehicle figures mark their own), and a zoomed inset of a
-      // transient much shorter than the run.
-      if (plot.x.label == kTime && !name.starts_with("vehicle_") && !name.starts_with("solver_")) {
-        mark_events(plot, runs);
-        if (name != "fig5_q11" && !plot.x.log) plot.zoom = transient_window(runs);
-      }
-      drawn[k] = DrawnFigure{name, plotter.draw(plot)};
-      auto stored = plotter.store(plot, name, spec.formats, serial_sink);
-      std::lock_guard lock(mutex);
-      if (!stored) {
-        if (!error) error = stored.error();
-        next = names.size();  // the other threads stop after their figure
-        return;
-      }
-      if (progress) progress(static_cast<double>(++done) / names.size());
+  Plotter plotter(spec);
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    const std::string& name = names[k];
+    PlotSpec plot = builder(name)(runs);
+    // Events on every time axis (the vehicle figures mark their own), and a zoomed inset of a
+    // transient much shorter than the run.
+    if (plot.x.label == kTime && !name.starts_with("vehicle_") && !name.starts_with("solver_")) {
+      mark_events(plot, runs);
+      if (name != "fig5_q11" && !plot.x.log) plot.zoom = transient_window(runs);
     }
-  };
-  const bool alone = calls_drawing++ == 0;
-  {
-    std::vector<std::jthread> helpers(drawing_threads(names.size(), alone) - 1);
-    for (std::jthread& helper : helpers) helper = std::jthread(work);
-    work();
+    drawn[k] = DrawnFigure{name, plotter.draw(plot)};
+    if (auto stored = plotter.store(plot, name, spec.formats, sink); !stored)
+      return tl::unexpected(stored.error());
+    if (progress) progress(static_cast<double>(k + 1) / names.size());
   }
-  --calls_drawing;
-  if (error) return tl::unexpected(*error);
+  if (auto stored = plotter.stored(); !stored) return tl::unexpected(stored.error());
   return drawn;
 }
 

@@ -6,8 +6,6 @@
 
 #include <dlfcn.h>
 
-#include <atomic>
-#include <future>
 #include <mutex>
 #include <system_error>
 
@@ -76,10 +74,6 @@ tl::expected<const PngModule*, std::string> open_png_module() {
   return open_module<PngModule>(path, kPngModuleSymbol, "PNG module", "PNG figures");
 }
 
-std::once_flag png_once;
-std::shared_future<tl::expected<const PngModule*, std::string>> png_module;
-std::atomic<bool> png_started{false};  // png_module is set (a thread that never prepared may ask)
-
 std::once_flag video_once;
 tl::expected<const VideoModule*, std::string> video_module =
     tl::unexpected(std::string("not loaded"));
@@ -90,19 +84,11 @@ tl::expected<void, std::string> load_video(const std::string& needed_by) {
   return {};
 }
 
-tl::expected<void, std::string> start_png() {
-  const fs::path path = beside_this_module(kPngModuleFile);
-  std::error_code ec;
-  if (!fs::exists(path, ec)) return tl::unexpected(missing_png_module(path));
-  prepare_png_encoder();
-  return {};
-}
+std::once_flag png_once;
+tl::expected<const PngModule*, std::string> png_module = tl::unexpected(std::string("not loaded"));
 
-tl::expected<void, std::string> ready_png() {
-  prepare_png_encoder();
-  const auto& module = png_module.get();
-  if (!module) return tl::unexpected(module.error());
-  return {};
+tl::expected<void, std::string> load_png() {
+  return prepare_png_encoder();
 }
 
 tl::expected<VideoResult, std::string> video(const boomsim::sim::Trajectory& trajectory,
@@ -117,29 +103,20 @@ tl::expected<VideoResult, std::string> video(const boomsim::sim::Trajectory& tra
 
 namespace boomsim::render {
 
-void prepare_png_encoder() {
-  // Loaded here, in the calling thread, before anything is drawn: CI twice saw a figure's bytes
-  // differ between two processes while the load ran on a thread of its own beside the drawing
-  // (not reproduced here), so the load overlaps nothing.
-  std::call_once(png_once, [] {
-    std::promise<tl::expected<const PngModule*, std::string>> loaded;
-    loaded.set_value(open_png_module());
-    png_module = loaded.get_future().share();
-    png_started.store(true, std::memory_order_release);
-  });
-}
-
-void finish_png_encoder() {
-  if (png_started.load(std::memory_order_acquire)) png_module.wait();
+// In the calling thread: CI twice saw a figure's bytes differ between two processes while the
+// load ran on a thread of its own beside the drawing (not reproduced here), so the load overlaps
+// nothing of this process's.
+tl::expected<void, std::string> prepare_png_encoder() {
+  std::call_once(png_once, [] { png_module = open_png_module(); });
+  if (!png_module) return tl::unexpected(png_module.error());
+  return {};
 }
 
 tl::expected<std::vector<std::uint8_t>, std::string> encode_png(const std::uint8_t* rgb, int width,
                                                                 int height, int dpi,
                                                                 int compression) {
-  prepare_png_encoder();
-  const auto& module = png_module.get();
-  if (!module) return tl::unexpected(module.error());
-  return (*module)->encode_png(rgb, width, height, dpi, compression);
+  if (auto loaded = prepare_png_encoder(); !loaded) return tl::unexpected(loaded.error());
+  return (*png_module)->encode_png(rgb, width, height, dpi, compression);
 }
 
 }  // namespace boomsim::render
@@ -152,8 +129,7 @@ extern "C" __attribute__((visibility("default"))) const RenderModule* boomsim_re
                                    bode,
                                    stability,
                                    load_video,
-                                   start_png,
-                                   ready_png,
+                                   load_png,
                                    video};
   return &module;
 }

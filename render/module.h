@@ -3,8 +3,9 @@
 // CSV-only runs stay small and start fast. The module is `boomsim-render.so`, found relative to
 // the running executable: beside it (the build tree) or in ../lib/boomsim/ (an installed tree).
 // It draws the figures (MathGL). Their PNG encoder (OpenCV's image codecs: 90 shared objects,
-// 65-130 ms to load) is `boomsim-png.so` beside it, loaded before the first PNG figure is drawn; the video's stack (OSMesa and LLVM, assimp, OpenCV's videoio, libavformat: about
-// 100 more shared objects, 100 ms of CPU to load) is `boomsim-video.so`, loaded only for a video.
+// 65-130 ms to load) is `boomsim-png.so` beside it, loaded before the first PNG figure is
+// drawn; the video's stack (OSMesa and LLVM, assimp, OpenCV's videoio, libavformat: about 100
+// more shared objects, 100 ms of CPU to load) is `boomsim-video.so`, loaded only for a video.
 #pragma once
 
 #include <cstdint>
@@ -24,7 +25,7 @@
 namespace boomsim::render {
 
 // Bumped whenever RenderModule or a type it passes changes: a module of another build is refused.
-inline constexpr int kRenderModuleAbi = 8;
+inline constexpr int kRenderModuleAbi = 9;
 
 // What the module offers, as plain function pointers (one table, looked up by one symbol).
 struct RenderModule {
@@ -52,12 +53,11 @@ struct RenderModule {
   // is an error before anything is written. `needed_by` as load_render_module's.
   tl::expected<void, std::string> (*load_video)(const std::string& needed_by);
 
-  // The PNG module, loaded in the calling thread before the first PNG figure is drawn (once).
-  // start_png_encoder loads it sooner (a run, before its simulation), an error at once where the
-  // module is missing; ready_png_encoder loads it now, its error where it cannot be loaded
-  // (a study calls it before its workers start).
-  tl::expected<void, std::string> (*start_png_encoder)();
-  tl::expected<void, std::string> (*ready_png_encoder)();
+  // Loads the PNG module (once; later calls return the first answer), in the calling thread:
+  // callers that will draw PNG figures call it first (a run before its simulation, a study
+  // before its workers), so that a missing or broken PNG module is an error before anything is
+  // written. Drawing a PNG figure loads it too, where no caller did.
+  tl::expected<void, std::string> (*load_png_encoder)();
 
   // Renders and encodes the video of `trajectory` into `mp4` (see render/video.h), through the
   // video module (loaded here if load_video was not called).

@@ -8,16 +8,9 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <mutex>
 #include <optional>
 
 #include <mgl2/mgl.h>
-
-#include "render/png.h"
-
-// libgomp's, which MathGL links (declared here: clang, which builds the sanitizer tree, has no
-// omp.h without its own OpenMP runtime).
-extern "C" void omp_set_num_threads(int threads);
 
 namespace boomsim::render {
 namespace {
@@ -355,37 +348,6 @@ const std::vector<std::string>& palette() {
 
 namespace {
 
-// The graph (MathGL touches all of its 62 MB canvas here).
-// MathGL rasterises with OpenMP, whose idle threads spin (GOMP's default wait policy): half the
-// CPU time of drawing the six paper figures went to that, for no gain in wall time on 2 cores
-// (figures_bench). One thread per drawing thread (an OpenMP setting is the calling thread's;
-// studies draw on several); MathGL's own thread count too. Set before the graph is made: its
-// constructor clears the canvas with OpenMP loops already, and no thread may change MathGL's
-// thread count while another's graph runs one.
-std::unique_ptr<mglGraph> new_graph(const Canvas& canvas, bool png) {
-  if (png) prepare_png_encoder();  // the PNG module, loaded before anything is drawn
-  omp_set_num_threads(1);
-  static std::once_flag one_mathgl_thread;
-  std::call_once(one_mathgl_thread, [] { mgl_set_num_thr(1); });
-  return std::make_unique<mglGraph>(0, canvas.width, canvas.height);
-}
-
-}  // namespace
-
-Plotter::Plotter(const Canvas& canvas, bool png) : canvas_(canvas), graph_(new_graph(canvas, png)) {
-  graph_->LoadFont("heros");
-}
-
-Plotter::Plotter(const FigureSpec& spec)
-    : Plotter(spec.canvas, std::find(spec.formats.begin(), spec.formats.end(), FigureFormat::png) !=
-                               spec.formats.end()) {}
-
-Plotter::~Plotter() {
-  finish_png_encoder();
-}
-
-namespace {
-
 // Viridis, by five stops (perceptually even, readable in grey and by the colour-blind).
 std::array<double, 3> viridis(double t) {
   static constexpr double stops[5][3] = {{0x44, 0x01, 0x54},
@@ -564,6 +526,7 @@ PlotArea Plotter::draw_heatmap(const PlotSpec& spec) {
 }
 
 PlotArea Plotter::draw(const PlotSpec& spec) {
+  const auto turn = mathgl_turn();
   if (spec.heatmap) return draw_heatmap(spec);
   mglGraph& gr = *graph_;
   gr.Clf("w");

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
@@ -69,32 +70,49 @@ struct PlotSpec {
   std::optional<Heatmap> heatmap;
 };
 
-// Draws figures one after another on one MathGL graph (the font is loaded once).
+// MathGL keeps state of the whole process between its graphs, unguarded: caches and counters in
+// function statics (the axis origin's cache, the rasteriser's matrix, every plot's group number,
+// the TeX parser's buffers). Two threads drawing on graphs of their own race on it (helgrind:
+// docs/DEPENDENCIES.md), so every call into MathGL holds this turn: one thread at a time draws,
+// rasterises or writes SVG, while the others prepare their data or encode their PNGs.
+[[nodiscard]] std::unique_lock<std::mutex> mathgl_turn();
+
+// Draws figures one after another on one MathGL graph (the font is loaded once). What it stores
+// is encoded and handed to the sink by a thread of its own, beside the next figure's drawing.
 class Plotter {
  public:
-  // `png`: it will store PNGs (their encoder starts loading now, and has loaded when it is gone).
+  // `png`: it will store PNGs (its storing thread loads their encoder first, while this thread
+  // draws).
   explicit Plotter(const Canvas& canvas, bool png = true);
   // For a spec's figures: its canvas, PNGs where its formats have them.
   explicit Plotter(const FigureSpec& spec);
-  ~Plotter();
+  ~Plotter();  // waits for what it stores
   Plotter(const Plotter&) = delete;
   Plotter& operator=(const Plotter&) = delete;
 
   // Draws the figure, replacing the previous one.
   PlotArea draw(const PlotSpec& spec);
-  // The drawn figure as PNG bytes (with its dpi recorded).
+  // The drawn figure as PNG bytes (with its dpi recorded), encoded in this thread.
   tl::expected<std::vector<std::uint8_t>, std::string> png() const;
   // The drawn figure as SVG text, titled and described for search and screen readers.
   tl::expected<std::string, std::string> svg(const PlotSpec& spec) const;
-  // The drawn figure (drawn from `spec`) in each format, to the sink as NAME.png, NAME.svg.
+  // The drawn figure (drawn from `spec`) in each format, to the sink as NAME.png, NAME.svg: its
+  // picture and SVG are taken now, then encoded and handed to the sink (in `formats`' order) by
+  // the storing thread, which calls the sink one figure at a time until stored() returns. An
+  // error of an earlier figure's storing returns here, and nothing more is stored.
   tl::expected<void, std::string> store(const PlotSpec& spec, const std::string& name,
                                         const std::vector<FigureFormat>& formats,
-                                        const FigureSink& sink) const;
+                                        const FigureSink& sink);
+  // Returns once everything given to store is in its sink: the first error, if any.
+  tl::expected<void, std::string> stored();
 
  private:
+  class Storing;
   PlotArea draw_heatmap(const PlotSpec& spec);
+  std::vector<std::uint8_t> picture() const;  // the raster, RGB, row 0 at the top; empty: none
   Canvas canvas_;
   std::unique_ptr<mglGraph> graph_;
+  std::unique_ptr<Storing> storing_;
 };
 
 // The six colours every figure uses, in order (runs, coordinates).

@@ -68,8 +68,9 @@ tl::expected<std::vector<std::uint8_t>, std::string> encode_png(const std::uint8
 }
 
 // Linked in: the encoder is here already.
-void prepare_png_encoder() {}
-void finish_png_encoder() {}
+tl::expected<void, std::string> prepare_png_encoder() {
+  return {};
+}
 
 int png_dpi(const std::vector<std::uint8_t>& png) {
   std::size_t at = kSignature;

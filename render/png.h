@@ -19,11 +19,9 @@ tl::expected<std::vector<std::uint8_t>, std::string> encode_png(const std::uint8
                                                                 int compression = 1);
 
 // Readies encode_png for the figures to come: where the encoder is a module, loads it (once;
-// later calls do nothing); linked in, there is nothing to do.
-void prepare_png_encoder();
-// Returns once a load that prepare_png_encoder started has ended (at once where none was): what
-// drew a PNG waits for it before it returns, so that no loader runs when a caller forks.
-void finish_png_encoder();
+// later calls return the first answer), its error where it cannot be loaded; linked in, there
+// is nothing to do.
+tl::expected<void, std::string> prepare_png_encoder();
 
 // The dpi recorded in a PNG's pHYs chunk, or 0 where there is none.
 int png_dpi(const std::vector<std::uint8_t>& png);

@@ -60,6 +60,7 @@ tl::expected<std::vector<DrawnFigure>, std::string> draw_stability_figures(
   std::vector<DrawnFigure> drawn = {{"stability_margin", plotter.draw(plot)}};
   if (auto stored = plotter.store(plot, "stability_margin", data.spec.formats, sink); !stored)
     return tl::unexpected(stored.error());
+  if (auto stored = plotter.stored(); !stored) return tl::unexpected(stored.error());
   return drawn;
 }
 

@@ -243,6 +243,7 @@ tl::expected<std::vector<DrawnFigure>, std::string> draw_study_figures(const Stu
       return tl::unexpected(stored.error());
     drawn.push_back(figure);
   }
+  if (auto stored = plotter.stored(); !stored) return tl::unexpected(stored.error());
   return drawn;
 }
 

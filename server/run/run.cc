@@ -83,7 +83,6 @@ tl::expected<RunEnd, RunFailure> run_job(const LoadedJob& loaded, const fs::path
   // Loaded before any thread starts and before the simulation, so that a missing module costs
   // nothing but the message.
   const render::RenderModule* module = nullptr;
-  const render::RenderModule* png_started = nullptr;
   if (outputs.draws()) {
     auto loaded_module =
         render::load_render_module(outputs.has(Output::video) ? "the video" : "figures");
@@ -93,21 +92,14 @@ tl::expected<RunEnd, RunFailure> run_job(const LoadedJob& loaded, const fs::path
       if (auto video = module->load_video("the video"); !video)
         return tl::unexpected(other(video.error()));
     }
-    // PNG figures: their encoder's module, loaded now (a missing one costs nothing but the message).
+    // PNG figures: their encoder's module, loaded now (a missing one costs nothing but the
+    // message).
     if (outputs.has(Output::figures) &&
         std::find(job.figures.formats.begin(), job.figures.formats.end(),
                   render::FigureFormat::png) != job.figures.formats.end()) {
-      if (auto png = module->start_png_encoder(); !png) return tl::unexpected(other(png.error()));
-      png_started = module;
+      if (auto png = module->load_png_encoder(); !png) return tl::unexpected(other(png.error()));
     }
   }
-  // However the run ends, no load of the PNG module it started outlives it (a caller may fork).
-  const struct PngLoaded {
-    const render::RenderModule* module;
-    ~PngLoaded() {
-      if (module) (void)module->ready_png_encoder();
-    }
-  } png_loaded{png_started};
   auto run_folder = RunFolder::open(target, replace);
   if (!run_folder) return tl::unexpected(other(run_folder.error()));
   auto written = write_run(loaded, run_folder->building(), outputs, module, progress, settings);

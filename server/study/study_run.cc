@@ -120,7 +120,7 @@ tl::expected<const render::RenderModule*, std::string> variant_modules(
   // Before the workers start (the Python package forks plug-in variants from them): a missing
   // PNG module is an error before any variant runs, and no worker loads it while another forks.
   if (outputs.has(Output::figures)) {
-    if (auto png = (*loaded)->ready_png_encoder(); !png) return tl::unexpected(png.error());
+    if (auto png = (*loaded)->load_png_encoder(); !png) return tl::unexpected(png.error());
   }
   if (outputs.has(Output::video)) {
     if (auto video = (*loaded)->load_video(video_needed_by); !video)

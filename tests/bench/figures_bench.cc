@@ -95,12 +95,12 @@ std::pair<double, double> run_boomsim(std::vector<std::string> args) {
   return {ms_since(t0), cpu_ms(usage)};
 }
 
-// `boomsim figures` of the paper figures on every core this process may use and on one (the
-// drawing's threads follow the affinity), and the matplotlib script that draws the same six from
-// the same trajectory.csv, one after another in each round, so that a change in the machine's
-// speed falls on all alike. Each program runs twice in a row: the first run comes right after
-// the other program ("cold": this virtual machine hands freed memory back to its host, and the
-// next program to take it pays for that, about 100 ms for boomsim), the second after a run of
+// `boomsim figures` of the paper figures on every core this process may use and on one (its
+// drawing and storing threads follow the affinity), and the matplotlib script that draws the same
+// six from the same trajectory.csv, one after another in each round, so that a change in the
+// machine's speed falls on all alike. Each program runs twice in a row: the first run comes right
+// after the other program ("cold": this virtual machine hands freed memory back to its host, and
+// the next program to take it pays for that, about 100 ms for boomsim), the second after a run of
 // its own ("warm"). Medians, and the medians of each round's ratios, warm to warm and cold to
 // cold.
 void whole_processes(const fs::path& folder, int rounds) {
@@ -175,7 +175,10 @@ int main(int argc, char** argv) {
     const render::RenderModule& module = module_or_exit();
     std::printf("%.3f\n", ms_since(t0));
     t0 = Clock::now();
-    module.ready_png_encoder();
+    if (auto png = module.load_png_encoder(); !png) {
+      std::fprintf(stderr, "%s\n", png.error().c_str());
+      return 1;
+    }
     std::printf("%.3f\n", ms_since(t0));
     return 0;
   }

@@ -1,6 +1,6 @@
 // Tests render/figures.cc and render/plot.cc: every figure in every format, decodable, of the
-// requested size, not blank; curves where the data say; byte-identical PNGs on redraw, drawn on
-// one thread or several.
+// requested size, not blank; curves where the data say; byte-identical PNGs on redraw, drawn by
+// one call or by several at once.
 #include "render/figures.h"
 
 #include <cmath>
@@ -8,6 +8,7 @@
 #include <map>
 #include <numbers>
 #include <string>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <tinyxml2.h>
@@ -18,7 +19,6 @@
 #include "render/plot.h"
 #include "render/png.h"
 #include "sim/simulate.h"
-#include "tests/one_core.h"
 
 namespace boomsim::render {
 namespace {
@@ -267,21 +267,30 @@ TEST(Figures, RedrawingGivesIdenticalBytes) {
   for (const auto& [name, bytes] : a.files) EXPECT_TRUE(bytes == b.files.at(name)) << name;
 }
 
-// Figures are drawn on one thread per core (at most four): the bytes are those of one thread,
-// whichever thread drew which figure after which. Pinned to one core, this thread draws alone.
-TEST(Figures, OneThreadOrSeveralDrawIdenticalBytes) {
+// MathGL keeps process-wide state between its graphs (render/plot.h): calls drawing at once on
+// several threads (a study's workers do) take turns in it and give the bytes of one call alone,
+// each figure in the catalogue's order. Without the turn, 4 threads of 3 rounds gave an empty SVG
+// or differing PNG bytes in most runs of this test.
+TEST(Figures, CallsDrawingAtOnceGiveTheBytesOfOneCallAlone) {
   FigureSpec spec;
-  spec.sets = {"paper", "energy", "modes", "vehicle", "solver"};
-  const Drawn alone = [&] {
-    const testing::OneCore one_core;
-    EXPECT_TRUE(one_core.pinned());
-    return draw({{"paper", &paper_trajectory(), 20, 20}}, spec);
-  }();
-  for (int round = 0; round < 3; ++round) {
-    const Drawn several = draw({{"paper", &paper_trajectory(), 20, 20}}, spec);
-    ASSERT_EQ(several.files.size(), alone.files.size());
+  spec.sets = {"paper", "energy", "solver"};
+  const Drawn alone = draw({{"paper", &paper_trajectory(), 20, 20}}, spec);
+  constexpr int kThreads = 4, kRounds = 3;
+  std::vector<Drawn> at_once(kThreads * kRounds);
+  {
+    std::vector<std::jthread> threads;
+    for (int t = 0; t < kThreads; ++t) {
+      threads.emplace_back([&, t] {
+        for (int round = 0; round < kRounds; ++round)
+          at_once[t * kRounds + round] = draw({{"paper", &paper_trajectory(), 20, 20}}, spec);
+      });
+    }
+  }
+  for (std::size_t k = 0; k < at_once.size(); ++k) {
+    const Drawn& several = at_once[k];
+    ASSERT_EQ(several.files.size(), alone.files.size()) << "call " << k;
     for (const auto& [name, bytes] : alone.files)
-      EXPECT_TRUE(bytes == several.files.at(name)) << name << ", round " << round;
+      EXPECT_TRUE(bytes == several.files.at(name)) << name << ", call " << k;
     ASSERT_EQ(several.figures.size(), alone.figures.size());
     for (std::size_t i = 0; i < alone.figures.size(); ++i)
       EXPECT_EQ(several.figures[i].name, alone.figures[i].name);  // in the catalogue's order

@@ -18,7 +18,6 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/child_process.h"
-#include "tests/one_core.h"
 
 namespace boomsim::server {
 namespace {
@@ -132,12 +131,8 @@ TEST(DrawingMemoryCli, FiguresAreDrawnWithTheSettingsAndComeOutTheSame) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string thp = read_all("/sys/kernel/mm/transparent_hugepage/enabled");
-  // On one core (the children inherit it), so each run draws its figures on one thread: what is
-  // compared is the malloc settings, not two drawing threads' order. (One CI run on 2026-12-18
-  // saw fig3's PNG differ between two of these runs on two cores, from deep inside the image;
-  // 250 runs since, tuned and not, alone and under load, gave identical bytes.)
-  auto one_core = std::make_unique<testing::OneCore>();
-  ASSERT_TRUE(one_core->pinned());
+  // On every core this test may use: one thread draws, another encodes (one CI run saw fig3's
+  // PNG differ here while two threads drew at once, which MathGL does not bear: render/plot.h).
   std::set<std::string> names;
   EXPECT_EQ(draw(dir, "tuned", "", names), *drawing_tunables(nullptr, nullptr, thp));
   EXPECT_TRUE(draw(dir, "plain", "BOOMSIM_TUNE_MALLOC=0", names).is_null());
@@ -146,7 +141,6 @@ TEST(DrawingMemoryCli, FiguresAreDrawnWithTheSettingsAndComeOutTheSame) {
             *drawing_tunables("glibc.malloc.top_pad=0", nullptr, thp));
   // Restarted by its own path: ps shows boomsim, never "exe" (before its exec, the child has
   // this test's name).
-  one_core.reset();
   EXPECT_EQ(names.count("exe"), 0u);
   EXPECT_EQ(names.count("boomsim"), 1u);
   for (const char* name :
