@@ -519,9 +519,11 @@ tl::expected<std::vector<DrawnFigure>, std::string> draw_figures(const Runs& run
     drawn[k] = DrawnFigure{name, plotter.draw(plot)};
     if (auto stored = plotter.store(plot, name, spec.formats, sink); !stored)
       return tl::unexpected(stored.error());
-    if (progress) progress(static_cast<double>(k + 1) / names.size());
+    // The last share is for the storing thread's last figures.
+    if (progress) progress(static_cast<double>(k + 1) / (names.size() + 1));
   }
   if (auto stored = plotter.stored(); !stored) return tl::unexpected(stored.error());
+  if (progress) progress(1.0);
   return drawn;
 }
 

@@ -1,6 +1,6 @@
 // The render module's entry point: the only symbol boomsim-render.so exports. It draws the
-// figures itself, encodes their PNGs through boomsim-png.so (render/png.h: loaded before the
-// first PNG figure is drawn) and hands the video to boomsim-video.so, loaded on first need;
+// figures itself, encodes their PNGs through boomsim-png.so (render/png.h: loaded beside the
+// first PNG figure's drawing) and hands the video to boomsim-video.so, loaded on first need;
 // both sit beside it.
 #include "render/module.h"
 
@@ -103,9 +103,8 @@ tl::expected<VideoResult, std::string> video(const boomsim::sim::Trajectory& tra
 
 namespace boomsim::render {
 
-// In the calling thread: CI twice saw a figure's bytes differ between two processes while the
-// load ran on a thread of its own beside the drawing (not reproduced here), so the load overlaps
-// nothing of this process's.
+// Once, in the calling thread: a Plotter's storing thread, while its first figure is drawn, or a
+// run or study before it starts.
 tl::expected<void, std::string> prepare_png_encoder() {
   std::call_once(png_once, [] { png_module = open_png_module(); });
   if (!png_module) return tl::unexpected(png_module.error());

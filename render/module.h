@@ -3,8 +3,8 @@
 // CSV-only runs stay small and start fast. The module is `boomsim-render.so`, found relative to
 // the running executable: beside it (the build tree) or in ../lib/boomsim/ (an installed tree).
 // It draws the figures (MathGL). Their PNG encoder (OpenCV's image codecs: 90 shared objects,
-// 65-130 ms to load) is `boomsim-png.so` beside it, loaded before the first PNG figure is
-// drawn; the video's stack (OSMesa and LLVM, assimp, OpenCV's videoio, libavformat: about 100
+// 65-130 ms to load) is `boomsim-png.so` beside it, loaded beside the first PNG figure's
+// drawing; the video's stack (OSMesa and LLVM, assimp, OpenCV's videoio, libavformat: about 100
 // more shared objects, 100 ms of CPU to load) is `boomsim-video.so`, loaded only for a video.
 #pragma once
 

@@ -2,11 +2,13 @@
 // (render/png.h's encoder) and SVG text (MathGL's writer, titled and described for search and
 // screen readers), and the storing thread that encodes figures and hands them to their sink while
 // the next one is drawn.
+#include <pthread.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <fstream>
 #include <mutex>
@@ -20,6 +22,7 @@
 #include "render/markup.h"
 #include "render/plot.h"
 #include "render/png.h"
+#include "sim/guarded.h"
 
 // libgomp's, which MathGL links (declared here: clang, which builds the sanitizer tree, has no
 // omp.h without its own OpenMP runtime).
@@ -91,11 +94,14 @@ class Plotter::Storing {
  private:
   static constexpr std::size_t kWaiting = 2;
 
+  // An exception must not leave this thread (it would end the process): it is the error.
   void run(bool png) {
     // The PNG encoder's module loads here, while the first figure is drawn (once per process);
     // an error where it cannot be loaded comes with the first PNG.
-    if (png) (void)prepare_png_encoder();
+    std::optional<std::string> thrown;
+    if (png) thrown = exception_from([] { (void)prepare_png_encoder(); });
     std::unique_lock lock(mutex_);
+    if (thrown) error_ = "loading the PNG encoder: " + *thrown;
     for (;;) {
       changed_.wait(lock, [&] { return closing_ || !waiting_.empty(); });
       if (waiting_.empty()) return;
@@ -105,7 +111,10 @@ class Plotter::Storing {
       const bool skip = error_.has_value();
       lock.unlock();
       std::optional<std::string> failed;
-      if (!skip) failed = hand_on(figure);
+      if (!skip) {
+        if (auto e = exception_from([&] { failed = hand_on(figure); }))
+          failed = figure.name + ": " + *e;
+      }
       lock.lock();
       busy_ = false;
       if (failed && !error_) error_ = std::move(failed);
@@ -140,9 +149,23 @@ class Plotter::Storing {
   std::thread thread_;  // last: it starts once the rest is made
 };
 
+namespace {
+
+std::mutex& mathgl() {
+  static std::mutex turn;
+  // A process forked while another thread draws (a study's plug-in variants, forked by the
+  // Python package from its workers) would inherit the turn taken by a thread it lacks, and its
+  // own figures would wait for ever: fork waits for the turn, and both sides give it back.
+  static const int at_fork =
+      pthread_atfork([] { mathgl().lock(); }, [] { mathgl().unlock(); }, [] { mathgl().unlock(); });
+  (void)at_fork;
+  return turn;
+}
+
+}  // namespace
+
 std::unique_lock<std::mutex> mathgl_turn() {
-  static std::mutex mathgl;
-  return std::unique_lock(mathgl);
+  return std::unique_lock(mathgl());
 }
 
 Plotter::Plotter(const Canvas& canvas, bool png)

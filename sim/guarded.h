@@ -1,6 +1,7 @@
 // Runs a piece of work and turns any exception it throws into its message: for the bodies of
 // threads and of main(), which an exception must never leave (std::terminate). The render
-// thread, the encoder loop, the figures thread and boomsimd's main all go through it.
+// thread, the encoder loop, the figures thread, a Plotter's storing thread and boomsimd's main
+// all go through it.
 #pragma once
 
 #include <exception>

@@ -3,10 +3,17 @@
 // one call or by several at once.
 #include "render/figures.h"
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <map>
 #include <numbers>
+#include <stdexcept>
 #include <string>
 #include <thread>
 
@@ -357,6 +364,57 @@ TEST(Figures, ARunWithoutSamplesIsAnError) {
       });
   ASSERT_FALSE(result);
   EXPECT_NE(result.error().find("empty"), std::string::npos);
+}
+
+// The sink is called from the Plotter's storing thread: what it throws is the call's error,
+// naming the figure, and the process goes on (an exception leaving a thread ends it).
+TEST(Figures, ASinkThatThrowsIsTheCallsError) {
+  FigureSpec spec;
+  spec.canvas = {400, 300, 100};
+  spec.formats = {FigureFormat::png};
+  int calls = 0;
+  auto result = draw_figures(
+      {{"paper", &paper_trajectory(), 20, 20}}, spec,
+      [&](const std::string&, std::span<const std::uint8_t>) -> tl::expected<void, std::string> {
+        ++calls;
+        throw std::runtime_error("disk on fire");
+      });
+  ASSERT_FALSE(result);
+  EXPECT_NE(result.error().find("disk on fire"), std::string::npos) << result.error();
+  EXPECT_NE(result.error().find("fig1_theta2_tracking"), std::string::npos) << result.error();
+  EXPECT_EQ(calls, 1) << "nothing is stored after the first error";
+}
+
+// A process forked while another thread holds MathGL's turn (the Python package forks a study's
+// plug-in variants from its workers, and they draw) can draw: fork waits for the turn, and both
+// sides have it free after. Without that the child would wait for ever on a turn nobody holds.
+TEST(Plotter, AProcessForkedWhileAnotherThreadDrawsCanDraw) {
+  std::atomic<bool> held{false};
+  std::jthread holder([&] {
+    const auto turn = mathgl_turn();
+    held = true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  });
+  while (!held) std::this_thread::yield();
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    Plotter plotter(Canvas{400, 300, 100});
+    PlotSpec spec;
+    spec.curves = {{{0, 1}, {0, 1}, "line", palette()[0]}};
+    plotter.draw(spec);
+    _exit(plotter.png() ? 0 : 1);
+  }
+  int status = 0;
+  pid_t done = 0;
+  for (int i = 0; i < 300 && (done = waitpid(pid, &status, WNOHANG)) == 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  if (done == 0) {
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+  }
+  EXPECT_EQ(done, pid) << "the child still waited after 30 s";
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
 }
 
 }  // namespace
