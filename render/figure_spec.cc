@@ -43,6 +43,11 @@ const std::vector<std::string>& figure_set_names() {
   return names;
 }
 
+bool draws_png(const FigureSpec& spec) {
+  return std::find(spec.formats.begin(), spec.formats.end(), FigureFormat::png) !=
+         spec.formats.end();
+}
+
 std::vector<std::string> figure_names(const FigureSpec& spec) {
   std::vector<std::string> out;
   for (const FigureEntry& entry : figure_catalogue()) {

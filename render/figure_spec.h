@@ -63,6 +63,9 @@ struct FigureSpec {
   bool operator==(const FigureSpec&) const = default;
 };
 
+// Whether the spec's formats have PNG (what needs the PNG encoder's module).
+bool draws_png(const FigureSpec& spec);
+
 // The stems of the figures a spec gives, in drawing order.
 std::vector<std::string> figure_names(const FigureSpec& spec);
 

@@ -62,15 +62,13 @@ tl::expected<const VideoModule*, std::string> open_video_module(const std::strin
   return open_module<VideoModule>(path, kVideoModuleSymbol, "video module", needed_by);
 }
 
-std::string missing_png_module(const fs::path& path) {
-  return "the PNG module is missing (looked for " + path.string() +
-         "); it is needed for PNG figures, while SVG ones work without it";
-}
-
 tl::expected<const PngModule*, std::string> open_png_module() {
   const fs::path path = beside_this_module(kPngModuleFile);
   std::error_code ec;
-  if (!fs::exists(path, ec)) return tl::unexpected(missing_png_module(path));
+  if (!fs::exists(path, ec)) {
+    return tl::unexpected("the PNG module is missing (looked for " + path.string() +
+                          "); it is needed for PNG figures, while SVG ones work without it");
+  }
   return open_module<PngModule>(path, kPngModuleSymbol, "PNG module", "PNG figures");
 }
 
@@ -86,10 +84,6 @@ tl::expected<void, std::string> load_video(const std::string& needed_by) {
 
 std::once_flag png_once;
 tl::expected<const PngModule*, std::string> png_module = tl::unexpected(std::string("not loaded"));
-
-tl::expected<void, std::string> load_png() {
-  return prepare_png_encoder();
-}
 
 tl::expected<VideoResult, std::string> video(const boomsim::sim::Trajectory& trajectory,
                                              const VideoSpec& spec, const std::string& title,
@@ -121,14 +115,8 @@ tl::expected<std::vector<std::uint8_t>, std::string> encode_png(const std::uint8
 }  // namespace boomsim::render
 
 extern "C" __attribute__((visibility("default"))) const RenderModule* boomsim_render_module() {
-  static const RenderModule module{kRenderModuleAbi,
-                                   render_module_build(),
-                                   draw,
-                                   study,
-                                   bode,
-                                   stability,
-                                   load_video,
-                                   load_png,
-                                   video};
+  static const RenderModule module{
+      kRenderModuleAbi, render_module_build(), draw, study, bode, stability,
+      load_video,       prepare_png_encoder,   video};
   return &module;
 }

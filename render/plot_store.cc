@@ -175,9 +175,7 @@ Plotter::Plotter(const Canvas& canvas, bool png)
   graph_->LoadFont("heros");
 }
 
-Plotter::Plotter(const FigureSpec& spec)
-    : Plotter(spec.canvas, std::find(spec.formats.begin(), spec.formats.end(), FigureFormat::png) !=
-                               spec.formats.end()) {}
+Plotter::Plotter(const FigureSpec& spec) : Plotter(spec.canvas, draws_png(spec)) {}
 
 Plotter::~Plotter() {
   storing_.reset();  // what was stored is in its sink (or failed) first

@@ -35,12 +35,13 @@ std::string thp_enabled() {
   return {std::istreambuf_iterator<char>(file), {}};
 }
 
-// GLIBC_TUNABLES as `users` says it was ("-": unset; "+VALUE").
+// GLIBC_TUNABLES as `users` says it was ("-": unset; "+VALUE"), and no marker.
 void put_back(std::string_view users) {
   if (users.starts_with('+'))
     setenv(kTunables, std::string(users.substr(1)).c_str(), 1);
   else
     unsetenv(kTunables);
+  unsetenv(kUsersTunables);
 }
 
 }  // namespace
@@ -95,7 +96,6 @@ void restart_for_drawing(int argc, char** argv) {
     const char* taken = std::getenv(kTunables);
     restarted_with() = taken ? std::optional<std::string>(taken) : std::nullopt;
     put_back(users);
-    unsetenv(kUsersTunables);
     return;
   }
   if (argc < 2 || getauxval(AT_SECURE) != 0) return;
@@ -107,13 +107,11 @@ void restart_for_drawing(int argc, char** argv) {
   if (setenv(kUsersTunables, users.c_str(), 1) != 0 ||
       setenv(kTunables, tunables->c_str(), 1) != 0) {
     put_back(users);
-    unsetenv(kUsersTunables);
     return;
   }
   exec_self(argv);
   // Not restarted (exec is not allowed here): run as we are, the environment as it was.
   put_back(users);
-  unsetenv(kUsersTunables);
 }
 
 std::optional<std::string> glibc_tunables_in_effect() {

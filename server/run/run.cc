@@ -3,7 +3,6 @@
 // comes last; then the folder is published in one rename.
 #include "server/run/run.h"
 
-#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -94,9 +93,7 @@ tl::expected<RunEnd, RunFailure> run_job(const LoadedJob& loaded, const fs::path
     }
     // PNG figures: their encoder's module, loaded now (a missing one costs nothing but the
     // message).
-    if (outputs.has(Output::figures) &&
-        std::find(job.figures.formats.begin(), job.figures.formats.end(),
-                  render::FigureFormat::png) != job.figures.formats.end()) {
+    if (outputs.has(Output::figures) && render::draws_png(job.figures)) {
       if (auto png = module->load_png_encoder(); !png) return tl::unexpected(other(png.error()));
     }
   }
